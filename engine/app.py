@@ -1,0 +1,127 @@
+"""App: builds the world from a scene, owns the plugins, and runs fixed steps.
+
+    app = App.load("games/empty.yaml")
+    app.step()             # one fixed step of app.dt
+    app.world, app.camera  # the ObjectManager and the camera component
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from engine import plugins as plugin_mod
+from engine import scene as scene_mod
+from engine.components import Camera
+from engine.errors import EngineError
+from engine.input import Event, InputState, Recorder, Replay
+from engine.objects import Registry, World
+from engine.plugins import Plugins
+from engine.system import Counters, log
+
+
+class App:
+    """The running engine: world, input, camera, settings, plugin sections and clock."""
+
+    def __init__(self, scene: scene_mod.Scene, plugins: Plugins, registry: Registry):
+        import numpy as np
+
+        self.scene = scene
+        self.plugins = plugins
+        self.registry = registry
+        self.settings = scene.settings
+        self.sections: dict[str, Any] = scene.sections
+        self.dt: float = scene.settings.dt
+        self.frame = 0
+        self.world = World()
+        self.input = InputState(width=int(self.settings.window[0]),
+                                height=int(self.settings.window[1]))
+        self.rng = np.random.default_rng(self.settings.seed)
+        self.resources: dict[str, Any] = {}
+        self.counters = Counters()
+        self.recorder: Recorder | None = None
+        self.renderer = None
+        self.camera_entity = -1
+        self.camera: Camera | None = None
+
+    @property
+    def time(self) -> float:
+        """Simulated seconds since the start: frame * dt, exact, never a wall clock."""
+        return self.frame * self.dt
+
+    @classmethod
+    def load(cls, path: str, overrides: list[str] = (), dt: float | None = None) -> App:
+        """Parse and check the scene, load its plugins, build the world, run scene_loaded."""
+        data, lines = scene_mod.parse(path, list(overrides))
+        if dt is not None:
+            data.setdefault("settings", {})
+            if not isinstance(data["settings"], dict):
+                raise lines.error(("settings",), "settings: expected a mapping")
+            data["settings"]["dt"] = dt
+        plugins = Plugins()
+        for name in plugin_mod.BUILTINS:
+            plugins.register(plugin_mod.load_module(name), name.rsplit(".", 1)[-1])
+        base = Path(path).resolve().parent
+        for i, spec in enumerate(data.get("plugins", [])):
+            try:
+                module = plugin_mod.load_module(spec, base)
+            except EngineError as exc:
+                raise lines.error(("plugins", i), exc.message) from None
+            plugins.register(module, spec)
+        registry = Registry()
+        plugins.call("register_components", registry=registry)
+        scene = scene_mod.check(path, data, lines, registry)
+        app = cls(scene, plugins, registry)
+        app._build_world()
+        plugins.call("scene_loaded", app=app)
+        return app
+
+    def _build_world(self) -> None:
+        for spec in self.scene.entities:
+            self.world.create(spec.name, *spec.components.values())
+        for entity, cam in self.world.query(Camera):
+            self.camera_entity, self.camera = entity, cam
+            break
+        else:
+            self.camera = Camera()
+            name = "camera" if self.world.find("camera") is None else None
+            self.camera_entity = self.world.create(name, self.camera)
+
+    def deliver(self, event: Event) -> None:
+        """Apply one input event: input state, then plugins (last registered first)."""
+        event.frame = self.frame
+        self.input.apply(event)
+        if self.recorder is not None:
+            self.recorder.add(event)
+        self.plugins.call("input_event", app=self, event=event)
+
+    def step(self) -> None:
+        """One fixed step of dt for every plugin, then the frame counter moves on."""
+        t0 = time.perf_counter()
+        self.plugins.call("fixed_update", app=self, dt=self.dt)
+        self.frame += 1
+        self.counters.update_ms = (time.perf_counter() - t0) * 1e3
+
+    def shutdown(self) -> None:
+        try:
+            self.plugins.call("shutdown", app=self)
+        except Exception as exc:  # shutting down must not hide the first error
+            log.warning("during shutdown: %s", exc)
+
+
+class ReplayFeed:
+    """Hands out a replay's events frame by frame, scaled to the window size."""
+
+    def __init__(self, replay: Replay, width: int, height: int):
+        sx = width / replay.window[0]
+        sy = height / replay.window[1]
+        self.events = [e.scaled(sx, sy) for e in replay.events]
+        self.index = 0
+
+    def due(self, frame: int) -> list[Event]:
+        out = []
+        while self.index < len(self.events) and self.events[self.index].frame <= frame:
+            out.append(self.events[self.index])
+            self.index += 1
+        return out

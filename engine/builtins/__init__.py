@@ -1,0 +1,1 @@
+"""The engine's own features, written as plugins like any user's (Bevy's way)."""

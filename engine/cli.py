@@ -1,0 +1,146 @@
+"""`engine ...`: the command line (a contract, see DESIGN.md). Bad input exits 2 with one
+`error: FILE:LINE: what is wrong` line; an internal failure exits 1."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from engine.errors import EngineError, PluginError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit 2, as for any other bad input
+        print(f"error: arguments: {message} (see 'engine {self.prog.split()[-1]} --help')",
+              file=sys.stderr)
+        sys.exit(2)
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WxH, like 1280x720, got {text!r}") from None
+    if w < 16 or h < 16:
+        raise argparse.ArgumentTypeError("size must be at least 16x16")
+    return w, h
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError("must be 0 or more")
+    return v
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not v > 0 or v != v or v == float("inf"):
+        raise argparse.ArgumentTypeError("must be a finite number above 0")
+    return v
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="engine", description="Character animation and physics engine.")
+    p.add_argument("--log-level", default="warning",
+                   choices=["debug", "info", "warning", "error"], help="logging detail")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    r = sub.add_parser("run", help="run a scene (window, --headless or --no-render)")
+    r.add_argument("scene", help="scene file (YAML)")
+    mode = r.add_mutually_exclusive_group()
+    mode.add_argument("--headless", action="store_true", help="render offscreen through EGL")
+    mode.add_argument("--no-render", action="store_true", help="simulate only, no OpenGL")
+    length = r.add_mutually_exclusive_group()
+    length.add_argument("--frames", type=_positive_int, help="fixed steps to run")
+    length.add_argument("--seconds", type=_positive_float, help="simulated seconds to run")
+    r.add_argument("--dt", type=_positive_float, help="fixed step in seconds (default 1/60)")
+    r.add_argument("--replay", metavar="FILE", help="play recorded input")
+    r.add_argument("--record", metavar="FILE", help="record input to a replay file")
+    r.add_argument("--dump-state", metavar="FILE", help="write the state of every frame (JSONL)")
+    r.add_argument("--screenshot", metavar="FILE", help="save the last frame as PNG")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scene value by dotted path (YAML value)")
+    r.add_argument("--size", type=_size, metavar="WxH", help="window size in pixels")
+
+    v = sub.add_parser("validate", help="check a scene; exit 0 or print the error, exit 2")
+    v.add_argument("scene")
+    v.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+
+    sub.add_parser("plugins", help="list the installed plugins and the hooks each implements")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    from engine.system import setup_logging
+
+    setup_logging(args.log_level)
+    try:
+        return _dispatch(args)
+    except EngineError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except PluginError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        if args.log_level == "debug":
+            import traceback
+
+            traceback.print_exception(exc.original)
+        else:
+            print("(run with --log-level debug for the traceback)", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+def _dispatch(args) -> int:
+    if args.command == "run":
+        from engine.app import App
+        from engine.runner import RunOptions, run
+
+        app = App.load(args.scene, args.set, dt=args.dt)
+        run(app, RunOptions(headless=args.headless, no_render=args.no_render,
+                            frames=args.frames, seconds=args.seconds, replay=args.replay,
+                            record=args.record, dump_state=args.dump_state,
+                            screenshot=args.screenshot, size=args.size))
+        return 0
+    if args.command == "validate":
+        from engine.app import App
+
+        app = App.load(args.scene, args.set)
+        names = [n for n in app.plugins.names() if not n.startswith(("core", "camera_control"))]
+        print(f"ok: {args.scene}: {len(app.scene.entities)} entities, "
+              f"plugins: {', '.join(names) or 'none'}")
+        return 0
+    if args.command == "plugins":
+        return _plugins()
+    raise AssertionError(args.command)
+
+
+def _plugins() -> int:
+    from engine import plugins as pm
+
+    plugins = pm.Plugins()
+    for name in pm.BUILTINS:
+        plugins.register(pm.load_module(name), name)
+    for name, ep in sorted(pm.installed().items()):
+        try:
+            plugins.register(ep.load(), name)
+        except Exception as exc:  # a broken plugin is listed, not fatal
+            print(f"{name}: cannot load ({type(exc).__name__}: {exc})")
+    for name, hooks in pm.describe(plugins):
+        kind = "builtin" if name in pm.BUILTINS else "entry point"
+        print(f"{name} ({kind}): {', '.join(hooks) or 'no hooks'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

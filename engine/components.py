@@ -1,0 +1,122 @@
+"""The engine's own components: transform, orbit camera, primitive shape and material.
+Plugins register theirs the same way (the `register_components` hook)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+
+def _v(*xs: float):
+    return field(default_factory=lambda: np.array(xs, dtype=np.float64))
+
+
+@dataclass
+class Transform:
+    """Where an entity is: position (m), rotation as a unit quaternion [x, y, z, w], scale."""
+
+    position: tuple[float, float, float] = _v(0.0, 0.0, 0.0)
+    rotation: tuple[float, float, float, float] = _v(0.0, 0.0, 0.0, 1.0)
+    scale: tuple[float, float, float] = _v(1.0, 1.0, 1.0)
+
+    def __post_init__(self) -> None:
+        n = float(np.linalg.norm(self.rotation))
+        if n < 1e-9:
+            raise ValueError("rotation: quaternion of zero length")
+        self.rotation = self.rotation / n
+
+    def matrix(self) -> np.ndarray:
+        """The 4x4 model matrix (row-major numpy; transpose for OpenGL)."""
+        from engine.math.quat import to_matrix
+
+        m = np.eye(4)
+        m[:3, :3] = to_matrix(self.rotation) * self.scale
+        m[:3, 3] = self.position
+        return m
+
+
+@dataclass
+class Camera:
+    """An orbit camera around `target`: yaw about +Y and pitch above the floor, in radians.
+
+    `frozen` stops the camera controls (pick modes set it)."""
+
+    target: tuple[float, float, float] = _v(0.0, 1.0, 0.0)
+    distance: float = 6.0
+    yaw: float = 0.0
+    pitch: float = 0.3
+    fov_deg: float = 50.0
+    near: float = 0.05
+    far: float = 200.0
+    move_speed: float = 3.0
+    frozen: bool = False
+
+    def __post_init__(self) -> None:
+        if self.distance <= 0:
+            raise ValueError("distance must be above 0")
+        if not 1.0 <= self.fov_deg <= 170.0:
+            raise ValueError("fov_deg must lie in [1, 170]")
+        if not 0 < self.near < self.far:
+            raise ValueError("need 0 < near < far")
+
+
+@dataclass
+class Shape:
+    """A lit primitive: `box` (size = full extents), `sphere` (radius) or `capsule`
+    (radius, and height between the cap centres, along +Y)."""
+
+    kind: Literal["box", "sphere", "capsule"] = "box"
+    size: tuple[float, float, float] = _v(1.0, 1.0, 1.0)
+    radius: float = 0.5
+    height: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.radius <= 0 or self.height < 0 or np.any(self.size <= 0):
+            raise ValueError("shape dimensions must be above 0")
+
+
+@dataclass
+class Material:
+    """Surface colour (linear RGB in [0, 1]) and opacity."""
+
+    color: tuple[float, float, float] = _v(0.8, 0.8, 0.8)
+    opacity: float = 1.0
+    highlight: bool = False
+
+    def __post_init__(self) -> None:
+        if np.any(self.color < 0) or np.any(self.color > 1) or not 0 <= self.opacity <= 1:
+            raise ValueError("color and opacity must lie in [0, 1]")
+
+
+@dataclass
+class Settings:
+    """The scene's `settings:` section: timing, window and look."""
+
+    dt: float = 1.0 / 60.0
+    max_steps_per_frame: int = 5
+    window: tuple[float, float] = _v(1280, 720)
+    title: str = "engine"
+    background: tuple[float, float, float] = _v(0.62, 0.70, 0.78)
+    grid: bool = True
+    grid_size: float = 20.0
+    grid_step: float = 0.5
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not 0 < self.dt <= 1.0:
+            raise ValueError("dt must lie in (0, 1] seconds")
+        if self.max_steps_per_frame < 1:
+            raise ValueError("max_steps_per_frame must be at least 1")
+        if np.any(self.window < 16) or np.any(self.window != np.round(self.window)):
+            raise ValueError("window must be two whole numbers of pixels, at least 16")
+
+
+def register_core(registry) -> None:
+    """Register the engine's own component and section names."""
+    registry.component("transform", Transform)
+    registry.component("camera", Camera)
+    registry.component("shape", Shape)
+    registry.component("material", Material)
+    registry.section("settings", Settings)

@@ -1,0 +1,49 @@
+"""`--dump-state`: one JSON object a frame with every named entity's transform, what
+plugins add (joints, velocities) and their metrics. Format in DESIGN.md."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from engine.components import Transform
+from engine.errors import EngineError
+
+
+def _plain(value: Any) -> Any:
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def state(app) -> dict:
+    """The state of the current frame as plain data."""
+    entities: dict[str, Any] = {}
+    world = app.world
+    for entity, tr in world.query(Transform):
+        name = world.name_of(entity)
+        if name is None:
+            continue
+        item = {"position": tr.position.tolist(), "rotation": tr.rotation.tolist()}
+        for extra in app.plugins.call("dump_entity", app=app, entity=entity, name=name):
+            if extra:
+                item.update(_plain(extra))
+        entities[name] = item
+    metrics: dict[str, Any] = {}
+    for m in app.plugins.call("dump_metrics", app=app):
+        if m:
+            metrics.update(_plain(m))
+    return {"frame": app.frame, "t": app.time, "entities": entities, "metrics": metrics}
+
+
+def line(app) -> str:
+    """One JSON line; a NaN or infinity in the state stops the run with a clear error."""
+    try:
+        return json.dumps(state(app), allow_nan=False)
+    except ValueError:
+        raise EngineError(f"frame {app.frame}: the state holds a non-finite number (NaN or "
+                          f"infinity); the run stops here", app.scene.path) from None

@@ -1,0 +1,36 @@
+"""The engine's one error type for bad input: it carries a file and line so the CLI can
+print `error: FILE:LINE: what is wrong` and exit 2 with no traceback."""
+
+from __future__ import annotations
+
+
+class EngineError(Exception):
+    """Bad input a user can fix: a broken scene, asset, replay or argument.
+
+    >>> str(EngineError("scene: unknown key 'foo'", "games/a.yaml", 3))
+    "games/a.yaml:3: scene: unknown key 'foo'"
+    """
+
+    def __init__(self, message: str, file: str | None = None, line: int | None = None):
+        super().__init__(message)
+        self.message = message
+        self.file = file
+        self.line = line
+
+    def __str__(self) -> str:
+        where = self.file or "<input>"
+        if self.line is not None:
+            where = f"{where}:{self.line}"
+        return f"{where}: {self.message}"
+
+
+class PluginError(Exception):
+    """A plugin raised inside a hook; the message names the plugin and the hook."""
+
+    def __init__(self, plugin: str, hook: str, exc: BaseException, file: str, line: int):
+        self.plugin, self.hook, self.original = plugin, hook, exc
+        self.file, self.line = file, line
+        super().__init__(
+            f"{file}:{line}: plugin '{plugin}' raised {type(exc).__name__} in hook "
+            f"'{hook}': {exc}"
+        )

@@ -1,0 +1,35 @@
+"""GLSL programs loaded from the `shaders/` folder of the project (NAME.vert + NAME.frag)."""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+
+from engine.errors import EngineError
+
+SHADER_DIR = Path(__file__).resolve().parents[2] / "shaders"
+
+
+@cache
+def program(name: str, defines: tuple[str, ...] = ()):
+    """Compile and link `shaders/NAME.vert` and `NAME.frag` once per context."""
+    from pyglet.graphics.shader import Shader, ShaderException, ShaderProgram
+
+    sources = []
+    for ext, kind in (("vert", "vertex"), ("frag", "fragment")):
+        path = SHADER_DIR / f"{name}.{ext}"
+        try:
+            text = path.read_text()
+        except OSError:
+            raise EngineError(f"shader not found: {path}") from None
+        if defines:
+            head, _, body = text.partition("\n")
+            text = head + "\n" + "".join(f"#define {d}\n" for d in defines) + body
+        sources.append((text, kind, path))
+    try:
+        shaders = [Shader(text, kind) for text, kind, _ in sources]
+        return ShaderProgram(*shaders)
+    except ShaderException as exc:
+        first = str(exc).strip().splitlines()
+        raise EngineError(f"shader '{name}' failed to build: {' '.join(first[:3])}",
+                          str(SHADER_DIR / name)) from None

@@ -1,0 +1,178 @@
+"""Hook specifications (the one place that documents them) and the plugin manager.
+
+A plugin is a module with functions marked `@hookimpl`, named like the specs below. It
+is found through the `engine.plugins` entry-point group or named in a scene by module
+path (or by a `.py` file path relative to the scene)::
+
+    from engine.plugins import hookimpl
+
+    @hookimpl
+    def fixed_update(app, dt):
+        ...
+
+Every hook gets the running `App` (world, input, camera, settings, scene sections).
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+import types
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import pluggy
+
+from engine.errors import EngineError, PluginError
+
+PROJECT = "engine"
+GROUP = "engine.plugins"
+hookspec = pluggy.HookspecMarker(PROJECT)
+hookimpl = pluggy.HookimplMarker(PROJECT)
+
+
+class Hooks:
+    """The hook specifications, in the order a run calls them."""
+
+    @hookspec
+    def register_components(self, registry):
+        """Register component types (`registry.component(name, cls)`) and top-level scene
+        sections (`registry.section(name, cls)`), so scene files can name them."""
+
+    @hookspec
+    def scene_loaded(self, app):
+        """The world is built from the scene: set up resources, look up entities, and
+        check cross-entity references (raise EngineError for bad input)."""
+
+    @hookspec(firstresult=True)
+    def input_event(self, app, event):
+        """An input event before the fixed step of its frame. Return True to consume it,
+        so hooks registered earlier (the camera controls, say) do not see it."""
+
+    @hookspec
+    def fixed_update(self, app, dt):
+        """Advance the simulation by one fixed step of `dt` seconds (deterministic: read
+        time from `app.time` and input from `app.input`, never from a wall clock)."""
+
+    @hookspec
+    def draw(self, app, renderer):
+        """Draw this plugin's things with the renderer (only when rendering)."""
+
+    @hookspec
+    def debug_draw(self, app, lines):
+        """Add debug lines and points: `lines.line(a, b, color)`, `lines.point(p, color)`."""
+
+    @hookspec
+    def dump_entity(self, app, entity, name):
+        """Extra fields for entity `name` in `--dump-state` (a dict), or None."""
+
+    @hookspec
+    def dump_metrics(self, app):
+        """Metrics for `--dump-state` (a dict of name to number), or None."""
+
+    @hookspec
+    def shutdown(self, app):
+        """The run ends (normally or not): release what the plugin holds."""
+
+
+BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control")
+
+
+def installed() -> dict[str, metadata.EntryPoint]:
+    """Entry-point plugins by name."""
+    return {ep.name: ep for ep in metadata.entry_points(group=GROUP)}
+
+
+def load_module(spec: str, base_dir: Path | None = None) -> types.ModuleType:
+    """Import a plugin named by entry point, module path, or `.py` file path."""
+    eps = installed()
+    if spec in eps:
+        return _import(eps[spec].value, spec, eps)
+    if spec.endswith(".py"):
+        path = (base_dir or Path.cwd()) / spec
+        if not path.is_file():
+            raise EngineError(f"plugin file '{spec}' not found (looked at {path})")
+        name = f"engine_local_plugin_{path.stem}"
+        mod_spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(mod_spec)
+        sys.modules[name] = module
+        mod_spec.loader.exec_module(module)
+        return module
+    return _import(spec, spec, eps)
+
+
+def _import(modname: str, spec: str, eps: dict) -> types.ModuleType:
+    try:
+        return importlib.import_module(modname)
+    except ModuleNotFoundError as exc:
+        if exc.name and modname.startswith(exc.name):
+            known = ", ".join(sorted(eps)) or "none"
+            raise EngineError(f"unknown plugin '{spec}' (installed: {known}; or give a module "
+                              f"path or a .py file)") from None
+        raise
+
+
+class Plugins:
+    """The pluggy manager plus error reporting that names the plugin and hook."""
+
+    def __init__(self) -> None:
+        self.pm = pluggy.PluginManager(PROJECT)
+        self.pm.add_hookspecs(Hooks)
+
+    def register(self, module: Any, name: str) -> None:
+        if self.pm.get_plugin(name) is not None or self.pm.is_registered(module):
+            return
+        try:
+            self.pm.register(module, name=name)
+        except pluggy.PluginValidationError as exc:
+            raise EngineError(f"plugin '{name}': {exc}") from None
+
+    def names(self) -> list[str]:
+        return [name for name, _ in self.pm.list_name_plugin()]
+
+    def call(self, hook: str, **kwargs: Any) -> Any:
+        """Call a hook; an exception inside a plugin becomes a PluginError that names it."""
+        caller = getattr(self.pm.hook, hook)
+        try:
+            return caller(**kwargs)
+        except (EngineError, PluginError):
+            raise
+        except Exception as exc:
+            raise self._blame(hook, exc) from exc
+
+    def _blame(self, hook: str, exc: Exception) -> Exception:
+        impls = {impl.function.__code__: impl for impl in getattr(self.pm.hook, hook).get_hookimpls()}
+        frames = []
+        tb = exc.__traceback__
+        while tb is not None:
+            frames.append(tb)
+            tb = tb.tb_next
+        for i, f in enumerate(frames):
+            impl = impls.get(f.tb_frame.f_code)
+            if impl is None:
+                continue
+            file = f.tb_frame.f_code.co_filename
+            line = f.tb_lineno
+            for g in frames[i:]:
+                if g.tb_frame.f_code.co_filename == file:
+                    line = g.tb_lineno
+            return PluginError(impl.plugin_name, hook, exc, _short(file), line)
+        return exc
+
+
+def _short(file: str) -> str:
+    try:
+        return str(Path(file).resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return file
+
+
+def describe(plugins: Plugins) -> list[tuple[str, list[str]]]:
+    """(plugin name, hooks it implements) for `engine plugins`."""
+    out = []
+    for name, plugin in plugins.pm.list_name_plugin():
+        hooks = sorted(h.name for h in plugins.pm.get_hookcallers(plugin) or [])
+        out.append((name, hooks))
+    return out

@@ -1,0 +1,176 @@
+"""Running an App: with no OpenGL, offscreen (EGL) or in a window, feeding replayed or
+live input, dumping state and taking a screenshot. Every mode runs the same fixed steps,
+so the same scene, replay and dt give the same dump."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from engine import dump
+from engine.app import App, ReplayFeed
+from engine.errors import EngineError
+from engine.input import Event, Recorder, Replay, check_replay, load_replay
+from engine.output import AtomicLines
+from engine.system import RENDER_HZ, FixedClock, log
+
+DEFAULT_SECONDS = 1.0  # headless and --no-render runs without --frames/--seconds/--replay
+
+
+@dataclass
+class RunOptions:
+    headless: bool = False
+    no_render: bool = False
+    frames: int | None = None
+    seconds: float | None = None
+    replay: str | None = None
+    record: str | None = None
+    dump_state: str | None = None
+    screenshot: str | None = None
+    size: tuple[int, int] | None = None
+
+
+def frame_count(opts: RunOptions, dt: float, replay: Replay | None) -> int | None:
+    """How many fixed steps to run; None means until the window closes."""
+    if opts.frames is not None:
+        return opts.frames
+    if opts.seconds is not None:
+        return max(0, round(opts.seconds / dt))
+    if replay is not None:
+        return (replay.events[-1].frame + 1) if replay.events else 0
+    if opts.headless or opts.no_render:
+        return round(DEFAULT_SECONDS / dt)
+    return None
+
+
+def run(app: App, opts: RunOptions) -> None:
+    """Run the app as `opts` say; outputs are complete or absent."""
+    if opts.size is not None:
+        app.settings.window[:] = opts.size
+        app.input.width, app.input.height = opts.size
+    replay = None
+    if opts.replay:
+        replay = load_replay(opts.replay)
+        check_replay(replay, opts.replay, app.scene.path, app.dt)
+    if opts.screenshot and opts.no_render:
+        raise EngineError("--screenshot needs rendering; drop --no-render or use --headless")
+    n = frame_count(opts, app.dt, replay)
+    width, height = int(app.settings.window[0]), int(app.settings.window[1])
+    feed = ReplayFeed(replay, width, height) if replay else None
+    if opts.record:
+        app.recorder = Recorder(app.scene.path, app.dt, (width, height))
+    dumper = AtomicLines(opts.dump_state) if opts.dump_state else None
+    ok = False
+    try:
+        if opts.no_render:
+            _run_steps(app, n, feed, dumper, None)
+        elif opts.headless:
+            _run_headless(app, n, feed, dumper, opts.screenshot, width, height)
+        else:
+            _run_window(app, n, feed, dumper, opts.screenshot, width, height)
+        ok = True
+    finally:
+        if dumper is not None:
+            dumper.commit() if ok else dumper.discard()
+        if app.recorder is not None:
+            app.recorder.write(opts.record)
+        app.shutdown()
+
+
+def _deliver(app: App, event: Event) -> None:
+    if event.type == "key_press" and event.key == "F1" and app.renderer is not None:
+        app.renderer.show_overlay = not app.renderer.show_overlay
+    app.deliver(event)
+
+
+def _one_step(app: App, feed: ReplayFeed | None, dumper) -> None:
+    if feed is not None:
+        for e in feed.due(app.frame):
+            _deliver(app, e)
+    app.step()
+    if dumper is not None:
+        dumper.write(dump.line(app))
+
+
+def _run_steps(app: App, n: int, feed, dumper, render) -> None:
+    for _ in range(n):
+        _one_step(app, feed, dumper)
+        if render is not None:
+            render()
+
+
+def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height) -> None:
+    from engine.graphics.context import open_window
+
+    window = open_window(width, height, app.settings.title, headless=True)
+    from engine.graphics.renderer import Renderer  # pyglet.gl only after the options are set
+
+    try:
+        app.renderer = Renderer(window, app.settings)
+
+        def render() -> None:
+            t0 = time.perf_counter()
+            app.renderer.render(app)
+            app.counters.render_ms = (time.perf_counter() - t0) * 1e3
+
+        render()  # frame 0, so zero steps still give a picture
+        _run_steps(app, n, feed, dumper, render)
+        if screenshot:
+            app.renderer.screenshot(screenshot)
+    finally:
+        window.close()
+
+
+def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height) -> None:
+    from engine.graphics.context import open_window
+
+    window = open_window(width, height, app.settings.title, headless=False)
+    import pyglet
+
+    from engine.graphics.renderer import Renderer
+    from engine.graphics.window_events import attach
+
+    app.renderer = Renderer(window, app.settings)
+    clock = FixedClock(app.dt, app.settings.max_steps_per_frame)
+    pending: list[Event] = []
+    attach(window, pending, live=feed is None)
+    state = {"last": time.perf_counter(), "done": n == 0, "error": None}
+
+    def tick(_dt: float) -> None:
+        now = time.perf_counter()
+        steps = clock.advance(now - state["last"])
+        state["last"] = now
+        t0 = time.perf_counter()
+        try:
+            for _ in range(steps):
+                if state["done"]:
+                    break
+                while pending:
+                    _deliver(app, pending.pop(0))
+                _one_step(app, feed, dumper)
+                if n is not None and app.frame >= n:
+                    state["done"] = True
+        except BaseException as exc:  # surfaced after the loop ends
+            state["error"] = exc
+            pyglet.app.exit()
+        app.counters.steps = steps
+        app.counters.frame = app.frame
+        app.counters.update_ms = (time.perf_counter() - t0) * 1e3
+
+    @window.event
+    def on_draw() -> None:
+        t0 = time.perf_counter()
+        app.renderer.render(app)
+        app.counters.render_ms = (time.perf_counter() - t0) * 1e3
+        if state["done"]:
+            if screenshot:
+                app.renderer.screenshot(screenshot)
+            window.close()
+            pyglet.app.exit()
+
+    pyglet.clock.schedule_interval(tick, 1.0 / RENDER_HZ)
+    log.info("window open: %dx%d, dt=%g", width, height, app.dt)
+    pyglet.app.run(1.0 / RENDER_HZ)
+    pyglet.clock.unschedule(tick)
+    if state["error"] is not None:
+        raise state["error"]

@@ -1,0 +1,69 @@
+"""Safe YAML loading that remembers the line of every mapping key and list item, so
+errors can say `FILE:LINE`. Only plain data (yaml.safe_load's types) is built."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from engine.errors import EngineError
+from engine.schema import Lines
+
+_Base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def load(text: str, file: str) -> tuple[Any, Lines]:
+    """Parse YAML text into plain data and a line table keyed by field path."""
+    table: dict[tuple, int] = {}
+    try:
+        node = yaml.compose(text, Loader=_Base)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+        line = mark.line + 1 if mark else None
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise EngineError(f"YAML syntax error: {problem}", file, line) from None
+    if node is None:
+        return None, Lines(file, table)
+    loader = _Base("")
+    try:
+        data = _build(node, (), table, loader, file)
+    finally:
+        loader.dispose()
+    return data, Lines(file, table)
+
+
+def load_file(path: str | Path, what: str = "file") -> tuple[Any, Lines]:
+    """Read and parse a YAML file; a missing or unreadable file is an EngineError."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise EngineError(f"{what} not found", str(path)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise EngineError(f"cannot read {what}: {exc}", str(path)) from None
+    return load(text, str(path))
+
+
+def _build(node: yaml.Node, path: tuple, table: dict, loader, file: str) -> Any:
+    table[path] = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        loader.flatten_mapping(node)
+        out: dict = {}
+        for key_node, value_node in node.value:
+            key = _build(key_node, path + ("<key>",), {}, loader, file)
+            if isinstance(key, list | dict):
+                raise EngineError("a mapping key must be a plain value", file,
+                                  key_node.start_mark.line + 1)
+            if key in out:
+                raise EngineError(f"duplicate key '{key}'", file, key_node.start_mark.line + 1)
+            out[key] = _build(value_node, path + (key,), table, loader, file)
+            table[path + (key,)] = key_node.start_mark.line + 1
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        return [_build(n, path + (i,), table, loader, file) for i, n in enumerate(node.value)]
+    try:
+        return loader.construct_object(node, deep=True)
+    except yaml.YAMLError as exc:
+        raise EngineError(f"bad value: {exc}", file, node.start_mark.line + 1) from None
