@@ -114,8 +114,8 @@ class ReplayFeed:
     """Hands out a replay's events frame by frame, scaled to the window size."""
 
     def __init__(self, replay: Replay, width: int, height: int):
-        sx = width / replay.window[0]
-        sy = height / replay.window[1]
+        sx = float(width / replay.window[0])
+        sy = float(height / replay.window[1])
         self.events = [e.scaled(sx, sy) for e in replay.events]
         self.index = 0
 

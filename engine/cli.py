@@ -85,6 +85,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return _dispatch(args)
     except EngineError as exc:
+        if exc.file is None:
+            exc.file = getattr(args, "scene", None) or "engine"
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except PluginError as exc:

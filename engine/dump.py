@@ -6,7 +6,8 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from engine.components import Transform
+from engine import camera as cam_math
+from engine.components import Camera, Transform
 from engine.errors import EngineError
 
 
@@ -33,6 +34,14 @@ def state(app) -> dict:
             if extra:
                 item.update(_plain(extra))
         entities[name] = item
+    for entity, cam in world.query(Camera):
+        name = world.name_of(entity)
+        if name is not None and name not in entities:
+            entities[name] = {"position": cam_math.eye(cam).tolist(),
+                              "rotation": cam_math.orientation(cam).tolist(),
+                              "camera": {"target": cam.target.tolist(), "distance": cam.distance,
+                                         "yaw": cam.yaw, "pitch": cam.pitch,
+                                         "frozen": cam.frozen}}
     metrics: dict[str, Any] = {}
     for m in app.plugins.call("dump_metrics", app=app):
         if m:

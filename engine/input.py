@@ -57,7 +57,13 @@ class Event:
                 raise ValueError(f"unknown mouse button '{b}' (known: {', '.join(BUTTONS)})")
 
     def to_yaml_dict(self) -> dict:
-        return {k: v for k, v in asdict(self).items() if v is not None}
+        """Plain values only (numbers as Python floats), Nones left out."""
+        out = {}
+        for k, v in asdict(self).items():
+            if v is None:
+                continue
+            out[k] = float(v) if k in ("x", "y", "dx", "dy", "scroll_y") else v
+        return out
 
     def scaled(self, sx: float, sy: float) -> Event:
         """The same event for a window scaled by (sx, sy)."""
@@ -148,8 +154,8 @@ class Recorder:
         import yaml
 
         r = self.replay
-        doc = {"scene": r.scene, "dt": r.dt, "window": [int(r.window[0]), int(r.window[1])]}
-        text = yaml.safe_dump(doc, sort_keys=False)
+        text = yaml.safe_dump({"scene": r.scene, "dt": r.dt}, sort_keys=False)
+        text += f"window: [{int(r.window[0])}, {int(r.window[1])}]\n"
         text += "events:\n" if r.events else "events: []\n"
         for e in r.events:
             text += "  - " + yaml.safe_dump(e.to_yaml_dict(), default_flow_style=True,

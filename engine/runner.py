@@ -165,12 +165,14 @@ def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height
         if state["done"]:
             if screenshot:
                 app.renderer.screenshot(screenshot)
-            window.close()
-            pyglet.app.exit()
+            pyglet.app.exit()  # the window closes after the loop returns
 
     pyglet.clock.schedule_interval(tick, 1.0 / RENDER_HZ)
     log.info("window open: %dx%d, dt=%g", width, height, app.dt)
-    pyglet.app.run(1.0 / RENDER_HZ)
-    pyglet.clock.unschedule(tick)
+    try:
+        pyglet.app.run(1.0 / RENDER_HZ)
+    finally:
+        pyglet.clock.unschedule(tick)
+        window.close()
     if state["error"] is not None:
         raise state["error"]

@@ -6,8 +6,9 @@ import math
 from engine import camera as cam_math
 from engine.plugins import hookimpl
 
-ORBIT_PER_PIXEL = 0.008
-ZOOM_PER_PIXEL = 0.01
+# Drags are measured in window heights, so a replay means the same at any window size.
+ORBIT_PER_HEIGHT = math.pi  # a drag across the whole window height turns 180 degrees
+ZOOM_PER_HEIGHT = 3.0       # ... and zooms by e^3
 ZOOM_PER_NOTCH = 0.9
 
 
@@ -17,10 +18,11 @@ def input_event(app, event):
     if cam is None or cam.frozen:
         return None
     if event.type == "mouse_drag":
+        h = max(app.input.height, 1)
         if "left" in event.buttons:
-            cam_math.orbit(cam, -event.dx * ORBIT_PER_PIXEL, -event.dy * ORBIT_PER_PIXEL)
+            cam_math.orbit(cam, -event.dx / h * ORBIT_PER_HEIGHT, -event.dy / h * ORBIT_PER_HEIGHT)
         elif "right" in event.buttons:
-            cam_math.zoom(cam, math.exp(-event.dy * ZOOM_PER_PIXEL))
+            cam_math.zoom(cam, math.exp(-event.dy / h * ZOOM_PER_HEIGHT))
     elif event.type == "mouse_scroll":
         cam_math.zoom(cam, ZOOM_PER_NOTCH ** event.scroll_y)
     return None

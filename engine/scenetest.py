@@ -1,0 +1,191 @@
+"""Scene tests: YAML files that name a scene, an optional replay, a frame count and
+expectations on the `--dump-state` state, collected by pytest like any other test.
+
+    # tests/scenes/orbit.yaml
+    scene: games/empty.yaml
+    replay: tests/replays/empty_orbit.yaml      # optional; paths relative to the repo root
+    frames: 61                                  # optional with a replay
+    set: ["settings.dt=0.01"]                   # optional --set overrides
+    expect:
+      - {at: last, value: entities.camera.camera.yaw, approx: 0.12, tol: 1.0e-6}
+      - {at: all, value: entities.box.position.1, min: 0.39, max: 0.41}
+      - {at: last, distance: [entities.guy.joints.Bone09, entities.target.position], max: 0.001}
+      - {at: last, drift: metrics.energy, max: 0.01}   # |last - first| / |first|
+
+`at` is a frame number, `last`, `all`, or `[first, last]` (inclusive). A path reaches into
+the frame's state by keys and list indices; a 16-number matrix stands for its translation
+in `distance`. Enable in a project with `pytest_plugins = ["engine.scenetest"]`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from engine.errors import EngineError
+from engine.schema import build
+
+
+@dataclass
+class Expect:
+    """One expectation; exactly one of value / distance / drift says what is measured."""
+
+    at: Any = "last"
+    value: str | None = None
+    distance: list[str] | None = None
+    drift: str | None = None
+    approx: float | None = None
+    tol: float = 1e-9
+    min: float | None = None
+    max: float | None = None
+
+    def __post_init__(self) -> None:
+        kinds = [k for k in (self.value, self.distance, self.drift) if k is not None]
+        if len(kinds) != 1:
+            raise ValueError("give exactly one of value, distance, drift")
+        if self.approx is None and self.min is None and self.max is None:
+            raise ValueError("give approx, min or max")
+        if self.distance is not None and len(self.distance) != 2:
+            raise ValueError("distance takes two paths")
+
+
+@dataclass
+class SceneTest:
+    scene: str
+    expect: list[Expect]
+    replay: str | None = None
+    frames: int | None = None
+    set: list[str] = field(default_factory=list)
+    dt: float | None = None
+
+
+def resolve(state: dict, path: str) -> Any:
+    node: Any = state
+    for part in path.split("."):
+        if isinstance(node, list):
+            node = node[int(part)]
+        elif isinstance(node, dict) and part in node:
+            node = node[part]
+        else:
+            raise KeyError(f"no '{part}' in state path '{path}'")
+    return node
+
+
+def _point(value: Any) -> list[float]:
+    if isinstance(value, list) and len(value) == 16:
+        return value[12:15]
+    return value
+
+
+def measure(e: Expect, states: list[dict], state: dict) -> float:
+    if e.value is not None:
+        return float(resolve(state, e.value))
+    if e.distance is not None:
+        a, b = (_point(resolve(state, p)) for p in e.distance)
+        return math.dist(a, b)
+    first = float(resolve(states[0], e.drift))
+    last = float(resolve(state, e.drift))
+    return abs(last - first) / max(abs(first), 1e-12)
+
+
+def check(e: Expect, got: float) -> str | None:
+    if e.approx is not None and not abs(got - e.approx) <= e.tol:
+        return f"expected {e.approx} within {e.tol}"
+    if e.min is not None and not got >= e.min:
+        return f"expected at least {e.min}"
+    if e.max is not None and not got <= e.max:
+        return f"expected at most {e.max}"
+    return None
+
+
+def frames_for(at: Any, n: int) -> range | list[int]:
+    if at == "last":
+        return [n]
+    if at == "all":
+        return range(1, n + 1)
+    if isinstance(at, int):
+        return [at]
+    if isinstance(at, list) and len(at) == 2:
+        return range(int(at[0]), int(at[1]) + 1)
+    raise ValueError(f"at: expected a frame, last, all or [first, last], got {at!r}")
+
+
+def run_scene_test(spec: SceneTest, root: Path) -> list[str]:
+    """Run the scene with no rendering and return failure lines (empty: all passed)."""
+    from engine import dump
+    from engine.app import App, ReplayFeed
+    from engine.input import check_replay, load_replay
+
+    app = App.load(str(root / spec.scene), spec.set, dt=spec.dt)
+    feed, n = None, spec.frames
+    if spec.replay:
+        replay = load_replay(str(root / spec.replay))
+        check_replay(replay, spec.replay, str(root / spec.scene), app.dt)
+        feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
+        if n is None:
+            n = replay.events[-1].frame + 1 if replay.events else 0
+    if n is None:
+        raise EngineError("scene test: give frames (or a replay)")
+    states = [dump.state(app)]  # frame 0
+    try:
+        for _ in range(n):
+            if feed is not None:
+                for ev in feed.due(app.frame):
+                    app.deliver(ev)
+            app.step()
+            states.append(dump.state(app))
+    finally:
+        app.shutdown()
+    failures = []
+    for e in spec.expect:
+        for f in frames_for(e.at, n):
+            got = measure(e, states, states[f])
+            problem = check(e, got)
+            if problem:
+                what = e.value or e.drift or f"distance {e.distance[0]} to {e.distance[1]}"
+                failures.append(f"frame {f}: {what} = {got!r}: {problem}")
+                break
+    return failures
+
+
+class SceneFile(pytest.File):
+    def collect(self):
+        from engine import yaml_lines
+
+        data, lines = yaml_lines.load_file(self.path, "scene test")
+        spec = build(SceneTest, data, (), lines)
+        yield SceneItem.from_parent(self, name=self.path.stem, spec=spec)
+
+
+class SceneItem(pytest.Item):
+    def __init__(self, *, spec: SceneTest, **kwargs):
+        super().__init__(**kwargs)
+        self.spec = spec
+
+    def runtest(self) -> None:
+        root = Path(self.config.rootpath)
+        failures = run_scene_test(self.spec, root)
+        if failures:
+            raise SceneTestFailure(failures)
+
+    def repr_failure(self, excinfo):
+        if isinstance(excinfo.value, SceneTestFailure):
+            return "\n".join(excinfo.value.args[0])
+        return super().repr_failure(excinfo)
+
+    def reportinfo(self):
+        return self.path, 0, f"scene test {self.name}"
+
+
+class SceneTestFailure(Exception):
+    pass
+
+
+def pytest_collect_file(parent, file_path: Path):
+    if file_path.suffix == ".yaml" and file_path.parent.name == "scenes":
+        return SceneFile.from_parent(parent, path=file_path)
+    return None
