@@ -103,10 +103,13 @@ class Settings:
     grid_size: float = 20.0
     grid_step: float = 0.5
     seed: int = 0
+    msaa: int = 4
 
     def __post_init__(self) -> None:
         if not 0 < self.dt <= 1.0:
             raise ValueError("dt must lie in (0, 1] seconds")
+        if self.msaa not in (0, 2, 4, 8):
+            raise ValueError("msaa must be 0, 2, 4 or 8 samples")
         if self.max_steps_per_frame < 1:
             raise ValueError("max_steps_per_frame must be at least 1")
         if np.any(self.window < 16) or np.any(self.window != np.round(self.window)):

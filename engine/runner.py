@@ -102,7 +102,9 @@ def _run_steps(app: App, n: int, feed, dumper, render) -> None:
 def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height) -> None:
     from engine.graphics.context import open_window
 
-    window = open_window(width, height, app.settings.title, headless=True)
+    # Multisampling costs a software rasteriser about 2x: only pay it for a picture.
+    samples = app.settings.msaa if screenshot else 0
+    window = open_window(width, height, app.settings.title, headless=True, samples=samples)
     from engine.graphics.renderer import Renderer  # pyglet.gl only after the options are set
 
     try:
@@ -124,7 +126,8 @@ def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height) -> 
 def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height) -> None:
     from engine.graphics.context import open_window
 
-    window = open_window(width, height, app.settings.title, headless=False)
+    window = open_window(width, height, app.settings.title, headless=False,
+                         samples=app.settings.msaa)
     import pyglet
 
     from engine.graphics.renderer import Renderer

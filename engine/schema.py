@@ -78,8 +78,10 @@ def build(cls: type, data: Any, path: tuple, lines: Lines) -> Any:
             raise lines.error(path, f"{dotted(path)}: missing required key '{name}'")
     try:
         return cls(**kwargs)
-    except (ValueError, TypeError) as exc:  # __post_init__ checks
-        raise lines.error(path, f"{dotted(path)}: {exc}") from None
+    except (ValueError, TypeError) as exc:  # __post_init__ checks; "FIELD ..." points at FIELD
+        first = str(exc).replace(":", " ").split(" ", 1)[0]
+        where = path + (first,) if first in data else path
+        raise lines.error(where, f"{dotted(path)}: {exc}") from None
 
 
 def _describe(value: Any) -> str:

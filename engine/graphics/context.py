@@ -7,8 +7,10 @@ import os
 from engine.errors import EngineError
 
 
-def open_window(width: int, height: int, title: str, headless: bool, visible: bool = True):
-    """A pyglet window with a 3.3+ core context; a clear error when no display exists."""
+def open_window(width: int, height: int, title: str, headless: bool, visible: bool = True,
+                samples: int = 4):
+    """A pyglet window with a 3.3+ core context and `samples`x multisampling where the
+    driver has it; a clear error when no display exists."""
     import pyglet
 
     if headless:
@@ -24,11 +26,11 @@ def open_window(width: int, height: int, title: str, headless: bool, visible: bo
     kwargs = dict(width=width, height=height, caption=title, resizable=not headless,
                   visible=visible and not headless)
     last = None
-    for samples in (4, 0):
+    for n in dict.fromkeys((samples, 0)):
         try:
             cfg = pyglet.gl.Config(double_buffer=True, depth_size=24, stencil_size=8, major_version=3,
                                    minor_version=3, forward_compatible=True,
-                                   sample_buffers=1 if samples else 0, samples=samples)
+                                   sample_buffers=1 if n else 0, samples=n)
             return pyglet.window.Window(config=cfg, **kwargs)
         except (pyglet.window.NoSuchConfigException, pyglet.gl.ContextException) as exc:
             last = exc
