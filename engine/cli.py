@@ -74,6 +74,16 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
     sub.add_parser("plugins", help="list the installed plugins and the hooks each implements")
+
+    i = sub.add_parser("inspect", help="a model's joint tree, clips and meshes")
+    i.add_argument("model", help=".gltf, .glb or .x file")
+
+    po = sub.add_parser("pose", help="world joint matrices and skinned positions at clip times")
+    po.add_argument("model", help=".gltf, .glb or .x file")
+    po.add_argument("--clip", help="clip name or index (default: the rest pose)")
+    po.add_argument("--times", default="0", help="clip-local times, comma separated (default 0)")
+    po.add_argument("--loop", action="store_true", help="wrap times into the clip instead of clamping")
+    po.add_argument("--json", metavar="OUT", help="write JSON here (default: standard output)")
     return p
 
 
@@ -86,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
         return _dispatch(args)
     except EngineError as exc:
         if exc.file is None:
-            exc.file = getattr(args, "scene", None) or "engine"
+            exc.file = getattr(args, "scene", None) or getattr(args, "model", None) or "engine"
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except PluginError as exc:
@@ -98,6 +108,11 @@ def main(argv: list[str] | None = None) -> int:
         else:
             print("(run with --log-level debug for the traceback)", file=sys.stderr)
         return 1
+    except BrokenPipeError:  # `engine pose ... | head`: the reader left, nothing is wrong
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
@@ -124,6 +139,20 @@ def _dispatch(args) -> int:
         return 0
     if args.command == "plugins":
         return _plugins()
+    if args.command == "inspect":
+        from engine.assets import load_model
+        from engine.commands.inspect import inspect_text
+
+        print(inspect_text(load_model(args.model)))
+        return 0
+    if args.command == "pose":
+        from engine.assets import load_model
+        from engine.commands import pose
+
+        times = pose.parse_times(args.times)
+        report = pose.pose_report(load_model(args.model), args.clip, times, loop=args.loop)
+        pose.write(report, args.json)
+        return 0
     raise AssertionError(args.command)
 
 

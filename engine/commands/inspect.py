@@ -1,0 +1,48 @@
+"""`engine inspect MODEL`: the joint tree, clips with durations and channel counts, and
+meshes with vertex, triangle and influence counts."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.assets.model import Model
+
+
+def inspect_text(model: Model) -> str:
+    sk = model.skeleton
+    joints = {int(j) for skin in model.skins for j in skin.joints}
+    children: dict[int, list[int]] = {}
+    for i, p in enumerate(sk.parents):
+        children.setdefault(int(p), []).append(i)
+    lines = [f"model: {model.path}", f"nodes: {len(sk)} ({len(joints)} joints in "
+             f"{len(model.skins)} skin{'s' if len(model.skins) != 1 else ''})", "tree:"]
+
+    def walk(i: int, depth: int) -> None:
+        tag = " [joint]" if i in joints else ""
+        label = sk.keys[i] if sk.keys[i] == sk.names[i] else f"{sk.keys[i]} {sk.names[i]!r}".rstrip(" ''")
+        lines.append(f"  {'  ' * depth}{label}{tag}")
+        for c in children.get(i, []):
+            walk(c, depth + 1)
+
+    for root in children.get(-1, []):
+        walk(root, 0)
+    lines.append(f"clips: {len(model.clips)}")
+    for i, c in enumerate(model.clips):
+        paths = {}
+        for ch in c.channels:
+            paths[ch.path] = paths.get(ch.path, 0) + 1
+        detail = ", ".join(f"{n} {p}" for p, n in sorted(paths.items()))
+        extras = f", extras {c.extras}" if c.extras else ""
+        lines.append(f"  {i}: {c.name}: {c.duration:.4f} s, {len(c.channels)} channels ({detail}){extras}")
+    lines.append(f"meshes: {len(model.primitives)}")
+    for p in model.primitives:
+        tris = len(p.indices) // 3
+        if p.weights is not None:
+            influences = np.count_nonzero(p.weights > 0, axis=1)
+            infl = (f", skin {p.skin}, influences per vertex max {influences.max()} "
+                    f"mean {influences.mean():.2f}")
+        else:
+            infl = f", static on {sk.keys[p.node]}"
+        tex = f", texture {p.texture.shape[1]}x{p.texture.shape[0]}" if p.texture is not None else ""
+        lines.append(f"  {p.name}: {len(p.positions)} vertices, {tris} triangles{infl}{tex}")
+    return "\n".join(lines)

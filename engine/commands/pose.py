@@ -1,0 +1,91 @@
+"""`engine pose MODEL --clip NAME|INDEX --times T1,T2,... [--json OUT]`: world joint
+matrices and CPU-skinned world positions at clip-local times (format in DESIGN.md)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from engine.animation.local_to_world import world_matrices
+from engine.animation.palette import palette
+from engine.animation.sampling import compile_clip, rest_pose, sample
+from engine.animation.skinning import skin_positions
+from engine.assets.model import Model
+from engine.errors import EngineError
+
+
+def joint_keys(model: Model) -> dict[int, str]:
+    """Skeleton index -> key for every skin joint: the node name where it is unique among
+    that skin's joints, else node_<file index>."""
+    sk = model.skeleton
+    out: dict[int, str] = {}
+    for skin in model.skins:
+        names = [sk.names[j] for j in skin.joints]
+        for j, name in zip(skin.joints, names, strict=True):
+            unique = bool(name) and names.count(name) == 1
+            out.setdefault(int(j), name if unique else f"node_{int(sk.file_index[j])}")
+    return out
+
+
+def parse_times(text: str) -> list[float]:
+    try:
+        times = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise EngineError(f"--times: expected numbers separated by commas, got {text!r}") from None
+    if not times or not all(np.isfinite(times)):
+        raise EngineError("--times: give at least one finite time")
+    return times
+
+
+def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bool = False) -> dict:
+    """The pose JSON document (clip-local times, clamped, or wrapped with `loop`)."""
+    sk = model.skeleton
+    if clip_ref is None:
+        clip_name, duration = None, 0.0
+        T, R, S = rest_pose(sk, len(times))
+        local_times = [0.0] * len(times)
+    else:
+        try:
+            clip = model.clip(clip_ref)
+        except KeyError as exc:
+            raise EngineError(str(exc.args[0]), model.path) from None
+        compiled = compile_clip(clip)
+        duration = clip.duration
+        if loop and duration > 0:
+            local_times = [t % duration for t in times]
+        else:
+            local_times = [min(max(t, 0.0), duration) for t in times]
+        T, R, S = sample(compiled, sk, np.array(local_times))
+        clip_name = clip.name
+    world = world_matrices(sk, T, R, S)
+    keys = joint_keys(model)
+    pals = [palette(world, skin) for skin in model.skins]
+    frames = []
+    for b, t in enumerate(local_times):
+        joints = {key: _gl(world[b, j]) for j, key in keys.items()}
+        meshes = []
+        for prim in model.primitives:
+            if prim.skin is None:
+                m = world[b, prim.node]
+                pos = prim.positions @ m[:3, :3].T + m[:3, 3]
+            else:
+                pos = skin_positions(pals[prim.skin][b], prim.positions, prim.joints, prim.weights)
+            meshes.append({"name": prim.name, "positions": np.round(pos, 9).tolist()})
+        frames.append({"t": t, "joints": joints, "meshes": meshes})
+    return {"model": model.path, "clip": clip_name, "duration": duration, "times": local_times,
+            "frames": frames}
+
+
+def _gl(m: np.ndarray) -> list[float]:
+    return [float(x) for x in m.T.reshape(-1)]
+
+
+def write(report: dict, out: str | None) -> None:
+    text = json.dumps(report)
+    if out is None:
+        print(text)
+        return
+    from engine.output import write_atomic
+
+    write_atomic(out, text.encode())
