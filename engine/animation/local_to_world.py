@@ -20,7 +20,8 @@ UNIFORM_TOLERANCE = 1e-5
 def is_uniform(S: np.ndarray) -> bool:
     """True when every scale is uniform within a relative 1e-5."""
     m = np.abs(S).max(axis=-1, keepdims=True)
-    return bool(np.all(np.abs(S - S.mean(axis=-1, keepdims=True)) <= UNIFORM_TOLERANCE * np.maximum(m, 1e-30)))
+    spread = np.abs(S - S.mean(axis=-1, keepdims=True))
+    return bool(np.all(spread <= UNIFORM_TOLERANCE * np.maximum(m, 1e-30)))
 
 
 def world_qvs(skeleton: Skeleton, T, R, S, levels=None):

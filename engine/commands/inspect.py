@@ -19,7 +19,9 @@ def inspect_text(model: Model) -> str:
 
     def walk(i: int, depth: int) -> None:
         tag = " [joint]" if i in joints else ""
-        label = sk.keys[i] if sk.keys[i] == sk.names[i] else f"{sk.keys[i]} {sk.names[i]!r}".rstrip(" ''")
+        label = sk.keys[i]
+        if sk.names[i] and sk.names[i] != label:
+            label += f" ({sk.names[i]})"
         lines.append(f"  {'  ' * depth}{label}{tag}")
         for c in children.get(i, []):
             walk(c, depth + 1)
