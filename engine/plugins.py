@@ -57,6 +57,11 @@ class Hooks:
         time from `app.time` and input from `app.input`, never from a wall clock)."""
 
     @hookspec
+    def edit_pose(self, app, entity, character):
+        """Change a character's sampled local pose before its world matrices are built
+        (`character.pose` is (T, R, S), each (1, joints, ...); edit in place). IK lives here."""
+
+    @hookspec
     def draw(self, app, renderer):
         """Draw this plugin's things with the renderer (only when rendering)."""
 
@@ -77,7 +82,7 @@ class Hooks:
         """The run ends (normally or not): release what the plugin holds."""
 
 
-BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control")
+BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control", "engine.builtins.animation")
 
 
 def installed() -> dict[str, metadata.EntryPoint]:

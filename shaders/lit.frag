@@ -3,7 +3,10 @@
 // Gamma 2 (square in, square root out) keeps it cheap on software rasterisers.
 in vec3 v_world;
 in vec3 v_normal;
+in vec2 v_uv;
 uniform vec4 u_color;
+uniform sampler2D u_texture;
+uniform float u_use_texture;  // 1: multiply the colour by the base-colour texture
 uniform vec3 u_eye;
 uniform vec3 u_light_dir;   // towards the light, unit length
 uniform float u_highlight;  // 0 normal, 1 picked / highlighted
@@ -15,7 +18,9 @@ void main() {
     vec3 n = normalize(v_normal);
     if (!gl_FrontFacing) n = -n;
     vec3 v = normalize(u_eye - v_world);
-    vec3 base = u_color.rgb * u_color.rgb;
+    vec3 albedo = u_color.rgb;
+    if (u_use_texture > 0.5) albedo *= texture(u_texture, v_uv).rgb;
+    vec3 base = albedo * albedo;
     float hemi = 0.5 + 0.5 * n.y;
     vec3 ambient = mix(vec3(0.20, 0.18, 0.16), vec3(0.42, 0.46, 0.52), hemi);
     float diff = max(dot(n, u_light_dir), 0.0);

@@ -138,6 +138,7 @@ class Renderer:
         prog["u_view_proj"] = to_gl(self.view_proj @ SHADOW_PROJECTION if shadow
                                     else self.view_proj)
         prog["u_shadow"] = 1.0 if shadow else 0.0
+        prog["u_use_texture"] = 0.0
         prog["u_eye"] = tuple(float(x) for x in self.eye)
         prog["u_light_dir"] = tuple(float(x) for x in LIGHT_DIR)
         prog["u_color"] = (float(color[0]), float(color[1]), float(color[2]), float(opacity))

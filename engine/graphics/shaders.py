@@ -11,13 +11,14 @@ SHADER_DIR = Path(__file__).resolve().parents[2] / "shaders"
 
 
 @cache
-def program(name: str, defines: tuple[str, ...] = ()):
-    """Compile and link `shaders/NAME.vert` and `NAME.frag` once per context."""
+def program(name: str, frag: str | None = None, defines: tuple[str, ...] = ()):
+    """Compile and link `shaders/NAME.vert` and `shaders/FRAG.frag` (FRAG defaults to
+    NAME) once per process (the engine uses one GL context)."""
     from pyglet.graphics.shader import Shader, ShaderException, ShaderProgram
 
     sources = []
-    for ext, kind in (("vert", "vertex"), ("frag", "fragment")):
-        path = SHADER_DIR / f"{name}.{ext}"
+    for stem, ext, kind in ((name, "vert", "vertex"), (frag or name, "frag", "fragment")):
+        path = SHADER_DIR / f"{stem}.{ext}"
         try:
             text = path.read_text()
         except OSError:

@@ -1,0 +1,124 @@
+"""glTF 2.0 binary (.glb) writer for a `Model`: nodes, one skin per Skin, one mesh per
+primitive, LINEAR / STEP / CUBICSPLINE clips with their extras. Output is deterministic
+(the same model gives the same bytes)."""
+
+from __future__ import annotations
+
+import json
+import struct
+
+import numpy as np
+
+from engine.assets.model import Model
+
+_TYPES = {1: "SCALAR", 2: "VEC2", 3: "VEC3", 4: "VEC4", 16: "MAT4"}
+_CT = {np.dtype(np.float32): 5126, np.dtype(np.uint16): 5123, np.dtype(np.uint32): 5125}
+
+
+class _Builder:
+    def __init__(self) -> None:
+        self.blob = bytearray()
+        self.views: list[dict] = []
+        self.accessors: list[dict] = []
+
+    def add(self, array: np.ndarray, target: int | None = None, minmax: bool = False) -> int:
+        a = np.ascontiguousarray(array)
+        if a.dtype == np.float64:
+            a = a.astype(np.float32)
+        width = 1 if a.ndim == 1 else int(np.prod(a.shape[1:]))
+        flat = a.reshape(len(a), width)
+        while len(self.blob) % 4:
+            self.blob.append(0)
+        view = {"buffer": 0, "byteOffset": len(self.blob), "byteLength": a.nbytes}
+        if target is not None:
+            view["target"] = target
+        self.blob += a.tobytes()
+        self.views.append(view)
+        acc = {"bufferView": len(self.views) - 1, "componentType": _CT[a.dtype], "count": len(a),
+               "type": _TYPES[width]}
+        if minmax:
+            acc["min"] = [float(x) for x in flat.min(axis=0)]
+            acc["max"] = [float(x) for x in flat.max(axis=0)]
+        self.accessors.append(acc)
+        return len(self.accessors) - 1
+
+
+def _f(values) -> list[float]:
+    return [float(x) for x in np.asarray(values, dtype=np.float64).reshape(-1)]
+
+
+def to_glb(model: Model, generator: str = "engine") -> bytes:
+    """The model as GLB bytes."""
+    sk = model.skeleton
+    b = _Builder()
+    nodes: list[dict] = []
+    for i in range(len(sk)):
+        n: dict = {}
+        if sk.names[i]:
+            n["name"] = sk.names[i]
+        if np.any(sk.rest_t[i] != 0):
+            n["translation"] = _f(sk.rest_t[i])
+        if np.any(sk.rest_r[i] != [0, 0, 0, 1]):
+            n["rotation"] = _f(sk.rest_r[i])
+        if np.any(sk.rest_s[i] != 1):
+            n["scale"] = _f(sk.rest_s[i])
+        children = [int(c) for c in np.flatnonzero(sk.parents == i)]
+        if children:
+            n["children"] = children
+        nodes.append(n)
+    skins = []
+    for s in model.skins:
+        ibm = b.add(np.asarray(s.inverse_bind).transpose(0, 2, 1).reshape(-1, 16))
+        skins.append({"name": s.name, "joints": [int(j) for j in s.joints], "inverseBindMatrices": ibm})
+    meshes, materials = [], []
+    for p in model.primitives:
+        attrs = {"POSITION": b.add(p.positions, 34962, minmax=True), "NORMAL": b.add(p.normals, 34962)}
+        if p.uvs is not None:
+            attrs["TEXCOORD_0"] = b.add(p.uvs, 34962)
+        if p.joints is not None:
+            attrs["JOINTS_0"] = b.add(p.joints.astype(np.uint16), 34962)
+            attrs["WEIGHTS_0"] = b.add(p.weights.astype(np.float32), 34962)
+        materials.append({"pbrMetallicRoughness": {"baseColorFactor": _f(p.color), "metallicFactor": 0.0,
+                                                   "roughnessFactor": 0.8}})
+        prim = {"attributes": attrs, "indices": b.add(p.indices.astype(np.uint32), 34963),
+                "material": len(materials) - 1}
+        meshes.append({"name": p.name, "primitives": [prim]})
+        node = {"name": p.name, "mesh": len(meshes) - 1}
+        if p.skin is not None:
+            node["skin"] = p.skin
+            nodes.append(node)
+        else:
+            nodes[p.node].setdefault("children", [])
+            nodes.append(node)
+            nodes[p.node]["children"].append(len(nodes) - 1)
+    animations = []
+    for clip in model.clips:
+        samplers, channels = [], []
+        time_cache: dict[bytes, int] = {}
+        for ch in clip.channels:
+            key = ch.times.tobytes()
+            if key not in time_cache:
+                time_cache[key] = b.add(ch.times.astype(np.float32), minmax=True)
+            values = ch.values.reshape(-1, ch.values.shape[-1])
+            samplers.append({"input": time_cache[key], "output": b.add(values),
+                             "interpolation": ch.interpolation})
+            channels.append({"sampler": len(samplers) - 1, "target": {"node": int(ch.node), "path": ch.path}})
+        anim = {"name": clip.name, "samplers": samplers, "channels": channels}
+        if clip.extras:
+            anim["extras"] = clip.extras
+        animations.append(anim)
+    roots = [i for i in range(len(sk)) if sk.parents[i] < 0]
+    roots += [i for i in range(len(sk), len(nodes)) if "skin" in nodes[i]]
+    doc = {"asset": {"version": "2.0", "generator": generator}, "scene": 0, "scenes": [{"nodes": roots}],
+           "nodes": nodes, "buffers": [{"byteLength": len(b.blob)}], "bufferViews": b.views,
+           "accessors": b.accessors}
+    for key, value in (("skins", skins), ("meshes", meshes), ("materials", materials),
+                       ("animations", animations)):
+        if value:
+            doc[key] = value
+    text = json.dumps(doc, separators=(",", ":")).encode()
+    text += b" " * (-len(text) % 4)
+    blob = bytes(b.blob) + b"\0" * (-len(b.blob) % 4)
+    total = 12 + 8 + len(text) + 8 + len(blob)
+    return (struct.pack("<4sII", b"glTF", 2, total) + struct.pack("<II", len(text), 0x4E4F534A) + text
+            + struct.pack("<II", len(blob), 0x004E4942) + blob)

@@ -1,0 +1,72 @@
+"""AnimationManager as a plugin: every `character` advances its playback each fixed step,
+after the game plugins (which set clips and speeds) and before anything that reads the
+pose. Plugins edit the sampled pose through the `edit_pose` hook (IK, say)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.animation import character as ch_mod
+from engine.animation.character import Character
+from engine.animation.playback import advance
+from engine.components import Transform
+from engine.errors import EngineError
+from engine.plugins import hookimpl
+
+
+@hookimpl
+def register_components(registry):
+    registry.component("character", Character)
+
+
+@hookimpl
+def scene_loaded(app):
+    for entity, ch in app.world.query(Character):
+        name = app.world.name_of(entity)
+        where = ("entities", name if name is not None else entity, "character")
+        path = ch_mod.resolve_asset(ch.model, app.scene.path)
+        try:
+            ch_mod.attach(ch, path)
+        except EngineError as exc:
+            raise app.scene.lines.error(where + ("model",), f"{ch.model}: {exc}") from None
+        except KeyError as exc:
+            raise app.scene.lines.error(where + ("clip",), f"character: {exc.args[0]}") from None
+        if not app.world.has(entity, Transform):
+            app.world.add(entity, Transform())
+
+
+@hookimpl(trylast=True)
+def fixed_update(app, dt):
+    for entity, ch in app.world.query(Character):
+        advance(ch.playback, dt, ch.clips)
+        ch_mod.update_pose(ch)
+        app.plugins.call("edit_pose", app=app, entity=entity, character=ch)
+        ch_mod.finish_pose(ch)
+
+
+@hookimpl
+def dump_entity(app, entity, name):
+    ch = app.world.try_get(entity, Character)
+    if ch is None or ch.world is None:
+        return None
+    model = app.world.get(entity, Transform).matrix()
+    world = model @ ch.world
+    keys = ch.asset.skeleton.keys
+    joints = {keys[i]: world[i].T.reshape(-1).tolist() for i in range(len(keys))}
+    return {"joints": joints}
+
+
+@hookimpl
+def draw(app, renderer):
+    from engine.graphics.skinned import draw_character
+
+    for entity, ch in app.world.query(Character):
+        draw_character(renderer, ch, app.world.get(entity, Transform).matrix())
+
+
+def bone_segments(ch: Character, model: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World positions of every joint and (parent, child) index pairs for bone drawing."""
+    pts = (model @ ch.world)[:, :3, 3]
+    parents = ch.asset.skeleton.parents
+    pairs = np.array([(p, i) for i, p in enumerate(parents) if p >= 0], dtype=np.int64).reshape(-1, 2)
+    return pts, pairs

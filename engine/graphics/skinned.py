@@ -1,0 +1,132 @@
+"""Drawing characters: skinned primitives through shaders/skinned.vert (palette in a
+float texture), their planar shadows, and the bones (lines parent -> child, joint points)
+for the seed's render modes: skin, bones only, transparent skin with bones."""
+
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+from pyglet import gl
+
+from engine.graphics.gpu_mesh import GpuMesh
+from engine.graphics.shaders import program
+
+SKIN_ALPHA = 0.35
+BONE_COLOR = (1.0, 0.85, 0.1)
+JOINT_COLOR = (0.9, 0.2, 0.1)
+_cache: dict[int, list] = {}
+
+
+class _Palette:
+    """One skin's matrices in a 4 x J RGBA32F texture (row j = matrix j, column-major)."""
+
+    def __init__(self) -> None:
+        self.tex = gl.GLuint()
+        gl.glGenTextures(1, ctypes.byref(self.tex))
+        self.rows = 0
+
+    def upload(self, matrices: np.ndarray) -> None:
+        data = np.ascontiguousarray(matrices.transpose(0, 2, 1), dtype=np.float32)  # column-major
+        gl.glBindTexture(gl.GL_TEXTURE_2D, self.tex)
+        if len(data) != self.rows:
+            gl.glTexImage2D(gl.GL_TEXTURE_2D, 0, gl.GL_RGBA32F, 4, len(data), 0, gl.GL_RGBA, gl.GL_FLOAT,
+                            data.ctypes.data)
+            for p in (gl.GL_TEXTURE_MIN_FILTER, gl.GL_TEXTURE_MAG_FILTER):
+                gl.glTexParameteri(gl.GL_TEXTURE_2D, p, gl.GL_NEAREST)
+            self.rows = len(data)
+        else:
+            gl.glTexSubImage2D(gl.GL_TEXTURE_2D, 0, 0, 0, 4, len(data), gl.GL_RGBA, gl.GL_FLOAT,
+                               data.ctypes.data)
+
+    def bind(self, unit: int) -> None:
+        gl.glActiveTexture(gl.GL_TEXTURE0 + unit)
+        gl.glBindTexture(gl.GL_TEXTURE_2D, self.tex)
+
+
+def _texture(image: np.ndarray) -> gl.GLuint:
+    tex = gl.GLuint()
+    gl.glGenTextures(1, ctypes.byref(tex))
+    gl.glBindTexture(gl.GL_TEXTURE_2D, tex)
+    data = np.ascontiguousarray(image, dtype=np.uint8)
+    gl.glTexImage2D(gl.GL_TEXTURE_2D, 0, gl.GL_RGBA8, data.shape[1], data.shape[0], 0, gl.GL_RGBA,
+                    gl.GL_UNSIGNED_BYTE, data.ctypes.data)
+    gl.glGenerateMipmap(gl.GL_TEXTURE_2D)
+    gl.glTexParameteri(gl.GL_TEXTURE_2D, gl.GL_TEXTURE_MIN_FILTER, gl.GL_LINEAR_MIPMAP_LINEAR)
+    gl.glTexParameteri(gl.GL_TEXTURE_2D, gl.GL_TEXTURE_MAG_FILTER, gl.GL_LINEAR)
+    return tex
+
+
+def _gpu_model(asset) -> list:
+    """GPU buffers of a model's primitives, made once per model."""
+    key = id(asset)
+    if key not in _cache:
+        entries = []
+        for prim in asset.primitives:
+            attrs = {"position": prim.positions, "normal": prim.normals}
+            if prim.uvs is not None:
+                attrs["uv"] = prim.uvs
+            if prim.joints is not None:
+                attrs["joints"] = prim.joints.astype(np.uint32)
+                attrs["weights"] = prim.weights
+            tex = _texture(prim.texture) if prim.texture is not None and prim.uvs is not None else None
+            entries.append((GpuMesh(attrs, prim.indices), prim, tex))
+        palettes = [_Palette() for _ in asset.skins]
+        _cache[key] = [entries, palettes]
+    return _cache[key]
+
+
+def draw_character(renderer, ch, model: np.ndarray) -> None:
+    """Draw one character in its render mode (shadow included when the floor is on)."""
+    entries, palettes = _gpu_model(ch.asset)
+    for pal, matrices in zip(palettes, ch.palettes, strict=True):
+        pal.upload(matrices)
+    if ch.render in ("skin", "skin+bones"):
+        opacity = 1.0 if ch.render == "skin" else SKIN_ALPHA
+        if renderer.settings.grid:
+            renderer.begin_shadows()
+            _draw_skin(renderer, entries, palettes, ch, model, 1.0, shadow=True)
+            renderer.end_shadows()
+
+        def draw() -> None:
+            if opacity < 1.0:  # one depth-only pass first, so the skin blends over itself once
+                gl.glColorMask(gl.GL_FALSE, gl.GL_FALSE, gl.GL_FALSE, gl.GL_FALSE)
+                gl.glDepthMask(gl.GL_TRUE)
+                _draw_skin(renderer, entries, palettes, ch, model, opacity)
+                gl.glColorMask(gl.GL_TRUE, gl.GL_TRUE, gl.GL_TRUE, gl.GL_TRUE)
+                gl.glDepthFunc(gl.GL_LEQUAL)
+            _draw_skin(renderer, entries, palettes, ch, model, opacity)
+            gl.glDepthFunc(gl.GL_LESS)
+
+        renderer.submit(draw, opacity, model[:3, 3])
+    if ch.render in ("bones", "skin+bones"):
+        from engine.builtins.animation import bone_segments
+
+        pts, pairs = bone_segments(ch, model)
+        for p, c in pairs:
+            renderer.debug.line(pts[p], pts[c], BONE_COLOR, on_top=True)
+        for p in pts:
+            renderer.debug.point(p, JOINT_COLOR)
+
+
+def _draw_skin(renderer, entries, palettes, ch, model, opacity, shadow: bool = False) -> None:
+    skinned = program("skinned", "lit")
+    plain = renderer.lit
+    for mesh, prim, tex in entries:
+        color = prim.color
+        if prim.skin is not None:
+            prog = renderer.use_lit(model, color, opacity if not shadow else 0.28, False, prog=skinned,
+                                    shadow=shadow)
+            palettes[prim.skin].bind(1)
+            prog["u_palette"] = 1
+        else:
+            node_m = model @ ch.world[prim.node]
+            prog = renderer.use_lit(node_m, color, opacity if not shadow else 0.28, False, prog=plain,
+                                    shadow=shadow)
+        if tex is not None and not shadow:
+            gl.glActiveTexture(gl.GL_TEXTURE0)
+            gl.glBindTexture(gl.GL_TEXTURE_2D, tex)
+            prog["u_texture"] = 0
+            prog["u_use_texture"] = 1.0
+        mesh.draw()
+        gl.glActiveTexture(gl.GL_TEXTURE0)

@@ -1,0 +1,1 @@
+"""The assignments, each a plugin registered under the `engine.plugins` entry points."""

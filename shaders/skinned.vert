@@ -1,0 +1,33 @@
+#version 330 core
+// GPU skinning as in the seed: each vertex blends 4 bone matrices of the palette
+// (M = joint world * inverse bind), weights summing to 1, unused influences weigh 0.
+// The palette lives in a 4 x J RGBA32F texture (row j = bone j's column-major mat4), so
+// its size is not bound by the uniform limits (256 bones and far more).
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+layout(location = 3) in vec2 uv;
+layout(location = 4) in uvec4 joints;
+layout(location = 5) in vec4 weights;
+uniform sampler2D u_palette;
+uniform mat4 u_model;
+uniform mat3 u_normal_matrix;
+uniform mat4 u_view_proj;
+out vec3 v_world;
+out vec3 v_normal;
+out vec2 v_uv;
+
+mat4 bone(uint j) {
+    int row = int(j);
+    return mat4(texelFetch(u_palette, ivec2(0, row), 0), texelFetch(u_palette, ivec2(1, row), 0),
+                texelFetch(u_palette, ivec2(2, row), 0), texelFetch(u_palette, ivec2(3, row), 0));
+}
+
+void main() {
+    mat4 skin = weights.x * bone(joints.x) + weights.y * bone(joints.y)
+              + weights.z * bone(joints.z) + weights.w * bone(joints.w);
+    vec4 world = u_model * (skin * vec4(position, 1.0));
+    v_world = world.xyz;
+    v_normal = u_normal_matrix * mat3(skin) * normal;
+    v_uv = uv;
+    gl_Position = u_view_proj * world;
+}
