@@ -150,8 +150,9 @@ class _Mesh:
             ring = []
             for s in range(sides):
                 lon = 2 * math.pi * s / sides
-                ring.append(self.vertex(c + [radii[0] * math.cos(lat) * math.sin(lon), radii[1] * math.sin(lat),
-                                             radii[2] * math.cos(lat) * math.cos(lon)], {bone: 1}))
+                offset = [radii[0] * math.cos(lat) * math.sin(lon), radii[1] * math.sin(lat),
+                          radii[2] * math.cos(lat) * math.cos(lon)]
+                ring.append(self.vertex(c + offset, {bone: 1}))
             ids.append(ring)
         bottom = self.vertex(c - [0, radii[1], 0], {bone: 1})
         for s in range(sides):

@@ -112,6 +112,7 @@ def slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray | float) -> np.ndarray:
     b = np.asarray(b, dtype=np.float64)
     t = np.asarray(t, dtype=np.float64)[..., None]
     d = np.sum(a * b, axis=-1, keepdims=True)
+    end = b
     b = np.where(d < 0, -b, b)
     d = np.abs(d)
     theta = np.arccos(np.clip(d, -1.0, 1.0))
@@ -123,4 +124,4 @@ def slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray | float) -> np.ndarray:
     out = wa * a + wb * b
     out = normalize(out)
     out = np.where(t <= 0.0, a, out)
-    return np.where(t >= 1.0, b, out)
+    return np.where(t >= 1.0, end, out)

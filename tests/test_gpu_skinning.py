@@ -1,0 +1,99 @@
+"""The vertex shader and the CPU skinning agree: shaders/skinned.vert runs on the GL
+(llvmpipe here) with transform feedback capturing its world positions, compared with
+engine.animation.skinning on the same palette."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+from helpers import ROOT
+
+SCRIPT = textwrap.dedent("""
+    import ctypes, sys
+    import numpy as np
+    import pyglet
+    pyglet.options.headless = True
+    pyglet.options.shadow_window = False
+    import pyglet.window
+    w = pyglet.window.Window(32, 32, visible=False)
+    from pyglet import gl
+    from engine.assets import load_model
+    from engine.animation.sampling import compile_clip, sample
+    from engine.animation.local_to_world import world_matrices
+    from engine.animation.palette import palette
+    from engine.animation.skinning import skin_positions
+    from engine.graphics.gpu_mesh import GpuMesh
+    from engine.graphics.shaders import SHADER_DIR
+    from engine.graphics.skinned import _Palette
+
+    model = load_model(sys.argv[1])
+    sk = model.skeleton
+    T, R, S = sample(compile_clip(model.clips[0]), sk, float(sys.argv[2]))
+    pal = palette(world_matrices(sk, T, R, S), model.skins[0])[0]
+    prim = next(p for p in model.primitives if p.skin is not None)
+    cpu = skin_positions(pal, prim.positions, prim.joints, prim.weights)
+
+    def compile_shader(kind, src):
+        sh = gl.glCreateShader(kind)
+        buf = ctypes.create_string_buffer(src.encode())
+        ptr = ctypes.cast(ctypes.pointer(ctypes.pointer(buf)), ctypes.POINTER(ctypes.POINTER(gl.GLchar)))
+        gl.glShaderSource(sh, 1, ptr, None)
+        gl.glCompileShader(sh)
+        return sh
+    prog = gl.glCreateProgram()
+    gl.glAttachShader(prog, compile_shader(gl.GL_VERTEX_SHADER, (SHADER_DIR / "skinned.vert").read_text()))
+    gl.glAttachShader(prog, compile_shader(gl.GL_FRAGMENT_SHADER,
+        "#version 330 core\\nout vec4 c; void main() { c = vec4(1.0); }"))
+    name = ctypes.create_string_buffer(b"v_world")
+    names = (ctypes.POINTER(gl.GLchar) * 1)(ctypes.cast(name, ctypes.POINTER(gl.GLchar)))
+    gl.glTransformFeedbackVaryings(prog, 1, names, gl.GL_INTERLEAVED_ATTRIBS)
+    gl.glLinkProgram(prog)
+    ok = gl.GLint()
+    gl.glGetProgramiv(prog, gl.GL_LINK_STATUS, ctypes.byref(ok))
+    assert ok.value, "link failed"
+    gl.glUseProgram(prog)
+    def loc(n): return gl.glGetUniformLocation(prog, n.encode())
+    eye = (gl.GLfloat * 16)(*np.eye(4).reshape(-1))
+    gl.glUniformMatrix4fv(loc("u_model"), 1, gl.GL_FALSE, eye)
+    gl.glUniformMatrix4fv(loc("u_view_proj"), 1, gl.GL_FALSE, eye)
+    gl.glUniformMatrix3fv(loc("u_normal_matrix"), 1, gl.GL_FALSE, (gl.GLfloat * 9)(*np.eye(3).reshape(-1)))
+    p = _Palette(); p.upload(pal); p.bind(1)
+    gl.glUniform1i(loc("u_palette"), 1)
+    n = len(prim.positions)
+    mesh = GpuMesh({"position": prim.positions, "normal": prim.normals,
+                    "joints": prim.joints.astype(np.uint32), "weights": prim.weights}, None, gl.GL_POINTS)
+    out = gl.GLuint(); gl.glGenBuffers(1, ctypes.byref(out))
+    gl.glBindBuffer(gl.GL_TRANSFORM_FEEDBACK_BUFFER, out)
+    gl.glBufferData(gl.GL_TRANSFORM_FEEDBACK_BUFFER, n * 12, None, gl.GL_STATIC_READ)
+    gl.glBindBufferBase(gl.GL_TRANSFORM_FEEDBACK_BUFFER, 0, out)
+    gl.glEnable(gl.GL_RASTERIZER_DISCARD)
+    gl.glBeginTransformFeedback(gl.GL_POINTS)
+    mesh.draw()
+    gl.glEndTransformFeedback()
+    gl.glDisable(gl.GL_RASTERIZER_DISCARD)
+    res = (ctypes.c_float * (n * 3))()
+    gl.glGetBufferSubData(gl.GL_TRANSFORM_FEEDBACK_BUFFER, 0, n * 12, res)
+    gpu = np.frombuffer(res, dtype=np.float32).reshape(n, 3)
+    print(float(np.abs(gpu - cpu).max()), float(np.ptp(cpu, axis=0).max()), n)
+""")
+
+
+def run(model: str, t: float) -> tuple[float, float, int]:
+    proc = subprocess.run([sys.executable, "-c", SCRIPT, model, str(t)], cwd=ROOT, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    err, size, n = proc.stdout.split()
+    return float(err), float(size), int(n)
+
+
+def test_gpu_skinning_matches_cpu_for_the_guy():
+    err, size, n = run(str(ROOT / "assets" / "lowpoly_guy.glb"), 0.37)
+    assert n > 100 and err < 1e-5 * size
+
+
+def test_gpu_skinning_matches_cpu_on_cesium_man(conformance):
+    err, size, n = run(str(conformance / "gltf" / "CesiumMan.glb"), 1.3)
+    assert n == 3273 and err < 1e-5 * size
+
