@@ -54,6 +54,11 @@ class App:
     def load(cls, path: str, overrides: list[str] = (), dt: float | None = None) -> App:
         """Parse and check the scene, load its plugins, build the world, run scene_loaded."""
         data, lines = scene_mod.parse(path, list(overrides))
+        return cls.from_data(path, data, lines, dt)
+
+    @classmethod
+    def from_data(cls, path: str, data: dict, lines, dt: float | None = None) -> App:
+        """Build from already parsed scene data (`engine view` makes its scene this way)."""
         if dt is not None:
             data.setdefault("settings", {})
             if not isinstance(data["settings"], dict):

@@ -46,14 +46,8 @@ def _positive_float(text: str) -> float:
     return v
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="engine", description="Character animation and physics engine.")
-    p.add_argument("--log-level", default="warning",
-                   choices=["debug", "info", "warning", "error"], help="logging detail")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
-    r = sub.add_parser("run", help="run a scene (window, --headless or --no-render)")
-    r.add_argument("scene", help="scene file (YAML)")
+def _run_options(r: argparse.ArgumentParser) -> None:
+    """The options `run` and `view` share."""
     mode = r.add_mutually_exclusive_group()
     mode.add_argument("--headless", action="store_true", help="render offscreen through EGL")
     mode.add_argument("--no-render", action="store_true", help="simulate only, no OpenGL")
@@ -69,11 +63,27 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a scene value by dotted path (YAML value)")
     r.add_argument("--size", type=_size, metavar="WxH", help="window size in pixels")
 
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="engine", description="Character animation and physics engine.")
+    p.add_argument("--log-level", default="warning",
+                   choices=["debug", "info", "warning", "error"], help="logging detail")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    r = sub.add_parser("run", help="run a scene (window, --headless or --no-render)")
+    r.add_argument("scene", help="scene file (YAML)")
+    _run_options(r)
+
     v = sub.add_parser("validate", help="check a scene; exit 0 or print the error, exit 2")
     v.add_argument("scene")
     v.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
     sub.add_parser("plugins", help="list the installed plugins and the hooks each implements")
+
+    vw = sub.add_parser("view", help="look at a glTF or .x model with the hw1 controls")
+    vw.add_argument("model", help=".gltf, .glb or .x file")
+    vw.add_argument("--clip", help="clip name or index to play (default: the first)")
+    _run_options(vw)
 
     i = sub.add_parser("inspect", help="a model's joint tree, clips and meshes")
     i.add_argument("model", help=".gltf, .glb or .x file")
@@ -84,6 +94,10 @@ def build_parser() -> argparse.ArgumentParser:
     po.add_argument("--times", default="0", help="clip-local times, comma separated (default 0)")
     po.add_argument("--loop", action="store_true", help="wrap times into the clip instead of clamping")
     po.add_argument("--json", metavar="OUT", help="write JSON here (default: standard output)")
+
+    c = sub.add_parser("convert", help="convert a model (.x, .gltf, .glb) to glTF binary (.glb)")
+    c.add_argument("input", help=".x, .gltf or .glb file")
+    c.add_argument("output", help=".glb file to write")
     return p
 
 
@@ -96,7 +110,8 @@ def main(argv: list[str] | None = None) -> int:
         return _dispatch(args)
     except EngineError as exc:
         if exc.file is None:
-            exc.file = getattr(args, "scene", None) or getattr(args, "model", None) or "engine"
+            exc.file = (getattr(args, "scene", None) or getattr(args, "model", None)
+                        or getattr(args, "input", None) or "engine")
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except PluginError as exc:
@@ -119,15 +134,38 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _dispatch(args) -> int:
-    if args.command == "run":
+    if args.command in ("run", "view"):
         from engine.app import App
         from engine.runner import RunOptions, run
 
-        app = App.load(args.scene, args.set, dt=args.dt)
+        if args.command == "run":
+            app = App.load(args.scene, args.set, dt=args.dt)
+        else:
+            from engine import scene as scene_mod
+            from engine.assets import load_model
+            from engine.commands.view import view_lines, view_scene
+
+            load_model(args.model)  # a bad model fails here, with its own message
+            data, lines = view_scene(args.model, args.clip), view_lines(args.model)
+            for item in args.set:
+                scene_mod.apply_override(data, lines, item)
+            app = App.from_data(args.model, data, lines, dt=args.dt)
         run(app, RunOptions(headless=args.headless, no_render=args.no_render,
                             frames=args.frames, seconds=args.seconds, replay=args.replay,
                             record=args.record, dump_state=args.dump_state,
                             screenshot=args.screenshot, size=args.size))
+        return 0
+    if args.command == "convert":
+        from engine.assets import load_model
+        from engine.assets.gltf_write import to_glb
+        from engine.output import write_atomic
+
+        if not args.output.lower().endswith(".glb"):
+            raise EngineError("convert writes glTF binary: give an output ending in .glb", args.output)
+        model = load_model(args.input)
+        write_atomic(args.output, to_glb(model, generator=f"engine convert {args.input}"))
+        print(f"wrote {args.output}: {len(model.skeleton)} nodes, {len(model.primitives)} meshes, "
+              f"{len(model.clips)} clips")
         return 0
     if args.command == "validate":
         from engine.app import App
