@@ -6,8 +6,8 @@ keys (types 3 and 4) and rotation / scale / position keys (0 / 1 / 2).
 Conversion to the engine's right-handed frame mirrors Z: points (x, y, -z), matrices
 S M S with S = diag(1, 1, -1), triangle winding reversed. Files store matrices for row
 vectors (translation in the last row), which read column-major as they are. Rotation keys
-are (w, x, y, z) for row vectors, i.e. the conjugate of the usual rotation; mirrored they
-become (x, y, -z, w). Time is in ticks of `AnimTicksPerSecond` (4800 when absent, the
+are D3DX quaternions written (w, x, y, z); D3DXMatrixRotationQuaternion of one is, read for
+column vectors, the usual matrix of (x, y, z, w), so mirrored they become (-x, -y, z, w). Time is in ticks of `AnimTicksPerSecond` (4800 when absent, the
 DirectX default). Vertices with more than 4 influences keep their 4 largest; vertices a
 skinned mesh leaves unweighted, and weights naming a frame that does not exist, follow
 the mesh's own frame (with a warning).
@@ -181,7 +181,10 @@ def load_x(path: str | Path) -> Model:
         raise EngineError(f"only the text .x format is supported (this file is '{fmt}')", file, 1)
     text = raw[16:].decode("latin-1")
     objects = _Parser(text, file).objects()
-    return _Builder(file, objects).model()
+    try:  # the checks name most problems; values of the wrong kind land here
+        return _Builder(file, objects).model()
+    except (TypeError, ValueError, IndexError, KeyError, OverflowError, np.linalg.LinAlgError) as exc:
+        raise EngineError(f"malformed .x data: {type(exc).__name__}: {exc}", file) from None
 
 
 class _Builder:
@@ -442,7 +445,7 @@ class _Builder:
         times_a, vals = times_a[keep], vals[keep]
         if ktype == 0:
             w, x, y, z = vals.T
-            q = quat.normalize(np.stack([x, y, -z, w], axis=1))
+            q = quat.normalize(np.stack([-x, -y, z, w], axis=1))
             return [Channel(node, "rotation", "LINEAR", times_a, q)]
         if ktype == 1:
             return [Channel(node, "scale", "LINEAR", times_a, vals)]

@@ -216,18 +216,35 @@ class _Reader:
         return a
 
 
+MALFORMED = (TypeError, ValueError, KeyError, IndexError, AttributeError, OverflowError, struct.error)
+
+
 def load_gltf(path: str | Path) -> Model:
     """Read a glTF 2.0 file (the default scene's node trees) into a Model."""
     r = _Reader(Path(path))
     doc = r.doc
-    nodes = doc.get("nodes", [])
-    if not isinstance(nodes, list):
-        raise r.error("'nodes' should be a list")
-    skeleton, order = _skeleton(r, nodes)
-    skins = [_skin(r, i, s, order) for i, s in enumerate(doc.get("skins", []))]
-    prims = _primitives(r, nodes, order, skins)
-    clips = [_clip(r, i, a, order) for i, a in enumerate(doc.get("animations", []))]
+    stage = "nodes"
+    try:  # the checks below name most problems; a value of the wrong JSON type lands here
+        nodes = doc.get("nodes", [])
+        if not isinstance(nodes, list):
+            raise r.error("'nodes' should be a list")
+        skeleton, order = _skeleton(r, nodes)
+        stage = "skins"
+        skins = [_skin(r, i, s, order) for i, s in enumerate(_list(r, doc, "skins"))]
+        stage = "meshes"
+        prims = _primitives(r, nodes, order, skins)
+        stage = "animations"
+        clips = [_clip(r, i, a, order) for i, a in enumerate(_list(r, doc, "animations"))]
+    except MALFORMED as exc:
+        raise r.error(f"malformed {stage}: {type(exc).__name__}: {exc}") from None
     return Model(str(path), skeleton, skins, prims, clips)
+
+
+def _list(r: _Reader, doc: dict, key: str) -> list:
+    value = doc.get(key, [])
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+        raise r.error(f"'{key}' should be a list of objects")
+    return value
 
 
 def _trs(r: _Reader, n: dict, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

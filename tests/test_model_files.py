@@ -1,0 +1,269 @@
+"""Model files: the DirectX .x reader (handedness, skins, clips), `engine convert`, and
+bad files, each a one-line error; a fuzzer finds only the engine's own error type."""
+
+from __future__ import annotations
+
+import json
+import struct
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from engine.assets import load_model
+from engine.assets.gltf_write import to_glb
+from engine.commands.pose import pose_report
+from engine.errors import EngineError
+
+from helpers import ROOT, assert_one_line_error, engine
+
+GUY = ROOT / "assets" / "lowpoly_guy.glb"
+
+# A tiny skinned .x: a two-bone strip, matrix keys (the seed's exporter) and rotation keys.
+SMALL_X = """xof 0303txt 0032
+AnimTicksPerSecond { 10; }
+Material Red { 1.0;0.0;0.0;1.0;; 10.0; 0.0;0.0;0.0;; 0.0;0.0;0.0;; }
+Frame Root {
+ FrameTransformMatrix { 1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1;; }
+ Frame Bone {
+  FrameTransformMatrix { 1,0,0,0, 0,1,0,0, 0,0,1,0, 0,1,0,1;; }
+ }
+ Mesh Strip {
+  6;
+  -0.1;0.0;0.0;, 0.1;0.0;0.0;, -0.1;1.0;0.0;, 0.1;1.0;0.0;, -0.1;2.0;0.5;, 0.1;2.0;0.5;;
+  4;
+  3;0,2,1;, 3;1,2,3;, 3;2,4,3;, 3;3,4,5;;
+  MeshMaterialList { 1; 1; 0;; { Red } }
+  SkinWeights { "Root"; 4; 0,1,2,3; 1.0,1.0,0.5,0.5; 1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1;; }
+  SkinWeights { "Bone"; 4; 2,3,4,5; 0.5,0.5,1.0,1.0; 1,0,0,0, 0,1,0,0, 0,0,1,0, 0,-1,0,1;; }
+ }
+}
+AnimationSet Bend {
+ Animation { { Bone }
+  AnimationKey { 0; 2; 0;4;1.0,0.0,0.0,0.0;;, 10;4;0.7071068,0.7071068,0.0,0.0;;; }
+ }
+ Animation { { Root }
+  AnimationKey { 4; 2; 0;16;1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1;;, 10;16;1,0,0,0,0,1,0,0,0,0,1,0,2,0,3,1;;; }
+ }
+}
+"""
+
+
+def write(tmp_path, name, data):
+    p = tmp_path / name
+    p.write_bytes(data if isinstance(data, bytes) else data.encode())
+    return p
+
+
+def test_small_x_converts_handedness(tmp_path):
+    model = load_model(write(tmp_path, "s.x", SMALL_X))
+    prim = model.primitives[0]
+    assert prim.color == (1.0, 0.0, 0.0, 1.0)
+    # positions mirrored in z
+    assert np.allclose(sorted(prim.positions[:, 2]), sorted([0, 0, 0, 0, -0.5, -0.5]))
+    tri = prim.indices.reshape(-1, 3)
+    p = prim.positions
+    face = np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]])
+    # the file's faces wind clockwise seen from -z (D3D's front); mirrored, they face +z... and
+    # the generated normals agree with the reversed winding everywhere
+    assert np.all(np.einsum("ij,ij->i", face, prim.normals[tri[:, 0]]) > 0)
+    clip = model.clip("Bend")
+    assert clip.duration == pytest.approx(1.0)  # 10 ticks at 10 per second
+    rep = pose_report(model, "Bend", [0.0, 1.0])
+    top0 = np.array(rep["frames"][0]["meshes"][0]["positions"])
+    top1 = np.array(rep["frames"][1]["meshes"][0]["positions"])
+    # at t = 1 the root is moved by (2, 0, 3) in the file's frame = (2, 0, -3) here
+    root = np.array(rep["frames"][1]["joints"]["Root"]).reshape(4, 4).T
+    assert np.allclose(root[:3, 3], [2, 0, -3])
+    # the bone turned 90 degrees about x (file), so the tip moved; the base stayed on the root
+    assert np.allclose(top1[0] - top0[0], [2, 0, -3])
+    assert not np.allclose(top1[4] - top0[4], [2, 0, -3])
+
+
+def test_x_rotation_key_matches_matrix_key(tmp_path):
+    """A rotation key and the matrix key of the same rotation give the same pose."""
+    rot = SMALL_X.replace("AnimationKey { 0; 2; 0;4;1.0,0.0,0.0,0.0;;, 10;4;0.7071068,0.7071068,0.0,0.0;;; }",
+                          "AnimationKey { 0; 2; 0;4;1.0,0.0,0.0,0.0;;, 10;4;0.8660254,0.0,0.5,0.0;;; }")
+    c, s = np.cos(np.pi / 3), np.sin(np.pi / 3)
+    # row-vector D3D matrix of a 60-degree turn about +y (D3DXMatrixRotationY)
+    m = [c, 0, -s, 0, 0, 1, 0, 0, s, 0, c, 0, 0, 1, 0, 1]
+    mat = SMALL_X.replace("AnimationKey { 0; 2; 0;4;1.0,0.0,0.0,0.0;;, 10;4;0.7071068,0.7071068,0.0,0.0;;; }",
+                          "AnimationKey { 4; 2; 0;16;1,0,0,0,0,1,0,0,0,0,1,0,0,1,0,1;;, 10;16;"
+                          + ",".join(f"{x:.9f}" for x in m) + ";;; }")
+    a = pose_report(load_model(write(tmp_path, "a.x", rot)), "Bend", [1.0])
+    b = pose_report(load_model(write(tmp_path, "b.x", mat)), "Bend", [1.0])
+    pa = np.array(a["frames"][0]["meshes"][0]["positions"])
+    pb = np.array(b["frames"][0]["meshes"][0]["positions"])
+    assert np.abs(pa - pb).max() < 1e-6
+
+
+def test_conformance_x_files_load(conformance):
+    x = conformance / "x"
+    bcn = load_model(x / "BCN_Epileptic.X")
+    assert len(bcn.primitives) == 3 and len(bcn.skeleton) == 57 and bcn.clips[0].name == "Epileptisch"
+    wuson = load_model(x / "Testwuson.X")
+    assert [c.name for c in wuson.clips] == ["Wuson_Run", "Wuson_Walk", "Wuson_Bind"]
+    cube = load_model(x / "test_cube_text.x")
+    assert np.abs(cube.primitives[0].positions).max() == pytest.approx(1.0, abs=1e-5)
+    anim = load_model(x / "anim_test.x")
+    assert anim.clips[0].extras["ticks_per_second"] == 24.0
+
+
+@pytest.mark.parametrize("name", ["Testwuson.X", "BCN_Epileptic.X"])
+def test_convert_x_to_glb_keeps_the_pose(conformance, tmp_path, name):
+    src = conformance / "x" / name
+    out = tmp_path / "out.glb"
+    proc = engine("convert", str(src), str(out))
+    assert proc.returncode == 0, proc.stderr
+    a, b = load_model(src), load_model(out)
+    times = [0.0, 0.3, 0.77]
+    ra, rb = pose_report(a, "0", times), pose_report(b, "0", times)
+    for fa, fb in zip(ra["frames"], rb["frames"], strict=True):
+        for ma, mb in zip(fa["meshes"], fb["meshes"], strict=True):
+            pa, pb = np.array(ma["positions"]), np.array(mb["positions"])
+            assert np.abs(pa - pb).max() <= 1e-5 * np.ptp(pa, axis=0).max()
+
+
+def test_convert_round_trips_the_guy(tmp_path):
+    out = tmp_path / "guy.glb"
+    assert engine("convert", str(GUY), str(out)).returncode == 0
+    a, b = load_model(GUY), load_model(out)
+    ra, rb = pose_report(a, "walk", [0.4]), pose_report(b, "walk", [0.4])
+    assert ra["frames"][0]["joints"] == rb["frames"][0]["joints"]
+
+
+def glb_parts(data: bytes) -> tuple[dict, bytes]:
+    n = struct.unpack_from("<I", data, 12)[0]
+    return json.loads(data[20:20 + n]), data[28 + n:]
+
+
+def make_glb(doc: dict, blob: bytes) -> bytes:
+    text = json.dumps(doc).encode()
+    text += b" " * (-len(text) % 4)
+    blob += b"\0" * (-len(blob) % 4)
+    return (struct.pack("<4sII", b"glTF", 2, 28 + len(text) + len(blob)) + struct.pack("<II", len(text), 0x4E4F534A)
+            + text + struct.pack("<II", len(blob), 0x004E4942) + blob)
+
+
+def mutated_guy(tmp_path, mutate) -> str:
+    doc, blob = glb_parts(GUY.read_bytes())
+    blob = mutate(doc, blob) or blob
+    return str(write(tmp_path, "m.glb", make_glb(doc, blob)))
+
+
+def _short_buffer(doc, blob):
+    return blob[:100]
+
+
+def _accessor_range(doc, blob):
+    doc["accessors"][3]["count"] = 10**6
+
+
+def _bad_joint(doc, blob):
+    skin_joints = len(doc["skins"][0]["joints"])
+    acc = doc["accessors"][doc["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"]]
+    view = doc["bufferViews"][acc["bufferView"]]
+    b = bytearray(blob)
+    struct.pack_into("<H", b, view["byteOffset"], skin_joints + 5)
+    return bytes(b)
+
+
+def _zero_weights(doc, blob):
+    acc = doc["accessors"][doc["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"]]
+    view = doc["bufferViews"][acc["bufferView"]]
+    b = bytearray(blob)
+    struct.pack_into("<4f", b, view["byteOffset"], 0, 0, 0, 0)
+    return bytes(b)
+
+
+def _nan_keys(doc, blob):
+    out = doc["animations"][0]["samplers"][0]["output"]
+    view = doc["bufferViews"][doc["accessors"][out]["bufferView"]]
+    b = bytearray(blob)
+    struct.pack_into("<f", b, view["byteOffset"], float("nan"))
+    return bytes(b)
+
+
+@pytest.mark.parametrize("mutate, needles", [
+    (_short_buffer, ["buffer 0: has 100 bytes"]),
+    (_accessor_range, ["accessor 3: reads past the end of bufferView"]),
+    (_bad_joint, ["joint index is beyond the skin's 22 joints"]),
+    (_zero_weights, ["weights of vertex 0 sum to zero"]),
+    (_nan_keys, ["NaN or infinite"]),
+])
+def test_bad_glb_files(tmp_path, mutate, needles):
+    path = mutated_guy(tmp_path, mutate)
+    out = tmp_path / "p.json"
+    proc = engine("pose", path, "--clip", "walk", "--json", str(out))
+    assert_one_line_error(proc, "m.glb: ", *needles)
+    assert not out.exists()
+
+
+def test_bad_json_missing_buffer_unknown_clip_truncated_x(tmp_path):
+    assert_one_line_error(engine("inspect", str(write(tmp_path, "a.gltf", '{"asset": {"version": "2.0"'))),
+                          "a.gltf:1:", "malformed glTF JSON")
+    doc = {"asset": {"version": "2.0"}, "buffers": [{"uri": "missing.bin", "byteLength": 12}],
+           "bufferViews": [{"buffer": 0, "byteLength": 12}],
+           "accessors": [{"bufferView": 0, "componentType": 5126, "count": 1, "type": "VEC3"}],
+           "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}], "nodes": [{"mesh": 0}]}
+    assert_one_line_error(engine("inspect", str(write(tmp_path, "b.gltf", json.dumps(doc)))),
+                          "b.gltf: ", "cannot read 'missing.bin'")
+    assert_one_line_error(engine("pose", str(GUY), "--clip", "dance"), "no clip 'dance'", "0: idle, 1: walk")
+    truncated = SMALL_X[: SMALL_X.index("SkinWeights { \"Bone\"") + 30]
+    assert_one_line_error(engine("inspect", str(write(tmp_path, "t.x", truncated))), "t.x:", "truncated")
+    assert_one_line_error(engine("inspect", str(write(tmp_path, "bin.x", b"xof 0303bin 0032\x00\x01"))),
+                          "only the text .x format")
+    assert_one_line_error(engine("inspect", str(tmp_path / "nope.glb")), "nope.glb: model not found")
+    assert_one_line_error(engine("convert", str(GUY), str(tmp_path / "x.obj")), "ending in .glb")
+
+
+def _json_mutations():
+    leaf = st.one_of(st.none(), st.booleans(), st.integers(-3, 10**7), st.floats(allow_nan=True),
+                     st.text(max_size=5), st.lists(st.integers(-2, 40), max_size=4))
+    return st.lists(st.tuples(st.integers(0, 10**6), leaf), min_size=1, max_size=4)
+
+
+def _paths(node, prefix=()):
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield prefix + (k,)
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield prefix + (i,)
+            yield from _paths(v, prefix + (i,))
+
+
+@settings(max_examples=1500, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(_json_mutations())
+def test_fuzzed_gltf_raises_only_engine_errors(tmp_path, edits):
+    doc, blob = glb_parts(GUY.read_bytes())
+    for pick, value in edits:
+        paths = list(_paths(doc))  # again after each edit: an edit may replace a subtree
+        path = paths[pick % len(paths)]
+        node = doc
+        for p in path[:-1]:
+            node = node[p]
+        node[path[-1]] = value
+    p = write(tmp_path, "f.glb", make_glb(doc, blob))
+    try:
+        model = load_model(p)
+        if model.clips:
+            pose_report(model, "0", [0.3])
+    except EngineError:
+        pass
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.integers(0, len(SMALL_X) - 1), st.integers(0, 40), st.sampled_from(["", "}", "{", ";", "-", "x", "9e9",
+                                                                              "nan", '"', ",", "99"]))
+def test_fuzzed_x_raises_only_engine_errors(tmp_path, at, cut, insert):
+    text = SMALL_X[:at] + insert + SMALL_X[at + cut:]
+    p = write(tmp_path, "f.x", text)
+    try:
+        model = load_model(p)
+        if model.clips:
+            pose_report(model, "0", [0.5])
+    except EngineError:
+        pass
