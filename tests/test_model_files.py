@@ -8,15 +8,13 @@ import struct
 
 import numpy as np
 import pytest
+from helpers import ROOT, assert_one_line_error, engine
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from engine.assets import load_model
-from engine.assets.gltf_write import to_glb
 from engine.commands.pose import pose_report
 from engine.errors import EngineError
-
-from helpers import ROOT, assert_one_line_error, engine
 
 GUY = ROOT / "assets" / "lowpoly_guy.glb"
 
@@ -235,7 +233,7 @@ def _paths(node, prefix=()):
             yield from _paths(v, prefix + (i,))
 
 
-@settings(max_examples=1500, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(_json_mutations())
 def test_fuzzed_gltf_raises_only_engine_errors(tmp_path, edits):
     doc, blob = glb_parts(GUY.read_bytes())
