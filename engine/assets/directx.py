@@ -7,10 +7,11 @@ Conversion to the engine's right-handed frame mirrors Z: points (x, y, -z), matr
 S M S with S = diag(1, 1, -1), triangle winding reversed. Files store matrices for row
 vectors (translation in the last row), which read column-major as they are. Rotation keys
 are D3DX quaternions written (w, x, y, z); D3DXMatrixRotationQuaternion of one is, read for
-column vectors, the usual matrix of (x, y, z, w), so mirrored they become (-x, -y, z, w). Time is in ticks of `AnimTicksPerSecond` (4800 when absent, the
-DirectX default). Vertices with more than 4 influences keep their 4 largest; vertices a
-skinned mesh leaves unweighted, and weights naming a frame that does not exist, follow
-the mesh's own frame (with a warning).
+column vectors, the usual matrix of (x, y, z, w), so mirrored they become (-x, -y, z, w).
+Time is in ticks of `AnimTicksPerSecond` (4800 when absent, the DirectX default).
+Vertices with more than 4 influences keep their 4 largest; vertices a skinned mesh leaves
+unweighted, and weights naming a frame that does not exist, follow the mesh's own frame
+(with a warning).
 """
 
 from __future__ import annotations
