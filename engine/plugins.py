@@ -59,7 +59,7 @@ class Hooks:
     @hookspec
     def edit_pose(self, app, entity, character):
         """Change a character's sampled local pose before its world matrices are built
-        (`character.pose` is (T, R, S), each (1, joints, ...); edit in place). IK lives here."""
+        (`character.pose` is (T, R, S): (joints, 3 / 4 / 3) arrays; edit in place). IK lives here."""
 
     @hookspec
     def draw(self, app, renderer):

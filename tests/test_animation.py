@@ -70,11 +70,13 @@ def test_linear_step_and_clamping():
     sk = chain()
     clip = one_channel_clip("translation", "LINEAR", [1.0, 2.0], [[0, 0, 0], [2, 4, 6]])
     T, _, _ = sample(clip, sk, [0.0, 1.25, 2.0, 5.0])
-    assert np.allclose(T[:, 1], [[0, 0, 0], [0.5, 1, 1.5], [2, 4, 6], [2, 4, 6]])
-    assert np.allclose(T[:, 0], [0, 1, 0])  # other joints keep the rest pose
+    assert np.allclose(T[1], [[0, 0, 0], [0.5, 1, 1.5], [2, 4, 6], [2, 4, 6]])
+    assert np.allclose(T[0], [0, 1, 0])  # other joints keep the rest pose
     step = one_channel_clip("scale", "STEP", [0.0, 1.0, 2.0], [[1, 1, 1], [2, 2, 2], [3, 3, 3]])
     _, _, S = sample(step, sk, [0.0, 0.99, 1.0, 1.5, 2.0, 3.0])
-    assert np.allclose(S[:, 1, 0], [1, 1, 2, 2, 3, 3])
+    assert np.allclose(S[1, :, 0], [1, 1, 2, 2, 3, 3])
+    T1, _, _ = sample(clip, sk, 1.25)  # a scalar time: no batch axis
+    assert T1.shape == (3, 3) and np.allclose(T1[1], [0.5, 1, 1.5])
 
 
 def test_cubicspline_hermite():
@@ -87,13 +89,13 @@ def test_cubicspline_hermite():
         h = (2 * u**3 - 3 * u**2 + 1) * 0 + (u**3 - 2 * u**2 + u) * dt * 1 + (-2 * u**3 + 3 * u**2) * 1 \
             + (u**3 - u**2) * dt * 3
         T, _, _ = sample(clip, sk, t)
-        assert T[0, 1, 0] == pytest.approx(h)
+        assert T[1, 0] == pytest.approx(h)
     qa, qb = quat.from_axis_angle([0, 1, 0], 0.0), quat.from_axis_angle([0, 1, 0], 1.0)
     z = np.zeros(4)
     rot = one_channel_clip("rotation", "CUBICSPLINE", [0.0, 1.0], [[z, qa, z], [z, qb, z]])
     _, R, _ = sample(rot, sk, [0.0, 0.3, 1.0])
-    assert np.allclose(np.linalg.norm(R[:, 1], axis=1), 1)
-    assert np.allclose(R[0, 1], qa) and np.allclose(R[2, 1], qb)
+    assert np.allclose(np.linalg.norm(R[1], axis=1), 1)
+    assert np.allclose(R[1, 0], qa) and np.allclose(R[1, 2], qb)
 
 
 def test_rotation_keys_are_exact_at_key_times():
@@ -102,7 +104,13 @@ def test_rotation_keys_are_exact_at_key_times():
     keys = rand_quat(rng, 5)
     clip = one_channel_clip("rotation", "LINEAR", [0, 1, 2, 3, 4], keys)
     _, R, _ = sample(clip, sk, [0, 1, 2, 3, 4])
-    assert np.allclose(R[:, 1], keys, atol=1e-15)
+    # each key exactly, up to the sign that puts it on its neighbour's hemisphere (same rotation)
+    sign = np.sign(np.sum(R[1] * keys, axis=1, keepdims=True))
+    assert np.abs(R[1] - sign * keys).max() < 1e-15
+    # and between keys, the slerp of the stored keys
+    _, Rm, _ = sample(clip, sk, 1.3)
+    assert np.allclose(Rm[1], quat.slerp(keys[1], keys[2], 0.3)) or np.allclose(
+        Rm[1], -quat.slerp(keys[1], keys[2], 0.3))
 
 
 @settings(max_examples=40, deadline=None)
@@ -113,9 +121,9 @@ def test_qv_world_equals_matrix_product(seed, scale):
     sk = Skeleton(names=[""] * n, keys=[str(i) for i in range(n)], parents=np.array([-1, 0, 1, 1, 3, 0]),
                   rest_t=rng.normal(size=(n, 3)), rest_r=rand_quat(rng, n), rest_s=np.full((n, 3), scale),
                   file_index=np.arange(n))
-    T, R, S = sk.rest_t[None], sk.rest_r[None], sk.rest_s[None]
-    got = world_matrices(sk, T, R, S)[0]
-    local = local_matrices(T, R, S)[0]
+    T, R, S = sk.rest_t, sk.rest_r, sk.rest_s
+    got = world_matrices(sk, T, R, S)
+    local = local_matrices(T, R, S)
     for i in range(n):
         m, j = np.eye(4), i
         while j >= 0:
@@ -124,12 +132,20 @@ def test_qv_world_equals_matrix_product(seed, scale):
         assert np.allclose(got[i], m)
     # non-uniform scale takes the matrix path and is still the plain product
     S2 = S.copy()
-    S2[0, 2] = [1.0, 2.0, 0.5]
-    got2 = world_matrices(sk, T, R, S2)[0]
-    local2 = local_matrices(T, R, S2)[0]
+    S2[1] = [1.0, 2.0, 0.5]
+    got2 = world_matrices(sk, T, R, S2)
+    local2 = local_matrices(T, R, S2)
     assert np.allclose(got2[4], local2[0] @ local2[1] @ local2[3] @ local2[4])
-    wt, wq, ws = world_qvs(sk, T, R, S)
-    assert np.allclose(wt[0], got[:, :3, 3])
+    wt, wq, ws = world_qvs(sk, T, R, S)  # the seed's QV composition agrees
+    assert np.allclose(wt, got[:, :3, 3])
+    assert np.allclose(quat.to_matrix(wq) * ws[..., None], got[:, :3, :3])
+    # a batch of 40 (the component-major path) equals 40 single evaluations
+    Tb = T[:, None] + rng.normal(size=(n, 40, 3))
+    Rb = quat.normalize(R[:, None] + 0.3 * rng.normal(size=(n, 40, 4)))
+    Sb = np.repeat(S[:, None], 40, axis=1)
+    batch = world_matrices(sk, Tb, Rb, Sb)
+    for b in (0, 17, 39):
+        assert np.allclose(batch[:, b], world_matrices(sk, Tb[:, b], Rb[:, b], Sb[:, b]))
 
 
 def test_skinning_matches_a_per_vertex_loop():
@@ -154,7 +170,7 @@ def test_blend_and_crossfade():
     b = one_channel_clip("rotation", "LINEAR", [0, 1], [quat.from_axis_angle([0, 0, 1], 1.0)] * 2)
     pa, pb = sample(a, sk, 0.5), sample(b, sk, 0.5)
     mid = blend(pa, pb, 0.5)
-    assert np.allclose(mid[1][0, 1], quat.from_axis_angle([0, 0, 1], 0.5))
+    assert np.allclose(mid[1][1], quat.from_axis_angle([0, 0, 1], 0.5))
     play = Playback(clip=0)
     switch(play, 1, fade=0.5)
     clips = [a, b]
@@ -163,7 +179,7 @@ def test_blend_and_crossfade():
         advance(play, 1 / 60, clips)
     w = fade_weight(play)
     assert 0 < w < 1
-    angle = 2 * np.arctan2(evaluate(play, clips, sk)[1][0, 1, 2], evaluate(play, clips, sk)[1][0, 1, 3])
+    angle = 2 * np.arctan2(evaluate(play, clips, sk)[1][1, 2], evaluate(play, clips, sk)[1][1, 3])
     assert angle == pytest.approx(w, abs=1e-9)
     for _ in range(30):
         advance(play, 1 / 60, clips)

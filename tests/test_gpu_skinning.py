@@ -31,7 +31,7 @@ SCRIPT = textwrap.dedent("""
     model = load_model(sys.argv[1])
     sk = model.skeleton
     T, R, S = sample(compile_clip(model.clips[0]), sk, float(sys.argv[2]))
-    pal = palette(world_matrices(sk, T, R, S), model.skins[0])[0]
+    pal = palette(world_matrices(sk, T, R, S), model.skins[0])
     prim = next(p for p in model.primitives if p.skin is not None)
     cpu = skin_positions(pal, prim.positions, prim.joints, prim.weights)
 

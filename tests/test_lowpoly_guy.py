@@ -40,7 +40,7 @@ def test_skeleton_matches_design(guy):
     for name, parent in HIERARCHY.items():
         p = sk.parents[sk.index(name)]
         assert (sk.names[p] if p >= 0 else None) == parent, name
-    world = world_matrices(sk, *rest_pose(sk, 1))[0]
+    world = world_matrices(sk, *rest_pose(sk))
     hand = world[sk.index("Bone09"), :3, 3]
     assert np.allclose(hand, [-0.31, 0.93, 0.03])  # the right side is at -X
     assert np.allclose(world[sk.index("Bone13"), :3, 3], [0.31, 0.93, 0.03])
@@ -48,7 +48,7 @@ def test_skeleton_matches_design(guy):
 
 def test_rest_palette_is_identity(guy):
     sk = guy.skeleton
-    pal = palette(world_matrices(sk, *rest_pose(sk, 1)), guy.skins[0])[0]
+    pal = palette(world_matrices(sk, *rest_pose(sk)), guy.skins[0])
     assert pal.shape == (22, 4, 4)
     assert np.abs(pal - np.eye(4)).max() < 1e-6
 
@@ -78,7 +78,7 @@ def test_walk_planted_foot_moves_back_at_walk_speed(guy):
     t = np.linspace(0, walk.duration, 601)
     world = world_matrices(sk, *sample(compile_clip(walk), sk, t))
     for foot in ("Bone16", "Bone20"):
-        p = world[:, sk.index(foot), :3, 3]
+        p = world[sk.index(foot), :, :3, 3]
         low = p[:, 1] < p[:, 1].min() + 0.005
         v = np.gradient(p[:, 2], t)
         planted = low & np.roll(low, 1) & np.roll(low, -1)

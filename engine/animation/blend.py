@@ -9,13 +9,11 @@ from engine.math import quat
 
 
 def blend(a, b, weight):
-    """Pose a (weight 0) to pose b (weight 1); poses are (T, R, S) arrays; weight may be
-    a scalar or one per batch entry."""
+    """Pose a (weight 0) to pose b (weight 1); poses are joint-major (T, R, S) arrays;
+    weight is a scalar, or one per batch column ((B,) for (N, B, dim) poses)."""
     w = np.asarray(weight, dtype=np.float64)
-    wv = w.reshape(w.shape + (1,) * (a[0].ndim - w.ndim)) if w.ndim else w
+    wv = w[..., None]
     T = a[0] + (b[0] - a[0]) * wv
     S = a[2] + (b[2] - a[2]) * wv
-    wr = np.broadcast_to(w.reshape(w.shape + (1,) * (a[1].ndim - 1 - w.ndim)) if w.ndim else w,
-                         a[1].shape[:-1])
-    R = quat.slerp(a[1], b[1], wr)
+    R = quat.slerp(a[1], b[1], np.broadcast_to(w, a[1].shape[:-1]))
     return T, R, S

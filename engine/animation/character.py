@@ -35,7 +35,7 @@ class Character:
     asset: Any = field(default=None, init=False, repr=False)
     clips: list[CompiledClip] = field(default_factory=list, init=False, repr=False)
     playback: Playback = field(default_factory=Playback, init=False, repr=False)
-    pose: Any = field(default=None, init=False, repr=False)        # local (T, R, S), batch 1
+    pose: Any = field(default=None, init=False, repr=False)        # local (T, R, S), (N, dim) each
     world: np.ndarray | None = field(default=None, init=False, repr=False)  # (N, 4, 4) model space
     palettes: list[np.ndarray] = field(default_factory=list, init=False, repr=False)
 
@@ -86,7 +86,7 @@ def update_pose(ch: Character) -> None:
     """Sample the playback into the local pose (before any edits)."""
     sk = ch.asset.skeleton
     if ch.clip == "" or not ch.clips:
-        ch.pose = rest_pose(sk, 1)
+        ch.pose = rest_pose(sk)
     else:
         ch.pose = evaluate(ch.playback, ch.clips, sk)
 
@@ -94,6 +94,5 @@ def update_pose(ch: Character) -> None:
 def finish_pose(ch: Character) -> None:
     """Local pose -> world matrices (model space) -> one palette per skin."""
     T, R, S = ch.pose
-    world = world_matrices(ch.asset.skeleton, T, R, S)
-    ch.world = world[0]
-    ch.palettes = [palette(world, skin)[0] for skin in ch.asset.skins]
+    ch.world = world_matrices(ch.asset.skeleton, T, R, S)
+    ch.palettes = [palette(ch.world, skin) for skin in ch.asset.skins]

@@ -1,6 +1,7 @@
-"""Sampling job: a clip at times T (one per character) into local poses, starting from the
-rest pose. LINEAR lerps translation and scale and slerps rotation; STEP holds; CUBICSPLINE
-is glTF's Hermite form (rotations renormalised). Times outside the keys clamp to the ends.
+"""Sampling job: a clip at a time (or one time per character) into local poses, starting
+from the rest pose. Pose arrays are joint-major: (N, dim), or (N, B, dim) for B characters.
+LINEAR lerps translation and scale and slerps rotation; STEP holds; CUBICSPLINE is glTF's
+Hermite form (rotations renormalised). Times outside the keys clamp to the ends.
 
 Channels sharing one key-time array are sampled together, so the cost is one search per
 group and a few array operations, whatever the joint count or number of characters.
@@ -8,7 +9,8 @@ group and a few array operations, whatever the joint count or number of characte
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from bisect import bisect_right
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -18,14 +20,22 @@ from engine.math import quat
 
 @dataclass
 class Track:
-    """Channels of one path and interpolation that share key times: values (K, C, dim),
-    or (K, 3, C, dim) for CUBICSPLINE."""
+    """Channels of one path and interpolation that share key times: values (C, K, dim),
+    or (C, K, 3, dim) for CUBICSPLINE. LINEAR rotations are stored with each key on the
+    hemisphere of the one before (q and -q are one rotation), with the angle between
+    neighbours and 1 / its sine precomputed, so slerp at run time is a few array products."""
 
     path: str
     interpolation: str
     times: np.ndarray
     nodes: np.ndarray
     values: np.ndarray
+    theta: np.ndarray | None = None      # (C, K-1, 1) for LINEAR rotation
+    inv_sin: np.ndarray | None = None    # (C, K-1, 1)
+    keys: list[float] = field(default_factory=list)  # times as Python floats, for one-time lookups
+
+    def __post_init__(self) -> None:
+        self.keys = self.times.tolist()
 
 
 @dataclass
@@ -43,55 +53,90 @@ def compile_clip(clip: Clip) -> CompiledClip:
         groups.setdefault(key, []).append(ch)
     tracks = []
     for (path, interp, _), chans in groups.items():
-        axis = 2 if interp == "CUBICSPLINE" else 1
-        values = np.stack([c.values for c in chans], axis=axis)
+        values = np.stack([c.values for c in chans]).astype(np.float64)
+        track = Track(path, interp, chans[0].times, np.array([c.node for c in chans]), values)
         if path == "rotation" and interp != "CUBICSPLINE":
-            values = quat.normalize(values)
-        tracks.append(Track(path, interp, chans[0].times, np.array([c.node for c in chans]), values))
+            track.values = values = quat.normalize(values)
+        if path == "rotation" and interp == "LINEAR" and values.shape[1] > 1:
+            for k in range(1, values.shape[1]):  # short path: each key on its predecessor's side
+                flip = np.sum(values[:, k] * values[:, k - 1], axis=-1) < 0
+                values[flip, k] *= -1.0
+            d = np.clip(np.sum(values[:, 1:] * values[:, :-1], axis=-1, keepdims=True), -1.0, 1.0)
+            # nearly equal keys: a tiny angle makes slerp's weights tend to lerp's, no branch
+            track.theta = np.maximum(np.arccos(d), 1e-7)
+            track.inv_sin = 1.0 / np.sin(track.theta)
+        tracks.append(track)
     return CompiledClip(clip.name, clip.duration, tracks)
 
 
-def rest_pose(skeleton: Skeleton, batch: int):
-    """(T, R, S) arrays of shape (batch, N, 3 / 4 / 3) holding the rest pose."""
-    return (np.broadcast_to(skeleton.rest_t, (batch, *skeleton.rest_t.shape)).copy(),
-            np.broadcast_to(skeleton.rest_r, (batch, *skeleton.rest_r.shape)).copy(),
-            np.broadcast_to(skeleton.rest_s, (batch, *skeleton.rest_s.shape)).copy())
+_SLOT = {"translation": 0, "rotation": 1, "scale": 2}
+
+
+def rest_pose(skeleton: Skeleton, batch: int | None = None):
+    """(T, R, S) holding the rest pose: (N, 3 / 4 / 3), or (N, batch, ...) for a batch."""
+    if batch is None:
+        return skeleton.rest_t.copy(), skeleton.rest_r.copy(), skeleton.rest_s.copy()
+    return tuple(np.repeat(a[:, None], batch, axis=1)
+                 for a in (skeleton.rest_t, skeleton.rest_r, skeleton.rest_s))
 
 
 def sample(clip: CompiledClip, skeleton: Skeleton, times, pose=None):
-    """Local pose (T, R, S) of `clip` at `times` (scalar or (B,)), clamped to the keys."""
-    t = np.atleast_1d(np.asarray(times, dtype=np.float64))
-    T, R, S = pose if pose is not None else rest_pose(skeleton, len(t))
-    out = {"translation": T, "rotation": R, "scale": S}
+    """Local pose (T, R, S) of `clip` at `times`, clamped to the keys: a scalar time gives
+    (N, dim) arrays, an array of B times (N, B, dim) (one column per character)."""
+    t = np.asarray(times, dtype=np.float64)
+    if pose is None:
+        pose = rest_pose(skeleton, None if t.ndim == 0 else len(t))
     for tr in clip.tracks:
-        out[tr.path][:, tr.nodes] = sample_track(tr, t)
-    return T, R, S
+        pose[_SLOT[tr.path]][tr.nodes] = sample_track(tr, t)
+    return pose
 
 
 def sample_track(tr: Track, t: np.ndarray) -> np.ndarray:
-    """(B, C, dim) values of one track at times t (B,)."""
+    """(C, *t.shape, dim) values of one track at times t."""
     keys = tr.times
-    if len(keys) == 1:
-        v = tr.values[0, 1] if tr.interpolation == "CUBICSPLINE" else tr.values[0]
-        return np.broadcast_to(v, (len(t), *v.shape)).copy()
-    tc = np.clip(t, keys[0], keys[-1])
-    i = np.clip(np.searchsorted(keys, tc, side="right") - 1, 0, len(keys) - 2)
-    t0, t1 = keys[i], keys[i + 1]
-    dt = t1 - t0
-    u = ((tc - t0) / dt)[:, None, None]
+    n = len(keys)
+    if t.ndim == 0 and n > 1 and tr.interpolation == "LINEAR":
+        return _sample_linear_scalar(tr, float(t))
+    if n == 1:
+        v = tr.values[:, 0, 1] if tr.interpolation == "CUBICSPLINE" else tr.values[:, 0]
+        return np.repeat(v[:, None], t.size, axis=1).reshape(v.shape[:1] + t.shape + v.shape[1:])
+    tc = np.minimum(np.maximum(t, keys[0]), keys[-1])
+    i = np.minimum(np.searchsorted(keys, tc, side="right") - 1, n - 2)
     if tr.interpolation == "STEP":
-        at_end = tc >= keys[-1]
-        return np.where(at_end[:, None, None], tr.values[-1], tr.values[i])
+        return tr.values[:, np.where(tc >= keys[-1], n - 1, i)]
+    t0 = keys[i]
+    dt = keys[i + 1] - t0
+    u = ((tc - t0) / dt)[..., None]
     if tr.interpolation == "LINEAR":
-        a, b = tr.values[i], tr.values[i + 1]
-        if tr.path == "rotation":
-            return quat.slerp(a, b, u[..., 0])
+        a, b = tr.values[:, i], tr.values[:, i + 1]
+        if tr.path == "rotation":  # slerp with the precomputed angle: exact at u = 0 and 1
+            theta, inv = tr.theta[:, i], tr.inv_sin[:, i]
+            return np.sin((1.0 - u) * theta) * inv * a + np.sin(u * theta) * inv * b
         return a + (b - a) * u
+    return _cubic(tr, i, u, dt)
+
+
+def _sample_linear_scalar(tr: Track, t: float) -> np.ndarray:
+    """One time (a single character): Python scalars for the search and weights."""
+    keys = tr.keys
+    n = len(keys)
+    tc = min(max(t, keys[0]), keys[-1])
+    i = min(bisect_right(keys, tc) - 1, n - 2)
+    t0 = keys[i]
+    u = (tc - t0) / (keys[i + 1] - t0)
+    a, b = tr.values[:, i], tr.values[:, i + 1]
+    if tr.path == "rotation":
+        theta, inv = tr.theta[:, i], tr.inv_sin[:, i]
+        return np.sin((1.0 - u) * theta) * inv * a + np.sin(u * theta) * inv * b
+    return a + (b - a) * u
+
+
+def _cubic(tr: Track, i, u, dt) -> np.ndarray:
     # CUBICSPLINE: p(u) = h00 v0 + h10 dt b0 + h01 v1 + h11 dt a1 (glTF appendix C)
-    v0, b0 = tr.values[i, 1], tr.values[i, 2]
-    v1, a1 = tr.values[i + 1, 1], tr.values[i + 1, 0]
+    v0, b0 = tr.values[:, i, 1], tr.values[:, i, 2]
+    v1, a1 = tr.values[:, i + 1, 1], tr.values[:, i + 1, 0]
     u2, u3 = u * u, u * u * u
-    d = dt[:, None, None]
+    d = dt[..., None]
     p = ((2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * d * b0 + (-2 * u3 + 3 * u2) * v1
          + (u3 - u2) * d * a1)
     if tr.path == "rotation":

@@ -3,20 +3,50 @@ weighted sum of its 4 joints' skin matrices applied to the bind position."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+
+
+@dataclass
+class SkinInput:
+    """A mesh's bind positions, joints and weights in the component-major layout the
+    skinning job reads (made once per mesh; each frame only the palette changes)."""
+
+    positions: np.ndarray   # (3, V)
+    joints: np.ndarray      # (4, V) intp
+    weights: np.ndarray     # (4, V)
+
+
+def prepare(positions: np.ndarray, joints: np.ndarray, weights: np.ndarray, dtype=np.float64) -> SkinInput:
+    return SkinInput(np.ascontiguousarray(positions.T, dtype=dtype), np.ascontiguousarray(joints.T, dtype=np.intp),
+                     np.ascontiguousarray(weights.T, dtype=dtype))
+
+
+def skin(palette: np.ndarray, mesh: SkinInput) -> np.ndarray:
+    """(V, 3) skinned positions: the 4 influences' 3x4 matrices are blended first
+    (M = sum_k w_k P[j_k]) and applied once, each step one numpy call over every vertex,
+    in the precision the mesh was prepared in (float32 is faster)."""
+    dtype = mesh.positions.dtype
+    p = np.ascontiguousarray(palette[:, :3, :].reshape(len(palette), 12).T, dtype=dtype)  # (12, J)
+    m = np.take(p, mesh.joints[0], axis=1)
+    m *= mesh.weights[0]
+    for k in range(1, 4):
+        g = np.take(p, mesh.joints[k], axis=1)
+        g *= mesh.weights[k]
+        m += g
+    pt = mesh.positions
+    out = m[0:12:4] * pt[0]
+    out += m[1:12:4] * pt[1]
+    out += m[2:12:4] * pt[2]
+    out += m[3:12:4]
+    return out.T
 
 
 def skin_positions(palette: np.ndarray, positions: np.ndarray, joints: np.ndarray,
                    weights: np.ndarray) -> np.ndarray:
     """(V, 3) skinned positions from a (J, 4, 4) palette, 4 joints and weights per vertex."""
-    rot = palette[:, :3, :3]
-    tra = palette[:, :3, 3]
-    out = np.zeros((len(positions), 3), dtype=np.result_type(palette, positions))
-    for k in range(4):
-        j = joints[:, k]
-        w = weights[:, k:k + 1]
-        out += w * (np.einsum("vij,vj->vi", rot[j], positions) + tra[j])
-    return out
+    return skin(palette, prepare(positions, joints, weights, np.result_type(palette, positions)))
 
 
 def skin_normals(palette: np.ndarray, normals: np.ndarray, joints: np.ndarray,

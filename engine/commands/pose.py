@@ -63,14 +63,14 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
     pals = [palette(world, skin) for skin in model.skins]
     frames = []
     for b, t in enumerate(local_times):
-        joints = {key: _gl(world[b, j]) for j, key in keys.items()}
+        joints = {key: _gl(world[j, b]) for j, key in keys.items()}
         meshes = []
         for prim in model.primitives:
             if prim.skin is None:
-                m = world[b, prim.node]
+                m = world[prim.node, b]
                 pos = prim.positions @ m[:3, :3].T + m[:3, 3]
             else:
-                pos = skin_positions(pals[prim.skin][b], prim.positions, prim.joints, prim.weights)
+                pos = skin_positions(pals[prim.skin][:, b], prim.positions, prim.joints, prim.weights)
             meshes.append({"name": prim.name, "positions": np.round(pos, 9).tolist()})
         frames.append({"t": t, "joints": joints, "meshes": meshes})
     return {"model": model.path, "clip": clip_name, "duration": duration, "times": local_times,

@@ -8,19 +8,39 @@ import numpy as np
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
 
 
+# a * b == (a[..., _L_IDX] * _L_SIGN) @ b: the left-multiplication matrix of a, built by one
+# gather, so a batched product is three numpy calls whatever the batch shape.
+_L_IDX = np.array([[3, 2, 1, 0], [2, 3, 0, 1], [1, 0, 3, 2], [0, 1, 2, 3]])
+_L_SIGN = np.array([[1.0, -1, 1, 1], [1, 1, -1, 1], [-1, 1, 1, 1], [-1, -1, -1, 1]])
+
+
+def _rotation_basis() -> np.ndarray:
+    """(16, 9) map from the products q_i q_j to the rotation matrix entries (unit q)."""
+    c = np.zeros((4, 4, 3, 3))
+    x, y, z, w = range(4)
+    terms = {
+        (0, 0): [(w, w, 1), (x, x, 1), (y, y, -1), (z, z, -1)],
+        (0, 1): [(x, y, 2), (w, z, -2)], (0, 2): [(x, z, 2), (w, y, 2)],
+        (1, 0): [(x, y, 2), (w, z, 2)],
+        (1, 1): [(w, w, 1), (x, x, -1), (y, y, 1), (z, z, -1)],
+        (1, 2): [(y, z, 2), (w, x, -2)], (2, 0): [(x, z, 2), (w, y, -2)],
+        (2, 1): [(y, z, 2), (w, x, 2)],
+        (2, 2): [(w, w, 1), (x, x, -1), (y, y, -1), (z, z, 1)],
+    }
+    for (a, b), items in terms.items():
+        for i, j, k in items:
+            c[i, j, a, b] += k
+    return c.reshape(16, 9)
+
+
+_R_BASIS = _rotation_basis()
+
+
 def mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton product a*b (apply b, then a)."""
-    ax, ay, az, aw = np.moveaxis(np.asarray(a, dtype=np.float64), -1, 0)
-    bx, by, bz, bw = np.moveaxis(np.asarray(b, dtype=np.float64), -1, 0)
-    return np.stack(
-        [
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz,
-        ],
-        axis=-1,
-    )
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    return (a[..., _L_IDX] * _L_SIGN @ b[..., None])[..., 0]
 
 
 def conj(q: np.ndarray) -> np.ndarray:
@@ -36,31 +56,27 @@ def normalize(q: np.ndarray) -> np.ndarray:
 
 
 def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate vectors v by unit quaternions q (v' = q v q*), without building matrices."""
-    q = np.asarray(q, dtype=np.float64)
-    v = np.asarray(v, dtype=np.float64)
-    u = q[..., :3]
-    w = q[..., 3:4]
-    t = 2.0 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
+    """Rotate vectors v by unit quaternions q (v' = q v q*)."""
+    return (to_matrix(q) @ np.asarray(v, dtype=np.float64)[..., None])[..., 0]
 
 
 def to_matrix(q: np.ndarray) -> np.ndarray:
-    """3x3 rotation matrices from unit quaternions."""
+    """3x3 rotation matrices from unit quaternions (one outer product and one matmul)."""
     q = np.asarray(q, dtype=np.float64)
-    x, y, z, w = np.moveaxis(q, -1, 0)
+    outer = (q[..., :, None] * q[..., None, :]).reshape(q.shape[:-1] + (16,))
+    return (outer @ _R_BASIS).reshape(q.shape[:-1] + (3, 3))
+
+
+def to_matrix_soa(q: np.ndarray) -> np.ndarray:
+    """Rotation matrices (3, 3, ...) from component-major quaternions (4, ...): plain
+    elementwise formulas, the fastest form for large batches."""
+    x, y, z, w = q
     xx, yy, zz = x * x, y * y, z * z
     xy, xz, yz = x * y, x * z, y * z
     wx, wy, wz = w * x, w * y, w * z
-    m = np.stack(
-        [
-            1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy),
-            2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx),
-            2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy),
-        ],
-        axis=-1,
-    )
-    return m.reshape(q.shape[:-1] + (3, 3))
+    return np.array([[1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)],
+                     [2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)],
+                     [2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)]])
 
 
 def from_matrix(m: np.ndarray) -> np.ndarray:
@@ -112,16 +128,15 @@ def slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray | float) -> np.ndarray:
     b = np.asarray(b, dtype=np.float64)
     t = np.asarray(t, dtype=np.float64)[..., None]
     d = np.sum(a * b, axis=-1, keepdims=True)
-    end = b
-    b = np.where(d < 0, -b, b)
-    d = np.abs(d)
-    theta = np.arccos(np.clip(d, -1.0, 1.0))
+    sign = np.where(d < 0, -1.0, 1.0)
+    d = np.minimum(d * sign, 1.0)
+    theta = np.arccos(d)
     s = np.sin(theta)
     small = s < 1e-6
-    safe = np.where(small, 1.0, s)
-    wa = np.where(small, 1.0 - t, np.sin((1.0 - t) * theta) / safe)
-    wb = np.where(small, t, np.sin(t * theta) / safe)
+    inv = 1.0 / np.where(small, 1.0, s)
+    wa = np.where(small, 1.0 - t, np.sin((1.0 - t) * theta) * inv)
+    wb = np.where(small, t, np.sin(t * theta) * inv) * sign
     out = wa * a + wb * b
-    out = normalize(out)
+    out /= np.sqrt(np.sum(out * out, axis=-1, keepdims=True))
     out = np.where(t <= 0.0, a, out)
-    return np.where(t >= 1.0, end, out)
+    return np.where(t >= 1.0, b, out)
