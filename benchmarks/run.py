@@ -94,6 +94,102 @@ def empty_render():
     return [("empty.yaml headless frame 1280x720", t * 1e3, "ms", "(60 fps = 16.7 ms)")]
 
 
+@bench
+def pose_eval():
+    """hw1: sample every channel, local-to-world and palette for the 22-joint guy; one
+    character, and 1,000 characters at 1,000 distinct clip times evaluated together."""
+    import numpy as np
+
+    from engine.animation.local_to_world import world_affine_soa, world_matrices
+    from engine.animation.palette import palette, palette_soa
+    from engine.animation.sampling import compile_clip, sample
+    from engine.assets import load_model
+
+    model = load_model(ROOT / "assets/lowpoly_guy.glb")
+    sk, skin = model.skeleton, model.skins[0]
+    clip = compile_clip(model.clip("walk"))
+    state = {"t": 0.0}
+
+    def one():
+        state["t"] = (state["t"] + 0.0137) % 1.0
+        T, R, S = sample(clip, sk, state["t"])
+        return palette(world_matrices(sk, T, R, S), skin)
+
+    times = np.linspace(0.0, clip.duration, 1000)
+
+    def crowd():
+        T, R, S = sample(clip, sk, times)
+        return palette_soa(*world_affine_soa(sk, T, R, S), skin)
+
+    t1 = median_time(one, repeat=7, number=500)
+    t2 = median_time(crowd, repeat=7, number=3)
+    return [("pose eval, 1 character", t1 * 1e6, "us", "< 150 us"),
+            ("pose eval, 1000 characters, per character", t2 / 1000 * 1e6, "us", "< 10 us")]
+
+
+@bench
+def cpu_skinning():
+    """hw1: CPU skinning of 100,000 vertices with 4 influences (the per-frame job on a
+    mesh prepared once), float32 and float64."""
+    import numpy as np
+
+    from engine.animation.skinning import prepare, skin
+
+    rng = np.random.default_rng(0)
+    v, j = 100_000, 22
+    pal = np.tile(np.eye(4), (j, 1, 1))
+    pal[:, :3, :] += rng.normal(scale=0.1, size=(j, 3, 4))
+    pos = rng.normal(size=(v, 3))
+    joints = rng.integers(0, j, size=(v, 4))
+    w = rng.uniform(size=(v, 4))
+    w /= w.sum(1, keepdims=True)
+    rows = []
+    for dtype, name in ((np.float32, "float32"), (np.float64, "float64")):
+        mesh = prepare(pos, joints, w, dtype)
+        rows.append((f"CPU skinning 100k vertices, {name}", median_time(lambda m=mesh: skin(pal, m)) * 1e3,
+                     "ms", "< 10 ms"))
+    return rows
+
+
+@bench
+def hw1_headless():
+    """hw1: games/hw1.yaml headless at 1280x720 (llvmpipe here), update and render
+    together, in a fresh process; and that process's peak memory."""
+    import json
+
+    code = (
+        "import json, resource, time, sys\n"
+        "from engine.app import App\n"
+        "from engine.graphics.context import open_window\n"
+        "app = App.load('games/hw1.yaml')\n"
+        "w = open_window(1280, 720, 'bench', headless=True, samples=0)\n"
+        "from pyglet import gl\n"
+        "from engine.graphics.renderer import Renderer\n"
+        "r = Renderer(w, app.settings)\n"
+        "def frame():\n"
+        "    app.step(); r.render(app); gl.glFinish()\n"
+        "for _ in range(10): frame()\n"
+        "ts = []\n"
+        "for _ in range(7):\n"
+        "    t0 = time.perf_counter()\n"
+        "    for _ in range(20): frame()\n"
+        "    ts.append((time.perf_counter() - t0) / 20)\n"
+        "ts.sort()\n"
+        "upd = []\n"
+        "for _ in range(200):\n"
+        "    t0 = time.perf_counter(); app.step(); upd.append(time.perf_counter() - t0)\n"
+        "upd.sort()\n"
+        "print(json.dumps({'frame': ts[3], 'update': upd[100],"
+        " 'rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    r = json.loads(proc.stdout.strip().splitlines()[-1])
+    return [("hw1.yaml headless 1280x720, update+render", 1 / r["frame"], "fps", ">= 60 fps"),
+            ("  frame time", r["frame"] * 1e3, "ms", ""),
+            ("  update alone (no render)", r["update"] * 1e3, "ms", ""),
+            ("  peak memory of that process", r["rss_mb"], "MB", "< 300 MB")]
+
+
 def main(argv: list[str]) -> int:
     names = argv or list(BENCHES)
     unknown = [n for n in names if n not in BENCHES]

@@ -11,6 +11,7 @@ expectations on the `--dump-state` state, collected by pytest like any other tes
       - {at: all, value: entities.box.position.1, min: 0.39, max: 0.41}
       - {at: last, distance: [entities.guy.joints.Bone09, entities.target.position], max: 0.001}
       - {at: last, drift: metrics.energy, max: 0.01}   # |last - first| / |first|
+      - {at: 40, value: entities.guy.clip, equals: walk}  # any value, compared exactly
 
 `at` is a frame number, `last`, `all`, or `[first, last]` (inclusive). A path reaches into
 the frame's state by keys and list indices; a 16-number matrix stands for its translation
@@ -42,13 +43,14 @@ class Expect:
     tol: float = 1e-9
     min: float | None = None
     max: float | None = None
+    equals: Any = None
 
     def __post_init__(self) -> None:
         kinds = [k for k in (self.value, self.distance, self.drift) if k is not None]
         if len(kinds) != 1:
             raise ValueError("give exactly one of value, distance, drift")
-        if self.approx is None and self.min is None and self.max is None:
-            raise ValueError("give approx, min or max")
+        if self.approx is None and self.min is None and self.max is None and self.equals is None:
+            raise ValueError("give approx, min, max or equals")
         if self.distance is not None and len(self.distance) != 2:
             raise ValueError("distance takes two paths")
 
@@ -81,9 +83,10 @@ def _point(value: Any) -> list[float]:
     return value
 
 
-def measure(e: Expect, states: list[dict], state: dict) -> float:
+def measure(e: Expect, states: list[dict], state: dict) -> Any:
     if e.value is not None:
-        return float(resolve(state, e.value))
+        v = resolve(state, e.value)
+        return v if e.equals is not None else float(v)
     if e.distance is not None:
         a, b = (_point(resolve(state, p)) for p in e.distance)
         return math.dist(a, b)
@@ -92,7 +95,9 @@ def measure(e: Expect, states: list[dict], state: dict) -> float:
     return abs(last - first) / max(abs(first), 1e-12)
 
 
-def check(e: Expect, got: float) -> str | None:
+def check(e: Expect, got: Any) -> str | None:
+    if e.equals is not None and got != e.equals:
+        return f"expected {e.equals!r}"
     if e.approx is not None and not abs(got - e.approx) <= e.tol:
         return f"expected {e.approx} within {e.tol}"
     if e.min is not None and not got >= e.min:
