@@ -190,6 +190,43 @@ def hw1_headless():
             ("  peak memory of that process", r["rss_mb"], "MB", "< 300 MB")]
 
 
+def _scene_update(scene: str, warm: int = 30, steps: int = 300) -> float:
+    """Median seconds of one fixed step of `scene` with no rendering."""
+    import statistics as st
+
+    from engine.app import App
+
+    app = App.load(str(ROOT / scene))
+    for _ in range(warm):
+        app.step()
+    times = []
+    for _ in range(steps):
+        t0 = time.perf_counter()
+        app.step()
+        times.append(time.perf_counter() - t0)
+    return st.median(times)
+
+
+@bench
+def hw2_path():
+    """hw2: arc-length table of a 100-segment path; 100,000 distance-to-parameter look-ups
+    together; and games/hw2.yaml's update with no rendering."""
+    import numpy as np
+
+    from engine.geom.arc_length import build
+    from engine.geom.bezier import spline_through
+
+    rng = np.random.default_rng(0)
+    pts = np.cumsum(rng.normal(size=(101, 3)) * [1, 0, 1], axis=0)
+    spline = spline_through(pts)
+    table = build(spline)
+    s = rng.uniform(0, table.total, 100_000)
+    return [("arc-length table, 100 segments", median_time(lambda: build(spline)) * 1e3, "ms", "< 5 ms"),
+            ("100,000 distance -> parameter look-ups", median_time(lambda: table.param_at(s)) * 1e3, "ms",
+             "< 20 ms"),
+            ("hw2.yaml update (no render), per frame", _scene_update("games/hw2.yaml") * 1e3, "ms", "< 1 ms")]
+
+
 def main(argv: list[str]) -> int:
     names = argv or list(BENCHES)
     unknown = [n for n in names if n not in BENCHES]

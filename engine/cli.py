@@ -95,6 +95,14 @@ def build_parser() -> argparse.ArgumentParser:
     po.add_argument("--loop", action="store_true", help="wrap times into the clip instead of clamping")
     po.add_argument("--json", metavar="OUT", help="write JSON here (default: standard output)")
 
+    pl = sub.add_parser("plot", help="run a scene without rendering and plot its curves and metrics")
+    pl.add_argument("scene", help="scene file (YAML)")
+    pl.add_argument("out", help="PNG file to write")
+    pl.add_argument("--seconds", type=_positive_float, help="simulated seconds (default: the scene's own)")
+    pl.add_argument("--dt", type=_positive_float, help="fixed step in seconds")
+    pl.add_argument("--replay", metavar="FILE", help="play recorded input")
+    pl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+
     c = sub.add_parser("convert", help="convert a model (.x, .gltf, .glb) to glTF binary (.glb)")
     c.add_argument("input", help=".x, .gltf or .glb file")
     c.add_argument("output", help=".glb file to write")
@@ -154,6 +162,20 @@ def _dispatch(args) -> int:
                             frames=args.frames, seconds=args.seconds, replay=args.replay,
                             record=args.record, dump_state=args.dump_state,
                             screenshot=args.screenshot, size=args.size))
+        return 0
+    if args.command == "plot":
+        from engine.app import App, ReplayFeed
+        from engine.commands.plot import plot_scene
+        from engine.input import check_replay, load_replay
+
+        app = App.load(args.scene, args.set, dt=args.dt)
+        feed = None
+        if args.replay:
+            replay = load_replay(args.replay)
+            check_replay(replay, args.replay, args.scene, app.dt)
+            feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
+        frames = plot_scene(app, args.out, args.seconds, feed)
+        print(f"wrote {args.out} ({frames} steps)")
         return 0
     if args.command == "convert":
         from engine.assets import load_model

@@ -77,6 +77,15 @@ class Hooks:
     def dump_metrics(self, app):
         """Metrics for `--dump-state` (a dict of name to number), or None."""
 
+    @hookspec(firstresult=True)
+    def suggested_seconds(self, app):
+        """How long a run of this scene is worth watching (seconds), for `engine plot`."""
+
+    @hookspec
+    def plot(self, app, history, figure):
+        """Add this plugin's panels to a matplotlib `figure` for `engine plot`; `history`
+        is the list of dumped states, frame by frame. Return True if it drew anything."""
+
     @hookspec
     def shutdown(self, app):
         """The run ends (normally or not): release what the plugin holds."""

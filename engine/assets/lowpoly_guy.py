@@ -6,7 +6,8 @@ Deterministic: `python -m engine.assets.lowpoly_guy assets/lowpoly_guy.glb` writ
 same bytes every time. The walk is built from foot paths: each foot is planted for 60% of
 the cycle and moves backwards at exactly stride/cycle metres per second relative to the
 pelvis (2-link leg IK gives the hip and knee angles), so a root moving forwards at that
-speed leaves the planted foot still.
+speed leaves the planted foot still; in the swing the foot travels one stride in the
+world, starting and ending at rest, so it lifts off and lands without a skid.
 """
 
 from __future__ import annotations
@@ -271,9 +272,9 @@ def _walk_pose(t: float) -> dict:
             z = half - L * (p * T) / T
             lift = 0.0
             foot_pitch = 0.0
-        else:  # swing: forwards with a smooth lift
+        else:  # swing: in the world the foot goes from rest to rest, one stride on
             s = (p - STANCE) / (1 - STANCE)
-            z = -half + 2 * half * (0.5 - 0.5 * math.cos(math.pi * s))
+            z = -half + L * (0.5 - 0.5 * math.cos(math.pi * s)) - L * (1 - STANCE) * s
             lift = 0.07 * math.sin(math.pi * s)
             foot_pitch = -0.25 * math.sin(math.pi * s)
         hip = POS[IDX[thigh]] + [0, pelvis_y - POS[0][1], 0]

@@ -7,7 +7,9 @@ from __future__ import annotations
 import numpy as np
 
 from engine.animation import character as ch_mod
+from engine.animation import foot_lock
 from engine.animation.character import Character
+from engine.animation.foot_lock import FootLock
 from engine.animation.playback import advance
 from engine.components import Transform
 from engine.errors import EngineError
@@ -17,10 +19,11 @@ from engine.plugins import hookimpl
 @hookimpl
 def register_components(registry):
     registry.component("character", Character)
+    registry.component("foot_lock", FootLock)
 
 
-@hookimpl
-def scene_loaded(app):
+@hookimpl(tryfirst=True)
+def scene_loaded(app):  # first, so game plugins find their characters loaded
     for entity, ch in app.world.query(Character):
         name = app.world.name_of(entity)
         where = ("entities", name if name is not None else entity, "character")
@@ -33,6 +36,14 @@ def scene_loaded(app):
             raise app.scene.lines.error(where + ("clip",), f"character: {exc.args[0]}") from None
         if not app.world.has(entity, Transform):
             app.world.add(entity, Transform())
+        lock = app.world.try_get(entity, FootLock)
+        if lock is not None:
+            try:
+                walk = ch.asset.clip("walk") if any(c.name == "walk" for c in ch.asset.clips) else ch.asset.clips[0]
+                foot_lock.setup(lock, ch.asset.skeleton,
+                                foot_lock.ankle_floors(ch.asset.skeleton, walk, lock.legs))
+            except (ValueError, IndexError) as exc:
+                raise app.scene.lines.error(where[:2] + ("foot_lock",), f"foot_lock: {exc}") from None
 
 
 @hookimpl(trylast=True)
@@ -41,6 +52,9 @@ def fixed_update(app, dt):
         advance(ch.playback, dt, ch.clips)
         ch_mod.update_pose(ch)
         app.plugins.call("edit_pose", app=app, entity=entity, character=ch)
+        lock = app.world.try_get(entity, FootLock)
+        if lock is not None:
+            foot_lock.apply(lock, ch.asset.skeleton, ch.pose, app.world.get(entity, Transform).matrix(), dt)
         ch_mod.finish_pose(ch)
 
 

@@ -1,0 +1,1 @@
+"""Curves for hw2: cubic Bezier splines, arc-length tables and ease (speed) curves."""
