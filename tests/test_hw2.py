@@ -200,3 +200,27 @@ def test_repeated_points_are_skipped_with_a_warning(tmp_path, caplog):
     with caplog.at_level(logging.WARNING, logger="engine"):
         pts = load_points(tmp_path / "p.txt")
     assert len(pts) == 3 and "p.txt:3: point repeats" in caplog.text
+
+
+def test_plot_command(tmp_path):
+    out = tmp_path / "plot.png"
+    proc = engine("plot", "games/hw2.yaml", str(out), "--seconds", "4")
+    assert proc.returncode == 0, proc.stderr
+    from PIL import Image
+
+    img = Image.open(out)
+    assert img.size == (1500, 480)
+    assert_one_line_error(engine("plot", "games/empty.yaml", str(tmp_path / "e.png")), "nothing to plot")
+
+
+def test_set_changes_the_walk(tmp_path):
+    out = tmp_path / "d.jsonl"
+    proc = engine("run", "games/hw2.yaml", "--no-render", "--seconds", "4", "--dump-state", str(out),
+                  "--set", "entities.guy.path_walk.speed=1.5", "--set", "entities.guy.path_walk.ease=sine")
+    assert proc.returncode == 0, proc.stderr
+    import json
+
+    last = json.loads(out.read_text().splitlines()[-1])
+    assert last["metrics"]["speed"] == pytest.approx(1.5)
+    # sine ease over 1.5 s at 1.5 m/s covers 1.125 m, then 2.5 s of cruise
+    assert last["metrics"]["arc_length"] == pytest.approx(1.125 + 2.5 * 1.5, abs=1e-6)
