@@ -116,15 +116,18 @@ def pose_eval():
         return palette(world_matrices(sk, T, R, S), skin)
 
     times = np.linspace(0.0, clip.duration, 1000)
+    clip32 = compile_clip(model.clip("walk"), np.float32)
 
-    def crowd():
-        T, R, S = sample(clip, sk, times)
+    def crowd(c):
+        T, R, S = sample(c, sk, times)
         return palette_soa(*world_affine_soa(sk, T, R, S), skin)
 
     t1 = median_time(one, repeat=7, number=500)
-    t2 = median_time(crowd, repeat=7, number=3)
+    t2 = median_time(lambda: crowd(clip32), repeat=7, number=3)
+    t3 = median_time(lambda: crowd(clip), repeat=7, number=3)
     return [("pose eval, 1 character", t1 * 1e6, "us", "< 150 us"),
-            ("pose eval, 1000 characters, per character", t2 / 1000 * 1e6, "us", "< 10 us")]
+            ("pose eval, 1000 characters, per character (float32)", t2 / 1000 * 1e6, "us", "< 10 us"),
+            ("  the same in float64", t3 / 1000 * 1e6, "us", "")]
 
 
 @bench

@@ -185,3 +185,21 @@ def test_blend_and_crossfade():
         advance(play, 1 / 60, clips)
     assert play.fade_from is None
     assert np.allclose(evaluate(play, clips, sk)[1], pb[1])
+
+
+def test_float32_crowd_matches_float64():
+    from helpers import ROOT
+
+    from engine.animation.local_to_world import world_affine_soa
+    from engine.animation.palette import palette, palette_soa
+    from engine.assets import load_model
+
+    model = load_model(ROOT / "assets" / "lowpoly_guy.glb")
+    sk, skin = model.skeleton, model.skins[0]
+    times = np.linspace(0, 1, 64)
+    p64 = palette(world_matrices(sk, *sample(compile_clip(model.clip("walk")), sk, times)), skin)
+    rot, tra = palette_soa(*world_affine_soa(sk, *sample(compile_clip(model.clip("walk"), np.float32), sk, times)),
+                           skin)
+    assert rot.dtype == np.float32
+    assert np.abs(rot.transpose(2, 3, 0, 1) - p64[..., :3, :3]).max() < 1e-5
+    assert np.abs(tra.transpose(1, 2, 0) - p64[..., :3, 3]).max() < 1e-5

@@ -18,7 +18,7 @@ def palette(world: np.ndarray, skin: Skin) -> np.ndarray:
 
 def palette_soa(rot: np.ndarray, tra: np.ndarray, skin: Skin):
     """Skin matrices of a batch in component-major form: (3, 3, J, B) and (3, J, B)."""
-    ib = skin.inverse_bind
+    ib = skin.inverse_bind.astype(rot.dtype, copy=False)
     r = rot[:, :, skin.joints]
     t = tra[:, skin.joints]
     prot = np.einsum("abjn,bcj->acjn", r, ib[:, :3, :3].transpose(1, 2, 0))

@@ -43,10 +43,12 @@ class CompiledClip:
     name: str
     duration: float
     tracks: list[Track]
+    dtype: type = np.float64
 
 
-def compile_clip(clip: Clip) -> CompiledClip:
-    """Group a clip's channels by (path, interpolation, key times)."""
+def compile_clip(clip: Clip, dtype=np.float64) -> CompiledClip:
+    """Group a clip's channels by (path, interpolation, key times). `dtype` float32 halves
+    the memory traffic of large batches (crowds); float64 is the default."""
     groups: dict[tuple, list] = {}
     for ch in clip.channels:
         key = (ch.path, ch.interpolation, ch.times.tobytes())
@@ -65,19 +67,23 @@ def compile_clip(clip: Clip) -> CompiledClip:
             # nearly equal keys: a tiny angle makes slerp's weights tend to lerp's, no branch
             track.theta = np.maximum(np.arccos(d), 1e-7)
             track.inv_sin = 1.0 / np.sin(track.theta)
+        if dtype != np.float64:
+            track.values = track.values.astype(dtype)
+            if track.theta is not None:
+                track.theta, track.inv_sin = track.theta.astype(dtype), track.inv_sin.astype(dtype)
         tracks.append(track)
-    return CompiledClip(clip.name, clip.duration, tracks)
+    return CompiledClip(clip.name, clip.duration, tracks, dtype)
 
 
 _SLOT = {"translation": 0, "rotation": 1, "scale": 2}
 
 
-def rest_pose(skeleton: Skeleton, batch: int | None = None):
+def rest_pose(skeleton: Skeleton, batch: int | None = None, dtype=np.float64):
     """(T, R, S) holding the rest pose: (N, 3 / 4 / 3), or (N, batch, ...) for a batch."""
+    rest = (skeleton.rest_t, skeleton.rest_r, skeleton.rest_s)
     if batch is None:
-        return skeleton.rest_t.copy(), skeleton.rest_r.copy(), skeleton.rest_s.copy()
-    return tuple(np.repeat(a[:, None], batch, axis=1)
-                 for a in (skeleton.rest_t, skeleton.rest_r, skeleton.rest_s))
+        return tuple(a.astype(dtype, copy=True) for a in rest)
+    return tuple(np.repeat(a.astype(dtype, copy=False)[:, None], batch, axis=1) for a in rest)
 
 
 def sample(clip: CompiledClip, skeleton: Skeleton, times, pose=None):
@@ -85,7 +91,7 @@ def sample(clip: CompiledClip, skeleton: Skeleton, times, pose=None):
     (N, dim) arrays, an array of B times (N, B, dim) (one column per character)."""
     t = np.asarray(times, dtype=np.float64)
     if pose is None:
-        pose = rest_pose(skeleton, None if t.ndim == 0 else len(t))
+        pose = rest_pose(skeleton, None if t.ndim == 0 else len(t), clip.dtype)
     for tr in clip.tracks:
         pose[_SLOT[tr.path]][tr.nodes] = sample_track(tr, t)
     return pose

@@ -24,17 +24,14 @@ def prepare(positions: np.ndarray, joints: np.ndarray, weights: np.ndarray, dtyp
 
 
 def skin(palette: np.ndarray, mesh: SkinInput) -> np.ndarray:
-    """(V, 3) skinned positions: the 4 influences' 3x4 matrices are blended first
-    (M = sum_k w_k P[j_k]) and applied once, each step one numpy call over every vertex,
-    in the precision the mesh was prepared in (float32 is faster)."""
+    """(V, 3) skinned positions: the 4 influences' 3x4 matrices are gathered in one call,
+    blended by their weights (M = sum_k w_k P[j_k]) and applied once, in the precision
+    the mesh was prepared in (float32 is faster)."""
     dtype = mesh.positions.dtype
+    v = mesh.positions.shape[1]
     p = np.ascontiguousarray(palette[:, :3, :].reshape(len(palette), 12).T, dtype=dtype)  # (12, J)
-    m = np.take(p, mesh.joints[0], axis=1)
-    m *= mesh.weights[0]
-    for k in range(1, 4):
-        g = np.take(p, mesh.joints[k], axis=1)
-        g *= mesh.weights[k]
-        m += g
+    gathered = np.take(p, mesh.joints.reshape(-1), axis=1).reshape(12, 4, v)
+    m = np.einsum("ckv,kv->cv", gathered, mesh.weights)
     pt = mesh.positions
     out = m[0:12:4] * pt[0]
     out += m[1:12:4] * pt[1]
