@@ -265,3 +265,17 @@ def test_fuzzed_x_raises_only_engine_errors(tmp_path, at, cut, insert):
             pose_report(model, "0", [0.5])
     except EngineError:
         pass
+
+
+def test_tga_bottom_to_top_decodes_top_row_first():
+    """The seed's textures: 32-bit uncompressed TGA stored bottom to top."""
+    from engine.assets.image import decode_image
+
+    w, h = 2, 2
+    header = struct.pack("<BBBHHBHHHHBB", 0, 0, 2, 0, 0, 0, 0, 0, w, h, 32, 8)  # origin bottom-left
+    # BGRA rows, bottom row first: bottom = red, red; top = blue, blue
+    bottom = bytes([0, 0, 255, 255]) * 2
+    top = bytes([255, 0, 0, 255]) * 2
+    img = decode_image(header + bottom + top, "t.tga")
+    assert img.shape == (2, 2, 4)
+    assert tuple(img[0, 0]) == (0, 0, 255, 255) and tuple(img[1, 0]) == (255, 0, 0, 255)
