@@ -1,0 +1,99 @@
+"""An IK chain as data: joints along one parent path, their local translations, current and
+rest rotations, angle limits, and the fixed transform of the chain's base (the first
+joint's parent) in the character's model space.
+
+Joint limits (the seed's model): each joint's rotation may differ from its rest rotation
+by at most `max_angle`, measured as acos(|q . q_rest|), which is HALF the angle of the
+rotation between them (so 0.6 lets Bone08 bend 1.2 rad from its rest pose). A rotation
+beyond it is slerped back towards the rest rotation until it is exactly on the limit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from engine.math import small as sm
+
+
+@dataclass
+class Chain:
+    """Joints from the base of the chain to its end effector (the last joint's origin)."""
+
+    names: list[str]
+    offsets: list[sm.Vec]           # each joint's translation in its parent's space
+    rest: list[sm.Quat]             # rest (bind) local rotations: the limits' reference
+    rotations: list[sm.Quat]        # current local rotations (what the solvers change)
+    max_angle: list[float]          # half-angle limits from `rest`, radians
+    base_pos: sm.Vec = (0.0, 0.0, 0.0)   # the first joint's parent, in model space
+    base_rot: sm.Quat = sm.IDENTITY
+    priority: list[int] = field(default_factory=list)   # CCD visiting order (chain indices)
+    # world (model-space) positions and rotations of the joints, kept by forward()
+    positions: list[sm.Vec] = field(default_factory=list)
+    world_rot: list[sm.Quat] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        # plain Python floats: numpy scalars would make the per-joint arithmetic 10x slower
+        def floats(v):
+            return tuple(float(x) for x in v)
+
+        self.offsets = [floats(o) for o in self.offsets]
+        self.rest = [floats(q) for q in self.rest]
+        self.rotations = [floats(q) for q in self.rotations]
+        self.max_angle = [float(a) for a in self.max_angle]
+        self.base_pos, self.base_rot = floats(self.base_pos), floats(self.base_rot)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    @property
+    def effector(self) -> sm.Vec:
+        return self.positions[-1]
+
+    def reach(self) -> float:
+        """The longest distance from the first joint the effector can be (all straight)."""
+        return sum(sm.norm(o) for o in self.offsets[1:])
+
+    def forward(self, start: int = 0, stop: int | None = None) -> None:
+        """Recompute model-space positions and rotations of joints start .. stop - 1."""
+        if not self.positions:
+            self.positions = [(0.0, 0.0, 0.0)] * len(self)
+            self.world_rot = [sm.IDENTITY] * len(self)
+            start, stop = 0, None
+        for i in range(start, len(self) if stop is None else stop):
+            if i == 0:
+                pr, pp = self.base_rot, self.base_pos
+            else:
+                pr, pp = self.world_rot[i - 1], self.positions[i - 1]
+            self.positions[i] = sm.add(pp, sm.rotate(pr, self.offsets[i]))
+            self.world_rot[i] = sm.qmul(pr, self.rotations[i])
+
+    def parent_frame(self, i: int) -> tuple[sm.Vec, sm.Quat]:
+        """Model-space position and rotation of joint i's parent."""
+        if i == 0:
+            return self.base_pos, self.base_rot
+        return self.positions[i - 1], self.world_rot[i - 1]
+
+    def clamp(self, i: int, q: sm.Quat) -> sm.Quat:
+        """q, or the rotation on joint i's limit between its rest rotation and q."""
+        rest = self.rest[i]
+        d = sm.qdot(q, rest)
+        if d < 0:  # q and -q are one rotation: measure against the nearer
+            q, d = (-q[0], -q[1], -q[2], -q[3]), -d
+        c = math.acos(min(1.0, d))
+        limit = self.max_angle[i]
+        if c > limit:
+            return sm.qnormalize(sm.slerp(rest, q, limit / c))
+        return q
+
+    def limit_error(self) -> float:
+        """How far the worst joint is past its limit (radians of the measure; 0 if none)."""
+        worst = 0.0
+        for q, rest, limit in zip(self.rotations, self.rest, self.max_angle, strict=True):
+            c = math.acos(min(1.0, abs(sm.qdot(q, rest))))
+            worst = max(worst, c - limit)
+        return worst
+
+
+def distance(a: sm.Vec, b: sm.Vec) -> float:
+    return sm.norm(sm.sub(a, b))
