@@ -230,6 +230,60 @@ def hw2_path():
             ("hw2.yaml update (no render), per frame", _scene_update("games/hw2.yaml") * 1e3, "ms", "< 1 ms")]
 
 
+@bench
+def hw3_ik():
+    """hw3: one CCD pass over the 7-joint priority list; 1,000 chains solved together for
+    10 passes; the three solvers on the same 1,000 reachable targets (share within 1 mm
+    in 30 frames of 8 passes, median passes); and games/hw3.yaml's update."""
+    import numpy as np
+
+    from engine.animation.ik import ccd_batch
+    from engine.animation.ik.ccd import ccd_pass
+    from engine.animation.ik.chain import distance
+    from engine.animation.ik.solvers import SOLVERS
+    from engine.animation.ik.testing import guy_chain, random_reachable
+    from engine.assets import load_model
+    from plugins.hw3 import SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY
+
+    model = load_model(ROOT / "assets/lowpoly_guy.glb")
+    chain = guy_chain(model, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
+    chain.forward()
+    far = (0.6, 1.3, 0.6)  # out of reach: every joint works on every pass
+    one = median_time(lambda: ccd_pass(chain, far, 0.5), repeat=7, number=300)
+    rng = np.random.default_rng(1)
+    targets = [random_reachable(chain, rng) for _ in range(1000)]
+    b = len(targets)
+    offsets, rest, limits = np.array(chain.offsets), np.array(chain.rest), np.array(chain.max_angle)
+    bp, br = np.tile(chain.base_pos, (b, 1)), np.tile(chain.base_rot, (b, 1))
+    tg = np.array(targets)
+
+    def batch():
+        rot = np.tile(rest, (b, 1, 1))
+        for _ in range(10):
+            ccd_batch.ccd_pass(offsets, rest, limits, chain.priority, rot, bp, br, tg, 0.5)
+
+    rows = [("one CCD pass, 7 joints", one * 1e6, "us", "< 50 us"),
+            ("1000 chains x 10 CCD passes, vectorised", median_time(batch, repeat=3) * 1e3, "ms", "< 20 ms")]
+    damping = {"ccd": 0.5, "fabrik": 1.0, "dls": 0.05}
+    for name, solve in SOLVERS.items():
+        ok, used_all = 0, []
+        t0 = time.perf_counter()
+        for t in targets:
+            c = guy_chain(model, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
+            used = 0
+            for _frame in range(30):
+                used += solve(c, t, 8, damping[name], 1e-4)
+                if distance(c.effector, t) < 1e-3:
+                    ok += 1
+                    used_all.append(used)
+                    break
+        per = (time.perf_counter() - t0) / len(targets)
+        rows.append((f"  {name}: share within 1 mm", 100 * ok / len(targets), "%", ">= 95% (CCD), 99% (best)"))
+        rows.append((f"  {name}: median passes / time per target", float(np.median(used_all)), "", f"{per * 1e3:.2f} ms"))
+    rows.append(("hw3.yaml update (no render), per frame", _scene_update("games/hw3.yaml") * 1e3, "ms", "< 1 ms"))
+    return rows
+
+
 def main(argv: list[str]) -> int:
     names = argv or list(BENCHES)
     unknown = [n for n in names if n not in BENCHES]

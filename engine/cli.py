@@ -190,10 +190,12 @@ def _dispatch(args) -> int:
               f"{len(model.clips)} clips")
         return 0
     if args.command == "validate":
+        from engine import plugins as pm
         from engine.app import App
 
         app = App.load(args.scene, args.set)
-        names = [n for n in app.plugins.names() if not n.startswith(("core", "camera_control"))]
+        builtin = {name.rsplit(".", 1)[-1] for name in pm.BUILTINS}
+        names = [n for n in app.plugins.names() if n not in builtin]
         print(f"ok: {args.scene}: {len(app.scene.entities)} entities, "
               f"plugins: {', '.join(names) or 'none'}")
         return 0

@@ -91,7 +91,8 @@ class Hooks:
         """The run ends (normally or not): release what the plugin holds."""
 
 
-BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control", "engine.builtins.animation")
+BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control", "engine.builtins.picking",
+            "engine.builtins.animation")
 
 
 def installed() -> dict[str, metadata.EntryPoint]:

@@ -1,0 +1,86 @@
+scene: games/hw3.yaml
+dt: 0.016666666666666666
+window: [1280, 720]
+events:
+  - {frame: 10, type: key_press, key: SPACE}
+  - {frame: 11, type: key_release, key: SPACE}
+  - {frame: 20, type: mouse_press, x: 565.5, y: 392.2, button: left}
+  - {frame: 21, type: mouse_drag, x: 573.4633444329531, y: 392.2347341014436, dx: 8.0, dy: 0.0, buttons: [left]}
+  - {frame: 23, type: mouse_drag, x: 581.4633444329531, y: 392.2347341014436, dx: 8.0, dy: 0.0, buttons: [left]}
+  - {frame: 25, type: mouse_drag, x: 589.4633444329531, y: 392.2347341014436, dx: 8.0, dy: 0.0, buttons: [left]}
+  - {frame: 27, type: mouse_drag, x: 597.4633444329531, y: 392.2347341014436, dx: 8.0, dy: 0.0, buttons: [left]}
+  - {frame: 29, type: mouse_drag, x: 605.4633444329531, y: 392.2347341014436, dx: 8.0, dy: 0.0, buttons: [left]}
+  - {frame: 31, type: mouse_drag, x: 613.4633444329531, y: 392.2347341014436, dx: 8.0, dy: 0.0, buttons: [left]}
+  - {frame: 33, type: mouse_drag, x: 613.4633444329531, y: 400.2347341014436, dx: 0.0, dy: 8.0, buttons: [left]}
+  - {frame: 35, type: mouse_drag, x: 613.4633444329531, y: 408.2347341014436, dx: 0.0, dy: 8.0, buttons: [left]}
+  - {frame: 37, type: mouse_drag, x: 613.4633444329531, y: 416.2347341014436, dx: 0.0, dy: 8.0, buttons: [left]}
+  - {frame: 39, type: mouse_drag, x: 613.4633444329531, y: 424.2347341014436, dx: 0.0, dy: 8.0, buttons: [left]}
+  - {frame: 41, type: mouse_drag, x: 613.4633444329531, y: 432.2347341014436, dx: 0.0, dy: 8.0, buttons: [left]}
+  - {frame: 43, type: mouse_drag, x: 605.4633444329531, y: 432.2347341014436, dx: -8.0, dy: 0.0, buttons: [left]}
+  - {frame: 45, type: mouse_drag, x: 597.4633444329531, y: 432.2347341014436, dx: -8.0, dy: 0.0, buttons: [left]}
+  - {frame: 47, type: mouse_drag, x: 589.4633444329531, y: 432.2347341014436, dx: -8.0, dy: 0.0, buttons: [left]}
+  - {frame: 49, type: mouse_drag, x: 581.4633444329531, y: 432.2347341014436, dx: -8.0, dy: 0.0, buttons: [left]}
+  - {frame: 51, type: mouse_drag, x: 573.4633444329531, y: 432.2347341014436, dx: -8.0, dy: 0.0, buttons: [left]}
+  - {frame: 53, type: mouse_drag, x: 565.4633444329531, y: 432.2347341014436, dx: -8.0, dy: 0.0, buttons: [left]}
+  - {frame: 55, type: mouse_drag, x: 557.4633444329531, y: 432.2347341014436, dx: -8.0, dy: 0.0, buttons: [left]}
+  - {frame: 57, type: mouse_drag, x: 549.4633444329531, y: 432.2347341014436, dx: -8.0, dy: 0.0, buttons: [left]}
+  - {frame: 59, type: mouse_drag, x: 549.4633444329531, y: 424.2347341014436, dx: 0.0, dy: -8.0, buttons: [left]}
+  - {frame: 61, type: mouse_drag, x: 549.4633444329531, y: 416.2347341014436, dx: 0.0, dy: -8.0, buttons: [left]}
+  - {frame: 63, type: mouse_drag, x: 549.4633444329531, y: 408.2347341014436, dx: 0.0, dy: -8.0, buttons: [left]}
+  - {frame: 65, type: mouse_drag, x: 549.4633444329531, y: 400.2347341014436, dx: 0.0, dy: -8.0, buttons: [left]}
+  - {frame: 67, type: mouse_drag, x: 549.4633444329531, y: 392.2347341014436, dx: 0.0, dy: -8.0, buttons: [left]}
+  - {frame: 69, type: mouse_drag, x: 561.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 71, type: mouse_drag, x: 573.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 73, type: mouse_drag, x: 585.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 75, type: mouse_drag, x: 597.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 77, type: mouse_drag, x: 609.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 79, type: mouse_drag, x: 621.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 81, type: mouse_drag, x: 633.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 83, type: mouse_drag, x: 645.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 85, type: mouse_drag, x: 657.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 87, type: mouse_drag, x: 669.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 89, type: mouse_drag, x: 681.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 91, type: mouse_drag, x: 693.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 93, type: mouse_drag, x: 705.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 95, type: mouse_drag, x: 717.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 97, type: mouse_drag, x: 729.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 99, type: mouse_drag, x: 741.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 101, type: mouse_drag, x: 753.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 103, type: mouse_drag, x: 765.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 105, type: mouse_drag, x: 777.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 107, type: mouse_drag, x: 789.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 109, type: mouse_drag, x: 801.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 111, type: mouse_drag, x: 813.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 113, type: mouse_drag, x: 825.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 115, type: mouse_drag, x: 837.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 117, type: mouse_drag, x: 849.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 119, type: mouse_drag, x: 861.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 121, type: mouse_drag, x: 873.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 123, type: mouse_drag, x: 885.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 125, type: mouse_drag, x: 897.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 127, type: mouse_drag, x: 909.4633444329531, y: 392.2347341014436, dx: 12.0, dy: 0.0, buttons: [left]}
+  - {frame: 129, type: mouse_drag, x: 909.4633444329531, y: 386.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 131, type: mouse_drag, x: 909.4633444329531, y: 380.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 133, type: mouse_drag, x: 909.4633444329531, y: 374.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 135, type: mouse_drag, x: 909.4633444329531, y: 368.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 137, type: mouse_drag, x: 909.4633444329531, y: 362.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 139, type: mouse_drag, x: 909.4633444329531, y: 356.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 141, type: mouse_drag, x: 909.4633444329531, y: 350.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 143, type: mouse_drag, x: 909.4633444329531, y: 344.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 145, type: mouse_drag, x: 909.4633444329531, y: 338.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 147, type: mouse_drag, x: 909.4633444329531, y: 332.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 149, type: mouse_drag, x: 909.4633444329531, y: 326.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 151, type: mouse_drag, x: 909.4633444329531, y: 320.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 153, type: mouse_drag, x: 909.4633444329531, y: 314.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 155, type: mouse_drag, x: 909.4633444329531, y: 308.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 157, type: mouse_drag, x: 909.4633444329531, y: 302.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 159, type: mouse_drag, x: 909.4633444329531, y: 296.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 161, type: mouse_drag, x: 909.4633444329531, y: 290.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 163, type: mouse_drag, x: 909.4633444329531, y: 284.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 165, type: mouse_drag, x: 909.4633444329531, y: 278.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 167, type: mouse_drag, x: 909.4633444329531, y: 272.2347341014436, dx: 0.0, dy: -6.0, buttons: [left], modifiers: [SHIFT]}
+  - {frame: 169, type: mouse_release, x: 909.4633444329531, y: 272.2347341014436, button: left}
+  - {frame: 174, type: mouse_press, x: 100.0, y: 100.0, button: left}
+  - {frame: 175, type: mouse_drag, x: 160.0, y: 100.0, dx: 60.0, dy: 0.0, buttons: [left]}
+  - {frame: 176, type: mouse_release, x: 160.0, y: 100.0, button: left}
+  - {frame: 589, type: key_press, key: F2}

@@ -1,0 +1,182 @@
+"""hw3: the solvers on 1,000 reachable targets, the seed's limit model, CCD's edge cases,
+the recorded drag replay (walk, stop, reach, frozen camera, limits every frame, no
+jitter), and bad input."""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+
+import numpy as np
+import pytest
+from helpers import ROOT, assert_one_line_error, engine
+
+from engine.animation.ik.ccd import ccd_pass
+from engine.animation.ik.chain import Chain, distance
+from engine.animation.ik.solvers import SOLVERS
+from engine.animation.ik.testing import guy_chain, random_reachable
+from engine.assets import load_model
+from engine.math import small as sm
+from plugins.hw3 import SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY
+
+DAMPING = {"ccd": 0.5, "fabrik": 1.0, "dls": 0.05}
+
+
+@pytest.fixture(scope="module")
+def guy():
+    return load_model(ROOT / "assets" / "lowpoly_guy.glb")
+
+
+def share_within(guy, solver: str, n: int, seed: int = 7) -> tuple[float, float]:
+    """Share of n reachable targets reached within 1 mm in 30 frames of 8 passes."""
+    rng = np.random.default_rng(seed)
+    ok, passes = 0, []
+    for _ in range(n):
+        chain = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
+        target = random_reachable(chain, rng)
+        used = 0
+        for _frame in range(30):
+            used += SOLVERS[solver](chain, target, 8, DAMPING[solver], 1e-4)
+            if distance(chain.effector, target) < 1e-3:
+                ok += 1
+                passes.append(used)
+                break
+        assert chain.limit_error() < 1e-12
+    return ok / n, float(np.median(passes)) if passes else math.inf
+
+
+def test_ccd_reaches_95_percent(guy):
+    share, _ = share_within(guy, "ccd", 1000)
+    assert share >= 0.95
+
+
+def test_best_solver_reaches_99_percent(guy):
+    share, _ = share_within(guy, "dls", 1000)
+    assert share >= 0.99
+
+
+def test_fabrik_mostly_reaches(guy):
+    share, _ = share_within(guy, "fabrik", 200)
+    assert share >= 0.9
+
+
+def test_limit_measure_is_the_seed_half_angle():
+    c = Chain(["a", "b"], [(0, 0, 0), (0, 1, 0)], [sm.IDENTITY] * 2, [sm.IDENTITY] * 2, [0.3, 0.1])
+    q = sm.axis_angle((0.0, 0.0, 1.0), 1.0)   # a 1 rad turn: half-angle 0.5 > 0.3
+    clamped = c.clamp(0, q)
+    assert math.acos(abs(sm.qdot(clamped, sm.IDENTITY))) == pytest.approx(0.3)
+    assert 2 * math.acos(clamped[3]) == pytest.approx(0.6)   # the turn itself: twice the limit
+    assert c.clamp(0, sm.axis_angle((0.0, 0.0, 1.0), 0.5)) == pytest.approx(sm.axis_angle((0.0, 0.0, 1.0), 0.5))
+    assert c.clamp(0, tuple(-x for x in q))[3] > 0  # -q is the same rotation
+
+
+def two_link():
+    return Chain(["a", "b", "c"], [(0, 0, 0), (0, 1, 0), (0, 1, 0)], [sm.IDENTITY] * 3, [sm.IDENTITY] * 3,
+                 [math.pi / 2] * 3, priority=[1, 0, 2])
+
+
+def test_ccd_edge_cases():
+    c = two_link()
+    c.forward()
+    before = list(c.rotations)
+    ccd_pass(c, (0.0, 2.0, 0.0), 1.0)  # already there: nothing turns
+    assert c.rotations == before
+    ccd_pass(c, (0.0, 5.0, 0.0), 1.0)  # parallel, beyond reach: nothing to turn
+    assert c.rotations == before
+    c2 = two_link()
+    c2.forward()
+    ccd_pass(c2, (0.0, 0.5, 0.0), 1.0)  # exactly opposite for joint 1: turns about a perpendicular
+    assert all(math.isfinite(x) for q in c2.rotations for x in q)
+    assert c2.rotations[1] != sm.IDENTITY
+    c3 = two_link()
+    c3.forward()
+    ccd_pass(c3, (1.0, 1.0, 0.0), 0.5)  # damping halves the turn of the first joint visited
+    angle = 2 * math.acos(c3.rotations[1][3])
+    assert angle == pytest.approx(0.5 * math.pi / 2, abs=1e-9)
+
+
+@pytest.fixture(scope="module")
+def replay_dump(tmp_path_factory):
+    out = tmp_path_factory.mktemp("hw3") / "d.jsonl"
+    proc = engine("run", "games/hw3.yaml", "--no-render", "--replay", "tests/replays/hw3_drag.yaml",
+                  "--dump-state", str(out))
+    assert proc.returncode == 0, proc.stderr
+    return [json.loads(line) for line in out.read_text().splitlines()]
+
+
+def test_replay_walks_stops_and_reaches(replay_dump):
+    last = replay_dump[-1]
+    assert last["metrics"]["ik_error"] < 1e-3
+    start = np.array(replay_dump[0]["entities"]["guy"]["position"])
+    end = np.array(last["entities"]["guy"]["position"])
+    assert np.linalg.norm(end - start) > 1.0  # he walked to the target
+    assert max(s["metrics"]["speed"] for s in replay_dump) > 1.0
+    assert last["metrics"]["speed"] == 0.0
+    target = np.array(last["entities"]["target"]["position"])
+    assert np.linalg.norm(target - [-0.45, 1.15, 0.35]) > 1.5  # it was dragged out of reach
+    # frames 129-169 drag with SHIFT: along the floor, at one height
+    shift = np.array([s["entities"]["target"]["position"] for s in replay_dump[129:170]])
+    assert np.ptp(shift[:, 1]) < 1e-9 and np.ptp(shift[:, 2]) > 0.3
+
+
+def test_pick_mode_froze_the_camera(replay_dump):
+    cams = [s["entities"]["camera"]["camera"] for s in replay_dump]
+    frozen = [s for s, c in zip(replay_dump, cams, strict=True) if c["frozen"]]
+    assert len(frozen) > 500 and all(s["metrics"]["pick_mode"] for s in frozen)
+    assert {c["yaw"] for c in cams} == {0.5} and {c["distance"] for c in cams} == {4.2}
+
+
+def test_limits_hold_on_every_frame(replay_dump):
+    assert max(s["metrics"]["limit_error"] for s in replay_dump) < 1e-12
+
+
+def test_no_jitter_when_the_target_rests(replay_dump):
+    hand = np.array([s["entities"]["guy"]["joints"]["Bone09"][12:15] for s in replay_dump])
+    rest = hand[-150:]  # long after he reached the released target
+    assert np.linalg.norm(np.diff(rest, axis=0), axis=1).max() < 1e-4
+
+
+def scene(tmp_path, reach: str) -> str:
+    text = (ROOT / "games" / "hw3.yaml").read_text()
+    start = text.index("    reach:")
+    end = text.index("  - name: target")
+    (tmp_path / "s.yaml").write_text(text[:start] + reach + text[end:])
+    return str(tmp_path / "s.yaml")
+
+
+@pytest.mark.parametrize("reach, needles", [
+    ("    reach: {chain: [Bone01, Bone03, Bone06]}\n", ["reach.chain: Bone03's parent is not Bone01"]),
+    ("    reach: {priority: [Bone08, Bone12]}\n", ["reach.priority: 'Bone12' is not in the chain"]),
+    ("    reach: {limits: {Bone08: -0.2}}\n", ["limits: Bone08 must be a finite angle"]),
+    ("    reach: {limits: {Bone08: .nan}}\n", ["reach.limits.Bone08: expected a finite number"]),
+    ("    reach: {damping: -1}\n", ["damping must lie in (0, 1]"]),
+    ("    reach: {damping: .nan}\n", ["expected a finite number"]),
+    ("    reach: {chain: [Bone01, Bone99]}\n", ["no joint 'Bone99'"]),
+    ("    reach: {target: nobody}\n", ["no entity 'nobody'"]),
+])
+def test_bad_reach(tmp_path, reach, needles):
+    proc = engine("validate", scene(tmp_path, reach))
+    assert_one_line_error(proc, "s.yaml:", *needles)
+
+
+def test_nan_target_holds_the_pose(caplog):
+    from engine.app import App
+    from engine.components import Transform
+
+    app = App.load(str(ROOT / "games" / "hw3.yaml"))
+    for _ in range(40):
+        app.step()
+    guy = app.world.by_name("guy")
+    from engine.animation.character import Character
+
+    ch = app.world.get(guy, Character)
+    app.world.get(app.world.by_name("target"), Transform).position = np.array([np.nan, 1.0, 0.0])
+    with caplog.at_level(logging.WARNING, logger="engine"):
+        app.step()
+        held = ch.palettes[0].copy()
+        for _ in range(5):
+            app.step()
+    assert caplog.text.count("is at NaN") == 1
+    assert np.all(np.isfinite(ch.palettes[0]))
+    assert np.abs(ch.palettes[0][8] - held[8]).max() < 0.02  # the reaching arm holds (idle breathes)
