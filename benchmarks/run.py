@@ -279,7 +279,8 @@ def hw3_ik():
                     break
         per = (time.perf_counter() - t0) / len(targets)
         rows.append((f"  {name}: share within 1 mm", 100 * ok / len(targets), "%", ">= 95% (CCD), 99% (best)"))
-        rows.append((f"  {name}: median passes / time per target", float(np.median(used_all)), "", f"{per * 1e3:.2f} ms"))
+        rows.append((f"  {name}: median passes / time per target", float(np.median(used_all)), "",
+                     f"{per * 1e3:.2f} ms"))
     rows.append(("hw3.yaml update (no render), per frame", _scene_update("games/hw3.yaml") * 1e3, "ms", "< 1 ms"))
     return rows
 
