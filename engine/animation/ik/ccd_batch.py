@@ -1,76 +1,123 @@
 """CCD for many independent chains of one shape at once: the same steps as `ccd.py`
-(parent-space vectors, damped turn, slerp back to the limit), each one numpy call over
-every chain, with the priority list the only Python loop.
+(parent-space vectors, damped turn, slerp back to the limit), written on component
+arrays (x, y, z, w each a length-B array) so every operation is one cheap numpy call
+over all chains, with the priority list the only Python loop.
 
-Arrays: offsets (n, 3) shared; rest (n, 4) shared; rotations (B, n, 4); base position
-(B, 3) and rotation (B, 4); targets (B, 3). Chains whose effector is already within the
-tolerance, or whose vectors degenerate, simply turn by zero.
+Inputs: offsets (n, 3) and rest (n, 4) shared by all chains; rotations (B, n, 4), base
+positions (B, 3) and rotations (B, 4), targets (B, 3). A chain whose vectors degenerate
+(effector or target on the joint) turns by zero where the scalar version stops.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from engine.math import quat
-
 EPS = 1e-6
 
 
-def forward(offsets, rotations, base_pos, base_rot, pos=None, rot=None, start: int = 0, stop: int | None = None):
-    """(B, n, 3) positions and (B, n, 4) world rotations of every chain (joints start ..
-    stop - 1 recomputed in place when `pos` and `rot` are given)."""
-    b, n, _ = rotations.shape
-    if pos is None:
-        pos, rot = np.empty((b, n, 3)), np.empty((b, n, 4))
-    for i in range(start, n if stop is None else stop):
-        pp, pr = (base_pos, base_rot) if i == 0 else (pos[:, i - 1], rot[:, i - 1])
-        pos[:, i] = pp + quat.rotate(pr, offsets[i])
-        rot[:, i] = quat.mul(pr, rotations[:, i])
-    return pos, rot
+def _qmul(a, b):
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
 
 
-def clamp(q: np.ndarray, rest: np.ndarray, limit: float) -> np.ndarray:
-    """Slerp rotations q back onto the half-angle limit from `rest` where they exceed it."""
-    d = np.sum(q * rest, axis=-1)
-    q = np.where(d[:, None] < 0, -q, q)
-    c = np.arccos(np.minimum(np.abs(d), 1.0))
-    over = c > limit
-    if not np.any(over):
-        return q
-    frac = np.where(over, limit / np.maximum(c, 1e-12), 1.0)
-    return np.where(over[:, None], quat.slerp(np.broadcast_to(rest, q.shape), q, frac), q)
+def _rotate(q, v):
+    x, y, z, w = q
+    tx, ty, tz = 2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0])
+    return (v[0] + w * tx + y * tz - z * ty, v[1] + w * ty + z * tx - x * tz, v[2] + w * tz + x * ty - y * tx)
+
+
+class _Chains:
+    """Component arrays of B chains: local rotations and world positions / rotations."""
+
+    def __init__(self, offsets, rotations, base_pos, base_rot):
+        self.offsets = [tuple(float(c) for c in o) for o in offsets]
+        self.rot = [tuple(rotations[:, i, k].copy() for k in range(4)) for i in range(rotations.shape[1])]
+        self.base = (tuple(base_pos[:, k] for k in range(3)), tuple(base_rot[:, k] for k in range(4)))
+        n = rotations.shape[1]
+        self.pos: list = [None] * n
+        self.wrot: list = [None] * n
+        self.forward(0, n)
+
+    def parent(self, i):
+        return self.base if i == 0 else (self.pos[i - 1], self.wrot[i - 1])
+
+    def forward(self, start, stop):
+        for i in range(start, stop):
+            pp, pr = self.parent(i)
+            r = _rotate(pr, self.offsets[i])
+            self.pos[i] = (pp[0] + r[0], pp[1] + r[1], pp[2] + r[2])
+            self.wrot[i] = _qmul(pr, self.rot[i])
+
+
+def _clamp(q, rest, limit):
+    rx, ry, rz, rw = (float(c) for c in rest)
+    d = q[0] * rx + q[1] * ry + q[2] * rz + q[3] * rw
+    sign = np.where(d < 0, -1.0, 1.0)
+    q = tuple(c * sign for c in q)
+    d = np.minimum(d * sign, 1.0)
+    c = np.arccos(d)
+    frac = np.where(c > limit, limit / np.maximum(c, 1e-12), 1.0)
+    # slerp(rest, q, frac); frac = 1 leaves q as it is
+    s = np.sin(c)
+    small = s < 1e-9
+    inv = 1.0 / np.where(small, 1.0, s)
+    wa = np.where(small, 1.0 - frac, np.sin((1.0 - frac) * c) * inv)
+    wb = np.where(small, frac, np.sin(frac * c) * inv)
+    out = (wa * rx + wb * q[0], wa * ry + wb * q[1], wa * rz + wb * q[2], wa * rw + wb * q[3])
+    norm = np.sqrt(out[0] ** 2 + out[1] ** 2 + out[2] ** 2 + out[3] ** 2)
+    return tuple(x / norm for x in out)
 
 
 def ccd_pass(offsets, rest, limits, priority, rotations, base_pos, base_rot, targets, damping):
-    """One pass for every chain; `rotations` is updated in place; returns the effectors."""
+    """One pass for every chain; `rotations` is updated in place; returns the (B, 3)
+    effector positions."""
     n = rotations.shape[1]
-    pos, rot = forward(offsets, rotations, base_pos, base_rot)
-    effector = pos[:, -1].copy()
+    ch = _Chains(offsets, rotations, base_pos, base_rot)
+    ex, ey, ez = ch.pos[-1]
+    tx, ty, tz = targets[:, 0], targets[:, 1], targets[:, 2]
     dirty = n
     for i in priority:
-        if dirty <= i:  # an ancestor of i turned this pass: re-pose down to i
-            forward(offsets, rotations, base_pos, base_rot, pos, rot, dirty, i + 1)
+        if dirty <= i:
+            ch.forward(dirty, i + 1)
             dirty = i + 1
-        pp, pr = (base_pos, base_rot) if i == 0 else (pos[:, i - 1], rot[:, i - 1])
-        inv = quat.conj(pr)
-        joint = offsets[i]
-        vdest = quat.rotate(inv, targets - pp) - joint
-        vcurr = quat.rotate(inv, effector - pp) - joint
-        lc = np.linalg.norm(vcurr, axis=-1)
-        ld = np.linalg.norm(vdest, axis=-1)
+        (px, py, pz), (qx, qy, qz, qw) = ch.parent(i)
+        xx, yy, zz, xy, xz, yz = qx * qx, qy * qy, qz * qz, qx * qy, qx * qz, qy * qz
+        wx, wy, wz = qw * qx, qw * qy, qw * qz
+        r00, r01, r02 = 1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)
+        r10, r11, r12 = 2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)
+        r20, r21, r22 = 2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)
+        ax_, ay_, az_ = tx - px, ty - py, tz - pz
+        bx_, by_, bz_ = ex - px, ey - py, ez - pz
+        jx, jy, jz = ch.offsets[i]
+        dx = r00 * ax_ + r10 * ay_ + r20 * az_ - jx
+        dy = r01 * ax_ + r11 * ay_ + r21 * az_ - jy
+        dz = r02 * ax_ + r12 * ay_ + r22 * az_ - jz
+        cx = r00 * bx_ + r10 * by_ + r20 * bz_ - jx
+        cy = r01 * bx_ + r11 * by_ + r21 * bz_ - jy
+        cz = r02 * bx_ + r12 * by_ + r22 * bz_ - jz
+        lc = np.sqrt(cx * cx + cy * cy + cz * cz)
+        ld = np.sqrt(dx * dx + dy * dy + dz * dz)
         ok = (lc > EPS) & (ld > EPS)
         denom = np.where(ok, lc * ld, 1.0)
-        cos = np.clip(np.sum(vcurr * vdest, axis=-1) / denom, -1.0, 1.0)
-        axis = np.cross(vcurr, vdest)
-        s = np.linalg.norm(axis, axis=-1)
+        cos = np.clip((cx * dx + cy * dy + cz * dz) / denom, -1.0, 1.0)
+        kx, ky, kz = cy * dz - cz * dy, cz * dx - cx * dz, cx * dy - cy * dx
+        s = np.sqrt(kx * kx + ky * ky + kz * kz)
         turnable = ok & (s > 1e-12 * denom)
-        axis = axis / np.where(turnable, s, 1.0)[:, None]
         half = np.where(turnable, 0.5 * damping * np.arccos(cos), 0.0)
-        turn = np.concatenate([axis * np.sin(half)[:, None], np.cos(half)[:, None]], axis=-1)
-        old = rotations[:, i].copy()
-        new = clamp(quat.normalize(quat.mul(turn, old)), rest[i], limits[i])
-        rotations[:, i] = new
-        moved = quat.rotate(quat.mul(new, quat.conj(old)), vcurr) + joint
-        effector = pp + quat.rotate(pr, moved)
+        f = np.sin(half) / np.where(turnable, s, 1.0)
+        turn = (kx * f, ky * f, kz * f, np.cos(half))
+        old = ch.rot[i]
+        new = _clamp(_qmul(turn, old), rest[i], float(limits[i]))
+        ch.rot[i] = new
+        delta = _qmul(new, (-old[0], -old[1], -old[2], old[3]))
+        mx, my, mz = _rotate(delta, (cx, cy, cz))
+        mx, my, mz = mx + jx, my + jy, mz + jz
+        ex = px + r00 * mx + r01 * my + r02 * mz
+        ey = py + r10 * mx + r11 * my + r12 * mz
+        ez = pz + r20 * mx + r21 * my + r22 * mz
         dirty = min(dirty, i)
-    return effector
+    for i in range(n):
+        rotations[:, i] = np.stack(ch.rot[i], axis=-1)
+    return np.stack([ex, ey, ez], axis=-1)
