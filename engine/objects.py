@@ -100,7 +100,8 @@ class Registry:
         self.owners[name] = owner
 
     def section(self, name: str, cls: type, owner: str = "engine") -> None:
-        """Make a top-level `name:` mapping in a scene build a `cls` (a dataclass)."""
+        """Make a top-level `name:` in a scene build a `cls`: a dataclass (a mapping), or a
+        type such as `list[SomeDataclass]` (a list of mappings)."""
         key = "section:" + name
         if name in self.sections and self.sections[name] is not cls:
             raise ValueError(f"scene section '{name}' is registered twice ({self.owners[key]}, {owner})")

@@ -92,7 +92,7 @@ class Hooks:
 
 
 BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control", "engine.builtins.picking",
-            "engine.builtins.animation")
+            "engine.builtins.physics", "engine.builtins.animation")
 
 
 def installed() -> dict[str, metadata.EntryPoint]:

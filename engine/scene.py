@@ -20,7 +20,7 @@ import yaml
 from engine import yaml_lines
 from engine.errors import EngineError
 from engine.objects import Registry
-from engine.schema import Lines, build, dotted
+from engine.schema import Lines, build, coerce, dotted
 
 TOP_LEVEL = ("name", "description", "plugins", "settings", "entities")
 
@@ -117,8 +117,8 @@ def check(path: str, data: dict, lines: Lines, registry: Registry) -> Scene:
     name = data.get("name", Path(path).stem)
     if not isinstance(name, str):
         raise lines.error(("name",), "name: expected a string")
-    sections = {
-        key: build(cls, data.get(key), (key,), lines)
+    sections = {  # a section's type is a dataclass or, say, list[SomeDataclass]
+        key: coerce(data.get(key), cls, (key,), lines) if key in data else build(cls, None, (key,), lines)
         for key, cls in registry.sections.items()
         if key in data or key == "settings"
     }

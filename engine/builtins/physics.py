@@ -1,0 +1,194 @@
+"""Physics as a plugin: `rigid_body` components, the scene's `physics:` settings and
+`joints:` list; each fixed step runs `substeps` steps of the chosen integrator after the
+game plugins and the animation, then writes the bodies back into their transforms."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from engine.components import Shape, Transform
+from engine.errors import EngineError
+from engine.physics import constraints as cons
+from engine.physics.bodies import Bodies, shape_inertia
+from engine.physics.integrators import INTEGRATORS, Params
+from engine.plugins import hookimpl
+
+
+@dataclass
+class RigidBody:
+    """A rigid body: mass (kg), fixed bodies never move; initial velocities (world frame);
+    principal inertia (kg m^2) from the entity's shape unless given."""
+
+    mass: float = 1.0
+    fixed: bool = False
+    linear_velocity: tuple[float, float, float] = field(default_factory=lambda: np.zeros(3))
+    angular_velocity: tuple[float, float, float] = field(default_factory=lambda: np.zeros(3))
+    inertia: tuple[float, float, float] | None = None
+    index: int = field(default=-1, init=False)
+
+    def __post_init__(self) -> None:
+        if not self.fixed and not self.mass > 0:
+            raise ValueError(f"mass must be above 0 kg (got {self.mass}); use fixed: true for a static body")
+        if self.inertia is not None and np.any(np.asarray(self.inertia) <= 0):
+            raise ValueError("inertia must be three moments above 0 (a singular inertia cannot turn)")
+
+
+@dataclass
+class PhysicsSettings:
+    """The scene's `physics:` section."""
+
+    gravity: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, -9.81, 0.0]))
+    integrator: Literal["rattle", "damped_euler", "symplectic_euler"] = "rattle"
+    substeps: int = 4
+    damping: float = 0.0
+    ks: float = 0.0
+    kd: float = 0.0
+    tolerance: float = 1e-12
+
+    def __post_init__(self) -> None:
+        if self.substeps < 1:
+            raise ValueError("substeps must be at least 1")
+        if self.damping < 0 or self.ks < 0 or self.kd < 0:
+            raise ValueError("damping, ks and kd must be 0 or more")
+
+
+@dataclass
+class JointSpec:
+    """One entry of `joints:`: a ball joint or a distance rod between body `a` and body
+    `b` (`world` for a fixed point), at anchors given in each body's frame (world
+    coordinates on the world side); `length` defaults to the distance at load."""
+
+    type: Literal["ball", "distance"]
+    a: str
+    b: str = "world"
+    anchor_a: tuple[float, float, float] = field(default_factory=lambda: np.zeros(3))
+    anchor_b: tuple[float, float, float] = field(default_factory=lambda: np.zeros(3))
+    length: float | None = None
+
+
+@dataclass
+class PhysicsState:
+    bodies: Bodies
+    entities: list[int]
+    joints: cons.Joints
+    params: Params
+    integrator: Any
+    settings: PhysicsSettings
+
+
+@hookimpl
+def register_components(registry):
+    registry.component("rigid_body", RigidBody)
+    registry.section("physics", PhysicsSettings)
+    registry.section("joints", list[JointSpec])
+
+
+@hookimpl(tryfirst=True)
+def scene_loaded(app):
+    ents = list(app.world.query(Transform, RigidBody))
+    if not ents and "physics" not in app.sections:
+        return
+    names, x, q, v, w, inv_m, inertia, ids = [], [], [], [], [], [], [], []
+    for k, (entity, tr, rb) in enumerate(ents):
+        rb.index = k
+        shape = app.world.try_get(entity, Shape)
+        if rb.inertia is not None:
+            inert = np.asarray(rb.inertia, dtype=float)
+        elif shape is not None:
+            inert = shape_inertia(shape.kind, rb.mass, shape.size, shape.radius, shape.height)
+        else:
+            inert = np.full(3, 0.4 * rb.mass * 0.1 ** 2)
+        names.append(app.world.name_of(entity) or f"body_{entity}")
+        ids.append(entity)
+        x.append(tr.position)
+        q.append(tr.rotation)
+        v.append(rb.linear_velocity)
+        w.append(rb.angular_velocity)
+        inv_m.append(0.0 if rb.fixed else 1.0 / rb.mass)
+        inertia.append(inert)
+    n = len(names)
+    bodies = Bodies(names, np.array(x).reshape(n, 3), np.array(q).reshape(n, 4), np.array(v).reshape(n, 3),
+                    np.array(w).reshape(n, 3), np.array(inv_m), np.array(inertia).reshape(n, 3))
+    specs = app.sections.get("joints", [])
+    index = {nm: i for i, nm in enumerate(names)}
+    kind, a, b, ra, rb_, length = [], [], [], [], [], []
+    for i, s in enumerate(specs):
+        where = ("joints", i)
+        for side in (s.a, s.b):
+            if side != "world" and side not in index:
+                raise app.scene.lines.error(where, f"joints.{i}: no rigid body named '{side}'")
+        ia = -1 if s.a == "world" else index[s.a]
+        ib = -1 if s.b == "world" else index[s.b]
+        if ia < 0 and ib < 0:
+            raise app.scene.lines.error(where, f"joints.{i}: a joint needs at least one body")
+        kind.append(cons.BALL if s.type == "ball" else cons.DISTANCE)
+        a.append(ia)
+        b.append(ib)
+        ra.append(s.anchor_a)
+        rb_.append(s.anchor_b)
+        length.append(s.length if s.length is not None else np.nan)
+    joints = cons.Joints(np.array(kind, dtype=int), np.array(a, dtype=int), np.array(b, dtype=int),
+                         np.array(ra, dtype=float).reshape(-1, 3), np.array(rb_, dtype=float).reshape(-1, 3),
+                         np.array(length, dtype=float))
+    if len(kind):
+        pa, _, pb, _ = cons.anchors(joints, bodies.x, bodies.q)
+        rest = np.linalg.norm(pa - pb, axis=1)
+        joints.length = np.where(np.isnan(joints.length), rest, joints.length)
+        if np.any(joints.length[joints.kind == cons.DISTANCE] <= 0):
+            raise app.scene.lines.error(("joints",), "joints: a distance joint of zero length")
+    st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()
+    params = Params(np.asarray(st.gravity, dtype=float), st.damping, st.ks, st.kd, st.tolerance)
+    app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st)
+
+
+@hookimpl(trylast=True)
+def fixed_update(app, dt):
+    ps: PhysicsState | None = app.resources.get("physics")
+    if ps is None:
+        return
+    h = dt / ps.settings.substeps
+    b = ps.bodies
+    for _ in range(ps.settings.substeps):
+        ps.integrator(b, ps.joints, ps.params, h)
+    with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too
+        bad = ~(np.all(np.isfinite(b.x), axis=1) & np.isfinite(np.sum(b.v * b.v, axis=1))
+                & np.isfinite(np.sum(b.w * b.w, axis=1)) & np.all(np.isfinite(b.q), axis=1))
+    if np.any(bad):
+        first = b.names[int(np.flatnonzero(bad)[0])]
+        raise EngineError(f"physics: body '{first}' went non-finite at frame {app.frame + 1} "
+                          f"(integrator {ps.settings.integrator}, dt {h:g} s); the run stops here", app.scene.path)
+    for k, entity in enumerate(ps.entities):
+        tr = app.world.get(entity, Transform)
+        tr.position = b.x[k].copy()
+        tr.rotation = b.q[k].copy()
+
+
+@hookimpl
+def dump_entity(app, entity, name):
+    ps: PhysicsState | None = app.resources.get("physics")
+    rb = app.world.try_get(entity, RigidBody)
+    if ps is None or rb is None:
+        return None
+    return {"linear_velocity": ps.bodies.v[rb.index].tolist(), "angular_velocity": ps.bodies.w[rb.index].tolist()}
+
+
+def energies(ps: PhysicsState) -> tuple[float, float]:
+    b = ps.bodies
+    lw = np.einsum("nij,nj->ni", b.inertia_world(), b.w)
+    kinetic = 0.5 * float(np.sum(b.mass * np.sum(b.v * b.v, axis=1)) + np.sum(b.w * lw))
+    potential = -float(np.sum(b.mass * (b.x @ ps.params.gravity)))
+    return kinetic, potential
+
+
+@hookimpl
+def dump_metrics(app):
+    ps: PhysicsState | None = app.resources.get("physics")
+    if ps is None:
+        return None
+    kinetic, potential = energies(ps)
+    gaps = cons.joint_gaps(ps.joints, ps.bodies.x, ps.bodies.q)
+    return {"kinetic_energy": kinetic, "potential_energy": potential,
+            "constraint_error": float(gaps.max()) if len(gaps) else 0.0}

@@ -1,0 +1,61 @@
+"""Rigid bodies as arrays: position, orientation (unit quaternion [x, y, z, w]), linear
+and angular velocity (world frame), mass and the body-frame principal inertia."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from engine.math import quat
+
+
+@dataclass
+class Bodies:
+    """N bodies. A body with `inv_mass` 0 is fixed (it never moves)."""
+
+    names: list[str]
+    x: np.ndarray                 # (N, 3)
+    q: np.ndarray                 # (N, 4)
+    v: np.ndarray                 # (N, 3)
+    w: np.ndarray                 # (N, 3)
+    inv_mass: np.ndarray          # (N,)
+    inertia: np.ndarray           # (N, 3) principal moments in the body frame
+    mass: np.ndarray = field(default=None)
+
+    def __post_init__(self) -> None:
+        if self.mass is None:
+            self.mass = np.where(self.inv_mass > 0, 1.0 / np.where(self.inv_mass > 0, self.inv_mass, 1.0), 0.0)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def inv_inertia_world(self, q: np.ndarray | None = None) -> np.ndarray:
+        """(N, 3, 3) world-frame inverse inertia R I^-1 R^T (zero for fixed bodies)."""
+        r = quat.to_matrix(self.q if q is None else q)
+        inv = np.where(self.inertia > 0, 1.0 / np.where(self.inertia > 0, self.inertia, 1.0), 0.0)
+        inv = inv * (self.inv_mass > 0)[:, None]
+        return (r * inv[:, None, :]) @ np.swapaxes(r, 1, 2)
+
+    def inertia_world(self) -> np.ndarray:
+        r = quat.to_matrix(self.q)
+        return (r * self.inertia[:, None, :]) @ np.swapaxes(r, 1, 2)
+
+
+def shape_inertia(kind: str, mass: float, size=None, radius: float = 0.5, height: float = 1.0) -> np.ndarray:
+    """Principal moments of inertia of a solid box (full extents `size`), sphere, or
+    capsule (cylinder of `height` with hemispherical caps, along +Y) of `mass`."""
+    if kind == "box":
+        sx, sy, sz = (float(s) for s in size)
+        return mass / 12.0 * np.array([sy * sy + sz * sz, sx * sx + sz * sz, sx * sx + sy * sy])
+    if kind == "sphere":
+        return np.full(3, 0.4 * mass * radius * radius)
+    # capsule: split the mass by volume between the cylinder and the two caps
+    r, h = radius, height
+    v_cyl, v_caps = np.pi * r * r * h, 4.0 / 3.0 * np.pi * r ** 3
+    m_cyl = mass * v_cyl / (v_cyl + v_caps)
+    m_caps = mass - m_cyl
+    axial = m_cyl * r * r / 2 + m_caps * 2 * r * r / 5
+    side = (m_cyl * (r * r / 4 + h * h / 12)
+            + m_caps * (2 * r * r / 5 + h * h / 4 + 3 * h * r / 8))
+    return np.array([side, axial, side])

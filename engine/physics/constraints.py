@@ -1,0 +1,107 @@
+"""Equality constraints and their Jacobians, assembled sparsely over all bodies.
+
+Every joint is written with anchor points: p = x + R r for a local anchor r on a body, or
+a fixed world point. Kinds:
+- `ball` (also `fixed_point` when one side is the world): C = p_a - p_b, 3 rows;
+- `distance` (a rod): C = |p_a - p_b| - L, 1 row.
+Generalised velocities are [v, w] per body (6 N columns); the anchor's velocity is
+v + w x (R r), so its Jacobian block is [I, -[R r]x].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from engine.math import quat
+
+
+@dataclass
+class Joints:
+    """K joints as arrays: kind code (0 ball, 1 distance), bodies a and b (-1 = world),
+    local anchors (world points where the side is the world), and rod lengths."""
+
+    kind: np.ndarray      # (K,)
+    a: np.ndarray         # (K,)
+    b: np.ndarray         # (K,)
+    ra: np.ndarray        # (K, 3)
+    rb: np.ndarray        # (K, 3)
+    length: np.ndarray    # (K,)
+
+    @property
+    def rows(self) -> np.ndarray:
+        return np.where(self.kind == 0, 3, 1)
+
+
+BALL, DISTANCE = 0, 1
+
+
+def anchors(j: Joints, x: np.ndarray, q: np.ndarray):
+    """World anchor points and lever arms (R r) on both sides."""
+    def side(body, r):
+        world = body < 0
+        idx = np.maximum(body, 0)
+        lever = quat.rotate(q[idx], r)
+        p = np.where(world[:, None], r, x[idx] + lever)
+        return p, np.where(world[:, None], 0.0, lever)
+    pa, la = side(j.a, j.ra)
+    pb, lb = side(j.b, j.rb)
+    return pa, la, pb, lb
+
+
+def _directions(j: Joints, d: np.ndarray):
+    """Per joint, its constraint rows' directions: (K, 3, 3), unused rows zero, and the
+    row offsets of each joint in the stacked system."""
+    dirs = np.zeros((len(j.kind), 3, 3))
+    ball = j.kind == BALL
+    dirs[ball] = np.eye(3)
+    length = np.linalg.norm(d, axis=1)
+    n = d / np.maximum(length, 1e-12)[:, None]
+    dirs[~ball, 0] = n[~ball]
+    offsets = np.concatenate([[0], np.cumsum(j.rows)])
+    return dirs, offsets
+
+
+def violation(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The stacked constraint values C (ball: 3 numbers, distance: 1)."""
+    pa, _, pb, _ = anchors(j, x, q)
+    d = pa - pb
+    ball = j.kind == BALL
+    out = np.where(ball[:, None], d, 0.0)
+    out[~ball, 0] = np.linalg.norm(d[~ball], axis=1) - j.length[~ball]
+    mask = np.zeros((len(j.kind), 3), dtype=bool)
+    mask[:, 0] = True
+    mask[ball] = True
+    return out[mask]
+
+
+def joint_gaps(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Per joint, how far it is from holding (metres)."""
+    pa, _, pb, _ = anchors(j, x, q)
+    d = np.linalg.norm(pa - pb, axis=1)
+    return np.where(j.kind == BALL, d, np.abs(d - j.length))
+
+
+def jacobian(j: Joints, x: np.ndarray, q: np.ndarray, n_bodies: int) -> sp.csr_matrix:
+    """The (rows, 6 N) Jacobian dC/d[v, w] at (x, q), assembled without Python loops:
+    row e of a joint gives e . v + (lever x e) . w on side a, minus the same on side b."""
+    pa, la, pb, lb = anchors(j, x, q)
+    dirs, offsets = _directions(j, pa - pb)
+    k = len(j.kind)
+    used = np.zeros((k, 3), dtype=bool)
+    used[:, 0] = True
+    used[j.kind == BALL] = True
+    row_of = offsets[:-1, None] + np.arange(3)[None, :]             # (K, 3)
+    rows, cols, vals = [], [], []
+    for body, lever, sign in ((j.a, la, 1.0), (j.b, lb, -1.0)):
+        live = used & (body >= 0)[:, None]                             # (K, 3)
+        rot = np.cross(lever[:, None, :], dirs)                        # (K, 3 rows, 3)
+        block = sign * np.concatenate([dirs, rot], axis=2)             # (K, 3, 6)
+        col = 6 * np.maximum(body, 0)[:, None, None] + np.arange(6)[None, None, :]
+        rows.append(np.broadcast_to(row_of[:, :, None], block.shape)[live].reshape(-1))
+        cols.append(np.broadcast_to(col, block.shape)[live].reshape(-1))
+        vals.append(block[live].reshape(-1))
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(int(offsets[-1]), 6 * n_bodies))

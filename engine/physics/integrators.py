@@ -1,0 +1,193 @@
+"""Time steps for bodies under gravity, damping and joints.
+
+- `rattle` (the default): velocity Verlet with the constraints enforced exactly, as
+  RATTLE does: half kick, drift, a SHAKE projection of positions back onto the
+  constraints (Newton iterations on the Lagrange multipliers, corrections along the old
+  Jacobian), half kick, and a projection of velocities onto the constraints' tangent
+  space. Joint gaps stay at round-off, energy does not drift (it is symplectic for point
+  masses), and the period error is second order in the step.
+- `damped_euler`: the seed's Physics::DampedEulerIntegrate: Witkin's constraint forces
+  from J W J^T lambda = -Jdot qdot - J W Q - ks C - kd Cdot, then forward Euler, then
+  velocity damping v *= (1 - damping h). Plain forward Euler gains energy; give it
+  damping.
+- `symplectic_euler`: the same forces, velocities updated before positions.
+
+Rotations: q <- exp(h w / 2) q with w in the world frame; torques include the gyroscopic
+term -w x (I w).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from engine.math import quat
+from engine.physics.bodies import Bodies
+from engine.physics.constraints import Joints, jacobian, violation
+from engine.system import log
+
+
+@dataclass
+class Params:
+    gravity: np.ndarray
+    damping: float = 0.0       # linear and angular velocity damping, 1/s
+    ks: float = 0.0            # Baumgarte stiffness (Witkin integrators), 1/s^2
+    kd: float = 0.0            # Baumgarte damping, 1/s
+    tolerance: float = 1e-12   # SHAKE: metres of constraint violation
+    max_iterations: int = 25
+
+
+_warned = {"singular": False}
+
+
+def rotate_by(q: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
+    """q turned by the world-frame rotation vector `rotvec` (N, 3)."""
+    angle = np.linalg.norm(rotvec, axis=1)
+    axis = rotvec / np.where(angle > 0, angle, 1.0)[:, None]
+    half = 0.5 * angle[:, None]
+    dq = np.concatenate([axis * np.sin(half), np.cos(half)], axis=1)
+    return quat.normalize(quat.mul(dq, q))
+
+
+def mass_matrix_inverse(b: Bodies, q: np.ndarray | None = None) -> sp.csr_matrix:
+    """W: the block-diagonal inverse mass matrix over [v, w] of every body."""
+    n = len(b)
+    iw = b.inv_inertia_world(q)
+    blocks = np.zeros((n, 6, 6))
+    blocks[:, 0, 0] = blocks[:, 1, 1] = blocks[:, 2, 2] = b.inv_mass
+    blocks[:, 3:, 3:] = iw
+    return sp.block_diag(list(blocks), format="csr")
+
+
+def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = True):
+    """Gravity and (unless the integrator damps by itself) damping forces; gyroscopic
+    and damping torques."""
+    c = p.damping if damping else 0.0
+    f = b.mass[:, None] * p.gravity[None, :] - c * b.mass[:, None] * v
+    iw = b.inertia_world()
+    lw = np.einsum("nij,nj->ni", iw, w)
+    tau = -np.cross(w, lw) - c * lw
+    return f, tau
+
+
+def _solve(a: sp.csr_matrix, rhs: np.ndarray) -> np.ndarray:
+    """Solve a (symmetric positive semi-definite) system; a singular one is regularised
+    with one warning instead of failing."""
+    if a.shape[0] == 0:
+        return np.zeros(0)
+    diag = a.diagonal()
+    eps = 1e-12 * max(float(np.abs(diag).max()), 1e-30)
+    try:
+        with np.errstate(all="ignore"):
+            out = spla.spsolve(a.tocsc(), rhs)
+        if np.all(np.isfinite(out)):
+            return np.atleast_1d(out)
+    except RuntimeError:
+        pass
+    if not _warned["singular"]:
+        log.warning("physics: the constraint system is singular or over-constrained; regularised")
+        _warned["singular"] = True
+    reg = a + eps * 1e3 * sp.identity(a.shape[0], format="csr")
+    return np.atleast_1d(spla.spsolve(reg.tocsc(), rhs))
+
+
+def _apply(b: Bodies, x, q, v, w, delta: np.ndarray, h: float):
+    """Move positions by a generalised displacement and the velocities to match."""
+    d = delta.reshape(-1, 6)
+    x = x + d[:, :3]
+    q = rotate_by(q, d[:, 3:])
+    return x, q, v + d[:, :3] / h, w + d[:, 3:] / h
+
+
+def rattle(b: Bodies, j: Joints, p: Params, h: float) -> int:
+    """One RATTLE step; returns the SHAKE iterations used."""
+    n = len(b)
+    moving = (b.inv_mass > 0)[:, None]
+    f, tau = forces(b, p, b.v, b.w)
+    iw = b.inv_inertia_world()
+    v = b.v + 0.5 * h * b.inv_mass[:, None] * f
+    w = b.w + 0.5 * h * np.einsum("nij,nj->ni", iw, tau)
+    x = b.x + h * v * moving
+    q = rotate_by(b.q, h * w * moving)
+    iters = 0
+    if len(j.kind):
+        wm = mass_matrix_inverse(b)
+        j_old = jacobian(j, b.x, b.q, n)
+        wjt = wm @ j_old.T
+        c = violation(j, x, q)
+        for iters in range(1, p.max_iterations + 1):  # noqa: B007
+            if np.abs(c).max() < p.tolerance:
+                break
+            j_new = jacobian(j, x, q, n)
+            mu = _solve((j_new @ wjt).tocsr(), -c)
+            # damped Newton: halve the correction while it makes the violation worse
+            step = 1.0
+            while True:
+                x2, q2, v2, w2 = _apply(b, x, q, v, w, wjt @ (step * mu), h)
+                c2 = violation(j, x2, q2)
+                if np.abs(c2).max() < np.abs(c).max() or step < 1e-3:
+                    break
+                step *= 0.5
+            x, q, v, w, c = x2, q2, v2, w2, c2
+    b.x, b.q = x, q
+    f, tau = forces(b, p, v, w)
+    iw = b.inv_inertia_world()
+    v = v + 0.5 * h * b.inv_mass[:, None] * f
+    w = w + 0.5 * h * np.einsum("nij,nj->ni", iw, tau)
+    if len(j.kind):
+        jn = jacobian(j, x, q, n)
+        wm = mass_matrix_inverse(b)
+        u = np.concatenate([v, w], axis=1).reshape(-1)
+        mu = _solve((jn @ wm @ jn.T).tocsr(), -(jn @ u))
+        u = (u + wm @ (jn.T @ mu)).reshape(-1, 6)
+        v, w = u[:, :3], u[:, 3:]
+    b.v, b.w = v * moving, w * moving
+    return iters
+
+
+def constraint_accelerations(b: Bodies, j: Joints, p: Params, damping_force: bool = True):
+    """Witkin: accelerations (N, 3) and angular accelerations (N, 3) with the constraint
+    forces from J W J^T lambda = -Jdot qdot - J W Q - ks C - kd Cdot."""
+    n = len(b)
+    f, tau = forces(b, p, b.v, b.w, damping_force)
+    wm = mass_matrix_inverse(b)
+    big_q = np.concatenate([f, tau], axis=1).reshape(-1)
+    u = np.concatenate([b.v, b.w], axis=1).reshape(-1)
+    if len(j.kind):
+        jac = jacobian(j, b.x, b.q, n)
+        eps = 1e-7
+        xs = b.x + eps * b.v
+        qs = rotate_by(b.q, eps * b.w)
+        jdot_u = (jacobian(j, xs, qs, n) @ u - jac @ u) / eps
+        c = violation(j, b.x, b.q)
+        rhs = -jdot_u - jac @ (wm @ big_q) - p.ks * c - p.kd * (jac @ u)
+        lam = _solve((jac @ wm @ jac.T).tocsr(), rhs)
+        big_q = big_q + jac.T @ lam
+    acc = (wm @ big_q).reshape(-1, 6)
+    return acc[:, :3], acc[:, 3:]
+
+
+def damped_euler(b: Bodies, j: Joints, p: Params, h: float) -> int:
+    a, alpha = constraint_accelerations(b, j, p, damping_force=False)
+    moving = (b.inv_mass > 0)[:, None]
+    b.x = b.x + h * b.v * moving
+    b.q = rotate_by(b.q, h * b.w * moving)
+    b.v = (b.v + h * a) * max(0.0, 1.0 - p.damping * h) * moving
+    b.w = (b.w + h * alpha) * max(0.0, 1.0 - p.damping * h) * moving
+    return 0
+
+
+def symplectic_euler(b: Bodies, j: Joints, p: Params, h: float) -> int:
+    a, alpha = constraint_accelerations(b, j, p)
+    moving = (b.inv_mass > 0)[:, None]
+    b.v = (b.v + h * a) * moving
+    b.w = (b.w + h * alpha) * moving
+    b.x = b.x + h * b.v
+    b.q = rotate_by(b.q, h * b.w)
+    return 0
+
+
+INTEGRATORS = {"rattle": rattle, "damped_euler": damped_euler, "symplectic_euler": symplectic_euler}

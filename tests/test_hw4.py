@@ -1,0 +1,93 @@
+"""hw4 (so far): the pendulum against the exact large-angle period, energy and rod length;
+the seed's damped Euler; chains of ball-jointed capsules; bad input and NaN stops."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from helpers import assert_one_line_error, engine
+from scipy.special import ellipk
+
+G = 9.81
+
+
+def run(tmp_path, scene: str, seconds: float, *sets: str) -> list[dict]:
+    out = tmp_path / "d.jsonl"
+    args = ["run", scene, "--no-render", "--seconds", str(seconds), "--dump-state", str(out)]
+    for s in sets:
+        args += ["--set", s]
+    proc = engine(*args, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    return [json.loads(line) for line in out.read_text().splitlines()]
+
+
+def period(states: list[dict]) -> float:
+    t = np.array([s["t"] for s in states])
+    x = np.array([s["entities"]["bob"]["position"][0] for s in states])
+    i = np.flatnonzero((x[:-1] > 0) & (x[1:] <= 0))
+    crossings = t[i] + (t[i + 1] - t[i]) * x[i] / (x[i] - x[i + 1])
+    return float(np.diff(crossings).mean())
+
+
+EXACT = 4 * np.sqrt(1.0 / G) * ellipk(np.sin(np.radians(30) / 2) ** 2)
+SWING = G * (1 - np.cos(np.radians(30)))  # the bob's energy above its lowest point, J
+
+
+@pytest.fixture(scope="module")
+def pendulum(tmp_path_factory):
+    return run(tmp_path_factory.mktemp("p"), "games/pendulum.yaml", 60)
+
+
+def test_pendulum_period_energy_rod(pendulum):
+    assert abs(period(pendulum) - EXACT) / EXACT < 2e-5
+    e = np.array([s["metrics"]["kinetic_energy"] + s["metrics"]["potential_energy"] for s in pendulum])
+    assert (e.max() - e.min()) / SWING < 1e-3
+    assert max(s["metrics"]["constraint_error"] for s in pendulum) < 1e-6
+    assert pendulum[-1]["t"] == pytest.approx(60.0)
+
+
+def test_damped_euler_stays_finite_and_keeps_the_period(tmp_path):
+    states = run(tmp_path, "games/pendulum.yaml", 60, "physics.integrator=damped_euler", "physics.damping=0.05",
+                 "physics.ks=100", "physics.kd=20")
+    e = np.array([s["metrics"]["kinetic_energy"] + s["metrics"]["potential_energy"] for s in states]) - G
+    assert np.all(np.isfinite(e)) and e[-1] < e[0]
+    assert abs(period(states[:400]) - EXACT) / EXACT < 1e-3
+
+
+@pytest.mark.parametrize("links, seconds", [(10, 10), (50, 2)])
+def test_chain_joints_hold(tmp_path, links, seconds):
+    states = run(tmp_path, "games/chain.yaml", seconds, f"chain.links={links}")
+    assert max(s["metrics"]["constraint_error"] for s in states) < 1e-4
+    e = np.array([s["metrics"]["kinetic_energy"] + s["metrics"]["potential_energy"] for s in states])
+    assert abs(e[-1] - e[0]) / abs(e[0]) < 0.01
+    assert len(states[-1]["entities"]) == links + 2  # the links, the anchor and the camera
+    assert "angular_velocity" in states[-1]["entities"]["link000"]
+
+
+@pytest.mark.parametrize("body, needles", [
+    ("rigid_body: {mass: 0}", ["mass must be above 0 kg"]),
+    ("rigid_body: {mass: -1}", ["mass must be above 0 kg"]),
+    ("rigid_body: {mass: 1, inertia: [0, 1, 1]}", ["singular inertia"]),
+])
+def test_bad_bodies(tmp_path, body, needles):
+    text = (tmp_path / "s.yaml")
+    text.write_text("joints:\n  - {type: distance, a: bob, b: world, anchor_b: [0, 2, 0]}\nentities:\n  - name: bob\n"
+                    f"    transform: {{position: [0.5, 1.0, 0]}}\n    {body}\n")
+    assert_one_line_error(engine("validate", str(text)), "s.yaml:6:", *needles)
+
+
+def test_joint_naming_a_missing_body(tmp_path):
+    (tmp_path / "s.yaml").write_text("joints:\n  - {type: ball, a: ghost, b: world}\nentities:\n  - name: bob\n"
+                                     "    transform: {position: [0, 1, 0]}\n    rigid_body: {mass: 1}\n")
+    assert_one_line_error(engine("validate", str(tmp_path / "s.yaml")), "s.yaml:2:", "no rigid body named 'ghost'")
+
+
+def test_non_finite_stops_with_the_body_and_frame(tmp_path):
+    (tmp_path / "s.yaml").write_text("entities:\n  - name: rocket\n    transform: {position: [0, 1, 0]}\n"
+                                     "    rigid_body: {mass: 1, linear_velocity: [1.0e+308, 0, 0]}\n")
+    out = tmp_path / "d.jsonl"
+    proc = engine("run", str(tmp_path / "s.yaml"), "--no-render", "--frames", "10", "--dump-state", str(out))
+    assert_one_line_error(proc, "body 'rocket' went non-finite at frame 1")
+    assert not out.exists()
