@@ -285,6 +285,22 @@ def hw3_ik():
     return rows
 
 
+@bench
+def hw4_chain():
+    """hw4 (so far): one RATTLE step (dt = 1/240 s) of the hanging chain at 10 and 50 links.
+    (200 links and the PyBullet comparison: not yet, see the hw4 issue.)"""
+    from engine.app import App
+
+    rows = []
+    for links in (10, 50):
+        app = App.load(str(ROOT / "games/chain.yaml"), [f"chain.links={links}", "physics.substeps=1"], dt=1 / 240)
+        for _ in range(20):
+            app.step()
+        rows.append((f"chain step, {links} links (dt 1/240 s)", median_time(app.step, repeat=7, number=10) * 1e3,
+                     "ms", "about 1.5 ms at 50 links"))
+    return rows
+
+
 def main(argv: list[str]) -> int:
     names = argv or list(BENCHES)
     unknown = [n for n in names if n not in BENCHES]
