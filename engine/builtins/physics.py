@@ -13,7 +13,6 @@ from engine.components import Shape, Transform
 from engine.errors import EngineError
 from engine.physics import constraints as cons
 from engine.physics.bodies import Bodies, shape_inertia
-from engine.physics.integrators import INTEGRATORS, Params
 from engine.plugins import hookimpl
 
 
@@ -74,7 +73,7 @@ class PhysicsState:
     bodies: Bodies
     entities: list[int]
     joints: cons.Joints
-    params: Params
+    params: Any
     integrator: Any
     settings: PhysicsSettings
 
@@ -139,6 +138,8 @@ def scene_loaded(app):
         joints.length = np.where(np.isnan(joints.length), rest, joints.length)
         if np.any(joints.length[joints.kind == cons.DISTANCE] <= 0):
             raise app.scene.lines.error(("joints",), "joints: a distance joint of zero length")
+    from engine.physics.integrators import INTEGRATORS, Params  # scipy: only for physics scenes
+
     st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()
     params = Params(np.asarray(st.gravity, dtype=float), st.damping, st.ks, st.kd, st.tolerance)
     app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st)

@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
 from engine.math import quat
 
@@ -84,8 +83,8 @@ def joint_gaps(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.where(j.kind == BALL, d, np.abs(d - j.length))
 
 
-def jacobian(j: Joints, x: np.ndarray, q: np.ndarray, n_bodies: int) -> sp.csr_matrix:
-    """The (rows, 6 N) Jacobian dC/d[v, w] at (x, q), assembled without Python loops:
+def jacobian(j: Joints, x: np.ndarray, q: np.ndarray, n_bodies: int):
+    """The (rows, 6 N) sparse Jacobian dC/d[v, w] at (x, q), assembled without Python loops:
     row e of a joint gives e . v + (lever x e) . w on side a, minus the same on side b."""
     pa, la, pb, lb = anchors(j, x, q)
     dirs, offsets = _directions(j, pa - pb)
@@ -103,5 +102,7 @@ def jacobian(j: Joints, x: np.ndarray, q: np.ndarray, n_bodies: int) -> sp.csr_m
         rows.append(np.broadcast_to(row_of[:, :, None], block.shape)[live].reshape(-1))
         cols.append(np.broadcast_to(col, block.shape)[live].reshape(-1))
         vals.append(block[live].reshape(-1))
+    import scipy.sparse as sp  # only physics scenes pay for importing scipy
+
     return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                          shape=(int(offsets[-1]), 6 * n_bodies))
