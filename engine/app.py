@@ -124,6 +124,12 @@ class ReplayFeed:
         self.events = [e.scaled(sx, sy) for e in replay.events]
         self.index = 0
 
+    def apply(self, app: App, deliver=None) -> None:
+        """Deliver the events due before the app's next step (through `deliver`, default
+        app.deliver)."""
+        for e in self.due(app.frame):
+            (deliver or app.deliver)(e)
+
     def due(self, frame: int) -> list[Event]:
         out = []
         while self.index < len(self.events) and self.events[self.index].frame <= frame:

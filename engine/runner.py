@@ -85,8 +85,7 @@ def _deliver(app: App, event: Event) -> None:
 
 def _one_step(app: App, feed: ReplayFeed | None, dumper) -> None:
     if feed is not None:
-        for e in feed.due(app.frame):
-            _deliver(app, e)
+        feed.apply(app, lambda e: _deliver(app, e))
     app.step()
     if dumper is not None:
         dumper.write(dump.line(app))

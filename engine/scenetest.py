@@ -139,8 +139,7 @@ def run_scene_test(spec: SceneTest, root: Path) -> list[str]:
     try:
         for _ in range(n):
             if feed is not None:
-                for ev in feed.due(app.frame):
-                    app.deliver(ev)
+                feed.apply(app)
             app.step()
             states.append(dump.state(app))
     finally:

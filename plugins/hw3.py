@@ -127,6 +127,11 @@ def scene_loaded(app):
         reach.state = st
 
 
+def _effector(app, entity, ch: Character, st: _State) -> np.ndarray:
+    """The end effector's world position, as drawn this frame."""
+    return (app.world.get(entity, Transform).matrix() @ ch.world[st.joints[-1]])[:3, 3]
+
+
 def _target(app, st: _State):
     p = app.world.get(st.target, Transform).position
     if not np.all(np.isfinite(p)):
@@ -215,8 +220,7 @@ def dump_metrics(app):
     for entity, reach, ch in app.world.query(Reach, Character):
         st: _State = reach.state
         target = _target(app, st)
-        tr = app.world.get(entity, Transform)
-        effector = (tr.matrix() @ ch.world[st.joints[-1]])[:3, 3]
+        effector = _effector(app, entity, ch, st)
         err = float(np.linalg.norm(effector - target)) if target is not None else float("nan")
         steer = app.world.try_get(entity, Steering)
         out = {"ik_error": err if math.isfinite(err) else -1.0, "ik_iterations": st.iterations,
@@ -234,6 +238,4 @@ def debug_draw(app, lines):
         target = _target(app, st)
         if target is None or st.weight <= 0:
             continue
-        tr = app.world.get(entity, Transform)
-        effector = (tr.matrix() @ ch.world[st.joints[-1]])[:3, 3]
-        lines.line(effector, target, (0.2, 0.9, 0.3), on_top=True)
+        lines.line(_effector(app, entity, ch, st), target, (0.2, 0.9, 0.3), on_top=True)

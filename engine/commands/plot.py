@@ -28,8 +28,7 @@ def plot_scene(app: App, out: str, seconds: float | None = None, replay=None) ->
     try:
         for _ in range(frames):
             if replay is not None:
-                for e in replay.due(app.frame):
-                    app.deliver(e)
+                replay.apply(app)
             app.step()
             history.append(dump.state(app))
     finally:

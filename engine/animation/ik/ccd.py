@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 
-from engine.animation.ik.chain import Chain, distance
+from engine.animation.ik.chain import Chain, iterate
 from engine.math import small as sm
 
 EPS = 1e-6
@@ -83,11 +83,5 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
 
 
 def solve(chain: Chain, target: sm.Vec, passes: int, damping: float = 0.5, tolerance: float = 1e-4) -> int:
-    """Up to `passes` CCD passes, stopping once the effector is within `tolerance` (m);
-    returns the passes run."""
-    chain.forward()
-    for k in range(passes):
-        if distance(chain.effector, target) < tolerance:
-            return k
-        ccd_pass(chain, target, damping)
-    return passes
+    """Up to `passes` CCD passes; returns the passes run."""
+    return iterate(lambda c, t: ccd_pass(c, t, damping), chain, target, passes, tolerance)

@@ -97,3 +97,14 @@ class Chain:
 
 def distance(a: sm.Vec, b: sm.Vec) -> float:
     return sm.norm(sm.sub(a, b))
+
+
+def iterate(one_pass, chain: Chain, target: sm.Vec, passes: int, tolerance: float) -> int:
+    """Run `one_pass(chain, target)` up to `passes` times, stopping once the effector is
+    within `tolerance` (m) of the target; returns the passes run (every solver's loop)."""
+    chain.forward()
+    for k in range(passes):
+        if distance(chain.effector, target) < tolerance:
+            return k
+        one_pass(chain, target)
+    return passes

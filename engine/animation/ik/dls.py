@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.animation.ik.chain import Chain, distance
+from engine.animation.ik.chain import Chain, iterate
 from engine.math import small as sm
 
 MAX_TURN = 0.3
@@ -49,9 +49,5 @@ def dls_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
 
 
 def solve(chain: Chain, target: sm.Vec, passes: int, damping: float = 0.05, tolerance: float = 1e-4) -> int:
-    chain.forward()
-    for k in range(passes):
-        if distance(chain.effector, target) < tolerance:
-            return k
-        dls_pass(chain, target, damping)
-    return passes
+    """Up to `passes` damped least-squares passes (damping: lambda over the reach)."""
+    return iterate(lambda c, t: dls_pass(c, t, damping), chain, target, passes, tolerance)

@@ -9,7 +9,7 @@ every pass exactly as for CCD.
 
 from __future__ import annotations
 
-from engine.animation.ik.chain import Chain, distance
+from engine.animation.ik.chain import Chain, iterate
 from engine.math import small as sm
 
 
@@ -39,9 +39,4 @@ def fabrik_pass(chain: Chain, target: sm.Vec) -> None:
 
 def solve(chain: Chain, target: sm.Vec, passes: int, damping: float = 1.0, tolerance: float = 1e-4) -> int:
     """Up to `passes` FABRIK passes (damping is unused: FABRIK needs none)."""
-    chain.forward()
-    for k in range(passes):
-        if distance(chain.effector, target) < tolerance:
-            return k
-        fabrik_pass(chain, target)
-    return passes
+    return iterate(fabrik_pass, chain, target, passes, tolerance)
