@@ -31,12 +31,17 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
     n = len(chain)
     ex, ey, ez = chain.positions[-1]
     tx, ty, tz = target
+    offsets, rotations, rest, limits = chain.offsets, chain.rotations, chain.rest, chain.max_angle
+    positions, world_rot = chain.positions, chain.world_rot
     dirty = n  # joints from here on have stale world positions or rotations
     for i in chain.priority:
         if dirty <= i:
             chain.forward(dirty, i + 1)
             dirty = i + 1
-        (px, py, pz), (qx, qy, qz, qw) = chain.parent_frame(i)
+        if i == 0:
+            (px, py, pz), (qx, qy, qz, qw) = chain.base_pos, chain.base_rot
+        else:
+            (px, py, pz), (qx, qy, qz, qw) = positions[i - 1], world_rot[i - 1]
         # the parent's rotation matrix R; parent space = R^T (world - parent position)
         xx, yy, zz, xy, xz, yz = qx * qx, qy * qy, qz * qz, qx * qy, qx * qz, qy * qz
         wx, wy, wz = qw * qx, qw * qy, qw * qz
@@ -45,7 +50,7 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
         r20, r21, r22 = 2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)
         ax_, ay_, az_ = tx - px, ty - py, tz - pz
         bx_, by_, bz_ = ex - px, ey - py, ez - pz
-        jx, jy, jz = chain.offsets[i]
+        jx, jy, jz = offsets[i]
         # vdest = dest - joint, vcurr = end - joint, both in the parent's space
         dx = r00 * ax_ + r10 * ay_ + r20 * az_ - jx
         dy = r01 * ax_ + r11 * ay_ + r21 * az_ - jy
@@ -57,7 +62,8 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
         ld = math.sqrt(dx * dx + dy * dy + dz * dz)
         if lc < EPS or ld < EPS:
             break
-        cos = max(-1.0, min(1.0, (cx * dx + cy * dy + cz * dz) / (lc * ld)))
+        cos = (cx * dx + cy * dy + cz * dz) / (lc * ld)
+        cos = -1.0 if cos < -1.0 else (1.0 if cos > 1.0 else cos)
         kx, ky, kz = cy * dz - cz * dy, cz * dx - cx * dz, cx * dy - cy * dx
         s = math.sqrt(kx * kx + ky * ky + kz * kz)
         if s < 1e-12 * lc * ld:
@@ -65,19 +71,36 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
                 continue
             kx, ky, kz = sm.cross((cx, cy, cz), (1.0, 0.0, 0.0) if abs(cx) < 0.9 * lc else (0.0, 1.0, 0.0))
             s = math.sqrt(kx * kx + ky * ky + kz * kz)
-        half = 0.5 * damping * math.acos(cos)
-        f = math.sin(half) / s
-        turn = (kx * f, ky * f, kz * f, math.cos(half))
-        old = chain.rotations[i]
-        new = chain.clamp(i, sm.qnormalize(sm.qmul(turn, old)))
-        chain.rotations[i] = new
-        # the effector turns about the joint by new * old^-1 (in the parent's space)
-        mx, my, mz = sm.rotate(sm.qmul(new, sm.qconj(old)), (cx, cy, cz))
+        kx, ky, kz = kx / s, ky / s, kz / s
+        angle = damping * math.acos(cos)
+        sh, ch = math.sin(0.5 * angle), math.cos(0.5 * angle)
+        # new = turn * old, turn = (k sin(a/2), cos(a/2))
+        ox, oy, oz, ow = rotations[i]
+        ax, ay, az = kx * sh, ky * sh, kz * sh
+        nx = ch * ox + ax * ow + ay * oz - az * oy
+        ny = ch * oy - ax * oz + ay * ow + az * ox
+        nz = ch * oz + ax * oy - ay * ox + az * ow
+        nw = ch * ow - ax * ox - ay * oy - az * oz
+        rx, ry, rz, rw = rest[i]
+        d = nx * rx + ny * ry + nz * rz + nw * rw
+        if math.acos(min(1.0, abs(d))) > limits[i]:  # past the limit: slerp back onto it
+            new = chain.clamp(i, (nx, ny, nz, nw))
+            rotations[i] = new
+            # the effector turns about the joint by new * old^-1
+            mx, my, mz = sm.rotate(sm.qmul(new, (-ox, -oy, -oz, ow)), (cx, cy, cz))
+        else:
+            rotations[i] = (nx, ny, nz, nw)
+            # vcurr is perpendicular to the axis: Rodrigues' formula is two terms
+            sa, ca = 2.0 * sh * ch, ch * ch - sh * sh
+            mx = cx * ca + (ky * cz - kz * cy) * sa
+            my = cy * ca + (kz * cx - kx * cz) * sa
+            mz = cz * ca + (kx * cy - ky * cx) * sa
         mx, my, mz = mx + jx, my + jy, mz + jz
         ex = px + r00 * mx + r01 * my + r02 * mz
         ey = py + r10 * mx + r11 * my + r12 * mz
         ez = pz + r20 * mx + r21 * my + r22 * mz
-        dirty = min(dirty, i)  # its own world rotation changed, and all below it
+        if i < dirty:
+            dirty = i  # its own world rotation changed, and all below it
     if dirty < n:
         chain.forward(dirty)
 

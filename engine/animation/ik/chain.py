@@ -60,13 +60,20 @@ class Chain:
             self.positions = [(0.0, 0.0, 0.0)] * len(self)
             self.world_rot = [sm.IDENTITY] * len(self)
             start, stop = 0, None
+        positions, world_rot, offsets, rotations = self.positions, self.world_rot, self.offsets, self.rotations
         for i in range(start, len(self) if stop is None else stop):
             if i == 0:
-                pr, pp = self.base_rot, self.base_pos
+                (x, y, z, w), (px, py, pz) = self.base_rot, self.base_pos
             else:
-                pr, pp = self.world_rot[i - 1], self.positions[i - 1]
-            self.positions[i] = sm.add(pp, sm.rotate(pr, self.offsets[i]))
-            self.world_rot[i] = sm.qmul(pr, self.rotations[i])
+                (x, y, z, w), (px, py, pz) = world_rot[i - 1], positions[i - 1]
+            vx, vy, vz = offsets[i]
+            # position: parent + q v q* (written out), rotation: q * local
+            tx, ty, tz = 2 * (y * vz - z * vy), 2 * (z * vx - x * vz), 2 * (x * vy - y * vx)
+            positions[i] = (px + vx + w * tx + y * tz - z * ty, py + vy + w * ty + z * tx - x * tz,
+                            pz + vz + w * tz + x * ty - y * tx)
+            bx, by, bz, bw = rotations[i]
+            world_rot[i] = (w * bx + x * bw + y * bz - z * by, w * by - x * bz + y * bw + z * bx,
+                            w * bz + x * by - y * bx + z * bw, w * bw - x * bx - y * by - z * bz)
 
     def parent_frame(self, i: int) -> tuple[sm.Vec, sm.Quat]:
         """Model-space position and rotation of joint i's parent."""
