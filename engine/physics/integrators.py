@@ -59,7 +59,10 @@ def mass_matrix_inverse(b: Bodies, q: np.ndarray | None = None) -> sp.csr_matrix
     blocks = np.zeros((n, 6, 6))
     blocks[:, 0, 0] = blocks[:, 1, 1] = blocks[:, 2, 2] = b.inv_mass
     blocks[:, 3:, 3:] = iw
-    return sp.block_diag(list(blocks), format="csr")
+    base = 6 * np.arange(n)[:, None, None]
+    rows = np.broadcast_to(base + np.arange(6)[None, :, None], blocks.shape)
+    cols = np.broadcast_to(base + np.arange(6)[None, None, :], blocks.shape)
+    return sp.csr_matrix((blocks.reshape(-1), (rows.reshape(-1), cols.reshape(-1))), shape=(6 * n, 6 * n))
 
 
 def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = True):
@@ -71,6 +74,20 @@ def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = T
     lw = np.einsum("nij,nj->ni", iw, w)
     tau = -np.cross(w, lw) - c * lw
     return f, tau
+
+
+def _factor(a):
+    """A solver for the symmetric system a (LU, regularised with one warning if singular)."""
+    try:
+        with np.errstate(all="ignore"):
+            lu = spla.splu(a)
+        return lu.solve
+    except RuntimeError:
+        if not _warned["singular"]:
+            log.warning("physics: the constraint system is singular or over-constrained; regularised")
+            _warned["singular"] = True
+        eps = 1e-9 * max(float(np.abs(a.diagonal()).max()), 1e-30)
+        return spla.splu((a + eps * sp.identity(a.shape[0], format="csc")).tocsc()).solve
 
 
 def _solve(a: sp.csr_matrix, rhs: np.ndarray) -> np.ndarray:
@@ -114,16 +131,17 @@ def rattle(b: Bodies, j: Joints, p: Params, h: float) -> int:
     q = rotate_by(b.q, h * w * moving)
     iters = 0
     if len(j.kind):
+        # SHAKE: corrections along the old Jacobian, J_old W J_old^T factorised once and
+        # reused (a frozen Newton matrix); a step that would make things worse is halved
         wm = mass_matrix_inverse(b)
         j_old = jacobian(j, b.x, b.q, n)
-        wjt = wm @ j_old.T
+        wjt = (wm @ j_old.T).tocsr()
+        lu = _factor((j_old @ wjt).tocsc())
         c = violation(j, x, q)
         for iters in range(1, p.max_iterations + 1):  # noqa: B007
             if np.abs(c).max() < p.tolerance:
                 break
-            j_new = jacobian(j, x, q, n)
-            mu = _solve((j_new @ wjt).tocsr(), -c)
-            # damped Newton: halve the correction while it makes the violation worse
+            mu = lu(-c)
             step = 1.0
             while True:
                 x2, q2, v2, w2 = _apply(b, x, q, v, w, wjt @ (step * mu), h)
