@@ -91,3 +91,45 @@ def test_non_finite_stops_with_the_body_and_frame(tmp_path):
     proc = engine("run", str(tmp_path / "s.yaml"), "--no-render", "--frames", "10", "--dump-state", str(out))
     assert_one_line_error(proc, "body 'rocket' went non-finite at frame 1")
     assert not out.exists()
+
+
+def test_mouse_spring_drags_a_body():
+    """hw4.yaml: pick mode on, grab the bob, drag it sideways: the spring pulls it there;
+    the rod still holds."""
+    from helpers import ROOT
+
+    from engine import camera as cm
+    from engine.app import App
+    from engine.components import Transform
+    from engine.input import Event
+
+    app = App.load(str(ROOT / "games" / "hw4.yaml"))
+    bob = app.world.by_name("bob")
+    w, h = app.input.width, app.input.height
+
+    def screen(p):
+        clip = cm.projection_matrix(app.camera, w, h) @ cm.view_matrix(app.camera) @ np.append(p, 1.0)
+        ndc = clip[:3] / clip[3]
+        return (ndc[0] + 1) / 2 * w, (ndc[1] + 1) / 2 * h
+
+    app.deliver(Event(frame=0, type="key_press", key="SPACE"))
+    x, y = screen(app.world.get(bob, Transform).position)
+    app.deliver(Event(frame=0, type="mouse_press", x=x, y=y, button="left"))
+    assert app.resources["picking"].entity == bob
+    start = app.world.get(bob, Transform).position.copy()
+    for _ in range(60):  # drag 4 px a frame to the left for a second
+        x -= 4
+        app.deliver(Event(frame=app.frame, type="mouse_drag", x=x, y=y, dx=-4, dy=0, buttons=["left"]))
+        app.step()
+    end = app.world.get(bob, Transform).position
+    drag = app.resources["picking"].drag_point
+    # pulled most of the way (the rod keeps it from reaching a point beyond its length)
+    assert end[0] < start[0] - 0.5
+    assert np.linalg.norm(end - drag) < 0.5 * np.linalg.norm(start - drag)
+    assert app.plugins.call("dump_metrics", app=app)  # still consistent
+    from engine.builtins.physics import PhysicsState
+    from engine.physics.constraints import joint_gaps
+
+    ps: PhysicsState = app.resources["physics"]
+    assert joint_gaps(ps.joints, ps.bodies.x, ps.bodies.q).max() < 1e-6
+    assert app.camera.frozen

@@ -152,8 +152,12 @@ def fixed_update(app, dt):
         return
     h = dt / ps.settings.substeps
     b = ps.bodies
+    spring = _mouse_spring(app, ps)
     for _ in range(ps.settings.substeps):
+        if spring is not None:
+            spring()
         ps.integrator(b, ps.joints, ps.params, h)
+    ps.params.extra_force = ps.params.extra_torque = None
     with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too
         bad = ~(np.all(np.isfinite(b.x), axis=1) & np.isfinite(np.sum(b.v * b.v, axis=1))
                 & np.isfinite(np.sum(b.w * b.w, axis=1)) & np.all(np.isfinite(b.q), axis=1))
@@ -167,6 +171,35 @@ def fixed_update(app, dt):
         tr.rotation = b.q[k].copy()
 
 
+SPRING_STIFFNESS = 60.0   # 1/s^2 per unit mass: the grabbed point follows the mouse in ~0.2 s
+SPRING_DAMPING = 12.0     # 1/s per unit mass
+
+
+def _mouse_spring(app, ps: PhysicsState):
+    """While the mouse holds a `pickable: {mode: spring}` body, a damped spring pulls the
+    grabbed point towards the drag point (force at that point, so it also turns)."""
+    st = app.resources.get("picking")
+    if st is None or st.entity is None or st.drag_point is None:
+        return None
+    rb = app.world.try_get(st.entity, RigidBody)
+    if rb is None or rb.index < 0 or ps.bodies.inv_mass[rb.index] == 0:
+        return None
+    from engine.math.quat import rotate
+
+    k, b = rb.index, ps.bodies
+
+    def apply() -> None:
+        lever = rotate(b.q[k], st.local_grab)
+        point = b.x[k] + lever
+        vel = b.v[k] + np.cross(b.w[k], lever)
+        f = b.mass[k] * (SPRING_STIFFNESS * (st.drag_point - point) - SPRING_DAMPING * vel)
+        force, torque = np.zeros_like(b.x), np.zeros_like(b.x)
+        force[k], torque[k] = f, np.cross(lever, f)
+        ps.params.extra_force, ps.params.extra_torque = force, torque
+
+    return apply
+
+
 @hookimpl
 def dump_entity(app, entity, name):
     ps: PhysicsState | None = app.resources.get("physics")
@@ -174,6 +207,25 @@ def dump_entity(app, entity, name):
     if ps is None or rb is None:
         return None
     return {"linear_velocity": ps.bodies.v[rb.index].tolist(), "angular_velocity": ps.bodies.w[rb.index].tolist()}
+
+
+@hookimpl
+def debug_draw(app, lines):
+    """Rods (distance joints) as lines between their anchors."""
+    ps: PhysicsState | None = app.resources.get("physics")
+    if ps is None or not len(ps.joints.kind):
+        return
+    pa, _, pb, _ = cons.anchors(ps.joints, ps.bodies.x, ps.bodies.q)
+    for k in np.flatnonzero(ps.joints.kind == cons.DISTANCE):
+        lines.line(pa[k], pb[k], (0.25, 0.25, 0.3))
+    st = app.resources.get("picking")
+    if st is not None and st.entity is not None and st.drag_point is not None:
+        rb = app.world.try_get(st.entity, RigidBody)
+        if rb is not None and rb.index >= 0:
+            from engine.math.quat import rotate
+
+            grab = ps.bodies.x[rb.index] + rotate(ps.bodies.q[rb.index], st.local_grab)
+            lines.line(grab, st.drag_point, (1.0, 0.9, 0.2), on_top=True)
 
 
 def energies(ps: PhysicsState) -> tuple[float, float]:

@@ -38,6 +38,8 @@ class Params:
     kd: float = 0.0            # Baumgarte damping, 1/s
     tolerance: float = 1e-12   # SHAKE: metres of constraint violation
     max_iterations: int = 25
+    extra_force: np.ndarray | None = None    # (N, 3) applied forces this step (mouse spring)
+    extra_torque: np.ndarray | None = None   # (N, 3)
 
 
 _warned = {"singular": False}
@@ -73,6 +75,9 @@ def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = T
     iw = b.inertia_world()
     lw = np.einsum("nij,nj->ni", iw, w)
     tau = -np.cross(w, lw) - c * lw
+    if p.extra_force is not None:
+        f = f + p.extra_force
+        tau = tau + p.extra_torque
     return f, tau
 
 
