@@ -5,7 +5,7 @@ name: chain
 plugins: [hw4]
 settings:
   title: "engine: chain"
-physics: {integrator: rattle, substeps: 4}
+physics: {integrator: rattle, substeps: 4, floor: false}  # long chains hang through the floor
 chain: {links: 10, link_length: 0.1, mass: 0.1, radius: 0.012, release_angle: 30.0, anchor: [0.0, 2.5, 0.0]}
 entities:
   - name: camera

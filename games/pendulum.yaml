@@ -4,7 +4,7 @@
 name: pendulum
 settings:
   title: "engine: pendulum"
-physics: {integrator: rattle, substeps: 4, damping: 0.0}
+physics: {integrator: rattle, substeps: 4, damping: 0.0, floor: false}
 joints:
   - {type: distance, a: bob, b: world, anchor_b: [0.0, 2.0, 0.0], length: 1.0}
 entities:

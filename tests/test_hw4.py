@@ -133,3 +133,19 @@ def test_mouse_spring_drags_a_body():
     ps: PhysicsState = app.resources["physics"]
     assert joint_gaps(ps.joints, ps.bodies.x, ps.bodies.q).max() < 1e-6
     assert app.camera.frozen
+
+
+def test_bodies_come_to_rest_on_the_floor(tmp_path):
+    """games/boxes.yaml over 10 s: each body settles at its resting height and stays put
+    (drift under 1 mm, sink under 2 mm, tilt under 0.5 degrees once at rest)."""
+    states = run(tmp_path, "games/boxes.yaml", 10)
+    rest = {"box": 0.2, "tilted": 0.1, "ball": 0.15, "pill": 0.08}
+    settled = states[120:]  # after 2 s
+    for name, height in rest.items():
+        pos = np.array([s["entities"][name]["position"] for s in settled])
+        assert np.abs(pos[:, 1] - height).max() < 2e-3, name
+        assert np.linalg.norm(pos[-1, [0, 2]] - pos[0, [0, 2]]) < 1e-3, name
+        q = np.array([s["entities"][name]["rotation"] for s in settled])
+        tilt = 2 * np.degrees(np.arccos(np.clip(np.abs(np.sum(q * q[0], axis=1)), 0, 1)))
+        assert tilt.max() < 0.5, name
+    assert states[-1]["metrics"]["kinetic_energy"] < 1e-8

@@ -46,8 +46,12 @@ class PhysicsSettings:
     ks: float = 0.0
     kd: float = 0.0
     tolerance: float = 1e-12
+    floor: bool = True
+    friction: float = 0.5
 
     def __post_init__(self) -> None:
+        if self.friction < 0:
+            raise ValueError("friction must be 0 or more")
         if self.substeps < 1:
             raise ValueError("substeps must be at least 1")
         if self.damping < 0 or self.ks < 0 or self.kd < 0:
@@ -76,6 +80,7 @@ class PhysicsState:
     params: Any
     integrator: Any
     settings: PhysicsSettings
+    colliders: Any = None
 
 
 @hookimpl
@@ -142,7 +147,19 @@ def scene_loaded(app):
 
     st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()
     params = Params(np.asarray(st.gravity, dtype=float), st.damping, st.ks, st.kd, st.tolerance)
-    app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st)
+    colliders = None
+    if st.floor:
+        from engine.physics.contacts import BOX, CAPSULE, SPHERE, Colliders
+
+        kinds = {"sphere": SPHERE, "box": BOX, "capsule": CAPSULE}
+        shapes = [app.world.try_get(e, Shape) for e in ids]
+        colliders = Colliders(
+            kind=np.array([kinds[s.kind] if s is not None else -1 for s in shapes], dtype=int),
+            half=np.array([s.size / 2 if s is not None else np.zeros(3) for s in shapes]).reshape(n, 3),
+            radius=np.array([s.radius if s is not None else 0.0 for s in shapes]),
+            height=np.array([s.height if s is not None else 0.0 for s in shapes]), friction=st.friction)
+    app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
+                                            colliders)
 
 
 @hookimpl(trylast=True)
@@ -157,6 +174,13 @@ def fixed_update(app, dt):
         if spring is not None:
             spring()
         ps.integrator(b, ps.joints, ps.params, h)
+        if ps.colliders is not None:
+            from engine.physics.contacts import solve as contacts
+
+            if contacts(ps.colliders, b, h) and len(ps.joints.kind):
+                from engine.physics.integrators import project_velocities
+
+                project_velocities(b, ps.joints)
     ps.params.extra_force = ps.params.extra_torque = None
     with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too
         bad = ~(np.all(np.isfinite(b.x), axis=1) & np.isfinite(np.sum(b.v * b.v, axis=1))

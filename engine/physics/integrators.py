@@ -160,15 +160,22 @@ def rattle(b: Bodies, j: Joints, p: Params, h: float) -> int:
     iw = b.inv_inertia_world()
     v = v + 0.5 * h * b.inv_mass[:, None] * f
     w = w + 0.5 * h * np.einsum("nij,nj->ni", iw, tau)
-    if len(j.kind):
-        jn = jacobian(j, x, q, n)
-        wm = mass_matrix_inverse(b)
-        u = np.concatenate([v, w], axis=1).reshape(-1)
-        mu = _solve((jn @ wm @ jn.T).tocsr(), -(jn @ u))
-        u = (u + wm @ (jn.T @ mu)).reshape(-1, 6)
-        v, w = u[:, :3], u[:, 3:]
     b.v, b.w = v * moving, w * moving
+    if len(j.kind):
+        project_velocities(b, j)
     return iters
+
+
+def project_velocities(b: Bodies, j: Joints) -> None:
+    """Velocities onto the joints' tangent space (J u = 0), the least change in the
+    mass-weighted norm (RATTLE's second projection)."""
+    n = len(b)
+    jn = jacobian(j, b.x, b.q, n)
+    wm = mass_matrix_inverse(b)
+    u = np.concatenate([b.v, b.w], axis=1).reshape(-1)
+    mu = _solve((jn @ wm @ jn.T).tocsr(), -(jn @ u))
+    u = (u + wm @ (jn.T @ mu)).reshape(-1, 6)
+    b.v, b.w = u[:, :3], u[:, 3:]
 
 
 def constraint_accelerations(b: Bodies, j: Joints, p: Params, damping_force: bool = True):
