@@ -179,3 +179,13 @@ def test_double_pendulum_tracks_the_ode(tmp_path):
     err = np.linalg.norm(np.array(got) - exact, axis=1)
     assert err.max() < 5e-3, err.max()
     print(f"\n  double pendulum: tip within {1e3 * err.max():.2f} mm of the ODE over 1 s")
+
+
+def test_whip_stays_finite_and_joined(tmp_path):
+    """A 10-link chain released horizontally: its end whips past 100 rad/s; the joints
+    hold within 1 mm and nothing goes non-finite."""
+    states = run(tmp_path, "games/chain.yaml", 3, "chain.links=10", "chain.release_angle=90")
+    assert max(s["metrics"]["constraint_error"] for s in states) < 1e-3
+    spin = max(np.linalg.norm(e["angular_velocity"]) for s in states for n, e in s["entities"].items()
+               if n.startswith("link"))
+    assert spin > 100
