@@ -234,6 +234,36 @@ def dump_entity(app, entity, name):
 
 
 @hookimpl
+def plot(app, history, figure):
+    """`engine plot`: the energies and the total's drift, and the largest joint gap."""
+    if app.resources.get("physics") is None or figure.axes:
+        return None
+    t = np.array([h["t"] for h in history])
+    ke = np.array([h["metrics"]["kinetic_energy"] for h in history])
+    pe = np.array([h["metrics"]["potential_energy"] for h in history])
+    gap = np.array([h["metrics"]["constraint_error"] for h in history])
+    total = ke + pe
+    ax = figure.add_subplot(1, 3, 1)
+    ax.plot(t, ke, label="kinetic")
+    ax.plot(t, pe - pe.min(), label="potential (above its lowest)")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("J")
+    ax.set_title("energies")
+    ax.legend(fontsize=8)
+    ax2 = figure.add_subplot(1, 3, 2)
+    swing = max(float(np.ptp(ke)), 1e-12)
+    ax2.plot(t, (total - total[0]) / swing)
+    ax2.set_xlabel("t (s)")
+    ax2.set_title("total energy change / kinetic range")
+    ax3 = figure.add_subplot(1, 3, 3)
+    ax3.semilogy(t, np.maximum(gap, 1e-17))
+    ax3.set_xlabel("t (s)")
+    ax3.set_ylabel("m")
+    ax3.set_title("largest joint gap")
+    return True
+
+
+@hookimpl
 def debug_draw(app, lines):
     """Rods (distance joints) as lines between their anchors."""
     ps: PhysicsState | None = app.resources.get("physics")
