@@ -189,3 +189,11 @@ def test_whip_stays_finite_and_joined(tmp_path):
     spin = max(np.linalg.norm(e["angular_velocity"]) for s in states for n, e in s["entities"].items()
                if n.startswith("link"))
     assert spin > 100
+
+
+def test_rk4_pendulum(tmp_path):
+    states = run(tmp_path, "games/pendulum.yaml", 20, "physics.integrator=rk4", "physics.ks=100", "physics.kd=20")
+    assert abs(period(states) - EXACT) / EXACT < 1e-6
+    e = np.array([s["metrics"]["kinetic_energy"] + s["metrics"]["potential_energy"] for s in states])
+    assert (e.max() - e.min()) / SWING < 1e-5
+    assert max(s["metrics"]["constraint_error"] for s in states) < 1e-7

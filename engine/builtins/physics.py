@@ -40,7 +40,7 @@ class PhysicsSettings:
     """The scene's `physics:` section."""
 
     gravity: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, -9.81, 0.0]))
-    integrator: Literal["rattle", "damped_euler", "symplectic_euler"] = "rattle"
+    integrator: Literal["rattle", "damped_euler", "symplectic_euler", "rk4"] = "rattle"
     substeps: int = 4
     damping: float = 0.0
     ks: float = 0.0

@@ -11,6 +11,7 @@
   velocity damping v *= (1 - damping h). Plain forward Euler gains energy; give it
   damping.
 - `symplectic_euler`: the same forces, velocities updated before positions.
+- `rk4`: classic Runge-Kutta on the same equations of motion.
 
 Rotations: q <- exp(h w / 2) q with w in the world frame; torques include the gyroscopic
 term -w x (I w).
@@ -220,4 +221,32 @@ def symplectic_euler(b: Bodies, j: Joints, p: Params, h: float) -> int:
     return 0
 
 
-INTEGRATORS = {"rattle": rattle, "damped_euler": damped_euler, "symplectic_euler": symplectic_euler}
+def rk4(b: Bodies, j: Joints, p: Params, h: float) -> int:
+    """Classic fourth-order Runge-Kutta on Witkin's constrained equations of motion (use
+    Baumgarte ks / kd: the constraints are only held at the acceleration level)."""
+    from dataclasses import replace
+
+    moving = (b.inv_mass > 0)[:, None]
+    x0, q0, v0, w0 = b.x.copy(), b.q.copy(), b.v.copy(), b.w.copy()
+
+    def deriv(x, q, v, w):
+        s = replace(b, x=x, q=q, v=v, w=w)
+        a, alpha = constraint_accelerations(s, j, p)
+        return v * moving, w * moving, a * moving, alpha * moving
+
+    k1 = deriv(x0, q0, v0, w0)
+    k2 = deriv(x0 + 0.5 * h * k1[0], rotate_by(q0, 0.5 * h * k1[1]), v0 + 0.5 * h * k1[2], w0 + 0.5 * h * k1[3])
+    k3 = deriv(x0 + 0.5 * h * k2[0], rotate_by(q0, 0.5 * h * k2[1]), v0 + 0.5 * h * k2[2], w0 + 0.5 * h * k2[3])
+    k4 = deriv(x0 + h * k3[0], rotate_by(q0, h * k3[1]), v0 + h * k3[2], w0 + h * k3[3])
+
+    def combine(i):
+        return (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]) / 6.0
+
+    b.x = x0 + h * combine(0)
+    b.q = rotate_by(q0, h * combine(1))  # the averaged angular velocity, as one turn
+    b.v = v0 + h * combine(2)
+    b.w = w0 + h * combine(3)
+    return 0
+
+
+INTEGRATORS = {"rattle": rattle, "damped_euler": damped_euler, "symplectic_euler": symplectic_euler, "rk4": rk4}
