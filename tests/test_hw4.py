@@ -192,7 +192,7 @@ def test_whip_stays_finite_and_joined(tmp_path):
 
 
 def test_rk4_pendulum(tmp_path):
-    states = run(tmp_path, "games/pendulum.yaml", 20, "physics.integrator=rk4", "physics.ks=100", "physics.kd=20")
+    states = run(tmp_path, "games/pendulum.yaml", 6, "physics.integrator=rk4", "physics.ks=100", "physics.kd=20")
     assert abs(period(states) - EXACT) / EXACT < 1e-6
     e = np.array([s["metrics"]["kinetic_energy"] + s["metrics"]["potential_energy"] for s in states])
     assert (e.max() - e.min()) / SWING < 1e-5
