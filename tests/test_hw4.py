@@ -197,3 +197,23 @@ def test_rk4_pendulum(tmp_path):
     e = np.array([s["metrics"]["kinetic_energy"] + s["metrics"]["potential_energy"] for s in states])
     assert (e.max() - e.min()) / SWING < 1e-5
     assert max(s["metrics"]["constraint_error"] for s in states) < 1e-7
+
+
+def test_hinge_turns_only_about_its_axis(tmp_path):
+    (tmp_path / "s.yaml").write_text(
+        "physics: {integrator: rattle, substeps: 4, floor: false}\n"
+        "joints:\n  - {type: hinge, a: door, anchor_a: [-0.4, 0, 0], b: world, anchor_b: [0, 1, 0],"
+        " axis_a: [0, 0, 1], axis_b: [0, 0, 1]}\n"
+        "entities:\n  - name: door\n    transform: {position: [0.4, 1.0, 0.0]}\n"
+        "    shape: {kind: box, size: [0.8, 0.1, 0.3]}\n"
+        "    rigid_body: {mass: 2.0, angular_velocity: [1.0, 0.5, 0.0]}\n")
+    states = run(tmp_path, str(tmp_path / "s.yaml"), 3)
+    w = np.array([s["entities"]["door"]["angular_velocity"] for s in states])
+    p = np.array([s["entities"]["door"]["position"] for s in states])
+    assert np.abs(w[:, :2]).max() < 1e-9 and np.abs(p[:, 2]).max() < 1e-9  # about z only, in its plane
+    assert np.abs(w[:, 2]).max() > 3.0  # it swings under gravity
+    assert max(s["metrics"]["constraint_error"] for s in states) < 1e-9
+    (tmp_path / "bad.yaml").write_text(
+        "joints:\n  - {type: hinge, a: door, axis_a: [0, 0, 0]}\nentities:\n  - name: door\n"
+        "    transform: {position: [0, 1, 0]}\n    rigid_body: {mass: 1}\n")
+    assert_one_line_error(engine("validate", str(tmp_path / "bad.yaml")), "bad.yaml:2:", "hinge axis of zero length")

@@ -60,16 +60,23 @@ class PhysicsSettings:
 
 @dataclass
 class JointSpec:
-    """One entry of `joints:`: a ball joint or a distance rod between body `a` and body
-    `b` (`world` for a fixed point), at anchors given in each body's frame (world
-    coordinates on the world side); `length` defaults to the distance at load."""
+    """One entry of `joints:`: a ball joint, a distance rod, or a hinge between body `a`
+    and body `b` (`world` for a fixed point), at anchors given in each body's frame
+    (world coordinates on the world side); `length` defaults to the distance at load; a
+    hinge turns about `axis_a` (in a's frame), kept along `axis_b` (in b's frame)."""
 
-    type: Literal["ball", "distance"]
+    type: Literal["ball", "distance", "hinge"]
     a: str
     b: str = "world"
     anchor_a: tuple[float, float, float] = field(default_factory=lambda: np.zeros(3))
     anchor_b: tuple[float, float, float] = field(default_factory=lambda: np.zeros(3))
     length: float | None = None
+    axis_a: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    axis_b: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+
+    def __post_init__(self) -> None:
+        if self.type == "hinge" and (np.linalg.norm(self.axis_a) < 1e-9 or np.linalg.norm(self.axis_b) < 1e-9):
+            raise ValueError("a hinge axis of zero length")
 
 
 @dataclass
@@ -118,7 +125,7 @@ def scene_loaded(app):
                     np.array(w).reshape(n, 3), np.array(inv_m), np.array(inertia).reshape(n, 3))
     specs = app.sections.get("joints", [])
     index = {nm: i for i, nm in enumerate(names)}
-    kind, a, b, ra, rb_, length = [], [], [], [], [], []
+    kind, a, b, ra, rb_, rb2, length = [], [], [], [], [], [], []
     for i, s in enumerate(specs):
         where = ("joints", i)
         for side in (s.a, s.b):
@@ -128,19 +135,37 @@ def scene_loaded(app):
         ib = -1 if s.b == "world" else index[s.b]
         if ia < 0 and ib < 0:
             raise app.scene.lines.error(where, f"joints.{i}: a joint needs at least one body")
-        kind.append(cons.BALL if s.type == "ball" else cons.DISTANCE)
+        kind.append(cons.DISTANCE if s.type == "distance" else cons.BALL)
         a.append(ia)
         b.append(ib)
         ra.append(s.anchor_a)
         rb_.append(s.anchor_b)
+        rb2.append(np.zeros(3))
         length.append(s.length if s.length is not None else np.nan)
+        if s.type == "hinge":  # and keep a's axis perpendicular to two axes across b's
+            ax_b = np.asarray(s.axis_b, dtype=float) / np.linalg.norm(s.axis_b)
+            p1 = np.cross(ax_b, [1.0, 0.0, 0.0] if abs(ax_b[0]) < 0.9 else [0.0, 1.0, 0.0])
+            p1 /= np.linalg.norm(p1)
+            kind.append(cons.ALIGN)
+            a.append(ia)
+            b.append(ib)
+            ra.append(np.asarray(s.axis_a, dtype=float) / np.linalg.norm(s.axis_a))
+            rb_.append(p1)
+            rb2.append(np.cross(ax_b, p1))
+            length.append(0.0)
     joints = cons.Joints(np.array(kind, dtype=int), np.array(a, dtype=int), np.array(b, dtype=int),
                          np.array(ra, dtype=float).reshape(-1, 3), np.array(rb_, dtype=float).reshape(-1, 3),
-                         np.array(length, dtype=float))
+                         np.array(length, dtype=float), np.array(rb2, dtype=float).reshape(-1, 3))
     if len(kind):
         pa, _, pb, _ = cons.anchors(joints, bodies.x, bodies.q)
         rest = np.linalg.norm(pa - pb, axis=1)
         joints.length = np.where(np.isnan(joints.length), rest, joints.length)
+        off = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
+        if off > 1e-6:
+            from engine.system import log
+
+            log.warning("physics: the joints do not hold in the scene's start pose (off by %.3g); "
+                        "the first step pulls them together", off)
         if np.any(joints.length[joints.kind == cons.DISTANCE] <= 0):
             raise app.scene.lines.error(("joints",), "joints: a distance joint of zero length")
     from engine.physics.integrators import INTEGRATORS, Params  # scipy: only for physics scenes
@@ -270,7 +295,7 @@ def debug_draw(app, lines):
     if ps is None or not len(ps.joints.kind):
         return
     pa, _, pb, _ = cons.anchors(ps.joints, ps.bodies.x, ps.bodies.q)
-    for k in np.flatnonzero(ps.joints.kind == cons.DISTANCE):
+    for k in np.flatnonzero(ps.joints.kind == cons.DISTANCE):  # (a hinge's align half has no anchors)
         lines.line(pa[k], pb[k], (0.25, 0.25, 0.3))
     st = app.resources.get("picking")
     if st is not None and st.entity is not None and st.drag_point is not None:
