@@ -107,6 +107,7 @@ class App:
         self.plugins.call("fixed_update", app=self, dt=self.dt)
         self.frame += 1
         self.counters.update_ms = (time.perf_counter() - t0) * 1e3
+        self.counters.frame = self.frame
 
     def shutdown(self) -> None:
         try:

@@ -110,9 +110,13 @@ def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height) -> 
         app.renderer = Renderer(window, app.settings)
 
         def render() -> None:
+            c = app.counters
+            c.steps = 1
+            busy = c.update_ms + c.render_ms  # headless: frames as fast as they are made
+            c.fps = 1e3 / busy if busy > 0 else 0.0
             t0 = time.perf_counter()
             app.renderer.render(app)
-            app.counters.render_ms = (time.perf_counter() - t0) * 1e3
+            c.render_ms = (time.perf_counter() - t0) * 1e3
 
         render()  # frame 0, so zero steps still give a picture
         _run_steps(app, n, feed, dumper, render)
@@ -140,8 +144,11 @@ def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height
 
     def tick(_dt: float) -> None:
         now = time.perf_counter()
-        steps = clock.advance(now - state["last"])
+        elapsed = now - state["last"]
+        steps = clock.advance(elapsed)
         state["last"] = now
+        if elapsed > 0:  # a smoothed frame rate for the overlay
+            app.counters.fps = 0.9 * app.counters.fps + 0.1 / elapsed if app.counters.fps else 1 / elapsed
         t0 = time.perf_counter()
         try:
             for _ in range(steps):
@@ -156,7 +163,6 @@ def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height
             state["error"] = exc
             pyglet.app.exit()
         app.counters.steps = steps
-        app.counters.frame = app.frame
         app.counters.update_ms = (time.perf_counter() - t0) * 1e3
 
     @window.event

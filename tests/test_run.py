@@ -106,3 +106,17 @@ def test_windowed_run_under_xvfb(tmp_path):
     assert proc.returncode == 0, proc.stderr
     img = np.asarray(Image.open(out).convert("RGB")).astype(int)
     assert img.shape == (360, 640, 3) and img.std() > 10
+
+
+def test_f1_overlay_shows_counters(tmp_path):
+    replay = tmp_path / "f1.yaml"
+    replay.write_text("scene: games/empty.yaml\ndt: 0.016666666666666666\nwindow: [1280, 720]\nevents:\n"
+                      "  - {frame: 2, type: key_press, key: F1}\n")
+    on, off = tmp_path / "on.png", tmp_path / "off.png"
+    for out, extra in ((on, ["--replay", str(replay)]), (off, [])):
+        proc = engine("run", "games/empty.yaml", "--headless", "--frames", "6", "--size", "640x360",
+                      "--screenshot", str(out), *extra)
+        assert proc.returncode == 0, proc.stderr
+    a = np.asarray(Image.open(on).convert("L")).astype(int)[:30, :300]
+    b = np.asarray(Image.open(off).convert("L")).astype(int)[:30, :300]
+    assert (a < 100).sum() > 200 and (b < 100).sum() == 0  # dark text only with the overlay
