@@ -56,3 +56,18 @@ def line(app) -> str:
     except ValueError:
         raise EngineError(f"frame {app.frame}: the state holds a non-finite number (NaN or "
                           f"infinity); the run stops here", app.scene.path) from None
+
+
+def history(app, frames: int, feed=None) -> list[dict]:
+    """Run `frames` fixed steps (replaying `feed` if given) and return the state of every
+    frame, frame 0 first; the app is shut down afterwards, however the run ends."""
+    states = [state(app)]
+    try:
+        for _ in range(frames):
+            if feed is not None:
+                feed.apply(app)
+            app.step()
+            states.append(state(app))
+    finally:
+        app.shutdown()
+    return states

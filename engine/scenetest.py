@@ -135,15 +135,7 @@ def run_scene_test(spec: SceneTest, root: Path) -> list[str]:
             n = replay.events[-1].frame + 1 if replay.events else 0
     if n is None:
         raise EngineError("scene test: give frames (or a replay)")
-    states = [dump.state(app)]  # frame 0
-    try:
-        for _ in range(n):
-            if feed is not None:
-                feed.apply(app)
-            app.step()
-            states.append(dump.state(app))
-    finally:
-        app.shutdown()
+    states = dump.history(app, n, feed)  # frame 0 first
     failures = []
     for e in spec.expect:
         for f in frames_for(e.at, n):

@@ -24,15 +24,7 @@ def plot_scene(app: App, out: str, seconds: float | None = None, replay=None) ->
     if seconds is None:
         seconds = app.plugins.call("suggested_seconds", app=app) or DEFAULT_SECONDS
     frames = max(1, round(seconds / app.dt))
-    history = [dump.state(app)]
-    try:
-        for _ in range(frames):
-            if replay is not None:
-                replay.apply(app)
-            app.step()
-            history.append(dump.state(app))
-    finally:
-        app.shutdown()
+    history = dump.history(app, frames, replay)
     fig = plt.figure(figsize=(15, 4.8), dpi=100)
     drew = any(app.plugins.call("plot", app=app, history=history, figure=fig))
     if not drew:
