@@ -93,6 +93,12 @@ class App:
             name = "camera" if self.world.find("camera") is None else None
             self.camera_entity = self.world.create(name, self.camera)
 
+    def field(self, entity: int, *keys) -> tuple:
+        """The scene path of an entity's component field, for error lines:
+        `raise app.scene.lines.error(app.field(e, "reach", "chain"), "...")`."""
+        name = self.world.name_of(entity)
+        return ("entities", name if name is not None else entity, *keys)
+
     def deliver(self, event: Event) -> None:
         """Apply one input event: input state, then plugins (last registered first)."""
         event.frame = self.frame

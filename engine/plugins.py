@@ -19,6 +19,7 @@ import importlib
 import importlib.util
 import sys
 import types
+from functools import cache
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -95,8 +96,9 @@ BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control", "engine.bu
             "engine.builtins.physics", "engine.builtins.animation")
 
 
+@cache
 def installed() -> dict[str, metadata.EntryPoint]:
-    """Entry-point plugins by name."""
+    """Entry-point plugins by name (read once per process)."""
     return {ep.name: ep for ep in metadata.entry_points(group=GROUP)}
 
 

@@ -67,8 +67,7 @@ def register_components(registry):
 @hookimpl
 def scene_loaded(app):
     for entity, pw in app.world.query(PathWalk):
-        name = app.world.name_of(entity)
-        where = ("entities", name if name is not None else entity, "path_walk")
+        where = app.field(entity, "path_walk")
         ch = app.world.try_get(entity, Character)
         if ch is None:
             raise app.scene.lines.error(where, "path_walk needs a character on the same entity")

@@ -87,8 +87,7 @@ def register_components(registry):
 @hookimpl
 def scene_loaded(app):
     for entity, reach, ch in app.world.query(Reach, Character):
-        name = app.world.name_of(entity)
-        where = ("entities", name if name is not None else entity, "reach")
+        where = app.field(entity, "reach")
         err = app.scene.lines.error
         sk = ch.asset.skeleton
         missing = [j for j in reach.chain if j not in sk.keys and j not in sk.names]

@@ -1,12 +1,14 @@
 """Local-to-world job: world transforms of every node from the local quaternion-vector
-pose (T, R, S), one depth level at a time over all nodes and characters at once.
+pose (T, R, S), over all nodes (and characters) at once.
 
-`world_qvs` composes quaternion-vector pairs with a uniform scale, as the seed does:
-(q1, v1, s1) o (q2, v2, s2) = (q1 q2, v1 + s1 q1 v2, s1 s2); IK and other edits that
-need world rotations use it. `world_matrices`, the per-frame path to the palette, turns
-each local QV pair into its 4x4 once and composes by levels with one batched matrix
-product per level: the same transforms, a third of the numpy calls, and exact for
-non-uniform scales as well (which a QV pair cannot carry through a rotation).
+`world_qvs` composes quaternion-vector pairs with a uniform scale level by level, as the
+seed does: (q1, v1, s1) o (q2, v2, s2) = (q1 q2, v1 + s1 q1 v2, s1 s2), for callers that
+want world rotations as quaternions; the tests hold the matrix path to it.
+`world_matrices`, the per-frame path to the palette, turns each local QV pair into its
+4x4 once and composes by pointer jumping (log2(depth) batched matrix products for one
+character) or, for a large batch, component-major by levels (`world_affine_soa`): the
+same transforms, far fewer numpy calls, and exact for non-uniform scales as well (which
+a QV pair cannot carry through a rotation).
 """
 
 from __future__ import annotations

@@ -25,8 +25,7 @@ def register_components(registry):
 @hookimpl(tryfirst=True)
 def scene_loaded(app):  # first, so game plugins find their characters loaded
     for entity, ch in app.world.query(Character):
-        name = app.world.name_of(entity)
-        where = ("entities", name if name is not None else entity, "character")
+        where = app.field(entity, "character")
         path = ch_mod.resolve_asset(ch.model, app.scene.path)
         try:
             ch_mod.attach(ch, path)
@@ -43,7 +42,7 @@ def scene_loaded(app):  # first, so game plugins find their characters loaded
                 foot_lock.setup(lock, ch.asset.skeleton,
                                 foot_lock.ankle_floors(ch.asset.skeleton, walk, lock.legs))
             except (ValueError, IndexError) as exc:
-                raise app.scene.lines.error(where[:2] + ("foot_lock",), f"foot_lock: {exc}") from None
+                raise app.scene.lines.error(app.field(entity, "foot_lock"), f"foot_lock: {exc}") from None
 
 
 @hookimpl(trylast=True)

@@ -83,11 +83,12 @@ def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = T
 
 
 def _factor(a):
-    """A solver for the symmetric system a (LU, regularised with one warning if singular)."""
+    """A solver for the constraint system a (sparse LU); a singular or over-constrained
+    system is regularised with one warning instead of failing."""
+    a = a.tocsc()
     try:
         with np.errstate(all="ignore"):
-            lu = spla.splu(a)
-        return lu.solve
+            return spla.splu(a).solve
     except RuntimeError:
         if not _warned["singular"]:
             log.warning("physics: the constraint system is singular or over-constrained; regularised")
@@ -96,25 +97,11 @@ def _factor(a):
         return spla.splu((a + eps * sp.identity(a.shape[0], format="csc")).tocsc()).solve
 
 
-def _solve(a: sp.csr_matrix, rhs: np.ndarray) -> np.ndarray:
-    """Solve a (symmetric positive semi-definite) system; a singular one is regularised
-    with one warning instead of failing."""
+def _solve(a, rhs: np.ndarray) -> np.ndarray:
+    """Solve the constraint system a x = rhs once (see _factor)."""
     if a.shape[0] == 0:
         return np.zeros(0)
-    diag = a.diagonal()
-    eps = 1e-12 * max(float(np.abs(diag).max()), 1e-30)
-    try:
-        with np.errstate(all="ignore"):
-            out = spla.spsolve(a.tocsc(), rhs)
-        if np.all(np.isfinite(out)):
-            return np.atleast_1d(out)
-    except RuntimeError:
-        pass
-    if not _warned["singular"]:
-        log.warning("physics: the constraint system is singular or over-constrained; regularised")
-        _warned["singular"] = True
-    reg = a + eps * 1e3 * sp.identity(a.shape[0], format="csr")
-    return np.atleast_1d(spla.spsolve(reg.tocsc(), rhs))
+    return np.atleast_1d(_factor(a)(rhs))
 
 
 def _apply(b: Bodies, x, q, v, w, delta: np.ndarray, h: float):
@@ -142,7 +129,7 @@ def rattle(b: Bodies, j: Joints, p: Params, h: float) -> int:
         wm = mass_matrix_inverse(b)
         j_old = jacobian(j, b.x, b.q, n)
         wjt = (wm @ j_old.T).tocsr()
-        lu = _factor((j_old @ wjt).tocsc())
+        lu = _factor(j_old @ wjt)
         c = violation(j, x, q)
         for iters in range(1, p.max_iterations + 1):  # noqa: B007
             if np.abs(c).max() < p.tolerance:

@@ -1,7 +1,9 @@
 """CCD for many independent chains of one shape at once: the same steps as `ccd.py`
 (parent-space vectors, damped turn, slerp back to the limit), written on component
 arrays (x, y, z, w each a length-B array) so every operation is one cheap numpy call
-over all chains, with the priority list the only Python loop.
+over all chains, with the priority list the only Python loop. engine.math.small's
+quaternion product and rotation are plain arithmetic, so they serve here on tuples of
+arrays as they do on tuples of floats.
 
 Inputs: offsets (n, 3) and rest (n, 4) shared by all chains; rotations (B, n, 4), base
 positions (B, 3) and rotations (B, 4), targets (B, 3). A chain whose vectors degenerate
@@ -12,20 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from engine.math.small import qmul as _qmul
+from engine.math.small import rotate as _rotate
+
 EPS = 1e-6
-
-
-def _qmul(a, b):
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
-
-
-def _rotate(q, v):
-    x, y, z, w = q
-    tx, ty, tz = 2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0])
-    return (v[0] + w * tx + y * tz - z * ty, v[1] + w * ty + z * tx - x * tz, v[2] + w * tz + x * ty - y * tx)
 
 
 class _Chains:
