@@ -1,4 +1,4 @@
-"""Equality constraints and their Jacobians, assembled sparsely over all bodies.
+"""Equality constraints and their Jacobians, as arrays over all joints.
 
 Every joint is written with anchor points: p = x + R r for a local anchor r on a body, or
 a fixed world point. Kinds:
@@ -7,22 +7,24 @@ a fixed world point. Kinds:
 - `align`: body a's axis stays perpendicular to two axes fixed in body b (or the world),
   C = (a . p1, a . p2), 2 rows; a `hinge` is a ball joint plus an align.
 Generalised velocities are [v, w] per body (6 N columns); the anchor's velocity is
-v + w x (R r), so its Jacobian block is [I, -[R r]x].
+v + w x (R r), so its Jacobian block is [I, -[R r]x]; `blocks` gives the Jacobian in the
+form engine.physics.band_system solves with.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from engine.math import quat
+from engine.math.vec import cross
 
 
 @dataclass
 class Joints:
-    """K joints as arrays: kind code (0 ball, 1 distance), bodies a and b (-1 = world),
-    local anchors (world points where the side is the world), and rod lengths."""
+    """K joints as arrays: kind code (0 ball, 1 distance, 2 align), bodies a and b (-1 =
+    the world), local anchors (world points where the side is the world), rod lengths."""
 
     kind: np.ndarray      # (K,)
     a: np.ndarray         # (K,)
@@ -31,73 +33,77 @@ class Joints:
     rb: np.ndarray        # (K, 3)  align: the first perpendicular on body b
     length: np.ndarray    # (K,)
     rb2: np.ndarray | None = None  # (K, 3)  align: the second perpendicular on body b
+    cache: dict = field(default_factory=dict, repr=False)  # built once: the solver's band pattern
 
     def __post_init__(self) -> None:
         if self.rb2 is None:
             self.rb2 = np.zeros_like(self.rb)
+        self.ball, self.dist, self.align = self.kind == BALL, self.kind == DISTANCE, self.kind == ALIGN
+        self.all_ball = bool(np.all(self.ball))
+        self.used = np.zeros((len(self.kind), 3), dtype=bool)   # which of a joint's 3 row slots it uses
+        self.used[:, 0] = True
+        self.used[self.ball] = True
+        self.used[self.align, 1] = True
 
     @property
     def rows(self) -> np.ndarray:
-        return np.select([self.kind == BALL, self.kind == ALIGN], [3, 2], 1)
+        return self.used.sum(axis=1)
 
 
 BALL, DISTANCE, ALIGN = 0, 1, 2
+_EYE = np.eye(3)
 
 
-def _axes(j: Joints, q: np.ndarray):
-    """World axes of the align joints: a (on body a), p1 and p2 (on body b or the world)."""
+def padded(x: np.ndarray, q: np.ndarray):
+    """Positions and orientations with the world appended as body -1 (origin, identity),
+    so a world side needs no special case: its anchor is its world point."""
+    return np.concatenate([x, np.zeros((1, 3))]), np.concatenate([q, quat.IDENTITY[None]])
+
+
+def _axes(j: Joints, rp: np.ndarray):
+    """World axes of the align joints: a (on body a), p1 and p2 (on body b or the world),
+    from the padded rotation matrices."""
     def turn(body, v):
-        return np.where((body < 0)[:, None], v, quat.rotate(q[np.maximum(body, 0)], v))
+        return np.einsum("kij,kj->ki", rp[body], v)
     return turn(j.a, j.ra), turn(j.b, j.rb), turn(j.b, j.rb2)
 
 
-def anchors(j: Joints, x: np.ndarray, q: np.ndarray):
-    """World anchor points and lever arms (R r) on both sides."""
-    def side(body, r):
-        world = body < 0
-        idx = np.maximum(body, 0)
-        lever = quat.rotate(q[idx], r)
-        p = np.where(world[:, None], r, x[idx] + lever)
-        return p, np.where(world[:, None], 0.0, lever)
-    pa, la = side(j.a, j.ra)
-    pb, lb = side(j.b, j.rb)
-    return pa, la, pb, lb
+def anchors(j: Joints, x: np.ndarray, q: np.ndarray, rp: np.ndarray | None = None):
+    """World anchor points and lever arms R r on both sides (a world side's lever is its
+    point; nothing moves it). `rp`: the padded rotation matrices, if already made."""
+    xp, qp = padded(x, q)
+    if rp is None:
+        rp = quat.to_matrix(qp)
+    la = np.einsum("kij,kj->ki", rp[j.a], j.ra)
+    lb = np.einsum("kij,kj->ki", rp[j.b], j.rb)
+    return xp[j.a] + la, la, xp[j.b] + lb, lb
 
 
 def _directions(j: Joints, d: np.ndarray):
-    """Per joint, its constraint rows' directions: (K, 3, 3), unused rows zero, and the
-    row offsets of each joint in the stacked system."""
+    """Per joint, its constraint rows' directions: (K, 3, 3), unused rows zero."""
+    if j.all_ball:
+        return np.broadcast_to(_EYE, (len(j.kind), 3, 3))
     dirs = np.zeros((len(j.kind), 3, 3))
-    ball = j.kind == BALL
-    dirs[ball] = np.eye(3)
+    dirs[j.ball] = _EYE
     length = np.linalg.norm(d, axis=1)
     n = d / np.maximum(length, 1e-12)[:, None]
-    dirs[~ball, 0] = n[~ball]
-    offsets = np.concatenate([[0], np.cumsum(j.rows)])
-    return dirs, offsets
-
-
-def _used(j: Joints) -> np.ndarray:
-    """(K, 3) which of a joint's three row slots it uses."""
-    used = np.zeros((len(j.kind), 3), dtype=bool)
-    used[:, 0] = True
-    used[j.kind == BALL] = True
-    used[j.kind == ALIGN, 1] = True
-    return used
+    dirs[~j.ball, 0] = n[~j.ball]
+    return dirs
 
 
 def violation(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The stacked constraint values C (ball: 3 numbers, distance: 1, align: 2)."""
     pa, _, pb, _ = anchors(j, x, q)
     d = pa - pb
-    ball, dist, align = j.kind == BALL, j.kind == DISTANCE, j.kind == ALIGN
-    out = np.where(ball[:, None], d, 0.0)
-    out[dist, 0] = np.linalg.norm(d[dist], axis=1) - j.length[dist]
-    if np.any(align):
-        a, p1, p2 = _axes(j, q)
-        out[align, 0] = np.sum(a * p1, axis=1)[align]
-        out[align, 1] = np.sum(a * p2, axis=1)[align]
-    return out[_used(j)]
+    if j.all_ball:
+        return d.reshape(-1)
+    out = np.where(j.ball[:, None], d, 0.0)
+    out[j.dist, 0] = np.linalg.norm(d[j.dist], axis=1) - j.length[j.dist]
+    if np.any(j.align):
+        a, p1, p2 = _axes(j, quat.to_matrix(padded(x, q)[1]))
+        out[j.align, 0] = np.sum(a * p1, axis=1)[j.align]
+        out[j.align, 1] = np.sum(a * p2, axis=1)[j.align]
+    return out[j.used]
 
 
 def joint_gaps(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -105,34 +111,30 @@ def joint_gaps(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
     axis error counts as 0 here, its ball half carries the gap)."""
     pa, _, pb, _ = anchors(j, x, q)
     d = np.linalg.norm(pa - pb, axis=1)
-    return np.select([j.kind == BALL, j.kind == DISTANCE], [d, np.abs(d - j.length)], 0.0)
+    return np.select([j.ball, j.dist], [d, np.abs(d - j.length)], 0.0)
 
 
-def jacobian(j: Joints, x: np.ndarray, q: np.ndarray, n_bodies: int):
-    """The (rows, 6 N) sparse Jacobian dC/d[v, w] at (x, q), assembled without Python loops:
-    row e of a joint gives e . v + (lever x e) . w on side a, minus the same on side b."""
-    pa, la, pb, lb = anchors(j, x, q)
-    dirs, offsets = _directions(j, pa - pb)
-    used = _used(j)
-    align = j.kind == ALIGN
-    if np.any(align):  # rows (w_a - w_b) . (a x p): no translation part
-        a, p1, p2 = _axes(j, q)
-        align_rot = np.stack([np.cross(a, p1), np.cross(a, p2), np.zeros_like(a)], axis=1)
-    row_of = offsets[:-1, None] + np.arange(3)[None, :]             # (K, 3)
-    rows, cols, vals = [], [], []
-    for body, lever, sign in ((j.a, la, 1.0), (j.b, lb, -1.0)):
-        live = used & (body >= 0)[:, None]                             # (K, 3)
-        rot = np.cross(lever[:, None, :], dirs)                        # (K, 3 rows, 3)
-        trans = dirs.copy()
-        if np.any(align):
-            rot[align] = align_rot[align]
-            trans[align] = 0.0
-        block = sign * np.concatenate([trans, rot], axis=2)            # (K, 3, 6)
-        col = 6 * np.maximum(body, 0)[:, None, None] + np.arange(6)[None, None, :]
-        rows.append(np.broadcast_to(row_of[:, :, None], block.shape)[live].reshape(-1))
-        cols.append(np.broadcast_to(col, block.shape)[live].reshape(-1))
-        vals.append(block[live].reshape(-1))
-    import scipy.sparse as sp  # only physics scenes pay for importing scipy
+def row_bodies(j: Joints) -> np.ndarray:
+    """(R, 2): the body on each side of every stacked row (-1 the world)."""
+    return np.repeat(np.stack([j.a, j.b], axis=1), j.rows, axis=0)
 
-    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(int(offsets[-1]), 6 * n_bodies))
+
+def blocks(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The Jacobian dC/d[v, w] at (x, q) as (R, 2, 6) blocks, one 6-vector per row side
+    (see engine.physics.band_system): row e of a joint gives e . v + (lever x e) . w on
+    side a, minus the same on side b; an align row is (w_a - w_b) . (a x p)."""
+    rp = quat.to_matrix(padded(x, q)[1])
+    pa, la, pb, lb = anchors(j, x, q, rp)
+    dirs = _directions(j, pa - pb)
+    out = np.empty((len(j.kind), 3, 2, 6))
+    out[:, :, 0, :3] = dirs
+    out[:, :, 1, :3] = -dirs
+    out[:, :, 0, 3:] = cross(la[:, None, :], dirs)
+    out[:, :, 1, 3:] = -cross(lb[:, None, :], dirs)
+    if np.any(j.align):
+        a, p1, p2 = _axes(j, rp)
+        rot = np.stack([cross(a, p1), cross(a, p2), np.zeros_like(a)], axis=1)[j.align]
+        out[j.align, :, :, :3] = 0.0
+        out[j.align, :, 0, 3:] = rot
+        out[j.align, :, 1, 3:] = -rot
+    return out.reshape(-1, 2, 6) if j.all_ball else out[j.used]

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.math import quat
+from engine.math.vec import cross
 from engine.physics.bodies import Bodies
 
 SPHERE, BOX, CAPSULE = 0, 1, 2
@@ -69,7 +70,7 @@ def solve(c: Colliders, b: Bodies, h: float, iterations: int = 20) -> int:
     dirs = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
     m = len(idx)
     # effective mass along each direction: 1/m + (r x d) . I^-1 (r x d)
-    rxd = np.cross(lever[:, None, :], dirs[None, :, :])                  # (m, 3, 3)
+    rxd = cross(lever[:, None, :], dirs[None, :, :])                  # (m, 3, 3)
     ang = np.einsum("mij,mdj->mdi", inv_i[idx], rxd)                     # I^-1 (r x d)
     k = b.inv_mass[idx][:, None] + np.einsum("mdi,mdi->md", rxd, ang)    # (m, 3)
     # Gauss-Seidel on plain floats (a few contacts; numpy calls would cost more than the maths)

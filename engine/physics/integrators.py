@@ -22,13 +22,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from engine.math import quat
+from engine.math.vec import cross
+from engine.physics import band_system as band
 from engine.physics.bodies import Bodies
-from engine.physics.constraints import Joints, jacobian, violation
-from engine.system import log
+from engine.physics.constraints import Joints, blocks, row_bodies, violation
 
 
 @dataclass
@@ -43,9 +42,6 @@ class Params:
     extra_torque: np.ndarray | None = None   # (N, 3)
 
 
-_warned = {"singular": False}
-
-
 def rotate_by(q: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
     """q turned by the world-frame rotation vector `rotvec` (N, 3)."""
     angle = np.linalg.norm(rotvec, axis=1)
@@ -55,19 +51,6 @@ def rotate_by(q: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
     return quat.normalize(quat.mul(dq, q))
 
 
-def mass_matrix_inverse(b: Bodies, q: np.ndarray | None = None) -> sp.csr_matrix:
-    """W: the block-diagonal inverse mass matrix over [v, w] of every body."""
-    n = len(b)
-    iw = b.inv_inertia_world(q)
-    blocks = np.zeros((n, 6, 6))
-    blocks[:, 0, 0] = blocks[:, 1, 1] = blocks[:, 2, 2] = b.inv_mass
-    blocks[:, 3:, 3:] = iw
-    base = 6 * np.arange(n)[:, None, None]
-    rows = np.broadcast_to(base + np.arange(6)[None, :, None], blocks.shape)
-    cols = np.broadcast_to(base + np.arange(6)[None, None, :], blocks.shape)
-    return sp.csr_matrix((blocks.reshape(-1), (rows.reshape(-1), cols.reshape(-1))), shape=(6 * n, 6 * n))
-
-
 def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = True):
     """Gravity and (unless the integrator damps by itself) damping forces; gyroscopic
     and damping torques."""
@@ -75,46 +58,91 @@ def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = T
     f = b.mass[:, None] * p.gravity[None, :] - c * b.mass[:, None] * v
     iw = b.inertia_world()
     lw = np.einsum("nij,nj->ni", iw, w)
-    tau = -np.cross(w, lw) - c * lw
+    tau = -cross(w, lw) - c * lw
     if p.extra_force is not None:
         f = f + p.extra_force
         tau = tau + p.extra_torque
     return f, tau
 
 
-def _factor(a):
-    """A solver for the constraint system a (sparse LU); a singular or over-constrained
-    system is regularised with one warning instead of failing."""
-    a = a.tocsc()
-    try:
-        with np.errstate(all="ignore"):
-            return spla.splu(a).solve
-    except RuntimeError:
-        if not _warned["singular"]:
-            log.warning("physics: the constraint system is singular or over-constrained; regularised")
-            _warned["singular"] = True
-        eps = 1e-9 * max(float(np.abs(a.diagonal()).max()), 1e-30)
-        return spla.splu((a + eps * sp.identity(a.shape[0], format="csc")).tocsc()).solve
+def pattern_of(j: Joints, n_bodies: int) -> band.Pattern:
+    """The joints' band pattern, built on first use and kept with them."""
+    key = ("pattern", n_bodies)
+    if key not in j.cache:
+        j.cache[key] = band.pattern(row_bodies(j), n_bodies)
+    return j.cache[key]
 
 
-def _solve(a, rhs: np.ndarray) -> np.ndarray:
-    """Solve the constraint system a x = rhs once (see _factor)."""
-    if a.shape[0] == 0:
-        return np.zeros(0)
-    return np.atleast_1d(_factor(a)(rhs))
+class _System:
+    """The Jacobian at one configuration with W J^T and the factorised J W J^T."""
+
+    def __init__(self, b: Bodies, j: Joints, x: np.ndarray, q: np.ndarray) -> None:
+        self.x, self.q = x.copy(), q.copy()
+        self.pattern = pattern_of(j, len(b))
+        self.jb = blocks(j, x, q)
+        self.wjb = band.weighted(self.pattern, self.jb, b.inv_mass, b.inv_inertia_world(q))
+        self.solve = band.factor(self.pattern, self.jb, self.wjb)
+
+    @classmethod
+    def at(cls, b: Bodies, j: Joints) -> _System:
+        """The system at the bodies' present configuration; the one the last velocity
+        projection built is reused when nothing has moved since (the next step starts
+        where RATTLE's projection ended)."""
+        last = j.cache.get("system")
+        if last is not None and np.array_equal(last.x, b.x) and np.array_equal(last.q, b.q):
+            return last
+        j.cache["system"] = s = cls(b, j, b.x, b.q)
+        return s
+
+    def newton(self, j: Joints, x: np.ndarray, q: np.ndarray):
+        """Solve with Newton's matrix J(x, q) W J^T for corrections along this Jacobian."""
+        return band.factor_general(self.pattern, blocks(j, x, q), self.wjb)
+
+    def times(self, u: np.ndarray) -> np.ndarray:
+        return band.times(self.pattern, self.jb, u)
+
+    def w_jt(self, lam: np.ndarray) -> np.ndarray:
+        """W J^T lam, (N, 6)."""
+        return band.spread(self.pattern, self.wjb, lam)
 
 
-def _apply(b: Bodies, x, q, v, w, delta: np.ndarray, h: float):
-    """Move positions by a generalised displacement and the velocities to match."""
-    d = delta.reshape(-1, 6)
-    x = x + d[:, :3]
-    q = rotate_by(q, d[:, 3:])
-    return x, q, v + d[:, :3] / h, w + d[:, 3:] / h
+def _apply(x, q, v, w, delta: np.ndarray, h: float):
+    """Move positions by a generalised displacement (N, 6) and the velocities to match."""
+    return x + delta[:, :3], rotate_by(q, delta[:, 3:]), v + delta[:, :3] / h, w + delta[:, 3:] / h
+
+
+ACCEPT = 1e-9   # metres: a SHAKE that ends above its tolerance but under this is accepted
+MAX_SPLITS = 8  # a step whose SHAKE fails is redone as two half steps, at most this deep
+RETRY = 64      # steps between tries of a coarser split after one was needed
 
 
 def rattle(b: Bodies, j: Joints, p: Params, h: float) -> int:
-    """One RATTLE step; returns the SHAKE iterations used."""
-    n = len(b)
+    """One RATTLE step of h; returns the SHAKE iterations used.
+
+    Where the positions cannot be brought back onto the joints along the old Jacobian, the
+    step is redone as two half steps, recursively. That happens when a link turns fast
+    (the whip), and when a long chain's tension makes its links' sideways swing faster
+    than the step resolves (a link under tension T swings at about sqrt(2 T l / I), 490
+    rad/s at the top of a 200-link chain: over 2 / h at h = 1/240 s). The split that was
+    needed is remembered and a coarser one retried every RETRY steps, so a chain that
+    needs half steps does not pay for failing first each time. All of it depends only on
+    the state: runs stay bit-identical."""
+    level = j.cache.get("level", 0)
+    j.cache["tries"] = tries = j.cache.get("tries", 0) + 1
+    if level and tries % RETRY == 0:
+        level -= 1
+    n = 2 ** level
+    iters, deepest = 0, level
+    for _ in range(n):
+        i, d = _rattle(b, j, p, h / n, level)
+        iters, deepest = iters + i, max(deepest, d)
+    j.cache["level"] = deepest
+    return iters
+
+
+def _rattle(b: Bodies, j: Joints, p: Params, h: float, depth: int) -> tuple[int, int]:
+    """One RATTLE step (split in two while SHAKE fails); returns the iterations and the
+    deepest split used."""
     moving = (b.inv_mass > 0)[:, None]
     f, tau = forces(b, p, b.v, b.w)
     iw = b.inv_inertia_world()
@@ -124,25 +152,11 @@ def rattle(b: Bodies, j: Joints, p: Params, h: float) -> int:
     q = rotate_by(b.q, h * w * moving)
     iters = 0
     if len(j.kind):
-        # SHAKE: corrections along the old Jacobian, J_old W J_old^T factorised once and
-        # reused (a frozen Newton matrix); a step that would make things worse is halved
-        wm = mass_matrix_inverse(b)
-        j_old = jacobian(j, b.x, b.q, n)
-        wjt = (wm @ j_old.T).tocsr()
-        lu = _factor(j_old @ wjt)
-        c = violation(j, x, q)
-        for iters in range(1, p.max_iterations + 1):  # noqa: B007
-            if np.abs(c).max() < p.tolerance:
-                break
-            mu = lu(-c)
-            step = 1.0
-            while True:
-                x2, q2, v2, w2 = _apply(b, x, q, v, w, wjt @ (step * mu), h)
-                c2 = violation(j, x2, q2)
-                if np.abs(c2).max() < np.abs(c).max() or step < 1e-3:
-                    break
-                step *= 0.5
-            x, q, v, w, c = x2, q2, v2, w2, c2
+        x, q, v, w, iters, worst = _shake(b, j, p, h, x, q, v, w)
+        if worst > ACCEPT and depth < MAX_SPLITS:
+            i1, d1 = _rattle(b, j, p, 0.5 * h, depth + 1)
+            i2, d2 = _rattle(b, j, p, 0.5 * h, depth + 1)
+            return iters + i1 + i2, max(d1, d2)
     b.x, b.q = x, q
     f, tau = forces(b, p, v, w)
     iw = b.inv_inertia_world()
@@ -151,40 +165,66 @@ def rattle(b: Bodies, j: Joints, p: Params, h: float) -> int:
     b.v, b.w = v * moving, w * moving
     if len(j.kind):
         project_velocities(b, j)
-    return iters
+    return iters, depth
+
+
+def _shake(b: Bodies, j: Joints, p: Params, h: float, x, q, v, w):
+    """SHAKE: positions back onto the joints by corrections along the old Jacobian, the
+    velocities changed to match. Newton's matrix J(now) W J_old^T is first taken as
+    J_old W J_old^T (factorised once, shared with the last velocity projection); when that
+    converges slowly, the true matrix at the present iterate is factorised instead. A
+    correction that would make things worse is halved; one that gains less than half
+    after the true matrix has been tried ends the attempt (the caller splits the step).
+    Returns the new state, the iterations and the largest violation left."""
+    old = _System.at(b, j)
+    solve = old.solve
+    c = violation(j, x, q)
+    worst = np.abs(c).max()
+    iters = 0
+    while worst >= p.tolerance and iters < p.max_iterations and np.isfinite(worst):
+        iters += 1
+        dmu = solve(-c)
+        step = 1.0
+        while True:
+            x2, q2, v2, w2 = _apply(x, q, v, w, old.w_jt(step * dmu), h)
+            c2 = violation(j, x2, q2)
+            worst2 = np.abs(c2).max()
+            if worst2 < worst or step < 1e-3:
+                break
+            step *= 0.5
+        stalled = worst2 > 0.5 * worst
+        if worst2 > 0.05 * worst:
+            if solve is not old.solve and stalled:
+                return x2, q2, v2, w2, iters, worst2
+            solve = old.newton(j, x2, q2)
+        x, q, v, w, c, worst = x2, q2, v2, w2, c2, worst2
+    return x, q, v, w, iters, worst
 
 
 def project_velocities(b: Bodies, j: Joints) -> None:
     """Velocities onto the joints' tangent space (J u = 0), the least change in the
     mass-weighted norm (RATTLE's second projection)."""
-    n = len(b)
-    jn = jacobian(j, b.x, b.q, n)
-    wm = mass_matrix_inverse(b)
-    u = np.concatenate([b.v, b.w], axis=1).reshape(-1)
-    mu = _solve((jn @ wm @ jn.T).tocsr(), -(jn @ u))
-    u = (u + wm @ (jn.T @ mu)).reshape(-1, 6)
+    s = _System.at(b, j)
+    u = np.concatenate([b.v, b.w], axis=1)
+    u = u + s.w_jt(s.solve(-s.times(u)))
     b.v, b.w = u[:, :3], u[:, 3:]
 
 
 def constraint_accelerations(b: Bodies, j: Joints, p: Params, damping_force: bool = True):
     """Witkin: accelerations (N, 3) and angular accelerations (N, 3) with the constraint
     forces from J W J^T lambda = -Jdot qdot - J W Q - ks C - kd Cdot."""
-    n = len(b)
     f, tau = forces(b, p, b.v, b.w, damping_force)
-    wm = mass_matrix_inverse(b)
-    big_q = np.concatenate([f, tau], axis=1).reshape(-1)
-    u = np.concatenate([b.v, b.w], axis=1).reshape(-1)
+    iw = b.inv_inertia_world()
+    acc = np.concatenate([b.inv_mass[:, None] * f, np.einsum("nij,nj->ni", iw, tau)], axis=1)  # W Q
     if len(j.kind):
-        jac = jacobian(j, b.x, b.q, n)
+        s = _System(b, j, b.x, b.q)
+        u = np.concatenate([b.v, b.w], axis=1)
         eps = 1e-7
-        xs = b.x + eps * b.v
-        qs = rotate_by(b.q, eps * b.w)
-        jdot_u = (jacobian(j, xs, qs, n) @ u - jac @ u) / eps
+        ju = s.times(u)
+        jdot_u = (band.times(s.pattern, blocks(j, b.x + eps * b.v, rotate_by(b.q, eps * b.w)), u) - ju) / eps
         c = violation(j, b.x, b.q)
-        rhs = -jdot_u - jac @ (wm @ big_q) - p.ks * c - p.kd * (jac @ u)
-        lam = _solve((jac @ wm @ jac.T).tocsr(), rhs)
-        big_q = big_q + jac.T @ lam
-    acc = (wm @ big_q).reshape(-1, 6)
+        lam = s.solve(-jdot_u - s.times(acc) - p.ks * c - p.kd * ju)
+        acc = acc + s.w_jt(lam)
     return acc[:, :3], acc[:, 3:]
 
 
