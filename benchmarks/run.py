@@ -287,17 +287,31 @@ def hw3_ik():
 
 @bench
 def hw4_chain():
-    """hw4 (so far): one RATTLE step (dt = 1/240 s) of the hanging chain at 10 and 50 links.
-    (200 links and the PyBullet comparison: not yet, see the hw4 issue.)"""
+    """hw4: one step (dt = 1/240 s) of the hanging chain at 10, 50 and 200 links after 1 s
+    of swinging, beside PyBullet's on the same chain (optional: pip install pybullet), and
+    games/hw4.yaml's update per frame."""
+    from benchmarks import pybullet_chain
     from engine.app import App
 
-    rows = []
-    for links in (10, 50):
+    rows, ours = [], {}
+    for links in (10, 50, 200):
         app = App.load(str(ROOT / "games/chain.yaml"), [f"chain.links={links}", "physics.substeps=1"], dt=1 / 240)
-        for _ in range(20):
+        for _ in range(240):
             app.step()
-        rows.append((f"chain step, {links} links (dt 1/240 s)", median_time(app.step, repeat=7, number=10) * 1e3,
-                     "ms", "about 1.5 ms at 50 links"))
+        ours[links] = median_time(app.step, repeat=7, number=10) * 1e3
+        rows.append((f"chain step, {links} links (dt 1/240 s)", ours[links], "ms",
+                     "<= 10x PyBullet at 50 links"))
+        if pybullet_chain.available():
+            pb = pybullet_chain.Chain(links)
+            for _ in range(240):
+                pb.step()
+            theirs = median_time(pb.step, repeat=7, number=10) * 1e3
+            pb.close()
+            rows.append((f"  PyBullet, same chain / ratio ours:theirs", theirs, "ms", f"{ours[links] / theirs:.1f}x"))
+    if not pybullet_chain.available():
+        rows.append(("  PyBullet: not installed (pip install pybullet)", float("nan"), "", ""))
+    rows.append(("  chain cost 50 -> 200 links", ours[200] / ours[50], "x", "<= 6x"))
+    rows.append(("hw4.yaml update (no render), per frame", _scene_update("games/hw4.yaml") * 1e3, "ms", "< 4 ms"))
     return rows
 
 
