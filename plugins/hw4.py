@@ -1,6 +1,7 @@
 """hw4: constrained rigid-body dynamics scenes. The `chain:` section builds a hanging
 chain of capsule links joined by ball joints, its first link on a fixed anchor, released
-straight at `release_angle` degrees from the vertical (`--set chain.links=200`)."""
+straight at `release_angle` degrees from the vertical (`--set chain.links=200`). The links
+share the collision group "chain": they pass through each other, not through other bodies."""
 
 from __future__ import annotations
 
@@ -58,7 +59,7 @@ def scene_loaded(app):
         center = spec.anchor + down * (i + 0.5) * spec.link_length
         app.world.create(name, Transform(position=center, rotation=rot.copy()),
                          Shape(kind="capsule", radius=spec.radius, height=spec.link_length - 2 * spec.radius),
-                         Material(color=spec.color.copy()), RigidBody(mass=spec.mass))
+                         Material(color=spec.color.copy()), RigidBody(mass=spec.mass, collision_group="chain"))
         top = np.array([0.0, half, 0.0])
         if prev is None:
             joints.append(JointSpec("ball", name, "world", top, np.asarray(spec.anchor, dtype=float).copy()))

@@ -26,6 +26,8 @@ class RigidBody:
     linear_velocity: tuple[float, float, float] = field(default_factory=lambda: np.zeros(3))
     angular_velocity: tuple[float, float, float] = field(default_factory=lambda: np.zeros(3))
     inertia: tuple[float, float, float] | None = None
+    restitution: float = 0.0           # bounce, 0 (none) to 1 (elastic); a pair uses the larger
+    collision_group: str | None = None  # bodies in the same group pass through each other
     index: int = field(default=-1, init=False)
 
     def __post_init__(self) -> None:
@@ -33,6 +35,8 @@ class RigidBody:
             raise ValueError(f"mass must be above 0 kg (got {self.mass}); use fixed: true for a static body")
         if self.inertia is not None and np.any(np.asarray(self.inertia) <= 0):
             raise ValueError("inertia must be three moments above 0 (a singular inertia cannot turn)")
+        if not 0.0 <= self.restitution <= 1.0:
+            raise ValueError(f"restitution must lie in [0, 1] (got {self.restitution})")
 
 
 @dataclass
@@ -48,6 +52,7 @@ class PhysicsSettings:
     tolerance: float = 1e-12
     floor: bool = True
     friction: float = 0.5
+    collisions: bool = True   # body-body contacts (the floor is `floor`)
 
     def __post_init__(self) -> None:
         if self.friction < 0:
@@ -173,16 +178,25 @@ def scene_loaded(app):
     st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()
     params = Params(np.asarray(st.gravity, dtype=float), st.damping, st.ks, st.kd, st.tolerance)
     colliders = None
-    if st.floor:
-        from engine.physics.contacts import BOX, CAPSULE, SPHERE, Colliders
+    if st.floor or st.collisions:
+        from engine.physics.collide import BOX, CAPSULE, SPHERE, Colliders
 
         kinds = {"sphere": SPHERE, "box": BOX, "capsule": CAPSULE}
         shapes = [app.world.try_get(e, Shape) for e in ids]
+        bodies_rb = [rb for _, _, rb in ents]
+        groups = {g: k for k, g in enumerate(sorted({r.collision_group for r in bodies_rb} - {None}))}
+        joined = frozenset((min(x, y), max(x, y)) for x, y in zip(joints.a.tolist(), joints.b.tolist(), strict=True)
+                           if x >= 0 and y >= 0)
         colliders = Colliders(
             kind=np.array([kinds[s.kind] if s is not None else -1 for s in shapes], dtype=int),
             half=np.array([s.size / 2 if s is not None else np.zeros(3) for s in shapes]).reshape(n, 3),
             radius=np.array([s.radius if s is not None else 0.0 for s in shapes]),
-            height=np.array([s.height if s is not None else 0.0 for s in shapes]), friction=st.friction)
+            height=np.array([s.height if s is not None else 0.0 for s in shapes]), friction=st.friction,
+            restitution=np.array([r.restitution for r in bodies_rb]), floor=st.floor, skip=joined,
+            group=np.array([groups.get(r.collision_group, -1) for r in bodies_rb], dtype=int),
+            fixed=np.array([r.fixed for r in bodies_rb], dtype=bool))
+        if not st.collisions:
+            colliders.pairs = colliders.pairs[:0]
     app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
                                             colliders)
 

@@ -1,122 +1,240 @@
-"""Floor contact with friction: inequality constraints solved with projected Gauss-Seidel
-on the velocities (sequential impulses, accumulated and clamped: normal impulse >= 0,
-friction impulse inside the Coulomb cone's square |lambda_t| <= mu lambda_n per
-direction), then a position push-out of what still penetrates.
+"""Contacts as inequality constraints, solved each step after the joints.
 
-Contacts against the floor plane y = 0: a sphere's lowest point, a capsule's two end
-spheres, a box's corners. No restitution (contacts are inelastic).
+1. Collisions: passes over the contacts that approach faster than BOUNCE_SPEED, each
+   given the impulse that reverses its normal speed times the pair's restitution, until
+   no contact approaches (Guendelman, Bridson and Fedkiw's collision step). One pass
+   after another carries a hit down a row of touching balls: a Newton's cradle.
+2. Resting contact and friction, directly: the impulses that stop every contact's
+   relative velocity (normal and both tangents) come from one linear solve of
+   (J W J^T + eps) lambda = -J u; contacts that would pull are dropped and the solve
+   repeated (an active set). Four corners on a face are redundant rows; the tiny
+   regularisation picks the least-norm, symmetric share, so a stack stands still.
+3. Where the direct answer leaves a friction cone (sliding), projected Gauss-Seidel
+   takes over from it (sequential impulses, normal >= 0, each friction impulse within mu
+   times the normal one: a friction pyramid) until the largest change is under 1e-9 N s.
+4. Penetration: the normal rows on pseudo-velocities that move the positions only
+   (split impulses) remove BETA of the depth beyond SLOP per step, adding no energy.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from engine.math import quat
 from engine.math.vec import cross
+from engine.physics import collide
 from engine.physics.bodies import Bodies
+from engine.physics.collide import Colliders
 
-SPHERE, BOX, CAPSULE = 0, 1, 2
-SLOP = 1e-4         # metres of penetration left alone (no jitter at rest)
-PUSH = 0.8          # share of the remaining penetration removed per step
-_CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
-
-
-@dataclass
-class Colliders:
-    kind: np.ndarray      # (N,) SPHERE / BOX / CAPSULE, -1 for none
-    half: np.ndarray      # (N, 3) box half extents
-    radius: np.ndarray    # (N,)
-    height: np.ndarray    # (N,) capsule: distance between the end spheres
-    friction: float = 0.5
+SLOP = 5e-5          # metres of penetration left alone (no jitter at rest)
+BETA = 0.8           # share of the remaining penetration removed per step
+BOUNCE_SPEED = 0.2   # m/s: slower approaches do not bounce (resting contacts stay resting)
+ITERATIONS = 30      # Gauss-Seidel passes at most, where the direct solve slides
+REGULARISE = 1e-9    # of the mean diagonal: picks the least-norm share of redundant rows
+_X, _Y = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
 
 
-def points(c: Colliders, b: Bodies):
-    """Candidate contact points: body index, local point, and the radius around it."""
-    idx, local, rad = [], [], []
-    for k in np.flatnonzero((c.kind >= 0) & (b.inv_mass > 0)):
-        if c.kind[k] == SPHERE:
-            idx.append(k)
-            local.append(np.zeros(3))
-            rad.append(c.radius[k])
-        elif c.kind[k] == CAPSULE:
-            for s in (-0.5, 0.5):
-                idx.append(k)
-                local.append(np.array([0.0, s * c.height[k], 0.0]))
-                rad.append(c.radius[k])
-        else:
-            for corner in _CORNERS * c.half[k]:
-                idx.append(k)
-                local.append(corner)
-                rad.append(0.0)
-    return np.array(idx, dtype=int), np.array(local).reshape(-1, 3), np.array(rad)
+def _basis(n: np.ndarray) -> np.ndarray:
+    """(M, 3, 3): each normal with two unit tangents."""
+    t1 = np.where((np.abs(n[:, 0]) < 0.9)[:, None], cross(n, _X), cross(n, _Y))
+    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    return np.stack([n, t1, cross(n, t1)], axis=1)
 
 
-def solve(c: Colliders, b: Bodies, h: float, iterations: int = 20) -> int:
-    """Apply contact and friction impulses for this step; returns the contacts found."""
-    idx, local, rad = points(c, b)
-    if not len(idx):
+def solve(c: Colliders, b: Bodies, h: float) -> int:
+    """Find this step's contacts and apply their impulses and position corrections;
+    returns the number of contacts."""
+    con = collide.find(c, b)
+    m = len(con)
+    if not m:
         return 0
-    lever = quat.rotate(b.q[idx], local)
-    world = b.x[idx] + lever
-    depth = rad - world[:, 1]
-    touching = depth > -SLOP
-    if not np.any(touching):
-        return 0
-    idx, lever, depth = idx[touching], lever[touching], depth[touching]
-    lever = lever - np.outer(rad[touching], [0.0, 1.0, 0.0])  # to the touching point
-    inv_i = b.inv_inertia_world()
-    dirs = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
-    m = len(idx)
-    # effective mass along each direction: 1/m + (r x d) . I^-1 (r x d)
-    rxd = cross(lever[:, None, :], dirs[None, :, :])                  # (m, 3, 3)
-    ang = np.einsum("mij,mdj->mdi", inv_i[idx], rxd)                     # I^-1 (r x d)
-    k = b.inv_mass[idx][:, None] + np.einsum("mdi,mdi->md", rxd, ang)    # (m, 3)
-    # Gauss-Seidel on plain floats (a few contacts; numpy calls would cost more than the maths)
-    mu = c.friction
-    bodies = sorted(set(idx.tolist()))
-    vel = {k: b.v[k].tolist() for k in bodies}
-    omg = {k: b.w[k].tolist() for k in bodies}
-    inv_m = b.inv_mass.tolist()
-    rows = [(int(idx[i]), lever[i].tolist(), k[i].tolist(), ang[i].tolist()) for i in range(m)]
-    acc = [[0.0, 0.0, 0.0] for _ in range(m)]
-    for _ in range(iterations):
-        biggest = 0.0
-        for i, (body, (rx, ry, rz), kk, aa) in enumerate(rows):
-            v, w = vel[body], omg[body]
-            for d, axis in ((0, 1), (1, 0), (2, 2)):
-                # contact point velocity v + w x r, the component along this direction
-                if axis == 0:
-                    rel = v[0] + w[1] * rz - w[2] * ry
-                elif axis == 1:
-                    rel = v[1] + w[2] * rx - w[0] * rz
-                else:
-                    rel = v[2] + w[0] * ry - w[1] * rx
-                old = acc[i][d]
-                if d == 0:
-                    new = max(0.0, old - rel / kk[0])
-                else:
-                    limit = mu * acc[i][0]
-                    new = min(limit, max(-limit, old - rel / kk[d]))
-                delta = new - old
-                if delta == 0.0:
-                    continue
-                acc[i][d] = new
-                v[axis] += inv_m[body] * delta
-                ax_, ay_, az_ = aa[d]
-                w[0] += ax_ * delta
-                w[1] += ay_ * delta
-                w[2] += az_ * delta
-                biggest = max(biggest, abs(delta))
-        if biggest < 1e-10:
-            break
-    for body in bodies:
-        b.v[body] = vel[body]
-        b.w[body] = omg[body]
-    # positions: lift each body by most of its deepest remaining penetration
-    for body in np.unique(idx):
-        deepest = depth[idx == body].max()
-        if deepest > SLOP:
-            b.x[body, 1] += PUSH * (deepest - SLOP)
+    n_b = len(b)
+    ia, ib = con.a, np.where(con.b < 0, n_b, con.b)
+    xp = np.concatenate([b.x, np.zeros((1, 3))])
+    inv_m = np.append(b.inv_mass, 0.0)
+    inv_i = np.concatenate([b.inv_inertia_world(), np.zeros((1, 3, 3))])
+    dirs = _basis(con.normal)                                          # (m, 3, 3)
+    ra, rb = con.point - xp[ia], con.point - xp[ib]
+    ang_a = cross(ra[:, None, :], dirs)                                 # (m, 3, 3)
+    ang_b = cross(rb[:, None, :], dirs)
+    resp_a = np.einsum("mij,mdj->mdi", inv_i[ia], ang_a)
+    resp_b = np.einsum("mij,mdj->mdi", inv_i[ib], ang_b)
+    k = (inv_m[ia] + inv_m[ib])[:, None] + np.sum(ang_a * resp_a + ang_b * resp_b, axis=2)
+    eff = 1.0 / np.maximum(k, 1e-12)
+    e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
+
+    rows = []
+    ima, imb = inv_m[ia].tolist(), inv_m[ib].tolist()
+    for i in range(m):
+        for d in range(3):
+            rows.append((3 * i + d, 3 * i, int(ia[i]), int(ib[i]), *dirs[i, d].tolist(), *ang_a[i, d].tolist(),
+                         *ang_b[i, d].tolist(), *resp_a[i, d].tolist(), *resp_b[i, d].tolist(), float(eff[i, d]),
+                         ima[i], imb[i]))
+    normal_rows = rows[0::3]
+    vel = np.concatenate([b.v, np.zeros((1, 3))]).tolist()
+    omg = np.concatenate([b.w, np.zeros((1, 3))]).tolist()
+    _collide(normal_rows, e.tolist(), vel, omg)
+
+    # the rows as dense J (3m, 6 (N + 1)) and W J^T, for the direct solves
+    r3 = np.arange(3 * m)
+    col_a = (6 * np.repeat(ia, 3))[:, None] + np.arange(6)
+    col_b = (6 * np.repeat(ib, 3))[:, None] + np.arange(6)
+    jac = np.zeros((3 * m, 6 * (n_b + 1)))
+    wjt = np.zeros((6 * (n_b + 1), 3 * m))
+    d_flat = dirs.reshape(-1, 3)
+    jac[r3[:, None], col_a] = np.concatenate([d_flat, ang_a.reshape(-1, 3)], axis=1)
+    jac[r3[:, None], col_b] = -np.concatenate([d_flat, ang_b.reshape(-1, 3)], axis=1)
+    wjt[col_a, r3[:, None]] = np.concatenate([np.repeat(inv_m[ia], 3)[:, None] * d_flat, resp_a.reshape(-1, 3)], 1)
+    wjt[col_b, r3[:, None]] = -np.concatenate([np.repeat(inv_m[ib], 3)[:, None] * d_flat, resp_b.reshape(-1, 3)], 1)
+    kmat = jac @ wjt
+    u = np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
+    lam = _direct(kmat, -(jac @ u), m)
+    if not _in_cones(lam, c.friction):
+        acc = _clamp(lam, c.friction).tolist()
+        for row in rows:
+            if acc[row[0]]:
+                _push(row, acc[row[0]], vel, omg)
+        _pgs(rows, acc, c.friction, vel, omg, None)
+        lam = np.array(acc)
+        u = np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
+    else:
+        u = u + wjt @ lam
+    u = u.reshape(-1, 6)[:n_b]
+    b.v[:] = u[:, :3]
+    b.w[:] = u[:, 3:]
+
+    # penetration: split impulses on pseudo-velocities (normal rows), then a position move
+    bias = np.where(con.depth > SLOP, BETA * (con.depth - SLOP) / h, 0.0)
+    if bias.max() > 0.0:
+        normal = r3[0::3]
+        p = _direct(kmat[np.ix_(normal, normal)], bias, m, normal_only=True)
+        pu = (wjt[:, normal] @ p).reshape(-1, 6)[:n_b]
+        from engine.physics.integrators import rotate_by
+
+        moving = (b.inv_mass > 0)[:, None]
+        b.x = b.x + h * pu[:, :3] * moving
+        b.q = rotate_by(b.q, h * pu[:, 3:] * moving)
     return m
+
+
+def _direct(kmat: np.ndarray, rhs: np.ndarray, m: int, normal_only: bool = False) -> np.ndarray:
+    """lambda with K lambda = rhs on the active rows, normal impulses >= 0: contacts whose
+    normal impulse comes out negative are dropped and the rest solved again."""
+    per = 1 if normal_only else 3
+    active = np.ones(m, dtype=bool)
+    lam = np.zeros(per * m)
+    eps = REGULARISE * max(float(np.trace(kmat)) / len(kmat), 1e-30)
+    for _ in range(m + 1):
+        rows = np.flatnonzero(np.repeat(active, per))
+        lam[:] = 0.0
+        if not len(rows):
+            break
+        sub = kmat[np.ix_(rows, rows)] + eps * np.eye(len(rows))
+        lam[rows] = np.linalg.solve(sub, rhs[rows])
+        pulling = active & (lam[0::per] < 0.0)
+        if not np.any(pulling):
+            break
+        active &= ~pulling
+    return lam
+
+
+def _in_cones(lam: np.ndarray, mu: float) -> bool:
+    """Every contact's friction inside its pyramid (with a hair of tolerance)."""
+    ln = lam[0::3]
+    return bool(np.all(np.abs(lam[1::3]) <= mu * ln + 1e-12) and np.all(np.abs(lam[2::3]) <= mu * ln + 1e-12))
+
+
+def _clamp(lam: np.ndarray, mu: float) -> np.ndarray:
+    out = lam.copy()
+    out[0::3] = np.maximum(out[0::3], 0.0)
+    lim = mu * out[0::3]
+    out[1::3] = np.clip(out[1::3], -lim, lim)
+    out[2::3] = np.clip(out[2::3], -lim, lim)
+    return out
+
+
+def _rel(row, vel, omg) -> float:
+    """The row's relative velocity: (v_a - v_b) . d + w_a . (r_a x d) - w_b . (r_b x d)."""
+    _, _, a, bb, dx, dy, dz, aax, aay, aaz, abx, aby, abz = row[:13]
+    va, wa, vb, wb = vel[a], omg[a], vel[bb], omg[bb]
+    return ((va[0] - vb[0]) * dx + (va[1] - vb[1]) * dy + (va[2] - vb[2]) * dz
+            + wa[0] * aax + wa[1] * aay + wa[2] * aaz - wb[0] * abx - wb[1] * aby - wb[2] * abz)
+
+
+def _push(row, delta: float, vel, omg) -> None:
+    """Apply an impulse `delta` along the row to both bodies."""
+    (_, _, a, bb, dx, dy, dz, _, _, _, _, _, _, rax, ray, raz, rbx, rby, rbz, _, ima, imb) = row
+    va, wa, vb, wb = vel[a], omg[a], vel[bb], omg[bb]
+    s = ima * delta
+    va[0] += s * dx
+    va[1] += s * dy
+    va[2] += s * dz
+    wa[0] += rax * delta
+    wa[1] += ray * delta
+    wa[2] += raz * delta
+    s = imb * delta
+    vb[0] -= s * dx
+    vb[1] -= s * dy
+    vb[2] -= s * dz
+    wb[0] -= rbx * delta
+    wb[1] -= rby * delta
+    wb[2] -= rbz * delta
+
+
+def _collide(normal_rows, e: list[float], vel, omg) -> None:
+    """Restitution passes: each approaching contact of a bouncy pair gets -(1 + e) times
+    its normal speed, until none approaches (at most two passes per contact)."""
+    bouncy = [(row, e[i]) for i, row in enumerate(normal_rows) if e[i] > 0.0]
+    for _ in range(2 * len(bouncy)):
+        hit = False
+        for row, ei in bouncy:
+            rel = _rel(row, vel, omg)
+            if rel < -BOUNCE_SPEED:
+                _push(row, -(1.0 + ei) * rel * row[19], vel, omg)
+                hit = True
+        if not hit:
+            break
+
+
+def _pgs(rows, acc: list[float], mu: float, vel, omg, bias: list[float] | None) -> None:
+    """Projected Gauss-Seidel: normal rows (index == their contact's) push only (>= 0),
+    friction rows stay within mu times their contact's normal impulse. With `bias`, the
+    normal rows aim at those separating speeds (the penetration pass). (_rel and _push
+    written out inline: this loop is the contact solver's whole cost.)"""
+    for _ in range(ITERATIONS):
+        biggest = 0.0
+        for (r, nr, a, bb, dx, dy, dz, aax, aay, aaz, abx, aby, abz, rax, ray, raz, rbx, rby, rbz, eff, ima,
+             imb) in rows:
+            va, wa, vb, wb = vel[a], omg[a], vel[bb], omg[bb]
+            rel = ((va[0] - vb[0]) * dx + (va[1] - vb[1]) * dy + (va[2] - vb[2]) * dz
+                   + wa[0] * aax + wa[1] * aay + wa[2] * aaz - wb[0] * abx - wb[1] * aby - wb[2] * abz)
+            old = acc[r]
+            if r == nr:
+                new = old + ((bias[r // 3] if bias is not None else 0.0) - rel) * eff
+                if new < 0.0:
+                    new = 0.0
+            else:
+                lim = mu * acc[nr]
+                new = old - rel * eff
+                new = lim if new > lim else (-lim if new < -lim else new)
+            delta = new - old
+            if delta == 0.0:
+                continue
+            acc[r] = new
+            s = ima * delta
+            va[0] += s * dx
+            va[1] += s * dy
+            va[2] += s * dz
+            wa[0] += rax * delta
+            wa[1] += ray * delta
+            wa[2] += raz * delta
+            s = imb * delta
+            vb[0] -= s * dx
+            vb[1] -= s * dy
+            vb[2] -= s * dz
+            wb[0] -= rbx * delta
+            wb[1] -= rby * delta
+            wb[2] -= rbz * delta
+            if delta > biggest or -delta > biggest:
+                biggest = abs(delta)
+        if biggest < 1e-9:
+            break
