@@ -217,3 +217,33 @@ def test_hinge_turns_only_about_its_axis(tmp_path):
         "joints:\n  - {type: hinge, a: door, axis_a: [0, 0, 0]}\nentities:\n  - name: door\n"
         "    transform: {position: [0, 1, 0]}\n    rigid_body: {mass: 1}\n")
     assert_one_line_error(engine("validate", str(tmp_path / "bad.yaml")), "bad.yaml:2:", "hinge axis of zero length")
+
+
+def test_ten_box_stack_stands(tmp_path):
+    """games/stack.yaml: ten 0.2 m boxes on the floor (friction 0.5) over 10 s: horizontal
+    drift under 1 mm, tilt under 0.5 degrees, sink under 2 mm (PyBullet slides 1-3 cm)."""
+    states = run(tmp_path, "games/stack.yaml", 10)
+    names = [f"box{k}" for k in range(10)]
+    pos = np.array([[s["entities"][n]["position"] for n in names] for s in states])
+    rot = np.array([[s["entities"][n]["rotation"] for n in names] for s in states])
+    start = 0.1 + 0.2 * np.arange(10)
+    drift = np.linalg.norm(pos[:, :, [0, 2]], axis=2).max()
+    sink = (start[None, :] - pos[:, :, 1]).max()
+    tilt = 2 * np.degrees(np.arccos(np.clip(np.abs(rot[:, :, 3]), 0, 1))).max()
+    assert drift < 1e-3 and tilt < 0.5 and sink < 2e-3, (drift, tilt, sink)
+    print(f"\n  stack: drift {drift * 1e3:.4f} mm, tilt {tilt:.4f} deg, sink {sink * 1e3:.3f} mm over 10 s")
+
+
+def test_newtons_cradle_passes_the_hit_through(tmp_path):
+    """games/cradle.yaml: the first ball hits the row; the last one swings out nearly as
+    far as the first was pulled back, the three between hardly move."""
+    states = run(tmp_path, "games/cradle.yaml", 1.1)
+    x = np.array([[s["entities"][f"ball{i}"]["position"][0] for i in range(5)] for s in states])
+    rest = np.array([-0.2, -0.1, 0.0, 0.1, 0.2])
+    pulled = rest[0] - x[0, 0]
+    out = x[:, 4] - rest[4]
+    assert out.max() > 0.9 * pulled, (out.max(), pulled)
+    peak = int(np.argmax(out))
+    assert np.abs(x[peak, 1:4] - rest[1:4]).max() < 0.05 * pulled
+    assert abs(x[peak, 0] - rest[0]) < 0.05 * pulled
+    print(f"\n  cradle: the last ball swings out {out.max():.3f} m for a {pulled:.3f} m pull")
