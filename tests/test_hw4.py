@@ -247,3 +247,23 @@ def test_newtons_cradle_passes_the_hit_through(tmp_path):
     assert np.abs(x[peak, 1:4] - rest[1:4]).max() < 0.05 * pulled
     assert abs(x[peak, 0] - rest[0]) < 0.05 * pulled
     print(f"\n  cradle: the last ball swings out {out.max():.3f} m for a {pulled:.3f} m pull")
+
+
+def test_hinge_limits_stop_the_swing(tmp_path):
+    """A door on a world hinge with limits [-45, 10] degrees falls under gravity: it stops
+    at -45 (within 2 degrees on impact, half a degree at rest), and the hinge holds."""
+    (tmp_path / "s.yaml").write_text(
+        "physics: {integrator: rattle, substeps: 4, floor: false}\n"
+        "joints:\n  - {type: hinge, a: door, anchor_a: [-0.4, 0, 0], b: world, anchor_b: [0, 1, 0],"
+        " axis_a: [0, 0, 1], axis_b: [0, 0, 1], limits: [-45, 10]}\n"
+        "entities:\n  - name: door\n    transform: {position: [0.4, 1.0, 0.0]}\n"
+        "    shape: {kind: box, size: [0.8, 0.1, 0.3]}\n    rigid_body: {mass: 2.0}\n")
+    states = run(tmp_path, str(tmp_path / "s.yaml"), 3)
+    q = np.array([s["entities"]["door"]["rotation"] for s in states])
+    angle = np.degrees(2 * np.arctan2(q[:, 2], q[:, 3]))
+    assert angle.min() > -47.0 and abs(angle[-60:] + 45).max() < 0.5, (angle.min(), angle[-1])
+    assert max(s["metrics"]["constraint_error"] for s in states) < 1e-9
+    (tmp_path / "bad.yaml").write_text(
+        "joints:\n  - {type: hinge, a: door, limits: [20, 40]}\nentities:\n  - name: door\n"
+        "    transform: {position: [0, 1, 0]}\n    rigid_body: {mass: 1}\n")
+    assert_one_line_error(engine("validate", str(tmp_path / "bad.yaml")), "bad.yaml:2:", "hinge limits must")

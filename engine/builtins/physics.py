@@ -78,10 +78,18 @@ class JointSpec:
     length: float | None = None
     axis_a: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     axis_b: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    limits: tuple[float, float] | None = None   # hinge: [lowest, highest] angle, degrees from the start pose
 
     def __post_init__(self) -> None:
         if self.type == "hinge" and (np.linalg.norm(self.axis_a) < 1e-9 or np.linalg.norm(self.axis_b) < 1e-9):
             raise ValueError("a hinge axis of zero length")
+        if self.limits is not None:
+            lo, hi = (float(v) for v in self.limits)
+            if self.type != "hinge":
+                raise ValueError("limits belong to a hinge joint")
+            if not (np.isfinite(lo) and np.isfinite(hi) and -180.0 < lo <= 0.0 <= hi < 180.0):
+                raise ValueError(f"hinge limits must satisfy -180 < lowest <= 0 <= highest < 180 degrees "
+                                 f"(the start pose is 0; got [{lo:g}, {hi:g}])")
 
 
 @dataclass
@@ -93,6 +101,7 @@ class PhysicsState:
     integrator: Any
     settings: PhysicsSettings
     colliders: Any = None
+    limits: Any = None     # engine.physics.limits.HingeLimits
 
 
 @hookimpl
@@ -131,6 +140,7 @@ def scene_loaded(app):
     specs = app.sections.get("joints", [])
     index = {nm: i for i, nm in enumerate(names)}
     kind, a, b, ra, rb_, rb2, length = [], [], [], [], [], [], []
+    hinge_limits = []
     for i, s in enumerate(specs):
         where = ("joints", i)
         for side in (s.a, s.b):
@@ -158,6 +168,8 @@ def scene_loaded(app):
             rb_.append(p1)
             rb2.append(np.cross(ax_b, p1))
             length.append(0.0)
+            if s.limits is not None:
+                hinge_limits.append((ia, ib, ax_b, np.radians(s.limits[0]), np.radians(s.limits[1])))
     joints = cons.Joints(np.array(kind, dtype=int), np.array(a, dtype=int), np.array(b, dtype=int),
                          np.array(ra, dtype=float).reshape(-1, 3), np.array(rb_, dtype=float).reshape(-1, 3),
                          np.array(length, dtype=float), np.array(rb2, dtype=float).reshape(-1, 3))
@@ -177,28 +189,37 @@ def scene_loaded(app):
 
     st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()
     params = Params(np.asarray(st.gravity, dtype=float), st.damping, st.ks, st.kd, st.tolerance)
-    colliders = None
-    if st.floor or st.collisions:
-        from engine.physics.collide import BOX, CAPSULE, SPHERE, Colliders
+    from engine.physics.collide import BOX, CAPSULE, SPHERE, Colliders
+    from engine.physics.limits import HingeLimits
 
-        kinds = {"sphere": SPHERE, "box": BOX, "capsule": CAPSULE}
-        shapes = [app.world.try_get(e, Shape) for e in ids]
-        bodies_rb = [rb for _, _, rb in ents]
-        groups = {g: k for k, g in enumerate(sorted({r.collision_group for r in bodies_rb} - {None}))}
-        joined = frozenset((min(x, y), max(x, y)) for x, y in zip(joints.a.tolist(), joints.b.tolist(), strict=True)
-                           if x >= 0 and y >= 0)
-        colliders = Colliders(
-            kind=np.array([kinds[s.kind] if s is not None else -1 for s in shapes], dtype=int),
-            half=np.array([s.size / 2 if s is not None else np.zeros(3) for s in shapes]).reshape(n, 3),
-            radius=np.array([s.radius if s is not None else 0.0 for s in shapes]),
-            height=np.array([s.height if s is not None else 0.0 for s in shapes]), friction=st.friction,
-            restitution=np.array([r.restitution for r in bodies_rb]), floor=st.floor, skip=joined,
-            group=np.array([groups.get(r.collision_group, -1) for r in bodies_rb], dtype=int),
-            fixed=np.array([r.fixed for r in bodies_rb], dtype=bool))
-        if not st.collisions:
-            colliders.pairs = colliders.pairs[:0]
+    # colliders always: the floor, and the pairs that may touch (none where no body has a shape)
+    kinds = {"sphere": SPHERE, "box": BOX, "capsule": CAPSULE}
+    shapes = [app.world.try_get(e, Shape) for e in ids]
+    bodies_rb = [rb for _, _, rb in ents]
+    groups = {g: k for k, g in enumerate(sorted({r.collision_group for r in bodies_rb} - {None}))}
+    joined = frozenset((min(x, y), max(x, y)) for x, y in zip(joints.a.tolist(), joints.b.tolist(), strict=True)
+                       if x >= 0 and y >= 0)
+    colliders = Colliders(
+        kind=np.array([kinds[s.kind] if s is not None else -1 for s in shapes], dtype=int),
+        half=np.array([s.size / 2 if s is not None else np.zeros(3) for s in shapes]).reshape(n, 3),
+        radius=np.array([s.radius if s is not None else 0.0 for s in shapes]),
+        height=np.array([s.height if s is not None else 0.0 for s in shapes]), friction=st.friction,
+        restitution=np.array([r.restitution for r in bodies_rb]), floor=st.floor, skip=joined,
+        group=np.array([groups.get(r.collision_group, -1) for r in bodies_rb], dtype=int),
+        fixed=np.array([r.fixed for r in bodies_rb], dtype=bool))
+    if not st.collisions:
+        colliders.pairs = colliders.pairs[:0]
+    from engine.math import quat
+
+    ha, hb = [h[0] for h in hinge_limits], [h[1] for h in hinge_limits]
+    qa = bodies.q[ha] if ha else np.zeros((0, 4))
+    qb = np.array([bodies.q[k] if k >= 0 else quat.IDENTITY for k in hb]).reshape(-1, 4)
+    limits = HingeLimits(np.array(ha, dtype=int), np.array(hb, dtype=int),
+                         np.array([h[2] for h in hinge_limits]).reshape(-1, 3),
+                         quat.mul(quat.conj(qb), qa).reshape(-1, 4),
+                         np.array([h[3] for h in hinge_limits]), np.array([h[4] for h in hinge_limits]))
     app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
-                                            colliders)
+                                            colliders, limits)
 
 
 @hookimpl(trylast=True)
@@ -216,9 +237,12 @@ def fixed_update(app, dt):
         if ps.colliders is not None:
             from engine.physics.contacts import solve as contacts
 
-            if contacts(ps.colliders, b, h) and len(ps.joints.kind):
-                from engine.physics.integrators import project_velocities
+            found, moved = contacts(ps.colliders, b, h, ps.limits)
+            if found and len(ps.joints.kind):
+                from engine.physics.integrators import project_positions, project_velocities
 
+                if moved:
+                    project_positions(b, ps.joints, ps.params)
                 project_velocities(b, ps.joints)
     ps.params.extra_force = ps.params.extra_torque = None
     with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too

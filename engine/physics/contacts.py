@@ -40,39 +40,49 @@ def _basis(n: np.ndarray) -> np.ndarray:
     return np.stack([n, t1, cross(n, t1)], axis=1)
 
 
-def solve(c: Colliders, b: Bodies, h: float) -> int:
-    """Find this step's contacts and apply their impulses and position corrections;
-    returns the number of contacts."""
+def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[int, bool]:
+    """Find this step's contacts (and the hinge limits that are near, see
+    engine.physics.limits) and apply their impulses and position corrections; returns
+    how many there were and whether positions moved."""
     con = collide.find(c, b)
-    m = len(con)
+    la, lb, laxis, lgap = _limit_rows(limits, b)
+    nc = len(con)
+    m = nc + len(la)
     if not m:
-        return 0
+        return 0, False
     n_b = len(b)
-    ia, ib = con.a, np.where(con.b < 0, n_b, con.b)
+    ia = np.concatenate([con.a, la])
+    ib = np.where(np.concatenate([con.b, lb]) < 0, n_b, np.concatenate([con.b, lb]))
     xp = np.concatenate([b.x, np.zeros((1, 3))])
     inv_m = np.append(b.inv_mass, 0.0)
     inv_i = np.concatenate([b.inv_inertia_world(), np.zeros((1, 3, 3))])
-    dirs = _basis(con.normal)                                          # (m, 3, 3)
-    ra, rb = con.point - xp[ia], con.point - xp[ib]
-    ang_a = cross(ra[:, None, :], dirs)                                 # (m, 3, 3)
-    ang_b = cross(rb[:, None, :], dirs)
+    dirs = _basis(con.normal)                                          # (nc, 3, 3)
+    ra, rb = con.point - xp[con.a], con.point - xp[ib[:nc]]
+    lin = np.zeros((m, 3, 3))              # per row: the linear part, then the angular ones
+    ang_a, ang_b = np.zeros((m, 3, 3)), np.zeros((m, 3, 3))
+    lin[:nc] = dirs
+    ang_a[:nc] = cross(ra[:, None, :], dirs)
+    ang_b[:nc] = cross(rb[:, None, :], dirs)
+    ang_a[nc:, 0] = ang_b[nc:, 0] = laxis  # a limit: (w_a - w_b) . axis, no tangent rows
     resp_a = np.einsum("mij,mdj->mdi", inv_i[ia], ang_a)
     resp_b = np.einsum("mij,mdj->mdi", inv_i[ib], ang_b)
-    k = (inv_m[ia] + inv_m[ib])[:, None] + np.sum(ang_a * resp_a + ang_b * resp_b, axis=2)
-    eff = 1.0 / np.maximum(k, 1e-12)
-    e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
+    k = (inv_m[ia] + inv_m[ib])[:, None] * np.sum(lin * lin, axis=2) + np.sum(ang_a * resp_a + ang_b * resp_b, axis=2)
+    eff = np.where(k > 1e-12, 1.0 / np.maximum(k, 1e-12), 0.0)
+    e = np.zeros(m)
+    e[:nc] = np.maximum(c.restitution[con.a], np.append(c.restitution, 0.0)[ib[:nc]])
+    depth = np.concatenate([con.depth, -lgap])
 
     rows = []
     ima, imb = inv_m[ia].tolist(), inv_m[ib].tolist()
     for i in range(m):
         for d in range(3):
-            rows.append((3 * i + d, 3 * i, int(ia[i]), int(ib[i]), *dirs[i, d].tolist(), *ang_a[i, d].tolist(),
+            rows.append((3 * i + d, 3 * i, int(ia[i]), int(ib[i]), *lin[i, d].tolist(), *ang_a[i, d].tolist(),
                          *ang_b[i, d].tolist(), *resp_a[i, d].tolist(), *resp_b[i, d].tolist(), float(eff[i, d]),
                          ima[i], imb[i]))
     normal_rows = rows[0::3]
     vel = np.concatenate([b.v, np.zeros((1, 3))]).tolist()
     omg = np.concatenate([b.w, np.zeros((1, 3))]).tolist()
-    _collide(normal_rows, e.tolist(), vel, omg)
+    _collide(normal_rows, e.tolist(), np.maximum(-depth, 0.0) / h, vel, omg)
 
     # the rows as dense J (3m, 6 (N + 1)) and W J^T, for the direct solves
     r3 = np.arange(3 * m)
@@ -80,20 +90,23 @@ def solve(c: Colliders, b: Bodies, h: float) -> int:
     col_b = (6 * np.repeat(ib, 3))[:, None] + np.arange(6)
     jac = np.zeros((3 * m, 6 * (n_b + 1)))
     wjt = np.zeros((6 * (n_b + 1), 3 * m))
-    d_flat = dirs.reshape(-1, 3)
+    d_flat = lin.reshape(-1, 3)
     jac[r3[:, None], col_a] = np.concatenate([d_flat, ang_a.reshape(-1, 3)], axis=1)
     jac[r3[:, None], col_b] = -np.concatenate([d_flat, ang_b.reshape(-1, 3)], axis=1)
     wjt[col_a, r3[:, None]] = np.concatenate([np.repeat(inv_m[ia], 3)[:, None] * d_flat, resp_a.reshape(-1, 3)], 1)
     wjt[col_b, r3[:, None]] = -np.concatenate([np.repeat(inv_m[ib], 3)[:, None] * d_flat, resp_b.reshape(-1, 3)], 1)
     kmat = jac @ wjt
     u = np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
-    lam = _direct(kmat, -(jac @ u), m)
+    # a contact (or limit) not yet touching may close its gap this step, not more
+    target = np.zeros(3 * m)
+    target[0::3] = np.where(depth < 0.0, depth / h, 0.0)
+    lam = _direct(kmat, target - jac @ u, m)
     if not _in_cones(lam, c.friction):
         acc = _clamp(lam, c.friction).tolist()
         for row in rows:
             if acc[row[0]]:
                 _push(row, acc[row[0]], vel, omg)
-        _pgs(rows, acc, c.friction, vel, omg, None)
+        _pgs(rows, acc, c.friction, vel, omg, target[0::3].tolist())
         lam = np.array(acc)
         u = np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
     else:
@@ -103,7 +116,7 @@ def solve(c: Colliders, b: Bodies, h: float) -> int:
     b.w[:] = u[:, 3:]
 
     # penetration: split impulses on pseudo-velocities (normal rows), then a position move
-    bias = np.where(con.depth > SLOP, BETA * (con.depth - SLOP) / h, 0.0)
+    bias = np.where(depth > SLOP, BETA * (depth - SLOP) / h, 0.0)
     if bias.max() > 0.0:
         normal = r3[0::3]
         p = _direct(kmat[np.ix_(normal, normal)], bias, m, normal_only=True)
@@ -113,7 +126,16 @@ def solve(c: Colliders, b: Bodies, h: float) -> int:
         moving = (b.inv_mass > 0)[:, None]
         b.x = b.x + h * pu[:, :3] * moving
         b.q = rotate_by(b.q, h * pu[:, 3:] * moving)
-    return m
+        return m, True
+    return m, False
+
+
+def _limit_rows(limits, b: Bodies):
+    if limits is None or not len(limits):
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
+    from engine.physics.limits import rows
+
+    return rows(limits, b.q)
 
 
 def _direct(kmat: np.ndarray, rhs: np.ndarray, m: int, normal_only: bool = False) -> np.ndarray:
@@ -180,25 +202,26 @@ def _push(row, delta: float, vel, omg) -> None:
     wb[2] -= rbz * delta
 
 
-def _collide(normal_rows, e: list[float], vel, omg) -> None:
-    """Restitution passes: each approaching contact of a bouncy pair gets -(1 + e) times
-    its normal speed, until none approaches (at most two passes per contact)."""
-    bouncy = [(row, e[i]) for i, row in enumerate(normal_rows) if e[i] > 0.0]
+def _collide(normal_rows, e: list[float], reach: np.ndarray, vel, omg) -> None:
+    """Restitution passes: each approaching contact of a bouncy pair that closes its gap
+    within the step gets -(1 + e) times its normal speed, until none approaches (at most
+    two passes per contact)."""
+    bouncy = [(row, e[i], -max(BOUNCE_SPEED, float(reach[i]))) for i, row in enumerate(normal_rows) if e[i] > 0.0]
     for _ in range(2 * len(bouncy)):
         hit = False
-        for row, ei in bouncy:
+        for row, ei, fast in bouncy:
             rel = _rel(row, vel, omg)
-            if rel < -BOUNCE_SPEED:
+            if rel < fast:
                 _push(row, -(1.0 + ei) * rel * row[19], vel, omg)
                 hit = True
         if not hit:
             break
 
 
-def _pgs(rows, acc: list[float], mu: float, vel, omg, bias: list[float] | None) -> None:
-    """Projected Gauss-Seidel: normal rows (index == their contact's) push only (>= 0),
-    friction rows stay within mu times their contact's normal impulse. With `bias`, the
-    normal rows aim at those separating speeds (the penetration pass). (_rel and _push
+def _pgs(rows, acc: list[float], mu: float, vel, omg, bias: list[float]) -> None:
+    """Projected Gauss-Seidel: normal rows (index == their contact's) push only (>= 0)
+    towards their target speed `bias`, friction rows stay within mu times their
+    contact's normal impulse. (_rel and _push
     written out inline: this loop is the contact solver's whole cost.)"""
     for _ in range(ITERATIONS):
         biggest = 0.0
@@ -209,7 +232,7 @@ def _pgs(rows, acc: list[float], mu: float, vel, omg, bias: list[float] | None) 
                    + wa[0] * aax + wa[1] * aay + wa[2] * aaz - wb[0] * abx - wb[1] * aby - wb[2] * abz)
             old = acc[r]
             if r == nr:
-                new = old + ((bias[r // 3] if bias is not None else 0.0) - rel) * eff
+                new = old + (bias[r // 3] - rel) * eff
                 if new < 0.0:
                     new = 0.0
             else:

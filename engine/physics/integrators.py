@@ -201,6 +201,18 @@ def _shake(b: Bodies, j: Joints, p: Params, h: float, x, q, v, w):
     return x, q, v, w, iters, worst
 
 
+def project_positions(b: Bodies, j: Joints, p: Params) -> None:
+    """Positions back onto the joints after something else moved them (the contacts'
+    push-out): Newton steps along the present Jacobian, velocities untouched."""
+    for _ in range(p.max_iterations):
+        c = violation(j, b.x, b.q)
+        if np.abs(c).max() < p.tolerance:
+            return
+        s = _System(b, j, b.x, b.q)
+        d = s.w_jt(s.solve(-c))
+        b.x, b.q = b.x + d[:, :3], rotate_by(b.q, d[:, 3:])
+
+
 def project_velocities(b: Bodies, j: Joints) -> None:
     """Velocities onto the joints' tangent space (J u = 0), the least change in the
     mass-weighted norm (RATTLE's second projection)."""

@@ -1,0 +1,59 @@
+"""Hinge angle limits: one-sided rows on the relative turn about the hinge axis.
+
+A hinge's angle is how far body a has turned about the axis relative to body b since the
+scene's start pose: theta = 2 atan2(d . axis_b, d_w) with d = (q_b* q_a)(q_b0* q_a0)*,
+so it is 0 at load and lies in (-180, 180] degrees. Near a limit (within MARGIN) the
+contact solver gets a row: (w_a - w_b) . axis >= -gap / h on the lower side (the door
+may close the gap this step but not pass it), the same with -axis on the upper side;
+a limit already passed is pushed back like a penetration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from engine.math import quat
+
+MARGIN = 0.05   # radians: a limit this close gets its row (so a fast swing cannot jump it)
+
+
+@dataclass
+class HingeLimits:
+    a: np.ndarray        # (L,) body a
+    b: np.ndarray        # (L,) body b, -1 the world
+    axis_b: np.ndarray   # (L, 3) the hinge axis in b's frame (the world's where b is -1)
+    rest: np.ndarray     # (L, 4) q_b* q_a at load
+    lo: np.ndarray       # (L,) radians
+    hi: np.ndarray       # (L,)
+
+    def __len__(self) -> int:
+        return len(self.a)
+
+
+def _q_b(lim: HingeLimits, q: np.ndarray) -> np.ndarray:
+    return np.where((lim.b < 0)[:, None], quat.IDENTITY, q[np.maximum(lim.b, 0)])
+
+
+def angles(lim: HingeLimits, q: np.ndarray) -> np.ndarray:
+    """Each hinge's angle (radians) from its start pose."""
+    rel = quat.mul(quat.conj(_q_b(lim, q)), q[lim.a])
+    d = quat.mul(rel, quat.conj(lim.rest))
+    return 2.0 * np.arctan2(np.sum(d[:, :3] * lim.axis_b, axis=1), d[:, 3])
+
+
+def rows(lim: HingeLimits, q: np.ndarray):
+    """The limit rows to solve now: bodies a, b, the world axis to push along (sign
+    included), and the gap left (negative: passed)."""
+    if not len(lim):
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
+    theta = angles(lim, q)
+    axis = quat.rotate(_q_b(lim, q), lim.axis_b)
+    gap_lo, gap_hi = theta - lim.lo, lim.hi - theta
+    near_lo, near_hi = gap_lo < MARGIN, gap_hi < MARGIN
+    a = np.concatenate([lim.a[near_lo], lim.a[near_hi]])
+    b = np.concatenate([lim.b[near_lo], lim.b[near_hi]])
+    ax = np.concatenate([axis[near_lo], -axis[near_hi]])
+    gap = np.concatenate([gap_lo[near_lo], gap_hi[near_hi]])
+    return a, b, ax, gap
