@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import types
 import typing
 from typing import Any, Literal, get_args, get_origin
@@ -92,6 +93,9 @@ def _describe(value: Any) -> str:
     return f"{type(value).__name__} {value!r}"
 
 
+_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
 def coerce(value: Any, tp: Any, path: tuple, lines: Lines) -> Any:
     """Check `value` against the type hint `tp`, converting where YAML is looser."""
     origin = get_origin(tp)
@@ -128,6 +132,8 @@ def coerce(value: Any, tp: Any, path: tuple, lines: Lines) -> Any:
             raise lines.error(path, f"{where}: expected an integer, got {_describe(value)}")
         return value
     if tp is float:
+        if isinstance(value, str) and _NUMBER.fullmatch(value.strip()):
+            value = float(value)  # YAML 1.1 reads 1e-10 (no dot) as a string
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise lines.error(path, f"{where}: expected a number, got {_describe(value)}")
         if not math.isfinite(value):

@@ -7,7 +7,7 @@ plugins: [hw4]
 settings:
   title: "engine: hw4 - constrained dynamics"
 picking: {key: SPACE}
-physics: {integrator: rattle, substeps: 4, damping: 0.02, friction: 0.5}
+physics: {integrator: rattle, substeps: 2, damping: 0.02, friction: 0.5}
 chain: {links: 15, link_length: 0.1, mass: 0.1, radius: 0.015, release_angle: 60.0, anchor: [1.2, 2.2, 0.0]}
 joints:
   - {type: distance, a: bob, b: world, anchor_b: [-1.2, 2.2, 0.0], length: 1.0}

@@ -56,7 +56,7 @@ def test_damped_euler_stays_finite_and_keeps_the_period(tmp_path):
     assert abs(period(states[:400]) - EXACT) / EXACT < 1e-3
 
 
-@pytest.mark.parametrize("links, seconds", [(10, 10), (50, 2)])
+@pytest.mark.parametrize("links, seconds", [(10, 10), (50, 10)])
 def test_chain_joints_hold(tmp_path, links, seconds):
     states = run(tmp_path, "games/chain.yaml", seconds, f"chain.links={links}")
     assert max(s["metrics"]["constraint_error"] for s in states) < 1e-4
@@ -267,3 +267,47 @@ def test_hinge_limits_stop_the_swing(tmp_path):
         "joints:\n  - {type: hinge, a: door, limits: [20, 40]}\nentities:\n  - name: door\n"
         "    transform: {position: [0, 1, 0]}\n    rigid_body: {mass: 1}\n")
     assert_one_line_error(engine("validate", str(tmp_path / "bad.yaml")), "bad.yaml:2:", "hinge limits must")
+
+
+def _chain_run(links: int, angle: float, seconds: float) -> tuple[float, float, float]:
+    """In process (a 200-link dump is large): the largest joint gap, the total energy's
+    largest change relative to its start, and the fastest link spin over the run."""
+    from helpers import ROOT
+
+    from engine.app import App
+    from engine.builtins.physics import energies
+
+    app = App.load(str(ROOT / "games" / "chain.yaml"), [f"chain.links={links}", f"chain.release_angle={angle}"])
+    ps = app.resources["physics"]
+    e0 = sum(energies(ps))
+    gap = change = spin = 0.0
+    for _ in range(round(seconds * 60)):
+        app.step()
+        m = app.plugins.call("dump_metrics", app=app)[0]
+        gap = max(gap, m["constraint_error"])
+        change = max(change, abs(m["kinetic_energy"] + m["potential_energy"] - e0) / abs(e0))
+        spin = max(spin, float(np.abs(ps.bodies.w).max()))
+        assert np.all(np.isfinite(ps.bodies.x))
+    return gap, change, spin
+
+
+def test_200_link_chain_holds():
+    """200 links released at 30 degrees, 10 s: joint gap under 1e-4 m, energy change
+    under 5% (PyBullet: 0.34 m and -69%)."""
+    gap, change, _ = _chain_run(200, 30, 10)
+    assert gap < 1e-4 and change < 0.05, (gap, change)
+    print(f"\n  200 links: gap {gap:.1e} m, energy change {100 * change:.4f}% over 10 s")
+
+
+@pytest.mark.parametrize("links", [50, 200])
+def test_whip_at_every_size(links):
+    """Released horizontally: finite, joint gap under 1e-3 m."""
+    gap, _, spin = _chain_run(links, 90, 3)
+    assert gap < 1e-3, gap
+    print(f"\n  whip {links} links: gap {gap:.1e} m, fastest link {spin:.0f} rad/s")
+
+
+def test_a_float_in_exponent_form_is_a_number(tmp_path):
+    """--set physics.tolerance=1e-10: YAML 1.1 reads 1e-10 as a string; it is a number here."""
+    states = run(tmp_path, "games/pendulum.yaml", 0.1, "physics.tolerance=1e-10")
+    assert states[-1]["metrics"]["constraint_error"] < 1e-9

@@ -102,6 +102,7 @@ class PhysicsState:
     settings: PhysicsSettings
     colliders: Any = None
     limits: Any = None     # engine.physics.limits.HingeLimits
+    jointed: Any = None    # (N,) bool: bodies in a joint (contacts on them need the joints re-projected)
 
 
 @hookimpl
@@ -218,8 +219,10 @@ def scene_loaded(app):
                          np.array([h[2] for h in hinge_limits]).reshape(-1, 3),
                          quat.mul(quat.conj(qb), qa).reshape(-1, 4),
                          np.array([h[3] for h in hinge_limits]), np.array([h[4] for h in hinge_limits]))
+    jointed = np.zeros(n, dtype=bool)
+    jointed[joints.a[joints.a >= 0]] = jointed[joints.b[joints.b >= 0]] = True
     app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
-                                            colliders, limits)
+                                            colliders, limits, jointed)
 
 
 @hookimpl(trylast=True)
@@ -237,8 +240,8 @@ def fixed_update(app, dt):
         if ps.colliders is not None:
             from engine.physics.contacts import solve as contacts
 
-            found, moved = contacts(ps.colliders, b, h, ps.limits)
-            if found and len(ps.joints.kind):
+            touched, moved = contacts(ps.colliders, b, h, ps.limits)
+            if len(ps.joints.kind) and np.any(ps.jointed[touched[touched < len(b)]]):
                 from engine.physics.integrators import project_positions, project_velocities
 
                 if moved:

@@ -44,6 +44,11 @@ class Pattern:
     def rows(self) -> int:
         return len(self.body)
 
+    @property
+    def jointed(self) -> np.ndarray:
+        """The bodies any row acts on."""
+        return np.unique(self.body[self.body >= 0])
+
 
 def pattern(body: np.ndarray, n_bodies: int) -> Pattern:
     """Build the pattern for rows whose sides act on `body` (R, 2)."""

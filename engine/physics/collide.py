@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.math import quat
+from engine.math.vec import cross
 from engine.physics.bodies import Bodies
 
 SPHERE, BOX, CAPSULE = 0, 1, 2
@@ -184,16 +185,12 @@ def _box_box(c: Colliders, b: Bodies, rot, i: int, j: int, out: list) -> None:
     ra, rb = rot[i], rot[j]
     ha, hb = c.half[i], c.half[j]
     d = b.x[j] - b.x[i]
-    axes = [ra[:, k] for k in range(3)] + [rb[:, k] for k in range(3)]
-    kinds = [("a", k) for k in range(3)] + [("b", k) for k in range(3)]
-    for ka in range(3):
-        for kb in range(3):
-            ax = np.cross(ra[:, ka], rb[:, kb])
-            n = np.linalg.norm(ax)
-            if n > 1e-6:
-                axes.append(ax / n)
-                kinds.append(("e", (ka, kb)))
-    axes_m = np.array(axes)
+    edges = cross(np.repeat(ra.T, 3, axis=0), np.tile(rb.T, (3, 1)))   # (9, 3): a_ka x b_kb
+    length = np.linalg.norm(edges, axis=1)
+    keep = length > 1e-6
+    axes_m = np.concatenate([ra.T, rb.T, edges[keep] / length[keep, None]])
+    kinds = ([("a", k) for k in range(3)] + [("b", k) for k in range(3)]
+             + [("e", divmod(int(e), 3)) for e in np.flatnonzero(keep)])
     proj_a = np.abs(axes_m @ ra) @ ha
     proj_b = np.abs(axes_m @ rb) @ hb
     dist = axes_m @ d

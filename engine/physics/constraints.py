@@ -40,6 +40,7 @@ class Joints:
             self.rb2 = np.zeros_like(self.rb)
         self.ball, self.dist, self.align = self.kind == BALL, self.kind == DISTANCE, self.kind == ALIGN
         self.all_ball = bool(np.all(self.ball))
+        self.any_align = bool(np.any(self.align))
         self.used = np.zeros((len(self.kind), 3), dtype=bool)   # which of a joint's 3 row slots it uses
         self.used[:, 0] = True
         self.used[self.ball] = True
@@ -93,14 +94,15 @@ def _directions(j: Joints, d: np.ndarray):
 
 def violation(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The stacked constraint values C (ball: 3 numbers, distance: 1, align: 2)."""
-    pa, _, pb, _ = anchors(j, x, q)
+    rp = quat.to_matrix(padded(x, q)[1])
+    pa, _, pb, _ = anchors(j, x, q, rp)
     d = pa - pb
     if j.all_ball:
         return d.reshape(-1)
     out = np.where(j.ball[:, None], d, 0.0)
     out[j.dist, 0] = np.linalg.norm(d[j.dist], axis=1) - j.length[j.dist]
-    if np.any(j.align):
-        a, p1, p2 = _axes(j, quat.to_matrix(padded(x, q)[1]))
+    if j.any_align:
+        a, p1, p2 = _axes(j, rp)
         out[j.align, 0] = np.sum(a * p1, axis=1)[j.align]
         out[j.align, 1] = np.sum(a * p2, axis=1)[j.align]
     return out[j.used]
@@ -131,7 +133,7 @@ def blocks(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
     out[:, :, 1, :3] = -dirs
     out[:, :, 0, 3:] = cross(la[:, None, :], dirs)
     out[:, :, 1, 3:] = -cross(lb[:, None, :], dirs)
-    if np.any(j.align):
+    if j.any_align:
         a, p1, p2 = _axes(j, rp)
         rot = np.stack([cross(a, p1), cross(a, p2), np.zeros_like(a)], axis=1)[j.align]
         out[j.align, :, :, :3] = 0.0

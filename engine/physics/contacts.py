@@ -40,16 +40,16 @@ def _basis(n: np.ndarray) -> np.ndarray:
     return np.stack([n, t1, cross(n, t1)], axis=1)
 
 
-def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[int, bool]:
+def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, bool]:
     """Find this step's contacts (and the hinge limits that are near, see
     engine.physics.limits) and apply their impulses and position corrections; returns
-    how many there were and whether positions moved."""
+    the bodies they touched and whether positions moved."""
     con = collide.find(c, b)
     la, lb, laxis, lgap = _limit_rows(limits, b)
     nc = len(con)
     m = nc + len(la)
     if not m:
-        return 0, False
+        return np.zeros(0, dtype=int), False
     n_b = len(b)
     ia = np.concatenate([con.a, la])
     ib = np.where(np.concatenate([con.b, lb]) < 0, n_b, np.concatenate([con.b, lb]))
@@ -126,8 +126,8 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[int, bool]:
         moving = (b.inv_mass > 0)[:, None]
         b.x = b.x + h * pu[:, :3] * moving
         b.q = rotate_by(b.q, h * pu[:, 3:] * moving)
-        return m, True
-    return m, False
+        return np.unique(np.concatenate([ia, ib])), True
+    return np.unique(np.concatenate([ia, ib])), False
 
 
 def _limit_rows(limits, b: Bodies):

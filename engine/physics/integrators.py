@@ -89,8 +89,10 @@ class _System:
         projection built is reused when nothing has moved since (the next step starts
         where RATTLE's projection ended)."""
         last = j.cache.get("system")
-        if last is not None and np.array_equal(last.x, b.x) and np.array_equal(last.q, b.q):
-            return last
+        if last is not None:
+            k = last.pattern.jointed   # only the jointed bodies' state enters J and J W J^T
+            if np.array_equal(last.x[k], b.x[k]) and np.array_equal(last.q[k], b.q[k]):
+                return last
         j.cache["system"] = s = cls(b, j, b.x, b.q)
         return s
 
