@@ -49,10 +49,17 @@ def test_pendulum_period_energy_rod(pendulum):
 
 
 def test_damped_euler_stays_finite_and_keeps_the_period(tmp_path):
+    """The seed's damped forward Euler: finite for 60 s, the period within 1e-3, and the
+    energy falls from each turning point to the next (forward Euler gains h^2 w^2 E every
+    step, damping takes 2 c h KE, so within a step near a turning point it cannot fall;
+    see engine/physics/integrators.py)."""
     states = run(tmp_path, "games/pendulum.yaml", 60, "physics.integrator=damped_euler", "physics.damping=0.05",
                  "physics.ks=100", "physics.kd=20")
-    e = np.array([s["metrics"]["kinetic_energy"] + s["metrics"]["potential_energy"] for s in states]) - G
+    ke = np.array([s["metrics"]["kinetic_energy"] for s in states])
+    e = ke + np.array([s["metrics"]["potential_energy"] for s in states])
     assert np.all(np.isfinite(e)) and e[-1] < e[0]
+    turns = np.flatnonzero((ke[1:-1] < ke[:-2]) & (ke[1:-1] <= ke[2:])) + 1
+    assert len(turns) > 50 and np.all(np.diff(e[turns]) < 0)
     assert abs(period(states[:400]) - EXACT) / EXACT < 1e-3
 
 

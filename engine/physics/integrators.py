@@ -9,7 +9,9 @@
 - `damped_euler`: the seed's Physics::DampedEulerIntegrate: Witkin's constraint forces
   from J W J^T lambda = -Jdot qdot - J W Q - ks C - kd Cdot, then forward Euler, then
   velocity damping v *= (1 - damping h). Plain forward Euler gains energy; give it
-  damping.
+  damping. Even damped, its energy cannot fall on every step: on an oscillation it gains
+  about h^2 w^2 E per step at every phase while damping takes 2 c h KE, nothing at a
+  turning point. With c > h w^2 / 2 it falls from each turning point to the next.
 - `symplectic_euler`: the same forces, velocities updated before positions.
 - `rk4`: classic Runge-Kutta on the same equations of motion.
 
