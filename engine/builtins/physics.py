@@ -49,7 +49,7 @@ class PhysicsSettings:
     damping: float = 0.0
     ks: float = 0.0
     kd: float = 0.0
-    tolerance: float = 1e-12
+    tolerance: float = 1e-10   # metres: SHAKE iterates until every joint is this close
     floor: bool = True
     friction: float = 0.5
     collisions: bool = True   # body-body contacts (the floor is `floor`)

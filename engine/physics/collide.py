@@ -94,17 +94,25 @@ def find(c: Colliders, b: Bodies) -> Contacts:
 
 
 def _floor(c: Colliders, b: Bodies, rot: np.ndarray, live: np.ndarray, out: list) -> None:
+    """Box corners, sphere bottoms and capsule end-sphere bottoms at or under y = 0."""
     up = np.array([0.0, 1.0, 0.0])
-    for k in np.flatnonzero(live & (b.inv_mass > 0)):
-        if c.kind[k] == BOX:
-            pts = b.x[k] + (_CORNERS * c.half[k]) @ rot[k].T
-            for p in pts[pts[:, 1] < MARGIN]:
-                out.append((int(k), -1, p, up, float(-p[1])))
-        else:
-            for center in _segment(c, b, rot, k):
-                depth = c.radius[k] - center[1]
-                if depth > -MARGIN:
-                    out.append((int(k), -1, center - up * c.radius[k], up, float(depth)))
+    moving = live & (b.inv_mass > 0)
+    boxes = np.flatnonzero(moving & (c.kind == BOX))
+    if len(boxes):
+        pts = b.x[boxes, None, :] + np.einsum("kij,kcj->kci", rot[boxes], _CORNERS[None] * c.half[boxes, None, :])
+        for k, corner in zip(*np.nonzero(pts[:, :, 1] < MARGIN), strict=True):
+            p = pts[k, corner]
+            out.append((int(boxes[k]), -1, p, up, float(-p[1])))
+    round_ = np.flatnonzero(moving & ((c.kind == SPHERE) | (c.kind == CAPSULE)))
+    if len(round_):
+        axis = rot[round_, :, 1] * (0.5 * np.where(c.kind[round_] == CAPSULE, c.height[round_], 0.0))[:, None]
+        centers = np.stack([b.x[round_] - axis, b.x[round_] + axis], axis=1)        # (k, 2, 3)
+        depth = c.radius[round_, None] - centers[:, :, 1]
+        for k, end in zip(*np.nonzero(depth > -MARGIN), strict=True):
+            if end == 1 and c.kind[round_[k]] == SPHERE:
+                continue
+            body = int(round_[k])
+            out.append((body, -1, centers[k, end] - up * c.radius[body], up, float(depth[k, end])))
 
 
 def _segment(c: Colliders, b: Bodies, rot: np.ndarray, k: int) -> np.ndarray:

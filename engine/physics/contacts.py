@@ -72,17 +72,23 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, b
     e[:nc] = np.maximum(c.restitution[con.a], np.append(c.restitution, 0.0)[ib[:nc]])
     depth = np.concatenate([con.depth, -lgap])
 
-    rows = []
-    ima, imb = inv_m[ia].tolist(), inv_m[ib].tolist()
-    for i in range(m):
-        for d in range(3):
-            rows.append((3 * i + d, 3 * i, int(ia[i]), int(ib[i]), *lin[i, d].tolist(), *ang_a[i, d].tolist(),
-                         *ang_b[i, d].tolist(), *resp_a[i, d].tolist(), *resp_b[i, d].tolist(), float(eff[i, d]),
-                         ima[i], imb[i]))
-    normal_rows = rows[0::3]
-    vel = np.concatenate([b.v, np.zeros((1, 3))]).tolist()
-    omg = np.concatenate([b.w, np.zeros((1, 3))]).tolist()
-    _collide(normal_rows, e.tolist(), np.maximum(-depth, 0.0) / h, vel, omg)
+    def python_rows():
+        """The rows as tuples of Python floats, for the sequential passes (built only
+        when one runs)."""
+        data = np.concatenate([
+            (np.arange(3 * m))[:, None], np.repeat(3 * np.arange(m), 3)[:, None], np.repeat(ia, 3)[:, None],
+            np.repeat(ib, 3)[:, None], lin.reshape(-1, 3), ang_a.reshape(-1, 3), ang_b.reshape(-1, 3),
+            resp_a.reshape(-1, 3), resp_b.reshape(-1, 3), eff.reshape(-1, 1), np.repeat(inv_m[ia], 3)[:, None],
+            np.repeat(inv_m[ib], 3)[:, None]], axis=1).tolist()
+        return [(int(r[0]), int(r[1]), int(r[2]), int(r[3]), *r[4:]) for r in data]
+
+    u = np.concatenate([np.concatenate([b.v, np.zeros((1, 3))]), np.concatenate([b.w, np.zeros((1, 3))])], axis=1)
+    rows = None
+    if np.any(e > 0.0):
+        rows = python_rows()
+        vel, omg = u[:, :3].tolist(), u[:, 3:].tolist()
+        _collide(rows[0::3], e.tolist(), np.maximum(-depth, 0.0) / h, vel, omg)
+        u = np.concatenate([np.array(vel), np.array(omg)], axis=1)
 
     # the rows as dense J (3m, 6 (N + 1)) and W J^T, for the direct solves
     r3 = np.arange(3 * m)
@@ -96,18 +102,19 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, b
     wjt[col_a, r3[:, None]] = np.concatenate([np.repeat(inv_m[ia], 3)[:, None] * d_flat, resp_a.reshape(-1, 3)], 1)
     wjt[col_b, r3[:, None]] = -np.concatenate([np.repeat(inv_m[ib], 3)[:, None] * d_flat, resp_b.reshape(-1, 3)], 1)
     kmat = jac @ wjt
-    u = np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
+    u = u.reshape(-1)
     # a contact (or limit) not yet touching may close its gap this step, not more
     target = np.zeros(3 * m)
     target[0::3] = np.where(depth < 0.0, depth / h, 0.0)
     lam = _direct(kmat, target - jac @ u, m)
     if not _in_cones(lam, c.friction):
+        rows = rows or python_rows()
         acc = _clamp(lam, c.friction).tolist()
+        vel, omg = u.reshape(-1, 6)[:, :3].tolist(), u.reshape(-1, 6)[:, 3:].tolist()
         for row in rows:
             if acc[row[0]]:
                 _push(row, acc[row[0]], vel, omg)
         _pgs(rows, acc, c.friction, vel, omg, target[0::3].tolist())
-        lam = np.array(acc)
         u = np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
     else:
         u = u + wjt @ lam

@@ -38,7 +38,7 @@ class Params:
     damping: float = 0.0       # linear and angular velocity damping, 1/s
     ks: float = 0.0            # Baumgarte stiffness (Witkin integrators), 1/s^2
     kd: float = 0.0            # Baumgarte damping, 1/s
-    tolerance: float = 1e-12   # SHAKE: metres of constraint violation
+    tolerance: float = 1e-10   # SHAKE: metres of constraint violation
     max_iterations: int = 25
     extra_force: np.ndarray | None = None    # (N, 3) applied forces this step (mouse spring)
     extra_torque: np.ndarray | None = None   # (N, 3)
