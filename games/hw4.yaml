@@ -1,7 +1,8 @@
-# hw4 (so far): constrained rigid bodies. SPACE toggles pick mode; drag a body with the
-# left mouse button and a spring pulls it; released, it swings and settles.
-# A pendulum on a rod, a double pendulum of two rods on ball joints, a 15-link chain, and
-# boxes and a ball resting on the floor (friction 0.5).
+# hw4: constrained rigid bodies. SPACE toggles pick mode; drag a body with the left mouse
+# button and a spring pulls it; released, it swings and settles.
+# On the beam: a pendulum on a rod and a 15-link chain. In front: a Newton's cradle, a
+# stack of four boxes, and crates and a ball on the floor (friction 0.5). More in
+# games/: double_pendulum, chain, cradle, stack, door (a hinge with limits), boxes.
 name: hw4
 plugins: [hw4]
 settings:
@@ -11,8 +12,16 @@ physics: {integrator: rattle, substeps: 2, damping: 0.02, friction: 0.5}
 chain: {links: 15, link_length: 0.1, mass: 0.1, radius: 0.015, release_angle: 60.0, anchor: [1.2, 2.2, 0.0]}
 joints:
   - {type: distance, a: bob, b: world, anchor_b: [-1.2, 2.2, 0.0], length: 1.0}
-  - {type: ball, a: rod1, anchor_a: [0.0, 0.25, 0.0], b: world, anchor_b: [0.0, 2.2, 0.0]}
-  - {type: ball, a: rod2, anchor_a: [0.0, 0.25, 0.0], b: rod1, anchor_b: [0.0, -0.25, 0.0]}
+  - {type: distance, a: ball0, b: world, anchor_b: [0.700, 1.0, 1.000]}
+  - {type: distance, a: ball0, b: world, anchor_b: [0.700, 1.0, 1.400]}
+  - {type: distance, a: ball1, b: world, anchor_b: [0.800, 1.0, 1.000]}
+  - {type: distance, a: ball1, b: world, anchor_b: [0.800, 1.0, 1.400]}
+  - {type: distance, a: ball2, b: world, anchor_b: [0.900, 1.0, 1.000]}
+  - {type: distance, a: ball2, b: world, anchor_b: [0.900, 1.0, 1.400]}
+  - {type: distance, a: ball3, b: world, anchor_b: [1.000, 1.0, 1.000]}
+  - {type: distance, a: ball3, b: world, anchor_b: [1.000, 1.0, 1.400]}
+  - {type: distance, a: ball4, b: world, anchor_b: [1.100, 1.0, 1.000]}
+  - {type: distance, a: ball4, b: world, anchor_b: [1.100, 1.0, 1.400]}
 entities:
   - name: camera
     camera: {target: [0, 1.5, 0], distance: 5.0, yaw: 0.0, pitch: 0.1}
@@ -24,19 +33,6 @@ entities:
     transform: {position: [-0.7, 1.334, 0.0]}
     shape: {kind: sphere, radius: 0.1}
     material: {color: [0.85, 0.3, 0.2]}
-    rigid_body: {mass: 1.0}
-    pickable: {mode: spring}
-  - name: rod1
-    # hanging from (0, 2.2, 0), turned 90 degrees about z: horizontal, released at rest
-    transform: {position: [0.25, 2.2, 0.0], rotation: [0.0, 0.0, 0.7071068, 0.7071068]}
-    shape: {kind: capsule, radius: 0.03, height: 0.44}
-    material: {color: [0.25, 0.55, 0.85]}
-    rigid_body: {mass: 1.0}
-    pickable: {mode: spring}
-  - name: rod2
-    transform: {position: [0.75, 2.2, 0.0], rotation: [0.0, 0.0, 0.7071068, 0.7071068]}
-    shape: {kind: capsule, radius: 0.03, height: 0.44}
-    material: {color: [0.35, 0.75, 0.4]}
     rigid_body: {mass: 1.0}
     pickable: {mode: spring}
   - name: crate
@@ -56,4 +52,62 @@ entities:
     shape: {kind: sphere, radius: 0.15}
     material: {color: [0.9, 0.85, 0.3]}
     rigid_body: {mass: 0.5}
+    pickable: {mode: spring}
+  - name: cradle_bar
+    transform: {position: [0.9, 1.01, 1.2]}
+    shape: {kind: box, size: [0.65, 0.02, 0.48]}
+    material: {color: [0.3, 0.3, 0.35]}
+  - name: ball0
+    transform: {position: [0.384533, 0.549466, 1.2]}
+    shape: {kind: sphere, radius: 0.05}
+    material: {color: [0.75, 0.75, 0.8]}
+    rigid_body: {mass: 0.2, restitution: 0.98}
+    pickable: {mode: spring}
+  - name: ball1
+    transform: {position: [0.800000, 0.450000, 1.2]}
+    shape: {kind: sphere, radius: 0.05}
+    material: {color: [0.75, 0.75, 0.8]}
+    rigid_body: {mass: 0.2, restitution: 0.98}
+    pickable: {mode: spring}
+  - name: ball2
+    transform: {position: [0.900000, 0.450000, 1.2]}
+    shape: {kind: sphere, radius: 0.05}
+    material: {color: [0.75, 0.75, 0.8]}
+    rigid_body: {mass: 0.2, restitution: 0.98}
+    pickable: {mode: spring}
+  - name: ball3
+    transform: {position: [1.000000, 0.450000, 1.2]}
+    shape: {kind: sphere, radius: 0.05}
+    material: {color: [0.75, 0.75, 0.8]}
+    rigid_body: {mass: 0.2, restitution: 0.98}
+    pickable: {mode: spring}
+  - name: ball4
+    transform: {position: [1.100000, 0.450000, 1.2]}
+    shape: {kind: sphere, radius: 0.05}
+    material: {color: [0.75, 0.75, 0.8]}
+    rigid_body: {mass: 0.2, restitution: 0.98}
+    pickable: {mode: spring}
+  - name: block0
+    transform: {position: [-0.9, 0.1, 1.3]}
+    shape: {kind: box, size: [0.2, 0.2, 0.2]}
+    material: {color: [0.85, 0.35, 0.25]}
+    rigid_body: {mass: 1.0}
+    pickable: {mode: spring}
+  - name: block1
+    transform: {position: [-0.9, 0.3, 1.3]}
+    shape: {kind: box, size: [0.2, 0.2, 0.2]}
+    material: {color: [0.9, 0.6, 0.25]}
+    rigid_body: {mass: 1.0}
+    pickable: {mode: spring}
+  - name: block2
+    transform: {position: [-0.9, 0.5, 1.3]}
+    shape: {kind: box, size: [0.2, 0.2, 0.2]}
+    material: {color: [0.85, 0.35, 0.25]}
+    rigid_body: {mass: 1.0}
+    pickable: {mode: spring}
+  - name: block3
+    transform: {position: [-0.9, 0.7, 1.3]}
+    shape: {kind: box, size: [0.2, 0.2, 0.2]}
+    material: {color: [0.9, 0.6, 0.25]}
+    rigid_body: {mass: 1.0}
     pickable: {mode: spring}

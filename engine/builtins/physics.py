@@ -241,10 +241,10 @@ def fixed_update(app, dt):
             from engine.physics.contacts import solve as contacts
 
             touched, moved = contacts(ps.colliders, b, h, ps.limits)
-            if len(ps.joints.kind) and np.any(ps.jointed[touched[touched < len(b)]]):
+            if len(ps.joints.kind) and np.any(ps.jointed[touched]):
                 from engine.physics.integrators import project_positions, project_velocities
 
-                if moved:
+                if np.any(ps.jointed[moved]):
                     project_positions(b, ps.joints, ps.params)
                 project_velocities(b, ps.joints)
     ps.params.extra_force = ps.params.extra_torque = None

@@ -18,6 +18,7 @@ joined by a joint never collide with each other (chain links overlap at their en
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -127,18 +128,22 @@ def _pair(c: Colliders, b: Bodies, rot: np.ndarray, i: int, j: int, out: list) -
     ki, kj = c.kind[i], c.kind[j]
     if ki == BOX and kj == BOX:
         _box_box(c, b, rot, i, j, out)
-    elif ki == BOX or kj == BOX:
+        return
+    if ki == BOX or kj == BOX:
         box, other = (i, j) if ki == BOX else (j, i)
         for center in _segment(c, b, rot, other):
             _box_sphere(c, b, rot, box, other, center, c.radius[other], out)
+        return
+    if ki == SPHERE and kj == SPHERE:
+        p, q = b.x[i], b.x[j]
     else:
         p, q = _closest_on_segments(_segment(c, b, rot, i), _segment(c, b, rot, j))
-        d = p - q
-        dist = float(np.linalg.norm(d))
-        depth = c.radius[i] + c.radius[j] - dist
-        if depth > -MARGIN:
-            n = d / dist if dist > 1e-12 else np.array([0.0, 1.0, 0.0])
-            out.append((i, j, q + n * (c.radius[j] - 0.5 * depth), n, depth))
+    d = p - q
+    dist = math.sqrt(float(d @ d))
+    depth = c.radius[i] + c.radius[j] - dist
+    if depth > -MARGIN:
+        n = d / dist if dist > 1e-12 else np.array([0.0, 1.0, 0.0])
+        out.append((i, j, q + n * (c.radius[j] - 0.5 * depth), n, depth))
 
 
 def _closest_on_segments(s1: np.ndarray, s2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -40,16 +40,17 @@ def _basis(n: np.ndarray) -> np.ndarray:
     return np.stack([n, t1, cross(n, t1)], axis=1)
 
 
-def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, bool]:
+def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, np.ndarray]:
     """Find this step's contacts (and the hinge limits that are near, see
     engine.physics.limits) and apply their impulses and position corrections; returns
-    the bodies they touched and whether positions moved."""
+    the bodies whose velocities changed and those the position pass moved."""
     con = collide.find(c, b)
     la, lb, laxis, lgap = _limit_rows(limits, b)
     nc = len(con)
     m = nc + len(la)
+    none = np.zeros(0, dtype=int)
     if not m:
-        return np.zeros(0, dtype=int), False
+        return none, none
     n_b = len(b)
     ia = np.concatenate([con.a, la])
     ib = np.where(np.concatenate([con.b, lb]) < 0, n_b, np.concatenate([con.b, lb]))
@@ -133,8 +134,10 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, b
         moving = (b.inv_mass > 0)[:, None]
         b.x = b.x + h * pu[:, :3] * moving
         b.q = rotate_by(b.q, h * pu[:, 3:] * moving)
-        return np.unique(np.concatenate([ia, ib])), True
-    return np.unique(np.concatenate([ia, ib])), False
+        touched = np.unique(np.concatenate([ia, ib]))
+        return touched[touched < n_b], np.flatnonzero(np.any(pu != 0.0, axis=1) & moving[:, 0])
+    touched = np.unique(np.concatenate([ia, ib]))
+    return touched[touched < n_b], none
 
 
 def _limit_rows(limits, b: Bodies):
