@@ -24,13 +24,13 @@ joints:
   - {type: distance, a: ball4, b: world, anchor_b: [1.100, 1.0, 1.400]}
 entities:
   - name: camera
-    camera: {target: [0, 1.5, 0], distance: 5.0, yaw: 0.0, pitch: 0.1}
+    camera: {target: [0, 1.2, 0.4], distance: 5.2, yaw: 0.0, pitch: 0.2}
   - name: beam
     transform: {position: [0.0, 2.22, 0.0]}
     shape: {kind: box, size: [3.0, 0.04, 0.1]}
     material: {color: [0.3, 0.3, 0.35]}
   - name: bob
-    transform: {position: [-0.7, 1.334, 0.0]}
+    transform: {position: [-0.7, 1.3339745962155614, 0.0]}  # 30 degrees on the 1 m rod
     shape: {kind: sphere, radius: 0.1}
     material: {color: [0.85, 0.3, 0.2]}
     rigid_body: {mass: 1.0}
@@ -48,7 +48,7 @@ entities:
     rigid_body: {mass: 1.0}
     pickable: {mode: spring}
   - name: ball
-    transform: {position: [0.6, 0.15, 0.8]}
+    transform: {position: [1.6, 0.15, 0.5]}
     shape: {kind: sphere, radius: 0.15}
     material: {color: [0.9, 0.85, 0.3]}
     rigid_body: {mass: 0.5}
@@ -88,25 +88,25 @@ entities:
     rigid_body: {mass: 0.2, restitution: 0.98}
     pickable: {mode: spring}
   - name: block0
-    transform: {position: [-0.9, 0.1, 1.3]}
+    transform: {position: [-1.4, 0.1, 1.2]}
     shape: {kind: box, size: [0.2, 0.2, 0.2]}
     material: {color: [0.85, 0.35, 0.25]}
     rigid_body: {mass: 1.0}
     pickable: {mode: spring}
   - name: block1
-    transform: {position: [-0.9, 0.3, 1.3]}
+    transform: {position: [-1.4, 0.3, 1.2]}
     shape: {kind: box, size: [0.2, 0.2, 0.2]}
     material: {color: [0.9, 0.6, 0.25]}
     rigid_body: {mass: 1.0}
     pickable: {mode: spring}
   - name: block2
-    transform: {position: [-0.9, 0.5, 1.3]}
+    transform: {position: [-1.4, 0.5, 1.2]}
     shape: {kind: box, size: [0.2, 0.2, 0.2]}
     material: {color: [0.85, 0.35, 0.25]}
     rigid_body: {mass: 1.0}
     pickable: {mode: spring}
   - name: block3
-    transform: {position: [-0.9, 0.7, 1.3]}
+    transform: {position: [-1.4, 0.7, 1.2]}
     shape: {kind: box, size: [0.2, 0.2, 0.2]}
     material: {color: [0.9, 0.6, 0.25]}
     rigid_body: {mass: 1.0}
