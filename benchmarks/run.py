@@ -259,8 +259,7 @@ def hw3_ik():
 
     def batch():
         rot = np.tile(rest, (b, 1, 1))
-        for _ in range(10):
-            ccd_batch.ccd_pass(offsets, rest, limits, chain.priority, rot, bp, br, tg, 0.5)
+        ccd_batch.solve(offsets, rest, limits, chain.priority, rot, bp, br, tg, 0.5, 10)
 
     rows = [("one CCD pass, 7 joints", one * 1e6, "us", "< 50 us"),
             ("1000 chains x 10 CCD passes, vectorised", median_time(batch, repeat=3) * 1e3, "ms", "< 20 ms")]

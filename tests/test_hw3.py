@@ -61,6 +61,29 @@ def test_fabrik_mostly_reaches(guy):
     assert share >= 0.9
 
 
+def test_batched_ccd_matches_the_single_chain_pass(guy):
+    """engine.animation.ik.ccd_batch over 50 chains at once gives, chain by chain, the
+    rotations and effector of the float CCD pass run on each (five passes)."""
+    from engine.animation.ik import ccd_batch
+
+    rng = np.random.default_rng(3)
+    chain = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
+    chain.forward()
+    targets = np.array([random_reachable(chain, rng) for _ in range(40)]
+                       + [tuple(rng.uniform(-1.5, 1.5, 3)) for _ in range(10)])  # some out of reach
+    rot = np.tile(np.array(chain.rest), (len(targets), 1, 1))
+    eff = ccd_batch.solve(np.array(chain.offsets), np.array(chain.rest), np.array(chain.max_angle),
+                          chain.priority, rot, np.tile(chain.base_pos, (len(targets), 1)),
+                          np.tile(chain.base_rot, (len(targets), 1)), targets, 0.5, 5)
+    for k, t in enumerate(targets):
+        one = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
+        one.forward()
+        for _ in range(5):
+            ccd_pass(one, tuple(t), 0.5)
+        assert np.abs(np.array(one.rotations) - rot[k]).max() < 1e-9
+        assert np.abs(np.array(one.effector) - eff[k]).max() < 1e-9
+
+
 def test_limit_measure_is_the_seed_half_angle():
     c = Chain(["a", "b"], [(0, 0, 0), (0, 1, 0)], [sm.IDENTITY] * 2, [sm.IDENTITY] * 2, [0.3, 0.1])
     q = sm.axis_angle((0.0, 0.0, 1.0), 1.0)   # a 1 rad turn: half-angle 0.5 > 0.3

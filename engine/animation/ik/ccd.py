@@ -35,6 +35,8 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
     positions, world_rot = chain.positions, chain.world_rot
     dirty = n  # joints from here on have stale world positions or rotations
     for i in chain.priority:
+        if i == n - 1:
+            break  # the effector itself: vcurr is 0, the seed's stop (no need to re-pose for it)
         if dirty <= i:
             chain.forward(dirty, i + 1)
             dirty = i + 1
