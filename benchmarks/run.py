@@ -306,7 +306,7 @@ def hw4_chain():
                 pb.step()
             theirs = median_time(pb.step, repeat=7, number=10) * 1e3
             pb.close()
-            rows.append((f"  PyBullet, same chain / ratio ours:theirs", theirs, "ms", f"{ours[links] / theirs:.1f}x"))
+            rows.append(("  PyBullet, same chain / ratio ours:theirs", theirs, "ms", f"{ours[links] / theirs:.1f}x"))
     if not pybullet_chain.available():
         rows.append(("  PyBullet: not installed (pip install pybullet)", float("nan"), "", ""))
     rows.append(("  chain cost 50 -> 200 links", ours[200] / ours[50], "x", "<= 6x"))
