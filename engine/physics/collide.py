@@ -234,34 +234,41 @@ def _box_box(c: Colliders, b: Bodies, rot, i: int, j: int, out: list) -> None:
 
 def _clip_faces(cr, rr, hr, k: int, n: np.ndarray, ci, ri, hi, inc: int, ref: int, out: list) -> None:
     """Incident box's face most against the reference face (axis k, outward normal n)
-    clipped to the reference face's rectangle; points below the face are contacts."""
+    clipped to the reference face's rectangle; points below the face are contacts. The
+    clipping runs on floats in the reference box's frame (an affine map, so clipped
+    points map back exactly)."""
     m = int(np.argmax(np.abs(ri.T @ n)))
     s = -1.0 if ri[:, m] @ n > 0 else 1.0
     u, v = [t for t in range(3) if t != m]
-    fc = ci + ri[:, m] * hi[m] * s
-    poly = [fc + ri[:, u] * hi[u] * su + ri[:, v] * hi[v] * sv
-            for su, sv in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float)
+    poly = (ci + ri[:, m] * (hi[m] * s) + (corners[:, :1] * hi[u]) * ri[:, u] + (corners[:, 1:] * hi[v]) * ri[:, v])
+    local = ((poly - cr) @ rr).tolist()
     for t in (t for t in range(3) if t != k):
         for sign in (1.0, -1.0):
-            axis, limit = rr[:, t] * sign, hr[t] + (cr @ (rr[:, t] * sign))
-            poly = _clip(poly, axis, limit)
-            if not poly:
+            local = _clip(local, t, sign, float(hr[t]))
+            if not local:
                 return
-    top = hr[k] + cr @ n
-    for p in poly:
-        depth = float(top - p @ n)
-        if depth > -MARGIN:
-            out.append((inc, ref, p + n * (0.5 * depth), n, depth))
+    side = 1.0 if rr[:, k] @ n > 0 else -1.0
+    top = float(hr[k])
+    keep = [(p, top - side * p[k]) for p in local]
+    keep = [(p, d) for p, d in keep if d > -MARGIN]
+    if not keep:
+        return
+    world = cr + np.array([p for p, _ in keep]) @ rr.T
+    for w, (_, depth) in zip(world, keep, strict=True):
+        out.append((inc, ref, w + n * (0.5 * depth), n, float(depth)))
 
 
-def _clip(poly: list, axis: np.ndarray, limit: float) -> list:
-    """Sutherland-Hodgman: the part of a polygon with p . axis <= limit."""
+def _clip(poly: list, axis: int, sign: float, limit: float) -> list:
+    """Sutherland-Hodgman on float triples: the part of a polygon with sign * p[axis] <= limit."""
     res = []
-    for idx, p in enumerate(poly):
-        q = poly[(idx + 1) % len(poly)]
-        dp, dq = p @ axis - limit, q @ axis - limit
+    count = len(poly)
+    for idx in range(count):
+        p, q = poly[idx], poly[(idx + 1) % count]
+        dp, dq = sign * p[axis] - limit, sign * q[axis] - limit
         if dp <= 0:
             res.append(p)
         if (dp <= 0) != (dq <= 0):
-            res.append(p + (q - p) * (dp / (dp - dq)))
+            f = dp / (dp - dq)
+            res.append([p[0] + (q[0] - p[0]) * f, p[1] + (q[1] - p[1]) * f, p[2] + (q[2] - p[2]) * f])
     return res

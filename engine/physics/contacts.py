@@ -85,7 +85,10 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, n
 
     u = np.concatenate([np.concatenate([b.v, np.zeros((1, 3))]), np.concatenate([b.w, np.zeros((1, 3))])], axis=1)
     rows = None
-    if np.any(e > 0.0):
+    # normal speeds now: v_a . n + w_a . (r_a x n) - v_b . n - w_b . (r_b x n)
+    vn = (np.einsum("mk,mk->m", u[ia, :3] - u[ib, :3], lin[:, 0]) + np.einsum("mk,mk->m", u[ia, 3:], ang_a[:, 0])
+          - np.einsum("mk,mk->m", u[ib, 3:], ang_b[:, 0]))
+    if np.any((e > 0.0) & (vn < -np.maximum(BOUNCE_SPEED, -depth / h))):
         rows = python_rows()
         vel, omg = u[:, :3].tolist(), u[:, 3:].tolist()
         _collide(rows[0::3], e.tolist(), np.maximum(-depth, 0.0) / h, vel, omg)
