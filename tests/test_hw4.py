@@ -206,14 +206,18 @@ def test_rk4_pendulum(tmp_path):
     assert max(s["metrics"]["constraint_error"] for s in states) < 1e-7
 
 
-def test_hinge_turns_only_about_its_axis(tmp_path):
+def _door(tmp_path, joint_extra: str, body_extra: str) -> None:
+    """s.yaml: a 0.8 m door on a world hinge along z at (0, 1, 0)."""
     (tmp_path / "s.yaml").write_text(
         "physics: {integrator: rattle, substeps: 4, floor: false}\n"
         "joints:\n  - {type: hinge, a: door, anchor_a: [-0.4, 0, 0], b: world, anchor_b: [0, 1, 0],"
-        " axis_a: [0, 0, 1], axis_b: [0, 0, 1]}\n"
+        f" axis_a: [0, 0, 1], axis_b: [0, 0, 1]{joint_extra}}}\n"
         "entities:\n  - name: door\n    transform: {position: [0.4, 1.0, 0.0]}\n"
-        "    shape: {kind: box, size: [0.8, 0.1, 0.3]}\n"
-        "    rigid_body: {mass: 2.0, angular_velocity: [1.0, 0.5, 0.0]}\n")
+        f"    shape: {{kind: box, size: [0.8, 0.1, 0.3]}}\n    rigid_body: {{mass: 2.0, {body_extra}}}\n")
+
+
+def test_hinge_turns_only_about_its_axis(tmp_path):
+    _door(tmp_path, "", "angular_velocity: [1.0, 0.5, 0.0]")
     states = run(tmp_path, str(tmp_path / "s.yaml"), 3)
     w = np.array([s["entities"]["door"]["angular_velocity"] for s in states])
     p = np.array([s["entities"]["door"]["position"] for s in states])
@@ -259,12 +263,7 @@ def test_newtons_cradle_passes_the_hit_through(tmp_path):
 def test_hinge_limits_stop_the_swing(tmp_path):
     """A door on a world hinge with limits [-45, 10] degrees falls under gravity: it stops
     at -45 (within 2 degrees on impact, half a degree at rest), and the hinge holds."""
-    (tmp_path / "s.yaml").write_text(
-        "physics: {integrator: rattle, substeps: 4, floor: false}\n"
-        "joints:\n  - {type: hinge, a: door, anchor_a: [-0.4, 0, 0], b: world, anchor_b: [0, 1, 0],"
-        " axis_a: [0, 0, 1], axis_b: [0, 0, 1], limits: [-45, 10]}\n"
-        "entities:\n  - name: door\n    transform: {position: [0.4, 1.0, 0.0]}\n"
-        "    shape: {kind: box, size: [0.8, 0.1, 0.3]}\n    rigid_body: {mass: 2.0}\n")
+    _door(tmp_path, ", limits: [-45, 10]", "")
     states = run(tmp_path, str(tmp_path / "s.yaml"), 3)
     q = np.array([s["entities"]["door"]["rotation"] for s in states])
     angle = np.degrees(2 * np.arctan2(q[:, 2], q[:, 3]))

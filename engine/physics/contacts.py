@@ -234,43 +234,22 @@ def _collide(normal_rows, e: list[float], reach: np.ndarray, vel, omg) -> None:
 def _pgs(rows, acc: list[float], mu: float, vel, omg, bias: list[float]) -> None:
     """Projected Gauss-Seidel: normal rows (index == their contact's) push only (>= 0)
     towards their target speed `bias`, friction rows stay within mu times their
-    contact's normal impulse. (_rel and _push
-    written out inline: this loop is the contact solver's whole cost.)"""
+    contact's normal impulse."""
     for _ in range(ITERATIONS):
         biggest = 0.0
-        for (r, nr, a, bb, dx, dy, dz, aax, aay, aaz, abx, aby, abz, rax, ray, raz, rbx, rby, rbz, eff, ima,
-             imb) in rows:
-            va, wa, vb, wb = vel[a], omg[a], vel[bb], omg[bb]
-            rel = ((va[0] - vb[0]) * dx + (va[1] - vb[1]) * dy + (va[2] - vb[2]) * dz
-                   + wa[0] * aax + wa[1] * aay + wa[2] * aaz - wb[0] * abx - wb[1] * aby - wb[2] * abz)
+        for row in rows:
+            r, nr, eff = row[0], row[1], row[19]
+            rel = _rel(row, vel, omg)
             old = acc[r]
             if r == nr:
-                new = old + (bias[r // 3] - rel) * eff
-                if new < 0.0:
-                    new = 0.0
+                new = max(0.0, old + (bias[r // 3] - rel) * eff)
             else:
                 lim = mu * acc[nr]
-                new = old - rel * eff
-                new = lim if new > lim else (-lim if new < -lim else new)
+                new = min(lim, max(-lim, old - rel * eff))
             delta = new - old
-            if delta == 0.0:
-                continue
-            acc[r] = new
-            s = ima * delta
-            va[0] += s * dx
-            va[1] += s * dy
-            va[2] += s * dz
-            wa[0] += rax * delta
-            wa[1] += ray * delta
-            wa[2] += raz * delta
-            s = imb * delta
-            vb[0] -= s * dx
-            vb[1] -= s * dy
-            vb[2] -= s * dz
-            wb[0] -= rbx * delta
-            wb[1] -= rby * delta
-            wb[2] -= rbz * delta
-            if delta > biggest or -delta > biggest:
-                biggest = abs(delta)
+            if delta != 0.0:
+                acc[r] = new
+                _push(row, delta, vel, omg)
+                biggest = max(biggest, abs(delta))
         if biggest < 1e-9:
             break
