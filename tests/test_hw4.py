@@ -317,3 +317,18 @@ def test_a_float_in_exponent_form_is_a_number(tmp_path):
     """--set physics.tolerance=1e-10: YAML 1.1 reads 1e-10 as a string; it is a number here."""
     states = run(tmp_path, "games/pendulum.yaml", 0.1, "physics.tolerance=1e-10")
     assert states[-1]["metrics"]["constraint_error"] < 1e-9
+
+
+def test_playground_combines_the_plugins_bit_identically(tmp_path):
+    """games/playground.yaml: the guy walks hw2's path beside hw4's bodies; two runs in two
+    processes write byte-identical dumps."""
+    out = []
+    for k in range(2):
+        path = tmp_path / f"d{k}.jsonl"
+        proc = engine("run", "games/playground.yaml", "--no-render", "--seconds", "2", "--dump-state", str(path))
+        assert proc.returncode == 0, proc.stderr
+        out.append(path.read_bytes())
+    assert out[0] == out[1]
+    last = json.loads(out[0].splitlines()[-1])
+    assert last["metrics"]["arc_length"] > 1.0 and last["metrics"]["constraint_error"] < 1e-9
+    assert last["entities"]["crate1"]["position"][1] == pytest.approx(0.75, abs=2e-3)  # resting on crate0
