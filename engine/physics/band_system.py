@@ -16,10 +16,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
+from scipy.linalg import lapack
 
 from engine.system import log
 
+_PBTRF, _PBTRS, _GBSV = lapack.dpbtrf, lapack.dpbtrs, lapack.dgbsv   # LAPACK itself: the wrappers cost more
 _warned = {"singular": False}
 
 
@@ -115,24 +116,20 @@ def factor(p: Pattern, jb: np.ndarray, wjb: np.ndarray):
     vals = np.einsum("pk,pk->p", jb[p.ri, p.si], wjb[p.rj, p.sj])
     ab = np.bincount(p.flat, vals, minlength=(p.band + 1) * n).reshape(p.band + 1, n)
     diag = ab[0].copy()
-    try:
-        chol = sla.cholesky_banded(ab, lower=True, check_finite=False)
-        ok = bool(np.all(chol[0] ** 2 > 1e-10 * np.maximum(diag, 1e-300)))
-    except (np.linalg.LinAlgError, ValueError):
-        ok = False
+    chol, info = _PBTRF(ab, lower=1)
+    ok = info == 0 and bool(np.all(chol[0] ** 2 > 1e-10 * np.maximum(diag, 1e-300)))
     if not ok:
         if not _warned["singular"]:
             log.warning("physics: the constraint system is singular or over-constrained; regularised")
             _warned["singular"] = True
         ab = ab.copy()
         ab[0] += 1e-9 * max(float(np.abs(diag).max()), 1e-30) + 1e-300
-        try:
-            chol = sla.cholesky_banded(ab, lower=True, check_finite=False)
-        except (np.linalg.LinAlgError, ValueError):  # non-finite input: the NaN stop reports it
+        chol, info = _PBTRF(ab, lower=1)
+        if info != 0:  # non-finite input: the NaN stop reports it
             return lambda rhs: np.full(n, np.nan)
 
     def solve(rhs: np.ndarray) -> np.ndarray:
-        return sla.cho_solve_banded((chol, True), rhs[p.order], check_finite=False)[p.where]
+        return _PBTRS(chol, rhs[p.order], lower=1)[0][p.where]
 
     return solve
 
@@ -146,10 +143,10 @@ def factor_general(p: Pattern, jl: np.ndarray, wjr: np.ndarray):
     ab = np.bincount(flat, vals, minlength=(2 * p.band + 1) * n).reshape(2 * p.band + 1, n)
 
     def solve(rhs: np.ndarray) -> np.ndarray:
-        try:
-            with np.errstate(all="ignore"):
-                return sla.solve_banded((p.band, p.band), ab, rhs[p.order], check_finite=False)[p.where]
-        except (np.linalg.LinAlgError, ValueError):
-            return np.full(n, np.nan)
+        # dgbsv wants kl extra rows above the band for the LU's fill-in
+        work = np.zeros((3 * p.band + 1, n))
+        work[p.band:] = ab
+        x, info = _GBSV(p.band, p.band, work, rhs[p.order])[2:4]
+        return x[p.where] if info == 0 else np.full(n, np.nan)
 
     return solve

@@ -121,12 +121,25 @@ def row_bodies(j: Joints) -> np.ndarray:
     return np.repeat(np.stack([j.a, j.b], axis=1), j.rows, axis=0)
 
 
+_BALL_TEMPLATE = np.zeros((3, 2, 6))
+_BALL_TEMPLATE[:, 0, :3] = np.eye(3)
+_BALL_TEMPLATE[:, 1, :3] = -np.eye(3)
+# row e's angular part on side a is lever x e_e: lever components picked and signed
+_SKEW_IDX = np.array([[0, 2, 1], [2, 0, 0], [1, 0, 0]])
+_SKEW_SIGN = np.array([[0.0, 1.0, -1.0], [-1.0, 0.0, 1.0], [1.0, -1.0, 0.0]])
+
+
 def blocks(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The Jacobian dC/d[v, w] at (x, q) as (R, 2, 6) blocks, one 6-vector per row side
     (see engine.physics.band_system): row e of a joint gives e . v + (lever x e) . w on
     side a, minus the same on side b; an align row is (w_a - w_b) . (a x p)."""
     rp = quat.to_matrix(padded(x, q)[1])
     pa, la, pb, lb = anchors(j, x, q, rp)
+    if j.all_ball:  # constant translation parts, skew-symmetric angular ones
+        out = np.broadcast_to(_BALL_TEMPLATE, (len(j.kind), 3, 2, 6)).copy()
+        out[:, :, 0, 3:] = la[:, _SKEW_IDX] * _SKEW_SIGN
+        out[:, :, 1, 3:] = lb[:, _SKEW_IDX] * -_SKEW_SIGN
+        return out.reshape(-1, 2, 6)
     dirs = _directions(j, pa - pb)
     out = np.empty((len(j.kind), 3, 2, 6))
     out[:, :, 0, :3] = dirs
@@ -139,4 +152,4 @@ def blocks(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
         out[j.align, :, :, :3] = 0.0
         out[j.align, :, 0, 3:] = rot
         out[j.align, :, 1, 3:] = -rot
-    return out.reshape(-1, 2, 6) if j.all_ball else out[j.used]
+    return out[j.used]

@@ -46,11 +46,14 @@ class Params:
 
 def rotate_by(q: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
     """q turned by the world-frame rotation vector `rotvec` (N, 3)."""
-    angle = np.linalg.norm(rotvec, axis=1)
-    axis = rotvec / np.where(angle > 0, angle, 1.0)[:, None]
-    half = 0.5 * angle[:, None]
-    dq = np.concatenate([axis * np.sin(half), np.cos(half)], axis=1)
-    return quat.normalize(quat.mul(dq, q))
+    angle = np.sqrt(np.einsum("ij,ij->i", rotvec, rotvec))
+    half = 0.5 * angle
+    scale = np.where(angle > 1e-300, np.sin(half) / np.where(angle > 1e-300, angle, 1.0), 0.5)
+    dq = np.empty((len(q), 4))
+    dq[:, :3] = rotvec * scale[:, None]
+    dq[:, 3] = np.cos(half)
+    out = quat.mul(dq, q)
+    return out / np.sqrt(np.einsum("ij,ij->i", out, out))[:, None]
 
 
 def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = True):
