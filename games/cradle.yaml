@@ -1,5 +1,5 @@
 # A Newton's cradle: five 0.2 kg balls on V-shaped strings (two distance joints each),
-# touching; the first is pulled back 40 degrees and let go. Restitution 0.98.
+# touching; the first is pulled back 40 degrees and let go. Restitution 0.995.
 name: cradle
 settings:
   title: "engine: Newton's cradle"
@@ -27,29 +27,29 @@ entities:
     transform: {position: [-0.842788, 1.233956, 0.0]}
     shape: {kind: sphere, radius: 0.05}
     material: {color: [0.75, 0.75, 0.8]}
-    rigid_body: {mass: 0.2, restitution: 0.98}
+    rigid_body: {mass: 0.2, restitution: 0.995}
     pickable: {mode: spring}
   - name: ball1
     transform: {position: [-0.100000, 1.000000, 0.0]}
     shape: {kind: sphere, radius: 0.05}
     material: {color: [0.75, 0.75, 0.8]}
-    rigid_body: {mass: 0.2, restitution: 0.98}
+    rigid_body: {mass: 0.2, restitution: 0.995}
     pickable: {mode: spring}
   - name: ball2
     transform: {position: [0.000000, 1.000000, 0.0]}
     shape: {kind: sphere, radius: 0.05}
     material: {color: [0.75, 0.75, 0.8]}
-    rigid_body: {mass: 0.2, restitution: 0.98}
+    rigid_body: {mass: 0.2, restitution: 0.995}
     pickable: {mode: spring}
   - name: ball3
     transform: {position: [0.100000, 1.000000, 0.0]}
     shape: {kind: sphere, radius: 0.05}
     material: {color: [0.75, 0.75, 0.8]}
-    rigid_body: {mass: 0.2, restitution: 0.98}
+    rigid_body: {mass: 0.2, restitution: 0.995}
     pickable: {mode: spring}
   - name: ball4
     transform: {position: [0.200000, 1.000000, 0.0]}
     shape: {kind: sphere, radius: 0.05}
     material: {color: [0.75, 0.75, 0.8]}
-    rigid_body: {mass: 0.2, restitution: 0.98}
+    rigid_body: {mass: 0.2, restitution: 0.995}
     pickable: {mode: spring}

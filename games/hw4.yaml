@@ -61,31 +61,31 @@ entities:
     transform: {position: [0.384533, 0.549466, 1.2]}
     shape: {kind: sphere, radius: 0.05}
     material: {color: [0.75, 0.75, 0.8]}
-    rigid_body: {mass: 0.2, restitution: 0.98}
+    rigid_body: {mass: 0.2, restitution: 0.995}
     pickable: {mode: spring}
   - name: ball1
     transform: {position: [0.800000, 0.450000, 1.2]}
     shape: {kind: sphere, radius: 0.05}
     material: {color: [0.75, 0.75, 0.8]}
-    rigid_body: {mass: 0.2, restitution: 0.98}
+    rigid_body: {mass: 0.2, restitution: 0.995}
     pickable: {mode: spring}
   - name: ball2
     transform: {position: [0.900000, 0.450000, 1.2]}
     shape: {kind: sphere, radius: 0.05}
     material: {color: [0.75, 0.75, 0.8]}
-    rigid_body: {mass: 0.2, restitution: 0.98}
+    rigid_body: {mass: 0.2, restitution: 0.995}
     pickable: {mode: spring}
   - name: ball3
     transform: {position: [1.000000, 0.450000, 1.2]}
     shape: {kind: sphere, radius: 0.05}
     material: {color: [0.75, 0.75, 0.8]}
-    rigid_body: {mass: 0.2, restitution: 0.98}
+    rigid_body: {mass: 0.2, restitution: 0.995}
     pickable: {mode: spring}
   - name: ball4
     transform: {position: [1.100000, 0.450000, 1.2]}
     shape: {kind: sphere, radius: 0.05}
     material: {color: [0.75, 0.75, 0.8]}
-    rigid_body: {mass: 0.2, restitution: 0.98}
+    rigid_body: {mass: 0.2, restitution: 0.995}
     pickable: {mode: spring}
   - name: block0
     transform: {position: [-1.4, 0.1, 1.2]}
