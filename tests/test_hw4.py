@@ -332,3 +332,27 @@ def test_playground_combines_the_plugins_bit_identically(tmp_path):
     last = json.loads(out[0].splitlines()[-1])
     assert last["metrics"]["arc_length"] > 1.0 and last["metrics"]["constraint_error"] < 1e-9
     assert last["entities"]["crate1"]["position"][1] == pytest.approx(0.75, abs=2e-3)  # resting on crate0
+
+
+def test_spring_oscillates_at_its_frequency(tmp_path):
+    """A 2 kg bob on a 200 N/m spring from a world point: it hangs mg/k below the rest
+    length and oscillates with period 2 pi sqrt(m/k); undamped, the energy (spring's
+    included) holds."""
+    (tmp_path / "s.yaml").write_text(
+        "physics: {substeps: 4, floor: false}\njoints:\n"
+        "  - {type: spring, a: bob, b: world, anchor_b: [0, 2, 0], length: 0.5, stiffness: 200.0}\n"
+        "entities:\n  - name: bob\n    transform: {position: [0, 1.5, 0]}\n    shape: {kind: sphere, radius: 0.05}\n"
+        "    rigid_body: {mass: 2.0}\n")
+    states = run(tmp_path, str(tmp_path / "s.yaml"), 5)
+    t = np.array([s["t"] for s in states])
+    y = np.array([s["entities"]["bob"]["position"][1] for s in states])
+    rest = 1.5 - 2.0 * G / 200.0
+    assert (y.max() + y.min()) / 2 == pytest.approx(rest, abs=1e-4)
+    up = np.flatnonzero((y[:-1] < rest) & (y[1:] >= rest))
+    crossings = t[up] + (t[up + 1] - t[up]) * (rest - y[up]) / (y[up + 1] - y[up])
+    assert np.diff(crossings).mean() == pytest.approx(2 * np.pi * np.sqrt(2.0 / 200.0), rel=1e-3)
+    e = np.array([s["metrics"]["kinetic_energy"] + s["metrics"]["potential_energy"] for s in states])
+    assert (e.max() - e.min()) / (0.5 * 200.0 * (2.0 * G / 200.0) ** 2) < 1e-2
+    (tmp_path / "bad.yaml").write_text("joints:\n  - {type: spring, a: bob, stiffness: 0}\nentities:\n  - name: bob\n"
+                                       "    transform: {position: [0, 1, 0]}\n    rigid_body: {mass: 1}\n")
+    assert_one_line_error(engine("validate", str(tmp_path / "bad.yaml")), "bad.yaml:2:", "stiffness > 0")

@@ -70,7 +70,7 @@ class JointSpec:
     (world coordinates on the world side); `length` defaults to the distance at load; a
     hinge turns about `axis_a` (in a's frame), kept along `axis_b` (in b's frame)."""
 
-    type: Literal["ball", "distance", "hinge"]
+    type: Literal["ball", "distance", "hinge", "spring"]
     a: str
     b: str = "world"
     anchor_a: tuple[float, float, float] = field(default_factory=lambda: np.zeros(3))
@@ -79,10 +79,15 @@ class JointSpec:
     axis_a: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     axis_b: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     limits: tuple[float, float] | None = None   # hinge: [lowest, highest] angle, degrees from the start pose
+    stiffness: float = 0.0                      # spring: N/m (a spring is a force, not a constraint)
+    damping: float = 0.0                        # spring: N s/m along the spring
 
     def __post_init__(self) -> None:
         if self.type == "hinge" and (np.linalg.norm(self.axis_a) < 1e-9 or np.linalg.norm(self.axis_b) < 1e-9):
             raise ValueError("a hinge axis of zero length")
+        if self.type == "spring" and not (self.stiffness > 0 and self.damping >= 0):
+            raise ValueError(f"a spring needs stiffness > 0 and damping >= 0 "
+                             f"(got {self.stiffness:g}, {self.damping:g})")
         if self.limits is not None:
             lo, hi = (float(v) for v in self.limits)
             if self.type != "hinge":
@@ -141,7 +146,7 @@ def scene_loaded(app):
     specs = app.sections.get("joints", [])
     index = {nm: i for i, nm in enumerate(names)}
     kind, a, b, ra, rb_, rb2, length = [], [], [], [], [], [], []
-    hinge_limits = []
+    hinge_limits, springs = [], []
     for i, s in enumerate(specs):
         where = ("joints", i)
         for side in (s.a, s.b):
@@ -151,6 +156,10 @@ def scene_loaded(app):
         ib = -1 if s.b == "world" else index[s.b]
         if ia < 0 and ib < 0:
             raise app.scene.lines.error(where, f"joints.{i}: a joint needs at least one body")
+        if s.type == "spring":
+            springs.append((ia, ib, np.asarray(s.anchor_a, dtype=float), np.asarray(s.anchor_b, dtype=float),
+                            s.length, s.stiffness, s.damping))
+            continue
         kind.append(cons.DISTANCE if s.type == "distance" else cons.BALL)
         a.append(ia)
         b.append(ib)
@@ -189,7 +198,8 @@ def scene_loaded(app):
     from engine.physics.integrators import INTEGRATORS, Params  # scipy: only for physics scenes
 
     st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()
-    params = Params(np.asarray(st.gravity, dtype=float), st.damping, st.ks, st.kd, st.tolerance)
+    params = Params(np.asarray(st.gravity, dtype=float), st.damping, st.ks, st.kd, st.tolerance,
+                    springs=_springs(springs, bodies))
     from engine.physics.collide import BOX, CAPSULE, SPHERE, Colliders
     from engine.physics.limits import HingeLimits
 
@@ -223,6 +233,24 @@ def scene_loaded(app):
     jointed[joints.a[joints.a >= 0]] = jointed[joints.b[joints.b >= 0]] = True
     app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
                                             colliders, limits, jointed)
+
+
+def _springs(specs: list, bodies: Bodies):
+    """The `spring` entries as arrays; a rest length left out is the distance at load."""
+    from engine.math.quat import rotate
+    from engine.physics.springs import Springs
+
+    if not specs:
+        return None
+    a, b = np.array([s[0] for s in specs]), np.array([s[1] for s in specs])
+    ra, rb = np.array([s[2] for s in specs]), np.array([s[3] for s in specs])
+
+    def point(k, r):
+        return r if k < 0 else bodies.x[k] + rotate(bodies.q[k], r)
+
+    rest = [s[4] if s[4] is not None else float(np.linalg.norm(point(s[0], s[2]) - point(s[1], s[3])))
+            for s in specs]
+    return Springs(a, b, ra, rb, np.array(rest), np.array([s[5] for s in specs]), np.array([s[6] for s in specs]))
 
 
 @hookimpl(trylast=True)
@@ -331,13 +359,22 @@ def plot(app, history, figure):
 
 @hookimpl
 def debug_draw(app, lines):
-    """Rods (distance joints) as lines between their anchors."""
+    """Rods (distance joints) and springs as lines between their anchors."""
     ps: PhysicsState | None = app.resources.get("physics")
-    if ps is None or not len(ps.joints.kind):
+    if ps is None:
         return
-    pa, _, pb, _ = cons.anchors(ps.joints, ps.bodies.x, ps.bodies.q)
-    for k in np.flatnonzero(ps.joints.kind == cons.DISTANCE):  # (a hinge's align half has no anchors)
-        lines.line(pa[k], pb[k], (0.25, 0.25, 0.3))
+    if len(ps.joints.kind):
+        pa, _, pb, _ = cons.anchors(ps.joints, ps.bodies.x, ps.bodies.q)
+        for k in np.flatnonzero(ps.joints.kind == cons.DISTANCE):  # (a hinge's align half has no anchors)
+            lines.line(pa[k], pb[k], (0.25, 0.25, 0.3))
+    sp = ps.params.springs
+    if sp is not None:
+        from engine.math.quat import rotate
+
+        for k in range(len(sp)):
+            ends = [r if body < 0 else ps.bodies.x[body] + rotate(ps.bodies.q[body], r)
+                    for body, r in ((sp.a[k], sp.ra[k]), (sp.b[k], sp.rb[k]))]
+            lines.line(ends[0], ends[1], (0.2, 0.6, 0.3))
     st = app.resources.get("picking")
     if st is not None and st.entity is not None and st.drag_point is not None:
         rb = app.world.try_get(st.entity, RigidBody)
@@ -353,6 +390,11 @@ def energies(ps: PhysicsState) -> tuple[float, float]:
     lw = np.einsum("nij,nj->ni", b.inertia_world(), b.w)
     kinetic = 0.5 * float(np.sum(b.mass * np.sum(b.v * b.v, axis=1)) + np.sum(b.w * lw))
     potential = -float(np.sum(b.mass * (b.x @ ps.params.gravity)))
+    sp = ps.params.springs
+    if sp is not None:
+        from engine.physics.springs import stretch
+
+        potential += float(np.sum(0.5 * sp.stiffness * stretch(sp, b.x, b.q) ** 2))
     return kinetic, potential
 
 

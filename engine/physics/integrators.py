@@ -40,6 +40,7 @@ class Params:
     kd: float = 0.0            # Baumgarte damping, 1/s
     tolerance: float = 1e-10   # SHAKE: metres of constraint violation
     max_iterations: int = 25
+    springs: object | None = None            # engine.physics.springs.Springs
     extra_force: np.ndarray | None = None    # (N, 3) applied forces this step (mouse spring)
     extra_torque: np.ndarray | None = None   # (N, 3)
 
@@ -64,6 +65,11 @@ def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = T
     iw = b.inertia_world()
     lw = np.einsum("nij,nj->ni", iw, w)
     tau = -cross(w, lw) - c * lw
+    if p.springs is not None and len(p.springs):
+        from engine.physics.springs import forces as spring_forces
+
+        fs, ts = spring_forces(p.springs, b.x, b.q, v, w)
+        f, tau = f + fs, tau + ts
     if p.extra_force is not None:
         f = f + p.extra_force
         tau = tau + p.extra_torque
