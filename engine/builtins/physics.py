@@ -65,10 +65,11 @@ class PhysicsSettings:
 
 @dataclass
 class JointSpec:
-    """One entry of `joints:`: a ball joint, a distance rod, or a hinge between body `a`
-    and body `b` (`world` for a fixed point), at anchors given in each body's frame
-    (world coordinates on the world side); `length` defaults to the distance at load; a
-    hinge turns about `axis_a` (in a's frame), kept along `axis_b` (in b's frame)."""
+    """One entry of `joints:`: a ball joint, a distance rod, a hinge or a spring between
+    body `a` and body `b` (`world` for a fixed point), at anchors given in each body's
+    frame (world coordinates on the world side); `length` defaults to the distance at
+    load; a hinge turns about `axis_a` (in a's frame), kept along `axis_b` (in b's
+    frame), within `limits` if given; a spring pulls with `stiffness` and `damping`."""
 
     type: Literal["ball", "distance", "hinge", "spring"]
     a: str
@@ -200,13 +201,23 @@ def scene_loaded(app):
     st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()
     params = Params(np.asarray(st.gravity, dtype=float), st.damping, st.ks, st.kd, st.tolerance,
                     springs=_springs(springs, bodies))
-    from engine.physics.collide import BOX, CAPSULE, SPHERE, Colliders
-    from engine.physics.limits import HingeLimits
+    colliders = _colliders(app, ents, ids, joints, st)
+    limits = _limits(hinge_limits, bodies)
+    jointed = np.zeros(n, dtype=bool)
+    jointed[joints.a[joints.a >= 0]] = jointed[joints.b[joints.b >= 0]] = True
+    app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
+                                            colliders, limits, jointed)
 
-    # colliders always: the floor, and the pairs that may touch (none where no body has a shape)
+
+def _colliders(app, ents: list, ids: list[int], joints: cons.Joints, st: PhysicsSettings):
+    """Shapes for the contact solver: the floor, and the pairs that may touch (bodies in
+    one joint or one collision group never do; none where no body has a shape)."""
+    from engine.physics.collide import BOX, CAPSULE, SPHERE, Colliders
+
     kinds = {"sphere": SPHERE, "box": BOX, "capsule": CAPSULE}
     shapes = [app.world.try_get(e, Shape) for e in ids]
     bodies_rb = [rb for _, _, rb in ents]
+    n = len(ids)
     groups = {g: k for k, g in enumerate(sorted({r.collision_group for r in bodies_rb} - {None}))}
     joined = frozenset((min(x, y), max(x, y)) for x, y in zip(joints.a.tolist(), joints.b.tolist(), strict=True)
                        if x >= 0 and y >= 0)
@@ -220,19 +231,17 @@ def scene_loaded(app):
         fixed=np.array([r.fixed for r in bodies_rb], dtype=bool))
     if not st.collisions:
         colliders.pairs = colliders.pairs[:0]
-    from engine.math import quat
+    return colliders
 
-    ha, hb = [h[0] for h in hinge_limits], [h[1] for h in hinge_limits]
-    qa = bodies.q[ha] if ha else np.zeros((0, 4))
-    qb = np.array([bodies.q[k] if k >= 0 else quat.IDENTITY for k in hb]).reshape(-1, 4)
-    limits = HingeLimits(np.array(ha, dtype=int), np.array(hb, dtype=int),
-                         np.array([h[2] for h in hinge_limits]).reshape(-1, 3),
-                         quat.mul(quat.conj(qb), qa).reshape(-1, 4),
-                         np.array([h[3] for h in hinge_limits]), np.array([h[4] for h in hinge_limits]))
-    jointed = np.zeros(n, dtype=bool)
-    jointed[joints.a[joints.a >= 0]] = jointed[joints.b[joints.b >= 0]] = True
-    app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
-                                            colliders, limits, jointed)
+
+def _limits(specs: list, bodies: Bodies):
+    """The hinges' limits as arrays, with each hinge's start pose (its angle 0)."""
+    from engine.physics.limits import HingeLimits, relative
+
+    a = np.array([h[0] for h in specs], dtype=int)
+    b = np.array([h[1] for h in specs], dtype=int)
+    return HingeLimits(a, b, np.array([h[2] for h in specs]).reshape(-1, 3), relative(a, b, bodies.q).reshape(-1, 4),
+                       np.array([h[3] for h in specs]), np.array([h[4] for h in specs]))
 
 
 def _springs(specs: list, bodies: Bodies):
@@ -367,14 +376,12 @@ def debug_draw(app, lines):
         pa, _, pb, _ = cons.anchors(ps.joints, ps.bodies.x, ps.bodies.q)
         for k in np.flatnonzero(ps.joints.kind == cons.DISTANCE):  # (a hinge's align half has no anchors)
             lines.line(pa[k], pb[k], (0.25, 0.25, 0.3))
-    sp = ps.params.springs
-    if sp is not None:
-        from engine.math.quat import rotate
+    if ps.params.springs is not None:
+        from engine.physics.springs import ends
 
-        for k in range(len(sp)):
-            ends = [r if body < 0 else ps.bodies.x[body] + rotate(ps.bodies.q[body], r)
-                    for body, r in ((sp.a[k], sp.ra[k]), (sp.b[k], sp.rb[k]))]
-            lines.line(ends[0], ends[1], (0.2, 0.6, 0.3))
+        pa, _, pb, _ = ends(ps.params.springs, ps.bodies.x, ps.bodies.q)
+        for p, q in zip(pa, pb, strict=True):
+            lines.line(p, q, (0.2, 0.6, 0.3))
     st = app.resources.get("picking")
     if st is not None and st.entity is not None and st.drag_point is not None:
         rb = app.world.try_get(st.entity, RigidBody)

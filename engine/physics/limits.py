@@ -32,13 +32,15 @@ class HingeLimits:
         return len(self.a)
 
 
-def _q_b(lim: HingeLimits, q: np.ndarray) -> np.ndarray:
-    return np.where((lim.b < 0)[:, None], quat.IDENTITY, q[np.maximum(lim.b, 0)])
+def relative(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """q_b* q_a for body pairs (-1: the world, which does not turn)."""
+    qp = np.concatenate([q, quat.IDENTITY[None]])
+    return quat.mul(quat.conj(qp[b]), qp[a])
 
 
 def angles(lim: HingeLimits, q: np.ndarray) -> np.ndarray:
     """Each hinge's angle (radians) from its start pose."""
-    rel = quat.mul(quat.conj(_q_b(lim, q)), q[lim.a])
+    rel = relative(lim.a, lim.b, q)
     d = quat.mul(rel, quat.conj(lim.rest))
     return 2.0 * np.arctan2(np.sum(d[:, :3] * lim.axis_b, axis=1), d[:, 3])
 
@@ -49,7 +51,7 @@ def rows(lim: HingeLimits, q: np.ndarray):
     if not len(lim):
         return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
     theta = angles(lim, q)
-    axis = quat.rotate(_q_b(lim, q), lim.axis_b)
+    axis = quat.rotate(np.concatenate([q, quat.IDENTITY[None]])[lim.b], lim.axis_b)
     gap_lo, gap_hi = theta - lim.lo, lim.hi - theta
     near_lo, near_hi = gap_lo < MARGIN, gap_hi < MARGIN
     a = np.concatenate([lim.a[near_lo], lim.a[near_hi]])

@@ -26,13 +26,26 @@ class Springs:
         return len(self.a)
 
 
+def ends(s: Springs, x: np.ndarray, q: np.ndarray):
+    """World anchor points and lever arms of both ends (a world end is its point)."""
+    xp, qp = np.concatenate([x, np.zeros((1, 3))]), np.concatenate([q, quat.IDENTITY[None]])
+    la, lb = quat.rotate(qp[s.a], s.ra), quat.rotate(qp[s.b], s.rb)
+    return xp[s.a] + la, la, xp[s.b] + lb, lb
+
+
+def stretch(s: Springs, x: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Each spring's length minus its rest length (m): its energy is k stretch^2 / 2."""
+    pa, _, pb, _ = ends(s, x, q)
+    d = pa - pb
+    return np.sqrt(np.einsum("ij,ij->i", d, d)) - s.length
+
+
 def forces(s: Springs, x: np.ndarray, q: np.ndarray, v: np.ndarray, w: np.ndarray):
     """Each body's spring force and torque, (N, 3) each."""
     n = len(x)
-    xp, qp = np.concatenate([x, np.zeros((1, 3))]), np.concatenate([q, quat.IDENTITY[None]])
+    pa, la, pb, lb = ends(s, x, q)
     vp, wp = np.concatenate([v, np.zeros((1, 3))]), np.concatenate([w, np.zeros((1, 3))])
-    la, lb = quat.rotate(qp[s.a], s.ra), quat.rotate(qp[s.b], s.rb)
-    d = xp[s.a] + la - xp[s.b] - lb
+    d = pa - pb
     length = np.sqrt(np.einsum("ij,ij->i", d, d))
     u = d / np.maximum(length, 1e-12)[:, None]
     rel = vp[s.a] + cross(wp[s.a], la) - vp[s.b] - cross(wp[s.b], lb)
@@ -44,10 +57,3 @@ def forces(s: Springs, x: np.ndarray, q: np.ndarray, v: np.ndarray, w: np.ndarra
     np.add.at(tau, s.a, cross(la, fa))
     np.add.at(tau, s.b, -cross(lb, fa))
     return f[:n], tau[:n]
-
-
-def stretch(s: Springs, x: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Each spring's length minus its rest length (m): its energy is k stretch^2 / 2."""
-    xp, qp = np.concatenate([x, np.zeros((1, 3))]), np.concatenate([q, quat.IDENTITY[None]])
-    d = xp[s.a] + quat.rotate(qp[s.a], s.ra) - xp[s.b] - quat.rotate(qp[s.b], s.rb)
-    return np.sqrt(np.einsum("ij,ij->i", d, d)) - s.length
