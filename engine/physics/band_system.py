@@ -14,6 +14,7 @@ a, 1: body b) over that body's generalised velocity [v, w]; `body[r, s]` names t
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.linalg import lapack
@@ -45,7 +46,7 @@ class Pattern:
     def rows(self) -> int:
         return len(self.body)
 
-    @property
+    @cached_property
     def jointed(self) -> np.ndarray:
         """The bodies any row acts on."""
         return np.unique(self.body[self.body >= 0])

@@ -16,7 +16,8 @@
 - `rk4`: classic Runge-Kutta on the same equations of motion.
 
 Rotations: q <- exp(h w / 2) q with w in the world frame; torques include the gyroscopic
-term -w x (I w).
+term -w x (I w). Every linear system of the joints (J W J^T) is solved on the band
+pattern fixed at load (engine.physics.band_system).
 """
 
 from __future__ import annotations
