@@ -94,17 +94,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, n
         _collide(rows[0::3], e.tolist(), np.maximum(-depth, 0.0) / h, vel, omg)
         u = np.concatenate([np.array(vel), np.array(omg)], axis=1)
 
-    # the rows as dense J (3m, 6 (N + 1)) and W J^T, for the direct solves
-    r3 = np.arange(3 * m)
-    col_a = (6 * np.repeat(ia, 3))[:, None] + np.arange(6)
-    col_b = (6 * np.repeat(ib, 3))[:, None] + np.arange(6)
-    jac = np.zeros((3 * m, 6 * (n_b + 1)))
-    wjt = np.zeros((6 * (n_b + 1), 3 * m))
-    d_flat = lin.reshape(-1, 3)
-    jac[r3[:, None], col_a] = np.concatenate([d_flat, ang_a.reshape(-1, 3)], axis=1)
-    jac[r3[:, None], col_b] = -np.concatenate([d_flat, ang_b.reshape(-1, 3)], axis=1)
-    wjt[col_a, r3[:, None]] = np.concatenate([np.repeat(inv_m[ia], 3)[:, None] * d_flat, resp_a.reshape(-1, 3)], 1)
-    wjt[col_b, r3[:, None]] = -np.concatenate([np.repeat(inv_m[ib], 3)[:, None] * d_flat, resp_b.reshape(-1, 3)], 1)
+    jac, wjt = _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b)
     kmat = jac @ wjt
     u = u.reshape(-1)
     # a contact (or limit) not yet touching may close its gap this step, not more
@@ -126,21 +116,41 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, n
     b.v[:] = u[:, :3]
     b.w[:] = u[:, 3:]
 
-    # penetration: split impulses on pseudo-velocities (normal rows), then a position move
-    bias = np.where(depth > SLOP, BETA * (depth - SLOP) / h, 0.0)
-    if bias.max() > 0.0:
-        normal = r3[0::3]
-        p = _direct(kmat[np.ix_(normal, normal)], bias, m, normal_only=True)
-        pu = (wjt[:, normal] @ p).reshape(-1, 6)[:n_b]
-        from engine.physics.integrators import rotate_by
-
-        moving = (b.inv_mass > 0)[:, None]
-        b.x = b.x + h * pu[:, :3] * moving
-        b.q = rotate_by(b.q, h * pu[:, 3:] * moving)
-        touched = np.unique(np.concatenate([ia, ib]))
-        return touched[touched < n_b], np.flatnonzero(np.any(pu != 0.0, axis=1) & moving[:, 0])
     touched = np.unique(np.concatenate([ia, ib]))
-    return touched[touched < n_b], none
+    return touched[touched < n_b], _push_out(b, h, depth, kmat, wjt, m)
+
+
+def _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b: int):
+    """The rows as a dense J (3m, 6 (N + 1)) and W J^T, for the direct solves."""
+    m3 = 3 * len(ia)
+    r3 = np.arange(m3)[:, None]
+    col_a = (6 * np.repeat(ia, 3))[:, None] + np.arange(6)
+    col_b = (6 * np.repeat(ib, 3))[:, None] + np.arange(6)
+    jac = np.zeros((m3, 6 * (n_b + 1)))
+    wjt = np.zeros((6 * (n_b + 1), m3))
+    d_flat = lin.reshape(-1, 3)
+    jac[r3, col_a] = np.concatenate([d_flat, ang_a.reshape(-1, 3)], axis=1)
+    jac[r3, col_b] = -np.concatenate([d_flat, ang_b.reshape(-1, 3)], axis=1)
+    wjt[col_a, r3] = np.concatenate([np.repeat(inv_m[ia], 3)[:, None] * d_flat, resp_a.reshape(-1, 3)], axis=1)
+    wjt[col_b, r3] = -np.concatenate([np.repeat(inv_m[ib], 3)[:, None] * d_flat, resp_b.reshape(-1, 3)], axis=1)
+    return jac, wjt
+
+
+def _push_out(b: Bodies, h: float, depth: np.ndarray, kmat: np.ndarray, wjt: np.ndarray, m: int) -> np.ndarray:
+    """Penetration: split impulses on pseudo-velocities (normal rows only), then a
+    position move of BETA of each depth beyond SLOP; returns the bodies moved."""
+    bias = np.where(depth > SLOP, BETA * (depth - SLOP) / h, 0.0)
+    if bias.max() <= 0.0:
+        return np.zeros(0, dtype=int)
+    normal = np.arange(0, 3 * m, 3)
+    p = _direct(kmat[np.ix_(normal, normal)], bias, m, normal_only=True)
+    pu = (wjt[:, normal] @ p).reshape(-1, 6)[:len(b)]
+    from engine.physics.integrators import rotate_by
+
+    moving = (b.inv_mass > 0)[:, None]
+    b.x = b.x + h * pu[:, :3] * moving
+    b.q = rotate_by(b.q, h * pu[:, 3:] * moving)
+    return np.flatnonzero(np.any(pu != 0.0, axis=1) & moving[:, 0])
 
 
 def _limit_rows(limits, b: Bodies):
