@@ -1,6 +1,6 @@
 # hw4: constrained rigid bodies. SPACE toggles pick mode; drag a body with the left mouse
 # button and a spring pulls it; released, it swings and settles.
-# On the beam: a pendulum on a rod and a 15-link chain. In front: a Newton's cradle, a
+# On the beam: a pendulum on a rod and a 10-link chain. In front: a Newton's cradle, a
 # stack of four boxes, and crates and a ball on the floor (friction 0.5). More in
 # games/: double_pendulum, chain, cradle, stack, door (a hinge with limits), boxes.
 name: hw4
@@ -8,8 +8,8 @@ plugins: [hw4]
 settings:
   title: "engine: hw4 - constrained dynamics"
 picking: {key: SPACE}
-physics: {integrator: rattle, substeps: 2, damping: 0.02, friction: 0.5}
-chain: {links: 15, link_length: 0.1, mass: 0.1, radius: 0.015, release_angle: 60.0, anchor: [1.2, 2.2, 0.0]}
+physics: {integrator: rattle, substeps: 1, damping: 0.02, friction: 0.5}
+chain: {links: 10, link_length: 0.15, mass: 0.1, radius: 0.04, release_angle: 35.0, anchor: [1.2, 2.2, 0.0]}
 joints:
   - {type: distance, a: bob, b: world, anchor_b: [-1.2, 2.2, 0.0], length: 1.0}
   - {type: distance, a: ball0, b: world, anchor_b: [0.700, 1.0, 1.000]}

@@ -230,10 +230,12 @@ def test_hinge_turns_only_about_its_axis(tmp_path):
     assert_one_line_error(engine("validate", str(tmp_path / "bad.yaml")), "bad.yaml:2:", "hinge axis of zero length")
 
 
-def test_ten_box_stack_stands(tmp_path):
+@pytest.mark.parametrize("sleep", ["true", "false"])
+def test_ten_box_stack_stands(tmp_path, sleep):
     """games/stack.yaml: ten 0.2 m boxes on the floor (friction 0.5) over 10 s: horizontal
-    drift under 1 mm, tilt under 0.5 degrees, sink under 2 mm (PyBullet slides 1-3 cm)."""
-    states = run(tmp_path, "games/stack.yaml", 10)
+    drift under 1 mm, tilt under 0.5 degrees, sink under 2 mm (PyBullet slides 1-3 cm);
+    with sleeping off too, so the solver itself is what holds it."""
+    states = run(tmp_path, "games/stack.yaml", 10, f"physics.sleep={sleep}")
     names = [f"box{k}" for k in range(10)]
     pos = np.array([[s["entities"][n]["position"] for n in names] for s in states])
     rot = np.array([[s["entities"][n]["rotation"] for n in names] for s in states])
@@ -242,7 +244,7 @@ def test_ten_box_stack_stands(tmp_path):
     sink = (start[None, :] - pos[:, :, 1]).max()
     tilt = 2 * np.degrees(np.arccos(np.clip(np.abs(rot[:, :, 3]), 0, 1))).max()
     assert drift < 1e-3 and tilt < 0.5 and sink < 2e-3, (drift, tilt, sink)
-    print(f"\n  stack: drift {drift * 1e3:.4f} mm, tilt {tilt:.4f} deg, sink {sink * 1e3:.3f} mm over 10 s")
+    print(f"\n  stack (sleep {sleep}): drift {drift * 1e3:.4f} mm, tilt {tilt:.4f} deg, sink {sink * 1e3:.3f} mm")
 
 
 def test_newtons_cradle_passes_the_hit_through(tmp_path):
@@ -356,3 +358,30 @@ def test_spring_oscillates_at_its_frequency(tmp_path):
     (tmp_path / "bad.yaml").write_text("joints:\n  - {type: spring, a: bob, stiffness: 0}\nentities:\n  - name: bob\n"
                                        "    transform: {position: [0, 1, 0]}\n    rigid_body: {mass: 1}\n")
     assert_one_line_error(engine("validate", str(tmp_path / "bad.yaml")), "bad.yaml:2:", "stiffness > 0")
+
+
+def test_resting_bodies_sleep_and_wake_when_hit(tmp_path):
+    """A box at rest falls asleep after a second (no velocity, simulated as fixed); asleep,
+    it keeps its place exactly; a ball dropped on its edge wakes it and knocks it away."""
+    from engine.app import App
+
+    (tmp_path / "s.yaml").write_text(
+        "entities:\n  - name: box\n    transform: {position: [0, 0.2, 0]}\n"
+        "    shape: {kind: box, size: [0.4, 0.4, 0.4]}\n    rigid_body: {mass: 1.0}\n"
+        "  - name: ball\n    transform: {position: [0.27, 10.0, 0.1]}\n    shape: {kind: sphere, radius: 0.1}\n"
+        "    rigid_body: {mass: 3.0}\n")
+    app = App.load(str(tmp_path / "s.yaml"))
+    ps = app.resources["physics"]
+    box = ps.bodies.names.index("box")
+    for _ in range(70):
+        app.step()
+    assert ps.sleep.asleep[box] and ps.bodies.inv_mass[box] == 0.0
+    rest = ps.bodies.x[box].copy()
+    for _ in range(10):
+        app.step()
+    assert np.array_equal(ps.bodies.x[box], rest)
+    moved = 0.0
+    for _ in range(90):  # the ball lands at about 1.4 s
+        app.step()
+        moved = max(moved, float(np.linalg.norm(ps.bodies.x[box] - rest)))
+    assert moved > 1e-2

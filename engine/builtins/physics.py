@@ -53,6 +53,7 @@ class PhysicsSettings:
     floor: bool = True
     friction: float = 0.5
     collisions: bool = True   # body-body contacts (the floor is `floor`)
+    sleep: bool = True        # resting bodies stop being simulated until something moves near
 
     def __post_init__(self) -> None:
         if self.friction < 0:
@@ -109,6 +110,7 @@ class PhysicsState:
     colliders: Any = None
     limits: Any = None     # engine.physics.limits.HingeLimits
     jointed: Any = None    # (N,) bool: bodies in a joint (contacts on them need the joints re-projected)
+    sleep: Any = None      # engine.physics.sleep.Sleep, or None where sleeping is off
 
 
 @hookimpl
@@ -205,8 +207,11 @@ def scene_loaded(app):
     limits = _limits(hinge_limits, bodies)
     jointed = np.zeros(n, dtype=bool)
     jointed[joints.a[joints.a >= 0]] = jointed[joints.b[joints.b >= 0]] = True
+    from engine.physics import sleep
+
     app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
-                                            colliders, limits, jointed)
+                                            colliders, limits, jointed,
+                                            sleep.make(bodies, colliders, jointed) if st.sleep else None)
 
 
 def _colliders(app, ents: list, ids: list[int], joints: cons.Joints, st: PhysicsSettings):
@@ -269,6 +274,10 @@ def fixed_update(app, dt):
         return
     h = dt / ps.settings.substeps
     b = ps.bodies
+    if ps.sleep is not None:
+        from engine.physics import sleep
+
+        sleep.before_frame(ps.sleep, b, ps.colliders, dt)
     spring = _mouse_spring(app, ps)
     for _ in range(ps.settings.substeps):
         if spring is not None:
@@ -285,6 +294,8 @@ def fixed_update(app, dt):
                     project_positions(b, ps.joints, ps.params)
                 project_velocities(b, ps.joints)
     ps.params.extra_force = ps.params.extra_torque = None
+    if ps.sleep is not None:
+        sleep.after_frame(ps.sleep, b)
     with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too
         bad = ~(np.all(np.isfinite(b.x), axis=1) & np.isfinite(np.sum(b.v * b.v, axis=1))
                 & np.isfinite(np.sum(b.w * b.w, axis=1)) & np.all(np.isfinite(b.q), axis=1))
@@ -309,7 +320,13 @@ def _mouse_spring(app, ps: PhysicsState):
     if st is None or st.entity is None or st.drag_point is None:
         return None
     rb = app.world.try_get(st.entity, RigidBody)
-    if rb is None or rb.index < 0 or ps.bodies.inv_mass[rb.index] == 0:
+    if rb is None or rb.index < 0:
+        return None
+    if ps.sleep is not None:
+        from engine.physics.sleep import wake
+
+        wake(ps.sleep, ps.bodies, rb.index)
+    if ps.bodies.inv_mass[rb.index] == 0:
         return None
     from engine.math.quat import rotate
 

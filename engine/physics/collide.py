@@ -84,8 +84,10 @@ def find(c: Colliders, b: Bodies) -> Contacts:
         _floor(c, b, rot, live, out)
     if len(c.pairs):
         i, j = c.pairs[:, 0], c.pairs[:, 1]
-        d = np.linalg.norm(b.x[i] - b.x[j], axis=1)
-        for ia, ib in c.pairs[d < c.bound[i] + c.bound[j] + MARGIN].tolist():
+        d = b.x[i] - b.x[j]
+        moves = b.inv_mass > 0   # (a sleeping body counts as fixed: two of them never touch anew)
+        near = (np.einsum("ij,ij->i", d, d) < (c.bound[i] + c.bound[j] + MARGIN) ** 2) & (moves[i] | moves[j])
+        for ia, ib in c.pairs[near].tolist():
             _pair(c, b, rot, ia, ib, out)
     if not out:
         z = np.zeros((0, 3))
