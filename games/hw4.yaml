@@ -9,7 +9,7 @@ settings:
   title: "engine: hw4 - constrained dynamics"
 picking: {key: SPACE}
 physics: {integrator: rattle, substeps: 1, damping: 0.02, friction: 0.5}
-chain: {links: 10, link_length: 0.15, mass: 0.1, radius: 0.04, release_angle: 35.0, anchor: [1.2, 2.2, 0.0]}
+chain: {links: 10, link_length: 0.15, mass: 0.1, radius: 0.04, release_angle: 35.0, anchor: [0.3, 2.2, 0.0]}
 joints:
   - {type: distance, a: bob, b: world, anchor_b: [-1.2, 2.2, 0.0], length: 1.0}
   - {type: distance, a: ball0, b: world, anchor_b: [0.700, 1.0, 1.000]}
