@@ -385,3 +385,21 @@ def test_resting_bodies_sleep_and_wake_when_hit(tmp_path):
         app.step()
         moved = max(moved, float(np.linalg.norm(ps.bodies.x[box] - rest)))
     assert moved > 1e-2
+
+
+def test_over_constrained_system_is_regularised_with_one_warning(tmp_path):
+    """The same rod given twice (a redundant, singular J W J^T): one warning, the run goes
+    on, the rod holds and the pendulum swings as one rod would."""
+    (tmp_path / "s.yaml").write_text(
+        "physics: {floor: false}\njoints:\n"
+        "  - {type: distance, a: bob, b: world, anchor_b: [0, 2, 0], length: 1.0}\n"
+        "  - {type: distance, a: bob, b: world, anchor_b: [0, 2, 0], length: 1.0}\n"
+        "entities:\n  - name: bob\n    transform: {position: [0.5, 1.1339745962155614, 0]}\n"
+        "    shape: {kind: sphere, radius: 0.05}\n    rigid_body: {mass: 1.0}\n")
+    out = tmp_path / "d.jsonl"
+    proc = engine("run", str(tmp_path / "s.yaml"), "--no-render", "--seconds", "4", "--dump-state", str(out))
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.count("singular or over-constrained") == 1, proc.stderr
+    states = [json.loads(line) for line in out.read_text().splitlines()]
+    assert max(s["metrics"]["constraint_error"] for s in states) < 1e-6
+    assert abs(period(states) - EXACT) / EXACT < 1e-3
