@@ -403,3 +403,16 @@ def test_over_constrained_system_is_regularised_with_one_warning(tmp_path):
     states = [json.loads(line) for line in out.read_text().splitlines()]
     assert max(s["metrics"]["constraint_error"] for s in states) < 1e-6
     assert abs(period(states) - EXACT) / EXACT < 1e-3
+
+
+def test_a_box_gone_non_finite_among_contacts_stops_cleanly(tmp_path):
+    """A box thrown at 1e200 m/s onto another: the run stops with the body and frame,
+    no traceback, no numpy warnings."""
+    (tmp_path / "s.yaml").write_text(
+        "entities:\n  - name: a\n    transform: {position: [0, 0.3, 0]}\n    shape: {kind: box, size: [0.4, 0.4, 0.4]}\n"
+        "    rigid_body: {mass: 1, linear_velocity: [0, -1.0e+200, 0], angular_velocity: [1.0e+200, 0, 0]}\n"
+        "  - name: b\n    transform: {position: [0, 1.0, 0]}\n    shape: {kind: box, size: [0.4, 0.4, 0.4]}\n"
+        "    rigid_body: {mass: 1}\n")
+    proc = engine("run", str(tmp_path / "s.yaml"), "--no-render", "--frames", "5")
+    assert_one_line_error(proc, "body 'a' went non-finite at frame 1")
+    assert "Warning" not in proc.stderr

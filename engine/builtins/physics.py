@@ -87,6 +87,8 @@ class JointSpec:
     def __post_init__(self) -> None:
         if self.type == "hinge" and (np.linalg.norm(self.axis_a) < 1e-9 or np.linalg.norm(self.axis_b) < 1e-9):
             raise ValueError("a hinge axis of zero length")
+        if self.length is not None and not self.length >= 0:
+            raise ValueError(f"length must be 0 m or more (got {self.length})")
         if self.type == "spring" and not (self.stiffness > 0 and self.damping >= 0):
             raise ValueError(f"a spring needs stiffness > 0 and damping >= 0 "
                              f"(got {self.stiffness:g}, {self.damping:g})")
@@ -279,20 +281,21 @@ def fixed_update(app, dt):
 
         sleep.before_frame(ps.sleep, b, ps.colliders, dt)
     spring = _mouse_spring(app, ps)
-    for _ in range(ps.settings.substeps):
-        if spring is not None:
-            spring()
-        ps.integrator(b, ps.joints, ps.params, h)
-        if ps.colliders is not None:
-            from engine.physics.contacts import solve as contacts
+    with np.errstate(all="ignore"):  # a body gone non-finite is reported below, by name
+        for _ in range(ps.settings.substeps):
+            if spring is not None:
+                spring()
+            ps.integrator(b, ps.joints, ps.params, h)
+            if ps.colliders is not None:
+                from engine.physics.contacts import solve as contacts
 
-            touched, moved = contacts(ps.colliders, b, h, ps.limits)
-            if len(ps.joints.kind) and np.any(ps.jointed[touched]):
-                from engine.physics.integrators import project_positions, project_velocities
+                touched, moved = contacts(ps.colliders, b, h, ps.limits)
+                if len(ps.joints.kind) and np.any(ps.jointed[touched]):
+                    from engine.physics.integrators import project_positions, project_velocities
 
-                if np.any(ps.jointed[moved]):
-                    project_positions(b, ps.joints, ps.params)
-                project_velocities(b, ps.joints)
+                    if np.any(ps.jointed[moved]):
+                        project_positions(b, ps.joints, ps.params)
+                    project_velocities(b, ps.joints)
     ps.params.extra_force = ps.params.extra_torque = None
     if ps.sleep is not None:
         sleep.after_frame(ps.sleep, b)

@@ -174,7 +174,10 @@ def _direct(kmat: np.ndarray, rhs: np.ndarray, m: int, normal_only: bool = False
         if not len(rows):
             break
         sub = kmat[np.ix_(rows, rows)] + eps * np.eye(len(rows))
-        lam[rows] = np.linalg.solve(sub, rhs[rows])
+        try:
+            lam[rows] = np.linalg.solve(sub, rhs[rows])
+        except np.linalg.LinAlgError:  # exactly singular (or non-finite): the least-squares answer
+            lam[rows] = np.linalg.lstsq(sub, rhs[rows], rcond=None)[0]
         pulling = active & (lam[0::per] < 0.0)
         if not np.any(pulling):
             break
