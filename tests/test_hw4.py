@@ -264,12 +264,12 @@ def test_newtons_cradle_passes_the_hit_through(tmp_path):
 
 def test_hinge_limits_stop_the_swing(tmp_path):
     """A door on a world hinge with limits [-45, 10] degrees falls under gravity: it stops
-    at -45 (within 2 degrees on impact, half a degree at rest), and the hinge holds."""
+    at -45 (within half a degree on impact, 0.05 degrees at rest), and the hinge holds."""
     _door(tmp_path, ", limits: [-45, 10]", "")
     states = run(tmp_path, str(tmp_path / "s.yaml"), 3)
     q = np.array([s["entities"]["door"]["rotation"] for s in states])
     angle = np.degrees(2 * np.arctan2(q[:, 2], q[:, 3]))
-    assert angle.min() > -47.0 and abs(angle[-60:] + 45).max() < 0.5, (angle.min(), angle[-1])
+    assert angle.min() > -45.5 and abs(angle[-60:] + 45).max() < 0.05, (angle.min(), angle[-1])
     assert max(s["metrics"]["constraint_error"] for s in states) < 1e-9
     (tmp_path / "bad.yaml").write_text(
         "joints:\n  - {type: hinge, a: door, limits: [20, 40]}\nentities:\n  - name: door\n"
@@ -409,7 +409,8 @@ def test_a_box_gone_non_finite_among_contacts_stops_cleanly(tmp_path):
     """A box thrown at 1e200 m/s onto another: the run stops with the body and frame,
     no traceback, no numpy warnings."""
     (tmp_path / "s.yaml").write_text(
-        "entities:\n  - name: a\n    transform: {position: [0, 0.3, 0]}\n    shape: {kind: box, size: [0.4, 0.4, 0.4]}\n"
+        "entities:\n  - name: a\n    transform: {position: [0, 0.3, 0]}\n"
+        "    shape: {kind: box, size: [0.4, 0.4, 0.4]}\n"
         "    rigid_body: {mass: 1, linear_velocity: [0, -1.0e+200, 0], angular_velocity: [1.0e+200, 0, 0]}\n"
         "  - name: b\n    transform: {position: [0, 1.0, 0]}\n    shape: {kind: box, size: [0.4, 0.4, 0.4]}\n"
         "    rigid_body: {mass: 1}\n")

@@ -287,15 +287,7 @@ def fixed_update(app, dt):
                 spring()
             ps.integrator(b, ps.joints, ps.params, h)
             if ps.colliders is not None:
-                from engine.physics.contacts import solve as contacts
-
-                touched, moved = contacts(ps.colliders, b, h, ps.limits)
-                if len(ps.joints.kind) and np.any(ps.jointed[touched]):
-                    from engine.physics.integrators import project_positions, project_velocities
-
-                    if np.any(ps.jointed[moved]):
-                        project_positions(b, ps.joints, ps.params)
-                    project_velocities(b, ps.joints)
+                _contacts_and_joints(ps, b, h)
     ps.params.extra_force = ps.params.extra_torque = None
     if ps.sleep is not None:
         sleep.after_frame(ps.sleep, b)
@@ -310,6 +302,28 @@ def fixed_update(app, dt):
         tr = app.world.get(entity, Transform)
         tr.position = b.x[k].copy()
         tr.rotation = b.q[k].copy()
+
+
+LIMIT_PASSES = 4   # contact solves alternated with the joints' projections while a hinge limit acts
+
+
+def _contacts_and_joints(ps: PhysicsState, b: Bodies, h: float) -> None:
+    """Contacts and limits after the joints, then the joints again where the contacts
+    touched jointed bodies. A hinge limit's impulse is solved as if its body were free, so
+    while one acts the two alternate a few times: alternating projections in the mass
+    metric, converging on the impulse that both allow (the door stops at its limit)."""
+    from engine.physics.contacts import solve as contacts
+    from engine.physics.integrators import project_positions, project_velocities
+
+    for _ in range(LIMIT_PASSES):
+        touched, moved, limited = contacts(ps.colliders, b, h, ps.limits)
+        if not (len(ps.joints.kind) and np.any(ps.jointed[touched])):
+            return
+        if np.any(ps.jointed[moved]):
+            project_positions(b, ps.joints, ps.params)
+        project_velocities(b, ps.joints)
+        if not limited:
+            return
 
 
 SPRING_STIFFNESS = 60.0   # 1/s^2 per unit mass: the grabbed point follows the mouse in ~0.2 s

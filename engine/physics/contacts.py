@@ -40,17 +40,18 @@ def _basis(n: np.ndarray) -> np.ndarray:
     return np.stack([n, t1, cross(n, t1)], axis=1)
 
 
-def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, np.ndarray]:
+def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, np.ndarray, bool]:
     """Find this step's contacts (and the hinge limits that are near, see
     engine.physics.limits) and apply their impulses and position corrections; returns
-    the bodies whose velocities changed and those the position pass moved."""
+    the bodies whose velocities changed, those the position pass moved, and whether a
+    limit row was among them."""
     con = collide.find(c, b)
     la, lb, laxis, lgap = _limit_rows(limits, b)
     nc = len(con)
     m = nc + len(la)
     none = np.zeros(0, dtype=int)
     if not m:
-        return none, none
+        return none, none, False
     n_b = len(b)
     ia = np.concatenate([con.a, la])
     ib = np.where(np.concatenate([con.b, lb]) < 0, n_b, np.concatenate([con.b, lb]))
@@ -117,7 +118,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, n
     b.w[:] = u[:, 3:]
 
     touched = np.unique(np.concatenate([ia, ib]))
-    return touched[touched < n_b], _push_out(b, h, depth, kmat, wjt, m)
+    return touched[touched < n_b], _push_out(b, h, depth, kmat, wjt, m), len(la) > 0
 
 
 def _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b: int):
