@@ -417,3 +417,15 @@ def test_a_box_gone_non_finite_among_contacts_stops_cleanly(tmp_path):
     proc = engine("run", str(tmp_path / "s.yaml"), "--no-render", "--frames", "5")
     assert_one_line_error(proc, "body 'a' went non-finite at frame 1")
     assert "Warning" not in proc.stderr
+
+
+def test_rope_bridge_carries_its_crates(tmp_path):
+    """games/bridge.yaml: twelve planks on rope segments between two posts, two crates on
+    it: over 10 s the ropes hold, the crates stay on the bridge, and the energy does not
+    grow (contacts on jointed bodies alternate with the joints' projection)."""
+    states = run(tmp_path, "games/bridge.yaml", 10)
+    assert max(s["metrics"]["constraint_error"] for s in states) < 1e-6
+    for crate in ("crate_a", "crate_b"):
+        assert states[-1]["entities"][crate]["position"][1] > 0.8, crate  # still up on the planks
+    e = np.array([s["metrics"]["kinetic_energy"] + s["metrics"]["potential_energy"] for s in states])
+    assert e[120:].max() < e[120] + 0.05  # after the crates settle in: no energy from nowhere

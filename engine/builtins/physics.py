@@ -192,14 +192,21 @@ def scene_loaded(app):
         pa, _, pb, _ = cons.anchors(joints, bodies.x, bodies.q)
         rest = np.linalg.norm(pa - pb, axis=1)
         joints.length = np.where(np.isnan(joints.length), rest, joints.length)
-        off = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
-        if off > 1e-6:
-            from engine.system import log
-
-            log.warning("physics: the joints do not hold in the scene's start pose (off by %.3g); "
-                        "the first step pulls them together", off)
         if np.any(joints.length[joints.kind == cons.DISTANCE] <= 0):
             raise app.scene.lines.error(("joints",), "joints: a distance joint of zero length")
+        off = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
+        if off > 1e-6:  # start from the nearest pose where they hold (a step from here could explode)
+            from engine.physics.integrators import Params, project_positions
+            from engine.system import log
+
+            project_positions(bodies, joints, Params(np.zeros(3), max_iterations=100))
+            left = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
+            if not left < 1e-6:
+                raise EngineError(f"physics: the joints cannot all hold at once (off by {off:.3g} m in the start "
+                                  f"pose, {left:.3g} after projecting); check their anchors and lengths",
+                                  app.scene.path)
+            log.warning("physics: the joints did not hold in the scene's start pose (off by %.3g); the bodies "
+                        "start from the nearest pose where they do", off)
     from engine.physics.integrators import INTEGRATORS, Params  # scipy: only for physics scenes
 
     st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()
@@ -304,26 +311,15 @@ def fixed_update(app, dt):
         tr.rotation = b.q[k].copy()
 
 
-LIMIT_PASSES = 4   # contact solves alternated with the joints' projections while a hinge limit acts
-
-
 def _contacts_and_joints(ps: PhysicsState, b: Bodies, h: float) -> None:
-    """Contacts and limits after the joints, then the joints again where the contacts
-    touched jointed bodies. A hinge limit's impulse is solved as if its body were free, so
-    while one acts the two alternate a few times: alternating projections in the mass
-    metric, converging on the impulse that both allow (the door stops at its limit)."""
+    """Contacts and limits after the joints, alternating with the joints' velocity
+    projection where they touch jointed bodies (see engine.physics.contacts.solve)."""
     from engine.physics.contacts import solve as contacts
     from engine.physics.integrators import project_positions, project_velocities
 
-    for _ in range(LIMIT_PASSES):
-        touched, moved, limited = contacts(ps.colliders, b, h, ps.limits)
-        if not (len(ps.joints.kind) and np.any(ps.jointed[touched])):
-            return
-        if np.any(ps.jointed[moved]):
-            project_positions(b, ps.joints, ps.params)
-        project_velocities(b, ps.joints)
-        if not limited:
-            return
+    between = (lambda: project_velocities(b, ps.joints)) if len(ps.joints.kind) else None
+    contacts(ps.colliders, b, h, ps.limits, ps.jointed, between,
+             lambda: project_positions(b, ps.joints, ps.params))
 
 
 SPRING_STIFFNESS = 60.0   # 1/s^2 per unit mass: the grabbed point follows the mouse in ~0.2 s

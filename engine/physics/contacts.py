@@ -29,6 +29,7 @@ SLOP = 5e-5          # metres of penetration left alone (no jitter at rest)
 BETA = 0.8           # share of the remaining penetration removed per step
 BOUNCE_SPEED = 0.2   # m/s: slower approaches do not bounce (resting contacts stay resting)
 ITERATIONS = 30      # Gauss-Seidel passes at most, where the direct solve slides
+PASSES = 6           # contact solves alternated with the joints' velocity projection, at most
 REGULARISE = 1e-9    # of the mean diagonal: picks the least-norm share of redundant rows
 _X, _Y = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
 
@@ -40,18 +41,23 @@ def _basis(n: np.ndarray) -> np.ndarray:
     return np.stack([n, t1, cross(n, t1)], axis=1)
 
 
-def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, np.ndarray, bool]:
+def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=None,
+          project_positions=None) -> np.ndarray:
     """Find this step's contacts (and the hinge limits that are near, see
     engine.physics.limits) and apply their impulses and position corrections; returns
-    the bodies whose velocities changed, those the position pass moved, and whether a
-    limit row was among them."""
+    the bodies the contacts touched. `held` (N,) bool: bodies in joints. Where the
+    impulses change a jointed body's velocity, `between()` (the joints' velocity
+    projection) runs after them and the two alternate until the contacts hold too (at
+    most PASSES times): alternating projections in the mass metric, converging on
+    velocities both allow, so a crate on a rope bridge or a door on its limit comes to
+    rest instead of buzzing. Where the push-out moves a jointed body,
+    `project_positions()` puts the joints back."""
     con = collide.find(c, b)
     la, lb, laxis, lgap = _limit_rows(limits, b)
     nc = len(con)
     m = nc + len(la)
-    none = np.zeros(0, dtype=int)
     if not m:
-        return none, none, False
+        return np.zeros(0, dtype=int)
     n_b = len(b)
     ia = np.concatenate([con.a, la])
     ib = np.where(np.concatenate([con.b, lb]) < 0, n_b, np.concatenate([con.b, lb]))
@@ -101,24 +107,37 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None) -> tuple[np.ndarray, n
     # a contact (or limit) not yet touching may close its gap this step, not more
     target = np.zeros(3 * m)
     target[0::3] = np.where(depth < 0.0, depth / h, 0.0)
-    lam = _direct(kmat, target - jac @ u, m)
-    if not _in_cones(lam, c.friction):
-        rows = rows or python_rows()
-        acc = _clamp(lam, c.friction).tolist()
-        vel, omg = u.reshape(-1, 6)[:, :3].tolist(), u.reshape(-1, 6)[:, 3:].tolist()
-        for row in rows:
-            if acc[row[0]]:
-                _push(row, acc[row[0]], vel, omg)
-        _pgs(rows, acc, c.friction, vel, omg, target[0::3].tolist())
-        u = np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
-    else:
-        u = u + wjt @ lam
-    u = u.reshape(-1, 6)[:n_b]
-    b.v[:] = u[:, :3]
-    b.w[:] = u[:, 3:]
-
     touched = np.unique(np.concatenate([ia, ib]))
-    return touched[touched < n_b], _push_out(b, h, depth, kmat, wjt, m), len(la) > 0
+    touched = touched[touched < n_b]
+    alternate = between is not None and held is not None and bool(held[touched].any())
+    held6 = None if held is None else np.repeat(np.append(held, False), 6)
+    for _ in range(PASSES if alternate else 1):
+        before = u
+        lam = _direct(kmat, target - jac @ u, m)
+        if not _in_cones(lam, c.friction):
+            rows = rows or python_rows()
+            acc = _clamp(lam, c.friction).tolist()
+            vel, omg = u.reshape(-1, 6)[:, :3].tolist(), u.reshape(-1, 6)[:, 3:].tolist()
+            for row in rows:
+                if acc[row[0]]:
+                    _push(row, acc[row[0]], vel, omg)
+            _pgs(rows, acc, c.friction, vel, omg, target[0::3].tolist())
+            u = np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
+        else:
+            u = u + wjt @ lam
+        b.v[:] = u.reshape(-1, 6)[:n_b, :3]
+        b.w[:] = u.reshape(-1, 6)[:n_b, 3:]
+        if not alternate or np.abs(u - before)[held6].max() < 1e-12:
+            break  # no jointed body's velocity changed: the joints still hold
+        between()
+        u = np.concatenate([np.concatenate([b.v, b.w], axis=1), np.zeros((1, 6))]).reshape(-1)
+        if np.all((jac @ u)[0::3] >= target[0::3] - 1e-6):
+            break
+
+    moved = _push_out(b, h, depth, kmat, wjt, m)
+    if alternate and held[moved].any():
+        project_positions()
+    return touched
 
 
 def _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b: int):
