@@ -429,3 +429,28 @@ def test_rope_bridge_carries_its_crates(tmp_path):
         assert states[-1]["entities"][crate]["position"][1] > 0.8, crate  # still up on the planks
     e = np.array([s["metrics"]["kinetic_energy"] + s["metrics"]["potential_energy"] for s in states])
     assert e[120:].max() < e[120] + 0.05  # after the crates settle in: no energy from nowhere
+
+
+def test_joints_that_do_not_hold_at_load_are_projected_onto(tmp_path, caplog):
+    """A rod of 1 m whose bob starts 1.2 m from the pivot: one warning, the bob starts on
+    the rod (its transform too), and the run is finite; joints that cannot all hold at
+    once (two rods of different lengths to one point) are a one-line error."""
+    from engine.app import App
+    from engine.components import Transform
+
+    (tmp_path / "s.yaml").write_text(
+        "physics: {floor: false}\njoints:\n  - {type: distance, a: bob, b: world, anchor_b: [0, 2, 0], length: 1.0}\n"
+        "entities:\n  - name: bob\n    transform: {position: [1.2, 2.0, 0]}\n    rigid_body: {mass: 1.0}\n")
+    with caplog.at_level("WARNING"):
+        app = App.load(str(tmp_path / "s.yaml"))
+    assert "did not hold" in caplog.text
+    assert np.linalg.norm(app.world.get(app.world.by_name("bob"), Transform).position - [0, 2, 0]) == pytest.approx(1.0)
+    for _ in range(60):
+        app.step()
+    assert app.plugins.call("dump_metrics", app=app)[0]["constraint_error"] < 1e-9
+    (tmp_path / "bad.yaml").write_text(
+        "physics: {floor: false}\njoints:\n  - {type: distance, a: bob, b: world, anchor_b: [0, 2, 0], length: 1.0}\n"
+        "  - {type: distance, a: bob, b: world, anchor_b: [0, 2, 0], length: 0.5}\n"
+        "entities:\n  - name: bob\n    transform: {position: [1.0, 2.0, 0]}\n    rigid_body: {mass: 1.0}\n")
+    assert_one_line_error(engine("run", str(tmp_path / "bad.yaml"), "--no-render", "--frames", "2"),
+                          "joints cannot all hold")

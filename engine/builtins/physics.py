@@ -196,10 +196,12 @@ def scene_loaded(app):
             raise app.scene.lines.error(("joints",), "joints: a distance joint of zero length")
         off = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
         if off > 1e-6:  # start from the nearest pose where they hold (a step from here could explode)
+            from engine.physics.band_system import quiet
             from engine.physics.integrators import Params, project_positions
             from engine.system import log
 
-            project_positions(bodies, joints, Params(np.zeros(3), max_iterations=100))
+            with quiet():
+                project_positions(bodies, joints, Params(np.zeros(3), max_iterations=100))
             left = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
             if not left < 1e-6:
                 raise EngineError(f"physics: the joints cannot all hold at once (off by {off:.3g} m in the start "
@@ -207,6 +209,8 @@ def scene_loaded(app):
                                   app.scene.path)
             log.warning("physics: the joints did not hold in the scene's start pose (off by %.3g); the bodies "
                         "start from the nearest pose where they do", off)
+            for k, (_, tr, _) in enumerate(ents):
+                tr.position, tr.rotation = bodies.x[k].copy(), bodies.q[k].copy()
     from engine.physics.integrators import INTEGRATORS, Params  # scipy: only for physics scenes
 
     st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()

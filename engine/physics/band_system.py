@@ -13,6 +13,7 @@ a, 1: body b) over that body's generalised velocity [v, w]; `body[r, s]` names t
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -23,6 +24,17 @@ from engine.system import log
 
 _PBTRF, _PBTRS, _GBSV = lapack.dpbtrf, lapack.dpbtrs, lapack.dgbsv   # LAPACK itself: the wrappers cost more
 _warned = {"singular": False}
+
+
+@contextmanager
+def quiet():
+    """No singular-system warning inside (a caller that reports the outcome itself)."""
+    was = _warned["singular"]
+    _warned["singular"] = True
+    try:
+        yield
+    finally:
+        _warned["singular"] = was
 
 
 @dataclass
