@@ -8,7 +8,7 @@ plugins: [hw4]
 settings:
   title: "engine: hw4 - constrained dynamics"
 picking: {key: SPACE}
-physics: {integrator: rattle, substeps: 1, damping: 0.02, friction: 0.5}
+physics: {integrator: rattle, substeps: 1, damping: 0.02, friction: 0.5, tolerance: 1.0e-8}  # joints to 10 nm
 chain: {links: 10, link_length: 0.15, mass: 0.1, radius: 0.04, release_angle: 35.0, anchor: [0.3, 2.2, 0.0]}
 joints:
   - {type: distance, a: bob, b: world, anchor_b: [-1.2, 2.2, 0.0], length: 1.0}

@@ -454,3 +454,17 @@ def test_joints_that_do_not_hold_at_load_are_projected_onto(tmp_path, caplog):
         "entities:\n  - name: bob\n    transform: {position: [1.0, 2.0, 0]}\n    rigid_body: {mass: 1.0}\n")
     assert_one_line_error(engine("run", str(tmp_path / "bad.yaml"), "--no-render", "--frames", "2"),
                           "joints cannot all hold")
+
+
+def test_a_loose_tolerance_does_not_split_steps():
+    """physics.tolerance above the 1e-9 m acceptance line: SHAKE stops at the tolerance
+    and the step is not split (it once split every step, 25x slower)."""
+    from helpers import ROOT
+
+    from engine.app import App
+
+    app = App.load(str(ROOT / "games" / "chain.yaml"), ["physics.tolerance=1e-6"])
+    for _ in range(60):
+        app.step()
+    assert app.resources["physics"].joints.cache.get("level", 0) == 0
+    assert app.plugins.call("dump_metrics", app=app)[0]["constraint_error"] < 1e-6

@@ -125,7 +125,7 @@ def _apply(x, q, v, w, delta: np.ndarray, h: float):
     return x + delta[:, :3], rotate_by(q, delta[:, 3:]), v + delta[:, :3] / h, w + delta[:, 3:] / h
 
 
-ACCEPT = 1e-9   # metres: a SHAKE that ends above its tolerance but under this is accepted
+ACCEPT = 1e-9   # metres: a SHAKE that ends above its tolerance but under this (or the tolerance) is accepted
 MAX_SPLITS = 8  # a step whose SHAKE fails is redone as two half steps, at most this deep
 RETRY = 64      # steps between tries of a coarser split after one was needed
 
@@ -167,7 +167,7 @@ def _rattle(b: Bodies, j: Joints, p: Params, h: float, depth: int) -> tuple[int,
     iters = 0
     if len(j.kind):
         x, q, v, w, iters, worst = _shake(b, j, p, h, x, q, v, w)
-        if worst > ACCEPT and depth < MAX_SPLITS:
+        if worst > max(ACCEPT, p.tolerance) and depth < MAX_SPLITS:
             i1, d1 = _rattle(b, j, p, 0.5 * h, depth + 1)
             i2, d2 = _rattle(b, j, p, 0.5 * h, depth + 1)
             return iters + i1 + i2, max(d1, d2)
