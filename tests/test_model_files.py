@@ -244,13 +244,7 @@ def test_fuzzed_gltf_raises_only_engine_errors(tmp_path, edits):
         for p in path[:-1]:
             node = node[p]
         node[path[-1]] = value
-    p = write(tmp_path, "f.glb", make_glb(doc, blob))
-    try:
-        model = load_model(p)
-        if model.clips:
-            pose_report(model, "0", [0.3])
-    except EngineError:
-        pass
+    _load_and_pose(write(tmp_path, "f.glb", make_glb(doc, blob)), 0.3)
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -258,11 +252,16 @@ def test_fuzzed_gltf_raises_only_engine_errors(tmp_path, edits):
                                                                               "nan", '"', ",", "99"]))
 def test_fuzzed_x_raises_only_engine_errors(tmp_path, at, cut, insert):
     text = SMALL_X[:at] + insert + SMALL_X[at + cut:]
-    p = write(tmp_path, "f.x", text)
+    _load_and_pose(write(tmp_path, "f.x", text), 0.5)
+
+
+def _load_and_pose(path, t: float) -> None:
+    """Load a model and pose its first clip at t: an EngineError is the only allowed
+    failure (anything else fails the fuzzer)."""
     try:
-        model = load_model(p)
+        model = load_model(path)
         if model.clips:
-            pose_report(model, "0", [0.5])
+            pose_report(model, "0", [t])
     except EngineError:
         pass
 
