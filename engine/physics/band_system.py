@@ -20,6 +20,7 @@ from functools import cached_property
 import numpy as np
 from scipy.linalg import lapack
 
+from engine.physics.bodies import pad_zero
 from engine.system import log
 
 _PBTRF, _PBTRS, _GBSV = lapack.dpbtrf, lapack.dpbtrs, lapack.dgbsv   # LAPACK itself: the wrappers cost more
@@ -98,8 +99,8 @@ def pattern(body: np.ndarray, n_bodies: int) -> Pattern:
 def weighted(p: Pattern, jb: np.ndarray, inv_mass: np.ndarray, inv_inertia: np.ndarray) -> np.ndarray:
     """W J^T as blocks: each row side's 6-vector through its body's inverse mass and
     world-frame inverse inertia (zero on the world side)."""
-    im = np.append(inv_mass, 0.0)[p.body]                              # (R, 2)
-    ii = np.concatenate([inv_inertia, np.zeros((1, 3, 3))])[p.body]     # (R, 2, 3, 3)
+    im = pad_zero(inv_mass)[p.body]                                     # (R, 2)
+    ii = pad_zero(inv_inertia)[p.body]                                  # (R, 2, 3, 3)
     out = np.empty_like(jb)
     out[..., :3] = im[..., None] * jb[..., :3]
     out[..., 3:] = np.einsum("rsij,rsj->rsi", ii, jb[..., 3:])
@@ -108,8 +109,7 @@ def weighted(p: Pattern, jb: np.ndarray, inv_mass: np.ndarray, inv_inertia: np.n
 
 def times(p: Pattern, jb: np.ndarray, u: np.ndarray) -> np.ndarray:
     """J u for generalised velocities u (N, 6)."""
-    up = np.concatenate([u, np.zeros((1, 6))])
-    return np.einsum("rsk,rsk->r", jb, up[p.body])
+    return np.einsum("rsk,rsk->r", jb, pad_zero(u)[p.body])
 
 
 def spread(p: Pattern, blocks: np.ndarray, x: np.ndarray) -> np.ndarray:

@@ -42,6 +42,22 @@ class Bodies:
         return (r * self.inertia[:, None, :]) @ np.swapaxes(r, 1, 2)
 
 
+def pad_zero(a: np.ndarray) -> np.ndarray:
+    """a (N, k) with the world appended as row -1: zero (position, velocity, mass...)."""
+    return np.concatenate([a, np.zeros((1,) + a.shape[1:])])
+
+
+def pad_q(q: np.ndarray) -> np.ndarray:
+    """Orientations (N, 4) with the world appended as row -1: the identity."""
+    return np.concatenate([q, quat.IDENTITY[None]])
+
+
+def padded(x: np.ndarray, q: np.ndarray):
+    """Positions and orientations with the world appended as body -1 (origin, identity),
+    so a joint, spring or contact on the world needs no special case."""
+    return pad_zero(x), pad_q(q)
+
+
 def shape_inertia(kind: str, mass: float, size=None, radius: float = 0.5, height: float = 1.0) -> np.ndarray:
     """Principal moments of inertia of a solid box (full extents `size`), sphere, or
     capsule (cylinder of `height` with hemispherical caps, along +Y) of `mass`."""

@@ -19,6 +19,7 @@ import numpy as np
 
 from engine.math import quat
 from engine.math.vec import cross
+from engine.physics.bodies import pad_q, padded
 
 
 @dataclass
@@ -55,12 +56,6 @@ BALL, DISTANCE, ALIGN = 0, 1, 2
 _EYE = np.eye(3)
 
 
-def padded(x: np.ndarray, q: np.ndarray):
-    """Positions and orientations with the world appended as body -1 (origin, identity),
-    so a world side needs no special case: its anchor is its world point."""
-    return np.concatenate([x, np.zeros((1, 3))]), np.concatenate([q, quat.IDENTITY[None]])
-
-
 def _axes(j: Joints, rp: np.ndarray):
     """World axes of the align joints: a (on body a), p1 and p2 (on body b or the world),
     from the padded rotation matrices."""
@@ -94,7 +89,7 @@ def _directions(j: Joints, d: np.ndarray):
 
 def violation(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The stacked constraint values C (ball: 3 numbers, distance: 1, align: 2)."""
-    rp = quat.to_matrix(padded(x, q)[1])
+    rp = quat.to_matrix(pad_q(q))
     pa, _, pb, _ = anchors(j, x, q, rp)
     d = pa - pb
     if j.all_ball:
@@ -133,7 +128,7 @@ def blocks(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The Jacobian dC/d[v, w] at (x, q) as (R, 2, 6) blocks, one 6-vector per row side
     (see engine.physics.band_system): row e of a joint gives e . v + (lever x e) . w on
     side a, minus the same on side b; an align row is (w_a - w_b) . (a x p)."""
-    rp = quat.to_matrix(padded(x, q)[1])
+    rp = quat.to_matrix(pad_q(q))
     pa, la, pb, lb = anchors(j, x, q, rp)
     if j.all_ball:  # constant translation parts, skew-symmetric angular ones
         out = np.broadcast_to(_BALL_TEMPLATE, (len(j.kind), 3, 2, 6)).copy()

@@ -22,7 +22,7 @@ import numpy as np
 
 from engine.math.vec import cross
 from engine.physics import collide
-from engine.physics.bodies import Bodies
+from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders
 
 SLOP = 5e-5          # metres of penetration left alone (no jitter at rest)
@@ -42,7 +42,7 @@ def _basis(n: np.ndarray) -> np.ndarray:
 
 
 def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=None,
-          project_positions=None) -> np.ndarray:
+          reproject=None) -> np.ndarray:
     """Find this step's contacts (and the hinge limits that are near, see
     engine.physics.limits) and apply their impulses and position corrections; returns
     the bodies the contacts touched. `held` (N,) bool: bodies in joints. Where the
@@ -50,8 +50,8 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     projection) runs after them and the two alternate until the contacts hold too (at
     most PASSES times): alternating projections in the mass metric, converging on
     velocities both allow, so a crate on a rope bridge or a door on its limit comes to
-    rest instead of buzzing. Where the push-out moves a jointed body,
-    `project_positions()` puts the joints back."""
+    rest instead of buzzing. Where the push-out moves a jointed body, `reproject()`
+    puts the joints back."""
     con = collide.find(c, b)
     la, lb, laxis, lgap = _limit_rows(limits, b)
     nc = len(con)
@@ -61,9 +61,9 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     n_b = len(b)
     ia = np.concatenate([con.a, la])
     ib = np.where(np.concatenate([con.b, lb]) < 0, n_b, np.concatenate([con.b, lb]))
-    xp = np.concatenate([b.x, np.zeros((1, 3))])
-    inv_m = np.append(b.inv_mass, 0.0)
-    inv_i = np.concatenate([b.inv_inertia_world(), np.zeros((1, 3, 3))])
+    xp = pad_zero(b.x)
+    inv_m = pad_zero(b.inv_mass)
+    inv_i = pad_zero(b.inv_inertia_world())
     dirs = _basis(con.normal)                                          # (nc, 3, 3)
     ra, rb = con.point - xp[con.a], con.point - xp[ib[:nc]]
     lin = np.zeros((m, 3, 3))              # per row: the linear part, then the angular ones
@@ -90,20 +90,15 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
             np.repeat(inv_m[ib], 3)[:, None]], axis=1).tolist()
         return [(int(r[0]), int(r[1]), int(r[2]), int(r[3]), *r[4:]) for r in data]
 
-    u = np.concatenate([np.concatenate([b.v, np.zeros((1, 3))]), np.concatenate([b.w, np.zeros((1, 3))])], axis=1)
-    rows = None
-    # normal speeds now: v_a . n + w_a . (r_a x n) - v_b . n - w_b . (r_b x n)
-    vn = (np.einsum("mk,mk->m", u[ia, :3] - u[ib, :3], lin[:, 0]) + np.einsum("mk,mk->m", u[ia, 3:], ang_a[:, 0])
-          - np.einsum("mk,mk->m", u[ib, 3:], ang_b[:, 0]))
-    if np.any((e > 0.0) & (vn < -np.maximum(BOUNCE_SPEED, -depth / h))):
-        rows = python_rows()
-        vel, omg = u[:, :3].tolist(), u[:, 3:].tolist()
-        _collide(rows[0::3], e.tolist(), np.maximum(-depth, 0.0) / h, vel, omg)
-        u = np.concatenate([np.array(vel), np.array(omg)], axis=1)
-
     jac, wjt = _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b)
     kmat = jac @ wjt
-    u = u.reshape(-1)
+    u = pad_zero(np.concatenate([b.v, b.w], axis=1)).reshape(-1)
+    rows = None
+    if np.any((e > 0.0) & ((jac @ u)[0::3] < -np.maximum(BOUNCE_SPEED, -depth / h))):  # a bouncy hit
+        rows = python_rows()
+        vel, omg = _lists(u)
+        _collide(rows[0::3], e.tolist(), np.maximum(-depth, 0.0) / h, vel, omg)
+        u = _flat(vel, omg)
     # a contact (or limit) not yet touching may close its gap this step, not more
     target = np.zeros(3 * m)
     target[0::3] = np.where(depth < 0.0, depth / h, 0.0)
@@ -117,12 +112,12 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
         if not _in_cones(lam, c.friction):
             rows = rows or python_rows()
             acc = _clamp(lam, c.friction).tolist()
-            vel, omg = u.reshape(-1, 6)[:, :3].tolist(), u.reshape(-1, 6)[:, 3:].tolist()
+            vel, omg = _lists(u)
             for row in rows:
                 if acc[row[0]]:
                     _push(row, acc[row[0]], vel, omg)
             _pgs(rows, acc, c.friction, vel, omg, target[0::3].tolist())
-            u = np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
+            u = _flat(vel, omg)
         else:
             u = u + wjt @ lam
         b.v[:] = u.reshape(-1, 6)[:n_b, :3]
@@ -130,13 +125,13 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
         if not alternate or np.abs(u - before)[held6].max() < 1e-12:
             break  # no jointed body's velocity changed: the joints still hold
         between()
-        u = np.concatenate([np.concatenate([b.v, b.w], axis=1), np.zeros((1, 6))]).reshape(-1)
+        u = pad_zero(np.concatenate([b.v, b.w], axis=1)).reshape(-1)
         if np.all((jac @ u)[0::3] >= target[0::3] - 1e-6):
             break
 
     moved = _push_out(b, h, depth, kmat, wjt, m)
     if alternate and held[moved].any():
-        project_positions()
+        reproject()
     return touched
 
 
@@ -171,6 +166,16 @@ def _push_out(b: Bodies, h: float, depth: np.ndarray, kmat: np.ndarray, wjt: np.
     b.x = b.x + h * pu[:, :3] * moving
     b.q = rotate_by(b.q, h * pu[:, 3:] * moving)
     return np.flatnonzero(np.any(pu != 0.0, axis=1) & moving[:, 0])
+
+
+def _lists(u: np.ndarray):
+    """Stacked generalised velocities as per-body float lists (v, w), for the sequential passes."""
+    u6 = u.reshape(-1, 6)
+    return u6[:, :3].tolist(), u6[:, 3:].tolist()
+
+
+def _flat(vel, omg) -> np.ndarray:
+    return np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
 
 
 def _limit_rows(limits, b: Bodies):

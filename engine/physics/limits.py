@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.math import quat
+from engine.physics.bodies import pad_q
 
 MARGIN = 0.05   # radians: a limit this close gets its row (so a fast swing cannot jump it)
 
@@ -34,7 +35,7 @@ class HingeLimits:
 
 def relative(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
     """q_b* q_a for body pairs (-1: the world, which does not turn)."""
-    qp = np.concatenate([q, quat.IDENTITY[None]])
+    qp = pad_q(q)
     return quat.mul(quat.conj(qp[b]), qp[a])
 
 
@@ -51,7 +52,7 @@ def rows(lim: HingeLimits, q: np.ndarray):
     if not len(lim):
         return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
     theta = angles(lim, q)
-    axis = quat.rotate(np.concatenate([q, quat.IDENTITY[None]])[lim.b], lim.axis_b)
+    axis = quat.rotate(pad_q(q)[lim.b], lim.axis_b)
     gap_lo, gap_hi = theta - lim.lo, lim.hi - theta
     near_lo, near_hi = gap_lo < MARGIN, gap_hi < MARGIN
     a = np.concatenate([lim.a[near_lo], lim.a[near_hi]])

@@ -10,6 +10,7 @@ import numpy as np
 
 from engine.math import quat
 from engine.math.vec import cross
+from engine.physics.bodies import pad_zero, padded
 
 
 @dataclass
@@ -28,7 +29,7 @@ class Springs:
 
 def ends(s: Springs, x: np.ndarray, q: np.ndarray):
     """World anchor points and lever arms of both ends (a world end is its point)."""
-    xp, qp = np.concatenate([x, np.zeros((1, 3))]), np.concatenate([q, quat.IDENTITY[None]])
+    xp, qp = padded(x, q)
     la, lb = quat.rotate(qp[s.a], s.ra), quat.rotate(qp[s.b], s.rb)
     return xp[s.a] + la, la, xp[s.b] + lb, lb
 
@@ -44,7 +45,7 @@ def forces(s: Springs, x: np.ndarray, q: np.ndarray, v: np.ndarray, w: np.ndarra
     """Each body's spring force and torque, (N, 3) each."""
     n = len(x)
     pa, la, pb, lb = ends(s, x, q)
-    vp, wp = np.concatenate([v, np.zeros((1, 3))]), np.concatenate([w, np.zeros((1, 3))])
+    vp, wp = pad_zero(v), pad_zero(w)
     d = pa - pb
     length = np.sqrt(np.einsum("ij,ij->i", d, d))
     u = d / np.maximum(length, 1e-12)[:, None]
