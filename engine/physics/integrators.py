@@ -31,6 +31,7 @@ from engine.math.vec import cross
 from engine.physics import band_system as band
 from engine.physics.bodies import Bodies
 from engine.physics.constraints import Joints, blocks, row_bodies, violation
+from engine.physics.springs import forces as spring_forces
 
 
 @dataclass
@@ -67,8 +68,6 @@ def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = T
     lw = np.einsum("nij,nj->ni", iw, w)
     tau = -cross(w, lw) - c * lw
     if p.springs is not None and len(p.springs):
-        from engine.physics.springs import forces as spring_forces
-
         fs, ts = spring_forces(p.springs, b.x, b.q, v, w)
         f, tau = f + fs, tau + ts
     if p.extra_force is not None:
