@@ -1,13 +1,19 @@
-"""Cyclic coordinate descent exactly as the seed's AnimationManager::SolveIK describes it.
+"""Cyclic coordinate descent as the seed's AnimationManager::SolveIK describes it.
 
-For each joint in priority order, the target and the end effector are expressed in the
-joint's parent space; the joint turns about vcurr x vdest by `damping` times the angle
-between them (pre-multiplying its current rotation, i.e. a turn in the parent's frame);
-a result beyond the joint's limit is slerped back to the limit. Cases the seed's
-pseudo-code leaves open, and what happens:
+For each joint in priority order, the joint turns about vcurr x vdest (vcurr: joint to
+end effector, vdest: joint to target) by `damping` times the angle between them,
+pre-multiplying its current rotation, i.e. a turn in the parent's frame; a result beyond
+the joint's limit is slerped back to the limit (chain.py). The seed expresses both vectors
+in the joint's parent space; the angle between them and their cross product are the same
+in any frame, so they are measured in model space, where the effector and the target
+already are, and only the turn's axis is carried into the parent's space, where the turn
+is applied (tests/test_hw3.py checks the pass against the seed's pseudo-code written out
+in parent space with matrices). Cases the pseudo-code leaves open, and what happens:
 - effector (or target) on the joint itself (distance < eps): the pass stops, as the
   seed's "stop" says (the end effector, last in the list, always stops it);
-- vcurr . vdest outside [-1, 1] by rounding: clamped before acos;
+- acos of a dot product just outside [-1, 1] by rounding: the angle is taken as
+  atan2(|vcurr x vdest|, vcurr . vdest) instead, the same angle, always defined, and
+  accurate near 0 and pi where acos loses half its digits;
 - parallel vectors (|vcurr x vdest| ~ 0): nothing to turn, the joint is skipped;
   opposite vectors: the turn axis is any axis perpendicular to vcurr;
 - the axis is normalised before it builds the quaternion.
@@ -17,7 +23,7 @@ from __future__ import annotations
 
 import math
 
-from engine.animation.ik.chain import Chain, iterate
+from engine.animation.ik.chain import Chain, clamp_to_limit, iterate
 from engine.math import small as sm
 
 EPS = 1e-6
@@ -31,8 +37,10 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
     n = len(chain)
     ex, ey, ez = chain.positions[-1]
     tx, ty, tz = target
-    offsets, rotations, rest, limits = chain.offsets, chain.rotations, chain.rest, chain.max_angle
+    rotations, rest, cos_limit, sin_limit = chain.rotations, chain.rest, chain.cos_limit, chain.sin_limit
     positions, world_rot = chain.positions, chain.world_rot
+    atan2, sin, cos, sqrt = math.atan2, math.sin, math.cos, math.sqrt
+    half_damping = 0.5 * damping
     dirty = n  # joints from here on have stale world positions or rotations
     for i in chain.priority:
         if i == n - 1:
@@ -40,67 +48,65 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
         if dirty <= i:
             chain.forward(dirty, i + 1)
             dirty = i + 1
-        if i == 0:
-            (px, py, pz), (qx, qy, qz, qw) = chain.base_pos, chain.base_rot
-        else:
-            (px, py, pz), (qx, qy, qz, qw) = positions[i - 1], world_rot[i - 1]
-        # the parent's rotation matrix R; parent space = R^T (world - parent position)
-        xx, yy, zz, xy, xz, yz = qx * qx, qy * qy, qz * qz, qx * qy, qx * qz, qy * qz
-        wx, wy, wz = qw * qx, qw * qy, qw * qz
-        r00, r01, r02 = 1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)
-        r10, r11, r12 = 2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)
-        r20, r21, r22 = 2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)
-        ax_, ay_, az_ = tx - px, ty - py, tz - pz
-        bx_, by_, bz_ = ex - px, ey - py, ez - pz
-        jx, jy, jz = offsets[i]
-        # vdest = dest - joint, vcurr = end - joint, both in the parent's space
-        dx = r00 * ax_ + r10 * ay_ + r20 * az_ - jx
-        dy = r01 * ax_ + r11 * ay_ + r21 * az_ - jy
-        dz = r02 * ax_ + r12 * ay_ + r22 * az_ - jz
-        cx = r00 * bx_ + r10 * by_ + r20 * bz_ - jx
-        cy = r01 * bx_ + r11 * by_ + r21 * bz_ - jy
-        cz = r02 * bx_ + r12 * by_ + r22 * bz_ - jz
-        lc = math.sqrt(cx * cx + cy * cy + cz * cz)
-        ld = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if lc < EPS or ld < EPS:
+        px, py, pz = positions[i]
+        ax, ay, az = ex - px, ey - py, ez - pz   # vcurr (model space, not normalised)
+        bx, by, bz = tx - px, ty - py, tz - pz   # vdest
+        aa, bb = ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz
+        if aa < EPS * EPS or bb < EPS * EPS:
             break
-        cos = (cx * dx + cy * dy + cz * dz) / (lc * ld)
-        cos = -1.0 if cos < -1.0 else (1.0 if cos > 1.0 else cos)
-        kx, ky, kz = cy * dz - cz * dy, cz * dx - cx * dz, cx * dy - cy * dx
-        s = math.sqrt(kx * kx + ky * ky + kz * kz)
-        if s < 1e-12 * lc * ld:
-            if cos > 0:
+        ab = ax * bx + ay * by + az * bz
+        kx, ky, kz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+        kk = kx * kx + ky * ky + kz * kz
+        opposite = False
+        if kk <= 1e-24 * aa * bb:
+            if ab > 0:
                 continue
-            kx, ky, kz = sm.cross((cx, cy, cz), (1.0, 0.0, 0.0) if abs(cx) < 0.9 * lc else (0.0, 1.0, 0.0))
-            s = math.sqrt(kx * kx + ky * ky + kz * kz)
-        kx, ky, kz = kx / s, ky / s, kz / s
-        angle = damping * math.acos(cos)
-        sh, ch = math.sin(0.5 * angle), math.cos(0.5 * angle)
-        # new = turn * old, turn = (k sin(a/2), cos(a/2))
+            kx, ky, kz = sm.cross((ax, ay, az), (1.0, 0.0, 0.0) if ax * ax < 0.81 * aa else (0.0, 1.0, 0.0))
+            kk = kx * kx + ky * ky + kz * kz
+            opposite = True
+        s = sqrt(kk)
+        half = half_damping * atan2(s, ab)
+        sh, ch = sin(half), cos(half)
+        vx, vy, vz = kx * sh / s, ky * sh / s, kz * sh / s   # the turn's vector part, model space
+        # into the parent's space: rotate by the inverse of the parent's rotation (-q)
+        qx, qy, qz, qw = chain.base_rot if i == 0 else world_rot[i - 1]
+        sx, sy, sz = 2 * (qz * vy - qy * vz), 2 * (qx * vz - qz * vx), 2 * (qy * vx - qx * vy)
+        ux, uy, uz = vx + qw * sx - qy * sz + qz * sy, vy + qw * sy - qz * sx + qx * sz, vz + qw * sz - qx * sy + qy * sx
+        # tempRot = turn * currentRot
         ox, oy, oz, ow = rotations[i]
-        ax, ay, az = kx * sh, ky * sh, kz * sh
-        nx = ch * ox + ax * ow + ay * oz - az * oy
-        ny = ch * oy - ax * oz + ay * ow + az * ox
-        nz = ch * oz + ax * oy - ay * ox + az * ow
-        nw = ch * ow - ax * ox - ay * oy - az * oz
+        nx = ch * ox + ux * ow + uy * oz - uz * oy
+        ny = ch * oy - ux * oz + uy * ow + uz * ox
+        nz = ch * oz + ux * oy - uy * ox + uz * ow
+        nw = ch * ow - ux * ox - uy * oy - uz * oz
         rx, ry, rz, rw = rest[i]
-        d = nx * rx + ny * ry + nz * rz + nw * rw
-        if math.acos(min(1.0, abs(d))) > limits[i]:  # past the limit: slerp back onto it
-            new = chain.clamp(i, (nx, ny, nz, nw))
-            rotations[i] = new
-            # the effector turns about the joint by new * old^-1
-            mx, my, mz = sm.rotate(sm.qmul(new, (-ox, -oy, -oz, ow)), (cx, cy, cz))
+        cl = cos_limit[i]
+        if -cl < nx * rx + ny * ry + nz * rz + nw * rw < cl:
+            # past the limit: slerped back onto it; the effector turns by (P new) W^-1,
+            # W the joint's old world rotation
+            rotations[i] = nx, ny, nz, nw = clamp_to_limit((nx, ny, nz, nw), rest[i], cl, sin_limit[i])
+            wx = qw * nx + qx * nw + qy * nz - qz * ny
+            wy = qw * ny - qx * nz + qy * nw + qz * nx
+            wz = qw * nz + qx * ny - qy * nx + qz * nw
+            ww = qw * nw - qx * nx - qy * ny - qz * nz
+            ox, oy, oz, ow = world_rot[i]
+            dx = -ww * ox + wx * ow - wy * oz + wz * oy
+            dy = -ww * oy + wx * oz + wy * ow - wz * ox
+            dz = -ww * oz - wx * oy + wy * ox + wz * ow
+            dw = ww * ow + wx * ox + wy * oy + wz * oz
+            sx, sy, sz = 2 * (dy * az - dz * ay), 2 * (dz * ax - dx * az), 2 * (dx * ay - dy * ax)
+            ex, ey, ez = (px + ax + dw * sx + dy * sz - dz * sy, py + ay + dw * sy + dz * sx - dx * sz,
+                          pz + az + dw * sz + dx * sy - dy * sx)
         else:
             rotations[i] = (nx, ny, nz, nw)
-            # vcurr is perpendicular to the axis: Rodrigues' formula is two terms
-            sa, ca = 2.0 * sh * ch, ch * ch - sh * sh
-            mx = cx * ca + (ky * cz - kz * cy) * sa
-            my = cy * ca + (kz * cx - kx * cz) * sa
-            mz = cz * ca + (kx * cy - ky * cx) * sa
-        mx, my, mz = mx + jx, my + jy, mz + jz
-        ex = px + r00 * mx + r01 * my + r02 * mz
-        ey = py + r10 * mx + r11 * my + r12 * mz
-        ez = pz + r20 * mx + r21 * my + r22 * mz
+            if opposite:
+                mx, my, mz = sm.rotate((vx, vy, vz, ch), (ax, ay, az))
+            else:
+                # vcurr turned about k = vcurr x vdest (perpendicular to it) by 2 * half:
+                # cos(2 half) vcurr + sin(2 half) (k x vcurr) / |k|, and k x vcurr = vdest aa - vcurr ab
+                g = 2.0 * sh * ch / s
+                al, be = 1.0 - 2.0 * sh * sh - ab * g, aa * g
+                mx, my, mz = al * ax + be * bx, al * ay + be * by, al * az + be * bz
+            ex, ey, ez = px + mx, py + my, pz + mz
         if i < dirty:
             dirty = i  # its own world rotation changed, and all below it
     if dirty < n:

@@ -6,6 +6,8 @@ Joint limits (the seed's model): each joint's rotation may differ from its rest 
 by at most `max_angle`, measured as acos(|q . q_rest|), which is HALF the angle of the
 rotation between them (so 0.6 lets Bone08 bend 1.2 rad from its rest pose). A rotation
 beyond it is slerped back towards the rest rotation until it is exactly on the limit.
+The test and the slerp need no acos: q is past the limit when |q . q_rest| < cos(max_angle),
+and the slerp's weights follow from sin and cos of the limit (`clamp`).
 """
 
 from __future__ import annotations
@@ -31,6 +33,9 @@ class Chain:
     # world (model-space) positions and rotations of the joints, kept by forward()
     positions: list[sm.Vec] = field(default_factory=list)
     world_rot: list[sm.Quat] = field(default_factory=list)
+    # cos and sin of max_angle, for the acos-free limit test and slerp (clamp_to_limit)
+    cos_limit: list[float] = field(init=False, repr=False)
+    sin_limit: list[float] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         # plain Python floats: numpy scalars would make the per-joint arithmetic 10x slower
@@ -42,6 +47,8 @@ class Chain:
         self.rotations = [floats(q) for q in self.rotations]
         self.max_angle = [float(a) for a in self.max_angle]
         self.base_pos, self.base_rot = floats(self.base_pos), floats(self.base_rot)
+        self.cos_limit = [math.cos(a) for a in self.max_angle]
+        self.sin_limit = [math.sin(a) for a in self.max_angle]
 
     def __len__(self) -> int:
         return len(self.names)
@@ -83,15 +90,7 @@ class Chain:
 
     def clamp(self, i: int, q: sm.Quat) -> sm.Quat:
         """q, or the rotation on joint i's limit between its rest rotation and q."""
-        rest = self.rest[i]
-        d = sm.qdot(q, rest)
-        if d < 0:  # q and -q are one rotation: measure against the nearer
-            q, d = (-q[0], -q[1], -q[2], -q[3]), -d
-        c = math.acos(min(1.0, d))
-        limit = self.max_angle[i]
-        if c > limit:
-            return sm.qnormalize(sm.slerp(rest, q, limit / c))
-        return q
+        return clamp_to_limit(q, self.rest[i], self.cos_limit[i], self.sin_limit[i])
 
     def limit_error(self) -> float:
         """How far the worst joint is past its limit (radians of the measure; 0 if none)."""
@@ -100,6 +99,23 @@ class Chain:
             c = math.acos(min(1.0, abs(sm.qdot(q, rest))))
             worst = max(worst, c - limit)
         return worst
+
+
+def clamp_to_limit(q: sm.Quat, rest: sm.Quat, cos_limit: float, sin_limit: float) -> sm.Quat:
+    """slerp(rest, q, limit / c) where c = acos|q . rest| exceeds the limit, else q. With
+    d = |q . rest| the slerp's weights are sin(c - limit) / sin c = cos_limit - d sin_limit / s
+    and sin(limit) / s, s = sqrt(1 - d^2): no trigonometry per call (q's sign is taken
+    so that the short way round is used, as q and -q are one rotation)."""
+    d = q[0] * rest[0] + q[1] * rest[1] + q[2] * rest[2] + q[3] * rest[3]
+    if not -cos_limit < d < cos_limit:
+        return q
+    wb = sin_limit / math.sqrt(1.0 - d * d)
+    wa = cos_limit - abs(d) * wb
+    if d < 0:
+        wb = -wb
+    x, y, z, w = wa * rest[0] + wb * q[0], wa * rest[1] + wb * q[1], wa * rest[2] + wb * q[2], wa * rest[3] + wb * q[3]
+    m = 1.0 / math.sqrt(x * x + y * y + z * z + w * w)
+    return (x * m, y * m, z * m, w * m)
 
 
 def distance(a: sm.Vec, b: sm.Vec) -> float:
