@@ -71,7 +71,9 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
         # into the parent's space: rotate by the inverse of the parent's rotation (-q)
         qx, qy, qz, qw = chain.base_rot if i == 0 else world_rot[i - 1]
         sx, sy, sz = 2 * (qz * vy - qy * vz), 2 * (qx * vz - qz * vx), 2 * (qy * vx - qx * vy)
-        ux, uy, uz = vx + qw * sx - qy * sz + qz * sy, vy + qw * sy - qz * sx + qx * sz, vz + qw * sz - qx * sy + qy * sx
+        ux = vx + qw * sx - qy * sz + qz * sy
+        uy = vy + qw * sy - qz * sx + qx * sz
+        uz = vz + qw * sz - qx * sy + qy * sx
         # tempRot = turn * currentRot
         ox, oy, oz, ow = rotations[i]
         nx = ch * ox + ux * ow + uy * oz - uz * oy

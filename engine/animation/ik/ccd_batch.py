@@ -1,86 +1,124 @@
-"""CCD for many independent chains of one shape at once: the same steps as `ccd.py`
-(parent-space vectors, damped turn, slerp back to the limit), on stacked arrays with the
-chains along the last axis (vectors (3, B), quaternions (4, B), matrices (3, 3, B)), so
-each step is one numpy call over every chain and every component; the priority list is
-the only Python loop.
+"""CCD for many independent chains of one shape at once: the steps of `ccd.py` (angle in
+model space by atan2, the turn's axis carried into the parent's space, the acos-free limit
+test and closed-form slerp of chain.py) on stacked arrays with the chains along the last
+axis: vectors (3, B), quaternions (4, B), rotation matrices (3, 3, B). The priority list is
+the only Python loop; each step is one numpy call over every chain, and the rare cases (a
+joint past its limit, opposite vectors) cost work only on visits where some chain has them.
 
 Inputs: offsets (n, 3) and rest (n, 4) shared by all chains; rotations (B, n, 4), base
 positions (B, 3) and rotations (B, 4), targets (B, 3). A chain whose vectors degenerate
-(effector or target on the joint) turns by zero where the scalar version stops.
+(effector or target on the joint) turns by zero where the scalar version stops its pass.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from engine.math.quat import _L_IDX, _L_SIGN, _R_BASIS
+from engine.animation.ik.ccd import EPS
+from engine.math.quat import _R_BASIS
 
-EPS = 1e-6
-_SIGN = _L_SIGN[:, :, None]
-_BASIS_T = np.ascontiguousarray(_R_BASIS.T)      # (9, 16)
 _NEXT, _PREV = np.array([1, 2, 0]), np.array([2, 0, 1])
+_TINY = 1e-300
 
 
-def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton products a * b of (4, B) quaternions."""
-    return np.einsum("ijb,jb->ib", a[_L_IDX] * _SIGN, b)
+def _product_basis() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The 10 distinct products q_i q_j (i <= j) and the (9, 10) map from them to the
+    rotation matrix entries (engine.math.quat's basis with the symmetric pairs folded)."""
+    pairs = [(i, j) for i in range(4) for j in range(i, 4)]
+    full = _R_BASIS.reshape(4, 4, 9)
+    basis = np.array([full[i, j] + (full[j, i] if i != j else 0.0) for i, j in pairs]).T
+    return np.array([i for i, _ in pairs]), np.array([j for _, j in pairs]), np.ascontiguousarray(basis)
+
+
+_PI, _PJ, _BASIS = _product_basis()
 
 
 def _matrix(q: np.ndarray) -> np.ndarray:
     """(3, 3, B) rotation matrices of (4, B) unit quaternions."""
-    outer = (q[:, None, :] * q[None, :, :]).reshape(16, -1)
-    return (_BASIS_T @ outer).reshape(3, 3, -1)
+    products = q.take(_PI, 0)
+    products *= q.take(_PJ, 0)
+    return (_BASIS @ products).reshape(3, 3, -1)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[_NEXT] * b[_PREV] - a[_PREV] * b[_NEXT]
+    """a x b of (3, B) vectors (two gathers a side: fewer numpy calls than components)."""
+    return a.take(_NEXT, 0) * b.take(_PREV, 0) - a.take(_PREV, 0) * b.take(_NEXT, 0)
+
+
+def _right_table(conjugate: bool) -> np.ndarray:
+    """Rows into [b; -b] giving the matrix R with a * b = R a (a * conj(b) if `conjugate`)."""
+    idx = np.array([[3, 2, 1, 0], [2, 3, 0, 1], [1, 0, 3, 2], [0, 1, 2, 3]])
+    sign = np.array([[1, 1, -1, 1], [-1, 1, 1, 1], [1, -1, 1, 1], [-1, -1, -1, 1]])
+    if conjugate:
+        sign = np.where(idx < 3, -sign, sign)
+    return idx + np.where(sign < 0, 4, 0)
+
+
+_RIGHT, _RIGHT_CONJ = _right_table(False), _right_table(True)
+
+
+def _qmul(a: np.ndarray, b: np.ndarray, table: np.ndarray = _RIGHT) -> np.ndarray:
+    """a * b (or a * conj(b) with _RIGHT_CONJ) of (4, B) quaternions, as (R(b) a): one
+    gather of b's signed entries and one contraction."""
+    signed = np.empty((8,) + b.shape[1:])
+    signed[:4] = b
+    np.negative(b, out=signed[4:])
+    return np.einsum("ijb,jb->ib", signed.take(table, 0), a)
 
 
 class _Chains:
-    """B chains: local rotations, world positions, rotations and rotation matrices;
-    joints from `dirty` on have stale world values (re-posed when a visit needs them)."""
+    """B chains: local rotations, and world positions and rotation matrices kept lazily:
+    matrices of joints from `dirty` on, and positions after it, are stale until a visit
+    needs them (the effector's own matrix is never needed)."""
 
     def __init__(self, offsets, rotations, base_pos, base_rot):
         n = rotations.shape[1]
-        self.offsets = [np.asarray(o, dtype=float)[:, None] for o in offsets]     # (3, 1) each
+        self.offsets = [np.asarray(o, dtype=float) for o in offsets]
         self.rot = [np.ascontiguousarray(rotations[:, i].T) for i in range(n)]   # (4, B) each
-        base_rot = np.ascontiguousarray(base_rot.T)
-        self.base = (np.ascontiguousarray(base_pos.T), base_rot, _matrix(base_rot))
+        self.base_mat = _matrix(np.ascontiguousarray(base_rot.T))
         self.pos: list = [None] * n
-        self.wrot: list = [None] * n
-        self.mat: list = [None] * n
-        self.forward(0, n)
-        self.dirty = n
+        self.mat: list = [None] * (n - 1)
+        self.pos[0] = np.ascontiguousarray(base_pos.T) + np.einsum("ijb,j->ib", self.base_mat, self.offsets[0])
+        self.dirty = 0
+        self.repose(n - 1)
 
-    def parent(self, i):
-        """Position (3, B), rotation (4, B) and matrix (3, 3, B) of joint i's parent."""
-        return self.base if i == 0 else (self.pos[i - 1], self.wrot[i - 1], self.mat[i - 1])
+    def parent_mat(self, i: int) -> np.ndarray:
+        return self.base_mat if i == 0 else self.mat[i - 1]
 
-    def forward(self, start, stop):
-        for i in range(start, stop):
-            pp, pr, pm = self.parent(i)
-            self.pos[i] = pp + np.einsum("ijb,jb->ib", pm, np.broadcast_to(self.offsets[i], pp.shape))
-            self.wrot[i] = _qmul(pr, self.rot[i])
-            self.mat[i] = _matrix(self.wrot[i])
+    def repose(self, i: int) -> None:
+        """Make the matrices before joint i and the positions up to it current."""
+        mat, pos = self.mat, self.pos
+        for j in range(self.dirty, i):
+            mat[j] = np.einsum("ijb,jkb->ikb", mat[j - 1] if j else self.base_mat, _matrix(self.rot[j]))
+            pos[j + 1] = pos[j] + np.einsum("ijb,j->ib", mat[j], self.offsets[j + 1])
+        self.dirty = max(self.dirty, i)
 
 
-def _clamp(q: np.ndarray, rest: np.ndarray, limit: float):
-    """q (4, B), or where it is past the limit, slerped back onto it (no work where none
-    is); returns it and whether any chain was clamped."""
-    d = rest @ q
-    c = np.arccos(np.minimum(np.abs(d), 1.0))
-    past = c > limit
-    if not past.any():
-        return q, False
-    frac = np.where(past, limit / np.maximum(c, 1e-12), 1.0)
-    # slerp(rest, sign q, frac); frac = 1 leaves q as it is
-    s = np.sin(c)
-    small = s < 1e-9
-    inv = 1.0 / np.where(small, 1.0, s)
-    wa = np.where(small, 1.0 - frac, np.sin((1.0 - frac) * c) * inv)
-    wb = np.where(small, frac, np.sin(frac * c) * inv) * np.where(d < 0, -1.0, 1.0)
-    out = rest[:, None] * wa + q * wb
-    return out / np.sqrt(np.einsum("ib,ib->b", out, out)), True
+def _turned(m: np.ndarray, new: np.ndarray, old: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """a (model space) turned as joint rotation old -> new turns it: by new old^-1 in the
+    parent's space, whose rotation matrices are m (so by m (new old^-1) m^T in model space)."""
+    delta = _qmul(new, old, _RIGHT_CONJ)
+    world = np.empty_like(delta)
+    np.einsum("ijb,jb->ib", m, delta[:3], out=world[:3])
+    world[3] = delta[3]
+    return np.einsum("ijb,jb->ib", _matrix(world), a)
+
+
+def _slerp_back(new, old, d, past, rest, cos_limit, sin_limit, m, a, p, e) -> None:
+    """For the chains `past` their limit (|d| = |new . rest| < cos_limit): chain.clamp_to_limit
+    on their new rotations, and their effectors turned by what the joint really turns (both
+    in place, on the few chains concerned)."""
+    ds = d[past]
+    wb = sin_limit / np.sqrt(1.0 - ds * ds)
+    wa = cos_limit - np.abs(ds) * wb
+    q = new.take(past, 1)
+    q *= np.copysign(wb, ds)
+    q += rest[:, None] * wa
+    q /= np.sqrt(np.einsum("ib,ib->b", q, q))
+    new[:, past] = q
+    e[:, past] = p.take(past, 1) + _turned(m.take(past, 2), q, old.take(past, 1), a.take(past, 1))
 
 
 def ccd_pass(offsets, rest, limits, priority, rotations, base_pos, base_rot, targets, damping):
@@ -97,45 +135,91 @@ def solve(offsets, rest, limits, priority, rotations, base_pos, base_rot, target
     effector = ch.pos[-1]
     target = np.ascontiguousarray(np.asarray(targets, dtype=float).T)
     rest = np.asarray(rest, dtype=float)
-    limits = [float(v) for v in limits]
-    for _ in range(passes):
-        effector = _pass(ch, rest, limits, priority, effector, target, damping)
+    limits = [(math.cos(v), math.sin(v)) for v in limits]
+    with np.errstate(divide="ignore", invalid="ignore"):   # tan_half of opposite vectors
+        for _ in range(passes):
+            effector = _pass(ch, rest, limits, priority, effector, target, damping)
     for i in range(n):
         rotations[:, i] = ch.rot[i].T
     return effector.T.copy()
 
 
+def _irregular(a, aa, bb, abd, k, kk, lengths):
+    """The visit's axes k, their lengths s and half-angles for chains whose vectors
+    degenerate or are (anti)parallel, as the scalar pass treats them: no turn where a vector
+    vanishes or they are parallel, a half turn about an axis perpendicular to vcurr where
+    they are opposite. Also returns whether any chain is opposite."""
+    ok = np.minimum(aa, bb) >= EPS * EPS
+    turns = kk > 1e-24 * aa * bb
+    opposite = ok & ~turns & (abd <= 0)
+    any_opposite = bool(opposite.any())
+    if any_opposite:
+        other = np.where(a[0] * a[0] < 0.81 * aa, np.array([[1.0], [0.0], [0.0]]), np.array([[0.0], [1.0], [0.0]]))
+        k = np.where(opposite, _cross(a, other), k)
+        kk = np.einsum("ib,ib->b", k, k)
+    s = np.sqrt(kk)
+    half = np.where(turns & ok, np.arctan(s / np.where(turns, lengths + abd, 1.0)), 0.0)
+    half[opposite] = 0.5 * math.pi
+    return k, np.maximum(s, _TINY), half, any_opposite
+
+
 def _pass(ch: _Chains, rest, limits, priority, e, t, damping):
     n = len(ch.rot)
+    ab = np.empty((2,) + e.shape)
+    a, b = ab
     for i in priority:
         if i == n - 1:
             break  # the effector itself: nothing to turn (the scalar pass stops here too)
-        if ch.dirty <= i:
-            ch.forward(ch.dirty, i + 1)
-            ch.dirty = i + 1
-        p, _, m = ch.parent(i)
-        off = ch.offsets[i]
-        # vdest = dest - joint, vcurr = end - joint, both in the parent's space (R^T v)
-        d = np.einsum("jib,jb->ib", m, t - p) - off
-        c = np.einsum("jib,jb->ib", m, e - p) - off
-        lc2, ld2 = np.einsum("ib,ib->b", c, c), np.einsum("ib,ib->b", d, d)
-        ok = (lc2 > EPS * EPS) & (ld2 > EPS * EPS)
-        denom = np.sqrt(np.where(ok, lc2 * ld2, 1.0))
-        cos = np.clip(np.einsum("ib,ib->b", c, d) / denom, -1.0, 1.0)
-        k = _cross(c, d)
-        s = np.sqrt(np.einsum("ib,ib->b", k, k))
-        turnable = ok & (s > 1e-12 * denom)
-        half = np.where(turnable, (0.5 * damping) * np.arccos(cos), 0.0)
-        sh, chh = np.sin(half), np.cos(half)
-        k *= sh / np.where(turnable, s, 1.0)   # the turn's vector part: axis sin(a/2)
+        if ch.dirty < i:
+            ch.repose(i)
+        p, m = ch.pos[i], ch.parent_mat(i)
+        np.subtract(e, p, out=a)   # vcurr, model space
+        np.subtract(t, p, out=b)   # vdest
+        gram = np.einsum("xib,yib->xyb", ab, ab)
+        aa, abd, bb = gram[0, 0], gram[0, 1], gram[1, 1]
+        k = _cross(a, b)
+        kk = np.einsum("ib,ib->b", k, k)
+        lengths = np.sqrt(aa * bb)
+        s = np.sqrt(kk)
+        # half the angle: tan(theta / 2) = sin / (1 + cos) = |k| / (|vcurr| |vdest| + ab), as
+        # accurate as atan2(|k|, ab) and cheaper; huge (or inf, nan) only for opposite or
+        # vanishing vectors, which _irregular takes as the scalar pass does
+        tan_half = s / (lengths + abd)
+        if not tan_half.max() < 1e12 or min(aa.min(), bb.min()) < EPS * EPS:
+            k, s, half, any_opposite = _irregular(a, aa, bb, abd, k, kk, lengths)
+        else:
+            half = np.arctan(tan_half)
+            s = np.maximum(s, _TINY)   # exactly parallel: no turn (sh = 0)
+            any_opposite = False
+        half *= damping
+        sh = np.sin(half)
+        sh2 = sh * sh
+        chh = np.sqrt(1.0 - sh2) if damping <= 1.0 else np.cos(half)   # half <= pi / 2
+        f = sh / s
+        turn = np.empty_like(ch.rot[i])
+        np.einsum("jib,jb->ib", m, k * f, out=turn[:3])   # the turn's vector part, parent space
+        turn[3] = chh
         old = ch.rot[i]
-        new, clamped = _clamp(_qmul(np.concatenate([k, chh[None]]), old), rest[i], limits[i])
+        new = _qmul(turn, old)
+        cos_limit, sin_limit = limits[i]
+        d = rest[i] @ new
+        ad = np.abs(d)
+        past = np.flatnonzero(ad < cos_limit) if ad.min() < cos_limit else ()
+        if any_opposite:   # the general form for every chain (rare: opposite vectors)
+            e = p + _turned(m, new, old, a)
+        else:
+            # vcurr turned about k = vcurr x vdest by 2 half: cos vcurr + sin (k x vcurr) / |k|,
+            # k x vcurr = vdest aa - vcurr ab
+            g = f * chh          # sin(2 half) / (2 |k|)
+            al = abd * g
+            al += sh2
+            np.multiply(al, -2.0, out=al)
+            al += 1.0            # cos(2 half) - ab sin(2 half) / |k|
+            g *= 2.0 * aa
+            e = p + a * al
+            e += b * g
+        if len(past):   # slerped back onto the limit: these turn by less
+            _slerp_back(new, old, d, past, rest[i], cos_limit, sin_limit, m, a, p, e)
         ch.rot[i] = new
-        if clamped:   # the effector turns about the joint by new * old^-1
-            delta = _qmul(new, old * np.array([-1.0, -1.0, -1.0, 1.0])[:, None])
-            c = np.einsum("ijb,jb->ib", _matrix(delta), c)
-        else:         # vcurr is perpendicular to the axis: Rodrigues' formula is two terms
-            c = c * (chh * chh - sh * sh) + _cross(k, c) * (2.0 * chh)
-        e = p + np.einsum("ijb,jb->ib", m, c + off)
         ch.dirty = min(ch.dirty, i)
     return e
