@@ -23,10 +23,11 @@ from __future__ import annotations
 
 import math
 
-from engine.animation.ik.chain import Chain, clamp_to_limit, iterate
+from engine.animation.ik.chain import Chain, iterate
 from engine.math import small as sm
 
 EPS = 1e-6
+EPS2 = EPS * EPS
 
 
 def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
@@ -41,18 +42,18 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
     positions, world_rot = chain.positions, chain.world_rot
     atan2, sin, cos, sqrt = math.atan2, math.sin, math.cos, math.sqrt
     half_damping = 0.5 * damping
-    dirty = n  # joints from here on have stale world positions or rotations
+    dirty = n  # from this joint on, world rotations are stale, and positions after it
     for i in chain.priority:
         if i == n - 1:
             break  # the effector itself: vcurr is 0, the seed's stop (no need to re-pose for it)
         if dirty <= i:
-            chain.forward(dirty, i + 1)
+            chain.forward(dirty, i + 1, True)
             dirty = i + 1
         px, py, pz = positions[i]
         ax, ay, az = ex - px, ey - py, ez - pz   # vcurr (model space, not normalised)
         bx, by, bz = tx - px, ty - py, tz - pz   # vdest
         aa, bb = ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz
-        if aa < EPS * EPS or bb < EPS * EPS:
+        if aa < EPS2 or bb < EPS2:
             break
         ab = ax * bx + ay * by + az * bz
         kx, ky, kz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
@@ -67,7 +68,8 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
         s = sqrt(kk)
         half = half_damping * atan2(s, ab)
         sh, ch = sin(half), cos(half)
-        vx, vy, vz = kx * sh / s, ky * sh / s, kz * sh / s   # the turn's vector part, model space
+        f = sh / s
+        vx, vy, vz = kx * f, ky * f, kz * f   # the turn's vector part, model space
         # into the parent's space: rotate by the inverse of the parent's rotation (-q)
         qx, qy, qz, qw = chain.base_rot if i == 0 else world_rot[i - 1]
         sx, sy, sz = 2 * (qz * vy - qy * vz), 2 * (qx * vz - qz * vx), 2 * (qy * vx - qx * vy)
@@ -82,10 +84,17 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
         nw = ch * ow - ux * ox - uy * oy - uz * oz
         rx, ry, rz, rw = rest[i]
         cl = cos_limit[i]
-        if -cl < nx * rx + ny * ry + nz * rz + nw * rw < cl:
-            # past the limit: slerped back onto it; the effector turns by (P new) W^-1,
-            # W the joint's old world rotation
-            rotations[i] = nx, ny, nz, nw = clamp_to_limit((nx, ny, nz, nw), rest[i], cl, sin_limit[i])
+        d = nx * rx + ny * ry + nz * rz + nw * rw
+        if -cl < d < cl:
+            # past the limit: slerped back onto it (chain.clamp_to_limit, written out); the
+            # effector turns by (P new) W^-1, W the joint's old world rotation
+            wb = sin_limit[i] / sqrt(1.0 - d * d)
+            wa = cl - abs(d) * wb
+            if d < 0:
+                wb = -wb
+            # (unit by construction, as every turn * rotation is: no renormalising in the hot loop)
+            nx, ny, nz, nw = wa * rx + wb * nx, wa * ry + wb * ny, wa * rz + wb * nz, wa * rw + wb * nw
+            rotations[i] = (nx, ny, nz, nw)
             wx = qw * nx + qx * nw + qy * nz - qz * ny
             wy = qw * ny - qx * nz + qy * nw + qz * nx
             wz = qw * nz + qx * ny - qy * nx + qz * nw
@@ -105,14 +114,14 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
             else:
                 # vcurr turned about k = vcurr x vdest (perpendicular to it) by 2 * half:
                 # cos(2 half) vcurr + sin(2 half) (k x vcurr) / |k|, and k x vcurr = vdest aa - vcurr ab
-                g = 2.0 * sh * ch / s
+                g = 2.0 * ch * f
                 al, be = 1.0 - 2.0 * sh * sh - ab * g, aa * g
                 mx, my, mz = al * ax + be * bx, al * ay + be * by, al * az + be * bz
             ex, ey, ez = px + mx, py + my, pz + mz
         if i < dirty:
             dirty = i  # its own world rotation changed, and all below it
     if dirty < n:
-        chain.forward(dirty)
+        chain.forward(dirty, None, True)
 
 
 def solve(chain: Chain, target: sm.Vec, passes: int, damping: float = 0.5, tolerance: float = 1e-4) -> int:

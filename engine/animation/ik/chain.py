@@ -61,13 +61,17 @@ class Chain:
         """The longest distance from the first joint the effector can be (all straight)."""
         return sum(sm.norm(o) for o in self.offsets[1:])
 
-    def forward(self, start: int = 0, stop: int | None = None) -> None:
-        """Recompute model-space positions and rotations of joints start .. stop - 1."""
+    def forward(self, start: int = 0, stop: int | None = None, turned: bool = False) -> None:
+        """Recompute model-space positions and rotations of joints start .. stop - 1
+        (`turned`: joint `start` only turned, so its position is current already)."""
         if not self.positions:
             self.positions = [(0.0, 0.0, 0.0)] * len(self)
             self.world_rot = [sm.IDENTITY] * len(self)
-            start, stop = 0, None
+            start, stop, turned = 0, None, False
         positions, world_rot, offsets, rotations = self.positions, self.world_rot, self.offsets, self.rotations
+        if turned:
+            world_rot[start] = sm.qmul(self.base_rot if start == 0 else world_rot[start - 1], rotations[start])
+            start += 1
         for i in range(start, len(self) if stop is None else stop):
             if i == 0:
                 (x, y, z, w), (px, py, pz) = self.base_rot, self.base_pos
