@@ -248,10 +248,20 @@ def hw3_ik():
     model = load_model(ROOT / "assets/lowpoly_guy.glb")
     chain = guy_chain(model, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
     chain.forward()
-    far = (0.6, 1.3, 0.6)  # out of reach: every joint works on every pass
+    far = (0.6, 1.3, 0.6)  # out of reach: every joint works, and is slerped back, on every pass
     one = median_time(lambda: ccd_pass(chain, far, 0.5), repeat=7, number=300)
     rng = np.random.default_rng(1)
     targets = [random_reachable(chain, rng) for _ in range(1000)]
+    fresh = [guy_chain(model, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY) for _ in range(200)]
+
+    def reaching():   # the first 8 passes from the rest pose towards 200 reachable targets
+        for c, t in zip(fresh, targets, strict=False):
+            c.rotations = list(c.rest)
+            c.forward()
+            for _ in range(8):
+                ccd_pass(c, t, 0.5)
+
+    reach_one = median_time(reaching, repeat=5) / (8 * len(fresh))
     b = len(targets)
     offsets, rest, limits = np.array(chain.offsets), np.array(chain.rest), np.array(chain.max_angle)
     bp, br = np.tile(chain.base_pos, (b, 1)), np.tile(chain.base_rot, (b, 1))
@@ -261,7 +271,8 @@ def hw3_ik():
         rot = np.tile(rest, (b, 1, 1))
         ccd_batch.solve(offsets, rest, limits, chain.priority, rot, bp, br, tg, 0.5, 10)
 
-    rows = [("one CCD pass, 7 joints", one * 1e6, "us", "< 50 us"),
+    rows = [("one CCD pass, 7 joints, target out of reach", one * 1e6, "us", "< 50 us"),
+            ("one CCD pass, 7 joints, reachable targets", reach_one * 1e6, "us", "< 50 us"),
             ("1000 chains x 10 CCD passes, vectorised", median_time(batch, repeat=3) * 1e3, "ms", "< 20 ms")]
     damping = {"ccd": 0.5, "fabrik": 1.0, "dls": 0.05}
     for name, solve in SOLVERS.items():

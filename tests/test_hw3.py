@@ -61,9 +61,92 @@ def test_fabrik_mostly_reaches(guy):
     assert share >= 0.9
 
 
-def test_batched_ccd_matches_the_single_chain_pass(guy):
+def seed_pass(chain: Chain, target, damping: float) -> None:
+    """The seed's SolveIK pseudo-code, line by line, as an independent reference: destPos
+    and endEffector in the joint's parent space (4x4 matrices inverted), normalised vcurr
+    and vdest, acos of their dot, tempRot = [cos, sin axis] * currentRot, Slerp back from
+    the pose rotation by maxAngle / c (c measured on |q . q_pose|, chain.py's model)."""
+    from engine.math import quat
+
+    def local(i):
+        m = np.eye(4)
+        m[:3, :3] = quat.to_matrix(np.array(chain.rotations[i]))
+        m[:3, 3] = chain.offsets[i]
+        return m
+
+    base = np.eye(4)
+    base[:3, :3] = quat.to_matrix(np.array(chain.base_rot))
+    base[:3, 3] = chain.base_pos
+    for index in chain.priority:
+        parent = base.copy()
+        for j in range(index):
+            parent = parent @ local(j)
+        world_end = base.copy()
+        for j in range(len(chain)):
+            world_end = world_end @ local(j)
+        inv = np.linalg.inv(parent)
+        dest = (inv @ np.append(target, 1.0))[:3]
+        end = (inv @ world_end[:, 3])[:3]
+        joint = np.array(chain.offsets[index])
+        if np.linalg.norm(end - joint) < 1e-6:
+            break
+        vcurr = (end - joint) / np.linalg.norm(end - joint)
+        vdest = (dest - joint) / np.linalg.norm(dest - joint)
+        axis = np.cross(vcurr, vdest)
+        if np.linalg.norm(axis) < 1e-9:
+            continue
+        angle = damping * math.acos(min(1.0, max(-1.0, float(vcurr @ vdest))))
+        turn = np.append(math.sin(0.5 * angle) * axis / np.linalg.norm(axis), math.cos(0.5 * angle))
+        temp = quat.mul(turn, np.array(chain.rotations[index]))
+        pose = np.array(chain.rest[index])
+        c = math.acos(min(1.0, abs(float(temp @ pose))))
+        if c > chain.max_angle[index]:
+            temp = quat.slerp(pose, temp, chain.max_angle[index] / c)
+        chain.rotations[index] = tuple(temp.tolist())
+    chain.forward()
+
+
+def test_ccd_pass_is_the_seed_pseudo_code(guy):
+    """The fast pass (model-space angle by atan2, written-out slerp) turns every joint as
+    the seed's pseudo-code does, to 1e-9, over five passes at 30 targets in and out of reach."""
+    rng = np.random.default_rng(11)
+    probe = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
+    targets = [random_reachable(probe, rng) for _ in range(20)] + [tuple(rng.uniform(-1.5, 1.5, 3)) for _ in range(10)]
+    clamped = 0
+    for t in targets:
+        fast, seed = (guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY) for _ in range(2))
+        fast.forward()
+        seed.forward()
+        for _ in range(5):
+            ccd_pass(fast, t, 0.5)
+            seed_pass(seed, t, 0.5)
+            assert np.abs(np.array(fast.rotations) - np.array(seed.rotations)).max() < 1e-9
+            assert np.abs(np.array(fast.effector) - np.array(seed.effector)).max() < 1e-9
+            clamped += sum(c > m - 1e-12 for c, m in zip(
+                [math.acos(min(1.0, abs(sm.qdot(q, r)))) for q, r in zip(fast.rotations, fast.rest, strict=True)],
+                fast.max_angle, strict=True))
+    assert clamped > 50   # the slerp-back was exercised, not only free turns
+
+
+def test_rotations_stay_unit_over_many_passes(guy):
+    """The hot loop never renormalises (every turn * rotation and slerp-back is unit by
+    construction): 10,000 passes at targets that change every 50 keep |q| within 1e-12."""
+    rng = np.random.default_rng(5)
+    chain = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
+    chain.forward()
+    for k in range(10_000):
+        if k % 50 == 0:
+            target = tuple(rng.uniform(-1.2, 1.2, 3) + (0.0, 1.0, 0.0))
+        ccd_pass(chain, target, 0.5)
+    assert max(abs(math.sqrt(sm.qdot(q, q)) - 1.0) for q in chain.rotations) < 1e-12
+    assert chain.limit_error() < 1e-12
+
+
+@pytest.mark.parametrize("damping", [0.5, 0.3, 1.0])
+def test_batched_ccd_matches_the_single_chain_pass(guy, damping):
     """engine.animation.ik.ccd_batch over 50 chains at once gives, chain by chain, the
-    rotations and effector of the float CCD pass run on each (five passes)."""
+    rotations and effector of the float CCD pass run on each (five passes), both where the
+    damping halves the angle exactly (0.5, 1) and where it needs trigonometry (0.3)."""
     from engine.animation.ik import ccd_batch
 
     rng = np.random.default_rng(3)
@@ -74,12 +157,12 @@ def test_batched_ccd_matches_the_single_chain_pass(guy):
     rot = np.tile(np.array(chain.rest), (len(targets), 1, 1))
     eff = ccd_batch.solve(np.array(chain.offsets), np.array(chain.rest), np.array(chain.max_angle),
                           chain.priority, rot, np.tile(chain.base_pos, (len(targets), 1)),
-                          np.tile(chain.base_rot, (len(targets), 1)), targets, 0.5, 5)
+                          np.tile(chain.base_rot, (len(targets), 1)), targets, damping, 5)
     for k, t in enumerate(targets):
         one = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
         one.forward()
         for _ in range(5):
-            ccd_pass(one, tuple(t), 0.5)
+            ccd_pass(one, tuple(t), damping)
         assert np.abs(np.array(one.rotations) - rot[k]).max() < 1e-9
         assert np.abs(np.array(one.effector) - eff[k]).max() < 1e-9
 

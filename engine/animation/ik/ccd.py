@@ -39,15 +39,17 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
     ex, ey, ez = chain.positions[-1]
     tx, ty, tz = target
     rotations, rest, cos_limit, sin_limit = chain.rotations, chain.rest, chain.cos_limit, chain.sin_limit
-    positions, world_rot = chain.positions, chain.world_rot
+    positions, world_rot, base_rot, forward = chain.positions, chain.world_rot, chain.base_rot, chain.forward
     atan2, sin, cos, sqrt = math.atan2, math.sin, math.cos, math.sqrt
     half_damping = 0.5 * damping
-    dirty = n  # from this joint on, world rotations are stale, and positions after it
+    # from joint `dirty` on, world rotations are stale (its own current if not `turned`), and
+    # positions after it
+    dirty, turned = n, True
     for i in chain.priority:
         if i == n - 1:
             break  # the effector itself: vcurr is 0, the seed's stop (no need to re-pose for it)
         if dirty <= i:
-            chain.forward(dirty, i + 1, True)
+            forward(dirty if turned else dirty + 1, i + 1, turned)
             dirty = i + 1
         px, py, pz = positions[i]
         ax, ay, az = ex - px, ey - py, ez - pz   # vcurr (model space, not normalised)
@@ -71,7 +73,7 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
         f = sh / s
         vx, vy, vz = kx * f, ky * f, kz * f   # the turn's vector part, model space
         # into the parent's space: rotate by the inverse of the parent's rotation (-q)
-        qx, qy, qz, qw = chain.base_rot if i == 0 else world_rot[i - 1]
+        qx, qy, qz, qw = base_rot if i == 0 else world_rot[i - 1]
         sx, sy, sz = 2 * (qz * vy - qy * vz), 2 * (qx * vz - qz * vx), 2 * (qy * vx - qx * vy)
         ux = vx + qw * sx - qy * sz + qz * sy
         uy = vy + qw * sy - qz * sx + qx * sz
@@ -100,6 +102,8 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
             wz = qw * nz + qx * ny - qy * nx + qz * nw
             ww = qw * nw - qx * nx - qy * ny - qz * nz
             ox, oy, oz, ow = world_rot[i]
+            world_rot[i] = (wx, wy, wz, ww)   # so the re-pose need not recompute it
+            clamped = True
             dx = -ww * ox + wx * ow - wy * oz + wz * oy
             dy = -ww * oy + wx * oz + wy * ow - wz * ox
             dz = -ww * oz - wx * oy + wy * ox + wz * ow
@@ -109,6 +113,7 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
                           pz + az + dw * sz + dx * sy - dy * sx)
         else:
             rotations[i] = (nx, ny, nz, nw)
+            clamped = False
             if opposite:
                 mx, my, mz = sm.rotate((vx, vy, vz, ch), (ax, ay, az))
             else:
@@ -119,9 +124,9 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
                 mx, my, mz = al * ax + be * bx, al * ay + be * by, al * az + be * bz
             ex, ey, ez = px + mx, py + my, pz + mz
         if i < dirty:
-            dirty = i  # its own world rotation changed, and all below it
+            dirty, turned = i, not clamped
     if dirty < n:
-        chain.forward(dirty, None, True)
+        forward(dirty if turned else dirty + 1, None, turned)
 
 
 def solve(chain: Chain, target: sm.Vec, passes: int, damping: float = 0.5, tolerance: float = 1e-4) -> int:

@@ -136,9 +136,12 @@ def solve(offsets, rest, limits, priority, rotations, base_pos, base_rot, target
     target = np.ascontiguousarray(np.asarray(targets, dtype=float).T)
     rest = np.asarray(rest, dtype=float)
     limits = [(math.cos(v), math.sin(v)) for v in limits]
+    if not 0 < damping <= 1:
+        raise ValueError(f"damping must lie in (0, 1], got {damping}")
+    halvings = _halvings(damping)
     with np.errstate(divide="ignore", invalid="ignore"):   # tan_half of opposite vectors
         for _ in range(passes):
-            effector = _pass(ch, rest, limits, priority, effector, target, damping)
+            effector = _pass(ch, rest, limits, priority, effector, target, damping, halvings)
     for i in range(n):
         rotations[:, i] = ch.rot[i].T
     return effector.T.copy()
@@ -163,7 +166,19 @@ def _irregular(a, aa, bb, abd, k, kk, lengths):
     return k, np.maximum(s, _TINY), half, any_opposite
 
 
-def _pass(ch: _Chains, rest, limits, priority, e, t, damping):
+def _sin_cos(half: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """sin and cos of half-angles in [0, pi / 2]."""
+    sh = np.sin(half)
+    return sh, np.sqrt(1.0 - sh * sh)
+
+
+def _halvings(damping: float) -> int | None:
+    """m where damping = 2^-m (the tangent half-angle formula then damps exactly), else None."""
+    m = -math.log2(damping) if 0 < damping <= 1 else -1.0
+    return int(m) if m == int(m) and m <= 8 else None
+
+
+def _pass(ch: _Chains, rest, limits, priority, e, t, damping, halvings):
     n = len(ch.rot)
     ab = np.empty((2,) + e.shape)
     a, b = ab
@@ -187,14 +202,18 @@ def _pass(ch: _Chains, rest, limits, priority, e, t, damping):
         tan_half = s / (lengths + abd)
         if not tan_half.max() < 1e12 or min(aa.min(), bb.min()) < EPS * EPS:
             k, s, half, any_opposite = _irregular(a, aa, bb, abd, k, kk, lengths)
+            sh, chh = _sin_cos(half * damping)
         else:
-            half = np.arctan(tan_half)
             s = np.maximum(s, _TINY)   # exactly parallel: no turn (sh = 0)
             any_opposite = False
-        half *= damping
-        sh = np.sin(half)
+            if halvings is None:
+                sh, chh = _sin_cos(np.arctan(tan_half) * damping)
+            else:   # damping 2^-m: halve the angle m times on its tangent, no trigonometry
+                for _ in range(halvings):
+                    tan_half = tan_half / (1.0 + np.sqrt(1.0 + tan_half * tan_half))
+                chh = 1.0 / np.sqrt(1.0 + tan_half * tan_half)
+                sh = tan_half * chh
         sh2 = sh * sh
-        chh = np.sqrt(1.0 - sh2) if damping <= 1.0 else np.cos(half)   # half <= pi / 2
         f = sh / s
         turn = np.empty_like(ch.rot[i])
         np.einsum("jib,jb->ib", m, k * f, out=turn[:3])   # the turn's vector part, parent space
