@@ -1,9 +1,12 @@
-"""CCD for many independent chains of one shape at once: the steps of `ccd.py` (angle in
-model space by atan2, the turn's axis carried into the parent's space, the acos-free limit
-test and closed-form slerp of chain.py) on stacked arrays with the chains along the last
-axis: vectors (3, B), quaternions (4, B), rotation matrices (3, 3, B). The priority list is
-the only Python loop; each step is one numpy call over every chain, and the rare cases (a
-joint past its limit, opposite vectors) cost work only on visits where some chain has them.
+"""CCD for many independent chains of one shape at once: the steps of `ccd.py` (the angle
+measured in model space, the turn's axis carried into the parent's space, the acos-free
+limit test and closed-form slerp of chain.py) on stacked arrays with the chains along the
+last axis: vectors (3, B), quaternions (4, B), rotation matrices (3, 3, B). The priority
+list is the only Python loop; each step is one numpy call over every chain, and the rare
+cases (a joint past its limit, opposite vectors) cost work only on the chains that have
+them. The angle comes from tan(theta / 2) = |a x b| / (|a| |b| + a . b); with a damping of
+2^-m it is halved m times on its tangent (tan(x / 2) = tan x / (1 + sqrt(1 + tan^2 x))),
+so the seed's damping of 0.5 needs no trigonometry at all.
 
 Inputs: offsets (n, 3) and rest (n, 4) shared by all chains; rotations (B, n, 4), base
 positions (B, 3) and rotations (B, 4), targets (B, 3). A chain whose vectors degenerate
@@ -200,7 +203,7 @@ def _pass(ch: _Chains, rest, limits, priority, e, t, damping, halvings):
         # accurate as atan2(|k|, ab) and cheaper; huge (or inf, nan) only for opposite or
         # vanishing vectors, which _irregular takes as the scalar pass does
         tan_half = s / (lengths + abd)
-        if not tan_half.max() < 1e12 or min(aa.min(), bb.min()) < EPS * EPS:
+        if not tan_half.max() < 1e12 or gram.reshape(4, -1)[::3].min() < EPS * EPS:   # aa, bb
             k, s, half, any_opposite = _irregular(a, aa, bb, abd, k, kk, lengths)
             sh, chh = _sin_cos(half * damping)
         else:
