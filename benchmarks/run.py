@@ -273,7 +273,7 @@ def hw3_ik():
 
     rows = [("one CCD pass, 7 joints, target out of reach", one * 1e6, "us", "< 50 us"),
             ("one CCD pass, 7 joints, reachable targets", reach_one * 1e6, "us", "< 50 us"),
-            ("1000 chains x 10 CCD passes, vectorised", median_time(batch, repeat=3) * 1e3, "ms", "< 20 ms")]
+            ("1000 chains x 10 CCD passes, vectorised", median_time(batch, repeat=7) * 1e3, "ms", "< 20 ms")]
     damping = {"ccd": 0.5, "fabrik": 1.0, "dls": 0.05}
     for name, solve in SOLVERS.items():
         ok, used_all = 0, []
