@@ -4,10 +4,10 @@ For each joint in priority order, the joint turns about vcurr x vdest (vcurr: jo
 end effector, vdest: joint to target) by `damping` times the angle between them,
 pre-multiplying its current rotation, i.e. a turn in the parent's frame; a result beyond
 the joint's limit is slerped back to the limit (chain.py). The seed expresses both vectors
-in the joint's parent space; the angle between them and their cross product are the same
-in any frame, so they are measured in model space, where the effector and the target
-already are, and only the turn's axis is carried into the parent's space, where the turn
-is applied (tests/test_hw3.py checks the pass against the seed's pseudo-code written out
+in the joint's parent space; the angle between them is the same in any frame and their
+cross product turns with the frame, so both are measured in model space, where the
+effector and the target already are, and only the turn's axis is carried into the
+parent's space, where the turn is applied (tests/test_hw3.py checks the pass against the seed's pseudo-code written out
 in parent space with matrices). Cases the pseudo-code leaves open, and what happens:
 - effector (or target) on the joint itself (distance < eps): the pass stops, as the
   seed's "stop" says (the end effector, last in the list, always stops it);
