@@ -118,8 +118,7 @@ def _slerp_back(new, old, d, past, rest, cos_limit, sin_limit, m, a, p, e) -> No
     wa = cos_limit - np.abs(ds) * wb
     q = new.take(past, 1)
     q *= np.copysign(wb, ds)
-    q += rest[:, None] * wa
-    q /= np.sqrt(np.einsum("ib,ib->b", q, q))
+    q += rest[:, None] * wa     # unit by construction, as in the scalar pass: not renormalised
     new[:, past] = q
     e[:, past] = p.take(past, 1) + _turned(m.take(past, 2), q, old.take(past, 1), a.take(past, 1))
 
