@@ -232,9 +232,11 @@ def hw2_path():
 
 @bench
 def hw3_ik():
-    """hw3: one CCD pass over the 7-joint priority list; 1,000 chains solved together for
-    10 passes; the three solvers on the same 1,000 reachable targets (share within 1 mm
-    in 30 frames of 8 passes, median passes); and games/hw3.yaml's update."""
+    """hw3: one CCD pass over the 7-joint priority list, at a target out of reach (every
+    joint slerped back on every pass: the worst case) and averaged over the first 8 passes
+    towards 200 reachable targets; 1,000 chains solved together for 10 passes; the three
+    solvers on the same 1,000 reachable targets (share within 1 mm in 30 frames of 8
+    passes, median passes); and games/hw3.yaml's update."""
     import numpy as np
 
     from engine.animation.ik import ccd_batch
