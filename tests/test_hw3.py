@@ -130,7 +130,9 @@ def test_ccd_pass_is_the_seed_pseudo_code(guy):
 
 def test_rotations_stay_unit_over_many_passes(guy):
     """The hot loop never renormalises (every turn * rotation and slerp-back is unit by
-    construction): 10,000 passes at targets that change every 50 keep |q| within 1e-12."""
+    construction) nor re-poses the effector: 10,000 passes at targets that change every 50
+    keep |q| within 1e-12 of 1, and the carried effector within 1e-10 m of its pose (3.6e-12
+    seen; solve() re-poses every frame, so this drift never builds up in a scene)."""
     rng = np.random.default_rng(5)
     chain = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
     chain.forward()
@@ -140,6 +142,23 @@ def test_rotations_stay_unit_over_many_passes(guy):
         ccd_pass(chain, target, 0.5)
     assert max(abs(math.sqrt(sm.qdot(q, q)) - 1.0) for q in chain.rotations) < 1e-12
     assert chain.limit_error() < 1e-12
+    carried = chain.effector   # carried along by the passes, never re-posed: rounding only
+    chain.forward()
+    assert distance(carried, chain.effector) < 1e-10
+
+
+def test_solve_leaves_the_effector_where_its_pose_puts_it(guy):
+    """ccd.solve re-poses the chain at its start, so the effector it leaves (carried through
+    the passes) is its forward-kinematics position to 1e-13 m."""
+    from engine.animation.ik.ccd import solve
+
+    rng = np.random.default_rng(8)
+    chain = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
+    for _ in range(50):
+        solve(chain, tuple(rng.uniform(-1.2, 1.2, 3) + (0.0, 1.0, 0.0)), 8, 0.5, 0.0)
+        carried = chain.effector
+        chain.forward()
+        assert distance(carried, chain.effector) < 1e-13
 
 
 @pytest.mark.parametrize("damping", [0.5, 0.3, 1.0])

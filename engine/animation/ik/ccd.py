@@ -33,8 +33,10 @@ EPS2 = EPS * EPS
 def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
     """One pass over the priority list (chain.positions must be current on entry, and
     are current on return). A turn of joint i moves only its descendants: the effector
-    is carried along at once, the rest re-posed lazily when a later joint needs them.
-    The vector algebra is written out on floats: this is the per-frame hot loop."""
+    is carried along at once (and left where it was carried: its forward-kinematics
+    position to rounding, which solve() re-poses at its start), the rest re-posed lazily
+    when a later joint needs them. The vector algebra is written out on floats: this is
+    the per-frame hot loop."""
     n = len(chain)
     ex, ey, ez = chain.positions[-1]
     tx, ty, tz = target
@@ -125,8 +127,9 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
             ex, ey, ez = px + mx, py + my, pz + mz
         if i < dirty:
             dirty, turned = i, not clamped
-    if dirty < n:
-        forward(dirty if turned else dirty + 1, None, turned)
+    if dirty < n:   # the effector's own position: the one carried along
+        forward(dirty if turned else dirty + 1, n - 1, turned)
+        positions[-1] = (ex, ey, ez)
 
 
 def solve(chain: Chain, target: sm.Vec, passes: int, damping: float = 0.5, tolerance: float = 1e-4) -> int:

@@ -30,7 +30,8 @@ class Chain:
     base_pos: sm.Vec = (0.0, 0.0, 0.0)   # the first joint's parent, in model space
     base_rot: sm.Quat = sm.IDENTITY
     priority: list[int] = field(default_factory=list)   # CCD visiting order (chain indices)
-    # world (model-space) positions and rotations of the joints, kept by forward()
+    # world (model-space) positions and rotations of the joints, kept by forward(); not the
+    # end effector's rotation (world_rot[-1]), as no joint of the chain hangs from it
     positions: list[sm.Vec] = field(default_factory=list)
     world_rot: list[sm.Quat] = field(default_factory=list)
     # cos and sin of max_angle, for the acos-free limit test and slerp (clamp_to_limit)
@@ -72,6 +73,7 @@ class Chain:
         if turned:
             world_rot[start] = sm.qmul(self.base_rot if start == 0 else world_rot[start - 1], rotations[start])
             start += 1
+        last = len(self) - 1
         for i in range(start, len(self) if stop is None else stop):
             if i == 0:
                 (x, y, z, w), (px, py, pz) = self.base_rot, self.base_pos
@@ -82,6 +84,8 @@ class Chain:
             tx, ty, tz = 2 * (y * vz - z * vy), 2 * (z * vx - x * vz), 2 * (x * vy - y * vx)
             positions[i] = (px + vx + w * tx + y * tz - z * ty, py + vy + w * ty + z * tx - x * tz,
                             pz + vz + w * tz + x * ty - y * tx)
+            if i == last:
+                break   # the end effector's own rotation moves nothing in the chain: not kept
             bx, by, bz, bw = rotations[i]
             world_rot[i] = (w * bx + x * bw + y * bz - z * by, w * by - x * bz + y * bw + z * bx,
                             w * bz + x * by - y * bx + z * bw, w * bw - x * bx - y * by - z * bz)
