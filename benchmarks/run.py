@@ -251,7 +251,7 @@ def hw3_ik():
     chain = guy_chain(model, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
     chain.forward()
     far = (0.6, 1.3, 0.6)  # out of reach: every joint works, and is slerped back, on every pass
-    one = median_time(lambda: ccd_pass(chain, far, 0.5), repeat=7, number=300)
+    one = median_time(lambda: ccd_pass(chain, far, 0.5), repeat=15, number=200)
     rng = np.random.default_rng(1)
     targets = [random_reachable(chain, rng) for _ in range(1000)]
     fresh = [guy_chain(model, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY) for _ in range(200)]
@@ -269,13 +269,14 @@ def hw3_ik():
     bp, br = np.tile(chain.base_pos, (b, 1)), np.tile(chain.base_rot, (b, 1))
     tg = np.array(targets)
 
-    def batch():
+    def batch(dtype=np.float64):
         rot = np.tile(rest, (b, 1, 1))
-        ccd_batch.solve(offsets, rest, limits, chain.priority, rot, bp, br, tg, 0.5, 10)
+        ccd_batch.solve(offsets, rest, limits, chain.priority, rot, bp, br, tg, 0.5, 10, dtype)
 
     rows = [("one CCD pass, 7 joints, target out of reach", one * 1e6, "us", "< 50 us"),
             ("one CCD pass, 7 joints, reachable targets", reach_one * 1e6, "us", "< 50 us"),
-            ("1000 chains x 10 CCD passes, vectorised", median_time(batch, repeat=7) * 1e3, "ms", "< 20 ms")]
+            ("1000 chains x 10 CCD passes, vectorised", median_time(batch, repeat=7) * 1e3, "ms", "< 20 ms"),
+            ("  the same in float32", median_time(lambda: batch(np.float32), repeat=7) * 1e3, "ms", "")]
     damping = {"ccd": 0.5, "fabrik": 1.0, "dls": 0.05}
     for name, solve in SOLVERS.items():
         ok, used_all = 0, []

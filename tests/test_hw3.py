@@ -161,11 +161,13 @@ def test_solve_leaves_the_effector_where_its_pose_puts_it(guy):
         assert distance(carried, chain.effector) < 1e-13
 
 
-@pytest.mark.parametrize("damping", [0.5, 0.3, 1.0])
-def test_batched_ccd_matches_the_single_chain_pass(guy, damping):
+@pytest.mark.parametrize(("damping", "dtype", "tol"), [(0.5, np.float64, 1e-9), (0.3, np.float64, 1e-9),
+                                                      (1.0, np.float64, 1e-9), (0.5, np.float32, 2e-5)])
+def test_batched_ccd_matches_the_single_chain_pass(guy, damping, dtype, tol):
     """engine.animation.ik.ccd_batch over 50 chains at once gives, chain by chain, the
     rotations and effector of the float CCD pass run on each (five passes), both where the
-    damping halves the angle exactly (0.5, 1) and where it needs trigonometry (0.3)."""
+    damping halves the angle exactly (0.5, 1) and where it needs trigonometry (0.3); in
+    float32 to its precision."""
     from engine.animation.ik import ccd_batch
 
     rng = np.random.default_rng(3)
@@ -176,14 +178,27 @@ def test_batched_ccd_matches_the_single_chain_pass(guy, damping):
     rot = np.tile(np.array(chain.rest), (len(targets), 1, 1))
     eff = ccd_batch.solve(np.array(chain.offsets), np.array(chain.rest), np.array(chain.max_angle),
                           chain.priority, rot, np.tile(chain.base_pos, (len(targets), 1)),
-                          np.tile(chain.base_rot, (len(targets), 1)), targets, damping, 5)
+                          np.tile(chain.base_rot, (len(targets), 1)), targets, damping, 5, dtype)
+    assert eff.dtype == dtype
     for k, t in enumerate(targets):
         one = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
         one.forward()
         for _ in range(5):
             ccd_pass(one, tuple(t), damping)
-        assert np.abs(np.array(one.rotations) - rot[k]).max() < 1e-9
-        assert np.abs(np.array(one.effector) - eff[k]).max() < 1e-9
+        assert np.abs(np.array(one.rotations) - rot[k]).max() < tol
+        assert np.abs(np.array(one.effector) - eff[k]).max() < tol
+
+
+def test_batched_ccd_refuses_bad_damping_and_dtype(guy):
+    from engine.animation.ik import ccd_batch
+
+    chain = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
+    args = (np.array(chain.offsets), np.array(chain.rest), np.array(chain.max_angle), chain.priority,
+            np.array([chain.rest]), np.array([chain.base_pos]), np.array([chain.base_rot]), np.zeros((1, 3)))
+    with pytest.raises(ValueError, match="damping"):
+        ccd_batch.solve(*args, 1.5, 1)
+    with pytest.raises(ValueError, match="dtype"):
+        ccd_batch.solve(*args, 0.5, 1, np.int32)
 
 
 def test_limit_measure_is_the_seed_half_angle():
