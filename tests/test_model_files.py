@@ -79,6 +79,39 @@ def test_small_x_converts_handedness(tmp_path):
     assert not np.allclose(top1[4] - top0[4], [2, 0, -3])
 
 
+def textured_x(texture_name: str) -> str:
+    """SMALL_X with texture coordinates and a texture on its material."""
+    uvs = "MeshTextureCoords { 6; 0;1;, 1;1;, 0;0.5;, 1;0.5;, 0;0;, 1;0;; }"
+    material_end = "0.0;0.0;0.0;; 0.0;0.0;0.0;; }"
+    texture = f'0.0;0.0;0.0;; 0.0;0.0;0.0;; TextureFilename {{ "{texture_name}"; }} }}'
+    return SMALL_X.replace(material_end, texture).replace("  MeshMaterialList", f"  {uvs}\n  MeshMaterialList")
+
+
+def test_x_texture_is_read_beside_the_model(tmp_path):
+    """TextureFilename, written as an absolute Windows path (as exporters do), is found by its
+    last component beside the .x file; the image reaches the primitive top row first."""
+    from PIL import Image
+
+    img = Image.new("RGBA", (2, 2), (0, 0, 255, 255))
+    img.putpixel((0, 0), (255, 0, 0, 255))
+    img.save(tmp_path / "skin.png")
+    prim = load_model(write(tmp_path, "t.x", textured_x("C:\\\\art\\\\skin.png"))).primitives[0]
+    assert prim.color == (1.0, 0.0, 0.0, 1.0)
+    assert prim.uvs is not None and prim.texture is not None and prim.texture.shape == (2, 2, 4)
+    assert tuple(prim.texture[0, 0]) == (255, 0, 0, 255) and tuple(prim.texture[1, 1]) == (0, 0, 255, 255)
+
+
+def test_x_missing_texture_is_a_warning_and_draws_untextured(tmp_path, caplog):
+    (tmp_path / "broken.png").write_bytes(b"not an image")
+    with caplog.at_level("WARNING"):
+        missing = load_model(write(tmp_path, "m.x", textured_x("nowhere.tga"))).primitives[0]
+        broken = load_model(write(tmp_path, "b.x", textured_x("broken.png"))).primitives[0]
+    assert missing.texture is None and broken.texture is None and missing.color == (1.0, 0.0, 0.0, 1.0)
+    text = caplog.text
+    assert "'nowhere.tga' not found beside the model; drawn untextured" in text
+    assert "'broken.png'" in text and "cannot decode image" in text
+
+
 def test_x_rotation_key_matches_matrix_key(tmp_path):
     """A rotation key and the matrix key of the same rotation give the same pose."""
     rot = SMALL_X.replace("AnimationKey { 0; 2; 0;4;1.0,0.0,0.0,0.0;;, 10;4;0.7071068,0.7071068,0.0,0.0;;; }",

@@ -11,7 +11,9 @@ column vectors, the usual matrix of (x, y, z, w), so mirrored they become (-x, -
 Time is in ticks of `AnimTicksPerSecond` (4800 when absent, the DirectX default).
 Vertices with more than 4 influences keep their 4 largest; vertices a skinned mesh leaves
 unweighted, and weights naming a frame that does not exist, follow the mesh's own frame
-(with a warning).
+(with a warning). A Material's TextureFilename is looked for beside the .x file, first as
+written, then by its last path component (exporters often write absolute Windows paths);
+one that cannot be found or decoded is a warning, and the material is drawn untextured.
 """
 
 from __future__ import annotations
@@ -197,6 +199,7 @@ class _Builder:
         self.local: list[np.ndarray] = []
         self.meshes: list[tuple[XObject, int]] = []
         self.ticks = DEFAULT_TICKS
+        self.textures: dict[str, np.ndarray | None] = {}
         for obj in objects:
             if obj.kind == "AnimTicksPerSecond":
                 self.ticks = float(_Data(obj, file).floats(1)[0])
@@ -272,6 +275,7 @@ class _Builder:
             uvs = dt.floats(nt * 2).reshape(nt, 2)
         face_mat = np.zeros(len(faces), dtype=np.int64)
         colors = [(0.8, 0.8, 0.8, 1.0)]
+        textures: list[np.ndarray | None] = []
         for ml in mesh.find("MeshMaterialList"):
             dm = _Data(ml, self.file)
             nmat = dm.count()
@@ -286,13 +290,9 @@ class _Builder:
                 raise EngineError(f"MeshMaterialList has {nfi} face indices for {len(faces)} faces",
                                   self.file, ml.line)
             face_mat = idx
-            mats = [c for c in ml.children if c.kind in ("Material", "ref")]
-            colors = []
-            for m in mats:
-                if m.kind == "Material" and len(m.data) >= 4:
-                    colors.append(tuple(float(x) for x in m.data[:4]))
-                else:
-                    colors.append(self._material_by_name(m.name))
+            materials = [self._material(c) for c in ml.children if c.kind in ("Material", "ref")]
+            colors = [c for c, _ in materials]
+            textures = [t for _, t in materials]
             while len(colors) < max(nmat, 1):
                 colors.append((0.8, 0.8, 0.8, 1.0))
         joints, weights, skin_index = self._skin(mesh, node, nv, world, skins)
@@ -327,7 +327,8 @@ class _Builder:
                 uvs=None if uvs is None else uvs[uniq[:, 0]],
                 joints=None if joints is None else joints[uniq[:, 0]],
                 weights=None if weights is None else weights[uniq[:, 0]],
-                skin=skin_index, color=colors[mi] if mi < len(colors) else colors[-1]))
+                skin=skin_index, color=colors[mi] if mi < len(colors) else colors[-1],
+                texture=textures[mi] if mi < len(textures) else None))
         return prims
 
     def _faces(self, d: _Data, nv: int, obj: XObject) -> list[list[int]]:
@@ -343,11 +344,35 @@ class _Builder:
             faces.append(idx)
         return faces
 
-    def _material_by_name(self, name: str) -> tuple:
-        for o in self.objects:
-            if o.kind == "Material" and o.name == name and len(o.data) >= 4:
-                return tuple(float(x) for x in o.data[:4])
-        return (0.8, 0.8, 0.8, 1.0)
+    def _material(self, m: XObject) -> tuple[tuple, np.ndarray | None]:
+        """A material's face colour and texture; a reference { Name } finds the named one."""
+        if m.kind != "Material":
+            m = next((o for o in self.objects if o.kind == "Material" and o.name == m.name), None)
+            if m is None:
+                return (0.8, 0.8, 0.8, 1.0), None
+        color = tuple(float(x) for x in m.data[:4]) if len(m.data) >= 4 else (0.8, 0.8, 0.8, 1.0)
+        names = [_Data(t, self.file).string() for t in m.find("TextureFilename")]
+        return color, self._texture(names[0], m.line) if names else None
+
+    def _texture(self, name: str, line: int) -> np.ndarray | None:
+        """The image a TextureFilename names (once per file), or None with a warning."""
+        from engine.assets.image import decode_image
+
+        if name in self.textures:
+            return self.textures[name]
+        here = Path(self.file).parent
+        image = None
+        for candidate in (here / name, here / name.replace("\\", "/").split("/")[-1]):
+            if candidate.is_file():
+                try:
+                    image = decode_image(candidate.read_bytes(), str(candidate))
+                except EngineError as exc:
+                    log.warning("%s:%d: texture %r: %s; drawn untextured", self.file, line, name, exc.message)
+                break
+        else:
+            log.warning("%s:%d: texture %r not found beside the model; drawn untextured", self.file, line, name)
+        self.textures[name] = image
+        return image
 
     def _skin(self, mesh: XObject, node: int, nv: int, world: list, skins: list):
         sw = mesh.find("SkinWeights")
