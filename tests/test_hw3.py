@@ -189,6 +189,27 @@ def test_batched_ccd_matches_the_single_chain_pass(guy, damping, dtype, tol):
         assert np.abs(np.array(one.effector) - eff[k]).max() < tol
 
 
+@pytest.mark.parametrize("damping", [0.5, 1.0])
+def test_batched_ccd_matches_the_single_chain_pass_at_edge_cases(damping):
+    """Opposite, parallel and already-reached targets on a two-link chain: the batch turns
+    as the float pass does (a damped half turn about a perpendicular where opposite)."""
+    from engine.animation.ik import ccd_batch
+
+    targets = [(0.0, 0.5, 0.0), (0.0, 5.0, 0.0), (0.0, 2.0, 0.0), (1.0, 1.0, 0.0), (0.3, -0.5, 0.2)]
+    c = two_link()
+    rot = np.tile(np.array(c.rest), (len(targets), 1, 1))
+    eff = ccd_batch.solve(np.array(c.offsets, dtype=float), np.array(c.rest), np.array(c.max_angle), c.priority,
+                          rot, np.tile(c.base_pos, (len(targets), 1)), np.tile(c.base_rot, (len(targets), 1)),
+                          np.array(targets), damping, 3)
+    for k, t in enumerate(targets):
+        one = two_link()
+        one.forward()
+        for _ in range(3):
+            ccd_pass(one, t, damping)
+        assert np.abs(np.array(one.rotations) - rot[k]).max() < 1e-9
+        assert np.abs(np.array(one.effector) - eff[k]).max() < 1e-9
+
+
 def test_batched_ccd_refuses_bad_damping_and_dtype(guy):
     from engine.animation.ik import ccd_batch
 
@@ -226,9 +247,10 @@ def test_ccd_edge_cases():
     assert c.rotations == before
     c2 = two_link()
     c2.forward()
-    ccd_pass(c2, (0.0, 0.5, 0.0), 1.0)  # exactly opposite for joint 1: turns about a perpendicular
+    ccd_pass(c2, (0.0, 0.5, 0.0), 0.5)  # exactly opposite for joint 1: turns about a perpendicular
     assert all(math.isfinite(x) for q in c2.rotations for x in q)
-    assert c2.rotations[1] != sm.IDENTITY
+    assert 2 * math.acos(c2.rotations[1][3]) == pytest.approx(0.5 * math.pi, abs=1e-12)  # damping x pi
+    assert abs(c2.rotations[1][1]) < 1e-12   # and the axis is perpendicular to vcurr (y)
     c3 = two_link()
     c3.forward()
     ccd_pass(c3, (1.0, 1.0, 0.0), 0.5)  # damping halves the turn of the first joint visited

@@ -7,8 +7,9 @@ the joint's limit is slerped back to the limit (chain.py). The seed expresses bo
 in the joint's parent space; the angle between them is the same in any frame and their
 cross product turns with the frame, so both are measured in model space, where the
 effector and the target already are, and only the turn's axis is carried into the
-parent's space, where the turn is applied (tests/test_hw3.py checks the pass against the seed's pseudo-code written out
-in parent space with matrices). Cases the pseudo-code leaves open, and what happens:
+parent's space, where the turn is applied (tests/test_hw3.py checks the pass against the
+seed's pseudo-code written out in parent space with matrices). Cases the pseudo-code
+leaves open, and what happens:
 - effector (or target) on the joint itself (distance < eps): the pass stops, as the
   seed's "stop" says (the end effector, last in the list, always stops it);
 - acos of a dot product just outside [-1, 1] by rounding: the angle is taken as
@@ -62,15 +63,17 @@ def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:
         ab = ax * bx + ay * by + az * bz
         kx, ky, kz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
         kk = kx * kx + ky * ky + kz * kz
-        opposite = False
-        if kk <= 1e-24 * aa * bb:
+        if kk > 1e-24 * aa * bb:
+            s = sqrt(kk)
+            half = half_damping * atan2(s, ab)
+            opposite = False
+        else:
             if ab > 0:
                 continue
             kx, ky, kz = sm.cross((ax, ay, az), (1.0, 0.0, 0.0) if ax * ax < 0.81 * aa else (0.0, 1.0, 0.0))
-            kk = kx * kx + ky * ky + kz * kz
+            s = sqrt(kx * kx + ky * ky + kz * kz)
+            half = half_damping * math.pi   # a half turn, about an axis perpendicular to vcurr
             opposite = True
-        s = sqrt(kk)
-        half = half_damping * atan2(s, ab)
         sh, ch = sin(half), cos(half)
         f = sh / s
         vx, vy, vz = kx * f, ky * f, kz * f   # the turn's vector part, model space
