@@ -136,7 +136,7 @@ def solve(offsets, rest, limits, priority, rotations, base_pos, base_rot, target
     """`passes` CCD passes for every chain (the arrays built once for all of them);
     `rotations` is updated in place; returns the (B, 3) effector positions. `dtype`
     float32 halves the memory traffic for bulk work (about 15% faster here; the chains
-    then agree with float64 to about 1e-6)."""
+    then agree with float64 to a few 1e-6)."""
     dtype = np.dtype(dtype)
     if dtype not in _BASES:
         raise ValueError(f"dtype must be float32 or float64, got {dtype}")
