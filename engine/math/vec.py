@@ -1,5 +1,6 @@
-"""Batched 3-vector helpers over the last axis, for the small arrays of the physics step
-where numpy's general routines cost more in set-up than in arithmetic."""
+"""Batched 3-vector helpers, for the small arrays of the physics step and the stacked
+arrays of the batched IK, where numpy's general routines cost more in set-up than in
+arithmetic."""
 
 from __future__ import annotations
 
@@ -9,6 +10,8 @@ _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
 
 
-def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b over the last axis, broadcasting like np.cross (about 5x faster on small arrays)."""
-    return a[..., _NEXT] * b[..., _PREV] - a[..., _PREV] * b[..., _NEXT]
+def cross(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
+    """a x b with the components along `axis` (the last, broadcasting like np.cross, or 0
+    for component-major (3, ...) arrays); two gathers a side, several times faster than
+    np.cross on small arrays."""
+    return a.take(_NEXT, axis) * b.take(_PREV, axis) - a.take(_PREV, axis) * b.take(_NEXT, axis)
