@@ -1,5 +1,7 @@
 """Unit quaternions [x, y, z, w], batched over leading axes: product, conjugate,
-rotation of vectors, matrices, axis-angle, and slerp (short path, renormalised)."""
+rotation of vectors, matrices, axis-angle, and slerp (short path, renormalised). The
+`_soa` forms take component-major arrays (4, ...), for large batches of chains or
+characters where each step should be one numpy call over every component."""
 
 from __future__ import annotations
 
@@ -67,9 +69,49 @@ def to_matrix(q: np.ndarray) -> np.ndarray:
     return (outer @ _R_BASIS).reshape(q.shape[:-1] + (3, 3))
 
 
+def _right_table(conjugate: bool) -> np.ndarray:
+    """Rows into [b; -b] giving the matrix R with a * b = R a (a * conj(b) if `conjugate`)."""
+    sign = np.array([[1, 1, -1, 1], [-1, 1, 1, 1], [1, -1, 1, 1], [-1, -1, -1, 1]])
+    if conjugate:
+        sign = np.where(_L_IDX < 3, -sign, sign)
+    return _L_IDX + np.where(sign < 0, 4, 0)
+
+
+_RIGHT = {False: _right_table(False), True: _right_table(True)}
+
+
+def mul_soa(a: np.ndarray, b: np.ndarray, conjugate_b: bool = False) -> np.ndarray:
+    """a * b (a * conj(b) with `conjugate_b`) of component-major quaternions (4, B): one
+    gather of b's signed entries into its right-multiplication matrix, one contraction."""
+    signed = np.empty((8,) + b.shape[1:], dtype=b.dtype)
+    signed[:4] = b
+    np.negative(b, out=signed[4:])
+    return np.einsum("ijb,jb->ib", signed.take(_RIGHT[conjugate_b], 0), a)
+
+
+def _pair_basis() -> tuple[np.ndarray, np.ndarray, dict]:
+    """The 10 distinct products q_i q_j (i <= j) and, per dtype, the (9, 10) map from them
+    to the rotation matrix entries (_R_BASIS with the symmetric pairs folded)."""
+    pairs = [(i, j) for i in range(4) for j in range(i, 4)]
+    full = _R_BASIS.reshape(4, 4, 9)
+    basis = np.array([full[i, j] + (full[j, i] if i != j else 0.0) for i, j in pairs]).T
+    return (np.array([i for i, _ in pairs]), np.array([j for _, j in pairs]),
+            {np.dtype(t): np.ascontiguousarray(basis, dtype=t) for t in (np.float32, np.float64)})
+
+
+_PAIR_I, _PAIR_J, _PAIR_BASIS = _pair_basis()
+_SMALL = 4096   # quaternions: below this, 10 products and one small matmul beat the formulas
+
+
 def to_matrix_soa(q: np.ndarray) -> np.ndarray:
-    """Rotation matrices (3, 3, ...) from component-major quaternions (4, ...): plain
-    elementwise formulas, the fastest form for large batches."""
+    """Rotation matrices (3, 3, ...) from component-major quaternions (4, ...). Small
+    batches: the 10 distinct products and one (9, 10) matmul, few numpy calls; large ones:
+    plain elementwise formulas, which need no temporaries of ten rows."""
+    basis = _PAIR_BASIS.get(q.dtype)
+    if basis is not None and q[0].size <= _SMALL:
+        products = q.take(_PAIR_I, 0)
+        products *= q.take(_PAIR_J, 0)
+        return (basis @ products.reshape(10, -1)).reshape((3, 3) + q.shape[1:])
     x, y, z, w = q
     xx, yy, zz = x * x, y * y, z * z
     xy, xz, yz = x * y, x * z, y * z

@@ -20,56 +20,11 @@ import math
 import numpy as np
 
 from engine.animation.ik.ccd import EPS
-from engine.math.quat import _R_BASIS
+from engine.math.quat import mul_soa, to_matrix_soa
+from engine.math.vec import cross
 
-_NEXT, _PREV = np.array([1, 2, 0]), np.array([2, 0, 1])
 _TINY = 1e-30   # above float32's smallest normal: guards divisions by an exactly zero |k|
-
-
-def _product_basis() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The 10 distinct products q_i q_j (i <= j) and the (9, 10) map from them to the
-    rotation matrix entries (engine.math.quat's basis with the symmetric pairs folded)."""
-    pairs = [(i, j) for i in range(4) for j in range(i, 4)]
-    full = _R_BASIS.reshape(4, 4, 9)
-    basis = np.array([full[i, j] + (full[j, i] if i != j else 0.0) for i, j in pairs]).T
-    return np.array([i for i, _ in pairs]), np.array([j for _, j in pairs]), np.ascontiguousarray(basis)
-
-
-_PI, _PJ, _BASIS = _product_basis()
-_BASES = {np.dtype(t): _BASIS.astype(t) for t in (np.float32, np.float64)}
-
-
-def _matrix(q: np.ndarray) -> np.ndarray:
-    """(3, 3, B) rotation matrices of (4, B) unit quaternions."""
-    products = q.take(_PI, 0)
-    products *= q.take(_PJ, 0)
-    return (_BASES[q.dtype] @ products).reshape(3, 3, -1)
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b of (3, B) vectors (two gathers a side: fewer numpy calls than components)."""
-    return a.take(_NEXT, 0) * b.take(_PREV, 0) - a.take(_PREV, 0) * b.take(_NEXT, 0)
-
-
-def _right_table(conjugate: bool) -> np.ndarray:
-    """Rows into [b; -b] giving the matrix R with a * b = R a (a * conj(b) if `conjugate`)."""
-    idx = np.array([[3, 2, 1, 0], [2, 3, 0, 1], [1, 0, 3, 2], [0, 1, 2, 3]])
-    sign = np.array([[1, 1, -1, 1], [-1, 1, 1, 1], [1, -1, 1, 1], [-1, -1, -1, 1]])
-    if conjugate:
-        sign = np.where(idx < 3, -sign, sign)
-    return idx + np.where(sign < 0, 4, 0)
-
-
-_RIGHT, _RIGHT_CONJ = _right_table(False), _right_table(True)
-
-
-def _qmul(a: np.ndarray, b: np.ndarray, table: np.ndarray = _RIGHT) -> np.ndarray:
-    """a * b (or a * conj(b) with _RIGHT_CONJ) of (4, B) quaternions, as (R(b) a): one
-    gather of b's signed entries and one contraction."""
-    signed = np.empty((8,) + b.shape[1:], dtype=b.dtype)
-    signed[:4] = b
-    np.negative(b, out=signed[4:])
-    return np.einsum("ijb,jb->ib", signed.take(table, 0), a)
+_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
 
 
 class _Chains:
@@ -81,7 +36,7 @@ class _Chains:
         n = rotations.shape[1]
         self.offsets = [np.asarray(o, dtype=dtype) for o in offsets]
         self.rot = [np.ascontiguousarray(rotations[:, i].T, dtype=dtype) for i in range(n)]   # (4, B) each
-        self.base_mat = _matrix(np.ascontiguousarray(base_rot.T, dtype=dtype))
+        self.base_mat = to_matrix_soa(np.ascontiguousarray(base_rot.T, dtype=dtype))
         self.pos: list = [None] * n
         self.mat: list = [None] * (n - 1)
         base = np.ascontiguousarray(base_pos.T, dtype=dtype)
@@ -96,7 +51,7 @@ class _Chains:
         """Make the matrices before joint i and the positions up to it current."""
         mat, pos = self.mat, self.pos
         for j in range(self.dirty, i):
-            mat[j] = np.einsum("ijb,jkb->ikb", mat[j - 1] if j else self.base_mat, _matrix(self.rot[j]))
+            mat[j] = np.einsum("ijb,jkb->ikb", mat[j - 1] if j else self.base_mat, to_matrix_soa(self.rot[j]))
             pos[j + 1] = pos[j] + np.einsum("ijb,j->ib", mat[j], self.offsets[j + 1])
         self.dirty = max(self.dirty, i)
 
@@ -104,11 +59,11 @@ class _Chains:
 def _turned(m: np.ndarray, new: np.ndarray, old: np.ndarray, a: np.ndarray) -> np.ndarray:
     """a (model space) turned as joint rotation old -> new turns it: by new old^-1 in the
     parent's space, whose rotation matrices are m (so by m (new old^-1) m^T in model space)."""
-    delta = _qmul(new, old, _RIGHT_CONJ)
+    delta = mul_soa(new, old, conjugate_b=True)
     world = np.empty_like(delta)
     np.einsum("ijb,jb->ib", m, delta[:3], out=world[:3])
     world[3] = delta[3]
-    return np.einsum("ijb,jb->ib", _matrix(world), a)
+    return np.einsum("ijb,jb->ib", to_matrix_soa(world), a)
 
 
 def _slerp_back(new, old, d, past, rest, cos_limit, sin_limit, m, a, p, e) -> None:
@@ -138,7 +93,7 @@ def solve(offsets, rest, limits, priority, rotations, base_pos, base_rot, target
     float32 halves the memory traffic for bulk work (about 15% faster here; the chains
     then agree with float64 to a few 1e-6)."""
     dtype = np.dtype(dtype)
-    if dtype not in _BASES:
+    if dtype not in _DTYPES:
         raise ValueError(f"dtype must be float32 or float64, got {dtype}")
     n = rotations.shape[1]
     ch = _Chains(offsets, rotations, base_pos, base_rot, dtype)
@@ -170,7 +125,7 @@ def _irregular(a, aa, bb, abd, k, kk, lengths):
         use_x = a[0] * a[0] < 0.81 * aa     # x unless vcurr is close to it, then y
         other = np.zeros_like(a)
         other[0], other[1] = use_x, ~use_x
-        k = np.where(opposite, _cross(a, other), k)
+        k = np.where(opposite, cross(a, other, 0), k)
         kk = np.einsum("ib,ib->b", k, k)
     s = np.sqrt(kk)
     half = np.where(turns & ok, np.arctan(s / np.where(turns, lengths + abd, 1.0)), 0.0)
@@ -204,7 +159,7 @@ def _pass(ch: _Chains, rest, limits, priority, e, t, damping, halvings):
         np.subtract(t, p, out=b)   # vdest
         gram = np.einsum("xib,yib->xyb", ab, ab)
         aa, abd, bb = gram[0, 0], gram[0, 1], gram[1, 1]
-        k = _cross(a, b)
+        k = cross(a, b, 0)
         kk = np.einsum("ib,ib->b", k, k)
         lengths = np.sqrt(aa * bb)
         s = np.sqrt(kk)
@@ -231,7 +186,7 @@ def _pass(ch: _Chains, rest, limits, priority, e, t, damping, halvings):
         np.einsum("jib,jb->ib", m, k * f, out=turn[:3])   # the turn's vector part, parent space
         turn[3] = chh
         old = ch.rot[i]
-        new = _qmul(turn, old)
+        new = mul_soa(turn, old)
         cos_limit, sin_limit = limits[i]
         d = rest[i] @ new
         ad = np.abs(d)
