@@ -336,6 +336,19 @@ def test_playground_combines_the_plugins_bit_identically(tmp_path):
     assert last["entities"]["crate1"]["position"][1] == pytest.approx(0.75, abs=2e-3)  # resting on crate0
 
 
+def test_spring_rest_length_defaults_to_the_distance_at_load(tmp_path):
+    """Without `length`, a spring rests at its length in the start pose (here 0.8 m between
+    a body's off-centre anchor and a world point): with no gravity the body stays put."""
+    (tmp_path / "s.yaml").write_text(
+        "physics: {gravity: [0, 0, 0], floor: false}\njoints:\n"
+        "  - {type: spring, a: bob, b: world, anchor_a: [0.1, 0, 0], anchor_b: [0.1, 2, 0], stiffness: 200.0}\n"
+        "entities:\n  - name: bob\n    transform: {position: [0, 1.2, 0]}\n    shape: {kind: sphere, radius: 0.05}\n"
+        "    rigid_body: {mass: 2.0}\n")
+    states = run(tmp_path, str(tmp_path / "s.yaml"), 1)
+    assert np.abs(np.array(states[-1]["entities"]["bob"]["position"]) - [0, 1.2, 0]).max() < 1e-12
+    assert states[-1]["metrics"]["potential_energy"] == pytest.approx(0.0, abs=1e-12)
+
+
 def test_spring_oscillates_at_its_frequency(tmp_path):
     """A 2 kg bob on a 200 N/m spring from a world point: it hangs mg/k below the rest
     length and oscillates with period 2 pi sqrt(m/k); undamped, the energy (spring's

@@ -264,20 +264,15 @@ def _limits(specs: list, bodies: Bodies):
 
 def _springs(specs: list, bodies: Bodies):
     """The `spring` entries as arrays; a rest length left out is the distance at load."""
-    from engine.math.quat import rotate
-    from engine.physics.springs import Springs
+    from engine.physics.springs import Springs, stretch
 
     if not specs:
         return None
-    a, b = np.array([s[0] for s in specs]), np.array([s[1] for s in specs])
-    ra, rb = np.array([s[2] for s in specs]), np.array([s[3] for s in specs])
-
-    def point(k, r):
-        return r if k < 0 else bodies.x[k] + rotate(bodies.q[k], r)
-
-    rest = [s[4] if s[4] is not None else float(np.linalg.norm(point(s[0], s[2]) - point(s[1], s[3])))
-            for s in specs]
-    return Springs(a, b, ra, rb, np.array(rest), np.array([s[5] for s in specs]), np.array([s[6] for s in specs]))
+    sp = Springs(*(np.array([s[k] for s in specs]) for k in range(4)), np.zeros(len(specs)),
+                 np.array([s[5] for s in specs]), np.array([s[6] for s in specs]))
+    at_load = stretch(sp, bodies.x, bodies.q)   # with rest length 0: the length now
+    sp.length = np.array([s[4] if s[4] is not None else at_load[k] for k, s in enumerate(specs)], dtype=float)
+    return sp
 
 
 @hookimpl(trylast=True)
