@@ -336,15 +336,21 @@ def test_playground_combines_the_plugins_bit_identically(tmp_path):
     assert last["entities"]["crate1"]["position"][1] == pytest.approx(0.75, abs=2e-3)  # resting on crate0
 
 
+def spring_scene(tmp_path, physics: str, spring: str, height: float) -> str:
+    """A 2 kg bob at `height` on a 200 N/m spring to the world, no floor."""
+    path = tmp_path / "s.yaml"
+    path.write_text(f"physics: {{{physics}, floor: false}}\njoints:\n"
+                    f"  - {{type: spring, a: bob, b: world, {spring}, stiffness: 200.0}}\n"
+                    f"entities:\n  - name: bob\n    transform: {{position: [0, {height}, 0]}}\n"
+                    "    shape: {kind: sphere, radius: 0.05}\n    rigid_body: {mass: 2.0}\n")
+    return str(path)
+
+
 def test_spring_rest_length_defaults_to_the_distance_at_load(tmp_path):
     """Without `length`, a spring rests at its length in the start pose (here 0.8 m between
     a body's off-centre anchor and a world point): with no gravity the body stays put."""
-    (tmp_path / "s.yaml").write_text(
-        "physics: {gravity: [0, 0, 0], floor: false}\njoints:\n"
-        "  - {type: spring, a: bob, b: world, anchor_a: [0.1, 0, 0], anchor_b: [0.1, 2, 0], stiffness: 200.0}\n"
-        "entities:\n  - name: bob\n    transform: {position: [0, 1.2, 0]}\n    shape: {kind: sphere, radius: 0.05}\n"
-        "    rigid_body: {mass: 2.0}\n")
-    states = run(tmp_path, str(tmp_path / "s.yaml"), 1)
+    states = run(tmp_path, spring_scene(tmp_path, "gravity: [0, 0, 0]", "anchor_a: [0.1, 0, 0], anchor_b: [0.1, 2, 0]",
+                                        1.2), 1)
     assert np.abs(np.array(states[-1]["entities"]["bob"]["position"]) - [0, 1.2, 0]).max() < 1e-12
     assert states[-1]["metrics"]["potential_energy"] == pytest.approx(0.0, abs=1e-12)
 
@@ -353,12 +359,7 @@ def test_spring_oscillates_at_its_frequency(tmp_path):
     """A 2 kg bob on a 200 N/m spring from a world point: it hangs mg/k below the rest
     length and oscillates with period 2 pi sqrt(m/k); undamped, the energy (spring's
     included) holds."""
-    (tmp_path / "s.yaml").write_text(
-        "physics: {substeps: 4, floor: false}\njoints:\n"
-        "  - {type: spring, a: bob, b: world, anchor_b: [0, 2, 0], length: 0.5, stiffness: 200.0}\n"
-        "entities:\n  - name: bob\n    transform: {position: [0, 1.5, 0]}\n    shape: {kind: sphere, radius: 0.05}\n"
-        "    rigid_body: {mass: 2.0}\n")
-    states = run(tmp_path, str(tmp_path / "s.yaml"), 5)
+    states = run(tmp_path, spring_scene(tmp_path, "substeps: 4", "anchor_b: [0, 2, 0], length: 0.5", 1.5), 5)
     t = np.array([s["t"] for s in states])
     y = np.array([s["entities"]["bob"]["position"][1] for s in states])
     rest = 1.5 - 2.0 * G / 200.0
