@@ -113,9 +113,11 @@ def test_x_missing_texture_is_a_warning_and_draws_untextured(tmp_path, caplog):
 
 
 def test_x_rotation_key_matches_matrix_key(tmp_path):
-    """A rotation key and the matrix key of the same rotation give the same pose."""
+    """A rotation key and the matrix key of the same rotation give the same pose. Keys are
+    stored conjugated (tests/test_x_rotation_keys.py): the key of D3DXMatrixRotationY(60
+    degrees) is the conjugate of D3DXQuaternionRotationAxis(+y, 60 degrees)."""
     rot = SMALL_X.replace("AnimationKey { 0; 2; 0;4;1.0,0.0,0.0,0.0;;, 10;4;0.7071068,0.7071068,0.0,0.0;;; }",
-                          "AnimationKey { 0; 2; 0;4;1.0,0.0,0.0,0.0;;, 10;4;0.8660254,0.0,0.5,0.0;;; }")
+                          "AnimationKey { 0; 2; 0;4;1.0,0.0,0.0,0.0;;, 10;4;0.8660254,0.0,-0.5,0.0;;; }")
     c, s = np.cos(np.pi / 3), np.sin(np.pi / 3)
     # row-vector D3D matrix of a 60-degree turn about +y (D3DXMatrixRotationY)
     m = [c, 0, -s, 0, 0, 1, 0, 0, s, 0, c, 0, 0, 1, 0, 1]

@@ -6,8 +6,14 @@ keys (types 3 and 4) and rotation / scale / position keys (0 / 1 / 2).
 Conversion to the engine's right-handed frame mirrors Z: points (x, y, -z), matrices
 S M S with S = diag(1, 1, -1), triangle winding reversed. Files store matrices for row
 vectors (translation in the last row), which read column-major as they are. Rotation keys
-are D3DX quaternions written (w, x, y, z); D3DXMatrixRotationQuaternion of one is, read for
-column vectors, the usual matrix of (x, y, z, w), so mirrored they become (-x, -y, z, w).
+are quaternions written (w, x, y, z), and they are stored conjugated: the files' own data say
+so. Where a clip starts at the bind pose, D3DXMatrixRotationQuaternion of the first key is the
+transpose of the frame's FrameTransformMatrix rotation (to 1e-6, on every frame of the sample
+files), so a key (w, x, y, z) is the rotation (-x, -y, -z, w) for column vectors in the file's
+left-handed frame, and mirrored into ours (x, y, -z, w). Put another way: read for column
+vectors, the usual matrix of the key's (x, y, z, w) is the file's row-vector matrix, laid out
+as matrix keys and FrameTransformMatrix are. Scale keys are used as written; position keys
+mirror Z.
 Time is in ticks of `AnimTicksPerSecond` (4800 when absent, the DirectX default).
 Vertices with more than 4 influences keep their 4 largest; vertices a skinned mesh leaves
 unweighted, and weights naming a frame that does not exist, follow the mesh's own frame
@@ -470,8 +476,8 @@ class _Builder:
             raise EngineError("AnimationKey: key times go backwards", self.file, key.line)
         times_a, vals = times_a[keep], vals[keep]
         if ktype == 0:
-            w, x, y, z = vals.T
-            q = quat.normalize(np.stack([-x, -y, z, w], axis=1))
+            w, x, y, z = vals.T  # conjugated, then mirrored: see the module docstring
+            q = quat.normalize(np.stack([x, y, -z, w], axis=1))
             return [Channel(node, "rotation", "LINEAR", times_a, q)]
         if ktype == 1:
             return [Channel(node, "scale", "LINEAR", times_a, vals)]
