@@ -103,6 +103,15 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--replay", metavar="FILE", help="play recorded input")
     pl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
+    b = sub.add_parser("batch", help="run a jobs file, or a folder or glob of scene tests, on many processes")
+    b.add_argument("jobs", help="jobs file (YAML), or a folder or glob of scene-test files")
+    b.add_argument("--workers", type=_positive_int, help="jobs at once (default: the number of cores)")
+    b.add_argument("--backend", choices=["local", "ray"], default="local", help="process pool or Ray")
+    b.add_argument("--address", help="a Ray cluster to connect to (with --backend ray)")
+    b.add_argument("--out", metavar="FILE", help="results, one JSON line a job (JSONL)")
+    b.add_argument("--dumps", metavar="DIR", help="keep every job's --dump-state file here")
+    b.add_argument("--timeout", type=_positive_float, metavar="S", help="seconds a job may take")
+
     c = sub.add_parser("convert", help="convert a model (.x, .gltf, .glb) to glTF binary (.glb)")
     c.add_argument("input", help=".x, .gltf or .glb file")
     c.add_argument("output", help=".glb file to write")
@@ -119,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     except EngineError as exc:
         if exc.file is None:
             exc.file = (getattr(args, "scene", None) or getattr(args, "model", None)
-                        or getattr(args, "input", None) or "engine")
+                        or getattr(args, "input", None) or getattr(args, "jobs", None) or "engine")
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except PluginError as exc:
@@ -177,6 +186,14 @@ def _dispatch(args) -> int:
         frames = plot_scene(app, args.out, args.seconds, feed)
         print(f"wrote {args.out} ({frames} steps)")
         return 0
+    if args.command == "batch":
+        from engine.commands.batch import batch
+
+        if args.workers == 0:
+            raise EngineError("--workers must be 1 or more", "engine batch")
+        if args.address and args.backend != "ray":
+            raise EngineError("--address is for --backend ray", "engine batch")
+        return batch(args.jobs, args.workers, args.backend, args.address, args.out, args.dumps, args.timeout)
     if args.command == "convert":
         from engine.assets import load_model
         from engine.assets.gltf_write import to_glb

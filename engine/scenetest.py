@@ -136,16 +136,30 @@ def run_scene_test(spec: SceneTest, root: Path) -> list[str]:
     if n is None:
         raise EngineError("scene test: give frames (or a replay)")
     states = dump.history(app, n, feed)  # frame 0 first
-    failures = []
-    for e in spec.expect:
-        for f in frames_for(e.at, n):
-            got = measure(e, states, states[f])
-            problem = check(e, got)
-            if problem:
-                what = e.value or e.drift or f"distance {e.distance[0]} to {e.distance[1]}"
-                failures.append(f"frame {f}: {what} = {got!r}: {problem}")
-                break
-    return failures
+    return [f for f in evaluate(spec.expect, states, n) if f is not None]
+
+
+def evaluate(expects: list[Expect], states: list[dict], n: int) -> list[str | None]:
+    """Each expectation's first failing frame as a line, or None where it holds; `states`
+    are frames 0..n (`engine batch` checks its jobs with this too)."""
+    out: list[str | None] = []
+    for e in expects:
+        failure = None
+        what = e.value or e.drift or f"distance {e.distance[0]} to {e.distance[1]}"
+        try:
+            for f in frames_for(e.at, n):
+                if not 0 <= f < len(states):
+                    failure = f"frame {f}: {what}: the run has frames 0 to {n}"
+                    break
+                got = measure(e, states, states[f])
+                problem = check(e, got)
+                if problem:
+                    failure = f"frame {f}: {what} = {got!r}: {problem}"
+                    break
+        except (KeyError, IndexError, ValueError, TypeError) as exc:
+            failure = f"{what}: {exc.args[0] if exc.args else exc}"
+        out.append(failure)
+    return out
 
 
 class SceneFile(pytest.File):

@@ -1,0 +1,109 @@
+"""One job, run in the process it is given: the scene with no rendering, exactly the steps
+`engine run --no-render` takes, so its dump is byte for byte the same. Never raises: any
+failure becomes the result's one-line `error`."""
+
+from __future__ import annotations
+
+import json
+import re
+import time
+from pathlib import Path
+
+from engine.batch.jobs import Job
+from engine.errors import EngineError, PluginError
+
+DEFAULT_SECONDS = 10.0  # no frames, seconds or replay, and no plugin suggests a length
+
+
+def result_line(job: Job, ok: bool, error: str | None, frames: int, seconds: float,
+                metrics: dict | None, expect: list[dict] | None) -> dict:
+    """A results-file object, keys in the documented order."""
+    return {"name": job.name, "scene": job.scene, "set": list(job.set), "ok": ok, "error": error,
+            "frames": frames, "seconds": round(seconds, 3), "metrics": metrics, "expect": expect}
+
+
+def dump_name(job: Job) -> str:
+    """The job's dump file name in `--dumps DIR`: its index, then its name or scene stem."""
+    stem = job.name or Path(job.scene).stem
+    return f"{job.index:04d}-{re.sub(r'[^A-Za-z0-9_.-]+', '_', stem)}.jsonl"
+
+
+def _length(job: Job, app, replay) -> int:
+    if job.frames is not None:
+        return job.frames
+    if job.seconds is not None:
+        return max(0, round(job.seconds / app.dt))
+    if replay is not None:
+        return (replay.events[-1].frame + 1) if replay.events else 0
+    if job.needs_length:
+        raise EngineError("scene test: give frames (or a replay)", job.source)
+    seconds = app.plugins.call("suggested_seconds", app=app) or DEFAULT_SECONDS
+    return max(1, round(seconds / app.dt))
+
+
+def _simulate(job: Job, dumps: str | None, progress: list[int]) -> tuple[int, dict, list[dict] | None]:
+    """Load and run the job's scene; (frames, last metrics, expectation results)."""
+    from engine import dump
+    from engine.app import App, ReplayFeed
+    from engine.input import check_replay, load_replay
+    from engine.output import AtomicLines
+    from engine.scenetest import Expect, evaluate
+
+    app = App.load(job.scene_path, job.set, dt=job.dt)
+    try:
+        replay = feed = None
+        if job.replay:
+            replay = load_replay(job.replay)
+            check_replay(replay, job.replay, job.scene_path, app.dt)
+            feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
+        n = _length(job, app, replay)
+        expects = [Expect(**e) for e in job.expect]
+        states = [dump.state(app)] if expects else None
+        sink = AtomicLines(Path(dumps) / dump_name(job)) if dumps else None
+        last = None
+        try:
+            for _ in range(n):
+                if feed is not None:
+                    feed.apply(app)
+                app.step()
+                last = dump.line(app)
+                if sink is not None:
+                    sink.write(last)
+                if states is not None:
+                    states.append(json.loads(last))
+                progress[0] = app.frame
+        except BaseException:
+            if sink is not None:
+                sink.discard()
+            raise
+        if sink is not None:
+            sink.commit()
+        metrics = json.loads(last if last is not None else dump.line(app))["metrics"]
+        results = None
+        if expects:
+            results = [{"expect": e, "ok": f is None, "failure": f}
+                       for e, f in zip(job.expect, evaluate(expects, states, n), strict=True)]
+        return n, metrics, results
+    finally:
+        app.shutdown()
+
+
+def run_job(job: Job, dumps: str | None = None) -> dict:
+    """Run one job and return its result line; failures are reported, never raised."""
+    t0 = time.perf_counter()
+    progress = [0]
+    if job.error is not None:
+        return result_line(job, False, job.error, 0, 0.0, None, None)
+    try:
+        n, metrics, expect = _simulate(job, dumps, progress)
+    except EngineError as exc:
+        if exc.file is None:
+            exc.file = job.scene
+        return result_line(job, False, str(exc), progress[0], time.perf_counter() - t0, None, None)
+    except PluginError as exc:
+        return result_line(job, False, str(exc), progress[0], time.perf_counter() - t0, None, None)
+    except Exception as exc:  # an engine bug: still one line, and the other jobs go on
+        message = f"internal error: {type(exc).__name__}: {exc}".splitlines()[0]
+        return result_line(job, False, message, progress[0], time.perf_counter() - t0, None, None)
+    ok = expect is None or all(r["ok"] for r in expect)
+    return result_line(job, ok, None, n, time.perf_counter() - t0, metrics, expect)
