@@ -231,3 +231,57 @@ def test_ray_backend_gives_the_local_results(tmp_path):
         a.pop("seconds"), b.pop("seconds")
         assert json.dumps(a) == json.dumps(b)
     assert len(local_dumps) == 5 and local_dumps == ray_dumps
+
+
+def test_ctrl_c_stops_the_workers_and_still_writes_every_line(tmp_path):
+    import signal
+    import time
+
+    _faulty_scene(tmp_path)
+    jobs = write(tmp_path / "jobs.yaml", """
+jobs:
+  - {name: hangs, scene: faulty.yaml, frames: 5, set: ["fault.mode=hang"]}
+  - {name: never, scene: faulty.yaml, frames: 5}
+""")
+    out, dumps = tmp_path / "r.jsonl", tmp_path / "dumps"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen([sys.executable, "-m", "engine.cli", "batch", str(jobs), "--workers", "1",
+                             "--out", str(out), "--dumps", str(dumps)], env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while not (dumps.is_dir() and any(dumps.iterdir())):  # the hanging job has begun its dump
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    lines = results(out)
+    assert [r["error"] for r in lines] == ["not run: the batch was interrupted"] * 2
+    assert not any(dumps.iterdir())  # no half-written dump is left behind
+    assert "0 passed, 2 failed" in stdout
+
+
+def test_progress_bar_only_on_a_terminal(tmp_path):
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    jobs = write(tmp_path / "jobs.yaml", f"jobs:\n  - {{scene: {PENDULUM}, frames: 2}}\n")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    cmd = [sys.executable, "-m", "engine.cli", "batch", str(jobs), "--workers", "1"]
+    plain = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert plain.returncode == 0 and plain.stderr == ""
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # a 100-column terminal
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=follower)
+    os.close(follower)  # read while it runs: the child holds the only other end
+    seen = b""
+    try:
+        while chunk := os.read(leader, 4096):
+            seen += chunk
+    except OSError:  # the terminal closed: everything was read
+        pass
+    os.close(leader)
+    assert proc.wait(timeout=120) == 0
+    assert b"1/1" in seen and b"job" in seen

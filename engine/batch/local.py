@@ -10,7 +10,7 @@ from collections.abc import Callable
 from multiprocessing.connection import wait
 
 from engine.batch.jobs import Job
-from engine.batch.worker import result_line, run_job
+from engine.batch.worker import discard_partial_dump, result_line, run_job
 
 
 def _child(job: Job, dumps: str | None, conn) -> None:
@@ -65,11 +65,13 @@ def run_local(jobs: list[Job], workers: int, timeout: float | None, dumps: str |
                     proc.kill()
                     proc.join()
                     recv.close()
+                    discard_partial_dump(dumps, job)
                     del running[recv]
                     finish(job, result_line(job, False, f"timed out after {timeout:g} s", 0, timeout,
                                             None, None))
     finally:
-        for recv, (_, proc, _) in running.items():  # interrupted: nothing is left running
+        for recv, (job, proc, _) in running.items():  # interrupted: nothing is left running
             proc.kill()
             proc.join()
             recv.close()
+            discard_partial_dump(dumps, job)

@@ -9,7 +9,7 @@ import time
 from collections.abc import Callable
 
 from engine.batch.jobs import Job
-from engine.batch.worker import result_line, run_job
+from engine.batch.worker import discard_partial_dump, result_line, run_job
 from engine.errors import EngineError
 
 
@@ -59,10 +59,12 @@ def run_ray(jobs: list[Job], workers: int | None, timeout: float | None, dumps: 
                     if now - handed >= timeout:
                         ray.cancel(ref, force=True)
                         del refs[ref]
+                        discard_partial_dump(dumps, job)
                         done(job, result_line(job, False, f"timed out after {timeout:g} s", 0, timeout,
                                               None, None))
     finally:
-        for ref in refs:
+        for ref, (job, _) in refs.items():
             ray.cancel(ref, force=True)
+            discard_partial_dump(dumps, job)
         if started_here:
             ray.shutdown()

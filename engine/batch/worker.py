@@ -28,6 +28,13 @@ def dump_name(job: Job) -> str:
     return f"{job.index:04d}-{re.sub(r'[^A-Za-z0-9_.-]+', '_', stem)}.jsonl"
 
 
+def discard_partial_dump(dumps: str | None, job: Job) -> None:
+    """Remove what a killed job left of its dump (AtomicLines' temporary file)."""
+    if dumps:
+        for tmp in Path(dumps).glob(f".{dump_name(job)}.*"):
+            tmp.unlink(missing_ok=True)
+
+
 def _length(job: Job, app, replay) -> int:
     if job.frames is not None:
         return job.frames
