@@ -83,6 +83,8 @@ def build_parser() -> argparse.ArgumentParser:
     vw = sub.add_parser("view", help="look at a glTF or .x model with the hw1 controls")
     vw.add_argument("model", help=".gltf, .glb or .x file")
     vw.add_argument("--clip", help="clip name or index to play (default: the first)")
+    vw.add_argument("--skinning", choices=["linear", "dqs"], default="linear",
+                    help="linear blend or dual-quaternion skinning (K switches it live)")
     _run_options(vw)
 
     i = sub.add_parser("inspect", help="a model's joint tree, clips and meshes")
@@ -94,6 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
     po.add_argument("--times", default="0", help="clip-local times, comma separated (default 0)")
     po.add_argument("--loop", action="store_true", help="wrap times into the clip instead of clamping")
     po.add_argument("--json", metavar="OUT", help="write JSON here (default: standard output)")
+    po.add_argument("--skinning", choices=["linear", "dqs"], default="linear",
+                    help="linear blend or dual-quaternion skinning of the positions")
 
     pl = sub.add_parser("plot", help="run a scene without rendering and plot its curves and metrics")
     pl.add_argument("scene", help="scene file (YAML)")
@@ -154,7 +158,7 @@ def _dispatch(args) -> int:
             from engine.commands.view import view_lines, view_scene
 
             load_model(args.model)  # a bad model fails here, with its own message
-            data, lines = view_scene(args.model, args.clip), view_lines(args.model)
+            data, lines = view_scene(args.model, args.clip, args.skinning), view_lines(args.model)
             for item in args.set:
                 scene_mod.apply_override(data, lines, item)
             app = App.from_data(args.model, data, lines, dt=args.dt)
@@ -212,7 +216,8 @@ def _dispatch(args) -> int:
         from engine.commands import pose
 
         times = pose.parse_times(args.times)
-        report = pose.pose_report(load_model(args.model), args.clip, times, loop=args.loop)
+        report = pose.pose_report(load_model(args.model), args.clip, times, loop=args.loop,
+                                  skinning=args.skinning)
         pose.write(report, args.json)
         return 0
     raise AssertionError(args.command)

@@ -1,6 +1,7 @@
 """hw1: skeletal animation. Keys for every character in the scene: SPACE cycles the seed's
 render modes (skin, bones only, transparent skin with bones), 1-9 switch to that clip with
-a cross-fade, P pauses, + / - change the playback speed (x1.25 per press, 1/8 to 8)."""
+a cross-fade, P pauses, + / - change the playback speed (x1.25 per press, 1/8 to 8), K
+switches between linear blend and dual-quaternion skinning."""
 
 from __future__ import annotations
 
@@ -27,6 +28,8 @@ def input_event(app, event):
             ch.clip = str(pb.clip)
         elif key == "P":
             pb.paused = not pb.paused
+        elif key == "K":
+            ch.skinning = "dqs" if ch.skinning == "linear" else "linear"
         elif key in ("PLUS", "EQUAL", "NUM_ADD"):
             pb.speed = min(SPEED_RANGE[1], pb.speed * SPEED_STEP)
         elif key in ("MINUS", "NUM_SUBTRACT"):
@@ -44,4 +47,5 @@ def dump_entity(app, entity, name):
         return None
     pb = ch.playback
     return {"clip": ch.asset.clips[pb.clip].name if ch.clips else None, "clip_time": pb.time,
-            "speed": pb.speed, "paused": pb.paused, "render": ch.render}
+            "speed": pb.speed, "paused": pb.paused, "render": ch.render,
+            "skinning": ch.skinning}

@@ -24,7 +24,8 @@ class Character:
     """A skinned model in the scene.
 
     `clip` is a clip name or index ('' holds the rest pose); `render` is one of the
-    seed's modes: skin, bones only, or transparent skin with bones."""
+    seed's modes: skin, bones only, or transparent skin with bones; `skinning` is linear
+    blend or dual quaternions (engine/animation/dqs.py)."""
 
     model: str
     clip: str = "0"
@@ -32,6 +33,7 @@ class Character:
     loop: bool = True
     fade: float = 0.25
     render: Literal["skin", "bones", "skin+bones"] = "skin"
+    skinning: Literal["linear", "dqs"] = "linear"
     asset: Any = field(default=None, init=False, repr=False)
     clips: list[CompiledClip] = field(default_factory=list, init=False, repr=False)
     playback: Playback = field(default_factory=Playback, init=False, repr=False)

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from engine.animation.influences import order_influences
 from engine.assets.model import Channel, Clip, Model, Primitive, Skeleton, Skin
 from engine.errors import EngineError
 from engine.math import quat
@@ -425,25 +426,40 @@ def _primitives(r: _Reader, nodes: list, order: dict[int, int], skins: list[Skin
             uvs = r.floats(attrs["TEXCOORD_0"], 2, f"{where} TEXCOORD_0") if "TEXCOORD_0" in attrs else None
             joints = weights = None
             if skin_i is not None and "JOINTS_0" in attrs and "WEIGHTS_0" in attrs:
-                joints = r.accessor(attrs["JOINTS_0"], f"{where} JOINTS_0")
-                weights = r.floats(attrs["WEIGHTS_0"], 4, f"{where} WEIGHTS_0")
-                if joints.shape[1] != 4 or len(joints) != len(pos) or len(weights) != len(pos):
-                    raise r.error(f"{where}: JOINTS_0 / WEIGHTS_0 do not match the vertices")
-                weights = normalise_weights(weights, r.file, where)
-                joints = joints.astype(np.int64)
-                used = weights > 0
-                n_joints = len(skins[skin_i].joints)
-                if np.any(joints[used] >= n_joints) or np.any(joints < 0):
-                    raise r.error(f"{where}: a joint index is beyond the skin's {n_joints} joints")
-                joints = np.where(used, joints, 0).astype(np.uint16)
+                joints, weights = _influences(r, attrs, where, len(pos), len(skins[skin_i].joints))
             color, tex = _material(r, p.get("material"))
             name = str(mesh.get("name") or f"mesh_{n['mesh']}")
             out.append(Primitive(name=name, node=order[file_i], positions=pos, normals=nrm,
                                  indices=idx, uvs=uvs, joints=joints,
-                                 weights=None if weights is None else weights.astype(np.float32),
+                                 weights=weights,
                                  skin=skin_i if joints is not None else None, color=color,
                                  texture=tex))
     return out
+
+
+def _influences(r: _Reader, attrs: dict, where: str, n_vertices: int,
+                n_joints: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every JOINTS_n / WEIGHTS_n pair of a primitive as one (V, K) table, heaviest first
+    (engine.animation.influences), weights normalised over all the sets together."""
+    joint_sets, weight_sets = [], []
+    n = 0
+    while f"JOINTS_{n}" in attrs or f"WEIGHTS_{n}" in attrs:
+        if f"JOINTS_{n}" not in attrs or f"WEIGHTS_{n}" not in attrs:
+            missing = "WEIGHTS" if f"JOINTS_{n}" in attrs else "JOINTS"
+            raise r.error(f"{where}: JOINTS_{n} / WEIGHTS_{n} come in pairs ({missing}_{n} is missing)")
+        j = r.accessor(attrs[f"JOINTS_{n}"], f"{where} JOINTS_{n}")
+        w = r.floats(attrs[f"WEIGHTS_{n}"], 4, f"{where} WEIGHTS_{n}")
+        if j.shape[1] != 4 or len(j) != n_vertices or len(w) != n_vertices:
+            raise r.error(f"{where}: JOINTS_{n} / WEIGHTS_{n} do not match the vertices")
+        joint_sets.append(j.astype(np.int64))
+        weight_sets.append(w)
+        n += 1
+    joints = np.concatenate(joint_sets, axis=1)
+    weights = normalise_weights(np.concatenate(weight_sets, axis=1), r.file, where)
+    used = weights > 0
+    if np.any(joints[used] >= n_joints) or np.any(joints < 0):
+        raise r.error(f"{where}: a joint index is beyond the skin's {n_joints} joints")
+    return order_influences(joints, weights)
 
 
 def normalise_weights(weights: np.ndarray, file: str, where: str) -> np.ndarray:

@@ -75,9 +75,13 @@ def to_glb(model: Model, generator: str = "engine") -> bytes:
         attrs = {"POSITION": b.add(p.positions, 34962, minmax=True), "NORMAL": b.add(p.normals, 34962)}
         if p.uvs is not None:
             attrs["TEXCOORD_0"] = b.add(p.uvs, 34962)
-        if p.joints is not None:
-            attrs["JOINTS_0"] = b.add(p.joints.astype(np.uint16), 34962)
-            attrs["WEIGHTS_0"] = b.add(p.weights.astype(np.float32), 34962)
+        if p.joints is not None:  # sets of 4: JOINTS_0 / WEIGHTS_0, JOINTS_1 / WEIGHTS_1, ...
+            width = -(-p.joints.shape[1] // 4) * 4
+            pad = ((0, 0), (0, width - p.joints.shape[1]))
+            joints, weights = np.pad(p.joints.astype(np.uint16), pad), np.pad(p.weights.astype(np.float32), pad)
+            for n in range(width // 4):
+                attrs[f"JOINTS_{n}"] = b.add(joints[:, 4 * n:4 * n + 4], 34962)
+                attrs[f"WEIGHTS_{n}"] = b.add(weights[:, 4 * n:4 * n + 4], 34962)
         materials.append({"pbrMetallicRoughness": {"baseColorFactor": _f(p.color), "metallicFactor": 0.0,
                                                    "roughnessFactor": 0.8}})
         prim = {"attributes": attrs, "indices": b.add(p.indices.astype(np.uint32), 34963),
@@ -122,3 +126,14 @@ def to_glb(model: Model, generator: str = "engine") -> bytes:
     total = 12 + 8 + len(text) + 8 + len(blob)
     return (struct.pack("<4sII", b"glTF", 2, total) + struct.pack("<II", len(text), 0x4E4F534A) + text
             + struct.pack("<II", len(blob), 0x004E4942) + blob)
+
+
+def generate_main(argv: list[str], default_out: str, build, generator: str) -> int:
+    """The command line of a committed model's generator: write `build()` as GLB to the
+    path given (or `default_out`)."""
+    from engine.output import write_atomic
+
+    out = argv[0] if argv else default_out
+    write_atomic(out, to_glb(build(), generator=generator))
+    print(f"wrote {out}")
+    return 0

@@ -350,14 +350,9 @@ def build() -> Model:
 
 
 def main(argv: list[str]) -> int:
-    from engine.assets.gltf_write import to_glb
-    from engine.output import write_atomic
+    from engine.assets.gltf_write import generate_main
 
-    out = argv[0] if argv else "assets/lowpoly_guy.glb"
-    write_atomic(out, to_glb(build(), generator="engine.assets.lowpoly_guy"))
-    print(f"wrote {out}")
-    return 0
-
+    return generate_main(argv, "assets/lowpoly_guy.glb", build, "engine.assets.lowpoly_guy")
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

@@ -101,8 +101,9 @@ class Skin:
 
 @dataclass
 class Primitive:
-    """One drawable primitive. Skinned ones carry 4 joints (skin-local) and 4 weights per
-    vertex, weights normalised to sum 1; static ones hang on `node`."""
+    """One drawable primitive. Skinned ones carry K >= 4 joints (skin-local) and weights
+    per vertex (every influence the file gives; the loaders order them heaviest first),
+    weights normalised to sum 1, unused ones 0; static ones hang on `node`."""
 
     name: str
     node: int
@@ -110,8 +111,8 @@ class Primitive:
     normals: np.ndarray           # (V, 3)
     indices: np.ndarray           # (T*3,) uint32
     uvs: np.ndarray | None = None
-    joints: np.ndarray | None = None    # (V, 4) uint16
-    weights: np.ndarray | None = None   # (V, 4) float32
+    joints: np.ndarray | None = None    # (V, K) uint16, K >= 4
+    weights: np.ndarray | None = None   # (V, K) float32
     skin: int | None = None
     color: tuple[float, float, float, float] = (0.8, 0.8, 0.8, 1.0)
     texture: np.ndarray | None = None   # (H, W, 4) uint8, top row first

@@ -1,10 +1,12 @@
 """`engine inspect MODEL`: the joint tree, clips with durations and channel counts, and
-meshes with vertex, triangle and influence counts."""
+meshes with vertex, triangle and influence counts (the largest per vertex, over every
+JOINTS_n / WEIGHTS_n set)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from engine.animation.influences import GPU_INFLUENCES
 from engine.assets.model import Model
 
 
@@ -41,7 +43,8 @@ def inspect_text(model: Model) -> str:
         tris = len(p.indices) // 3
         if p.weights is not None:
             influences = np.count_nonzero(p.weights > 0, axis=1)
-            infl = (f", skin {p.skin}, influences per vertex max {influences.max()} "
+            gpu = f" (the GPU draws the {GPU_INFLUENCES} heaviest)" if influences.max() > GPU_INFLUENCES else ""
+            infl = (f", skin {p.skin}, influences per vertex max {influences.max()}{gpu} "
                     f"mean {influences.mean():.2f}")
         else:
             infl = f", static on {sk.keys[p.node]}"

@@ -1,5 +1,6 @@
-"""`engine pose MODEL --clip NAME|INDEX --times T1,T2,... [--json OUT]`: world joint
-matrices and CPU-skinned world positions at clip-local times (format in DESIGN.md)."""
+"""`engine pose MODEL --clip NAME|INDEX --times T1,T2,... [--json OUT] [--skinning
+linear|dqs]`: world joint matrices and CPU-skinned world positions at clip-local times
+(format in DESIGN.md), by linear blend or dual quaternions."""
 
 from __future__ import annotations
 
@@ -7,10 +8,10 @@ import json
 
 import numpy as np
 
+from engine.animation.dqs import skin_positions
 from engine.animation.local_to_world import world_matrices
 from engine.animation.palette import palette
 from engine.animation.sampling import compile_clip, rest_pose, sample
-from engine.animation.skinning import skin_positions
 from engine.assets.model import Model
 from engine.errors import EngineError
 
@@ -38,8 +39,10 @@ def parse_times(text: str) -> list[float]:
     return times
 
 
-def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bool = False) -> dict:
-    """The pose JSON document (clip-local times, clamped, or wrapped with `loop`)."""
+def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bool = False,
+                skinning: str = "linear") -> dict:
+    """The pose JSON document (clip-local times, clamped, or wrapped with `loop`), skinned
+    by `skinning` ('linear' or 'dqs')."""
     sk = model.skeleton
     if clip_ref is None:
         clip_name, duration = None, 0.0
@@ -70,7 +73,8 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
                 m = world[prim.node, b]
                 pos = prim.positions @ m[:3, :3].T + m[:3, 3]
             else:
-                pos = skin_positions(pals[prim.skin][:, b], prim.positions, prim.joints, prim.weights)
+                pos = skin_positions(pals[prim.skin][:, b], prim.positions, prim.joints, prim.weights,
+                                     skinning, f"{model.path}: skin {prim.skin}")
             meshes.append({"name": prim.name, "positions": np.round(pos, 9).tolist()})
         frames.append({"t": t, "joints": joints, "meshes": meshes})
     return {"model": model.path, "clip": clip_name, "duration": duration, "times": local_times,

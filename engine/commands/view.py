@@ -11,8 +11,9 @@ import numpy as np
 from engine.schema import Lines
 
 
-def view_scene(model_path: str, clip: str | None = None) -> dict:
-    """Scene data for one character showing `model_path`, framed by the camera."""
+def view_scene(model_path: str, clip: str | None = None, skinning: str = "linear") -> dict:
+    """Scene data for one character showing `model_path`, framed by the camera, skinned
+    by `skinning` ('linear' or 'dqs')."""
     from engine.animation.character import load_cached
     from engine.commands.pose import pose_report
 
@@ -41,7 +42,8 @@ def view_scene(model_path: str, clip: str | None = None) -> dict:
                         "distance": float(distance), "yaw": 0.5, "pitch": 0.25, "near": float(radius / 100),
                         "far": float(radius * 200), "move_speed": float(radius)}},
             {"name": "model", "transform": {"position": [0.0, lift, 0.0]},
-             "character": {"model": str(Path(model_path).resolve()), "clip": clip_ref}},
+             "character": {"model": str(Path(model_path).resolve()), "clip": clip_ref,
+                           "skinning": skinning}},
         ],
     }
 

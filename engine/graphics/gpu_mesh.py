@@ -11,7 +11,8 @@ _GL_TYPES = {np.dtype(np.float32): gl.GL_FLOAT, np.dtype(np.uint16): gl.GL_UNSIG
              np.dtype(np.uint32): gl.GL_UNSIGNED_INT, np.dtype(np.uint8): gl.GL_UNSIGNED_BYTE,
              np.dtype(np.int32): gl.GL_INT}
 # Fixed attribute locations shared by every shader (`layout(location = N)` in shaders/).
-LOCATIONS = {"position": 0, "normal": 1, "color": 2, "uv": 3, "joints": 4, "weights": 5}
+LOCATIONS = {"position": 0, "normal": 1, "color": 2, "uv": 3, "joints": 4, "weights": 5, "joints1": 6,
+             "weights1": 7}
 INTEGER_TYPES = (np.dtype(np.uint16), np.dtype(np.uint32), np.dtype(np.uint8), np.dtype(np.int32))
 
 

@@ -1,5 +1,6 @@
 """Drawing characters: skinned primitives through shaders/skinned.vert (palette in a
-float texture), their planar shadows, and the bones (lines parent -> child, joint points)
+float texture; shaders/skinned_dqs.vert for `skinning: dqs`, see skinned_dqs.py), their
+planar shadows, and the bones (lines parent -> child, joint points)
 for the seed's render modes: skin, bones only, transparent skin with bones."""
 
 from __future__ import annotations
@@ -9,8 +10,9 @@ import ctypes
 import numpy as np
 from pyglet import gl
 
+from engine.animation.influences import gpu_influences
 from engine.graphics.gpu_mesh import GpuMesh
-from engine.graphics.shaders import program
+from engine.graphics.skinned_dqs import skinned_program, upload_palettes
 
 SKIN_ALPHA = 0.35
 BONE_COLOR = (1.0, 0.85, 0.1)
@@ -19,24 +21,33 @@ _cache: dict[int, list] = {}
 
 
 class _Palette:
-    """One skin's matrices in a 4 x J RGBA32F texture (row j = matrix j, column-major)."""
+    """One skin's palette in a W x J RGBA32F texture: linear blend's matrices (W = 4, row
+    j = matrix j, column-major) or, from engine/graphics/skinned_dqs.py, dual quaternions
+    (W = 3); `method` says which it holds now."""
 
     def __init__(self) -> None:
         self.tex = gl.GLuint()
         gl.glGenTextures(1, ctypes.byref(self.tex))
-        self.rows = 0
+        self.shape = (0, 0)
+        self.method = "linear"
 
     def upload(self, matrices: np.ndarray) -> None:
-        data = np.ascontiguousarray(matrices.transpose(0, 2, 1), dtype=np.float32)  # column-major
+        self.upload_texels(matrices.transpose(0, 2, 1))  # column-major
+        self.method = "linear"
+
+    def upload_texels(self, texels: np.ndarray) -> None:
+        """(J, W, 4) values: joint j's W texels in row j."""
+        data = np.ascontiguousarray(texels, dtype=np.float32)
+        rows, width = data.shape[:2]
         gl.glBindTexture(gl.GL_TEXTURE_2D, self.tex)
-        if len(data) != self.rows:
-            gl.glTexImage2D(gl.GL_TEXTURE_2D, 0, gl.GL_RGBA32F, 4, len(data), 0, gl.GL_RGBA, gl.GL_FLOAT,
+        if (rows, width) != self.shape:
+            gl.glTexImage2D(gl.GL_TEXTURE_2D, 0, gl.GL_RGBA32F, width, rows, 0, gl.GL_RGBA, gl.GL_FLOAT,
                             data.ctypes.data)
             for p in (gl.GL_TEXTURE_MIN_FILTER, gl.GL_TEXTURE_MAG_FILTER):
                 gl.glTexParameteri(gl.GL_TEXTURE_2D, p, gl.GL_NEAREST)
-            self.rows = len(data)
+            self.shape = (rows, width)
         else:
-            gl.glTexSubImage2D(gl.GL_TEXTURE_2D, 0, 0, 0, 4, len(data), gl.GL_RGBA, gl.GL_FLOAT,
+            gl.glTexSubImage2D(gl.GL_TEXTURE_2D, 0, 0, 0, width, rows, gl.GL_RGBA, gl.GL_FLOAT,
                                data.ctypes.data)
 
     def bind(self, unit: int) -> None:
@@ -67,8 +78,7 @@ def _gpu_model(asset) -> list:
             if prim.uvs is not None:
                 attrs["uv"] = prim.uvs
             if prim.joints is not None:
-                attrs["joints"] = prim.joints.astype(np.uint32)
-                attrs["weights"] = prim.weights
+                attrs.update(gpu_influences(prim.joints, prim.weights))
             tex = _texture(prim.texture) if prim.texture is not None and prim.uvs is not None else None
             entries.append((GpuMesh(attrs, prim.indices), prim, tex))
         palettes = [_Palette() for _ in asset.skins]
@@ -79,8 +89,7 @@ def _gpu_model(asset) -> list:
 def draw_character(renderer, ch, model: np.ndarray) -> None:
     """Draw one character in its render mode (shadow included when the floor is on)."""
     entries, palettes = _gpu_model(ch.asset)
-    for pal, matrices in zip(palettes, ch.palettes, strict=True):
-        pal.upload(matrices)
+    upload_palettes(ch, palettes)
     if ch.render in ("skin", "skin+bones"):
         opacity = 1.0 if ch.render == "skin" else SKIN_ALPHA
         if renderer.settings.grid:
@@ -110,11 +119,11 @@ def draw_character(renderer, ch, model: np.ndarray) -> None:
 
 
 def _draw_skin(renderer, entries, palettes, ch, model, opacity, shadow: bool = False) -> None:
-    skinned = program("skinned", "lit")
     plain = renderer.lit
     for mesh, prim, tex in entries:
         color = prim.color
         if prim.skin is not None:
+            skinned = skinned_program(palettes[prim.skin].method, "joints1" in mesh.buffers)
             prog = renderer.use_lit(model, color, opacity if not shadow else 0.28, False, prog=skinned,
                                     shadow=shadow)
             palettes[prim.skin].bind(1)
