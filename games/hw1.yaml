@@ -1,6 +1,7 @@
 # hw1: the Low Poly Guy playing keyframed clips, skinned on the GPU.
 # SPACE cycles skin / bones / transparent skin with bones; 1, 2, 3 switch clips (idle,
-# walk, wave) with a cross-fade; P pauses; + and - change the playback speed.
+# walk, wave) with a cross-fade; P pauses; + and - change the playback speed; K switches
+# between linear blend and dual-quaternion skinning.
 name: hw1
 plugins: [hw1]
 settings:
