@@ -133,15 +133,19 @@ def pose_eval():
 @bench
 def cpu_skinning():
     """hw1: CPU skinning of 100,000 vertices with 4 influences (the per-frame job on a
-    mesh prepared once), float32 and float64."""
+    mesh prepared once), float32 and float64; linear blend and dual quaternions timed in
+    turn, run by run, so both see the same load."""
     import numpy as np
 
+    from engine.animation import dqs
     from engine.animation.skinning import prepare, skin
+    from engine.math import quat
 
     rng = np.random.default_rng(0)
     v, j = 100_000, 22
     pal = np.tile(np.eye(4), (j, 1, 1))
-    pal[:, :3, :] += rng.normal(scale=0.1, size=(j, 3, 4))
+    pal[:, :3, :3] = quat.to_matrix(quat.normalize(rng.normal(size=(j, 4))))  # rigid, as DQS needs
+    pal[:, :3, 3] = rng.normal(size=(j, 3))
     pos = rng.normal(size=(v, 3))
     joints = rng.integers(0, j, size=(v, 4))
     w = rng.uniform(size=(v, 4))
@@ -149,8 +153,14 @@ def cpu_skinning():
     rows = []
     for dtype, name in ((np.float32, "float32"), (np.float64, "float64")):
         mesh = prepare(pos, joints, w, dtype)
-        rows.append((f"CPU skinning 100k vertices, {name}", median_time(lambda m=mesh: skin(pal, m)) * 1e3,
-                     "ms", "< 10 ms"))
+        lin, dq = [], []
+        for _ in range(7):
+            lin.append(median_time(lambda m=mesh: skin(pal, m), repeat=1))
+            dq.append(median_time(lambda m=mesh: dqs.skin("dqs", pal, m), repeat=1))
+        lin_ms, dq_ms = statistics.median(lin) * 1e3, statistics.median(dq) * 1e3
+        rows.append((f"CPU skinning 100k vertices, {name}", lin_ms, "ms", "< 10 ms"))
+        rows.append((f"  dual quaternions, {name} / ratio to linear blend", dq_ms, "ms",
+                     f"{dq_ms / lin_ms:.2f}x (target <= 2x)"))
     return rows
 
 

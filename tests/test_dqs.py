@@ -292,3 +292,23 @@ def test_twist_scene_renders_linear_pinched_and_dqs_round(tmp_path):
     assert left.min() <= 1 and right.min() >= 4
     top = red[50:90]  # the forearms above the blend: both arms as wide
     assert abs(int(top[:, :160].sum()) - int(top[:, 160:].sum())) < 0.35 * top[:, 160:].sum()
+
+
+def test_rendered_dqs_with_non_uniform_joint_scale_warns_once(tmp_path):
+    """A clip that stretches the forearm along the arm: `engine view --skinning dqs`
+    draws it with linear blend and says so in one warning, not one per frame."""
+    from engine.assets.gltf_write import to_glb
+    from engine.assets.model import Channel
+
+    model = arm.build()
+    model.clips[0].channels.append(Channel(1, "scale", "LINEAR", np.array([0.0, 4.0]),
+                                           np.array([[1.0, 1.2, 1.0], [1.0, 1.5, 1.0]])))
+    path = tmp_path / "stretch.glb"
+    path.write_bytes(to_glb(model))
+    shot = tmp_path / "s.png"
+    proc = engine("view", str(path), "--skinning", "dqs", "--headless", "--frames", "5", "--screenshot", str(shot),
+                  "--size", "160x120")
+    assert proc.returncode == 0, proc.stderr
+    warnings = [line for line in proc.stderr.splitlines() if "falls back to linear blend" in line]
+    assert len(warnings) == 1 and "stretch.glb: skin 0" in warnings[0], proc.stderr
+    assert shot.exists()
