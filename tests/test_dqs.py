@@ -66,6 +66,8 @@ def test_tube_twisted_180_degrees_candy_wrapper():
         # quaternions turn each ring by 2 atan2(w, 1 - w) at its rest radius and height
         assert np.allclose(r_lin, np.abs(1 - 2 * w1) * rest_r, atol=1e-6)
         assert np.allclose(dq, rot_y(2 * np.arctan2(w1, 1 - w1), prim.positions), atol=1e-6)
+        normals = dqs.skin_normals_dqs(dqs.dual_palette(pal), prim.normals, prim.joints, prim.weights)
+        assert np.allclose(normals, rot_y(2 * np.arctan2(w1, 1 - w1), prim.normals), atol=1e-6)
 
 
 def test_a_vertex_on_one_joint_is_the_same_under_both_methods():
