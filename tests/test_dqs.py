@@ -314,3 +314,11 @@ def test_rendered_dqs_with_non_uniform_joint_scale_warns_once(tmp_path):
     warnings = [line for line in proc.stderr.splitlines() if "falls back to linear blend" in line]
     assert len(warnings) == 1 and "stretch.glb: skin 0" in warnings[0], proc.stderr
     assert shot.exists()
+
+
+def test_convert_keeps_every_influence_set(tmp_path):
+    out = tmp_path / "copy.glb"
+    proc = engine("convert", str(EIGHT), str(out))
+    assert proc.returncode == 0, proc.stderr
+    a, b = load_model(EIGHT).primitives[0], load_model(out).primitives[0]
+    assert np.array_equal(a.joints, b.joints) and np.array_equal(a.weights, b.weights)
