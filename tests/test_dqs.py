@@ -321,4 +321,4 @@ def test_convert_keeps_every_influence_set(tmp_path):
     proc = engine("convert", str(EIGHT), str(out))
     assert proc.returncode == 0, proc.stderr
     a, b = load_model(EIGHT).primitives[0], load_model(out).primitives[0]
-    assert np.array_equal(a.joints, b.joints) and np.array_equal(a.weights, b.weights)
+    assert np.array_equal(a.joints, b.joints) and np.allclose(a.weights, b.weights, atol=1e-7)  # (renormalised)
