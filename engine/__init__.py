@@ -3,6 +3,24 @@
 The packages split the way the seed's modules do: System (`engine.system`), ObjectManager
 (`engine.objects`), Graphics (`engine.graphics`), animation and physics. Importing
 `engine` is cheap on purpose: heavy modules (numpy, pyglet) load only when used.
+
+As a library (see `engine.sim`)::
+
+    import engine
+    with engine.open("games/hw4.yaml", set=["physics.substeps=2"]) as sim:
+        sim.step(n=60)
+        state = sim.state()                        # the --dump-state object of frame 60
+        image = sim.render(width=640, height=360)  # uint8 (360, 640, 3), headless
 """
 
 __version__ = "0.1.0"
+__all__ = ["open", "Sim", "__version__"]
+
+
+def __getattr__(name: str):
+    """`engine.open` and `engine.Sim` load `engine.sim` (and numpy) on first use."""
+    if name in ("open", "Sim"):
+        from engine import sim
+
+        return getattr(sim, name)
+    raise AttributeError(f"module 'engine' has no attribute {name!r}")

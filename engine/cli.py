@@ -62,6 +62,9 @@ def _run_options(r: argparse.ArgumentParser) -> None:
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scene value by dotted path (YAML value)")
     r.add_argument("--size", type=_size, metavar="WxH", help="window size in pixels")
+    r.add_argument("--video", metavar="OUT.mp4|OUT.gif", help="record the rendered frames (complete or absent)")
+    r.add_argument("--video-fps", type=_positive_float, metavar="N",
+                   help="video frames per second (default: the simulation's rate; a GIF at most 50)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -73,6 +76,8 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run a scene (window, --headless or --no-render)")
     r.add_argument("scene", help="scene file (YAML)")
     _run_options(r)
+    r.add_argument("--watch", action="store_true",
+                   help="reload the scene, its plugins and the shaders when their files change")
 
     v = sub.add_parser("validate", help="check a scene; exit 0 or print the error, exit 2")
     v.add_argument("scene")
@@ -146,8 +151,12 @@ def _dispatch(args) -> int:
         from engine.app import App
         from engine.runner import RunOptions, run
 
+        watch = None
         if args.command == "run":
             app = App.load(args.scene, args.set, dt=args.dt)
+            if args.watch:
+                def watch():
+                    return App.load(args.scene, args.set, dt=args.dt)
         else:
             from engine import scene as scene_mod
             from engine.assets import load_model
@@ -161,7 +170,8 @@ def _dispatch(args) -> int:
         run(app, RunOptions(headless=args.headless, no_render=args.no_render,
                             frames=args.frames, seconds=args.seconds, replay=args.replay,
                             record=args.record, dump_state=args.dump_state,
-                            screenshot=args.screenshot, size=args.size))
+                            screenshot=args.screenshot, size=args.size, video=args.video,
+                            video_fps=args.video_fps, watch=watch))
         return 0
     if args.command == "plot":
         from engine.app import App, ReplayFeed

@@ -1,10 +1,12 @@
 """Running an App: with no OpenGL, offscreen (EGL) or in a window, feeding replayed or
-live input, dumping state and taking a screenshot. Every mode runs the same fixed steps,
-so the same scene, replay and dt give the same dump."""
+live input, dumping state, taking a screenshot or a video, reloading edited files
+(`--watch`). Every mode runs the same fixed steps, so the same scene, replay and dt give
+the same dump."""
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from engine import dump
@@ -12,6 +14,7 @@ from engine.app import App, ReplayFeed
 from engine.errors import EngineError
 from engine.input import Event, Recorder, Replay, check_replay, load_replay
 from engine.output import AtomicLines
+from engine.run_extras import Extras
 from engine.system import RENDER_HZ, FixedClock, log
 
 DEFAULT_SECONDS = 1.0  # headless and --no-render runs without --frames/--seconds/--replay
@@ -28,6 +31,9 @@ class RunOptions:
     dump_state: str | None = None
     screenshot: str | None = None
     size: tuple[int, int] | None = None
+    video: str | None = None
+    video_fps: float | None = None
+    watch: Callable[[], App] | None = None  # --watch: how to load the scene again
 
 
 def frame_count(opts: RunOptions, dt: float, replay: Replay | None) -> int | None:
@@ -54,22 +60,28 @@ def run(app: App, opts: RunOptions) -> None:
         check_replay(replay, opts.replay, app.scene.path, app.dt)
     if opts.screenshot and opts.no_render:
         raise EngineError("--screenshot needs rendering; drop --no-render or use --headless")
+    if opts.video_fps is not None and not opts.video:
+        raise EngineError("--video-fps needs --video OUT.mp4|OUT.gif")
+    if opts.video and opts.no_render:
+        raise EngineError("--video needs rendering; drop --no-render or use --headless")
     n = frame_count(opts, app.dt, replay)
     width, height = int(app.settings.window[0]), int(app.settings.window[1])
     feed = ReplayFeed(replay, width, height) if replay else None
     if opts.record:
         app.recorder = Recorder(app.scene.path, app.dt, (width, height))
+    extras = Extras(app, opts.video, opts.video_fps, opts.watch)
     dumper = AtomicLines(opts.dump_state) if opts.dump_state else None
     ok = False
     try:
         if opts.no_render:
-            _run_steps(app, n, feed, dumper, None)
+            _run_steps(app, n, feed, dumper, None, extras)
         elif opts.headless:
-            _run_headless(app, n, feed, dumper, opts.screenshot, width, height)
+            _run_headless(app, n, feed, dumper, opts.screenshot, width, height, extras)
         else:
-            _run_window(app, n, feed, dumper, opts.screenshot, width, height)
+            _run_window(app, n, feed, dumper, opts.screenshot, width, height, extras)
         ok = True
     finally:
+        extras.close(ok)
         if dumper is not None:
             dumper.commit() if ok else dumper.discard()
         if app.recorder is not None:
@@ -83,7 +95,9 @@ def _deliver(app: App, event: Event) -> None:
     app.deliver(event)
 
 
-def _one_step(app: App, feed: ReplayFeed | None, dumper) -> None:
+def _one_step(app: App, feed: ReplayFeed | None, dumper, extras: Extras | None = None) -> None:
+    if extras is not None and extras.watcher is not None:  # polls the files; errors pause
+        return extras.watcher.step(lambda: _one_step(app, feed, dumper))
     if feed is not None:
         feed.apply(app, lambda e: _deliver(app, e))
     app.step()
@@ -91,23 +105,28 @@ def _one_step(app: App, feed: ReplayFeed | None, dumper) -> None:
         dumper.write(dump.line(app))
 
 
-def _run_steps(app: App, n: int, feed, dumper, render) -> None:
-    for _ in range(n):
-        _one_step(app, feed, dumper)
-        if render is not None:
-            render()
+def _run_steps(app: App, n: int, feed, dumper, render, extras: Extras) -> None:
+    from engine.progress import bar
+
+    with bar(n, "run") as progress:
+        for _ in range(n):
+            _one_step(app, feed, dumper, extras)
+            if render is not None:
+                render()
+            progress.update()
 
 
-def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height) -> None:
-    from engine.graphics.context import open_window
+def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height, extras: Extras) -> None:
+    from engine.graphics.offscreen import Offscreen, context
 
     # Multisampling costs a software rasteriser about 2x: only pay it for a picture.
-    samples = app.settings.msaa if screenshot else 0
-    window = open_window(width, height, app.settings.title, headless=True, samples=samples)
+    samples = app.settings.msaa if screenshot or extras.video else 0
+    context()  # the process's hidden EGL context; frames go to a framebuffer of the run's size
+    target = Offscreen(width, height, samples)
     from engine.graphics.renderer import Renderer  # pyglet.gl only after the options are set
 
     try:
-        app.renderer = Renderer(window, app.settings)
+        app.renderer = Renderer(target, app.settings)
 
         def render() -> None:
             c = app.counters
@@ -115,18 +134,21 @@ def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height) -> 
             busy = c.update_ms + c.render_ms  # headless: frames as fast as they are made
             c.fps = 1e3 / busy if busy > 0 else 0.0
             t0 = time.perf_counter()
-            app.renderer.render(app)
+            target.begin()
+            extras.frame(lambda: app.renderer.render(app))
             c.render_ms = (time.perf_counter() - t0) * 1e3
+            extras.offer(lambda: target.read(app.renderer))
 
         render()  # frame 0, so zero steps still give a picture
-        _run_steps(app, n, feed, dumper, render)
+        _run_steps(app, n, feed, dumper, render, extras)
         if screenshot:
+            target.finish()
             app.renderer.screenshot(screenshot)
     finally:
-        window.close()
+        target.delete()
 
 
-def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height) -> None:
+def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height, extras: Extras) -> None:
     from engine.graphics.context import open_window
 
     window = open_window(width, height, app.settings.title, headless=False,
@@ -137,6 +159,7 @@ def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height
     from engine.graphics.window_events import attach
 
     app.renderer = Renderer(window, app.settings)
+    extras.window_video(app, width, height)  # frame 0 of the video, drawn offscreen
     clock = FixedClock(app.dt, app.settings.max_steps_per_frame)
     pending: list[Event] = []
     attach(window, pending, live=feed is None)
@@ -156,7 +179,8 @@ def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height
                     break
                 while pending:
                     _deliver(app, pending.pop(0))
-                _one_step(app, feed, dumper)
+                _one_step(app, feed, dumper, extras)
+                extras.window_video(app, width, height)
                 if n is not None and app.frame >= n:
                     state["done"] = True
         except BaseException as exc:  # surfaced after the loop ends
@@ -168,7 +192,7 @@ def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height
     @window.event
     def on_draw() -> None:
         t0 = time.perf_counter()
-        app.renderer.render(app)
+        extras.frame(lambda: app.renderer.render(app))
         app.counters.render_ms = (time.perf_counter() - t0) * 1e3
         if state["done"]:
             if screenshot:
