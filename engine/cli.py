@@ -194,8 +194,15 @@ def _dispatch(args) -> int:
 
         if not args.output.lower().endswith(".glb"):
             raise EngineError("convert writes glTF binary: give an output ending in .glb", args.output)
-        model = load_model(args.input)
-        write_atomic(args.output, to_glb(model, generator=f"engine convert {args.input}"))
+        from engine.progress import bar
+
+        with bar(3, "convert", unit="stage") as progress:  # read, encode, write
+            model = load_model(args.input)
+            progress.update()
+            data = to_glb(model, generator=f"engine convert {args.input}")
+            progress.update()
+            write_atomic(args.output, data)
+            progress.update()
         print(f"wrote {args.output}: {len(model.skeleton)} nodes, {len(model.primitives)} meshes, "
               f"{len(model.clips)} clips")
         return 0

@@ -58,16 +58,21 @@ def line(app) -> str:
                           f"infinity); the run stops here", app.scene.path) from None
 
 
-def history(app, frames: int, feed=None) -> list[dict]:
+def history(app, frames: int, feed=None, progress: str | None = None) -> list[dict]:
     """Run `frames` fixed steps (replaying `feed` if given) and return the state of every
-    frame, frame 0 first; the app is shut down afterwards, however the run ends."""
+    frame, frame 0 first; the app is shut down afterwards, however the run ends.
+    `progress` names a bar drawn on a terminal's stderr."""
+    from engine.progress import bar
+
     states = [state(app)]
     try:
-        for _ in range(frames):
-            if feed is not None:
-                feed.apply(app)
-            app.step()
-            states.append(state(app))
+        with bar(frames, progress) as b:
+            for _ in range(frames):
+                if feed is not None:
+                    feed.apply(app)
+                app.step()
+                states.append(state(app))
+                b.update()
     finally:
         app.shutdown()
     return states

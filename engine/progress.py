@@ -39,9 +39,10 @@ def on_terminal() -> bool:
         return False
 
 
-def bar(total: int | None, desc: str, unit: str = "frame"):
-    """A progress bar for `total` units (tqdm, on stderr) if stderr is a terminal."""
-    if not on_terminal():
+def bar(total: int | None, desc: str | None, unit: str = "frame"):
+    """A progress bar for `total` units (tqdm, on stderr) if stderr is a terminal and
+    `desc` is given (None: no bar, for callers that draw their own)."""
+    if desc is None or not on_terminal():
         return _Silent()
     from tqdm import tqdm
 

@@ -24,7 +24,7 @@ def plot_scene(app: App, out: str, seconds: float | None = None, replay=None) ->
     if seconds is None:
         seconds = app.plugins.call("suggested_seconds", app=app) or DEFAULT_SECONDS
     frames = max(1, round(seconds / app.dt))
-    history = dump.history(app, frames, replay)
+    history = dump.history(app, frames, replay, progress="plot")
     fig = plt.figure(figsize=(15, 4.8), dpi=100)
     drew = any(app.plugins.call("plot", app=app, history=history, figure=fig))
     if not drew:
