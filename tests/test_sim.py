@@ -113,3 +113,15 @@ def test_import_engine_is_cheap():
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "Sim"
+
+
+def test_readme_example_runs():
+    """The README's library example, as printed, in a fresh interpreter."""
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    code = next(b for b in re.findall(r"```python\n(.*?)```", text, flags=re.S) if b.startswith("import engine"))
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    frame, position = proc.stdout.split(" ", 1)
+    assert frame == "60" and len(json.loads(position)) == 3
