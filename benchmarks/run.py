@@ -165,7 +165,7 @@ def hw1_headless():
         "from engine.app import App\n"
         "from engine.graphics.context import open_window\n"
         "app = App.load('games/hw1.yaml')\n"
-        "w = open_window(1280, 720, 'bench', headless=True, samples=0)\n"
+        "w = open_window(640, 360, 'bench', headless=True, samples=4)\n"
         "from pyglet import gl\n"
         "from engine.graphics.renderer import Renderer\n"
         "r = Renderer(w, app.settings)\n"
@@ -191,6 +191,59 @@ def hw1_headless():
             ("  frame time", r["frame"] * 1e3, "ms", ""),
             ("  update alone (no render)", r["update"] * 1e3, "ms", ""),
             ("  peak memory of that process", r["rss_mb"], "MB", "< 300 MB")]
+
+
+@bench
+def offscreen():
+    """Headless drawing into framebuffers (what `engine run --headless` and Sim.render do)
+    beside drawing into the EGL pbuffer of the same context; Sim.render with read-back;
+    and the video encoders' cost per frame. In a fresh process, llvmpipe here."""
+    import json
+
+    code = (
+        "import json, statistics, tempfile, time\n"
+        "from pyglet import options\n"
+        "from engine.app import App\n"
+        "from engine.graphics.context import open_window\n"
+        "w = open_window(640, 360, 'bench', headless=True, samples=4)\n"
+        "from pyglet import gl\n"
+        "from engine.graphics.offscreen import Offscreen\n"
+        "from engine.graphics.renderer import Renderer\n"
+        "from engine.video import Video\n"
+        "app = App.load('games/hw4.yaml')\n"
+        "fbo = Offscreen(640, 360, 4)\n"
+        "r_win, r_fbo = Renderer(w, app.settings), Renderer(fbo, app.settings)\n"
+        "def med(fn, n=10):\n"
+        "    ts = []\n"
+        "    for _ in range(5):\n"
+        "        t0 = time.perf_counter()\n"
+        "        for _ in range(n): fn()\n"
+        "        ts.append((time.perf_counter() - t0) / n)\n"
+        "    return statistics.median(ts)\n"
+        "def win():\n"
+        "    gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0); r_win.render(app); r_win.read_pixels()\n"
+        "def off():\n"
+        "    fbo.begin(); r_fbo.render(app); fbo.read(r_fbo)\n"
+        "win(); off()\n"
+        "out = {'win': med(win), 'off': med(off), 'win2': med(win), 'off2': med(off)}\n"
+        "import engine\n"
+        "sim = engine.open('games/hw4.yaml'); sim.render(640, 360)\n"
+        "out['sim'] = med(lambda: (sim.step(), sim.render(640, 360)))\n"
+        "img = sim.render(640, 360)\n"
+        "with tempfile.TemporaryDirectory() as d:\n"
+        "    for ext in ('mp4', 'gif'):\n"
+        "        v = Video(f'{d}/v.{ext}', 1 / 60); v.add(img)\n"
+        "        out[ext] = med(lambda: v.add(img), n=30); v.commit()\n"
+        "print(json.dumps(out))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    r = json.loads(proc.stdout.strip().splitlines()[-1])
+    return [("hw4 frame + read-back 640x360 msaa 4, framebuffer", min(r["off"], r["off2"]) * 1e3, "ms",
+             "(no slower than the pbuffer)"),
+            ("  the same in the EGL pbuffer (before)", min(r["win"], r["win2"]) * 1e3, "ms", "(comparison)"),
+            ("Sim.step + Sim.render(640, 360), hw4, msaa 4", r["sim"] * 1e3, "ms", ""),
+            ("--video: add one 640x360 frame, mp4", r["mp4"] * 1e3, "ms", ""),
+            ("  the same, gif", r["gif"] * 1e3, "ms", "")]
 
 
 def _scene_update(scene: str, warm: int = 30, steps: int = 300) -> float:
