@@ -102,6 +102,7 @@ class Watcher:
         self.reloads += 1
         if self.app.renderer is not None:
             self._new_renderer()
+            self._caption(self.app.settings.title)
         print(f"watch: reloaded {self.app.scene.path}", file=sys.stderr)
         return True
 
@@ -116,6 +117,7 @@ class Watcher:
         self._new_renderer()
         if not errors:
             self._shown.clear()
+            self._caption(self.app.settings.title)
             print("watch: shaders rebuilt", file=sys.stderr)
         return not errors
 
@@ -152,6 +154,13 @@ class Watcher:
         if line not in self._shown:
             self._shown.add(line)
             print(line, file=sys.stderr)
+            self._caption(line)
+
+    def _caption(self, text: str) -> None:
+        """In a window, the title bar shows the error too (and the title again once fixed)."""
+        window = getattr(self.app.renderer, "window", None)
+        if hasattr(window, "set_caption"):
+            window.set_caption(text[:300])
 
 
 def describe(exc: BaseException) -> str:
