@@ -21,6 +21,13 @@ class _Silent:
     def set_description_str(self, text: str) -> None:
         pass
 
+    def set_postfix(self, **values) -> None:
+        pass
+
+    def write(self, text: str) -> None:
+        """A line on stdout, as tqdm.write prints one above its bar."""
+        print(text, flush=True)
+
     def close(self) -> None:
         pass
 

@@ -14,29 +14,7 @@ from engine.batch.jobs import Job, is_scene_tests, load_jobs_file, load_scene_te
 from engine.batch.worker import result_line
 from engine.errors import EngineError
 from engine.output import write_atomic
-
-
-class _Progress:
-    """A tqdm bar on a terminal; nothing otherwise."""
-
-    def __init__(self, total: int):
-        self.bar = None
-        if sys.stderr.isatty():
-            try:
-                import tqdm
-            except ImportError:
-                return
-            tqdm.tqdm.monitor_interval = 0  # no monitor thread: workers are forked
-            self.bar = tqdm.tqdm(total=total, unit="job", file=sys.stderr, leave=False)
-
-    def update(self, ok: bool, failed: int) -> None:
-        if self.bar is not None:
-            self.bar.set_postfix(failed=failed, refresh=False)
-            self.bar.update(1)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
+from engine.progress import bar, on_terminal
 
 
 def _label(job: Job) -> str:
@@ -78,20 +56,19 @@ def batch(target: str, workers: int | None, backend: str, address: str | None, o
     if dumps:
         Path(dumps).mkdir(parents=True, exist_ok=True)
     results: dict[int, dict] = {}
-    progress = _Progress(len(jobs))
+    if on_terminal():
+        import tqdm
+
+        tqdm.tqdm.monitor_interval = 0  # no monitor thread: the workers are forked
+    progress = bar(len(jobs), "batch", unit="job")
 
     def done(job: Job, result: dict) -> None:
         results[job.index] = result
-        progress.update(result["ok"], sum(not r["ok"] for r in results.values()))
+        progress.set_postfix(failed=sum(not r["ok"] for r in results.values()), refresh=False)
+        progress.update(1)
         if scene_tests:
             note = _note(result)
-            progress_write(f"{'PASS' if result['ok'] else 'FAIL'} {job.source}" + (f": {note}" if note else ""))
-
-    def progress_write(text: str) -> None:
-        if progress.bar is not None:
-            progress.bar.write(text)
-        else:
-            print(text, flush=True)
+            progress.write(f"{'PASS' if result['ok'] else 'FAIL'} {job.source}" + (f": {note}" if note else ""))
 
     interrupted = False
     try:
