@@ -106,6 +106,10 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("convert", help="convert a model (.x, .gltf, .glb) to glTF binary (.glb)")
     c.add_argument("input", help=".x, .gltf or .glb file")
     c.add_argument("output", help=".glb file to write")
+
+    from engine.commands import retarget
+
+    retarget.add_parser(sub)
     return p
 
 
@@ -207,6 +211,10 @@ def _dispatch(args) -> int:
 
         print(inspect_text(load_model(args.model)))
         return 0
+    if args.command == "retarget":
+        from engine.commands import retarget
+
+        return retarget.run(args)
     if args.command == "pose":
         from engine.assets import load_model
         from engine.commands import pose

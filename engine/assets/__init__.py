@@ -1,4 +1,4 @@
-"""Asset loaders (glTF 2.0, DirectX .x), the glTF writer, and the procedural character.
+"""Asset loaders (glTF 2.0, DirectX .x, BVH), the glTF writer, and the procedural character.
 `load_model(path)` picks the reader by file extension."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from engine.errors import EngineError
 
 
 def load_model(path: str | Path):
-    """Read a .gltf, .glb or .x file into a `Model`; bad files raise EngineError."""
+    """Read a .gltf, .glb, .x or .bvh file into a `Model`; bad files raise EngineError."""
     p = Path(path)
     ext = p.suffix.lower()
     if ext in (".gltf", ".glb"):
@@ -20,4 +20,8 @@ def load_model(path: str | Path):
         from engine.assets.directx import load_x
 
         return load_x(p)
-    raise EngineError(f"unknown model format '{ext}' (known: .gltf, .glb, .x)", str(path))
+    if ext == ".bvh":
+        from engine.assets.bvh import load_bvh
+
+        return load_bvh(p)
+    raise EngineError(f"unknown model format '{ext}' (known: .gltf, .glb, .x, .bvh)", str(path))

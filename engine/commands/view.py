@@ -1,5 +1,6 @@
-"""`engine view MODEL`: look at any glTF or .x model with the hw1 controls, in a scene
-made on the fly with the camera framing the model."""
+"""`engine view MODEL`: look at any glTF, .x or BVH model with the hw1 controls, in a scene
+made on the fly with the camera framing the model (a model with no mesh, as BVH, is
+framed by its joints over its first clip and drawn as bones)."""
 
 from __future__ import annotations
 
@@ -19,6 +20,10 @@ def view_scene(model_path: str, clip: str | None = None) -> dict:
     model = load_cached(str(Path(model_path).resolve()))
     report = pose_report(model, None, [0.0])
     pts = [np.asarray(m["positions"]) for m in report["frames"][0]["meshes"] if m["positions"]]
+    if not pts and model.clips:  # no mesh: the joints over the clip
+        times = np.linspace(0.0, model.clips[0].duration, 60).tolist()
+        frames = pose_report(model, "0", times)["frames"]
+        pts = [np.array([m[12:15] for f in frames for m in f["joints"].values()])]
     if pts:
         allp = np.concatenate(pts)
         lo, hi = allp.min(axis=0), allp.max(axis=0)
@@ -41,7 +46,8 @@ def view_scene(model_path: str, clip: str | None = None) -> dict:
                         "distance": float(distance), "yaw": 0.5, "pitch": 0.25, "near": float(radius / 100),
                         "far": float(radius * 200), "move_speed": float(radius)}},
             {"name": "model", "transform": {"position": [0.0, lift, 0.0]},
-             "character": {"model": str(Path(model_path).resolve()), "clip": clip_ref}},
+             "character": {"model": str(Path(model_path).resolve()), "clip": clip_ref,
+                           "render": "skin" if model.primitives else "bones"}},
         ],
     }
 

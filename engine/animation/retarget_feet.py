@@ -1,0 +1,58 @@
+"""Feet of a retargeted clip, fixed with the foot lock's analytic two-bone leg IK: with
+`lock`, each run of frames where the source's foot is planted holds the target's ankle at
+its mean position over the run (blended in and out over RAMP seconds at the run's ends);
+then, on every frame, a foot with a joint below the floor has its ankle raised until
+none is. The foot keeps its world rotation; the hip and knee bend in the leg's plane."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.animation.foot_contact import foot_joints
+from engine.animation.foot_lock import two_bone
+from engine.math import small as sm
+
+RAMP = 0.1  # seconds at each end of a planted run over which the lock blends in and out
+
+
+def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
+    """[start, end) of every run of True."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], flags.astype(np.int8), [0]])))
+    return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))
+
+
+def ankle_targets(pos: np.ndarray, flags: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """(F, 3) where the ankle should be: the lock's blend of its own path and the run's mean."""
+    out = pos.copy()
+    dt = float(np.median(np.diff(times))) if len(times) > 1 else 1.0
+    ramp = max(1, round(RAMP / dt))
+    for a, b in _runs(flags):
+        k = np.arange(a, b)
+        x = np.minimum(np.minimum(k - a + 1, b - k) / ramp, 1.0)[:, None]
+        w = x * x * (3 - 2 * x)
+        out[a:b] = (1 - w) * pos[a:b] + w * pos[a:b].mean(axis=0)
+    return out
+
+
+def fix_feet(r, sk, rest_t: np.ndarray, R: np.ndarray, lock: bool) -> int:
+    """Edit the local rotations R (N, F, 4) in place as the module docstring says, from the
+    world transforms in `r.target`; the number of (leg, frame) pairs changed."""
+    pos, rot = r.target.positions, r.target.rotations
+    changed = 0
+    for (hip, knee, ankle), flags in zip(r.legs, r.contacts, strict=True):
+        feet = foot_joints(sk, ankle)
+        goal = ankle_targets(pos[ankle], flags, r.target.times) if lock else pos[ankle].copy()
+        move = goal - pos[ankle]
+        clearance = (pos[feet, :, 1] - rest_t[feet, 1][:, None]).min(axis=0) + move[:, 1]
+        goal[:, 1] += np.maximum(-clearance, 0.0)
+        parent = int(sk.parents[hip])
+        for f in np.flatnonzero(np.linalg.norm(goal - pos[ankle], axis=-1) > 1e-9):
+            h, k, a = (tuple(pos[j, f].tolist()) for j in (hip, knee, ankle))
+            hip_w, knee_w, ankle_w = (tuple(rot[j, f].tolist()) for j in (hip, knee, ankle))
+            thigh, shin = two_bone(h, k, a, hip_w, knee_w, tuple(goal[f].tolist()))
+            up = tuple(rot[parent, f].tolist()) if parent >= 0 else sm.IDENTITY
+            R[hip, f] = sm.qmul(sm.qconj(up), thigh)
+            R[knee, f] = sm.qmul(sm.qconj(thigh), shin)
+            R[ankle, f] = sm.qmul(sm.qconj(shin), ankle_w)
+            changed += 1
+    return changed

@@ -1,0 +1,76 @@
+"""`engine retarget SOURCE.bvh --to TARGET.glb [--map MAP.yaml] [--out OUT.glb] [--name CLIP]
+[--feet free|lock]`: the source's clip retargeted onto the target's skeleton, written as
+the target with that clip added (replacing a clip of the same name), with the fidelity
+figures printed."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+from pathlib import Path
+
+from engine.animation import joint_maps
+from engine.animation.retarget import Retargeted, retarget
+from engine.assets.model import Model
+from engine.errors import EngineError
+
+
+def add_parser(sub) -> None:
+    """The `retarget` subcommand's arguments."""
+    r = sub.add_parser("retarget", help="retarget a BVH clip onto a skinned model and write it as .glb")
+    r.add_argument("source", help="motion to retarget (.bvh; or any model: its first clip)")
+    r.add_argument("--to", required=True, metavar="TARGET", help="model to receive the clip (.glb, .gltf, .x)")
+    r.add_argument("--map", metavar="MAP.yaml", help="joint map, source name: target name (default: a built-in "
+                   "CMU map chosen from the names found)")
+    r.add_argument("--out", metavar="OUT.glb", help="file to write (default: TARGET itself when it is .glb)")
+    r.add_argument("--name", metavar="CLIP", help="the new clip's name (default: the source file's stem)")
+    r.add_argument("--feet", choices=["free", "lock"], default="free",
+                   help="lock: hold the feet while the source's are planted (two-bone leg IK)")
+
+
+def retarget_files(source_path: str, target_path: str, map_path: str | None = None, name: str | None = None,
+                   feet: str = "free") -> tuple[Model, Retargeted]:
+    """Load both models, pick or read the joint map, retarget: (target with the clip, result)."""
+    from engine.assets import load_model
+
+    source = load_model(source_path)
+    if not source.clips:
+        raise EngineError("the source has no motion to retarget", source_path)
+    target = load_model(target_path)
+    jmap = joint_maps.load(map_path) if map_path else joint_maps.choose(source.skeleton.names, source_path)
+    clip_name = name or Path(source_path).stem
+    result = retarget(source, source.clips[0], target, jmap, clip_name, feet)
+    clips = [c for c in target.clips if c.name != clip_name] + [result.clip]
+    return replace(target, clips=clips), result
+
+
+def run(args: argparse.Namespace) -> int:
+    from engine.animation.retarget import rest_world
+    from engine.animation.retarget_measure import measure
+    from engine.assets.gltf_write import to_glb
+    from engine.output import write_atomic
+
+    out = args.out
+    if out is None:
+        to = Path(args.to)
+        out = str(to if to.suffix.lower() == ".glb" else to.with_suffix(".glb"))
+    if not out.lower().endswith(".glb"):
+        raise EngineError("retarget writes glTF binary: give an --out ending in .glb", out)
+    model, result = retarget_files(args.source, args.to, args.map, args.name, args.feet)
+    write_atomic(out, to_glb(model, generator=f"engine retarget {Path(args.source).name}"))
+    m = measure(result, model.skeleton, rest_world(model.skeleton)[0])
+    clip = result.clip
+    print(f"wrote {out}: clip '{clip.name}' ({m['frames']} frames, {clip.duration:.2f} s) from "
+          f"{Path(args.source).name} with joint map {clip.extras['joint_map']}, leg ratio {result.ratio:.5g}")
+    for part in ("knees", "elbows"):
+        if part in m:
+            f = m[part]
+            print(f"  {part}: flexion correlation {f['correlation']:.4f}, mean difference "
+                  f"{f['mean_difference_deg']:+.2f} deg (source range {f['source_range_deg']:.0f} deg)")
+    t = m["travel"]
+    print(f"  travel: {t['target_m']:.3f} m, the source's scaled by leg length {t['source_scaled_m']:.3f} m")
+    toes = m["toes_planted"]
+    if toes["frames"]:
+        print(f"  toes while the source's feet are planted ({toes['frames']} foot-frames): height "
+              f"{toes['min_m'] * 100:.2f} to {toes['max_m'] * 100:.2f} cm, mean {toes['mean_m'] * 100:.2f} cm")
+    return 0
