@@ -22,7 +22,7 @@ def input_event(app, event):
         pb = ch.playback
         if key == "SPACE":
             ch.render = RENDER_MODES[(RENDER_MODES.index(ch.render) + 1) % len(RENDER_MODES)]
-        elif key.isdigit() and key != "0" and int(key) <= len(ch.clips):
+        elif key.isdigit() and key != "0" and int(key) <= len(ch.compiled):
             switch(pb, int(key) - 1, ch.fade)
             ch.clip = str(pb.clip)
         elif key == "P":
@@ -43,5 +43,5 @@ def dump_entity(app, entity, name):
     if ch is None:
         return None
     pb = ch.playback
-    return {"clip": ch.asset.clips[pb.clip].name if ch.clips else None, "clip_time": pb.time,
+    return {"clip": ch.asset.clips[pb.clip].name if ch.compiled else None, "clip_time": pb.time,
             "speed": pb.speed, "paused": pb.paused, "render": ch.render}

@@ -28,9 +28,11 @@ def scene_loaded(app):  # first, so game plugins find their characters loaded
         where = app.field(entity, "character")
         path = ch_mod.resolve_asset(ch.model, app.scene.path)
         try:
-            ch_mod.attach(ch, path)
+            ch_mod.attach(ch, path, app.scene.path)
         except EngineError as exc:
-            raise app.scene.lines.error(where + ("model",), f"{ch.model}: {exc}") from None
+            field = "model" if exc.file in (None, str(path)) or not ch.clips else "clips"
+            raise app.scene.lines.error(where + (field,), f"{ch.model if field == 'model' else 'clips'}: "
+                                        f"{exc}") from None
         except KeyError as exc:
             raise app.scene.lines.error(where + ("clip",), f"character: {exc.args[0]}") from None
         if not app.world.has(entity, Transform):
@@ -48,7 +50,7 @@ def scene_loaded(app):  # first, so game plugins find their characters loaded
 @hookimpl(trylast=True)
 def fixed_update(app, dt):
     for entity, ch in app.world.query(Character):
-        advance(ch.playback, dt, ch.clips)
+        advance(ch.playback, dt, ch.compiled)
         ch_mod.update_pose(ch)
         app.plugins.call("edit_pose", app=app, entity=entity, character=ch)
         lock = app.world.try_get(entity, FootLock)

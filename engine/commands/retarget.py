@@ -29,14 +29,16 @@ def add_parser(sub) -> None:
 
 
 def retarget_files(source_path: str, target_path: str, map_path: str | None = None, name: str | None = None,
-                   feet: str = "free") -> tuple[Model, Retargeted]:
-    """Load both models, pick or read the joint map, retarget: (target with the clip, result)."""
+                   feet: str = "free", target: Model | None = None) -> tuple[Model, Retargeted]:
+    """Load both models (`target` if given is the loaded target), pick or read the joint
+    map, retarget: (the target with the clip, the result)."""
     from engine.assets import load_model
 
     source = load_model(source_path)
     if not source.clips:
         raise EngineError("the source has no motion to retarget", source_path)
-    target = load_model(target_path)
+    if target is None:
+        target = load_model(target_path)
     jmap = joint_maps.load(map_path) if map_path else joint_maps.choose(source.skeleton.names, source_path)
     clip_name = name or Path(source_path).stem
     result = retarget(source, source.clips[0], target, jmap, clip_name, feet)
