@@ -89,7 +89,7 @@ def local_parts(joints, row) -> list[tuple[np.ndarray, np.ndarray]]:
 
 def world(joints, parts) -> dict[str, np.ndarray]:
     mats: list[np.ndarray] = []
-    for (name, parent, _, _), (t, r) in zip(joints, parts, strict=True):
+    for (_name, parent, _, _), (t, r) in zip(joints, parts, strict=True):
         local = t @ r
         mats.append(local if parent < 0 else mats[parent] @ local)
     return {j[0]: m for j, m in zip(joints, mats, strict=True)}
