@@ -10,7 +10,7 @@ import numpy as np
 from engine.assets.model import Skeleton
 
 CONTACT = 0.05     # planted within this share of the leg length above the foot's floor
-SLOW = 0.5         # ... moving slower than this many leg lengths per second
+SLOW = 0.3         # ... moving slower than this many leg lengths per second
 FLOOR_PERCENTILE = 10.0
 
 

@@ -12,7 +12,7 @@ from engine.animation.foot_contact import foot_joints
 from engine.animation.foot_lock import two_bone
 from engine.math import small as sm
 
-RAMP = 0.1  # seconds at each end of a planted run over which the lock blends in and out
+RAMP = 0.05  # seconds at each end of a planted run over which the lock blends in and out
 
 
 def _runs(flags: np.ndarray) -> list[tuple[int, int]]:

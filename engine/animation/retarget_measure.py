@@ -1,7 +1,7 @@
 """How faithful a retargeted clip is: knee and elbow flexion against the source's
 (correlation, mean difference in degrees), travel against the source's scaled by the
-leg-length ratio, and the target's toe heights (above their rest height) on the frames
-where the source's feet are planted."""
+leg-length ratio, and, on the frames where the source's feet are planted, the target's
+toe heights (above their rest height) and how fast his ankles slide along the floor."""
 
 from __future__ import annotations
 
@@ -53,6 +53,16 @@ def measure(r: Retargeted, target: Skeleton, rest_t: np.ndarray) -> dict:
         toe = foot[1] if len(foot) > 1 else a
         toes.append(r.target.positions[toe, flags, 1] - rest_t[toe, 1])
     h = np.concatenate(toes)
+    times = r.target.times
+    for key, pos, scale in (("planted_ankle_speed_mps", r.target.positions, 1.0),
+                            ("source_planted_ankle_speed_mps", r.source.positions, r.ratio)):
+        slides = []
+        for (_, _, a), flags in zip(r.legs, contacts, strict=True):
+            j = a if pos is r.target.positions else r.mapped[a]
+            v = np.gradient(pos[j][:, [0, 2]] * scale, times, axis=0) if len(times) > 1 else np.zeros((1, 2))
+            slides.append(np.linalg.norm(v, axis=-1)[flags])
+        slide = np.concatenate(slides)
+        out[key] = float(slide.mean()) if len(slide) else float("nan")
     out["toes_planted"] = {"frames": int(contacts.sum()), "min_m": float(h.min()) if len(h) else float("nan"),
                            "mean_m": float(h.mean()) if len(h) else float("nan"),
                            "max_m": float(h.max()) if len(h) else float("nan")}

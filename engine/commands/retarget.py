@@ -74,5 +74,7 @@ def run(args: argparse.Namespace) -> int:
     toes = m["toes_planted"]
     if toes["frames"]:
         print(f"  toes while the source's feet are planted ({toes['frames']} foot-frames): height "
-              f"{toes['min_m'] * 100:.2f} to {toes['max_m'] * 100:.2f} cm, mean {toes['mean_m'] * 100:.2f} cm")
+              f"{toes['min_m'] * 100:.2f} to {toes['max_m'] * 100:.2f} cm, mean {toes['mean_m'] * 100:.2f} cm; "
+              f"ankles slide at {m['planted_ankle_speed_mps'] * 100:.1f} cm/s (the source's, scaled: "
+              f"{m['source_planted_ankle_speed_mps'] * 100:.1f} cm/s)")
     return 0
