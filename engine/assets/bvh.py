@@ -22,6 +22,7 @@ value that is not a finite number, a frame time of 0 or less.
 from __future__ import annotations
 
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,7 +34,6 @@ from engine.math import quat
 from engine.system import log
 
 CHANNEL_NAMES = ("xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation")
-_AXES = np.eye(3)
 _TOKEN = re.compile(r"[{}]|[^\s{}]+")
 
 
@@ -204,35 +204,41 @@ def _motion_header(lines: list[str], start: int, file: str) -> tuple[int, float,
 
 def _motion(lines: list[str], first: int, frames: int, channels: int, file: str) -> np.ndarray:
     """The (frames, channels) numbers of the frame lines, checked line by line."""
-    rows: list[list[str]] = []
+    rows: list[str] = []
     numbers: list[int] = []
+    counts: list[int] = []
     i = first
     while len(rows) < frames and i < len(lines):
-        parts = lines[i].split()
+        n = len(lines[i].split())
         i += 1
-        if parts:
-            rows.append(parts)
+        if n:
+            rows.append(lines[i - 1])
             numbers.append(i)
+            counts.append(n)
     if len(rows) < frames:
         raise EngineError(f"truncated motion: Frames says {frames}, the file has {len(rows)} frame lines",
                           file, len(lines))
     if any(line.strip() for line in lines[i:]):
         log.warning("%s:%d: lines after the %d frames are ignored", file, i + 1, frames)
-    counts = np.fromiter(map(len, rows), dtype=np.int64, count=len(rows))
-    bad = np.flatnonzero(counts != channels)
+    bad = np.flatnonzero(np.array(counts, dtype=np.int64) != channels)
     if len(bad):
         k = int(bad[0])
         raise EngineError(f"frame {k} has {counts[k]} numbers, the channels need {channels}", file, numbers[k])
-    try:
-        data = np.array([x for r in rows for x in r], dtype=np.float64).reshape(frames, channels)
+    try:  # C-speed parse of the whole block; text that is not a number stops it short
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            flat = np.fromstring(" ".join(rows), dtype=np.float64, sep=" ")
     except ValueError:
+        flat = np.zeros(0)
+    if flat.size != frames * channels:
         for k, r in enumerate(rows):
-            for x in r:
+            for x in r.split():
                 try:
                     float(x)
                 except ValueError:
                     raise EngineError(f"frame {k}: expected a number, got {x!r}", file, numbers[k]) from None
-        raise
+        raise EngineError("the motion's numbers could not be read", file, numbers[0])
+    data = flat.reshape(frames, channels)
     finite = np.isfinite(data)
     if not finite.all():
         k, c = (int(v[0]) for v in np.nonzero(~finite))
@@ -288,10 +294,15 @@ def _clip(data: BvhData, offsets: np.ndarray, scale: float, name: str) -> Clip:
     if rot_joints:
         cols = np.array(rot_cols)
         padded = np.concatenate([motion, np.zeros((frames, 1))], axis=1)  # column -1: angle 0
-        angles = np.radians(padded[:, cols].transpose(1, 0, 2))            # (J, F, 3)
-        axes = _AXES[np.array(rot_axes)][:, None]                          # (J, 1, 3, 3)
-        q = [quat.from_axis_angle(np.broadcast_to(axes[:, :, k], angles.shape[:2] + (3,)), angles[..., k])
-             for k in range(3)]
+        half = np.radians(padded[:, cols].transpose(1, 0, 2)) * 0.5       # (J, F, 3)
+        axes = np.array(rot_axes)
+        jj, ff = np.arange(len(axes))[:, None], np.arange(frames)[None, :]
+        q = []
+        for k in range(3):  # a turn about one axis: (sin(a/2) on that axis, cos(a/2))
+            qk = np.zeros(half.shape[:2] + (4,))
+            qk[..., 3] = np.cos(half[..., k])
+            qk[jj, ff, axes[:, k:k + 1]] = np.sin(half[..., k])
+            q.append(qk)
         rotations = quat.mul(quat.mul(q[0], q[1]), q[2])  # the file's order: first channel outermost
         channels += [Channel(j, "rotation", "LINEAR", times, rotations[i]) for i, j in enumerate(rot_joints)]
     channels.sort(key=lambda c: (c.node, c.path))
