@@ -66,7 +66,13 @@ class Retargeted:
 def source_motion(model: Model, clip: Clip) -> Motion:
     """The source's world transforms at every key time of `clip`."""
     times = np.unique(np.concatenate([c.times for c in clip.channels])) if clip.channels else np.zeros(1)
-    T, R, S = sample(compile_clip(clip), model.skeleton, times)
+    keyed = all(c.interpolation != "CUBICSPLINE" and len(c.times) == len(times) for c in clip.channels)
+    if keyed:  # every channel keyed at every time (BVH): the keys are the pose, no sampling
+        T, R, S = rest_pose(model.skeleton, len(times))
+        for c in clip.channels:
+            {"translation": T, "rotation": R, "scale": S}[c.path][c.node] = c.values
+    else:
+        T, R, S = sample(compile_clip(clip), model.skeleton, times)
     wt, wq, _ = world_qvs(model.skeleton, T, R, S)
     return Motion(times, wt, wq)
 
