@@ -233,7 +233,7 @@ def test_scene_clips_from_bvh(tmp_path):
     toe = np.array(guy["joints"]["Bone17"])[12:15]
     assert 0.0 < toe[2] < 2.5 and toe[1] > 0.0          # he walked on, above the floor
     hips = np.array(capture["joints"]["Hips"])[12:15]
-    assert abs(hips[2] - np.array(guy["joints"]["Dummy01"])[14]) < 0.15  # side by side
+    assert abs(np.array(guy["joints"]["Dummy01"])[14] - hips[2] - 1.2) < 0.1  # a step apart, in step
 
 
 @pytest.mark.parametrize("spec, needles", [
