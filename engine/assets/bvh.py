@@ -246,6 +246,15 @@ def _motion(lines: list[str], first: int, frames: int, channels: int, file: str)
     return data
 
 
+def _product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton products a*b of component-major quaternions (4, ...), written out: for
+    every joint of every frame at once this is several times faster than the gathers."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return np.stack([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz])
+
+
 def load_bvh(path: str | Path, scale: float = 1.0) -> Model:
     """A BVH file as a Model: every joint (End Sites too) in one skin, one clip named after
     the file's stem (none when Frames is 0), lengths times `scale`."""
@@ -294,16 +303,17 @@ def _clip(data: BvhData, offsets: np.ndarray, scale: float, name: str) -> Clip:
     if rot_joints:
         cols = np.array(rot_cols)
         padded = np.concatenate([motion, np.zeros((frames, 1))], axis=1)  # column -1: angle 0
-        half = np.radians(padded[:, cols].transpose(1, 0, 2)) * 0.5       # (J, F, 3)
+        half = np.radians(padded[:, cols].transpose(2, 0, 1)) * 0.5       # (3, F, J)
         axes = np.array(rot_axes)
-        jj, ff = np.arange(len(axes))[:, None], np.arange(frames)[None, :]
+        jj = np.arange(len(axes))
         q = []
-        for k in range(3):  # a turn about one axis: (sin(a/2) on that axis, cos(a/2))
-            qk = np.zeros(half.shape[:2] + (4,))
-            qk[..., 3] = np.cos(half[..., k])
-            qk[jj, ff, axes[:, k:k + 1]] = np.sin(half[..., k])
+        for k in range(3):  # a turn about one axis, component-major: (sin(a/2) on that axis, cos(a/2))
+            qk = np.zeros((4,) + half.shape[1:])
+            qk[3] = np.cos(half[k])
+            qk[axes[:, k], :, jj] = np.sin(half[k]).T
             q.append(qk)
-        rotations = quat.mul(quat.mul(q[0], q[1]), q[2])  # the file's order: first channel outermost
+        # the file's order: first channel outermost
+        rotations = _product(_product(q[0], q[1]), q[2]).transpose(2, 1, 0)  # (J, F, 4)
         channels += [Channel(j, "rotation", "LINEAR", times, rotations[i]) for i, j in enumerate(rot_joints)]
     channels.sort(key=lambda c: (c.node, c.path))
     return Clip(name, channels, {"frame_time": data.frame_time, "frames": frames})
