@@ -172,7 +172,7 @@ def test_feet_lock_holds_sliding_feet(walk, guy):
         slides[feet] = np.ptp(ankle[first_stance][:, 2])
         assert r.contacts[0][first_stance].all()
         m = measure(r, guy.skeleton, rest_world(guy.skeleton)[0])
-        assert m["toes_planted"]["min_m"] > -1e-4
+        assert m["toes_planted"]["min_m"] > -1e-6
     assert slides["free"] > 0.015 and slides["lock"] < 1e-3, slides
 
 
@@ -260,8 +260,8 @@ def test_cmu_fidelity(name, guy):
     assert m["elbows"]["correlation"] > 0.9999 and abs(m["elbows"]["mean_difference_deg"]) < 0.01
     assert m["travel"]["difference_m"] < 1e-6 and m["travel"]["target_m"] > 1.0
     toes = m["toes_planted"]
-    assert toes["frames"] > 1000 and toes["min_m"] > -1e-4 and toes["mean_m"] < 0.04
+    assert toes["frames"] > 1000 and toes["min_m"] > -1e-6 and toes["mean_m"] < 0.04
     locked = measure(retarget(src, src.clips[0], guy, joint_maps.choose(src.skeleton.names, name), "l", "lock"),
                      guy.skeleton, rest)
     assert locked["planted_ankle_speed_mps"] < 0.8 * m["planted_ankle_speed_mps"]
-    assert locked["toes_planted"]["min_m"] > -1e-4
+    assert locked["toes_planted"]["min_m"] > -1e-6

@@ -87,7 +87,7 @@ def with_retargeted(path: str, sources: tuple[tuple[str, str, str | None, str], 
     made once per process (engine/animation/retarget.py)."""
     from dataclasses import replace
 
-    from engine.commands.retarget import retarget_files
+    from engine.animation.retarget_files import retarget_files
 
     model = load_cached(path)
     for name, source, jmap, feet in sources:

@@ -118,7 +118,7 @@ def two_bone(h, k, a, hip_rot, knee_rot, target):
     n = sm.cross(sm.sub(k, h), sm.sub(a, h))  # the bend plane of the pose, kept
     if sm.norm(n) < 1e-9:
         n = sm.rotate(hip_rot, (1.0, 0.0, 0.0))
-    side = sm.cross(sm.unit(n), e)
+    side = sm.unit(sm.cross(sm.unit(n), e))  # unit: e need not lie in the pose's plane
     cos_a = (l1 * l1 + d * d - l2 * l2) / (2 * l1 * d)
     alpha = math.acos(min(1.0, max(-1.0, cos_a)))
     ca, sa = math.cos(alpha), math.sin(alpha)

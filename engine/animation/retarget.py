@@ -200,18 +200,18 @@ def retarget(source: Model, clip: Clip, target: Model, jmap: JointMap, name: str
     lift = _floor_lift(tgt, legs, contacts, world_t, tgt_t0)
     world_t[..., 1] += lift
     T[root] = _to_local(tgt, root, pos + [0.0, lift, 0.0], tgt_t0, tgt_q0)
-    out = Retargeted(None, motion, Motion(motion.times, world_t, world_q2), mapped, ratio, legs, contacts)
+    moved = Motion(motion.times, world_t, world_q2)
     if legs:
         from engine.animation.retarget_feet import fix_feet
 
-        if fix_feet(out, tgt, tgt_t0, local_r, feet == "lock"):
+        if fix_feet(moved, legs, contacts, tgt, tgt_t0, local_r, feet == "lock"):
             wt, wq, _ = world_qvs(tgt, T, local_r, S)
-            out.target = Motion(motion.times, wt, wq)
+            moved = Motion(motion.times, wt, wq)
     channels = [Channel(root, "translation", "LINEAR", motion.times, T[root])]
     channels += [Channel(j, "rotation", "LINEAR", motion.times, local_r[j]) for j in sorted(mapped)]
-    out.clip = Clip(name, channels, {"retargeted_from": source.path.replace("\\", "/").rsplit("/", 1)[-1],
+    clip_out = Clip(name, channels, {"retargeted_from": source.path.replace("\\", "/").rsplit("/", 1)[-1],
                                      "joint_map": jmap.name, "leg_ratio": ratio, "feet": feet})
-    return out
+    return Retargeted(clip_out, motion, moved, mapped, ratio, legs, contacts)
 
 
 def _locals(sk: Skeleton, world_q: np.ndarray, mapped: set[int]) -> np.ndarray:

@@ -6,12 +6,8 @@ figures printed."""
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 from pathlib import Path
 
-from engine.animation import joint_maps
-from engine.animation.retarget import Retargeted, retarget
-from engine.assets.model import Model
 from engine.errors import EngineError
 
 
@@ -28,26 +24,9 @@ def add_parser(sub) -> None:
                    help="lock: hold the feet while the source's are planted (two-bone leg IK)")
 
 
-def retarget_files(source_path: str, target_path: str, map_path: str | None = None, name: str | None = None,
-                   feet: str = "free", target: Model | None = None) -> tuple[Model, Retargeted]:
-    """Load both models (`target` if given is the loaded target), pick or read the joint
-    map, retarget: (the target with the clip, the result)."""
-    from engine.assets import load_model
-
-    source = load_model(source_path)
-    if not source.clips:
-        raise EngineError("the source has no motion to retarget", source_path)
-    if target is None:
-        target = load_model(target_path)
-    jmap = joint_maps.load(map_path) if map_path else joint_maps.choose(source.skeleton.names, source_path)
-    clip_name = name or Path(source_path).stem
-    result = retarget(source, source.clips[0], target, jmap, clip_name, feet)
-    clips = [c for c in target.clips if c.name != clip_name] + [result.clip]
-    return replace(target, clips=clips), result
-
-
 def run(args: argparse.Namespace) -> int:
     from engine.animation.retarget import rest_world
+    from engine.animation.retarget_files import retarget_files
     from engine.animation.retarget_measure import measure
     from engine.assets.gltf_write import to_glb
     from engine.output import write_atomic
