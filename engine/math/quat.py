@@ -38,11 +38,20 @@ def _rotation_basis() -> np.ndarray:
 _R_BASIS = _rotation_basis()
 
 
+_LARGE = 1024  # quaternions: from this many on, the products written out beat the gather
+
+
 def mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product a*b (apply b, then a)."""
+    """Hamilton product a*b (apply b, then a). Small batches: one gather and one matmul;
+    large ones (a clip's every frame): the sixteen products written out, component-wise."""
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
-    return (a[..., _L_IDX] * _L_SIGN @ b[..., None])[..., 0]
+    if max(a.size, b.size) < 4 * _LARGE:
+        return (a[..., _L_IDX] * _L_SIGN @ b[..., None])[..., 0]
+    ax, ay, az, aw = np.moveaxis(a, -1, 0)
+    bx, by, bz, bw = np.moveaxis(b, -1, 0)
+    return np.stack([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz], axis=-1)
 
 
 def conj(q: np.ndarray) -> np.ndarray:
@@ -58,8 +67,17 @@ def normalize(q: np.ndarray) -> np.ndarray:
 
 
 def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate vectors v by unit quaternions q (v' = q v q*)."""
-    return (to_matrix(q) @ np.asarray(v, dtype=np.float64)[..., None])[..., 0]
+    """Rotate vectors v by unit quaternions q (v' = q v q*); large batches as
+    v + w t + u x t with t = 2 u x v, component-wise."""
+    q = np.asarray(q, dtype=np.float64)
+    v = np.asarray(v, dtype=np.float64)
+    if q.size < 4 * _LARGE:
+        return (to_matrix(q) @ v[..., None])[..., 0]
+    x, y, z, w = np.moveaxis(q, -1, 0)
+    vx, vy, vz = np.moveaxis(v, -1, 0)
+    tx, ty, tz = 2 * (y * vz - z * vy), 2 * (z * vx - x * vz), 2 * (x * vy - y * vx)
+    return np.stack([vx + w * tx + y * tz - z * ty, vy + w * ty + z * tx - x * tz,
+                     vz + w * tz + x * ty - y * tx], axis=-1)
 
 
 def to_matrix(q: np.ndarray) -> np.ndarray:
