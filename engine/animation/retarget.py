@@ -12,11 +12,14 @@ source's by the shortest arc, so every bone points where the source's points and
 elbows bend by the source's angles; a bone with no length to measure (CMU's zero-length
 Spine1 or Neck) or no mapped child takes its mapped parent's A. The root's A is a turn
 about +Y only (hips' left-right lines matched), so facing and travel are the source's.
-Unmapped target joints keep their rest rotation relative to their parent. The root's
-position is the source's times r = target leg length / source leg length (which also turns
-file units into metres), lifted so the lowest foot joint, over the whole clip, comes to
-its rest height: on the floor, never below. `feet="lock"` then holds each foot where it is
-while the source's foot is planted, with the two-bone leg IK of the foot lock.
+Feet take their shin's A (both skeletons stand flat-footed at rest). Unmapped target
+joints keep their rest rotation relative to their parent. The root's position is the
+source's times r = target leg length / source leg length (which also turns file units
+into metres), raised so that over the frames where the source's feet are planted
+(engine/animation/foot_contact.py) the target's lowest foot joint, from its rest height,
+is on the floor at the GROUND_PERCENTILE; then any foot still below the floor is lifted,
+and with `feet="lock"` each planted foot held, by the foot lock's two-bone leg IK
+(engine/animation/retarget_feet.py).
 """
 
 from __future__ import annotations

@@ -30,7 +30,7 @@ THIGH, SHIN, ANKLE_H = 0.43, 0.43, 0.08
 HIP_DROP, HIP_WIDTH = 0.06, 0.09
 REST_HEIGHT = HIP_DROP + THIGH + SHIN + ANKLE_H   # hips above the floor, standing
 
-# name, parent, offset in metres, channels: 'root' (6) or 'rot' (3); End Sites as None names
+# name, parent, offset in metres (the root has 6 channels, the others Z Y X rotations)
 SKELETON = [
     ("Hips", None, (0, 0, 0)),
     ("LHipJoint", "Hips", (0, 0, 0)), ("LeftUpLeg", "LHipJoint", (HIP_WIDTH, -HIP_DROP, 0)),
