@@ -103,9 +103,10 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--replay", metavar="FILE", help="play recorded input")
     pl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
-    c = sub.add_parser("convert", help="convert a model (.x, .gltf, .glb) to glTF binary (.glb)")
-    c.add_argument("input", help=".x, .gltf or .glb file")
+    c = sub.add_parser("convert", help="convert a model (.x, .gltf, .glb, .bvh) to glTF binary (.glb)")
+    c.add_argument("input", help=".x, .gltf, .glb or .bvh file")
     c.add_argument("output", help=".glb file to write")
+    c.add_argument("--scale", type=_positive_float, help="multiply a .bvh file's lengths (CMU: 0.056444)")
 
     from engine.commands import retarget
 
@@ -188,7 +189,7 @@ def _dispatch(args) -> int:
 
         if not args.output.lower().endswith(".glb"):
             raise EngineError("convert writes glTF binary: give an output ending in .glb", args.output)
-        model = load_model(args.input)
+        model = load_model(args.input, args.scale)
         write_atomic(args.output, to_glb(model, generator=f"engine convert {args.input}"))
         print(f"wrote {args.output}: {len(model.skeleton)} nodes, {len(model.primitives)} meshes, "
               f"{len(model.clips)} clips")

@@ -189,6 +189,11 @@ def test_cli_inspect_pose_convert(tmp_path):
     back = engine_world(load_model(glb), [0.04])[0]
     for jn, m in want.items():
         np.testing.assert_allclose(back[jn], m, atol=1e-5)
+    assert engine("convert", src, str(glb), "--scale", "0.25").returncode == 0
+    half = engine_world(load_model(glb), [0.04])[0]
+    np.testing.assert_allclose(half["Foot_end"][:3, 3], 0.25 * want["Foot_end"][:3, 3], atol=1e-6)
+    assert_one_line_error(engine("convert", str(ROOT / "assets" / "lowpoly_guy.glb"), str(tmp_path / "g.glb"),
+                                 "--scale", "2"), "a scale applies to .bvh files only")
 
 
 def test_view_draws_the_bones_framed(tmp_path):

@@ -8,10 +8,13 @@ from pathlib import Path
 from engine.errors import EngineError
 
 
-def load_model(path: str | Path):
-    """Read a .gltf, .glb, .x or .bvh file into a `Model`; bad files raise EngineError."""
+def load_model(path: str | Path, scale: float | None = None):
+    """Read a .gltf, .glb, .x or .bvh file into a `Model`; bad files raise EngineError.
+    `scale` multiplies a BVH file's lengths (CMU files: about 0.056444 m per unit)."""
     p = Path(path)
     ext = p.suffix.lower()
+    if scale is not None and ext != ".bvh":
+        raise EngineError("a scale applies to .bvh files only", str(path))
     if ext in (".gltf", ".glb"):
         from engine.assets.gltf import load_gltf
 
@@ -23,5 +26,5 @@ def load_model(path: str | Path):
     if ext == ".bvh":
         from engine.assets.bvh import load_bvh
 
-        return load_bvh(p)
+        return load_bvh(p, 1.0 if scale is None else scale)
     raise EngineError(f"unknown model format '{ext}' (known: .gltf, .glb, .x, .bvh)", str(path))
