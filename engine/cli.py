@@ -121,9 +121,14 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--dumps", metavar="DIR", help="keep every job's --dump-state file here")
     b.add_argument("--timeout", type=_positive_float, metavar="S", help="seconds a job may take")
 
-    c = sub.add_parser("convert", help="convert a model (.x, .gltf, .glb) to glTF binary (.glb)")
-    c.add_argument("input", help=".x, .gltf or .glb file")
+    c = sub.add_parser("convert", help="convert a model (.x, .gltf, .glb, .bvh) to glTF binary (.glb)")
+    c.add_argument("input", help=".x, .gltf, .glb or .bvh file")
     c.add_argument("output", help=".glb file to write")
+    c.add_argument("--scale", type=_positive_float, help="multiply a .bvh file's lengths (CMU: 0.056444)")
+
+    from engine.commands import retarget
+
+    retarget.add_parser(sub)
     return p
 
 
@@ -218,7 +223,7 @@ def _dispatch(args) -> int:
         from engine.progress import bar
 
         with bar(3, "convert", unit="stage") as progress:  # read, encode, write
-            model = load_model(args.input)
+            model = load_model(args.input, args.scale)
             progress.update()
             data = to_glb(model, generator=f"engine convert {args.input}")
             progress.update()
@@ -245,6 +250,10 @@ def _dispatch(args) -> int:
 
         print(inspect_text(load_model(args.model)))
         return 0
+    if args.command == "retarget":
+        from engine.commands import retarget
+
+        return retarget.run(args)
     if args.command == "pose":
         from engine.assets import load_model
         from engine.commands import pose

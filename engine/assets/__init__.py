@@ -1,4 +1,4 @@
-"""Asset loaders (glTF 2.0, DirectX .x), the glTF writer, and the procedural character.
+"""Asset loaders (glTF 2.0, DirectX .x, BVH), the glTF writer, and the procedural character.
 `load_model(path)` picks the reader by file extension."""
 
 from __future__ import annotations
@@ -8,10 +8,13 @@ from pathlib import Path
 from engine.errors import EngineError
 
 
-def load_model(path: str | Path):
-    """Read a .gltf, .glb or .x file into a `Model`; bad files raise EngineError."""
+def load_model(path: str | Path, scale: float | None = None):
+    """Read a .gltf, .glb, .x or .bvh file into a `Model`; bad files raise EngineError.
+    `scale` multiplies a BVH file's lengths (CMU files: about 0.056444 m per unit)."""
     p = Path(path)
     ext = p.suffix.lower()
+    if scale is not None and ext != ".bvh":
+        raise EngineError("a scale applies to .bvh files only", str(path))
     if ext in (".gltf", ".glb"):
         from engine.assets.gltf import load_gltf
 
@@ -20,4 +23,8 @@ def load_model(path: str | Path):
         from engine.assets.directx import load_x
 
         return load_x(p)
-    raise EngineError(f"unknown model format '{ext}' (known: .gltf, .glb, .x)", str(path))
+    if ext == ".bvh":
+        from engine.assets.bvh import load_bvh
+
+        return load_bvh(p, 1.0 if scale is None else scale)
+    raise EngineError(f"unknown model format '{ext}' (known: .gltf, .glb, .x, .bvh)", str(path))
