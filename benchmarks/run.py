@@ -328,6 +328,46 @@ def hw4_chain():
     return rows
 
 
+@bench
+def hw4_rotation():
+    """Issue 19: a step with the splitting rotation update beside one with the old
+    first-order update (Params.rotation), on the 200-link chain (dt 1/240 s) and
+    games/hw4.yaml, timed alternately in the same run; and the drift of |L| and energy of
+    the free box over 20 s, ours before / after and PyBullet's on the same box."""
+    from benchmarks import pybullet_chain, tumble
+    from engine.app import App
+
+    scenes = {"200-link chain step (dt 1/240 s)": ("games/chain.yaml", ["chain.links=200", "physics.substeps=1"],
+                                                   1 / 240),
+              "hw4.yaml update (no render), per frame": ("games/hw4.yaml", [], None)}
+    rows = []
+    for label, (scene, sets, dt) in scenes.items():
+        apps = {}
+        for rotation in ("first_order", "splitting"):
+            apps[rotation] = app = App.load(str(ROOT / scene), sets, dt=dt)
+            app.resources["physics"].params.rotation = rotation
+            for _ in range(240):
+                app.step()
+        times = {r: [] for r in apps}
+        for _ in range(9):   # alternately, so both see the same load on the machine
+            for r, app in apps.items():
+                times[r].append(median_time(app.step, repeat=1, number=10))
+        old, new = (statistics.median(times[r]) * 1e3 for r in ("first_order", "splitting"))
+        rows.append((f"{label}, first-order rotation", old, "ms", ""))
+        rows.append(("  the same, splitting rotation / ratio", new, "ms", f"{new / old:.3f}x (<= 1.10x)"))
+    for dt, name in ((1 / 60, "1/60"), (1 / 240, "1/240"), (1 / 960, "1/960")):
+        for rotation, what in (("first_order", "first order (before)"), ("splitting", "splitting (after)")):
+            dl, de = tumble.ours(dt, rotation)
+            rows.append((f"free box 20 s at {name} s, {what}: |L| drift", 100 * dl, "%",
+                         f"energy drift {100 * de:.3g}%"))
+    if pybullet_chain.available():
+        dl, de = tumble.pybullet(1 / 240)
+        rows.append(("free box 20 s at 1/240 s, PyBullet: |L| drift", 100 * dl, "%", f"energy drift {100 * de:.3g}%"))
+    else:
+        rows.append(("  PyBullet: not installed (pip install pybullet)", float("nan"), "", ""))
+    return rows
+
+
 def main(argv: list[str]) -> int:
     names = argv or list(BENCHES)
     unknown = [n for n in names if n not in BENCHES]

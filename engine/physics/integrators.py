@@ -15,9 +15,18 @@
 - `symplectic_euler`: the same forces, velocities updated before positions.
 - `rk4`: classic Runge-Kutta on the same equations of motion.
 
-Rotations: q <- exp(h w / 2) q with w in the world frame; torques include the gyroscopic
-term -w x (I w). Every linear system of the joints (J W J^T) is solved on the band
-pattern fixed at load (engine.physics.band_system).
+Rotations in `rattle`: the kicks act on the world angular momentum L (torques, without
+a gyroscopic term) and the drift turns each body by the exact flows of a symplectic
+splitting of the free rigid body (engine.physics.free_rotation: Dullweber, Leimkuhler
+and McLachlan 1997), which leaves L as it is; SHAKE's corrections add their angular
+impulses J^T mu / h to L, as they add J^T mu / h to the momenta. A free body keeps L to
+round-off and its energy to O(h^2) (a symmetric top exactly); chosen over NO_SQUISH
+(Miller et al. 2002) because every sub-flow is a closed-form rotation on the quaternion
+already stored (no 4-vector conjugate momenta, no extra constraint on |q|), and the
+symmetric-top split makes the common case exact. `Params.rotation = "first_order"` keeps
+the old update (q <- exp(h w / 2) q, gyroscopic torque -w x (I w) as a force) for
+comparison; the other integrators use it too. Every linear system of the joints
+(J W J^T) is solved on the band pattern fixed at load (engine.physics.band_system).
 """
 
 from __future__ import annotations
@@ -29,6 +38,7 @@ import numpy as np
 from engine.math import quat
 from engine.math.vec import cross
 from engine.physics import band_system as band
+from engine.physics import free_rotation
 from engine.physics.bodies import Bodies
 from engine.physics.constraints import Joints, blocks, row_bodies, violation
 from engine.physics.springs import forces as spring_forces
@@ -45,6 +55,7 @@ class Params:
     springs: object | None = None            # engine.physics.springs.Springs
     extra_force: np.ndarray | None = None    # (N, 3) applied forces this step (mouse spring)
     extra_torque: np.ndarray | None = None   # (N, 3)
+    rotation: str = "splitting"  # rattle's rotation update; "first_order": the old one, for comparison
 
 
 def rotate_by(q: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
@@ -59,14 +70,18 @@ def rotate_by(q: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
     return out / np.sqrt(np.einsum("ij,ij->i", out, out))[:, None]
 
 
-def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = True):
+def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = True,
+           momentum: np.ndarray | None = None):
     """Gravity and (unless the integrator damps by itself) damping forces; gyroscopic
-    and damping torques."""
+    and damping torques. Given the angular momentum (the splitting's own variable, whose
+    free flow carries the gyroscopic effect exactly), the gyroscopic torque is left out."""
     c = p.damping if damping else 0.0
     f = b.mass[:, None] * p.gravity[None, :] - c * b.mass[:, None] * v
-    iw = b.inertia_world()
-    lw = np.einsum("nij,nj->ni", iw, w)
-    tau = -cross(w, lw) - c * lw
+    if momentum is None:
+        lw = np.einsum("nij,nj->ni", b.inertia_world(), w)
+        tau = -cross(w, lw) - c * lw
+    else:
+        tau = -c * momentum
     if p.springs is not None and len(p.springs):
         fs, ts = spring_forces(p.springs, b.x, b.q, v, w)
         f, tau = f + fs, tau + ts
@@ -157,28 +172,67 @@ def _rattle(b: Bodies, j: Joints, p: Params, h: float, depth: int) -> tuple[int,
     """One RATTLE step (split in two while SHAKE fails); returns the iterations and the
     deepest split used."""
     moving = (b.inv_mass > 0)[:, None]
-    f, tau = forces(b, p, b.v, b.w)
-    iw = b.inv_inertia_world()
-    v = b.v + 0.5 * h * b.inv_mass[:, None] * f
-    w = b.w + 0.5 * h * np.einsum("nij,nj->ni", iw, tau)
-    x = b.x + h * v * moving
-    q = rotate_by(b.q, h * w * moving)
+    split = None if p.rotation == "first_order" else _split_of(b, j)
+    x, q, v, w, lm = _kick_drift(b, p, h, moving, split)
     iters = 0
     if len(j.kind):
-        x, q, v, w, iters, worst = _shake(b, j, p, h, x, q, v, w)
+        x, q, v, w2, iters, worst = _shake(b, j, p, h, x, q, v, w)
         if worst > max(ACCEPT, p.tolerance) and depth < MAX_SPLITS:
             i1, d1 = _rattle(b, j, p, 0.5 * h, depth + 1)
             i2, d2 = _rattle(b, j, p, 0.5 * h, depth + 1)
             return iters + i1 + i2, max(d1, d2)
+        if lm is not None:  # the corrections' angular impulses J^T mu / h, as SHAKE gives the momenta
+            lm = lm + free_rotation.momentum(quat.to_matrix(b.q), w2 - w, b.inertia)
+        w = w2
     b.x, b.q = x, q
-    f, tau = forces(b, p, v, w)
-    iw = b.inv_inertia_world()
-    v = v + 0.5 * h * b.inv_mass[:, None] * f
-    w = w + 0.5 * h * np.einsum("nij,nj->ni", iw, tau)
+    v, w = _kick(b, p, h, v, w, lm, moving)
     b.v, b.w = v * moving, w * moving
     if len(j.kind):
         project_velocities(b, j)
     return iters, depth
+
+
+def _split_of(b: Bodies, j: Joints) -> free_rotation.Split:
+    """The free-rotation splitting of the bodies' moments, kept with the joints."""
+    split = j.cache.get("split")
+    if split is None or not np.array_equal(split.key, b.inertia):
+        j.cache["split"] = split = free_rotation.Split(b.inertia)
+    return split
+
+
+def _inv_moments(b: Bodies, moving: np.ndarray) -> np.ndarray:
+    """Inverse principal moments (N, 3), zero for a body that does not move."""
+    return np.where(moving, 1.0 / b.inertia, 0.0)
+
+
+def _kick_drift(b: Bodies, p: Params, h: float, moving: np.ndarray, split: free_rotation.Split | None):
+    """The first half kick and the drift: positions and orientations at the step's end,
+    the half-step velocities and (with the splitting) the half-step angular momenta."""
+    if split is None:
+        f, tau = forces(b, p, b.v, b.w)
+        v = b.v + 0.5 * h * b.inv_mass[:, None] * f
+        w = b.w + 0.5 * h * np.einsum("nij,nj->ni", b.inv_inertia_world(), tau)
+        return b.x + h * v * moving, rotate_by(b.q, h * w * moving), v, w, None
+    r = quat.to_matrix(b.q)
+    lm = free_rotation.momentum(r, b.w, b.inertia)
+    f, tau = forces(b, p, b.v, b.w, momentum=lm)
+    v = b.v + 0.5 * h * b.inv_mass[:, None] * f
+    lm = lm + 0.5 * h * tau
+    w = free_rotation.velocity(r, lm, _inv_moments(b, moving))
+    q = np.where(moving, free_rotation.turn(b.q, r, lm, split, h), b.q)
+    return b.x + h * v * moving, q, v, w, lm
+
+
+def _kick(b: Bodies, p: Params, h: float, v, w, lm, moving: np.ndarray):
+    """The second half kick at the step's end configuration (the bodies' present one)."""
+    if lm is None:
+        f, tau = forces(b, p, v, w)
+        v = v + 0.5 * h * b.inv_mass[:, None] * f
+        return v, w + 0.5 * h * np.einsum("nij,nj->ni", b.inv_inertia_world(), tau)
+    r, inv = quat.to_matrix(b.q), _inv_moments(b, moving)
+    f, tau = forces(b, p, v, free_rotation.velocity(r, lm, inv), momentum=lm)
+    v = v + 0.5 * h * b.inv_mass[:, None] * f
+    return v, free_rotation.velocity(r, lm + 0.5 * h * tau, inv)
 
 
 def _shake(b: Bodies, j: Joints, p: Params, h: float, x, q, v, w):
