@@ -358,11 +358,12 @@ def hw4_rotation():
     for dt, name in ((1 / 60, "1/60"), (1 / 240, "1/240"), (1 / 960, "1/960")):
         for rotation, what in (("first_order", "first order (before)"), ("splitting", "splitting (after)")):
             dl, de = tumble.ours(dt, rotation)
-            rows.append((f"free box 20 s at {name} s, {what}: |L| drift", 100 * dl, "%",
-                         f"energy drift {100 * de:.3g}%"))
+            rows.append((f"free box 20 s at {name} s, {what}: energy drift", 1e6 * de, "ppm",
+                         f"|L| drift {dl:.2g}, energy {de:.2g} (relative)"))
     if pybullet_chain.available():
         dl, de = tumble.pybullet(1 / 240)
-        rows.append(("free box 20 s at 1/240 s, PyBullet: |L| drift", 100 * dl, "%", f"energy drift {100 * de:.3g}%"))
+        rows.append(("free box 20 s at 1/240 s, PyBullet: energy drift", 1e6 * de, "ppm",
+                     f"|L| drift {dl:.2g}, energy {de:.2g} (relative)"))
     else:
         rows.append(("  PyBullet: not installed (pip install pybullet)", float("nan"), "", ""))
     return rows

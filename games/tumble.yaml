@@ -7,7 +7,7 @@ settings:
 physics: {integrator: rattle, substeps: 1, gravity: [0, 0, 0], floor: false, collisions: false, sleep: false}
 entities:
   - name: camera
-    camera: {target: [0, 1.0, 0], distance: 2.2, yaw: 0.3, pitch: 0.25}
+    camera: {target: [0, 1.0, 0], distance: 1.8, yaw: 0.3, pitch: 0.25}
   - name: box
     transform: {position: [-0.35, 1.0, 0.0]}
     shape: {kind: box, size: [0.1, 0.2, 0.4]}

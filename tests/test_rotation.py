@@ -162,3 +162,84 @@ def test_one_step_has_third_order_local_error_for_every_axis_order():
     assert np.all(errors[1] > 1e-9), errors   # the splitting is not exact for these bodies...
     order = np.log2(errors[0] / errors[1])
     assert np.all(np.abs(order - 3.0) < 0.3), order   # ...but its error is third order per step
+
+
+PIVOT, ARM, TOP_MASS, G = np.array([0.0, 1.0, 0.0]), 0.1, 1.0, 9.81
+HEAVY = shape_inertia("box", TOP_MASS, (0.3, 2 * ARM, 0.3))
+
+
+def run_top(tmp_path, dt: float, seconds: float) -> dict[str, np.ndarray]:
+    """games/top.yaml at step dt: t, q, w, v, position, total energy, largest joint gap."""
+    out = tmp_path / f"top{round(1 / dt)}_{seconds}.jsonl"
+    proc = engine("run", "games/top.yaml", "--no-render", "--seconds", str(seconds), "--dt", repr(dt),
+                  "--dump-state", str(out), timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    states = [json.loads(line) for line in out.read_text().splitlines()]
+    top = [s["entities"]["top"] for s in states]
+    return {"t": np.array([s["t"] for s in states]),
+            **{k: np.array([e[name] for e in top]) for k, name in
+               (("q", "rotation"), ("w", "angular_velocity"), ("v", "linear_velocity"), ("x", "position"))},
+            "E": np.array([s["metrics"]["kinetic_energy"] + s["metrics"]["potential_energy"] for s in states]),
+            "gap": max(s["metrics"]["constraint_error"] for s in states)}
+
+
+@pytest.fixture(scope="module")
+def heavy_top(tmp_path_factory):
+    """games/top.yaml for 10 s at 1/60 and 1/240 s."""
+    d = tmp_path_factory.mktemp("top")
+    return {dt: run_top(d, dt, 10.0) for dt in (1 / 60, 1 / 240)}
+
+
+def test_heavy_top_tracks_the_ode(heavy_top, tmp_path):
+    """The top on its ball joint against a tight solution of L' = r x m g, q' = (w q) / 2
+    about the pivot (the joint's impulses go into L as torques): its top face's centre
+    within 1 cm at 1/60 s (0.83 rad of spin per step) and 1 mm at 1/240 s over 2 s, the
+    error falling at second order from 1/240 to 1/480 s."""
+    from scipy.integrate import solve_ivp
+
+    from engine.app import App
+
+    moments = HEAVY + TOP_MASS * ARM ** 2 * np.array([1.0, 0.0, 1.0])   # about the pivot
+
+    def rhs(_t, y):
+        q = y[:4] / np.linalg.norm(y[:4])
+        r = quat.to_matrix(q)
+        w = r @ ((r.T @ y[4:]) / moments)
+        return np.concatenate([0.5 * quat.mul(np.append(w, 0.0), q), np.cross(ARM * r[:, 1], [0, -TOP_MASS * G, 0])])
+
+    b = App.load("games/top.yaml").resources["physics"].bodies
+    r0 = quat.to_matrix(b.q[0])
+    y0 = np.concatenate([b.q[0], r0 @ (moments * (r0.T @ b.w[0]))])
+    sol = solve_ivp(rhs, (0, 2.0), y0, dense_output=True, rtol=1e-12, atol=1e-12, method="DOP853")
+    face = np.array([0.0, 2 * ARM, 0.0])
+    err = {}
+    for dt, r in {**heavy_top, 1 / 480: run_top(tmp_path, 1 / 480, 2.0)}.items():
+        k = r["t"] <= 2.0 + 1e-9
+        y = sol.sol(r["t"][k])
+        exact = quat.rotate((y[:4] / np.linalg.norm(y[:4], axis=0)).T, face)
+        err[dt] = np.linalg.norm(quat.rotate(r["q"][k], face) - exact, axis=1).max()
+        assert r["gap"] < 1e-9
+    assert err[1 / 60] < 1e-2 and err[1 / 240] < 1e-3, err
+    assert abs(np.log2(err[1 / 240] / err[1 / 480]) - 2.0) < 0.3, err
+    print(f"\n  heavy top: within {1e3 * err[1 / 60]:.2f} / {1e3 * err[1 / 240]:.3f} / {1e3 * err[1 / 480]:.4f} mm")
+
+
+def test_heavy_top_keeps_its_invariants(heavy_top):
+    """Over 10 s: the angular momentum about the pivot's vertical to 1e-9 (gravity's torque
+    about the pivot is horizontal); the energy (against the spin's kinetic energy) and the
+    spin about its axis, a Lagrange top's constants, within 1e-3 at 1/60 s and 5e-5 at
+    1/240 s, the energy error falling at second order or faster; it nods between 20 and
+    about 21.7 degrees and does not fall."""
+    err = {}
+    for dt, r in heavy_top.items():
+        rot = quat.to_matrix(r["q"])
+        wb = np.einsum("nji,nj->ni", rot, r["w"])
+        lw = np.einsum("nij,nj->ni", rot, HEAVY * wb) + TOP_MASS * np.cross(r["x"] - PIVOT, r["v"])
+        spin = wb[:, 1]
+        err[dt] = (np.ptp(r["E"]) / (0.5 * HEAVY[1] * spin[0] ** 2), np.ptp(spin) / abs(spin[0]))
+        assert np.ptp(lw[:, 1]) / abs(lw[0, 1]) < 1e-9
+        tilt = np.degrees(np.arccos((r["x"][:, 1] - PIVOT[1]) / ARM))
+        assert tilt.min() > 19.9 and tilt.max() < 23.0, (tilt.min(), tilt.max())
+    assert err[1 / 60][0] < 1e-3 and err[1 / 60][1] < 1e-3, err
+    assert err[1 / 240][0] < 5e-5 and err[1 / 240][1] < 5e-5, err
+    assert err[1 / 60][0] / err[1 / 240][0] > 12, err
