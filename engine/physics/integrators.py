@@ -19,19 +19,23 @@ Rotations in `rattle`: the kicks act on the world angular momentum L (torques, w
 a gyroscopic term) and the drift turns each body by the exact flows of a symplectic
 splitting of the free rigid body (engine.physics.free_rotation: Dullweber, Leimkuhler
 and McLachlan 1997), which leaves L as it is; SHAKE's corrections add their angular
-impulses J^T mu / h to L, as they add J^T mu / h to the momenta. A free body keeps L to
-round-off and its energy to O(h^2) (a symmetric top exactly); chosen over NO_SQUISH
-(Miller et al. 2002) because every sub-flow is a closed-form rotation on the quaternion
-already stored (no 4-vector conjugate momenta, no extra constraint on |q|), and the
-symmetric-top split makes the common case exact. `Params.rotation = "first_order"` keeps
-the old update (q <- exp(h w / 2) q, gyroscopic torque -w x (I w) as a force) for
-comparison; the other integrators use it too. Every linear system of the joints
-(J W J^T) is solved on the band pattern fixed at load (engine.physics.band_system).
+impulses J^T mu / h to L, as they add J^T mu / h to the momenta (and turn q by h I^-1 of
+that impulse, the flow's first-order response, so the joints hold exactly where the step
+ends). A free body keeps L to round-off and its energy to O(h^2) (a symmetric top
+exactly). Chosen over NO_SQUISH (Miller et al. 2002), whose free part is the same kind
+of splitting, because its sub-flows here act on the stored quaternion and L directly (no
+4-vector conjugate momenta to convert each step) and the symmetric-top split makes the
+common case (spheres, capsules, square boxes) exact; docs/physics_rotation.md.
+`Params.rotation = "first_order"` keeps the old update (q <- exp(h w / 2) q, gyroscopic
+torque -w x (I w) as a force) for comparison; the other integrators use it too. Every
+linear system of the joints (J W J^T) is solved on the band pattern fixed at load
+(engine.physics.band_system).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -55,7 +59,7 @@ class Params:
     springs: object | None = None            # engine.physics.springs.Springs
     extra_force: np.ndarray | None = None    # (N, 3) applied forces this step (mouse spring)
     extra_torque: np.ndarray | None = None   # (N, 3)
-    rotation: str = "splitting"  # rattle's rotation update; "first_order": the old one, for comparison
+    rotation: Literal["splitting", "first_order"] = "splitting"  # rattle's; the old one kept for comparison
 
 
 def rotate_by(q: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
