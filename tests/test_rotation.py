@@ -156,7 +156,7 @@ def test_one_step_has_third_order_local_error_for_every_axis_order():
 
     errors = []
     for h in (0.02, 0.01):
-        got = fr.turn(q0, quat.to_matrix(q0), lm, split, h)
+        got = fr.turn(q0, np.einsum("nji,nj->ni", quat.to_matrix(q0), lm), lm, split, h)
         ref = np.array([exact(k, h) for k in range(n)])
         errors.append(2 * np.arccos(np.clip(np.abs(np.sum(got * ref, axis=1)), 0, 1)))
     assert np.all(errors[1] > 1e-9), errors   # the splitting is not exact for these bodies...

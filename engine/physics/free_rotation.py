@@ -59,9 +59,9 @@ class Split:
         self.c_hi = 0.5 / moments[:, 2] - 0.5 * self.iso
 
 
-def _half_turn(t: np.ndarray):
-    """sin and cos of t / 2, and of t from them (two transcendental calls, not four)."""
-    sh, ch = np.sin(0.5 * t), np.cos(0.5 * t)
+def _half_turn(half: np.ndarray):
+    """sin and cos of half a turn, and of the whole turn from them (two calls, not four)."""
+    sh, ch = np.sin(half), np.cos(half)
     return sh, ch, 2.0 * sh * ch, 1.0 - 2.0 * sh * sh
 
 
@@ -69,18 +69,17 @@ def _axis_turns(lb: np.ndarray, split: Split, h: float):
     """The flows of c_lo Lb_lo^2 over h/2, c_hi Lb_hi^2 over h and c_lo Lb_lo^2 over h/2, as
     the (sine, cosine) of half of each turn, from Lb in the split frame (columns)."""
     l0, l1, l2 = lb
-    a1, b1, s, c = _half_turn(h * split.c_lo * l0)          # about lo: Lb turns back as much
+    a1, b1, s, c = _half_turn((0.5 * h) * split.c_lo * l0)   # about lo: Lb turns back as much
     l1, l2 = c * l1 + s * l2, c * l2 - s * l1
-    a2, b2, s, c = _half_turn(2.0 * h * split.c_hi * l2)    # about hi
-    l0, l1 = c * l0 + s * l1, c * l1 - s * l0
-    t3 = 0.5 * h * split.c_lo * l0                          # about lo again
+    a2, b2, s, c = _half_turn(h * split.c_hi * l2)            # about hi (only lo's part matters next)
+    t3 = (0.5 * h) * split.c_lo * (c * l0 + s * l1)          # about lo again
     return (a1, b1), (a2, b2), (np.sin(t3), np.cos(t3))
 
 
-def turn(q: np.ndarray, r: np.ndarray, lm: np.ndarray, split: Split, h: float) -> np.ndarray:
-    """Orientations (N, 4) after a step h of torque-free rotation with world angular
-    momenta lm (N, 3), which the step leaves as they are; r (N, 3, 3) is q's matrix."""
-    lb = np.einsum("nji,nj->ni", r, lm)
+def turn(q: np.ndarray, lb: np.ndarray, lm: np.ndarray, split: Split, h: float) -> np.ndarray:
+    """Orientations (N, 4) after a step h of torque-free rotation with angular momenta lm
+    (N, 3, world frame; lb the same in the bodies' frames), which the step leaves as they
+    are."""
     lb = (np.take(lb.reshape(-1), split.gather) * split.sign).T
     (a1, b1), (a2, b2), (a3, b3) = _axis_turns(lb, split, h)
     # (a1 i + b1)(a2 k + b2)(a3 i + b3), in the split frame
@@ -90,7 +89,7 @@ def turn(q: np.ndarray, r: np.ndarray, lm: np.ndarray, split: Split, h: float) -
     body[:, :3] = np.take(vec.reshape(-1), split.scatter) * split.scatter_sign
     body[:, 3] = w * b3 - x * a3
     size = np.sqrt(np.einsum("ij,ij->i", lm, lm))
-    half = 0.5 * h * split.iso * size
+    half = (0.5 * h) * split.iso * size
     about = np.empty((len(q), 4))
     about[:, :3] = lm * (np.sin(half) / np.where(size > 0.0, size, 1.0))[:, None]
     about[:, 3] = np.cos(half)

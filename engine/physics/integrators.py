@@ -78,20 +78,21 @@ def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = T
            momentum: np.ndarray | None = None):
     """Gravity and (unless the integrator damps by itself) damping forces; gyroscopic
     and damping torques. Given the angular momentum (the splitting's own variable, whose
-    free flow carries the gyroscopic effect exactly), the gyroscopic torque is left out."""
+    free flow carries the gyroscopic effect exactly), the gyroscopic torque is left out,
+    and the torque is None where there is none (so a free body's L is not even touched)."""
     c = p.damping if damping else 0.0
     f = b.mass[:, None] * p.gravity[None, :] - c * b.mass[:, None] * v
     if momentum is None:
         lw = np.einsum("nij,nj->ni", b.inertia_world(), w)
         tau = -cross(w, lw) - c * lw
     else:
-        tau = -c * momentum
+        tau = -c * momentum if c else None
     if p.springs is not None and len(p.springs):
         fs, ts = spring_forces(p.springs, b.x, b.q, v, w)
-        f, tau = f + fs, tau + ts
+        f, tau = f + fs, ts if tau is None else tau + ts
     if p.extra_force is not None:
         f = f + p.extra_force
-        tau = tau + p.extra_torque
+        tau = p.extra_torque if tau is None else tau + p.extra_torque
     return f, tau
 
 
@@ -185,8 +186,8 @@ def _rattle(b: Bodies, j: Joints, p: Params, h: float, depth: int) -> tuple[int,
             i1, d1 = _rattle(b, j, p, 0.5 * h, depth + 1)
             i2, d2 = _rattle(b, j, p, 0.5 * h, depth + 1)
             return iters + i1 + i2, max(d1, d2)
-        if lm is not None:  # the corrections' angular impulses J^T mu / h, as SHAKE gives the momenta
-            lm = lm + free_rotation.momentum(quat.to_matrix(b.q), w2 - w, b.inertia)
+        if lm is not None:  # w2 is then W J^T mu / h: its angular impulses J^T mu / h go into L
+            lm = lm + free_rotation.momentum(quat.to_matrix(b.q), w2, b.inertia)
         w = w2
     b.x, b.q = x, q
     v, w = _kick(b, p, h, v, w, lm, moving)
@@ -210,21 +211,24 @@ def _inv_moments(b: Bodies, moving: np.ndarray) -> np.ndarray:
 
 
 def _kick_drift(b: Bodies, p: Params, h: float, moving: np.ndarray, split: free_rotation.Split | None):
-    """The first half kick and the drift: positions and orientations at the step's end,
-    the half-step velocities and (with the splitting) the half-step angular momenta."""
+    """The first half kick and the drift: positions and orientations at the step's end, the
+    half-step velocities, and with the splitting the half-step angular momenta (then the
+    angular velocities returned are zero: SHAKE adds only its corrections to them)."""
     if split is None:
         f, tau = forces(b, p, b.v, b.w)
         v = b.v + 0.5 * h * b.inv_mass[:, None] * f
         w = b.w + 0.5 * h * np.einsum("nij,nj->ni", b.inv_inertia_world(), tau)
         return b.x + h * v * moving, rotate_by(b.q, h * w * moving), v, w, None
     r = quat.to_matrix(b.q)
-    lm = free_rotation.momentum(r, b.w, b.inertia)
+    lb = b.inertia * np.einsum("nji,nj->ni", r, b.w)
+    lm = np.einsum("nij,nj->ni", r, lb)
     f, tau = forces(b, p, b.v, b.w, momentum=lm)
     v = b.v + 0.5 * h * b.inv_mass[:, None] * f
-    lm = lm + 0.5 * h * tau
-    w = free_rotation.velocity(r, lm, _inv_moments(b, moving))
-    q = np.where(moving, free_rotation.turn(b.q, r, lm, split, h), b.q)
-    return b.x + h * v * moving, q, v, w, lm
+    if tau is not None:
+        lm = lm + 0.5 * h * tau
+        lb = np.einsum("nji,nj->ni", r, lm)
+    q = np.where(moving, free_rotation.turn(b.q, lb, lm, split, h), b.q)
+    return b.x + h * v * moving, q, v, np.zeros_like(v), lm
 
 
 def _kick(b: Bodies, p: Params, h: float, v, w, lm, moving: np.ndarray):
@@ -234,9 +238,10 @@ def _kick(b: Bodies, p: Params, h: float, v, w, lm, moving: np.ndarray):
         v = v + 0.5 * h * b.inv_mass[:, None] * f
         return v, w + 0.5 * h * np.einsum("nij,nj->ni", b.inv_inertia_world(), tau)
     r, inv = quat.to_matrix(b.q), _inv_moments(b, moving)
-    f, tau = forces(b, p, v, free_rotation.velocity(r, lm, inv), momentum=lm)
+    springs = p.springs is not None and len(p.springs)
+    f, tau = forces(b, p, v, free_rotation.velocity(r, lm, inv) if springs else None, momentum=lm)
     v = v + 0.5 * h * b.inv_mass[:, None] * f
-    return v, free_rotation.velocity(r, lm + 0.5 * h * tau, inv)
+    return v, free_rotation.velocity(r, lm if tau is None else lm + 0.5 * h * tau, inv)
 
 
 def _shake(b: Bodies, j: Joints, p: Params, h: float, x, q, v, w):
