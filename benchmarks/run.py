@@ -332,8 +332,9 @@ def hw4_chain():
 def hw4_rotation():
     """Issue 19: a step with the splitting rotation update beside one with the old
     first-order update (Params.rotation), on the 200-link chain (dt 1/240 s) and
-    games/hw4.yaml, timed alternately in the same run; and the drift of |L| and energy of
-    the free box over 20 s, ours before / after and PyBullet's on the same box."""
+    games/hw4.yaml: one run of each scene, the two updates taking turns at ten steps each
+    (so both are timed on the same states, with the same bodies asleep); and the drift of
+    |L| and energy of the free box over 20 s, ours before / after and PyBullet's."""
     from benchmarks import pybullet_chain, tumble
     from engine.app import App
 
@@ -342,16 +343,15 @@ def hw4_rotation():
               "hw4.yaml update (no render), per frame": ("games/hw4.yaml", [], None)}
     rows = []
     for label, (scene, sets, dt) in scenes.items():
-        apps = {}
-        for rotation in ("first_order", "splitting"):
-            apps[rotation] = app = App.load(str(ROOT / scene), sets, dt=dt)
-            app.resources["physics"].params.rotation = rotation
-            for _ in range(240):
-                app.step()
-        times = {r: [] for r in apps}
-        for _ in range(9):   # alternately, so both see the same load on the machine
-            for r, app in apps.items():
-                times[r].append(median_time(app.step, repeat=1, number=10))
+        app = App.load(str(ROOT / scene), sets, dt=dt)
+        params = app.resources["physics"].params
+        for _ in range(240):
+            app.step()
+        times = {"first_order": [], "splitting": []}
+        for _ in range(25):
+            for rotation, ts in times.items():
+                params.rotation = rotation
+                ts.append(median_time(app.step, repeat=1, number=10))
         old, new = (statistics.median(times[r]) * 1e3 for r in ("first_order", "splitting"))
         rows.append((f"{label}, first-order rotation", old, "ms", ""))
         rows.append(("  the same, splitting rotation / ratio", new, "ms", f"{new / old:.3f}x (<= 1.10x)"))
