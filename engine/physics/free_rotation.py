@@ -1,6 +1,7 @@
 """The free rigid body's rotation over a step, by a symplectic splitting of its kinetic
-energy (Dullweber, Leimkuhler and McLachlan 1997, with the symmetric-top split of their
-section on exact sub-flows): RATTLE's drift for orientations.
+energy into exactly solvable rotations (Dullweber, Leimkuhler and McLachlan 1997), split
+here around the middle moment so that a symmetric top is exact: RATTLE's drift for
+orientations.
 
 With L the world-frame angular momentum, Lb = R^T L its body-frame components and I the
 principal moments with I_a the middle one,
@@ -46,7 +47,7 @@ class Split:
         n = len(inertia)
         order = np.argsort(inertia, axis=1, kind="stable")
         rows = np.arange(n)
-        even = np.isin((order * [9, 3, 1]).sum(1), [0 * 9 + 1 * 3 + 2, 1 * 9 + 2 * 3 + 0, 2 * 9 + 0 * 3 + 1])
+        even = order[:, 1] == (order[:, 0] + 1) % 3   # a cyclic order of the axes
         self.key = inertia.copy()
         self.sign = np.ones((n, 3))
         self.sign[:, 2] = np.where(even, 1.0, -1.0)   # (lo, mid, +-hi) right-handed
