@@ -328,6 +328,41 @@ def hw4_chain():
     return rows
 
 
+@bench
+def state_check():
+    """The non-finite check after each fixed step (engine/state_check.py): empty.yaml's step
+    as loaded (no scene plugins, so the world is not walked), and with the check forced on
+    as for a scene whose plugins step it; hw2.yaml (two plugins, a character) with and
+    without it. Off and on are timed interleaved, in the same run."""
+    from engine.app import App
+
+    def per_step(app, on: bool, n: int) -> float:
+        app.check_steps = on
+        return median_time(lambda: [app.step() for _ in range(n)], repeat=9) / n
+
+    app = App.load(str(ROOT / "games/empty.yaml"))
+    loaded = app.check_steps
+    n = 20000
+    off, on, as_loaded = [], [], []
+    for _ in range(3):
+        off.append(per_step(app, False, n))
+        on.append(per_step(app, True, n))
+        as_loaded.append(per_step(app, loaded, n))
+    off, on, as_loaded = (statistics.median(x) for x in (off, on, as_loaded))
+    hw2 = App.load(str(ROOT / "games/hw2.yaml"))
+    h_off, h_on = [], []
+    for _ in range(3):
+        h_off.append(per_step(hw2, False, 200))
+        h_on.append(per_step(hw2, True, 200))
+    h_off, h_on = statistics.median(h_off), statistics.median(h_on)
+    return [("empty.yaml step, no check", off * 1e6, "us", ""),
+            ("  as loaded (no scene plugins: world not walked)", as_loaded * 1e6, "us",
+             f"{(as_loaded / off - 1) * 100:+.1f}% (target < 5%)"),
+            ("  check forced on (3 transforms, 10 components)", on * 1e6, "us", f"{(on / off - 1) * 100:+.1f}%"),
+            ("hw2.yaml step, no check", h_off * 1e6, "us", ""),
+            ("  with the check (hw2 plugins step it)", h_on * 1e6, "us", f"{(h_on / h_off - 1) * 100:+.1f}%")]
+
+
 def main(argv: list[str]) -> int:
     names = argv or list(BENCHES)
     unknown = [n for n in names if n not in BENCHES]

@@ -44,6 +44,8 @@ class App:
         self.renderer = None
         self.camera_entity = -1
         self.camera: Camera | None = None
+        self.state_check = None
+        self.check_steps = False
 
     @property
     def time(self) -> float:
@@ -72,14 +74,22 @@ class App:
             try:
                 module = plugin_mod.load_module(spec, base)
             except EngineError as exc:
+                if exc.file is not None:  # the plugin's own file and line (an import failure)
+                    raise
                 raise lines.error(("plugins", i), exc.message) from None
             plugins.register(module, spec)
         registry = Registry()
-        plugins.call("register_components", registry=registry)
+        plugins.register_components(registry)
         scene = scene_mod.check(path, data, lines, registry)
         app = cls(scene, plugins, registry)
         app._build_world()
         plugins.call("scene_loaded", app=app)
+        from engine.state_check import StateCheck
+
+        builtin = {name.rsplit(".", 1)[-1] for name in plugin_mod.BUILTINS}
+        app.state_check = StateCheck(registry, plugins, builtin)
+        app.state_check(app, "after scene_loaded")
+        app.check_steps = app.state_check.active
         return app
 
     def _build_world(self) -> None:
@@ -112,6 +122,8 @@ class App:
         t0 = time.perf_counter()
         self.plugins.call("fixed_update", app=self, dt=self.dt)
         self.frame += 1
+        if self.check_steps:  # NaN caught at the step it appears (engine/state_check.py)
+            self.state_check(self)
         self.counters.update_ms = (time.perf_counter() - t0) * 1e3
         self.counters.frame = self.frame
 

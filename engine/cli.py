@@ -6,12 +6,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from engine.errors import EngineError, PluginError
+from engine.errors import EngineError, PluginError, StateError
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, exit 2, as for any other bad input
-        print(f"error: arguments: {message} (see 'engine {self.prog.split()[-1]} --help')",
+        print(f"error: arguments: {message} (see '{self.prog} --help')",
               file=sys.stderr)
         sys.exit(2)
 
@@ -121,7 +121,14 @@ def main(argv: list[str] | None = None) -> int:
             exc.file = (getattr(args, "scene", None) or getattr(args, "model", None)
                         or getattr(args, "input", None) or "engine")
         print(f"error: {exc}", file=sys.stderr)
+        if args.log_level == "debug" and exc.__cause__ is not None:  # a plugin's import failure
+            import traceback
+
+            traceback.print_exception(exc.__cause__)
         return 2
+    except StateError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     except PluginError as exc:
         print(f"error: {exc}", file=sys.stderr)
         if args.log_level == "debug":

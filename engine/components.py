@@ -1,5 +1,6 @@
 """The engine's own components: transform, orbit camera, primitive shape and material.
-Plugins register theirs the same way (the `register_components` hook)."""
+Plugins register theirs the same way (the `register_components` hook). Lists and tuples
+given for vector fields become float64 arrays when a component is built."""
 
 from __future__ import annotations
 
@@ -8,11 +9,14 @@ from typing import Literal
 
 import numpy as np
 
+from engine.fields import plain_values
+
 
 def _v(*xs: float):
     return field(default_factory=lambda: np.array(xs, dtype=np.float64))
 
 
+@plain_values
 @dataclass
 class Transform:
     """Where an entity is: position (m), rotation as a unit quaternion [x, y, z, w], scale."""
@@ -37,6 +41,7 @@ class Transform:
         return m
 
 
+@plain_values
 @dataclass
 class Camera:
     """An orbit camera around `target`: yaw about +Y and pitch above the floor, in radians.
@@ -62,6 +67,7 @@ class Camera:
             raise ValueError("need 0 < near < far")
 
 
+@plain_values
 @dataclass
 class Shape:
     """A lit primitive: `box` (size = full extents), `sphere` (radius) or `capsule`
@@ -77,6 +83,7 @@ class Shape:
             raise ValueError("shape dimensions must be above 0")
 
 
+@plain_values
 @dataclass
 class Material:
     """Surface colour (linear RGB in [0, 1]) and opacity."""
@@ -90,6 +97,7 @@ class Material:
             raise ValueError("color and opacity must lie in [0, 1]")
 
 
+@plain_values
 @dataclass
 class Settings:
     """The scene's `settings:` section: timing, window and look."""

@@ -4,11 +4,12 @@ plugins add (joints, velocities) and their metrics. Format in DESIGN.md."""
 from __future__ import annotations
 
 import json
+import math
 from typing import Any
 
 from engine import camera as cam_math
 from engine.components import Camera, Transform
-from engine.errors import EngineError
+from engine.errors import StateError
 
 
 def _plain(value: Any) -> Any:
@@ -50,12 +51,36 @@ def state(app) -> dict:
 
 
 def line(app) -> str:
-    """One JSON line; a NaN or infinity in the state stops the run with a clear error."""
+    """One JSON line; a NaN or infinity in the state stops the run with a StateError that
+    names the entity field or the metric."""
+    s = state(app)
     try:
-        return json.dumps(state(app), allow_nan=False)
+        return json.dumps(s, allow_nan=False)
     except ValueError:
-        raise EngineError(f"frame {app.frame}: the state holds a non-finite number (NaN or "
-                          f"infinity); the run stops here", app.scene.path) from None
+        raise StateError(f"frame {app.frame}: {_non_finite(s)}; the run stops here",
+                         app.scene.path) from None
+
+
+def _non_finite(s: dict) -> str:
+    """Where the first NaN or infinity of a dumped state is, in words."""
+    def find(node, path):
+        if isinstance(node, float) and not math.isfinite(node):
+            return path, node
+        items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(node, list) else ()
+        for k, v in items:
+            hit = find(v, path + (str(k),))
+            if hit:
+                return hit
+        return None
+
+    for name, item in s["entities"].items():
+        hit = find(item, ())
+        if hit:
+            return f"entity '{name}': dumped field {'.'.join(hit[0])} is {hit[1]!r}"
+    hit = find(s["metrics"], ())
+    if hit:
+        return f"metric '{hit[0][0]}' is {hit[1]!r}" + (f" (at {'.'.join(hit[0][1:])})" if hit[0][1:] else "")
+    return "the state holds a non-finite number"
 
 
 def history(app, frames: int, feed=None) -> list[dict]:

@@ -34,3 +34,15 @@ class PluginError(Exception):
             f"{file}:{line}: plugin '{plugin}' raised {type(exc).__name__} in hook "
             f"'{hook}': {exc}"
         )
+
+
+class StateError(Exception):
+    """The simulation's state went bad (NaN or infinity in a component field or a metric):
+    one line naming the entity, field and frame; the CLI exits 1."""
+
+    def __init__(self, message: str, file: str | None = None):
+        super().__init__(message)
+        self.message, self.file = message, file
+
+    def __str__(self) -> str:
+        return f"{self.file}: {self.message}" if self.file else self.message

@@ -26,11 +26,13 @@ class World:
         self._components: dict[type, dict[int, Any]] = {}
         self._names: dict[str, int] = {}
         self._entity_names: dict[int, str] = {}
+        self._alive: set[int] = set()
 
     def create(self, name: str | None = None, *components: Any) -> int:
         """A new entity with the given components; `name` must be unique if given."""
         entity = self._next
         self._next += 1
+        self._alive.add(entity)
         if name is not None:
             if name in self._names:
                 raise ValueError(f"an entity named '{name}' exists already")
@@ -42,11 +44,36 @@ class World:
 
     def add(self, entity: int, component: Any) -> Any:
         """Attach (or replace) a component; one component per type per entity."""
+        if entity not in self._alive:
+            raise KeyError(f"entity {entity} does not exist (destroyed?)")
         self._components.setdefault(type(component), {})[entity] = component
         return component
 
     def remove(self, entity: int, cls: type) -> None:
         self._components.get(cls, {}).pop(entity, None)
+
+    def destroy(self, entity: int) -> bool:
+        """Remove an entity, all its components and its name (False if it did not exist).
+
+        It takes effect at once, and is safe inside `query`: a query walks a snapshot of
+        ids and skips an entity destroyed since, so the loop never sees it again, while
+        components the loop already holds stay valid objects. Ids are never reused."""
+        if entity not in self._alive:
+            return False
+        self._alive.discard(entity)
+        for store in self._components.values():
+            store.pop(entity, None)
+        name = self._entity_names.pop(entity, None)
+        if name is not None:
+            del self._names[name]
+        return True
+
+    def exists(self, entity: int) -> bool:
+        return entity in self._alive
+
+    def stores(self) -> list[tuple[type, dict[int, Any]]]:
+        """(component type, {entity: component}) pairs: the state check walks these."""
+        return list(self._components.items())
 
     def get(self, entity: int, cls: type[T]) -> T:
         return self._components[cls][entity]
@@ -74,6 +101,7 @@ class World:
         return self._names[name]
 
     def find(self, name: str) -> int | None:
+        """The entity named `name`, or None (`by_name` raises KeyError instead)."""
         return self._names.get(name)
 
     def name_of(self, entity: int) -> str | None:
@@ -91,19 +119,31 @@ class Registry:
         self.components: dict[str, type] = {}
         self.sections: dict[str, type] = {}
         self.owners: dict[str, str] = {}
+        self.current = "engine"  # the plugin whose register_components is running
 
-    def component(self, name: str, cls: type, owner: str = "engine") -> None:
+    def component(self, name: str, cls: type, owner: str | None = None) -> None:
         """Make `name:` in an entity build a `cls` (a dataclass)."""
-        if name in self.components and self.components[name] is not cls:
-            raise ValueError(f"component '{name}' is registered twice ({self.owners[name]}, {owner})")
-        self.components[name] = cls
-        self.owners[name] = owner
+        self._claim(name, cls, owner, self.components, "component", name)
 
-    def section(self, name: str, cls: type, owner: str = "engine") -> None:
+    def section(self, name: str, cls: type, owner: str | None = None) -> None:
         """Make a top-level `name:` in a scene build a `cls`: a dataclass (a mapping), or a
         type such as `list[SomeDataclass]` (a list of mappings)."""
-        key = "section:" + name
-        if name in self.sections and self.sections[name] is not cls:
-            raise ValueError(f"scene section '{name}' is registered twice ({self.owners[key]}, {owner})")
-        self.sections[name] = cls
+        self._claim(name, cls, owner, self.sections, "scene section", "section:" + name)
+
+    def _claim(self, name: str, cls: type, owner: str | None, table: dict, what: str, key: str) -> None:
+        owner = owner or self.current
+        if isinstance(cls, type):
+            from engine.fields import plain_values
+
+            plain_values(cls)  # lists become the declared arrays in plugin code too
+        if name in table and table[name] is not cls:
+            import sys
+
+            from engine.errors import EngineError
+            from engine.plugin_checks import short
+
+            caller = sys._getframe(2)  # the plugin's registry.component(...) line
+            raise EngineError(f"{what} '{name}' is registered twice: by plugin '{self.owners[key]}' and "
+                              f"by plugin '{owner}'", short(caller.f_code.co_filename), caller.f_lineno)
+        table[name] = cls
         self.owners[key] = owner

@@ -27,6 +27,7 @@ from typing import Any
 import pluggy
 
 from engine.errors import EngineError, PluginError
+from engine.plugin_checks import check_module, import_failure, short, spec_arguments
 
 PROJECT = "engine"
 GROUP = "engine.plugins"
@@ -115,7 +116,11 @@ def load_module(spec: str, base_dir: Path | None = None) -> types.ModuleType:
         mod_spec = importlib.util.spec_from_file_location(name, path)
         module = importlib.util.module_from_spec(mod_spec)
         sys.modules[name] = module
-        mod_spec.loader.exec_module(module)
+        try:
+            mod_spec.loader.exec_module(module)
+        except Exception as exc:  # a syntax error, a missing module: one line at its place
+            sys.modules.pop(name, None)
+            raise import_failure(spec, exc) from exc
         return module
     return _import(spec, spec, eps)
 
@@ -128,7 +133,9 @@ def _import(modname: str, spec: str, eps: dict) -> types.ModuleType:
             known = ", ".join(sorted(eps)) or "none"
             raise EngineError(f"unknown plugin '{spec}' (installed: {known}; or give a module "
                               f"path or a .py file)") from None
-        raise
+        raise import_failure(spec, exc) from exc
+    except Exception as exc:
+        raise import_failure(spec, exc) from exc
 
 
 class Plugins:
@@ -139,8 +146,10 @@ class Plugins:
         self.pm.add_hookspecs(Hooks)
 
     def register(self, module: Any, name: str) -> None:
+        """Add a plugin module; a hook mistake in it is an EngineError at its line."""
         if self.pm.get_plugin(name) is not None or self.pm.is_registered(module):
             return
+        check_module(module, name, spec_arguments(Hooks), PROJECT)
         try:
             self.pm.register(module, name=name)
         except pluggy.PluginValidationError as exc:
@@ -159,6 +168,19 @@ class Plugins:
         except Exception as exc:
             raise self._blame(hook, exc) from exc
 
+    def register_components(self, registry: Any) -> None:
+        """Call each plugin's `register_components` with the registry told who is calling,
+        so a name registered twice names both plugins."""
+        for impl in self.pm.hook.register_components.get_hookimpls():  # in registration order
+            registry.current = impl.plugin_name
+            try:
+                impl.function(**{a: registry for a in impl.argnames})
+            except (EngineError, PluginError):
+                raise
+            except Exception as exc:
+                raise self._blame("register_components", exc) from exc
+        registry.current = "engine"
+
     def _blame(self, hook: str, exc: Exception) -> Exception:
         impls = {impl.function.__code__: impl for impl in getattr(self.pm.hook, hook).get_hookimpls()}
         frames = []
@@ -175,15 +197,8 @@ class Plugins:
             for g in frames[i:]:
                 if g.tb_frame.f_code.co_filename == file:
                     line = g.tb_lineno
-            return PluginError(impl.plugin_name, hook, exc, _short(file), line)
+            return PluginError(impl.plugin_name, hook, exc, short(file), line)
         return exc
-
-
-def _short(file: str) -> str:
-    try:
-        return str(Path(file).resolve().relative_to(Path.cwd()))
-    except ValueError:
-        return file
 
 
 def describe(plugins: Plugins) -> list[tuple[str, list[str]]]:
