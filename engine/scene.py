@@ -51,7 +51,7 @@ def parse(path: str, overrides: list[str] = ()) -> tuple[dict, Lines]:
     """Read the scene YAML and apply `--set KEY=VALUE` overrides to the raw data."""
     data, lines = yaml_lines.load_file(path, "scene")
     if data is None:
-        data = {}
+        raise EngineError("the scene is empty (give at least `entities: []`)", path, 1)
     if not isinstance(data, dict):
         raise lines.error((), "a scene must be a mapping (plugins, settings, entities, ...)")
     for item in overrides:

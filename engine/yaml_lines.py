@@ -12,10 +12,26 @@ from engine.errors import EngineError
 from engine.schema import Lines
 
 _Base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+MAX_NODES = 100_000  # values a file may expand to: aliases nested nine deep make 9**9
 
 
-def load(text: str, file: str) -> tuple[Any, Lines]:
-    """Parse YAML text into plain data and a line table keyed by field path."""
+class _Budget:
+    """Counts the values built, so an alias bomb stops in well under a second."""
+
+    def __init__(self, file: str, limit: int):
+        self.file, self.left, self.limit = file, limit, limit
+
+    def take(self, node: yaml.Node) -> None:
+        self.left -= 1
+        if self.left < 0:
+            raise EngineError(f"the file expands to more than {self.limit:,} values (YAML aliases "
+                              f"repeating one another?); refusing to build it", self.file,
+                              node.start_mark.line + 1)
+
+
+def load(text: str, file: str, max_nodes: int = MAX_NODES) -> tuple[Any, Lines]:
+    """Parse YAML text into plain data and a line table keyed by field path (at most
+    `max_nodes` values, aliases expanded)."""
     table: dict[tuple, int] = {}
     try:
         node = yaml.compose(text, Loader=_Base)
@@ -28,7 +44,7 @@ def load(text: str, file: str) -> tuple[Any, Lines]:
         return None, Lines(file, table)
     loader = _Base("")
     try:
-        data = _build(node, (), table, loader, file)
+        data = _build(node, (), table, loader, _Budget(file, max_nodes))
     finally:
         loader.dispose()
     return data, Lines(file, table)
@@ -46,23 +62,25 @@ def load_file(path: str | Path, what: str = "file") -> tuple[Any, Lines]:
     return load(text, str(path))
 
 
-def _build(node: yaml.Node, path: tuple, table: dict, loader, file: str) -> Any:
+def _build(node: yaml.Node, path: tuple, table: dict, loader, budget: _Budget) -> Any:
+    budget.take(node)
+    file = budget.file
     table[path] = node.start_mark.line + 1
     if isinstance(node, yaml.MappingNode):
         loader.flatten_mapping(node)
         out: dict = {}
         for key_node, value_node in node.value:
-            key = _build(key_node, path + ("<key>",), {}, loader, file)
+            key = _build(key_node, path + ("<key>",), {}, loader, budget)
             if isinstance(key, list | dict):
                 raise EngineError("a mapping key must be a plain value", file,
                                   key_node.start_mark.line + 1)
             if key in out:
                 raise EngineError(f"duplicate key '{key}'", file, key_node.start_mark.line + 1)
-            out[key] = _build(value_node, path + (key,), table, loader, file)
+            out[key] = _build(value_node, path + (key,), table, loader, budget)
             table[path + (key,)] = key_node.start_mark.line + 1
         return out
     if isinstance(node, yaml.SequenceNode):
-        return [_build(n, path + (i,), table, loader, file) for i, n in enumerate(node.value)]
+        return [_build(n, path + (i,), table, loader, budget) for i, n in enumerate(node.value)]
     try:
         return loader.construct_object(node, deep=True)
     except yaml.YAMLError as exc:
