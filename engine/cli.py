@@ -165,10 +165,18 @@ def _dispatch(args) -> int:
             for item in args.set:
                 scene_mod.apply_override(data, lines, item)
             app = App.from_data(args.model, data, lines, dt=args.dt)
-        run(app, RunOptions(headless=args.headless, no_render=args.no_render,
-                            frames=args.frames, seconds=args.seconds, replay=args.replay,
-                            record=args.record, dump_state=args.dump_state,
-                            screenshot=args.screenshot, size=args.size))
+        opts = RunOptions(headless=args.headless, no_render=args.no_render,
+                          frames=args.frames, seconds=args.seconds, replay=args.replay,
+                          record=args.record, dump_state=args.dump_state,
+                          screenshot=args.screenshot, size=args.size)
+        if not (opts.headless or opts.no_render):
+            from engine.graphics.display import has_display
+
+            if not has_display():
+                from engine.runner import offscreen_instead
+
+                print(offscreen_instead(app, opts), file=sys.stderr)
+        run(app, opts)
         return 0
     if args.command == "plot":
         from engine.app import App, ReplayFeed

@@ -15,6 +15,7 @@ from engine.output import AtomicLines
 from engine.system import RENDER_HZ, FixedClock, log
 
 DEFAULT_SECONDS = 1.0  # headless and --no-render runs without --frames/--seconds/--replay
+FALLBACK_SECONDS = 10.0  # a window was asked for but there is no display: offscreen instead
 
 
 @dataclass
@@ -28,6 +29,7 @@ class RunOptions:
     dump_state: str | None = None
     screenshot: str | None = None
     size: tuple[int, int] | None = None
+    render_last_only: bool = False  # headless: simulate, then render the final frame once
 
 
 def frame_count(opts: RunOptions, dt: float, replay: Replay | None) -> int | None:
@@ -54,6 +56,7 @@ def run(app: App, opts: RunOptions) -> None:
         check_replay(replay, opts.replay, app.scene.path, app.dt)
     if opts.screenshot and opts.no_render:
         raise EngineError("--screenshot needs rendering; drop --no-render or use --headless")
+    _check_record(opts)
     n = frame_count(opts, app.dt, replay)
     width, height = int(app.settings.window[0]), int(app.settings.window[1])
     feed = ReplayFeed(replay, width, height) if replay else None
@@ -65,7 +68,7 @@ def run(app: App, opts: RunOptions) -> None:
         if opts.no_render:
             _run_steps(app, n, feed, dumper, None)
         elif opts.headless:
-            _run_headless(app, n, feed, dumper, opts.screenshot, width, height)
+            _run_headless(app, n, feed, dumper, opts.screenshot, width, height, opts.render_last_only)
         else:
             _run_window(app, n, feed, dumper, opts.screenshot, width, height)
         ok = True
@@ -75,6 +78,28 @@ def run(app: App, opts: RunOptions) -> None:
         if app.recorder is not None:
             app.recorder.write(opts.record)
         app.shutdown()
+
+
+def offscreen_instead(app: App, opts: RunOptions) -> str:
+    """No display for the window a plain `engine run` wants: render offscreen instead, for
+    the length the scene suggests (or FALLBACK_SECONDS), into a screenshot. Returns the
+    one line that says so."""
+    opts.headless, opts.render_last_only = True, True
+    _check_record(opts)
+    if opts.frames is None and opts.seconds is None and not opts.replay:
+        opts.seconds = float(app.plugins.call("suggested_seconds", app=app) or FALLBACK_SECONDS)
+    if not opts.screenshot:
+        opts.screenshot = f"{app.scene.name}-offscreen.png"
+    length = (f"{opts.frames} frames" if opts.frames is not None else f"{opts.seconds:.4g} s" if opts.seconds
+              else "the replay")
+    return (f"engine: no display, so rendering offscreen instead: {length} of {app.scene.path}, "
+            f"the last frame saved to {opts.screenshot}")
+
+
+def _check_record(opts: RunOptions) -> None:
+    if opts.record and (opts.headless or opts.no_render) and not opts.replay:
+        raise EngineError("--record: there is no live input to record without a window (open one on "
+                          "a display, or give --replay FILE to record a replayed session again)")
 
 
 def _deliver(app: App, event: Event) -> None:
@@ -98,7 +123,7 @@ def _run_steps(app: App, n: int, feed, dumper, render) -> None:
             render()
 
 
-def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height) -> None:
+def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height, last_only=False) -> None:
     from engine.graphics.context import open_window
 
     # Multisampling costs a software rasteriser about 2x: only pay it for a picture.
@@ -119,7 +144,9 @@ def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height) -> 
             c.render_ms = (time.perf_counter() - t0) * 1e3
 
         render()  # frame 0, so zero steps still give a picture
-        _run_steps(app, n, feed, dumper, render)
+        _run_steps(app, n, feed, dumper, None if last_only else render)
+        if last_only and n:
+            render()
         if screenshot:
             app.renderer.screenshot(screenshot)
     finally:
