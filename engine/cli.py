@@ -78,7 +78,8 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("scene")
     v.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
-    sub.add_parser("plugins", help="list the installed plugins and the hooks each implements")
+    pg = sub.add_parser("plugins", help="list the installed plugins and the hooks each implements")
+    pg.add_argument("scene", nargs="?", help="also list this scene's own plugins (.py files, modules)")
 
     vw = sub.add_parser("view", help="look at a glTF or .x model with the hw1 controls")
     vw.add_argument("model", help=".gltf, .glb or .x file")
@@ -102,6 +103,9 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--dt", type=_positive_float, help="fixed step in seconds")
     pl.add_argument("--replay", metavar="FILE", help="play recorded input")
     pl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+
+    nw = sub.add_parser("new", help="write a plugin project to start from: module, scene, replay, scene test")
+    nw.add_argument("name", help="the plugin's name (a Python identifier); the folder NAME/ is written")
 
     c = sub.add_parser("convert", help="convert a model (.x, .gltf, .glb) to glTF binary (.glb)")
     c.add_argument("input", help=".x, .gltf or .glb file")
@@ -189,7 +193,10 @@ def _dispatch(args) -> int:
             replay = load_replay(args.replay)
             check_replay(replay, args.replay, args.scene, app.dt)
             feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
-        frames = plot_scene(app, args.out, args.seconds, feed)
+        seconds = args.seconds
+        if seconds is None and args.replay:  # to the replay's last event, as `run` does
+            seconds = ((replay.events[-1].frame + 1) if replay.events else 0) * app.dt
+        frames = plot_scene(app, args.out, seconds, feed)
         print(f"wrote {args.out} ({frames} steps)")
         return 0
     if args.command == "convert":
@@ -215,7 +222,14 @@ def _dispatch(args) -> int:
               f"plugins: {', '.join(names) or 'none'}")
         return 0
     if args.command == "plugins":
-        return _plugins()
+        return _plugins(args.scene)
+    if args.command == "new":
+        from engine.commands.new import new_project
+
+        files = new_project(args.name)
+        print(f"wrote {args.name}/: {', '.join(files)}")
+        print(f"try: cd {args.name} && engine run {args.name}.yaml && python -m pytest")
+        return 0
     if args.command == "inspect":
         from engine.assets import load_model
         from engine.commands.inspect import inspect_text
@@ -233,10 +247,17 @@ def _dispatch(args) -> int:
     raise AssertionError(args.command)
 
 
-def _plugins() -> int:
+def _plugins(scene: str | None = None) -> int:
     from engine import plugins as pm
 
     plugins = pm.Plugins()
+    own: list[str] = []
+    if scene is not None:  # the scene's plugins load as a run loads them (errors and all)
+        from engine.app import App
+
+        app = App.load(scene)
+        own = [n for n in app.scene.plugins if n not in pm.installed()]
+        plugins = app.plugins
     for name in pm.BUILTINS:
         plugins.register(pm.load_module(name), name)
     for name, ep in sorted(pm.installed().items()):
@@ -244,8 +265,9 @@ def _plugins() -> int:
             plugins.register(ep.load(), name)
         except Exception as exc:  # a broken plugin is listed, not fatal
             print(f"{name}: cannot load ({type(exc).__name__}: {exc})")
+    builtin = {n.rsplit(".", 1)[-1] for n in pm.BUILTINS} | set(pm.BUILTINS)
     for name, hooks in pm.describe(plugins):
-        kind = "builtin" if name in pm.BUILTINS else "entry point"
+        kind = "builtin" if name in builtin else f"scene {scene}" if name in own else "entry point"
         print(f"{name} ({kind}): {', '.join(hooks) or 'no hooks'}")
     return 0
 

@@ -126,7 +126,16 @@ def load_replay(path: str) -> Replay:
     data, lines = yaml_lines.load_file(path, "replay")
     if not isinstance(data, dict):
         raise EngineError("replay: expected a mapping with scene, dt, window and events", path, 1)
-    return build(Replay, data, (), lines)
+    replay = build(Replay, data, (), lines)
+    from engine.keys import check_key
+
+    for i, raw in enumerate(data.get("events") or []):  # a misspelt key would never match
+        if isinstance(raw, dict) and raw.get("key") is not None:
+            try:
+                check_key(raw["key"])
+            except ValueError as exc:
+                raise lines.error(("events", i, "key"), f"events.{i}.{exc}") from None
+    return replay
 
 
 def check_replay(replay: Replay, path: str, scene_path: str, dt: float) -> None:

@@ -182,6 +182,7 @@ class SceneTestFailure(Exception):
 
 
 def pytest_collect_file(parent, file_path: Path):
-    if file_path.suffix == ".yaml" and file_path.parent.name == "scenes":
+    """Collect `tests/scenes/*.yaml` (only there: engine's plugin loads in every project)."""
+    if file_path.suffix == ".yaml" and file_path.parent.name == "scenes" and file_path.parent.parent.name == "tests":
         return SceneFile.from_parent(parent, path=file_path)
     return None

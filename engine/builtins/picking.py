@@ -17,6 +17,7 @@ import numpy as np
 
 from engine import camera as cam_math
 from engine.components import Material, Shape, Transform
+from engine.keys import check_key
 from engine.plugins import hookimpl
 
 
@@ -26,6 +27,9 @@ class Picking:
 
     key: str = "SPACE"
     freeze_camera: bool = True
+
+    def __post_init__(self) -> None:
+        check_key(self.key)  # a misspelt key would never match a key event
 
 
 @dataclass
