@@ -1,4 +1,4 @@
-"""`engine ...`: the command line (a contract, see DESIGN.md). Bad input exits 2 with one
+"""`engine ...`: the command line (a contract, see docs/design.md). Bad input exits 2 with one
 `error: FILE:LINE: what is wrong` line; an internal failure exits 1."""
 
 from __future__ import annotations

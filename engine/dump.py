@@ -1,5 +1,5 @@
 """`--dump-state`: one JSON object a frame with every named entity's transform, what
-plugins add (joints, velocities) and their metrics. Format in DESIGN.md."""
+plugins add (joints, velocities) and their metrics. Format in docs/design.md."""
 
 from __future__ import annotations
 

@@ -120,7 +120,7 @@ class Replay:
 
 
 def load_replay(path: str) -> Replay:
-    """Read and check a replay file (format in DESIGN.md)."""
+    """Read and check a replay file (format in docs/design.md)."""
     from engine import yaml_lines
 
     data, lines = yaml_lines.load_file(path, "replay")
