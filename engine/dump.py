@@ -52,13 +52,44 @@ def state(app) -> dict:
 
 def line(app) -> str:
     """One JSON line; a NaN or infinity in the state stops the run with a StateError that
-    names the entity field or the metric."""
-    s = state(app)
+    names the entity field or the metric, and a value a plugin returned that JSON cannot
+    hold names the plugin, its hook and the field."""
     try:
-        return json.dumps(s, allow_nan=False)
+        s = state(app)
+    except (TypeError, AttributeError, ValueError):  # dict.update of what is not a mapping, say
+        raise StateError(f"frame {app.frame}: {_bad_return(app)}", app.scene.path) from None
+    try:
+        text = json.dumps(s, allow_nan=False)
+    except TypeError:
+        raise StateError(f"frame {app.frame}: {_bad_return(app)}", app.scene.path) from None
     except ValueError:
         raise StateError(f"frame {app.frame}: {_non_finite(s)}; the run stops here",
                          app.scene.path) from None
+    return text
+
+
+def _bad_return(app) -> str:
+    """Call each dump hook alone to find which plugin returned what JSON cannot write."""
+    calls = [("dump_metrics", {"app": app}, "metrics")]
+    for entity, _ in app.world.query(Transform):
+        name = app.world.name_of(entity)
+        if name is not None:
+            calls.append(("dump_entity", {"app": app, "entity": entity, "name": name}, f"entity '{name}'"))
+    for hook, kwargs, what in calls:
+        for impl in getattr(app.plugins.pm.hook, hook).get_hookimpls():
+            got = impl.function(**{a: kwargs[a] for a in impl.argnames})
+            if got is not None and not isinstance(got, dict):
+                return (f"plugin '{impl.plugin_name}' returned {type(got).__name__} from {hook} for {what}, "
+                        f"not a dict (or None)")
+            for key, value in (got or {}).items():
+                try:
+                    json.dumps(_plain(value))
+                except (TypeError, ValueError) as exc:
+                    if isinstance(exc, ValueError):
+                        continue  # non-finite: reported by name where it is written
+                    return (f"plugin '{impl.plugin_name}' returned {type(value).__name__} for '{key}' from {hook} "
+                            f"for {what}, which the dump cannot write (numbers, strings, lists, dicts, arrays)")
+    return "a component's transform is not numpy arrays (see docs/plugins.md, Components and sections)"
 
 
 def _non_finite(s: dict) -> str:

@@ -211,3 +211,16 @@ def test_argument_errors_name_the_right_command():
     line = assert_one_line_error(proc, "(see 'engine run --help')")
     assert "engine engine" not in line
     assert_one_line_error(engine("frobnicate"), "(see 'engine --help')")
+
+
+@pytest.mark.parametrize("returned, needle", [
+    ("{'tags': {'a', 'b'}}", "plugin 'dumper.py' returned set for 'tags' from dump_entity for entity 'box'"),
+    ("['not', 'a', 'dict']", "plugin 'dumper.py' returned list from dump_entity for entity 'box', not a dict"),
+])
+def test_a_dump_value_json_cannot_hold_names_plugin_and_field(tmp_path, returned, needle):
+    body = HEADER + f"@hookimpl\ndef dump_entity(app, entity, name):\n    return {returned}\n"
+    s = plugin_scene(tmp_path, {"dumper.py": body}, BOX)
+    out = tmp_path / "d.jsonl"
+    assert_one_line_error(engine("run", s, "--no-render", "--dump-state", str(out), cwd=tmp_path),
+                          "frame 1:", needle, code=1)
+    assert not out.exists()
