@@ -109,8 +109,11 @@ def test_bad_arguments_are_one_line():
     assert_one_line_error(engine("run", EMPTY, "--size", "big"), "--size")
 
 
-def test_no_display_suggests_headless():
-    assert_one_line_error(engine("run", EMPTY, "--frames", "1"), "--headless")
+def test_no_display_renders_offscreen_instead(tmp_path):
+    """Once an error suggesting --headless; now the run goes offscreen (tests/test_offscreen.py)."""
+    proc = engine("run", EMPTY, "--frames", "1", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "rendering offscreen" in proc.stderr and (tmp_path / "empty-offscreen.png").is_file()
 
 
 def test_screenshot_needs_rendering(tmp_path):

@@ -334,6 +334,7 @@ def test_nan_target_holds_the_pose(caplog):
 
     ch = app.world.get(guy, Character)
     app.world.get(app.world.by_name("target"), Transform).position = np.array([np.nan, 1.0, 0.0])
+    app.check_steps = False  # hw3's own guard, under the engine's state check (tested below)
     with caplog.at_level(logging.WARNING, logger="engine"):
         app.step()
         held = ch.palettes[0].copy()
@@ -342,3 +343,18 @@ def test_nan_target_holds_the_pose(caplog):
     assert caplog.text.count("is at NaN") == 1
     assert np.all(np.isfinite(ch.palettes[0]))
     assert np.abs(ch.palettes[0][8] - held[8]).max() < 0.02  # the reaching arm holds (idle breathes)
+
+
+def test_nan_target_stops_the_run_at_its_step():
+    """With the engine's state check on (as in every run), the NaN target stops the run
+    at the step it is seen, naming the target's field."""
+    from engine.app import App
+    from engine.components import Transform
+    from engine.errors import StateError
+
+    app = App.load(str(ROOT / "games" / "hw3.yaml"))
+    for _ in range(3):
+        app.step()
+    app.world.get(app.world.by_name("target"), Transform).position[0] = np.nan
+    with pytest.raises(StateError, match="frame 4: entity 'target': transform.position holds a non-finite"):
+        app.step()
