@@ -331,36 +331,37 @@ def hw4_chain():
 @bench
 def state_check():
     """The non-finite check after each fixed step (engine/state_check.py): empty.yaml's step
-    as loaded (no scene plugins, so the world is not walked), and with the check forced on
-    as for a scene whose plugins step it; hw2.yaml (two plugins, a character) with and
-    without it. Off and on are timed interleaved, in the same run."""
+    as loaded (no scene plugins, so the world is not walked) and with the check forced on,
+    as for a scene whose plugins step it; hw2.yaml (two plugins, a character) and the
+    10-link chain with and without it. The variants are timed interleaved, round after
+    round in the same run, and each row is the fastest round: the machine is shared, and
+    the fastest round is the one least disturbed."""
     from engine.app import App
 
-    def per_step(app, on: bool, n: int) -> float:
-        app.check_steps = on
-        return median_time(lambda: [app.step() for _ in range(n)], repeat=9) / n
+    def rounds(app, variants: dict[str, bool], n: int, repeat: int) -> dict[str, float]:
+        best = dict.fromkeys(variants, float("inf"))
+        for _ in range(repeat):
+            for name, on in variants.items():
+                app.check_steps = on
+                t0 = time.perf_counter()
+                for _ in range(n):
+                    app.step()
+                best[name] = min(best[name], (time.perf_counter() - t0) / n)
+        return best
 
     app = App.load(str(ROOT / "games/empty.yaml"))
-    loaded = app.check_steps
-    n = 20000
-    off, on, as_loaded = [], [], []
-    for _ in range(3):
-        off.append(per_step(app, False, n))
-        on.append(per_step(app, True, n))
-        as_loaded.append(per_step(app, loaded, n))
-    off, on, as_loaded = (statistics.median(x) for x in (off, on, as_loaded))
-    hw2 = App.load(str(ROOT / "games/hw2.yaml"))
-    h_off, h_on = [], []
-    for _ in range(3):
-        h_off.append(per_step(hw2, False, 200))
-        h_on.append(per_step(hw2, True, 200))
-    h_off, h_on = statistics.median(h_off), statistics.median(h_on)
-    return [("empty.yaml step, no check", off * 1e6, "us", ""),
-            ("  as loaded (no scene plugins: world not walked)", as_loaded * 1e6, "us",
-             f"{(as_loaded / off - 1) * 100:+.1f}% (target < 5%)"),
-            ("  check forced on (3 transforms, 10 components)", on * 1e6, "us", f"{(on / off - 1) * 100:+.1f}%"),
-            ("hw2.yaml step, no check", h_off * 1e6, "us", ""),
-            ("  with the check (hw2 plugins step it)", h_on * 1e6, "us", f"{(h_on / h_off - 1) * 100:+.1f}%")]
+    e = rounds(app, {"off": False, "loaded": app.check_steps, "on": True}, 5000, 15)
+    h = rounds(App.load(str(ROOT / "games/hw2.yaml")), {"off": False, "on": True}, 100, 9)
+    c = rounds(App.load(str(ROOT / "games/chain.yaml")), {"off": False, "on": True}, 50, 9)
+    pct = lambda a, b: f"{(a / b - 1) * 100:+.1f}%"  # noqa: E731
+    return [("empty.yaml step, no check", e["off"] * 1e6, "us", ""),
+            ("  as loaded (no scene plugins: world not walked)", e["loaded"] * 1e6, "us",
+             f"{pct(e['loaded'], e['off'])} (target < 5%)"),
+            ("  check forced on (3 transforms, 10 components)", e["on"] * 1e6, "us", pct(e["on"], e["off"])),
+            ("hw2.yaml step, no check", h["off"] * 1e6, "us", ""),
+            ("  with the check (hw2's plugins step it)", h["on"] * 1e6, "us", pct(h["on"], h["off"])),
+            ("chain.yaml step (10 links), no check", c["off"] * 1e6, "us", ""),
+            ("  with the check (hw4 steps it)", c["on"] * 1e6, "us", pct(c["on"], c["off"]))]
 
 
 def main(argv: list[str]) -> int:

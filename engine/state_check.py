@@ -3,14 +3,15 @@ every number and vector field of every component must be finite (and a vector an
 of its declared length). The first bad field stops the run with one line naming the
 entity, the component field and the frame, and the plugins whose hooks ran in the step.
 
-The fast pass gathers every field with C-level maps and sums them in one numpy call (NaN
-and infinity survive a sum); only a sum that is not finite, or a field of the wrong type
-or length, pays for the search that names the culprit (a finite sum that overflowed is
-searched and let go)."""
+The fast pass gathers every field with C-level maps (a few calls per component type,
+whatever the entity count) and adds them all up (NaN and infinity survive a sum); only
+a sum that is not finite, or a field of the wrong type or length, pays for the search
+that names the culprit (a finite sum that overflowed is searched and let go)."""
 
 from __future__ import annotations
 
 import math
+from itertools import chain
 from operator import attrgetter
 
 import numpy as np
@@ -18,7 +19,7 @@ import numpy as np
 from engine.errors import StateError
 from engine.fields import field_kinds
 
-_ARRAY = {np.ndarray}
+_tolist = np.ndarray.tolist
 STEP_HOOKS = ("input_event", "fixed_update", "edit_pose")
 
 
@@ -28,8 +29,8 @@ class StateCheck:
     def __init__(self, registry, plugins, builtin: set[str]):
         self.names = {cls: name for name, cls in registry.components.items()}
         self.kinds = {cls: field_kinds(cls) for cls in self.names}
-        self.getters = {cls: (tuple(map(attrgetter, fl)), tuple(attrgetter(f) for f, _ in vec),
-                              sum(n for _, n in vec))
+        self.getters = {cls: (attrgetter(*fl) if fl else None, len(fl),
+                              attrgetter(*(f for f, _ in vec)) if vec else None, len(vec), sum(n for _, n in vec))
                         for cls, (fl, vec) in self.kinds.items() if fl or vec}
         self.suspects = sorted({impl.plugin_name for hook in STEP_HOOKS
                                 for impl in getattr(plugins.pm.hook, hook).get_hookimpls()
@@ -48,22 +49,20 @@ class StateCheck:
             getters = self.getters.get(cls)
             if getters is None or not store:
                 continue
-            fgets, vgets, width = getters
-            comps = store.values()
-            for g in fgets:  # C-level maps: the cost grows with fields, barely with entities
-                floats.extend(map(g, comps))
-            for g in vgets:
-                arrays.extend(map(g, comps))
-            expected += width * len(store)
+            fget, nf, vget, nv, width = getters
+            comps = store.values()  # one C-level map per class and kind, whatever the entity count
+            if nf:
+                floats.extend(map(fget, comps) if nf == 1 else chain.from_iterable(map(fget, comps)))
+            if nv:
+                arrays.extend(map(vget, comps) if nv == 1 else chain.from_iterable(map(vget, comps)))
+                expected += width * len(store)
         try:
             total = sum(floats)
-            if arrays:
-                if set(map(type, arrays)) != _ARRAY:  # a list where an array belongs, say
+            if arrays:  # ndarray.tolist refuses a list; the lengths must add up
+                total += sum(chain.from_iterable(map(_tolist, arrays)))
+                if sum(map(len, arrays)) != expected:
                     total = math.nan
-                else:
-                    flat = np.concatenate(arrays)
-                    total += float(flat.sum()) if flat.size == expected else math.nan
-        except (TypeError, ValueError):
+        except TypeError:
             total = math.nan
         if not math.isfinite(total):
             self._search(app, when)
