@@ -80,3 +80,41 @@ def test_has_display_without_an_x_server(monkeypatch):
     assert has_display() is (sys.platform == "darwin" or os.name == "nt")
     monkeypatch.setenv("DISPLAY", ":987")  # nothing listens there
     assert has_display() is (sys.platform == "darwin" or os.name == "nt")
+
+
+@pytest.fixture
+def x_display():
+    """A private X server (Xvfb), or a skip where there is none to start."""
+    import shutil
+
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb not installed: the windowed path is not tested here")
+    read, write = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write), "-screen", "0", "1280x1024x24", "-nolisten", "tcp"],
+                              pass_fds=(write,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(write)
+    with os.fdopen(read) as f:
+        number = f.readline().strip()
+    try:
+        if not number:
+            pytest.skip("Xvfb did not start")
+        yield f":{number}"
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
+
+
+def test_with_a_display_a_window_opens(tmp_path, x_display, monkeypatch):
+    from engine.graphics.display import has_display
+
+    monkeypatch.setenv("DISPLAY", x_display)
+    assert has_display() is True
+    proc = run_without_display("run", str(ROOT / "games" / "empty.yaml"), "--frames", "3", "--size", "320x200",
+                               "--dump-state", "d.jsonl", "--screenshot", "w.png", cwd=tmp_path, display=x_display)
+    assert proc.returncode == 0, proc.stderr
+    assert "offscreen" not in proc.stderr
+    assert not (tmp_path / "empty-offscreen.png").exists()
+    assert len((tmp_path / "d.jsonl").read_text().splitlines()) == 3
+    img = np.asarray(Image.open(tmp_path / "w.png").convert("RGB")).astype(int)
+    assert img.shape == (200, 320, 3)
+    assert abs(img[3, 160] - np.array([0.62, 0.70, 0.78]) * 255).max() < 12
