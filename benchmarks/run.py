@@ -349,19 +349,29 @@ def state_check():
                 best[name] = min(best[name], (time.perf_counter() - t0) / n)
         return best
 
+    def alone(app, n: int) -> float:  # the check by itself, on the state the scene is in
+        return min(median_time(lambda: [app.state_check(app) for _ in range(n)], repeat=5) / n for _ in range(3))
+
     app = App.load(str(ROOT / "games/empty.yaml"))
     e = rounds(app, {"off": False, "loaded": app.check_steps, "on": True}, 5000, 15)
-    h = rounds(App.load(str(ROOT / "games/hw2.yaml")), {"off": False, "on": True}, 100, 9)
-    c = rounds(App.load(str(ROOT / "games/chain.yaml")), {"off": False, "on": True}, 50, 9)
-    pct = lambda a, b: f"{(a / b - 1) * 100:+.1f}%"  # noqa: E731
-    return [("empty.yaml step, no check", e["off"] * 1e6, "us", ""),
+    pct = lambda a, b: f"{a / b * 100:.1f}% of a step"  # noqa: E731
+    rows = [("empty.yaml step, no check", e["off"] * 1e6, "us", ""),
             ("  as loaded (no scene plugins: world not walked)", e["loaded"] * 1e6, "us",
-             f"{pct(e['loaded'], e['off'])} (target < 5%)"),
-            ("  check forced on (3 transforms, 10 components)", e["on"] * 1e6, "us", pct(e["on"], e["off"])),
-            ("hw2.yaml step, no check", h["off"] * 1e6, "us", ""),
-            ("  with the check (hw2's plugins step it)", h["on"] * 1e6, "us", pct(h["on"], h["off"])),
-            ("chain.yaml step (10 links), no check", c["off"] * 1e6, "us", ""),
-            ("  with the check (hw4 steps it)", c["on"] * 1e6, "us", pct(c["on"], c["off"]))]
+             f"{(e['loaded'] / e['off'] - 1) * 100:+.1f}% (target < 5%)"),
+            ("  check forced on (3 transforms, 10 components)", e["on"] * 1e6, "us",
+             f"{(e['on'] / e['off'] - 1) * 100:+.1f}%"),
+            ("  the check alone", alone(app, 2000) * 1e6, "us", pct(alone(app, 2000), e["off"]))]
+    # scenes whose steps cost more: the check alone beside a step (a simulation that moves
+    # on between rounds makes off / on rounds of the step itself incomparable)
+    for scene, label in (("games/hw2.yaml", "hw2.yaml (character, path)"),
+                         ("games/chain.yaml", "chain.yaml (10 links)")):
+        app = App.load(str(ROOT / scene))
+        app.check_steps = False
+        step = rounds(app, {"off": False}, 50, 5)["off"]
+        check = alone(app, 500)
+        rows += [(f"{label} step, no check", step * 1e6, "us", ""),
+                 ("  the check alone", check * 1e6, "us", pct(check, step))]
+    return rows
 
 
 def main(argv: list[str]) -> int:
