@@ -515,6 +515,52 @@ def hw4_rotation():
     return rows
 
 
+@bench
+def state_check():
+    """The non-finite check after each fixed step (engine/state_check.py): empty.yaml's step
+    as loaded (no scene plugins, so the world is not walked) and with the check forced on,
+    as for a scene whose plugins step it; hw2.yaml (two plugins, a character) and the
+    10-link chain with and without it. The variants are timed interleaved, round after
+    round in the same run, and each row is the fastest round: the machine is shared, and
+    the fastest round is the one least disturbed."""
+    from engine.app import App
+
+    def rounds(app, variants: dict[str, bool], n: int, repeat: int) -> dict[str, float]:
+        best = dict.fromkeys(variants, float("inf"))
+        for _ in range(repeat):
+            for name, on in variants.items():
+                app.check_steps = on
+                t0 = time.perf_counter()
+                for _ in range(n):
+                    app.step()
+                best[name] = min(best[name], (time.perf_counter() - t0) / n)
+        return best
+
+    def alone(app, n: int) -> float:  # the check by itself, on the state the scene is in
+        return min(median_time(lambda: [app.state_check(app) for _ in range(n)], repeat=5) / n for _ in range(3))
+
+    app = App.load(str(ROOT / "games/empty.yaml"))
+    e = rounds(app, {"off": False, "loaded": app.check_steps, "on": True}, 5000, 15)
+    pct = lambda a, b: f"{a / b * 100:.1f}% of a step"  # noqa: E731
+    rows = [("empty.yaml step, no check", e["off"] * 1e6, "us", ""),
+            ("  as loaded (no scene plugins: world not walked)", e["loaded"] * 1e6, "us",
+             f"{(e['loaded'] / e['off'] - 1) * 100:+.1f}% (target < 5%)"),
+            ("  check forced on (3 transforms, 10 components)", e["on"] * 1e6, "us",
+             f"{(e['on'] / e['off'] - 1) * 100:+.1f}%"),
+            ("  the check alone", alone(app, 2000) * 1e6, "us", pct(alone(app, 2000), e["off"]))]
+    # scenes whose steps cost more: the check alone beside a step (a simulation that moves
+    # on between rounds makes off / on rounds of the step itself incomparable)
+    for scene, label in (("games/hw2.yaml", "hw2.yaml (character, path)"),
+                         ("games/chain.yaml", "chain.yaml (10 links)")):
+        app = App.load(str(ROOT / scene))
+        app.check_steps = False
+        step = rounds(app, {"off": False}, 50, 5)["off"]
+        check = alone(app, 500)
+        rows += [(f"{label} step, no check", step * 1e6, "us", ""),
+                 ("  the check alone", check * 1e6, "us", pct(check, step))]
+    return rows
+
+
 def main(argv: list[str]) -> int:
     names = argv or list(BENCHES)
     unknown = [n for n in names if n not in BENCHES]

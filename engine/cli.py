@@ -1,4 +1,4 @@
-"""`engine ...`: the command line (a contract, see DESIGN.md). Bad input exits 2 with one
+"""`engine ...`: the command line (a contract, see docs/design.md). Bad input exits 2 with one
 `error: FILE:LINE: what is wrong` line; an internal failure exits 1."""
 
 from __future__ import annotations
@@ -6,12 +6,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from engine.errors import EngineError, PluginError
+from engine.errors import EngineError, PluginError, StateError
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, exit 2, as for any other bad input
-        print(f"error: arguments: {message} (see 'engine {self.prog.split()[-1]} --help')",
+        print(f"error: arguments: {message} (see '{self.prog} --help')",
               file=sys.stderr)
         sys.exit(2)
 
@@ -83,7 +83,8 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("scene")
     v.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
-    sub.add_parser("plugins", help="list the installed plugins and the hooks each implements")
+    pg = sub.add_parser("plugins", help="list the installed plugins and the hooks each implements")
+    pg.add_argument("scene", nargs="?", help="also list this scene's own plugins (.py files, modules)")
 
     vw = sub.add_parser("view", help="look at a glTF or .x model with the hw1 controls")
     vw.add_argument("model", help=".gltf, .glb or .x file")
@@ -111,6 +112,9 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--dt", type=_positive_float, help="fixed step in seconds")
     pl.add_argument("--replay", metavar="FILE", help="play recorded input")
     pl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+
+    nw = sub.add_parser("new", help="write a plugin project to start from: module, scene, replay, scene test")
+    nw.add_argument("name", help="the plugin's name (a Python identifier); the folder NAME/ is written")
 
     b = sub.add_parser("batch", help="run a jobs file, or a folder or glob of scene tests, on many processes")
     b.add_argument("jobs", help="jobs file (YAML), or a folder or glob of scene-test files")
@@ -144,7 +148,14 @@ def main(argv: list[str] | None = None) -> int:
             exc.file = (getattr(args, "scene", None) or getattr(args, "model", None)
                         or getattr(args, "input", None) or getattr(args, "jobs", None) or "engine")
         print(f"error: {exc}", file=sys.stderr)
+        if args.log_level == "debug" and exc.__cause__ is not None:  # a plugin's import failure
+            import traceback
+
+            traceback.print_exception(exc.__cause__)
         return 2
+    except StateError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     except PluginError as exc:
         print(f"error: {exc}", file=sys.stderr)
         if args.log_level == "debug":
@@ -185,11 +196,19 @@ def _dispatch(args) -> int:
             for item in args.set:
                 scene_mod.apply_override(data, lines, item)
             app = App.from_data(args.model, data, lines, dt=args.dt)
-        run(app, RunOptions(headless=args.headless, no_render=args.no_render,
-                            frames=args.frames, seconds=args.seconds, replay=args.replay,
-                            record=args.record, dump_state=args.dump_state,
-                            screenshot=args.screenshot, size=args.size, video=args.video,
-                            video_fps=args.video_fps, watch=watch))
+        opts = RunOptions(headless=args.headless, no_render=args.no_render,
+                          frames=args.frames, seconds=args.seconds, replay=args.replay,
+                          record=args.record, dump_state=args.dump_state,
+                          screenshot=args.screenshot, size=args.size, video=args.video,
+                          video_fps=args.video_fps, watch=watch)
+        if not (opts.headless or opts.no_render):
+            from engine.graphics.display import has_display
+
+            if not has_display():
+                from engine.runner import offscreen_instead
+
+                print(offscreen_instead(app, opts), file=sys.stderr)
+        run(app, opts)
         return 0
     if args.command == "plot":
         from engine.app import App, ReplayFeed
@@ -202,7 +221,10 @@ def _dispatch(args) -> int:
             replay = load_replay(args.replay)
             check_replay(replay, args.replay, args.scene, app.dt)
             feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
-        frames = plot_scene(app, args.out, args.seconds, feed)
+        seconds = args.seconds
+        if seconds is None and args.replay:  # to the replay's last event, as `run` does
+            seconds = ((replay.events[-1].frame + 1) if replay.events else 0) * app.dt
+        frames = plot_scene(app, args.out, seconds, feed)
         print(f"wrote {args.out} ({frames} steps)")
         return 0
     if args.command == "batch":
@@ -243,7 +265,14 @@ def _dispatch(args) -> int:
               f"plugins: {', '.join(names) or 'none'}")
         return 0
     if args.command == "plugins":
-        return _plugins()
+        return _plugins(args.scene)
+    if args.command == "new":
+        from engine.commands.new import new_project
+
+        files = new_project(args.name)
+        print(f"wrote {args.name}/: {', '.join(files)}")
+        print(f"try: cd {args.name} && engine run {args.name}.yaml && python -m pytest")
+        return 0
     if args.command == "inspect":
         from engine.assets import load_model
         from engine.commands.inspect import inspect_text
@@ -266,10 +295,17 @@ def _dispatch(args) -> int:
     raise AssertionError(args.command)
 
 
-def _plugins() -> int:
+def _plugins(scene: str | None = None) -> int:
     from engine import plugins as pm
 
     plugins = pm.Plugins()
+    own: list[str] = []
+    if scene is not None:  # the scene's plugins load as a run loads them (errors and all)
+        from engine.app import App
+
+        app = App.load(scene)
+        own = [n for n in app.scene.plugins if n not in pm.installed()]
+        plugins = app.plugins
     for name in pm.BUILTINS:
         plugins.register(pm.load_module(name), name)
     for name, ep in sorted(pm.installed().items()):
@@ -277,8 +313,9 @@ def _plugins() -> int:
             plugins.register(ep.load(), name)
         except Exception as exc:  # a broken plugin is listed, not fatal
             print(f"{name}: cannot load ({type(exc).__name__}: {exc})")
+    builtin = {n.rsplit(".", 1)[-1] for n in pm.BUILTINS} | set(pm.BUILTINS)
     for name, hooks in pm.describe(plugins):
-        kind = "builtin" if name in pm.BUILTINS else "entry point"
+        kind = "builtin" if name in builtin else f"scene {scene}" if name in own else "entry point"
         print(f"{name} ({kind}): {', '.join(hooks) or 'no hooks'}")
     return 0
 

@@ -18,6 +18,7 @@ from engine.run_extras import Extras
 from engine.system import RENDER_HZ, FixedClock, log
 
 DEFAULT_SECONDS = 1.0  # headless and --no-render runs without --frames/--seconds/--replay
+FALLBACK_SECONDS = 10.0  # a window was asked for but there is no display: offscreen instead
 
 
 @dataclass
@@ -34,6 +35,7 @@ class RunOptions:
     video: str | None = None
     video_fps: float | None = None
     watch: Callable[[], App] | None = None  # --watch: how to load the scene again
+    render_last_only: bool = False  # headless: simulate, then render the final frame once
 
 
 def frame_count(opts: RunOptions, dt: float, replay: Replay | None) -> int | None:
@@ -64,6 +66,7 @@ def run(app: App, opts: RunOptions) -> None:
         raise EngineError("--video-fps needs --video OUT.mp4|OUT.gif")
     if opts.video and opts.no_render:
         raise EngineError("--video needs rendering; drop --no-render or use --headless")
+    _check_record(opts)
     n = frame_count(opts, app.dt, replay)
     width, height = int(app.settings.window[0]), int(app.settings.window[1])
     feed = ReplayFeed(replay, width, height) if replay else None
@@ -76,7 +79,8 @@ def run(app: App, opts: RunOptions) -> None:
         if opts.no_render:
             _run_steps(app, n, feed, dumper, None, extras)
         elif opts.headless:
-            _run_headless(app, n, feed, dumper, opts.screenshot, width, height, extras)
+            _run_headless(app, n, feed, dumper, opts.screenshot, width, height, extras,
+                          opts.render_last_only)
         else:
             _run_window(app, n, feed, dumper, opts.screenshot, width, height, extras)
         ok = True
@@ -87,6 +91,29 @@ def run(app: App, opts: RunOptions) -> None:
         if app.recorder is not None:
             app.recorder.write(opts.record)
         app.shutdown()
+
+
+def offscreen_instead(app: App, opts: RunOptions) -> str:
+    """No display for the window a plain `engine run` wants: render offscreen instead, for
+    the length the scene suggests (or FALLBACK_SECONDS), into a screenshot. Returns the
+    one line that says so."""
+    opts.headless = True
+    opts.render_last_only = not opts.video  # a video wants every frame drawn
+    _check_record(opts)
+    if opts.frames is None and opts.seconds is None and not opts.replay:
+        opts.seconds = float(app.plugins.call("suggested_seconds", app=app) or FALLBACK_SECONDS)
+    if not opts.screenshot:
+        opts.screenshot = f"{app.scene.name}-offscreen.png"
+    length = (f"{opts.frames} frames" if opts.frames is not None else f"{opts.seconds:.4g} s" if opts.seconds
+              else "the replay")
+    return (f"engine: no display, so rendering offscreen instead: {length} of {app.scene.path}, "
+            f"the last frame saved to {opts.screenshot}")
+
+
+def _check_record(opts: RunOptions) -> None:
+    if opts.record and (opts.headless or opts.no_render) and not opts.replay:
+        raise EngineError("--record: there is no live input to record without a window (open one on "
+                          "a display, or give --replay FILE to record a replayed session again)")
 
 
 def _deliver(app: App, event: Event) -> None:
@@ -116,7 +143,8 @@ def _run_steps(app: App, n: int, feed, dumper, render, extras: Extras) -> None:
             progress.update()
 
 
-def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height, extras: Extras) -> None:
+def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height, extras: Extras,
+                  last_only: bool = False) -> None:
     from engine.graphics.offscreen import Offscreen, context
 
     # Multisampling costs a software rasteriser about 2x: only pay it for a picture.
@@ -140,7 +168,9 @@ def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height, ext
             extras.offer(lambda: target.read(app.renderer))
 
         render()  # frame 0, so zero steps still give a picture
-        _run_steps(app, n, feed, dumper, render, extras)
+        _run_steps(app, n, feed, dumper, None if last_only else render, extras)
+        if last_only and n:
+            render()
         if screenshot:
             target.finish()
             app.renderer.screenshot(screenshot)

@@ -23,7 +23,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from engine.errors import EngineError, PluginError
-from engine.plugins import _short
+from engine.plugin_checks import short as _short
 
 CAMERA_VIEW = ("target", "distance", "yaw", "pitch")  # what a reload keeps of the camera
 
