@@ -82,6 +82,10 @@ def fixed_update(app, dt):
         time.sleep(60)
     if app.frame == 3 and mode == "crash":
         os.kill(os.getpid(), signal.SIGSEGV)
+    if app.frame == 3 and mode == "nan":
+        from engine.components import Transform
+        for _, tr in app.world.query(Transform):
+            tr.position[1] = float("nan")
 """
 
 
@@ -97,7 +101,8 @@ class Fault:
 def register_components(registry):
     registry.section("fault", Fault)
 """)
-    return write(tmp_path / "faulty.yaml", "plugins: [faulty.py]\nfault: {mode: none}\nentities: []\n")
+    return write(tmp_path / "faulty.yaml", "plugins: [faulty.py]\nfault: {mode: none}\nentities:\n"
+                 "  - {name: box, transform: {position: [0, 1, 0]}}\n")
 
 
 def test_a_failing_job_never_stops_the_others(tmp_path):
@@ -110,21 +115,24 @@ jobs:
   - {{name: crashes, scene: faulty.yaml, frames: 5, set: ["fault.mode=crash"]}}
   - {{name: missing, scene: nowhere.yaml}}
   - {{name: typo, scene: {scene.name}, frames: 5, set: ["fault.mdoe=raise"]}}
+  - {{name: nan, scene: faulty.yaml, frames: 5, set: ["fault.mode=nan"]}}
   - {{name: last, scene: faulty.yaml, frames: 7}}
 """)
     out = tmp_path / "r.jsonl"
     proc = engine("batch", str(jobs), "--workers", "2", "--timeout", "5", "--out", str(out))
     assert proc.returncode == 1, proc.stderr
     by = {r["name"]: r for r in results(out)}
-    assert list(by) == ["fine", "raises", "hangs", "crashes", "missing", "typo", "last"]
+    assert list(by) == ["fine", "raises", "hangs", "crashes", "missing", "typo", "nan", "last"]
     assert by["fine"]["ok"] and by["last"]["ok"] and by["last"]["frames"] == 7
     assert "plugin 'faulty.py' raised RuntimeError in hook 'fixed_update': boom" in by["raises"]["error"]
     assert by["hangs"]["error"] == "timed out after 5 s"
     assert by["crashes"]["error"] == "worker died (SIGSEGV)"
     assert by["missing"]["error"].endswith("nowhere.yaml: scene not found")
     assert "unknown key 'mdoe'" in by["typo"]["error"]
+    assert "frame 4: entity 'box': transform.position holds a non-finite value" in by["nan"]["error"]
+    assert by["nan"]["frames"] == 3  # the step that made it is not counted as done
     assert all(not r["ok"] and r["metrics"] is None for n, r in by.items() if n not in ("fine", "last"))
-    assert "2 passed, 5 failed" in proc.stdout
+    assert "2 passed, 6 failed" in proc.stdout
 
 
 def test_expectations_are_checked_on_the_jobs_own_frames(tmp_path):

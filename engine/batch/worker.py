@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from engine.batch.jobs import Job
-from engine.errors import EngineError, PluginError
+from engine.errors import EngineError, PluginError, StateError
 
 DEFAULT_SECONDS = 10.0  # no frames, seconds or replay, and no plugin suggests a length
 
@@ -107,7 +107,7 @@ def run_job(job: Job, dumps: str | None = None) -> dict:
         if exc.file is None:
             exc.file = job.scene
         return result_line(job, False, str(exc), progress[0], time.perf_counter() - t0, None, None)
-    except PluginError as exc:
+    except (PluginError, StateError) as exc:
         return result_line(job, False, str(exc), progress[0], time.perf_counter() - t0, None, None)
     except Exception as exc:  # an engine bug: still one line, and the other jobs go on
         message = f"internal error: {type(exc).__name__}: {exc}".splitlines()[0]
