@@ -18,6 +18,7 @@ from engine.errors import EngineError
 from engine.input import Event, InputState, Recorder, Replay
 from engine.objects import Registry, World
 from engine.plugins import Plugins
+from engine.schedule import Schedule
 from engine.system import Counters, log
 
 
@@ -44,6 +45,7 @@ class App:
         self.renderer = None
         self.camera_entity = -1
         self.camera: Camera | None = None
+        self.schedule = Schedule(plugins)
 
     @property
     def time(self) -> float:
@@ -110,7 +112,7 @@ class App:
     def step(self) -> None:
         """One fixed step of dt for every plugin, then the frame counter moves on."""
         t0 = time.perf_counter()
-        self.plugins.call("fixed_update", app=self, dt=self.dt)
+        self.schedule.run(self, self.dt)
         self.frame += 1
         self.counters.update_ms = (time.perf_counter() - t0) * 1e3
         self.counters.frame = self.frame

@@ -78,7 +78,10 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("scene")
     v.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
-    sub.add_parser("plugins", help="list the installed plugins and the hooks each implements")
+    pl = sub.add_parser("plugins", help="list the installed plugins and the hooks each implements; "
+                                        "with SCENE, also that scene's frame schedule")
+    pl.add_argument("scene", nargs="?", help="a scene: print the stages of its fixed step, in order")
+    pl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
     vw = sub.add_parser("view", help="look at a glTF or .x model with the hw1 controls")
     vw.add_argument("model", help=".gltf, .glb or .x file")
@@ -200,7 +203,16 @@ def _dispatch(args) -> int:
               f"plugins: {', '.join(names) or 'none'}")
         return 0
     if args.command == "plugins":
-        return _plugins()
+        schedule = None
+        if args.scene:
+            from engine.app import App
+
+            schedule = App.load(args.scene, args.set).schedule.describe()
+        code = _plugins()
+        if schedule is not None:
+            print(f"schedule of {args.scene} (each fixed step, in this order):")
+            print("\n".join("  " + line for line in schedule))
+        return code
     if args.command == "inspect":
         from engine.assets import load_model
         from engine.commands.inspect import inspect_text

@@ -58,9 +58,10 @@ class Hooks:
         time from `app.time` and input from `app.input`, never from a wall clock)."""
 
     @hookspec
-    def edit_pose(self, app, entity, character):
-        """Change a character's sampled local pose before its world matrices are built
-        (`character.pose` is (T, R, S): (joints, 3 / 4 / 3) arrays; edit in place). IK lives here."""
+    def edit_pose(self, app, pool):
+        """Change the sampled local poses of a character pool before its world matrices are
+        built (`pool.T`, `pool.R`, `pool.S`: (joints, members, 3 / 4 / 3); edit in place;
+        one member: `pool.characters[i].pose`, or `pool.pose_of(i)`, views). IK lives here."""
 
     @hookspec
     def draw(self, app, renderer):

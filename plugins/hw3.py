@@ -182,12 +182,17 @@ def _reachable(st: _State, ch: Character, tr: Transform, target) -> bool:
 
 
 @hookimpl
-def edit_pose(app, entity, character):
-    reach = app.world.try_get(entity, Reach)
-    if reach is None or reach.state is None:
-        return
+def edit_pose(app, pool):
+    """Every reaching member of the pool, one chain at a time (each keeps its own state)."""
+    for entity, reach, ch in app.world.query(Reach, Character):
+        if ch.pool is pool and reach.state is not None:
+            _reach(app, entity, reach, ch.pose)
+
+
+def _reach(app, entity: int, reach: Reach, pose) -> None:
+    """Blend the clip's chain rotations towards the IK solution, in the local pose."""
     st: _State = reach.state
-    T, R, S = character.pose
+    T, R, S = pose
     chain = st.chain
     clip_rot = [tuple(R[j].tolist()) for j in st.joints]
     # the chain's base: the parent of its first joint, in model space, from this pose

@@ -32,16 +32,47 @@ class Character:
     loop: bool = True
     fade: float = 0.25
     render: Literal["skin", "bones", "skin+bones"] = "skin"
+    dump_joints: bool = True    # --dump-state lists its joints (crowds turn it off)
+    tint: tuple[float, float, float] | None = None   # multiplies the model's colours
     asset: Any = field(default=None, init=False, repr=False)
     clips: list[CompiledClip] = field(default_factory=list, init=False, repr=False)
-    playback: Playback = field(default_factory=Playback, init=False, repr=False)
-    pose: Any = field(default=None, init=False, repr=False)        # local (T, R, S), (N, dim) each
-    world: np.ndarray | None = field(default=None, init=False, repr=False)  # (N, 4, 4) model space
-    palettes: list[np.ndarray] = field(default_factory=list, init=False, repr=False)
+    playback: Any = field(default_factory=Playback, init=False, repr=False)  # or a PlaybackView
+    pool: Any = field(default=None, init=False, repr=False)   # the Pool it is member `index` of
+    index: int = field(default=-1, init=False, repr=False)
+    _pose: Any = field(default=None, init=False, repr=False)        # local (T, R, S), (N, dim) each
+    _world: np.ndarray | None = field(default=None, init=False, repr=False)  # (N, 4, 4) model space
+    _palettes: list[np.ndarray] = field(default_factory=list, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.fade < 0:
             raise ValueError("fade must be 0 or more seconds")
+
+    @property
+    def pose(self):
+        """Local (T, R, S), (N, 3 / 4 / 3): in a pool, views of its arrays (edit in place)."""
+        return self._pose if self.pool is None else self.pool.pose_of(self.index)
+
+    @pose.setter
+    def pose(self, value) -> None:
+        self._pose = value
+
+    @property
+    def world(self) -> np.ndarray | None:
+        """(N, 4, 4) model-space matrices of every node."""
+        return self._world if self.pool is None else self.pool.world[:, self.index]
+
+    @world.setter
+    def world(self, value) -> None:
+        self._world = value
+
+    @property
+    def palettes(self) -> list[np.ndarray]:
+        """One (J, 4, 4) skin-matrix palette per skin."""
+        return self._palettes if self.pool is None else [p[:, self.index] for p in self.pool.palettes]
+
+    @palettes.setter
+    def palettes(self, value) -> None:
+        self._palettes = value
 
     def clip_index(self, ref: str) -> int:
         """A clip index by name or number; KeyError lists the clips."""
@@ -71,21 +102,29 @@ def load_cached(path: str):
     return load_model(path)
 
 
-def attach(ch: Character, path: Path) -> None:
-    """Load the model and set up playback; KeyError for an unknown clip."""
+@cache
+def compiled_clips(path: str) -> tuple[CompiledClip, ...]:
+    """A model's clips compiled once per process (read-only, shared by its characters)."""
+    return tuple(compile_clip(c) for c in load_cached(path).clips)
+
+
+def attach(ch: Character, path: Path, pose: bool = True) -> None:
+    """Load the model and set up playback (and, unless `pose` is False, the first pose);
+    KeyError for an unknown clip."""
     ch.asset = load_cached(str(path))
-    ch.clips = [compile_clip(c) for c in ch.asset.clips]
-    ch.playback = Playback(speed=ch.speed, loop=ch.loop)
+    ch.clips = list(compiled_clips(str(path)))
+    ch.playback = Playback(speed=ch.speed, loop=ch.loop, rest=ch.clip == "" or not ch.clips)
     if ch.clip != "" and ch.clips:
         ch.playback.clip = ch.clip_index(ch.clip)
-    update_pose(ch)
-    finish_pose(ch)
+    if pose:
+        update_pose(ch)
+        finish_pose(ch)
 
 
 def update_pose(ch: Character) -> None:
     """Sample the playback into the local pose (before any edits)."""
     sk = ch.asset.skeleton
-    if ch.clip == "" or not ch.clips:
+    if ch.playback.rest or not ch.clips:
         ch.pose = rest_pose(sk)
     else:
         ch.pose = evaluate(ch.playback, ch.clips, sk)

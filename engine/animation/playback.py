@@ -19,6 +19,7 @@ class Playback:
     speed: float = 1.0
     loop: bool = True
     paused: bool = False
+    rest: bool = False              # hold the rest pose (a character with clip '')
     fade_from: int | None = None
     fade_from_time: float = 0.0
     fade_elapsed: float = 0.0
@@ -49,6 +50,7 @@ def advance(pb: Playback, dt: float, clips: list[CompiledClip]) -> None:
 
 def switch(pb: Playback, clip: int, fade: float = 0.25, restart: bool = True) -> None:
     """Start `clip`, fading out of the current one over `fade` seconds."""
+    pb.rest = False  # (a fade out of the rest pose fades out of the clip it would play)
     if clip == pb.clip:
         return
     if fade > 0:

@@ -1,19 +1,20 @@
-"""AnimationManager as a plugin: every `character` advances its playback each fixed step,
-after the game plugins (which set clips and speeds) and before anything that reads the
-pose. Plugins edit the sampled pose through the `edit_pose` hook (IK, say)."""
+"""AnimationManager as a plugin: characters sharing a model form one `Pool`, posed
+together each fixed step in two stages of the schedule (engine/schedule.py): `animate`
+(clocks, sampling, cross-fades) after the game plugins set clips and speeds, then
+`edit_pose` (the plugins' `edit_pose` hooks, given each pool, then foot locking, then
+local-to-world and palettes), before physics."""
 
 from __future__ import annotations
-
-import numpy as np
 
 from engine.animation import character as ch_mod
 from engine.animation import foot_lock
 from engine.animation.character import Character
 from engine.animation.foot_lock import FootLock
-from engine.animation.playback import advance
+from engine.animation.pool import Pool
 from engine.components import Transform
 from engine.errors import EngineError
 from engine.plugins import hookimpl
+from engine.schedule import step
 
 
 @hookimpl
@@ -22,64 +23,79 @@ def register_components(registry):
     registry.component("foot_lock", FootLock)
 
 
+def pools(app) -> list[Pool]:
+    """The app's character pools (one per model), built at scene load."""
+    return app.resources.get("pools", [])
+
+
 @hookimpl(tryfirst=True)
 def scene_loaded(app):  # first, so game plugins find their characters loaded
+    groups: dict[str, list] = {}
     for entity, ch in app.world.query(Character):
         where = app.field(entity, "character")
         path = ch_mod.resolve_asset(ch.model, app.scene.path)
         try:
-            ch_mod.attach(ch, path)
+            ch_mod.attach(ch, path, pose=False)
         except EngineError as exc:
             raise app.scene.lines.error(where + ("model",), f"{ch.model}: {exc}") from None
         except KeyError as exc:
             raise app.scene.lines.error(where + ("clip",), f"character: {exc.args[0]}") from None
         if not app.world.has(entity, Transform):
             app.world.add(entity, Transform())
-        lock = app.world.try_get(entity, FootLock)
-        if lock is not None:
-            try:
-                walk = ch.asset.clip("walk") if any(c.name == "walk" for c in ch.asset.clips) else ch.asset.clips[0]
-                foot_lock.setup(lock, ch.asset.skeleton,
-                                foot_lock.ankle_floors(ch.asset.skeleton, walk, lock.legs))
-            except (ValueError, IndexError) as exc:
-                raise app.scene.lines.error(app.field(entity, "foot_lock"), f"foot_lock: {exc}") from None
+        groups.setdefault(str(path), []).append((entity, ch))
+    app.resources["pools"] = [Pool(path, members) for path, members in groups.items()]
+    for pool in pools(app):
+        for i, entity in enumerate(pool.entities.tolist()):
+            lock = app.world.try_get(entity, FootLock)
+            if lock is not None:
+                _setup_lock(app, entity, pool, lock)
+                pool.foot_locks.append((i, entity, lock))
 
 
-@hookimpl(trylast=True)
-def fixed_update(app, dt):
-    for entity, ch in app.world.query(Character):
-        advance(ch.playback, dt, ch.clips)
-        ch_mod.update_pose(ch)
-        app.plugins.call("edit_pose", app=app, entity=entity, character=ch)
-        lock = app.world.try_get(entity, FootLock)
-        if lock is not None:
-            foot_lock.apply(lock, ch.asset.skeleton, ch.pose, app.world.get(entity, Transform).matrix(), dt)
-        ch_mod.finish_pose(ch)
+def _setup_lock(app, entity: int, pool: Pool, lock: FootLock) -> None:
+    asset = pool.asset
+    try:
+        walk = asset.clip("walk") if any(c.name == "walk" for c in asset.clips) else asset.clips[0]
+        foot_lock.setup(lock, asset.skeleton, foot_lock.ankle_floors(asset.skeleton, walk, lock.legs))
+    except (ValueError, IndexError) as exc:
+        raise app.scene.lines.error(app.field(entity, "foot_lock"), f"foot_lock: {exc}") from None
+
+
+@step("animate")
+def animate(app, dt):
+    """Every pool's clocks advance and its clips are sampled (and cross-faded)."""
+    for pool in pools(app):
+        pool.animate(dt)
+
+
+@step("edit_pose", trylast=True)
+def edit_and_finish(app, dt):
+    """The `edit_pose` hooks (IK) on each pool, foot locking, then world and palettes."""
+    for pool in pools(app):
+        app.plugins.call("edit_pose", app=app, pool=pool)
+        for i, entity, lock in pool.foot_locks:
+            foot_lock.apply(lock, pool.skeleton, pool.pose_of(i), app.world.get(entity, Transform).matrix(), dt)
+        pool.finish()
 
 
 @hookimpl
 def dump_entity(app, entity, name):
     ch = app.world.try_get(entity, Character)
-    if ch is None or ch.world is None:
+    if ch is None or ch.world is None or not ch.dump_joints:
         return None
-    model = app.world.get(entity, Transform).matrix()
-    world = model @ ch.world
+    world = app.world.get(entity, Transform).matrix() @ ch.world
     keys = ch.asset.skeleton.keys
-    joints = {keys[i]: world[i].T.reshape(-1).tolist() for i in range(len(keys))}
-    return {"joints": joints}
+    return {"joints": {keys[i]: world[i].T.reshape(-1).tolist() for i in range(len(keys))}}
 
 
 @hookimpl
 def draw(app, renderer):
-    from engine.graphics.skinned import draw_character
+    from engine.graphics.characters import draw_pools
 
-    for entity, ch in app.world.query(Character):
-        draw_character(renderer, ch, app.world.get(entity, Transform).matrix())
+    draw_pools(renderer, app, pools(app))
 
 
-def bone_segments(ch: Character, model: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """World positions of every joint and (parent, child) index pairs for bone drawing."""
-    pts = (model @ ch.world)[:, :3, 3]
-    parents = ch.asset.skeleton.parents
-    pairs = np.array([(p, i) for i, p in enumerate(parents) if p >= 0], dtype=np.int64).reshape(-1, 2)
-    return pts, pairs
+@hookimpl
+def shutdown(app):
+    for pool in pools(app):
+        pool.release()

@@ -5,6 +5,7 @@ import math
 
 from engine import camera as cam_math
 from engine.plugins import hookimpl
+from engine.schedule import step
 
 # Drags are measured in window heights, so a replay means the same at any window size.
 ORBIT_PER_HEIGHT = math.pi  # a drag across the whole window height turns 180 degrees
@@ -28,8 +29,9 @@ def input_event(app, event):
     return None
 
 
-@hookimpl
-def fixed_update(app, dt):
+@step("input")
+def move_camera(app, dt):
+    """W/A/S/D move the camera's target (held keys, each fixed step)."""
     cam = app.camera
     if cam is None or cam.frozen:
         return

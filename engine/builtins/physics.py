@@ -1,6 +1,7 @@
 """Physics as a plugin: `rigid_body` components, the scene's `physics:` settings and
-`joints:` list; each fixed step runs `substeps` steps of the chosen integrator after the
-game plugins and the animation, then writes the bodies back into their transforms."""
+`joints:` list. Each fixed step runs `substeps` steps of the chosen integrator in the
+schedule's `simulate` stage (after the game plugins' `update` and the characters'
+`animate` and `edit_pose`), then writes the bodies back into their transforms in `post`."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from engine.errors import EngineError
 from engine.physics import constraints as cons
 from engine.physics.bodies import Bodies, shape_inertia
 from engine.plugins import hookimpl
+from engine.schedule import step
 
 
 @dataclass
@@ -275,8 +277,9 @@ def _springs(specs: list, bodies: Bodies):
     return sp
 
 
-@hookimpl(trylast=True)
-def fixed_update(app, dt):
+@step("simulate")
+def simulate(app, dt):
+    """`substeps` integrator steps with contacts, joints and the mouse spring."""
     ps: PhysicsState | None = app.resources.get("physics")
     if ps is None:
         return
@@ -304,6 +307,15 @@ def fixed_update(app, dt):
         first = b.names[int(np.flatnonzero(bad)[0])]
         raise EngineError(f"physics: body '{first}' went non-finite at frame {app.frame + 1} "
                           f"(integrator {ps.settings.integrator}, dt {h:g} s); the run stops here", app.scene.path)
+
+
+@step("post")
+def write_back(app, dt):
+    """The bodies' positions and orientations into their entities' transforms."""
+    ps: PhysicsState | None = app.resources.get("physics")
+    if ps is None:
+        return
+    b = ps.bodies
     for k, entity in enumerate(ps.entities):
         tr = app.world.get(entity, Transform)
         tr.position = b.x[k].copy()

@@ -13,6 +13,7 @@ _GL_TYPES = {np.dtype(np.float32): gl.GL_FLOAT, np.dtype(np.uint16): gl.GL_UNSIG
 # Fixed attribute locations shared by every shader (`layout(location = N)` in shaders/).
 LOCATIONS = {"position": 0, "normal": 1, "color": 2, "uv": 3, "joints": 4, "weights": 5}
 INTEGER_TYPES = (np.dtype(np.uint16), np.dtype(np.uint32), np.dtype(np.uint8), np.dtype(np.int32))
+DRAW_CALLS = [0]  # draw calls issued so far; the renderer reads it per frame (metric draw_calls)
 
 
 class GpuMesh:
@@ -67,13 +68,28 @@ class GpuMesh:
             self._upload(self.buffers[name], array)
             self.count = len(array)
 
-    def draw(self, count: int | None = None) -> None:
+    def draw(self, count: int | None = None, instances: int = 0) -> None:
+        """Draw the mesh (the first `count` elements), `instances` times if given."""
         n = self.count if count is None else count
         if n == 0:
             return
+        DRAW_CALLS[0] += 1
         gl.glBindVertexArray(self.vao)
+        if instances:
+            gl.glDrawElementsInstanced(self.mode, n, self.index_type, None, instances)
+            gl.glBindVertexArray(0)
+            return
         if self.index_type is not None:
             gl.glDrawElements(self.mode, n, self.index_type, None)
         else:
             gl.glDrawArrays(self.mode, 0, n)
         gl.glBindVertexArray(0)
+
+    def release(self) -> None:
+        """Delete the vertex array and its buffers (the mesh cannot draw afterwards)."""
+        for buf in self.buffers.values():
+            gl.glDeleteBuffers(1, ctypes.byref(buf))
+        if self.index_type is not None:
+            gl.glDeleteBuffers(1, ctypes.byref(self.ebo))
+        gl.glDeleteVertexArrays(1, ctypes.byref(self.vao))
+        self.buffers, self.count = {}, 0

@@ -1,6 +1,6 @@
-"""Drawing characters: skinned primitives through shaders/skinned.vert (palette in a
-float texture), their planar shadows, and the bones (lines parent -> child, joint points)
-for the seed's render modes: skin, bones only, transparent skin with bones."""
+"""Drawing one character: skinned primitives through shaders/skinned.vert (palette in a
+float texture) and their planar shadows, opaque (skin) or transparent (skin+bones). The
+GPU buffers are resources of the character's pool, made on first draw, freed with it."""
 
 from __future__ import annotations
 
@@ -13,9 +13,6 @@ from engine.graphics.gpu_mesh import GpuMesh
 from engine.graphics.shaders import program
 
 SKIN_ALPHA = 0.35
-BONE_COLOR = (1.0, 0.85, 0.1)
-JOINT_COLOR = (0.9, 0.2, 0.1)
-_cache: dict[int, list] = {}
 
 
 class _Palette:
@@ -43,6 +40,9 @@ class _Palette:
         gl.glActiveTexture(gl.GL_TEXTURE0 + unit)
         gl.glBindTexture(gl.GL_TEXTURE_2D, self.tex)
 
+    def release(self) -> None:
+        gl.glDeleteTextures(1, ctypes.byref(self.tex))
+
 
 def _texture(image: np.ndarray) -> gl.GLuint:
     tex = gl.GLuint()
@@ -57,11 +57,12 @@ def _texture(image: np.ndarray) -> gl.GLuint:
     return tex
 
 
-def _gpu_model(asset) -> list:
-    """GPU buffers of a model's primitives, made once per model."""
-    key = id(asset)
-    if key not in _cache:
-        entries = []
+class GpuModel:
+    """A pool's model on the GPU: (mesh, primitive, texture) per primitive and one
+    palette texture per skin; `release()` frees them (the pool calls it)."""
+
+    def __init__(self, asset) -> None:
+        self.entries = []
         for prim in asset.primitives:
             attrs = {"position": prim.positions, "normal": prim.normals}
             if prim.uvs is not None:
@@ -70,15 +71,31 @@ def _gpu_model(asset) -> list:
                 attrs["joints"] = prim.joints.astype(np.uint32)
                 attrs["weights"] = prim.weights
             tex = _texture(prim.texture) if prim.texture is not None and prim.uvs is not None else None
-            entries.append((GpuMesh(attrs, prim.indices), prim, tex))
-        palettes = [_Palette() for _ in asset.skins]
-        _cache[key] = [entries, palettes]
-    return _cache[key]
+            self.entries.append((GpuMesh(attrs, prim.indices), prim, tex))
+        self.palettes = [_Palette() for _ in asset.skins]
+
+    def release(self) -> None:
+        for mesh, _, tex in self.entries:
+            mesh.release()
+            if tex is not None:
+                gl.glDeleteTextures(1, ctypes.byref(tex))
+        for pal in self.palettes:
+            pal.release()
+        self.entries, self.palettes = [], []
 
 
-def draw_character(renderer, ch, model: np.ndarray) -> None:
-    """Draw one character in its render mode (shadow included when the floor is on)."""
-    entries, palettes = _gpu_model(ch.asset)
+def gpu_model(pool) -> GpuModel:
+    """The pool's GPU model, made on first use and owned by the pool's resources."""
+    res = pool.resources.get("gpu_model")
+    if res is None:
+        res = pool.resources["gpu_model"] = GpuModel(pool.asset)
+    return res
+
+
+def draw_character(renderer, pool, ch, model: np.ndarray) -> None:
+    """Draw one character's skin in its render mode (shadow included when the floor is on)."""
+    gm = gpu_model(pool)
+    entries, palettes = gm.entries, gm.palettes
     for pal, matrices in zip(palettes, ch.palettes, strict=True):
         pal.upload(matrices)
     if ch.render in ("skin", "skin+bones"):
@@ -99,21 +116,13 @@ def draw_character(renderer, ch, model: np.ndarray) -> None:
             gl.glDepthFunc(gl.GL_LESS)
 
         renderer.submit(draw, opacity, model[:3, 3])
-    if ch.render in ("bones", "skin+bones"):
-        from engine.builtins.animation import bone_segments
-
-        pts, pairs = bone_segments(ch, model)
-        for p, c in pairs:
-            renderer.debug.line(pts[p], pts[c], BONE_COLOR, on_top=True)
-        for p in pts:
-            renderer.debug.point(p, JOINT_COLOR)
 
 
 def _draw_skin(renderer, entries, palettes, ch, model, opacity, shadow: bool = False) -> None:
     skinned = program("skinned", "lit")
     plain = renderer.lit
     for mesh, prim, tex in entries:
-        color = prim.color
+        color = prim.color if ch.tint is None else np.asarray(prim.color[:3]) * ch.tint
         if prim.skin is not None:
             prog = renderer.use_lit(model, color, opacity if not shadow else 0.28, False, prog=skinned,
                                     shadow=shadow)

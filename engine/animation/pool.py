@@ -1,0 +1,176 @@
+"""Character pools: every character of one model in one set of arrays, posed together.
+
+A pool holds one model, its clips compiled once, and its members' poses joint-major,
+(joints, members, 3 / 4 / 3), as `sampling` lays out batches. Each fixed step it
+advances every clock, samples each clip once for all the members playing it (and the
+clips they fade out of, blended), and after the `edit_pose` hooks builds the world
+transforms and palettes of all members at once, component-major
+(`world_affine_soa`, `palette_soa`). A member's `Character` reads and writes its column
+through views, so code written for one character still works on a pooled one. A pool
+of one member runs the single-character reference path (`character.update_pose`)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from engine.animation.blend import blend
+from engine.animation.character import Character
+from engine.animation.local_to_world import affine_to_matrices, world_affine_soa, world_matrices
+from engine.animation.palette import palette, palette_soa
+from engine.animation.playback import evaluate
+from engine.animation.pool_playback import PlaybackView, PoolPlayback, local_times
+from engine.animation.sampling import _SLOT, CompiledClip, rest_pose, sample, sample_track
+
+
+class Pool:
+    """The characters sharing model `path`: members in entity order, their clocks
+    (`playback`, arrays) and pose (`T`, `R`, `S`); `world` (N, B, 4, 4) and `palettes`
+    (one (J, B, 4, 4) per skin) are built when first read after a step. `resources`
+    holds what a renderer made for the pool (released with it)."""
+
+    def __init__(self, path: str, members: list[tuple[int, Character]]) -> None:
+        first = members[0][1]
+        self.path, self.asset, self.clips = path, first.asset, first.clips
+        self.skeleton = first.asset.skeleton
+        self.levels = self.skeleton.levels()
+        self.entities = np.array([e for e, _ in members], dtype=np.int64)
+        self.characters = [ch for _, ch in members]
+        n = len(members)
+        pb = self.playback = PoolPlayback(n)
+        for i, ch in enumerate(self.characters):
+            own = ch.playback
+            pb.clip[i], pb.time[i], pb.speed[i], pb.loop[i] = own.clip, own.time, own.speed, own.loop
+            pb.paused[i], pb.rest[i] = own.paused, own.rest
+            ch.pool, ch.index, ch.playback = self, i, PlaybackView(pb, i)
+        self.T, self.R, self.S = rest_pose(self.skeleton, n)
+        sk = self.skeleton
+        self._rest = (sk.rest_t, sk.rest_r, sk.rest_s)
+        cover = _coverage(self.clips, len(sk.parents))
+        some = cover.any(axis=0)
+        self._never = [(k, np.flatnonzero(~some[k])) for k in range(3) if not some[k].all()]
+        # per clip: the nodes other clips animate and it does not (reset for its members)
+        self._others = [[(k, np.flatnonzero(some[k] & ~c[k])) for k in range(3) if (some[k] & ~c[k]).any()]
+                        for c in cover]
+        self.resources: dict[str, Any] = {}
+        self.foot_locks: list[tuple[int, int, Any]] = []   # (member, entity, FootLock)
+        self._rot = self._tra = self._world = self._palettes = None
+        self.sample()
+        self.finish()
+
+    @property
+    def count(self) -> int:
+        return len(self.characters)
+
+    def pose_of(self, i: int):
+        """Member i's local pose (T, R, S) as views of the pool's arrays (edit in place)."""
+        return self.T[:, i], self.R[:, i], self.S[:, i]
+
+    def animate(self, dt: float) -> None:
+        """Advance every clock by dt and sample the new pose (the `animate` stage)."""
+        self.playback.advance(dt)
+        self.sample()
+
+    def sample(self) -> None:
+        """Every member's local pose from its clip (and the clip it fades out of)."""
+        if self.count == 1:
+            ch = self.characters[0]
+            pose = rest_pose(self.skeleton) if ch.playback.rest or not self.clips else \
+                evaluate(ch.playback, self.clips, self.skeleton)
+            for dst, src in zip((self.T, self.R, self.S), pose, strict=True):
+                dst[:, 0] = src
+            return
+        pb, clips, sk = self.playback, self.clips, self.skeleton
+        active = ~pb.rest if clips else np.zeros(self.count, dtype=bool)
+        dest = (self.T, self.R, self.S)
+        for c in np.unique(pb.clip[active]):
+            idx = np.flatnonzero(active & (pb.clip == c))
+            clip = clips[c]
+            cols = slice(None) if len(idx) == self.count else idx
+            self._sample_into(clip, local_times(pb.time[idx], clip.duration, pb.loop[idx]), cols)
+            fading = pb.fade_from[idx]
+            for old in np.unique(fading[fading >= 0]):
+                members = idx[fading == old]
+                before = sample(clips[old], sk, local_times(pb.fade_from_time[members], clips[old].duration,
+                                                            pb.loop[members]))
+                mixed = blend(before, tuple(d[:, members] for d in dest), pb.fade_weight(members))
+                for d, m in zip(dest, mixed, strict=True):
+                    d[:, members] = m
+        for slot, nodes in self._never:  # nodes no clip animates: rest (whole rows, cheap)
+            dest[slot][nodes] = self._rest[slot][nodes][:, None]
+        still = np.flatnonzero(~active)
+        if len(still):
+            for d, r in zip(dest, rest_pose(sk), strict=True):
+                d[:, still] = r[:, None]
+
+    def _sample_into(self, clip, times: np.ndarray, cols) -> None:
+        """Sample `clip` at `times` straight into the pool's columns `cols` (a slice or
+        member indices): each track's values, and the rest pose where it has none."""
+        dest = (self.T, self.R, self.S)
+        full = isinstance(cols, slice)
+        for tr in clip.tracks:
+            values = sample_track(tr, times)
+            if full:
+                dest[_SLOT[tr.path]][tr.nodes] = values
+            else:
+                dest[_SLOT[tr.path]][tr.nodes[:, None], cols] = values
+        for slot, nodes in self._others[self.clips.index(clip)]:
+            rest = self._rest[slot][nodes]
+            if full:
+                dest[slot][nodes] = rest[:, None]
+            else:
+                dest[slot][nodes[:, None], cols] = rest[:, None]
+
+    def finish(self) -> None:
+        """Local pose -> world transforms -> palettes, for every member (after edits)."""
+        self._world = self._palettes = None
+        if self.count == 1:
+            world = world_matrices(self.skeleton, *self.pose_of(0), self.levels)  # as finish_pose
+            self._world = world[:, None]
+            self._palettes = [palette(world, skin)[:, None] for skin in self.asset.skins]
+            return
+        self._rot, self._tra = world_affine_soa(self.skeleton, self.T, self.R, self.S, self.levels)
+
+    @property
+    def world(self) -> np.ndarray:
+        """(N, B, 4, 4) model-space matrices of every node of every member."""
+        if self._world is None:
+            self._world = affine_to_matrices(self._rot, self._tra)
+        return self._world
+
+    @property
+    def palettes(self) -> list[np.ndarray]:
+        """One (J, B, 4, 4) skin-matrix palette per skin, every member."""
+        if self._palettes is None:
+            self._palettes = [affine_to_matrices(*palette_soa(self._rot, self._tra, skin))
+                              for skin in self.asset.skins]
+        return self._palettes
+
+    def palette_rows(self, skin: int) -> np.ndarray:
+        """Skin `skin`'s matrices of every member as (B, J, 3, 4) float32: the top three
+        rows of each affine, the layout the instanced vertex shader reads."""
+        if self._palettes is not None or self._rot is None:
+            return np.ascontiguousarray(self.palettes[skin][..., :3, :].transpose(1, 0, 2, 3), dtype=np.float32)
+        rot, tra = palette_soa(self._rot, self._tra, self.asset.skins[skin])
+        out = np.empty((rot.shape[3], rot.shape[2], 3, 4), dtype=np.float32)
+        out[..., :3] = rot.transpose(3, 2, 0, 1)
+        out[..., 3] = tra.transpose(2, 1, 0)
+        return out
+
+    def release(self) -> None:
+        """Free what renderers made for this pool (GPU buffers, textures)."""
+        for res in self.resources.values():
+            res.release()
+        self.resources.clear()
+
+
+
+
+def _coverage(clips: list[CompiledClip], n: int) -> np.ndarray:
+    """(clips, 3, n) bool: which nodes each clip animates, per path (T, R, S)."""
+    out = np.zeros((len(clips), 3, n), dtype=bool)
+    for c, clip in enumerate(clips):
+        for tr in clip.tracks:
+            out[c, _SLOT[tr.path], tr.nodes] = True
+    return out
