@@ -4,6 +4,9 @@
 in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
+#ifdef INSTANCED
+in vec3 v_tint;             // per instance (shaders/skinned_instanced.vert)
+#endif
 uniform vec4 u_color;
 uniform sampler2D u_texture;
 uniform float u_use_texture;  // 1: multiply the colour by the base-colour texture
@@ -20,6 +23,9 @@ void main() {
     vec3 v = normalize(u_eye - v_world);
     vec3 albedo = u_color.rgb;
     if (u_use_texture > 0.5) albedo *= texture(u_texture, v_uv).rgb;
+#ifdef INSTANCED
+    albedo *= v_tint;
+#endif
     vec3 base = albedo * albedo;
     float hemi = 0.5 + 0.5 * n.y;
     vec3 ambient = mix(vec3(0.20, 0.18, 0.16), vec3(0.42, 0.46, 0.52), hemi);

@@ -147,6 +147,12 @@ class Pool:
                               for skin in self.asset.skins]
         return self._palettes
 
+    def joint_positions(self) -> np.ndarray:
+        """(B, N, 3) model-space positions of every node of every member."""
+        if self._world is not None:
+            return self._world[..., :3, 3].transpose(1, 0, 2)
+        return self._tra.transpose(2, 1, 0)
+
     def palette_rows(self, skin: int) -> np.ndarray:
         """Skin `skin`'s matrices of every member as (B, J, 3, 4) float32: the top three
         rows of each affine, the layout the instanced vertex shader reads."""

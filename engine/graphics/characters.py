@@ -1,25 +1,47 @@
-"""Drawing the character pools (the `draw` of the animation builtin, on graphics' side):
-skin through engine.graphics.skinned, bones as debug lines."""
+"""Drawing the character pools (the animation builtin's `draw`, on graphics' side): the
+opaque members of a pool instanced (engine/graphics/instanced.py), transparent ones
+(skin+bones) one by one (engine/graphics/skinned.py), bones as debug lines."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from engine.animation.bones import bone_segments
+from engine.animation.bounds import model_matrices
 from engine.components import Transform
 from engine.graphics import skinned
+from engine.graphics.instanced import draw_instanced
 
 BONE_COLOR = (1.0, 0.85, 0.1)
 JOINT_COLOR = (0.9, 0.2, 0.1)
 
 
+def pool_models(app, pool) -> np.ndarray:
+    """(B, 4, 4) model matrices of the pool's members, from their transforms."""
+    trs = [app.world.get(e, Transform) for e in pool.entities.tolist()]
+    return model_matrices(np.array([t.position for t in trs], dtype=float),
+                          np.array([t.rotation for t in trs], dtype=float),
+                          np.array([t.scale for t in trs], dtype=float))
+
+
 def draw_pools(renderer, app, pools) -> None:
-    """Every pool's members in their render modes."""
+    """Every pool's members in their render modes; `renderer.instances` counts the
+    instanced members drawn (those inside the view)."""
+    renderer.instances = 0
     for pool in pools:
-        for entity, ch in zip(pool.entities.tolist(), pool.characters, strict=True):
-            model = app.world.get(entity, Transform).matrix()
-            if ch.render in ("skin", "skin+bones"):
-                skinned.draw_character(renderer, pool, ch, model)
+        models = pool_models(app, pool)
+        modes = [ch.render for ch in pool.characters]
+        rigid = any(p.skin is None for p in pool.asset.primitives)
+        opaque = np.array([i for i, m in enumerate(modes) if m == "skin"], dtype=np.int64)
+        if len(opaque) and not rigid:
+            tints = np.array([ch.tint if ch.tint is not None else (1.0, 1.0, 1.0) for ch in pool.characters],
+                             dtype=float)
+            renderer.instances += draw_instanced(renderer, pool, opaque, models, tints)
+        for i, ch in enumerate(pool.characters):
+            if ch.render == "skin+bones" or (ch.render == "skin" and rigid):
+                skinned.draw_character(renderer, pool, ch, models[i])
             if ch.render in ("bones", "skin+bones"):
-                pts, pairs = bone_segments(ch, model)
+                pts, pairs = bone_segments(ch, models[i])
                 for p, c in pairs:
                     renderer.debug.line(pts[p], pts[c], BONE_COLOR, on_top=True)
                 for p in pts:

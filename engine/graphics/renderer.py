@@ -13,7 +13,7 @@ from engine import camera as cam_math
 from engine.components import Material, Shape, Transform
 from engine.graphics import primitives
 from engine.graphics.debug_lines import DebugLines
-from engine.graphics.gpu_mesh import GpuMesh
+from engine.graphics.gpu_mesh import DRAW_CALLS, GpuMesh
 from engine.graphics.shaders import program
 from engine.math.mat import to_gl
 
@@ -63,6 +63,7 @@ class Renderer:
         self._transparent: list[tuple[float, Callable[[], None]]] = []
         self.view_proj = np.eye(4)
         self.eye = np.zeros(3)
+        self.draw_calls = 0   # the last frame's (metric draw_calls)
         gl.glEnable(gl.GL_PROGRAM_POINT_SIZE)
 
     # -- frame -----------------------------------------------------------------
@@ -87,6 +88,7 @@ class Renderer:
 
     def render(self, app) -> None:
         """Draw the whole frame of `app` (called once per rendered frame)."""
+        DRAW_CALLS[0] = 0
         self.begin(app.camera)
         if self.settings.grid:
             self.draw_floor()
@@ -109,6 +111,7 @@ class Renderer:
         self.flush_debug(on_top=True)
         if self.show_overlay:
             self.draw_overlay(app.counters.text())
+        self.draw_calls = DRAW_CALLS[0]
 
     # -- pieces ----------------------------------------------------------------
     def shape_mesh(self, shape: Shape) -> GpuMesh:

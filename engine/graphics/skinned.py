@@ -75,6 +75,9 @@ class GpuModel:
         self.palettes = [_Palette() for _ in asset.skins]
 
     def release(self) -> None:
+        if gl.current_context is None:  # the window (and with it every GL object) is gone
+            self.entries, self.palettes = [], []
+            return
         for mesh, _, tex in self.entries:
             mesh.release()
             if tex is not None:
