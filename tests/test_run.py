@@ -62,7 +62,15 @@ def test_replays_give_identical_dumps_in_every_mode(tmp_path):
     assert p1.returncode == 0 and p2.returncode == 0, (p1.stderr, p2.stderr)
     p3 = engine("run", "games/empty.yaml", "--no-render", "--replay", str(rec), "--dump-state", str(c))
     assert p3.returncode == 0, p3.stderr
-    assert a.read_bytes() == b.read_bytes() == c.read_bytes()
+    assert a.read_bytes() == c.read_bytes()
+    # a rendered run adds the renderer's own metrics (the last frame's draw calls), and
+    # is otherwise the same byte for byte
+    rendered = [json.loads(x) for x in b.read_text().splitlines()]
+    assert all(s["metrics"].pop("draw_calls") >= 3 for s in rendered[1:])
+    assert "draw_calls" not in json.loads(a.read_text().splitlines()[0])["metrics"]
+    for s in rendered:
+        s["metrics"].pop("draw_calls", None)
+    assert [json.dumps(s) for s in rendered] == a.read_text().splitlines()
     lines = a.read_text().splitlines()
     assert len(lines) == 61
     first, last = json.loads(lines[0]), json.loads(lines[-1])

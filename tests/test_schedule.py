@@ -1,0 +1,89 @@
+"""The frame schedule: stages in their documented order, steps in the stage they
+declare, the edit_pose hook given pools, and `engine plugins SCENE` printing it."""
+
+from __future__ import annotations
+
+import pytest
+
+from engine.app import App
+from engine.schedule import STAGES, step
+from tests.helpers import engine
+
+RECORDER = '''
+from engine.plugins import hookimpl
+from engine.schedule import step
+
+LOG = []
+
+@step("post")
+def after_physics(app, dt):
+    LOG.append(("post", app.frame))
+
+@step("simulate", tryfirst=True)
+def before_physics(app, dt):
+    LOG.append(("simulate", app.frame))
+
+@step("animate", tryfirst=True)
+def before_sampling(app, dt):
+    LOG.append(("animate", app.frame))
+
+@hookimpl
+def fixed_update(app, dt):
+    LOG.append(("update", app.frame))
+
+@hookimpl
+def edit_pose(app, pool):
+    LOG.append(("edit_pose", app.frame, pool.count))
+
+@step("input")
+def read_input(app, dt):
+    LOG.append(("input", app.frame))
+'''
+
+
+def test_stages_are_the_documented_order():
+    assert STAGES == ("input", "update", "animate", "edit_pose", "simulate", "post", "output")
+    with pytest.raises(ValueError, match="unknown stage 'physics'"):
+        step("physics")
+
+
+def test_steps_run_in_their_declared_stage_whatever_the_file_order(tmp_path):
+    (tmp_path / "recorder.py").write_text(RECORDER)
+    scene = tmp_path / "s.yaml"
+    scene.write_text("name: s\nplugins: [recorder.py]\nentities:\n"
+                     "  - {name: a, character: {model: assets/lowpoly_guy.glb, clip: walk}}\n"
+                     "  - {name: b, character: {model: assets/lowpoly_guy.glb, clip: idle}}\n"
+                     "  - {name: box, transform: {position: [0, 2, 0]}, shape: {kind: box}, rigid_body: {}}\n")
+    app = App.load(str(scene))
+    log = app.plugins.pm.get_plugin("recorder.py").LOG
+    app.step()
+    app.step()
+    assert log == [("input", 0), ("update", 0), ("animate", 0), ("edit_pose", 0, 2), ("simulate", 0),
+                   ("post", 0)] + [("input", 1), ("update", 1), ("animate", 1), ("edit_pose", 1, 2),
+                                   ("simulate", 1), ("post", 1)]
+    lines = app.schedule.describe()
+    assert [ln.split(":")[0] for ln in lines] == [f"{k}. {s}" for k, s in enumerate(STAGES, 1)]
+    assert "recorder.py.before_physics physics.simulate" in lines[4]
+    assert "[edit_pose: recorder.py]" in lines[3]
+    assert lines[5] == "6. post: recorder.py.after_physics physics.write_back"
+
+
+def test_builtins_declare_their_stages():
+    app = App.load("games/hw3.yaml")
+    stages = {s: [f"{i.plugin_name}.{i.function.__name__}" for i in impls] for s, impls in app.schedule.stages}
+    assert stages["input"] == ["camera_control.move_camera"]
+    assert stages["update"] == ["hw3.fixed_update"]
+    assert stages["animate"] == ["animation.animate"]
+    assert stages["edit_pose"] == ["animation.edit_and_finish"]
+    assert stages["simulate"] == ["physics.simulate"]
+    assert stages["post"] == ["physics.write_back"]
+
+
+def test_plugins_command_prints_the_scene_schedule():
+    proc = engine("plugins", "games/hw3.yaml")
+    assert proc.returncode == 0, proc.stderr
+    out = proc.stdout.splitlines()
+    start = out.index("schedule of games/hw3.yaml (each fixed step, in this order):")
+    assert [ln.strip().split(":")[0] for ln in out[start + 1:start + 8]] == \
+        [f"{k}. {s}" for k, s in enumerate(STAGES, 1)]
+    assert "[edit_pose: hw3]" in out[start + 4]
