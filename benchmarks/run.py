@@ -328,6 +328,15 @@ def hw4_chain():
     return rows
 
 
+@bench
+def crowd():
+    """issue 12: the crowd's update per member at 100 / 1,000 / 10,000, fps, memory
+    (benchmarks/crowd.py), beside three.js's AnimationMixer figure."""
+    from benchmarks.crowd import rows
+
+    return rows()
+
+
 def main(argv: list[str]) -> int:
     names = argv or list(BENCHES)
     unknown = [n for n in names if n not in BENCHES]

@@ -128,3 +128,30 @@ def test_switch_members_and_sync_walk_match_the_scalar_versions():
         assert (pb.fade_from if pb.fade_from is not None else -1) == arrays.fade_from[i], i
     switch_members(arrays, np.array([0, 1]), 1, 0.25, True)
     assert arrays.clip[0] == arrays.clip[1] == 1
+
+
+def test_bounds_follow_the_skinned_pose_and_pick_a_raised_arm():
+    """Every CPU-skinned vertex of every member lies inside its bounds sphere; during the
+    wave the sphere reaches the raised hand, which a ray through the hand then hits."""
+    from engine.animation.bounds import member_sphere, member_spheres, model_matrices
+    from engine.animation.skinning import skin_positions
+    from engine.camera import ray_sphere
+    from engine.math.quat import from_axis_angle
+
+    chars = [_make(s) for s in (("wave", 1.2, 1.0, True), ("walk", 0.4, 1.0, True), ("idle", 0.0, 1.0, True))]
+    pool = Pool(str(GUY), list(enumerate(chars)))
+    models = model_matrices(np.array([[0.0, 0, 0], [3.0, 0, 1], [-2.0, 0, 4]]),
+                            np.array([from_axis_angle([0, 1, 0], a) for a in (0.0, 1.0, -2.0)]), np.ones((3, 3)))
+    centres, radii = member_spheres(pool, models)
+    for i, ch in enumerate(chars):
+        for prim in pool.asset.primitives:
+            local = skin_positions(ch.palettes[prim.skin], prim.positions, prim.joints, prim.weights)
+            world = local @ models[i][:3, :3].T + models[i][:3, 3]
+            assert np.linalg.norm(world - centres[i], axis=1).max() <= radii[i] + 1e-9
+    hand = (models[0] @ chars[0].world[pool.skeleton.index("Bone09")])[:3, 3]
+    rest_hand_height = 1.0
+    assert hand[1] > rest_hand_height       # the wave raises it
+    c, r = member_sphere(pool, 0, models[0])
+    origin = hand + np.array([0.0, 0.0, 5.0])
+    assert ray_sphere(origin, np.array([0.0, 0.0, -1.0]), c, r) is not None
+    assert ray_sphere(origin + [0.0, 3.0, 0.0], np.array([0.0, 0.0, -1.0]), c, r) is None

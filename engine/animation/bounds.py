@@ -38,7 +38,18 @@ def model_matrices(positions: np.ndarray, rotations: np.ndarray, scales: np.ndar
 
 def member_spheres(pool, models: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """World (B, 3) centres and (B,) radii of every member's current skinned pose."""
-    joints = pool.joint_positions()                              # (B, N, 3) model space
+    return member_spheres_of(pool, np.arange(pool.count), models)
+
+
+def member_sphere(pool, i: int, model: np.ndarray) -> tuple[np.ndarray, float]:
+    """World centre and radius of member i's current skinned pose (model matrix `model`)."""
+    c, r = member_spheres_of(pool, np.array([i]), model[None])
+    return c[0], float(r[0])
+
+
+def member_spheres_of(pool, members: np.ndarray, models: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`member_spheres` for some members only (`models` theirs, in the same order)."""
+    joints = pool.joint_positions()[members]
     world = np.einsum("bij,bnj->bni", models[:, :3, :3], joints) + models[:, None, :3, 3]
     lo, hi = world.min(axis=1), world.max(axis=1)
     scale = np.linalg.norm(models[:, :3, 0], axis=1)

@@ -16,6 +16,7 @@ from typing import Literal
 import numpy as np
 
 from engine import camera as cam_math
+from engine.animation.character import Character
 from engine.components import Material, Shape, Transform
 from engine.plugins import hookimpl
 
@@ -80,6 +81,17 @@ def pick_radius(app, entity: int, p: Pickable) -> float:
     return float(np.linalg.norm(shape.size)) / 2
 
 
+def pick_sphere(app, entity: int, tr: Transform, p: Pickable) -> tuple[np.ndarray, float]:
+    """The sphere a ray must hit: for a character without a set radius, the bounds of
+    its current skinned pose (a raised arm is inside), else around its position."""
+    ch = app.world.try_get(entity, Character)
+    if p.radius == 0 and ch is not None and ch.pool is not None:
+        from engine.animation.bounds import member_sphere
+
+        return member_sphere(ch.pool, ch.index, tr.matrix())
+    return tr.position, pick_radius(app, entity, p)
+
+
 def ray_at(app, event):
     return cam_math.screen_to_ray(app.camera, event.x, event.y, app.input.width, app.input.height)
 
@@ -121,7 +133,8 @@ def input_event(app, event):
         origin, direction = ray_at(app, event)
         best = None
         for entity, tr, p in app.world.query(Transform, Pickable):
-            s = cam_math.ray_sphere(origin, direction, tr.position, pick_radius(app, entity, p))
+            centre, radius = pick_sphere(app, entity, tr, p)
+            s = cam_math.ray_sphere(origin, direction, centre, radius)
             if s is not None and (best is None or s < best[0]):
                 best = (s, entity, tr)
         if best is not None:

@@ -1,0 +1,125 @@
+"""The crowd benchmark (`python -m benchmarks.run crowd`): games/crowd.yaml's fixed step
+per member with no rendering at 100, 1,000 and 10,000 members (the floor area grows with
+the count, so the density stays that of 1,000 on 30 x 30 m), the steering share, the
+batched pose kernels alone in the same run (to judge the machine's load), headless
+frames per second at 1,000 members, and memory per member; beside three.js's figure."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+THREE_JS = "three.js r187 AnimationMixer, 1,000 CesiumMen: 19-38 us (quoted from issue 12)"
+
+
+def _sets(count: int) -> list[str]:
+    side = 30.0 * math.sqrt(count / 1000)
+    return [f"crowd.count={count}", f"crowd.area=[{side:g},{side:g}]"]
+
+
+def _median(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    times.sort()
+    return times[len(times) // 2]
+
+
+def step_cost(count: int, steps: int) -> tuple[float, float]:
+    """Median seconds of one whole fixed step, and of the crowd plugin's own step
+    (steering, grid, separation, walk sync), per member, after 2 s of warm-up."""
+    from engine.app import App
+    from plugins import crowd
+
+    app = App.load(str(ROOT / "games/crowd.yaml"), _sets(count))
+    for _ in range(120):
+        app.step()
+    whole = _median(app.step, steps)
+    own = _median(lambda: crowd.fixed_update(app, app.dt), steps)
+    return whole / count, own / count
+
+
+def kernels(count: int = 1000) -> float:
+    """The batched kernels alone per character: sample the walk at `count` times and
+    compose world transforms (float64, as the pools run)."""
+    import numpy as np
+
+    from engine.animation.local_to_world import world_affine_soa
+    from engine.animation.sampling import compile_clip, sample
+    from engine.assets import load_model
+
+    model = load_model(ROOT / "assets/lowpoly_guy.glb")
+    clip = compile_clip(model.clip("walk"))
+    times = np.linspace(0.0, clip.duration, count)
+    sk = model.skeleton
+    return _median(lambda: world_affine_soa(sk, *sample(clip, sk, times)), 15) / count
+
+
+def memory_per_member() -> float:
+    """Bytes per member: traced allocations of a 1,100-member crowd minus a 100-member
+    one, after one step each, over the 1,000 members between them."""
+    import tracemalloc
+
+    from engine.app import App
+
+    sizes = []
+    for count in (100, 1100):
+        tracemalloc.start()
+        app = App.load(str(ROOT / "games/crowd.yaml"), _sets(count))
+        app.step()
+        sizes.append(tracemalloc.get_traced_memory()[0])
+        tracemalloc.stop()
+        del app
+    return (sizes[1] - sizes[0]) / 1000
+
+
+HEADLESS = """
+import json, time
+from engine.app import App
+from engine.graphics.context import open_window
+app = App.load('games/crowd.yaml', {sets!r})
+w = open_window(1280, 720, 'bench', headless=True, samples=0)
+from pyglet import gl
+from engine.graphics.renderer import Renderer
+r = Renderer(w, app.settings)
+def frame():
+    app.step(); r.render(app); gl.glFinish()
+for _ in range(5): frame()
+ts = []
+for _ in range(5):
+    t0 = time.perf_counter(); frame(); frame(); ts.append((time.perf_counter() - t0) / 2)
+ts.sort()
+print(json.dumps({{'frame': ts[2], 'draw_calls': r.draw_calls, 'instances': r.instances}}))
+"""
+
+
+def headless(count: int = 1000) -> dict:
+    code = HEADLESS.format(sets=_sets(count))
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True,
+                          env={"PYGLET_HEADLESS": "true", **__import__("os").environ})
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def rows() -> list[tuple[str, float, str, str]]:
+    out = []
+    for count, steps in ((100, 60), (1000, 30), (10000, 7)):
+        whole, own = step_cost(count, steps)
+        target = "<= 5 us" if count == 1000 else ""
+        out.append((f"crowd update, {count:,} members, per member per frame", whole * 1e6, "us", target))
+        out.append(("  of which steering, grid, walk sync", own * 1e6, "us", ""))
+    out.append(("  batched kernels alone, 1,000 (sample + world), per char", kernels() * 1e6, "us",
+                "(this run's load)"))
+    out.append(("  comparison: " + THREE_JS, 28.5, "us", "(midpoint, not measured here)"))
+    h = headless()
+    out.append(("crowd 1,000 members headless 1280x720, update+render", 1 / h["frame"], "fps", ""))
+    out.append(("  draw calls / members drawn (of 1,000)", float(h["draw_calls"]), "",
+                f"{h['instances']} drawn"))
+    out.append(("crowd memory per member", memory_per_member() / 1024, "KB", ""))
+    return out
