@@ -183,14 +183,31 @@ def _reachable(st: _State, ch: Character, tr: Transform, target) -> bool:
 
 @hookimpl
 def edit_pose(app, pool):
-    """Every reaching member of the pool, one chain at a time (each keeps its own state)."""
+    """Every reaching member of the pool: one chain alone through its solver, or, where
+    several CCD chains of one shape reach at once, all of them together (ccd_batch)."""
+    solving = []
     for entity, reach, ch in app.world.query(Reach, Character):
         if ch.pool is pool and reach.state is not None:
-            _reach(app, entity, reach, ch.pose)
+            clip_rot = _prepare(app, entity, reach, ch.pose)
+            if clip_rot is not None:
+                solving.append((reach, ch.pose, clip_rot))
+    aimed = [r for r, _, _ in solving if _target(app, r.state) is not None]  # NaN targets hold
+    if not _solve_together(aimed):
+        for reach in aimed:
+            st = reach.state
+            st.iterations = SOLVERS[reach.solver](st.chain, st.last_target, reach.iterations, reach.damping,
+                                                  reach.tolerance)
+    for reach, pose, clip_rot in solving:
+        st = reach.state
+        w = st.weight * st.weight * (3 - 2 * st.weight)
+        R = pose[1]
+        for k, j in enumerate(st.joints):
+            R[j] = sm.slerp(clip_rot[k], st.chain.rotations[k], w)
 
 
-def _reach(app, entity: int, reach: Reach, pose) -> None:
-    """Blend the clip's chain rotations towards the IK solution, in the local pose."""
+def _prepare(app, entity: int, reach: Reach, pose) -> list | None:
+    """Set the chain's base, offsets and target from this pose; the clip's chain
+    rotations when the chain is to be solved and blended in, else None."""
     st: _State = reach.state
     T, R, S = pose
     chain = st.chain
@@ -210,13 +227,34 @@ def _reach(app, entity: int, reach: Reach, pose) -> None:
     if st.weight <= 0.0:
         chain.rotations = list(clip_rot)  # not reaching: follow the clip, ready to blend in
         st.iterations = 0
-        return
-    if target is not None:
-        st.iterations = SOLVERS[reach.solver](chain, st.last_target, reach.iterations, reach.damping,
-                                              reach.tolerance)
-    w = st.weight * st.weight * (3 - 2 * st.weight)
-    for k, j in enumerate(st.joints):
-        R[j] = sm.slerp(clip_rot[k], chain.rotations[k], w)
+        return None
+    return clip_rot
+
+
+def _solve_together(reaches: list[Reach]) -> bool:
+    """Solve several CCD chains of one shape (joints, limits, offsets, priority,
+    damping, passes) in one ccd_batch call: every pass on all of them (no early stop at
+    the tolerance). False (nothing done) when they are fewer than two or differ."""
+    from engine.animation.ik import ccd_batch
+
+    live = [r for r in reaches if r.state.last_target is not None]
+    if len(live) < 2 or len(live) != len(reaches) or any(r.solver != "ccd" for r in live):
+        return False
+    first = live[0].state.chain
+    same = all(r.state.chain.offsets == first.offsets and r.state.chain.max_angle == first.max_angle
+               and r.state.chain.priority == first.priority and r.damping == live[0].damping
+               and r.iterations == live[0].iterations and r.state.joints == live[0].state.joints for r in live)
+    if not same:
+        return False
+    rot = np.array([r.state.chain.rotations for r in live])
+    ccd_batch.solve(np.array(first.offsets), np.array(first.rest), np.array(first.max_angle), first.priority,
+                    rot, np.array([r.state.chain.base_pos for r in live]),
+                    np.array([r.state.chain.base_rot for r in live]),
+                    np.array([r.state.last_target for r in live]), live[0].damping, live[0].iterations)
+    for r, q in zip(live, rot, strict=True):
+        r.state.chain.rotations = [tuple(x) for x in q.tolist()]
+        r.state.iterations = r.iterations
+    return True
 
 
 @hookimpl
