@@ -24,7 +24,11 @@ class PoolPlayback:
         self.fade_duration = np.zeros(count)
 
     def advance(self, dt: float) -> None:
-        """`playback.advance` for every member: the same float operations, vectorised."""
+        """`playback.advance` for every member: the same float operations, vectorised
+        (one member: as Python floats, cheaper than array calls on one element)."""
+        if len(self.time) == 1:
+            self._advance_one(dt)
+            return
         run = ~self.paused
         step = dt * self.speed
         self.time = np.where(run, self.time + step, self.time)
@@ -33,6 +37,17 @@ class PoolPlayback:
             self.fade_from_time = np.where(fading, self.fade_from_time + step, self.fade_from_time)
             self.fade_elapsed = np.where(fading, self.fade_elapsed + dt, self.fade_elapsed)
             self.fade_from[fading & (self.fade_elapsed >= self.fade_duration)] = -1
+
+    def _advance_one(self, dt: float) -> None:
+        if self.paused[0]:
+            return
+        step = dt * float(self.speed[0])
+        self.time[0] = float(self.time[0]) + step
+        if self.fade_from[0] >= 0:
+            self.fade_from_time[0] = float(self.fade_from_time[0]) + step
+            elapsed = self.fade_elapsed[0] = float(self.fade_elapsed[0]) + dt
+            if elapsed >= self.fade_duration[0]:
+                self.fade_from[0] = -1
 
     def fade_weight(self, members: np.ndarray) -> np.ndarray:
         """`playback.fade_weight` of the given fading members (smoothstep)."""
