@@ -16,6 +16,7 @@ from engine.geom.grid import close_pairs
 from tests.helpers import assert_one_line_error, engine
 
 SCENE = "games/crowd.yaml"
+SCENE_MODEL = __import__("pathlib").Path(__file__).resolve().parents[1] / "assets/lowpoly_guy.glb"
 
 
 def _crowd(*sets: str) -> App:
@@ -121,3 +122,29 @@ def test_grid_pairs_are_all_close_pairs():
                                                  ("crowd.walk_clip=run", "run")])
 def test_bad_crowd_settings_are_one_line_errors(setting, needle):
     assert_one_line_error(engine("validate", SCENE, "--set", setting), "crowd", needle)
+
+
+def _rendered_metrics(tmp_path, *sets: str) -> dict:
+    out = tmp_path / "d.jsonl"
+    args = ["run", SCENE, "--headless", "--frames", "2", "--size", "320x180", "--dump-state", str(out)]
+    for s in sets:
+        args += ["--set", s]
+    proc = engine(*args, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(out.read_text().splitlines()[-1])["metrics"]
+
+
+def test_instanced_draw_calls_do_not_grow_with_the_crowd_and_culling_skips_the_unseen(tmp_path):
+    """One draw call per primitive per pool (and one for its shadow) whatever the count;
+    members outside the view are not drawn."""
+    from engine.animation.character import load_cached
+
+    prims = len(load_cached(str(SCENE_MODEL)).primitives)
+    few = _rendered_metrics(tmp_path, "crowd.count=4", "crowd.area=[4,4]")
+    many = _rendered_metrics(tmp_path, "crowd.count=40", "crowd.area=[8,8]")
+    assert few["draw_calls"] == many["draw_calls"]
+    assert few["instances_drawn"] == 4 and many["instances_drawn"] == 40
+    away = _rendered_metrics(tmp_path, "crowd.count=40", "crowd.area=[8,8]",
+                             "entities.camera.camera.target=[300,0,300]", "entities.camera.camera.distance=4")
+    assert away["instances_drawn"] == 0
+    assert away["draw_calls"] == many["draw_calls"] - 2 * prims   # the pool's draws left out
