@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -32,7 +32,9 @@ class CrowdSpec:
     """The scene's `crowd:` section: how many members, of which model, on a floor area
     [x, z] (m) centred on the origin, from which seed; their limits (m/s, m/s^2, rad/s,
     m); the separation radius and the gap they keep (m); idle seconds at a goal [lo, hi];
-    and whether `--dump-state` lists every member's joints."""
+    whether `--dump-state` lists every member's joints; and the pool's pose precision
+    (float32 halves the kernels' memory traffic; float64 matches the single-character
+    path to 1e-9)."""
 
     count: int = 200
     model: str = "assets/lowpoly_guy.glb"
@@ -49,6 +51,7 @@ class CrowdSpec:
     walk_clip: str = "walk"
     idle_clip: str = "idle"
     dump_joints: bool = False
+    precision: Literal["float32", "float64"] = "float32"
 
     def __post_init__(self) -> None:
         if self.count < 1:
@@ -129,7 +132,8 @@ def scene_loaded(app):
     for i in range(n):
         tr = Transform()
         tr.position, tr.rotation = pos[i], rot[i]  # views: the crowd writes its arrays in place
-        ch = Character(model=spec.model, clip=spec.idle_clip, dump_joints=spec.dump_joints, tint=tints[i])
+        ch = Character(model=spec.model, clip=spec.idle_clip, dump_joints=spec.dump_joints, tint=tints[i],
+                       precision=spec.precision)
         entities[i] = app.world.create(f"guy{i:0{digits}d}", tr, ch)
     wait = rng.uniform(0.0, float(spec.pause[1]), n)
     app.resources["crowd"] = _State(spec, rng, entities, pos, rot, heading, np.zeros(n), xz.copy(),

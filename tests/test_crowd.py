@@ -30,7 +30,7 @@ def test_members_are_named_entities_in_one_pool_sharing_compiled_clips():
     pools = app.resources["pools"]
     assert len(pools) == 1 and pools[0].count == 30
     chars = [app.world.get(app.world.by_name(n), Character) for n in names]
-    shared = compiled_clips(pools[0].path)
+    shared = compiled_clips(pools[0].path, "float32")
     assert all(c.clips[k] is shared[k] for c in chars for k in range(len(shared)))
     assert all(c.asset is pools[0].asset for c in chars)
 

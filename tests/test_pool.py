@@ -24,9 +24,9 @@ SWITCHES = {5: [(0, 1, 0.25, True), (3, 2, 0.25, True)], 9: [(1, 0, 0.4, False)]
 PAUSE = {15: 4, 25: 4}
 
 
-def _make(spec) -> Character:
+def _make(spec, precision: str = "float64") -> Character:
     clip, t, speed, loop = spec
-    ch = Character(model=str(GUY), clip=clip, speed=speed, loop=loop)
+    ch = Character(model=str(GUY), clip=clip, speed=speed, loop=loop, precision=precision)
     ch_mod.attach(ch, GUY)
     ch.playback.time = t
     return ch
@@ -38,9 +38,9 @@ def _reference_step(ch: Character, dt: float) -> None:
     ch_mod.finish_pose(ch)
 
 
-def _run_both(frames: int = 45, dt: float = 1 / 60):
+def _run_both(frames: int = 45, dt: float = 1 / 60, precision: str = "float64"):
     singles = [_make(s) for s in MEMBERS]
-    pooled = [_make(s) for s in MEMBERS]
+    pooled = [_make(s, precision) for s in MEMBERS]
     pool = Pool(str(GUY), list(enumerate(pooled)))
     worst = 0.0
     for frame in range(frames):
@@ -70,6 +70,12 @@ def test_pool_equals_single_characters_for_every_joint():
     assert pool.playback.clip.tolist() == [2, 0, 1, 2, 2, 2, 1]
     assert not pool.playback.rest.any()
     assert not pool.playback.loop[4] and pool.playback.time[4] > pool.clips[2].duration  # clamped at its end
+
+
+def test_float32_pool_stays_within_float32_precision_of_the_reference():
+    _, pool, worst = _run_both(precision="float32")
+    assert pool.T.dtype == np.float32 and pool.clips[0].dtype == np.float32
+    assert 1e-9 < worst < 2e-5, worst     # float32 rounding, no more (metres / matrix entries)
 
 
 def test_pool_of_one_runs_the_reference_path():

@@ -33,6 +33,7 @@ class Character:
     fade: float = 0.25
     render: Literal["skin", "bones", "skin+bones"] = "skin"
     dump_joints: bool = True    # --dump-state lists its joints (crowds turn it off)
+    precision: Literal["float64", "float32"] = "float64"   # of its pool's pose arrays
     tint: tuple[float, float, float] | None = None   # multiplies the model's colours
     asset: Any = field(default=None, init=False, repr=False)
     clips: list[CompiledClip] = field(default_factory=list, init=False, repr=False)
@@ -103,16 +104,17 @@ def load_cached(path: str):
 
 
 @cache
-def compiled_clips(path: str) -> tuple[CompiledClip, ...]:
-    """A model's clips compiled once per process (read-only, shared by its characters)."""
-    return tuple(compile_clip(c) for c in load_cached(path).clips)
+def compiled_clips(path: str, precision: str = "float64") -> tuple[CompiledClip, ...]:
+    """A model's clips compiled once per process and precision (read-only, shared by
+    its characters)."""
+    return tuple(compile_clip(c, np.dtype(precision).type) for c in load_cached(path).clips)
 
 
 def attach(ch: Character, path: Path, pose: bool = True) -> None:
     """Load the model and set up playback (and, unless `pose` is False, the first pose);
     KeyError for an unknown clip."""
     ch.asset = load_cached(str(path))
-    ch.clips = list(compiled_clips(str(path)))
+    ch.clips = list(compiled_clips(str(path), ch.precision))
     ch.playback = Playback(speed=ch.speed, loop=ch.loop, rest=ch.clip == "" or not ch.clips)
     if ch.clip != "" and ch.clips:
         ch.playback.clip = ch.clip_index(ch.clip)

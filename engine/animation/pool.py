@@ -44,7 +44,8 @@ class Pool:
             pb.clip[i], pb.time[i], pb.speed[i], pb.loop[i] = own.clip, own.time, own.speed, own.loop
             pb.paused[i], pb.rest[i] = own.paused, own.rest
             ch.pool, ch.index, ch.playback = self, i, PlaybackView(pb, i)
-        self.T, self.R, self.S = rest_pose(self.skeleton, n)
+        self.dtype = np.dtype(first.precision)
+        self.T, self.R, self.S = rest_pose(self.skeleton, n, self.dtype.type)
         sk = self.skeleton
         self._rest = (sk.rest_t, sk.rest_r, sk.rest_s)
         cover = _coverage(self.clips, len(sk.parents))

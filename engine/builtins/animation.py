@@ -42,8 +42,8 @@ def scene_loaded(app):  # first, so game plugins find their characters loaded
             raise app.scene.lines.error(where + ("clip",), f"character: {exc.args[0]}") from None
         if not app.world.has(entity, Transform):
             app.world.add(entity, Transform())
-        groups.setdefault(str(path), []).append((entity, ch))
-    app.resources["pools"] = [Pool(path, members) for path, members in groups.items()]
+        groups.setdefault((str(path), ch.precision), []).append((entity, ch))
+    app.resources["pools"] = [Pool(path, members) for (path, _), members in groups.items()]
     for pool in pools(app):
         for i, entity in enumerate(pool.entities.tolist()):
             lock = app.world.try_get(entity, FootLock)
