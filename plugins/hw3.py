@@ -13,6 +13,7 @@ from typing import Any, Literal
 import numpy as np
 
 from engine.animation.character import Character
+from engine.animation.ik import ccd_batch
 from engine.animation.ik.chain import Chain
 from engine.animation.ik.solvers import SOLVERS
 from engine.animation.locomotion import stride_speed, sync_walk
@@ -188,16 +189,17 @@ def edit_pose(app, pool):
     solving = []
     for entity, reach, ch in app.world.query(Reach, Character):
         if ch.pool is pool and reach.state is not None:
-            clip_rot = _prepare(app, entity, reach, ch.pose)
+            pose = ch.pose
+            clip_rot, aimed_now = _prepare(app, entity, reach, pose)
             if clip_rot is not None:
-                solving.append((reach, ch.pose, clip_rot))
-    aimed = [r for r, _, _ in solving if _target(app, r.state) is not None]  # NaN targets hold
+                solving.append((reach, pose, clip_rot, aimed_now))
+    aimed = [r for r, _, _, ok in solving if ok]  # a NaN target: hold the last solution
     if not _solve_together(aimed):
         for reach in aimed:
             st = reach.state
             st.iterations = SOLVERS[reach.solver](st.chain, st.last_target, reach.iterations, reach.damping,
                                                   reach.tolerance)
-    for reach, pose, clip_rot in solving:
+    for reach, pose, clip_rot, _ in solving:
         st = reach.state
         w = st.weight * st.weight * (3 - 2 * st.weight)
         R = pose[1]
@@ -205,9 +207,10 @@ def edit_pose(app, pool):
             R[j] = sm.slerp(clip_rot[k], st.chain.rotations[k], w)
 
 
-def _prepare(app, entity: int, reach: Reach, pose) -> list | None:
-    """Set the chain's base, offsets and target from this pose; the clip's chain
-    rotations when the chain is to be solved and blended in, else None."""
+def _prepare(app, entity: int, reach: Reach, pose) -> tuple[list | None, bool]:
+    """Set the chain's base, offsets and target from this pose. Returns the clip's chain
+    rotations when the chain is to be blended in (else None), and whether its target
+    is finite (to solve for)."""
     st: _State = reach.state
     T, R, S = pose
     chain = st.chain
@@ -227,16 +230,14 @@ def _prepare(app, entity: int, reach: Reach, pose) -> list | None:
     if st.weight <= 0.0:
         chain.rotations = list(clip_rot)  # not reaching: follow the clip, ready to blend in
         st.iterations = 0
-        return None
-    return clip_rot
+        return None, False
+    return clip_rot, target is not None
 
 
 def _solve_together(reaches: list[Reach]) -> bool:
     """Solve several CCD chains of one shape (joints, limits, offsets, priority,
     damping, passes) in one ccd_batch call: every pass on all of them (no early stop at
     the tolerance). False (nothing done) when they are fewer than two or differ."""
-    from engine.animation.ik import ccd_batch
-
     live = [r for r in reaches if r.state.last_target is not None]
     if len(live) < 2 or len(live) != len(reaches) or any(r.solver != "ccd" for r in live):
         return False
