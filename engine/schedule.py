@@ -17,10 +17,11 @@ fixed_update` runs in `update`, as before. Inside one stage the order is pluggy'
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from engine.errors import EngineError, PluginError
-from engine.plugins import hookimpl
+from engine.plugins import _short, hookimpl
 
 STAGES = ("input", "update", "animate", "edit_pose", "simulate", "post", "output")
 DEFAULT_STAGE = "update"
@@ -31,11 +32,15 @@ STAGE_HOOKS = {"input": ("input_event",), "edit_pose": ("edit_pose",),
 
 def step(stage: str, **opts: Any) -> Callable:
     """Mark a function as a fixed-step implementation that runs in `stage`
-    (`opts` are pluggy's, tryfirst / trylast, for the order inside the stage)."""
-    if stage not in STAGES:
-        raise ValueError(f"unknown stage '{stage}' (stages: {', '.join(STAGES)})")
+    (`opts` are pluggy's, tryfirst / trylast, for the order inside the stage); an
+    unknown stage is an EngineError at the function's line."""
 
     def mark(fn: Callable) -> Callable:
+        if stage not in STAGES:
+            code = fn.__code__
+            where = f"{Path(code.co_filename).name}:{code.co_firstlineno}"
+            raise EngineError(f"{where}: {fn.__name__}: unknown stage '{stage}' (stages: {', '.join(STAGES)})",
+                              _short(code.co_filename), code.co_firstlineno)
         fn.engine_stage = stage
         return hookimpl(specname="fixed_update", **opts)(fn)
 

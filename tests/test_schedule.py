@@ -6,8 +6,9 @@ from __future__ import annotations
 import pytest
 
 from engine.app import App
+from engine.errors import EngineError
 from engine.schedule import STAGES, step
-from tests.helpers import engine
+from tests.helpers import assert_one_line_error, engine
 
 RECORDER = '''
 from engine.plugins import hookimpl
@@ -43,8 +44,18 @@ def read_input(app, dt):
 
 def test_stages_are_the_documented_order():
     assert STAGES == ("input", "update", "animate", "edit_pose", "simulate", "post", "output")
-    with pytest.raises(ValueError, match="unknown stage 'physics'"):
-        step("physics")
+    with pytest.raises(EngineError, match="test_schedule.py:[0-9]+: f: unknown stage 'physics'"):
+        @step("physics")
+        def f(app, dt):
+            pass
+
+
+def test_a_plugin_naming_an_unknown_stage_is_a_one_line_error(tmp_path):
+    (tmp_path / "bad.py").write_text("from engine.schedule import step\n\n\n"
+                                     "@step('physic')\ndef push(app, dt):\n    pass\n")
+    (tmp_path / "s.yaml").write_text("name: s\nplugins: [bad.py]\nentities: []\n")
+    line = assert_one_line_error(engine("validate", str(tmp_path / "s.yaml")), "unknown stage 'physic'")
+    assert "bad.py:4:" in line
 
 
 def test_steps_run_in_their_declared_stage_whatever_the_file_order(tmp_path):
