@@ -21,14 +21,21 @@ def close_pairs(x: np.ndarray, z: np.ndarray, radius: float) -> tuple[np.ndarray
     key = cx * width + cz
     order = np.argsort(key, kind="stable")
     skey = key[order]
+    cells = (int(cx.max()) + 2) * width
+    dense = cells <= 8 * n + 4096   # a table of cell starts: gathers instead of searches
+    if dense:
+        counts_of = np.bincount(key, minlength=cells)
+        starts_of = np.cumsum(counts_of) - counts_of
     # each point against the cells (+1, -1), (+1, 0), (+1, +1), (0, +1) and its own:
     # every neighbouring pair of cells is visited once
     firsts, seconds = [], []
     for dx, dz in ((0, 0), (0, 1), (1, -1), (1, 0), (1, 1)):
         want = key + dx * width + dz
-        lo = np.searchsorted(skey, want, side="left")
-        hi = np.searchsorted(skey, want, side="right")
-        counts = hi - lo
+        if dense:
+            lo, counts = starts_of[want], counts_of[want]
+        else:
+            lo = np.searchsorted(skey, want, side="left")
+            counts = np.searchsorted(skey, want, side="right") - lo
         total = int(counts.sum())
         if total == 0:
             continue
