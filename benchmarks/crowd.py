@@ -48,7 +48,7 @@ def step_cost(count: int, steps: int) -> tuple[float, float]:
 
 def kernels(count: int = 1000) -> float:
     """The batched kernels alone per character: sample the walk at `count` times and
-    compose world transforms (float64, as the pools run)."""
+    compose world transforms (float32, the crowd pool's precision)."""
     import numpy as np
 
     from engine.animation.local_to_world import world_affine_soa
@@ -56,7 +56,7 @@ def kernels(count: int = 1000) -> float:
     from engine.assets import load_model
 
     model = load_model(ROOT / "assets/lowpoly_guy.glb")
-    clip = compile_clip(model.clip("walk"))
+    clip = compile_clip(model.clip("walk"), np.float32)
     times = np.linspace(0.0, clip.duration, count)
     sk = model.skeleton
     return _median(lambda: world_affine_soa(sk, *sample(clip, sk, times)), 15) / count
@@ -109,13 +109,17 @@ def headless(count: int = 1000) -> dict:
 
 def rows() -> list[tuple[str, float, str, str]]:
     out = []
+    at_1000 = 0.0
     for count, steps in ((100, 60), (1000, 30), (10000, 7)):
         whole, own = step_cost(count, steps)
         target = "<= 5 us" if count == 1000 else ""
+        at_1000 = whole if count == 1000 else at_1000
         out.append((f"crowd update, {count:,} members, per member per frame", whole * 1e6, "us", target))
         out.append(("  of which steering, grid, walk sync", own * 1e6, "us", ""))
-    out.append(("  batched kernels alone, 1,000 (sample + world), per char", kernels() * 1e6, "us",
+    kern = kernels()
+    out.append(("  batched kernels alone, 1,000 (sample + world), per char", kern * 1e6, "us",
                 "(this run's load)"))
+    out.append(("  crowd update at 1,000 / kernels alone", at_1000 / kern, "x", ""))
     out.append(("  comparison: " + THREE_JS, 28.5, "us", "(midpoint, not measured here)"))
     h = headless()
     out.append(("crowd 1,000 members headless 1280x720, update+render", 1 / h["frame"], "fps", ""))
