@@ -103,6 +103,8 @@ def test_edits_through_a_member_view_land_in_the_pool():
     R[5] = [0.0, 0.0, 0.0, 1.0]
     T[0] += [0.0, 2.0, 0.0]
     assert np.array_equal(pool.R[5, 1], [0.0, 0.0, 0.0, 1.0])
+    chars[2].pose = tuple(a + 1.0 for a in chars[0].pose)     # assigning copies into the column
+    assert np.array_equal(pool.S[:, 2], pool.S[:, 0] + 1.0)
     pool.finish()
     assert chars[1].world[0, 1, 3] == pytest.approx(pool.T[0, 1, 1])
 

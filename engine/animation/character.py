@@ -55,7 +55,11 @@ class Character:
 
     @pose.setter
     def pose(self, value) -> None:
-        self._pose = value
+        if self.pool is None:
+            self._pose = value
+            return
+        for dst, src in zip(self.pool.pose_of(self.index), value, strict=True):  # into its column
+            dst[...] = src
 
     @property
     def world(self) -> np.ndarray | None:
