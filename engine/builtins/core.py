@@ -16,6 +16,6 @@ def dump_metrics(app):
     if app.renderer is None:
         return None
     out = {"draw_calls": app.renderer.draw_calls}
-    if hasattr(app.renderer, "instances"):
+    if app.resources.get("pools") and hasattr(app.renderer, "instances"):
         out["instances_drawn"] = app.renderer.instances
     return out
