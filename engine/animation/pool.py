@@ -85,11 +85,16 @@ class Pool:
         pb, clips, sk = self.playback, self.clips, self.skeleton
         active = ~pb.rest if clips else np.zeros(self.count, dtype=bool)
         dest = (self.T, self.R, self.S)
-        for c in np.unique(pb.clip[active]):
+        ids, counts = np.unique(pb.clip[active], return_counts=True)
+        for rank, c in enumerate(ids[np.argsort(-counts, kind="stable")]):
             idx = np.flatnonzero(active & (pb.clip == c))
             clip = clips[c]
-            cols = slice(None) if len(idx) == self.count else idx
-            self._sample_into(clip, local_times(pb.time[idx], clip.duration, pb.loop[idx]), cols)
+            if rank == 0 and 4 * len(idx) > 3 * self.count:
+                # the clip most members play: sampled for all (contiguous writes, cheaper than
+                # a scatter); the members playing other clips are overwritten next
+                self._sample_into(clip, local_times(pb.time, clip.duration, pb.loop), slice(None))
+            else:
+                self._sample_into(clip, local_times(pb.time[idx], clip.duration, pb.loop[idx]), idx)
             fading = pb.fade_from[idx]
             for old in np.unique(fading[fading >= 0]):
                 members = idx[fading == old]
