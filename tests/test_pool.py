@@ -38,16 +38,18 @@ def _reference_step(ch: Character, dt: float) -> None:
     ch_mod.finish_pose(ch)
 
 
-def _run_both(frames: int = 45, dt: float = 1 / 60, precision: str = "float64"):
-    singles = [_make(s) for s in MEMBERS]
-    pooled = [_make(s, precision) for s in MEMBERS]
+def _run_both(frames: int = 45, dt: float = 1 / 60, precision: str = "float64", members=MEMBERS,
+              switches=None):
+    switches = SWITCHES if switches is None else switches
+    singles = [_make(s) for s in members]
+    pooled = [_make(s, precision) for s in members]
     pool = Pool(str(GUY), list(enumerate(pooled)))
     worst = 0.0
     for frame in range(frames):
-        for i, clip, fade, restart in SWITCHES.get(frame, []):
+        for i, clip, fade, restart in switches.get(frame, []):
             switch(singles[i].playback, clip, fade, restart)
             switch(pooled[i].playback, clip, fade, restart)
-        if frame in PAUSE:
+        if frame in PAUSE and PAUSE[frame] < len(members):
             k = PAUSE[frame]
             singles[k].playback.paused = pooled[k].playback.paused = not singles[k].playback.paused
         for ch in singles:
@@ -70,6 +72,15 @@ def test_pool_equals_single_characters_for_every_joint():
     assert pool.playback.clip.tolist() == [2, 0, 1, 2, 2, 2, 1]
     assert not pool.playback.rest.any()
     assert not pool.playback.loop[4] and pool.playback.time[4] > pool.clips[2].duration  # clamped at its end
+
+
+def test_pool_where_most_members_play_one_clip():
+    """The clip most members play is sampled for all of them, the others written over it."""
+    members = [("walk", 0.13 * k, 0.8 + 0.1 * k, True) for k in range(9)] + [("idle", 1.0, 1.0, True)]
+    switches = {4: [(2, 0, 0.3, True)], 10: [(9, 1, 0.2, False)], 20: [(5, 2, 0.25, True)]}
+    _, pool, worst = _run_both(members=members, switches=switches)
+    assert worst < 1e-9, worst
+    assert sorted(pool.playback.clip.tolist()) == [0] + [1] * 8 + [2]
 
 
 def test_float32_pool_stays_within_float32_precision_of_the_reference():
