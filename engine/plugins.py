@@ -55,7 +55,8 @@ class Hooks:
     @hookspec
     def fixed_update(self, app, dt):
         """Advance the simulation by one fixed step of `dt` seconds (deterministic: read
-        time from `app.time` and input from `app.input`, never from a wall clock)."""
+        time from `app.time` and input from `app.input`, never from a wall clock). Runs in
+        the schedule's `update` stage, or the one `engine.schedule.step(stage)` declares."""
 
     @hookspec
     def edit_pose(self, app, pool):
