@@ -1,6 +1,7 @@
 """The crowd benchmark (`python -m benchmarks.run crowd`): games/crowd.yaml's fixed step
 per member with no rendering at 100, 1,000 and 10,000 members (the floor area grows with
-the count, so the density stays that of 1,000 on 30 x 30 m), the steering share, the
+the count, so the density stays that of 1,000 on 30 x 30 m), wandering (after 10 s) and,
+at 1,000, setting off (at 2 s, many cross-fades from idle), the steering share, the
 batched pose kernels alone in the same run (to judge the machine's load), headless
 frames per second at 1,000 members, and memory per member; beside three.js's figure."""
 
@@ -32,14 +33,14 @@ def _median(fn, repeat: int) -> float:
     return times[len(times) // 2]
 
 
-def step_cost(count: int, steps: int) -> tuple[float, float]:
+def step_cost(count: int, steps: int, warm: int) -> tuple[float, float]:
     """Median seconds of one whole fixed step, and of the crowd plugin's own step
-    (steering, grid, separation, walk sync), per member, after 2 s of warm-up."""
+    (steering, grid, separation, walk sync), per member, after `warm` steps."""
     from engine.app import App
     from plugins import crowd
 
     app = App.load(str(ROOT / "games/crowd.yaml"), _sets(count))
-    for _ in range(120):
+    for _ in range(warm):
         app.step()
     whole = _median(app.step, steps)
     own = _median(lambda: crowd.fixed_update(app, app.dt), steps)
@@ -110,11 +111,15 @@ def headless(count: int = 1000) -> dict:
 def rows() -> list[tuple[str, float, str, str]]:
     out = []
     at_1000 = 0.0
-    for count, steps in ((100, 60), (1000, 30), (10000, 7)):
-        whole, own = step_cost(count, steps)
+    # wandering: after 10 s (5 s for 10,000), most members walk; setting off: at 2 s, a
+    # third of them are starting to walk, fading out of idle (two clips sampled each)
+    for count, steps, warm, when in ((100, 60, 600, "wandering"), (1000, 30, 600, "wandering"),
+                                     (1000, 30, 120, "setting off"), (10000, 7, 300, "wandering")):
+        whole, own = step_cost(count, steps, warm)
         target = "<= 5 us" if count == 1000 else ""
-        at_1000 = whole if count == 1000 else at_1000
-        out.append((f"crowd update, {count:,} members, per member per frame", whole * 1e6, "us", target))
+        at_1000 = whole if (count, when) == (1000, "wandering") else at_1000
+        out.append((f"crowd update, {count:,} members {when}, per member per frame", whole * 1e6, "us",
+                    target))
         out.append(("  of which steering, grid, walk sync", own * 1e6, "us", ""))
     kern = kernels()
     out.append(("  batched kernels alone, 1,000 (sample + world), per char", kern * 1e6, "us",
