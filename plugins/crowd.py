@@ -25,6 +25,8 @@ from engine.plugins import hookimpl
 
 ARRIVE_RADIUS = 0.35   # m: this close to its goal, a member stops
 GIVE_UP = 40.0         # s: a member that has not arrived by then picks another goal
+SKIN = 0.4             # m: neighbour pairs are found this much farther out ...
+REBUILD = 4            # ... and kept for this many steps (members move 2 x 0.09 m apart at most)
 
 
 @dataclass
@@ -87,6 +89,8 @@ class _State:
     unit_speed: float = 1.0
     by_entity: dict[int, int] = field(default_factory=dict)
     min_distance: float = math.inf
+    pairs: tuple = ()
+    pairs_age: int = REBUILD
 
 
 @hookimpl
@@ -173,7 +177,10 @@ def fixed_update(app, dt):
         st.goal[start] = st.rng.uniform(-half, half, (len(start), 2))
         st.moving[start], st.timer[start] = True, 0.0
     x, z = st.pos[:, 0], st.pos[:, 2]
-    i, j = close_pairs(x, z, spec.separation)
+    if st.pairs_age >= REBUILD:  # a neighbour list: the grid every few steps, with a margin
+        st.pairs, st.pairs_age = close_pairs(x, z, spec.separation + SKIN), 0
+    st.pairs_age += 1
+    i, j = st.pairs
     px, pz = separation(x, z, i, j, spec.separation, spec.push)
     x, z, st.heading, st.speed = steer(x, z, st.heading, st.speed, st.moving, st.goal[:, 0], st.goal[:, 1],
                                        px, pz, spec.max_speed, spec.max_accel, spec.max_turn_rate,
@@ -188,10 +195,8 @@ def fixed_update(app, dt):
     st.pos[:, 0], st.pos[:, 2] = x, z
     st.rot[:, 1], st.rot[:, 3] = np.sin(st.heading / 2), np.cos(st.heading / 2)
     sync_walk_members(st.pool.playback, st.slots, st.speed, st.walk, st.idle, st.unit_speed, STOP_SPEED)
-    if len(i):
-        st.min_distance = float(np.min(np.hypot(x[i] - x[j], z[i] - z[j])))
-    else:
-        st.min_distance = spec.separation if n > 1 else math.inf
+    d = np.hypot(x[i] - x[j], z[i] - z[j])
+    st.min_distance = float(min(d.min(), spec.separation)) if len(d) else (spec.separation if n > 1 else math.inf)
 
 
 @hookimpl
