@@ -49,8 +49,10 @@ def separation(x, z, i, j, radius: float, gain: float):
 
 def keep_apart(x, z, i, j, gap: float, iterations: int = 3):
     """Move pairs (i, j) closer than `gap` apart, half the overlap each (a few Jacobi
-    sweeps over the given pairs): returns new (x, z)."""
+    sweeps over the pairs within 0.1 m of it): returns new (x, z)."""
     n = len(x)
+    near = np.hypot(x[i] - x[j], z[i] - z[j]) < gap + 0.1
+    i, j = i[near], j[near]
     for _ in range(iterations):
         dx, dz = x[i] - x[j], z[i] - z[j]
         d = np.hypot(dx, dz)
