@@ -92,9 +92,9 @@ class Pool:
             if rank == 0 and 4 * len(idx) > 3 * self.count:
                 # the clip most members play: sampled for all (contiguous writes, cheaper than
                 # a scatter); the members playing other clips are overwritten next
-                self._sample_into(clip, local_times(pb.time, clip.duration, pb.loop), slice(None))
+                self._sample_into(c, local_times(pb.time, clip.duration, pb.loop), slice(None))
             else:
-                self._sample_into(clip, local_times(pb.time[idx], clip.duration, pb.loop[idx]), idx)
+                self._sample_into(c, local_times(pb.time[idx], clip.duration, pb.loop[idx]), idx)
             fading = pb.fade_from[idx]
             for old in np.unique(fading[fading >= 0]):
                 members = idx[fading == old]
@@ -110,18 +110,19 @@ class Pool:
             for d, r in zip(dest, rest_pose(sk), strict=True):
                 d[:, still] = r[:, None]
 
-    def _sample_into(self, clip, times: np.ndarray, cols) -> None:
-        """Sample `clip` at `times` straight into the pool's columns `cols` (a slice or
+    def _sample_into(self, c: int, times: np.ndarray, cols) -> None:
+        """Sample clip `c` at `times` straight into the pool's columns `cols` (a slice or
         member indices): each track's values, and the rest pose where it has none."""
         dest = (self.T, self.R, self.S)
         full = isinstance(cols, slice)
+        clip = self.clips[c]
         for tr in clip.tracks:
             values = sample_track(tr, times)
             if full:
                 dest[_SLOT[tr.path]][tr.nodes] = values
             else:
                 dest[_SLOT[tr.path]][tr.nodes[:, None], cols] = values
-        for slot, nodes in self._others[self.clips.index(clip)]:
+        for slot, nodes in self._others[c]:
             rest = self._rest[slot][nodes]
             if full:
                 dest[slot][nodes] = rest[:, None]
