@@ -18,6 +18,7 @@ from engine.errors import EngineError
 from engine.input import Event, InputState, Recorder, Replay
 from engine.objects import Registry, World
 from engine.plugins import Plugins
+from engine.schedule import Schedule
 from engine.system import Counters, log
 
 
@@ -46,6 +47,7 @@ class App:
         self.camera: Camera | None = None
         self.state_check = None
         self.check_steps = False
+        self.schedule = Schedule(plugins)
 
     @property
     def time(self) -> float:
@@ -120,7 +122,7 @@ class App:
     def step(self) -> None:
         """One fixed step of dt for every plugin, then the frame counter moves on."""
         t0 = time.perf_counter()
-        self.plugins.call("fixed_update", app=self, dt=self.dt)
+        self.schedule.run(self, self.dt)
         self.frame += 1
         if self.check_steps:  # NaN caught at the step it appears (engine/state_check.py)
             self.state_check(self)

@@ -83,8 +83,10 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("scene")
     v.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
-    pg = sub.add_parser("plugins", help="list the installed plugins and the hooks each implements")
-    pg.add_argument("scene", nargs="?", help="also list this scene's own plugins (.py files, modules)")
+    pg = sub.add_parser("plugins", help="list the installed plugins and the hooks each implements; "
+                                        "with SCENE, also that scene's own plugins and its frame schedule")
+    pg.add_argument("scene", nargs="?", help="a scene: list its own plugins and the stages of its fixed step")
+    pg.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
     vw = sub.add_parser("view", help="look at a glTF or .x model with the hw1 controls")
     vw.add_argument("model", help=".gltf, .glb or .x file")
@@ -265,7 +267,7 @@ def _dispatch(args) -> int:
               f"plugins: {', '.join(names) or 'none'}")
         return 0
     if args.command == "plugins":
-        return _plugins(args.scene)
+        return _plugins(args.scene, args.set)
     if args.command == "new":
         from engine.commands.new import new_project
 
@@ -295,17 +297,19 @@ def _dispatch(args) -> int:
     raise AssertionError(args.command)
 
 
-def _plugins(scene: str | None = None) -> int:
+def _plugins(scene: str | None = None, overrides: list[str] = ()) -> int:
     from engine import plugins as pm
 
     plugins = pm.Plugins()
     own: list[str] = []
+    schedule = None
     if scene is not None:  # the scene's plugins load as a run loads them (errors and all)
         from engine.app import App
 
-        app = App.load(scene)
+        app = App.load(scene, overrides)
         own = [n for n in app.scene.plugins if n not in pm.installed()]
         plugins = app.plugins
+        schedule = app.schedule.describe()
     for name in pm.BUILTINS:
         plugins.register(pm.load_module(name), name)
     for name, ep in sorted(pm.installed().items()):
@@ -317,6 +321,9 @@ def _plugins(scene: str | None = None) -> int:
     for name, hooks in pm.describe(plugins):
         kind = "builtin" if name in builtin else f"scene {scene}" if name in own else "entry point"
         print(f"{name} ({kind}): {', '.join(hooks) or 'no hooks'}")
+    if schedule is not None:
+        print(f"schedule of {scene} (each fixed step, in this order):")
+        print("\n".join("  " + line for line in schedule))
     return 0
 
 

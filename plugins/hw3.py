@@ -13,6 +13,7 @@ from typing import Any, Literal
 import numpy as np
 
 from engine.animation.character import Character
+from engine.animation.ik import ccd_batch
 from engine.animation.ik.chain import Chain
 from engine.animation.ik.solvers import SOLVERS
 from engine.animation.locomotion import stride_speed, sync_walk
@@ -182,12 +183,36 @@ def _reachable(st: _State, ch: Character, tr: Transform, target) -> bool:
 
 
 @hookimpl
-def edit_pose(app, entity, character):
-    reach = app.world.try_get(entity, Reach)
-    if reach is None or reach.state is None:
-        return
+def edit_pose(app, pool):
+    """Every reaching member of the pool: one chain alone through its solver, or, where
+    several CCD chains of one shape reach at once, all of them together (ccd_batch)."""
+    solving = []
+    for entity, reach, ch in app.world.query(Reach, Character):
+        if ch.pool is pool and reach.state is not None:
+            pose = ch.pose
+            clip_rot, aimed_now = _prepare(app, entity, reach, pose)
+            if clip_rot is not None:
+                solving.append((reach, pose, clip_rot, aimed_now))
+    aimed = [r for r, _, _, ok in solving if ok]  # a NaN target: hold the last solution
+    if not _solve_together(aimed):
+        for reach in aimed:
+            st = reach.state
+            st.iterations = SOLVERS[reach.solver](st.chain, st.last_target, reach.iterations, reach.damping,
+                                                  reach.tolerance)
+    for reach, pose, clip_rot, _ in solving:
+        st = reach.state
+        w = st.weight * st.weight * (3 - 2 * st.weight)
+        R = pose[1]
+        for k, j in enumerate(st.joints):
+            R[j] = sm.slerp(clip_rot[k], st.chain.rotations[k], w)
+
+
+def _prepare(app, entity: int, reach: Reach, pose) -> tuple[list | None, bool]:
+    """Set the chain's base, offsets and target from this pose. Returns the clip's chain
+    rotations when the chain is to be blended in (else None), and whether its target
+    is finite (to solve for)."""
     st: _State = reach.state
-    T, R, S = character.pose
+    T, R, S = pose
     chain = st.chain
     clip_rot = [tuple(R[j].tolist()) for j in st.joints]
     # the chain's base: the parent of its first joint, in model space, from this pose
@@ -205,13 +230,32 @@ def edit_pose(app, entity, character):
     if st.weight <= 0.0:
         chain.rotations = list(clip_rot)  # not reaching: follow the clip, ready to blend in
         st.iterations = 0
-        return
-    if target is not None:
-        st.iterations = SOLVERS[reach.solver](chain, st.last_target, reach.iterations, reach.damping,
-                                              reach.tolerance)
-    w = st.weight * st.weight * (3 - 2 * st.weight)
-    for k, j in enumerate(st.joints):
-        R[j] = sm.slerp(clip_rot[k], chain.rotations[k], w)
+        return None, False
+    return clip_rot, target is not None
+
+
+def _solve_together(reaches: list[Reach]) -> bool:
+    """Solve several CCD chains of one shape (joints, limits, offsets, priority,
+    damping, passes) in one ccd_batch call: every pass on all of them (no early stop at
+    the tolerance). False (nothing done) when they are fewer than two or differ."""
+    live = [r for r in reaches if r.state.last_target is not None]
+    if len(live) < 2 or len(live) != len(reaches) or any(r.solver != "ccd" for r in live):
+        return False
+    first = live[0].state.chain
+    same = all(r.state.chain.offsets == first.offsets and r.state.chain.max_angle == first.max_angle
+               and r.state.chain.priority == first.priority and r.damping == live[0].damping
+               and r.iterations == live[0].iterations and r.state.joints == live[0].state.joints for r in live)
+    if not same:
+        return False
+    rot = np.array([r.state.chain.rotations for r in live])
+    ccd_batch.solve(np.array(first.offsets), np.array(first.rest), np.array(first.max_angle), first.priority,
+                    rot, np.array([r.state.chain.base_pos for r in live]),
+                    np.array([r.state.chain.base_rot for r in live]),
+                    np.array([r.state.last_target for r in live]), live[0].damping, live[0].iterations)
+    for r, q in zip(live, rot, strict=True):
+        r.state.chain.rotations = [tuple(x) for x in q.tolist()]
+        r.state.iterations = r.iterations
+    return True
 
 
 @hookimpl

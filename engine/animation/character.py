@@ -37,12 +37,17 @@ class Character:
     render: Literal["skin", "bones", "skin+bones"] = "skin"
     skinning: Literal["linear", "dqs"] = "linear"
     clips: dict[str, dict[str, str]] = field(default_factory=dict)
+    dump_joints: bool = True    # --dump-state lists its joints (crowds turn it off)
+    precision: Literal["float64", "float32"] = "float64"   # of its pool's pose arrays
+    tint: tuple[float, float, float] | None = None   # multiplies the model's colours
     asset: Any = field(default=None, init=False, repr=False)
     compiled: list[CompiledClip] = field(default_factory=list, init=False, repr=False)
-    playback: Playback = field(default_factory=Playback, init=False, repr=False)
-    pose: Any = field(default=None, init=False, repr=False)        # local (T, R, S), (N, dim) each
-    world: np.ndarray | None = field(default=None, init=False, repr=False)  # (N, 4, 4) model space
-    palettes: list[np.ndarray] = field(default_factory=list, init=False, repr=False)
+    playback: Any = field(default_factory=Playback, init=False, repr=False)  # or a PlaybackView
+    pool: Any = field(default=None, init=False, repr=False)   # the Pool it is member `index` of
+    index: int = field(default=-1, init=False, repr=False)
+    _pose: Any = field(default=None, init=False, repr=False)        # local (T, R, S), (N, dim) each
+    _world: np.ndarray | None = field(default=None, init=False, repr=False)  # (N, 4, 4) model space
+    _palettes: list[np.ndarray] = field(default_factory=list, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.fade < 0:
@@ -54,6 +59,37 @@ class Character:
                                  + (f", got key '{unknown[0]}'" if unknown else ", 'from' is missing"))
             if spec.get("feet", "free") not in ("free", "lock"):
                 raise ValueError(f"clips: {name}: feet must be 'free' or 'lock', got {spec['feet']!r}")
+
+    @property
+    def pose(self):
+        """Local (T, R, S), (N, 3 / 4 / 3): in a pool, views of its arrays (edit in place)."""
+        return self._pose if self.pool is None else self.pool.pose_of(self.index)
+
+    @pose.setter
+    def pose(self, value) -> None:
+        if self.pool is None:
+            self._pose = value
+            return
+        for dst, src in zip(self.pool.pose_of(self.index), value, strict=True):  # into its column
+            dst[...] = src
+
+    @property
+    def world(self) -> np.ndarray | None:
+        """(N, 4, 4) model-space matrices of every node."""
+        return self._world if self.pool is None else self.pool.world[:, self.index]
+
+    @world.setter
+    def world(self, value) -> None:
+        self._world = value
+
+    @property
+    def palettes(self) -> list[np.ndarray]:
+        """One (J, 4, 4) skin-matrix palette per skin."""
+        return self._palettes if self.pool is None else [p[:, self.index] for p in self.pool.palettes]
+
+    @palettes.setter
+    def palettes(self, value) -> None:
+        self._palettes = value
 
     def clip_index(self, ref: str) -> int:
         """A clip index by name or number; KeyError lists the clips."""
@@ -98,29 +134,49 @@ def with_retargeted(path: str, sources: tuple[tuple[str, str, str | None, str], 
     return model
 
 
-def attach(ch: Character, path: Path, scene_path: str | None = None) -> None:
-    """Load the model (with its `clips` retargeted, files found as `resolve_asset` does
-    from `scene_path`) and set up playback; KeyError for an unknown clip."""
-    if ch.clips:
-        base = scene_path or str(path)
-        sources = tuple((name, str(resolve_asset(spec["from"], base)),
-                         str(resolve_asset(spec["map"], base)) if spec.get("map") else None,
-                         spec.get("feet", "free")) for name, spec in ch.clips.items())
-        ch.asset = with_retargeted(str(path), sources)
-    else:
-        ch.asset = load_cached(str(path))
-    ch.compiled = [compile_clip(c) for c in ch.asset.clips]
-    ch.playback = Playback(speed=ch.speed, loop=ch.loop)
+def clip_sources(ch: Character, path: Path, scene_path: str | None = None) -> tuple:
+    """The character's `clips` as (name, motion file, map, feet), files found as
+    `resolve_asset` does from `scene_path` (or the model's own path)."""
+    base = scene_path or str(path)
+    return tuple((name, str(resolve_asset(spec["from"], base)),
+                  str(resolve_asset(spec["map"], base)) if spec.get("map") else None,
+                  spec.get("feet", "free")) for name, spec in ch.clips.items())
+
+
+def model_for(path: str, sources: tuple = ()):
+    """The model a character plays: the file's, with its retargeted clips if any."""
+    return with_retargeted(path, sources) if sources else load_cached(path)
+
+
+def compiled_clips(path: str, precision: str = "float64", sources: tuple = ()) -> tuple[CompiledClip, ...]:
+    """A model's clips (with retargeted `sources`) compiled once per process and precision
+    (read-only, shared by its characters)."""
+    return _compiled(path, precision, sources)
+
+
+@cache
+def _compiled(path: str, precision: str, sources: tuple) -> tuple[CompiledClip, ...]:
+    return tuple(compile_clip(c, np.dtype(precision).type) for c in model_for(path, sources).clips)
+
+
+def attach(ch: Character, path: Path, scene_path: str | None = None, pose: bool = True) -> None:
+    """Load the model (with its `clips` retargeted) and set up playback (and, unless `pose`
+    is False, the first pose); KeyError for an unknown clip."""
+    sources = clip_sources(ch, path, scene_path)
+    ch.asset = model_for(str(path), sources)
+    ch.compiled = list(compiled_clips(str(path), ch.precision, sources))
+    ch.playback = Playback(speed=ch.speed, loop=ch.loop, rest=ch.clip == "" or not ch.compiled)
     if ch.clip != "" and ch.compiled:
         ch.playback.clip = ch.clip_index(ch.clip)
-    update_pose(ch)
-    finish_pose(ch)
+    if pose:
+        update_pose(ch)
+        finish_pose(ch)
 
 
 def update_pose(ch: Character) -> None:
     """Sample the playback into the local pose (before any edits)."""
     sk = ch.asset.skeleton
-    if ch.clip == "" or not ch.compiled:
+    if ch.playback.rest or not ch.compiled:
         ch.pose = rest_pose(sk)
     else:
         ch.pose = evaluate(ch.playback, ch.compiled, sk)

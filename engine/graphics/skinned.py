@@ -1,7 +1,7 @@
-"""Drawing characters: skinned primitives through shaders/skinned.vert (palette in a
-float texture; shaders/skinned_dqs.vert for `skinning: dqs`, see skinned_dqs.py), their
-planar shadows, and the bones (lines parent -> child, joint points)
-for the seed's render modes: skin, bones only, transparent skin with bones."""
+"""Drawing one character: skinned primitives through shaders/skinned.vert (palette in a
+float texture; shaders/skinned_dqs.vert for `skinning: dqs`, see skinned_dqs.py) and their
+planar shadows, opaque (skin) or transparent (skin+bones). The GPU buffers are resources
+of the character's pool, made on first draw, freed with it."""
 
 from __future__ import annotations
 
@@ -15,9 +15,6 @@ from engine.graphics.gpu_mesh import GpuMesh
 from engine.graphics.skinned_dqs import skinned_program, upload_palettes
 
 SKIN_ALPHA = 0.35
-BONE_COLOR = (1.0, 0.85, 0.1)
-JOINT_COLOR = (0.9, 0.2, 0.1)
-_cache: dict[int, list] = {}
 
 
 class _Palette:
@@ -54,6 +51,9 @@ class _Palette:
         gl.glActiveTexture(gl.GL_TEXTURE0 + unit)
         gl.glBindTexture(gl.GL_TEXTURE_2D, self.tex)
 
+    def release(self) -> None:
+        gl.glDeleteTextures(1, ctypes.byref(self.tex))
+
 
 def _texture(image: np.ndarray) -> gl.GLuint:
     tex = gl.GLuint()
@@ -68,11 +68,12 @@ def _texture(image: np.ndarray) -> gl.GLuint:
     return tex
 
 
-def _gpu_model(asset) -> list:
-    """GPU buffers of a model's primitives, made once per model."""
-    key = id(asset)
-    if key not in _cache:
-        entries = []
+class GpuModel:
+    """A pool's model on the GPU: (mesh, primitive, texture) per primitive and one
+    palette texture per skin; `release()` frees them (the pool calls it)."""
+
+    def __init__(self, asset) -> None:
+        self.entries = []
         for prim in asset.primitives:
             attrs = {"position": prim.positions, "normal": prim.normals}
             if prim.uvs is not None:
@@ -80,15 +81,42 @@ def _gpu_model(asset) -> list:
             if prim.joints is not None:
                 attrs.update(gpu_influences(prim.joints, prim.weights))
             tex = _texture(prim.texture) if prim.texture is not None and prim.uvs is not None else None
-            entries.append((GpuMesh(attrs, prim.indices), prim, tex))
-        palettes = [_Palette() for _ in asset.skins]
-        _cache[key] = [entries, palettes]
-    return _cache[key]
+            self.entries.append((GpuMesh(attrs, prim.indices), prim, tex))
+        self.palettes = [_Palette() for _ in asset.skins]
+
+    @property
+    def eight_influences(self) -> bool:
+        """Whether a primitive carries a second set of 4 influences (the instanced shader
+        reads only the first)."""
+        return any("joints1" in mesh.buffers for mesh, _, _ in self.entries)
+
+    def release(self) -> None:
+        if gl.current_context is None:  # the window (and with it every GL object) is gone
+            self.entries, self.palettes = [], []
+            return
+        for mesh, _, tex in self.entries:
+            mesh.release()
+            if tex is not None:
+                gl.glDeleteTextures(1, ctypes.byref(tex))
+        for pal in self.palettes:
+            pal.release()
+        self.entries, self.palettes = [], []
 
 
-def draw_character(renderer, ch, model: np.ndarray) -> None:
-    """Draw one character in its render mode (shadow included when the floor is on)."""
-    entries, palettes = _gpu_model(ch.asset)
+def gpu_model(pool) -> GpuModel:
+    """The pool's GPU model, made on first use and owned by the pool's resources."""
+    res = pool.resources.get("gpu_model")
+    if res is None:
+        res = pool.resources["gpu_model"] = GpuModel(pool.asset)
+    return res
+
+
+def draw_character(renderer, pool, ch, model: np.ndarray) -> None:
+    """Draw one character's skin in its render mode (shadow included when the floor is on).
+    Its palettes are uploaded now, so a deferred (transparent) draw must not share them:
+    the draw closure uploads again before it draws."""
+    gm = gpu_model(pool)
+    entries, palettes = gm.entries, gm.palettes
     upload_palettes(ch, palettes)
     if ch.render in ("skin", "skin+bones"):
         opacity = 1.0 if ch.render == "skin" else SKIN_ALPHA
@@ -98,6 +126,7 @@ def draw_character(renderer, ch, model: np.ndarray) -> None:
             renderer.end_shadows()
 
         def draw() -> None:
+            upload_palettes(ch, palettes)  # another member of the pool may have uploaded since
             if opacity < 1.0:  # one depth-only pass first, so the skin blends over itself once
                 gl.glColorMask(gl.GL_FALSE, gl.GL_FALSE, gl.GL_FALSE, gl.GL_FALSE)
                 gl.glDepthMask(gl.GL_TRUE)
@@ -108,20 +137,12 @@ def draw_character(renderer, ch, model: np.ndarray) -> None:
             gl.glDepthFunc(gl.GL_LESS)
 
         renderer.submit(draw, opacity, model[:3, 3])
-    if ch.render in ("bones", "skin+bones"):
-        from engine.builtins.animation import bone_segments
-
-        pts, pairs = bone_segments(ch, model)
-        for p, c in pairs:
-            renderer.debug.line(pts[p], pts[c], BONE_COLOR, on_top=True)
-        for p in pts:
-            renderer.debug.point(p, JOINT_COLOR)
 
 
 def _draw_skin(renderer, entries, palettes, ch, model, opacity, shadow: bool = False) -> None:
     plain = renderer.lit
     for mesh, prim, tex in entries:
-        color = prim.color
+        color = prim.color if ch.tint is None else np.asarray(prim.color[:3]) * ch.tint
         if prim.skin is not None:
             skinned = skinned_program(palettes[prim.skin].method, "joints1" in mesh.buffers)
             prog = renderer.use_lit(model, color, opacity if not shadow else 0.28, False, prog=skinned,

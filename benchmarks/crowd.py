@@ -1,0 +1,134 @@
+"""The crowd benchmark (`python -m benchmarks.run crowd`): games/crowd.yaml's fixed step
+per member with no rendering at 100, 1,000 and 10,000 members (the floor area grows with
+the count, so the density stays that of 1,000 on 30 x 30 m), wandering (after 10 s) and,
+at 1,000, setting off (at 2 s, many cross-fades from idle), the steering share, the
+batched pose kernels alone in the same run (to judge the machine's load), headless
+frames per second at 1,000 members, and memory per member; beside three.js's figure."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+THREE_JS = "three.js r187 AnimationMixer, 1,000 CesiumMen: 19-38 us (quoted from issue 12)"
+
+
+def _sets(count: int) -> list[str]:
+    side = 30.0 * math.sqrt(count / 1000)
+    return [f"crowd.count={count}", f"crowd.area=[{side:g},{side:g}]"]
+
+
+def _median(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    times.sort()
+    return times[len(times) // 2]
+
+
+def step_cost(count: int, steps: int, warm: int) -> tuple[float, float]:
+    """Median seconds of one whole fixed step, and of the crowd plugin's own step
+    (steering, grid, separation, walk sync), per member, after `warm` steps."""
+    from engine.app import App
+    from plugins import crowd
+
+    app = App.load(str(ROOT / "games/crowd.yaml"), _sets(count))
+    for _ in range(warm):
+        app.step()
+    whole = _median(app.step, steps)
+    own = _median(lambda: crowd.fixed_update(app, app.dt), steps)
+    return whole / count, own / count
+
+
+def kernels(count: int = 1000) -> float:
+    """The batched kernels alone per character: sample the walk at `count` times and
+    compose world transforms (float32, the crowd pool's precision)."""
+    import numpy as np
+
+    from engine.animation.local_to_world import world_affine_soa
+    from engine.animation.sampling import compile_clip, sample
+    from engine.assets import load_model
+
+    model = load_model(ROOT / "assets/lowpoly_guy.glb")
+    clip = compile_clip(model.clip("walk"), np.float32)
+    times = np.linspace(0.0, clip.duration, count)
+    sk = model.skeleton
+    return _median(lambda: world_affine_soa(sk, *sample(clip, sk, times)), 15) / count
+
+
+def memory_per_member() -> float:
+    """Bytes per member: traced allocations of a 1,100-member crowd minus a 100-member
+    one, after one step each, over the 1,000 members between them."""
+    import tracemalloc
+
+    from engine.app import App
+
+    sizes = []
+    for count in (100, 1100):
+        tracemalloc.start()
+        app = App.load(str(ROOT / "games/crowd.yaml"), _sets(count))
+        app.step()
+        sizes.append(tracemalloc.get_traced_memory()[0])
+        tracemalloc.stop()
+        del app
+    return (sizes[1] - sizes[0]) / 1000
+
+
+HEADLESS = """
+import json, time
+from engine.app import App
+from engine.graphics.context import open_window
+app = App.load('games/crowd.yaml', {sets!r})
+w = open_window(1280, 720, 'bench', headless=True, samples=0)
+from pyglet import gl
+from engine.graphics.renderer import Renderer
+r = Renderer(w, app.settings)
+def frame():
+    app.step(); r.render(app); gl.glFinish()
+for _ in range(5): frame()
+ts = []
+for _ in range(5):
+    t0 = time.perf_counter(); frame(); frame(); ts.append((time.perf_counter() - t0) / 2)
+ts.sort()
+print(json.dumps({{'frame': ts[2], 'draw_calls': r.draw_calls, 'instances': r.instances}}))
+"""
+
+
+def headless(count: int = 1000) -> dict:
+    code = HEADLESS.format(sets=_sets(count))
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True,
+                          env={"PYGLET_HEADLESS": "true", **__import__("os").environ})
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def rows() -> list[tuple[str, float, str, str]]:
+    out = []
+    at_1000 = 0.0
+    # wandering: after 10 s (5 s for 10,000), most members walk; setting off: at 2 s, a
+    # third of them are starting to walk, fading out of idle (two clips sampled each)
+    for count, steps, warm, when in ((100, 60, 600, "wandering"), (1000, 30, 600, "wandering"),
+                                     (1000, 30, 120, "setting off"), (10000, 7, 300, "wandering")):
+        whole, own = step_cost(count, steps, warm)
+        target = "<= 5 us" if count == 1000 else ""
+        at_1000 = whole if (count, when) == (1000, "wandering") else at_1000
+        out.append((f"crowd update, {count:,} members {when}, per member per frame", whole * 1e6, "us",
+                    target))
+        out.append(("  of which steering, grid, walk sync", own * 1e6, "us", ""))
+    kern = kernels()
+    out.append(("  batched kernels alone, 1,000 (sample + world), per char", kern * 1e6, "us",
+                "(this run's load)"))
+    out.append(("  crowd update at 1,000 / kernels alone", at_1000 / kern, "x", ""))
+    out.append(("  comparison: " + THREE_JS, 28.5, "us", "(midpoint, not measured here)"))
+    h = headless()
+    out.append(("crowd 1,000 members headless 1280x720, update+render", 1 / h["frame"], "fps", ""))
+    out.append(("  draw calls / members drawn (of 1,000)", float(h["draw_calls"]), "",
+                f"{h['instances']} drawn"))
+    out.append(("crowd memory per member", memory_per_member() / 1024, "KB", ""))
+    return out
