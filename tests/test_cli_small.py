@@ -21,7 +21,8 @@ def test_plugins_lists_the_scenes_own(tmp_path):
     assert "mine.py (scene s.yaml): fixed_update, shutdown" in lines
     assert any(line.startswith("hw1 (entry point): ") for line in lines)
     assert any(line.startswith("core (builtin): ") and "register_components" in line for line in lines)
-    assert "schedule of s.yaml (each fixed step, in this order):" in lines and "  2. update: mine.py.fixed_update" in lines
+    assert "schedule of s.yaml (each fixed step, in this order):" in lines
+    assert "  2. update: mine.py.fixed_update" in lines
     assert "mine.py" not in engine("plugins", cwd=tmp_path).stdout
 
 
