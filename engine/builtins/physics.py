@@ -114,6 +114,28 @@ class PhysicsState:
     jointed: Any = None    # (N,) bool: bodies in a joint (contacts on them need the joints re-projected)
     sleep: Any = None      # engine.physics.sleep.Sleep, or None where sleeping is off
 
+    def add(self, app, entity: int) -> int:
+        """Start simulating an entity with a transform and a rigid_body (and a shape to
+        collide) while running; returns its body index (engine.builtins.physics_edit)."""
+        from engine.builtins.physics_edit import add
+
+        return add(self, app, entity)
+
+    def remove(self, app, entity: int) -> None:
+        """Stop simulating an entity: its body and the joints, springs and limits on it."""
+        from engine.builtins.physics_edit import remove
+
+        remove(self, app, entity)
+
+
+def body_inertia(rb: RigidBody, shape: Shape | None) -> np.ndarray:
+    """Principal moments: given, else from the shape, else a 0.1 m ball's."""
+    if rb.inertia is not None:
+        return np.asarray(rb.inertia, dtype=float)
+    if shape is not None:
+        return shape_inertia(shape.kind, rb.mass, shape.size, shape.radius, shape.height)
+    return np.full(3, 0.4 * rb.mass * 0.1 ** 2)
+
 
 @hookimpl
 def register_components(registry):
@@ -130,13 +152,7 @@ def scene_loaded(app):
     names, x, q, v, w, inv_m, inertia, ids = [], [], [], [], [], [], [], []
     for k, (entity, tr, rb) in enumerate(ents):
         rb.index = k
-        shape = app.world.try_get(entity, Shape)
-        if rb.inertia is not None:
-            inert = np.asarray(rb.inertia, dtype=float)
-        elif shape is not None:
-            inert = shape_inertia(shape.kind, rb.mass, shape.size, shape.radius, shape.height)
-        else:
-            inert = np.full(3, 0.4 * rb.mass * 0.1 ** 2)
+        inert = body_inertia(rb, app.world.try_get(entity, Shape))
         names.append(app.world.name_of(entity) or f"body_{entity}")
         ids.append(entity)
         x.append(tr.position)
@@ -246,9 +262,8 @@ def _colliders(app, ents: list, ids: list[int], joints: cons.Joints, st: Physics
         height=np.array([s.height if s is not None else 0.0 for s in shapes]), friction=st.friction,
         restitution=np.array([r.restitution for r in bodies_rb]), floor=st.floor, skip=joined,
         group=np.array([groups.get(r.collision_group, -1) for r in bodies_rb], dtype=int),
-        fixed=np.array([r.fixed for r in bodies_rb], dtype=bool))
-    if not st.collisions:
-        colliders.pairs = colliders.pairs[:0]
+        fixed=np.array([r.fixed for r in bodies_rb], dtype=bool), collisions=st.collisions)
+    colliders.cache["group_names"] = groups   # bodies added while running join the same groups
     return colliders
 
 
@@ -296,7 +311,7 @@ def fixed_update(app, dt):
                 _contacts_and_joints(ps, b, h)
     ps.params.extra_force = ps.params.extra_torque = None
     if ps.sleep is not None:
-        sleep.after_frame(ps.sleep, b)
+        sleep.after_frame(ps.sleep, b, None if ps.colliders is None else ps.colliders.cache.get("island"))
     with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too
         bad = ~(np.all(np.isfinite(b.x), axis=1) & np.isfinite(np.sum(b.v * b.v, axis=1))
                 & np.isfinite(np.sum(b.w * b.w, axis=1)) & np.all(np.isfinite(b.q), axis=1))

@@ -6,10 +6,12 @@ Shapes: a sphere; a capsule (a segment along its local Y of length `height`, swe
   (a sphere is a segment of length 0), one point;
 - box against sphere / capsule: the closest point of the box to the sphere's centre, for
   each end sphere of a capsule;
-- box against box: the separating-axis test over the 15 axes (three faces each, nine edge
-  pairs), then for a face axis the incident face clipped against the reference face's
-  sides (up to eight points), for an edge axis the closest points of the two edges (one);
+- box against box: the separating-axis test over the 15 axes, then clipping (compiled,
+  many pairs at once: engine.physics.box_box);
 - the floor: each box corner, each sphere's lowest point, each capsule end sphere's.
+
+Only the pairs the broadphase finds (engine.physics.broadphase: sweep and prune over each
+shape's own bounds) are tested.
 
 A contact is (body a, body b, point, normal, depth): the normal points from b towards a
 (a is pushed along it), depth > 0 is overlap. b = -1 is the floor or the world. Bodies
@@ -24,13 +26,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.math import quat
-from engine.math.vec import cross
+from engine.physics import box_box
 from engine.physics.bodies import Bodies
+from engine.physics.broadphase import SweepAndPrune, bounds
+from engine.physics.shapes import BOX, CAPSULE, MARGIN, SPHERE
 
-SPHERE, BOX, CAPSULE = 0, 1, 2
-MARGIN = 1e-3   # metres: pairs closer than this are contacts already (resting ones stay found)
+__all__ = ["BOX", "CAPSULE", "MARGIN", "SPHERE", "Colliders", "Contacts", "find"]
 _CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
-_FACE_BIAS = 1e-4  # an edge axis wins over a face axis only by this much overlap (stable manifolds)
 
 
 @dataclass
@@ -44,23 +46,28 @@ class Colliders:
     floor: bool = True
     skip: frozenset = frozenset()           # pairs (i, j), i < j, that never collide (joined)
     group: np.ndarray | None = None         # (N,) bodies sharing a group >= 0 never collide
-    fixed: np.ndarray | None = None         # (N,) two fixed bodies never collide
+    fixed: np.ndarray | None = None         # (N,) kept for reference: fixed bodies never move, so
+                                            # two of them never touch (the broadphase skips them)
+    collisions: bool = True                 # body-body contacts at all (the floor is `floor`)
 
     def __post_init__(self) -> None:
         n = len(self.kind)
         if self.restitution is None:
             self.restitution = np.zeros(n)
-        group = np.full(n, -1) if self.group is None else np.asarray(self.group)
-        fixed = np.zeros(n, dtype=bool) if self.fixed is None else np.asarray(self.fixed)
-        self.bound = np.select([self.kind == BOX, self.kind == CAPSULE],
-                               [np.linalg.norm(self.half, axis=1), 0.5 * self.height + self.radius],
-                               self.radius)
-        i, j = np.triu_indices(n, 1)
-        ok = ((self.kind[i] >= 0) & (self.kind[j] >= 0) & ~(fixed[i] & fixed[j])
-              & ((group[i] < 0) | (group[i] != group[j])))
-        if self.skip:
-            ok &= np.array([(a, b) not in self.skip for a, b in zip(i.tolist(), j.tolist(), strict=True)])
-        self.pairs = np.stack([i[ok], j[ok]], axis=1)   # the pairs that may collide, fixed at load
+        self.group = np.full(n, -1, dtype=np.int64) if self.group is None else np.asarray(self.group, dtype=np.int64)
+        self.broad = SweepAndPrune(n, self.skip)
+        self.cache: dict = {}   # the solver's: last step's impulses (warm start), islands
+
+    def __len__(self) -> int:
+        return len(self.kind)
+
+    def candidates(self, b: Bodies, rot: np.ndarray, margin=MARGIN) -> np.ndarray:
+        """The broadphase's pairs (P, 2), i < j: bounds (grown by `margin`) overlap, at least
+        one of the two moves, not joined, not in one collision group."""
+        if not self.collisions:
+            return np.zeros((0, 2), dtype=np.int64)
+        lo, hi = bounds(self.kind, self.half, self.radius, self.height, b.x, rot, margin)
+        return self.broad.pairs(lo, hi, self.kind, b.inv_mass > 0, self.group)
 
 
 @dataclass
@@ -75,47 +82,63 @@ class Contacts:
         return len(self.a)
 
 
-def find(c: Colliders, b: Bodies) -> Contacts:
-    """Every contact this step (floor first, then pairs in index order: deterministic)."""
-    out: list[tuple[int, int, np.ndarray, np.ndarray, float]] = []
-    live = c.kind >= 0
-    rot = quat.to_matrix(b.q)
-    if c.floor:
-        _floor(c, b, rot, live, out)
-    if len(c.pairs):
-        i, j = c.pairs[:, 0], c.pairs[:, 1]
-        d = b.x[i] - b.x[j]
-        moves = b.inv_mass > 0   # (a sleeping body counts as fixed: two of them never touch anew)
-        near = (np.einsum("ij,ij->i", d, d) < (c.bound[i] + c.bound[j] + MARGIN) ** 2) & (moves[i] | moves[j])
-        for ia, ib in c.pairs[near].tolist():
+def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
+    """Every contact this step: the floor first (body order), then box-box pairs, then
+    the other pairs (each in pair order): deterministic. A sleeping body counts as fixed,
+    so two sleepers never touch anew."""
+    if rot is None:
+        rot = quat.to_matrix(b.q)
+    parts = [_floor(c, b, rot)] if c.floor else []
+    pairs = c.candidates(b, rot)
+    if len(pairs):
+        boxes = (c.kind[pairs[:, 0]] == BOX) & (c.kind[pairs[:, 1]] == BOX)
+        if boxes.any():
+            axes = np.ascontiguousarray(np.swapaxes(rot, 1, 2))
+            parts.append(box_box.find(np.ascontiguousarray(pairs[boxes]), np.ascontiguousarray(b.x), axes,
+                                      np.ascontiguousarray(c.half, dtype=float)))
+        out: list[tuple[int, int, np.ndarray, np.ndarray, float]] = []
+        for ia, ib in pairs[~boxes].tolist():
             _pair(c, b, rot, ia, ib, out)
-    if not out:
+        if out:
+            a, bb, p, n, dep = zip(*out, strict=True)
+            parts.append((np.array(a), np.array(bb), np.array(p), np.array(n), np.array(dep)))
+    parts = [p for p in parts if len(p[0])]
+    if not parts:
         z = np.zeros((0, 3))
-        return Contacts(np.zeros(0, dtype=int), np.zeros(0, dtype=int), z, z, np.zeros(0))
-    a, bb, p, n, dep = zip(*out, strict=True)
-    return Contacts(np.array(a), np.array(bb), np.array(p), np.array(n), np.array(dep))
+        return Contacts(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), z, z, np.zeros(0))
+    return Contacts(*(np.concatenate([p[k] for p in parts]) for k in range(5)))
 
 
-def _floor(c: Colliders, b: Bodies, rot: np.ndarray, live: np.ndarray, out: list) -> None:
-    """Box corners, sphere bottoms and capsule end-sphere bottoms at or under y = 0."""
+def _floor(c: Colliders, b: Bodies, rot: np.ndarray):
+    """Box corners, sphere bottoms and capsule end-sphere bottoms at or under y = 0, as
+    arrays (a, b, point, normal, depth)."""
     up = np.array([0.0, 1.0, 0.0])
-    moving = live & (b.inv_mass > 0)
+    moving = (c.kind >= 0) & (b.inv_mass > 0)
+    out_a, out_p, out_d = [], [], []
     boxes = np.flatnonzero(moving & (c.kind == BOX))
     if len(boxes):
+        low = b.x[boxes, 1] - np.einsum("kj,kj->k", np.abs(rot[boxes, 1, :]), c.half[boxes])
+        boxes = boxes[low < MARGIN]   # only boxes whose lowest corner is near the floor
         pts = b.x[boxes, None, :] + np.einsum("kij,kcj->kci", rot[boxes], _CORNERS[None] * c.half[boxes, None, :])
-        for k, corner in zip(*np.nonzero(pts[:, :, 1] < MARGIN), strict=True):
-            p = pts[k, corner]
-            out.append((int(boxes[k]), -1, p, up, float(-p[1])))
+        k, corner = np.nonzero(pts[:, :, 1] < MARGIN)
+        out_a.append(boxes[k])
+        out_p.append(pts[k, corner])
+        out_d.append(-pts[k, corner, 1])
     round_ = np.flatnonzero(moving & ((c.kind == SPHERE) | (c.kind == CAPSULE)))
     if len(round_):
         axis = rot[round_, :, 1] * (0.5 * np.where(c.kind[round_] == CAPSULE, c.height[round_], 0.0))[:, None]
         centers = np.stack([b.x[round_] - axis, b.x[round_] + axis], axis=1)        # (k, 2, 3)
         depth = c.radius[round_, None] - centers[:, :, 1]
-        for k, end in zip(*np.nonzero(depth > -MARGIN), strict=True):
-            if end == 1 and c.kind[round_[k]] == SPHERE:
-                continue
-            body = int(round_[k])
-            out.append((body, -1, centers[k, end] - up * c.radius[body], up, float(depth[k, end])))
+        k, end = np.nonzero((depth > -MARGIN) & ~((np.arange(2) == 1)[None, :] & (c.kind[round_] == SPHERE)[:, None]))
+        body = round_[k]
+        out_a.append(body)
+        out_p.append(centers[k, end] - up * c.radius[body, None])
+        out_d.append(depth[k, end])
+    if not out_a:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
+    a = np.concatenate(out_a).astype(np.int64)
+    world = np.full(len(a), -1, dtype=np.int64)
+    return a, world, np.concatenate(out_p), np.tile(up, (len(a), 1)), np.concatenate(out_d)
 
 
 def _segment(c: Colliders, b: Bodies, rot: np.ndarray, k: int) -> np.ndarray:
@@ -127,10 +150,8 @@ def _segment(c: Colliders, b: Bodies, rot: np.ndarray, k: int) -> np.ndarray:
 
 
 def _pair(c: Colliders, b: Bodies, rot: np.ndarray, i: int, j: int, out: list) -> None:
+    """A pair with at least one sphere or capsule (box-box pairs go to engine.physics.box_box)."""
     ki, kj = c.kind[i], c.kind[j]
-    if ki == BOX and kj == BOX:
-        _box_box(c, b, rot, i, j, out)
-        return
     if ki == BOX or kj == BOX:
         box, other = (i, j) if ki == BOX else (j, i)
         for center in _segment(c, b, rot, other):
@@ -194,83 +215,3 @@ def _box_sphere(c: Colliders, b: Bodies, rot, box: int, other: int, center, radi
     n = r @ n_local
     surface = b.x[box] + r @ closest
     out.append((other, box, surface - n * (0.5 * depth), n, depth))
-
-
-def _box_box(c: Colliders, b: Bodies, rot, i: int, j: int, out: list) -> None:
-    ra, rb = rot[i], rot[j]
-    ha, hb = c.half[i], c.half[j]
-    d = b.x[j] - b.x[i]
-    edges = cross(np.repeat(ra.T, 3, axis=0), np.tile(rb.T, (3, 1)))   # (9, 3): a_ka x b_kb
-    length = np.linalg.norm(edges, axis=1)
-    keep = length > 1e-6
-    axes_m = np.concatenate([ra.T, rb.T, edges[keep] / length[keep, None]])
-    kinds = ([("a", k) for k in range(3)] + [("b", k) for k in range(3)]
-             + [("e", divmod(int(e), 3)) for e in np.flatnonzero(keep)])
-    proj_a = np.abs(axes_m @ ra) @ ha
-    proj_b = np.abs(axes_m @ rb) @ hb
-    dist = axes_m @ d
-    overlap = proj_a + proj_b - np.abs(dist)
-    if np.any(overlap < -MARGIN):
-        return
-    face = int(np.argmin(overlap[:6]))
-    best = face
-    if len(overlap) > 6:
-        edge = 6 + int(np.argmin(overlap[6:]))
-        if overlap[edge] < overlap[face] - _FACE_BIAS:
-            best = edge
-    axis = axes_m[best] * (1.0 if dist[best] >= 0 else -1.0)   # from box i towards box j
-    kind, which = kinds[best]
-    if kind == "e":
-        ka, kb = which
-        pa = b.x[i] + ra @ (ha * np.sign(ra.T @ axis) * (np.arange(3) != ka))
-        pb = b.x[j] + rb @ (hb * -np.sign(rb.T @ axis) * (np.arange(3) != kb))
-        p, q = _closest_on_segments(np.stack([pa - ra[:, ka] * ha[ka], pa + ra[:, ka] * ha[ka]]),
-                                    np.stack([pb - rb[:, kb] * hb[kb], pb + rb[:, kb] * hb[kb]]))
-        out.append((j, i, 0.5 * (p + q), axis, float(overlap[best])))
-        return
-    if kind == "a":   # i holds the reference face, j is incident; push j along +axis
-        _clip_faces(b.x[i], ra, ha, which, axis, b.x[j], rb, hb, j, i, out)
-    else:             # j holds the reference face; its outward normal is -axis; push i along it
-        _clip_faces(b.x[j], rb, hb, which, -axis, b.x[i], ra, ha, i, j, out)
-
-
-def _clip_faces(cr, rr, hr, k: int, n: np.ndarray, ci, ri, hi, inc: int, ref: int, out: list) -> None:
-    """Incident box's face most against the reference face (axis k, outward normal n)
-    clipped to the reference face's rectangle; points below the face are contacts. The
-    clipping runs on floats in the reference box's frame (an affine map, so clipped
-    points map back exactly)."""
-    m = int(np.argmax(np.abs(ri.T @ n)))
-    s = -1.0 if ri[:, m] @ n > 0 else 1.0
-    u, v = [t for t in range(3) if t != m]
-    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float)
-    poly = (ci + ri[:, m] * (hi[m] * s) + (corners[:, :1] * hi[u]) * ri[:, u] + (corners[:, 1:] * hi[v]) * ri[:, v])
-    local = ((poly - cr) @ rr).tolist()
-    for t in (t for t in range(3) if t != k):
-        for sign in (1.0, -1.0):
-            local = _clip(local, t, sign, float(hr[t]))
-            if not local:
-                return
-    side = 1.0 if rr[:, k] @ n > 0 else -1.0
-    top = float(hr[k])
-    keep = [(p, top - side * p[k]) for p in local]
-    keep = [(p, d) for p, d in keep if d > -MARGIN]
-    if not keep:
-        return
-    world = cr + np.array([p for p, _ in keep]) @ rr.T
-    for w, (_, depth) in zip(world, keep, strict=True):
-        out.append((inc, ref, w + n * (0.5 * depth), n, float(depth)))
-
-
-def _clip(poly: list, axis: int, sign: float, limit: float) -> list:
-    """Sutherland-Hodgman on float triples: the part of a polygon with sign * p[axis] <= limit."""
-    res = []
-    count = len(poly)
-    for idx in range(count):
-        p, q = poly[idx], poly[(idx + 1) % count]
-        dp, dq = sign * p[axis] - limit, sign * q[axis] - limit
-        if dp <= 0:
-            res.append(p)
-        if (dp <= 0) != (dq <= 0):
-            f = dp / (dp - dq)
-            res.append([p[0] + (q[0] - p[0]) * f, p[1] + (q[1] - p[1]) * f, p[2] + (q[2] - p[2]) * f])
-    return res

@@ -1,181 +1,75 @@
-"""Contacts as inequality constraints, solved each step after the joints.
+"""Contacts as inequality constraints, solved each step after the joints, island by island.
 
-1. Collisions: passes over the contacts that approach faster than BOUNCE_SPEED, each
-   given the impulse that reverses its normal speed times the pair's restitution, until
-   no contact approaches (Guendelman, Bridson and Fedkiw's collision step). One pass
-   after another carries a hit down a row of touching balls: a Newton's cradle.
-2. Resting contact and friction, directly: the impulses that stop every contact's
-   relative velocity (normal and both tangents) come from one linear solve of
-   (J W J^T + eps) lambda = -J u; contacts that would pull are dropped and the solve
-   repeated (an active set). Four corners on a face are redundant rows; the tiny
-   regularisation picks the least-norm, symmetric share, so a stack stands still.
-3. Where the direct answer leaves a friction cone (sliding), projected Gauss-Seidel
-   takes over from it (sequential impulses, normal >= 0, each friction impulse within mu
-   times the normal one: a friction pyramid) until the largest change is under 1e-9 N s.
-4. Penetration: the normal rows on pseudo-velocities that move the positions only
-   (split impulses) remove BETA of the depth beyond SLOP per step, adding no energy.
+The contacts (engine.physics.collide: broadphase, then the narrow phase) are grouped into
+islands: bodies joined by contacts, fixed bodies, sleepers and the floor not joining
+them. An island that touches a jointed body or a hinge limit is solved exactly
+(engine.physics.contacts_exact: one direct solve over that island's own rows,
+alternating with the joints' velocity projection); every other island goes to the
+compiled iterative solver (engine.physics.pgs: sequential impulses on sparse rows, warm
+started from last step's impulses, stopped by a relative tolerance, split impulses for
+penetration). No matrix over the whole scene is ever formed.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from engine.math.vec import cross
-from engine.physics import collide
+from engine.math import quat
+from engine.physics import collide, pgs
 from engine.physics.bodies import Bodies, pad_zero
-from engine.physics.collide import Colliders
+from engine.physics.collide import Colliders, Contacts
 
 SLOP = 5e-5          # metres of penetration left alone (no jitter at rest)
 BETA = 0.8           # share of the remaining penetration removed per step
 BOUNCE_SPEED = 0.2   # m/s: slower approaches do not bounce (resting contacts stay resting)
-ITERATIONS = 30      # Gauss-Seidel passes at most, where the direct solve slides
-PASSES = 6           # contact solves alternated with the joints' velocity projection, at most
-REGULARISE = 1e-9    # of the mean diagonal: picks the least-norm share of redundant rows
-_X, _Y = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
-
-
-def _basis(n: np.ndarray) -> np.ndarray:
-    """(M, 3, 3): each normal with two unit tangents."""
-    t1 = np.where((np.abs(n[:, 0]) < 0.9)[:, None], cross(n, _X), cross(n, _Y))
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    return np.stack([n, t1, cross(n, t1)], axis=1)
+TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
+ITERATIONS = 800     # passes at most per island (velocities; the split impulses the same) ...
+BUDGET = 24000       # ... and at most this many contact updates per island: a big pile's islands
+                     # stop early (warm starting carries the rest on), small ones converge fully
+WARM_REACH = 0.02    # metres: last step's contact within this of a new one (in body a's frame) warm starts it
 
 
 def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=None,
           reproject=None) -> np.ndarray:
-    """Find this step's contacts (and the hinge limits that are near, see
-    engine.physics.limits) and apply their impulses and position corrections; returns
-    the bodies the contacts touched. `held` (N,) bool: bodies in joints. Where the
-    impulses change a jointed body's velocity, `between()` (the joints' velocity
-    projection) runs after them and the two alternate until the contacts hold too (at
-    most PASSES times): alternating projections in the mass metric, converging on
-    velocities both allow, so a crate on a rope bridge or a door on its limit comes to
-    rest instead of buzzing. Where the push-out moves a jointed body, `reproject()`
-    puts the joints back."""
-    con = collide.find(c, b)
-    la, lb, laxis, lgap = _limit_rows(limits, b)
-    nc = len(con)
-    m = nc + len(la)
-    if not m:
+    """Find this step's contacts (and the hinge limits that are near, engine.physics.limits),
+    solve them island by island, keep the impulses for the next step's warm start; returns
+    the bodies the contacts touched. `held` (N,) bool: bodies in joints; `between()` (the
+    joints' velocity projection) and `reproject()` (their positions) run where contacts
+    move jointed bodies (see engine.physics.contacts_exact)."""
+    rot = quat.to_matrix(b.q)
+    con = collide.find(c, b, rot)
+    lim = _limit_rows(limits, b)
+    n = len(b)
+    moving = b.inv_mass > 0
+    label = pgs.islands(con.a, np.where(con.b < 0, n, con.b), moving, n)
+    c.cache["island"] = label
+    if not len(con) and not len(lim[0]):
+        c.cache.pop("warm", None)
         return np.zeros(0, dtype=int)
-    n_b = len(b)
-    ia = np.concatenate([con.a, la])
-    ib = np.where(np.concatenate([con.b, lb]) < 0, n_b, np.concatenate([con.b, lb]))
-    xp = pad_zero(b.x)
-    inv_m = pad_zero(b.inv_mass)
-    inv_i = pad_zero(b.inv_inertia_world())
-    dirs = _basis(con.normal)                                          # (nc, 3, 3)
-    ra, rb = con.point - xp[con.a], con.point - xp[ib[:nc]]
-    lin = np.zeros((m, 3, 3))              # per row: the linear part, then the angular ones
-    ang_a, ang_b = np.zeros((m, 3, 3)), np.zeros((m, 3, 3))
-    lin[:nc] = dirs
-    ang_a[:nc] = cross(ra[:, None, :], dirs)
-    ang_b[:nc] = cross(rb[:, None, :], dirs)
-    ang_a[nc:, 0] = ang_b[nc:, 0] = laxis  # a limit: (w_a - w_b) . axis, no tangent rows
-    resp_a = np.einsum("mij,mdj->mdi", inv_i[ia], ang_a)
-    resp_b = np.einsum("mij,mdj->mdi", inv_i[ib], ang_b)
-    k = (inv_m[ia] + inv_m[ib])[:, None] * np.sum(lin * lin, axis=2) + np.sum(ang_a * resp_a + ang_b * resp_b, axis=2)
-    eff = np.where(k > 1e-12, 1.0 / np.maximum(k, 1e-12), 0.0)
-    e = np.zeros(m)
-    e[:nc] = np.maximum(c.restitution[con.a], np.append(c.restitution, 0.0)[ib[:nc]])
-    depth = np.concatenate([con.depth, -lgap])
-
-    def python_rows():
-        """The rows as tuples of Python floats, for the sequential passes (built only
-        when one runs)."""
-        data = np.concatenate([
-            (np.arange(3 * m))[:, None], np.repeat(3 * np.arange(m), 3)[:, None], np.repeat(ia, 3)[:, None],
-            np.repeat(ib, 3)[:, None], lin.reshape(-1, 3), ang_a.reshape(-1, 3), ang_b.reshape(-1, 3),
-            resp_a.reshape(-1, 3), resp_b.reshape(-1, 3), eff.reshape(-1, 1), np.repeat(inv_m[ia], 3)[:, None],
-            np.repeat(inv_m[ib], 3)[:, None]], axis=1).tolist()
-        return [(int(r[0]), int(r[1]), int(r[2]), int(r[3]), *r[4:]) for r in data]
-
-    jac, wjt = _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b)
-    kmat = jac @ wjt
-    u = pad_zero(np.concatenate([b.v, b.w], axis=1)).reshape(-1)
-    rows = None
-    if np.any((e > 0.0) & ((jac @ u)[0::3] < -np.maximum(BOUNCE_SPEED, -depth / h))):  # a bouncy hit
-        rows = python_rows()
-        vel, omg = _lists(u)
-        _collide(rows[0::3], e.tolist(), np.maximum(-depth, 0.0) / h, vel, omg)
-        u = _flat(vel, omg)
-    # a contact (or limit) not yet touching may close its gap this step, not more
-    target = np.zeros(3 * m)
-    target[0::3] = np.where(depth < 0.0, depth / h, 0.0)
-    touched = np.unique(np.concatenate([ia, ib]))
-    touched = touched[touched < n_b]
-    alternate = between is not None and held is not None and bool(held[touched].any())
-    held6 = None if held is None else np.repeat(np.append(held, False), 6)
-    for _ in range(PASSES if alternate else 1):
-        before = u
-        lam = _direct(kmat, target - jac @ u, m)
-        if not _in_cones(lam, c.friction):
-            rows = rows or python_rows()
-            acc = _clamp(lam, c.friction).tolist()
-            vel, omg = _lists(u)
-            for row in rows:
-                if acc[row[0]]:
-                    _push(row, acc[row[0]], vel, omg)
-            _pgs(rows, acc, c.friction, vel, omg, target[0::3].tolist())
-            u = _flat(vel, omg)
-        else:
-            u = u + wjt @ lam
-        b.v[:] = u.reshape(-1, 6)[:n_b, :3]
-        b.w[:] = u.reshape(-1, 6)[:n_b, 3:]
-        if not alternate or np.abs(u - before)[held6].max() < 1e-12:
-            break  # no jointed body's velocity changed: the joints still hold
-        between()
-        u = pad_zero(np.concatenate([b.v, b.w], axis=1)).reshape(-1)
-        if np.all((jac @ u)[0::3] >= target[0::3] - 1e-6):
-            break
-
-    moved = _push_out(b, h, depth, kmat, wjt, m)
-    if alternate and held[moved].any():
-        reproject()
-    return touched
+    exact = np.zeros(len(con), dtype=bool)
+    if (held is not None and held.any()) or len(lim[0]):
+        marked = np.zeros(n, dtype=bool)
+        if held is not None:
+            marked[label[held]] = True
+        marked[label[lim[0]]] = True
+        marked[label[lim[1][lim[1] >= 0]]] = True
+        exact = marked[label[con.a]] | ((con.b >= 0) & marked[label[np.maximum(con.b, 0)]])
+    touched = [np.zeros(0, dtype=int)]
+    if exact.any() or len(lim[0]):
+        touched.append(_exact(c, b, _subset(con, exact), lim, h, held, between, reproject))
+    if not exact.all():
+        touched.append(_iterative(c, b, rot, _subset(con, ~exact), label, h))
+    else:
+        c.cache.pop("warm", None)
+    return np.unique(np.concatenate(touched))
 
 
-def _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b: int):
-    """The rows as a dense J (3m, 6 (N + 1)) and W J^T, for the direct solves."""
-    m3 = 3 * len(ia)
-    r3 = np.arange(m3)[:, None]
-    col_a = (6 * np.repeat(ia, 3))[:, None] + np.arange(6)
-    col_b = (6 * np.repeat(ib, 3))[:, None] + np.arange(6)
-    jac = np.zeros((m3, 6 * (n_b + 1)))
-    wjt = np.zeros((6 * (n_b + 1), m3))
-    d_flat = lin.reshape(-1, 3)
-    jac[r3, col_a] = np.concatenate([d_flat, ang_a.reshape(-1, 3)], axis=1)
-    jac[r3, col_b] = -np.concatenate([d_flat, ang_b.reshape(-1, 3)], axis=1)
-    wjt[col_a, r3] = np.concatenate([np.repeat(inv_m[ia], 3)[:, None] * d_flat, resp_a.reshape(-1, 3)], axis=1)
-    wjt[col_b, r3] = -np.concatenate([np.repeat(inv_m[ib], 3)[:, None] * d_flat, resp_b.reshape(-1, 3)], axis=1)
-    return jac, wjt
-
-
-def _push_out(b: Bodies, h: float, depth: np.ndarray, kmat: np.ndarray, wjt: np.ndarray, m: int) -> np.ndarray:
-    """Penetration: split impulses on pseudo-velocities (normal rows only), then a
-    position move of BETA of each depth beyond SLOP; returns the bodies moved."""
-    bias = np.where(depth > SLOP, BETA * (depth - SLOP) / h, 0.0)
-    if bias.max() <= 0.0:
-        return np.zeros(0, dtype=int)
-    normal = np.arange(0, 3 * m, 3)
-    p = _direct(kmat[np.ix_(normal, normal)], bias, m, normal_only=True)
-    pu = (wjt[:, normal] @ p).reshape(-1, 6)[:len(b)]
-    from engine.physics.integrators import rotate_by
-
-    moving = (b.inv_mass > 0)[:, None]
-    b.x = b.x + h * pu[:, :3] * moving
-    b.q = rotate_by(b.q, h * pu[:, 3:] * moving)
-    return np.flatnonzero(np.any(pu != 0.0, axis=1) & moving[:, 0])
-
-
-def _lists(u: np.ndarray):
-    """Stacked generalised velocities as per-body float lists (v, w), for the sequential passes."""
-    u6 = u.reshape(-1, 6)
-    return u6[:, :3].tolist(), u6[:, 3:].tolist()
-
-
-def _flat(vel, omg) -> np.ndarray:
-    return np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
+def _subset(con: Contacts, keep: np.ndarray) -> Contacts:
+    if keep.all():
+        return con
+    return Contacts(con.a[keep], con.b[keep], con.point[keep], con.normal[keep], con.depth[keep])
 
 
 def _limit_rows(limits, b: Bodies):
@@ -186,108 +80,97 @@ def _limit_rows(limits, b: Bodies):
     return rows(limits, b.q)
 
 
-def _direct(kmat: np.ndarray, rhs: np.ndarray, m: int, normal_only: bool = False) -> np.ndarray:
-    """lambda with K lambda = rhs on the active rows, normal impulses >= 0: contacts whose
-    normal impulse comes out negative are dropped and the rest solved again."""
-    per = 1 if normal_only else 3
-    active = np.ones(m, dtype=bool)
-    lam = np.zeros(per * m)
-    eps = REGULARISE * max(float(np.trace(kmat)) / len(kmat), 1e-30)
-    for _ in range(m + 1):
-        rows = np.flatnonzero(np.repeat(active, per))
-        lam[:] = 0.0
-        if not len(rows):
-            break
-        sub = kmat[np.ix_(rows, rows)] + eps * np.eye(len(rows))
-        try:
-            lam[rows] = np.linalg.solve(sub, rhs[rows])
-        except np.linalg.LinAlgError:  # exactly singular (or non-finite): the least-squares answer
-            lam[rows] = np.linalg.lstsq(sub, rhs[rows], rcond=None)[0]
-        pulling = active & (lam[0::per] < 0.0)
-        if not np.any(pulling):
-            break
-        active &= ~pulling
+def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between, reproject) -> np.ndarray:
+    """The exact solve on the bodies these contacts and limits touch, as a compact set
+    (the rest of the scene does not enter its matrices)."""
+    from engine.physics import contacts_exact
+
+    ids = np.unique(np.concatenate([con.a, con.b, lim[0], lim[1]]))
+    ids = ids[ids >= 0]
+    where = np.full(len(b) + 1, -1)
+    where[ids] = np.arange(len(ids))
+
+    def local(k):
+        return np.where(k < 0, -1, where[k])
+
+    sub = replace(b, names=[b.names[k] for k in ids.tolist()], x=b.x[ids], q=b.q[ids], v=b.v[ids], w=b.w[ids],
+                  inv_mass=b.inv_mass[ids], inertia=b.inertia[ids], mass=b.mass[ids])
+
+    def out() -> None:
+        b.x[ids], b.q[ids], b.v[ids], b.w[ids] = sub.x, sub.q, sub.v, sub.w
+
+    def back() -> None:
+        sub.x, sub.q, sub.v, sub.w = b.x[ids], b.q[ids], b.v[ids], b.w[ids]
+
+    def wrap(fn):
+        if fn is None:
+            return None
+
+        def call() -> None:
+            out()
+            fn()
+            back()
+        return call
+
+    con_l = Contacts(local(con.a), local(con.b), con.point, con.normal, con.depth)
+    lim_l = (local(lim[0]), local(lim[1]), lim[2], lim[3])
+    touched = contacts_exact.solve(con_l, lim_l, sub, h, c.friction, c.restitution[ids],
+                                   None if held is None else held[ids], wrap(between), wrap(reproject))
+    out()
+    return ids[touched]
+
+
+def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float) -> np.ndarray:
+    """The compiled stages (engine.physics.pgs) on the contacts of islands without joints."""
+    from engine.physics.integrators import rotate_by
+
+    n = len(b)
+    ia = con.a.astype(np.int64)
+    ib = np.where(con.b < 0, n, con.b).astype(np.int64)
+    xp = pad_zero(b.x)
+    inv_m = pad_zero(b.inv_mass)
+    inv_i = pad_zero(b.inv_inertia_world())
+    rows = (ia, ib) + pgs.prepare(ia, ib, con.point, con.normal, xp, inv_m, inv_i)
+    # islands in order of their first contact; contacts keep their found order inside
+    isl = label[ia]
+    order = np.argsort(isl, kind="stable").astype(np.int64)
+    starts = np.flatnonzero(np.r_[True, isl[order][1:] != isl[order][:-1], True]).astype(np.int64)
+    v, w = pad_zero(b.v), pad_zero(b.w)
+    keys = ia * (n + 1) + ib
+    local = np.einsum("mji,mj->mi", rot[ia], con.point - b.x[ia])
+    lam = _warm(c, rows, keys, local)
+    pgs.warm_start(rows, lam, v, w, inv_m)
+    approach = np.einsum("mk,mk->m", v[ia] - v[ib], rows[2][:, 0]) + np.einsum(
+        "mk,mk->m", w[ia], rows[3][:, 0]) - np.einsum("mk,mk->m", w[ib], rows[4][:, 0])
+    target = np.where(con.depth < 0.0, con.depth / h, 0.0)
+    pgs.solve(rows, order, starts, lam, target, c.friction, v, w, inv_m, TOLERANCE, BUDGET, ITERATIONS)
+    e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
+    if e.any():
+        pgs.restitution(rows, lam, e, approach, BOUNCE_SPEED, v, w, inv_m)
+    b.v[:], b.w[:] = v[:n], w[:n]
+    c.cache["warm"] = (keys[np.argsort(keys, kind="stable")], local[np.argsort(keys, kind="stable")],
+                       np.einsum("mr,mrk->mk", lam, rows[2])[np.argsort(keys, kind="stable")])
+    bias = np.where(con.depth > SLOP, BETA * (con.depth - SLOP) / h, 0.0)
+    if bias.max() > 0.0:
+        pv, pw = pgs.relax(rows, order, starts, bias, inv_m, n + 1, TOLERANCE, BUDGET, ITERATIONS)
+        moved = np.flatnonzero(np.any(pv[:n] != 0.0, axis=1) | np.any(pw[:n] != 0.0, axis=1))
+        b.x[moved] += h * pv[moved]
+        b.q[moved] = rotate_by(b.q[moved], h * pw[moved])
+    touched = np.unique(np.concatenate([ia, ib]))
+    return touched[touched < n]
+
+
+def _warm(c: Colliders, rows, keys: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """Last step's impulses on the matching contacts, in this step's rows (M, 3): normal
+    pushing only, friction inside its disc."""
+    old = c.cache.get("warm")
+    if old is None or not len(old[0]):
+        return np.zeros((len(keys), 3))
+    impulse = pgs.match(old[0], old[1], old[2], keys, local, WARM_REACH)
+    lam = np.einsum("mrk,mk->mr", rows[2], impulse)
+    lam[:, 0] = np.maximum(lam[:, 0], 0.0)
+    size = np.hypot(lam[:, 1], lam[:, 2])
+    lim = c.friction * lam[:, 0]
+    scale = np.where(size > lim, lim / np.maximum(size, 1e-300), 1.0)
+    lam[:, 1:] *= scale[:, None]
     return lam
-
-
-def _in_cones(lam: np.ndarray, mu: float) -> bool:
-    """Every contact's friction inside its pyramid (with a hair of tolerance)."""
-    ln = lam[0::3]
-    return bool(np.all(np.abs(lam[1::3]) <= mu * ln + 1e-12) and np.all(np.abs(lam[2::3]) <= mu * ln + 1e-12))
-
-
-def _clamp(lam: np.ndarray, mu: float) -> np.ndarray:
-    out = lam.copy()
-    out[0::3] = np.maximum(out[0::3], 0.0)
-    lim = mu * out[0::3]
-    out[1::3] = np.clip(out[1::3], -lim, lim)
-    out[2::3] = np.clip(out[2::3], -lim, lim)
-    return out
-
-
-def _rel(row, vel, omg) -> float:
-    """The row's relative velocity: (v_a - v_b) . d + w_a . (r_a x d) - w_b . (r_b x d)."""
-    _, _, a, bb, dx, dy, dz, aax, aay, aaz, abx, aby, abz = row[:13]
-    va, wa, vb, wb = vel[a], omg[a], vel[bb], omg[bb]
-    return ((va[0] - vb[0]) * dx + (va[1] - vb[1]) * dy + (va[2] - vb[2]) * dz
-            + wa[0] * aax + wa[1] * aay + wa[2] * aaz - wb[0] * abx - wb[1] * aby - wb[2] * abz)
-
-
-def _push(row, delta: float, vel, omg) -> None:
-    """Apply an impulse `delta` along the row to both bodies."""
-    (_, _, a, bb, dx, dy, dz, _, _, _, _, _, _, rax, ray, raz, rbx, rby, rbz, _, ima, imb) = row
-    va, wa, vb, wb = vel[a], omg[a], vel[bb], omg[bb]
-    s = ima * delta
-    va[0] += s * dx
-    va[1] += s * dy
-    va[2] += s * dz
-    wa[0] += rax * delta
-    wa[1] += ray * delta
-    wa[2] += raz * delta
-    s = imb * delta
-    vb[0] -= s * dx
-    vb[1] -= s * dy
-    vb[2] -= s * dz
-    wb[0] -= rbx * delta
-    wb[1] -= rby * delta
-    wb[2] -= rbz * delta
-
-
-def _collide(normal_rows, e: list[float], reach: np.ndarray, vel, omg) -> None:
-    """Restitution passes: each approaching contact of a bouncy pair that closes its gap
-    within the step gets -(1 + e) times its normal speed, until none approaches (at most
-    two passes per contact)."""
-    bouncy = [(row, e[i], -max(BOUNCE_SPEED, float(reach[i]))) for i, row in enumerate(normal_rows) if e[i] > 0.0]
-    for _ in range(2 * len(bouncy)):
-        hit = False
-        for row, ei, fast in bouncy:
-            rel = _rel(row, vel, omg)
-            if rel < fast:
-                _push(row, -(1.0 + ei) * rel * row[19], vel, omg)
-                hit = True
-        if not hit:
-            break
-
-
-def _pgs(rows, acc: list[float], mu: float, vel, omg, bias: list[float]) -> None:
-    """Projected Gauss-Seidel: normal rows (index == their contact's) push only (>= 0)
-    towards their target speed `bias`, friction rows stay within mu times their
-    contact's normal impulse."""
-    for _ in range(ITERATIONS):
-        biggest = 0.0
-        for row in rows:
-            r, nr, eff = row[0], row[1], row[19]
-            rel = _rel(row, vel, omg)
-            old = acc[r]
-            if r == nr:
-                new = max(0.0, old + (bias[r // 3] - rel) * eff)
-            else:
-                lim = mu * acc[nr]
-                new = min(lim, max(-lim, old - rel * eff))
-            delta = new - old
-            if delta != 0.0:
-                acc[r] = new
-                _push(row, delta, vel, omg)
-                biggest = max(biggest, abs(delta))
-        if biggest < 1e-9:
-            break

@@ -1,11 +1,11 @@
-"""Resting bodies go to sleep: a body (with a shape, in no joint) that has moved slower
-than LINEAR m/s and ANGULAR rad/s for FRAMES frames stops being simulated, held as a
-fixed body (its inverse mass set to 0, its velocities to 0), so a settled stack costs
-nothing. It wakes, with its own mass back, when a moving body comes within its bounding
-sphere (plus MARGIN, plus twice what it can travel in the frame), or when the mouse
-grabs it; the bodies it rests on and those on it
-wake in turn as they are touched. The rule reads only the state, so runs stay
-bit-identical."""
+"""Resting islands go to sleep: an island (bodies joined by contacts, see
+engine.physics.contacts) whose every body (with a shape, in no joint) has moved slower
+than LINEAR m/s and ANGULAR rad/s for FRAMES frames stops being simulated, each body held
+as a fixed one (its inverse mass set to 0, its velocities to 0), so a settled pile costs
+nothing. The whole island wakes, with its masses back, when a moving body's bounds
+(grown by MARGIN and twice what it travels in the frame) reach any of its bodies, or the
+mouse grabs one: a pile never wakes half way, with awake bodies pressed into sleeping
+ones, so waking adds no energy. The rule reads only the state: runs stay bit-identical."""
 
 from __future__ import annotations
 
@@ -28,6 +28,11 @@ class Sleep:
     can_sleep: np.ndarray   # (N,) bool: has a shape, moves, in no joint
     still: np.ndarray       # (N,) frames in a row below the thresholds
     asleep: np.ndarray      # (N,) bool
+    group: np.ndarray | None = None   # (N,) the island each sleeper fell asleep in (-1: awake)
+
+    def __post_init__(self) -> None:
+        if self.group is None:
+            self.group = np.full(len(self.asleep), -1, dtype=np.int64)
 
 
 def make(b: Bodies, c: Colliders, jointed: np.ndarray) -> Sleep:
@@ -37,37 +42,53 @@ def make(b: Bodies, c: Colliders, jointed: np.ndarray) -> Sleep:
 
 
 def wake(s: Sleep, b: Bodies, k) -> None:
-    """Wake bodies k (an index or an index array)."""
+    """Wake bodies k (an index or an index array) and every body of their islands."""
     k = np.atleast_1d(k)
     k = k[s.asleep[k]]
+    if not len(k):
+        return
+    k = np.flatnonzero(s.asleep & np.isin(s.group, s.group[k]))
     s.asleep[k] = False
     s.still[k] = 0
+    s.group[k] = -1
     b.inv_mass[k] = s.inv_mass[k]
 
 
 def before_frame(s: Sleep, b: Bodies, c: Colliders, dt: float) -> None:
-    """Wake the sleepers a moving body is near, or can reach within this frame."""
-    if not s.asleep.any() or not len(c.pairs):
+    """Wake the sleepers a moving body is near, or can reach within this frame: the
+    broadphase over bounds grown by MARGIN and twice what each body travels in the frame."""
+    if not s.asleep.any() or not c.collisions:
         return
-    i, j = c.pairs[:, 0], c.pairs[:, 1]
+    from engine.math import quat
+
     moving = ~s.asleep & (b.inv_mass > 0) & ((np.einsum("ij,ij->i", b.v, b.v) > LINEAR * LINEAR)
                                              | (np.einsum("ij,ij->i", b.w, b.w) > ANGULAR * ANGULAR))
-    d = b.x[i] - b.x[j]
-    reach = 2.0 * dt * np.sqrt(np.maximum(np.einsum("ij,ij->i", b.v[i], b.v[i]), np.einsum("ij,ij->i", b.v[j], b.v[j])))
-    near = np.einsum("ij,ij->i", d, d) < (c.bound[i] + c.bound[j] + MARGIN + reach) ** 2
-    hit = near & ((s.asleep[i] & moving[j]) | (s.asleep[j] & moving[i]))
+    if not moving.any():
+        return
+    grow = 0.5 * MARGIN + 2.0 * dt * np.sqrt(np.einsum("ij,ij->i", b.v, b.v))
+    pairs = c.candidates(b, quat.to_matrix(b.q), grow)
+    i, j = pairs[:, 0], pairs[:, 1]
+    hit = (s.asleep[i] & moving[j]) | (s.asleep[j] & moving[i])
     if hit.any():
         wake(s, b, np.concatenate([i[hit], j[hit]]))
 
 
-def after_frame(s: Sleep, b: Bodies) -> None:
-    """Count still frames; put bodies still for long enough to sleep."""
+def after_frame(s: Sleep, b: Bodies, island: np.ndarray | None = None) -> None:
+    """Count still frames; put the islands (`island`: a label per body, from the last
+    contact solve; None: each body its own) whose bodies have all been still for long
+    enough to sleep."""
     slow = ((np.einsum("ij,ij->i", b.v, b.v) < LINEAR * LINEAR)
             & (np.einsum("ij,ij->i", b.w, b.w) < ANGULAR * ANGULAR) & s.can_sleep & ~s.asleep)
     s.still = np.where(slow, s.still + 1, 0)
-    tired = slow & (s.still >= FRAMES)
+    n = len(s.still)
+    label = np.arange(n) if island is None or len(island) != n else island
+    ready = np.where(s.asleep, FRAMES, np.where(slow, s.still, -1))   # sleepers do not hold an island back
+    least = np.full(n, np.iinfo(np.int64).max)
+    np.minimum.at(least, label, ready)
+    tired = slow & (least[label] >= FRAMES)
     if tired.any():
         s.asleep |= tired
+        s.group[tired] = label[tired]
         b.inv_mass[tired] = 0.0
         b.v[tired] = 0.0
         b.w[tired] = 0.0

@@ -1,0 +1,201 @@
+"""Box against box for many pairs at once, compiled (numba): the separating-axis test over
+the 15 axes (three faces each, nine edge pairs), then for a face axis the incident face
+clipped against the reference face's sides (up to eight points), for an edge axis the
+closest points of the two edges (one). The same method as the Python version this
+replaced, one pair per loop turn, so the per-pair cost is microseconds, not numpy calls.
+
+A contact is (a, b, point, normal, depth), the normal from b towards a (a is pushed
+along it), depth > 0 overlap."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from engine.physics.shapes import MARGIN
+
+FACE_BIAS = 1e-4  # an edge axis wins over a face axis only by this much overlap (stable manifolds)
+_CORNERS = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+
+
+@njit(cache=True)
+def _dot(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(cache=True)
+def _to_local(axes, v):
+    """Components of v along a box's three axes (rows of `axes`)."""
+    out = np.empty(3)
+    for k in range(3):
+        out[k] = _dot(axes[k], v)
+    return out
+
+
+@njit(cache=True)
+def _to_world(axes, p):
+    return axes[0] * p[0] + axes[1] * p[1] + axes[2] * p[2]
+
+
+@njit(cache=True)
+def _closest(p1, q1, p2, q2):
+    """Closest points of segments p1-q1 and p2-q2."""
+    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
+    a, e, f = _dot(d1, d1), _dot(d2, d2), _dot(d2, r)
+    if a < 1e-12 and e < 1e-12:
+        return p1, p2
+    if a < 1e-12:
+        return p1, p2 + d2 * min(max(f / e, 0.0), 1.0)
+    cc = _dot(d1, r)
+    if e < 1e-12:
+        return p1 + d1 * min(max(-cc / a, 0.0), 1.0), p2
+    bb = _dot(d1, d2)
+    den = a * e - bb * bb
+    s = min(max((bb * f - cc * e) / den, 0.0), 1.0) if den > 1e-12 else 0.0
+    t = (bb * s + f) / e
+    if t < 0.0:
+        t, s = 0.0, min(max(-cc / a, 0.0), 1.0)
+    elif t > 1.0:
+        t, s = 1.0, min(max((bb - cc) / a, 0.0), 1.0)
+    return p1 + d1 * s, p2 + d2 * t
+
+
+@njit(cache=True)
+def _clip(src, count, dst, axis, sign, limit):
+    """Sutherland-Hodgman: the part of polygon src[:count] with sign * p[axis] <= limit, into dst."""
+    res = 0
+    for idx in range(count):
+        p, q = src[idx], src[(idx + 1) % count]
+        dp, dq = sign * p[axis] - limit, sign * q[axis] - limit
+        if dp <= 0.0:
+            dst[res] = p
+            res += 1
+        if (dp <= 0.0) != (dq <= 0.0):
+            f = dp / (dp - dq)
+            dst[res] = p + (q - p) * f
+            res += 1
+    return res
+
+
+@njit(cache=True)
+def _clip_faces(cr, rr, hr, k, n, ci, ri, hi, inc, ref, out_a, out_b, out_p, out_n, out_d, count, buf, tmp):
+    """The incident box's face most against the reference face (axis k, outward normal n),
+    clipped to the reference face's rectangle in the reference box's frame; points under
+    the face are contacts. rr, ri: each box's axes as rows. Returns the new count."""
+    m = 0
+    best = -1.0
+    for t in range(3):
+        c = abs(_dot(ri[t], n))
+        if c > best:
+            best, m = c, t
+    s = -1.0 if _dot(ri[m], n) > 0.0 else 1.0
+    u, v = (1, 2) if m == 0 else ((0, 2) if m == 1 else (0, 1))
+    for c in range(4):
+        corner = ci + ri[m] * (hi[m] * s) + (_CORNERS[c, 0] * hi[u]) * ri[u] + (_CORNERS[c, 1] * hi[v]) * ri[v]
+        buf[c] = _to_local(rr, corner - cr)
+    num = 4
+    for t in range(3):
+        if t == k:
+            continue
+        num = _clip(buf, num, tmp, t, 1.0, hr[t])
+        if num == 0:
+            return count
+        num = _clip(tmp, num, buf, t, -1.0, hr[t])
+        if num == 0:
+            return count
+    side = 1.0 if _dot(rr[k], n) > 0.0 else -1.0
+    for idx in range(num):
+        depth = hr[k] - side * buf[idx, k]
+        if depth > -MARGIN:
+            out_a[count], out_b[count] = inc, ref
+            out_p[count] = cr + _to_world(rr, buf[idx]) + n * (0.5 * depth)
+            out_n[count] = n
+            out_d[count] = depth
+            count += 1
+    return count
+
+
+@njit(cache=True)
+def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work):
+    axes, ids, overlap, dist, buf, tmp = work
+    ra, rb = axes_of[i], axes_of[j]
+    ha, hb = half[i], half[j]
+    d = x[j] - x[i]
+    na = 0
+    for k in range(3):
+        axes[na] = ra[k]
+        ids[na] = k
+        na += 1
+    for k in range(3):
+        axes[na] = rb[k]
+        ids[na] = 3 + k
+        na += 1
+    for ka in range(3):
+        for kb in range(3):
+            p, q = ra[ka], rb[kb]
+            e0, e1, e2 = p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]
+            length = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+            if length > 1e-6:
+                axes[na, 0], axes[na, 1], axes[na, 2] = e0 / length, e1 / length, e2 / length
+                ids[na] = 6 + 3 * ka + kb
+                na += 1
+    for s in range(na):
+        ax = axes[s]
+        pa = abs(_dot(ax, ra[0])) * ha[0] + abs(_dot(ax, ra[1])) * ha[1] + abs(_dot(ax, ra[2])) * ha[2]
+        pb = abs(_dot(ax, rb[0])) * hb[0] + abs(_dot(ax, rb[1])) * hb[1] + abs(_dot(ax, rb[2])) * hb[2]
+        dist[s] = _dot(ax, d)
+        overlap[s] = pa + pb - abs(dist[s])
+        if overlap[s] < -MARGIN:
+            return count
+    face = 0
+    for s in range(1, 6):
+        if overlap[s] < overlap[face]:
+            face = s
+    best = face
+    if na > 6:
+        edge = 6
+        for s in range(7, na):
+            if overlap[s] < overlap[edge]:
+                edge = s
+        if overlap[edge] < overlap[face] - FACE_BIAS:
+            best = edge
+    axis = axes[best] * (1.0 if dist[best] >= 0.0 else -1.0)   # from box i towards box j
+    code = ids[best]
+    if code >= 6:
+        ka, kb = (code - 6) // 3, (code - 6) % 3
+        pa = x[i].copy()
+        pb = x[j].copy()
+        for t in range(3):
+            if t != ka:
+                pa += ra[t] * (ha[t] * np.sign(_dot(ra[t], axis)))
+            if t != kb:
+                pb += rb[t] * (hb[t] * -np.sign(_dot(rb[t], axis)))
+        p, q = _closest(pa - ra[ka] * ha[ka], pa + ra[ka] * ha[ka], pb - rb[kb] * hb[kb], pb + rb[kb] * hb[kb])
+        out_a[count], out_b[count] = j, i
+        out_p[count] = 0.5 * (p + q)
+        out_n[count] = axis
+        out_d[count] = overlap[best]
+        return count + 1
+    if code < 3:   # i holds the reference face, j is incident; push j along +axis
+        return _clip_faces(x[i], ra, ha, code, axis, x[j], rb, hb, j, i, out_a, out_b, out_p, out_n, out_d, count,
+                           buf, tmp)
+    return _clip_faces(x[j], rb, hb, code - 3, -axis, x[i], ra, ha, i, j, out_a, out_b, out_p, out_n, out_d, count,
+                       buf, tmp)
+
+
+@njit(cache=True)
+def find(pairs, x, axes_of, half):
+    """Contacts of box pairs (P, 2): arrays a, b, point, normal, depth (pairs in order).
+    axes_of (N, 3, 3): each body's axes as rows (its rotation matrix transposed)."""
+    cap = 8 * len(pairs)
+    out_a = np.empty(cap, dtype=np.int64)
+    out_b = np.empty(cap, dtype=np.int64)
+    out_p = np.empty((cap, 3))
+    out_n = np.empty((cap, 3))
+    out_d = np.empty(cap)
+    count = 0
+    work = (np.empty((15, 3)), np.empty(15, dtype=np.int64), np.empty(15), np.empty(15), np.empty((16, 3)),
+            np.empty((16, 3)))
+    for s in range(len(pairs)):
+        count = _pair(pairs[s, 0], pairs[s, 1], x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work)
+    return out_a[:count], out_b[:count], out_p[:count], out_n[:count], out_d[:count]

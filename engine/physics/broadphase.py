@@ -1,0 +1,123 @@
+"""Broadphase: which bodies may touch, from each shape's own axis-aligned bounds.
+
+Sweep and prune: the bounds' lower ends along one axis (the one the centres spread most
+along) are kept sorted between steps, re-sorted each step by insertion sort (nearly
+sorted already: O(N) plus the swaps of bodies that passed each other), then one sweep
+tests only the bounds that overlap on that axis against the other two. Spread-out
+bodies cost about O(N); a pile costs O(N k) for its k neighbours per body. Pairs come out
+in (i, j) order, i < j, whatever the sweep's order, so runs stay deterministic.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from engine.physics.shapes import BOX, CAPSULE, SPHERE
+
+
+def bounds(kind: np.ndarray, half: np.ndarray, radius: np.ndarray, height: np.ndarray, x: np.ndarray,
+           rot: np.ndarray, margin) -> tuple[np.ndarray, np.ndarray]:
+    """Each body's world bounds (lo, hi), (N, 3) each, grown by `margin` (metres, one for
+    all or one per body): a box's from its turned half extents, a capsule's from its
+    segment plus radius, a sphere's radius."""
+    ext = np.zeros_like(x)
+    box = kind == BOX
+    if box.any():
+        ext[box] = np.einsum("nij,nj->ni", np.abs(rot[box]), half[box])
+    cap = kind == CAPSULE
+    if cap.any():
+        ext[cap] = np.abs(rot[cap, :, 1]) * (0.5 * height[cap])[:, None] + radius[cap, None]
+    sph = kind == SPHERE
+    ext[sph] = radius[sph, None]
+    ext += np.reshape(margin, (-1, 1))
+    return x - ext, x + ext
+
+
+@njit(cache=True)
+def _insertion_sort(order: np.ndarray, key: np.ndarray) -> None:
+    """Sort `order` by key[order] in place; cheap when it is nearly sorted already."""
+    for i in range(1, len(order)):
+        item = order[i]
+        k = key[item]
+        j = i - 1
+        while j >= 0 and key[order[j]] > k:
+            order[j + 1] = order[j]
+            j -= 1
+        order[j + 1] = item
+
+
+@njit(cache=True)
+def _sweep(order, lo, hi, axis, kind, moving, group):
+    """Overlapping bounds along `axis` tested on the two others; returns (P, 2) pairs."""
+    n = len(order)
+    cap = 4 * n + 16
+    out = np.empty((cap, 2), dtype=np.int64)
+    count = 0
+    a1, a2 = (axis + 1) % 3, (axis + 2) % 3
+    for s in range(n):
+        i = order[s]
+        if kind[i] < 0:
+            continue
+        top = hi[i, axis]
+        for t in range(s + 1, n):
+            j = order[t]
+            if lo[j, axis] > top:
+                break
+            if kind[j] < 0 or not (moving[i] or moving[j]):
+                continue
+            if group[i] >= 0 and group[i] == group[j]:
+                continue
+            if lo[j, a1] > hi[i, a1] or lo[i, a1] > hi[j, a1] or lo[j, a2] > hi[i, a2] or lo[i, a2] > hi[j, a2]:
+                continue
+            if count == cap:
+                bigger = np.empty((2 * cap, 2), dtype=np.int64)
+                bigger[:cap] = out
+                out = bigger
+                cap *= 2
+            out[count, 0] = min(i, j)
+            out[count, 1] = max(i, j)
+            count += 1
+    return out[:count]
+
+
+class SweepAndPrune:
+    """The sorted order kept between steps (per axis), and the pairs that never collide."""
+
+    def __init__(self, n: int, skip: frozenset = frozenset()) -> None:
+        self.orders: dict[int, np.ndarray] = {}
+        self.n = n
+        self.set_skip(skip)
+
+    def set_skip(self, skip: frozenset) -> None:
+        """Pairs (i, j), i < j, that never collide (bodies in one joint), as sorted keys."""
+        self.skip_keys = np.sort(np.array([i * self.n + j for i, j in skip], dtype=np.int64))
+
+    def resize(self, n: int, skip: frozenset) -> None:
+        """Bodies were added or removed: start the order afresh (one full sort)."""
+        self.orders.clear()
+        self.n = n
+        self.set_skip(skip)
+
+    def pairs(self, lo: np.ndarray, hi: np.ndarray, kind: np.ndarray, moving: np.ndarray,
+              group: np.ndarray) -> np.ndarray:
+        """The pairs (P, 2), i < j, in key order, whose bounds overlap and that may collide."""
+        n = len(kind)
+        if n < 2:
+            return np.zeros((0, 2), dtype=np.int64)
+        centre = lo + hi
+        axis = int(np.argmax(centre.var(axis=0)))
+        order = self.orders.get(axis)
+        if order is None or len(order) != n:
+            order = np.argsort(lo[:, axis], kind="stable").astype(np.int64)
+            self.orders[axis] = order
+        _insertion_sort(order, np.ascontiguousarray(lo[:, axis]))
+        found = _sweep(order, lo, hi, axis, kind, moving, group)
+        if not len(found):
+            return found
+        keys = found[:, 0] * n + found[:, 1]
+        sort = np.argsort(keys)
+        found, keys = found[sort], keys[sort]
+        if len(self.skip_keys):
+            found = found[~np.isin(keys, self.skip_keys)]
+        return found
