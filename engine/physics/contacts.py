@@ -28,6 +28,10 @@ TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes
 ITERATIONS = 800     # passes at most per island (velocities; the split impulses the same) ...
 BUDGET = 24000       # ... and at most this many contact updates per island: a big pile's islands
                      # stop early (warm starting carries the rest on), small ones converge fully
+EXACT_CONTACTS = 200  # a resting island the iterations could not settle is solved exactly up to this size
+RESTING = 0.05       # m/s: ... when none of its bodies moves faster (a step's gravity is 0.04) ...
+REDO = 2             # ... at most this many islands a step ...
+TOWER = 5            # ... and only towers: at least this many bodies per body resting on the ground
 WARM_REACH = 0.02    # metres: last step's contact within this of a new one (in body a's frame) warm starts it
 
 
@@ -66,6 +70,43 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     return np.unique(np.concatenate(touched))
 
 
+def _redo(c: Colliders, con: Contacts, isl: np.ndarray, order: np.ndarray, starts: np.ndarray, done: np.ndarray,
+          speed: np.ndarray) -> list[np.ndarray]:
+    """Islands the iterations did not settle that are at rest (every body slower than
+    RESTING), have at most EXACT_CONTACTS contacts and stand on few bodies (towers: TOWER
+    bodies or more per body on the floor or on something fixed), to solve exactly instead
+    (a tall stack: Gauss-Seidel carries its load up too slowly; a pile converges well
+    enough and its direct solve would cost more): their contacts' masks, at most REDO."""
+    out = []
+    for k in np.flatnonzero(~done).tolist():
+        if len(out) == REDO:
+            break
+        lo, hi = starts[k], starts[k + 1]
+        mine = order[lo:hi]
+        if hi - lo > EXACT_CONTACTS or speed[mine].max() >= RESTING:
+            continue
+        bodies = np.unique(np.concatenate([con.a[mine], con.b[mine]]))
+        grounded = np.unique(con.a[mine][~np.isin(con.b[mine], bodies[bodies >= 0]) | (con.b[mine] < 0)])
+        if len(bodies[bodies >= 0]) >= TOWER * len(grounded):
+            mask = np.zeros(len(con), dtype=bool)
+            mask[mine] = True
+            out.append(mask)
+    return out
+
+
+def _redo_exactly(c: Colliders, b: Bodies, con: Contacts, mask: np.ndarray, before_v: np.ndarray,
+                  before_w: np.ndarray, h: float) -> bool:
+    """One island solved exactly from its velocities before the iterations; where that
+    answer slides, the iterations' answer stays (returns whether the exact one was taken)."""
+    k = np.unique(con.a[mask])
+    after_v, after_w = b.v[k], b.w[k]
+    b.v[k], b.w[k] = before_v[k], before_w[k]
+    if _exact(c, b, _subset(con, mask), _limit_rows(None, b), h, None, None, None, strict=True) is None:
+        b.v[k], b.w[k] = after_v, after_w
+        return False
+    return True
+
+
 def _subset(con: Contacts, keep: np.ndarray) -> Contacts:
     if keep.all():
         return con
@@ -80,7 +121,8 @@ def _limit_rows(limits, b: Bodies):
     return rows(limits, b.q)
 
 
-def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between, reproject) -> np.ndarray:
+def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between, reproject,
+           strict: bool = False) -> np.ndarray | None:
     """The exact solve on the bodies these contacts and limits touch, as a compact set
     (the rest of the scene does not enter its matrices)."""
     from engine.physics import contacts_exact
@@ -115,7 +157,9 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
     con_l = Contacts(local(con.a), local(con.b), con.point, con.normal, con.depth)
     lim_l = (local(lim[0]), local(lim[1]), lim[2], lim[3])
     touched = contacts_exact.solve(con_l, lim_l, sub, h, c.friction, c.restitution[ids],
-                                   None if held is None else held[ids], wrap(between), wrap(reproject))
+                                   None if held is None else held[ids], wrap(between), wrap(reproject), strict)
+    if touched is None:
+        return None
     out()
     return ids[touched]
 
@@ -143,14 +187,20 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     approach = np.einsum("mk,mk->m", v[ia] - v[ib], rows[2][:, 0]) + np.einsum(
         "mk,mk->m", w[ia], rows[3][:, 0]) - np.einsum("mk,mk->m", w[ib], rows[4][:, 0])
     target = np.where(con.depth < 0.0, con.depth / h, 0.0)
-    pgs.solve(rows, order, starts, lam, target, c.friction, v, w, inv_m, TOLERANCE, BUDGET, ITERATIONS)
+    before_v, before_w = b.v.copy(), b.w.copy()
+    _, done = pgs.solve(rows, order, starts, lam, target, c.friction, v, w, inv_m, TOLERANCE, BUDGET, ITERATIONS)
+    speed = np.maximum(np.linalg.norm(before_v, axis=1)[ia], np.linalg.norm(pad_zero(before_v), axis=1)[ib])
+    redo = _redo(c, con, isl, order, starts, done, speed)
     e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
     if e.any():
         pgs.restitution(rows, lam, e, approach, BOUNCE_SPEED, v, w, inv_m)
     b.v[:], b.w[:] = v[:n], w[:n]
+    redo = [mask for mask in redo if _redo_exactly(c, b, con, mask, before_v, before_w, h)]
     c.cache["warm"] = (keys[np.argsort(keys, kind="stable")], local[np.argsort(keys, kind="stable")],
                        np.einsum("mr,mrk->mk", lam, rows[2])[np.argsort(keys, kind="stable")])
     bias = np.where(con.depth > SLOP, BETA * (con.depth - SLOP) / h, 0.0)
+    for mask in redo:
+        bias[mask] = 0.0
     if bias.max() > 0.0:
         pv, pw = pgs.relax(rows, order, starts, bias, inv_m, n + 1, TOLERANCE, BUDGET, ITERATIONS)
         moved = np.flatnonzero(np.any(pv[:n] != 0.0, axis=1) | np.any(pw[:n] != 0.0, axis=1))

@@ -45,7 +45,7 @@ def _basis(n: np.ndarray) -> np.ndarray:
 
 
 def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, restitution: np.ndarray,
-          held=None, between=None, reproject=None) -> np.ndarray:
+          held=None, between=None, reproject=None, strict: bool = False) -> np.ndarray | None:
     """Apply the contacts' (and the near hinge limits' rows, see engine.physics.limits)
     impulses and position corrections on bodies `b` (an island's own, see
     engine.physics.contacts); returns the bodies the contacts touched. `held` (N,) bool:
@@ -55,7 +55,8 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, resti
     most PASSES times): alternating projections in the mass metric, converging on
     velocities both allow, so a crate on a rope bridge or a door on its limit comes to
     rest instead of buzzing. Where the push-out moves a jointed body, `reproject()`
-    puts the joints back."""
+    puts the joints back. `strict`: where the direct answer leaves a friction cone
+    (something slides), change nothing and return None (the caller keeps its own answer)."""
     la, lb, laxis, lgap = limit_rows
     nc = len(con)
     m = nc + len(la)
@@ -113,6 +114,8 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, resti
         before = u
         lam = _direct(kmat, target - jac @ u, m)
         if not _in_cones(lam, friction):
+            if strict:
+                return None
             rows = rows or python_rows()
             acc = _clamp(lam, friction).tolist()
             vel, omg = _lists(u)

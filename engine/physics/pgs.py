@@ -166,8 +166,10 @@ def _cap(budget, count, most):
 def solve(rows, order, starts, lam, target, mu, v, w, inv_m, tol, budget, most):
     """Projected Gauss-Seidel island by island (contacts order[starts[k]:starts[k+1]]),
     each until its largest change is under tol times its largest impulse or its share of
-    the budget is spent; returns the passes used in all."""
+    the budget is spent; returns the passes used in all and, per island, whether it
+    converged."""
     passes = 0
+    done = np.zeros(len(starts) - 1, dtype=np.bool_)
     for k in range(len(starts) - 1):
         lo, hi = starts[k], starts[k + 1]
         for _ in range(_cap(budget, hi - lo, most)):
@@ -177,8 +179,9 @@ def solve(rows, order, starts, lam, target, mu, v, w, inv_m, tol, budget, most):
             for s in range(lo, hi):
                 scale = max(scale, lam[order[s], 0])
             if biggest <= tol * scale + 1e-12:
+                done[k] = True
                 break
-    return passes
+    return passes, done
 
 
 @njit(cache=True)
