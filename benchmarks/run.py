@@ -628,6 +628,10 @@ def contacts_pile():
 
 
 def main(argv: list[str]) -> int:
+    if any(a in ("-h", "--help") for a in argv):
+        print("python -m benchmarks.run [NAME ...]: run the named benchmarks (all by default) and print\n"
+              "a table of medians beside their targets. Names: " + ", ".join(BENCHES))
+        return 0
     names = argv or list(BENCHES)
     unknown = [n for n in names if n not in BENCHES]
     if unknown:

@@ -88,18 +88,18 @@ def build_parser() -> argparse.ArgumentParser:
     pg.add_argument("scene", nargs="?", help="a scene: list its own plugins and the stages of its fixed step")
     pg.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
-    vw = sub.add_parser("view", help="look at a glTF or .x model with the hw1 controls")
-    vw.add_argument("model", help=".gltf, .glb or .x file")
+    vw = sub.add_parser("view", help="look at a glTF, .x or .bvh model with the hw1 controls")
+    vw.add_argument("model", help=".gltf, .glb, .x or .bvh file")
     vw.add_argument("--clip", help="clip name or index to play (default: the first)")
     vw.add_argument("--skinning", choices=["linear", "dqs"], default="linear",
                     help="linear blend or dual-quaternion skinning (K switches it live)")
     _run_options(vw)
 
     i = sub.add_parser("inspect", help="a model's joint tree, clips and meshes")
-    i.add_argument("model", help=".gltf, .glb or .x file")
+    i.add_argument("model", help=".gltf, .glb, .x or .bvh file")
 
     po = sub.add_parser("pose", help="world joint matrices and skinned positions at clip times")
-    po.add_argument("model", help=".gltf, .glb or .x file")
+    po.add_argument("model", help=".gltf, .glb, .x or .bvh file")
     po.add_argument("--clip", help="clip name or index (default: the rest pose)")
     po.add_argument("--times", default="0", help="clip-local times, comma separated (default 0)")
     po.add_argument("--loop", action="store_true", help="wrap times into the clip instead of clamping")

@@ -31,10 +31,19 @@ def short(file: str) -> str:
 
 
 def _where(fn) -> tuple[str, int | None]:
+    """The file and the line of the function's `def` (past any decorators above it)."""
     code = getattr(inspect.unwrap(fn), "__code__", None)
     if code is None:
         return "<plugin>", None
-    return short(code.co_filename), code.co_firstlineno
+    line = code.co_firstlineno
+    try:
+        source, start = inspect.getsourcelines(inspect.unwrap(fn))
+    except (OSError, TypeError):
+        return short(code.co_filename), line
+    for offset, text in enumerate(source):
+        if text.lstrip().startswith(("def ", "async def ")):
+            return short(code.co_filename), start + offset
+    return short(code.co_filename), line
 
 
 def check_module(module: types.ModuleType, name: str, specs: dict[str, tuple[str, ...]],

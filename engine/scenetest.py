@@ -183,8 +183,12 @@ class SceneItem(pytest.Item):
             raise SceneTestFailure(failures)
 
     def repr_failure(self, excinfo):
+        from engine.errors import PluginError, StateError
+
         if isinstance(excinfo.value, SceneTestFailure):
             return "\n".join(excinfo.value.args[0])
+        if isinstance(excinfo.value, EngineError | PluginError | StateError):
+            return f"error: {excinfo.value}"  # the one line `engine run` prints, no traceback
         return super().repr_failure(excinfo)
 
     def reportinfo(self):

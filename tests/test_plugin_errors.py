@@ -27,13 +27,13 @@ def test_misspelled_hook_suggests_the_closest(tmp_path, command):
     s = plugin_scene(tmp_path, {"typo.py": HEADER + "@hookimpl\ndef fixed_updat(app, dt):\n    pass\n"})
     args = [command, s] + (["--no-render"] if command == "run" else [])
     line = assert_one_line_error(engine(*args, cwd=tmp_path),
-                                 "typo.py:4:", "'fixed_updat' matches no hook", "did you mean 'fixed_update'?")
-    assert line.startswith("error: typo.py:4: plugin 'typo.py'")
+                                 "typo.py:5:", "'fixed_updat' matches no hook", "did you mean 'fixed_update'?")
+    assert line.startswith("error: typo.py:5: plugin 'typo.py'")  # the def line, below @hookimpl
 
 
 def test_hook_name_far_from_any_lists_the_hooks(tmp_path):
     s = plugin_scene(tmp_path, {"far.py": HEADER + "@hookimpl\ndef zzzz(app):\n    pass\n"})
-    assert_one_line_error(engine("validate", s, cwd=tmp_path), "far.py:4:", "'zzzz' matches no hook",
+    assert_one_line_error(engine("validate", s, cwd=tmp_path), "far.py:5:", "'zzzz' matches no hook",
                           "hooks: register_components, scene_loaded")
 
 
@@ -44,7 +44,7 @@ def test_hook_named_right_but_not_marked(tmp_path):
 
 def test_hook_argument_the_hook_does_not_pass(tmp_path):
     s = plugin_scene(tmp_path, {"arg.py": HEADER + "@hookimpl\ndef fixed_update(app, delta):\n    pass\n"})
-    assert_one_line_error(engine("validate", s, cwd=tmp_path), "arg.py:4:", "takes 'delta'",
+    assert_one_line_error(engine("validate", s, cwd=tmp_path), "arg.py:5:", "takes 'delta'",
                           "it passes: app, dt")
 
 

@@ -63,6 +63,20 @@ def test_its_scene_test_passes_and_can_fail(project):
         plugin.write_text(text)
 
 
+def test_a_plugin_mistake_fails_its_scene_test_in_one_line(project):
+    """Under pytest too, a misspelt hook is the one error line `engine run` prints."""
+    plugin = project / "spinner.py"
+    text = plugin.read_text()
+    plugin.write_text(text.replace("def fixed_update(", "def fixed_updat(", 1))
+    try:
+        proc = pytest_in(project)
+        assert proc.returncode == 1
+        assert "matches no hook (did you mean 'fixed_update'?)" in proc.stdout
+        assert "Traceback" not in proc.stdout and "plugin_checks.py" not in proc.stdout
+    finally:
+        plugin.write_text(text)
+
+
 def test_a_plain_project_collects_scene_tests_without_conftest(tmp_path, root):
     (tmp_path / "tests" / "scenes").mkdir(parents=True)
     (tmp_path / "games").mkdir()
