@@ -53,7 +53,13 @@ def run(args: argparse.Namespace) -> int:
     toes = m["toes_planted"]
     if toes["frames"]:
         print(f"  toes while the source's feet are planted ({toes['frames']} foot-frames): height "
-              f"{toes['min_m'] * 100:.2f} to {toes['max_m'] * 100:.2f} cm, mean {toes['mean_m'] * 100:.2f} cm; "
+              f"{_cm(toes['min_m'])} to {_cm(toes['max_m'])} cm, mean {_cm(toes['mean_m'])} cm; "
               f"ankles slide at {m['planted_ankle_speed_mps'] * 100:.1f} cm/s (the source's, scaled: "
               f"{m['source_planted_ankle_speed_mps'] * 100:.1f} cm/s)")
     return 0
+
+
+def _cm(metres: float) -> str:
+    """Centimetres to two places, with round-off below the floor (-6e-16 m) shown as 0.00."""
+    value = round(metres * 100, 2)
+    return f"{value + 0.0:.2f}"  # + 0.0 turns -0.0 into 0.0
