@@ -11,8 +11,9 @@ import json
 import math
 import subprocess
 import sys
-import time
 from pathlib import Path
+
+from benchmarks.run import median_time
 
 ROOT = Path(__file__).resolve().parents[1]
 THREE_JS = "three.js r187 AnimationMixer, 1,000 CesiumMen: 19-38 us (quoted from issue 12)"
@@ -21,16 +22,6 @@ THREE_JS = "three.js r187 AnimationMixer, 1,000 CesiumMen: 19-38 us (quoted from
 def _sets(count: int) -> list[str]:
     side = 30.0 * math.sqrt(count / 1000)
     return [f"crowd.count={count}", f"crowd.area=[{side:g},{side:g}]"]
-
-
-def _median(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    times.sort()
-    return times[len(times) // 2]
 
 
 def step_cost(count: int, steps: int, warm: int) -> tuple[float, float]:
@@ -42,8 +33,8 @@ def step_cost(count: int, steps: int, warm: int) -> tuple[float, float]:
     app = App.load(str(ROOT / "games/crowd.yaml"), _sets(count))
     for _ in range(warm):
         app.step()
-    whole = _median(app.step, steps)
-    own = _median(lambda: crowd.fixed_update(app, app.dt), steps)
+    whole = median_time(app.step, steps)
+    own = median_time(lambda: crowd.fixed_update(app, app.dt), steps)
     return whole / count, own / count
 
 
@@ -60,7 +51,7 @@ def kernels(count: int = 1000) -> float:
     clip = compile_clip(model.clip("walk"), np.float32)
     times = np.linspace(0.0, clip.duration, count)
     sk = model.skeleton
-    return _median(lambda: world_affine_soa(sk, *sample(clip, sk, times)), 15) / count
+    return median_time(lambda: world_affine_soa(sk, *sample(clip, sk, times)), 15) / count
 
 
 def memory_per_member() -> float:

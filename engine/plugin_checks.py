@@ -61,17 +61,16 @@ def check_module(module: types.ModuleType, name: str, specs: dict[str, tuple[str
                                   f"@hookimpl, so it would never run", file, line)
             continue
         hook = (opts or {}).get("specname") or attr
-        file, line = _where(fn)
-        if hook not in specs:
+        if hook not in specs:  # _where reads the source: only once something is wrong
             close = difflib.get_close_matches(hook, list(specs), n=1, cutoff=0.5)
             hint = f"did you mean '{close[0]}'?" if close else f"hooks: {', '.join(specs)}"
             raise EngineError(f"plugin '{name}': hook implementation '{hook}' matches no hook ({hint})",
-                              file, line)
+                              *_where(fn))
         params = [p for p in inspect.signature(fn).parameters]
         extra = [p for p in params if p not in specs[hook]]
         if extra:
             raise EngineError(f"plugin '{name}': hook '{hook}' takes '{extra[0]}', which the hook does not "
-                              f"pass (it passes: {', '.join(specs[hook]) or 'nothing'})", file, line)
+                              f"pass (it passes: {', '.join(specs[hook]) or 'nothing'})", *_where(fn))
 
 
 def import_failure(spec: str, exc: BaseException) -> EngineError:

@@ -123,14 +123,11 @@ def load_cached(path: str):
 def with_retargeted(path: str, sources: tuple[tuple[str, str, str | None, str], ...]):
     """The model at `path` with clips retargeted from (name, motion file, map, feet),
     made once per process (engine/animation/retarget.py)."""
-    from dataclasses import replace
-
     from engine.animation.retarget_files import retarget_files
 
     model = load_cached(path)
     for name, source, jmap, feet in sources:
-        clip = retarget_files(source, path, jmap, name, feet, target=model)[1].clip
-        model = replace(model, clips=[c for c in model.clips if c.name != name] + [clip])
+        model = retarget_files(source, path, jmap, name, feet, target=model)[0]
     return model
 
 
@@ -150,7 +147,8 @@ def model_for(path: str, sources: tuple = ()):
 
 def compiled_clips(path: str, precision: str = "float64", sources: tuple = ()) -> tuple[CompiledClip, ...]:
     """A model's clips (with retargeted `sources`) compiled once per process and precision
-    (read-only, shared by its characters)."""
+    (read-only, shared by its characters). A plain wrapper, so that a call with the
+    defaults left out finds the same cache entry as one that spells them out."""
     return _compiled(path, precision, sources)
 
 

@@ -1,6 +1,7 @@
-"""One job, run in the process it is given: the scene with no rendering, exactly the steps
-`engine run --no-render` takes, so its dump is byte for byte the same. Never raises: any
-failure becomes the result's one-line `error`."""
+"""One job, run in the process it is given: the scene with no rendering, the steps `engine
+run --no-render` takes, so its dump is byte for byte the same for the same length (a job
+with no length runs its replay, its plugins' suggested length or 10 s, where `engine run
+--no-render` runs 1 s). Never raises: any failure becomes the result's one-line `error`."""
 
 from __future__ import annotations
 
@@ -67,17 +68,18 @@ def _simulate(job: Job, dumps: str | None, progress: list[int]) -> tuple[int, di
         expects = [Expect(**e) for e in job.expect]
         states = [dump.state(app)] if expects else None
         sink = AtomicLines(Path(dumps) / dump_name(job)) if dumps else None
-        last = None
+        record = sink is not None or states is not None  # else only the last frame is dumped
         try:
             for _ in range(n):
                 if feed is not None:
                     feed.apply(app)
                 app.step()
-                last = dump.line(app)
-                if sink is not None:
-                    sink.write(last)
-                if states is not None:
-                    states.append(json.loads(last))
+                if record:
+                    line = dump.line(app)
+                    if sink is not None:
+                        sink.write(line)
+                    if states is not None:
+                        states.append(json.loads(line))
                 progress[0] = app.frame
         except BaseException:
             if sink is not None:
@@ -85,7 +87,7 @@ def _simulate(job: Job, dumps: str | None, progress: list[int]) -> tuple[int, di
             raise
         if sink is not None:
             sink.commit()
-        metrics = json.loads(last if last is not None else dump.line(app))["metrics"]
+        metrics = json.loads(dump.line(app))["metrics"]  # the last frame's (frame 0 if none ran)
         results = None
         if expects:
             results = [{"expect": e, "ok": f is None, "failure": f}

@@ -10,7 +10,7 @@ import ctypes
 import numpy as np
 from pyglet import gl
 
-from engine.animation.bounds import member_spheres
+from engine.animation.bounds import member_spheres_of
 from engine.graphics.renderer import LIGHT_DIR, SHADOW_ALPHA, SHADOW_PROJECTION
 from engine.graphics.shaders import program
 from engine.graphics.skinned import gpu_model
@@ -84,8 +84,8 @@ def instance_rows(pool, skin: int, members: np.ndarray, models: np.ndarray, tint
 def draw_instanced(renderer, pool, members: np.ndarray, models: np.ndarray, tints: np.ndarray) -> int:
     """Draw `members` of `pool` (opaque skin) instanced, culled to the view; returns how
     many instances were drawn."""
-    centres, radii = member_spheres(pool, models)
-    seen = members[visible(renderer.view_proj, centres[members], radii[members])]
+    centres, radii = member_spheres_of(pool, members, models[members])
+    seen = members[visible(renderer.view_proj, centres, radii)]
     if len(seen) == 0:
         return 0
     gm = gpu_model(pool)

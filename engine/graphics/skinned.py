@@ -113,8 +113,8 @@ def gpu_model(pool) -> GpuModel:
 
 def draw_character(renderer, pool, ch, model: np.ndarray) -> None:
     """Draw one character's skin in its render mode (shadow included when the floor is on).
-    Its palettes are uploaded now, so a deferred (transparent) draw must not share them:
-    the draw closure uploads again before it draws."""
+    Its palettes are uploaded now; a transparent draw is deferred, and another member of
+    the pool may upload in between, so that closure uploads again before it draws."""
     gm = gpu_model(pool)
     entries, palettes = gm.entries, gm.palettes
     upload_palettes(ch, palettes)
@@ -126,8 +126,8 @@ def draw_character(renderer, pool, ch, model: np.ndarray) -> None:
             renderer.end_shadows()
 
         def draw() -> None:
-            upload_palettes(ch, palettes)  # another member of the pool may have uploaded since
-            if opacity < 1.0:  # one depth-only pass first, so the skin blends over itself once
+            if opacity < 1.0:  # deferred: upload again, then one depth-only pass first, so the
+                upload_palettes(ch, palettes)  # skin blends over itself once
                 gl.glColorMask(gl.GL_FALSE, gl.GL_FALSE, gl.GL_FALSE, gl.GL_FALSE)
                 gl.glDepthMask(gl.GL_TRUE)
                 _draw_skin(renderer, entries, palettes, ch, model, opacity)

@@ -187,17 +187,20 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     approach = np.einsum("mk,mk->m", v[ia] - v[ib], rows[2][:, 0]) + np.einsum(
         "mk,mk->m", w[ia], rows[3][:, 0]) - np.einsum("mk,mk->m", w[ib], rows[4][:, 0])
     target = np.where(con.depth < 0.0, con.depth / h, 0.0)
-    before_v, before_w = b.v.copy(), b.w.copy()
+    before_v, before_w = b.v, b.w  # not written until the solve's result is stored below
     _, done = pgs.solve(rows, order, starts, lam, target, c.friction, v, w, inv_m, TOLERANCE, BUDGET, ITERATIONS)
-    speed = np.maximum(np.linalg.norm(before_v, axis=1)[ia], np.linalg.norm(pad_zero(before_v), axis=1)[ib])
+    body_speed = np.linalg.norm(pad_zero(before_v), axis=1)
+    speed = np.maximum(body_speed[ia], body_speed[ib])
     redo = _redo(c, con, isl, order, starts, done, speed)
     e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
     if e.any():
         pgs.restitution(rows, lam, e, approach, BOUNCE_SPEED, v, w, inv_m)
+    if redo:
+        before_v, before_w = before_v.copy(), before_w.copy()
     b.v[:], b.w[:] = v[:n], w[:n]
     redo = [mask for mask in redo if _redo_exactly(c, b, con, mask, before_v, before_w, h)]
-    c.cache["warm"] = (keys[np.argsort(keys, kind="stable")], local[np.argsort(keys, kind="stable")],
-                       np.einsum("mr,mrk->mk", lam, rows[2])[np.argsort(keys, kind="stable")])
+    by_key = np.argsort(keys, kind="stable")
+    c.cache["warm"] = (keys[by_key], local[by_key], np.einsum("mr,mrk->mk", lam, rows[2])[by_key])
     bias = np.where(con.depth > SLOP, BETA * (con.depth - SLOP) / h, 0.0)
     for mask in redo:
         bias[mask] = 0.0

@@ -27,10 +27,8 @@ import numpy as np
 from engine.math.vec import cross
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Contacts
+from engine.physics.contacts import BETA, BOUNCE_SPEED, SLOP  # one set of tunings for both solvers
 
-SLOP = 5e-5          # metres of penetration left alone (no jitter at rest)
-BETA = 0.8           # share of the remaining penetration removed per step
-BOUNCE_SPEED = 0.2   # m/s: slower approaches do not bounce (resting contacts stay resting)
 ITERATIONS = 30      # Gauss-Seidel passes at most, where the direct solve slides
 PASSES = 6           # contact solves alternated with the joints' velocity projection, at most
 REGULARISE = 1e-9    # of the mean diagonal: picks the least-norm share of redundant rows
