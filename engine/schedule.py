@@ -17,7 +17,6 @@ fixed_update` runs in `update`, as before. Inside one stage the order is pluggy'
 from __future__ import annotations
 
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 from engine.errors import EngineError, PluginError
@@ -39,8 +38,7 @@ def step(stage: str, **opts: Any) -> Callable:
     def mark(fn: Callable) -> Callable:
         if stage not in STAGES:
             code = fn.__code__
-            where = f"{Path(code.co_filename).name}:{code.co_firstlineno}"
-            raise EngineError(f"{where}: {fn.__name__}: unknown stage '{stage}' (stages: {', '.join(STAGES)})",
+            raise EngineError(f"{fn.__name__}: unknown stage '{stage}' (stages: {', '.join(STAGES)})",
                               _short(code.co_filename), code.co_firstlineno)
         fn.engine_stage = stage
         return hookimpl(specname="fixed_update", **opts)(fn)

@@ -100,6 +100,13 @@ class Sim:
             data = dict(event)
             data.setdefault("frame", self.app.frame)
             event = build(Event, data, ("event",), Lines("event"))
+            if event.key is not None:  # as replay files are checked: a misspelt key never matches
+                from engine.keys import check_key
+
+                try:
+                    check_key(event.key)
+                except ValueError as exc:
+                    raise EngineError(f"event.{exc}", "event") from None
         if event.frame < self.app.frame:
             raise ValueError(f"event for frame {event.frame}, but the sim is at frame {self.app.frame}")
         self._pending.append(event)

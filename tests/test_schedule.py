@@ -55,7 +55,7 @@ def test_a_plugin_naming_an_unknown_stage_is_a_one_line_error(tmp_path):
                                      "@step('physic')\ndef push(app, dt):\n    pass\n")
     (tmp_path / "s.yaml").write_text("name: s\nplugins: [bad.py]\nentities: []\n")
     line = assert_one_line_error(engine("validate", str(tmp_path / "s.yaml")), "unknown stage 'physic'")
-    assert "bad.py:4:" in line
+    assert "bad.py:4:" in line and line.count("bad.py:") == 1  # the place, said once
 
 
 def test_steps_run_in_their_declared_stage_whatever_the_file_order(tmp_path):

@@ -95,6 +95,8 @@ def test_bad_use_is_a_clear_error():
         sim.send({"type": "key_typed", "key": "A"})
     with pytest.raises(EngineError, match="needs 'key'"):
         sim.send({"type": "key_press"})
+    with pytest.raises(EngineError, match="unknown key name 'space' .key names are upper case: 'SPACE'"):
+        sim.send({"type": "key_press", "key": "space"})
     sim.step(3)
     with pytest.raises(ValueError, match="frame 1, but the sim is at frame 3"):
         sim.send({"frame": 1, "type": "key_press", "key": "A"})
