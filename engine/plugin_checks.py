@@ -8,13 +8,16 @@ from __future__ import annotations
 import difflib
 import inspect
 import types
+from functools import cache
 from pathlib import Path
 
 from engine.errors import EngineError
 
 
+@cache
 def spec_arguments(hooks: type) -> dict[str, tuple[str, ...]]:
-    """Hook name -> the argument names it passes, from the specification class."""
+    """Hook name -> the argument names it passes, from the specification class (read once:
+    every plugin of every App.load is checked against it). Treat the result as read-only."""
     out = {}
     for name, fn in vars(hooks).items():
         if callable(fn) and not name.startswith("_"):

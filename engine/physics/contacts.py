@@ -70,7 +70,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     return np.unique(np.concatenate(touched))
 
 
-def _redo(c: Colliders, con: Contacts, isl: np.ndarray, order: np.ndarray, starts: np.ndarray, done: np.ndarray,
+def _redo(con: Contacts, order: np.ndarray, starts: np.ndarray, done: np.ndarray,
           speed: np.ndarray) -> list[np.ndarray]:
     """Islands the iterations did not settle that are at rest (every body slower than
     RESTING), have at most EXACT_CONTACTS contacts and stand on few bodies (towers: TOWER
@@ -191,7 +191,7 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     _, done = pgs.solve(rows, order, starts, lam, target, c.friction, v, w, inv_m, TOLERANCE, BUDGET, ITERATIONS)
     body_speed = np.linalg.norm(pad_zero(before_v), axis=1)
     speed = np.maximum(body_speed[ia], body_speed[ib])
-    redo = _redo(c, con, isl, order, starts, done, speed)
+    redo = _redo(con, order, starts, done, speed)
     e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
     if e.any():
         pgs.restitution(rows, lam, e, approach, BOUNCE_SPEED, v, w, inv_m)
