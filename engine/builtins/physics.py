@@ -10,6 +10,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from engine.builtins.physics_joints import Owners, entries, joints_of
 from engine.components import Shape, Transform
 from engine.errors import EngineError
 from engine.physics import constraints as cons
@@ -115,6 +116,7 @@ class PhysicsState:
     limits: Any = None     # engine.physics.limits.HingeLimits
     jointed: Any = None    # (N,) bool: bodies in a joint (contacts on them need the joints re-projected)
     sleep: Any = None      # engine.physics.sleep.Sleep, or None where sleeping is off
+    owners: Any = None     # engine.builtins.physics_joints.Owners: the joint id of each entry
 
     def add(self, app, entity: int) -> int:
         """Start simulating an entity with a transform and a rigid_body (and a shape to
@@ -128,6 +130,26 @@ class PhysicsState:
         from engine.builtins.physics_edit import remove
 
         remove(self, app, entity)
+
+    def add_joint(self, app, spec) -> int:
+        """Join bodies while running (a JointSpec or a mapping of a `joints:` entry's keys);
+        returns the joint's id (engine.builtins.physics_joints)."""
+        from engine.builtins.physics_joints import add_joint
+
+        return add_joint(self, app, spec)
+
+    def remove_joint(self, app, joint: int) -> None:
+        """Take out the joint with this id (a scene joint's id is its place in `joints:`)."""
+        from engine.builtins.physics_joints import remove_joint
+
+        remove_joint(self, app, joint)
+
+    def set_shape(self, app, entity: int, shape: Shape | None) -> None:
+        """Give a simulated body a new shape (None: none) while running; its inertia follows
+        unless its rigid_body gives one (engine.builtins.physics_edit)."""
+        from engine.builtins.physics_edit import set_shape
+
+        set_shape(self, app, entity, shape)
 
 
 def body_inertia(rb: RigidBody, shape: Shape | None) -> np.ndarray:
@@ -168,8 +190,7 @@ def scene_loaded(app):
                     np.array(w).reshape(n, 3), np.array(inv_m), np.array(inertia).reshape(n, 3))
     specs = app.sections.get("joints", [])
     index = {nm: i for i, nm in enumerate(names)}
-    kind, a, b, ra, rb_, rb2, length = [], [], [], [], [], [], []
-    hinge_limits, springs = [], []
+    rows, hinge_limits, springs, owner = [], [], [], ([], [], [])
     for i, s in enumerate(specs):
         where = ("joints", i)
         for side in (s.a, s.b):
@@ -179,37 +200,15 @@ def scene_loaded(app):
         ib = -1 if s.b == "world" else index[s.b]
         if ia < 0 and ib < 0:
             raise app.scene.lines.error(where, f"joints.{i}: a joint needs at least one body")
-        if s.type == "spring":
-            springs.append((ia, ib, np.asarray(s.anchor_a, dtype=float), np.asarray(s.anchor_b, dtype=float),
-                            s.length, s.stiffness, s.damping))
-            continue
-        kind.append(cons.DISTANCE if s.type == "distance" else cons.BALL)
-        a.append(ia)
-        b.append(ib)
-        ra.append(s.anchor_a)
-        rb_.append(s.anchor_b)
-        rb2.append(np.zeros(3))
-        length.append(s.length if s.length is not None else np.nan)
-        if s.type == "hinge":  # and keep a's axis perpendicular to two axes across b's
-            ax_b = np.asarray(s.axis_b, dtype=float) / np.linalg.norm(s.axis_b)
-            p1 = np.cross(ax_b, [1.0, 0.0, 0.0] if abs(ax_b[0]) < 0.9 else [0.0, 1.0, 0.0])
-            p1 /= np.linalg.norm(p1)
-            kind.append(cons.ALIGN)
-            a.append(ia)
-            b.append(ib)
-            ra.append(np.asarray(s.axis_a, dtype=float) / np.linalg.norm(s.axis_a))
-            rb_.append(p1)
-            rb2.append(np.cross(ax_b, p1))
-            length.append(0.0)
-            if s.limits is not None:
-                hinge_limits.append((ia, ib, ax_b, np.radians(s.limits[0]), np.radians(s.limits[1])))
-    joints = cons.Joints(np.array(kind, dtype=int), np.array(a, dtype=int), np.array(b, dtype=int),
-                         np.array(ra, dtype=float).reshape(-1, 3), np.array(rb_, dtype=float).reshape(-1, 3),
-                         np.array(length, dtype=float), np.array(rb2, dtype=float).reshape(-1, 3))
-    if len(kind):
-        pa, _, pb, _ = cons.anchors(joints, bodies.x, bodies.q)
-        rest = np.linalg.norm(pa - pb, axis=1)
-        joints.length = np.where(np.isnan(joints.length), rest, joints.length)
+        mine, spring, limit = entries(s, ia, ib)
+        rows += mine
+        owner[0].extend([i] * len(mine))
+        for store, got, mark in ((springs, spring, owner[1]), (hinge_limits, limit, owner[2])):
+            if got is not None:
+                store.append(got)
+                mark.append(i)
+    joints = joints_of(rows, bodies.x, bodies.q)
+    if len(rows):
         if np.any(joints.length[joints.kind == cons.DISTANCE] <= 0):
             raise app.scene.lines.error(("joints",), "joints: a distance joint of zero length")
         off = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
@@ -242,7 +241,9 @@ def scene_loaded(app):
 
     app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
                                             colliders, limits, jointed,
-                                            sleep.make(bodies, colliders, jointed) if st.sleep else None)
+                                            sleep.make(bodies, colliders, jointed) if st.sleep else None,
+                                            Owners(*(np.array(o, dtype=int) for o in owner), dict(enumerate(specs)),
+                                                   len(specs)))
 
 
 def _colliders(app, ents: list, ids: list[int], joints: cons.Joints, st: PhysicsSettings):

@@ -18,7 +18,6 @@ from __future__ import annotations
 import numpy as np
 
 from engine.components import Shape, Transform
-from engine.physics import constraints as cons
 
 _KINDS = {"sphere": 0, "box": 1, "capsule": 2}
 
@@ -28,8 +27,11 @@ def add(ps, app, entity: int) -> int:
     returns its body index."""
     from engine.builtins.physics import RigidBody, body_inertia
 
-    tr = app.world.get(entity, Transform)
-    rb = app.world.get(entity, RigidBody)
+    tr, rb = app.world.try_get(entity, Transform), app.world.try_get(entity, RigidBody)
+    if tr is None or rb is None:
+        raise ValueError(f"physics.add: entity '{_name(app, entity)}' needs a transform and a rigid_body")
+    if entity in ps.entities:
+        raise ValueError(f"physics.add: entity '{_name(app, entity)}' is simulated already")
     shape = app.world.try_get(entity, Shape)
     inert = body_inertia(rb, shape)
     b = ps.bodies
@@ -71,7 +73,7 @@ def remove(ps, app, entity: int) -> None:
     """Stop simulating `entity`: its body, and the joints, springs and limits on it."""
     from engine.builtins.physics import RigidBody
 
-    k = ps.entities.index(entity)
+    k = _index(ps, app, entity, "physics.remove")
     b = ps.bodies
     n = len(b)
     keep = np.arange(n) != k
@@ -91,43 +93,67 @@ def remove(ps, app, entity: int) -> None:
         rb.index = -1
     for e in ps.entities[k:]:
         app.world.get(e, RigidBody).index -= 1
-    _drop_joints(ps, k, remap)
     c = ps.colliders
     if c is not None:
         for field in ("kind", "half", "radius", "height", "restitution", "group"):
             setattr(c, field, getattr(c, field)[keep])
-        c.skip = frozenset((int(remap[i]), int(remap[j])) for i, j in c.skip if k not in (i, j))
-        _reset(c)
     s = ps.sleep
     if s is not None:
         for field in ("inv_mass", "can_sleep", "still", "asleep", "group"):
             setattr(s, field, getattr(s, field)[keep])
         s.group = np.where(s.group >= 0, remap[s.group], -1)
+    _drop_joints(ps, k, remap)   # and the never-colliding pairs, from the joints left
+    if c is not None:
+        _reset(c)
 
 
 def _drop_joints(ps, k: int, remap: np.ndarray) -> None:
     """Joints, springs and hinge limits on body k go; the others' body indices move down."""
-    j = ps.joints
-    if len(j.kind):
-        on = (j.a == k) | (j.b == k)
-        ps.joints = cons.Joints(j.kind[~on], remap[j.a[~on]], remap[j.b[~on]], j.ra[~on], j.rb[~on], j.length[~on],
-                                j.rb2[~on])
-    sp = ps.params.springs
-    if sp is not None and len(sp):
-        on = (sp.a == k) | (sp.b == k)
-        for field in ("a", "b", "ra", "rb", "length", "stiffness", "damping"):
-            setattr(sp, field, getattr(sp, field)[~on])
-        sp.a, sp.b = remap[sp.a], remap[sp.b]
-    lim = ps.limits
-    if lim is not None and len(lim):
-        on = (lim.a == k) | (lim.b == k)
-        for field in ("a", "b", "axis_b", "rest", "lo", "hi"):
-            setattr(lim, field, getattr(lim, field)[~on])
-        lim.a, lim.b = remap[lim.a], remap[lim.b]
-    jointed = np.zeros(len(ps.bodies), dtype=bool)
-    jj = ps.joints
-    jointed[jj.a[jj.a >= 0]] = jointed[jj.b[jj.b >= 0]] = True
-    ps.jointed = jointed
+    from engine.builtins.physics_joints import drop
+
+    def on(obj) -> np.ndarray:
+        return np.zeros(0, dtype=bool) if obj is None else (obj.a == k) | (obj.b == k)
+
+    drop(ps, on(ps.joints), on(ps.params.springs), on(ps.limits), remap)
+
+
+def set_shape(ps, app, entity: int, shape: Shape | None) -> None:
+    """A simulated body's shape (its collider, and its inertia unless its rigid_body gives
+    one) replaced, added or (None) taken away from the next step; the body wakes."""
+    from engine.builtins.physics import RigidBody, body_inertia
+    from engine.builtins.physics_joints import refresh
+
+    k = _index(ps, app, entity, "physics.set_shape")
+    rb = app.world.get(entity, RigidBody)
+    if shape is None:
+        app.world.remove(entity, Shape)
+    else:
+        app.world.add(entity, shape)
+    if not rb.fixed:
+        ps.bodies.inertia[k] = body_inertia(rb, shape)
+    c = ps.colliders
+    if c is not None:
+        c.kind[k] = _KINDS[shape.kind] if shape is not None else -1
+        c.half[k] = shape.size / 2 if shape is not None else 0.0
+        c.radius[k] = shape.radius if shape is not None else 0.0
+        c.height[k] = shape.height if shape is not None else 0.0
+        c.cache.pop("warm", None)   # its contacts are new
+    if ps.sleep is not None:
+        from engine.physics.sleep import wake
+
+        wake(ps.sleep, ps.bodies, k)
+    refresh(ps)
+
+
+def _name(app, entity: int) -> str:
+    return app.world.name_of(entity) or f"body_{entity}"
+
+
+def _index(ps, app, entity: int, what: str) -> int:
+    """The entity's body index (ValueError, one line, where it is not simulated)."""
+    if entity not in ps.entities:
+        raise ValueError(f"{what}: entity '{_name(app, entity)}' is not a simulated body")
+    return ps.entities.index(entity)
 
 
 def _reset(c) -> None:

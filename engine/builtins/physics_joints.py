@@ -1,0 +1,237 @@
+"""Joints that come and go while running: the physics resource's `add_joint` and
+`remove_joint`, and the rows each `joints:` entry becomes (shared with the scene's load).
+
+    ps = app.resources["physics"]
+    k = ps.add_joint(app, {"type": "ball", "a": "link3", "b": "link2",
+                           "anchor_a": [0, 0.1, 0], "anchor_b": [0, -0.1, 0]})
+    ps.remove_joint(app, k)
+
+A joint's id is its place in the scene's `joints:` list for the joints loaded with the
+scene; each added joint takes the next number. Ids are never reused. A spec takes the
+same keys as a `joints:` entry. Its length defaults to the distance now, and a hinge's
+limits count from the pose now. Where the joint does not hold now, the bodies move to
+the nearest pose where every joint holds. The velocities are always projected onto the
+joints, so a joint that engages while its bodies move takes out the velocity along it
+(an inelastic catch). The joints' arrays grow or shrink in place, and their band
+pattern is rebuilt from the joints now present (engine.physics.band_system: a linear
+sort of the rows). The islands follow on the next step. Bodies, contacts, the
+broadphase and the warm start are kept.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from engine.physics import constraints as cons
+
+JOINT_FIELDS = ("kind", "a", "b", "ra", "rb", "length", "rb2")
+SPRING_FIELDS = ("a", "b", "ra", "rb", "length", "stiffness", "damping")
+LIMIT_FIELDS = ("a", "b", "axis_b", "rest", "lo", "hi")
+HOLD = 1e-6   # metres: a joint further off than this moves its bodies onto it
+
+
+@dataclass
+class Owners:
+    """Which joint id each entry of the joints, springs and hinge limits came from."""
+
+    joints: np.ndarray                          # (K,) a hinge is two entries: its ball and its align
+    springs: np.ndarray                         # (S,)
+    limits: np.ndarray                          # (L,)
+    specs: dict = field(default_factory=dict)   # id -> JointSpec, the joints present
+    next: int = 0                               # the id the next added joint takes
+
+
+def entries(s, ia: int, ib: int) -> tuple[list[tuple], tuple | None, tuple | None]:
+    """A JointSpec between bodies ia and ib (-1: the world) as its rows for cons.Joints
+    (kind, a, b, ra, rb, length (NaN: the distance at load), rb2), its spring, its limit."""
+    ra, rb = np.asarray(s.anchor_a, dtype=float), np.asarray(s.anchor_b, dtype=float)
+    if s.type == "spring":
+        return [], (ia, ib, ra, rb, s.length, s.stiffness, s.damping), None
+    length = s.length if s.length is not None else np.nan
+    rows = [(cons.DISTANCE if s.type == "distance" else cons.BALL, ia, ib, ra, rb, length, np.zeros(3))]
+    limit = None
+    if s.type == "hinge":  # and keep a's axis perpendicular to two axes across b's
+        ax_b = np.asarray(s.axis_b, dtype=float) / np.linalg.norm(s.axis_b)
+        p1 = np.cross(ax_b, [1.0, 0.0, 0.0] if abs(ax_b[0]) < 0.9 else [0.0, 1.0, 0.0])
+        p1 /= np.linalg.norm(p1)
+        rows.append((cons.ALIGN, ia, ib, np.asarray(s.axis_a, dtype=float) / np.linalg.norm(s.axis_a), p1, 0.0,
+                     np.cross(ax_b, p1)))
+        if s.limits is not None:
+            limit = (ia, ib, ax_b, np.radians(s.limits[0]), np.radians(s.limits[1]))
+    return rows, None, limit
+
+
+def joints_of(rows: list[tuple], x: np.ndarray, q: np.ndarray) -> cons.Joints:
+    """cons.Joints from rows, each length left out set to its anchors' distance at (x, q)."""
+    cols = list(zip(*rows, strict=True)) if rows else [()] * 7
+    kind, a, b, ra, rb, length, rb2 = cols
+    j = cons.Joints(np.array(kind, dtype=int), np.array(a, dtype=int), np.array(b, dtype=int),
+                    np.array(ra, dtype=float).reshape(-1, 3), np.array(rb, dtype=float).reshape(-1, 3),
+                    np.array(length, dtype=float), np.array(rb2, dtype=float).reshape(-1, 3))
+    if len(j.kind):
+        pa, _, pb, _ = cons.anchors(j, x, q)
+        j.length = np.where(np.isnan(j.length), np.linalg.norm(pa - pb, axis=1), j.length)
+    return j
+
+
+def _concat(cls, old, new, names: tuple[str, ...]):
+    return cls(*(np.concatenate([getattr(old, f), getattr(new, f)]) for f in names))
+
+
+def _spec(spec):
+    """A JointSpec from a spec or a mapping of a `joints:` entry's keys (ValueError if bad)."""
+    from engine.builtins.physics import JointSpec
+    from engine.errors import EngineError
+    from engine.schema import Lines, build
+
+    if isinstance(spec, JointSpec):
+        return spec
+    try:
+        return build(JointSpec, spec, ("joint",), Lines("add_joint"))
+    except EngineError as exc:
+        raise ValueError(f"add_joint: {exc.message}") from None
+
+
+def _same(s, t) -> bool:
+    """The same type of joint between the same bodies at the same anchors (either way round)."""
+    if s.type != t.type:
+        return False
+    ends = (s.a, s.b, np.asarray(s.anchor_a), np.asarray(s.anchor_b))
+    for a, b, ra, rb in ((t.a, t.b, t.anchor_a, t.anchor_b), (t.b, t.a, t.anchor_b, t.anchor_a)):
+        if (a, b) == ends[:2] and np.allclose(ra, ends[2], atol=1e-9) and np.allclose(rb, ends[3], atol=1e-9):
+            return True
+    return False
+
+
+def add_joint(ps, app, spec) -> int:
+    """Join two simulated bodies (or a body and the world) from the next step; returns the
+    joint's id. ValueError, one line, for a bad spec, an unknown body or a duplicate."""
+    s = _spec(spec)
+    index = {nm: i for i, nm in enumerate(ps.bodies.names)}
+    for side in (s.a, s.b):
+        if side != "world" and side not in index:
+            raise ValueError(f"add_joint: no simulated rigid body named '{side}'")
+    ia, ib = (-1 if side == "world" else index[side] for side in (s.a, s.b))
+    if ia == ib:
+        raise ValueError(f"add_joint: a joint needs two different bodies (got '{s.a}' twice)")
+    own = ps.owners
+    dup = next((k for k, t in own.specs.items() if _same(s, t)), None)
+    if dup is not None:
+        raise ValueError(f"add_joint: a {s.type} joint between '{s.a}' and '{s.b}' at these anchors "
+                         f"exists already (joint {dup})")
+    rows, spring, limit = entries(s, ia, ib)
+    b = ps.bodies
+    new = joints_of(rows, b.x, b.q)
+    if np.any(new.length[new.kind == cons.DISTANCE] <= 0):
+        raise ValueError("add_joint: a distance joint of zero length")
+    if ps.sleep is not None:
+        from engine.physics.sleep import wake
+
+        wake(ps.sleep, b, np.array([k for k in (ia, ib) if k >= 0]))
+    k = own.next
+    own.next += 1
+    own.specs[k] = s
+    if rows:
+        ps.joints = _concat(cons.Joints, ps.joints, new, JOINT_FIELDS)
+        own.joints = np.append(own.joints, np.full(len(rows), k))
+    if spring is not None:
+        from engine.builtins.physics import _springs
+        from engine.physics.springs import Springs
+
+        one = _springs([spring], b)
+        ps.params.springs = one if ps.params.springs is None else _concat(Springs, ps.params.springs, one,
+                                                                           SPRING_FIELDS)
+        own.springs = np.append(own.springs, k)
+    if limit is not None:
+        from engine.builtins.physics import _limits
+        from engine.physics.limits import HingeLimits
+
+        ps.limits = _concat(HingeLimits, ps.limits, _limits([limit], b), LIMIT_FIELDS)
+        own.limits = np.append(own.limits, k)
+    refresh(ps)
+    if rows:
+        _hold(ps, k)
+    return k
+
+
+def _hold(ps, k: int) -> None:
+    """Bodies onto the joints where joint k does not hold now; velocities onto them always."""
+    from engine.physics.band_system import quiet
+    from engine.physics.integrators import Params, project_positions, project_velocities
+
+    b, j = ps.bodies, ps.joints
+    off = float(np.abs(cons.violation(j, b.x, b.q)).max())
+    if off > HOLD:
+        x, q = b.x, b.q
+        with quiet():
+            project_positions(b, j, Params(np.zeros(3), max_iterations=100))
+        left = float(np.abs(cons.violation(j, b.x, b.q)).max())
+        if not left < HOLD:
+            b.x, b.q = x, q
+            remove_joint(ps, None, k)
+            raise ValueError(f"add_joint: the joints cannot all hold at once with this one (off by {off:.3g} m, "
+                             f"{left:.3g} after projecting); check its anchors and length")
+    project_velocities(b, j)
+
+
+def remove_joint(ps, app, k: int) -> None:
+    """Take joint `k` (its id) out from the next step: its rows, spring and limit."""
+    own = ps.owners
+    if k not in own.specs:
+        present = ", ".join(str(i) for i in sorted(own.specs)) or "none"
+        raise ValueError(f"remove_joint: no joint {k} (joints now: {present})")
+    on = np.unique(np.concatenate([ps.joints.a[own.joints == k], ps.joints.b[own.joints == k]]))
+    drop(ps, own.joints == k, own.springs == k, own.limits == k)
+    if ps.sleep is not None:
+        from engine.physics.sleep import wake
+
+        wake(ps.sleep, ps.bodies, on[on >= 0])
+
+
+def drop(ps, joints: np.ndarray, springs: np.ndarray, limits: np.ndarray, remap: np.ndarray | None = None) -> None:
+    """Drop the masked joint, spring and limit entries; `remap` (old body -> new, with
+    remap[-1] = -1) renumbers the bodies of those left after a body was removed."""
+    own = ps.owners
+
+    def keep(obj, names, mask, body=("a", "b")):
+        for f in names:
+            setattr(obj, f, getattr(obj, f)[~mask])
+        if remap is not None:
+            for f in body:
+                setattr(obj, f, remap[getattr(obj, f)])
+
+    j = ps.joints
+    ps.joints = cons.Joints(*(getattr(j, f)[~joints] for f in JOINT_FIELDS))
+    if remap is not None:
+        ps.joints = cons.Joints(*(remap[getattr(ps.joints, f)] if f in ("a", "b") else getattr(ps.joints, f)
+                                  for f in JOINT_FIELDS))
+    own.joints = own.joints[~joints]
+    if ps.params.springs is not None:
+        keep(ps.params.springs, SPRING_FIELDS, springs)
+        own.springs = own.springs[~springs]
+    if ps.limits is not None:
+        keep(ps.limits, LIMIT_FIELDS, limits)
+        own.limits = own.limits[~limits]
+    alive = set(own.joints.tolist()) | set(own.springs.tolist()) | set(own.limits.tolist())
+    own.specs = {k: s for k, s in own.specs.items() if k in alive}
+    refresh(ps)
+
+
+def refresh(ps) -> None:
+    """What follows from the joints: the jointed bodies, the pairs that never collide (and
+    the broadphase's copy), which bodies may sleep."""
+    n = len(ps.bodies)
+    j = ps.joints
+    jointed = np.zeros(n, dtype=bool)
+    jointed[j.a[j.a >= 0]] = jointed[j.b[j.b >= 0]] = True
+    ps.jointed = jointed
+    c = ps.colliders
+    if c is not None:
+        c.skip = frozenset((min(x, y), max(x, y)) for x, y in zip(j.a.tolist(), j.b.tolist(), strict=True)
+                           if x >= 0 and y >= 0)
+        c.broad.n = n
+        c.broad.set_skip(c.skip)
+        if ps.sleep is not None:
+            ps.sleep.can_sleep = (c.kind >= 0) & (ps.sleep.inv_mass > 0) & ~jointed
