@@ -10,7 +10,8 @@ from typing import Any, Literal
 
 import numpy as np
 
-from engine.builtins.physics_joints import Owners, entries, joints_of
+from engine.builtins.physics_draw import debug_draw, plot  # noqa: F401  (hooks: registered with this module)
+from engine.builtins.physics_joints import Owners, entries, joints_of, limits_of, springs_of
 from engine.components import Shape, Transform
 from engine.errors import EngineError
 from engine.physics import constraints as cons
@@ -232,9 +233,9 @@ def scene_loaded(app):
 
     st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()
     params = Params(np.asarray(st.gravity, dtype=float), st.damping, st.ks, st.kd, st.tolerance,
-                    springs=_springs(springs, bodies))
+                    springs=springs_of(springs, bodies))
     colliders = _colliders(app, ents, ids, joints, st)
-    limits = _limits(hinge_limits, bodies)
+    limits = limits_of(hinge_limits, bodies)
     jointed = np.zeros(n, dtype=bool)
     jointed[joints.a[joints.a >= 0]] = jointed[joints.b[joints.b >= 0]] = True
     from engine.physics import sleep
@@ -265,32 +266,9 @@ def _colliders(app, ents: list, ids: list[int], joints: cons.Joints, st: Physics
         height=np.array([s.height if s is not None else 0.0 for s in shapes]), friction=st.friction,
         restitution=np.array([r.restitution for r in bodies_rb]), floor=st.floor, skip=joined,
         group=np.array([groups.get(r.collision_group, -1) for r in bodies_rb], dtype=int),
-        fixed=np.array([r.fixed for r in bodies_rb], dtype=bool), collisions=st.collisions)
+        collisions=st.collisions)
     colliders.cache["group_names"] = groups   # bodies added while running join the same groups
     return colliders
-
-
-def _limits(specs: list, bodies: Bodies):
-    """The hinges' limits as arrays, with each hinge's start pose (its angle 0)."""
-    from engine.physics.limits import HingeLimits, relative
-
-    a = np.array([h[0] for h in specs], dtype=int)
-    b = np.array([h[1] for h in specs], dtype=int)
-    return HingeLimits(a, b, np.array([h[2] for h in specs]).reshape(-1, 3), relative(a, b, bodies.q).reshape(-1, 4),
-                       np.array([h[3] for h in specs]), np.array([h[4] for h in specs]))
-
-
-def _springs(specs: list, bodies: Bodies):
-    """The `spring` entries as arrays; a rest length left out is the distance at load."""
-    from engine.physics.springs import Springs, stretch
-
-    if not specs:
-        return None
-    sp = Springs(*(np.array([s[k] for s in specs]) for k in range(4)), np.zeros(len(specs)),
-                 np.array([s[5] for s in specs]), np.array([s[6] for s in specs]))
-    at_load = stretch(sp, bodies.x, bodies.q)   # with rest length 0: the length now
-    sp.length = np.array([s[4] if s[4] is not None else at_load[k] for k, s in enumerate(specs)], dtype=float)
-    return sp
 
 
 @step("simulate")
@@ -391,62 +369,6 @@ def dump_entity(app, entity, name):
     if ps is None or rb is None:
         return None
     return {"linear_velocity": ps.bodies.v[rb.index].tolist(), "angular_velocity": ps.bodies.w[rb.index].tolist()}
-
-
-@hookimpl
-def plot(app, history, figure):
-    """`engine plot`: the energies and the total's drift, and the largest joint gap."""
-    if app.resources.get("physics") is None or figure.axes:
-        return None
-    t = np.array([h["t"] for h in history])
-    ke = np.array([h["metrics"]["kinetic_energy"] for h in history])
-    pe = np.array([h["metrics"]["potential_energy"] for h in history])
-    gap = np.array([h["metrics"]["constraint_error"] for h in history])
-    total = ke + pe
-    ax = figure.add_subplot(1, 3, 1)
-    ax.plot(t, ke, label="kinetic")
-    ax.plot(t, pe - pe.min(), label="potential (above its lowest)")
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("J")
-    ax.set_title("energies")
-    ax.legend(fontsize=8)
-    ax2 = figure.add_subplot(1, 3, 2)
-    swing = max(float(np.ptp(ke)), 1e-12)
-    ax2.plot(t, (total - total[0]) / swing)
-    ax2.set_xlabel("t (s)")
-    ax2.set_title("total energy change / kinetic range")
-    ax3 = figure.add_subplot(1, 3, 3)
-    ax3.semilogy(t, np.maximum(gap, 1e-17))
-    ax3.set_xlabel("t (s)")
-    ax3.set_ylabel("m")
-    ax3.set_title("largest joint gap")
-    return True
-
-
-@hookimpl
-def debug_draw(app, lines):
-    """Rods (distance joints) and springs as lines between their anchors."""
-    ps: PhysicsState | None = app.resources.get("physics")
-    if ps is None:
-        return
-    if len(ps.joints.kind):
-        pa, _, pb, _ = cons.anchors(ps.joints, ps.bodies.x, ps.bodies.q)
-        for k in np.flatnonzero(ps.joints.kind == cons.DISTANCE):  # (a hinge's align half has no anchors)
-            lines.line(pa[k], pb[k], (0.25, 0.25, 0.3))
-    if ps.params.springs is not None:
-        from engine.physics.springs import ends
-
-        pa, _, pb, _ = ends(ps.params.springs, ps.bodies.x, ps.bodies.q)
-        for p, q in zip(pa, pb, strict=True):
-            lines.line(p, q, (0.2, 0.6, 0.3))
-    st = app.resources.get("picking")
-    if st is not None and st.entity is not None and st.drag_point is not None:
-        rb = app.world.try_get(st.entity, RigidBody)
-        if rb is not None and rb.index >= 0:
-            from engine.math.quat import rotate
-
-            grab = ps.bodies.x[rb.index] + rotate(ps.bodies.q[rb.index], st.local_grab)
-            lines.line(grab, st.drag_point, (1.0, 0.9, 0.2), on_top=True)
 
 
 def energies(ps: PhysicsState) -> tuple[float, float]:

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from engine.physics import constraints as cons
+from engine.physics.bodies import Bodies
 
 JOINT_FIELDS = ("kind", "a", "b", "ra", "rb", "length", "rb2")
 SPRING_FIELDS = ("a", "b", "ra", "rb", "length", "stiffness", "damping")
@@ -137,18 +138,16 @@ def add_joint(ps, app, spec) -> int:
         ps.joints = _concat(cons.Joints, ps.joints, new, JOINT_FIELDS)
         own.joints = np.append(own.joints, np.full(len(rows), k))
     if spring is not None:
-        from engine.builtins.physics import _springs
         from engine.physics.springs import Springs
 
-        one = _springs([spring], b)
+        one = springs_of([spring], b)
         ps.params.springs = one if ps.params.springs is None else _concat(Springs, ps.params.springs, one,
                                                                            SPRING_FIELDS)
         own.springs = np.append(own.springs, k)
     if limit is not None:
-        from engine.builtins.physics import _limits
         from engine.physics.limits import HingeLimits
 
-        ps.limits = _concat(HingeLimits, ps.limits, _limits([limit], b), LIMIT_FIELDS)
+        ps.limits = _concat(HingeLimits, ps.limits, limits_of([limit], b), LIMIT_FIELDS)
         own.limits = np.append(own.limits, k)
     refresh(ps)
     if rows:
@@ -235,3 +234,26 @@ def refresh(ps) -> None:
         c.broad.set_skip(c.skip)
         if ps.sleep is not None:
             ps.sleep.can_sleep = (c.kind >= 0) & (ps.sleep.inv_mass > 0) & ~jointed
+
+
+def limits_of(specs: list, bodies: Bodies):
+    """The hinges' limits as arrays, with each hinge's start pose (its angle 0)."""
+    from engine.physics.limits import HingeLimits, relative
+
+    a = np.array([h[0] for h in specs], dtype=int)
+    b = np.array([h[1] for h in specs], dtype=int)
+    return HingeLimits(a, b, np.array([h[2] for h in specs]).reshape(-1, 3), relative(a, b, bodies.q).reshape(-1, 4),
+                       np.array([h[3] for h in specs]), np.array([h[4] for h in specs]))
+
+
+def springs_of(specs: list, bodies: Bodies):
+    """The `spring` entries as arrays; a rest length left out is the distance at load."""
+    from engine.physics.springs import Springs, stretch
+
+    if not specs:
+        return None
+    sp = Springs(*(np.array([s[k] for s in specs]) for k in range(4)), np.zeros(len(specs)),
+                 np.array([s[5] for s in specs]), np.array([s[6] for s in specs]))
+    at_load = stretch(sp, bodies.x, bodies.q)   # with rest length 0: the length now
+    sp.length = np.array([s[4] if s[4] is not None else at_load[k] for k, s in enumerate(specs)], dtype=float)
+    return sp

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from engine.physics.segments import closest
 from engine.physics.shapes import MARGIN
 
 FACE_BIAS = 1e-4  # an edge axis wins over a face axis only by this much overlap (stable manifolds)
@@ -35,29 +36,6 @@ def _to_local(axes, v):
 @njit(cache=True)
 def _to_world(axes, p):
     return axes[0] * p[0] + axes[1] * p[1] + axes[2] * p[2]
-
-
-@njit(cache=True)
-def _closest(p1, q1, p2, q2):
-    """Closest points of segments p1-q1 and p2-q2."""
-    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
-    a, e, f = _dot(d1, d1), _dot(d2, d2), _dot(d2, r)
-    if a < 1e-12 and e < 1e-12:
-        return p1, p2
-    if a < 1e-12:
-        return p1, p2 + d2 * min(max(f / e, 0.0), 1.0)
-    cc = _dot(d1, r)
-    if e < 1e-12:
-        return p1 + d1 * min(max(-cc / a, 0.0), 1.0), p2
-    bb = _dot(d1, d2)
-    den = a * e - bb * bb
-    s = min(max((bb * f - cc * e) / den, 0.0), 1.0) if den > 1e-12 else 0.0
-    t = (bb * s + f) / e
-    if t < 0.0:
-        t, s = 0.0, min(max(-cc / a, 0.0), 1.0)
-    elif t > 1.0:
-        t, s = 1.0, min(max((bb - cc) / a, 0.0), 1.0)
-    return p1 + d1 * s, p2 + d2 * t
 
 
 @njit(cache=True)
@@ -93,7 +71,7 @@ def _clip_faces(cr, rr, hr, k, n, ci, ri, hi, inc, ref, out_a, out_b, out_p, out
     for c in range(4):
         corner = ci + ri[m] * (hi[m] * s) + (_CORNERS[c, 0] * hi[u]) * ri[u] + (_CORNERS[c, 1] * hi[v]) * ri[v]
         buf[c] = _to_local(rr, corner - cr)
-    num = 4
+    num = np.int64(4)
     for t in range(3):
         if t == k:
             continue
@@ -170,7 +148,7 @@ def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work
                 pa += ra[t] * (ha[t] * np.sign(_dot(ra[t], axis)))
             if t != kb:
                 pb += rb[t] * (hb[t] * -np.sign(_dot(rb[t], axis)))
-        p, q = _closest(pa - ra[ka] * ha[ka], pa + ra[ka] * ha[ka], pb - rb[kb] * hb[kb], pb + rb[kb] * hb[kb])
+        p, q = closest(pa - ra[ka] * ha[ka], pa + ra[ka] * ha[ka], pb - rb[kb] * hb[kb], pb + rb[kb] * hb[kb])
         out_a[count], out_b[count] = j, i
         out_p[count] = 0.5 * (p + q)
         out_n[count] = axis
@@ -193,7 +171,7 @@ def find(pairs, x, axes_of, half):
     out_p = np.empty((cap, 3))
     out_n = np.empty((cap, 3))
     out_d = np.empty(cap)
-    count = 0
+    count = np.int64(0)   # not a literal 0: one specialisation of _pair, not two
     work = (np.empty((15, 3)), np.empty(15, dtype=np.int64), np.empty(15), np.empty(15), np.empty((16, 3)),
             np.empty((16, 3)))
     for s in range(len(pairs)):

@@ -29,6 +29,7 @@ from engine.math import quat
 from engine.physics import box_box
 from engine.physics.bodies import Bodies
 from engine.physics.broadphase import SweepAndPrune, bounds
+from engine.physics.segments import closest
 from engine.physics.shapes import BOX, CAPSULE, MARGIN, SPHERE
 
 __all__ = ["BOX", "CAPSULE", "MARGIN", "SPHERE", "Colliders", "Contacts", "find"]
@@ -46,8 +47,6 @@ class Colliders:
     floor: bool = True
     skip: frozenset = frozenset()           # pairs (i, j), i < j, that never collide (joined)
     group: np.ndarray | None = None         # (N,) bodies sharing a group >= 0 never collide
-    fixed: np.ndarray | None = None         # (N,) kept for reference: fixed bodies never move, so
-                                            # two of them never touch (the broadphase skips them)
     collisions: bool = True                 # body-body contacts at all (the floor is `floor`)
 
     def __post_init__(self) -> None:
@@ -160,37 +159,14 @@ def _pair(c: Colliders, b: Bodies, rot: np.ndarray, i: int, j: int, out: list) -
     if ki == SPHERE and kj == SPHERE:
         p, q = b.x[i], b.x[j]
     else:
-        p, q = _closest_on_segments(_segment(c, b, rot, i), _segment(c, b, rot, j))
+        si, sj = _segment(c, b, rot, i), _segment(c, b, rot, j)
+        p, q = closest(si[0], si[-1], sj[0], sj[-1])
     d = p - q
     dist = math.sqrt(float(d @ d))
     depth = c.radius[i] + c.radius[j] - dist
     if depth > -MARGIN:
         n = d / dist if dist > 1e-12 else np.array([0.0, 1.0, 0.0])
         out.append((i, j, q + n * (c.radius[j] - 0.5 * depth), n, depth))
-
-
-def _closest_on_segments(s1: np.ndarray, s2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Closest points of two segments given as (1 or 2, 3) end points."""
-    p1, q1 = s1[0], s1[-1]
-    p2, q2 = s2[0], s2[-1]
-    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
-    a, e, f = d1 @ d1, d2 @ d2, d2 @ r
-    if a < 1e-12 and e < 1e-12:
-        return p1, p2
-    if a < 1e-12:
-        return p1, p2 + d2 * np.clip(f / e, 0, 1)
-    cc = d1 @ r
-    if e < 1e-12:
-        return p1 + d1 * np.clip(-cc / a, 0, 1), p2
-    bb = d1 @ d2
-    den = a * e - bb * bb
-    s = np.clip((bb * f - cc * e) / den, 0, 1) if den > 1e-12 else 0.0
-    t = (bb * s + f) / e
-    if t < 0:
-        t, s = 0.0, np.clip(-cc / a, 0, 1)
-    elif t > 1:
-        t, s = 1.0, np.clip((bb - cc) / a, 0, 1)
-    return p1 + d1 * s, p2 + d2 * t
 
 
 def _box_sphere(c: Colliders, b: Bodies, rot, box: int, other: int, center, radius: float, out: list) -> None:

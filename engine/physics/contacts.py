@@ -174,18 +174,19 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     xp = pad_zero(b.x)
     inv_m = pad_zero(b.inv_mass)
     inv_i = pad_zero(b.inv_inertia_world())
-    rows = (ia, ib) + pgs.prepare(ia, ib, con.point, con.normal, xp, inv_m, inv_i)
-    # islands in order of their first contact; contacts keep their found order inside
+    rows = pgs.ContactRows(ia, ib, *pgs.prepare(ia, ib, con.point, con.normal, xp, inv_m, inv_i))
+    # island by island; inside one, contacts from the lowest up (a pile's load travels up
+    # in one pass: 100 boxes settle in half the passes of the found order), ties as found
     isl = label[ia]
-    order = np.argsort(isl, kind="stable").astype(np.int64)
+    order = np.lexsort((con.point[:, 1], isl)).astype(np.int64)
     starts = np.flatnonzero(np.r_[True, isl[order][1:] != isl[order][:-1], True]).astype(np.int64)
     v, w = pad_zero(b.v), pad_zero(b.w)
     keys = ia * (n + 1) + ib
     local = np.einsum("mji,mj->mi", rot[ia], con.point - b.x[ia])
     lam = _warm(c, rows, keys, local)
     pgs.warm_start(rows, lam, v, w, inv_m)
-    approach = np.einsum("mk,mk->m", v[ia] - v[ib], rows[2][:, 0]) + np.einsum(
-        "mk,mk->m", w[ia], rows[3][:, 0]) - np.einsum("mk,mk->m", w[ib], rows[4][:, 0])
+    approach = np.einsum("mk,mk->m", v[ia] - v[ib], rows.dirs[:, 0]) + np.einsum(
+        "mk,mk->m", w[ia], rows.ang_a[:, 0]) - np.einsum("mk,mk->m", w[ib], rows.ang_b[:, 0])
     target = np.where(con.depth < 0.0, con.depth / h, 0.0)
     before_v, before_w = b.v, b.w  # not written until the solve's result is stored below
     _, done = pgs.solve(rows, order, starts, lam, target, c.friction, v, w, inv_m, TOLERANCE, BUDGET, ITERATIONS)
@@ -200,7 +201,7 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     b.v[:], b.w[:] = v[:n], w[:n]
     redo = [mask for mask in redo if _redo_exactly(c, b, con, mask, before_v, before_w, h)]
     by_key = np.argsort(keys, kind="stable")
-    c.cache["warm"] = (keys[by_key], local[by_key], np.einsum("mr,mrk->mk", lam, rows[2])[by_key])
+    c.cache["warm"] = (keys[by_key], local[by_key], np.einsum("mr,mrk->mk", lam, rows.dirs)[by_key])
     bias = np.where(con.depth > SLOP, BETA * (con.depth - SLOP) / h, 0.0)
     for mask in redo:
         bias[mask] = 0.0
@@ -220,7 +221,7 @@ def _warm(c: Colliders, rows, keys: np.ndarray, local: np.ndarray) -> np.ndarray
     if old is None or not len(old[0]):
         return np.zeros((len(keys), 3))
     impulse = pgs.match(old[0], old[1], old[2], keys, local, WARM_REACH)
-    lam = np.einsum("mrk,mk->mr", rows[2], impulse)
+    lam = np.einsum("mrk,mk->mr", rows.dirs, impulse)
     lam[:, 0] = np.maximum(lam[:, 0], 0.0)
     size = np.hypot(lam[:, 1], lam[:, 2])
     lim = c.friction * lam[:, 0]

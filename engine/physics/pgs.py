@@ -22,15 +22,15 @@ Body -1 (the world, the floor) is the padded row N: zero inverse mass and inerti
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 
-@dataclass
-class ContactRows:
-    """The prepared constraint struct: per contact, three rows (normal, tangent 1, tangent 2)."""
+class ContactRows(NamedTuple):
+    """The prepared constraint struct: per contact, three rows (normal, tangent 1, tangent 2).
+    A named tuple, so the compiled stages take it as one argument and read it by name."""
 
     a: np.ndarray        # (M,) body pushed along +normal
     b: np.ndarray        # (M,) the other body, N for the world
@@ -95,8 +95,8 @@ def prepare(a, b, point, normal, x, inv_m, inv_i):
 @njit(cache=True)
 def _rel(rows, c, r, v, w):
     """Row r of contact c: (v_a - v_b) . d + w_a . (r_a x d) - w_b . (r_b x d)."""
-    a, b = rows[0][c], rows[1][c]
-    d, aa, ab = rows[2][c, r], rows[3][c, r], rows[4][c, r]
+    a, b = rows.a[c], rows.b[c]
+    d, aa, ab = rows.dirs[c, r], rows.ang_a[c, r], rows.ang_b[c, r]
     va, vb, wa, wb = v[a], v[b], w[a], w[b]
     return ((va[0] - vb[0]) * d[0] + (va[1] - vb[1]) * d[1] + (va[2] - vb[2]) * d[2]
             + _dot(wa, aa) - _dot(wb, ab))
@@ -104,8 +104,8 @@ def _rel(rows, c, r, v, w):
 
 @njit(cache=True)
 def _push(rows, c, r, delta, v, w, inv_m):
-    a, b = rows[0][c], rows[1][c]
-    d, qa, qb = rows[2][c, r], rows[5][c, r], rows[6][c, r]
+    a, b = rows.a[c], rows.b[c]
+    d, qa, qb = rows.dirs[c, r], rows.resp_a[c, r], rows.resp_b[c, r]
     sa, sb = inv_m[a] * delta, inv_m[b] * delta
     for k in range(3):
         v[a, k] += sa * d[k]
@@ -117,7 +117,7 @@ def _push(rows, c, r, delta, v, w, inv_m):
 @njit(cache=True)
 def warm_start(rows, lam, v, w, inv_m):
     """Apply the accumulated impulses (M, 3) from the last step."""
-    for c in range(len(rows[0])):
+    for c in range(len(rows.a)):
         for r in range(3):
             if lam[c, r] != 0.0:
                 _push(rows, c, r, lam[c, r], v, w, inv_m)
@@ -128,7 +128,7 @@ def _sweep(rows, order, lo, hi, lam, target, mu, v, w, inv_m):
     """One Gauss-Seidel pass over contacts order[lo:hi] (floor first, then pairs in index
     order: a stack's load travels up it in one pass): friction first (a disc of radius mu
     times the normal impulse), then the normal row; returns the largest change."""
-    eff = rows[7]
+    eff = rows.eff
     biggest = 0.0
     for t in range(lo, hi):
         c = order[t]
@@ -188,7 +188,7 @@ def solve(rows, order, starts, lam, target, mu, v, w, inv_m, tol, budget, most):
 def restitution(rows, lam, e, approach, threshold, v, w, inv_m):
     """Contacts with e > 0 that approached faster than `threshold` leave at -e times
     their approach speed (the normal impulse only grows)."""
-    eff = rows[7]
+    eff = rows.eff
     for c in range(len(e)):
         if e[c] > 0.0 and approach[c] < -threshold:
             new = max(0.0, lam[c, 0] + (-e[c] * approach[c] - _rel(rows, c, 0, v, w)) * eff[c, 0])
@@ -205,7 +205,7 @@ def relax(rows, order, starts, bias, inv_m, n_pad, tol, budget, most):
     v = np.zeros((n_pad, 3))
     w = np.zeros((n_pad, 3))
     lam = np.zeros(len(bias))
-    eff = rows[7]
+    eff = rows.eff
     for k in range(len(starts) - 1):
         lo, hi = starts[k], starts[k + 1]
         for _ in range(_cap(budget, hi - lo, most)):
