@@ -604,8 +604,9 @@ def contacts_pile():
         ms = statistics.median(ours["frame"]) * 1e3
         target = "< 8 ms" if n == 100 else "<= 3x PyBullet"
         rows.append((f"pile of {n} boxes, per frame (median of 480)", ms, "ms", target))
-        rows.append(("  mean / slowest frame", statistics.mean(ours["frame"]) * 1e3, "ms",
-                     f"{max(ours['frame']) * 1e3:.0f} ms"))
+        rest = ours["frame"][1:]   # the first frame (numba's cache loaded) has its own rows below
+        rows.append(("  mean after the first frame / slowest of them", statistics.mean(rest) * 1e3, "ms",
+                     f"{max(rest) * 1e3:.0f} ms" + ("; mean < 8 ms" if n == 100 else "")))
         if pile.available():
             theirs = pile.run_pybullet(n)
             pb_ms = statistics.median(theirs["frame"]) * 1e3

@@ -9,8 +9,8 @@ Every per-body array (bodies, shapes, sleep) grows or shrinks in place; indices 
 removed body move down by one in the joints, springs, limits, never-collide pairs and
 each RigidBody's `index`. The broadphase starts its sort order afresh (one full sort),
 the warm-start impulses and islands are dropped for one step, and the joints' band
-pattern is rebuilt from the joints that remain (only where a removed body had joints or
-bodies before it moved). Nothing else of the world is rebuilt.
+pattern is rebuilt from the joints that remain (engine.builtins.physics_joints). `set_shape`
+swaps a body's collider (and its inertia). Nothing else of the world is rebuilt.
 """
 
 from __future__ import annotations
