@@ -35,7 +35,18 @@ def _to_local(axes, v):
 
 @njit(cache=True)
 def _to_world(axes, p):
-    return axes[0] * p[0] + axes[1] * p[1] + axes[2] * p[2]
+    out = np.empty(3)
+    for k in range(3):
+        out[k] = axes[0, k] * p[0] + axes[1, k] * p[1] + axes[2, k] * p[2]
+    return out
+
+
+@njit(cache=True)
+def _copy(dst, r, src) -> None:
+    """dst[r] = src, element by element (array expressions and slice assignments are what
+    makes numba's compile take seconds; these loops compile in a fraction of that)."""
+    for k in range(3):
+        dst[r, k] = src[k]
 
 
 @njit(cache=True)
@@ -46,11 +57,12 @@ def _clip(src, count, dst, axis, sign, limit):
         p, q = src[idx], src[(idx + 1) % count]
         dp, dq = sign * p[axis] - limit, sign * q[axis] - limit
         if dp <= 0.0:
-            dst[res] = p
+            _copy(dst, res, p)
             res += 1
         if (dp <= 0.0) != (dq <= 0.0):
             f = dp / (dp - dq)
-            dst[res] = p + (q - p) * f
+            for k in range(3):
+                dst[res, k] = p[k] + (q[k] - p[k]) * f
             res += 1
     return res
 
@@ -68,9 +80,12 @@ def _clip_faces(cr, rr, hr, k, n, ci, ri, hi, inc, ref, out_a, out_b, out_p, out
             best, m = c, t
     s = -1.0 if _dot(ri[m], n) > 0.0 else 1.0
     u, v = (1, 2) if m == 0 else ((0, 2) if m == 1 else (0, 1))
+    rel = np.empty(3)
     for c in range(4):
-        corner = ci + ri[m] * (hi[m] * s) + (_CORNERS[c, 0] * hi[u]) * ri[u] + (_CORNERS[c, 1] * hi[v]) * ri[v]
-        buf[c] = _to_local(rr, corner - cr)
+        for e in range(3):   # (k is the reference face's axis)
+            rel[e] = (ci[e] + ri[m, e] * (hi[m] * s) + (_CORNERS[c, 0] * hi[u]) * ri[u, e]
+                      + (_CORNERS[c, 1] * hi[v]) * ri[v, e]) - cr[e]
+        _copy(buf, c, _to_local(rr, rel))
     num = np.int64(4)
     for t in range(3):
         if t == k:
@@ -86,8 +101,10 @@ def _clip_faces(cr, rr, hr, k, n, ci, ri, hi, inc, ref, out_a, out_b, out_p, out
         depth = hr[k] - side * buf[idx, k]
         if depth > -MARGIN:
             out_a[count], out_b[count] = inc, ref
-            out_p[count] = cr + _to_world(rr, buf[idx]) + n * (0.5 * depth)
-            out_n[count] = n
+            world = _to_world(rr, buf[idx])
+            for e in range(3):
+                out_p[count, e] = cr[e] + world[e] + n[e] * (0.5 * depth)
+            _copy(out_n, count, n)
             out_d[count] = depth
             count += 1
     return count
@@ -101,11 +118,11 @@ def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work
     d = x[j] - x[i]
     na = 0
     for k in range(3):
-        axes[na] = ra[k]
+        _copy(axes, na, ra[k])
         ids[na] = k
         na += 1
     for k in range(3):
-        axes[na] = rb[k]
+        _copy(axes, na, rb[k])
         ids[na] = 3 + k
         na += 1
     for ka in range(3):
@@ -137,21 +154,31 @@ def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work
                 edge = s
         if overlap[edge] < overlap[face] - FACE_BIAS:
             best = edge
-    axis = axes[best] * (1.0 if dist[best] >= 0.0 else -1.0)   # from box i towards box j
+    sign = 1.0 if dist[best] >= 0.0 else -1.0
+    axis = np.empty(3)
+    for k in range(3):
+        axis[k] = axes[best, k] * sign   # from box i towards box j
     code = ids[best]
     if code >= 6:
         ka, kb = (code - 6) // 3, (code - 6) % 3
         pa = x[i].copy()
         pb = x[j].copy()
         for t in range(3):
-            if t != ka:
-                pa += ra[t] * (ha[t] * np.sign(_dot(ra[t], axis)))
-            if t != kb:
-                pb += rb[t] * (hb[t] * -np.sign(_dot(rb[t], axis)))
-        p, q = closest(pa - ra[ka] * ha[ka], pa + ra[ka] * ha[ka], pb - rb[kb] * hb[kb], pb + rb[kb] * hb[kb])
+            sa, sb = ha[t] * np.sign(_dot(ra[t], axis)), hb[t] * -np.sign(_dot(rb[t], axis))
+            for k in range(3):
+                if t != ka:
+                    pa[k] += ra[t, k] * sa
+                if t != kb:
+                    pb[k] += rb[t, k] * sb
+        ends = np.empty((4, 3))
+        for k in range(3):
+            ends[0, k], ends[1, k] = pa[k] - ra[ka, k] * ha[ka], pa[k] + ra[ka, k] * ha[ka]
+            ends[2, k], ends[3, k] = pb[k] - rb[kb, k] * hb[kb], pb[k] + rb[kb, k] * hb[kb]
+        p, q = closest(ends[0], ends[1], ends[2], ends[3])
         out_a[count], out_b[count] = j, i
-        out_p[count] = 0.5 * (p + q)
-        out_n[count] = axis
+        for k in range(3):
+            out_p[count, k] = 0.5 * (p[k] + q[k])
+        _copy(out_n, count, axis)
         out_d[count] = overlap[best]
         return count + 1
     if code < 3:   # i holds the reference face, j is incident; push j along +axis

@@ -72,7 +72,8 @@ def _sweep(order, lo, hi, axis, kind, moving, group):
                 continue
             if count == cap:
                 bigger = np.empty((2 * cap, 2), dtype=np.int64)
-                bigger[:cap] = out
+                for r in range(cap):   # element by element: an array slice assignment costs seconds to compile
+                    bigger[r, 0], bigger[r, 1] = out[r, 0], out[r, 1]
                 out = bigger
                 cap *= 2
             out[count, 0] = min(i, j)

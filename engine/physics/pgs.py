@@ -71,12 +71,15 @@ def prepare(a, b, point, normal, x, inv_m, inv_i):
     ra, rb, axis = np.empty(3), np.empty(3), np.zeros(3)
     for c in range(m):
         n = normal[c]
-        axis[:] = 0.0
+        axis[0] = axis[1] = axis[2] = 0.0   # element by element: array expressions cost seconds of compile
         axis[0 if abs(n[0]) < 0.9 else 1] = 1.0
         d = dirs[c]
-        d[0] = n
+        for k in range(3):
+            d[0, k] = n[k]
         _cross_into(d[1], n, axis)
-        d[1] /= np.sqrt(_dot(d[1], d[1]))
+        size = np.sqrt(_dot(d[1], d[1]))
+        for k in range(3):
+            d[1, k] /= size
         _cross_into(d[2], n, d[1])
         ia, ib = a[c], b[c]
         for k in range(3):
@@ -238,14 +241,15 @@ def match(old_keys, old_local, old_impulse, keys, local, reach):
         s = lo
         while s < len(old_keys) and old_keys[s] == keys[c]:
             if not used[s]:
-                d = local[c] - old_local[s]
-                dd = _dot(d, d)
+                d0, d1, d2 = local[c, 0] - old_local[s, 0], local[c, 1] - old_local[s, 1], local[c, 2] - old_local[s, 2]
+                dd = d0 * d0 + d1 * d1 + d2 * d2
                 if dd < best:
                     best, pick = dd, s
             s += 1
         if pick >= 0:
             used[pick] = True
-            out[c] = old_impulse[pick]
+            for k in range(3):
+                out[c, k] = old_impulse[pick, k]
     return out
 
 
