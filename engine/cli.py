@@ -216,6 +216,7 @@ def _dispatch(args) -> int:
         from engine.app import App, ReplayFeed
         from engine.commands.plot import plot_scene
         from engine.input import check_replay, load_replay
+        from engine.run_length import replay_steps
 
         app = App.load(args.scene, args.set, dt=args.dt)
         feed = None
@@ -225,7 +226,7 @@ def _dispatch(args) -> int:
             feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
         seconds = args.seconds
         if seconds is None and args.replay:  # to the replay's last event, as `run` does
-            seconds = ((replay.events[-1].frame + 1) if replay.events else 0) * app.dt
+            seconds = replay_steps(replay) * app.dt
         frames = plot_scene(app, args.out, seconds, feed)
         print(f"wrote {args.out} ({frames} steps)")
         return 0

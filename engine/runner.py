@@ -15,6 +15,7 @@ from engine.errors import EngineError
 from engine.input import Event, Recorder, Replay, check_replay, load_replay
 from engine.output import AtomicLines
 from engine.run_extras import Extras
+from engine.run_length import given_steps, suggested_seconds
 from engine.system import RENDER_HZ, FixedClock, log
 
 DEFAULT_SECONDS = 1.0  # headless and --no-render runs without --frames/--seconds/--replay
@@ -40,12 +41,9 @@ class RunOptions:
 
 def frame_count(opts: RunOptions, dt: float, replay: Replay | None) -> int | None:
     """How many fixed steps to run; None means until the window closes."""
-    if opts.frames is not None:
-        return opts.frames
-    if opts.seconds is not None:
-        return max(0, round(opts.seconds / dt))
-    if replay is not None:
-        return (replay.events[-1].frame + 1) if replay.events else 0
+    n = given_steps(dt, opts.frames, opts.seconds, replay)
+    if n is not None:
+        return n
     if opts.headless or opts.no_render:
         return round(DEFAULT_SECONDS / dt)
     return None
@@ -101,7 +99,7 @@ def offscreen_instead(app: App, opts: RunOptions) -> str:
     opts.render_last_only = not opts.video  # a video wants every frame drawn
     _check_record(opts)
     if opts.frames is None and opts.seconds is None and not opts.replay:
-        opts.seconds = float(app.plugins.call("suggested_seconds", app=app) or FALLBACK_SECONDS)
+        opts.seconds = suggested_seconds(app, FALLBACK_SECONDS)
     if not opts.screenshot:
         opts.screenshot = f"{app.scene.name}-offscreen.png"
     length = (f"{opts.frames} frames" if opts.frames is not None else f"{opts.seconds:.4g} s" if opts.seconds

@@ -124,6 +124,7 @@ def run_scene_test(spec: SceneTest, root: Path) -> list[str]:
     from engine import dump
     from engine.app import App, ReplayFeed
     from engine.input import check_replay, load_replay
+    from engine.run_length import replay_steps
 
     app = App.load(str(root / spec.scene), spec.set, dt=spec.dt)
     feed, n = None, spec.frames
@@ -132,7 +133,7 @@ def run_scene_test(spec: SceneTest, root: Path) -> list[str]:
         check_replay(replay, spec.replay, str(root / spec.scene), app.dt)
         feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
         if n is None:
-            n = replay.events[-1].frame + 1 if replay.events else 0
+            n = replay_steps(replay)
     if n is None:
         raise EngineError("scene test: give frames (or a replay)")
     states = dump.history(app, n, feed)  # frame 0 first

@@ -12,8 +12,7 @@ from pathlib import Path
 
 from engine.batch.jobs import Job
 from engine.errors import EngineError, PluginError, StateError
-
-DEFAULT_SECONDS = 10.0  # no frames, seconds or replay, and no plugin suggests a length
+from engine.run_length import given_steps, suggested_seconds
 
 
 def result_line(job: Job, ok: bool, error: str | None, frames: int, seconds: float,
@@ -37,16 +36,12 @@ def discard_partial_dump(dumps: str | None, job: Job) -> None:
 
 
 def _length(job: Job, app, replay) -> int:
-    if job.frames is not None:
-        return job.frames
-    if job.seconds is not None:
-        return max(0, round(job.seconds / app.dt))
-    if replay is not None:
-        return (replay.events[-1].frame + 1) if replay.events else 0
+    n = given_steps(app.dt, job.frames, job.seconds, replay)
+    if n is not None:
+        return n
     if job.needs_length:
         raise EngineError("scene test: give frames (or a replay)", job.source)
-    seconds = app.plugins.call("suggested_seconds", app=app) or DEFAULT_SECONDS
-    return max(1, round(seconds / app.dt))
+    return max(1, round(suggested_seconds(app) / app.dt))
 
 
 def _simulate(job: Job, dumps: str | None, progress: list[int]) -> tuple[int, dict, list[dict] | None]:

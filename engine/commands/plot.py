@@ -10,8 +10,7 @@ from engine import dump
 from engine.app import App
 from engine.errors import EngineError
 from engine.output import write_atomic
-
-DEFAULT_SECONDS = 10.0
+from engine.run_length import suggested_seconds
 
 
 def plot_scene(app: App, out: str, seconds: float | None = None, replay=None) -> int:
@@ -22,7 +21,7 @@ def plot_scene(app: App, out: str, seconds: float | None = None, replay=None) ->
     import matplotlib.pyplot as plt
 
     if seconds is None:
-        seconds = app.plugins.call("suggested_seconds", app=app) or DEFAULT_SECONDS
+        seconds = suggested_seconds(app)
     frames = max(1, round(seconds / app.dt))
     history = dump.history(app, frames, replay, progress="plot")
     fig = plt.figure(figsize=(15, 4.8), dpi=100)
