@@ -162,26 +162,22 @@ class Plugins:
 
     def call(self, hook: str, **kwargs: Any) -> Any:
         """Call a hook; an exception inside a plugin becomes a PluginError that names it."""
-        caller = getattr(self.pm.hook, hook)
-        try:
-            return caller(**kwargs)
-        except (EngineError, PluginError):
-            raise
-        except Exception as exc:
-            raise self._blame(hook, exc) from exc
+        with self.blaming(hook):
+            return getattr(self.pm.hook, hook)(**kwargs)
 
     def register_components(self, registry: Any) -> None:
         """Call each plugin's `register_components` with the registry told who is calling,
         so a name registered twice names both plugins."""
         for impl in self.pm.hook.register_components.get_hookimpls():  # in registration order
             registry.current = impl.plugin_name
-            try:
+            with self.blaming("register_components"):
                 impl.function(**{a: registry for a in impl.argnames})
-            except (EngineError, PluginError):
-                raise
-            except Exception as exc:
-                raise self._blame("register_components", exc) from exc
         registry.current = "engine"
+
+    def blaming(self, hook: str) -> Blaming:
+        """A `with` block in which a plugin's exception becomes a PluginError that names
+        the plugin, the hook and the line in the plugin (engine errors pass through)."""
+        return Blaming(self, hook)
 
     def _blame(self, hook: str, exc: Exception) -> Exception:
         impls = {impl.function.__code__: impl for impl in getattr(self.pm.hook, hook).get_hookimpls()}
@@ -201,6 +197,23 @@ class Plugins:
                     line = g.tb_lineno
             return PluginError(impl.plugin_name, hook, exc, short(file), line)
         return exc
+
+
+class Blaming:
+    """The context manager behind `Plugins.blaming` (a class: it guards every step)."""
+
+    __slots__ = ("plugins", "hook")
+
+    def __init__(self, plugins: Plugins, hook: str) -> None:
+        self.plugins, self.hook = plugins, hook
+
+    def __enter__(self) -> Blaming:
+        return self
+
+    def __exit__(self, kind, exc, tb) -> bool:
+        if exc is None or not isinstance(exc, Exception) or isinstance(exc, (EngineError, PluginError)):
+            return False
+        raise self.plugins._blame(self.hook, exc) from exc
 
 
 def describe(plugins: Plugins) -> list[tuple[str, list[str]]]:

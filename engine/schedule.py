@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from engine.errors import EngineError, PluginError
+from engine.errors import EngineError
 from engine.plugin_checks import short as _short
 from engine.plugins import hookimpl
 
@@ -68,13 +68,9 @@ class Schedule:
     def run(self, app, dt: float) -> None:
         """One fixed step: every stage's implementations, in order."""
         kwargs = {"app": app, "dt": dt}
-        for fn, names in self._calls:
-            try:
+        with self.plugins.blaming("fixed_update"):
+            for fn, names in self._calls:
                 fn(*[kwargs[n] for n in names])
-            except (EngineError, PluginError):
-                raise
-            except Exception as exc:
-                raise self.plugins._blame("fixed_update", exc) from exc
 
     def describe(self) -> list[str]:
         """One line per stage, what runs in it in order: steps as plugin.function, and
