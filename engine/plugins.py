@@ -26,7 +26,7 @@ from typing import Any
 
 import pluggy
 
-from engine.errors import EngineError, PluginError
+from engine.errors import EngineError, PluginError, StateError
 from engine.plugin_checks import check_module, import_failure, short, spec_arguments
 
 PROJECT = "engine"
@@ -211,7 +211,7 @@ class Blaming:
         return self
 
     def __exit__(self, kind, exc, tb) -> bool:
-        if exc is None or not isinstance(exc, Exception) or isinstance(exc, (EngineError, PluginError)):
+        if exc is None or not isinstance(exc, Exception) or isinstance(exc, (EngineError, PluginError, StateError)):
             return False
         raise self.plugins._blame(self.hook, exc) from exc
 

@@ -96,7 +96,7 @@ def test_non_finite_stops_with_the_body_and_frame(tmp_path):
                                      "    rigid_body: {mass: 1, linear_velocity: [1.0e+308, 0, 0]}\n")
     out = tmp_path / "d.jsonl"
     proc = engine("run", str(tmp_path / "s.yaml"), "--no-render", "--frames", "10", "--dump-state", str(out))
-    assert_one_line_error(proc, "body 'rocket' went non-finite at frame 1")
+    assert_one_line_error(proc, "body 'rocket' went non-finite at frame 1", code=1)  # bad state: exit 1
     assert not out.exists()
 
 
@@ -429,7 +429,7 @@ def test_a_box_gone_non_finite_among_contacts_stops_cleanly(tmp_path):
         "  - name: b\n    transform: {position: [0, 1.0, 0]}\n    shape: {kind: box, size: [0.4, 0.4, 0.4]}\n"
         "    rigid_body: {mass: 1}\n")
     proc = engine("run", str(tmp_path / "s.yaml"), "--no-render", "--frames", "5")
-    assert_one_line_error(proc, "body 'a' went non-finite at frame 1")
+    assert_one_line_error(proc, "body 'a' went non-finite at frame 1", code=1)
     assert "Warning" not in proc.stderr
 
 

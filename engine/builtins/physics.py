@@ -11,7 +11,7 @@ from typing import Any, Literal
 import numpy as np
 
 from engine.components import Shape, Transform
-from engine.errors import EngineError
+from engine.errors import EngineError, StateError
 from engine.physics import constraints as cons
 from engine.physics.bodies import Bodies, shape_inertia
 from engine.plugins import hookimpl
@@ -320,7 +320,7 @@ def simulate(app, dt):
                 & np.isfinite(np.sum(b.w * b.w, axis=1)) & np.all(np.isfinite(b.q), axis=1))
     if np.any(bad):
         first = b.names[int(np.flatnonzero(bad)[0])]
-        raise EngineError(f"physics: body '{first}' went non-finite at frame {app.frame + 1} "
+        raise StateError(f"physics: body '{first}' went non-finite at frame {app.frame + 1} "
                           f"(integrator {ps.settings.integrator}, dt {h:g} s); the run stops here", app.scene.path)
 
 
