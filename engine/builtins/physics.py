@@ -10,6 +10,8 @@ from typing import Any, Literal
 
 import numpy as np
 
+from engine.builtins.physics_draw import debug_draw, plot  # noqa: F401  (hooks: registered with this module)
+from engine.builtins.physics_joints import Owners, entries, joints_of, limits_of, springs_of
 from engine.components import Shape, Transform
 from engine.errors import EngineError, StateError
 from engine.physics import constraints as cons
@@ -115,6 +117,7 @@ class PhysicsState:
     limits: Any = None     # engine.physics.limits.HingeLimits
     jointed: Any = None    # (N,) bool: bodies in a joint (contacts on them need the joints re-projected)
     sleep: Any = None      # engine.physics.sleep.Sleep, or None where sleeping is off
+    owners: Any = None     # engine.builtins.physics_joints.Owners: the joint id of each entry
 
     def add(self, app, entity: int) -> int:
         """Start simulating an entity with a transform and a rigid_body (and a shape to
@@ -128,6 +131,26 @@ class PhysicsState:
         from engine.builtins.physics_edit import remove
 
         remove(self, app, entity)
+
+    def add_joint(self, app, spec) -> int:
+        """Join bodies while running (a JointSpec or a mapping of a `joints:` entry's keys);
+        returns the joint's id (engine.builtins.physics_joints)."""
+        from engine.builtins.physics_joints import add_joint
+
+        return add_joint(self, app, spec)
+
+    def remove_joint(self, app, joint: int) -> None:
+        """Take out the joint with this id (a scene joint's id is its place in `joints:`)."""
+        from engine.builtins.physics_joints import remove_joint
+
+        remove_joint(self, app, joint)
+
+    def set_shape(self, app, entity: int, shape: Shape | None) -> None:
+        """Give a simulated body a new shape (None: none) while running; its inertia follows
+        unless its rigid_body gives one (engine.builtins.physics_edit)."""
+        from engine.builtins.physics_edit import set_shape
+
+        set_shape(self, app, entity, shape)
 
 
 def body_inertia(rb: RigidBody, shape: Shape | None) -> np.ndarray:
@@ -168,8 +191,7 @@ def scene_loaded(app):
                     np.array(w).reshape(n, 3), np.array(inv_m), np.array(inertia).reshape(n, 3))
     specs = app.sections.get("joints", [])
     index = {nm: i for i, nm in enumerate(names)}
-    kind, a, b, ra, rb_, rb2, length = [], [], [], [], [], [], []
-    hinge_limits, springs = [], []
+    rows, hinge_limits, springs, owner = [], [], [], ([], [], [])
     for i, s in enumerate(specs):
         where = ("joints", i)
         for side in (s.a, s.b):
@@ -179,37 +201,15 @@ def scene_loaded(app):
         ib = -1 if s.b == "world" else index[s.b]
         if ia < 0 and ib < 0:
             raise app.scene.lines.error(where, f"joints.{i}: a joint needs at least one body")
-        if s.type == "spring":
-            springs.append((ia, ib, np.asarray(s.anchor_a, dtype=float), np.asarray(s.anchor_b, dtype=float),
-                            s.length, s.stiffness, s.damping))
-            continue
-        kind.append(cons.DISTANCE if s.type == "distance" else cons.BALL)
-        a.append(ia)
-        b.append(ib)
-        ra.append(s.anchor_a)
-        rb_.append(s.anchor_b)
-        rb2.append(np.zeros(3))
-        length.append(s.length if s.length is not None else np.nan)
-        if s.type == "hinge":  # and keep a's axis perpendicular to two axes across b's
-            ax_b = np.asarray(s.axis_b, dtype=float) / np.linalg.norm(s.axis_b)
-            p1 = np.cross(ax_b, [1.0, 0.0, 0.0] if abs(ax_b[0]) < 0.9 else [0.0, 1.0, 0.0])
-            p1 /= np.linalg.norm(p1)
-            kind.append(cons.ALIGN)
-            a.append(ia)
-            b.append(ib)
-            ra.append(np.asarray(s.axis_a, dtype=float) / np.linalg.norm(s.axis_a))
-            rb_.append(p1)
-            rb2.append(np.cross(ax_b, p1))
-            length.append(0.0)
-            if s.limits is not None:
-                hinge_limits.append((ia, ib, ax_b, np.radians(s.limits[0]), np.radians(s.limits[1])))
-    joints = cons.Joints(np.array(kind, dtype=int), np.array(a, dtype=int), np.array(b, dtype=int),
-                         np.array(ra, dtype=float).reshape(-1, 3), np.array(rb_, dtype=float).reshape(-1, 3),
-                         np.array(length, dtype=float), np.array(rb2, dtype=float).reshape(-1, 3))
-    if len(kind):
-        pa, _, pb, _ = cons.anchors(joints, bodies.x, bodies.q)
-        rest = np.linalg.norm(pa - pb, axis=1)
-        joints.length = np.where(np.isnan(joints.length), rest, joints.length)
+        mine, spring, limit = entries(s, ia, ib)
+        rows += mine
+        owner[0].extend([i] * len(mine))
+        for store, got, mark in ((springs, spring, owner[1]), (hinge_limits, limit, owner[2])):
+            if got is not None:
+                store.append(got)
+                mark.append(i)
+    joints = joints_of(rows, bodies.x, bodies.q)
+    if len(rows):
         if np.any(joints.length[joints.kind == cons.DISTANCE] <= 0):
             raise app.scene.lines.error(("joints",), "joints: a distance joint of zero length")
         off = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
@@ -233,16 +233,18 @@ def scene_loaded(app):
 
     st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()
     params = Params(np.asarray(st.gravity, dtype=float), st.damping, st.ks, st.kd, st.tolerance,
-                    springs=_springs(springs, bodies))
+                    springs=springs_of(springs, bodies))
     colliders = _colliders(app, ents, ids, joints, st)
-    limits = _limits(hinge_limits, bodies)
+    limits = limits_of(hinge_limits, bodies)
     jointed = np.zeros(n, dtype=bool)
     jointed[joints.a[joints.a >= 0]] = jointed[joints.b[joints.b >= 0]] = True
     from engine.physics import sleep
 
     app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
                                             colliders, limits, jointed,
-                                            sleep.make(bodies, colliders, jointed) if st.sleep else None)
+                                            sleep.make(bodies, colliders, jointed) if st.sleep else None,
+                                            Owners(*(np.array(o, dtype=int) for o in owner), dict(enumerate(specs)),
+                                                   len(specs)))
 
 
 def _colliders(app, ents: list, ids: list[int], joints: cons.Joints, st: PhysicsSettings):
@@ -264,32 +266,9 @@ def _colliders(app, ents: list, ids: list[int], joints: cons.Joints, st: Physics
         height=np.array([s.height if s is not None else 0.0 for s in shapes]), friction=st.friction,
         restitution=np.array([r.restitution for r in bodies_rb]), floor=st.floor, skip=joined,
         group=np.array([groups.get(r.collision_group, -1) for r in bodies_rb], dtype=int),
-        fixed=np.array([r.fixed for r in bodies_rb], dtype=bool), collisions=st.collisions)
+        collisions=st.collisions)
     colliders.cache["group_names"] = groups   # bodies added while running join the same groups
     return colliders
-
-
-def _limits(specs: list, bodies: Bodies):
-    """The hinges' limits as arrays, with each hinge's start pose (its angle 0)."""
-    from engine.physics.limits import HingeLimits, relative
-
-    a = np.array([h[0] for h in specs], dtype=int)
-    b = np.array([h[1] for h in specs], dtype=int)
-    return HingeLimits(a, b, np.array([h[2] for h in specs]).reshape(-1, 3), relative(a, b, bodies.q).reshape(-1, 4),
-                       np.array([h[3] for h in specs]), np.array([h[4] for h in specs]))
-
-
-def _springs(specs: list, bodies: Bodies):
-    """The `spring` entries as arrays; a rest length left out is the distance at load."""
-    from engine.physics.springs import Springs, stretch
-
-    if not specs:
-        return None
-    sp = Springs(*(np.array([s[k] for s in specs]) for k in range(4)), np.zeros(len(specs)),
-                 np.array([s[5] for s in specs]), np.array([s[6] for s in specs]))
-    at_load = stretch(sp, bodies.x, bodies.q)   # with rest length 0: the length now
-    sp.length = np.array([s[4] if s[4] is not None else at_load[k] for k, s in enumerate(specs)], dtype=float)
-    return sp
 
 
 @step("simulate")
@@ -390,62 +369,6 @@ def dump_entity(app, entity, name):
     if ps is None or rb is None:
         return None
     return {"linear_velocity": ps.bodies.v[rb.index].tolist(), "angular_velocity": ps.bodies.w[rb.index].tolist()}
-
-
-@hookimpl
-def plot(app, history, figure):
-    """`engine plot`: the energies and the total's drift, and the largest joint gap."""
-    if app.resources.get("physics") is None or figure.axes:
-        return None
-    t = np.array([h["t"] for h in history])
-    ke = np.array([h["metrics"]["kinetic_energy"] for h in history])
-    pe = np.array([h["metrics"]["potential_energy"] for h in history])
-    gap = np.array([h["metrics"]["constraint_error"] for h in history])
-    total = ke + pe
-    ax = figure.add_subplot(1, 3, 1)
-    ax.plot(t, ke, label="kinetic")
-    ax.plot(t, pe - pe.min(), label="potential (above its lowest)")
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("J")
-    ax.set_title("energies")
-    ax.legend(fontsize=8)
-    ax2 = figure.add_subplot(1, 3, 2)
-    swing = max(float(np.ptp(ke)), 1e-12)
-    ax2.plot(t, (total - total[0]) / swing)
-    ax2.set_xlabel("t (s)")
-    ax2.set_title("total energy change / kinetic range")
-    ax3 = figure.add_subplot(1, 3, 3)
-    ax3.semilogy(t, np.maximum(gap, 1e-17))
-    ax3.set_xlabel("t (s)")
-    ax3.set_ylabel("m")
-    ax3.set_title("largest joint gap")
-    return True
-
-
-@hookimpl
-def debug_draw(app, lines):
-    """Rods (distance joints) and springs as lines between their anchors."""
-    ps: PhysicsState | None = app.resources.get("physics")
-    if ps is None:
-        return
-    if len(ps.joints.kind):
-        pa, _, pb, _ = cons.anchors(ps.joints, ps.bodies.x, ps.bodies.q)
-        for k in np.flatnonzero(ps.joints.kind == cons.DISTANCE):  # (a hinge's align half has no anchors)
-            lines.line(pa[k], pb[k], (0.25, 0.25, 0.3))
-    if ps.params.springs is not None:
-        from engine.physics.springs import ends
-
-        pa, _, pb, _ = ends(ps.params.springs, ps.bodies.x, ps.bodies.q)
-        for p, q in zip(pa, pb, strict=True):
-            lines.line(p, q, (0.2, 0.6, 0.3))
-    st = app.resources.get("picking")
-    if st is not None and st.entity is not None and st.drag_point is not None:
-        rb = app.world.try_get(st.entity, RigidBody)
-        if rb is not None and rb.index >= 0:
-            from engine.math.quat import rotate
-
-            grab = ps.bodies.x[rb.index] + rotate(ps.bodies.q[rb.index], st.local_grab)
-            lines.line(grab, st.drag_point, (1.0, 0.9, 0.2), on_top=True)
 
 
 def energies(ps: PhysicsState) -> tuple[float, float]:
