@@ -131,11 +131,13 @@ def scene_loaded(app):
     pos[:, 0], pos[:, 2] = xz[:, 0], xz[:, 1]
     rot = np.zeros((n, 4))
     rot[:, 1], rot[:, 3] = np.sin(heading / 2), np.cos(heading / 2)
+    scale = np.ones((n, 3))
     digits = max(4, len(str(n - 1)))
     entities = np.zeros(n, dtype=np.int64)
     for i in range(n):
         tr = Transform()
-        tr.position, tr.rotation = pos[i], rot[i]  # views: the crowd writes its arrays in place
+        # views: the crowd writes its arrays in place, and the state check sums them whole
+        tr.position, tr.rotation, tr.scale = pos[i], rot[i], scale[i]
         ch = Character(model=spec.model, clip=spec.idle_clip, dump_joints=spec.dump_joints, tint=tints[i],
                        precision=spec.precision)
         entities[i] = app.world.create(f"guy{i:0{digits}d}", tr, ch)
