@@ -15,13 +15,12 @@ from typing import Any
 
 import numpy as np
 
-from engine.animation.blend import blend
 from engine.animation.character import Character
-from engine.animation.local_to_world import affine_to_matrices, world_affine_soa, world_matrices
+from engine.animation.local_to_world import affine_to_matrices, world_matrices
 from engine.animation.palette import palette, palette_soa
 from engine.animation.playback import evaluate
 from engine.animation.pool_playback import PlaybackView, PoolPlayback, local_times
-from engine.animation.sampling import _SLOT, CompiledClip, rest_pose, sample, sample_track
+from engine.animation.sampling import _SLOT, CompiledClip, rest_pose, sample_track
 
 
 class Pool:
@@ -54,6 +53,10 @@ class Pool:
         # per clip: the nodes other clips animate and it does not (reset for its members)
         self._others = [[(k, np.flatnonzero(some[k] & ~c[k])) for k in range(3) if (some[k] & ~c[k]).any()]
                         for c in cover]
+        self._columns = np.arange(n, dtype=np.int64)
+        self._nodes = np.arange(len(self.skeleton.parents), dtype=np.int64)
+        self._before = None   # scratch pose of the clips faded out of (more than one member)
+        self._order = np.concatenate(self.levels).astype(np.int64)   # parents before children
         self.resources: dict[str, Any] = {}
         self.foot_locks: list[tuple[int, int, Any]] = []   # (member, entity, FootLock)
         self._rot = self._tra = self._world = self._palettes = None
@@ -82,7 +85,9 @@ class Pool:
             for dst, src in zip((self.T, self.R, self.S), pose, strict=True):
                 dst[:, 0] = src
             return
-        pb, clips, sk = self.playback, self.clips, self.skeleton
+        from engine.animation import pool_kernels as kern
+
+        pb, clips = self.playback, self.clips
         active = ~pb.rest if clips else np.zeros(self.count, dtype=bool)
         dest = (self.T, self.R, self.S)
         ids, counts = np.unique(pb.clip[active], return_counts=True)
@@ -90,44 +95,55 @@ class Pool:
             idx = np.flatnonzero(active & (pb.clip == c))
             clip = clips[c]
             if rank == 0 and 4 * len(idx) > 3 * self.count:
-                # the clip most members play: sampled for all (contiguous writes, cheaper than
-                # a scatter); the members playing other clips are overwritten next
-                self._sample_into(c, local_times(pb.time, clip.duration, pb.loop), slice(None))
+                # the clip most members play: sampled for all (no gather of their times); the
+                # members playing other clips are overwritten next
+                self._sample_into(c, local_times(pb.time, clip.duration, pb.loop), self._columns, dest)
             else:
-                self._sample_into(c, local_times(pb.time[idx], clip.duration, pb.loop[idx]), idx)
+                self._sample_into(c, local_times(pb.time[idx], clip.duration, pb.loop[idx]), idx, dest)
             fading = pb.fade_from[idx]
             for old in np.unique(fading[fading >= 0]):
                 members = idx[fading == old]
-                before = sample(clips[old], sk, local_times(pb.fade_from_time[members], clips[old].duration,
-                                                            pb.loop[members]))
-                mixed = blend(before, tuple(d[:, members] for d in dest), pb.fade_weight(members))
-                for d, m in zip(dest, mixed, strict=True):
-                    d[:, members] = m
-        for slot, nodes in self._never:  # nodes no clip animates: rest (whole rows, cheap)
-            dest[slot][nodes] = self._rest[slot][nodes][:, None]
+                self._fade_from(int(old), members)
+        for slot, nodes in self._never:  # nodes no clip animates: rest (an edit may have moved them)
+            kern.fill_rest(nodes, self._rest[slot], self._columns, dest[slot])
         still = np.flatnonzero(~active)
         if len(still):
-            for d, r in zip(dest, rest_pose(sk), strict=True):
-                d[:, still] = r[:, None]
+            for d, r in zip(dest, self._rest, strict=True):
+                kern.fill_rest(self._nodes, r, still, d)
 
-    def _sample_into(self, c: int, times: np.ndarray, cols) -> None:
-        """Sample clip `c` at `times` straight into the pool's columns `cols` (a slice or
-        member indices): each track's values, and the rest pose where it has none."""
-        dest = (self.T, self.R, self.S)
-        full = isinstance(cols, slice)
-        clip = self.clips[c]
-        for tr in clip.tracks:
-            values = sample_track(tr, times)
-            if full:
-                dest[_SLOT[tr.path]][tr.nodes] = values
+    def _fade_from(self, old: int, members: np.ndarray) -> None:
+        """Blend `members` (posed by their clip) from clip `old` at their fade-out times,
+        by their fade weights, as `playback.evaluate` does for one character."""
+        from engine.animation import pool_kernels as kern
+
+        pb = self.playback
+        if self._before is None:
+            self._before = rest_pose(self.skeleton, self.count, self.dtype.type)
+        for d, r in zip(self._before, self._rest, strict=True):
+            kern.fill_rest(self._nodes, r, members, d)
+        times = local_times(pb.fade_from_time[members], self.clips[old].duration, pb.loop[members])
+        self._sample_into(old, times, members, self._before)
+        weights = pb.fade_weight(members)
+        for k, (before, after) in enumerate(zip(self._before, (self.T, self.R, self.S), strict=True)):
+            kern.blend_into(before, after, members, weights, k == 1)
+
+    def _sample_into(self, c: int, times: np.ndarray, cols: np.ndarray, dest: tuple) -> None:
+        """Sample clip `c` at `times` straight into the columns `cols` of pose `dest` (the
+        pool's, or a scratch pose): each track's values, and the rest pose where it has
+        none but other clips do. LINEAR tracks are written by the compiled loop (no
+        temporaries), the others by numpy."""
+        from engine.animation import pool_kernels as kern
+
+        for tr in self.clips[c].tracks:
+            out = dest[_SLOT[tr.path]]
+            if tr.interpolation == "LINEAR" and len(tr.times) > 1:
+                rotation = tr.path == "rotation"
+                kern.sample_linear(tr.times, tr.values, tr.theta if rotation else tr.values,
+                                   tr.inv_sin if rotation else tr.values, tr.nodes, rotation, times, cols, out)
             else:
-                dest[_SLOT[tr.path]][tr.nodes[:, None], cols] = values
+                out[tr.nodes[:, None], cols] = sample_track(tr, times)
         for slot, nodes in self._others[c]:
-            rest = self._rest[slot][nodes]
-            if full:
-                dest[slot][nodes] = rest[:, None]
-            else:
-                dest[slot][nodes[:, None], cols] = rest[:, None]
+            kern.fill_rest(nodes, self._rest[slot], cols, dest[slot])
 
     def finish(self) -> None:
         """Local pose -> world transforms -> palettes, for every member (after edits)."""
@@ -137,7 +153,13 @@ class Pool:
             self._world = world[:, None]
             self._palettes = [palette(world, skin)[:, None] for skin in self.asset.skins]
             return
-        self._rot, self._tra = world_affine_soa(self.skeleton, self.T, self.R, self.S, self.levels)
+        from engine.animation import pool_kernels
+
+        if self._rot is None:  # written in place each step (joint_positions is valid until the next)
+            nodes = len(self.skeleton.parents)
+            self._rot = np.empty((3, 3, nodes, self.count), dtype=self.dtype)
+            self._tra = np.empty((3, nodes, self.count), dtype=self.dtype)
+        pool_kernels.world_affine(self._order, self.skeleton.parents, self.T, self.R, self.S, self._rot, self._tra)
 
     @property
     def world(self) -> np.ndarray:
