@@ -18,7 +18,7 @@ import numpy as np
 from engine.animation.character import Character
 from engine.animation.locomotion import STOP_SPEED, stride_speed
 from engine.animation.pool_playback import sync_walk_members
-from engine.animation.steering_batch import keep_apart, separation, steer
+from engine.animation.steering_batch import keep_apart, min_distance, separation, steer
 from engine.components import Transform
 from engine.geom.grid import close_pairs
 from engine.plugins import hookimpl
@@ -197,8 +197,7 @@ def fixed_update(app, dt):
     st.pos[:, 0], st.pos[:, 2] = x, z
     st.rot[:, 1], st.rot[:, 3] = np.sin(st.heading / 2), np.cos(st.heading / 2)
     sync_walk_members(st.pool.playback, st.slots, st.speed, st.walk, st.idle, st.unit_speed, STOP_SPEED)
-    d = np.hypot(x[i] - x[j], z[i] - z[j])
-    st.min_distance = float(min(d.min(), spec.separation)) if len(d) else (spec.separation if n > 1 else math.inf)
+    st.min_distance = min_distance(x, z, i, j, spec.separation) if n > 1 else math.inf
 
 
 @hookimpl

@@ -38,30 +38,29 @@ def steer(x, z, heading, speed, moving, gx, gz, push_x, push_z, max_speed: float
 def separation(x, z, i, j, radius: float, gain: float):
     """Push velocities (m/s) from neighbour pairs (i, j) closer than `radius`: each
     pair pushes its two apart along the line between them, more the closer they are."""
-    n = len(x)
-    dx, dz = x[i] - x[j], z[i] - z[j]
-    d = np.maximum(np.hypot(dx, dz), 1e-9)
-    w = gain * np.maximum(0.0, radius - d) / (radius * d)
-    px = np.bincount(i, dx * w, n) - np.bincount(j, dx * w, n)
-    pz = np.bincount(i, dz * w, n) - np.bincount(j, dz * w, n)
-    return px, pz
+    from engine.animation import steering_kernels
+
+    return steering_kernels.separation(*_floats(x, z), *_ints(i, j), float(radius), float(gain))
 
 
 def keep_apart(x, z, i, j, gap: float, iterations: int = 3):
     """Move pairs (i, j) closer than `gap` apart, half the overlap each (a few Jacobi
     sweeps over the pairs within 0.1 m of it): returns new (x, z)."""
-    n = len(x)
-    near = np.hypot(x[i] - x[j], z[i] - z[j]) < gap + 0.1
-    i, j = i[near], j[near]
-    for _ in range(iterations):
-        dx, dz = x[i] - x[j], z[i] - z[j]
-        d = np.hypot(dx, dz)
-        close = d < gap
-        if not close.any():
-            break
-        a, b, dx, dz, d = i[close], j[close], dx[close], dz[close], np.maximum(d[close], 1e-9)
-        k = 0.5 * (gap - d) / d
-        cx = np.bincount(a, dx * k, n) - np.bincount(b, dx * k, n)
-        cz = np.bincount(a, dz * k, n) - np.bincount(b, dz * k, n)
-        x, z = x + cx, z + cz
-    return x, z
+    from engine.animation import steering_kernels
+
+    return steering_kernels.keep_apart(*_floats(x, z), *_ints(i, j), float(gap), int(iterations))
+
+
+def min_distance(x, z, i, j, cap: float) -> float:
+    """The smallest distance (m) between the two points of any pair (i, j), at most `cap`."""
+    from engine.animation import steering_kernels
+
+    return float(steering_kernels.min_distance(*_floats(x, z), *_ints(i, j), float(cap)))
+
+
+def _floats(*arrays):
+    return tuple(np.ascontiguousarray(a, dtype=np.float64) for a in arrays)
+
+
+def _ints(*arrays):
+    return tuple(np.ascontiguousarray(a, dtype=np.int64) for a in arrays)
