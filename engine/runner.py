@@ -147,14 +147,18 @@ def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height, ext
                   last_only: bool = False) -> None:
     from engine.graphics.offscreen import Offscreen, context
 
-    # Multisampling costs a software rasteriser about 2x: only pay it for a picture.
+    # Multisampling costs a software rasteriser about 2x: only pay it for a picture. With a
+    # screenshot and no video, the frames before the last are drawn (hooks and metrics as
+    # ever) into a plain framebuffer that nobody reads, and only the last one multisampled.
     samples = app.settings.msaa if screenshot or extras.video else 0
     context()  # the process's hidden EGL context; frames go to a framebuffer of the run's size
     target = Offscreen(width, height, samples)
+    draft = Offscreen(width, height, 0) if target.samples and not extras.video and not last_only else target
     from engine.graphics.renderer import Renderer  # pyglet.gl only after the options are set
 
     try:
         app.renderer = Renderer(target, app.settings)
+        drawn = [0]
 
         def render() -> None:
             c = app.counters
@@ -162,7 +166,10 @@ def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height, ext
             busy = c.update_ms + c.render_ms  # headless: frames as fast as they are made
             c.fps = 1e3 / busy if busy > 0 else 0.0
             t0 = time.perf_counter()
-            target.begin()
+            into = target if last_only or drawn[0] == n else draft   # frame n is the last
+            drawn[0] += 1
+            app.renderer.window = into
+            into.begin()
             extras.frame(lambda: app.renderer.render(app))
             c.render_ms = (time.perf_counter() - t0) * 1e3
             extras.offer(lambda: target.read(app.renderer))
@@ -176,6 +183,8 @@ def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height, ext
             app.renderer.screenshot(screenshot)
     finally:
         target.delete()
+        if draft is not target:
+            draft.delete()
 
 
 def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height, extras: Extras) -> None:

@@ -63,8 +63,10 @@ def test_send_is_the_replay(tmp_path):
     assert np.linalg.norm(np.subtract(*target)) > 0.1  # the drag moved the target
 
 
-@pytest.mark.parametrize("scene, frames", [("games/hw4.yaml", 12), ("games/hw1.yaml", 20)])
+@pytest.mark.parametrize("scene, frames", [("games/hw4.yaml", 12), ("games/hw1.yaml", 20), ("games/crowd.yaml", 15)])
 def test_render_is_the_screenshot(tmp_path, scene, frames):
+    """The run draws the frames before the last without multisampling (nobody reads them),
+    the last with it: the same pixels as a Sim that draws only that frame."""
     shot = tmp_path / "s.png"
     proc = engine("run", scene, "--headless", "--frames", str(frames), "--size", "320x180",
                   "--screenshot", str(shot))
