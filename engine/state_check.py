@@ -29,6 +29,7 @@ from engine.fields import field_kinds
 
 _tolist = np.ndarray.tolist
 STEP_HOOKS = ("input_event", "fixed_update", "edit_pose")
+POOLED = 32   # entities of one class from which its vectors may be summed as pooled blocks
 
 
 class StateCheck:
@@ -66,6 +67,10 @@ class StateCheck:
             if nf:
                 floats.extend(map(fget, comps) if nf == 1 else chain.from_iterable(map(fget, comps)))
             if nv:
+                if len(store) < POOLED:  # a few entities: reading each costs less than planning
+                    arrays.extend(map(vget, comps) if nv == 1 else chain.from_iterable(map(vget, comps)))
+                    expected += width * len(store)
+                    continue
                 vectors = list(map(vget, comps) if nv == 1 else chain.from_iterable(map(vget, comps)))
                 plan = self.plans.get(cls)
                 if plan is not None and plan.blocks and plan.holds(vectors):
@@ -75,7 +80,8 @@ class StateCheck:
                 else:
                     arrays.extend(vectors)
                     expected += width * len(store)
-                    if plan is None or plan.due(self.passes) or not plan.holds(vectors):
+                    # planned again: blocks that no longer hold; else every _REPLAN passes
+                    if plan is None or plan.blocks or self.passes - plan.searched >= _REPLAN:
                         self.plans[cls] = _Plan.make(vectors, [n for _, n in self.kinds[cls][1]], plan,
                                                      self.passes)
         try:
@@ -145,15 +151,13 @@ class _Plan:
             views = not all(map(is_, map(_base, vectors), repeat(None)))
         except AttributeError:  # a list or tuple where an array belongs: the search names it
             views = False
-        if not views or (last is not None and now - last.searched < _REPLAN):
-            return cls(vectors, views, -_REPLAN if last is None else last.searched)
-        plan = cls(vectors, views, now)
+        if not views:
+            return cls(vectors, False, now)
+        if last is not None and now - last.searched < _REPLAN:
+            return cls(vectors, True, last.searched)
+        plan = cls(vectors, True, now)
         plan._find_blocks(vectors, lengths)
         return plan
-
-    def due(self, now: int) -> bool:
-        """Views found but not searched (too soon after the last search): search now?"""
-        return self.views and not self.blocks and now - self.searched >= _REPLAN
 
     def _find_blocks(self, vectors: list, lengths: list[int]) -> None:
         rows: dict[int, tuple[np.ndarray, list[int]]] = {}

@@ -19,6 +19,15 @@ from tests.helpers import assert_one_line_error, engine
 CROWD = "games/crowd.yaml"
 
 
+def test_few_entities_are_read_one_by_one():
+    app = App.load(CROWD, ["crowd.count=20"])   # under POOLED: no plan
+    app.step()
+    assert Transform not in app.state_check.plans
+    app.world.get(app.world.by_name("guy0002"), Transform).scale[0] = math.nan
+    with pytest.raises(StateError, match="guy0002': transform.scale holds a non-finite"):
+        app.state_check(app)
+
+
 def test_crowd_transforms_are_checked_as_blocks():
     app = App.load(CROWD, ["crowd.count=40"])
     app.step()
@@ -68,8 +77,9 @@ def test_a_good_new_array_is_planned_again_and_later_edits_caught(later):
 
 
 def test_a_list_in_a_pooled_class_is_named():
-    app = App.load(CROWD, ["crowd.count=20"])
+    app = App.load(CROWD, ["crowd.count=40"])
     app.step()
+    assert app.state_check.plans[Transform].blocks
     app.world.get(app.world.by_name("guy0005"), Transform).rotation = [0.0, 0.0, 0.0, 1.0]
     with pytest.raises(StateError, match="guy0005': transform.rotation holds a list of 4"):
         app.state_check(app)
