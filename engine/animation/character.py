@@ -182,6 +182,10 @@ def update_pose(ch: Character) -> None:
 
 def finish_pose(ch: Character) -> None:
     """Local pose -> world matrices (model space) -> one palette per skin."""
-    T, R, S = ch.pose
-    ch.world = world_matrices(ch.asset.skeleton, T, R, S)
-    ch.palettes = [palette(ch.world, skin) for skin in ch.asset.skins]
+    ch.world, ch.palettes = pose_matrices(ch.asset, *ch.pose)
+
+
+def pose_matrices(asset, T, R, S, levels=None) -> tuple[np.ndarray, list[np.ndarray]]:
+    """World matrices (N, 4, 4) of a local pose and one palette per skin of `asset`."""
+    world = world_matrices(asset.skeleton, T, R, S, levels)
+    return world, [palette(world, skin) for skin in asset.skins]

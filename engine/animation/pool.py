@@ -15,10 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from engine.animation.character import Character
-from engine.animation.local_to_world import affine_to_matrices, world_matrices
-from engine.animation.palette import palette, palette_soa
-from engine.animation.playback import evaluate
+from engine.animation.character import Character, pose_matrices, update_pose
+from engine.animation.local_to_world import affine_to_matrices
+from engine.animation.palette import palette_soa
 from engine.animation.pool_playback import PlaybackView, PoolPlayback, local_times
 from engine.animation.sampling import _SLOT, CompiledClip, rest_pose, sample_track
 
@@ -78,12 +77,8 @@ class Pool:
 
     def sample(self) -> None:
         """Every member's local pose from its clip (and the clip it fades out of)."""
-        if self.count == 1:
-            ch = self.characters[0]
-            pose = rest_pose(self.skeleton) if ch.playback.rest or not self.clips else \
-                evaluate(ch.playback, self.clips, self.skeleton)
-            for dst, src in zip((self.T, self.R, self.S), pose, strict=True):
-                dst[:, 0] = src
+        if self.count == 1:  # the single-character reference path, into column 0
+            update_pose(self.characters[0])
             return
         from engine.animation import pool_kernels as kern
 
@@ -148,10 +143,9 @@ class Pool:
     def finish(self) -> None:
         """Local pose -> world transforms -> palettes, for every member (after edits)."""
         self._world = self._palettes = None
-        if self.count == 1:
-            world = world_matrices(self.skeleton, *self.pose_of(0), self.levels)  # as finish_pose
-            self._world = world[:, None]
-            self._palettes = [palette(world, skin)[:, None] for skin in self.asset.skins]
+        if self.count == 1:  # as finish_pose
+            world, palettes = pose_matrices(self.asset, *self.pose_of(0), self.levels)
+            self._world, self._palettes = world[:, None], [p[:, None] for p in palettes]
             return
         from engine.animation import pool_kernels
 
