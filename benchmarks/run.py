@@ -558,6 +558,13 @@ def state_check():
         check = alone(app, 500)
         rows += [(f"{label} step, no check", step * 1e6, "us", ""),
                  ("  the check alone", check * 1e6, "us", pct(check, step))]
+    # a crowd: 1,000 members whose transforms are rows of the crowd's arrays (pooled blocks)
+    app = App.load(str(ROOT / "games/crowd.yaml"), ["crowd.count=1000"])
+    app.check_steps = False
+    step = rounds(app, {"off": False}, 20, 5)["off"]
+    check = alone(app, 50)
+    rows += [("crowd.yaml, 1,000 members, step per member, no check", step / 1000 * 1e6, "us", ""),
+             ("  the check alone, per member (pooled transforms)", check / 1000 * 1e6, "us", pct(check, step))]
     return rows
 
 
