@@ -5,47 +5,23 @@ members whose skinned bounds lie outside the view are left out of it."""
 
 from __future__ import annotations
 
-import ctypes
-
 import numpy as np
 from pyglet import gl
 
 from engine.animation.bounds import member_spheres_of
+from engine.graphics.float_texture import FloatTexture
 from engine.graphics.renderer import LIGHT_DIR, SHADOW_ALPHA, SHADOW_PROJECTION
 from engine.graphics.shaders import program
 from engine.graphics.skinned import gpu_model
 from engine.math.mat import to_gl
 
 
-class InstanceTexture:
-    """One skin's instance rows: (3 J + 1) texels wide, one row per drawn instance."""
-
-    def __init__(self) -> None:
-        self.tex = gl.GLuint()
-        gl.glGenTextures(1, ctypes.byref(self.tex))
-        self.shape = (0, 0)
-
-    def upload(self, data: np.ndarray) -> None:
-        data = np.ascontiguousarray(data, dtype=np.float32)
-        h, w = data.shape[:2]
-        gl.glBindTexture(gl.GL_TEXTURE_2D, self.tex)
-        if (h, w) != self.shape:
-            gl.glTexImage2D(gl.GL_TEXTURE_2D, 0, gl.GL_RGBA32F, w, h, 0, gl.GL_RGBA, gl.GL_FLOAT, data.ctypes.data)
-            for p in (gl.GL_TEXTURE_MIN_FILTER, gl.GL_TEXTURE_MAG_FILTER):
-                gl.glTexParameteri(gl.GL_TEXTURE_2D, p, gl.GL_NEAREST)
-            self.shape = (h, w)
-        else:
-            gl.glTexSubImage2D(gl.GL_TEXTURE_2D, 0, 0, 0, w, h, gl.GL_RGBA, gl.GL_FLOAT, data.ctypes.data)
-
-    def release(self) -> None:
-        gl.glDeleteTextures(1, ctypes.byref(self.tex))
-
-
 class _Textures:
-    """The pool's instance textures, one per skin (a pool resource)."""
+    """The pool's instance textures, one per skin (a pool resource): (3 J + 1) texels
+    wide, one row per drawn instance."""
 
     def __init__(self, count: int) -> None:
-        self.items = [InstanceTexture() for _ in range(count)]
+        self.items = [FloatTexture() for _ in range(count)]
 
     def release(self) -> None:
         if gl.current_context is not None:  # else the window took every GL object with it
@@ -93,7 +69,7 @@ def draw_instanced(renderer, pool, members: np.ndarray, models: np.ndarray, tint
     if textures is None:
         textures = pool.resources["instance_textures"] = _Textures(len(pool.asset.skins))
     for k, tex in enumerate(textures.items):
-        tex.upload(instance_rows(pool, k, seen, models, tints))
+        tex.upload_texels(instance_rows(pool, k, seen, models, tints))
     prog = program("skinned_instanced", "lit", ("INSTANCED",))
     if renderer.settings.grid:
         renderer.begin_shadows()

@@ -11,48 +11,25 @@ import numpy as np
 from pyglet import gl
 
 from engine.animation.influences import gpu_influences
+from engine.graphics.float_texture import FloatTexture
 from engine.graphics.gpu_mesh import GpuMesh
 from engine.graphics.skinned_dqs import skinned_program, upload_palettes
 
 SKIN_ALPHA = 0.35
 
 
-class _Palette:
+class _Palette(FloatTexture):
     """One skin's palette in a W x J RGBA32F texture: linear blend's matrices (W = 4, row
     j = matrix j, column-major) or, from engine/graphics/skinned_dqs.py, dual quaternions
     (W = 3); `method` says which it holds now."""
 
     def __init__(self) -> None:
-        self.tex = gl.GLuint()
-        gl.glGenTextures(1, ctypes.byref(self.tex))
-        self.shape = (0, 0)
+        super().__init__()
         self.method = "linear"
 
     def upload(self, matrices: np.ndarray) -> None:
         self.upload_texels(matrices.transpose(0, 2, 1))  # column-major
         self.method = "linear"
-
-    def upload_texels(self, texels: np.ndarray) -> None:
-        """(J, W, 4) values: joint j's W texels in row j."""
-        data = np.ascontiguousarray(texels, dtype=np.float32)
-        rows, width = data.shape[:2]
-        gl.glBindTexture(gl.GL_TEXTURE_2D, self.tex)
-        if (rows, width) != self.shape:
-            gl.glTexImage2D(gl.GL_TEXTURE_2D, 0, gl.GL_RGBA32F, width, rows, 0, gl.GL_RGBA, gl.GL_FLOAT,
-                            data.ctypes.data)
-            for p in (gl.GL_TEXTURE_MIN_FILTER, gl.GL_TEXTURE_MAG_FILTER):
-                gl.glTexParameteri(gl.GL_TEXTURE_2D, p, gl.GL_NEAREST)
-            self.shape = (rows, width)
-        else:
-            gl.glTexSubImage2D(gl.GL_TEXTURE_2D, 0, 0, 0, width, rows, gl.GL_RGBA, gl.GL_FLOAT,
-                               data.ctypes.data)
-
-    def bind(self, unit: int) -> None:
-        gl.glActiveTexture(gl.GL_TEXTURE0 + unit)
-        gl.glBindTexture(gl.GL_TEXTURE_2D, self.tex)
-
-    def release(self) -> None:
-        gl.glDeleteTextures(1, ctypes.byref(self.tex))
 
 
 def _texture(image: np.ndarray) -> gl.GLuint:
