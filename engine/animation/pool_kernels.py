@@ -1,9 +1,11 @@
-"""A pool's two per-frame loops, compiled (numba): sampling a LINEAR track straight into
-the pool's pose columns, and local-to-world over every node of every member. The
+"""A pool's per-frame loops, compiled (numba): sampling a LINEAR track straight into the
+pool's pose columns, the rest fills and cross-fades of members' columns, and
+local-to-world over every node of every member. The
 numpy forms (`sampling.sample_track`, `local_to_world.world_affine_soa`) build a
 temporary per operation over (nodes x members) arrays; at a crowd's sizes those
 temporaries, not the arithmetic, are the cost. These write into the pool's own arrays,
-the same formulas in the same order (float64 arithmetic, stored in the pool's precision).
+the same formulas in the same order (float64 arithmetic, stored in the pool's precision;
+numpy's error model: a division by zero gives inf or NaN, as numpy does, not an exception).
 Imported only by pools of more than one member."""
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sample_linear(keys, values, theta, inv_sin, nodes, rotation, times, cols, dest) -> None:
     """One LINEAR track at each member's local time into dest[nodes, col] (dest is
     (N, B, dim)); `cols` are the members' columns, times[k] that of cols[k]. Rotations:
@@ -40,7 +42,7 @@ def sample_linear(keys, values, theta, inv_sin, nodes, rotation, times, cols, de
                     dest[node, col, d] = a + (values[c, i + 1, d] - a) * u
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def world_affine(order, parents, T, R, S, rot, tra) -> None:
     """World rotation-scale rot (3, 3, N, B) and translation tra (3, N, B) of every member
     from the local pose (N, B, 3 / 4 / 3): nodes in `order` (parents first), each local
@@ -70,7 +72,7 @@ def world_affine(order, parents, T, R, S, rot, tra) -> None:
                 rot[a, 2, node, b] = r0 * m02 + r1 * m12 + r2 * m22
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fill_rest(nodes, rest, cols, dest) -> None:
     """dest[node, col] = rest[node] for the given nodes and member columns."""
     for node in nodes:
@@ -79,7 +81,7 @@ def fill_rest(nodes, rest, cols, dest) -> None:
                 dest[node, col, d] = rest[node, d]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def blend_into(before, after, cols, weights, rotation) -> None:
     """after[:, col] = `blend.blend`(before[:, col], after[:, col], weight) in place for
     the given columns: lerp, or for rotations `quat.slerp` (short path, normalised

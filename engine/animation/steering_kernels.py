@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def separation(x, z, i, j, radius: float, gain: float):
     """Push velocities (px, pz) from pairs (i, j) closer than `radius` (steering_batch)."""
     n = x.shape[0]
@@ -29,7 +29,7 @@ def separation(x, z, i, j, radius: float, gain: float):
     return plus_x - minus_x, plus_z - minus_z
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def keep_apart(x, z, i, j, gap: float, iterations: int):
     """New (x, z) with pairs (i, j) closer than `gap` moved apart, half the overlap each,
     in Jacobi sweeps over the pairs within 0.1 m of it (steering_batch)."""
@@ -69,7 +69,7 @@ def keep_apart(x, z, i, j, gap: float, iterations: int):
     return x, z
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def min_distance(x, z, i, j, cap: float) -> float:
     """The smallest distance between the pairs (i, j), at most `cap`."""
     best = cap
