@@ -3,7 +3,8 @@ per member with no rendering at 100, 1,000 and 10,000 members (the floor area gr
 the count, so the density stays that of 1,000 on 30 x 30 m), wandering (after 10 s) and,
 at 1,000, setting off (at 2 s, many cross-fades from idle), the steering share, the
 batched pose kernels alone in the same run (to judge the machine's load), headless
-frames per second at 1,000 members, and memory per member; beside three.js's figure."""
+frames per second at 1,000 members, memory per member, and the first step with a cold and
+a warm numba cache; beside three.js's figure."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from benchmarks.run import median_time
+from benchmarks.run import first_step, median_time
 
 ROOT = Path(__file__).resolve().parents[1]
 THREE_JS = "three.js r187 AnimationMixer, 1,000 CesiumMen: 19-38 us (quoted from issue 12)"
@@ -122,4 +123,10 @@ def rows() -> list[tuple[str, float, str, str]]:
     out.append(("  draw calls / members drawn (of 1,000)", float(h["draw_calls"]), "",
                 f"{h['instances']} drawn"))
     out.append(("crowd memory per member", memory_per_member() / 1024, "KB", ""))
+    setup = f"from engine.app import App\napp = App.load('games/crowd.yaml', {_sets(1000)!r})"
+    import tempfile
+
+    out.append(("first step, 1,000 members, cold numba cache", first_step(setup, tempfile.mkdtemp()) * 1e3, "ms",
+                "(compiles the pool's loops)"))
+    out.append(("first step, 1,000 members, warm cache", first_step(setup, None) * 1e3, "ms", ""))
     return out

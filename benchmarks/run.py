@@ -577,19 +577,24 @@ def crowd():
     return rows()
 
 
-def _first_frame(n: int, cache: str | None) -> float:
-    """Seconds of the first frame of an n-box pile in a fresh process; `cache`: a numba
-    cache folder (a fresh one: cold, the compiled loops built on that frame)."""
+def first_step(setup: str, cache: str | None) -> float:
+    """Seconds of the first fixed step of the `app` that `setup` (Python source) makes,
+    in a fresh process; `cache`: a numba cache folder (a fresh one: cold, the compiled
+    loops built on that step), None: the checkout's own (warm once it has run)."""
     import os
 
-    code = ("import time\nfrom benchmarks.pile import load_engine, scene_text\n"
-            f"app = load_engine(scene_text({n}))\nt0 = time.perf_counter()\napp.step()\n"
-            "print(time.perf_counter() - t0)\n")
+    code = f"import time\n{setup}\nt0 = time.perf_counter()\napp.step()\nprint(time.perf_counter() - t0)\n"
     env = dict(os.environ)
     if cache is not None:
         env["NUMBA_CACHE_DIR"] = cache
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True, env=env)
     return float(proc.stdout.strip().splitlines()[-1])
+
+
+def _first_frame(n: int, cache: str | None) -> float:
+    """The first frame of an n-box pile (see first_step)."""
+    return first_step(f"from benchmarks.pile import load_engine, scene_text\napp = load_engine(scene_text({n}))",
+                      cache)
 
 
 @bench

@@ -180,7 +180,8 @@ def fixed_update(app, dt):
         st.moving[start], st.timer[start] = True, 0.0
     x, z = st.pos[:, 0], st.pos[:, 2]
     if st.pairs_age >= REBUILD:  # a neighbour list: the grid every few steps, with a margin
-        st.pairs, st.pairs_age = close_pairs(x, z, spec.separation + SKIN), 0
+        with np.errstate(invalid="ignore"):  # a member made non-finite elsewhere: the state check names it
+            st.pairs, st.pairs_age = close_pairs(x, z, spec.separation + SKIN), 0
     st.pairs_age += 1
     i, j = st.pairs
     px, pz = separation(x, z, i, j, spec.separation, spec.push)
