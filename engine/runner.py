@@ -15,6 +15,7 @@ from engine.errors import EngineError
 from engine.input import Event, Recorder, Replay, check_replay, load_replay
 from engine.output import AtomicLines
 from engine.run_extras import Extras
+from engine.run_length import given_steps, suggested_seconds
 from engine.system import RENDER_HZ, FixedClock, log
 
 DEFAULT_SECONDS = 1.0  # headless and --no-render runs without --frames/--seconds/--replay
@@ -40,12 +41,9 @@ class RunOptions:
 
 def frame_count(opts: RunOptions, dt: float, replay: Replay | None) -> int | None:
     """How many fixed steps to run; None means until the window closes."""
-    if opts.frames is not None:
-        return opts.frames
-    if opts.seconds is not None:
-        return max(0, round(opts.seconds / dt))
-    if replay is not None:
-        return (replay.events[-1].frame + 1) if replay.events else 0
+    n = given_steps(dt, opts.frames, opts.seconds, replay)
+    if n is not None:
+        return n
     if opts.headless or opts.no_render:
         return round(DEFAULT_SECONDS / dt)
     return None
@@ -101,7 +99,7 @@ def offscreen_instead(app: App, opts: RunOptions) -> str:
     opts.render_last_only = not opts.video  # a video wants every frame drawn
     _check_record(opts)
     if opts.frames is None and opts.seconds is None and not opts.replay:
-        opts.seconds = float(app.plugins.call("suggested_seconds", app=app) or FALLBACK_SECONDS)
+        opts.seconds = suggested_seconds(app, FALLBACK_SECONDS)
     if not opts.screenshot:
         opts.screenshot = f"{app.scene.name}-offscreen.png"
     length = (f"{opts.frames} frames" if opts.frames is not None else f"{opts.seconds:.4g} s" if opts.seconds
@@ -147,14 +145,18 @@ def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height, ext
                   last_only: bool = False) -> None:
     from engine.graphics.offscreen import Offscreen, context
 
-    # Multisampling costs a software rasteriser about 2x: only pay it for a picture.
+    # Multisampling costs a software rasteriser about 2x: only pay it for a picture. With a
+    # screenshot and no video, the frames before the last are drawn (hooks and metrics as
+    # ever) into a plain framebuffer that nobody reads, and only the last one multisampled.
     samples = app.settings.msaa if screenshot or extras.video else 0
     context()  # the process's hidden EGL context; frames go to a framebuffer of the run's size
     target = Offscreen(width, height, samples)
+    draft = Offscreen(width, height, 0) if target.samples and not extras.video and not last_only else target
     from engine.graphics.renderer import Renderer  # pyglet.gl only after the options are set
 
     try:
         app.renderer = Renderer(target, app.settings)
+        drawn = [0]
 
         def render() -> None:
             c = app.counters
@@ -162,7 +164,10 @@ def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height, ext
             busy = c.update_ms + c.render_ms  # headless: frames as fast as they are made
             c.fps = 1e3 / busy if busy > 0 else 0.0
             t0 = time.perf_counter()
-            target.begin()
+            into = target if last_only or drawn[0] == n else draft   # frame n is the last
+            drawn[0] += 1
+            app.renderer.window = into
+            into.begin()
             extras.frame(lambda: app.renderer.render(app))
             c.render_ms = (time.perf_counter() - t0) * 1e3
             extras.offer(lambda: target.read(app.renderer))
@@ -176,6 +181,8 @@ def _run_headless(app: App, n: int, feed, dumper, screenshot, width, height, ext
             app.renderer.screenshot(screenshot)
     finally:
         target.delete()
+        if draft is not target:
+            draft.delete()
 
 
 def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height, extras: Extras) -> None:

@@ -18,7 +18,7 @@ import numpy as np
 from engine.animation.character import Character
 from engine.animation.locomotion import STOP_SPEED, stride_speed
 from engine.animation.pool_playback import sync_walk_members
-from engine.animation.steering_batch import keep_apart, separation, steer
+from engine.animation.steering_batch import keep_apart, min_distance, separation, steer
 from engine.components import Transform
 from engine.geom.grid import close_pairs
 from engine.plugins import hookimpl
@@ -131,11 +131,13 @@ def scene_loaded(app):
     pos[:, 0], pos[:, 2] = xz[:, 0], xz[:, 1]
     rot = np.zeros((n, 4))
     rot[:, 1], rot[:, 3] = np.sin(heading / 2), np.cos(heading / 2)
+    scale = np.ones((n, 3))
     digits = max(4, len(str(n - 1)))
     entities = np.zeros(n, dtype=np.int64)
     for i in range(n):
         tr = Transform()
-        tr.position, tr.rotation = pos[i], rot[i]  # views: the crowd writes its arrays in place
+        # views: the crowd writes its arrays in place, and the state check sums them whole
+        tr.position, tr.rotation, tr.scale = pos[i], rot[i], scale[i]
         ch = Character(model=spec.model, clip=spec.idle_clip, dump_joints=spec.dump_joints, tint=tints[i],
                        precision=spec.precision)
         entities[i] = app.world.create(f"guy{i:0{digits}d}", tr, ch)
@@ -178,7 +180,8 @@ def fixed_update(app, dt):
         st.moving[start], st.timer[start] = True, 0.0
     x, z = st.pos[:, 0], st.pos[:, 2]
     if st.pairs_age >= REBUILD:  # a neighbour list: the grid every few steps, with a margin
-        st.pairs, st.pairs_age = close_pairs(x, z, spec.separation + SKIN), 0
+        with np.errstate(invalid="ignore"):  # a member made non-finite elsewhere: the state check names it
+            st.pairs, st.pairs_age = close_pairs(x, z, spec.separation + SKIN), 0
     st.pairs_age += 1
     i, j = st.pairs
     px, pz = separation(x, z, i, j, spec.separation, spec.push)
@@ -195,8 +198,7 @@ def fixed_update(app, dt):
     st.pos[:, 0], st.pos[:, 2] = x, z
     st.rot[:, 1], st.rot[:, 3] = np.sin(st.heading / 2), np.cos(st.heading / 2)
     sync_walk_members(st.pool.playback, st.slots, st.speed, st.walk, st.idle, st.unit_speed, STOP_SPEED)
-    d = np.hypot(x[i] - x[j], z[i] - z[j])
-    st.min_distance = float(min(d.min(), spec.separation)) if len(d) else (spec.separation if n > 1 else math.inf)
+    st.min_distance = min_distance(x, z, i, j, spec.separation) if n > 1 else math.inf
 
 
 @hookimpl
