@@ -83,6 +83,8 @@ class JointSpec:
     axis_a: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     axis_b: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     limits: tuple[float, float] | None = None   # hinge: [lowest, highest] angle, degrees from the start pose
+    swing: float | None = None                  # ball: the cone's half angle about axis_a, degrees
+    twist: tuple[float, float] | None = None    # ball: [lowest, highest] turn about axis_a, degrees
     stiffness: float = 0.0                      # spring: N/m (a spring is a force, not a constraint)
     damping: float = 0.0                        # spring: N s/m along the spring
 
@@ -94,6 +96,14 @@ class JointSpec:
         if self.type == "spring" and not (self.stiffness > 0 and self.damping >= 0):
             raise ValueError(f"a spring needs stiffness > 0 and damping >= 0 "
                              f"(got {self.stiffness:g}, {self.damping:g})")
+        if self.swing is not None or self.twist is not None:
+            from engine.physics.cone_twist import check
+
+            if self.type != "ball":
+                raise ValueError("swing and twist limits belong to a ball joint")
+            if np.linalg.norm(self.axis_a) < 1e-9:
+                raise ValueError("a twist axis of zero length")
+            check(self.swing, self.twist)
         if self.limits is not None:
             lo, hi = (float(v) for v in self.limits)
             if self.type != "hinge":
@@ -115,6 +125,7 @@ class PhysicsState:
     limits: Any = None     # engine.physics.limits.HingeLimits
     jointed: Any = None    # (N,) bool: bodies in a joint (contacts on them need the joints re-projected)
     sleep: Any = None      # engine.physics.sleep.Sleep, or None where sleeping is off
+    cone_limits: Any = None  # engine.physics.cone_twist.ConeTwistLimits (ragdolls' ball joints)
 
     def add(self, app, entity: int) -> int:
         """Start simulating an entity with a transform and a rigid_body (and a shape to
@@ -169,7 +180,7 @@ def scene_loaded(app):
     specs = app.sections.get("joints", [])
     index = {nm: i for i, nm in enumerate(names)}
     kind, a, b, ra, rb_, rb2, length = [], [], [], [], [], [], []
-    hinge_limits, springs = [], []
+    hinge_limits, springs, cones = [], [], []
     for i, s in enumerate(specs):
         where = ("joints", i)
         for side in (s.a, s.b):
@@ -183,6 +194,8 @@ def scene_loaded(app):
             springs.append((ia, ib, np.asarray(s.anchor_a, dtype=float), np.asarray(s.anchor_b, dtype=float),
                             s.length, s.stiffness, s.damping))
             continue
+        if s.swing is not None or s.twist is not None:
+            cones.append((ia, ib, np.asarray(s.axis_a, dtype=float), s.swing, s.twist))
         kind.append(cons.DISTANCE if s.type == "distance" else cons.BALL)
         a.append(ia)
         b.append(ib)
@@ -242,7 +255,8 @@ def scene_loaded(app):
 
     app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
                                             colliders, limits, jointed,
-                                            sleep.make(bodies, colliders, jointed) if st.sleep else None)
+                                            sleep.make(bodies, colliders, jointed) if st.sleep else None,
+                                            _cones(cones, bodies))
 
 
 def _colliders(app, ents: list, ids: list[int], joints: cons.Joints, st: PhysicsSettings):
@@ -277,6 +291,16 @@ def _limits(specs: list, bodies: Bodies):
     b = np.array([h[1] for h in specs], dtype=int)
     return HingeLimits(a, b, np.array([h[2] for h in specs]).reshape(-1, 3), relative(a, b, bodies.q).reshape(-1, 4),
                        np.array([h[3] for h in specs]), np.array([h[4] for h in specs]))
+
+
+def _cones(specs: list, bodies: Bodies):
+    """The ball joints' swing and twist limits, their zero the start pose (None: none)."""
+    if not specs:
+        return None
+    from engine.physics.cone_twist import at_start, radians
+
+    swing, lo, hi = radians([s[3] for s in specs], [s[4] for s in specs])
+    return at_start([s[0] for s in specs], [s[1] for s in specs], [s[2] for s in specs], bodies.q, swing, lo, hi)
 
 
 def _springs(specs: list, bodies: Bodies):
@@ -344,7 +368,7 @@ def _contacts_and_joints(ps: PhysicsState, b: Bodies, h: float) -> None:
     from engine.physics.integrators import project_positions, project_velocities
 
     between = (lambda: project_velocities(b, ps.joints)) if len(ps.joints.kind) else None
-    contacts(ps.colliders, b, h, ps.limits, ps.jointed, between,
+    contacts(ps.colliders, b, h, [ps.limits, ps.cone_limits], ps.jointed, between,
              lambda: project_positions(b, ps.joints, ps.params))
 
 

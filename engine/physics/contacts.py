@@ -114,11 +114,13 @@ def _subset(con: Contacts, keep: np.ndarray) -> Contacts:
 
 
 def _limit_rows(limits, b: Bodies):
-    if limits is None or not len(limits):
+    """The near limits' rows: `limits` is one set (engine.physics.limits.HingeLimits,
+    engine.physics.cone_twist.ConeTwistLimits: anything with `rows(q)`), a list of them, or None."""
+    sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
+    if not sets:
         return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
-    from engine.physics.limits import rows
-
-    return rows(limits, b.q)
+    parts = [s.rows(b.q) for s in sets]
+    return tuple(np.concatenate([p[k] for p in parts]) for k in range(4))
 
 
 def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between, reproject,

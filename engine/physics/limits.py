@@ -32,6 +32,10 @@ class HingeLimits:
     def __len__(self) -> int:
         return len(self.a)
 
+    def rows(self, q: np.ndarray):
+        """The rows to solve now (engine.physics.contacts)."""
+        return rows(self, q)
+
 
 def relative(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
     """q_b* q_a for body pairs (-1: the world, which does not turn)."""
