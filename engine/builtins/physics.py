@@ -126,6 +126,7 @@ class PhysicsState:
     jointed: Any = None    # (N,) bool: bodies in a joint (contacts on them need the joints re-projected)
     sleep: Any = None      # engine.physics.sleep.Sleep, or None where sleeping is off
     cone_limits: Any = None  # engine.physics.cone_twist.ConeTwistLimits (ragdolls' ball joints)
+    couple_joints: bool = False  # solve the joints with the contacts and limits in one system (ragdolls)
 
     def add(self, app, entity: int) -> int:
         """Start simulating an entity with a transform and a rigid_body (and a shape to
@@ -369,7 +370,7 @@ def _contacts_and_joints(ps: PhysicsState, b: Bodies, h: float) -> None:
 
     between = (lambda: project_velocities(b, ps.joints)) if len(ps.joints.kind) else None
     contacts(ps.colliders, b, h, [ps.limits, ps.cone_limits], ps.jointed, between,
-             lambda: project_positions(b, ps.joints, ps.params))
+             lambda: project_positions(b, ps.joints, ps.params), ps.joints if ps.couple_joints else None)
 
 
 SPRING_STIFFNESS = 60.0   # 1/s^2 per unit mass: the grabbed point follows the mouse in ~0.2 s

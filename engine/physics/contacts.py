@@ -36,12 +36,13 @@ WARM_REACH = 0.02    # metres: last step's contact within this of a new one (in 
 
 
 def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=None,
-          reproject=None) -> np.ndarray:
+          reproject=None, joints=None) -> np.ndarray:
     """Find this step's contacts (and the hinge limits that are near, engine.physics.limits),
     solve them island by island, keep the impulses for the next step's warm start; returns
     the bodies the contacts touched. `held` (N,) bool: bodies in joints; `between()` (the
     joints' velocity projection) and `reproject()` (their positions) run where contacts
-    move jointed bodies (see engine.physics.contacts_exact)."""
+    move jointed bodies (see engine.physics.contacts_exact). `joints` (engine.physics.
+    constraints.Joints): solved with the exact islands' contacts and limits in one system."""
     rot = quat.to_matrix(b.q)
     con = collide.find(c, b, rot)
     lim = _limit_rows(limits, b)
@@ -62,7 +63,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
         exact = marked[label[con.a]] | ((con.b >= 0) & marked[label[np.maximum(con.b, 0)]])
     touched = [np.zeros(0, dtype=int)]
     if exact.any() or len(lim[0]):
-        touched.append(_exact(c, b, _subset(con, exact), lim, h, held, between, reproject))
+        touched.append(_exact(c, b, _subset(con, exact), lim, h, held, between, reproject, joints=joints))
     if not exact.all():
         touched.append(_iterative(c, b, rot, _subset(con, ~exact), label, h))
     else:
@@ -124,13 +125,23 @@ def _limit_rows(limits, b: Bodies):
 
 
 def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between, reproject,
-           strict: bool = False) -> np.ndarray | None:
+           strict: bool = False, joints=None) -> np.ndarray | None:
     """The exact solve on the bodies these contacts and limits touch, as a compact set
-    (the rest of the scene does not enter its matrices)."""
+    (the rest of the scene does not enter its matrices); with `joints`, also every body
+    jointed to those, and the joints' rows."""
     from engine.physics import contacts_exact
 
     ids = np.unique(np.concatenate([con.a, con.b, lim[0], lim[1]]))
     ids = ids[ids >= 0]
+    on = None
+    if joints is not None and len(joints.kind):
+        while True:   # every body the joints reach from these
+            on = np.isin(joints.a, ids) | np.isin(joints.b, ids)
+            more = np.unique(np.concatenate([ids, joints.a[on], joints.b[on]]))
+            more = more[more >= 0]
+            if len(more) == len(ids):
+                break
+            ids = more
     where = np.full(len(b) + 1, -1)
     where[ids] = np.arange(len(ids))
 
@@ -158,8 +169,15 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
 
     con_l = Contacts(local(con.a), local(con.b), con.point, con.normal, con.depth)
     lim_l = (local(lim[0]), local(lim[1]), lim[2], lim[3])
+    rows = None
+    if on is not None and on.any():
+        from engine.physics.constraints import blocks, row_bodies
+
+        mine = np.repeat(on, joints.rows)
+        rows = (blocks(joints, b.x, b.q)[mine], local(row_bodies(joints)[mine]))
     touched = contacts_exact.solve(con_l, lim_l, sub, h, c.friction, c.restitution[ids],
-                                   None if held is None else held[ids], wrap(between), wrap(reproject), strict)
+                                   None if held is None else held[ids], wrap(between), wrap(reproject), strict,
+                                   joint_rows=rows)
     if touched is None:
         return None
     out()

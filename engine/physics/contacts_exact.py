@@ -43,7 +43,7 @@ def _basis(n: np.ndarray) -> np.ndarray:
 
 
 def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, restitution: np.ndarray,
-          held=None, between=None, reproject=None, strict: bool = False) -> np.ndarray | None:
+          held=None, between=None, reproject=None, strict: bool = False, joint_rows=None) -> np.ndarray | None:
     """Apply the contacts' (and the near hinge limits' rows, see engine.physics.limits)
     impulses and position corrections on bodies `b` (an island's own, see
     engine.physics.contacts); returns the bodies the contacts touched. `held` (N,) bool:
@@ -54,7 +54,11 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, resti
     velocities both allow, so a crate on a rope bridge or a door on its limit comes to
     rest instead of buzzing. Where the push-out moves a jointed body, `reproject()`
     puts the joints back. `strict`: where the direct answer leaves a friction cone
-    (something slides), change nothing and return None (the caller keeps its own answer)."""
+    (something slides), change nothing and return None (the caller keeps its own answer).
+    `joint_rows` (blocks (R, 2, 6), bodies (R, 2), as engine.physics.constraints.blocks
+    gives them): the joints' velocity rows, solved in the same system as equalities
+    (J u = 0) instead of alternating, wherever the direct answer stays inside the
+    friction cones (a ragdoll: many limits and joints pulling on each other)."""
     la, lb, laxis, lgap = limit_rows
     nc = len(con)
     m = nc + len(la)
@@ -94,6 +98,11 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, resti
 
     jac, wjt = _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b)
     kmat = jac @ wjt
+    coupled = None
+    if joint_rows is not None and len(joint_rows[0]):
+        from engine.physics.contacts_coupled import system
+
+        coupled = system(jac, wjt, joint_rows, inv_m, pad_zero(b.inv_inertia_world()), n_b)
     u = pad_zero(np.concatenate([b.v, b.w], axis=1)).reshape(-1)
     rows = None
     if np.any((e > 0.0) & ((jac @ u)[0::3] < -np.maximum(BOUNCE_SPEED, -depth / h))):  # a bouncy hit
@@ -110,6 +119,13 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, resti
     held6 = None if held is None else np.repeat(np.append(held, False), 6)
     for _ in range(PASSES if alternate else 1):
         before = u
+        if coupled is not None:   # contacts, limits and joints in one system (engine.physics.contacts_coupled)
+            from engine.physics.contacts_coupled import impulses
+
+            u = u + coupled[1] @ impulses(coupled, target, u, m, friction)
+            b.v[:] = u.reshape(-1, 6)[:n_b, :3]
+            b.w[:] = u.reshape(-1, 6)[:n_b, 3:]
+            break
         lam = _direct(kmat, target - jac @ u, m)
         if not _in_cones(lam, friction):
             if strict:
@@ -133,7 +149,7 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, resti
         if np.all((jac @ u)[0::3] >= target[0::3] - 1e-6):
             break
 
-    moved = _push_out(b, h, depth, kmat, wjt, m)
+    moved = _push_out(b, h, depth, kmat, wjt, m, coupled)
     if alternate and held[moved].any():
         reproject()
     return touched
@@ -155,15 +171,22 @@ def _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b: int):
     return jac, wjt
 
 
-def _push_out(b: Bodies, h: float, depth: np.ndarray, kmat: np.ndarray, wjt: np.ndarray, m: int) -> np.ndarray:
-    """Penetration: split impulses on pseudo-velocities (normal rows only), then a
-    position move of BETA of each depth beyond SLOP; returns the bodies moved."""
+def _push_out(b: Bodies, h: float, depth: np.ndarray, kmat: np.ndarray, wjt: np.ndarray, m: int,
+              coupled=None) -> np.ndarray:
+    """Penetration: split impulses on pseudo-velocities (normal rows only, and the joints'
+    rows held at 0 where `coupled`), then a position move of BETA of each depth beyond
+    SLOP; returns the bodies moved."""
     bias = np.where(depth > SLOP, BETA * (depth - SLOP) / h, 0.0)
     if bias.max() <= 0.0:
         return np.zeros(0, dtype=int)
     normal = np.arange(0, 3 * m, 3)
-    p = _direct(kmat[np.ix_(normal, normal)], bias, m, normal_only=True)
-    pu = (wjt[:, normal] @ p).reshape(-1, 6)[:len(b)]
+    if coupled is None:
+        p = _direct(kmat[np.ix_(normal, normal)], bias, m, normal_only=True)
+        pu = (wjt[:, normal] @ p).reshape(-1, 6)[:len(b)]
+    else:
+        from engine.physics.contacts_coupled import push
+
+        pu = push(coupled, bias, m)[:len(b)]
     from engine.physics.integrators import rotate_by
 
     moving = (b.inv_mass > 0)[:, None]
@@ -182,24 +205,33 @@ def _flat(vel, omg) -> np.ndarray:
     return np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
 
 
-def _direct(kmat: np.ndarray, rhs: np.ndarray, m: int, normal_only: bool = False) -> np.ndarray:
+def _direct(kmat: np.ndarray, rhs: np.ndarray, m: int, normal_only: bool = False, extra: int = 0,
+            fixed: np.ndarray | None = None, value: np.ndarray | None = None) -> np.ndarray:
     """lambda with K lambda = rhs on the active rows, normal impulses >= 0: contacts whose
-    normal impulse comes out negative are dropped and the rest solved again."""
+    normal impulse comes out negative are dropped and the rest solved again. `extra`
+    rows after the contacts' are equalities (joints), always active; rows `fixed` (a
+    mask) keep `value` (friction at its bound) while their contact is active."""
     per = 1 if normal_only else 3
     active = np.ones(m, dtype=bool)
-    lam = np.zeros(per * m)
+    lam = np.zeros(per * m + extra)
     eps = REGULARISE * max(float(np.trace(kmat)) / len(kmat), 1e-30)
     for _ in range(m + 1):
-        rows = np.flatnonzero(np.repeat(active, per))
+        on = np.concatenate([np.repeat(active, per), np.ones(extra, dtype=bool)])
+        rows = np.flatnonzero(on if fixed is None else on & ~fixed)
         lam[:] = 0.0
         if not len(rows):
             break
+        b = rhs[rows]
+        if fixed is not None:
+            held = np.flatnonzero(on & fixed)
+            lam[held] = value[held]
+            b = b - kmat[np.ix_(rows, held)] @ value[held]
         sub = kmat[np.ix_(rows, rows)] + eps * np.eye(len(rows))
         try:
-            lam[rows] = np.linalg.solve(sub, rhs[rows])
+            lam[rows] = np.linalg.solve(sub, b)
         except np.linalg.LinAlgError:  # exactly singular (or non-finite): the least-squares answer
-            lam[rows] = np.linalg.lstsq(sub, rhs[rows], rcond=None)[0]
-        pulling = active & (lam[0::per] < 0.0)
+            lam[rows] = np.linalg.lstsq(sub, b, rcond=None)[0]
+        pulling = active & (lam[0:per * m:per] < 0.0)
         if not np.any(pulling):
             break
         active &= ~pulling

@@ -1,0 +1,149 @@
+"""A ragdoll fitted to a skinned character: which bones get a capsule, how big, and the
+joints and default limits between them (the 22-joint Low Poly Guy skeleton's table).
+
+Each body is a capsule carried by one skeleton joint (its bone): the segment between
+the cap centres runs from that joint to the next (`ends`; a leaf bone's end is where its
+vertices stop along the bone, less the radius), so the lengths come from the skeleton;
+the radius is the 60th percentile of the distances to that segment of the skinned mesh's vertices whose
+largest weight is on the bone or a joint merged into it (a bone with no body, such as a
+clavicle or a toe, rides on its nearest ancestor's). An end lower than the radius in the
+bind pose (the model stands on y = 0) is lifted to it, so the feet rest on the floor.
+Mass is shared by volume. Joints sit at each body's own joint: ball joints with a cone
+and twist about the child bone (spine, neck, shoulders, hips, wrists, ankles), hinges
+about the joint's X axis (knees, elbows), all measured from the bind pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from engine.math import quat
+
+RADIUS_PERCENTILE = 60.0   # of the vertex distances to the segment: most of the mesh inside, not every bump
+# body bone: (segment ends, joint kind and limits in degrees). Ball: (swing, (twist lo, hi));
+# hinge: (lo, hi) about the joint's X (+: the child's far end turns towards -Z, back).
+GUY_BODIES: dict[str, tuple[tuple[str, str | None], tuple]] = {
+    "Dummy01": (("Bone18", "Bone14"), ("root",)),                      # pelvis, across the hips
+    "Bone01": (("Bone01", "Bone02"), ("ball", 20.0, (-15.0, 15.0))),   # waist
+    "Bone02": (("Bone02", "Bone03"), ("ball", 20.0, (-15.0, 15.0))),   # back
+    "Bone03": (("Bone03", "Bone04"), ("ball", 20.0, (-15.0, 15.0))),   # upper back, with the clavicles
+    "Bone04": (("Bone04", None), ("ball", 40.0, (-50.0, 50.0))),       # neck and head
+    "Bone07": (("Bone07", "Bone08"), ("ball", 140.0, (-60.0, 60.0))),  # right shoulder
+    "Bone08": (("Bone08", "Bone09"), ("hinge", -145.0, 5.0)),           # right elbow (bends forward)
+    "Bone09": (("Bone09", None), ("ball", 40.0, (-30.0, 30.0))),       # right wrist
+    "Bone11": (("Bone11", "Bone12"), ("ball", 140.0, (-60.0, 60.0))),
+    "Bone12": (("Bone12", "Bone13"), ("hinge", -145.0, 5.0)),
+    "Bone13": (("Bone13", None), ("ball", 40.0, (-30.0, 30.0))),
+    "Bone14": (("Bone14", "Bone15"), ("ball", 80.0, (-40.0, 40.0))),   # left hip
+    "Bone15": (("Bone15", "Bone16"), ("hinge", -5.0, 140.0)),           # left knee (bends back)
+    "Bone16": (("Bone16", "Bone17"), ("ball", 60.0, (-20.0, 20.0))),   # left ankle, with the toe
+    "Bone18": (("Bone18", "Bone19"), ("ball", 80.0, (-40.0, 40.0))),
+    "Bone19": (("Bone19", "Bone20"), ("hinge", -5.0, 140.0)),
+    "Bone20": (("Bone20", "Bone21"), ("ball", 60.0, (-20.0, 20.0))),
+}
+
+
+@dataclass
+class Fit:
+    """The bodies (one per body bone, in skeleton order, parents first) and their joints."""
+
+    bones: list[str]           # (K,) each body's bone (joint name)
+    joint: np.ndarray          # (K,) skeleton node of each body's bone
+    parent: np.ndarray         # (K,) the parent body, -1 for the root
+    owner: np.ndarray          # (N,) per skeleton node: the body it rides on, -1 none
+    radius: np.ndarray         # (K,)
+    height: np.ndarray         # (K,) between the cap centres
+    mass: np.ndarray           # (K,) kg
+    centre: np.ndarray         # (K, 3) the capsule's centre in its bone's frame
+    offset: np.ndarray         # (K, 4) the capsule's frame (its +Y the segment) in its bone's frame
+    kinds: list[tuple]         # (K,) the joint to the parent: ("root",), ("ball", swing, (lo, hi)), ("hinge", lo, hi)
+
+
+def fit(skeleton, skins: list, primitives: list, bind_world: np.ndarray, total_mass: float,
+        overrides: dict[str, tuple] | None = None, table: dict | None = None) -> Fit:
+    """The ragdoll of a model: `bind_world` (N, 4, 4) its nodes' model-space bind pose;
+    `overrides` replace joint kinds and limits by bone name. A KeyError names a bone the
+    skeleton lacks."""
+    table = dict(GUY_BODIES if table is None else table)
+    index = {k: i for i, k in enumerate(skeleton.keys)}
+    missing = [n for bone, (ends, _) in table.items() for n in (bone, *ends) if n is not None and n not in index]
+    if missing:
+        raise KeyError(missing[0])
+    bones = [k for k in skeleton.keys if k in table]           # skeleton order: parents first
+    joint = np.array([index[b] for b in bones], dtype=int)
+    body_of = np.full(len(skeleton.keys), -1)
+    body_of[joint] = np.arange(len(bones))
+    owner = body_of.copy()
+    for lvl in skeleton.levels():
+        for n in lvl.tolist():
+            p = skeleton.parents[n]
+            if owner[n] < 0 and p >= 0:
+                owner[n] = owner[p]
+    parent = np.array([owner[skeleton.parents[j]] if skeleton.parents[j] >= 0 else -1 for j in joint], dtype=int)
+    pos, rot = bind_world[:, :3, 3], bind_world[:, :3, :3]
+    verts, vowner = _vertices(skins, primitives, bind_world, owner)
+    radius, starts, ends = [], [], []
+    for k, bone in enumerate(bones):
+        (e0, e1), _ = table[bone]
+        mine = verts[vowner == k]
+        p0 = pos[index[e0]]
+        p1 = pos[index[e1]] if e1 is not None else None
+        if p1 is None:   # a leaf: along the bone from its parent joint, to where its vertices end
+            along = p0 - pos[skeleton.parents[index[e0]]]
+            along /= np.linalg.norm(along)
+            reach = float(((mine - p0) @ along).max()) if len(mine) else 0.1
+            p1 = p0 + along * reach
+        r = float(np.percentile(_to_segment(mine, p0, p1), RADIUS_PERCENTILE)) if len(mine) else 0.05
+        r = min(r, 0.45 * float(np.linalg.norm(p1 - p0)) + 0.02)
+        if e1 is None or e1 not in table:  # a leaf's cap ends at the vertices, not beyond
+            span = p1 - p0
+            p1 = p0 + span * max(0.2, 1.0 - r / max(float(np.linalg.norm(span)), 1e-9))
+        p0, p1 = p0.copy(), p1.copy()
+        p0[1], p1[1] = max(p0[1], r), max(p1[1], r)
+        radius.append(r)
+        starts.append(p0)
+        ends.append(p1)
+    radius, starts, ends = np.array(radius), np.array(starts), np.array(ends)
+    seg = ends - starts
+    height = np.linalg.norm(seg, axis=1)
+    volume = np.pi * radius ** 2 * height + 4.0 / 3.0 * np.pi * radius ** 3
+    mass = total_mass * volume / volume.sum()
+    frame = _y_to(seg / height[:, None])
+    bone_q = quat.from_matrix(rot[joint])
+    centre = np.einsum("kji,kj->ki", rot[joint], 0.5 * (starts + ends) - pos[joint])
+    offset = quat.mul(quat.conj(bone_q), frame)
+    kinds = [tuple(overrides[b]) if overrides and b in overrides else table[b][1] for b in bones]
+    return Fit(bones, joint, parent, owner, radius, height, mass, centre, offset, kinds)
+
+
+def _vertices(skins: list, primitives: list, bind_world: np.ndarray, owner: np.ndarray):
+    """Every skinned vertex in model space (bind pose) and the body its largest weight rides on."""
+    pts, own = [np.zeros((0, 3))], [np.zeros(0, dtype=int)]
+    for prim in primitives:
+        if prim.skin is None or prim.joints is None:
+            continue
+        skin = skins[prim.skin]
+        slot = prim.joints[np.arange(len(prim.joints)), np.argmax(prim.weights, axis=1)]
+        m = (bind_world[skin.joints] @ skin.inverse_bind)[slot]        # the skin matrix of each top joint
+        pts.append(np.einsum("vij,vj->vi", m[:, :3, :3], prim.positions) + m[:, :3, 3])
+        own.append(owner[skin.joints[slot]])
+    return np.concatenate(pts), np.concatenate(own)
+
+
+def _to_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances of points p (M, 3) to the segment a-b."""
+    d = b - a
+    t = np.clip((p - a) @ d / max(float(d @ d), 1e-18), 0.0, 1.0)
+    return np.linalg.norm(p - (a + t[:, None] * d), axis=1)
+
+
+def _y_to(d: np.ndarray) -> np.ndarray:
+    """(K, 4): the shortest turns taking +Y to the unit directions d (K, 3)."""
+    y = np.array([0.0, 1.0, 0.0])
+    c = d @ y
+    q = np.concatenate([np.cross(y, d), (1.0 + c)[:, None]], axis=1)
+    flip = c < -1.0 + 1e-9   # straight down: half a turn about X
+    q[flip] = [1.0, 0.0, 0.0, 0.0]
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
