@@ -39,7 +39,9 @@ class Ragdoll:
     moving body's touch makes it limp; `key` makes it limp; `joints` overrides the
     default limits by bone, degrees: `{Bone07: {swing: 90, twist: [-45, 45]}}` for a ball
     joint, `{Bone15: {limits: [0, 150]}}` for a hinge; `walk`: while animated, the
-    character moves forward (its facing, +Z) at its walk clip's stride speed."""
+    character moves forward (its facing, +Z) at its walk clip's stride speed;
+    `damping`: once limp, each joint's relative spin decays at this rate (1/s; equal and
+    opposite angular impulses on the two bodies, so it only takes energy)."""
 
     mass: float = 70.0
     limp: bool = False
@@ -47,10 +49,13 @@ class Ragdoll:
     key: str | None = "R"
     joints: dict[str, dict[str, Any]] = field(default_factory=dict)
     walk: bool = False
+    damping: float = 2.0   # 1/s: each joint's relative spin decays at this rate once limp (muscle tone)
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.mass) and self.mass > 0):
             raise ValueError(f"mass must be above 0 kg (got {self.mass})")
+        if not (np.isfinite(self.damping) and self.damping >= 0):
+            raise ValueError(f"damping must be 0 1/s or more (got {self.damping})")
         if self.key is not None:
             check_key(self.key)
         from engine.physics.cone_twist import check
@@ -254,6 +259,11 @@ def kinematic_or_limp(app, dt):
         return
     for st in ragdolls(app):
         if st.limp_at is not None:
+            if st.spec.damping > 0:
+                from engine.physics.ragdoll_join import damp
+
+                damp(ps.bodies, st.index[st.fit.parent >= 0], st.index[st.fit.parent[st.fit.parent >= 0]],
+                     1.0 - np.exp(-st.spec.damping * dt))
             continue
         _place(app, ps, st, dt)
         if st.pending or (st.spec.on_hit and _hit(ps, st, dt)):

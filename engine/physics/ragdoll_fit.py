@@ -97,7 +97,7 @@ def fit(skeleton, skins: list, primitives: list, bind_world: np.ndarray, total_m
             p1 = p0 + along * reach
         r = float(np.percentile(_to_segment(mine, p0, p1), RADIUS_PERCENTILE)) if len(mine) else 0.05
         r = min(r, 0.45 * float(np.linalg.norm(p1 - p0)) + 0.02)
-        if e1 is None or e1 not in table:  # a leaf's cap ends at the vertices, not beyond
+        if e1 is None:  # a leaf's cap ends at the vertices, not beyond
             span = p1 - p0
             p1 = p0 + span * max(0.2, 1.0 - r / max(float(np.linalg.norm(span)), 1e-9))
         p0, p1 = p0.copy(), p1.copy()

@@ -60,3 +60,14 @@ def _concat(old, new):
         return new
     fields = list(type(new).__dataclass_fields__)
     return type(new)(*(np.concatenate([getattr(old, k), getattr(new, k)]) for k in fields))
+
+
+def damp(b, child: np.ndarray, parent: np.ndarray, share: float) -> None:
+    """Take `share` of each joint's relative spin w_child - w_parent away, one joint after
+    the other, by equal and opposite angular impulses (momentum kept, energy only lost)."""
+    inv = b.inv_inertia_world()
+    for c, p in zip(child.tolist(), parent.tolist(), strict=True):
+        rel = b.w[c] - b.w[p]
+        impulse = np.linalg.solve(inv[c] + inv[p] + 1e-12 * np.eye(3), -share * rel)
+        b.w[c] += inv[c] @ impulse
+        b.w[p] -= inv[p] @ impulse
