@@ -627,6 +627,15 @@ def contacts_pile():
     return rows
 
 
+@bench
+def ragdoll():
+    """issue 14: games/ragdoll.yaml per frame while the guy falls and at rest, beside
+    PyBullet stepping the same capsules on ball joints (benchmarks/ragdoll.py)."""
+    from benchmarks.ragdoll import rows
+
+    return rows()
+
+
 def main(argv: list[str]) -> int:
     if any(a in ("-h", "--help") for a in argv):
         print("python -m benchmarks.run [NAME ...]: run the named benchmarks (all by default) and print\n"
