@@ -359,3 +359,9 @@ def dump_metrics(app):
 
     worst = [limit_error(st.hinges, st.cones, ps.bodies.q) for st in states if st.limp_at is not None]
     return {"ragdoll_limit_error": max(worst, default=0.0)}
+
+
+@hookimpl
+def suggested_seconds(app):
+    """Long enough to see a ragdoll hit, fall and settle."""
+    return 4.0 if ragdolls(app) else None
