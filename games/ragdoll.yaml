@@ -1,5 +1,5 @@
 # ragdoll: the Low Poly Guy walks towards you until a ball hits him in the chest (at
-# about 0.55 s), then goes limp from his walking pose, with its joint velocities: he
+# about 0.53 s), then goes limp from his walking pose, with its joint velocities: he
 # falls, and settles on the floor. R makes him limp at once; --set
 # entities.guy.ragdoll.limp=true from the start. His capsules (one per bone, fitted to
 # the skeleton and the skinned mesh) are kinematic until then: the animation moves them.
