@@ -205,32 +205,25 @@ def _flat(vel, omg) -> np.ndarray:
     return np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
 
 
-def _direct(kmat: np.ndarray, rhs: np.ndarray, m: int, normal_only: bool = False, extra: int = 0,
-            fixed: np.ndarray | None = None, value: np.ndarray | None = None) -> np.ndarray:
+def _direct(kmat: np.ndarray, rhs: np.ndarray, m: int, normal_only: bool = False, extra: int = 0) -> np.ndarray:
     """lambda with K lambda = rhs on the active rows, normal impulses >= 0: contacts whose
     normal impulse comes out negative are dropped and the rest solved again. `extra`
-    rows after the contacts' are equalities (joints), always active; rows `fixed` (a
-    mask) keep `value` (friction at its bound) while their contact is active."""
+    rows after the contacts' are equalities (joints: engine.physics.contacts_coupled),
+    always active."""
     per = 1 if normal_only else 3
     active = np.ones(m, dtype=bool)
     lam = np.zeros(per * m + extra)
     eps = REGULARISE * max(float(np.trace(kmat)) / len(kmat), 1e-30)
     for _ in range(m + 1):
-        on = np.concatenate([np.repeat(active, per), np.ones(extra, dtype=bool)])
-        rows = np.flatnonzero(on if fixed is None else on & ~fixed)
+        rows = np.flatnonzero(np.concatenate([np.repeat(active, per), np.ones(extra, dtype=bool)]))
         lam[:] = 0.0
         if not len(rows):
             break
-        b = rhs[rows]
-        if fixed is not None:
-            held = np.flatnonzero(on & fixed)
-            lam[held] = value[held]
-            b = b - kmat[np.ix_(rows, held)] @ value[held]
         sub = kmat[np.ix_(rows, rows)] + eps * np.eye(len(rows))
         try:
-            lam[rows] = np.linalg.solve(sub, b)
+            lam[rows] = np.linalg.solve(sub, rhs[rows])
         except np.linalg.LinAlgError:  # exactly singular (or non-finite): the least-squares answer
-            lam[rows] = np.linalg.lstsq(sub, b, rcond=None)[0]
+            lam[rows] = np.linalg.lstsq(sub, rhs[rows], rcond=None)[0]
         pulling = active & (lam[0:per * m:per] < 0.0)
         if not np.any(pulling):
             break
