@@ -11,7 +11,7 @@ from typing import Any, Literal
 import numpy as np
 
 from engine.builtins.physics_draw import debug_draw, plot  # noqa: F401  (hooks: registered with this module)
-from engine.builtins.physics_joints import Owners, entries, joints_of, limits_of, springs_of
+from engine.builtins.physics_joints import Owners, cones_of, entries, joints_of, limits_of, springs_of
 from engine.components import Shape, Transform
 from engine.errors import EngineError, StateError
 from engine.physics import constraints as cons
@@ -85,6 +85,8 @@ class JointSpec:
     axis_a: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     axis_b: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     limits: tuple[float, float] | None = None   # hinge: [lowest, highest] angle, degrees from the start pose
+    swing: float | None = None                  # ball: the cone's half angle about axis_a, degrees
+    twist: tuple[float, float] | None = None    # ball: [lowest, highest] turn about axis_a, degrees
     stiffness: float = 0.0                      # spring: N/m (a spring is a force, not a constraint)
     damping: float = 0.0                        # spring: N s/m along the spring
 
@@ -96,6 +98,14 @@ class JointSpec:
         if self.type == "spring" and not (self.stiffness > 0 and self.damping >= 0):
             raise ValueError(f"a spring needs stiffness > 0 and damping >= 0 "
                              f"(got {self.stiffness:g}, {self.damping:g})")
+        if self.swing is not None or self.twist is not None:
+            from engine.physics.cone_twist import check
+
+            if self.type != "ball":
+                raise ValueError("swing and twist limits belong to a ball joint")
+            if np.linalg.norm(self.axis_a) < 1e-9:
+                raise ValueError("a twist axis of zero length")
+            check(self.swing, self.twist)
         if self.limits is not None:
             lo, hi = (float(v) for v in self.limits)
             if self.type != "hinge":
@@ -118,6 +128,8 @@ class PhysicsState:
     jointed: Any = None    # (N,) bool: bodies in a joint (contacts on them need the joints re-projected)
     sleep: Any = None      # engine.physics.sleep.Sleep, or None where sleeping is off
     owners: Any = None     # engine.builtins.physics_joints.Owners: the joint id of each entry
+    cone_limits: Any = None  # engine.physics.cone_twist.ConeTwistLimits (ragdolls' ball joints)
+    couple_joints: bool = False  # solve the joints with the contacts and limits in one system (ragdolls)
 
     def add(self, app, entity: int) -> int:
         """Start simulating an entity with a transform and a rigid_body (and a shape to
@@ -191,7 +203,7 @@ def scene_loaded(app):
                     np.array(w).reshape(n, 3), np.array(inv_m), np.array(inertia).reshape(n, 3))
     specs = app.sections.get("joints", [])
     index = {nm: i for i, nm in enumerate(names)}
-    rows, hinge_limits, springs, owner = [], [], [], ([], [], [])
+    rows, hinge_limits, springs, cones, owner = [], [], [], [], ([], [], [], [])
     for i, s in enumerate(specs):
         where = ("joints", i)
         for side in (s.a, s.b):
@@ -201,10 +213,10 @@ def scene_loaded(app):
         ib = -1 if s.b == "world" else index[s.b]
         if ia < 0 and ib < 0:
             raise app.scene.lines.error(where, f"joints.{i}: a joint needs at least one body")
-        mine, spring, limit = entries(s, ia, ib)
+        mine, spring, limit, cone = entries(s, ia, ib)
         rows += mine
         owner[0].extend([i] * len(mine))
-        for store, got, mark in ((springs, spring, owner[1]), (hinge_limits, limit, owner[2])):
+        for store, got, mark in ((springs, spring, owner[1]), (hinge_limits, limit, owner[2]), (cones, cone, owner[3])):
             if got is not None:
                 store.append(got)
                 mark.append(i)
@@ -244,7 +256,8 @@ def scene_loaded(app):
                                             colliders, limits, jointed,
                                             sleep.make(bodies, colliders, jointed) if st.sleep else None,
                                             Owners(*(np.array(o, dtype=int) for o in owner), dict(enumerate(specs)),
-                                                   len(specs)))
+                                                   len(specs)),
+                                            cones_of(cones, bodies))
 
 
 def _colliders(app, ents: list, ids: list[int], joints: cons.Joints, st: PhysicsSettings):
@@ -323,8 +336,8 @@ def _contacts_and_joints(ps: PhysicsState, b: Bodies, h: float) -> None:
     from engine.physics.integrators import project_positions, project_velocities
 
     between = (lambda: project_velocities(b, ps.joints)) if len(ps.joints.kind) else None
-    contacts(ps.colliders, b, h, ps.limits, ps.jointed, between,
-             lambda: project_positions(b, ps.joints, ps.params))
+    contacts(ps.colliders, b, h, [ps.limits, ps.cone_limits], ps.jointed, between,
+             lambda: project_positions(b, ps.joints, ps.params), ps.joints if ps.couple_joints else None)
 
 
 SPRING_STIFFNESS = 60.0   # 1/s^2 per unit mass: the grabbed point follows the mouse in ~0.2 s

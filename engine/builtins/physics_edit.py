@@ -97,6 +97,7 @@ def remove(ps, app, entity: int) -> None:
     if c is not None:
         for field in ("kind", "half", "radius", "height", "restitution", "group"):
             setattr(c, field, getattr(c, field)[keep])
+        c.never = frozenset((int(remap[i]), int(remap[j])) for i, j in c.never if k not in (i, j))
     s = ps.sleep
     if s is not None:
         for field in ("inv_mass", "can_sleep", "still", "asleep", "group"):
@@ -108,13 +109,13 @@ def remove(ps, app, entity: int) -> None:
 
 
 def _drop_joints(ps, k: int, remap: np.ndarray) -> None:
-    """Joints, springs and hinge limits on body k go; the others' body indices move down."""
+    """Joints, springs, hinge and cone-twist limits on body k go; the others' body indices move down."""
     from engine.builtins.physics_joints import drop
 
     def on(obj) -> np.ndarray:
         return np.zeros(0, dtype=bool) if obj is None else (obj.a == k) | (obj.b == k)
 
-    drop(ps, on(ps.joints), on(ps.params.springs), on(ps.limits), remap)
+    drop(ps, on(ps.joints), on(ps.params.springs), on(ps.limits), on(ps.cone_limits), remap)
 
 
 def set_shape(ps, app, entity: int, shape: Shape | None) -> None:

@@ -26,33 +26,40 @@ import numpy as np
 
 from engine.physics import constraints as cons
 from engine.physics.bodies import Bodies
+from engine.physics.limits import concat_limits
 
 JOINT_FIELDS = ("kind", "a", "b", "ra", "rb", "length", "rb2")
 SPRING_FIELDS = ("a", "b", "ra", "rb", "length", "stiffness", "damping")
 LIMIT_FIELDS = ("a", "b", "axis_b", "rest", "lo", "hi")
+CONE_FIELDS = ("a", "b", "axis_a", "axis_b", "ref_a", "ref_b", "swing", "twist_lo", "twist_hi")
 HOLD = 1e-6   # metres: a joint further off than this moves its bodies onto it
 
 
 @dataclass
 class Owners:
-    """Which joint id each entry of the joints, springs and hinge limits came from."""
+    """Which joint id each entry of the joints, springs, hinge limits and cone-twist
+    limits came from (a ragdoll's whole set of joints shares one id)."""
 
     joints: np.ndarray                          # (K,) a hinge is two entries: its ball and its align
     springs: np.ndarray                         # (S,)
     limits: np.ndarray                          # (L,)
+    cones: np.ndarray                           # (C,)
     specs: dict = field(default_factory=dict)   # id -> JointSpec, the joints present
     next: int = 0                               # the id the next added joint takes
 
 
-def entries(s, ia: int, ib: int) -> tuple[list[tuple], tuple | None, tuple | None]:
+def entries(s, ia: int, ib: int) -> tuple[list[tuple], tuple | None, tuple | None, tuple | None]:
     """A JointSpec between bodies ia and ib (-1: the world) as its rows for cons.Joints
-    (kind, a, b, ra, rb, length (NaN: the distance at load), rb2), its spring, its limit."""
+    (kind, a, b, ra, rb, length (NaN: the distance at load), rb2), its spring, its hinge
+    limit and its swing-and-twist limit (each None where it has none)."""
     ra, rb = np.asarray(s.anchor_a, dtype=float), np.asarray(s.anchor_b, dtype=float)
     if s.type == "spring":
-        return [], (ia, ib, ra, rb, s.length, s.stiffness, s.damping), None
+        return [], (ia, ib, ra, rb, s.length, s.stiffness, s.damping), None, None
     length = s.length if s.length is not None else np.nan
     rows = [(cons.DISTANCE if s.type == "distance" else cons.BALL, ia, ib, ra, rb, length, np.zeros(3))]
-    limit = None
+    limit = cone = None
+    if s.swing is not None or s.twist is not None:
+        cone = (ia, ib, np.asarray(s.axis_a, dtype=float), s.swing, s.twist)
     if s.type == "hinge":  # and keep a's axis perpendicular to two axes across b's
         ax_b = np.asarray(s.axis_b, dtype=float) / np.linalg.norm(s.axis_b)
         p1 = np.cross(ax_b, [1.0, 0.0, 0.0] if abs(ax_b[0]) < 0.9 else [0.0, 1.0, 0.0])
@@ -61,7 +68,7 @@ def entries(s, ia: int, ib: int) -> tuple[list[tuple], tuple | None, tuple | Non
                      np.cross(ax_b, p1)))
         if s.limits is not None:
             limit = (ia, ib, ax_b, np.radians(s.limits[0]), np.radians(s.limits[1]))
-    return rows, None, limit
+    return rows, None, limit, cone
 
 
 def joints_of(rows: list[tuple], x: np.ndarray, q: np.ndarray) -> cons.Joints:
@@ -122,7 +129,7 @@ def add_joint(ps, app, spec) -> int:
     if dup is not None:
         raise ValueError(f"add_joint: a {s.type} joint between '{s.a}' and '{s.b}' at these anchors "
                          f"exists already (joint {dup})")
-    rows, spring, limit = entries(s, ia, ib)
+    rows, spring, limit, cone = entries(s, ia, ib)
     b = ps.bodies
     new = joints_of(rows, b.x, b.q)
     if np.any(new.length[new.kind == cons.DISTANCE] <= 0):
@@ -149,6 +156,9 @@ def add_joint(ps, app, spec) -> int:
 
         ps.limits = _concat(HingeLimits, ps.limits, limits_of([limit], b), LIMIT_FIELDS)
         own.limits = np.append(own.limits, k)
+    if cone is not None:
+        ps.cone_limits = concat_limits(ps.cone_limits, cones_of([cone], b))
+        own.cones = np.append(own.cones, k)
     refresh(ps)
     if rows:
         _hold(ps, k)
@@ -182,14 +192,15 @@ def remove_joint(ps, app, k: int) -> None:
         present = ", ".join(str(i) for i in sorted(own.specs)) or "none"
         raise ValueError(f"remove_joint: no joint {k} (joints now: {present})")
     on = np.unique(np.concatenate([ps.joints.a[own.joints == k], ps.joints.b[own.joints == k]]))
-    drop(ps, own.joints == k, own.springs == k, own.limits == k)
+    drop(ps, own.joints == k, own.springs == k, own.limits == k, own.cones == k)
     if ps.sleep is not None:
         from engine.physics.sleep import wake
 
         wake(ps.sleep, ps.bodies, on[on >= 0])
 
 
-def drop(ps, joints: np.ndarray, springs: np.ndarray, limits: np.ndarray, remap: np.ndarray | None = None) -> None:
+def drop(ps, joints: np.ndarray, springs: np.ndarray, limits: np.ndarray, cones: np.ndarray,
+         remap: np.ndarray | None = None) -> None:
     """Drop the masked joint, spring and limit entries; `remap` (old body -> new, with
     remap[-1] = -1) renumbers the bodies of those left after a body was removed."""
     own = ps.owners
@@ -213,7 +224,10 @@ def drop(ps, joints: np.ndarray, springs: np.ndarray, limits: np.ndarray, remap:
     if ps.limits is not None:
         keep(ps.limits, LIMIT_FIELDS, limits)
         own.limits = own.limits[~limits]
-    alive = set(own.joints.tolist()) | set(own.springs.tolist()) | set(own.limits.tolist())
+    if ps.cone_limits is not None:
+        keep(ps.cone_limits, CONE_FIELDS, cones)
+        own.cones = own.cones[~cones]
+    alive = set(own.joints.tolist()) | set(own.springs.tolist()) | set(own.limits.tolist()) | set(own.cones.tolist())
     own.specs = {k: s for k, s in own.specs.items() if k in alive}
     refresh(ps)
 
@@ -229,7 +243,7 @@ def refresh(ps) -> None:
     c = ps.colliders
     if c is not None:
         c.skip = frozenset((min(x, y), max(x, y)) for x, y in zip(j.a.tolist(), j.b.tolist(), strict=True)
-                           if x >= 0 and y >= 0)
+                           if x >= 0 and y >= 0) | c.never
         c.broad.n = n
         c.broad.set_skip(c.skip)
         if ps.sleep is not None:
@@ -257,3 +271,15 @@ def springs_of(specs: list, bodies: Bodies):
     at_load = stretch(sp, bodies.x, bodies.q)   # with rest length 0: the length now
     sp.length = np.array([s[4] if s[4] is not None else at_load[k] for k, s in enumerate(specs)], dtype=float)
     return sp
+
+
+def cones_of(specs: list, bodies: Bodies):
+    """The ball joints' swing and twist limits (a, b, axis_a, swing, twist in degrees),
+    their zero the pose now (None: none)."""
+    if not specs:
+        return None
+    from engine.physics.cone_twist import at_start, radians
+
+    swing, lo, hi = radians([s[3] for s in specs], [s[4] for s in specs])
+    return at_start([s[0] for s in specs], [s[1] for s in specs], [s[2] for s in specs], bodies.q, swing, lo, hi)
+

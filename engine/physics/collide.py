@@ -45,7 +45,8 @@ class Colliders:
     friction: float = 0.5
     restitution: np.ndarray | None = None   # (N,) bounce; a pair bounces with the larger
     floor: bool = True
-    skip: frozenset = frozenset()           # pairs (i, j), i < j, that never collide (joined)
+    skip: frozenset = frozenset()           # pairs (i, j), i < j, that never collide (joined, or `never`)
+    never: frozenset = frozenset()          # pairs that never collide though not joined (a ragdoll's overlaps)
     group: np.ndarray | None = None         # (N,) bodies sharing a group >= 0 never collide
     collisions: bool = True                 # body-body contacts at all (the floor is `floor`)
 

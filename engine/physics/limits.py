@@ -32,6 +32,10 @@ class HingeLimits:
     def __len__(self) -> int:
         return len(self.a)
 
+    def rows(self, q: np.ndarray):
+        """The rows to solve now (engine.physics.contacts)."""
+        return rows(self, q)
+
 
 def relative(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
     """q_b* q_a for body pairs (-1: the world, which does not turn)."""
@@ -60,3 +64,12 @@ def rows(lim: HingeLimits, q: np.ndarray):
     ax = np.concatenate([axis[near_lo], -axis[near_hi]])
     gap = np.concatenate([gap_lo[near_lo], gap_hi[near_hi]])
     return a, b, ax, gap
+
+
+def concat_limits(old, new):
+    """Two limit sets of one kind (HingeLimits, or cone_twist's ConeTwistLimits) as one,
+    their arrays end to end (`old` None or empty: `new`)."""
+    if old is None or not len(old):
+        return new
+    fields = list(type(new).__dataclass_fields__)
+    return type(new)(*(np.concatenate([getattr(old, k), getattr(new, k)]) for k in fields))

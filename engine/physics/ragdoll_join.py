@@ -1,0 +1,100 @@
+"""A ragdoll's joints and limits joining a running physics world (when it goes limp).
+
+The joints are appended to the world's as a new `Joints` (so its band pattern is built
+afresh on the next step, with the ragdoll's rows), the hinge limits to the world's
+hinge limits and the cone-twist limits to its cone-twist limits; the bodies become
+jointed (their contacts are solved exactly, alternating with the joints' projection). The
+whole set is one joint id in the physics resource's owners, so `remove_joint` and body
+removal treat it like any other joint.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.physics import constraints as cons
+from engine.physics.cone_twist import ConeTwistLimits
+from engine.physics.limits import HingeLimits, concat_limits
+from engine.physics.ragdoll_fit import Fit
+from engine.physics.ragdoll_pose import constraints
+
+
+def join(ps, f: Fit, bind: np.ndarray, index: np.ndarray) -> int:
+    """Add the ragdoll's constraints to physics state `ps` (engine.builtins.physics), its
+    bodies `index` (per fitted body); returns the joint id they share."""
+    specs, hinges, cones = constraints(f, bind, index)
+    kind, a, b, ra, rb, rb2 = [], [], [], [], [], []
+    for typ, ia, ib, anchor_a, anchor_b, axis_a, axis_b in specs:
+        kind.append(cons.BALL)
+        a.append(ia)
+        b.append(ib)
+        ra.append(anchor_a)
+        rb.append(anchor_b)
+        rb2.append(np.zeros(3))
+        if typ == "hinge":   # a's axis kept perpendicular to two axes across b's
+            p1 = np.cross(axis_b, [1.0, 0.0, 0.0] if abs(axis_b[0]) < 0.9 else [0.0, 1.0, 0.0])
+            p1 /= np.linalg.norm(p1)
+            kind.append(cons.ALIGN)
+            a.append(ia)
+            b.append(ib)
+            ra.append(axis_a / np.linalg.norm(axis_a))
+            rb.append(p1)
+            rb2.append(np.cross(axis_b, p1))
+    j = ps.joints
+    def vecs(old, new):
+        return np.concatenate([old, np.reshape(new, (-1, 3))])
+
+    ps.joints = cons.Joints(np.concatenate([j.kind, kind]).astype(int), np.concatenate([j.a, a]).astype(int),
+                            np.concatenate([j.b, b]).astype(int), vecs(j.ra, ra), vecs(j.rb, rb),
+                            np.concatenate([j.length, np.zeros(len(a))]), vecs(j.rb2, rb2))
+    ps.jointed[index] = True
+    ps.couple_joints = True
+    ps.limits = concat_limits(ps.limits, hinges)
+    ps.cone_limits = concat_limits(ps.cone_limits, cones)
+    k = _own(ps.owners, len(kind), len(hinges), len(cones))
+    if ps.colliders is not None:
+        ps.colliders.cache.pop("warm", None)
+    return k
+
+
+def damp(b, child: np.ndarray, parent: np.ndarray, share: float) -> None:
+    """Take `share` of each joint's relative spin w_child - w_parent away, one joint after
+    the other, by equal and opposite angular impulses (momentum kept, energy only lost)."""
+    inv = b.inv_inertia_world()
+    for c, p in zip(child.tolist(), parent.tolist(), strict=True):
+        rel = b.w[c] - b.w[p]
+        impulse = np.linalg.solve(inv[c] + inv[p] + 1e-12 * np.eye(3), -share * rel)
+        b.w[c] += inv[c] @ impulse
+        b.w[p] -= inv[p] @ impulse
+
+
+class RagdollJoints:
+    """What a ragdoll's joint id stands for in the physics resource's joints: the whole
+    set, removed together by `remove_joint(app, id)`; never a duplicate of a spec."""
+
+    type = "ragdoll"
+
+
+def _own(own, rows: int, hinges: int, cones: int) -> int:
+    """One joint id for the ragdoll's rows, hinge limits and cone-twist limits, so adding,
+    removing and body removal (engine.builtins.physics_joints) see them like any other."""
+    k = own.next
+    own.next += 1
+    own.specs[k] = RagdollJoints()
+    own.joints = np.append(own.joints, np.full(rows, k))
+    own.limits = np.append(own.limits, np.full(hinges, k))
+    own.cones = np.append(own.cones, np.full(cones, k))
+    return k
+
+
+def limits_of_joint(ps, k: int) -> tuple[HingeLimits, ConeTwistLimits | None]:
+    """Joint id k's hinge and cone-twist limits as they are now in `ps` (their bodies
+    renumbered by any removal since)."""
+    own = ps.owners
+
+    def part(lim, mask):
+        if lim is None:
+            return None
+        return type(lim)(*(getattr(lim, f)[mask] for f in type(lim).__dataclass_fields__))
+
+    return part(ps.limits, own.limits == k), part(ps.cone_limits, own.cones == k)
