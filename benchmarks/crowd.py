@@ -8,13 +8,11 @@ a warm numba cache; beside three.js's figure."""
 
 from __future__ import annotations
 
-import json
 import math
-import subprocess
-import sys
+import os
 from pathlib import Path
 
-from benchmarks.run import first_step, median_time
+from benchmarks.run import first_step, median_time, python_json
 
 ROOT = Path(__file__).resolve().parents[1]
 THREE_JS = "three.js r187 AnimationMixer, 1,000 CesiumMen: 19-38 us (quoted from issue 12)"
@@ -95,9 +93,7 @@ print(json.dumps({{'frame': ts[2], 'draw_calls': r.draw_calls, 'instances': r.in
 
 def headless(count: int = 1000) -> dict:
     code = HEADLESS.format(sets=_sets(count))
-    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True,
-                          env={"PYGLET_HEADLESS": "true", **__import__("os").environ})
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    return python_json(code, {"PYGLET_HEADLESS": "true", **os.environ})
 
 
 def rows() -> list[tuple[str, float, str, str]]:

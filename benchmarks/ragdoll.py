@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.run import median_time
 from engine.math import quat
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -32,19 +33,10 @@ def ours() -> tuple[float, float, object]:
     ps = app.resources["physics"]
     start = (ps.bodies.x[st.index].copy(), ps.bodies.q[st.index].copy(), ps.bodies.v[st.index].copy(),
              ps.bodies.w[st.index].copy())
-    fall = []
-    for _ in range(FALL):
-        t0 = time.perf_counter()
-        app.step()
-        fall.append(time.perf_counter() - t0)
+    fall = median_time(app.step, FALL)
     while app.frame < 300:
         app.step()
-    rest = []
-    for _ in range(REST):
-        t0 = time.perf_counter()
-        app.step()
-        rest.append(time.perf_counter() - t0)
-    return float(np.median(fall)) * 1e3, float(np.median(rest)) * 1e3, (st, start, ps)
+    return fall * 1e3, median_time(app.step, REST) * 1e3, (st, start, ps)
 
 
 def pybullet(st, start, ps) -> tuple[float, float]:

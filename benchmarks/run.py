@@ -3,6 +3,7 @@ medians next to their targets (and the comparison each issue names). Not timed t
 
 from __future__ import annotations
 
+import json
 import statistics
 import subprocess
 import sys
@@ -28,6 +29,14 @@ def median_time(fn: Callable[[], object], repeat: int = 7, number: int = 1) -> f
             fn()
         times.append((time.perf_counter() - t0) / number)
     return statistics.median(times)
+
+
+def python_json(code: str, env: dict | None = None) -> dict:
+    """Run Python source in a fresh process from the repository root; the JSON object on
+    its last line of output (a fresh process: start-up, caches and GL contexts its own)."""
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True,
+                          env=env)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
 def wall(cmd: list[str], repeat: int = 5) -> float:
@@ -168,7 +177,6 @@ def cpu_skinning():
 def hw1_headless():
     """hw1: games/hw1.yaml headless at 1280x720 (llvmpipe here), update and render
     together, in a fresh process; and that process's peak memory."""
-    import json
 
     code = (
         "import json, resource, time, sys\n"
@@ -195,8 +203,7 @@ def hw1_headless():
         "print(json.dumps({'frame': ts[3], 'update': upd[100],"
         " 'rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))\n"
     )
-    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
-    r = json.loads(proc.stdout.strip().splitlines()[-1])
+    r = python_json(code)
     return [("hw1.yaml headless 1280x720, update+render", 1 / r["frame"], "fps", ">= 60 fps"),
             ("  frame time", r["frame"] * 1e3, "ms", ""),
             ("  update alone (no render)", r["update"] * 1e3, "ms", ""),
@@ -208,7 +215,6 @@ def offscreen():
     """Headless drawing into framebuffers (what `engine run --headless` and Sim.render do)
     beside drawing into the EGL pbuffer of the same context; Sim.render with read-back;
     and the video encoders' cost per frame. In a fresh process, llvmpipe here."""
-    import json
 
     code = (
         "import json, statistics, tempfile, time\n"
@@ -246,8 +252,7 @@ def offscreen():
         "        out[ext] = med(lambda: v.add(img), n=30); v.commit()\n"
         "print(json.dumps(out))\n"
     )
-    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
-    r = json.loads(proc.stdout.strip().splitlines()[-1])
+    r = python_json(code)
     return [("hw4 frame + read-back 640x360 msaa 4, framebuffer", min(r["off"], r["off2"]) * 1e3, "ms",
              "(no slower than the pbuffer)"),
             ("  the same in the EGL pbuffer (before)", min(r["win"], r["win2"]) * 1e3, "ms", "(comparison)"),
@@ -258,19 +263,12 @@ def offscreen():
 
 def _scene_update(scene: str, warm: int = 30, steps: int = 300) -> float:
     """Median seconds of one fixed step of `scene` with no rendering."""
-    import statistics as st
-
     from engine.app import App
 
     app = App.load(str(ROOT / scene))
     for _ in range(warm):
         app.step()
-    times = []
-    for _ in range(steps):
-        t0 = time.perf_counter()
-        app.step()
-        times.append(time.perf_counter() - t0)
-    return st.median(times)
+    return median_time(app.step, steps)
 
 
 @bench
@@ -583,12 +581,12 @@ def first_step(setup: str, cache: str | None) -> float:
     loops built on that step), None: the checkout's own (warm once it has run)."""
     import os
 
-    code = f"import time\n{setup}\nt0 = time.perf_counter()\napp.step()\nprint(time.perf_counter() - t0)\n"
+    code = (f"import json, time\n{setup}\nt0 = time.perf_counter()\napp.step()\n"
+            "print(json.dumps({'seconds': time.perf_counter() - t0}))\n")
     env = dict(os.environ)
     if cache is not None:
         env["NUMBA_CACHE_DIR"] = cache
-    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True, env=env)
-    return float(proc.stdout.strip().splitlines()[-1])
+    return python_json(code, env)["seconds"]
 
 
 def _first_frame(n: int, cache: str | None) -> float:
