@@ -11,7 +11,7 @@ from typing import Any, Literal
 import numpy as np
 
 from engine.builtins.physics_draw import debug_draw, plot  # noqa: F401  (hooks: registered with this module)
-from engine.builtins.physics_joints import Owners, cones_of, entries, joints_of, limits_of, springs_of
+from engine.builtins.physics_joints import Owners, cones_of, entries, limits_of, springs_of
 from engine.components import Shape, Transform
 from engine.errors import EngineError, StateError
 from engine.physics import constraints as cons
@@ -220,7 +220,7 @@ def scene_loaded(app):
             if got is not None:
                 store.append(got)
                 mark.append(i)
-    joints = joints_of(rows, bodies.x, bodies.q)
+    joints = cons.from_rows(rows, bodies.x, bodies.q)
     if len(rows):
         if np.any(joints.length[joints.kind == cons.DISTANCE] <= 0):
             raise app.scene.lines.error(("joints",), "joints: a distance joint of zero length")

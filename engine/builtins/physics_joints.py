@@ -28,7 +28,6 @@ from engine.physics import constraints as cons
 from engine.physics.bodies import Bodies
 from engine.physics.limits import concat_limits
 
-JOINT_FIELDS = ("kind", "a", "b", "ra", "rb", "length", "rb2")
 SPRING_FIELDS = ("a", "b", "ra", "rb", "length", "stiffness", "damping")
 LIMIT_FIELDS = ("a", "b", "axis_b", "rest", "lo", "hi")
 CONE_FIELDS = ("a", "b", "axis_a", "axis_b", "ref_a", "ref_b", "swing", "twist_lo", "twist_hi")
@@ -52,36 +51,18 @@ def entries(s, ia: int, ib: int) -> tuple[list[tuple], tuple | None, tuple | Non
     """A JointSpec between bodies ia and ib (-1: the world) as its rows for cons.Joints
     (kind, a, b, ra, rb, length (NaN: the distance at load), rb2), its spring, its hinge
     limit and its swing-and-twist limit (each None where it has none)."""
-    ra, rb = np.asarray(s.anchor_a, dtype=float), np.asarray(s.anchor_b, dtype=float)
     if s.type == "spring":
-        return [], (ia, ib, ra, rb, s.length, s.stiffness, s.damping), None, None
-    length = s.length if s.length is not None else np.nan
-    rows = [(cons.DISTANCE if s.type == "distance" else cons.BALL, ia, ib, ra, rb, length, np.zeros(3))]
+        return [], (ia, ib, np.asarray(s.anchor_a, dtype=float), np.asarray(s.anchor_b, dtype=float), s.length,
+                    s.stiffness, s.damping), None, None
+    rows = cons.joint_rows(s.type, ia, ib, s.anchor_a, s.anchor_b, s.axis_a, s.axis_b,
+                           s.length if s.length is not None else np.nan)
     limit = cone = None
     if s.swing is not None or s.twist is not None:
         cone = (ia, ib, np.asarray(s.axis_a, dtype=float), s.swing, s.twist)
-    if s.type == "hinge":  # and keep a's axis perpendicular to two axes across b's
-        ax_b = np.asarray(s.axis_b, dtype=float) / np.linalg.norm(s.axis_b)
-        p1 = np.cross(ax_b, [1.0, 0.0, 0.0] if abs(ax_b[0]) < 0.9 else [0.0, 1.0, 0.0])
-        p1 /= np.linalg.norm(p1)
-        rows.append((cons.ALIGN, ia, ib, np.asarray(s.axis_a, dtype=float) / np.linalg.norm(s.axis_a), p1, 0.0,
-                     np.cross(ax_b, p1)))
-        if s.limits is not None:
-            limit = (ia, ib, ax_b, np.radians(s.limits[0]), np.radians(s.limits[1]))
+    if s.type == "hinge" and s.limits is not None:
+        limit = (ia, ib, np.asarray(s.axis_b, dtype=float) / np.linalg.norm(s.axis_b),
+                 np.radians(s.limits[0]), np.radians(s.limits[1]))
     return rows, None, limit, cone
-
-
-def joints_of(rows: list[tuple], x: np.ndarray, q: np.ndarray) -> cons.Joints:
-    """cons.Joints from rows, each length left out set to its anchors' distance at (x, q)."""
-    cols = list(zip(*rows, strict=True)) if rows else [()] * 7
-    kind, a, b, ra, rb, length, rb2 = cols
-    j = cons.Joints(np.array(kind, dtype=int), np.array(a, dtype=int), np.array(b, dtype=int),
-                    np.array(ra, dtype=float).reshape(-1, 3), np.array(rb, dtype=float).reshape(-1, 3),
-                    np.array(length, dtype=float), np.array(rb2, dtype=float).reshape(-1, 3))
-    if len(j.kind):
-        pa, _, pb, _ = cons.anchors(j, x, q)
-        j.length = np.where(np.isnan(j.length), np.linalg.norm(pa - pb, axis=1), j.length)
-    return j
 
 
 def _concat(cls, old, new, names: tuple[str, ...]):
@@ -131,7 +112,7 @@ def add_joint(ps, app, spec) -> int:
                          f"exists already (joint {dup})")
     rows, spring, limit, cone = entries(s, ia, ib)
     b = ps.bodies
-    new = joints_of(rows, b.x, b.q)
+    new = cons.from_rows(rows, b.x, b.q)
     if np.any(new.length[new.kind == cons.DISTANCE] <= 0):
         raise ValueError("add_joint: a distance joint of zero length")
     if ps.sleep is not None:
@@ -142,7 +123,7 @@ def add_joint(ps, app, spec) -> int:
     own.next += 1
     own.specs[k] = s
     if rows:
-        ps.joints = _concat(cons.Joints, ps.joints, new, JOINT_FIELDS)
+        ps.joints = cons.concat(ps.joints, new)
         own.joints = np.append(own.joints, np.full(len(rows), k))
     if spring is not None:
         from engine.physics.springs import Springs
@@ -152,9 +133,8 @@ def add_joint(ps, app, spec) -> int:
                                                                            SPRING_FIELDS)
         own.springs = np.append(own.springs, k)
     if limit is not None:
-        from engine.physics.limits import HingeLimits
 
-        ps.limits = _concat(HingeLimits, ps.limits, limits_of([limit], b), LIMIT_FIELDS)
+        ps.limits = concat_limits(ps.limits, limits_of([limit], b))
         own.limits = np.append(own.limits, k)
     if cone is not None:
         ps.cone_limits = concat_limits(ps.cone_limits, cones_of([cone], b))
@@ -213,10 +193,10 @@ def drop(ps, joints: np.ndarray, springs: np.ndarray, limits: np.ndarray, cones:
                 setattr(obj, f, remap[getattr(obj, f)])
 
     j = ps.joints
-    ps.joints = cons.Joints(*(getattr(j, f)[~joints] for f in JOINT_FIELDS))
+    ps.joints = cons.Joints(*(getattr(j, f)[~joints] for f in cons.FIELDS))
     if remap is not None:
         ps.joints = cons.Joints(*(remap[getattr(ps.joints, f)] if f in ("a", "b") else getattr(ps.joints, f)
-                                  for f in JOINT_FIELDS))
+                                  for f in cons.FIELDS))
     own.joints = own.joints[~joints]
     if ps.params.springs is not None:
         keep(ps.params.springs, SPRING_FIELDS, springs)

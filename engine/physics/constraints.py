@@ -56,6 +56,44 @@ BALL, DISTANCE, ALIGN = 0, 1, 2
 _EYE = np.eye(3)
 
 
+def joint_rows(kind: str, ia: int, ib: int, anchor_a, anchor_b, axis_a=None, axis_b=None,
+               length: float = np.nan) -> list[tuple]:
+    """The Joints entries (kind, a, b, ra, rb, length, rb2) of one `ball`, `distance` or
+    `hinge` joint between bodies ia and ib (-1: the world); a hinge is a ball plus an
+    align keeping a's axis perpendicular to two axes across b's. A NaN length is filled in
+    by `from_rows` (the anchors' distance then)."""
+    rows = [(DISTANCE if kind == "distance" else BALL, ia, ib, np.asarray(anchor_a, dtype=float),
+             np.asarray(anchor_b, dtype=float), length, np.zeros(3))]
+    if kind == "hinge":
+        ax_b = np.asarray(axis_b, dtype=float) / np.linalg.norm(axis_b)
+        p1 = np.cross(ax_b, [1.0, 0.0, 0.0] if abs(ax_b[0]) < 0.9 else [0.0, 1.0, 0.0])
+        p1 /= np.linalg.norm(p1)
+        rows.append((ALIGN, ia, ib, np.asarray(axis_a, dtype=float) / np.linalg.norm(axis_a), p1, 0.0,
+                     np.cross(ax_b, p1)))
+    return rows
+
+
+def from_rows(rows: list[tuple], x: np.ndarray, q: np.ndarray) -> Joints:
+    """Joints from `joint_rows` entries, each NaN length set to its anchors' distance at (x, q)."""
+    cols = list(zip(*rows, strict=True)) if rows else [()] * 7
+    kind, a, b, ra, rb, length, rb2 = cols
+    j = Joints(np.array(kind, dtype=int), np.array(a, dtype=int), np.array(b, dtype=int),
+               np.array(ra, dtype=float).reshape(-1, 3), np.array(rb, dtype=float).reshape(-1, 3),
+               np.array(length, dtype=float), np.array(rb2, dtype=float).reshape(-1, 3))
+    if len(j.kind):
+        pa, _, pb, _ = anchors(j, x, q)
+        j.length = np.where(np.isnan(j.length), np.linalg.norm(pa - pb, axis=1), j.length)
+    return j
+
+
+def concat(old: Joints, new: Joints) -> Joints:
+    """Two sets of joints as one (a new Joints: its band pattern is built afresh)."""
+    return Joints(*(np.concatenate([getattr(old, f), getattr(new, f)]) for f in FIELDS))
+
+
+FIELDS = ("kind", "a", "b", "ra", "rb", "length", "rb2")
+
+
 def _axes(j: Joints, rp: np.ndarray):
     """World axes of the align joints: a (on body a), p1 and p2 (on body b or the world),
     from the padded rotation matrices."""

@@ -23,35 +23,14 @@ def join(ps, f: Fit, bind: np.ndarray, index: np.ndarray) -> int:
     """Add the ragdoll's constraints to physics state `ps` (engine.builtins.physics), its
     bodies `index` (per fitted body); returns the joint id they share."""
     specs, hinges, cones = constraints(f, bind, index)
-    kind, a, b, ra, rb, rb2 = [], [], [], [], [], []
-    for typ, ia, ib, anchor_a, anchor_b, axis_a, axis_b in specs:
-        kind.append(cons.BALL)
-        a.append(ia)
-        b.append(ib)
-        ra.append(anchor_a)
-        rb.append(anchor_b)
-        rb2.append(np.zeros(3))
-        if typ == "hinge":   # a's axis kept perpendicular to two axes across b's
-            p1 = np.cross(axis_b, [1.0, 0.0, 0.0] if abs(axis_b[0]) < 0.9 else [0.0, 1.0, 0.0])
-            p1 /= np.linalg.norm(p1)
-            kind.append(cons.ALIGN)
-            a.append(ia)
-            b.append(ib)
-            ra.append(axis_a / np.linalg.norm(axis_a))
-            rb.append(p1)
-            rb2.append(np.cross(axis_b, p1))
-    j = ps.joints
-    def vecs(old, new):
-        return np.concatenate([old, np.reshape(new, (-1, 3))])
-
-    ps.joints = cons.Joints(np.concatenate([j.kind, kind]).astype(int), np.concatenate([j.a, a]).astype(int),
-                            np.concatenate([j.b, b]).astype(int), vecs(j.ra, ra), vecs(j.rb, rb),
-                            np.concatenate([j.length, np.zeros(len(a))]), vecs(j.rb2, rb2))
+    rows = [r for typ, ia, ib, anchor_a, anchor_b, axis_a, axis_b in specs
+            for r in cons.joint_rows(typ, ia, ib, anchor_a, anchor_b, axis_a, axis_b, 0.0)]
+    ps.joints = cons.concat(ps.joints, cons.from_rows(rows, ps.bodies.x, ps.bodies.q))
     ps.jointed[index] = True
     ps.couple_joints = True
     ps.limits = concat_limits(ps.limits, hinges)
     ps.cone_limits = concat_limits(ps.cone_limits, cones)
-    k = _own(ps.owners, len(kind), len(hinges), len(cones))
+    k = _own(ps.owners, len(rows), len(hinges), len(cones))
     if ps.colliders is not None:
         ps.colliders.cache.pop("warm", None)
     return k
