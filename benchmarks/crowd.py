@@ -38,8 +38,9 @@ def step_cost(count: int, steps: int, warm: int) -> tuple[float, float]:
 
 
 def kernels(count: int = 1000) -> float:
-    """The batched kernels alone per character: sample the walk at `count` times and
-    compose world transforms (float32, the crowd pool's precision)."""
+    """The numpy batched kernels alone per character (sample the walk at `count` times,
+    compose world transforms, float32): the pools now run compiled loops instead, so this
+    only gauges the machine's load in the same run."""
     import numpy as np
 
     from engine.animation.local_to_world import world_affine_soa
@@ -98,21 +99,18 @@ def headless(count: int = 1000) -> dict:
 
 def rows() -> list[tuple[str, float, str, str]]:
     out = []
-    at_1000 = 0.0
     # wandering: after 10 s (5 s for 10,000), most members walk; setting off: at 2 s, a
     # third of them are starting to walk, fading out of idle (two clips sampled each)
     for count, steps, warm, when in ((100, 60, 600, "wandering"), (1000, 30, 600, "wandering"),
                                      (1000, 30, 120, "setting off"), (10000, 7, 300, "wandering")):
         whole, own = step_cost(count, steps, warm)
         target = "<= 5 us" if count == 1000 else ""
-        at_1000 = whole if (count, when) == (1000, "wandering") else at_1000
         out.append((f"crowd update, {count:,} members {when}, per member per frame", whole * 1e6, "us",
                     target))
         out.append(("  of which steering, grid, walk sync", own * 1e6, "us", ""))
     kern = kernels()
-    out.append(("  batched kernels alone, 1,000 (sample + world), per char", kern * 1e6, "us",
-                "(this run's load)"))
-    out.append(("  crowd update at 1,000 / kernels alone", at_1000 / kern, "x", ""))
+    out.append(("  numpy batched kernels alone, 1,000 (sample + world), per char", kern * 1e6, "us",
+                "(a gauge of this run's load)"))
     out.append(("  comparison: " + THREE_JS, 28.5, "us", "(midpoint, not measured here)"))
     h = headless()
     out.append(("crowd 1,000 members headless 1280x720, update+render", 1 / h["frame"], "fps", ""))
