@@ -1,7 +1,7 @@
 """engine: an entity-component framework for character animation and physics.
 
-The packages split the way the seed's modules do: System (`engine.system`), ObjectManager
-(`engine.objects`), Graphics (`engine.graphics`), animation and physics. Importing
+The packages split the way the seed's modules do: System (`engine.core.system`), ObjectManager
+(`engine.core.objects`), Graphics (`engine.graphics`), animation and physics. Importing
 `engine` is cheap on purpose: heavy modules (numpy, pyglet) load only when used.
 
 As a library (see `engine.sim`)::

@@ -140,7 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from engine.system import setup_logging
+    from engine.core.system import setup_logging
 
     setup_logging(args.log_level)
     try:
@@ -241,7 +241,7 @@ def _dispatch(args) -> int:
     if args.command == "convert":
         from engine.assets import load_model
         from engine.assets.gltf_write import to_glb
-        from engine.output import write_atomic
+        from engine.core.output import write_atomic
 
         if not args.output.lower().endswith(".glb"):
             raise EngineError("convert writes glTF binary: give an output ending in .glb", args.output)

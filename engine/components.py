@@ -9,7 +9,7 @@ from typing import Literal
 
 import numpy as np
 
-from engine.fields import plain_values
+from engine.core.fields import plain_values
 
 
 def _v(*xs: float):

@@ -7,8 +7,8 @@ import json
 import math
 from typing import Any
 
-from engine import camera as cam_math
 from engine.components import Camera, Transform
+from engine.core import camera as cam_math
 from engine.errors import StateError
 
 

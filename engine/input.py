@@ -10,8 +10,8 @@ import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from engine.core.schema import build
 from engine.errors import EngineError
-from engine.schema import build
 
 EVENT_FIELDS = {
     "key_press": ("key",),
@@ -169,7 +169,7 @@ class Recorder:
         for e in r.events:
             text += "  - " + yaml.safe_dump(e.to_yaml_dict(), default_flow_style=True,
                                             sort_keys=False, width=1000)
-        from engine.output import write_atomic
+        from engine.core.output import write_atomic
 
         write_atomic(path, text.encode())
 

@@ -26,8 +26,8 @@ from typing import Any
 
 import pluggy
 
+from engine.core.plugin_checks import check_module, import_failure, short, spec_arguments
 from engine.errors import EngineError, PluginError, StateError
-from engine.plugin_checks import check_module, import_failure, short, spec_arguments
 
 PROJECT = "engine"
 GROUP = "engine.plugins"

@@ -11,12 +11,12 @@ from dataclasses import dataclass
 
 from engine import dump
 from engine.app import App, ReplayFeed
+from engine.core.output import AtomicLines
+from engine.core.system import RENDER_HZ, FixedClock, log
 from engine.errors import EngineError
 from engine.input import Event, Recorder, Replay, check_replay, load_replay
-from engine.output import AtomicLines
 from engine.run_extras import Extras
 from engine.run_length import given_steps, suggested_seconds
-from engine.system import RENDER_HZ, FixedClock, log
 
 DEFAULT_SECONDS = 1.0  # headless and --no-render runs without --frames/--seconds/--replay
 FALLBACK_SECONDS = 10.0  # a window was asked for but there is no display: offscreen instead

@@ -18,9 +18,9 @@ from typing import Any
 import yaml
 
 from engine import yaml_lines
+from engine.core.objects import Registry
+from engine.core.schema import Lines, build, coerce, dotted
 from engine.errors import EngineError
-from engine.objects import Registry
-from engine.schema import Lines, build, coerce, dotted
 
 TOP_LEVEL = ("name", "description", "plugins", "settings", "entities")
 

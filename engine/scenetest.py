@@ -27,8 +27,8 @@ from typing import Any
 
 import pytest
 
+from engine.core.schema import build
 from engine.errors import EngineError
-from engine.schema import build
 
 
 @dataclass

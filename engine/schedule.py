@@ -19,8 +19,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from engine.core.plugin_checks import short as _short
 from engine.errors import EngineError
-from engine.plugin_checks import short as _short
 from engine.plugins import hookimpl
 
 STAGES = ("input", "update", "animate", "edit_pose", "simulate", "post", "output")

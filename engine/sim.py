@@ -25,9 +25,9 @@ import numpy as np
 
 from engine import dump
 from engine.app import App
+from engine.core.schema import Lines, build
 from engine.errors import EngineError
 from engine.input import Event
-from engine.schema import Lines, build
 
 
 class Sim:

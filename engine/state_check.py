@@ -24,8 +24,8 @@ from operator import attrgetter, is_
 
 import numpy as np
 
+from engine.core.fields import field_kinds
 from engine.errors import StateError
-from engine.fields import field_kinds
 
 _tolist = np.ndarray.tolist
 STEP_HOOKS = ("input_event", "fixed_update", "edit_pose")

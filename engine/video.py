@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from engine.core.output import _umask_mode
 from engine.errors import EngineError
-from engine.output import _umask_mode
 
 FORMATS = (".mp4", ".gif")
 GIF_MAX_FPS = 50.0  # browsers play GIF delays under 20 ms as 100 ms

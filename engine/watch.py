@@ -22,8 +22,8 @@ import traceback
 from collections.abc import Callable
 from pathlib import Path
 
+from engine.core.plugin_checks import short as _short
 from engine.errors import EngineError, PluginError
-from engine.plugin_checks import short as _short
 
 CAMERA_VIEW = ("target", "distance", "yaw", "pitch")  # what a reload keeps of the camera
 

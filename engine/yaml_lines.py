@@ -8,8 +8,8 @@ from typing import Any
 
 import yaml
 
+from engine.core.schema import Lines
 from engine.errors import EngineError
-from engine.schema import Lines
 
 _Base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 MAX_NODES = 100_000  # values a file may expand to: aliases nested nine deep make 9**9

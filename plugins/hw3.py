@@ -19,10 +19,10 @@ from engine.animation.ik.solvers import SOLVERS
 from engine.animation.locomotion import stride_speed, sync_walk
 from engine.animation.steering import Steering, step
 from engine.components import Transform
+from engine.core.system import log
 from engine.math import small as sm
 from engine.math.quat import from_axis_angle
 from engine.plugins import hookimpl
-from engine.system import log
 
 SEED_CHAIN = ["Bone01", "Bone02", "Bone03", "Bone06", "Bone07", "Bone08", "Bone09"]
 SEED_PRIORITY = ["Bone08", "Bone07", "Bone06", "Bone01", "Bone02", "Bone03", "Bone09"]

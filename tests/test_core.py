@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from engine import camera as cm
 from engine.components import Camera, Material, Transform
-from engine.objects import World
-from engine.system import FixedClock
+from engine.core import camera as cm
+from engine.core.objects import World
+from engine.core.system import FixedClock
 
 
 def test_fixed_clock_keeps_remainder_and_cannot_spiral():

@@ -105,9 +105,9 @@ def test_mouse_spring_drags_a_body():
     the rod still holds."""
     from helpers import ROOT
 
-    from engine import camera as cm
     from engine.app import App
     from engine.components import Transform
+    from engine.core import camera as cm
     from engine.input import Event
 
     app = App.load(str(ROOT / "games" / "hw4.yaml"))

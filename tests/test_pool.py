@@ -154,7 +154,7 @@ def test_bounds_follow_the_skinned_pose_and_pick_a_raised_arm():
     wave the sphere reaches the raised hand, which a ray through the hand then hits."""
     from engine.animation.bounds import member_sphere, member_spheres, model_matrices
     from engine.animation.skinning import skin_positions
-    from engine.camera import ray_sphere
+    from engine.core.camera import ray_sphere
     from engine.math.quat import from_axis_angle
 
     chars = [_make(s) for s in (("wave", 1.2, 1.0, True), ("walk", 0.4, 1.0, True), ("idle", 0.0, 1.0, True))]

@@ -16,7 +16,7 @@ REPLAY = "tests/replays/empty_orbit.yaml"
 
 def project(point, cam, width, height):
     """Window pixel (x from the left, y from the top) of a world point."""
-    from engine import camera as cm
+    from engine.core import camera as cm
 
     clip = cm.projection_matrix(cam, width, height) @ cm.view_matrix(cam) @ np.append(point, 1.0)
     ndc = clip[:3] / clip[3]

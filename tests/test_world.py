@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from engine.components import Camera, Material, Transform
-from engine.objects import Registry, World
+from engine.core.objects import Registry, World
 
 
 def test_lists_and_tuples_become_float_arrays():

@@ -21,9 +21,9 @@ import numpy as np
 
 from engine.animation import skinning
 from engine.animation.skinning import SkinInput
+from engine.core.system import log
 from engine.math import quat
 from engine.math.vec import cross
-from engine.system import log
 
 METHODS = ("linear", "dqs")
 RIGID_TOL = 1e-4        # |R^T R - I| above this (after dividing out the scale): not rigid

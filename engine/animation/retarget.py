@@ -34,10 +34,10 @@ from engine.animation.joint_maps import JointMap
 from engine.animation.local_to_world import world_qvs
 from engine.animation.sampling import compile_clip, rest_pose, sample
 from engine.assets.model import Channel, Clip, Model, Skeleton
+from engine.core.system import log
 from engine.errors import EngineError
 from engine.math import quat
 from engine.math import small as sm
-from engine.system import log
 
 GROUND_PERCENTILE = 10.0
 

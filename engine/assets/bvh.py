@@ -29,9 +29,9 @@ from pathlib import Path
 import numpy as np
 
 from engine.assets.model import Channel, Clip, Model, Skeleton, Skin
+from engine.core.system import log
 from engine.errors import EngineError
 from engine.math import quat
-from engine.system import log
 
 CHANNEL_NAMES = ("xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation")
 _TOKEN = re.compile(r"[{}]|[^\s{}]+")

@@ -31,9 +31,9 @@ from pathlib import Path
 import numpy as np
 
 from engine.assets.model import Channel, Clip, Model, Primitive, Skeleton, Skin
+from engine.core.system import log
 from engine.errors import EngineError
 from engine.math import quat
-from engine.system import log
 
 _TOKEN = re.compile(r'"[^"]*"|[{};,]|<[^>]*>|[^\s{};,"<]+')
 _NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")

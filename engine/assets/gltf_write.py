@@ -131,7 +131,7 @@ def to_glb(model: Model, generator: str = "engine") -> bytes:
 def generate_main(argv: list[str], default_out: str, build, generator: str) -> int:
     """The command line of a committed model's generator: write `build()` as GLB to the
     path given (or `default_out`)."""
-    from engine.output import write_atomic
+    from engine.core.output import write_atomic
 
     out = argv[0] if argv else default_out
     write_atomic(out, to_glb(build(), generator=generator))

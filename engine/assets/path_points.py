@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from engine.core.system import log
 from engine.errors import EngineError
-from engine.system import log
 
 
 def load_points(path: str | Path) -> np.ndarray:

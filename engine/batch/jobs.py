@@ -23,9 +23,9 @@ from typing import Any
 import yaml
 
 from engine import yaml_lines
+from engine.core.schema import build
 from engine.errors import EngineError
 from engine.scenetest import Expect, SceneTest
-from engine.schema import build
 
 ROOT_MARKERS = ("pyproject.toml", "pytest.ini", "tox.ini", "setup.cfg")
 

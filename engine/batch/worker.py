@@ -48,8 +48,8 @@ def _simulate(job: Job, dumps: str | None, progress: list[int]) -> tuple[int, di
     """Load and run the job's scene; (frames, last metrics, expectation results)."""
     from engine import dump
     from engine.app import App, ReplayFeed
+    from engine.core.output import AtomicLines
     from engine.input import check_replay, load_replay
-    from engine.output import AtomicLines
     from engine.scenetest import Expect, evaluate
 
     app = App.load(job.scene_path, job.set, dt=job.dt)

@@ -3,7 +3,7 @@ around its target, right-drag and the scroll wheel zoom. A frozen camera ignores
 
 import math
 
-from engine import camera as cam_math
+from engine.core import camera as cam_math
 from engine.plugins import hookimpl
 from engine.schedule import step
 

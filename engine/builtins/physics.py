@@ -226,9 +226,9 @@ def scene_loaded(app):
             raise app.scene.lines.error(("joints",), "joints: a distance joint of zero length")
         off = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
         if off > 1e-6:  # start from the nearest pose where they hold (a step from here could explode)
+            from engine.core.system import log
             from engine.physics.band_system import quiet
             from engine.physics.integrators import Params, project_positions
-            from engine.system import log
 
             with quiet():
                 project_positions(bodies, joints, Params(np.zeros(3), max_iterations=100))

@@ -72,8 +72,8 @@ def _concat(cls, old, new, names: tuple[str, ...]):
 def _spec(spec):
     """A JointSpec from a spec or a mapping of a `joints:` entry's keys (ValueError if bad)."""
     from engine.builtins.physics import JointSpec
+    from engine.core.schema import Lines, build
     from engine.errors import EngineError
-    from engine.schema import Lines, build
 
     if isinstance(spec, JointSpec):
         return spec

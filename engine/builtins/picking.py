@@ -15,9 +15,9 @@ from typing import Literal
 
 import numpy as np
 
-from engine import camera as cam_math
 from engine.animation.character import Character
 from engine.components import Material, Shape, Transform
+from engine.core import camera as cam_math
 from engine.keys import check_key
 from engine.plugins import hookimpl
 

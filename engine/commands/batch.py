@@ -12,8 +12,8 @@ from pathlib import Path
 
 from engine.batch.jobs import Job, is_scene_tests, load_jobs_file, load_scene_tests
 from engine.batch.worker import result_line
+from engine.core.output import write_atomic
 from engine.errors import EngineError
-from engine.output import write_atomic
 from engine.progress import bar, on_terminal
 
 

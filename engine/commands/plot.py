@@ -8,8 +8,8 @@ import io
 
 from engine import dump
 from engine.app import App
+from engine.core.output import write_atomic
 from engine.errors import EngineError
-from engine.output import write_atomic
 from engine.run_length import suggested_seconds
 
 

@@ -90,6 +90,6 @@ def write(report: dict, out: str | None) -> None:
     if out is None:
         print(text)
         return
-    from engine.output import write_atomic
+    from engine.core.output import write_atomic
 
     write_atomic(out, text.encode())

@@ -29,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
     from engine.animation.retarget_files import retarget_files
     from engine.animation.retarget_measure import measure
     from engine.assets.gltf_write import to_glb
-    from engine.output import write_atomic
+    from engine.core.output import write_atomic
 
     out = args.out
     if out is None:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from engine.schema import Lines
+from engine.core.schema import Lines
 
 
 def view_scene(model_path: str, clip: str | None = None, skinning: str = "linear") -> dict:

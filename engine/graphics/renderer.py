@@ -9,8 +9,8 @@ from collections.abc import Callable
 import numpy as np
 from pyglet import gl
 
-from engine import camera as cam_math
 from engine.components import Material, Shape, Transform
+from engine.core import camera as cam_math
 from engine.graphics import primitives
 from engine.graphics.debug_lines import DebugLines
 from engine.graphics.gpu_mesh import DRAW_CALLS, GpuMesh
@@ -268,7 +268,7 @@ class Renderer:
 
         from PIL import Image
 
-        from engine.output import write_atomic
+        from engine.core.output import write_atomic
 
         data = io.BytesIO()
         Image.fromarray(self.read_pixels()).save(data, format="PNG")

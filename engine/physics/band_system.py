@@ -20,8 +20,8 @@ from functools import cached_property
 import numpy as np
 from scipy.linalg import lapack
 
+from engine.core.system import log
 from engine.physics.bodies import pad_zero
-from engine.system import log
 
 _PBTRF, _PBTRS, _GBSV = lapack.dpbtrf, lapack.dpbtrs, lapack.dgbsv   # LAPACK itself: the wrappers cost more
 _warned = {"singular": False}

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from engine import camera as cm
 from engine.app import App
 from engine.components import Transform
+from engine.core import camera as cm
 from engine.input import Event, Recorder
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -133,14 +133,14 @@ class Registry:
     def _claim(self, name: str, cls: type, owner: str | None, table: dict, what: str, key: str) -> None:
         owner = owner or self.current
         if isinstance(cls, type):
-            from engine.fields import plain_values
+            from engine.core.fields import plain_values
 
             plain_values(cls)  # lists become the declared arrays in plugin code too
         if name in table and table[name] is not cls:
             import sys
 
+            from engine.core.plugin_checks import short
             from engine.errors import EngineError
-            from engine.plugin_checks import short
 
             caller = sys._getframe(2)  # the plugin's registry.component(...) line
             raise EngineError(f"{what} '{name}' is registered twice: by plugin '{self.owners[key]}' and "
