@@ -12,13 +12,13 @@ from pathlib import Path
 from typing import Any
 
 from engine import plugins as plugin_mod
-from engine import scene as scene_mod
 from engine.components import Camera
 from engine.core.objects import Registry, World
 from engine.core.system import Counters, log
 from engine.errors import EngineError
 from engine.input import Event, InputState, Recorder, Replay
 from engine.plugins import Plugins
+from engine.scene import load as scene_mod
 from engine.schedule import Schedule
 
 

@@ -189,9 +189,9 @@ def _dispatch(args) -> int:
                 def watch():
                     return App.load(args.scene, args.set, dt=args.dt)
         else:
-            from engine import scene as scene_mod
             from engine.assets import load_model
             from engine.commands.view import view_lines, view_scene
+            from engine.scene import load as scene_mod
 
             load_model(args.model)  # a bad model fails here, with its own message
             data, lines = view_scene(args.model, args.clip, args.skinning), view_lines(args.model)

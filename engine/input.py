@@ -121,7 +121,7 @@ class Replay:
 
 def load_replay(path: str) -> Replay:
     """Read and check a replay file (format in docs/design.md)."""
-    from engine import yaml_lines
+    from engine.scene import yaml_lines
 
     data, lines = yaml_lines.load_file(path, "replay")
     if not isinstance(data, dict):

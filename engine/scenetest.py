@@ -165,7 +165,7 @@ def evaluate(expects: list[Expect], states: list[dict], n: int) -> list[str | No
 
 class SceneFile(pytest.File):
     def collect(self):
-        from engine import yaml_lines
+        from engine.scene import yaml_lines
 
         data, lines = yaml_lines.load_file(self.path, "scene test")
         spec = build(SceneTest, data, (), lines)

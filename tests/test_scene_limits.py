@@ -6,8 +6,8 @@ from __future__ import annotations
 import pytest
 from helpers import assert_one_line_error, engine
 
-from engine import yaml_lines
 from engine.errors import EngineError
+from engine.scene import yaml_lines
 
 
 def bomb(depth: int = 9, width: int = 9) -> str:

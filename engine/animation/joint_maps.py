@@ -69,7 +69,7 @@ def choose(source_names: list[str], file: str) -> JointMap:
 
 def load(path: str | Path) -> JointMap:
     """A joint map from YAML (see the module docstring); EngineError with the line."""
-    from engine import yaml_lines
+    from engine.scene import yaml_lines
 
     data, lines = yaml_lines.load_file(path, "joint map")
     if isinstance(data, dict) and "joints" in data:

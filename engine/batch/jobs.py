@@ -22,9 +22,9 @@ from typing import Any
 
 import yaml
 
-from engine import yaml_lines
 from engine.core.schema import build
 from engine.errors import EngineError
+from engine.scene import yaml_lines
 from engine.scenetest import Expect, SceneTest
 
 ROOT_MARKERS = ("pyproject.toml", "pytest.ini", "tox.ini", "setup.cfg")

@@ -17,10 +17,10 @@ from typing import Any
 
 import yaml
 
-from engine import yaml_lines
 from engine.core.objects import Registry
 from engine.core.schema import Lines, build, coerce, dotted
 from engine.errors import EngineError
+from engine.scene import yaml_lines
 
 TOP_LEVEL = ("name", "description", "plugins", "settings", "entities")
 
