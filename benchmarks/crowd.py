@@ -26,7 +26,7 @@ def _sets(count: int) -> list[str]:
 def step_cost(count: int, steps: int, warm: int) -> tuple[float, float]:
     """Median seconds of one whole fixed step, and of the crowd plugin's own step
     (steering, grid, separation, walk sync), per member, after `warm` steps."""
-    from engine.app import App
+    from engine.run.app import App
     from plugins import crowd
 
     app = App.load(str(ROOT / "games/crowd.yaml"), _sets(count))
@@ -59,7 +59,7 @@ def memory_per_member() -> float:
     one, after one step each, over the 1,000 members between them."""
     import tracemalloc
 
-    from engine.app import App
+    from engine.run.app import App
 
     sizes = []
     for count in (100, 1100):
@@ -74,7 +74,7 @@ def memory_per_member() -> float:
 
 HEADLESS = """
 import json, time
-from engine.app import App
+from engine.run.app import App
 from engine.graphics.context import open_window
 app = App.load('games/crowd.yaml', {sets!r})
 w = open_window(1280, 720, 'bench', headless=True, samples=0)
@@ -117,7 +117,7 @@ def rows() -> list[tuple[str, float, str, str]]:
     out.append(("  draw calls / members drawn (of 1,000)", float(h["draw_calls"]), "",
                 f"{h['instances']} drawn"))
     out.append(("crowd memory per member", memory_per_member() / 1024, "KB", ""))
-    setup = f"from engine.app import App\napp = App.load('games/crowd.yaml', {_sets(1000)!r})"
+    setup = f"from engine.run.app import App\napp = App.load('games/crowd.yaml', {_sets(1000)!r})"
     import tempfile
 
     out.append(("first step, 1,000 members, cold numba cache", first_step(setup, tempfile.mkdtemp()) * 1e3, "ms",

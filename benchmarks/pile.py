@@ -60,7 +60,7 @@ def stack_text(n: int) -> str:
 
 def load_engine(text: str):
     """An App for the scene text (written to a temporary file)."""
-    from engine.app import App
+    from engine.run.app import App
 
     path = Path(tempfile.mkdtemp()) / "pile.yaml"
     path.write_text(text)

@@ -24,7 +24,7 @@ FALL, REST = 60, 60   # frames timed after the hit, and from 5 s on
 
 def ours() -> tuple[float, float, object]:
     """Median ms per frame during the fall and at rest; the app at the hit (for PyBullet)."""
-    from engine.app import App
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games/ragdoll.yaml"))
     st = app.resources["ragdolls"][0]

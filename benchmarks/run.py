@@ -51,7 +51,7 @@ def wall(cmd: list[str], repeat: int = 5) -> float:
 @bench
 def engine_overhead():
     """Fixed steps per second of games/empty.yaml with no rendering (target >= 20,000)."""
-    from engine.app import App
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games/empty.yaml"))
     n = 20000
@@ -81,8 +81,8 @@ def empty_render():
     import pyglet
 
     pyglet.options.headless = True
-    from engine.app import App
     from engine.graphics.context import open_window
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games/empty.yaml"))
     window = open_window(1280, 720, "bench", headless=True, samples=0)
@@ -180,7 +180,7 @@ def hw1_headless():
 
     code = (
         "import json, resource, time, sys\n"
-        "from engine.app import App\n"
+        "from engine.run.app import App\n"
         "from engine.graphics.context import open_window\n"
         "app = App.load('games/hw1.yaml')\n"
         "w = open_window(640, 360, 'bench', headless=True, samples=4)\n"
@@ -219,13 +219,13 @@ def offscreen():
     code = (
         "import json, statistics, tempfile, time\n"
         "from pyglet import options\n"
-        "from engine.app import App\n"
+        "from engine.run.app import App\n"
         "from engine.graphics.context import open_window\n"
         "w = open_window(640, 360, 'bench', headless=True, samples=4)\n"
         "from pyglet import gl\n"
         "from engine.graphics.offscreen import Offscreen\n"
         "from engine.graphics.renderer import Renderer\n"
-        "from engine.video import Video\n"
+        "from engine.run.video import Video\n"
         "app = App.load('games/hw4.yaml')\n"
         "fbo = Offscreen(640, 360, 4)\n"
         "r_win, r_fbo = Renderer(w, app.settings), Renderer(fbo, app.settings)\n"
@@ -263,7 +263,7 @@ def offscreen():
 
 def _scene_update(scene: str, warm: int = 30, steps: int = 300) -> float:
     """Median seconds of one fixed step of `scene` with no rendering."""
-    from engine.app import App
+    from engine.run.app import App
 
     app = App.load(str(ROOT / scene))
     for _ in range(warm):
@@ -365,7 +365,7 @@ def hw4_chain():
     of swinging, beside PyBullet's on the same chain (optional: pip install pybullet), and
     games/hw4.yaml's update per frame."""
     from benchmarks import pybullet_chain
-    from engine.app import App
+    from engine.run.app import App
 
     rows, ours = [], {}
     for links in (10, 50, 200):
@@ -480,7 +480,7 @@ def hw4_rotation():
     (so both are timed on the same states, with the same bodies asleep); and the drift of
     |L| and energy of the free box over 20 s, ours before / after and PyBullet's."""
     from benchmarks import pybullet_chain, tumble
-    from engine.app import App
+    from engine.run.app import App
 
     scenes = {"200-link chain step (dt 1/240 s)": ("games/chain.yaml", ["chain.links=200", "physics.substeps=1"],
                                                    1 / 240),
@@ -515,13 +515,13 @@ def hw4_rotation():
 
 @bench
 def state_check():
-    """The non-finite check after each fixed step (engine/state_check.py): empty.yaml's step
+    """The non-finite check after each fixed step (engine/run/state_check.py): empty.yaml's step
     as loaded (no scene plugins, so the world is not walked) and with the check forced on,
     as for a scene whose plugins step it; hw2.yaml (two plugins, a character) and the
     10-link chain with and without it. The variants are timed interleaved, round after
     round in the same run, and each row is the fastest round: the machine is shared, and
     the fastest round is the one least disturbed."""
-    from engine.app import App
+    from engine.run.app import App
 
     def rounds(app, variants: dict[str, bool], n: int, repeat: int) -> dict[str, float]:
         best = dict.fromkeys(variants, float("inf"))

@@ -27,7 +27,7 @@ def drift(q: np.ndarray, w: np.ndarray, inertia: np.ndarray) -> tuple[float, flo
 
 def ours(dt: float, rotation: str) -> tuple[float, float]:
     """The box in games/tumble.yaml with `rotation` ("splitting" or "first_order")."""
-    from engine.app import App
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games/tumble.yaml"), dt=dt)
     ps = app.resources["physics"]

@@ -4,7 +4,7 @@ The packages split the way the seed's modules do: System (`engine.core.system`),
 (`engine.core.objects`), Graphics (`engine.graphics`), animation and physics. Importing
 `engine` is cheap on purpose: heavy modules (numpy, pyglet) load only when used.
 
-As a library (see `engine.sim`)::
+As a library (see `engine.run.sim`)::
 
     import engine
     with engine.open("games/hw4.yaml", set=["physics.substeps=2"]) as sim:
@@ -18,9 +18,9 @@ __all__ = ["open", "Sim", "__version__"]
 
 
 def __getattr__(name: str):
-    """`engine.open` and `engine.Sim` load `engine.sim` (and numpy) on first use."""
+    """`engine.open` and `engine.Sim` load `engine.run.sim` (and numpy) on first use."""
     if name in ("open", "Sim"):
-        from engine import sim
+        from engine.run import sim
 
         return getattr(sim, name)
     raise AttributeError(f"module 'engine' has no attribute {name!r}")

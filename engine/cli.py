@@ -179,8 +179,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def _dispatch(args) -> int:
     if args.command in ("run", "view"):
-        from engine.app import App
-        from engine.runner import RunOptions, run
+        from engine.run.app import App
+        from engine.run.runner import RunOptions, run
 
         watch = None
         if args.command == "run":
@@ -207,16 +207,16 @@ def _dispatch(args) -> int:
             from engine.graphics.display import has_display
 
             if not has_display():
-                from engine.runner import offscreen_instead
+                from engine.run.runner import offscreen_instead
 
                 print(offscreen_instead(app, opts), file=sys.stderr)
         run(app, opts)
         return 0
     if args.command == "plot":
-        from engine.app import App, ReplayFeed
         from engine.commands.plot import plot_scene
-        from engine.input import check_replay, load_replay
-        from engine.run_length import replay_steps
+        from engine.run.app import App, ReplayFeed
+        from engine.run.input import check_replay, load_replay
+        from engine.run.length import replay_steps
 
         app = App.load(args.scene, args.set, dt=args.dt)
         feed = None
@@ -245,7 +245,7 @@ def _dispatch(args) -> int:
 
         if not args.output.lower().endswith(".glb"):
             raise EngineError("convert writes glTF binary: give an output ending in .glb", args.output)
-        from engine.progress import bar
+        from engine.run.progress import bar
 
         with bar(3, "convert", unit="stage") as progress:  # read, encode, write
             model = load_model(args.input, args.scale)
@@ -259,7 +259,7 @@ def _dispatch(args) -> int:
         return 0
     if args.command == "validate":
         from engine import plugins as pm
-        from engine.app import App
+        from engine.run.app import App
 
         app = App.load(args.scene, args.set)
         builtin = {name.rsplit(".", 1)[-1] for name in pm.BUILTINS}
@@ -305,7 +305,7 @@ def _plugins(scene: str | None = None, overrides: list[str] = ()) -> int:
     own: list[str] = []
     schedule = None
     if scene is not None:  # the scene's plugins load as a run loads them (errors and all)
-        from engine.app import App
+        from engine.run.app import App
 
         app = App.load(scene, overrides)
         own = [n for n in app.scene.plugins if n not in pm.installed()]

@@ -213,7 +213,7 @@ def test_scene_tests_run_under_pytest_xdist(tmp_path):
     proj = tmp_path / "proj"
     (proj / "tests" / "scenes").mkdir(parents=True)
     write(proj / "pytest.ini", "[pytest]\ntestpaths = tests\n")
-    write(proj / "tests" / "conftest.py", 'pytest_plugins = ["engine.scenetest"]\n')
+    write(proj / "tests" / "conftest.py", 'pytest_plugins = ["engine.run.scenetest"]\n')
     for i in range(3):
         write(proj / "tests" / "scenes" / f"s{i}.yaml", f"scene: {ROOT / 'games' / 'empty.yaml'}\nframes: {i + 1}\n"
               "expect:\n  - {at: last, value: entities.box.position.1, approx: 0.4, tol: 1.0e-12}\n")

@@ -32,7 +32,7 @@ def test_plugins_with_a_broken_scene_is_one_line(tmp_path):
 
 
 def test_plot_with_a_replay_runs_to_its_end(tmp_path):
-    from engine.app import App
+    from engine.run.app import App
 
     dt = App.load(str(ROOT / "games" / "pendulum.yaml")).dt
     replay = tmp_path / "r.yaml"

@@ -64,7 +64,7 @@ def _scene(tmp_path, limit: str, w: str) -> str:
 
 
 def _run(path: str, seconds: float):
-    from engine.app import App
+    from engine.run.app import App
 
     app = App.load(path)
     ps = app.resources["physics"]

@@ -115,9 +115,9 @@ def test_waking_a_sleeping_pile_adds_no_energy():
 def test_bodies_added_and_removed_while_running():
     """games/stack.yaml: a box spawned above the stack lands on its top; removing the
     bottom box lets the other nine fall by its height onto the floor; the runs stay finite."""
-    from engine.app import App
     from engine.builtins.physics import RigidBody
     from engine.components import Shape, Transform
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "stack.yaml"))
     ps = app.resources["physics"]
@@ -143,7 +143,7 @@ def test_bodies_added_and_removed_while_running():
 def test_removing_a_jointed_body_drops_its_joints(tmp_path):
     """A door on a limited world hinge: removing the door leaves no joints or limits and
     the scene runs on."""
-    from engine.app import App
+    from engine.run.app import App
 
     (tmp_path / "s.yaml").write_text(
         "physics: {floor: false}\njoints:\n  - {type: hinge, a: door, anchor_a: [-0.4, 0, 0], b: world,"
@@ -161,7 +161,7 @@ def test_removing_a_jointed_body_drops_its_joints(tmp_path):
 
 
 def test_scenes_without_physics_do_not_import_numba():
-    code = ("import sys\nfrom engine.app import App\napp = App.load('games/hw2.yaml')\n"
+    code = ("import sys\nfrom engine.run.app import App\napp = App.load('games/hw2.yaml')\n"
             "[app.step() for _ in range(3)]\nprint('numba' in sys.modules)\n")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stdout.strip().splitlines()[-1] == "False"

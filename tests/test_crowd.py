@@ -9,10 +9,10 @@ import json
 import numpy as np
 import pytest
 
-from engine import dump
 from engine.animation.character import Character, compiled_clips
-from engine.app import App
 from engine.geom.grid import close_pairs
+from engine.run import dump
+from engine.run.app import App
 from tests.helpers import assert_one_line_error, engine
 
 SCENE = "games/crowd.yaml"

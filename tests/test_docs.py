@@ -52,7 +52,7 @@ def test_every_command_is_in_the_design():
 def test_every_scene_test_key_is_documented():
     import dataclasses
 
-    from engine.scenetest import Expect, SceneTest
+    from engine.run.scenetest import Expect, SceneTest
 
     guide = (DOCS / "plugins.md").read_text()
     for f in dataclasses.fields(Expect):

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from helpers import ROOT, assert_one_line_error, engine
 
-from engine.app import App
 from engine.geom.arc_length import build
 from engine.geom.bezier import spline_through
 from engine.geom.ease import Ease
+from engine.run.app import App
 
 POINTS = np.loadtxt(ROOT / "assets" / "character_path_points.txt")
 

@@ -323,8 +323,8 @@ def test_bad_reach(tmp_path, reach, needles):
 
 
 def test_nan_target_holds_the_pose(caplog):
-    from engine.app import App
     from engine.components import Transform
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "hw3.yaml"))
     for _ in range(40):
@@ -348,9 +348,9 @@ def test_nan_target_holds_the_pose(caplog):
 def test_nan_target_stops_the_run_at_its_step():
     """With the engine's state check on (as in every run), the NaN target stops the run
     at the step it is seen, naming the target's field."""
-    from engine.app import App
     from engine.components import Transform
     from engine.errors import StateError
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "hw3.yaml"))
     for _ in range(3):

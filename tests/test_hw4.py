@@ -105,10 +105,10 @@ def test_mouse_spring_drags_a_body():
     the rod still holds."""
     from helpers import ROOT
 
-    from engine.app import App
     from engine.components import Transform
     from engine.core import camera as cm
-    from engine.input import Event
+    from engine.run.app import App
+    from engine.run.input import Event
 
     app = App.load(str(ROOT / "games" / "hw4.yaml"))
     bob = app.world.by_name("bob")
@@ -282,8 +282,8 @@ def _chain_run(links: int, angle: float, seconds: float) -> tuple[float, float, 
     largest change relative to its start, and the fastest link spin over the run."""
     from helpers import ROOT
 
-    from engine.app import App
     from engine.builtins.physics import energies
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "chain.yaml"), [f"chain.links={links}", f"chain.release_angle={angle}"])
     ps = app.resources["physics"]
@@ -377,7 +377,7 @@ def test_spring_oscillates_at_its_frequency(tmp_path):
 def test_resting_bodies_sleep_and_wake_when_hit(tmp_path):
     """A box at rest falls asleep after a second (no velocity, simulated as fixed); asleep,
     it keeps its place exactly; a ball dropped on its edge wakes it and knocks it away."""
-    from engine.app import App
+    from engine.run.app import App
 
     (tmp_path / "s.yaml").write_text(
         "entities:\n  - name: box\n    transform: {position: [0, 0.2, 0]}\n"
@@ -449,8 +449,8 @@ def test_joints_that_do_not_hold_at_load_are_projected_onto(tmp_path, caplog):
     """A rod of 1 m whose bob starts 1.2 m from the pivot: one warning, the bob starts on
     the rod (its transform too), and the run is finite; joints that cannot all hold at
     once (two rods of different lengths to one point) are a one-line error."""
-    from engine.app import App
     from engine.components import Transform
+    from engine.run.app import App
 
     (tmp_path / "s.yaml").write_text(
         "physics: {floor: false}\njoints:\n  - {type: distance, a: bob, b: world, anchor_b: [0, 2, 0], length: 1.0}\n"
@@ -475,7 +475,7 @@ def test_a_loose_tolerance_does_not_split_steps():
     and the step is not split (it once split every step, 25x slower)."""
     from helpers import ROOT
 
-    from engine.app import App
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "chain.yaml"), ["physics.tolerance=1e-6"])
     for _ in range(60):

@@ -46,7 +46,7 @@ def test_scene_suggested_length_and_given_screenshot(tmp_path):
     assert proc.returncode == 0, proc.stderr
     import json
 
-    from engine.app import App
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "hw2.yaml"))
     seconds = app.plugins.call("suggested_seconds", app=app)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from scipy.special import ellipk
 
-from engine.app import App
 from engine.builtins.physics import RigidBody
 from engine.components import Shape, Transform
+from engine.run.app import App
 
 G = 9.81
 PIVOT = np.array([0.0, 2.0, 0.0])

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from engine.animation.character import Character
-from engine.app import App
+from engine.run.app import App
 
 TWO = """name: two
 plugins: [hw3]

@@ -19,9 +19,9 @@ def fall():
     """games/ragdoll.yaml run in process for SECONDS: per frame the guy's joints (world),
     the metrics, the bodies' speeds (the ball apart) and the total energy."""
     from engine.animation.character import Character
-    from engine.app import App
     from engine.builtins.physics import energies
     from engine.components import Transform
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "ragdoll.yaml"))
     ps = app.resources["physics"]

@@ -20,7 +20,7 @@ def _metric(app) -> float:
 
 
 def _limp_guy():
-    from engine.app import App
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "ragdoll.yaml"))
     st = app.resources["ragdolls"][0]
@@ -63,8 +63,8 @@ def test_a_cone_added_while_running_holds_and_goes_with_its_joint(tmp_path):
     """A capsule spun at 3 rad/s about +Z on a world ball joint added at frame 5 with a
     30-degree cone: its swing stops at 30 degrees; once that joint is removed and a plain
     one added, it swings on past."""
-    from engine.app import App
     from engine.physics.cone_twist import angles
+    from engine.run.app import App
 
     (tmp_path / "s.yaml").write_text(
         "physics: {integrator: rattle, substeps: 4, floor: false, gravity: [0, 0, 0]}\n"

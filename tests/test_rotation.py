@@ -197,7 +197,7 @@ def test_heavy_top_tracks_the_ode(heavy_top, tmp_path):
     error falling at second order from 1/240 to 1/480 s."""
     from scipy.integrate import solve_ivp
 
-    from engine.app import App
+    from engine.run.app import App
 
     moments = HEAVY + TOP_MASS * ARM ** 2 * np.array([1.0, 0.0, 1.0])   # about the pivot
 

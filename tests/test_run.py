@@ -30,7 +30,7 @@ def test_headless_screenshot_shows_the_scene(tmp_path):
     assert proc.returncode == 0, proc.stderr
     img = np.asarray(Image.open(out).convert("RGB")).astype(int)
     assert img.shape == (360, 640, 3)
-    from engine.app import App
+    from engine.run.app import App
 
     app = App.load(str(ROOT / "games/empty.yaml"))
     checks = {"sphere": 2, "box": 0, "capsule": 1}  # the dominant colour channel of each

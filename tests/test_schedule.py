@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from engine.app import App
 from engine.errors import EngineError
+from engine.run.app import App
 from engine.schedule import STAGES, step
 from tests.helpers import assert_one_line_error, engine
 

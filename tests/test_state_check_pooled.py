@@ -1,4 +1,4 @@
-"""The non-finite check's pooled path (engine/state_check.py): a crowd's Transform fields
+"""The non-finite check's pooled path (engine/run/state_check.py): a crowd's Transform fields
 are rows of the crowd's arrays, summed as whole blocks; a NaN written in place into one
 member's row, or a new array assigned to one member, still stops the run at its step
 naming the member, the field and the frame (exit 1)."""
@@ -11,9 +11,9 @@ import textwrap
 import numpy as np
 import pytest
 
-from engine.app import App
 from engine.components import Transform
 from engine.errors import StateError
+from engine.run.app import App
 from tests.helpers import assert_one_line_error, engine
 
 CROWD = "games/crowd.yaml"

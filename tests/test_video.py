@@ -14,7 +14,7 @@ from helpers import ROOT, assert_one_line_error, engine
 from PIL import Image
 
 import engine as engine_pkg
-from engine.video import kept_frames
+from engine.run.video import kept_frames
 
 REPLAY = "tests/replays/hw3_drag.yaml"
 

@@ -24,8 +24,8 @@ import yaml
 
 from engine.core.schema import build
 from engine.errors import EngineError
+from engine.run.scenetest import Expect, SceneTest
 from engine.scene import yaml_lines
-from engine.scenetest import Expect, SceneTest
 
 ROOT_MARKERS = ("pyproject.toml", "pytest.ini", "tox.ini", "setup.cfg")
 

@@ -31,7 +31,7 @@ def _death(code: int | None) -> str:
 def run_local(jobs: list[Job], workers: int, timeout: float | None, dumps: str | None,
               done: Callable[[Job, dict], None]) -> None:
     """Run every job, calling `done(job, result)` as each finishes (in any order)."""
-    import engine.app  # noqa: F401  (imported once here, so every fork starts warm)
+    import engine.run.app  # noqa: F401  (imported once here, so every fork starts warm)
 
     ctx = mp.get_context("fork")
     pending = list(jobs)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from engine.batch.jobs import Job
 from engine.errors import EngineError, PluginError, StateError
-from engine.run_length import given_steps, suggested_seconds
+from engine.run.length import given_steps, suggested_seconds
 
 
 def result_line(job: Job, ok: bool, error: str | None, frames: int, seconds: float,
@@ -46,11 +46,11 @@ def _length(job: Job, app, replay) -> int:
 
 def _simulate(job: Job, dumps: str | None, progress: list[int]) -> tuple[int, dict, list[dict] | None]:
     """Load and run the job's scene; (frames, last metrics, expectation results)."""
-    from engine import dump
-    from engine.app import App, ReplayFeed
     from engine.core.output import AtomicLines
-    from engine.input import check_replay, load_replay
-    from engine.scenetest import Expect, evaluate
+    from engine.run import dump
+    from engine.run.app import App, ReplayFeed
+    from engine.run.input import check_replay, load_replay
+    from engine.run.scenetest import Expect, evaluate
 
     app = App.load(job.scene_path, job.set, dt=job.dt)
     try:

@@ -14,7 +14,7 @@ from engine.batch.jobs import Job, is_scene_tests, load_jobs_file, load_scene_te
 from engine.batch.worker import result_line
 from engine.core.output import write_atomic
 from engine.errors import EngineError
-from engine.progress import bar, on_terminal
+from engine.run.progress import bar, on_terminal
 
 
 def _label(job: Job) -> str:

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import io
 
-from engine import dump
-from engine.app import App
 from engine.core.output import write_atomic
 from engine.errors import EngineError
-from engine.run_length import suggested_seconds
+from engine.run import dump
+from engine.run.app import App
+from engine.run.length import suggested_seconds
 
 
 def plot_scene(app: App, out: str, seconds: float | None = None, replay=None) -> int:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pyglet.window import key, mouse
 
-from engine.input import Event
+from engine.run.input import Event
 
 _BUTTONS = {mouse.LEFT: "left", mouse.RIGHT: "right", mouse.MIDDLE: "middle"}
 

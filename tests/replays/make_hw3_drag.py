@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from engine.app import App
 from engine.components import Transform
 from engine.core import camera as cm
-from engine.input import Event, Recorder
+from engine.run.app import App
+from engine.run.input import Event, Recorder
 
 ROOT = Path(__file__).resolve().parents[2]
 W, H = 1280, 720

@@ -16,8 +16,8 @@ from engine.components import Camera
 from engine.core.objects import Registry, World
 from engine.core.system import Counters, log
 from engine.errors import EngineError
-from engine.input import Event, InputState, Recorder, Replay
 from engine.plugins import Plugins
+from engine.run.input import Event, InputState, Recorder, Replay
 from engine.scene import load as scene_mod
 from engine.schedule import Schedule
 
@@ -86,7 +86,7 @@ class App:
         app = cls(scene, plugins, registry)
         app._build_world()
         plugins.call("scene_loaded", app=app)
-        from engine.state_check import StateCheck
+        from engine.run.state_check import StateCheck
 
         builtin = {name.rsplit(".", 1)[-1] for name in plugin_mod.BUILTINS}
         app.state_check = StateCheck(registry, plugins, builtin)
@@ -124,7 +124,7 @@ class App:
         t0 = time.perf_counter()
         self.schedule.run(self, self.dt)
         self.frame += 1
-        if self.check_steps:  # NaN caught at the step it appears (engine/state_check.py)
+        if self.check_steps:  # NaN caught at the step it appears (engine/run/state_check.py)
             self.state_check(self)
         self.counters.update_ms = (time.perf_counter() - t0) * 1e3
         self.counters.frame = self.frame

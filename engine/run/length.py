@@ -4,7 +4,7 @@ scene's plugins suggest (or a caller's default)."""
 
 from __future__ import annotations
 
-from engine.input import Replay
+from engine.run.input import Replay
 
 SUGGESTED_DEFAULT = 10.0  # seconds, where no plugin suggests a length
 

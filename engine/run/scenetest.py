@@ -15,7 +15,7 @@ expectations on the `--dump-state` state, collected by pytest like any other tes
 
 `at` is a frame number, `last`, `all`, or `[first, last]` (inclusive). A path reaches into
 the frame's state by keys and list indices; a 16-number matrix stands for its translation
-in `distance`. Enable in a project with `pytest_plugins = ["engine.scenetest"]`.
+in `distance`. Enable in a project with `pytest_plugins = ["engine.run.scenetest"]`.
 """
 
 from __future__ import annotations
@@ -121,10 +121,10 @@ def frames_for(at: Any, n: int) -> range | list[int]:
 
 def run_scene_test(spec: SceneTest, root: Path) -> list[str]:
     """Run the scene with no rendering and return failure lines (empty: all passed)."""
-    from engine import dump
-    from engine.app import App, ReplayFeed
-    from engine.input import check_replay, load_replay
-    from engine.run_length import replay_steps
+    from engine.run import dump
+    from engine.run.app import App, ReplayFeed
+    from engine.run.input import check_replay, load_replay
+    from engine.run.length import replay_steps
 
     app = App.load(str(root / spec.scene), spec.set, dt=spec.dt)
     feed, n = None, spec.frames

@@ -118,7 +118,7 @@ def history(app, frames: int, feed=None, progress: str | None = None) -> list[di
     """Run `frames` fixed steps (replaying `feed` if given) and return the state of every
     frame, frame 0 first; the app is shut down afterwards, however the run ends.
     `progress` names a bar drawn on a terminal's stderr."""
-    from engine.progress import bar
+    from engine.run.progress import bar
 
     states = [state(app)]
     try:

@@ -23,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from engine import dump
-from engine.app import App
 from engine.core.schema import Lines, build
 from engine.errors import EngineError
-from engine.input import Event
+from engine.run import dump
+from engine.run.app import App
+from engine.run.input import Event
 
 
 class Sim:
@@ -45,7 +45,7 @@ class Sim:
         self._closed = False
         self.watcher = None
         if watch:  # hot reload between steps, as `engine run --watch`
-            from engine.watch import Watcher
+            from engine.run.watch import Watcher
 
             self.watcher = Watcher(self.app, lambda: App.load(scene, overrides, dt=dt))
 

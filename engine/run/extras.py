@@ -14,8 +14,8 @@ class Extras:
 
     def __init__(self, app, video: str | None = None, video_fps: float | None = None,
                  watch: Callable | None = None):
-        from engine.video import Video
-        from engine.watch import Watcher
+        from engine.run.video import Video
+        from engine.run.watch import Watcher
 
         self.video = Video(video, app.dt, video_fps) if video else None
         self.watcher = Watcher(app, watch) if watch is not None else None

@@ -9,14 +9,14 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from engine import dump
-from engine.app import App, ReplayFeed
 from engine.core.output import AtomicLines
 from engine.core.system import RENDER_HZ, FixedClock, log
 from engine.errors import EngineError
-from engine.input import Event, Recorder, Replay, check_replay, load_replay
-from engine.run_extras import Extras
-from engine.run_length import given_steps, suggested_seconds
+from engine.run import dump
+from engine.run.app import App, ReplayFeed
+from engine.run.extras import Extras
+from engine.run.input import Event, Recorder, Replay, check_replay, load_replay
+from engine.run.length import given_steps, suggested_seconds
 
 DEFAULT_SECONDS = 1.0  # headless and --no-render runs without --frames/--seconds/--replay
 FALLBACK_SECONDS = 10.0  # a window was asked for but there is no display: offscreen instead
@@ -131,7 +131,7 @@ def _one_step(app: App, feed: ReplayFeed | None, dumper, extras: Extras | None =
 
 
 def _run_steps(app: App, n: int, feed, dumper, render, extras: Extras) -> None:
-    from engine.progress import bar
+    from engine.run.progress import bar
 
     with bar(n, "run") as progress:
         for _ in range(n):
