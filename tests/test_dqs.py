@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from helpers import ROOT, assert_one_line_error, engine
 
+from content import twist_arm as arm
 from engine.animation import dqs
 from engine.animation.influences import gpu_influences
 from engine.animation.local_to_world import world_matrices
@@ -18,7 +19,6 @@ from engine.animation.palette import palette
 from engine.animation.sampling import compile_clip, sample
 from engine.animation.skinning import prepare, skin_positions
 from engine.assets import load_model
-from engine.assets import twist_arm as arm
 from engine.math import quat
 
 ARM = ROOT / "assets" / "twist_arm.glb"
@@ -44,7 +44,7 @@ def rot_y(angle: np.ndarray, p: np.ndarray) -> np.ndarray:
 def test_committed_twist_arm_is_what_the_generator_writes():
     from engine.assets.gltf_write import to_glb
 
-    assert to_glb(arm.build(), generator="engine.assets.twist_arm") == ARM.read_bytes()
+    assert to_glb(arm.build(), generator="content.twist_arm") == ARM.read_bytes()
 
 
 def test_tube_twisted_180_degrees_candy_wrapper():

@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 from helpers import ROOT
 
+from content.lowpoly_guy import build
 from engine.animation.local_to_world import world_matrices
 from engine.animation.palette import palette
 from engine.animation.sampling import compile_clip, rest_pose, sample
 from engine.assets import load_model
 from engine.assets.gltf_write import to_glb
-from engine.assets.lowpoly_guy import build
 
 GLB = ROOT / "assets" / "lowpoly_guy.glb"
 HIERARCHY = {
@@ -30,7 +30,7 @@ def guy():
 
 
 def test_committed_file_is_what_the_generator_writes():
-    assert to_glb(build(), generator="engine.assets.lowpoly_guy") == GLB.read_bytes()
+    assert to_glb(build(), generator="content.lowpoly_guy") == GLB.read_bytes()
 
 
 def test_skeleton_matches_design(guy):

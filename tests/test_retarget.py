@@ -1,6 +1,6 @@
 """Retargeting BVH motion onto the Low Poly Guy, checked against the committed synthetic
 capture's own construction (its knee and elbow angles and stance phases are known in
-closed form, engine/assets/mocap_walk.py) through the written .glb and `engine pose`, and
+closed form, content/mocap_walk.py) through the written .glb and `engine pose`, and
 on the CMU files when present (the fidelity figures the README quotes)."""
 
 from __future__ import annotations
@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 from helpers import ROOT, assert_one_line_error, engine
 
+from content import mocap_walk
 from engine.animation import joint_maps
 from engine.animation.retarget import rest_world, retarget
 from engine.animation.retarget_measure import measure
-from engine.assets import load_model, mocap_walk
+from engine.assets import load_model
 from engine.assets.model import Channel, Clip
 from engine.commands.pose import pose_report
 from engine.math import quat

@@ -2,7 +2,7 @@
 a low-poly skinned mesh with smooth two-bone weights at the joints, and keyframed clips
 `idle`, `walk` (stride length per cycle in the clip's extras) and `wave`.
 
-Deterministic: `python -m engine.assets.lowpoly_guy assets/lowpoly_guy.glb` writes the
+Deterministic: `python -m content.lowpoly_guy assets/lowpoly_guy.glb` writes the
 same bytes every time. The walk is built from foot paths: each foot is planted for 60% of
 the cycle and moves backwards at exactly stride/cycle metres per second relative to the
 pelvis (2-link leg IK gives the hip and knee angles), so a root moving forwards at that
@@ -352,7 +352,7 @@ def build() -> Model:
 def main(argv: list[str]) -> int:
     from engine.assets.gltf_write import generate_main
 
-    return generate_main(argv, "assets/lowpoly_guy.glb", build, "engine.assets.lowpoly_guy")
+    return generate_main(argv, "assets/lowpoly_guy.glb", build, "content.lowpoly_guy")
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

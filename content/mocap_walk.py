@@ -1,7 +1,7 @@
 """A synthetic motion capture: two cycles of a walk on a CMU-style skeleton (the
 MotionBuilder-friendly joint names, a T-pose rest, units of 0.056444 m, channels Z Y X),
 written as BVH, so the retargeting tests, games/mocap.yaml and the docs have a capture the
-project may ship. Deterministic: `python -m engine.assets.mocap_walk assets/mocap/synthetic_walk.bvh`.
+project may ship. Deterministic: `python -m content.mocap_walk assets/mocap/synthetic_walk.bvh`.
 
 Built from foot paths like the guy's walk: each ankle is planted for STANCE of the cycle
 and swings one stride in an arc otherwise; the hips move forwards at stride/cycle with a

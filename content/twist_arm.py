@@ -4,7 +4,7 @@
 180 degrees linear blend pinches the middle ring to a point (the "candy wrapper") and
 dual quaternions keep its radius (games/twist.yaml shows the two side by side).
 
-Deterministic: `python -m engine.assets.twist_arm assets/twist_arm.glb` writes the same
+Deterministic: `python -m content.twist_arm assets/twist_arm.glb` writes the same
 bytes every time."""
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def build() -> Model:
 def main(argv: list[str]) -> int:
     from engine.assets.gltf_write import generate_main
 
-    return generate_main(argv, "assets/twist_arm.glb", build, "engine.assets.twist_arm")
+    return generate_main(argv, "assets/twist_arm.glb", build, "content.twist_arm")
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))
