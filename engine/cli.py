@@ -1,12 +1,19 @@
 """`engine ...`: the command line (a contract, see docs/design.md). Bad input exits 2 with one
-`error: FILE:LINE: what is wrong` line; an internal failure exits 1."""
+`error: FILE:LINE: what is wrong` line; an internal failure exits 1.
+
+Each command is one entry of COMMANDS: its help line, the function adding its arguments
+and the function running it. Global options (GLOBAL_OPTIONS) go before or after it."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
+from dataclasses import dataclass
 
 from engine.errors import EngineError, PluginError, StateError
+
+LOG_LEVELS = ("debug", "info", "warning", "error")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -46,6 +53,19 @@ def _positive_float(text: str) -> float:
     return v
 
 
+def _global_options(default) -> argparse.ArgumentParser:
+    """The options every command takes, before the command or after it. After it they
+    default to SUPPRESS, so the value given before the command (or the default) stands."""
+    g = argparse.ArgumentParser(add_help=False)
+    g.add_argument("--log-level", default=default, choices=LOG_LEVELS,
+                   help="logging detail (before or after the command)")
+    return g
+
+
+def _overrides(p: argparse.ArgumentParser, help: str | None = None) -> None:
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help=help)
+
+
 def _run_options(r: argparse.ArgumentParser) -> None:
     """The options `run` and `view` share."""
     mode = r.add_mutually_exclusive_group()
@@ -59,255 +79,107 @@ def _run_options(r: argparse.ArgumentParser) -> None:
     r.add_argument("--record", metavar="FILE", help="record input to a replay file")
     r.add_argument("--dump-state", metavar="FILE", help="write the state of every frame (JSONL)")
     r.add_argument("--screenshot", metavar="FILE", help="save the last frame as PNG")
-    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scene value by dotted path (YAML value)")
+    _overrides(r, "override a scene value by dotted path (YAML value)")
     r.add_argument("--size", type=_size, metavar="WxH", help="window size in pixels")
     r.add_argument("--video", metavar="OUT.mp4|OUT.gif", help="record the rendered frames (complete or absent)")
     r.add_argument("--video-fps", type=_positive_float, metavar="N",
                    help="video frames per second (default: the simulation's rate; a GIF at most 50)")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="engine", description="Character animation and physics engine.")
-    p.add_argument("--log-level", default="warning",
-                   choices=["debug", "info", "warning", "error"], help="logging detail")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+# ---- each command: its arguments, then what it does ----
 
-    r = sub.add_parser("run", help="run a scene (window, --headless or --no-render)")
+def _run_args(r: argparse.ArgumentParser) -> None:
     r.add_argument("scene", help="scene file (YAML)")
     _run_options(r)
     r.add_argument("--watch", action="store_true",
                    help="reload the scene, its plugins and the shaders when their files change")
 
-    v = sub.add_parser("validate", help="check a scene; exit 0 or print the error, exit 2")
-    v.add_argument("scene")
-    v.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
-    pg = sub.add_parser("plugins", help="list the installed plugins and the hooks each implements; "
-                                        "with SCENE, also that scene's own plugins and its frame schedule")
-    pg.add_argument("scene", nargs="?", help="a scene: list its own plugins and the stages of its fixed step")
-    pg.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+def _run(args) -> int:
+    from engine.run.app import App
 
-    vw = sub.add_parser("view", help="look at a glTF, .x or .bvh model with the hw1 controls")
+    app = App.load(args.scene, args.set, dt=args.dt)
+    watch = None
+    if args.watch:
+        def watch():
+            return App.load(args.scene, args.set, dt=args.dt)
+    return _run_app(app, args, watch)
+
+
+def _view_args(vw: argparse.ArgumentParser) -> None:
     vw.add_argument("model", help=".gltf, .glb, .x or .bvh file")
     vw.add_argument("--clip", help="clip name or index to play (default: the first)")
     vw.add_argument("--skinning", choices=["linear", "dqs"], default="linear",
                     help="linear blend or dual-quaternion skinning (K switches it live)")
     _run_options(vw)
 
-    i = sub.add_parser("inspect", help="a model's joint tree, clips and meshes")
-    i.add_argument("model", help=".gltf, .glb, .x or .bvh file")
 
-    po = sub.add_parser("pose", help="world joint matrices and skinned positions at clip times")
-    po.add_argument("model", help=".gltf, .glb, .x or .bvh file")
-    po.add_argument("--clip", help="clip name or index (default: the rest pose)")
-    po.add_argument("--times", default="0", help="clip-local times, comma separated (default 0)")
-    po.add_argument("--loop", action="store_true", help="wrap times into the clip instead of clamping")
-    po.add_argument("--json", metavar="OUT", help="write JSON here (default: standard output)")
-    po.add_argument("--skinning", choices=["linear", "dqs"], default="linear",
-                    help="linear blend or dual-quaternion skinning of the positions")
+def _view(args) -> int:
+    from engine.assets import load_model
+    from engine.commands.view import view_lines, view_scene
+    from engine.run.app import App
+    from engine.scene import load as scene_mod
 
-    pl = sub.add_parser("plot", help="run a scene without rendering and plot its curves and metrics")
-    pl.add_argument("scene", help="scene file (YAML)")
-    pl.add_argument("out", help="PNG file to write")
-    pl.add_argument("--seconds", type=_positive_float, help="simulated seconds (default: the scene's own)")
-    pl.add_argument("--dt", type=_positive_float, help="fixed step in seconds")
-    pl.add_argument("--replay", metavar="FILE", help="play recorded input")
-    pl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-
-    nw = sub.add_parser("new", help="write a plugin project to start from: module, scene, replay, scene test")
-    nw.add_argument("name", help="the plugin's name (a Python identifier); the folder NAME/ is written")
-
-    b = sub.add_parser("batch", help="run a jobs file, or a folder or glob of scene tests, on many processes")
-    b.add_argument("jobs", help="jobs file (YAML), or a folder or glob of scene-test files")
-    b.add_argument("--workers", type=_positive_int, help="jobs at once (default: the number of cores)")
-    b.add_argument("--backend", choices=["local", "ray"], default="local", help="process pool or Ray")
-    b.add_argument("--address", help="a Ray cluster to connect to (with --backend ray)")
-    b.add_argument("--out", metavar="FILE", help="results, one JSON line a job (JSONL)")
-    b.add_argument("--dumps", metavar="DIR", help="keep every job's --dump-state file here")
-    b.add_argument("--timeout", type=_positive_float, metavar="S", help="seconds a job may take")
-
-    c = sub.add_parser("convert", help="convert a model (.x, .gltf, .glb, .bvh) to glTF binary (.glb)")
-    c.add_argument("input", help=".x, .gltf, .glb or .bvh file")
-    c.add_argument("output", help=".glb file to write")
-    c.add_argument("--scale", type=_positive_float, help="multiply a .bvh file's lengths (CMU: 0.056444)")
-
-    from engine.commands import retarget
-
-    retarget.add_parser(sub)
-    return p
+    load_model(args.model)  # a bad model fails here, with its own message
+    data, lines = view_scene(args.model, args.clip, args.skinning), view_lines(args.model)
+    for item in args.set:
+        scene_mod.apply_override(data, lines, item)
+    return _run_app(App.from_data(args.model, data, lines, dt=args.dt), args, None)
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    from engine.core.system import setup_logging
+def _run_app(app, args, watch) -> int:
+    """Run a loaded app with the run options (`run` and `view`)."""
+    from engine.run.runner import RunOptions, run
 
-    setup_logging(args.log_level)
-    try:
-        return _dispatch(args)
-    except EngineError as exc:
-        if exc.file is None:
-            exc.file = (getattr(args, "scene", None) or getattr(args, "model", None)
-                        or getattr(args, "input", None) or getattr(args, "jobs", None) or "engine")
-        print(f"error: {exc}", file=sys.stderr)
-        if args.log_level == "debug" and exc.__cause__ is not None:  # a plugin's import failure
-            import traceback
+    opts = RunOptions(headless=args.headless, no_render=args.no_render,
+                      frames=args.frames, seconds=args.seconds, replay=args.replay,
+                      record=args.record, dump_state=args.dump_state,
+                      screenshot=args.screenshot, size=args.size, video=args.video,
+                      video_fps=args.video_fps, watch=watch)
+    if not (opts.headless or opts.no_render):
+        from engine.graphics.display import has_display
 
-            traceback.print_exception(exc.__cause__)
-        return 2
-    except StateError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
-    except PluginError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        if args.log_level == "debug":
-            import traceback
+        if not has_display():
+            from engine.run.runner import offscreen_instead
 
-            traceback.print_exception(exc.original)
-        else:
-            print("(run with --log-level debug for the traceback)", file=sys.stderr)
-        return 1
-    except BrokenPipeError:  # `engine pose ... | head`: the reader left, nothing is wrong
-        import os
-
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+            print(offscreen_instead(app, opts), file=sys.stderr)
+    run(app, opts)
+    return 0
 
 
-def _dispatch(args) -> int:
-    if args.command in ("run", "view"):
-        from engine.run.app import App
-        from engine.run.runner import RunOptions, run
-
-        watch = None
-        if args.command == "run":
-            app = App.load(args.scene, args.set, dt=args.dt)
-            if args.watch:
-                def watch():
-                    return App.load(args.scene, args.set, dt=args.dt)
-        else:
-            from engine.assets import load_model
-            from engine.commands.view import view_lines, view_scene
-            from engine.scene import load as scene_mod
-
-            load_model(args.model)  # a bad model fails here, with its own message
-            data, lines = view_scene(args.model, args.clip, args.skinning), view_lines(args.model)
-            for item in args.set:
-                scene_mod.apply_override(data, lines, item)
-            app = App.from_data(args.model, data, lines, dt=args.dt)
-        opts = RunOptions(headless=args.headless, no_render=args.no_render,
-                          frames=args.frames, seconds=args.seconds, replay=args.replay,
-                          record=args.record, dump_state=args.dump_state,
-                          screenshot=args.screenshot, size=args.size, video=args.video,
-                          video_fps=args.video_fps, watch=watch)
-        if not (opts.headless or opts.no_render):
-            from engine.graphics.display import has_display
-
-            if not has_display():
-                from engine.run.runner import offscreen_instead
-
-                print(offscreen_instead(app, opts), file=sys.stderr)
-        run(app, opts)
-        return 0
-    if args.command == "plot":
-        from engine.commands.plot import plot_scene
-        from engine.run.app import App, ReplayFeed
-        from engine.run.input import check_replay, load_replay
-        from engine.run.length import replay_steps
-
-        app = App.load(args.scene, args.set, dt=args.dt)
-        feed = None
-        if args.replay:
-            replay = load_replay(args.replay)
-            check_replay(replay, args.replay, args.scene, app.dt)
-            feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
-        seconds = args.seconds
-        if seconds is None and args.replay:  # to the replay's last event, as `run` does
-            seconds = replay_steps(replay) * app.dt
-        frames = plot_scene(app, args.out, seconds, feed)
-        print(f"wrote {args.out} ({frames} steps)")
-        return 0
-    if args.command == "batch":
-        from engine.commands.batch import batch
-
-        if args.workers == 0:
-            raise EngineError("--workers must be 1 or more", "engine batch")
-        if args.address and args.backend != "ray":
-            raise EngineError("--address is for --backend ray", "engine batch")
-        return batch(args.jobs, args.workers, args.backend, args.address, args.out, args.dumps, args.timeout)
-    if args.command == "convert":
-        from engine.assets import load_model
-        from engine.assets.gltf_write import to_glb
-        from engine.core.output import write_atomic
-
-        if not args.output.lower().endswith(".glb"):
-            raise EngineError("convert writes glTF binary: give an output ending in .glb", args.output)
-        from engine.run.progress import bar
-
-        with bar(3, "convert", unit="stage") as progress:  # read, encode, write
-            model = load_model(args.input, args.scale)
-            progress.update()
-            data = to_glb(model, generator=f"engine convert {args.input}")
-            progress.update()
-            write_atomic(args.output, data)
-            progress.update()
-        print(f"wrote {args.output}: {len(model.skeleton)} nodes, {len(model.primitives)} meshes, "
-              f"{len(model.clips)} clips")
-        return 0
-    if args.command == "validate":
-        from engine import plugins as pm
-        from engine.run.app import App
-
-        app = App.load(args.scene, args.set)
-        builtin = {name.rsplit(".", 1)[-1] for name in pm.BUILTINS}
-        names = [n for n in app.plugins.names() if n not in builtin]
-        print(f"ok: {args.scene}: {len(app.scene.entities)} entities, "
-              f"plugins: {', '.join(names) or 'none'}")
-        return 0
-    if args.command == "plugins":
-        return _plugins(args.scene, args.set)
-    if args.command == "new":
-        from engine.commands.new import new_project
-
-        files = new_project(args.name)
-        print(f"wrote {args.name}/: {', '.join(files)}")
-        print(f"try: cd {args.name} && engine run {args.name}.yaml && python -m pytest")
-        return 0
-    if args.command == "inspect":
-        from engine.assets import load_model
-        from engine.commands.inspect import inspect_text
-
-        print(inspect_text(load_model(args.model)))
-        return 0
-    if args.command == "retarget":
-        from engine.commands import retarget
-
-        return retarget.run(args)
-    if args.command == "pose":
-        from engine.assets import load_model
-        from engine.commands import pose
-
-        times = pose.parse_times(args.times)
-        report = pose.pose_report(load_model(args.model), args.clip, times, loop=args.loop,
-                                  skinning=args.skinning)
-        pose.write(report, args.json)
-        return 0
-    raise AssertionError(args.command)
+def _validate_args(v: argparse.ArgumentParser) -> None:
+    v.add_argument("scene")
+    _overrides(v)
 
 
-def _plugins(scene: str | None = None, overrides: list[str] = ()) -> int:
+def _validate(args) -> int:
+    from engine import plugins as pm
+    from engine.run.app import App
+
+    app = App.load(args.scene, args.set)
+    builtin = {name.rsplit(".", 1)[-1] for name in pm.BUILTINS}
+    names = [n for n in app.plugins.names() if n not in builtin]
+    print(f"ok: {args.scene}: {len(app.scene.entities)} entities, "
+          f"plugins: {', '.join(names) or 'none'}")
+    return 0
+
+
+def _plugins_args(pg: argparse.ArgumentParser) -> None:
+    pg.add_argument("scene", nargs="?", help="a scene: list its own plugins and the stages of its fixed step")
+    _overrides(pg)
+
+
+def _plugins(args) -> int:
     from engine import plugins as pm
 
+    scene = args.scene
     plugins = pm.Plugins()
     own: list[str] = []
     schedule = None
     if scene is not None:  # the scene's plugins load as a run loads them (errors and all)
         from engine.run.app import App
 
-        app = App.load(scene, overrides)
+        app = App.load(scene, args.set)
         own = [n for n in app.scene.plugins if n not in pm.installed()]
         plugins = app.plugins
         schedule = app.schedule.describe()
@@ -326,6 +198,214 @@ def _plugins(scene: str | None = None, overrides: list[str] = ()) -> int:
         print(f"schedule of {scene} (each fixed step, in this order):")
         print("\n".join("  " + line for line in schedule))
     return 0
+
+
+def _model_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("model", help=".gltf, .glb, .x or .bvh file")
+
+
+def _inspect(args) -> int:
+    from engine.assets import load_model
+    from engine.commands.inspect import inspect_text
+
+    print(inspect_text(load_model(args.model)))
+    return 0
+
+
+def _pose_args(po: argparse.ArgumentParser) -> None:
+    _model_arg(po)
+    po.add_argument("--clip", help="clip name or index (default: the rest pose)")
+    po.add_argument("--times", default="0", help="clip-local times, comma separated (default 0)")
+    po.add_argument("--loop", action="store_true", help="wrap times into the clip instead of clamping")
+    po.add_argument("--json", metavar="OUT", help="write JSON here (default: standard output)")
+    po.add_argument("--skinning", choices=["linear", "dqs"], default="linear",
+                    help="linear blend or dual-quaternion skinning of the positions")
+
+
+def _pose(args) -> int:
+    from engine.assets import load_model
+    from engine.commands import pose
+
+    times = pose.parse_times(args.times)
+    report = pose.pose_report(load_model(args.model), args.clip, times, loop=args.loop,
+                              skinning=args.skinning)
+    pose.write(report, args.json)
+    return 0
+
+
+def _plot_args(pl: argparse.ArgumentParser) -> None:
+    pl.add_argument("scene", help="scene file (YAML)")
+    pl.add_argument("out", help="PNG file to write")
+    pl.add_argument("--seconds", type=_positive_float, help="simulated seconds (default: the scene's own)")
+    pl.add_argument("--dt", type=_positive_float, help="fixed step in seconds")
+    pl.add_argument("--replay", metavar="FILE", help="play recorded input")
+    _overrides(pl)
+
+
+def _plot(args) -> int:
+    from engine.commands.plot import plot_scene
+    from engine.run.app import App, ReplayFeed
+    from engine.run.input import check_replay, load_replay
+    from engine.run.length import replay_steps
+
+    app = App.load(args.scene, args.set, dt=args.dt)
+    feed = None
+    seconds = args.seconds
+    if args.replay:
+        replay = load_replay(args.replay)
+        check_replay(replay, args.replay, args.scene, app.dt)
+        feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
+        if seconds is None:  # to the replay's last event, as `run` does
+            seconds = replay_steps(replay) * app.dt
+    frames = plot_scene(app, args.out, seconds, feed)
+    print(f"wrote {args.out} ({frames} steps)")
+    return 0
+
+
+def _new_args(nw: argparse.ArgumentParser) -> None:
+    nw.add_argument("name", help="the plugin's name (a Python identifier); the folder NAME/ is written")
+
+
+def _new(args) -> int:
+    from engine.commands.new import hint, new_project
+
+    files = new_project(args.name)
+    print(f"wrote {args.name}/: {', '.join(files)}")
+    print(hint(args.name))
+    return 0
+
+
+def _batch_args(b: argparse.ArgumentParser) -> None:
+    b.add_argument("jobs", help="jobs file (YAML), or a folder or glob of scene-test files")
+    b.add_argument("--workers", type=_positive_int, help="jobs at once (default: the number of cores)")
+    b.add_argument("--backend", choices=["local", "ray"], default="local", help="process pool or Ray")
+    b.add_argument("--address", help="a Ray cluster to connect to (with --backend ray)")
+    b.add_argument("--out", metavar="FILE", help="results, one JSON line a job (JSONL)")
+    b.add_argument("--dumps", metavar="DIR", help="keep every job's --dump-state file here")
+    b.add_argument("--timeout", type=_positive_float, metavar="S", help="seconds a job may take")
+
+
+def _batch(args) -> int:
+    from engine.commands.batch import batch
+
+    if args.workers == 0:
+        raise EngineError("--workers must be 1 or more", "engine batch")
+    if args.address and args.backend != "ray":
+        raise EngineError("--address is for --backend ray", "engine batch")
+    return batch(args.jobs, args.workers, args.backend, args.address, args.out, args.dumps, args.timeout)
+
+
+def _convert_args(c: argparse.ArgumentParser) -> None:
+    c.add_argument("input", help=".x, .gltf, .glb or .bvh file")
+    c.add_argument("output", help=".glb file to write")
+    c.add_argument("--scale", type=_positive_float, help="multiply a .bvh file's lengths (CMU: 0.056444)")
+
+
+def _convert(args) -> int:
+    from engine.assets import load_model
+    from engine.assets.gltf_write import to_glb
+    from engine.core.output import write_atomic
+    from engine.run.progress import bar
+
+    if not args.output.lower().endswith(".glb"):
+        raise EngineError("convert writes glTF binary: give an output ending in .glb", args.output)
+    with bar(3, "convert", unit="stage") as progress:  # read, encode, write
+        model = load_model(args.input, args.scale)
+        progress.update()
+        data = to_glb(model, generator=f"engine convert {args.input}")
+        progress.update()
+        write_atomic(args.output, data)
+        progress.update()
+    print(f"wrote {args.output}: {len(model.skeleton)} nodes, {len(model.primitives)} meshes, "
+          f"{len(model.clips)} clips")
+    return 0
+
+
+def _retarget_args(r: argparse.ArgumentParser) -> None:
+    from engine.commands import retarget
+
+    retarget.add_arguments(r)
+
+
+def _retarget(args) -> int:
+    from engine.commands import retarget
+
+    return retarget.run(args)
+
+
+@dataclass(frozen=True)
+class Command:
+    """One `engine NAME ...` command: its help line, its arguments and what it runs."""
+
+    help: str
+    arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+COMMANDS: dict[str, Command] = {  # in the order `engine --help` lists them
+    "run": Command("run a scene (window, --headless or --no-render)", _run_args, _run),
+    "validate": Command("check a scene; exit 0 or print the error, exit 2", _validate_args, _validate),
+    "plugins": Command("list the installed plugins and the hooks each implements; with SCENE, also that "
+                       "scene's own plugins and its frame schedule", _plugins_args, _plugins),
+    "view": Command("look at a glTF, .x or .bvh model with the hw1 controls", _view_args, _view),
+    "inspect": Command("a model's joint tree, clips and meshes", _model_arg, _inspect),
+    "pose": Command("world joint matrices and skinned positions at clip times", _pose_args, _pose),
+    "plot": Command("run a scene without rendering and plot its curves and metrics", _plot_args, _plot),
+    "new": Command("write a plugin project to start from: module, scene, replay, scene test, pyproject.toml",
+                   _new_args, _new),
+    "batch": Command("run a jobs file, or a folder or glob of scene tests, on many processes",
+                     _batch_args, _batch),
+    "convert": Command("convert a model (.x, .gltf, .glb, .bvh) to glTF binary (.glb)", _convert_args, _convert),
+    "retarget": Command("retarget a BVH clip onto a skinned model and write it as .glb", _retarget_args, _retarget),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every command in COMMANDS, the global options before or after each."""
+    p = _Parser(prog="engine", description="Character animation and physics engine.",
+                parents=[_global_options("warning")])
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    after = _global_options(argparse.SUPPRESS)
+    for name, command in COMMANDS.items():
+        command.arguments(sub.add_parser(name, help=command.help, parents=[after]))
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    from engine.core.system import setup_logging
+
+    setup_logging(args.log_level)
+    try:
+        return COMMANDS[args.command].run(args)
+    except (EngineError, StateError, PluginError) as exc:
+        return _report(exc, args)
+    except BrokenPipeError:  # `engine pose ... | head`: the reader left, nothing is wrong
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+def _report(exc: EngineError | StateError | PluginError, args) -> int:
+    """Print an error as its one line (a traceback only under --log-level debug); the exit
+    code: 2 for bad input, 1 for a run that failed."""
+    debug = args.log_level == "debug"
+    if isinstance(exc, EngineError) and exc.file is None:
+        exc.file = (getattr(args, "scene", None) or getattr(args, "model", None)
+                    or getattr(args, "input", None) or getattr(args, "jobs", None) or "engine")
+    print(f"error: {exc}", file=sys.stderr)
+    cause = exc.original if isinstance(exc, PluginError) else exc.__cause__
+    if debug and cause is not None and not isinstance(exc, StateError):  # a plugin's failure
+        import traceback
+
+        traceback.print_exception(cause)
+    elif isinstance(exc, PluginError):
+        print("(run with --log-level debug for the traceback)", file=sys.stderr)
+    return 2 if isinstance(exc, EngineError) else 1
 
 
 if __name__ == "__main__":

@@ -25,14 +25,19 @@ class EngineError(Exception):
 
 
 class PluginError(Exception):
-    """A plugin raised inside a hook; the message names the plugin and the hook."""
+    """A plugin raised inside a hook; the message names the plugin, the hook and `where`
+    (` at frame 7`, `, entity 'box'`: what the hook was working on).
 
-    def __init__(self, plugin: str, hook: str, exc: BaseException, file: str, line: int):
+    >>> str(PluginError("boom.py", "fixed_update", RuntimeError("boom"), "boom.py", 5, " at frame 7"))
+    "boom.py:5: plugin 'boom.py' raised RuntimeError in hook 'fixed_update' at frame 7: boom"
+    """
+
+    def __init__(self, plugin: str, hook: str, exc: BaseException, file: str, line: int, where: str = ""):
         self.plugin, self.hook, self.original = plugin, hook, exc
-        self.file, self.line = file, line
+        self.file, self.line, self.where = file, line, where
         super().__init__(
             f"{file}:{line}: plugin '{plugin}' raised {type(exc).__name__} in hook "
-            f"'{hook}': {exc}"
+            f"'{hook}'{where}: {exc}"
         )
 
 

@@ -95,6 +95,7 @@ class Hooks:
         """The run ends (normally or not): release what the plugin holds."""
 
 
+STEP_HOOKS = ("fixed_update", "edit_pose")  # run inside a step, which makes frame app.frame + 1
 BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control", "engine.builtins.picking",
             "engine.builtins.physics", "engine.builtins.animation")
 
@@ -161,8 +162,9 @@ class Plugins:
         return [name for name, _ in self.pm.list_name_plugin()]
 
     def call(self, hook: str, **kwargs: Any) -> Any:
-        """Call a hook; an exception inside a plugin becomes a PluginError that names it."""
-        with self.blaming(hook):
+        """Call a hook; an exception inside a plugin becomes a PluginError that names it,
+        the frame and the entity the hook was given (if one)."""
+        with self.blaming(hook, kwargs.get("app"), kwargs.get("name") if "entity" in kwargs else None):
             return getattr(self.pm.hook, hook)(**kwargs)
 
     def register_components(self, registry: Any) -> None:
@@ -174,12 +176,13 @@ class Plugins:
                 impl.function(**{a: registry for a in impl.argnames})
         registry.current = "engine"
 
-    def blaming(self, hook: str) -> Blaming:
+    def blaming(self, hook: str, app: Any = None, entity: str | None = None) -> Blaming:
         """A `with` block in which a plugin's exception becomes a PluginError that names
-        the plugin, the hook and the line in the plugin (engine errors pass through)."""
-        return Blaming(self, hook)
+        the plugin, the hook and the line in the plugin, and with `app` the frame (and the
+        entity, when given); engine errors pass through."""
+        return Blaming(self, hook, app, entity)
 
-    def _blame(self, hook: str, exc: Exception) -> Exception:
+    def _blame(self, hook: str, exc: Exception, where: str = "") -> Exception:
         impls = {impl.function.__code__: impl for impl in getattr(self.pm.hook, hook).get_hookimpls()}
         frames = []
         tb = exc.__traceback__
@@ -195,17 +198,17 @@ class Plugins:
             for g in frames[i:]:
                 if g.tb_frame.f_code.co_filename == file:
                     line = g.tb_lineno
-            return PluginError(impl.plugin_name, hook, exc, short(file), line)
+            return PluginError(impl.plugin_name, hook, exc, short(file), line, where)
         return exc
 
 
 class Blaming:
     """The context manager behind `Plugins.blaming` (a class: it guards every step)."""
 
-    __slots__ = ("plugins", "hook")
+    __slots__ = ("plugins", "hook", "app", "entity")
 
-    def __init__(self, plugins: Plugins, hook: str) -> None:
-        self.plugins, self.hook = plugins, hook
+    def __init__(self, plugins: Plugins, hook: str, app: Any = None, entity: str | None = None) -> None:
+        self.plugins, self.hook, self.app, self.entity = plugins, hook, app, entity
 
     def __enter__(self) -> Blaming:
         return self
@@ -213,7 +216,18 @@ class Blaming:
     def __exit__(self, kind, exc, tb) -> bool:
         if exc is None or not isinstance(exc, Exception) or isinstance(exc, (EngineError, PluginError, StateError)):
             return False
-        raise self.plugins._blame(self.hook, exc) from exc
+        raise self.plugins._blame(self.hook, exc, self.where()) from exc
+
+    def where(self) -> str:
+        """` at frame N[, entity 'NAME']`: N counts steps as `--dump-state` and `--frames`
+        do, so a step hook failing at frame 7 ran in the 7th step (`--frames 6` runs clean)."""
+        if self.app is None:
+            return ""
+        frame = getattr(self.app, "frame", None)
+        if not isinstance(frame, int):
+            return ""
+        text = f" at frame {frame + 1 if self.hook in STEP_HOOKS else frame}"
+        return text if self.entity is None else f"{text}, entity '{self.entity}'"
 
 
 def describe(plugins: Plugins) -> list[tuple[str, list[str]]]:

@@ -68,7 +68,7 @@ class Schedule:
     def run(self, app, dt: float) -> None:
         """One fixed step: every stage's implementations, in order."""
         kwargs = {"app": app, "dt": dt}
-        with self.plugins.blaming("fixed_update"):
+        with self.plugins.blaming("fixed_update", app):
             for fn, names in self._calls:
                 fn(*[kwargs[n] for n in names])
 

@@ -139,6 +139,6 @@ def test_plugin_exception_names_plugin_and_hook(tmp_path):
     assert proc.returncode == 1
     first = proc.stderr.strip().splitlines()[0]
     assert first.startswith("error: ") and "bad.py:7:" in first, first
-    assert "plugin 'bad.py' raised ZeroDivisionError in hook 'fixed_update': boom" in first
+    assert "plugin 'bad.py' raised ZeroDivisionError in hook 'fixed_update' at frame 4: boom" in first
     assert "Traceback" not in proc.stderr
     assert not dump.exists()

@@ -124,7 +124,7 @@ jobs:
     by = {r["name"]: r for r in results(out)}
     assert list(by) == ["fine", "raises", "hangs", "crashes", "missing", "typo", "nan", "last"]
     assert by["fine"]["ok"] and by["last"]["ok"] and by["last"]["frames"] == 7
-    assert "plugin 'faulty.py' raised RuntimeError in hook 'fixed_update': boom" in by["raises"]["error"]
+    assert "plugin 'faulty.py' raised RuntimeError in hook 'fixed_update' at frame 4: boom" in by["raises"]["error"]
     assert by["hangs"]["error"] == "timed out after 5 s"
     assert by["crashes"]["error"] == "worker died (SIGSEGV)"
     assert by["missing"]["error"].endswith("nowhere.yaml: scene not found")

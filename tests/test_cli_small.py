@@ -81,3 +81,34 @@ def test_importing_the_key_table_opens_no_window_system():
     code = "import sys; from engine.keys import key_names; key_names(); print('pyglet.window' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert out.stdout.strip() == "False", out.stderr
+
+
+@pytest.mark.parametrize("where", ["before", "after"])
+def test_global_options_go_before_or_after_the_command(where):
+    """`engine --log-level debug run SCENE` and `engine run SCENE --log-level debug` are one."""
+    from engine.cli import COMMANDS, build_parser
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    assert list(sub.choices) == list(COMMANDS)
+    for name, parser in sub.choices.items():  # every command takes them after it
+        assert any("--log-level" in a.option_strings for a in parser._actions), name
+    p = build_parser()
+    argv = (["--log-level", "debug", "validate", "games/empty.yaml"] if where == "before"
+            else ["validate", "games/empty.yaml", "--log-level", "debug"])
+    assert p.parse_args(argv).log_level == "debug"
+    assert p.parse_args(["validate", "games/empty.yaml"]).log_level == "warning"  # the default stands
+    # after the command wins over before it (the nearer one)
+    assert p.parse_args(["--log-level", "error", "validate", "x.yaml", "--log-level", "info"]).log_level == "info"
+
+
+def test_global_option_after_the_command_reaches_the_run(tmp_path):
+    """The level given after the command is the one the run logs at."""
+    (tmp_path / "talk.py").write_text("from engine.plugins import hookimpl\nfrom engine.core.system import log\n\n\n"
+                                      "@hookimpl\ndef scene_loaded(app):\n    log.debug('talk: loaded')\n")
+    (tmp_path / "s.yaml").write_text("plugins: [talk.py]\n")
+    quiet = engine("run", "s.yaml", "--no-render", "--frames", "1", cwd=tmp_path)
+    loud = engine("run", "s.yaml", "--no-render", "--frames", "1", "--log-level", "debug", cwd=tmp_path)
+    assert quiet.returncode == loud.returncode == 0, (quiet.stderr, loud.stderr)
+    assert "talk: loaded" not in quiet.stderr and "talk: loaded" in loud.stderr
+    assert_one_line_error(engine("run", "s.yaml", "--log-level", "loud", cwd=tmp_path),
+                          "argument --log-level: invalid choice: 'loud'", "(see 'engine run --help')")

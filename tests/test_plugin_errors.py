@@ -224,3 +224,45 @@ def test_a_dump_value_json_cannot_hold_names_plugin_and_field(tmp_path, returned
     assert_one_line_error(engine("run", s, "--no-render", "--dump-state", str(out), cwd=tmp_path),
                           "frame 1:", needle, code=1)
     assert not out.exists()
+
+
+BOOM = HEADER + "@hookimpl\ndef fixed_update(app, dt):\n    if app.frame == 6:\n        raise RuntimeError('boom')\n"
+
+
+def test_a_hook_exception_names_the_frame(tmp_path):
+    """Frame N is the N-th step, as `--frames` and `--dump-state` count: the 7th step
+    raises, so `--frames 6` runs clean and its dump ends at frame 6."""
+    s = plugin_scene(tmp_path, {"boom.py": BOOM}, BOX)
+    proc = engine("run", s, "--no-render", "--frames", "10", cwd=tmp_path)
+    assert proc.returncode == 1
+    first, hint = proc.stderr.strip().splitlines()
+    assert first == "error: boom.py:7: plugin 'boom.py' raised RuntimeError in hook 'fixed_update' at frame 7: boom"
+    assert hint == "(run with --log-level debug for the traceback)"
+    out = tmp_path / "d.jsonl"
+    assert engine("run", s, "--no-render", "--frames", "6", "--dump-state", str(out), cwd=tmp_path).returncode == 0
+    assert json.loads(out.read_text().splitlines()[-1])["frame"] == 6
+
+
+def test_the_hint_works_as_written_after_the_command(tmp_path):
+    """`engine run SCENE --log-level debug`, as the hint says, prints the traceback."""
+    s = plugin_scene(tmp_path, {"boom.py": BOOM}, BOX)
+    proc = engine("run", s, "--no-render", "--frames", "10", "--log-level", "debug", cwd=tmp_path)
+    assert proc.returncode == 1
+    assert proc.stderr.startswith("error: boom.py:7: plugin 'boom.py' raised RuntimeError")
+    assert "Traceback" in proc.stderr and "raise RuntimeError('boom')" in proc.stderr
+    assert "(run with --log-level debug" not in proc.stderr
+
+
+@pytest.mark.parametrize("hook, needle", [
+    ("scene_loaded(app)", "in hook 'scene_loaded' at frame 0: boom"),
+    ("dump_entity(app, entity, name)", "in hook 'dump_entity' at frame 1, entity 'box': boom"),
+    ("dump_metrics(app)", "in hook 'dump_metrics' at frame 1: boom"),
+])
+def test_a_hook_exception_names_frame_and_entity(tmp_path, hook, needle):
+    body = HEADER + f"@hookimpl\ndef {hook}:\n    raise ValueError('boom')\n"
+    s = plugin_scene(tmp_path, {"fails.py": body}, BOX)
+    proc = engine("run", s, "--no-render", "--frames", "3", "--dump-state", str(tmp_path / "d.jsonl"), cwd=tmp_path)
+    assert proc.returncode == 1
+    first = proc.stderr.strip().splitlines()[0]
+    assert first.startswith("error: fails.py:6: plugin 'fails.py' raised ValueError"), first
+    assert needle in first, first

@@ -26,13 +26,71 @@ def project(tmp_path_factory) -> Path:
     proc = engine("new", "spinner", cwd=parent)
     assert proc.returncode == 0, proc.stderr
     assert "wrote spinner/" in proc.stdout
+    assert "install: pip install -e spinner" in proc.stdout
     return parent / "spinner"
 
 
 def test_files_written(project):
     names = sorted(str(p.relative_to(project)) for p in project.rglob("*") if p.is_file())
-    assert names == ["pytest.ini", "replays/space.yaml", "spinner.py", "spinner.yaml", "tests/scenes/spinner.yaml"]
+    assert names == ["pyproject.toml", "pytest.ini", "replays/space.yaml", "spinner.py", "spinner.yaml",
+                     "tests/scenes/spinner.yaml"]
     assert "class Spinner:" in (project / "spinner.py").read_text()
+    import tomllib
+
+    meta = tomllib.loads((project / "pyproject.toml").read_text())
+    assert meta["project"]["name"] == "spinner"
+    assert meta["project"]["entry-points"]["engine.plugins"] == {"spinner": "spinner"}
+    assert meta["tool"]["setuptools"]["py-modules"] == ["spinner"]
+
+
+def _pip_install_editable(project: Path, prefix: Path) -> Path:
+    """`pip install -e PROJECT` for real, into a prefix of its own (so this venv stays as it
+    was); its site-packages folder. Offline, pip builds from its cache or this venv's setuptools."""
+    base = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--prefix", str(prefix), "-e", str(project)]
+    tries = [base, base + ["--no-build-isolation"]]
+    errors = []
+    for cmd in tries:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+        if proc.returncode == 0:
+            found = list(prefix.glob("lib/python*/site-packages"))
+            assert len(found) == 1, found
+            return found[0]
+        errors.append(proc.stderr.strip().splitlines()[-1:] or ["?"])
+    pytest.skip(f"pip cannot build the project here (no setuptools reachable): {errors}")
+
+
+def test_pip_install_e_registers_it_by_name(project, tmp_path):
+    """The written pyproject.toml makes `pip install -e spinner` work at once: `engine
+    plugins` lists it as an entry point, and a scene elsewhere names it by name."""
+    site_dir = _pip_install_editable(project, tmp_path / "prefix")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "s.yaml").write_text("plugins: [spinner]\nentities:\n  - name: box\n"
+                                      "    transform: {}\n    spinner: {rate: 2.0}\n")
+    # the prefix is a site folder (its .pth file runs, as in any venv), engine's own too
+    code = ("import site, sys; site.addsitedir(sys.argv[1]); from engine.cli import main; "
+            "sys.exit(main(sys.argv[2:]))")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+
+    def engine_there(*args):
+        return subprocess.run([sys.executable, "-c", code, str(site_dir), *args], cwd=elsewhere, env=env,
+                              capture_output=True, text=True, timeout=120)
+
+    listed = engine_there("plugins")
+    assert listed.returncode == 0, listed.stderr
+    line = next(x for x in listed.stdout.splitlines() if x.startswith("spinner "))
+    assert line.startswith("spinner (entry point): ") and "fixed_update" in line and "dump_entity" in line
+    out = elsewhere / "d.jsonl"
+    run = engine_there("run", "s.yaml", "--no-render", "--frames", "30", "--dump-state", str(out))
+    assert run.returncode == 0, run.stderr
+    import json
+
+    last = json.loads(out.read_text().splitlines()[-1])
+    assert abs(last["entities"]["box"]["spinner"]["angle"] - 2.0 * 30 / 60) < 1e-12  # rate 2 rad/s, 0.5 s
+    # without the install, the name is unknown: the entry point is what made it known
+    plain = subprocess.run([sys.executable, "-m", "engine.cli", "validate", "s.yaml"], cwd=elsewhere, env=env,
+                           capture_output=True, text=True, timeout=120)
+    assert_one_line_error(plain, "unknown plugin 'spinner'")
 
 
 def test_the_scene_runs(project, tmp_path):

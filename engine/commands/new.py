@@ -1,7 +1,8 @@
 """`engine new NAME`: a plugin project to start from, which runs and tests as written:
 NAME/NAME.py (a component and the hooks that turn, draw and dump it), NAME/NAME.yaml (a
 scene using it), NAME/replays/space.yaml (a recorded key press) and
-NAME/tests/scenes/NAME.yaml (a scene test of what the key press does)."""
+NAME/tests/scenes/NAME.yaml (a scene test of what the key press does), and NAME/pyproject.toml
+whose `engine.plugins` entry point makes `pip install -e NAME` register it by name."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ FILES = {  # template -> path in the new folder
     "replay.yaml.txt": "replays/space.yaml",
     "test.yaml.txt": "tests/scenes/{name}.yaml",
     "pytest.ini.txt": "pytest.ini",
+    "pyproject.toml.txt": "pyproject.toml",
 }
 
 
@@ -47,3 +49,10 @@ def new_project(name: str, parent: Path | None = None) -> list[str]:
         path.write_text((TEMPLATES / template).read_text().format(name=name, cls=cls))
         written.append(target.format(name=name))
     return written
+
+
+def hint(name: str) -> str:
+    """What to do next, printed after the files are written."""
+    return (f"try: cd {name} && engine run {name}.yaml && python -m pytest\n"
+            f"install: pip install -e {name}   (then `engine plugins` lists {name}, and any scene "
+            f"may name it: plugins: [{name}])")

@@ -11,9 +11,8 @@ from pathlib import Path
 from engine.errors import EngineError
 
 
-def add_parser(sub) -> None:
-    """The `retarget` subcommand's arguments."""
-    r = sub.add_parser("retarget", help="retarget a BVH clip onto a skinned model and write it as .glb")
+def add_arguments(r: argparse.ArgumentParser) -> None:
+    """The `retarget` subcommand's arguments (engine/cli.py's COMMANDS holds its help line)."""
     r.add_argument("source", help="motion to retarget (.bvh; or any model: its first clip)")
     r.add_argument("--to", required=True, metavar="TARGET", help="model to receive the clip (.glb, .gltf, .x)")
     r.add_argument("--map", metavar="MAP.yaml", help="joint map, source name: target name (default: a built-in "
