@@ -127,7 +127,7 @@ jobs:
     assert "plugin 'faulty.py' raised RuntimeError in hook 'fixed_update' at frame 4: boom" in by["raises"]["error"]
     assert by["hangs"]["error"] == "timed out after 5 s"
     assert by["crashes"]["error"] == "worker died (SIGSEGV)"
-    assert by["missing"]["error"].endswith("nowhere.yaml: scene not found")
+    assert by["missing"]["error"].startswith(f"{jobs}:7: scene 'nowhere.yaml' not found (looked in {tmp_path}, ")
     assert "unknown key 'mdoe'" in by["typo"]["error"]
     assert "frame 4: entity 'box': transform.position holds a non-finite value" in by["nan"]["error"]
     assert by["nan"]["frames"] == 3  # the step that made it is not counted as done

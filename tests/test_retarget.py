@@ -239,7 +239,7 @@ def test_scene_clips_from_bvh(tmp_path):
 
 @pytest.mark.parametrize("spec, needles", [
     ("{w: {form: x.bvh}}", ["s.yaml:", "clips: w: expected {from: FILE", "got key 'form'"]),
-    ("{w: {from: nope.bvh}}", ["s.yaml:", "clips: ", "nope.bvh: model not found"]),
+    ("{w: {from: nope.bvh}}", ["s.yaml:", "character: motion file 'nope.bvh' not found (looked in "]),
     (f"{{w: {{from: {WALK}, feet: glue}}}}", ["s.yaml:", "feet must be 'free' or 'lock'"]),
 ])
 def test_bad_scene_clips(tmp_path, spec, needles):

@@ -14,9 +14,9 @@ from engine.animation.local_to_world import world_matrices
 from engine.animation.palette import palette
 from engine.animation.playback import Playback, evaluate
 from engine.animation.sampling import CompiledClip, compile_clip, rest_pose
+from engine.core import find_file
 
 RENDER_MODES = ("skin", "bones", "skin+bones")
-PROJECT_ROOT = Path(__file__).resolve().parents[2]
 
 
 @dataclass
@@ -101,14 +101,9 @@ class Character:
 
 
 def resolve_asset(name: str, scene_path: str) -> Path:
-    """An asset path: relative to the scene's folder, the working folder, or the project."""
-    p = Path(name)
-    if p.is_absolute():
-        return p
-    for base in (Path(scene_path).resolve().parent, Path.cwd(), PROJECT_ROOT):
-        if (base / p).exists():
-            return base / p
-    return Path(scene_path).resolve().parent / p
+    """An asset path: relative to the scene's folder, the working folder, or the project
+    (engine/core/find_file.py, the rule jobs files follow too)."""
+    return find_file.find(name, scene_path)
 
 
 @cache

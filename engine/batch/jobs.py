@@ -7,9 +7,12 @@
     jobs:                           # optional: any number of single runs
       - {name: chain50, scene: games/chain.yaml, seconds: 2, set: ["chain.links=50"]}
 
-Paths (scene, replay) are relative to the jobs file's folder; scene-test files resolve
-theirs against the project root above them (the folder holding pyproject.toml, pytest.ini,
-tox.ini or setup.cfg), as pytest does with its rootdir.
+Paths (scene, replay) in a jobs file resolve as a scene's model paths do
+(engine/core/find_file.py: beside the jobs file, then the working folder, then the engine's
+project folder); a missing one fails its jobs with a line saying where it looked, and the
+other jobs run. Scene-test files resolve theirs against the project root above them (the
+folder holding pyproject.toml, pytest.ini, tox.ini or setup.cfg), as pytest does with its
+rootdir.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from typing import Any
 
 import yaml
 
+from engine.core import find_file
 from engine.core.schema import build
 from engine.errors import EngineError
 from engine.run.scenetest import Expect, SceneTest
@@ -108,13 +112,24 @@ def _resolve(base: Path, path: str | None) -> str | None:
     return str(p if p.is_absolute() else (base / p).resolve())
 
 
+def _locate(path: str, lines, keys: tuple, scene: str, replay: str | None) -> tuple[str, str | None, str | None]:
+    """The scene and replay a jobs-file entry names, found by find_file's rule, and the
+    error line for the first that is missing (its jobs fail; the others still run)."""
+    found = {"scene": find_file.find(scene, path), "replay": replay and find_file.find(replay, path)}
+    error = None
+    for key, name in (("scene", scene), ("replay", replay)):
+        if name is not None and not found[key].exists():
+            error = str(lines.error(keys + (key,), find_file.not_found(key, name, path)))
+            break
+    return str(found["scene"]), found["replay"] and str(found["replay"]), error
+
+
 def load_jobs_file(path: str) -> list[Job]:
     """Every job of a jobs file: the sweep's combinations first, then `jobs` in order."""
     data, lines = yaml_lines.load_file(path, "jobs file")
     if data is None:
         raise EngineError("the jobs file is empty (give a sweep, jobs, or both)", path)
     spec = build(JobsFile, data, (), lines)
-    base = Path(path).resolve().parent
     jobs: list[Job] = []
     if spec.sweep is not None:
         s = spec.sweep
@@ -126,13 +141,15 @@ def load_jobs_file(path: str) -> list[Job]:
         for i, key in enumerate(keys):
             if not choices[i]:
                 raise lines.error(("sweep", "set", key), f"sweep.set.{key}: no values to sweep")
+        scene, replay, error = _locate(path, lines, ("sweep",), s.scene, s.replay)
         for combo in itertools.product(*choices):
             sets = [f"{k}={yaml_value(v)}" for k, v in zip(keys, combo, strict=True)]
-            jobs.append(Job(len(jobs), s.scene, _resolve(base, s.scene), None, sets, s.seconds, s.frames,
-                            _resolve(base, s.replay), s.dt, _expect_dicts(s.expect)))
-    for j in spec.jobs:
-        jobs.append(Job(len(jobs), j.scene, _resolve(base, j.scene), j.name, list(j.set), j.seconds, j.frames,
-                        _resolve(base, j.replay), j.dt, _expect_dicts(j.expect)))
+            jobs.append(Job(len(jobs), s.scene, scene, None, sets, s.seconds, s.frames,
+                            replay, s.dt, _expect_dicts(s.expect), error=error))
+    for i, j in enumerate(spec.jobs):
+        scene, replay, error = _locate(path, lines, ("jobs", i), j.scene, j.replay)
+        jobs.append(Job(len(jobs), j.scene, scene, j.name, list(j.set), j.seconds, j.frames,
+                        replay, j.dt, _expect_dicts(j.expect), error=error))
     if not jobs:
         raise EngineError("the jobs file has no jobs (give a sweep, jobs, or both)", path)
     return jobs

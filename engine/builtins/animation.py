@@ -12,6 +12,7 @@ from engine.animation.character import Character
 from engine.animation.foot_lock import FootLock
 from engine.animation.pool import Pool
 from engine.components import Transform
+from engine.core import find_file
 from engine.errors import EngineError
 from engine.plugins import hookimpl
 from engine.schedule import step
@@ -34,6 +35,7 @@ def scene_loaded(app):  # first, so game plugins find their characters loaded
     for entity, ch in app.world.query(Character):
         where = app.field(entity, "character")
         path = ch_mod.resolve_asset(ch.model, app.scene.path)
+        _check_files(app, where, ch, path)
         try:
             ch_mod.attach(ch, path, app.scene.path, pose=False)
         except EngineError as exc:
@@ -54,6 +56,20 @@ def scene_loaded(app):  # first, so game plugins find their characters loaded
             if lock is not None:
                 _setup_lock(app, entity, pool, lock)
                 pool.foot_locks.append((i, entity, lock))
+
+
+def _check_files(app, where: tuple, ch: Character, path) -> None:
+    """A character's model and its clips' motion and map files exist, or one error line at
+    the field that names the missing one, saying where it looked."""
+    scene = app.scene.path
+    missing = [(("model",), "model", ch.model)] if not path.exists() else []
+    for name, spec in ch.clips.items():
+        for key, what in (("from", "motion file"), ("map", "joint map")):
+            if spec.get(key) and not ch_mod.resolve_asset(spec[key], scene).exists():
+                missing.append((("clips", name, key), what, spec[key]))
+    if missing:
+        keys, what, name = missing[0]
+        raise app.scene.lines.error(where + keys, f"character: {find_file.not_found(what, name, scene)}")
 
 
 def _setup_lock(app, entity: int, pool: Pool, lock: FootLock) -> None:
