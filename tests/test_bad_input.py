@@ -22,6 +22,20 @@ def test_missing_scene(tmp_path):
     assert "nope.yaml: scene not found" in line
 
 
+@pytest.mark.parametrize("value, needle", [
+    ("!!python/object:os.system x", "could not determine a constructor for the tag"),
+    ("!!binary abcde", "failed to decode base64 data"),
+    ("!!timestamp nope", "'nope' is not a valid timestamp"),
+    ("!!int abc", "'abc' is not a valid int"),
+    ("!!float x", "'x' is not a valid float"),
+    ("{<<: [1]}", "bad merge key: expected a mapping for merging, but found scalar"),
+])
+def test_a_yaml_value_its_constructor_refuses_is_one_line(tmp_path, value, needle):
+    """Found by tests/test_fuzz_loaders.py: PyYAML's message ran on to a second line."""
+    f = write(tmp_path, "s.yaml", f"entities:\n  - name: a\n    transform: {{position: {value}}}\n")
+    assert_one_line_error(engine("validate", f), "s.yaml:3: ", needle)
+
+
 def test_yaml_syntax_error(tmp_path):
     f = write(tmp_path, "s.yaml", "entities:\n  - name: a\n    transform: {position: [0, 1\n")
     assert_one_line_error(engine("validate", f), "s.yaml:", "YAML syntax error")
@@ -93,6 +107,11 @@ def test_set_overrides_a_value(tmp_path):
          ["r.yaml:1:", "dt=0.01", "--dt 0.01"]),
         ("scene: games/other.yaml\ndt: 0.016666666666666666\nwindow: [1280, 720]\nevents: []\n",
          ["recorded for scene 'games/other.yaml'"]),
+        # found by tests/test_fuzz_loaders.py: a zero window divided the events' scale by zero
+        ("scene: games/empty.yaml\ndt: 0.016666666666666666\nwindow: [0, 720]\nevents: []\n",
+         ["r.yaml:3:", "window: expected [width, height] in pixels, each 1 or more, got [0, 720]"]),
+        ("scene: games/empty.yaml\ndt: 0.016666666666666666\nwindow: [1280, 1e-300]\nevents: []\n",
+         ["r.yaml:3:", "got [1280, 1e-300]"]),
     ],
 )
 def test_bad_replays(tmp_path, text, needles):

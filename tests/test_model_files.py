@@ -8,13 +8,11 @@ import struct
 
 import numpy as np
 import pytest
+from fuzz_mutations import glb_parts, make_glb  # noqa: F401 (test_dqs imports them from here)
 from helpers import ROOT, assert_one_line_error, engine
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
 from engine.assets import load_model
 from engine.commands.pose import pose_report
-from engine.errors import EngineError
 
 GUY = ROOT / "assets" / "lowpoly_guy.glb"
 
@@ -166,19 +164,6 @@ def test_convert_round_trips_the_guy(tmp_path):
     assert ra["frames"][0]["joints"] == rb["frames"][0]["joints"]
 
 
-def glb_parts(data: bytes) -> tuple[dict, bytes]:
-    n = struct.unpack_from("<I", data, 12)[0]
-    return json.loads(data[20:20 + n]), data[28 + n:]
-
-
-def make_glb(doc: dict, blob: bytes) -> bytes:
-    text = json.dumps(doc).encode()
-    text += b" " * (-len(text) % 4)
-    blob += b"\0" * (-len(blob) % 4)
-    return (struct.pack("<4sII", b"glTF", 2, 28 + len(text) + len(blob)) + struct.pack("<II", len(text), 0x4E4F534A)
-            + text + struct.pack("<II", len(blob), 0x004E4942) + blob)
-
-
 def mutated_guy(tmp_path, mutate) -> str:
     doc, blob = glb_parts(GUY.read_bytes())
     blob = mutate(doc, blob) or blob
@@ -251,56 +236,6 @@ def test_bad_json_missing_buffer_unknown_clip_truncated_x(tmp_path):
     assert_one_line_error(engine("convert", str(GUY), str(tmp_path / "x.obj")), "ending in .glb")
 
 
-def _json_mutations():
-    leaf = st.one_of(st.none(), st.booleans(), st.integers(-3, 10**7), st.floats(allow_nan=True),
-                     st.text(max_size=5), st.lists(st.integers(-2, 40), max_size=4))
-    return st.lists(st.tuples(st.integers(0, 10**6), leaf), min_size=1, max_size=4)
-
-
-def _paths(node, prefix=()):
-    if isinstance(node, dict):
-        for k, v in node.items():
-            yield prefix + (k,)
-            yield from _paths(v, prefix + (k,))
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            yield prefix + (i,)
-            yield from _paths(v, prefix + (i,))
-
-
-@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(_json_mutations())
-def test_fuzzed_gltf_raises_only_engine_errors(tmp_path, edits):
-    doc, blob = glb_parts(GUY.read_bytes())
-    for pick, value in edits:
-        paths = list(_paths(doc))  # again after each edit: an edit may replace a subtree
-        path = paths[pick % len(paths)]
-        node = doc
-        for p in path[:-1]:
-            node = node[p]
-        node[path[-1]] = value
-    _load_and_pose(write(tmp_path, "f.glb", make_glb(doc, blob)), 0.3)
-
-
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(st.integers(0, len(SMALL_X) - 1), st.integers(0, 40), st.sampled_from(["", "}", "{", ";", "-", "x", "9e9",
-                                                                              "nan", '"', ",", "99"]))
-def test_fuzzed_x_raises_only_engine_errors(tmp_path, at, cut, insert):
-    text = SMALL_X[:at] + insert + SMALL_X[at + cut:]
-    _load_and_pose(write(tmp_path, "f.x", text), 0.5)
-
-
-def _load_and_pose(path, t: float) -> None:
-    """Load a model and pose its first clip at t: an EngineError is the only allowed
-    failure (anything else fails the fuzzer)."""
-    try:
-        model = load_model(path)
-        if model.clips:
-            pose_report(model, "0", [t])
-    except EngineError:
-        pass
-
-
 def test_tga_bottom_to_top_decodes_top_row_first():
     """The seed's textures: 32-bit uncompressed TGA stored bottom to top."""
     from engine.assets.image import decode_image
@@ -313,3 +248,30 @@ def test_tga_bottom_to_top_decodes_top_row_first():
     img = decode_image(header + bottom + top, "t.tga")
     assert img.shape == (2, 2, 4)
     assert tuple(img[0, 0]) == (0, 0, 255, 255) and tuple(img[1, 0]) == (255, 0, 0, 255)
+
+
+STRIP_X = ROOT / "tests" / "data" / "fuzz" / "skinned_strip.x"
+IDENTITY = "FrameTransformMatrix { 1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1;; }"
+
+
+def test_values_too_large_to_compose_are_one_line(tmp_path):
+    """Found by tests/test_fuzz_loaders.py: finite values whose products overflow posed to
+    infinities (and pose JSON's rounding turned 1e300 into one). Now a rest pose that
+    overflows fails the load, a clip pose that does fails `engine pose` at its time, and
+    large finite positions stay finite."""
+    doc = json.loads((ROOT / "tests" / "data" / "fuzz" / "strip.gltf").read_text())
+    doc["nodes"][1]["scale"] = doc["nodes"][2]["scale"] = [1e200, 1.0, 1.0]
+    assert_one_line_error(engine("inspect", str(write(tmp_path, "s.gltf", json.dumps(doc)))),
+                          "s.gltf: node 'Lower': its rest transform overflows (values too large to compose)")
+    text = STRIP_X.read_text()
+    big = "FrameTransformMatrix { 1e100,0,0,0, 0,1e100,0,0, 0,0,1e100,0, 0,0,0,1;; }"
+    x = write(tmp_path, "k.x", text.replace(IDENTITY, big, 1).replace("24;3;1.0,1.5,1.0;;;", "24;3;1.0,1e250,1.0;;;"))
+    at_rest = engine("pose", str(x), "--clip", "0", "--times", "0")
+    assert at_rest.returncode == 0, at_rest.stderr  # 1e100 * 1 * 1: finite
+    assert_one_line_error(engine("pose", str(x), "--clip", "0", "--times", "0,1"),
+                          "k.x: clip 'Bend': node 'Lower' overflows in the pose at t=1")
+    doc = json.loads((ROOT / "tests" / "data" / "fuzz" / "strip.gltf").read_text())
+    doc["nodes"][1]["translation"] = [1e300, 0.0, 0.0]
+    report = pose_report(load_model(write(tmp_path, "far.gltf", json.dumps(doc))), None, [0.0])
+    xs = [p[0] for m in report["frames"][0]["meshes"] for p in m["positions"]]
+    assert max(xs) == pytest.approx(1e300, rel=1e-12) and all(np.isfinite(xs))

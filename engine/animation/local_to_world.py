@@ -41,6 +41,13 @@ def local_matrices(T, R, S) -> np.ndarray:
     return m
 
 
+def overflowing_node(world: np.ndarray) -> int | None:
+    """The first node whose world matrix (N, 4, 4) or (N, B, 4, 4) holds a NaN or an
+    infinity (finite inputs too large to compose), else None."""
+    bad = np.flatnonzero(~np.isfinite(world.reshape(len(world), -1)).all(axis=1))
+    return int(bad[0]) if bad.size else None
+
+
 BATCH_SOA = 32  # from this many characters on, compose in component-major form
 
 

@@ -128,10 +128,13 @@ class _Data:
     def __init__(self, obj: XObject, file: str):
         self.obj, self.file, self.k = obj, file, 0
 
+    def where(self) -> str:
+        """The object's kind and name (`SkinWeights`, `Mesh Body`), for its errors."""
+        return f"{self.obj.kind} {self.obj.name}".strip()
+
     def take(self, n: int) -> list:
         if self.k + n > len(self.obj.data):
-            raise EngineError(f"{self.obj.kind} {self.obj.name}: too few values (truncated?)".replace("  ", " "),
-                              self.file, self.obj.line)
+            raise EngineError(f"{self.where()}: too few values (truncated?)", self.file, self.obj.line)
         out = self.obj.data[self.k: self.k + n]
         self.k += n
         return out
@@ -148,7 +151,7 @@ class _Data:
             raise EngineError(f"{self.obj.kind}: expected numbers", self.file, self.obj.line)
         arr = np.array(vals, dtype=np.float64)
         if not np.all(np.isfinite(arr)):
-            raise EngineError(f"{self.obj.kind} {self.obj.name}: NaN or infinite values", self.file, self.obj.line)
+            raise EngineError(f"{self.where()}: NaN or infinite values", self.file, self.obj.line)
         return arr
 
     def string(self) -> str:

@@ -9,7 +9,7 @@ import json
 import numpy as np
 
 from engine.animation.dqs import skin_positions
-from engine.animation.local_to_world import world_matrices
+from engine.animation.local_to_world import overflowing_node, world_matrices
 from engine.animation.palette import palette
 from engine.animation.sampling import compile_clip, rest_pose, sample
 from engine.assets.model import Model
@@ -61,7 +61,13 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
             local_times = [min(max(t, 0.0), duration) for t in times]
         T, R, S = sample(compiled, sk, np.array(local_times))
         clip_name = clip.name
-    world = world_matrices(sk, T, R, S)
+    with np.errstate(all="ignore"):  # an overflow is reported below, by the node it reaches
+        world = world_matrices(sk, T, R, S)
+    bad = overflowing_node(world)
+    if bad is not None:
+        b = int(np.flatnonzero(~np.isfinite(world[bad].reshape(len(local_times), -1)).all(axis=1))[0])
+        raise EngineError(f"clip '{clip_name}': node '{sk.names[bad]}' overflows in the pose at t={local_times[b]:g} "
+                          f"(values too large to compose)", model.path)
     keys = joint_keys(model)
     pals = [palette(world, skin) for skin in model.skins]
     frames = []
@@ -75,10 +81,20 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
             else:
                 pos = skin_positions(pals[prim.skin][:, b], prim.positions, prim.joints, prim.weights,
                                      skinning, f"{model.path}: skin {prim.skin}")
-            meshes.append({"name": prim.name, "positions": np.round(pos, 9).tolist()})
+            if not np.isfinite(pos).all():
+                raise EngineError(f"mesh '{prim.name}': its positions overflow in the pose at t={t:g} (values too "
+                                  f"large to compose)", model.path)
+            meshes.append({"name": prim.name, "positions": _round(pos).tolist()})
         frames.append({"t": t, "joints": joints, "meshes": meshes})
     return {"model": model.path, "clip": clip_name, "duration": duration, "times": local_times,
             "frames": frames}
+
+
+def _round(pos: np.ndarray) -> np.ndarray:
+    """Positions to 9 decimals; those too large to hold that many (|x| >= 1e15) as they are
+    (rounding multiplies by 1e9, which would overflow 1e300 to infinity)."""
+    small = np.abs(pos) < 1e15
+    return np.where(small, np.round(np.where(small, pos, 0.0), 9), pos)
 
 
 def _gl(m: np.ndarray) -> list[float]:

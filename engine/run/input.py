@@ -127,6 +127,9 @@ def load_replay(path: str) -> Replay:
     if not isinstance(data, dict):
         raise EngineError("replay: expected a mapping with scene, dt, window and events", path, 1)
     replay = build(Replay, data, (), lines)
+    if not all(w >= 1 for w in replay.window):  # the events scale by window sizes
+        raise lines.error(("window",), "window: expected [width, height] in pixels, each 1 or more, "
+                          f"got [{', '.join(f'{float(w):g}' for w in replay.window)}]")
     from engine.keys import check_key
 
     for i, raw in enumerate(data.get("events") or []):  # a misspelt key would never match

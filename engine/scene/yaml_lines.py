@@ -67,7 +67,11 @@ def _build(node: yaml.Node, path: tuple, table: dict, loader, budget: _Budget) -
     file = budget.file
     table[path] = node.start_mark.line + 1
     if isinstance(node, yaml.MappingNode):
-        loader.flatten_mapping(node)
+        try:
+            loader.flatten_mapping(node)  # `<<: *defaults` merge keys
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None) or node.start_mark
+            raise EngineError(f"bad merge key: {exc.problem}", file, mark.line + 1) from None
         out: dict = {}
         for key_node, value_node in node.value:
             key = _build(key_node, path + ("<key>",), {}, loader, budget)
@@ -83,5 +87,10 @@ def _build(node: yaml.Node, path: tuple, table: dict, loader, budget: _Budget) -
         return [_build(n, path + (i,), table, loader, budget) for i, n in enumerate(node.value)]
     try:
         return loader.construct_object(node, deep=True)
-    except yaml.YAMLError as exc:
-        raise EngineError(f"bad value: {exc}", file, node.start_mark.line + 1) from None
+    except yaml.YAMLError as exc:  # its text goes on to a second line, `in "<unicode string>", ...`
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise EngineError(f"bad value: {problem}", file, node.start_mark.line + 1) from None
+    except (ValueError, TypeError, AttributeError, OverflowError) as exc:  # `!!timestamp x`, `!!int x`
+        tag = node.tag.rsplit(":", 1)[-1]
+        raise EngineError(f"bad value: {node.value!r} is not a valid {tag} ({type(exc).__name__})", file,
+                          node.start_mark.line + 1) from None
