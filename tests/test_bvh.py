@@ -269,3 +269,23 @@ def test_extra_lines_after_the_frames_are_ignored(tmp_path, caplog):
 
 def test_missing_file():
     assert_one_line_error(engine("inspect", str(DATA / "nope.bvh")), "nope.bvh: model not found")
+
+
+def _nested_bvh(n: int) -> str:
+    joints = "".join(f"JOINT J{i}\n{{\n OFFSET 0 1 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n" for i in range(n))
+    return ("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation "
+            "Yrotation\n" + joints + "End Site\n{\n OFFSET 0 1 0\n}\n" + "}\n" * (n + 1)
+            + "MOTION\nFrames: 1\nFrame Time: 0.033\n" + " ".join(["0"] * (6 + 3 * n)) + "\n")
+
+
+def test_joints_nested_deeper_than_the_parser_reads_is_one_line(tmp_path):
+    """Found while fuzzing: 3000 nested joints overflowed the parser's recursion. 250
+    levels load; deeper than 256 is one error line at the joint."""
+    ok = tmp_path / "ok.bvh"
+    ok.write_text(_nested_bvh(250))
+    report = pose_report(load_model(ok), "0", [0.0])
+    assert report["frames"][0]["joints"]["J249_end"][13] == pytest.approx(251.0)  # the tip's height
+    deep = tmp_path / "deep.bvh"
+    deep.write_text(_nested_bvh(3000))
+    assert_one_line_error(engine("inspect", str(deep)), "deep.bvh:1026: joints nest more than 256 levels deep",
+                          "(at J255)")

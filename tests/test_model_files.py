@@ -275,3 +275,34 @@ def test_values_too_large_to_compose_are_one_line(tmp_path):
     report = pose_report(load_model(write(tmp_path, "far.gltf", json.dumps(doc))), None, [0.0])
     xs = [p[0] for m in report["frames"][0]["meshes"] for p in m["positions"]]
     assert max(xs) == pytest.approx(1e300, rel=1e-12) and all(np.isfinite(xs))
+
+
+def test_inspect_a_chain_deeper_than_pythons_recursion_limit(tmp_path):
+    """Found while fuzzing: `engine inspect` walked the node tree recursively."""
+    doc = json.loads((ROOT / "tests" / "data" / "fuzz" / "strip.gltf").read_text())
+    first = len(doc["nodes"])
+    doc["nodes"] += [{"name": f"n{i}", "children": [first + i + 1]} for i in range(4999)] + [{"name": "tip"}]
+    doc["scenes"][0]["nodes"].append(first)
+    proc = engine("inspect", str(write(tmp_path, "deep.gltf", json.dumps(doc))))
+    assert proc.returncode == 0, proc.stderr[-300:]
+    tree = proc.stdout.split("tree:\n")[1].split("\nclips:")[0].splitlines()
+    assert len(tree) == 5 + 5000 and tree[-1] == "  " + "  " * 4999 + "tip"
+
+
+def _nested_x(n: int) -> str:
+    frame = "Frame F{} {{ FrameTransformMatrix {{ 1,0,0,0, 0,1,0,0, 0,0,1,0, 0,1,0,1;; }}\n"
+    return "xof 0303txt 0032\n" + "".join(frame.format(i) for i in range(n)) + "}" * n + "\n"
+
+
+def test_x_nesting_deeper_than_the_parser_reads_is_one_line(tmp_path):
+    """Found while fuzzing: 3000 nested frames overflowed the parser's recursion. 250
+    levels load (the chain's tip 250 m up); deeper than 256 is one error line."""
+    model = load_model(write(tmp_path, "ok.x", _nested_x(250)))
+    tip = pose_report(model, None, [0.0])  # no skin: no joints in pose JSON; the skeleton has them
+    assert len(model.skeleton) == 250 and tip["frames"][0]["joints"] == {}
+    from engine.animation.local_to_world import world_matrices
+
+    sk = model.skeleton
+    assert world_matrices(sk, sk.rest_t, sk.rest_r, sk.rest_s)[-1][1, 3] == pytest.approx(250.0)
+    assert_one_line_error(engine("inspect", str(write(tmp_path, "deep.x", _nested_x(3000)))),
+                          "deep.x:257: objects nest more than 256 levels deep")

@@ -47,6 +47,7 @@ class BvhJoint:
     offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     channels: list[str] = field(default_factory=list)
     end_site: bool = False
+    depth: int = 0      # joints above it
 
 
 @dataclass
@@ -56,6 +57,9 @@ class BvhData:
     joints: list[BvhJoint]
     frame_time: float
     motion: np.ndarray
+
+
+MAX_DEPTH = 256  # joints inside joints; real skeletons are tens deep (the parser recurses)
 
 
 class _Hierarchy:
@@ -106,7 +110,10 @@ class _Hierarchy:
         else:
             name, _ = self.next("a joint name")
         index = len(self.joints)
-        j = BvhJoint(name, parent, line, end_site=end_site)
+        depth = 0 if parent < 0 else self.joints[parent].depth + 1
+        if depth >= MAX_DEPTH:
+            raise self.error(f"joints nest more than {MAX_DEPTH} levels deep (at {name})", line)
+        j = BvhJoint(name, parent, line, end_site=end_site, depth=depth)
         self.joints.append(j)
         tok, tline = self.next("'{'")
         if tok != "{":

@@ -39,6 +39,7 @@ _TOKEN = re.compile(r'"[^"]*"|[{};,]|<[^>]*>|[^\s{};,"<]+')
 _NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 MIRROR = np.diag([1.0, 1.0, -1.0, 1.0])
 DEFAULT_TICKS = 4800.0
+MAX_NESTING = 256  # objects inside objects; a real file's frame tree is tens deep (the parser recurses)
 
 
 @dataclass
@@ -61,6 +62,7 @@ class _Parser:
             cut = re.split(r"//|#", line, maxsplit=1)[0] if ("//" in line or "#" in line) else line
             self.tokens.extend((t, lineno) for t in _TOKEN.findall(cut))
         self.i = 0
+        self.depth = 0
 
     def error(self, message: str, line: int | None = None) -> EngineError:
         if line is None:
@@ -92,6 +94,9 @@ class _Parser:
             raise self.error(f"expected '{{' after {kind} {name}".rstrip())
         self.i += 1
         obj = XObject(kind, name, line)
+        self.depth += 1
+        if self.depth > MAX_NESTING:
+            raise self.error(f"objects nest more than {MAX_NESTING} levels deep (at {kind} {name})".replace(" )", ")"))
         while True:
             t = self.peek()
             if t is None:
@@ -119,6 +124,7 @@ class _Parser:
                 self.i += 1
             else:
                 obj.children.append(self.object())
+        self.depth -= 1
         return None if kind == "template" else obj
 
 

@@ -19,17 +19,15 @@ def inspect_text(model: Model) -> str:
     lines = [f"model: {model.path}", f"nodes: {len(sk)} ({len(joints)} joints in "
              f"{len(model.skins)} skin{'s' if len(model.skins) != 1 else ''})", "tree:"]
 
-    def walk(i: int, depth: int) -> None:
+    stack = [(root, 0) for root in reversed(children.get(-1, []))]
+    while stack:  # depth first with a stack, not recursion: a chain of 5000 nodes is a tree too
+        i, depth = stack.pop()
         tag = " [joint]" if i in joints else ""
         label = sk.keys[i]
         if sk.names[i] and sk.names[i] != label:
             label += f" ({sk.names[i]})"
         lines.append(f"  {'  ' * depth}{label}{tag}")
-        for c in children.get(i, []):
-            walk(c, depth + 1)
-
-    for root in children.get(-1, []):
-        walk(root, 0)
+        stack.extend((c, depth + 1) for c in reversed(children.get(i, [])))
     lines.append(f"clips: {len(model.clips)}")
     for i, c in enumerate(model.clips):
         paths = {}
