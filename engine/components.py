@@ -97,6 +97,10 @@ class Material:
             raise ValueError("color and opacity must lie in [0, 1]")
 
 
+MAX_WINDOW = 16384      # pixels a side: what OpenGL implementations allow a framebuffer
+MAX_GRID_LINES = 10000  # floor grid lines a side
+
+
 @plain_values
 @dataclass
 class Settings:
@@ -120,8 +124,12 @@ class Settings:
             raise ValueError("msaa must be 0, 2, 4 or 8 samples")
         if self.max_steps_per_frame < 1:
             raise ValueError("max_steps_per_frame must be at least 1")
-        if np.any(self.window < 16) or np.any(self.window != np.round(self.window)):
-            raise ValueError("window must be two whole numbers of pixels, at least 16")
+        if np.any(self.window < 16) or np.any(self.window > MAX_WINDOW) or np.any(self.window != np.round(self.window)):
+            raise ValueError(f"window must be two whole numbers of pixels, 16 to {MAX_WINDOW}")
+        if self.seed < 0:
+            raise ValueError("seed must be 0 or more")
+        if not self.grid_step > 0 or not self.grid_size > 0 or self.grid_size / self.grid_step > MAX_GRID_LINES:
+            raise ValueError(f"grid_size and grid_step must be above 0, at most {MAX_GRID_LINES} steps apart")
 
 
 def register_core(registry) -> None:

@@ -29,6 +29,10 @@ SKIN = 0.4             # m: neighbour pairs are found this much farther out ...
 REBUILD = 4            # ... and kept for this many steps (members move 2 x 0.09 m apart at most)
 
 
+MAX_COUNT = 100_000  # members: past this the pool and its broadphase are the wrong tool
+MAX_AREA = 1e6  # metres a side
+
+
 @dataclass
 class CrowdSpec:
     """The scene's `crowd:` section: how many members, of which model, on a floor area
@@ -56,10 +60,10 @@ class CrowdSpec:
     precision: Literal["float32", "float64"] = "float32"
 
     def __post_init__(self) -> None:
-        if self.count < 1:
-            raise ValueError("count must be at least 1")
-        if np.any(np.asarray(self.area) <= 0):
-            raise ValueError("area must be two sizes above 0 m")
+        if not 1 <= self.count <= MAX_COUNT:
+            raise ValueError(f"count must be 1 to {MAX_COUNT}")
+        if np.any(np.asarray(self.area) <= 0) or np.any(np.asarray(self.area) > MAX_AREA):
+            raise ValueError(f"area must be two sizes above 0 m, at most {MAX_AREA:g} m")
         for name in ("max_speed", "max_accel", "max_turn_rate", "slow_radius", "gap"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be above 0")

@@ -15,6 +15,8 @@ from engine.components import Material, Shape, Transform
 from engine.math.quat import from_axis_angle
 from engine.plugins import hookimpl
 
+MAX_LINKS = 10_000
+
 
 @dataclass
 class ChainSpec:
@@ -30,8 +32,8 @@ class ChainSpec:
     color: tuple[float, float, float] = field(default_factory=lambda: np.array([0.75, 0.55, 0.2]))
 
     def __post_init__(self) -> None:
-        if self.links < 1:
-            raise ValueError("links must be at least 1")
+        if not 1 <= self.links <= MAX_LINKS:
+            raise ValueError(f"links must be 1 to {MAX_LINKS}")
         if not self.link_length > 0 or not self.mass > 0 or not self.radius > 0:
             raise ValueError("link_length, mass and radius must be above 0")
         if self.radius * 2 >= self.link_length:

@@ -161,3 +161,18 @@ def test_plugin_exception_names_plugin_and_hook(tmp_path):
     assert "plugin 'bad.py' raised ZeroDivisionError in hook 'fixed_update' at frame 4: boom" in first
     assert "Traceback" not in proc.stderr
     assert not dump.exists()
+
+
+@pytest.mark.parametrize("scene, override, needle", [
+    ("empty", "settings.seed=-1", ":5: settings: seed must be 0 or more"),  # was numpy's ValueError, a traceback
+    ("empty", "settings.window=[100000,100]", "window must be two whole numbers of pixels, 16 to 16384"),
+    ("empty", "settings.grid_step=0", "grid_size and grid_step must be above 0, at most 10000 steps apart"),
+    ("empty", "settings.grid_step=1e-9", "at most 10000 steps apart"),
+    ("chain", "chain.links=200000000", ":9: chain: links must be 1 to 10000"),  # was a hang building them
+    ("crowd", "crowd.area=[1e308,1e308]", "area must be two sizes above 0 m, at most 1e+06 m"),  # an OverflowError
+    ("crowd", "crowd.count=1000000", "count must be 1 to 100000"),
+])
+def test_scene_values_past_their_limits_are_one_line(scene, override, needle):
+    """Found while fuzzing scene values: each was a traceback, a plugin's exception or a hang."""
+    assert_one_line_error(engine("validate", f"games/{scene}.yaml", "--set", override, timeout=60),
+                          f"games/{scene}.yaml:", needle)

@@ -117,7 +117,7 @@ def test_grid_pairs_are_all_close_pairs():
         assert got == want and len(got) == len(i)
 
 
-@pytest.mark.parametrize(("setting", "needle"), [("crowd.count=0", "count must be at least 1"),
+@pytest.mark.parametrize(("setting", "needle"), [("crowd.count=0", "count must be 1 to 100000"),
                                                  ("crowd.count=5000", "do not fit"),
                                                  ("crowd.walk_clip=run", "run")])
 def test_bad_crowd_settings_are_one_line_errors(setting, needle):
