@@ -62,11 +62,11 @@ class CrowdSpec:
     def __post_init__(self) -> None:
         if not 1 <= self.count <= MAX_COUNT:
             raise ValueError(f"count must be 1 to {MAX_COUNT}")
-        if np.any(np.asarray(self.area) <= 0) or np.any(np.asarray(self.area) > MAX_AREA):
-            raise ValueError(f"area must be two sizes above 0 m, at most {MAX_AREA:g} m")
         for name in ("max_speed", "max_accel", "max_turn_rate", "slow_radius", "gap"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be above 0")
+        if np.any(np.asarray(self.area) < self.gap) or np.any(np.asarray(self.area) > MAX_AREA):
+            raise ValueError(f"area must be two sizes from the gap ({self.gap:g} m) to {MAX_AREA:g} m")
         if self.separation < self.gap:
             raise ValueError("separation must be at least the gap")
         if not 0 <= self.pause[0] <= self.pause[1]:

@@ -169,7 +169,8 @@ def test_plugin_exception_names_plugin_and_hook(tmp_path):
     ("empty", "settings.grid_step=0", "grid_size and grid_step must be above 0, at most 10000 steps apart"),
     ("empty", "settings.grid_step=1e-9", "at most 10000 steps apart"),
     ("chain", "chain.links=200000000", ":9: chain: links must be 1 to 10000"),  # was a hang building them
-    ("crowd", "crowd.area=[1e308,1e308]", "area must be two sizes above 0 m, at most 1e+06 m"),  # an OverflowError
+    ("crowd", "crowd.area=[1e308,1e308]", "area must be two sizes from the gap (0.6 m) to 1e+06 m"),  # OverflowError
+    ("crowd", "crowd.area=[30,1e-320]", "area must be two sizes from the gap (0.6 m) to 1e+06 m"),  # OverflowError
     ("crowd", "crowd.count=1000000", "count must be 1 to 100000"),
 ])
 def test_scene_values_past_their_limits_are_one_line(scene, override, needle):

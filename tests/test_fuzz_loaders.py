@@ -4,7 +4,7 @@ error line (EngineError; StateError where a run's state check speaks), within a 
 never another exception, never a hang. A model that loads is also inspected and posed, as
 `engine inspect` and `engine pose` would.
 
-ENGINE_FUZZ_EXAMPLES sets the examples per format (default 200; 10000 for a long run):
+ENGINE_FUZZ_EXAMPLES sets the examples per format (default 300; 10000 for a long run):
 
     ENGINE_FUZZ_EXAMPLES=10000 python -m pytest -q tests/test_fuzz_loaders.py --hypothesis-show-statistics
 """
@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 
 from engine.errors import EngineError, StateError
 
-EXAMPLES = int(os.environ.get("ENGINE_FUZZ_EXAMPLES", "200"))
+EXAMPLES = int(os.environ.get("ENGINE_FUZZ_EXAMPLES", "300"))
 LIMIT_S = 20.0  # a hang detector, far above any load (milliseconds), not a timing assertion
 DATA = ROOT / "tests" / "data"
 CONFORMANCE = ROOT.parent / "shared" / "conformance"  # its small files join the seeds when present
