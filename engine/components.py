@@ -67,6 +67,9 @@ class Camera:
             raise ValueError("need 0 < near < far")
 
 
+SIZE_RANGE = (1e-6, 1e6)  # metres a shape may measure: past these its volume and inertia overflow or vanish
+
+
 @plain_values
 @dataclass
 class Shape:
@@ -79,8 +82,10 @@ class Shape:
     height: float = 1.0
 
     def __post_init__(self) -> None:
-        if self.radius <= 0 or self.height < 0 or np.any(self.size <= 0):
-            raise ValueError("shape dimensions must be above 0")
+        lo, hi = SIZE_RANGE
+        sizes_ok = np.all(self.size >= lo) and np.all(self.size <= hi)
+        if not lo <= self.radius <= hi or not 0 <= self.height <= hi or not sizes_ok:
+            raise ValueError(f"shape dimensions must lie in [{lo:g}, {hi:g}] m (height may be 0)")
 
 
 @plain_values

@@ -60,6 +60,8 @@ class CrowdSpec:
     precision: Literal["float32", "float64"] = "float32"
 
     def __post_init__(self) -> None:
+        if self.seed < 0:
+            raise ValueError("seed must be 0 or more")
         if not 1 <= self.count <= MAX_COUNT:
             raise ValueError(f"count must be 1 to {MAX_COUNT}")
         for name in ("max_speed", "max_accel", "max_turn_rate", "slow_radius", "gap"):

@@ -38,6 +38,12 @@ class ChainSpec:
             raise ValueError("link_length, mass and radius must be above 0")
         if self.radius * 2 >= self.link_length:
             raise ValueError("radius must be under half the link length")
+        self.link_shape()  # its sizes and its body's mass in range, checked here at the chain's line
+        RigidBody(mass=self.mass)
+
+    def link_shape(self) -> Shape:
+        """Each link's capsule."""
+        return Shape(kind="capsule", radius=self.radius, height=self.link_length - 2 * self.radius)
 
 
 @hookimpl
@@ -60,7 +66,7 @@ def scene_loaded(app):
         name = f"link{i:03d}"
         center = spec.anchor + down * (i + 0.5) * spec.link_length
         app.world.create(name, Transform(position=center, rotation=rot.copy()),
-                         Shape(kind="capsule", radius=spec.radius, height=spec.link_length - 2 * spec.radius),
+                         spec.link_shape(),
                          Material(color=spec.color.copy()), RigidBody(mass=spec.mass, collision_group="chain"))
         top = np.array([0.0, half, 0.0])
         if prev is None:

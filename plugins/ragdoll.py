@@ -27,6 +27,7 @@ from engine.animation.character import Character
 from engine.components import Transform
 from engine.keys import check_key
 from engine.math import quat
+from engine.physics.bodies import MASS_RANGE
 from engine.plugins import hookimpl
 from engine.schedule import step
 
@@ -52,8 +53,8 @@ class Ragdoll:
     damping: float = 2.0   # 1/s: each joint's relative spin decays at this rate once limp (muscle tone)
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.mass) and self.mass > 0):
-            raise ValueError(f"mass must be above 0 kg (got {self.mass})")
+        if not MASS_RANGE[0] <= self.mass <= MASS_RANGE[1]:
+            raise ValueError(f"mass must lie in [{MASS_RANGE[0]:g}, {MASS_RANGE[1]:g}] kg (got {self.mass})")
         if not (np.isfinite(self.damping) and self.damping >= 0):
             raise ValueError(f"damping must be 0 1/s or more (got {self.damping})")
         if self.key is not None:

@@ -28,6 +28,7 @@ def test_missing_scene(tmp_path):
     ("!!timestamp nope", "'nope' is not a valid timestamp"),
     ("!!int abc", "'abc' is not a valid int"),
     ("!!float x", "'x' is not a valid float"),
+    ("!!float ''", "'' is not a valid float (IndexError)"),
     ("{<<: [1]}", "bad merge key: expected a mapping for merging, but found scalar"),
 ])
 def test_a_yaml_value_its_constructor_refuses_is_one_line(tmp_path, value, needle):
@@ -172,6 +173,9 @@ def test_plugin_exception_names_plugin_and_hook(tmp_path):
     ("crowd", "crowd.area=[1e308,1e308]", "area must be two sizes from the gap (0.6 m) to 1e+06 m"),  # OverflowError
     ("crowd", "crowd.area=[30,1e-320]", "area must be two sizes from the gap (0.6 m) to 1e+06 m"),  # OverflowError
     ("crowd", "crowd.count=1000000", "count must be 1 to 100000"),
+    ("crowd", "crowd.seed=-1", "seed must be 0 or more"),  # was numpy's ValueError inside the plugin
+    ("boxes", "entities.pill.shape.radius=1e308", "shape dimensions must lie in [1e-06, 1e+06] m"),  # OverflowError
+    ("chain", "chain.radius=1e-320", "shape dimensions must lie in [1e-06, 1e+06] m"),  # ZeroDivisionError
 ])
 def test_scene_values_past_their_limits_are_one_line(scene, override, needle):
     """Found while fuzzing scene values: each was a traceback, a plugin's exception or a hang."""

@@ -74,8 +74,9 @@ def test_chain_joints_hold(tmp_path, links, seconds):
 
 
 @pytest.mark.parametrize("body, needles", [
-    ("rigid_body: {mass: 0}", ["mass must be above 0 kg"]),
-    ("rigid_body: {mass: -1}", ["mass must be above 0 kg"]),
+    ("rigid_body: {mass: 0}", ["mass must lie in [1e-06, 1e+09] kg"]),
+    ("rigid_body: {mass: -1}", ["mass must lie in [1e-06, 1e+09] kg"]),
+    ("rigid_body: {mass: 1.0e-320}", ["mass must lie in [1e-06, 1e+09] kg"]),  # found by fuzzing: a division by 0
     ("rigid_body: {mass: 1, inertia: [0, 1, 1]}", ["singular inertia"]),
 ])
 def test_bad_bodies(tmp_path, body, needles):

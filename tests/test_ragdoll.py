@@ -163,7 +163,8 @@ def test_r_makes_him_limp_and_the_dump_follows_the_bodies(tmp_path):
     ("{joints: {Bone99: {swing: 20}}}", "'Bone99' is not a ragdoll joint"),
     ("{joints: {Bone15: {swing: 20}}}", "Bone15 is a hinge"),
     ("{joints: {Bone07: {limits: [-10, 10]}}}", "Bone07 is a ball joint"),
-    ("{mass: -3}", "mass must be above 0"),
+    ("{mass: -3}", "mass must lie in [1e-06, 1e+09] kg"),
+    ("{mass: 1.0e-320}", "mass must lie in [1e-06, 1e+09] kg"),  # found by fuzzing: a singular inertia
     ("{key: r}", "key names are upper case"),
 ])
 def test_bad_ragdolls_are_one_line_errors(tmp_path, ragdoll, needle):

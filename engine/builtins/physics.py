@@ -15,7 +15,7 @@ from engine.builtins.physics_joints import Owners, cones_of, entries, limits_of,
 from engine.components import Shape, Transform
 from engine.errors import EngineError, StateError
 from engine.physics import constraints as cons
-from engine.physics.bodies import Bodies, shape_inertia
+from engine.physics.bodies import MASS_RANGE, Bodies, shape_inertia
 from engine.plugins import hookimpl
 from engine.schedule import step
 
@@ -35,8 +35,9 @@ class RigidBody:
     index: int = field(default=-1, init=False)
 
     def __post_init__(self) -> None:
-        if not self.fixed and not self.mass > 0:
-            raise ValueError(f"mass must be above 0 kg (got {self.mass}); use fixed: true for a static body")
+        if not self.fixed and not MASS_RANGE[0] <= self.mass <= MASS_RANGE[1]:
+            raise ValueError(f"mass must lie in [{MASS_RANGE[0]:g}, {MASS_RANGE[1]:g}] kg (got {self.mass}); "
+                             f"use fixed: true for a static body")
         if self.inertia is not None and np.any(np.asarray(self.inertia) <= 0):
             raise ValueError("inertia must be three moments above 0 (a singular inertia cannot turn)")
         if not 0.0 <= self.restitution <= 1.0:

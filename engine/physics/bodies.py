@@ -9,6 +9,8 @@ import numpy as np
 
 from engine.math import quat
 
+MASS_RANGE = (1e-6, 1e9)  # kg a moving body may have: past these its inertia and impulses overflow or vanish
+
 
 @dataclass
 class Bodies:

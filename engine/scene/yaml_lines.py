@@ -90,7 +90,7 @@ def _build(node: yaml.Node, path: tuple, table: dict, loader, budget: _Budget) -
     except yaml.YAMLError as exc:  # its text goes on to a second line, `in "<unicode string>", ...`
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise EngineError(f"bad value: {problem}", file, node.start_mark.line + 1) from None
-    except (ValueError, TypeError, AttributeError, OverflowError) as exc:  # `!!timestamp x`, `!!int x`
+    except (ValueError, TypeError, AttributeError, OverflowError, IndexError, KeyError) as exc:  # `!!int x`, `!!float`
         tag = node.tag.rsplit(":", 1)[-1]
         raise EngineError(f"bad value: {node.value!r} is not a valid {tag} ({type(exc).__name__})", file,
                           node.start_mark.line + 1) from None
