@@ -132,9 +132,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("output", help=".glb file to write")
     c.add_argument("--scale", type=_positive_float, help="multiply a .bvh file's lengths (CMU: 0.056444)")
 
-    from engine.commands import retarget
+    from engine.commands import export, retarget
 
     retarget.add_parser(sub)
+    export.add_parser(sub)
     return p
 
 
@@ -286,6 +287,10 @@ def _dispatch(args) -> int:
         from engine.commands import retarget
 
         return retarget.run(args)
+    if args.command == "export":
+        from engine.commands import export
+
+        return export.run(args)
     if args.command == "pose":
         from engine.assets import load_model
         from engine.commands import pose

@@ -9,13 +9,15 @@ import struct
 
 import numpy as np
 
-from engine.assets.model import Model
+from engine.assets.model import Model, Primitive
 
 _TYPES = {1: "SCALAR", 2: "VEC2", 3: "VEC3", 4: "VEC4", 16: "MAT4"}
 _CT = {np.dtype(np.float32): 5126, np.dtype(np.uint16): 5123, np.dtype(np.uint32): 5125}
 
 
-class _Builder:
+class Builder:
+    """The binary chunk being written and its buffer views and accessors."""
+
     def __init__(self) -> None:
         self.blob = bytearray()
         self.views: list[dict] = []
@@ -43,25 +45,26 @@ class _Builder:
         return len(self.accessors) - 1
 
 
-def _f(values) -> list[float]:
+def floats(values) -> list[float]:
+    """Plain Python floats of any array (for the JSON chunk)."""
     return [float(x) for x in np.asarray(values, dtype=np.float64).reshape(-1)]
 
 
 def to_glb(model: Model, generator: str = "engine") -> bytes:
     """The model as GLB bytes."""
     sk = model.skeleton
-    b = _Builder()
+    b = Builder()
     nodes: list[dict] = []
     for i in range(len(sk)):
         n: dict = {}
         if sk.names[i]:
             n["name"] = sk.names[i]
         if np.any(sk.rest_t[i] != 0):
-            n["translation"] = _f(sk.rest_t[i])
+            n["translation"] = floats(sk.rest_t[i])
         if np.any(sk.rest_r[i] != [0, 0, 0, 1]):
-            n["rotation"] = _f(sk.rest_r[i])
+            n["rotation"] = floats(sk.rest_r[i])
         if np.any(sk.rest_s[i] != 1):
-            n["scale"] = _f(sk.rest_s[i])
+            n["scale"] = floats(sk.rest_s[i])
         children = [int(c) for c in np.flatnonzero(sk.parents == i)]
         if children:
             n["children"] = children
@@ -72,21 +75,8 @@ def to_glb(model: Model, generator: str = "engine") -> bytes:
         skins.append({"name": s.name, "joints": [int(j) for j in s.joints], "inverseBindMatrices": ibm})
     meshes, materials = [], []
     for p in model.primitives:
-        attrs = {"POSITION": b.add(p.positions, 34962, minmax=True), "NORMAL": b.add(p.normals, 34962)}
-        if p.uvs is not None:
-            attrs["TEXCOORD_0"] = b.add(p.uvs, 34962)
-        if p.joints is not None:  # sets of 4: JOINTS_0 / WEIGHTS_0, JOINTS_1 / WEIGHTS_1, ...
-            width = -(-p.joints.shape[1] // 4) * 4
-            pad = ((0, 0), (0, width - p.joints.shape[1]))
-            joints, weights = np.pad(p.joints.astype(np.uint16), pad), np.pad(p.weights.astype(np.float32), pad)
-            for n in range(width // 4):
-                attrs[f"JOINTS_{n}"] = b.add(joints[:, 4 * n:4 * n + 4], 34962)
-                attrs[f"WEIGHTS_{n}"] = b.add(weights[:, 4 * n:4 * n + 4], 34962)
-        materials.append({"pbrMetallicRoughness": {"baseColorFactor": _f(p.color), "metallicFactor": 0.0,
-                                                   "roughnessFactor": 0.8}})
-        prim = {"attributes": attrs, "indices": b.add(p.indices.astype(np.uint32), 34963),
-                "material": len(materials) - 1}
-        meshes.append({"name": p.name, "primitives": [prim]})
+        materials.append(material(p.color))
+        meshes.append({"name": p.name, "primitives": [primitive(b, p, len(materials) - 1)]})
         node = {"name": p.name, "mesh": len(meshes) - 1}
         if p.skin is not None:
             node["skin"] = p.skin
@@ -120,9 +110,38 @@ def to_glb(model: Model, generator: str = "engine") -> bytes:
                        ("animations", animations)):
         if value:
             doc[key] = value
+    return pack_glb(doc, b.blob)
+
+def material(color) -> dict:
+    """A plain PBR material of an RGBA colour (blended where alpha is below 1)."""
+    out = {"pbrMetallicRoughness": {"baseColorFactor": floats(color), "metallicFactor": 0.0, "roughnessFactor": 0.8}}
+    if float(color[3]) < 1.0:
+        out["alphaMode"] = "BLEND"
+    return out
+
+
+def primitive(b: Builder, p: Primitive, material_index: int) -> dict:
+    """A mesh primitive's JSON, its arrays added to `b`: positions, normals, UVs, and the
+    skin influences in sets of 4 (JOINTS_n / WEIGHTS_n), an unused influence on joint 0."""
+    attrs = {"POSITION": b.add(p.positions, 34962, minmax=True), "NORMAL": b.add(p.normals, 34962)}
+    if p.uvs is not None:
+        attrs["TEXCOORD_0"] = b.add(p.uvs, 34962)
+    if p.joints is not None:
+        width = -(-p.joints.shape[1] // 4) * 4
+        pad = ((0, 0), (0, width - p.joints.shape[1]))
+        joints, weights = np.pad(p.joints.astype(np.uint16), pad), np.pad(p.weights.astype(np.float32), pad)
+        joints[weights == 0] = 0  # glTF: no joint is named with weight 0
+        for n in range(width // 4):
+            attrs[f"JOINTS_{n}"] = b.add(joints[:, 4 * n:4 * n + 4], 34962)
+            attrs[f"WEIGHTS_{n}"] = b.add(weights[:, 4 * n:4 * n + 4], 34962)
+    return {"attributes": attrs, "indices": b.add(p.indices.astype(np.uint32), 34963), "material": material_index}
+
+
+def pack_glb(doc: dict, blob: bytes | bytearray) -> bytes:
+    """The GLB container: header, JSON chunk (space padded), binary chunk (zero padded)."""
     text = json.dumps(doc, separators=(",", ":")).encode()
     text += b" " * (-len(text) % 4)
-    blob = bytes(b.blob) + b"\0" * (-len(b.blob) % 4)
+    blob = bytes(blob) + b"\0" * (-len(blob) % 4)
     total = 12 + 8 + len(text) + 8 + len(blob)
     return (struct.pack("<4sII", b"glTF", 2, total) + struct.pack("<II", len(text), 0x4E4F534A) + text
             + struct.pack("<II", len(blob), 0x004E4942) + blob)

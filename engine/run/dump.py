@@ -114,20 +114,20 @@ def _non_finite(s: dict) -> str:
     return "the state holds a non-finite number"
 
 
-def history(app, frames: int, feed=None, progress: str | None = None) -> list[dict]:
-    """Run `frames` fixed steps (replaying `feed` if given) and return the state of every
-    frame, frame 0 first; the app is shut down afterwards, however the run ends.
-    `progress` names a bar drawn on a terminal's stderr."""
+def history(app, frames: int, feed=None, progress: str | None = None, take=state) -> list:
+    """Run `frames` fixed steps (replaying `feed` if given) and return `take(app)` (the
+    state, by default) of every frame, frame 0 first; the app is shut down afterwards,
+    however the run ends. `progress` names a bar drawn on a terminal's stderr."""
     from engine.run.progress import bar
 
-    states = [state(app)]
+    states = [take(app)]
     try:
         with bar(frames, progress) as b:
             for _ in range(frames):
                 if feed is not None:
                     feed.apply(app)
                 app.step()
-                states.append(state(app))
+                states.append(take(app))
                 b.update()
     finally:
         app.shutdown()

@@ -1,0 +1,61 @@
+"""`engine export SCENE --out RUN.glb [--seconds S | --frames N] [--dt DT] [--set K=V ...]
+[--replay R]`: the run baked into one glTF binary that any viewer plays (three.js,
+Blender, Godot, the browsers' model viewers), equal to the run's `--dump-state`: entity
+nodes named after the entities, a character's model nodes named `ENTITY.JOINT`, and one
+clip with a key per frame at the dump's times (frame 0, the scene as loaded, at t = 0).
+The length is as `engine run` takes it, else the scene's own (as `engine plot`)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from engine.errors import EngineError
+
+
+def add_parser(sub) -> None:
+    """The `export` subcommand's arguments."""
+    from engine.cli import _positive_float, _positive_int
+
+    e = sub.add_parser("export", help="bake a run into one glTF binary (.glb) for any viewer")
+    e.add_argument("scene", help="scene file (YAML)")
+    e.add_argument("--out", required=True, metavar="RUN.glb", help="the .glb file to write")
+    length = e.add_mutually_exclusive_group()
+    length.add_argument("--frames", type=_positive_int, help="fixed steps to run")
+    length.add_argument("--seconds", type=_positive_float, help="simulated seconds to run (default: the "
+                        "scene's suggested length, or 10 s)")
+    e.add_argument("--dt", type=_positive_float, help="fixed step in seconds (default 1/60)")
+    e.add_argument("--replay", metavar="FILE", help="play recorded input")
+    e.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scene value by dotted path (YAML value)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from engine.core.output import write_atomic
+    from engine.run.app import App, ReplayFeed
+    from engine.run.gltf_export import run_glb
+    from engine.run.input import check_replay, load_replay
+    from engine.run.length import given_steps, suggested_seconds
+    from engine.run.record import record
+
+    if not args.out.lower().endswith(".glb"):
+        raise EngineError("export writes glTF binary: give an --out ending in .glb", args.out)
+    app = App.load(args.scene, args.set, dt=args.dt)
+    replay = feed = None
+    if args.replay:
+        replay = load_replay(args.replay)
+        check_replay(replay, args.replay, args.scene, app.dt)
+        feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
+    frames = given_steps(app.dt, args.frames, args.seconds, replay)
+    if frames is None:
+        frames = round(suggested_seconds(app) / app.dt)
+    rec = record(app, frames, feed, progress="export")
+    data = run_glb(rec, generator=f"engine export {Path(args.scene).name}")
+    try:
+        write_atomic(args.out, data)
+    except OSError as exc:
+        raise EngineError(f"cannot write: {exc.strerror or exc}", args.out) from None
+    joints = sum(1 for _, joint in rec.tracks if joint is not None)
+    print(f"wrote {args.out}: {len(rec.looks)} entities, {joints} character nodes, "
+          f"{len(rec.times)} keys ({frames} steps of {app.dt:.6g} s), {len(data) / 1e6:.2f} MB")
+    return 0

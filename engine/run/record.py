@@ -1,0 +1,151 @@
+"""A run recorded frame by frame for export: every entity's transform, every character's
+node transforms (local to its parent, so a viewer's hierarchy rebuilds the dumped world
+matrices) and morph weights, the cameras, and what each entity looks like.
+
+    rec = record(App.load("games/hw4.yaml"), frames=120)
+    rec.times          # (F,) seconds: frame 0 (as loaded) then one a step, as the dump's `t`
+    rec.tracks["bob", None]      # Track of entity bob: per frame translation, rotation, scale
+    rec.tracks["guy", "Bone09"]  # a node of character guy's model, relative to its parent
+
+Frame 0 is the scene as loaded; frame n is the state `--dump-state` writes for frame n.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from engine.components import Camera, Material, Shape, Transform
+from engine.core import camera as cam_math
+from engine.math.quat import from_matrix
+
+
+@dataclass
+class Look:
+    """What an entity node shows: a shape (kind, size, radius, height) with an RGBA
+    colour, a character (its model and tint) or a camera; none for an empty node."""
+
+    shape: tuple | None = None
+    color: tuple[float, float, float, float] = (0.8, 0.8, 0.8, 1.0)
+    model: Any = None                    # the character's Model
+    model_path: str = ""
+    tint: tuple[float, float, float] | None = None
+    camera: dict | None = None           # fov_deg, near, far, aspect
+
+
+@dataclass
+class Track:
+    """One node's keys, a row per frame; `present` is False where the entity did not exist."""
+
+    t: list = field(default_factory=list)
+    r: list = field(default_factory=list)
+    s: list = field(default_factory=list)
+    present: list = field(default_factory=list)
+    weights: dict[int, list] = field(default_factory=dict)   # primitive index -> per-frame morph weights
+
+
+@dataclass
+class Recording:
+    times: list[float] = field(default_factory=list)
+    looks: dict[str, Look] = field(default_factory=dict)      # entity name -> look, first seen first
+    tracks: dict[tuple[str, str | None], Track] = field(default_factory=dict)  # (entity, joint or None)
+
+
+def decompose(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Translation, rotation [x, y, z, w] and scale of (..., 4, 4) affine matrices (a
+    mirror goes into the x scale; shear, which glTF cannot hold, is dropped)."""
+    a = m[..., :3, :3]
+    s = np.linalg.norm(a, axis=-2)
+    s[..., 0] *= np.where(np.linalg.det(a) < 0, -1.0, 1.0)
+    r = from_matrix(a / np.where(s == 0, 1.0, s)[..., None, :])
+    return m[..., :3, 3].copy(), r, s
+
+
+def entity_name(world, entity: int) -> str:
+    """The entity's name, or `entity<N>` for an unnamed one (as the ragdoll names them)."""
+    return world.name_of(entity) or f"entity{entity}"
+
+
+def morph_weights(ch, prim: int) -> np.ndarray | None:
+    """The character's current morph weights of primitive `prim`, where the model has
+    morph targets and the character plays them (None otherwise)."""
+    get = getattr(ch, "morph_weights", None)
+    if get is None:
+        return None
+    w = get(prim) if callable(get) else get
+    return None if w is None else np.asarray(w, dtype=np.float64)
+
+
+def _look(app, entity: int) -> Look:
+    from engine.animation.character import Character
+
+    world = app.world
+    ch = world.try_get(entity, Character)
+    if ch is not None and ch.asset is not None:
+        tint = None if ch.tint is None else tuple(float(x) for x in ch.tint)
+        return Look(model=ch.asset, model_path=str(ch.asset.path), tint=tint)
+    shape = world.try_get(entity, Shape)
+    if shape is None:
+        return Look()
+    mat = world.try_get(entity, Material) or Material()
+    return Look(shape=(shape.kind, tuple(float(x) for x in shape.size), float(shape.radius), float(shape.height)),
+                color=(*(float(c) for c in mat.color), float(mat.opacity)))
+
+
+def _key(rec: Recording, name: tuple[str, str | None], frame: int, t, r, s) -> None:
+    track = rec.tracks.setdefault(name, Track())
+    while len(track.present) < frame:  # not there before: held at its first key, hidden
+        track.t.append(None), track.r.append(None), track.s.append(None), track.present.append(False)
+    track.t.append(np.array(t, dtype=np.float64))
+    track.r.append(np.array(r, dtype=np.float64))
+    track.s.append(np.array(s, dtype=np.float64))
+    track.present.append(True)
+
+
+def snapshot(app, rec: Recording) -> None:
+    """Add the current frame's keys to `rec`."""
+    from engine.animation.character import Character
+
+    frame = len(rec.times)
+    rec.times.append(float(app.time))
+    world = app.world
+    for entity, tr in world.query(Transform):
+        name = entity_name(world, entity)
+        if name not in rec.looks:
+            rec.looks[name] = _look(app, entity)
+        _key(rec, (name, None), frame, tr.position, tr.rotation, tr.scale)
+        ch = world.try_get(entity, Character)
+        if ch is None or ch.world is None:
+            continue
+        w = np.asarray(ch.world, dtype=np.float64)
+        parents = ch.asset.skeleton.parents
+        local = np.linalg.solve(w[np.maximum(parents, 0)], w)  # parent^-1 @ node
+        local[parents < 0] = w[parents < 0]
+        t, r, s = decompose(local)
+        for i, key in enumerate(ch.asset.skeleton.keys):
+            _key(rec, (name, key), frame, t[i], r[i], s[i])
+        for p in range(len(ch.asset.primitives)):
+            mw = morph_weights(ch, p)
+            if mw is not None:
+                rec.tracks[name, None].weights.setdefault(p, []).append(mw)
+    for entity, cam in world.query(Camera):
+        name = world.name_of(entity)
+        if name is None or world.has(entity, Transform):
+            continue
+        if name not in rec.looks:
+            w, h = (float(v) for v in app.settings.window)
+            rec.looks[name] = Look(camera={"fov_deg": cam.fov_deg, "near": cam.near, "far": cam.far,
+                                           "aspect": w / h})
+        _key(rec, (name, None), frame, cam_math.eye(cam), cam_math.orientation(cam), (1.0, 1.0, 1.0))
+
+
+def record(app, frames: int, feed=None, progress: str | None = None) -> Recording:
+    """Run `frames` fixed steps (replaying `feed` if given), recording frame 0 and every
+    step; the app is shut down afterwards, however the run ends."""
+    from engine.run.dump import history
+
+    rec = Recording()
+    history(app, frames, feed, progress, take=lambda a: snapshot(a, rec))
+    return rec
