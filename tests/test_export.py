@@ -1,0 +1,159 @@
+"""`engine export`: the run as one .glb that the Khronos validator passes with no error and
+no warning, and that three.js r187 plays equal to the run's own `--dump-state` (node world
+matrices against the dumped positions, rotations and joints, to 1e-4)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from gltf_oracles import gltf_json, play, validate
+from helpers import ROOT, assert_one_line_error, engine
+
+from engine.math.quat import to_matrix
+
+
+def export_and_dump(tmp_path, scene: str, *args: str):
+    glb, dump = tmp_path / "run.glb", tmp_path / "run.jsonl"
+    proc = engine("export", scene, "--out", str(glb), *args, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith(f"wrote {glb}")
+    proc = engine("run", scene, "--no-render", "--dump-state", str(dump), *args, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return glb, [json.loads(line) for line in dump.read_text().splitlines()]
+
+
+def played_errors(glb, lines) -> dict[str, float]:
+    """The largest difference between three.js's node world matrices and the dump, for
+    entity nodes (position, rotation matrix) and character nodes (the 16 numbers)."""
+    doc, got = gltf_json(glb), play(glb)
+    assert got["clip"] == "run" and len(got["frames"]) == len(lines) + 1  # frame 0 and every dumped one
+    worst = {"entity": 0.0, "joint": 0.0}
+    seen = {"entity": 0, "joint": 0}
+    for line in lines:
+        frame = got["frames"][line["frame"]]
+        assert frame["t"] == pytest.approx(line["t"], abs=1e-6)
+        for i, node in enumerate(doc["nodes"]):
+            ex = node["extras"]
+            item = line["entities"].get(ex["entity"])
+            if item is None or "mesh" in ex or ("joint" in ex and "joints" not in item):
+                continue
+            m = np.array(frame["m"][str(i)]).reshape(4, 4).T
+            if "joint" in ex:
+                kind, err = "joint", np.abs(m - np.array(item["joints"][ex["joint"]]).reshape(4, 4).T).max()
+            else:
+                rot = m[:3, :3] / np.linalg.norm(m[:3, :3], axis=0)
+                kind = "entity"
+                err = max(np.abs(m[:3, 3] - item["position"]).max(),
+                          np.abs(rot - to_matrix(np.array(item["rotation"]))).max())
+            worst[kind] = max(worst[kind], float(err))
+            seen[kind] += 1
+    return worst, seen
+
+
+def test_a_physics_run_plays_in_three_as_dumped(tmp_path):
+    glb, lines = export_and_dump(tmp_path, "games/hw4.yaml", "--seconds", "1", "--set", "physics.substeps=2")
+    assert validate(glb)[str(glb)] == {"errors": 0, "warnings": 0, "codes": {}}
+    worst, seen = played_errors(glb, lines)
+    assert seen["entity"] >= 60 * 20   # every link of the chain, every frame
+    assert worst["entity"] < 1e-4
+    bob = [line["entities"]["bob"]["position"] for line in lines]
+    assert np.linalg.norm(np.subtract(bob[0], bob[-1])) > 0.1  # it did move
+
+
+def test_a_character_and_ragdoll_run_plays_in_three_as_dumped(tmp_path):
+    """The guy walks, is hit and falls limp: his 26 model nodes, the ball and his 15
+    capsules (entities named guy.BoneNN, as the joints they follow) against the dump."""
+    glb, lines = export_and_dump(tmp_path, "games/ragdoll.yaml", "--seconds", "1.2")
+    assert validate(glb)[str(glb)] == {"errors": 0, "warnings": 0, "codes": {}}
+    worst, seen = played_errors(glb, lines)
+    assert seen["joint"] == 72 * 26 and seen["entity"] >= 72 * 17
+    assert worst["joint"] < 1e-4 and worst["entity"] < 1e-4
+
+
+def test_a_replayed_ik_run_and_its_file_layout(tmp_path):
+    """hw3's drag replay: IK-edited joints play as dumped; the file holds a node per
+    entity, ENTITY.JOINT nodes, root skinned meshes and one clip keyed at n * dt."""
+    replay = str(ROOT / "tests/replays/hw3_drag.yaml")
+    glb, lines = export_and_dump(tmp_path, "games/hw3.yaml", "--replay", replay)
+    doc = gltf_json(glb)
+    names = [n["name"] for n in doc["nodes"]]
+    assert {"guy", "target", "camera", "guy.Bone09", "guy.Dummy01"} <= set(names)
+    guy = names.index("guy")
+    assert names[doc["nodes"][guy]["children"][0]] == "guy.Dummy01"
+    skinned = [n for n in doc["nodes"] if "skin" in n]
+    assert skinned and all(doc["nodes"].index(n) in doc["scenes"][0]["nodes"] for n in skinned)
+    assert not any(k in n for n in skinned for k in ("translation", "rotation", "scale"))
+    cam = doc["nodes"][names.index("camera")]
+    assert doc["cameras"][cam["camera"]]["perspective"]["aspectRatio"] == pytest.approx(1280 / 720)
+    (clip,) = doc["animations"]
+    times = doc["accessors"][clip["samplers"][0]["input"]]
+    assert times["count"] == len(lines) + 1 and times["max"] == [pytest.approx(len(lines) / 60)]
+    worst, seen = played_errors(glb, lines)
+    assert seen["joint"] == len(lines) * 26 and worst["joint"] < 1e-4 and worst["entity"] < 1e-4
+    assert validate(glb)[str(glb)]["warnings"] == 0
+
+
+def test_rigid_meshes_on_bones_and_four_skins(tmp_path, conformance):
+    """RobotExpressive (4 skins sharing 43 joints, 15 meshes parented to bones), turned
+    and tinted, plays as dumped."""
+    scene = tmp_path / "robot.yaml"
+    scene.write_text(f"name: robot\nentities:\n  - name: robot\n    transform: {{position: [1, 0, 0.5], "
+                     f"rotation: [0, 0.3826834, 0, 0.9238795]}}\n    character: {{model: "
+                     f"{conformance / 'gltf/RobotExpressive.glb'}, clip: Dance, tint: [1.0, 0.8, 0.8]}}\n")
+    glb, lines = export_and_dump(tmp_path, str(scene), "--frames", "30")
+    assert validate(glb)[str(glb)] == {"errors": 0, "warnings": 0, "codes": {}}
+    doc = gltf_json(glb)
+    assert len(doc["skins"]) == 4 and sum("skin" not in n and "mesh" in n for n in doc["nodes"]) == 15
+    worst, seen = played_errors(glb, lines)
+    assert worst["joint"] < 1e-4 and seen["joint"] > 30 * 40
+
+
+def test_committed_models_pass_the_validator():
+    """Every .glb the engine writes and ships: no error, no warning. (twist_arm.glb had
+    1,260 ACCESSOR_JOINTS_USED_ZERO_WEIGHT warnings before the writer named joint 0 for
+    its unused influences.) The eight-influence test file is malformed on purpose
+    (weights that sum to 36, 12 root joints) and the validator says so: the check bites."""
+    files = sorted((ROOT / "assets").glob("*.glb"))
+    assert {f.name for f in files} >= {"lowpoly_guy.glb", "twist_arm.glb"}
+    eight = ROOT / "tests/data/eight_influences.glb"
+    report = validate(*files, eight)
+    for f in files:
+        assert report[str(f)] == {"errors": 0, "warnings": 0, "codes": {}}, f
+    assert report[str(eight)]["codes"].get("ACCESSOR_WEIGHTS_NON_NORMALIZED", 0) > 0
+
+
+def test_export_is_deterministic_and_without_length_runs_the_scenes_own(tmp_path):
+    a, b = tmp_path / "a.glb", tmp_path / "b.glb"
+    for out in (a, b):
+        proc = engine("export", "games/hw2.yaml", "--out", str(out), "--seconds", "0.5", "--dt", "0.02")
+        assert proc.returncode == 0, proc.stderr
+    assert a.read_bytes() == b.read_bytes()
+    doc = gltf_json(a)
+    times = doc["accessors"][doc["animations"][0]["samplers"][0]["input"]]
+    assert times["count"] == 26 and times["min"] == [0.0] and times["max"] == [pytest.approx(0.5)]
+    proc = engine("export", "games/empty.yaml", "--out", str(a))
+    assert proc.returncode == 0, proc.stderr
+    times = gltf_json(a)["accessors"][gltf_json(a)["animations"][0]["samplers"][0]["input"]]
+    assert times["count"] == 601   # 10 s, the default length where a scene suggests none
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["games/empty.yaml", "--out", "run.gltf"], ["ending in .glb"]),
+    (["games/nope.yaml", "--out", "x.glb"], ["nope.yaml"]),
+    (["games/empty.yaml", "--out", "x.glb", "--set", "settings.dt=-1"], ["dt"]),
+    (["games/empty.yaml", "--out", "x.glb", "--frames", "-3"], ["--frames"]),
+    (["games/empty.yaml", "--out", "x.glb", "--replay", "tests/replays/nope.yaml"], ["nope.yaml"]),
+    (["games/empty.yaml"], ["--out"]),
+])
+def test_bad_input_is_one_line(tmp_path, args, needles):
+    args = [str(tmp_path / a) if a.endswith(("x.glb", "run.gltf")) else a for a in args]
+    assert_one_line_error(engine("export", *args), *needles)
+    assert not (tmp_path / "x.glb").exists()
+
+
+def test_an_unwritable_out_is_one_line(tmp_path):
+    (tmp_path / "file").write_text("")
+    assert_one_line_error(engine("export", "games/empty.yaml", "--frames", "2", "--out",
+                                 str(tmp_path / "file" / "run.glb")), "run.glb")
