@@ -136,6 +136,36 @@ class Sim:
         renderer.render(self.app)
         return target.read(renderer)
 
+    # -- notebooks -------------------------------------------------------------------
+    preview_size: tuple[int, int] = (480, 270)   # the frame a notebook shows for a Sim
+
+    def _repr_png_(self) -> bytes:
+        """The current frame as PNG (`preview_size`): a notebook shows a Sim inline."""
+        from engine.run.notebook import png
+
+        return png(self.render(*self.preview_size))
+
+    def video(self, seconds: float, width: int = 480, height: int = 270, fps: float | None = None,
+              format: str = "mp4"):
+        """Step `seconds` from the current frame, rendering each, as an inline video
+        (`InlineVideo`: shown by a notebook, `.save(path)`, `.data`). mp4 needs imageio and
+        imageio-ffmpeg (the [video] extra); "gif" needs only Pillow."""
+        from engine.run.notebook import video
+
+        self._check_open()
+        if format not in ("mp4", "gif"):
+            raise ValueError(f"format must be 'mp4' or 'gif', got {format!r}")
+        return video(self, seconds, width, height, fps, format)
+
+    def plot(self, what: str, seconds: float, ax=None, label: str | None = None):
+        """Step `seconds`, plotting a metric (`kinetic_energy`) or a dotted path of the state
+        (`entities.bob.position.1`) against t; into `ax` to compare runs on one axes.
+        Returns the matplotlib figure (a notebook shows it inline)."""
+        from engine.run.notebook import plot
+
+        self._check_open()
+        return plot(self, what, seconds, ax, label)
+
     # -- ending ----------------------------------------------------------------------
     def close(self) -> None:
         """Shut the plugins down and free the framebuffers; closing twice is harmless."""
