@@ -9,6 +9,9 @@ def register_components(registry):
     register_core(registry)
 
 
+RENDERER_METRICS = ("draw_calls", "instances_drawn")  # the only keys a rendered run's dump adds
+
+
 @hookimpl
 def dump_metrics(app):
     """`draw_calls`: the last rendered frame's count (rendered runs only); with

@@ -64,11 +64,21 @@ class Sim:
     def dt(self) -> float:
         return self.app.dt
 
-    def state(self) -> dict:
-        """The state of the current frame: exactly the object `--dump-state` writes for it
-        (plain lists, floats and strings; a NaN in the state is an EngineError)."""
+    def state(self, rendered: bool = False) -> dict:
+        """The state of the current frame: exactly the object `engine run --no-render
+        --dump-state` writes for it, whether or not this Sim has rendered (plain lists,
+        floats and strings; a NaN in the state is an EngineError). `rendered=True` keeps
+        the renderer's metrics (`draw_calls`, and `instances_drawn` with characters: the
+        counts of the last frame `render` drew), the only keys a headless or window run's
+        line adds; a Sim that renders after every step then gives that line exactly."""
         self._check_open()
-        return json.loads(dump.line(self.app))
+        state = json.loads(dump.line(self.app))
+        if not rendered:
+            from engine.builtins.core import RENDERER_METRICS
+
+            for key in RENDERER_METRICS:
+                state["metrics"].pop(key, None)
+        return state
 
     # -- driving ---------------------------------------------------------------------
     def step(self, n: int = 1) -> Sim:
