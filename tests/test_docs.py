@@ -10,7 +10,7 @@ import pytest
 from helpers import ROOT, engine
 
 DOCS = ROOT / "docs"
-SHIPPED = [ROOT / "README.md", DOCS / "design.md", DOCS / "plugins.md"]
+SHIPPED = [ROOT / "README.md", DOCS / "design.md", DOCS / "plugins.md", DOCS / "export.md"]
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)

@@ -19,6 +19,7 @@ from engine.assets.model import Primitive
 from engine.run.record import Look, Recording, Track
 
 ANIMATION = "run"
+STILL = 1e-9  # a model node's channel that never moves further than this is not keyed (float noise)
 
 
 class _Doc:
@@ -35,6 +36,7 @@ class _Doc:
         self.node_of: dict[tuple[str, str | None], int] = {}
         self.morphs: list[tuple[int, str, int]] = []   # (mesh node, entity, primitive index)
         self._shared: dict[tuple, int] = {}
+        self._geometry: list[dict] = []
 
     def node(self, name: str, parent: int | None, extras: dict, **fields) -> int:
         self.nodes.append({"name": name, **fields, "extras": extras})
@@ -58,16 +60,23 @@ class _Doc:
         return self.shared(("material", rgba), make)
 
     def mesh(self, key: tuple, name: str, p: Primitive, rgba: tuple) -> int:
-        def make() -> int:
-            prim = primitive(self.b, p, self.material(rgba))
-            mesh = {"name": name, "primitives": [prim]}
+        """A mesh of `p` in colour `rgba`; meshes of one geometry (`key`) share its arrays."""
+        def geometry() -> int:
+            prim = primitive(self.b, p, -1)
             targets = _targets(self.b, p)
             if targets:
                 prim["targets"] = targets
-                mesh["weights"] = [0.0] * len(targets)
+            self._geometry.append(prim)
+            return len(self._geometry) - 1
+
+        def make() -> int:
+            prim = {**self._geometry[self.shared(("geometry",) + key, geometry)], "material": self.material(rgba)}
+            mesh = {"name": name, "primitives": [prim]}
+            if "targets" in prim:
+                mesh["weights"] = [0.0] * len(prim["targets"])
             self.meshes.append(mesh)
             return len(self.meshes) - 1
-        return self.shared(("mesh",) + key, make)
+        return self.shared(("mesh", key, rgba), make)
 
 
 def _targets(b: Builder, p: Primitive) -> list[dict]:
@@ -113,7 +122,7 @@ def _character(doc: _Doc, name: str, entity_node: int, look: Look) -> None:
     for pi, p in enumerate(model.primitives):
         rgb = np.asarray(p.color[:3], dtype=np.float64) * (look.tint if look.tint is not None else 1.0)
         rgba = (*(float(c) for c in rgb), float(p.color[3]))
-        mesh = doc.mesh((look.model_path, pi, rgba), p.name, p, rgba)
+        mesh = doc.mesh((look.model_path, pi), p.name, p, rgba)
         extras = {"entity": name, "mesh": p.name}
         if p.skin is not None:  # glTF: a skinned mesh's own node is a root with no transform
             node = doc.node(f"{name}.{p.name}.mesh", None, extras, mesh=mesh, skin=skins[p.skin])
@@ -128,7 +137,7 @@ def _entities(doc: _Doc, rec: Recording) -> None:
         fields: dict = {}
         if look.shape is not None:
             kind = look.shape
-            fields["mesh"] = doc.mesh(("shape", kind, look.color), kind[0], _shape_primitive(kind), look.color)
+            fields["mesh"] = doc.mesh(("shape", kind), kind[0], _shape_primitive(kind), look.color)
         elif look.camera is not None:
             c = look.camera
             doc.cameras.append({"type": "perspective", "perspective": {
@@ -181,7 +190,7 @@ def _animation(doc: _Doc, rec: Recording) -> dict:
                                        ("scale", s, (1, 1, 1))):
             if np.any(values[first] != identity):
                 rest[path] = floats(values[first])
-            moves = bool(np.any(values != values[0]))
+            moves = bool(np.any(np.abs(values - values[0]) > STILL))
             if moves or (ref[1] is None and path != "scale"):  # entities key T and R every frame
                 key(node, path, values)
         if ref[1] is None and not present[0]:
