@@ -45,9 +45,12 @@ const times = Array.from(clip.tracks[0].times);
 const frames = times.map((t) => {
   mixer.setTime(t);
   gltf.scene.updateMatrixWorld(true);
-  const m = {};
-  for (const [i, o] of Object.entries(nodes)) m[i] = Array.from(o.matrixWorld.elements);
-  return {t, m};
+  const m = {}, w = {};
+  for (const [i, o] of Object.entries(nodes)) {
+    m[i] = Array.from(o.matrixWorld.elements);
+    if (o.morphTargetInfluences) w[i] = Array.from(o.morphTargetInfluences);
+  }
+  return {t, m, w};
 });
 console.log(JSON.stringify({clip: clip.name, duration: clip.duration, frames}));
 """
@@ -61,7 +64,8 @@ def validate(*files: Path) -> dict[str, dict]:
 
 def play(file: Path) -> dict:
     """three.js's world matrix (16 numbers, column-major) of every glTF node at each key
-    time of the file's first clip: {clip, duration, frames: [{t, m: {node: [...]}}]}."""
+    time of the file's first clip, and the morph weights of those with morph targets:
+    {clip, duration, frames: [{t, m: {node: [16]}, w: {node: [M]}}]}."""
     js_dir("three")
     return json.loads(run_node(PLAY, str(file)))
 

@@ -157,3 +157,34 @@ def test_an_unwritable_out_is_one_line(tmp_path):
     (tmp_path / "file").write_text("")
     assert_one_line_error(engine("export", "games/empty.yaml", "--frames", "2", "--out",
                                  str(tmp_path / "file" / "run.glb")), "run.glb")
+
+
+def test_morph_weights_play_as_the_engine_samples_them(tmp_path):
+    """games/robot.yaml (RobotExpressive, Surprised set by hand): the weights channel of
+    every morphed mesh node plays, in three.js, the weights the engine's pool drew."""
+    from engine.assets.model import Primitive
+
+    scene = ROOT / "games/robot.yaml"
+    if "morph_positions" not in Primitive.__dataclass_fields__ or not scene.exists():
+        pytest.skip("no morph targets in this build (the loader reads none, or games/robot.yaml is absent)")
+    import engine as engine_pkg
+    from engine.animation.character import Character
+    from engine.run.record import morph_weights
+
+    glb = tmp_path / "robot.glb"
+    proc = engine("export", str(scene), "--out", str(glb), "--frames", "20")
+    assert proc.returncode == 0, proc.stderr
+    assert validate(glb)[str(glb)] == {"errors": 0, "warnings": 0, "codes": {}}
+    doc, got = gltf_json(glb), play(glb)
+    morphed = {i: n["extras"]["mesh"] for i, n in enumerate(doc["nodes"]) if "mesh" in n
+               and "targets" in doc["meshes"][n["mesh"]]["primitives"][0]}
+    assert morphed and all(doc["meshes"][doc["nodes"][i]["mesh"]]["extras"]["targetNames"] for i in morphed)
+    with engine_pkg.open(str(scene)) as sim:
+        (_, ch), = sim.app.world.query(Character)
+        names = [p.name for p in ch.asset.primitives]
+        for frame in got["frames"][:21]:
+            for i, mesh in morphed.items():
+                want = morph_weights(ch, names.index(mesh))
+                assert np.allclose(frame["w"][str(i)], want, atol=1e-6), (frame["t"], mesh)
+            sim.step()
+        assert any(np.max(w) == 1.0 for w in got["frames"][-1]["w"].values())   # Surprised is on

@@ -72,21 +72,27 @@ class _Doc:
         def make() -> int:
             prim = {**self._geometry[self.shared(("geometry",) + key, geometry)], "material": self.material(rgba)}
             mesh = {"name": name, "primitives": [prim]}
-            if "targets" in prim:
-                mesh["weights"] = [0.0] * len(prim["targets"])
+            if "targets" in prim:   # the defaults, and the names three.js and Blender show
+                mesh["weights"] = floats(p.morph_weights)
+                mesh["extras"] = {"targetNames": list(p.morph_names)}
             self.meshes.append(mesh)
             return len(self.meshes) - 1
         return self.shared(("mesh", key, rgba), make)
 
 
 def _targets(b: Builder, p: Primitive) -> list[dict]:
-    """A primitive's morph targets (POSITION / NORMAL deltas), where the model has them."""
+    """A primitive's morph targets, (M, V, 3) POSITION and NORMAL deltas where the model
+    has them (`Primitive.morph_positions`, `morph_normals`)."""
+    positions = getattr(p, "morph_positions", None)
+    if positions is None:
+        return []
+    normals = getattr(p, "morph_normals", None)
     out = []
-    for target in getattr(p, "targets", None) or ():
-        items = target.items() if isinstance(target, dict) else (
-            (k, getattr(target, k.lower(), None)) for k in ("POSITION", "NORMAL"))
-        out.append({k: b.add(np.asarray(v, dtype=np.float32), 34962, minmax=k == "POSITION")
-                    for k, v in items if v is not None})
+    for m in range(len(positions)):
+        target = {"POSITION": b.add(np.asarray(positions[m], dtype=np.float32), 34962, minmax=True)}
+        if normals is not None and np.any(normals[m]):
+            target["NORMAL"] = b.add(np.asarray(normals[m], dtype=np.float32), 34962)
+        out.append(target)
     return out
 
 

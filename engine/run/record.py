@@ -69,13 +69,19 @@ def entity_name(world, entity: int) -> str:
 
 
 def morph_weights(ch, prim: int) -> np.ndarray | None:
-    """The character's current morph weights of primitive `prim`, where the model has
-    morph targets and the character plays them (None otherwise)."""
-    get = getattr(ch, "morph_weights", None)
-    if get is None:
+    """The weights primitive `prim` of the character's model is drawn with now, where the
+    model has morph targets (`Primitive.morph_weights`, its defaults): the pool's sampled
+    weights of this member (`pool.resources["morphs"].weights[member][node]`) where the
+    animation has sampled them, else the defaults; None for a primitive with no targets."""
+    p = ch.asset.primitives[prim]
+    default = getattr(p, "morph_weights", None)
+    if default is None:
         return None
-    w = get(prim) if callable(get) else get
-    return None if w is None else np.asarray(w, dtype=np.float64)
+    state = getattr(ch.pool, "resources", {}).get("morphs")
+    members = getattr(state, "weights", None)
+    if members and 0 <= ch.index < len(members):
+        return np.asarray(members[ch.index].get(p.node, default), dtype=np.float64)
+    return np.asarray(default, dtype=np.float64)
 
 
 def _look(app, entity: int) -> Look:
