@@ -176,15 +176,14 @@ def test_morph_weights_play_as_the_engine_samples_them(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert validate(glb)[str(glb)] == {"errors": 0, "warnings": 0, "codes": {}}
     doc, got = gltf_json(glb), play(glb)
-    morphed = {i: n["extras"]["mesh"] for i, n in enumerate(doc["nodes"]) if "mesh" in n
+    morphed = {i: n["extras"]["primitive"] for i, n in enumerate(doc["nodes"]) if "mesh" in n
                and "targets" in doc["meshes"][n["mesh"]]["primitives"][0]}
     assert morphed and all(doc["meshes"][doc["nodes"][i]["mesh"]]["extras"]["targetNames"] for i in morphed)
     with engine_pkg.open(str(scene)) as sim:
         (_, ch), = sim.app.world.query(Character)
-        names = [p.name for p in ch.asset.primitives]
         for frame in got["frames"][:21]:
-            for i, mesh in morphed.items():
-                want = morph_weights(ch, names.index(mesh))
-                assert np.allclose(frame["w"][str(i)], want, atol=1e-6), (frame["t"], mesh)
+            for i, prim in morphed.items():
+                want = morph_weights(ch, prim)
+                assert np.allclose(frame["w"][str(i)], want, atol=1e-6), (frame["t"], prim)
             sim.step()
         assert any(np.max(w) == 1.0 for w in got["frames"][-1]["w"].values())   # Surprised is on

@@ -129,7 +129,7 @@ def _character(doc: _Doc, name: str, entity_node: int, look: Look) -> None:
         rgb = np.asarray(p.color[:3], dtype=np.float64) * (look.tint if look.tint is not None else 1.0)
         rgba = (*(float(c) for c in rgb), float(p.color[3]))
         mesh = doc.mesh((look.model_path, pi), p.name, p, rgba)
-        extras = {"entity": name, "mesh": p.name}
+        extras = {"entity": name, "mesh": p.name, "primitive": pi}
         if p.skin is not None:  # glTF: a skinned mesh's own node is a root with no transform
             node = doc.node(f"{name}.{p.name}.mesh", None, extras, mesh=mesh, skin=skins[p.skin])
         else:
