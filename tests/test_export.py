@@ -111,11 +111,13 @@ def test_rigid_meshes_on_bones_and_four_skins(tmp_path, conformance):
 
 
 def test_committed_models_pass_the_validator():
-    """Every .glb the engine writes and ships: no error, no warning. (twist_arm.glb had
+    """Every .glb the engine writes and ships (its generator, in content/, names itself
+    in asset.generator): no error, no warning. (twist_arm.glb had
     1,260 ACCESSOR_JOINTS_USED_ZERO_WEIGHT warnings before the writer named joint 0 for
     its unused influences.) The eight-influence test file is malformed on purpose
     (weights that sum to 36, 12 root joints) and the validator says so: the check bites."""
-    files = sorted((ROOT / "assets").glob("*.glb"))
+    files = [f for f in sorted((ROOT / "assets").glob("*.glb"))   # those the engine wrote (not a
+             if gltf_json(f)["asset"].get("generator", "").startswith(("content.", "engine"))]  # sample's own)
     assert {f.name for f in files} >= {"lowpoly_guy.glb", "twist_arm.glb"}
     eight = ROOT / "tests/data/eight_influences.glb"
     report = validate(*files, eight)
