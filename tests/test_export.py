@@ -189,3 +189,46 @@ def test_morph_weights_play_as_the_engine_samples_them(tmp_path):
                 assert np.allclose(frame["w"][str(i)], want, atol=1e-6), (frame["t"], prim)
             sim.step()
         assert any(np.max(w) == 1.0 for w in got["frames"][-1]["w"].values())   # Surprised is on
+
+
+SPAWN = '''
+import numpy as np
+
+from engine.components import Material, Shape, Transform
+from engine.plugins import hookimpl
+
+
+@hookimpl
+def fixed_update(app, dt):
+    if app.frame == 4:   # stepping from frame 4 to 5: a ball appears, the box goes
+        app.world.create("late", Transform(position=np.array([0.0, 1.0, 0.0])), Shape(kind="sphere", radius=0.2),
+                         Material(color=np.array([0.2, 0.4, 0.9]), opacity=0.5))
+        app.world.destroy(app.world.find("box"))
+    for _, tr in app.world.query(Transform):
+        tr.position = tr.position + [0.0, 0.0, 0.1]
+'''
+
+
+def test_entities_that_come_and_go_are_hidden_while_absent(tmp_path):
+    (tmp_path / "spawn.py").write_text(SPAWN)
+    (tmp_path / "s.yaml").write_text("name: s\nplugins: [spawn.py]\nentities:\n  - name: box\n"
+                                     "    transform: {position: [1, 0, 0], scale: [2, 1, 1]}\n    shape: {kind: box}\n")
+    glb, lines = export_and_dump(tmp_path, str(tmp_path / "s.yaml"), "--frames", "8")
+    assert validate(glb)[str(glb)] == {"errors": 0, "warnings": 0, "codes": {}}
+    doc, got = gltf_json(glb), play(glb)
+    names = [n["name"] for n in doc["nodes"]]
+    box, late = names.index("box"), names.index("late")
+    prim = doc["meshes"][doc["nodes"][late]["mesh"]]["primitives"][0]
+    assert doc["materials"][prim["material"]]["alphaMode"] == "BLEND"   # opacity 0.5
+    assert doc["nodes"][late]["scale"] == [0.0, 0.0, 0.0]   # absent in frame 0
+    for n, frame in enumerate(got["frames"]):
+        m = {i: np.array(frame["m"][str(i)]).reshape(4, 4).T for i in (box, late)}
+        box_scale, late_scale = (np.linalg.norm(m[i][:3, :3], axis=0) for i in (box, late))
+        assert np.allclose(box_scale, [2, 1, 1] if n <= 4 else 0, atol=1e-6), n
+        assert np.allclose(late_scale, 1 if n >= 5 else 0, atol=1e-6), n
+        item = lines[n - 1]["entities"] if n else {}
+        for name, i in (("box", box), ("late", late)):
+            if name in item:
+                assert np.allclose(m[i][:3, 3], item[name]["position"], atol=1e-6)
+    present = [("box" in x["entities"], "late" in x["entities"]) for x in lines]
+    assert present == [(True, False)] * 4 + [(False, True)] * 4
