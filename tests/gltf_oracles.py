@@ -42,15 +42,25 @@ action.setLoop(THREE.LoopOnce, 1);
 action.clampWhenFinished = true;   // the last key is played, not wrapped to the first
 action.play();
 const times = Array.from(clip.tracks[0].times);
-const frames = times.map((t) => {
+const withVertices = new Set(JSON.parse(process.argv[3] || '[]'));
+const v = new THREE.Vector3();
+const frames = times.map((t, k) => {
   mixer.setTime(t);
   gltf.scene.updateMatrixWorld(true);
-  const m = {}, w = {};
+  const m = {}, w = {}, p = {};
   for (const [i, o] of Object.entries(nodes)) {
     m[i] = Array.from(o.matrixWorld.elements);
     if (o.morphTargetInfluences) w[i] = Array.from(o.morphTargetInfluences);
+    if (o.isMesh && withVertices.has(k)) {   // morphed, skinned (bone matrices now), placed
+      const n = o.geometry.attributes.position.count, out = new Array(3 * n);
+      for (let j = 0; j < n; j++) {
+        o.getVertexPosition(j, v).applyMatrix4(o.matrixWorld);
+        out[3 * j] = v.x; out[3 * j + 1] = v.y; out[3 * j + 2] = v.z;
+      }
+      p[i] = out;
+    }
   }
-  return {t, m, w};
+  return {t, m, w, p};
 });
 console.log(JSON.stringify({clip: clip.name, duration: clip.duration, frames}));
 """
@@ -62,12 +72,13 @@ def validate(*files: Path) -> dict[str, dict]:
     return json.loads(run_node(VALIDATE, *(str(f) for f in files)))
 
 
-def play(file: Path) -> dict:
+def play(file: Path, vertices: tuple[int, ...] = ()) -> dict:
     """three.js's world matrix (16 numbers, column-major) of every glTF node at each key
-    time of the file's first clip, and the morph weights of those with morph targets:
-    {clip, duration, frames: [{t, m: {node: [16]}, w: {node: [M]}}]}."""
+    time of the file's first clip, the morph weights of those with morph targets, and at
+    the key indices in `vertices` every mesh's world vertex positions (morphed, skinned):
+    {clip, duration, frames: [{t, m: {node: [16]}, w: {node: [M]}, p: {node: [3V]}}]}."""
     js_dir("three")
-    return json.loads(run_node(PLAY, str(file)))
+    return json.loads(run_node(PLAY, str(file), json.dumps(list(vertices))))
 
 
 def gltf_json(file: Path) -> dict:

@@ -232,3 +232,48 @@ def test_entities_that_come_and_go_are_hidden_while_absent(tmp_path):
                 assert np.allclose(m[i][:3, 3], item[name]["position"], atol=1e-6)
     present = [("box" in x["entities"], "late" in x["entities"]) for x in lines]
     assert present == [(True, False)] * 4 + [(False, True)] * 4
+
+
+def engine_vertices(ch, tr) -> dict[int, np.ndarray]:
+    """The engine's own world positions of each primitive of a character now: CPU
+    skinning with its palettes (a rigid one: its node's world matrix)."""
+    from engine.animation.skinning import skin_positions
+
+    model = tr.matrix()
+    out = {}
+    for i, p in enumerate(ch.asset.primitives):
+        if p.skin is not None:
+            local = skin_positions(ch.palettes[p.skin], p.positions, p.joints, p.weights)
+            out[i] = local @ model[:3, :3].T + model[:3, 3]
+        else:
+            m = model @ ch.world[p.node]
+            out[i] = p.positions @ m[:3, :3].T + m[:3, 3]
+    return out
+
+
+@pytest.mark.parametrize("scene, frames, at", [("games/ragdoll.yaml", 70, (0, 30, 70)),
+                                               ("games/hw3.yaml", 40, (10, 40))])
+def test_skinned_vertices_in_three_are_the_engines(tmp_path, scene, frames, at):
+    """The skins bind to the right joints with the right inverse binds: three.js's skinned
+    world vertices against the engine's CPU skinning, frame by frame (ragdoll: walking,
+    then limp after the hit at about frame 32)."""
+    import engine as engine_pkg
+    from engine.animation.character import Character
+    from engine.components import Transform
+
+    glb = tmp_path / "run.glb"
+    assert engine("export", scene, "--out", str(glb), "--frames", str(frames)).returncode == 0
+    doc, got = gltf_json(glb), play(glb, vertices=at)
+    nodes = {n["extras"]["primitive"]: i for i, n in enumerate(doc["nodes"]) if "primitive" in n["extras"]}
+    worst = 0.0
+    with engine_pkg.open(str(ROOT / scene)) as sim:
+        for k in range(frames + 1):
+            if k in at:
+                (entity, ch), = sim.app.world.query(Character)
+                want = engine_vertices(ch, sim.app.world.get(entity, Transform))
+                for prim, pos in want.items():
+                    three = np.array(got["frames"][k]["p"][str(nodes[prim])]).reshape(-1, 3)
+                    worst = max(worst, float(np.abs(three - pos).max()))
+            sim.step()
+    print(f"{scene}: skinned vertices, largest difference {worst:.2e} m")
+    assert 0 < worst < 1e-4
