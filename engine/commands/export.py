@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         write_atomic(args.out, data)
     except OSError as exc:
         raise EngineError(f"cannot write: {exc.strerror or exc}", args.out) from None
-    joints = sum(1 for _, joint in rec.tracks if joint is not None)
+    joints = sum(len(rec.looks[name].model.skeleton) for name in rec.skeletons)
     print(f"wrote {args.out}: {len(rec.looks)} entities, {joints} character nodes, "
           f"{len(rec.times)} keys ({frames} steps of {app.dt:.6g} s), {len(data) / 1e6:.2f} MB")
     return 0

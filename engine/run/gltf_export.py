@@ -157,8 +157,9 @@ def _entities(doc: _Doc, rec: Recording) -> None:
 
 
 def _filled(track: Track, frames: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(F, 3), (F, 4), (F, 3) keys and (F,) presence, a missing frame holding the nearest
-    present one; rotations kept in one hemisphere so keys interpolate the short way."""
+    """(F, [N,] 3), (F, [N,] 4), (F, [N,] 3) keys and (F,) presence, a missing frame
+    holding the nearest present one; rotations kept in one hemisphere so keys interpolate
+    the short way."""
     present = np.zeros(frames, dtype=bool)
     present[:len(track.present)] = track.present
     have = np.flatnonzero(present)
@@ -167,10 +168,22 @@ def _filled(track: Track, frames: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
     rows = [pick[int(k)] for k in nearest]
     dense = [np.array([x for x in v if x is not None])[rows] for v in (track.t, track.r, track.s)]
     t, r, s = dense
-    r = r / np.linalg.norm(r, axis=1, keepdims=True)
-    flips = np.concatenate([[0], np.cumsum(np.sum(r[1:] * r[:-1], axis=1) < 0)]) % 2
-    r = np.where(flips[:, None] == 1, -r, r)
+    r = r / np.linalg.norm(r, axis=-1, keepdims=True)
+    turns = np.sum(r[1:] * r[:-1], axis=-1) < 0
+    flips = np.concatenate([np.zeros((1,) + turns.shape[1:], dtype=int), np.cumsum(turns, axis=0)]) % 2
+    r = np.where(flips[..., None] == 1, -r, r)
     return t, r, s, present
+
+
+def _key_node(rest: dict, key, node: int, t, r, s, entity: bool) -> None:
+    """A node's rest TRS from its first key, and a channel for each path that moves (an
+    entity's translation and rotation always: a key per frame)."""
+    for path, values, identity in (("translation", t, (0, 0, 0)), ("rotation", r, (0, 0, 0, 1)),
+                                   ("scale", s, (1, 1, 1))):
+        if np.any(values[0] != identity):
+            rest[path] = floats(values[0])
+        if (entity and path != "scale") or np.any(np.abs(values - values[0]) > STILL):
+            key(node, path, values)
 
 
 def _animation(doc: _Doc, rec: Recording) -> dict:
@@ -184,23 +197,18 @@ def _animation(doc: _Doc, rec: Recording) -> dict:
         samplers.append({"input": times, "output": b.add(values), "interpolation": "LINEAR"})
         channels.append({"sampler": len(samplers) - 1, "target": {"node": node, "path": path}})
 
-    for ref, track in rec.tracks.items():
-        node = doc.node_of.get(ref)
-        if node is None:
-            continue
-        t, r, s, present = _filled(track, frames)
-        s = np.where(present[:, None], s, 0.0)   # not there yet, or gone: hidden
-        rest = doc.nodes[node]
-        first = int(np.argmax(present))
-        for path, values, identity in (("translation", t, (0, 0, 0)), ("rotation", r, (0, 0, 0, 1)),
-                                       ("scale", s, (1, 1, 1))):
-            if np.any(values[first] != identity):
-                rest[path] = floats(values[first])
-            moves = bool(np.any(np.abs(values - values[0]) > STILL))
-            if moves or (ref[1] is None and path != "scale"):  # entities key T and R every frame
-                key(node, path, values)
-        if ref[1] is None and not present[0]:
-            rest["scale"] = [0.0, 0.0, 0.0]
+    for (name, _), track in rec.tracks.items():
+        node = doc.node_of.get((name, None))
+        if node is not None:
+            t, r, s, present = _filled(track, frames)
+            _key_node(doc.nodes[node], key, node, t, r, np.where(present[:, None], s, 0.0), entity=True)
+            if not present[0]:   # not there yet: hidden
+                doc.nodes[node]["scale"] = [0.0, 0.0, 0.0]
+    for name, track in rec.skeletons.items():
+        t, r, s, _ = _filled(track, frames)
+        for j, joint in enumerate(rec.looks[name].model.skeleton.keys):
+            node = doc.node_of[name, joint]
+            _key_node(doc.nodes[node], key, node, t[:, j], r[:, j], s[:, j], entity=False)
     for node, entity, prim in doc.morphs:
         weights = rec.tracks[entity, None].weights.get(prim)
         if weights and len(weights) == frames:

@@ -5,7 +5,7 @@ matrices) and morph weights, the cameras, and what each entity looks like.
     rec = record(App.load("games/hw4.yaml"), frames=120)
     rec.times          # (F,) seconds: frame 0 (as loaded) then one a step, as the dump's `t`
     rec.tracks["bob", None]      # Track of entity bob: per frame translation, rotation, scale
-    rec.tracks["guy", "Bone09"]  # a node of character guy's model, relative to its parent
+    rec.skeletons["guy"]         # guy's model nodes, (N, dim) a frame, each relative to its parent
 
 Frame 0 is the scene as loaded; frame n is the state `--dump-state` writes for frame n.
 """
@@ -37,7 +37,8 @@ class Look:
 
 @dataclass
 class Track:
-    """One node's keys, a row per frame; `present` is False where the entity did not exist."""
+    """One node's keys (or a model's nodes', (N, dim) each), a row per frame; `present` is
+    False where the entity did not exist."""
 
     t: list = field(default_factory=list)
     r: list = field(default_factory=list)
@@ -50,7 +51,8 @@ class Track:
 class Recording:
     times: list[float] = field(default_factory=list)
     looks: dict[str, Look] = field(default_factory=dict)      # entity name -> look, first seen first
-    tracks: dict[tuple[str, str | None], Track] = field(default_factory=dict)  # (entity, joint or None)
+    tracks: dict[tuple[str, None], Track] = field(default_factory=dict)   # (entity, None): its transform
+    skeletons: dict[str, Track] = field(default_factory=dict)  # entity -> its model's nodes, rows (N, dim)
 
 
 def decompose(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -100,14 +102,33 @@ def _look(app, entity: int) -> Look:
                 color=(*(float(c) for c in mat.color), float(mat.opacity)))
 
 
-def _key(rec: Recording, name: tuple[str, str | None], frame: int, t, r, s) -> None:
-    track = rec.tracks.setdefault(name, Track())
+def _key(track: Track, frame: int, t, r, s) -> None:
     while len(track.present) < frame:  # not there before: held at its first key, hidden
         track.t.append(None), track.r.append(None), track.s.append(None), track.present.append(False)
     track.t.append(np.array(t, dtype=np.float64))
     track.r.append(np.array(r, dtype=np.float64))
     track.s.append(np.array(s, dtype=np.float64))
     track.present.append(True)
+
+
+def _model_nodes(rec: Recording, frame: int, characters: list[tuple[str, Any]]) -> None:
+    """Every character's model nodes, relative to their parents (roots: to the entity),
+    decomposed in one batch per model; and their morph weights."""
+    by_model: dict[int, list[tuple[str, Any]]] = {}
+    for name, ch in characters:
+        by_model.setdefault(id(ch.asset), []).append((name, ch))
+    for group in by_model.values():
+        parents = group[0][1].asset.skeleton.parents
+        w = np.stack([np.asarray(ch.world, dtype=np.float64) for _, ch in group])   # (C, N, 4, 4)
+        local = np.linalg.solve(w[:, np.maximum(parents, 0)], w)  # parent^-1 @ node
+        local[:, parents < 0] = w[:, parents < 0]
+        t, r, s = decompose(local)
+        for c, (name, ch) in enumerate(group):
+            _key(rec.skeletons.setdefault(name, Track()), frame, t[c], r[c], s[c])
+            for p in range(len(ch.asset.primitives)):
+                mw = morph_weights(ch, p)
+                if mw is not None:
+                    rec.tracks[name, None].weights.setdefault(p, []).append(mw)
 
 
 def snapshot(app, rec: Recording) -> None:
@@ -117,25 +138,16 @@ def snapshot(app, rec: Recording) -> None:
     frame = len(rec.times)
     rec.times.append(float(app.time))
     world = app.world
+    characters = []
     for entity, tr in world.query(Transform):
         name = entity_name(world, entity)
         if name not in rec.looks:
             rec.looks[name] = _look(app, entity)
-        _key(rec, (name, None), frame, tr.position, tr.rotation, tr.scale)
+        _key(rec.tracks.setdefault((name, None), Track()), frame, tr.position, tr.rotation, tr.scale)
         ch = world.try_get(entity, Character)
-        if ch is None or ch.world is None:
-            continue
-        w = np.asarray(ch.world, dtype=np.float64)
-        parents = ch.asset.skeleton.parents
-        local = np.linalg.solve(w[np.maximum(parents, 0)], w)  # parent^-1 @ node
-        local[parents < 0] = w[parents < 0]
-        t, r, s = decompose(local)
-        for i, key in enumerate(ch.asset.skeleton.keys):
-            _key(rec, (name, key), frame, t[i], r[i], s[i])
-        for p in range(len(ch.asset.primitives)):
-            mw = morph_weights(ch, p)
-            if mw is not None:
-                rec.tracks[name, None].weights.setdefault(p, []).append(mw)
+        if ch is not None and ch.world is not None:
+            characters.append((name, ch))
+    _model_nodes(rec, frame, characters)
     for entity, cam in world.query(Camera):
         name = world.name_of(entity)
         if name is None or world.has(entity, Transform):
@@ -144,7 +156,8 @@ def snapshot(app, rec: Recording) -> None:
             w, h = (float(v) for v in app.settings.window)
             rec.looks[name] = Look(camera={"fov_deg": cam.fov_deg, "near": cam.near, "far": cam.far,
                                            "aspect": w / h})
-        _key(rec, (name, None), frame, cam_math.eye(cam), cam_math.orientation(cam), (1.0, 1.0, 1.0))
+        _key(rec.tracks.setdefault((name, None), Track()), frame, cam_math.eye(cam), cam_math.orientation(cam),
+             (1.0, 1.0, 1.0))
 
 
 def record(app, frames: int, feed=None, progress: str | None = None) -> Recording:
