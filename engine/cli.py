@@ -333,6 +333,18 @@ def _retarget(args) -> int:
     return retarget.run(args)
 
 
+def _export_args(e: argparse.ArgumentParser) -> None:
+    from engine.commands import export
+
+    export.add_arguments(e)
+
+
+def _export(args) -> int:
+    from engine.commands import export
+
+    return export.run(args)
+
+
 @dataclass(frozen=True)
 class Command:
     """One `engine NAME ...` command: its help line, its arguments and what it runs."""
@@ -357,6 +369,7 @@ COMMANDS: dict[str, Command] = {  # in the order `engine --help` lists them
                      _batch_args, _batch),
     "convert": Command("convert a model (.x, .gltf, .glb, .bvh) to glTF binary (.glb)", _convert_args, _convert),
     "retarget": Command("retarget a BVH clip onto a skinned model and write it as .glb", _retarget_args, _retarget),
+    "export": Command("bake a run into one glTF binary (.glb) for any viewer", _export_args, _export),
 }
 
 

@@ -64,11 +64,21 @@ class Sim:
     def dt(self) -> float:
         return self.app.dt
 
-    def state(self) -> dict:
-        """The state of the current frame: exactly the object `--dump-state` writes for it
-        (plain lists, floats and strings; a NaN in the state is an EngineError)."""
+    def state(self, rendered: bool = False) -> dict:
+        """The state of the current frame: exactly the object `engine run --no-render
+        --dump-state` writes for it, whether or not this Sim has rendered (plain lists,
+        floats and strings; a NaN in the state is an EngineError). `rendered=True` keeps
+        the renderer's metrics (`draw_calls`, and `instances_drawn` with characters: the
+        counts of the last frame `render` drew), the only keys a headless or window run's
+        line adds; a Sim that renders after every step then gives that line exactly."""
         self._check_open()
-        return json.loads(dump.line(self.app))
+        state = json.loads(dump.line(self.app))
+        if not rendered:
+            from engine.builtins.core import RENDERER_METRICS
+
+            for key in RENDERER_METRICS:
+                state["metrics"].pop(key, None)
+        return state
 
     # -- driving ---------------------------------------------------------------------
     def step(self, n: int = 1) -> Sim:
@@ -135,6 +145,36 @@ class Sim:
         target.begin()
         renderer.render(self.app)
         return target.read(renderer)
+
+    # -- notebooks -------------------------------------------------------------------
+    preview_size: tuple[int, int] = (480, 270)   # the frame a notebook shows for a Sim
+
+    def _repr_png_(self) -> bytes:
+        """The current frame as PNG (`preview_size`): a notebook shows a Sim inline."""
+        from engine.run.notebook import png
+
+        return png(self.render(*self.preview_size))
+
+    def video(self, seconds: float, width: int = 480, height: int = 270, fps: float | None = None,
+              format: str = "mp4"):
+        """Step `seconds` from the current frame, rendering each, as an inline video
+        (`InlineVideo`: shown by a notebook, `.save(path)`, `.data`). mp4 needs imageio and
+        imageio-ffmpeg (the [video] extra); "gif" needs only Pillow."""
+        from engine.run.notebook import video
+
+        self._check_open()
+        if format not in ("mp4", "gif"):
+            raise ValueError(f"format must be 'mp4' or 'gif', got {format!r}")
+        return video(self, seconds, width, height, fps, format)
+
+    def plot(self, what: str, seconds: float, ax=None, label: str | None = None):
+        """Step `seconds`, plotting a metric (`kinetic_energy`) or a dotted path of the state
+        (`entities.bob.position.1`) against t; into `ax` to compare runs on one axes.
+        Returns the matplotlib figure (a notebook shows it inline)."""
+        from engine.run.notebook import plot
+
+        self._check_open()
+        return plot(self, what, seconds, ax, label)
 
     # -- ending ----------------------------------------------------------------------
     def close(self) -> None:
