@@ -169,10 +169,10 @@ class _Mesh:
         pos = np.array(self.pos)
         tris = np.array(self.tris, dtype=np.int64)
         # outward winding: flip triangles whose normal points towards the part's inside
-        from engine.assets.gltf import _flat_normals
+        from engine.assets.gltf_mesh import flat_normals
 
         idx = tris.reshape(-1).astype(np.uint32)
-        return Primitive(name=name, node=0, positions=pos, normals=_flat_normals(pos, idx), indices=idx,
+        return Primitive(name=name, node=0, positions=pos, normals=flat_normals(pos, idx), indices=idx,
                          joints=np.array(self.joints, dtype=np.uint16),
                          weights=np.array(self.weights, dtype=np.float32), skin=0, color=color)
 

@@ -1,5 +1,6 @@
 """Test set-up: scene tests in tests/scenes/*.yaml, and paths the tests share."""
 
+import os
 from pathlib import Path
 
 import pytest
@@ -7,7 +8,8 @@ import pytest
 pytest_plugins = ["engine.run.scenetest"]
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFORMANCE = ROOT.parent / "shared" / "conformance"
+# ENGINE_CONFORMANCE points a work tree elsewhere at the conformance folder
+CONFORMANCE = Path(os.environ.get("ENGINE_CONFORMANCE", ROOT.parent / "shared" / "conformance"))
 
 
 @pytest.fixture

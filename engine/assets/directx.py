@@ -320,9 +320,9 @@ class _Builder:
         if normals is not None:
             vn = normals[0][uniq[:, 1]]
         else:
-            from engine.assets.gltf import _flat_normals
+            from engine.assets.gltf_mesh import flat_normals
 
-            vn = _flat_normals(pos, cp.astype(np.uint32))[uniq[:, 0]]
+            vn = flat_normals(pos, cp.astype(np.uint32))[uniq[:, 0]]
         tri_mat = np.array(tri_mat, dtype=np.int64)
         prims = []
         for mi in np.unique(tri_mat) if len(tri_mat) else []:

@@ -1,0 +1,53 @@
+"""glTF animations into Clips: translation, rotation and scale channels, each sampler's
+interpolation (LINEAR, STEP, CUBICSPLINE) and keys checked."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.assets.gltf_reader import GltfReader
+from engine.assets.model import Channel, Clip
+
+PATH_DIM = {"translation": 3, "rotation": 4, "scale": 3}
+
+
+def read_clip(r: GltfReader, i: int, a: dict, order: dict[int, int]) -> Clip:
+    where = f"animation {i}"
+    samplers = r.get(a, "samplers", list, where)
+    channels = []
+    for ci, ch in enumerate(r.get(a, "channels", list, where)):
+        cw = f"{where} channel {ci}"
+        target = r.get(ch, "target", dict, cw)
+        path = target.get("path")
+        if path == "weights":
+            continue  # morph targets are not animated here
+        if path not in PATH_DIM:
+            raise r.error(f"{cw}: unknown target path {path!r}")
+        node = target.get("node")
+        if node is None:
+            continue
+        if not isinstance(node, int) or node not in order:
+            raise r.error(f"{cw}: target node {node!r} out of range")
+        si = ch.get("sampler")
+        if not isinstance(si, int) or not 0 <= si < len(samplers):
+            raise r.error(f"{cw}: sampler {si!r} out of range")
+        s = samplers[si]
+        interp = s.get("interpolation", "LINEAR")
+        if interp not in ("LINEAR", "STEP", "CUBICSPLINE"):
+            raise r.error(f"{cw}: unknown interpolation {interp!r}")
+        times = r.floats(r.get(s, "input", int, f"{where} sampler {si}"), 1, f"{cw} input")[:, 0]
+        dim = PATH_DIM[path]
+        values = r.floats(r.get(s, "output", int, f"{where} sampler {si}"), dim, f"{cw} output")
+        if len(times) == 0:
+            raise r.error(f"{cw}: no keyframes")
+        if np.any(np.diff(times) <= 0):
+            raise r.error(f"{cw}: key times are not strictly increasing")
+        per = 3 if interp == "CUBICSPLINE" else 1
+        if len(values) != per * len(times):
+            raise r.error(f"{cw}: {len(values)} output values for {len(times)} keys")
+        if per == 3:
+            values = values.reshape(len(times), 3, dim)
+        channels.append(Channel(order[node], path, interp, times, values))
+    name = str(a.get("name") or f"animation_{i}")
+    extras = a.get("extras") if isinstance(a.get("extras"), dict) else {}
+    return Clip(name, channels, extras)
