@@ -106,6 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
     po.add_argument("--json", metavar="OUT", help="write JSON here (default: standard output)")
     po.add_argument("--skinning", choices=["linear", "dqs"], default="linear",
                     help="linear blend or dual-quaternion skinning of the positions")
+    po.add_argument("--morph", metavar="TARGET=W,...", help="morph target weights by name (extras.targetNames)")
 
     pl = sub.add_parser("plot", help="run a scene without rendering and plot its curves and metrics")
     pl.add_argument("scene", help="scene file (YAML)")
@@ -292,7 +293,7 @@ def _dispatch(args) -> int:
 
         times = pose.parse_times(args.times)
         report = pose.pose_report(load_model(args.model), args.clip, times, loop=args.loop,
-                                  skinning=args.skinning)
+                                  skinning=args.skinning, morphs=pose.parse_weights("--morph", args.morph))
         pose.write(report, args.json)
         return 0
     raise AssertionError(args.command)

@@ -24,16 +24,17 @@ def prepare(positions: np.ndarray, joints: np.ndarray, weights: np.ndarray, dtyp
                      np.ascontiguousarray(weights.T, dtype=dtype))
 
 
-def skin(palette: np.ndarray, mesh: SkinInput) -> np.ndarray:
+def skin(palette: np.ndarray, mesh: SkinInput, morph: np.ndarray | None = None) -> np.ndarray:
     """(V, 3) skinned positions: the K influences' 3x4 matrices are gathered in one call,
     blended by their weights (M = sum_k w_k P[j_k]) and applied once, in the precision
-    the mesh was prepared in (float32 is faster)."""
+    the mesh was prepared in (float32 is faster). `morph`, (V, 3), is the weighted sum of
+    the mesh's morph-target deltas (engine/animation/morph.py), added before skinning."""
     dtype = mesh.positions.dtype
     k, v = mesh.joints.shape
     p = np.ascontiguousarray(palette[:, :3, :].reshape(len(palette), 12).T, dtype=dtype)  # (12, J)
     gathered = np.take(p, mesh.joints.reshape(-1), axis=1).reshape(12, k, v)
     m = np.einsum("ckv,kv->cv", gathered, mesh.weights)
-    pt = mesh.positions
+    pt = mesh.positions if morph is None else mesh.positions + morph.T.astype(dtype)
     out = m[0:12:4] * pt[0]
     out += m[1:12:4] * pt[1]
     out += m[2:12:4] * pt[2]

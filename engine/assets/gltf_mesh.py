@@ -8,6 +8,7 @@ import base64
 import numpy as np
 
 from engine.animation.influences import order_influences
+from engine.assets.gltf_morph import read_targets
 from engine.assets.gltf_reader import GltfReader
 from engine.assets.model import Primitive, Skin
 from engine.errors import EngineError
@@ -87,11 +88,16 @@ def read_primitives(r: GltfReader, nodes: list, order: dict[int, int], skins: li
                 joints, weights = _influences(r, attrs, where, len(pos), len(skins[skin_i].joints))
             color, tex = _material(r, p.get("material"))
             name = str(mesh.get("name") or f"mesh_{n['mesh']}")
-            out.append(Primitive(name=name, node=order[file_i], positions=pos, normals=nrm,
-                                 indices=idx, uvs=uvs, joints=joints,
-                                 weights=weights,
-                                 skin=skin_i if joints is not None else None, color=color,
-                                 texture=tex))
+            prim = Primitive(name=name, node=order[file_i], positions=pos, normals=nrm,
+                             indices=idx, uvs=uvs, joints=joints,
+                             weights=weights,
+                             skin=skin_i if joints is not None else None, color=color,
+                             texture=tex)
+            targets = read_targets(r, mesh, p, where, len(pos))
+            if targets is not None:
+                prim.morph_positions, prim.morph_normals = targets.positions, targets.normals
+                prim.morph_weights, prim.morph_names = targets.weights, targets.names
+            out.append(prim)
     return out
 
 

@@ -70,7 +70,7 @@ class Channel:
     (K, 3, dim) for CUBICSPLINE (in-tangent, value, out-tangent)."""
 
     node: int
-    path: str                     # 'translation' | 'rotation' | 'scale'
+    path: str                     # 'translation' | 'rotation' | 'scale' | 'weights' (morphs)
     interpolation: str            # 'LINEAR' | 'STEP' | 'CUBICSPLINE'
     times: np.ndarray             # (K,) strictly increasing seconds
     values: np.ndarray
@@ -81,15 +81,16 @@ class Clip:
     name: str
     channels: list[Channel]
     extras: dict[str, Any] = field(default_factory=dict)
+    morphs: list[Channel] = field(default_factory=list)   # 'weights' channels: (K, M) values
 
     @property
     def start(self) -> float:
-        return min((float(c.times[0]) for c in self.channels), default=0.0)
+        return min((float(c.times[0]) for c in self.channels + self.morphs), default=0.0)
 
     @property
     def duration(self) -> float:
         """The clip's last key time (glTF clips are sampled on [0, duration])."""
-        return max((float(c.times[-1]) for c in self.channels), default=0.0)
+        return max((float(c.times[-1]) for c in self.channels + self.morphs), default=0.0)
 
 
 @dataclass
@@ -116,6 +117,10 @@ class Primitive:
     skin: int | None = None
     color: tuple[float, float, float, float] = (0.8, 0.8, 0.8, 1.0)
     texture: np.ndarray | None = None   # (H, W, 4) uint8, top row first
+    morph_positions: np.ndarray | None = None  # (M, V, 3) POSITION deltas of its morph targets
+    morph_normals: np.ndarray | None = None    # (M, V, 3) NORMAL deltas (zeros where absent)
+    morph_weights: np.ndarray | None = None    # (M,) the mesh's default weights
+    morph_names: list[str] = field(default_factory=list)  # extras.targetNames, else target_<m>
 
 
 @dataclass

@@ -10,6 +10,7 @@ import numpy as np
 
 from engine.animation.dqs import skin_positions
 from engine.animation.local_to_world import world_matrices
+from engine.animation.morph import compile_morphs, morph_weights, morphed
 from engine.animation.palette import palette
 from engine.animation.sampling import compile_clip, rest_pose, sample
 from engine.assets.model import Model
@@ -40,10 +41,11 @@ def parse_times(text: str) -> list[float]:
 
 
 def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bool = False,
-                skinning: str = "linear") -> dict:
+                skinning: str = "linear", morphs: dict[str, float] | None = None) -> dict:
     """The pose JSON document (clip-local times, clamped, or wrapped with `loop`), skinned
-    by `skinning` ('linear' or 'dqs')."""
+    by `skinning` ('linear' or 'dqs'), `morphs` overriding target weights by name."""
     sk = model.skeleton
+    morph_tracks = []
     if clip_ref is None:
         clip_name, duration = None, 0.0
         T, R, S = rest_pose(sk, len(times))
@@ -61,24 +63,55 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
             local_times = [min(max(t, 0.0), duration) for t in times]
         T, R, S = sample(compiled, sk, np.array(local_times))
         clip_name = clip.name
+        morph_tracks = compile_morphs(clip)
     world = world_matrices(sk, T, R, S)
     keys = joint_keys(model)
     pals = [palette(world, skin) for skin in model.skins]
     frames = []
     for b, t in enumerate(local_times):
         joints = {key: _gl(world[j, b]) for j, key in keys.items()}
+        weights = _morph_weights(model, morph_tracks, t, morphs)
         meshes = []
         for prim in model.primitives:
+            bind = morphed(prim, weights)[0]
             if prim.skin is None:
                 m = world[prim.node, b]
-                pos = prim.positions @ m[:3, :3].T + m[:3, 3]
+                pos = bind @ m[:3, :3].T + m[:3, 3]
             else:
-                pos = skin_positions(pals[prim.skin][:, b], prim.positions, prim.joints, prim.weights,
+                pos = skin_positions(pals[prim.skin][:, b], bind, prim.joints, prim.weights,
                                      skinning, f"{model.path}: skin {prim.skin}")
-            meshes.append({"name": prim.name, "positions": np.round(pos, 9).tolist()})
+            entry = {"name": prim.name, "node": int(sk.file_index[prim.node]),
+                     "positions": np.round(pos, 9).tolist()}
+            if prim.node in weights:
+                entry["morph_weights"] = weights[prim.node].tolist()
+            meshes.append(entry)
         frames.append({"t": t, "joints": joints, "meshes": meshes})
     return {"model": model.path, "clip": clip_name, "duration": duration, "times": local_times,
             "frames": frames}
+
+
+def _morph_weights(model: Model, tracks: list, t: float, morphs: dict[str, float] | None) -> dict:
+    try:
+        return morph_weights(model, tracks, t, morphs)
+    except KeyError as exc:
+        raise EngineError(f"--morph: {exc.args[0]}", model.path) from None
+
+
+def parse_weights(flag: str, text: str | None) -> dict[str, float]:
+    """`NAME=W,NAME=W` as {name: weight}; a clear error for anything else."""
+    out: dict[str, float] = {}
+    for item in (text or "").split(","):
+        if not item.strip():
+            continue
+        name, eq, w = item.rpartition("=")
+        try:
+            value = float(w)
+        except ValueError:
+            value = float("nan")
+        if not eq or not name.strip() or not np.isfinite(value):
+            raise EngineError(f"{flag}: expected NAME=WEIGHT separated by commas, got {item.strip()!r}")
+        out[name.strip()] = value
+    return out
 
 
 def _gl(m: np.ndarray) -> list[float]:

@@ -1,0 +1,129 @@
+"""Morph targets (glTF `weights`): loading, sampled weights channels (LINEAR, STEP,
+CUBICSPLINE), `--morph` overrides, morph before skinning, against hand-worked values on
+tests/data/morph_sample.gltf and three.js r187 on RobotExpressive (shared references)."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+
+import numpy as np
+import pytest
+from helpers import ROOT, engine
+
+from engine.animation.morph import compile_morphs, morph_weights, morphed
+from engine.animation.skinning import prepare, skin
+from engine.assets import load_model
+
+SAMPLE = ROOT / "tests" / "data" / "morph_sample.gltf"
+TRI = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=float)
+
+
+def _pose(tmp_path, *args):
+    out = tmp_path / "pose.json"
+    proc = engine("pose", *args, "--json", str(out))
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(out.read_text())
+
+
+def _mesh(doc, node, frame=0):
+    return next(m for m in doc["frames"][frame]["meshes"] if m["node"] == node)
+
+
+def test_sample_file_is_its_generator_output():
+    spec = importlib.util.spec_from_file_location("make_morph", ROOT / "tests" / "data" / "make_morph_sample.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    assert gen.text() == SAMPLE.read_text()
+
+
+def test_targets_load_with_names_and_defaults():
+    m = load_model(SAMPLE)
+    p = m.primitives[0]
+    assert p.morph_names == ["Wide", "Tall"]
+    assert p.morph_weights.tolist() == [0.25, 0.0]
+    assert p.morph_positions.shape == (2, 3, 3)
+    assert p.morph_normals[1].tolist() == [[0, 0, 0]] * 3   # Tall gives no NORMAL
+    assert [(c.interpolation, c.values.shape) for c in m.clip("cubic").morphs] == [("CUBICSPLINE", (2, 3, 2))]
+
+
+@pytest.mark.parametrize("clip,t,expected", [
+    ("step", 0.5, [0, 0]), ("step", 1.0, [1, 1]),
+    ("cubic", 0.5, [0.75, 0.5]),         # Hermite: h10 * 2 + h01 for Wide, h01 for Tall
+    ("cubic", 0.25, [2 * 0.140625 + 0.15625, 0.15625]),
+])
+def test_rigid_mesh_weights_channels(tmp_path, clip, t, expected):
+    doc = _pose(tmp_path, str(SAMPLE), "--clip", clip, "--times", str(t))
+    rigid = _mesh(doc, 3)
+    assert rigid["morph_weights"] == pytest.approx(expected)
+    want = TRI + expected[0] * np.array([1, 0, 0]) + expected[1] * np.array([0, 0, 1]) + [2, 0, 0]
+    assert np.abs(np.array(rigid["positions"]) - want).max() < 1e-6
+    assert _mesh(doc, 2)["morph_weights"] == [0.25, 0.0]   # unanimated: the mesh's defaults
+
+
+def test_skinned_mesh_morphs_before_skinning(tmp_path):
+    doc = _pose(tmp_path, str(SAMPLE), "--clip", "linear", "--times", "0.5")
+    skinned = _mesh(doc, 2)
+    assert skinned["morph_weights"] == pytest.approx([0.5, 0.25])
+    c, s = np.cos(np.pi / 4), np.sin(np.pi / 4)
+    rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])   # Bone at 45 degrees about z
+    want = (TRI + [0.5, 0, 0.25]) @ rot.T
+    assert np.abs(np.array(skinned["positions"]) - want).max() < 1e-6
+
+
+def test_morph_flag_overrides_by_name(tmp_path):
+    doc = _pose(tmp_path, str(SAMPLE), "--clip", "linear", "--times", "0.5", "--morph", "Tall=1")
+    assert _mesh(doc, 2)["morph_weights"] == pytest.approx([0.5, 1.0])
+    assert _mesh(doc, 3)["morph_weights"] == pytest.approx([0.25, 1.0])
+
+
+@pytest.mark.parametrize("flag", ["Nope=1", "Tall", "Tall=x"])
+def test_bad_morph_flag_is_one_line(flag):
+    proc = engine("pose", str(SAMPLE), "--clip", "linear", "--morph", flag)
+    assert proc.returncode == 2
+    assert "--morph" in proc.stderr and "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_skinning_job_adds_morph_offsets_first():
+    m = load_model(SAMPLE)
+    p = m.primitives[0]
+    w = morph_weights(m, compile_morphs(m.clip("linear")), 1.0, {"Wide": 0.5})
+    pos, nrm = morphed(p, w)
+    assert pos[0].tolist() == [0.5, 0.0, 0.5]
+    assert np.allclose(nrm, np.array([0, 0.5, 1]) / np.sqrt(1.25))   # NORMAL delta, renormalised
+    pal = np.tile(np.eye(4), (1, 1, 1))
+    pal[0, :3, 3] = [0, 0, 3]
+    got = skin(pal, prepare(p.positions, p.joints, p.weights), pos - p.positions)
+    assert np.allclose(got, pos + [0, 0, 3])
+
+
+def _robot_check(conformance, tmp_path, reference: str, *flags: str) -> None:
+    expected = json.loads((conformance / "expected" / reference).read_text())
+    got = _pose(tmp_path, str(conformance / "gltf" / "RobotExpressive.glb"), "--clip", expected["clip"],
+                "--times", ",".join(repr(t) for t in expected["times"]), *flags)
+    allpos = np.concatenate([np.array(m["positions"]) for f in expected["frames"] for m in f["meshes"]])
+    tol = 1e-5 * float(np.ptp(allpos, axis=0).max())
+    for fe, fg in zip(expected["frames"], got["frames"], strict=True):
+        for key, m in fe["joints"].items():
+            assert np.abs(np.array(m) - fg["joints"][key]).max() <= tol, (fe["t"], key)
+        by_node = {m["node"]: m for m in fg["meshes"]}
+        assert set(by_node) == {m["node"] for m in fe["meshes"]}
+        for me in fe["meshes"]:
+            mg = by_node[me["node"]]
+            assert np.abs(np.array(me["positions"]) - mg["positions"]).max() <= tol, (fe["t"], me["node"])
+            if me["morph_weights"]:
+                assert mg["morph_weights"] == pytest.approx(me["morph_weights"])
+
+
+def test_robot_walking_matches_threejs(conformance, tmp_path):
+    _robot_check(conformance, tmp_path, "RobotExpressive.Walking.json")
+
+
+def test_robot_morphs_match_threejs(conformance, tmp_path):
+    _robot_check(conformance, tmp_path, "RobotExpressive.Idle.morph.json", "--morph", "Angry=0.5,Surprised=1")
+
+
+def test_robot_morph_reference_needs_the_morphs(conformance, tmp_path):
+    with pytest.raises(AssertionError):   # the check can fail: the face differs unmorphed
+        _robot_check(conformance, tmp_path, "RobotExpressive.Idle.morph.json")
