@@ -3,7 +3,8 @@
 // (M = joint world * inverse bind), weights summing to 1, unused influences weigh 0;
 // built with EIGHT_INFLUENCES, 8 (a second set of joints and weights at locations 6, 7).
 // The palette lives in a 4 x J RGBA32F texture (row j = bone j's column-major mat4), so
-// its size is not bound by the uniform limits (256 bones and far more).
+// its size is not bound by the uniform limits (256 bones and far more). Built with MORPH,
+// morph targets are added to the bind pose first (shaders/morph.glsl).
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
 layout(location = 3) in vec2 uv;
@@ -34,9 +35,14 @@ void main() {
     skin += weights1.x * bone(joints1.x) + weights1.y * bone(joints1.y)
           + weights1.z * bone(joints1.z) + weights1.w * bone(joints1.w);
 #endif
-    vec4 world = u_model * (skin * vec4(position, 1.0));
+#ifdef MORPH
+    vec3 p = position + morph_delta(0), n = normal + morph_delta(1);
+#else
+    vec3 p = position, n = normal;
+#endif
+    vec4 world = u_model * (skin * vec4(p, 1.0));
     v_world = world.xyz;
-    v_normal = u_normal_matrix * mat3(skin) * normal;
+    v_normal = u_normal_matrix * mat3(skin) * n;
     v_uv = uv;
     gl_Position = u_view_proj * world;
 }

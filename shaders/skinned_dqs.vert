@@ -49,13 +49,18 @@ void main() {
 #ifdef EIGHT_INFLUENCES
     add(joints1.x, weights1.x); add(joints1.y, weights1.y); add(joints1.z, weights1.z); add(joints1.w, weights1.w);
 #endif
+#ifdef MORPH
+    vec3 p = position + morph_delta(0), n = normal + morph_delta(1);
+#else
+    vec3 p = position, n = normal;
+#endif
     float len = length(b_real);
     vec4 r = b_real / len;
     vec4 d = b_dual / len;
     vec3 t = 2.0 * (r.w * d.xyz - d.w * r.xyz + cross(r.xyz, d.xyz));
-    vec4 world = u_model * vec4(turn(r, b_scale * position) + t, 1.0);
+    vec4 world = u_model * vec4(turn(r, b_scale * p) + t, 1.0);
     v_world = world.xyz;
-    v_normal = u_normal_matrix * turn(r, normal);
+    v_normal = u_normal_matrix * turn(r, n);
     v_uv = uv;
     gl_Position = u_view_proj * world;
 }

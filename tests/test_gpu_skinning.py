@@ -12,13 +12,11 @@ import textwrap
 from helpers import ROOT
 
 SCRIPT = textwrap.dedent("""
-    import ctypes, sys
+    import sys
+    sys.path.insert(0, 'tests')
     import numpy as np
-    import pyglet
-    pyglet.options.headless = True
-    pyglet.options.shadow_window = False
-    import pyglet.window
-    w = pyglet.window.Window(32, 32, visible=False)
+    from gl_capture import capture, feedback_program, headless_context
+    w = headless_context()
     from pyglet import gl
     from engine.assets import load_model
     from engine.animation.sampling import compile_clip, sample
@@ -41,31 +39,13 @@ SCRIPT = textwrap.dedent("""
     weights = np.concatenate([attrs[k] for k in ("weights", "weights1") if k in attrs], axis=1)
     results = []
 
-    def compile_shader(kind, src):
-        sh = gl.glCreateShader(kind)
-        buf = ctypes.create_string_buffer(src.encode())
-        ptr = ctypes.cast(ctypes.pointer(ctypes.pointer(buf)), ctypes.POINTER(ctypes.POINTER(gl.GLchar)))
-        gl.glShaderSource(sh, 1, ptr, None)
-        gl.glCompileShader(sh)
-        return sh
     def source(method):
         text = (SHADER_DIR / ("skinned_dqs.vert" if method == "dqs" else "skinned.vert")).read_text()
         head, _, rest = text.partition("\\n")
         return head + "\\n" + ("#define EIGHT_INFLUENCES\\n" if eight else "") + rest
 
     for method in ("linear", "dqs"):
-        prog = gl.glCreateProgram()
-        gl.glAttachShader(prog, compile_shader(gl.GL_VERTEX_SHADER, source(method)))
-        gl.glAttachShader(prog, compile_shader(gl.GL_FRAGMENT_SHADER,
-            "#version 330 core\\nout vec4 c; void main() { c = vec4(1.0); }"))
-        name = ctypes.create_string_buffer(b"v_world")
-        names = (ctypes.POINTER(gl.GLchar) * 1)(ctypes.cast(name, ctypes.POINTER(gl.GLchar)))
-        gl.glTransformFeedbackVaryings(prog, 1, names, gl.GL_INTERLEAVED_ATTRIBS)
-        gl.glLinkProgram(prog)
-        ok = gl.GLint()
-        gl.glGetProgramiv(prog, gl.GL_LINK_STATUS, ctypes.byref(ok))
-        assert ok.value, "link failed"
-        gl.glUseProgram(prog)
+        prog = feedback_program(source(method))
         def loc(n): return gl.glGetUniformLocation(prog, n.encode())
         eye = (gl.GLfloat * 16)(*np.eye(4).reshape(-1))
         gl.glUniformMatrix4fv(loc("u_model"), 1, gl.GL_FALSE, eye)
@@ -80,18 +60,7 @@ SCRIPT = textwrap.dedent("""
         gl.glUniform1i(loc("u_palette"), 1)
         n = len(prim.positions)
         mesh = GpuMesh({"position": prim.positions, "normal": prim.normals, **attrs}, None, gl.GL_POINTS)
-        out = gl.GLuint(); gl.glGenBuffers(1, ctypes.byref(out))
-        gl.glBindBuffer(gl.GL_TRANSFORM_FEEDBACK_BUFFER, out)
-        gl.glBufferData(gl.GL_TRANSFORM_FEEDBACK_BUFFER, n * 12, None, gl.GL_STATIC_READ)
-        gl.glBindBufferBase(gl.GL_TRANSFORM_FEEDBACK_BUFFER, 0, out)
-        gl.glEnable(gl.GL_RASTERIZER_DISCARD)
-        gl.glBeginTransformFeedback(gl.GL_POINTS)
-        mesh.draw()
-        gl.glEndTransformFeedback()
-        gl.glDisable(gl.GL_RASTERIZER_DISCARD)
-        res = (ctypes.c_float * (n * 3))()
-        gl.glGetBufferSubData(gl.GL_TRANSFORM_FEEDBACK_BUFFER, 0, n * 12, res)
-        gpu = np.frombuffer(res, dtype=np.float32).reshape(n, 3)
+        gpu = capture(mesh, n)
         cpu = dqs.skin_positions(pal, prim.positions, joints, weights, method)
         results.append(float(np.abs(gpu - cpu).max()))
     print(results[0], results[1], float(np.ptp(cpu, axis=0).max()), n, int(eight))

@@ -85,7 +85,7 @@ def test_builtins_declare_their_stages():
     assert stages["input"] == ["camera_control.move_camera"]
     assert stages["update"] == ["hw3.fixed_update"]
     assert stages["animate"] == ["animation.animate"]
-    assert stages["edit_pose"] == ["animation.edit_and_finish"]
+    assert stages["edit_pose"] == ["morphs.sample_morphs", "animation.edit_and_finish"]
     assert stages["simulate"] == ["physics.simulate"]
     assert stages["post"] == ["physics.write_back"]
 

@@ -40,6 +40,7 @@ class Character:
     dump_joints: bool = True    # --dump-state lists its joints (crowds turn it off)
     precision: Literal["float64", "float32"] = "float64"   # of its pool's pose arrays
     tint: tuple[float, float, float] | None = None   # multiplies the model's colours
+    morphs: dict[str, float] = field(default_factory=dict)   # morph target weights by name (override the clip's)
     asset: Any = field(default=None, init=False, repr=False)
     compiled: list[CompiledClip] = field(default_factory=list, init=False, repr=False)
     playback: Any = field(default_factory=Playback, init=False, repr=False)  # or a PlaybackView

@@ -31,8 +31,8 @@ def draw_pools(renderer, app, pools) -> None:
     for pool in pools:
         models = pool_models(app, pool)
         # the instanced shader blends 4 influences linearly: members skinned with dual
-        # quaternions, models with 8 influences or rigid parts are drawn one by one
-        single = (any(p.skin is None for p in pool.asset.primitives)
+        # quaternions, models with 8 influences, rigid parts or morph targets are drawn one by one
+        single = (any(p.skin is None or p.morph_positions is not None for p in pool.asset.primitives)
                   or skinned.gpu_model(pool).eight_influences)
         alone = [ch.render == "skin+bones" or (ch.render == "skin" and (single or ch.skinning != "linear"))
                  for ch in pool.characters]

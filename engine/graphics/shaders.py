@@ -44,23 +44,33 @@ def build(name: str, frag: str | None = None, defines: tuple[str, ...] = ()):
     shaders = []
     for stem, ext, kind in ((name, "vert", "vertex"), (frag or name, "frag", "fragment")):
         path = SHADER_DIR / f"{stem}.{ext}"
-        try:
-            text = path.read_text()
-        except OSError:
-            raise EngineError(f"shader not found: {path}") from None
-        if defines:
-            head, _, body = text.partition("\n")
-            text = head + "\n" + "".join(f"#define {d}\n" for d in defines) + body
+        text, shift = source(path, kind, defines)
         try:
             shaders.append(Shader(text, kind))
         except ShaderException as exc:
-            raise _compile_error(str(exc), path, len(defines)) from None
+            raise _compile_error(str(exc), path, shift) from None
     try:
         return ShaderProgram(*shaders)
     except ShaderException as exc:
         first = [ln.strip() for ln in str(exc).strip().splitlines() if ln.strip()]
         raise EngineError(f"shader '{name}' failed to link: {' '.join(first[-2:])}",
                           str(SHADER_DIR / name)) from None
+
+
+def source(path: Path, kind: str, defines: tuple[str, ...] = ()) -> tuple[str, int]:
+    """A shader file's text with `#define`s after its `#version` line (and, for a vertex
+    shader built with MORPH, shaders/morph.glsl), and how many lines were inserted."""
+    try:
+        text = path.read_text()
+    except OSError:
+        raise EngineError(f"shader not found: {path}") from None
+    if not defines:
+        return text, 0
+    head, _, body = text.partition("\n")
+    extra = "".join(f"#define {d}\n" for d in defines)
+    if kind == "vertex" and "MORPH" in defines:  # the morph-target snippet, before the inputs
+        extra += (SHADER_DIR / "morph.glsl").read_text()
+    return head + "\n" + extra + body, extra.count("\n")
 
 
 def _compile_error(text: str, path: Path, shift: int) -> EngineError:

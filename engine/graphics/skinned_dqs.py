@@ -10,9 +10,11 @@ from engine.graphics.shaders import program
 EIGHT = ("EIGHT_INFLUENCES",)
 
 
-def skinned_program(method: str, eight: bool):
-    """The lit program for a skinned primitive: `method` 'linear' or 'dqs', 4 or 8 influences."""
-    return program("skinned_dqs" if method == "dqs" else "skinned", "lit", EIGHT if eight else ())
+def skinned_program(method: str, eight: bool, morph: bool = False):
+    """The lit program for a skinned primitive: `method` 'linear' or 'dqs', 4 or 8
+    influences, with morph targets (shaders/morph.glsl) or not."""
+    defines = (EIGHT if eight else ()) + (("MORPH",) if morph else ())
+    return program("skinned_dqs" if method == "dqs" else "skinned", "lit", defines)
 
 
 def upload_palettes(ch, palettes: list) -> None:
