@@ -107,6 +107,11 @@ def build_parser() -> argparse.ArgumentParser:
     po.add_argument("--skinning", choices=["linear", "dqs"], default="linear",
                     help="linear blend or dual-quaternion skinning of the positions")
     po.add_argument("--morph", metavar="TARGET=W,...", help="morph target weights by name (extras.targetNames)")
+    po.add_argument("--weight", type=float, default=1.0, help="the main clip's blend weight (default 1)")
+    po.add_argument("--with", dest="with_", metavar="CLIP=W,...", help="clips blended with the main one")
+    po.add_argument("--additive", metavar="CLIP=W,...", help="clips added as differences from their first frame")
+    po.add_argument("--layer", action="append", default=[], metavar="CLIP@JOINT[=W]",
+                    help="CLIP drives JOINT and everything below it (repeatable)")
 
     pl = sub.add_parser("plot", help="run a scene without rendering and plot its curves and metrics")
     pl.add_argument("scene", help="scene file (YAML)")
@@ -292,8 +297,10 @@ def _dispatch(args) -> int:
         from engine.commands import pose
 
         times = pose.parse_times(args.times)
+        blend = pose.parse_blend(args)
         report = pose.pose_report(load_model(args.model), args.clip, times, loop=args.loop,
-                                  skinning=args.skinning, morphs=pose.parse_weights("--morph", args.morph))
+                                  skinning=args.skinning, morphs=pose.parse_weights("--morph", args.morph),
+                                  blend=blend)
         pose.write(report, args.json)
         return 0
     raise AssertionError(args.command)

@@ -14,6 +14,7 @@ from engine.animation.morph import compile_morphs, morph_weights, morphed
 from engine.animation.palette import palette
 from engine.animation.sampling import compile_clip, rest_pose, sample
 from engine.assets.model import Model
+from engine.commands.pose_mix import PoseMix, mixed_pose, parse_layer
 from engine.errors import EngineError
 
 
@@ -41,9 +42,11 @@ def parse_times(text: str) -> list[float]:
 
 
 def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bool = False,
-                skinning: str = "linear", morphs: dict[str, float] | None = None) -> dict:
+                skinning: str = "linear", morphs: dict[str, float] | None = None,
+                blend: PoseMix | None = None) -> dict:
     """The pose JSON document (clip-local times, clamped, or wrapped with `loop`), skinned
-    by `skinning` ('linear' or 'dqs'), `morphs` overriding target weights by name."""
+    by `skinning` ('linear' or 'dqs'), `morphs` overriding target weights by name, the
+    main clip blended with others as `blend` says (engine/commands/pose_mix.py)."""
     sk = model.skeleton
     morph_tracks = []
     if clip_ref is None:
@@ -61,7 +64,10 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
             local_times = [t % duration for t in times]
         else:
             local_times = [min(max(t, 0.0), duration) for t in times]
-        T, R, S = sample(compiled, sk, np.array(local_times))
+        if blend is None or blend.plain:
+            T, R, S = sample(compiled, sk, np.array(local_times))
+        else:
+            T, R, S = mixed_pose(model, clip_ref, blend, times, loop)
         clip_name = clip.name
         morph_tracks = compile_morphs(clip)
     world = world_matrices(sk, T, R, S)
@@ -112,6 +118,17 @@ def parse_weights(flag: str, text: str | None) -> dict[str, float]:
             raise EngineError(f"{flag}: expected NAME=WEIGHT separated by commas, got {item.strip()!r}")
         out[name.strip()] = value
     return out
+
+
+def parse_blend(args) -> PoseMix:
+    """The blending flags of `engine pose` (--weight, --with, --additive, --layer)."""
+    if not np.isfinite(args.weight):
+        raise EngineError("--weight: give a finite number")
+    blend = PoseMix(args.weight, parse_weights("--with", args.with_), parse_weights("--additive", args.additive),
+                    [parse_layer(x) for x in args.layer])
+    if args.clip is None and not blend.plain:
+        raise EngineError("--weight, --with, --additive and --layer blend with the main clip: give --clip")
+    return blend
 
 
 def _gl(m: np.ndarray) -> list[float]:
