@@ -575,6 +575,14 @@ def crowd():
     return rows()
 
 
+@bench
+def blend():
+    """issue 25: blending in pools against one clip per member at 1,000 (benchmarks/blend.py)."""
+    from benchmarks.blend import rows
+
+    return rows()
+
+
 def first_step(setup: str, cache: str | None) -> float:
     """Seconds of the first fixed step of the `app` that `setup` (Python source) makes,
     in a fresh process; `cache`: a numba cache folder (a fresh one: cold, the compiled

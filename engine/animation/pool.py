@@ -58,6 +58,7 @@ class Pool:
         self._order = np.concatenate(self.levels).astype(np.int64)   # parents before children
         self.resources: dict[str, Any] = {}
         self.foot_locks: list[tuple[int, int, Any]] = []   # (member, entity, FootLock)
+        self.blend: Any = None   # a pool_blend.PoolBlend: its members blend clips instead
         self._rot = self._tra = self._world = self._palettes = None
         self.sample()
         self.finish()
@@ -77,6 +78,9 @@ class Pool:
 
     def sample(self) -> None:
         """Every member's local pose from its clip (and the clip it fades out of)."""
+        if self.blend is not None:  # engine/animation/pool_blend.py
+            self.blend.sample(self)
+            return
         if self.count == 1:  # the single-character reference path, into column 0
             update_pose(self.characters[0])
             return

@@ -14,18 +14,25 @@ import numpy as np
 from numba import njit
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def key_span(keys, time):
+    """(i, u): the key interval [keys[i], keys[i + 1]] holding `time` (clamped to the
+    keys) and the fraction u of the way through it."""
+    n = keys.shape[0]
+    t = min(max(time, keys[0]), keys[n - 1])
+    i = min(np.searchsorted(keys, t, side="right") - 1, n - 2)
+    t0 = keys[i]
+    return i, (t - t0) / (keys[i + 1] - t0)
+
+
 @njit(cache=True, error_model="numpy")
 def sample_linear(keys, values, theta, inv_sin, nodes, rotation, times, cols, dest) -> None:
     """One LINEAR track at each member's local time into dest[nodes, col] (dest is
     (N, B, dim)); `cols` are the members' columns, times[k] that of cols[k]. Rotations:
     slerp with the track's precomputed angles (keys on one hemisphere); others: lerp."""
-    n = keys.shape[0]
     dim = values.shape[2]
     for k in range(cols.shape[0]):
-        t = min(max(times[k], keys[0]), keys[n - 1])
-        i = min(np.searchsorted(keys, t, side="right") - 1, n - 2)
-        t0 = keys[i]
-        u = (t - t0) / (keys[i + 1] - t0)
+        i, u = key_span(keys, times[k])
         col = cols[k]
         for c in range(nodes.shape[0]):
             node = nodes[c]
