@@ -96,7 +96,8 @@ class Hooks:
 
 
 BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control", "engine.builtins.picking",
-            "engine.builtins.physics", "engine.builtins.animation", "engine.builtins.morphs")
+            "engine.builtins.physics", "engine.builtins.animation", "engine.builtins.morphs",
+            "engine.builtins.graph")
 
 
 @cache

@@ -1,0 +1,149 @@
+"""The animation graph as a plugin: the `graph` component on a character (states,
+blend spaces, transitions, layers, parameters; docs/graph.md) and `circle_walk` (moves
+an entity round a circle at a graph parameter's speed, facing along it). Each step, in
+`animate` before the pools sample, parameters follow their curves, each graph takes its
+transitions and advances, and its blend is set on its pool (engine/animation/pool_blend.py);
+morph weights follow their parameters. Key bindings change parameters on key presses
+(from a window, a replay or `Sim.send`); plugins set `app.resources['graphs'][entity].params`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from engine.animation.character import Character
+from engine.animation.graph import GraphRuntime
+from engine.animation.graph_build import build_graph
+from engine.animation.pool_blend import BlendSlot, PoolBlend
+from engine.builtins.animation import pools
+from engine.components import Transform
+from engine.plugins import hookimpl
+from engine.schedule import step
+
+
+@dataclass
+class AnimGraph:
+    """A character's animation graph (docs/graph.md)."""
+
+    states: dict[str, Any] = field(default_factory=dict)
+    parameters: dict[str, Any] = field(default_factory=dict)
+    start: str = ""
+    transitions: list[Any] = field(default_factory=list)
+    layers: dict[str, Any] = field(default_factory=dict)
+    morphs: dict[str, Any] = field(default_factory=dict)
+    curves: dict[str, Any] = field(default_factory=dict)
+    keys: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class CircleWalk:
+    """Walk round a circle of `radius` metres about `center` at the speed held by graph
+    parameter `speed`, facing along the circle (counter-clockwise seen from above)."""
+
+    radius: float = 4.0
+    center: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    speed: str = "speed"
+    angle: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.radius > 0:
+            raise ValueError("radius must be more than 0")
+
+
+@hookimpl
+def register_components(registry):
+    registry.component("graph", AnimGraph)
+    registry.component("circle_walk", CircleWalk)
+
+
+def graphs(app) -> dict[int, GraphRuntime]:
+    return app.resources.get("graphs", {})
+
+
+@hookimpl
+def scene_loaded(app):
+    runtimes = {}
+    for entity, g in app.world.query(AnimGraph):
+        ch = app.world.try_get(entity, Character)
+        where = app.field(entity, "graph")
+        if ch is None:
+            raise app.scene.lines.error(where, "graph: the entity has no character")
+        try:
+            runtimes[entity] = GraphRuntime(build_graph(g, ch.asset), ch.asset)
+        except ValueError as exc:
+            raise app.scene.lines.error(where, f"graph: {exc}") from None
+    for entity, walk in app.world.query(CircleWalk):
+        if entity not in runtimes or walk.speed not in runtimes[entity].params:
+            raise app.scene.lines.error(app.field(entity, "circle_walk", "speed"),
+                                        f"circle_walk: speed: no graph parameter '{walk.speed}' on this entity")
+    app.resources["graphs"] = runtimes
+    for pool in pools(app):
+        members = [runtimes.get(int(e)) for e in pool.entities]
+        if not any(members):
+            continue
+        if not all(members) or any(m.slots() != members[0].slots() for m in members):
+            raise app.scene.lines.error(app.field(int(pool.entities[0]), "graph"),
+                                        "graph: characters sharing a model share one graph layout")
+        slots = [BlendSlot(c, np.zeros(pool.count), mode, roots, np.zeros(pool.count))
+                 for c, mode, roots in members[0].slots()]
+        pool.blend = PoolBlend(pool, slots)
+        _apply(app, pool, members)
+        pool.sample()
+
+
+def _apply(app, pool, members: list[GraphRuntime]) -> None:
+    """The members' graph weights and times into their pool's blend slots; morphs."""
+    for i, rt in enumerate(members):
+        w, t = rt.weights_times()
+        for s, slot in enumerate(pool.blend.slots):
+            slot.weights[i], slot.times[i] = w[s], t[s]
+        ch = pool.characters[i]
+        for target, weight in rt.spec.morphs.items():
+            ch.morphs[target] = float(weight.value(rt.params))
+
+
+@step("animate", tryfirst=True)
+def run_graphs(app, dt):
+    """Parameters from their curves, every graph's transitions and clocks, the circle
+    walkers moved, the blends set on the pools."""
+    runtimes = graphs(app)
+    for rt in runtimes.values():
+        for p, keys in rt.spec.curves.items():
+            rt.params[p] = float(np.interp(app.time + dt, keys[:, 0], keys[:, 1]))
+        rt.step(dt)
+    circle_walks(app, dt)
+    for pool in pools(app):
+        if pool.blend is not None and int(pool.entities[0]) in runtimes:
+            _apply(app, pool, [runtimes[int(e)] for e in pool.entities])
+
+
+def circle_walks(app, dt):
+    """Each circle walker on by speed * dt along its circle."""
+    for entity, walk in app.world.query(CircleWalk):
+        speed = graphs(app)[entity].params[walk.speed]
+        walk.angle += speed * dt / walk.radius
+        tr = app.world.get(entity, Transform)
+        c = np.asarray(walk.center, dtype=float)
+        tr.position = c + walk.radius * np.array([np.cos(walk.angle), 0.0, -np.sin(walk.angle)])
+        yaw = walk.angle + np.pi   # the model's +z turned onto the way it goes, (-sin, 0, -cos)
+        tr.rotation = np.array([0.0, np.sin(yaw / 2), 0.0, np.cos(yaw / 2)])
+
+
+@hookimpl
+def input_event(app, event):
+    if event.type != "key_press":
+        return None
+    used = False
+    for rt in graphs(app).values():
+        for p, delta in rt.spec.keys.get(event.key, {}).items():
+            rt.params[p] += delta
+            used = True
+    return True if used else None
+
+
+@hookimpl
+def dump_entity(app, entity, name):
+    rt = graphs(app).get(entity)
+    return None if rt is None else {"graph": rt.report()}
