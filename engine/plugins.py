@@ -97,7 +97,7 @@ class Hooks:
 
 BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control", "engine.builtins.picking",
             "engine.builtins.physics", "engine.builtins.animation", "engine.builtins.morphs",
-            "engine.builtins.graph")
+            "engine.builtins.graph", "engine.builtins.root_motion")
 
 
 @cache

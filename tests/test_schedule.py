@@ -84,7 +84,7 @@ def test_builtins_declare_their_stages():
     stages = {s: [f"{i.plugin_name}.{i.function.__name__}" for i in impls] for s, impls in app.schedule.stages}
     assert stages["input"] == ["camera_control.move_camera"]
     assert stages["update"] == ["hw3.fixed_update"]
-    assert stages["animate"] == ["graph.run_graphs", "animation.animate"]
+    assert stages["animate"] == ["graph.run_graphs", "animation.animate", "root_motion.move_roots"]
     assert stages["edit_pose"] == ["morphs.sample_morphs", "animation.edit_and_finish"]
     assert stages["simulate"] == ["physics.simulate"]
     assert stages["post"] == ["physics.write_back"]

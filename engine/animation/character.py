@@ -41,6 +41,7 @@ class Character:
     precision: Literal["float64", "float32"] = "float64"   # of its pool's pose arrays
     tint: tuple[float, float, float] | None = None   # multiplies the model's colours
     morphs: dict[str, float] = field(default_factory=dict)   # morph target weights by name (override the clip's)
+    root_motion: bool = False   # the root's travel moves the entity (engine/animation/root_motion.py)
     asset: Any = field(default=None, init=False, repr=False)
     compiled: list[CompiledClip] = field(default_factory=list, init=False, repr=False)
     playback: Any = field(default_factory=Playback, init=False, repr=False)  # or a PlaybackView
