@@ -1,19 +1,22 @@
 """The procedural "Low Poly Guy 2": the seed's skeleton (names and hierarchy from DESIGN),
 a low-poly skinned mesh with smooth two-bone weights at the joints, and keyframed clips
-`idle`, `walk` (stride length per cycle in the clip's extras) and `wave`.
+`idle`, `walk` and `run` (stride length per cycle in the clips' extras) and `wave`.
 
 Deterministic: `python -m content.lowpoly_guy assets/lowpoly_guy.glb` writes the
 same bytes every time. The walk is built from foot paths: each foot is planted for 60% of
 the cycle and moves backwards at exactly stride/cycle metres per second relative to the
 pelvis (2-link leg IK gives the hip and knee angles), so a root moving forwards at that
 speed leaves the planted foot still; in the swing the foot travels one stride in the
-world, starting and ending at rest, so it lifts off and lands without a skid.
+world, starting and ending at rest, so it lifts off and lands without a skid. The run is
+the same gait faster (3 m/s), each foot planted for 35% of the cycle (a flight phase),
+knees higher, arms bent and pumping, the spine leaning forwards.
 """
 
 from __future__ import annotations
 
 import math
 import sys
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -52,6 +55,9 @@ POS = np.array([j[2] for j in JOINTS])
 WALK_CYCLE = 1.0      # seconds per cycle (two steps)
 WALK_STRIDE = 1.0     # metres the body travels per cycle
 STANCE = 0.6          # share of the cycle a foot is planted
+RUN_CYCLE = 0.7       # the run: seconds per cycle, metres per cycle (3 m/s), planted share
+RUN_STRIDE = 2.1
+RUN_STANCE = 0.35
 ANKLE_HEIGHT = 0.08
 PELVIS_DROP = 0.06    # the pelvis sits lower in the walk, so the legs reach the foot paths
 SKIN_COLOR = (0.86, 0.67, 0.52, 1.0)
@@ -258,24 +264,45 @@ def _clip(name, times, fn, extras=None) -> Clip:
     return Clip(name, chans, extras or {})
 
 
-def _walk_pose(t: float) -> dict:
-    T, L = WALK_CYCLE, WALK_STRIDE
+@dataclass(frozen=True)
+class Gait:
+    """A cyclic gait from foot paths: seconds per cycle (two steps), metres per cycle, the
+    share of the cycle a foot is planted (below 0.5: a flight phase, a run), and its style."""
+
+    cycle: float
+    stride: float
+    stance: float
+    lift: float = 0.07       # swing foot height, m
+    bob: float = 0.012       # pelvis bob, m
+    drop: float = PELVIS_DROP
+    arm_swing: float = 0.35  # rad
+    elbow: float = 0.25      # forearm bend, rad
+    lean: float = 0.04       # forward lean of the spine, rad
+
+
+WALK = Gait(WALK_CYCLE, WALK_STRIDE, STANCE)
+RUN = Gait(RUN_CYCLE, RUN_STRIDE, RUN_STANCE, lift=0.16, bob=0.025, drop=0.10, arm_swing=0.7, elbow=1.1,
+           lean=0.18)
+
+
+def _gait_pose(t: float, g: Gait) -> dict:
+    T, L, stance = g.cycle, g.stride, g.stance
     phase = (t / T) % 1.0
-    bob = 0.012 * math.cos(4 * math.pi * phase)
-    pelvis_y = POS[0][1] - PELVIS_DROP + bob
+    bob = g.bob * math.cos(4 * math.pi * phase)
+    pelvis_y = POS[0][1] - g.drop + bob
     out = {"Dummy01.translation": [0.0, pelvis_y, 0.0]}
     for side, (thigh, shin, foot, toe, ph0) in enumerate((("Bone18", "Bone19", "Bone20", "Bone21", 0.0),
                                                          ("Bone14", "Bone15", "Bone16", "Bone17", 0.5))):
         p = (phase + ph0) % 1.0
-        half = STANCE * L / 2
-        if p < STANCE:  # planted: backwards at exactly L / T
+        half = stance * L / 2
+        if p < stance:  # planted: backwards at exactly L / T
             z = half - L * (p * T) / T
             lift = 0.0
             foot_pitch = 0.0
         else:  # swing: in the world the foot goes from rest to rest, one stride on
-            s = (p - STANCE) / (1 - STANCE)
-            z = -half + L * (0.5 - 0.5 * math.cos(math.pi * s)) - L * (1 - STANCE) * s
-            lift = 0.07 * math.sin(math.pi * s)
+            s = (p - stance) / (1 - stance)
+            z = -half + L * (0.5 - 0.5 * math.cos(math.pi * s)) - L * (1 - stance) * s
+            lift = g.lift * math.sin(math.pi * s)
             foot_pitch = -0.25 * math.sin(math.pi * s)
         hip = POS[IDX[thigh]] + [0, pelvis_y - POS[0][1], 0]
         ankle = np.array([hip[0], ANKLE_HEIGHT + lift, z])
@@ -289,15 +316,23 @@ def _walk_pose(t: float) -> dict:
         out[f"{toe}.rotation"] = _about([1, 0, 0], 0.0)
         # the arm on this side swings against the leg
         arm, fore = ("Bone07", "Bone08") if side == 0 else ("Bone11", "Bone12")
-        swing = 0.35 * math.sin(2 * math.pi * (p - STANCE / 2 + 0.5))
+        swing = g.arm_swing * math.sin(2 * math.pi * (p - stance / 2 + 0.5))
         out[f"{arm}.rotation"] = _about([1, 0, 0], -swing)
-        out[f"{fore}.rotation"] = _about([1, 0, 0], -0.25 - 0.15 * max(0.0, math.sin(2 * math.pi * p)))
+        out[f"{fore}.rotation"] = _about([1, 0, 0], -g.elbow - 0.15 * max(0.0, math.sin(2 * math.pi * p)))
     twist = 0.06 * math.sin(2 * math.pi * phase)
     out["Bone01.rotation"] = _about([0, 1, 0], twist)
     out["Bone03.rotation"] = _about([0, 1, 0], -1.5 * twist)
-    out["Bone02.rotation"] = _about([1, 0, 0], 0.04)
+    out["Bone02.rotation"] = _about([1, 0, 0], g.lean)
     out["Bone05.rotation"] = _about([0, 1, 0], 0.5 * twist)
     return out
+
+
+def _walk_pose(t: float) -> dict:
+    return _gait_pose(t, WALK)
+
+
+def _run_pose(t: float) -> dict:
+    return _gait_pose(t, RUN)
 
 
 def _idle_pose(t: float) -> dict:
@@ -335,6 +370,9 @@ def clips() -> list[Clip]:
         _clip("walk", walk_t, _walk_pose, {"stride_length": WALK_STRIDE, "cycle": WALK_CYCLE,
                                            "speed": WALK_STRIDE / WALK_CYCLE, "stance": STANCE}),
         _clip("wave", np.linspace(0.0, 2.5, 61), _wave_pose),
+        _clip("run", np.linspace(0.0, RUN_CYCLE, 43), _run_pose, {"stride_length": RUN_STRIDE, "cycle": RUN_CYCLE,
+                                                                  "speed": RUN_STRIDE / RUN_CYCLE,
+                                                                  "stance": RUN_STANCE}),
     ]
 
 

@@ -66,7 +66,7 @@ def test_mesh_weights_and_size(guy):
 
 def test_clips_and_stride(guy):
     names = [c.name for c in guy.clips]
-    assert names == ["idle", "walk", "wave"]
+    assert names == ["idle", "walk", "wave", "run"]
     walk = guy.clip("walk")
     assert walk.extras["stride_length"] == pytest.approx(1.0) and walk.duration == pytest.approx(1.0)
 

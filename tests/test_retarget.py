@@ -193,7 +193,7 @@ def test_map_file_and_cli_options(tmp_path):
     proc = engine("retarget", str(WALK), "--to", str(target), "--map", str(jm), "--name", "stroll", "--feet", "lock")
     assert proc.returncode == 0, proc.stderr
     m = load_model(target)  # written in place by default
-    assert [c.name for c in m.clips] == ["idle", "walk", "wave", "stroll"]
+    assert [c.name for c in m.clips] == ["idle", "walk", "wave", "run", "stroll"]
     assert m.clips[-1].extras["joint_map"] == "map.yaml" and m.clips[-1].extras["feet"] == "lock"
     again = engine("retarget", str(WALK), "--to", str(target), "--out", str(tmp_path / "b.glb"))
     assert again.returncode == 0 and "synthetic_walk" in [c.name for c in load_model(tmp_path / "b.glb").clips]
