@@ -56,3 +56,36 @@ def test_without_root_motion_the_entity_stays(tmp_path):
     assert np.abs(pos - pos[0]).max() == 0.0
     hips_z = np.array([np.array(r["joints"]["Dummy01"]).reshape(4, 4).T[2, 3] for r in rows])
     assert np.diff(hips_z).min() < -0.5   # the capture snaps back at each loop
+
+
+def test_cmu_walk_retargeted_travels_loop_after_loop(conformance, tmp_path):
+    """CMU 131_02 (start, walk, stop) retargeted onto the guy: over two and a half loops
+    the entity follows the clip's root path, each loop starting where the last ended, the
+    hips within 0.3 m of it."""
+    from pathlib import Path
+
+    bvh = conformance / "bvh" / "131_02.bvh"
+    guy = Path(__file__).resolve().parents[1] / "assets" / "lowpoly_guy.glb"
+    scene = tmp_path / "cmu.yaml"
+    character = f"{{model: {guy}, clips: {{cmu: {{from: {bvh}}}}}, clip: cmu, root_motion: true}}"
+    scene.write_text(f"name: cmu\nentities:\n  - name: guy\n    transform: {{position: [0, 0, 0]}}\n"
+                     f"    character: {character}\n")
+    out = tmp_path / "dump.jsonl"
+    proc = engine("run", str(scene), "--no-render", "--seconds", "26", "--dump-state", str(out), timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    rows = [json.loads(line)["entities"]["guy"] for line in out.read_text().splitlines()]
+    ch = Character(model=str(guy), clips={"cmu": {"from": str(bvh)}})
+    ch_mod.attach(ch, guy, str(scene), pose=False)
+    clip = ch.asset.clip("cmu")
+    tr = next(c for c in clip.channels if c.path == "translation" and c.node == ch.asset.skeleton.index("Dummy01"))
+    t = np.arange(1, len(rows) + 1) / 60
+    loops, local = np.divmod(t, clip.duration)
+    path = np.stack([np.interp(local, tr.times, tr.values[:, k]) for k in (0, 2)], axis=1)
+    path += loops[:, None] * (tr.values[-1, [0, 2]] - tr.values[0, [0, 2]])
+    path -= path[0] - np.array(rows[0]["position"])[[0, 2]]
+    pos = np.array([r["position"] for r in rows])[:, [0, 2]]
+    hips = np.array([np.array(r["joints"]["Dummy01"]).reshape(4, 4).T[[0, 2], 3] for r in rows])
+    assert loops.max() >= 2
+    assert np.linalg.norm(pos - path, axis=1).max() < 0.3
+    assert np.linalg.norm(hips - path, axis=1).max() < 0.3
+    assert np.linalg.norm(pos[-1]) > 3.0   # it went somewhere
