@@ -97,7 +97,8 @@ class Hooks:
 
 STEP_HOOKS = ("fixed_update", "edit_pose")  # run inside a step, which makes frame app.frame + 1
 BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control", "engine.builtins.picking",
-            "engine.builtins.physics", "engine.builtins.animation")
+            "engine.builtins.physics", "engine.builtins.animation", "engine.builtins.morphs",
+            "engine.builtins.graph", "engine.builtins.root_motion")
 
 
 @cache

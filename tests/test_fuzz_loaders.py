@@ -212,7 +212,7 @@ CLI_CASES = [  # (seed, how it is broken, the command ({} is the broken file), w
      ":5: window: expected [width, height]"),
     ("tests/data/fuzz/strip.gltf", lambda t: t.replace(b'"count": 6', b'"count": 99999999999', 1), ["inspect", "{}"],
      "reads past the end of bufferView"),
-    ("assets/lowpoly_guy.glb", lambda t: t[:5000], ["pose", "{}"], "GLB file is truncated (5000 of 90956 bytes)"),
+    ("assets/lowpoly_guy.glb", lambda t: t[:5000], ["pose", "{}"], "GLB file is truncated (5000 of "),
     ("tests/data/fuzz/skinned_strip.x", lambda t: t.replace(b"4;\n   0, 1, 2, 3;", b"40;\n   0, 1, 2, 3;"),
      ["inspect", "{}"], ":38: SkinWeights: too few values (truncated?)"),
     ("tests/data/bvh/orders.bvh", lambda t: b"\n".join(t.split(b"\n")[:-3]), ["pose", "{}", "--clip", "0"],

@@ -10,9 +10,11 @@ import numpy as np
 
 from engine.animation.dqs import skin_positions
 from engine.animation.local_to_world import overflowing_node, world_matrices
+from engine.animation.morph import compile_morphs, morph_weights, morphed
 from engine.animation.palette import palette
 from engine.animation.sampling import compile_clip, rest_pose, sample
 from engine.assets.model import Model
+from engine.commands.pose_mix import PoseMix, mixed_pose, parse_layer
 from engine.errors import EngineError
 
 
@@ -40,10 +42,13 @@ def parse_times(text: str) -> list[float]:
 
 
 def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bool = False,
-                skinning: str = "linear") -> dict:
+                skinning: str = "linear", morphs: dict[str, float] | None = None,
+                blend: PoseMix | None = None) -> dict:
     """The pose JSON document (clip-local times, clamped, or wrapped with `loop`), skinned
-    by `skinning` ('linear' or 'dqs')."""
+    by `skinning` ('linear' or 'dqs'), `morphs` overriding target weights by name, the
+    main clip blended with others as `blend` says (engine/commands/pose_mix.py)."""
     sk = model.skeleton
+    morph_tracks = []
     if clip_ref is None:
         clip_name, duration = None, 0.0
         T, R, S = rest_pose(sk, len(times))
@@ -59,8 +64,12 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
             local_times = [t % duration for t in times]
         else:
             local_times = [min(max(t, 0.0), duration) for t in times]
-        T, R, S = sample(compiled, sk, np.array(local_times))
+        if blend is None or blend.plain:
+            T, R, S = sample(compiled, sk, np.array(local_times))
+        else:
+            T, R, S = mixed_pose(model, clip_ref, blend, times, loop)
         clip_name = clip.name
+        morph_tracks = compile_morphs(clip)
     with np.errstate(all="ignore"):  # an overflow is reported below, by the node it reaches
         world = world_matrices(sk, T, R, S)
     bad = overflowing_node(world)
@@ -73,18 +82,23 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
     frames = []
     for b, t in enumerate(local_times):
         joints = {key: _gl(world[j, b]) for j, key in keys.items()}
+        weights = _morph_weights(model, morph_tracks, t, morphs)
         meshes = []
         for prim in model.primitives:
+            bind = morphed(prim, weights)[0]
             if prim.skin is None:
                 m = world[prim.node, b]
-                pos = prim.positions @ m[:3, :3].T + m[:3, 3]
+                pos = bind @ m[:3, :3].T + m[:3, 3]
             else:
-                pos = skin_positions(pals[prim.skin][:, b], prim.positions, prim.joints, prim.weights,
+                pos = skin_positions(pals[prim.skin][:, b], bind, prim.joints, prim.weights,
                                      skinning, f"{model.path}: skin {prim.skin}")
             if not np.isfinite(pos).all():
                 raise EngineError(f"mesh '{prim.name}': its positions overflow in the pose at t={t:g} (values too "
                                   f"large to compose)", model.path)
-            meshes.append({"name": prim.name, "positions": _round(pos).tolist()})
+            entry = {"name": prim.name, "node": int(sk.file_index[prim.node]), "positions": _round(pos).tolist()}
+            if prim.node in weights:
+                entry["morph_weights"] = weights[prim.node].tolist()
+            meshes.append(entry)
         frames.append({"t": t, "joints": joints, "meshes": meshes})
     return {"model": model.path, "clip": clip_name, "duration": duration, "times": local_times,
             "frames": frames}
@@ -95,6 +109,41 @@ def _round(pos: np.ndarray) -> np.ndarray:
     (rounding multiplies by 1e9, which would overflow 1e300 to infinity)."""
     small = np.abs(pos) < 1e15
     return np.where(small, np.round(np.where(small, pos, 0.0), 9), pos)
+
+
+def _morph_weights(model: Model, tracks: list, t: float, morphs: dict[str, float] | None) -> dict:
+    try:
+        return morph_weights(model, tracks, t, morphs)
+    except KeyError as exc:
+        raise EngineError(f"--morph: {exc.args[0]}", model.path) from None
+
+
+def parse_weights(flag: str, text: str | None) -> dict[str, float]:
+    """`NAME=W,NAME=W` as {name: weight}; a clear error for anything else."""
+    out: dict[str, float] = {}
+    for item in (text or "").split(","):
+        if not item.strip():
+            continue
+        name, eq, w = item.rpartition("=")
+        try:
+            value = float(w)
+        except ValueError:
+            value = float("nan")
+        if not eq or not name.strip() or not np.isfinite(value):
+            raise EngineError(f"{flag}: expected NAME=WEIGHT separated by commas, got {item.strip()!r}")
+        out[name.strip()] = value
+    return out
+
+
+def parse_blend(args) -> PoseMix:
+    """The blending flags of `engine pose` (--weight, --with, --additive, --layer)."""
+    if not np.isfinite(args.weight):
+        raise EngineError("--weight: give a finite number")
+    blend = PoseMix(args.weight, parse_weights("--with", args.with_), parse_weights("--additive", args.additive),
+                    [parse_layer(x) for x in args.layer])
+    if args.clip is None and not blend.plain:
+        raise EngineError("--weight, --with, --additive and --layer blend with the main clip: give --clip")
+    return blend
 
 
 def _gl(m: np.ndarray) -> list[float]:
