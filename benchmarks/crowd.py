@@ -12,7 +12,8 @@ import math
 import os
 from pathlib import Path
 
-from benchmarks.run import first_step, median_time, python_json
+from benchmarks.registry import bench
+from benchmarks.timing import first_step, median_time, python_json
 
 ROOT = Path(__file__).resolve().parents[1]
 THREE_JS = "three.js r187 AnimationMixer, 1,000 CesiumMen: 19-38 us (quoted from issue 12)"
@@ -124,3 +125,6 @@ def rows() -> list[tuple[str, float, str, str]]:
                 "(compiles the pool's loops)"))
     out.append(("first step, 1,000 members, warm cache", first_step(setup, None) * 1e3, "ms", ""))
     return out
+
+
+bench(rows, "crowd")

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.run import median_time
+from benchmarks.registry import bench
+from benchmarks.timing import median_time
 from engine.math import quat
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -98,3 +99,6 @@ def rows() -> list[tuple[str, float, str, str]]:
         out += [("  PyBullet, same capsules, ball joints, no limits: falling", pf, "ms", "(comparison)"),
                 ("  PyBullet lying still", pr, "ms", "")]
     return out
+
+
+bench(rows, "ragdoll")
