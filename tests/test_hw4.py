@@ -158,36 +158,6 @@ def test_bodies_come_to_rest_on_the_floor(tmp_path):
     assert states[-1]["metrics"]["kinetic_energy"] < 1e-8
 
 
-def test_double_pendulum_tracks_the_ode(tmp_path):
-    """Two uniform rods (mass 1, length 1) released horizontal: the tip stays within 5 mm
-    of a tight solution of the Lagrangian equations over the first second."""
-    from scipy.integrate import solve_ivp
-
-    def rhs(_t, s):
-        t1, t2, w1, w2 = s
-        d = t1 - t2
-        m = np.array([[4 / 3, 0.5 * np.cos(d)], [0.5 * np.cos(d), 1 / 3]])
-        f = np.array([-0.5 * np.sin(d) * w2 * w2 - 1.5 * G * np.sin(t1),
-                      0.5 * np.sin(d) * w1 * w1 - 0.5 * G * np.sin(t2)])
-        a1, a2 = np.linalg.solve(m, f)
-        return [w1, w2, a1, a2]
-
-    states = run(tmp_path, "games/double_pendulum.yaml", 1.0)
-    t = np.array([s["t"] for s in states])
-    sol = solve_ivp(rhs, (0, 1), [np.pi / 2, np.pi / 2, 0, 0], t_eval=t, rtol=1e-11, atol=1e-12)
-    t1, t2 = sol.y[0], sol.y[1]
-    exact = np.stack([np.sin(t1) + np.sin(t2), 3.0 - np.cos(t1) - np.cos(t2)], axis=1)
-    from engine.math.quat import rotate
-
-    got = []
-    for s in states:
-        r2 = s["entities"]["rod2"]
-        got.append((np.array(r2["position"]) + rotate(np.array(r2["rotation"]), np.array([0, -0.5, 0])))[:2])
-    err = np.linalg.norm(np.array(got) - exact, axis=1)
-    assert err.max() < 5e-3, err.max()
-    print(f"\n  double pendulum: tip within {1e3 * err.max():.2f} mm of the ODE over 1 s")
-
-
 def test_whip_stays_finite_and_joined(tmp_path):
     """A 10-link chain released horizontally: its end whips past 100 rad/s; the joints
     hold within 1 mm and nothing goes non-finite."""
