@@ -39,12 +39,11 @@ def step_cost(count: int, steps: int, warm: int) -> tuple[float, float]:
 
 
 def kernels(count: int = 1000) -> float:
-    """The numpy batched kernels alone per character (sample the walk at `count` times,
-    compose world transforms, float32): the pools now run compiled loops instead, so this
-    only gauges the machine's load in the same run."""
+    """The pose jobs alone per character (sample the walk at `count` times, compose world
+    matrices, float32), outside any pool: a gauge of the machine's load in the same run."""
     import numpy as np
 
-    from engine.animation.local_to_world import world_affine_soa
+    from engine.animation.local_to_world import world_matrices
     from engine.animation.sampling import compile_clip, sample
     from engine.assets import load_model
 
@@ -52,7 +51,8 @@ def kernels(count: int = 1000) -> float:
     clip = compile_clip(model.clip("walk"), np.float32)
     times = np.linspace(0.0, clip.duration, count)
     sk = model.skeleton
-    return median_time(lambda: world_affine_soa(sk, *sample(clip, sk, times)), 15) / count
+    out = np.empty((len(sk.parents), count, 4, 4), np.float32)
+    return median_time(lambda: world_matrices(sk, *sample(clip, sk, times), out=out), 15) / count
 
 
 def memory_per_member() -> float:

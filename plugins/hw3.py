@@ -13,7 +13,7 @@ from typing import Any, Literal
 import numpy as np
 
 from engine.animation.character import Character
-from engine.animation.ik import ccd_batch
+from engine.animation.ik import ccd
 from engine.animation.ik.chain import Chain
 from engine.animation.ik.solvers import SOLVERS
 from engine.animation.locomotion import stride_speed, sync_walk
@@ -185,7 +185,7 @@ def _reachable(st: _State, ch: Character, tr: Transform, target) -> bool:
 @hookimpl
 def edit_pose(app, pool):
     """Every reaching member of the pool: one chain alone through its solver, or, where
-    several CCD chains of one shape reach at once, all of them together (ccd_batch)."""
+    several CCD chains of one shape reach at once, all of them together (one ccd.solve_many call)."""
     solving = []
     for entity, reach, ch in app.world.query(Reach, Character):
         if ch.pool is pool and reach.state is not None:
@@ -236,7 +236,7 @@ def _prepare(app, entity: int, reach: Reach, pose) -> tuple[list | None, bool]:
 
 def _solve_together(reaches: list[Reach]) -> bool:
     """Solve several CCD chains of one shape (joints, limits, offsets, priority,
-    damping, passes) in one ccd_batch call: every pass on all of them (no early stop at
+    damping, passes) in one ccd.solve_many call: every pass on all of them (no early stop at
     the tolerance). False (nothing done) when they are fewer than two or differ."""
     live = [r for r in reaches if r.state.last_target is not None]
     if len(live) < 2 or len(live) != len(reaches) or any(r.solver != "ccd" for r in live):
@@ -248,7 +248,7 @@ def _solve_together(reaches: list[Reach]) -> bool:
     if not same:
         return False
     rot = np.array([r.state.chain.rotations for r in live])
-    ccd_batch.solve(np.array(first.offsets), np.array(first.rest), np.array(first.max_angle), first.priority,
+    ccd.solve_many(np.array(first.offsets), np.array(first.rest), np.array(first.max_angle), first.priority,
                     rot, np.array([r.state.chain.base_pos for r in live]),
                     np.array([r.state.chain.base_rot for r in live]),
                     np.array([r.state.last_target for r in live]), live[0].damping, live[0].iterations)

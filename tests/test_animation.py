@@ -139,7 +139,7 @@ def test_qv_world_equals_matrix_product(seed, scale):
     wt, wq, ws = world_qvs(sk, T, R, S)  # the seed's QV composition agrees
     assert np.allclose(wt, got[:, :3, 3])
     assert np.allclose(quat.to_matrix(wq) * ws[..., None], got[:, :3, :3])
-    # a batch of 40 (the component-major path) equals 40 single evaluations
+    # a batch of 40 equals 40 single evaluations
     Tb = T[:, None] + rng.normal(size=(n, 40, 3))
     Rb = quat.normalize(R[:, None] + 0.3 * rng.normal(size=(n, 40, 4)))
     Sb = np.repeat(S[:, None], 40, axis=1)
@@ -190,16 +190,14 @@ def test_blend_and_crossfade():
 def test_float32_crowd_matches_float64():
     from helpers import ROOT
 
-    from engine.animation.local_to_world import world_affine_soa
-    from engine.animation.palette import palette, palette_soa
+    from engine.animation.palette import palette
     from engine.assets import load_model
 
     model = load_model(ROOT / "assets" / "lowpoly_guy.glb")
     sk, skin = model.skeleton, model.skins[0]
     times = np.linspace(0, 1, 64)
     p64 = palette(world_matrices(sk, *sample(compile_clip(model.clip("walk")), sk, times)), skin)
-    rot, tra = palette_soa(*world_affine_soa(sk, *sample(compile_clip(model.clip("walk"), np.float32), sk, times)),
-                           skin)
-    assert rot.dtype == np.float32
-    assert np.abs(rot.transpose(2, 3, 0, 1) - p64[..., :3, :3]).max() < 1e-5
-    assert np.abs(tra.transpose(1, 2, 0) - p64[..., :3, 3]).max() < 1e-5
+    pose32 = sample(compile_clip(model.clip("walk"), np.float32), sk, times)
+    p32 = palette(world_matrices(sk, *pose32, out=np.empty((len(sk.parents), 64, 4, 4), np.float32)), skin)
+    assert pose32[1].dtype == p32.dtype == np.float32
+    assert np.abs(p32 - p64).max() < 1e-5

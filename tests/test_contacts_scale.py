@@ -1,7 +1,7 @@
 """Issue 14: contacts at scale. The broadphase against brute force, the compiled box-box
 test against the geometry, a pile settling (at rest, no deep penetration, nothing through
 the floor), waking a sleeping pile adds no energy, bodies added and removed while
-running, and numba stays out of scenes without physics."""
+running, and numba stays out of scenes without physics or characters."""
 
 from __future__ import annotations
 
@@ -160,8 +160,8 @@ def test_removing_a_jointed_body_drops_its_joints(tmp_path):
     assert ps.bodies.x[0, 1] < 1.0   # the ball falls (no floor)
 
 
-def test_scenes_without_physics_do_not_import_numba():
-    code = ("import sys\nfrom engine.run.app import App\napp = App.load('games/hw2.yaml')\n"
+def test_scenes_without_physics_or_characters_do_not_import_numba():
+    code = ("import sys\nfrom engine.run.app import App\napp = App.load('games/empty.yaml')\n"
             "[app.step() for _ in range(3)]\nprint('numba' in sys.modules)\n")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stdout.strip().splitlines()[-1] == "False"

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from helpers import ROOT, assert_one_line_error, engine
 
-from engine.animation.ik.ccd import ccd_pass
+from engine.animation.ik.ccd import ccd_pass, solve_many
 from engine.animation.ik.chain import Chain, distance
 from engine.animation.ik.solvers import SOLVERS
 from engine.animation.ik.testing import guy_chain, random_reachable
@@ -161,14 +161,11 @@ def test_solve_leaves_the_effector_where_its_pose_puts_it(guy):
         assert distance(carried, chain.effector) < 1e-13
 
 
-@pytest.mark.parametrize(("damping", "dtype", "tol"), [(0.5, np.float64, 1e-9), (0.3, np.float64, 1e-9),
-                                                      (1.0, np.float64, 1e-9), (0.5, np.float32, 2e-5)])
-def test_batched_ccd_matches_the_single_chain_pass(guy, damping, dtype, tol):
-    """engine.animation.ik.ccd_batch over 50 chains at once gives, chain by chain, the
-    rotations and effector of the float CCD pass run on each (five passes), both where the
-    damping halves the angle exactly (0.5, 1) and where it needs trigonometry (0.3); in
-    float32 to its precision."""
-    from engine.animation.ik import ccd_batch
+@pytest.mark.parametrize("damping", [0.5, 0.3, 1.0])
+def test_batched_ccd_matches_the_single_chain_pass(guy, damping):
+    """ccd.solve_many over 50 chains at once gives, chain by chain, the rotations and
+    effector of the pass run on each chain alone (five passes), at several dampings."""
+    tol = 1e-12
 
     rng = np.random.default_rng(3)
     chain = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
@@ -176,10 +173,9 @@ def test_batched_ccd_matches_the_single_chain_pass(guy, damping, dtype, tol):
     targets = np.array([random_reachable(chain, rng) for _ in range(40)]
                        + [tuple(rng.uniform(-1.5, 1.5, 3)) for _ in range(10)])  # some out of reach
     rot = np.tile(np.array(chain.rest), (len(targets), 1, 1))
-    eff = ccd_batch.solve(np.array(chain.offsets), np.array(chain.rest), np.array(chain.max_angle),
-                          chain.priority, rot, np.tile(chain.base_pos, (len(targets), 1)),
-                          np.tile(chain.base_rot, (len(targets), 1)), targets, damping, 5, dtype)
-    assert eff.dtype == dtype
+    eff = solve_many(np.array(chain.offsets), np.array(chain.rest), np.array(chain.max_angle), chain.priority,
+                     rot, np.tile(chain.base_pos, (len(targets), 1)), np.tile(chain.base_rot, (len(targets), 1)),
+                     targets, damping, 5)
     for k, t in enumerate(targets):
         one = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
         one.forward()
@@ -192,15 +188,14 @@ def test_batched_ccd_matches_the_single_chain_pass(guy, damping, dtype, tol):
 @pytest.mark.parametrize("damping", [0.5, 1.0])
 def test_batched_ccd_matches_the_single_chain_pass_at_edge_cases(damping):
     """Opposite, parallel and already-reached targets on a two-link chain: the batch turns
-    as the float pass does (a damped half turn about a perpendicular where opposite)."""
-    from engine.animation.ik import ccd_batch
+    as one chain alone does (a damped half turn about a perpendicular where opposite)."""
 
     targets = [(0.0, 0.5, 0.0), (0.0, 5.0, 0.0), (0.0, 2.0, 0.0), (1.0, 1.0, 0.0), (0.3, -0.5, 0.2)]
     c = two_link()
     rot = np.tile(np.array(c.rest), (len(targets), 1, 1))
-    eff = ccd_batch.solve(np.array(c.offsets, dtype=float), np.array(c.rest), np.array(c.max_angle), c.priority,
-                          rot, np.tile(c.base_pos, (len(targets), 1)), np.tile(c.base_rot, (len(targets), 1)),
-                          np.array(targets), damping, 3)
+    eff = solve_many(np.array(c.offsets, dtype=float), np.array(c.rest), np.array(c.max_angle), c.priority,
+                     rot, np.tile(c.base_pos, (len(targets), 1)), np.tile(c.base_rot, (len(targets), 1)),
+                     np.array(targets), damping, 3)
     for k, t in enumerate(targets):
         one = two_link()
         one.forward()
@@ -210,16 +205,14 @@ def test_batched_ccd_matches_the_single_chain_pass_at_edge_cases(damping):
         assert np.abs(np.array(one.effector) - eff[k]).max() < 1e-9
 
 
-def test_batched_ccd_refuses_bad_damping_and_dtype(guy):
-    from engine.animation.ik import ccd_batch
-
+def test_batched_ccd_refuses_bad_damping_and_priority(guy):
     chain = guy_chain(guy, SEED_CHAIN, SEED_LIMITS, SEED_PRIORITY)
     args = (np.array(chain.offsets), np.array(chain.rest), np.array(chain.max_angle), chain.priority,
             np.array([chain.rest]), np.array([chain.base_pos]), np.array([chain.base_rot]), np.zeros((1, 3)))
     with pytest.raises(ValueError, match="damping"):
-        ccd_batch.solve(*args, 1.5, 1)
-    with pytest.raises(ValueError, match="dtype"):
-        ccd_batch.solve(*args, 0.5, 1, np.int32)
+        solve_many(*args, 1.5, 1)
+    with pytest.raises(ValueError, match="priority"):
+        solve_many(*args[:3], [0, 9], *args[4:], 0.5, 1)
 
 
 def test_limit_measure_is_the_seed_half_angle():

@@ -1,5 +1,5 @@
 """hw3's reach on a pool: two guys of one model reaching at once are solved together by
-ccd_batch (one call a frame), and reach their targets as well as each alone does."""
+ccd.solve_many (one call a frame), and reach their targets as well as each alone does."""
 
 from __future__ import annotations
 
@@ -40,11 +40,11 @@ def _errors(app: App) -> list[float]:
 
 
 def test_two_reaching_guys_in_one_pool_are_solved_together(tmp_path, monkeypatch):
-    from engine.animation.ik import ccd_batch
+    from engine.animation.ik import ccd
 
     calls = []
-    real = ccd_batch.solve
-    monkeypatch.setattr(ccd_batch, "solve", lambda *a, **k: calls.append(a[4].shape) or real(*a, **k))
+    real = ccd.solve_many
+    monkeypatch.setattr(ccd, "solve_many", lambda *a, **k: calls.append(a[4].shape) or real(*a, **k))
     scene = tmp_path / "two.yaml"
     scene.write_text(TWO)
     app = App.load(str(scene))

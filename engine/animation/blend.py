@@ -1,19 +1,29 @@
 """Blending job: a weighted mix of two local poses (lerp for translation and scale,
-slerp for rotation), the piece cross-fades and layered edits are made of."""
+slerp for rotation), the piece cross-fades and layered edits are made of, on the same
+compiled loop pools use (`pool_kernels.blend_into`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from engine.math import quat
 
-
-def blend(a, b, weight):
+def blend(a, b, weight, out=None):
     """Pose a (weight 0) to pose b (weight 1); poses are joint-major (T, R, S) arrays;
-    weight is a scalar, or one per batch column ((B,) for (N, B, dim) poses)."""
-    w = np.asarray(weight, dtype=np.float64)
-    wv = w[..., None]
-    T = a[0] + (b[0] - a[0]) * wv
-    S = a[2] + (b[2] - a[2]) * wv
-    R = quat.slerp(a[1], b[1], np.broadcast_to(w, a[1].shape[:-1]))
-    return T, R, S
+    weight is a scalar, or one per batch column ((B,) for (N, B, dim) poses). Written
+    into `out` if given (it may be b itself), else into copies of b."""
+    from engine.animation import pool_kernels as kern
+
+    if out is None:
+        out = tuple(x.copy() for x in b)
+    else:
+        for o, x in zip(out, b, strict=True):
+            if o is not x:
+                o[...] = x
+    batch = a[0].ndim == 3
+    cols = out[0].shape[1] if batch else 1
+    w = np.broadcast_to(np.asarray(weight, dtype=np.float64), (cols,)).copy()
+    members = np.arange(cols, dtype=np.int64)
+    for k in range(3):
+        before, after = (a[k], out[k]) if batch else (a[k][:, None], out[k][:, None])
+        kern.blend_into(before, after, members, w, k == 1)
+    return out

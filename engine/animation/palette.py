@@ -1,5 +1,6 @@
 """Palette job: the skin matrix of each joint, M = (world transform of the joint) *
-(inverse bind matrix), the bone matrix buffer the vertex shader blends."""
+(inverse bind matrix), the bone matrix buffer the vertex shader blends (one compiled
+loop, `pool_kernels.palette`, for one character or a batch)."""
 
 from __future__ import annotations
 
@@ -8,19 +9,18 @@ import numpy as np
 from engine.assets.model import Skin
 
 
-def palette(world: np.ndarray, skin: Skin) -> np.ndarray:
-    """(J, 4, 4) skin matrices from (N, 4, 4) world matrices, or (J, B, 4, 4) from a batch."""
-    w = world[skin.joints]
-    if w.ndim == 4:
-        return w @ skin.inverse_bind[:, None]
-    return w @ skin.inverse_bind
+def palette(world: np.ndarray, skin: Skin, out: np.ndarray | None = None) -> np.ndarray:
+    """(J, 4, 4) skin matrices from (N, 4, 4) world matrices, or (J, B, 4, 4) from a batch
+    (N, B, 4, 4); written into `out` if given (any layout; (J, B, 3, 4) keeps only the top
+    three rows)."""
+    from engine.animation import pool_kernels as kern
 
-
-def palette_soa(rot: np.ndarray, tra: np.ndarray, skin: Skin):
-    """Skin matrices of a batch in component-major form: (3, 3, J, B) and (3, J, B)."""
-    ib = skin.inverse_bind.astype(rot.dtype, copy=False)
-    r = rot[:, :, skin.joints]
-    t = tra[:, skin.joints]
-    prot = np.einsum("abjn,bcj->acjn", r, ib[:, :3, :3].transpose(1, 2, 0))
-    ptra = np.einsum("abjn,bj->ajn", r, ib[:, :3, 3].T) + t
-    return prot, ptra
+    batch = world.ndim == 4
+    if out is None:
+        out = np.empty((len(skin.joints),) + world.shape[1:-2] + (4, 4), dtype=world.dtype)
+    if not batch:
+        world, view = world[:, None], out[:, None]
+    else:
+        view = out
+    kern.palette(world, skin.joints, skin.inverse_bind, view)
+    return out

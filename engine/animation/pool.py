@@ -4,10 +4,10 @@ A pool holds one model, its clips compiled once, and its members' poses joint-ma
 (joints, members, 3 / 4 / 3), as `sampling` lays out batches. Each fixed step it
 advances every clock, samples each clip once for all the members playing it (and the
 clips they fade out of, blended), and after the `edit_pose` hooks builds the world
-transforms and palettes of all members at once, component-major
-(`world_affine_soa`, `palette_soa`). A member's `Character` reads and writes its column
-through views, so code written for one character still works on a pooled one. A pool
-of one member runs the single-character reference path (`character.update_pose`)."""
+matrices and palettes of all members at once, every job a compiled loop writing into the
+pool's own arrays (pool_kernels.py). A member's `Character` reads and writes its column
+through views, so code written for one character still works on a pooled one. A single
+character is a pool of one on the same loops (only its bookkeeping is scalar)."""
 
 from __future__ import annotations
 
@@ -15,11 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from engine.animation.character import Character, pose_matrices, update_pose
-from engine.animation.local_to_world import affine_to_matrices
-from engine.animation.palette import palette_soa
-from engine.animation.pool_playback import PlaybackView, PoolPlayback, local_times
-from engine.animation.sampling import _SLOT, CompiledClip, rest_pose, sample_track
+from engine.animation.character import Character
+from engine.animation.local_to_world import parents_first
+from engine.animation.pool_playback import PlaybackView, PoolPlayback
+from engine.animation.sampling import SLOT, CompiledClip, pack, rest_pose
 
 
 class Pool:
@@ -36,29 +35,42 @@ class Pool:
         self.entities = np.array([e for e, _ in members], dtype=np.int64)
         self.characters = [ch for _, ch in members]
         n = len(members)
+        self._one = n == 1
         pb = self.playback = PoolPlayback(n)
         for i, ch in enumerate(self.characters):
             own = ch.playback
             pb.clip[i], pb.time[i], pb.speed[i], pb.loop[i] = own.clip, own.time, own.speed, own.loop
             pb.paused[i], pb.rest[i] = own.paused, own.rest
             ch.pool, ch.index, ch.playback = self, i, PlaybackView(pb, i)
+        from engine.animation import pool_kernels  # numba: only where there are characters
+
+        self._kern = pool_kernels
         self.dtype = np.dtype(first.precision)
         self.T, self.R, self.S = rest_pose(self.skeleton, n, self.dtype.type)
         sk = self.skeleton
         self._rest = (sk.rest_t, sk.rest_r, sk.rest_s)
         cover = _coverage(self.clips, len(sk.parents))
         some = cover.any(axis=0)
-        self._never = [(k, np.flatnonzero(~some[k])) for k in range(3) if not some[k].all()]
-        # per clip: the nodes other clips animate and it does not (reset for its members)
-        self._others = [[(k, np.flatnonzero(some[k] & ~c[k])) for k in range(3) if (some[k] & ~c[k]).any()]
-                        for c in cover]
+        never = [(k, np.flatnonzero(~some[k])) for k in range(3) if not some[k].all()]
+        # per clip: its tracks, and the rest pose for the nodes it does not animate (those
+        # other clips animate, and those no clip does: an edit may have moved them)
+        self._packed = [pack(clip.tracks, self._rest, never + [(k, np.flatnonzero(some[k] & ~c[k]))
+                                                               for k in range(3) if (some[k] & ~c[k]).any()])
+                        for clip, c in zip(self.clips, cover, strict=True)]
         self._columns = np.arange(n, dtype=np.int64)
         self._nodes = np.arange(len(self.skeleton.parents), dtype=np.int64)
-        self._before = None   # scratch pose of the clips faded out of (more than one member)
-        self._order = np.concatenate(self.levels).astype(np.int64)   # parents before children
+        self._before = None   # scratch pose of the clips faded out of
+        self._order = parents_first(self.skeleton, self.levels)
+        self._parents = self.skeleton.parents
         self.resources: dict[str, Any] = {}
         self.foot_locks: list[tuple[int, int, Any]] = []   # (member, entity, FootLock)
-        self._rot = self._tra = self._world = self._palettes = None
+        self._world = np.empty((len(sk.parents), n, 4, 4), dtype=self.dtype)
+        self._palettes = [np.empty((len(s.joints), n, 4, 4), dtype=self.dtype) for s in self.asset.skins]
+        self._palettes_current = False
+        # each skin's joints and inverse binds as the palette loop reads them (checked once)
+        self._skins = [(np.ascontiguousarray(s.joints, dtype=np.int64), np.ascontiguousarray(s.inverse_bind,
+                                                                                            dtype=np.float64), out)
+                       for s, out in zip(self.asset.skins, self._palettes, strict=True)]
         self.sample()
         self.finish()
 
@@ -77,114 +89,82 @@ class Pool:
 
     def sample(self) -> None:
         """Every member's local pose from its clip (and the clip it fades out of)."""
-        if self.count == 1:  # the single-character reference path, into column 0
-            update_pose(self.characters[0])
+        pb, clips, dest = self.playback, self.clips, (self.T, self.R, self.S)
+        if self._one and pb.fade_from[0] < 0:   # one member: scalar bookkeeping
+            if pb.rest[0] or not clips:
+                for d, r in zip(dest, self._rest, strict=True):
+                    self._kern.fill_rest(self._nodes, r, self._columns, d)
+            else:
+                self._sample_into(pb.clip[0], pb.time, self._columns, dest)
             return
-        from engine.animation import pool_kernels as kern
-
-        pb, clips = self.playback, self.clips
         active = ~pb.rest if clips else np.zeros(self.count, dtype=bool)
-        dest = (self.T, self.R, self.S)
         ids, counts = np.unique(pb.clip[active], return_counts=True)
         for rank, c in enumerate(ids[np.argsort(-counts, kind="stable")]):
             idx = np.flatnonzero(active & (pb.clip == c))
-            clip = clips[c]
             if rank == 0 and 4 * len(idx) > 3 * self.count:
                 # the clip most members play: sampled for all (no gather of their times); the
                 # members playing other clips are overwritten next
-                self._sample_into(c, local_times(pb.time, clip.duration, pb.loop), self._columns, dest)
+                self._sample_into(c, pb.time, self._columns, dest)
             else:
-                self._sample_into(c, local_times(pb.time[idx], clip.duration, pb.loop[idx]), idx, dest)
+                self._sample_into(c, pb.time, idx, dest)
             fading = pb.fade_from[idx]
             for old in np.unique(fading[fading >= 0]):
-                members = idx[fading == old]
-                self._fade_from(int(old), members)
-        for slot, nodes in self._never:  # nodes no clip animates: rest (an edit may have moved them)
-            kern.fill_rest(nodes, self._rest[slot], self._columns, dest[slot])
+                self._fade_from(int(old), idx[fading == old])
         still = np.flatnonzero(~active)
         if len(still):
             for d, r in zip(dest, self._rest, strict=True):
-                kern.fill_rest(self._nodes, r, still, d)
+                self._kern.fill_rest(self._nodes, r, still, d)
 
     def _fade_from(self, old: int, members: np.ndarray) -> None:
         """Blend `members` (posed by their clip) from clip `old` at their fade-out times,
         by their fade weights, as `playback.evaluate` does for one character."""
-        from engine.animation import pool_kernels as kern
-
         pb = self.playback
         if self._before is None:
             self._before = rest_pose(self.skeleton, self.count, self.dtype.type)
-        for d, r in zip(self._before, self._rest, strict=True):
-            kern.fill_rest(self._nodes, r, members, d)
-        times = local_times(pb.fade_from_time[members], self.clips[old].duration, pb.loop[members])
-        self._sample_into(old, times, members, self._before)
+        self._sample_into(old, pb.fade_from_time, members, self._before)   # every node: the clip's or rest
         weights = pb.fade_weight(members)
         for k, (before, after) in enumerate(zip(self._before, (self.T, self.R, self.S), strict=True)):
-            kern.blend_into(before, after, members, weights, k == 1)
+            self._kern.blend_into(before, after, members, weights, k == 1)
 
-    def _sample_into(self, c: int, times: np.ndarray, cols: np.ndarray, dest: tuple) -> None:
-        """Sample clip `c` at `times` straight into the columns `cols` of pose `dest` (the
-        pool's, or a scratch pose): each track's values, and the rest pose where it has
-        none but other clips do. LINEAR tracks are written by the compiled loop (no
-        temporaries), the others by numpy."""
-        from engine.animation import pool_kernels as kern
-
-        for tr in self.clips[c].tracks:
-            out = dest[_SLOT[tr.path]]
-            if tr.interpolation == "LINEAR" and len(tr.times) > 1:
-                rotation = tr.path == "rotation"
-                kern.sample_linear(tr.times, tr.values, tr.theta if rotation else tr.values,
-                                   tr.inv_sin if rotation else tr.values, tr.nodes, rotation, times, cols, out)
-            else:
-                out[tr.nodes[:, None], cols] = sample_track(tr, times)
-        for slot, nodes in self._others[c]:
-            kern.fill_rest(nodes, self._rest[slot], cols, dest[slot])
+    def _sample_into(self, c: int, clocks: np.ndarray, cols: np.ndarray, dest: tuple) -> None:
+        """Sample clip `c` straight into the columns `cols` of pose `dest` (the pool's, or a
+        scratch pose) at the members' `clocks` (wrapped where they loop), with the rest pose
+        where it has no track."""
+        packed = self._packed[c]
+        self._kern.sample_clip(packed.meta, packed.nodes, packed.data, self.clips[c].duration, clocks,
+                         self.playback.loop, cols, *dest)
 
     def finish(self) -> None:
-        """Local pose -> world transforms -> palettes, for every member (after edits)."""
-        self._world = self._palettes = None
-        if self.count == 1:  # as finish_pose
-            world, palettes = pose_matrices(self.asset, *self.pose_of(0), self.levels)
-            self._world, self._palettes = world[:, None], [p[:, None] for p in palettes]
-            return
-        from engine.animation import pool_kernels
-
-        if self._rot is None:  # written in place each step (joint_positions is valid until the next)
-            nodes = len(self.skeleton.parents)
-            self._rot = np.empty((3, 3, nodes, self.count), dtype=self.dtype)
-            self._tra = np.empty((3, nodes, self.count), dtype=self.dtype)
-        pool_kernels.world_affine(self._order, self.skeleton.parents, self.T, self.R, self.S, self._rot, self._tra)
+        """Local pose -> world matrices, for every member (after edits); the palettes
+        follow when first read."""
+        self._palettes_current = False
+        self._kern.world_matrices(self._order, self._parents, self.T, self.R, self.S, self._world)
 
     @property
     def world(self) -> np.ndarray:
-        """(N, B, 4, 4) model-space matrices of every node of every member."""
-        if self._world is None:
-            self._world = affine_to_matrices(self._rot, self._tra)
+        """(N, B, 4, 4) model-space matrices of every node of every member (the pool's
+        array: valid until the next step)."""
         return self._world
 
     @property
     def palettes(self) -> list[np.ndarray]:
-        """One (J, B, 4, 4) skin-matrix palette per skin, every member."""
-        if self._palettes is None:
-            self._palettes = [affine_to_matrices(*palette_soa(self._rot, self._tra, skin))
-                              for skin in self.asset.skins]
+        """One (J, B, 4, 4) skin-matrix palette per skin, every member (the pool's arrays)."""
+        if not self._palettes_current:
+            for joints, inverse_bind, out in self._skins:
+                self._kern.palette(self._world, joints, inverse_bind, out)
+            self._palettes_current = True
         return self._palettes
 
     def joint_positions(self) -> np.ndarray:
         """(B, N, 3) model-space positions of every node of every member."""
-        if self._world is not None:
-            return self._world[..., :3, 3].transpose(1, 0, 2)
-        return self._tra.transpose(2, 1, 0)
+        return self._world[..., :3, 3].transpose(1, 0, 2)
 
     def palette_rows(self, skin: int) -> np.ndarray:
         """Skin `skin`'s matrices of every member as (B, J, 3, 4) float32: the top three
         rows of each affine, the layout the instanced vertex shader reads."""
-        if self._palettes is not None or self._rot is None:
-            return np.ascontiguousarray(self.palettes[skin][..., :3, :].transpose(1, 0, 2, 3), dtype=np.float32)
-        rot, tra = palette_soa(self._rot, self._tra, self.asset.skins[skin])
-        out = np.empty((rot.shape[3], rot.shape[2], 3, 4), dtype=np.float32)
-        out[..., :3] = rot.transpose(3, 2, 0, 1)
-        out[..., 3] = tra.transpose(2, 1, 0)
+        joints, inverse_bind, _ = self._skins[skin]
+        out = np.empty((self.count, len(joints), 3, 4), dtype=np.float32)
+        self._kern.palette(self._world, joints, inverse_bind, out.transpose(1, 0, 2, 3))
         return out
 
     def release(self) -> None:
@@ -194,12 +174,10 @@ class Pool:
         self.resources.clear()
 
 
-
-
 def _coverage(clips: list[CompiledClip], n: int) -> np.ndarray:
     """(clips, 3, n) bool: which nodes each clip animates, per path (T, R, S)."""
     out = np.zeros((len(clips), 3, n), dtype=bool)
     for c, clip in enumerate(clips):
         for tr in clip.tracks:
-            out[c, _SLOT[tr.path], tr.nodes] = True
+            out[c, SLOT[tr.path], tr.nodes] = True
     return out

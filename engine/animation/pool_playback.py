@@ -56,13 +56,6 @@ class PoolPlayback:
         return np.where(dur > 0, x * x * (3 - 2 * x), 1.0)
 
 
-def local_times(time: np.ndarray, duration: float, loop: np.ndarray) -> np.ndarray:
-    """`playback.local_time` over arrays: wrapped where looping, else clamped."""
-    if duration <= 0:
-        return np.zeros_like(time)
-    return np.where(loop, np.mod(time, duration), np.minimum(np.maximum(time, 0.0), duration))
-
-
 def _field(name: str, cast):
     def get(self):
         return cast(getattr(self._pb, name)[self._i])

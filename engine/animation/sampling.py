@@ -3,13 +3,14 @@ from the rest pose. Pose arrays are joint-major: (N, dim), or (N, B, dim) for B 
 LINEAR lerps translation and scale and slerps rotation; STEP holds; CUBICSPLINE is glTF's
 Hermite form (rotations renormalised). Times outside the keys clamp to the ends.
 
-Channels sharing one key-time array are sampled together, so the cost is one search per
-group and a few array operations, whatever the joint count or number of characters.
+A clip is compiled once: its channels grouped by key times (one search per group), the
+rotations put on one hemisphere with their slerp angles precomputed, and everything packed
+into three flat arrays (`PackedClip`) that one compiled loop samples
+(`pool_kernels.sample_clip`), for one character or a pool of many.
 """
 
 from __future__ import annotations
 
-from bisect import bisect_right
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -39,11 +40,24 @@ class Track:
 
 
 @dataclass
+class PackedClip:
+    """A clip's tracks in the flat layout the compiled sampler reads: `meta` (tracks, 8)
+    int64 rows (first key, key count, interpolation, slot, first channel, channel count,
+    first value, first slerp angle; see pool_kernels), `nodes` (channels,) int64, and
+    `data` float64 holding every track's key times, values and (theta, 1 / sin theta)."""
+
+    meta: np.ndarray
+    nodes: np.ndarray
+    data: np.ndarray
+
+
+@dataclass
 class CompiledClip:
     name: str
     duration: float
     tracks: list[Track]
     dtype: type = np.float64
+    packed: PackedClip | None = None
 
 
 def compile_clip(clip: Clip, dtype=np.float64) -> CompiledClip:
@@ -72,10 +86,40 @@ def compile_clip(clip: Clip, dtype=np.float64) -> CompiledClip:
             if track.theta is not None:
                 track.theta, track.inv_sin = track.theta.astype(dtype), track.inv_sin.astype(dtype)
         tracks.append(track)
-    return CompiledClip(clip.name, clip.duration, tracks, dtype)
+    return CompiledClip(clip.name, clip.duration, tracks, dtype, pack(tracks))
 
 
-_SLOT = {"translation": 0, "rotation": 1, "scale": 2}
+SLOT = {"translation": 0, "rotation": 1, "scale": 2}
+INTERPOLATION = {"LINEAR": 0, "STEP": 1, "CUBICSPLINE": 2}
+
+
+def pack(tracks: list[Track], rest: tuple | None = None, fills: list[tuple[int, np.ndarray]] = ()) -> PackedClip:
+    """The tracks as one PackedClip, plus, for each (slot, nodes) in `fills`, a track of
+    one key holding those nodes at the `rest` pose (T, R, S) (nodes other clips move)."""
+    meta, nodes, data = [], [], []
+    size = chans = 0
+
+    def add(times, interp, slot, track_nodes, values, angles) -> None:
+        nonlocal size, chans
+        row = [size, len(times), interp, slot, chans, len(track_nodes), size + len(times), 0]
+        parts = [np.asarray(times, np.float64), np.asarray(values, np.float64).reshape(-1)]
+        row[7] = row[6] + parts[1].size
+        if angles is not None:
+            parts.append(np.stack(angles, axis=-1).reshape(-1))
+        meta.append(row)
+        nodes.append(np.asarray(track_nodes, np.int64))
+        data.extend(parts)
+        size += sum(x.size for x in parts)
+        chans += len(track_nodes)
+
+    for tr in tracks:
+        angles = None if tr.theta is None else (tr.theta.astype(np.float64), tr.inv_sin.astype(np.float64))
+        add(tr.times, INTERPOLATION[tr.interpolation], SLOT[tr.path], tr.nodes, tr.values, angles)
+    for slot, fill in fills:
+        add([0.0], INTERPOLATION["STEP"], slot, fill, rest[slot][fill][:, None], None)
+    return PackedClip(np.array(meta, dtype=np.int64).reshape(-1, 8),
+                      np.concatenate(nodes) if nodes else np.zeros(0, np.int64),
+                      np.concatenate(data) if data else np.zeros(0))
 
 
 def rest_pose(skeleton: Skeleton, batch: int | None = None, dtype=np.float64):
@@ -88,63 +132,15 @@ def rest_pose(skeleton: Skeleton, batch: int | None = None, dtype=np.float64):
 
 def sample(clip: CompiledClip, skeleton: Skeleton, times, pose=None):
     """Local pose (T, R, S) of `clip` at `times`, clamped to the keys: a scalar time gives
-    (N, dim) arrays, an array of B times (N, B, dim) (one column per character)."""
+    (N, dim) arrays, an array of B times (N, B, dim) (one column per character). Written
+    into `pose` if given (the rest pose where the clip has no channel otherwise)."""
+    from engine.animation import pool_kernels as kern
+
     t = np.asarray(times, dtype=np.float64)
+    flat = t.reshape(-1)
     if pose is None:
-        pose = rest_pose(skeleton, None if t.ndim == 0 else len(t), clip.dtype)
-    for tr in clip.tracks:
-        pose[_SLOT[tr.path]][tr.nodes] = sample_track(tr, t)
+        pose = rest_pose(skeleton, None if t.ndim == 0 else len(flat), clip.dtype)
+    cols = (pose if t.ndim else tuple(a[:, None] for a in pose))
+    kern.sample_clip(clip.packed.meta, clip.packed.nodes, clip.packed.data, clip.duration, flat,
+                     np.zeros(len(flat), dtype=np.bool_), np.arange(len(flat), dtype=np.int64), *cols)
     return pose
-
-
-def sample_track(tr: Track, t: np.ndarray) -> np.ndarray:
-    """(C, *t.shape, dim) values of one track at times t."""
-    keys = tr.times
-    n = len(keys)
-    if t.ndim == 0 and n > 1 and tr.interpolation == "LINEAR":
-        return _sample_linear_scalar(tr, float(t))
-    if n == 1:
-        v = tr.values[:, 0, 1] if tr.interpolation == "CUBICSPLINE" else tr.values[:, 0]
-        return np.repeat(v[:, None], t.size, axis=1).reshape(v.shape[:1] + t.shape + v.shape[1:])
-    tc = np.minimum(np.maximum(t, keys[0]), keys[-1])
-    i = np.minimum(np.searchsorted(keys, tc, side="right") - 1, n - 2)
-    if tr.interpolation == "STEP":
-        return tr.values[:, np.where(tc >= keys[-1], n - 1, i)]
-    t0 = keys[i]
-    dt = keys[i + 1] - t0
-    u = ((tc - t0) / dt)[..., None]
-    if tr.interpolation == "LINEAR":
-        a, b = tr.values[:, i], tr.values[:, i + 1]
-        if tr.path == "rotation":  # slerp with the precomputed angle: exact at u = 0 and 1
-            theta, inv = tr.theta[:, i], tr.inv_sin[:, i]
-            return np.sin((1.0 - u) * theta) * inv * a + np.sin(u * theta) * inv * b
-        return a + (b - a) * u
-    return _cubic(tr, i, u, dt)
-
-
-def _sample_linear_scalar(tr: Track, t: float) -> np.ndarray:
-    """One time (a single character): Python scalars for the search and weights."""
-    keys = tr.keys
-    n = len(keys)
-    tc = min(max(t, keys[0]), keys[-1])
-    i = min(bisect_right(keys, tc) - 1, n - 2)
-    t0 = keys[i]
-    u = (tc - t0) / (keys[i + 1] - t0)
-    a, b = tr.values[:, i], tr.values[:, i + 1]
-    if tr.path == "rotation":
-        theta, inv = tr.theta[:, i], tr.inv_sin[:, i]
-        return np.sin((1.0 - u) * theta) * inv * a + np.sin(u * theta) * inv * b
-    return a + (b - a) * u
-
-
-def _cubic(tr: Track, i, u, dt) -> np.ndarray:
-    # CUBICSPLINE: p(u) = h00 v0 + h10 dt b0 + h01 v1 + h11 dt a1 (glTF appendix C)
-    v0, b0 = tr.values[:, i, 1], tr.values[:, i, 2]
-    v1, a1 = tr.values[:, i + 1, 1], tr.values[:, i + 1, 0]
-    u2, u3 = u * u, u * u * u
-    d = dt[..., None]
-    p = ((2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * d * b0 + (-2 * u3 + 3 * u2) * v1
-         + (u3 - u2) * d * a1)
-    if tr.path == "rotation":
-        p = quat.normalize(p)
-    return p

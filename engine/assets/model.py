@@ -38,21 +38,6 @@ class Skeleton:
                 d[i] = d[p] + 1
         return d
 
-    def jumps(self) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Pointer-jumping steps for local-to-world: in step k every node whose 2^k-th
-        ancestor exists takes `world[node] = world[ancestor] @ world[node]`; ceil(log2(depth
-        + 1)) steps make every product complete (cached)."""
-        cached = self.__dict__.get("_jumps")
-        if cached is None:
-            cached = []
-            anc = self.parents.copy()
-            while np.any(anc >= 0):
-                nodes = np.flatnonzero(anc >= 0)
-                cached.append((nodes, anc[nodes].copy()))
-                anc = np.where(anc >= 0, anc[np.maximum(anc, 0)], -1)
-            self.__dict__["_jumps"] = cached
-        return cached
-
     def levels(self) -> list[np.ndarray]:
         """Node indices grouped by depth, for a vectorised local-to-world pass (cached:
         the tree of a loaded skeleton does not change)."""
