@@ -78,7 +78,14 @@ const mesh = new THREE.SkinnedMesh(geometry, new THREE.MeshBasicMaterial());
 mesh.add(origin);
 mesh.bind(new THREE.Skeleton(bones));
 const n = spec.offsets.length;
-const links = spec.priority.filter((i) => i !== n - 1).map((i) => ({ index: i + 2 }));
+// each link limited to its rest pose's Euler angles +- twice its half-angle limit (three.js
+// limits per axis, not by a cone): at a target out of reach every link is clamped each time
+const links = spec.priority.filter((i) => i !== n - 1).map((i) => {
+  const e = new THREE.Euler().setFromQuaternion(new THREE.Quaternion().fromArray(spec.rest[i]));
+  const r = 2 * spec.limits[i];
+  return { index: i + 2, rotationMin: new THREE.Vector3(e.x - r, e.y - r, e.z - r),
+           rotationMax: new THREE.Vector3(e.x + r, e.y + r, e.z + r) };
+});
 const solver = new CCDIKSolver(mesh, [{ target: bones.length - 1, effector: n + 1, links, iteration: 1 }]);
 function rest() {
   for (let i = 0; i < n; i++) bones[i + 2].quaternion.fromArray(spec.rest[i]);

@@ -13,9 +13,11 @@ seed's pseudo-code written out in parent space with matrices). Cases the pseudo-
 leaves open, and what happens:
 - effector (or target) on the joint itself (distance < eps): the pass stops, as the
   seed's "stop" says (the end effector, last in the list, always stops it);
-- acos of a dot product just outside [-1, 1] by rounding: the angle is taken as
-  atan2(|vcurr x vdest|, vcurr . vdest) instead, the same angle, always defined, and
-  accurate near 0 and pi where acos loses half its digits;
+- acos of a dot product just outside [-1, 1] by rounding: the angle is taken from
+  tan(theta / 2) = |vcurr x vdest| / (|vcurr| |vdest| + vcurr . vdest) instead (halved on
+  its tangent for a damping of 2^-m, the seed's 0.5 among them; atan2 of the same two
+  numbers for any other damping): the same angle, always defined, accurate near 0 and pi
+  where acos loses half its digits;
 - parallel vectors (|vcurr x vdest| ~ 0): nothing to turn, the joint is skipped;
   opposite vectors: the turn axis is any axis perpendicular to vcurr;
 - the axis is normalised before it builds the quaternion.
@@ -96,20 +98,30 @@ class CCDChains:
 
 
 def of_chain(chain: Chain, target: sm.Vec) -> CCDChains:
-    """A Chain (and its current positions, if any) as one CCDChains."""
-    one = CCDChains(chain.offsets, chain.rest, chain.max_angle, chain.priority, [chain.rotations],
-                    chain.base_pos, chain.base_rot)
+    """A Chain (and its current positions, if any) as one CCDChains: its lists are read
+    in one array each (the Chain's own data, already checked)."""
+    one = CCDChains.__new__(CCDChains)
+    one.joints = np.array([(*o, *r, c, s) for o, r, c, s in
+                           zip(chain.offsets, chain.rest, chain.cos_limit, chain.sin_limit, strict=True)])
+    one.priority = np.array(chain.priority, dtype=np.int64)
     if chain.positions:
-        one.positions[0] = chain.positions
-        one.state[0, :-1, 7:11] = chain.world_rot[:-1]
-    one.targets[0] = target
+        one.state = np.array([[(*q, *p, *w) for q, p, w in zip(chain.rotations, chain.positions, chain.world_rot,
+                                                                strict=True)]])
+    else:
+        one.state = np.zeros((1, len(chain), 11))
+        one.state[0, :, 0:4] = chain.rotations
+    one.frame = np.array([(*chain.base_pos, *chain.base_rot, *target)], dtype=np.float64)
+    from engine.animation.ik import ccd_kernels
+
+    one._solve = ccd_kernels.solve
     return one
 
 
 def _write_back(one: CCDChains, chain: Chain) -> None:
-    chain.rotations = [tuple(q) for q in one.rotations[0].tolist()]
-    chain.positions = [tuple(p) for p in one.positions[0].tolist()]
-    chain.world_rot = [tuple(q) for q in one.state[0, :, 7:11].tolist()]
+    rows = one.state[0].tolist()
+    chain.rotations = [tuple(r[0:4]) for r in rows]
+    chain.positions = [tuple(r[4:7]) for r in rows]
+    chain.world_rot = [tuple(r[7:11]) for r in rows]
 
 
 def ccd_pass(chain: Chain, target: sm.Vec, damping: float) -> None:

@@ -63,26 +63,37 @@ def forward(joints, st, fr, start, stop, turned) -> None:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _turn_axis(ax, ay, az, bx, by, bz, aa, ab, bb, half_damping):
-    """The visit's turn: axis k (not normalised), |k|, the damped half-angle, whether the
-    vectors are opposite, and whether there is anything to turn at all."""
+def _turn_axis(ax, ay, az, bx, by, bz, aa, ab, bb, damping, halvings):
+    """The visit's turn: axis k (not normalised), |k|, sin and cos of the damped
+    half-angle, whether the vectors are opposite, and whether there is anything to turn.
+    The angle: tan(theta / 2) = |k| / (|a| |b| + a . b); with damping 2^-m (`halvings` m)
+    its tangent is halved m times (tan(x / 2) = tan x / (1 + sqrt(1 + tan^2 x))), no
+    trigonometry; otherwise half = damping atan2(|k|, a . b) / 2."""
     kx, ky, kz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
     kk = kx * kx + ky * ky + kz * kz
     if kk > 1e-24 * aa * bb:
         s = math.sqrt(kk)
-        return kx, ky, kz, s, half_damping * math.atan2(s, ab), False, True
+        if halvings < 0:
+            half = 0.5 * damping * math.atan2(s, ab)
+            return kx, ky, kz, s, math.sin(half), math.cos(half), False, True
+        tan = s / (math.sqrt(aa * bb) + ab)
+        for _ in range(halvings):
+            tan = tan / (1.0 + math.sqrt(1.0 + tan * tan))
+        ch = 1.0 / math.sqrt(1.0 + tan * tan)
+        return kx, ky, kz, s, tan * ch, ch, False, True
     if ab > 0:
-        return kx, ky, kz, 0.0, 0.0, False, False   # parallel: nothing to turn
+        return kx, ky, kz, 0.0, 0.0, 1.0, False, False   # parallel: nothing to turn
     if ax * ax < 0.81 * aa:   # any axis perpendicular to vcurr: x unless vcurr is close to it
         kx, ky, kz = 0.0, az, -ay
     else:
         kx, ky, kz = -az, 0.0, ax
     s = math.sqrt(kx * kx + ky * ky + kz * kz)
-    return kx, ky, kz, s, half_damping * math.pi, True, True
+    half = 0.5 * damping * math.pi   # a half turn, damped
+    return kx, ky, kz, s, math.sin(half), math.cos(half), True, True
 
 
 @njit(cache=True, error_model="numpy")
-def visit(joints, st, fr, i, ex, ey, ez, half_damping):
+def visit(joints, st, fr, i, ex, ey, ez, damping, halvings):
     """Turn joint i towards the target; the effector's new position, whether the joint
     was clamped to its limit, and whether the pass stops here (a vanishing vector)."""
     tx, ty, tz = fr[7], fr[8], fr[9]
@@ -94,10 +105,9 @@ def visit(joints, st, fr, i, ex, ey, ez, half_damping):
     if aa < EPS2 or bb < EPS2:
         return ex, ey, ez, False, True, False
     ab = ax * bx + ay * by + az * bz
-    kx, ky, kz, s, half, opposite, turns = _turn_axis(ax, ay, az, bx, by, bz, aa, ab, bb, half_damping)
+    kx, ky, kz, s, sh, ch, opposite, turns = _turn_axis(ax, ay, az, bx, by, bz, aa, ab, bb, damping, halvings)
     if not turns:
         return ex, ey, ez, False, False, False
-    sh, ch = math.sin(half), math.cos(half)
     f = sh / s
     vx, vy, vz = kx * f, ky * f, kz * f   # the turn's vector part, model space
     # into the parent's space: rotated by the inverse of the parent's rotation
@@ -160,7 +170,7 @@ def _slerp_back(joints, st, i, nx, ny, nz, nw, d, qx, qy, qz, qw, px, py, pz, ax
 
 
 @njit(cache=True, error_model="numpy")
-def one_pass(joints, priority, st, fr, half_damping) -> None:
+def one_pass(joints, priority, st, fr, damping, halvings) -> None:
     """One pass over the priority list for one chain (positions current on entry and on
     return). A turn of joint i moves only its descendants: the effector is carried along
     at once, the rest re-posed lazily when a later joint needs them."""
@@ -174,7 +184,7 @@ def one_pass(joints, priority, st, fr, half_damping) -> None:
         if dirty <= i:
             forward(joints, st, fr, dirty if turned else dirty + 1, i + 1, turned)
             dirty = i + 1
-        ex, ey, ez, clamped, stop, moved = visit(joints, st, fr, i, ex, ey, ez, half_damping)
+        ex, ey, ez, clamped, stop, moved = visit(joints, st, fr, i, ex, ey, ez, damping, halvings)
         if stop:
             break
         if moved and i < dirty:
@@ -191,7 +201,10 @@ def solve(joints, priority, state, frame, damping, passes, tolerance, pose_first
     kinematics of every chain before its first pass. Returns the most passes a chain ran."""
     n = joints.shape[0]
     most = 0
-    half_damping = 0.5 * damping
+    halvings = -1   # damping 2^-m, m <= 8: the tangent halved m times
+    m = -math.log2(damping)
+    if m == math.floor(m) and m <= 8:
+        halvings = int(m)
     tol2 = tolerance * tolerance
     for b in range(state.shape[0]):
         st, fr = state[b], frame[b]
@@ -204,7 +217,7 @@ def solve(joints, priority, state, frame, damping, passes, tolerance, pose_first
                 if dx * dx + dy * dy + dz * dz < tol2:
                     used = k
                     break
-            one_pass(joints, priority, st, fr, half_damping)
+            one_pass(joints, priority, st, fr, damping, halvings)
         most = max(most, used)
     return most
 
