@@ -23,11 +23,12 @@ def pool_of(path, count: int, precision: str = "float64"):
 
     from engine.animation import character as ch_mod
     from engine.animation.pool import Pool
+    from engine.assets import character_models
 
     members = []
     for i in range(count):
         ch = ch_mod.Character(model=str(path), precision=precision)
-        ch_mod.attach(ch, Path(path), pose=False)
+        character_models.attach(ch, Path(path), pose=False)
         members.append((i, ch))
     pool = Pool(str(path), members)
     if count > 1:

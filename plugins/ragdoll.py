@@ -24,6 +24,7 @@ import numpy as np
 
 from engine.animation import character as ch_mod
 from engine.animation.character import Character
+from engine.assets import character_models
 from engine.components import Transform
 from engine.keys import check_key
 from engine.math import quat
@@ -136,7 +137,7 @@ def scene_loaded(app):
             raise app.scene.lines.error(where, "ragdoll: the character's transform must have scale [1, 1, 1]")
         path = ch_mod.resolve_asset(ch.model, app.scene.path)
         try:
-            model = ch_mod.model_for(str(path), ch_mod.clip_sources(ch, path, app.scene.path))
+            model = character_models.model_for(str(path), character_models.clip_sources(ch, path, app.scene.path))
         except Exception:   # the character's own checks report it, at its own line
             return
         sk = model.skeleton

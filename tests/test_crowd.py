@@ -9,7 +9,8 @@ import json
 import numpy as np
 import pytest
 
-from engine.animation.character import Character, compiled_clips
+from engine.animation.character import Character
+from engine.assets.character_models import compiled_clips
 from engine.geom.grid import close_pairs
 from engine.run import dump
 from engine.run.app import App
@@ -137,7 +138,7 @@ def _rendered_metrics(tmp_path, *sets: str) -> dict:
 def test_instanced_draw_calls_do_not_grow_with_the_crowd_and_culling_skips_the_unseen(tmp_path):
     """One draw call per primitive per pool (and one for its shadow) whatever the count;
     members outside the view are not drawn."""
-    from engine.animation.character import load_cached
+    from engine.assets.character_models import load_cached
 
     prims = len(load_cached(str(SCENE_MODEL)).primitives)
     few = _rendered_metrics(tmp_path, "crowd.count=4", "crowd.area=[4,4]")

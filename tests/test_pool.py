@@ -11,6 +11,7 @@ from engine.animation.character import Character
 from engine.animation.playback import advance, switch
 from engine.animation.pool import Pool
 from engine.animation.pool_playback import PoolPlayback, switch_members, sync_walk_members
+from engine.assets import character_models
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 GUY = ROOT / "assets/lowpoly_guy.glb"
@@ -27,7 +28,7 @@ PAUSE = {15: 4, 25: 4}
 def _make(spec, precision: str = "float64") -> Character:
     clip, t, speed, loop = spec
     ch = Character(model=str(GUY), clip=clip, speed=speed, loop=loop, precision=precision)
-    ch_mod.attach(ch, GUY)
+    character_models.attach(ch, GUY)
     ch.playback.time = t
     return ch
 

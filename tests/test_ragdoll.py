@@ -96,9 +96,9 @@ def test_at_rest_within_five_seconds_and_no_energy_gained(fall):
 def test_default_limits_hold_the_clips():
     """The idle and walk clips lie inside the default limits at every sampled time (he
     goes limp from them without a snap)."""
-    from engine.animation.character import compiled_clips, load_cached
     from engine.animation.local_to_world import world_matrices
     from engine.animation.sampling import sample
+    from engine.assets.character_models import compiled_clips, load_cached
     from engine.physics.ragdoll_fit import fit
     from engine.physics.ragdoll_pose import bodies_from_world, constraints, limit_error
 
@@ -119,8 +119,8 @@ def test_default_limits_hold_the_clips():
 def test_capsules_fit_the_bones():
     """Lengths from the skeleton (a shin's cap centres at knee and ankle: 0.42 m), radii
     from the mesh (a thigh thicker than a shin thicker than a forearm), 70 kg in all."""
-    from engine.animation.character import load_cached
     from engine.animation.local_to_world import world_matrices
+    from engine.assets.character_models import load_cached
     from engine.physics.ragdoll_fit import fit
 
     model = load_cached(str(ROOT / "assets" / "lowpoly_guy.glb"))

@@ -1,10 +1,10 @@
 """The `character` component: a skinned model playing clips, and the per-step job that
-turns its playback into a pose (sample -> edit hooks -> local-to-world -> palettes)."""
+turns its playback into a pose (sample -> edit hooks -> local-to-world -> palettes). The
+model it plays is loaded by engine/assets/character_models.py."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cache
 from pathlib import Path
 from typing import Any, Literal
 
@@ -13,7 +13,7 @@ import numpy as np
 from engine.animation.local_to_world import world_matrices
 from engine.animation.palette import palette
 from engine.animation.playback import Playback, evaluate
-from engine.animation.sampling import CompiledClip, compile_clip, rest_pose
+from engine.animation.sampling import CompiledClip, rest_pose
 
 RENDER_MODES = ("skin", "bones", "skin+bones")
 PROJECT_ROOT = Path(__file__).resolve().parents[2]
@@ -109,66 +109,6 @@ def resolve_asset(name: str, scene_path: str) -> Path:
         if (base / p).exists():
             return base / p
     return Path(scene_path).resolve().parent / p
-
-
-@cache
-def load_cached(path: str):
-    """Load a model once per process (characters sharing it share its arrays)."""
-    from engine.assets import load_model
-
-    return load_model(path)
-
-
-@cache
-def with_retargeted(path: str, sources: tuple[tuple[str, str, str | None, str], ...]):
-    """The model at `path` with clips retargeted from (name, motion file, map, feet),
-    made once per process (engine/animation/retarget.py)."""
-    from engine.animation.retarget_files import retarget_files
-
-    model = load_cached(path)
-    for name, source, jmap, feet in sources:
-        model = retarget_files(source, path, jmap, name, feet, target=model)[0]
-    return model
-
-
-def clip_sources(ch: Character, path: Path, scene_path: str | None = None) -> tuple:
-    """The character's `clips` as (name, motion file, map, feet), files found as
-    `resolve_asset` does from `scene_path` (or the model's own path)."""
-    base = scene_path or str(path)
-    return tuple((name, str(resolve_asset(spec["from"], base)),
-                  str(resolve_asset(spec["map"], base)) if spec.get("map") else None,
-                  spec.get("feet", "free")) for name, spec in ch.clips.items())
-
-
-def model_for(path: str, sources: tuple = ()):
-    """The model a character plays: the file's, with its retargeted clips if any."""
-    return with_retargeted(path, sources) if sources else load_cached(path)
-
-
-def compiled_clips(path: str, precision: str = "float64", sources: tuple = ()) -> tuple[CompiledClip, ...]:
-    """A model's clips (with retargeted `sources`) compiled once per process and precision
-    (read-only, shared by its characters). A plain wrapper, so that a call with the
-    defaults left out finds the same cache entry as one that spells them out."""
-    return _compiled(path, precision, sources)
-
-
-@cache
-def _compiled(path: str, precision: str, sources: tuple) -> tuple[CompiledClip, ...]:
-    return tuple(compile_clip(c, np.dtype(precision).type) for c in model_for(path, sources).clips)
-
-
-def attach(ch: Character, path: Path, scene_path: str | None = None, pose: bool = True) -> None:
-    """Load the model (with its `clips` retargeted) and set up playback (and, unless `pose`
-    is False, the first pose); KeyError for an unknown clip."""
-    sources = clip_sources(ch, path, scene_path)
-    ch.asset = model_for(str(path), sources)
-    ch.compiled = list(compiled_clips(str(path), ch.precision, sources))
-    ch.playback = Playback(speed=ch.speed, loop=ch.loop, rest=ch.clip == "" or not ch.compiled)
-    if ch.clip != "" and ch.compiled:
-        ch.playback.clip = ch.clip_index(ch.clip)
-    if pose:
-        update_pose(ch)
-        finish_pose(ch)
 
 
 def update_pose(ch: Character) -> None:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.assets.model import Skeleton
+from engine.animation.skeleton import Skeleton
 
 CONTACT = 0.05     # planted within this share of the leg length above the foot's floor
 SLOW = 0.3         # ... moving slower than this many leg lengths per second

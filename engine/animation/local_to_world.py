@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.assets.model import Skeleton
+from engine.animation.skeleton import Skeleton
 from engine.math import quat
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.assets.model import Skin
+from engine.animation.skeleton import Skin
 
 
 def palette(world: np.ndarray, skin: Skin, out: np.ndarray | None = None) -> np.ndarray:

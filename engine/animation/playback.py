@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from engine.animation.blend import blend
 from engine.animation.sampling import CompiledClip, sample
-from engine.assets.model import Skeleton
+from engine.animation.skeleton import Skeleton
 
 
 @dataclass

@@ -26,18 +26,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from engine.animation.clip import Channel, Clip
 from engine.animation.foot_contact import foot_joints, planted
 from engine.animation.joint_maps import JointMap
 from engine.animation.local_to_world import world_qvs
 from engine.animation.sampling import compile_clip, rest_pose, sample
-from engine.assets.model import Channel, Clip, Model, Skeleton
+from engine.animation.skeleton import Skeleton
 from engine.core.system import log
 from engine.errors import EngineError
 from engine.math import quat
 from engine.math import small as sm
+
+if TYPE_CHECKING:   # a loaded model (engine/assets): its skeleton, clips and path
+    from engine.assets.model import Model
 
 GROUND_PERCENTILE = 10.0
 

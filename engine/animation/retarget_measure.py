@@ -9,7 +9,7 @@ import numpy as np
 
 from engine.animation.foot_contact import foot_joints
 from engine.animation.retarget import Retargeted
-from engine.assets.model import Skeleton
+from engine.animation.skeleton import Skeleton
 
 GUY_ARMS = [("Bone07", "Bone08", "Bone09"), ("Bone11", "Bone12", "Bone13")]
 

@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from engine.assets.model import Clip, Skeleton
+from engine.animation.clip import Clip
+from engine.animation.skeleton import Skeleton
 from engine.math import quat
 
 

@@ -1,87 +1,18 @@
-"""A loaded model as plain data (no behaviour, as ozz-animation's Skeleton / Animation):
-the node tree ordered parents first, skins, skinned or static mesh primitives and clips.
-Quaternions are [x, y, z, w]; matrices are row-major numpy (column vectors)."""
+"""A loaded model as plain data (no behaviour): its skeleton, skins and clips (animation
+types, engine/animation/skeleton.py and clip.py, named here too for the loaders) and its
+skinned or static mesh primitives. Quaternions are [x, y, z, w]; matrices are row-major
+numpy (column vectors)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
+from engine.animation.clip import Channel, Clip
+from engine.animation.skeleton import Skeleton, Skin
 
-@dataclass
-class Skeleton:
-    """Every node of the model, parents before children (index order), with rest TRS."""
-
-    names: list[str]              # node names ('' where the file has none)
-    keys: list[str]               # unique keys: the name where unique, else node_<file index>
-    parents: np.ndarray           # (N,) int, -1 for roots
-    rest_t: np.ndarray            # (N, 3)
-    rest_r: np.ndarray            # (N, 4) unit quaternions
-    rest_s: np.ndarray            # (N, 3)
-    file_index: np.ndarray        # (N,) the node's index in the source file
-
-    def __len__(self) -> int:
-        return len(self.parents)
-
-    def index(self, key: str) -> int:
-        """Node index by key or name; KeyError when absent."""
-        if key in self.keys:
-            return self.keys.index(key)
-        return self.names.index(key)
-
-    def depth(self) -> np.ndarray:
-        d = np.zeros(len(self), dtype=np.int64)
-        for i, p in enumerate(self.parents):
-            if p >= 0:
-                d[i] = d[p] + 1
-        return d
-
-    def levels(self) -> list[np.ndarray]:
-        """Node indices grouped by depth, for a vectorised local-to-world pass (cached:
-        the tree of a loaded skeleton does not change)."""
-        cached = self.__dict__.get("_levels")
-        if cached is None:
-            d = self.depth()
-            cached = [np.flatnonzero(d == k) for k in range(int(d.max()) + 1 if len(d) else 0)]
-            self.__dict__["_levels"] = cached
-        return cached
-
-
-@dataclass
-class Channel:
-    """Keys of one node's translation, rotation or scale. `values` is (K, dim), or
-    (K, 3, dim) for CUBICSPLINE (in-tangent, value, out-tangent)."""
-
-    node: int
-    path: str                     # 'translation' | 'rotation' | 'scale'
-    interpolation: str            # 'LINEAR' | 'STEP' | 'CUBICSPLINE'
-    times: np.ndarray             # (K,) strictly increasing seconds
-    values: np.ndarray
-
-
-@dataclass
-class Clip:
-    name: str
-    channels: list[Channel]
-    extras: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def start(self) -> float:
-        return min((float(c.times[0]) for c in self.channels), default=0.0)
-
-    @property
-    def duration(self) -> float:
-        """The clip's last key time (glTF clips are sampled on [0, duration])."""
-        return max((float(c.times[-1]) for c in self.channels), default=0.0)
-
-
-@dataclass
-class Skin:
-    name: str
-    joints: np.ndarray            # (J,) skeleton node indices
-    inverse_bind: np.ndarray      # (J, 4, 4)
+__all__ = ["Channel", "Clip", "Model", "Primitive", "Skeleton", "Skin"]
 
 
 @dataclass

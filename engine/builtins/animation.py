@@ -11,6 +11,7 @@ from engine.animation import foot_lock
 from engine.animation.character import Character
 from engine.animation.foot_lock import FootLock
 from engine.animation.pool import Pool
+from engine.assets import character_models
 from engine.components import Transform
 from engine.errors import EngineError
 from engine.plugins import hookimpl
@@ -35,7 +36,7 @@ def scene_loaded(app):  # first, so game plugins find their characters loaded
         where = app.field(entity, "character")
         path = ch_mod.resolve_asset(ch.model, app.scene.path)
         try:
-            ch_mod.attach(ch, path, app.scene.path, pose=False)
+            character_models.attach(ch, path, app.scene.path, pose=False)
         except EngineError as exc:
             field = "model" if exc.file in (None, str(path)) or not ch.clips else "clips"
             raise app.scene.lines.error(where + (field,), f"{ch.model if field == 'model' else 'clips'}: "
@@ -45,7 +46,7 @@ def scene_loaded(app):  # first, so game plugins find their characters loaded
         if not app.world.has(entity, Transform):
             app.world.add(entity, Transform())
         # one pool per model as played: the file, its retargeted clips, the precision
-        key = (str(path), ch_mod.clip_sources(ch, path, app.scene.path), ch.precision)
+        key = (str(path), character_models.clip_sources(ch, path, app.scene.path), ch.precision)
         groups.setdefault(key, []).append((entity, ch))
     app.resources["pools"] = [Pool(path, members) for (path, _, _), members in groups.items()]
     for pool in pools(app):

@@ -26,9 +26,9 @@ def add_parser(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from engine.animation.retarget import rest_world
-    from engine.animation.retarget_files import retarget_files
     from engine.animation.retarget_measure import measure
     from engine.assets.gltf_write import to_glb
+    from engine.assets.retarget_files import retarget_files
     from engine.core.output import write_atomic
 
     out = args.out

@@ -15,7 +15,7 @@ from engine.core.schema import Lines
 def view_scene(model_path: str, clip: str | None = None, skinning: str = "linear") -> dict:
     """Scene data for one character showing `model_path`, framed by the camera, skinned
     by `skinning` ('linear' or 'dqs')."""
-    from engine.animation.character import load_cached
+    from engine.assets.character_models import load_cached
     from engine.commands.pose import pose_report
 
     model = load_cached(str(Path(model_path).resolve()))

@@ -7,7 +7,7 @@ import tempfile
 from pathlib import Path
 
 
-def _umask_mode() -> int:
+def umask_mode() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return 0o666 & ~mask
@@ -18,7 +18,7 @@ def write_atomic(path: str | Path, data: bytes) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    os.chmod(tmp, _umask_mode())
+    os.chmod(tmp, umask_mode())
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -36,7 +36,7 @@ class AtomicLines:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         fd, self.tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", dir=self.path.parent)
-        os.chmod(self.tmp, _umask_mode())
+        os.chmod(self.tmp, umask_mode())
         self.file = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
 
     def write(self, line: str) -> None:

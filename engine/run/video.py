@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from engine.core.output import _umask_mode
+from engine.core.output import umask_mode
 from engine.errors import EngineError
 
 FORMATS = (".mp4", ".gif")
@@ -125,7 +125,7 @@ class Video:
                 self._writer = None
             else:
                 self._write_gif()
-            os.chmod(self.tmp, _umask_mode())
+            os.chmod(self.tmp, umask_mode())
             os.replace(self.tmp, self.path)
         except BaseException:
             self.discard()

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from engine.animation import joint_maps
 from engine.animation.retarget import Retargeted, retarget
+from engine.assets import load_model
 from engine.assets.model import Model
 from engine.errors import EngineError
 
@@ -17,8 +18,6 @@ def retarget_files(source_path: str, target_path: str, map_path: str | None = No
                    feet: str = "free", target: Model | None = None) -> tuple[Model, Retargeted]:
     """Load both models (`target` if given is the loaded target), pick or read the joint
     map, retarget: (the target with the clip, the result)."""
-    from engine.assets import load_model
-
     source = load_model(source_path)
     if not source.clips:
         raise EngineError("the source has no motion to retarget", source_path)
