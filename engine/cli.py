@@ -88,7 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
     pg.add_argument("scene", nargs="?", help="a scene: list its own plugins and the stages of its fixed step")
     pg.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 
-    vw = sub.add_parser("view", help="look at a glTF, .x or .bvh model with the hw1 controls")
+    vw = sub.add_parser("view", help="look at a glTF, .x or .bvh model with the character keys")
     vw.add_argument("model", help=".gltf, .glb, .x or .bvh file")
     vw.add_argument("--clip", help="clip name or index to play (default: the first)")
     vw.add_argument("--skinning", choices=["linear", "dqs"], default="linear",

@@ -142,13 +142,8 @@ def scene_loaded(app):
             return
         sk = model.skeleton
         bind = world_matrices(sk, sk.rest_t, sk.rest_r, sk.rest_s)
-        kinds = _overrides(app, entity, rd, sk.keys)
-        try:
-            f = fit(sk, model.skins, model.primitives, bind, rd.mass, kinds)
-        except KeyError as exc:
-            raise app.scene.lines.error(where, f"ragdoll: the skeleton of {ch.model} has no joint "
-                                        f"'{exc.args[0]}' (the ragdoll is fitted to the 22-joint Low Poly Guy "
-                                        f"skeleton, Dummy01 and Bone01-Bone21)") from None
+        table = body_table(sk, model.skins, bind)
+        f = fit(sk, model.skins, model.primitives, bind, rd.mass, _overrides(app, entity, rd, table), table)
         name = app.world.name_of(entity) or f"entity{entity}"
         from engine.physics.ragdoll_pose import bodies_from_world
 
@@ -162,17 +157,27 @@ def scene_loaded(app):
     app.resources["ragdolls"] = states
 
 
-def _overrides(app, entity: int, rd: Ragdoll, keys: list[str]) -> dict[str, tuple]:
-    """The scene's `joints` as joint kinds, checked against the default table's bones."""
-    from engine.physics.ragdoll_fit import GUY_BODIES
+def body_table(skeleton, skins: list, bind) -> dict:
+    """The Low Poly Guy's table (plugins/ragdoll_guy.py) for a skeleton with his joints,
+    else one fitted from the skeleton (any character)."""
+    from engine.physics.ragdoll_fit import skeleton_table
+    from plugins.ragdoll_guy import GUY_BODIES
 
+    keys = set(skeleton.keys)
+    if all(b in keys and all(e is None or e in keys for e in ends) for b, (ends, _) in GUY_BODIES.items()):
+        return GUY_BODIES
+    return skeleton_table(skeleton, skins, bind)
+
+
+def _overrides(app, entity: int, rd: Ragdoll, table: dict) -> dict[str, tuple]:
+    """The scene's `joints` as joint kinds, checked against the body table's bones."""
     out = {}
     for bone, spec in rd.joints.items():
         where = app.field(entity, "ragdoll", "joints", bone)
-        default = GUY_BODIES.get(bone, (None, ("",)))[1]
+        default = table.get(bone, (None, ("",)))[1]
         if default[0] not in ("ball", "hinge"):
             raise app.scene.lines.error(where, f"ragdoll: joints: '{bone}' is not a ragdoll joint (they are "
-                                        + ", ".join(b for b, (_, k) in GUY_BODIES.items() if k[0] != "root") + ")")
+                                        + ", ".join(b for b, (_, k) in table.items() if k[0] != "root") + ")")
         if default[0] == "hinge":
             if "limits" not in spec:
                 raise app.scene.lines.error(where, f"ragdoll: joints: {bone} is a hinge: give limits: [LO, HI]")

@@ -101,12 +101,13 @@ def test_default_limits_hold_the_clips():
     from engine.assets.character_models import compiled_clips, load_cached
     from engine.physics.ragdoll_fit import fit
     from engine.physics.ragdoll_pose import bodies_from_world, constraints, limit_error
+    from plugins.ragdoll_guy import GUY_BODIES
 
     path = str(ROOT / "assets" / "lowpoly_guy.glb")
     model = load_cached(path)
     sk = model.skeleton
     bind = world_matrices(sk, sk.rest_t, sk.rest_r, sk.rest_s)
-    f = fit(sk, model.skins, model.primitives, bind, 70.0)
+    f = fit(sk, model.skins, model.primitives, bind, 70.0, table=GUY_BODIES)
     _, hinges, cones = constraints(f, bind, np.arange(len(f.bones)))
     assert len(f.bones) == 17 and len(hinges) == 4 and len(cones) == 12
     for clip in compiled_clips(path)[:2]:      # idle, walk
@@ -122,10 +123,12 @@ def test_capsules_fit_the_bones():
     from engine.animation.local_to_world import world_matrices
     from engine.assets.character_models import load_cached
     from engine.physics.ragdoll_fit import fit
+    from plugins.ragdoll_guy import GUY_BODIES
 
     model = load_cached(str(ROOT / "assets" / "lowpoly_guy.glb"))
     sk = model.skeleton
-    f = fit(sk, model.skins, model.primitives, world_matrices(sk, sk.rest_t, sk.rest_r, sk.rest_s), 70.0)
+    f = fit(sk, model.skins, model.primitives, world_matrices(sk, sk.rest_t, sk.rest_r, sk.rest_s), 70.0,
+            table=GUY_BODIES)
     r = dict(zip(f.bones, f.radius, strict=True))
     h = dict(zip(f.bones, f.height, strict=True))
     assert abs(h["Bone15"] - 0.42) < 1e-3 and abs(h["Bone07"] - np.hypot(0.07, 0.27)) < 1e-3
@@ -173,10 +176,24 @@ def test_bad_ragdolls_are_one_line_errors(tmp_path, ragdoll, needle):
     assert_one_line_error(engine("validate", str(tmp_path / "s.yaml")), "s.yaml:5:", needle)
 
 
-def test_a_ragdoll_needs_the_guy_skeleton(tmp_path):
+def test_any_character_is_fitted_from_its_skeleton(tmp_path):
+    """The twist arm (two skin joints, not the guy's skeleton) gets a ragdoll fitted from
+    its own skeleton: a root capsule on the arm, a ball-jointed one on the forearm, as long
+    as the bones; it goes limp and falls to the floor. An entity with no character is an
+    error at its ragdoll line."""
+    from engine.run.app import App
+
     (tmp_path / "s.yaml").write_text(
-        "plugins: [ragdoll]\nentities:\n  - name: arm\n    character: {model: assets/twist_arm.glb}\n"
-        "    ragdoll: {}\n  - name: box\n    ragdoll: {}\n")
-    assert_one_line_error(engine("validate", str(tmp_path / "s.yaml")), "s.yaml:5:", "has no joint 'Dummy01'")
+        "plugins: [ragdoll]\nentities:\n  - name: arm\n    transform: {position: [0, 1, 0]}\n"
+        "    character: {model: assets/twist_arm.glb}\n    ragdoll: {limp: true}\n")
+    app = App.load(str(tmp_path / "s.yaml"))
+    st = app.resources["ragdolls"][0]
+    assert st.fit.bones == ["Arm", "Forearm"] and [k[0] for k in st.fit.kinds] == ["root", "ball"]
+    sk = st.fit.joint
+    assert np.all(st.fit.height > 0) and abs(st.fit.mass.sum() - 70.0) < 1e-9
+    for _ in range(120):
+        app.step()
+    ps = app.resources["physics"]
+    assert len(sk) == 2 and np.all(np.isfinite(ps.bodies.x)) and ps.bodies.x[:, 1].min() < 0.5
     (tmp_path / "t.yaml").write_text("plugins: [ragdoll]\nentities:\n  - name: box\n    ragdoll: {}\n")
     assert_one_line_error(engine("validate", str(tmp_path / "t.yaml")), "t.yaml:4:", "no character")

@@ -1,5 +1,5 @@
 """Playback clocks of a whole pool as arrays (one entry per member), advanced in one go,
-and a per-member view with `Playback`'s attributes so single-character code (hw1's keys,
+and a per-member view with `Playback`'s attributes so single-character code (the character keys,
 `switch`, `sync_walk`) edits the pool's arrays in place."""
 
 from __future__ import annotations

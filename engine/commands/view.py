@@ -1,4 +1,5 @@
-"""`engine view MODEL`: look at any glTF, .x or BVH model with the hw1 controls, in a scene
+"""`engine view MODEL`: look at any glTF, .x or BVH model with the character keys
+(engine/builtins/character_keys.py), in a scene
 made on the fly with the camera framing the model (a model with no mesh, as BVH, is
 framed by its joints over its first clip and drawn as bones)."""
 
@@ -38,7 +39,7 @@ def view_scene(model_path: str, clip: str | None = None, skinning: str = "linear
     clip_ref = clip if clip is not None else ("0" if model.clips else "")
     return {
         "name": f"view {Path(model_path).name}",
-        "plugins": ["hw1"],
+        "plugins": ["engine.builtins.character_keys"],
         "settings": {"title": f"engine view: {Path(model_path).name}",
                      "grid_size": float(max(20.0, radius * 8)), "grid_step": float(_grid_step(radius))},
         "entities": [

@@ -1,5 +1,8 @@
 """A ragdoll fitted to a skinned character: which bones get a capsule, how big, and the
-joints and default limits between them (the 22-joint Low Poly Guy skeleton's table).
+joints and default limits between them, from a table the caller gives (the Low Poly
+Guy's is plugins/ragdoll_guy.py) or, without one, from the skeleton itself
+(`skeleton_table`: every skin joint with a bone long enough, ball joints with default
+limits).
 
 Each body is a capsule carried by one skeleton joint (its bone): the segment between
 the cap centres runs from that joint to the next (`ends`; a leaf bone's end is where its
@@ -22,27 +25,8 @@ import numpy as np
 from engine.math import quat
 
 RADIUS_PERCENTILE = 60.0   # of the vertex distances to the segment: most of the mesh inside, not every bump
-# body bone: (segment ends, joint kind and limits in degrees). Ball: (swing, (twist lo, hi));
-# hinge: (lo, hi) about the joint's X (+: the child's far end turns towards -Z, back).
-GUY_BODIES: dict[str, tuple[tuple[str, str | None], tuple]] = {
-    "Dummy01": (("Bone18", "Bone14"), ("root",)),                      # pelvis, across the hips
-    "Bone01": (("Bone01", "Bone02"), ("ball", 20.0, (-15.0, 15.0))),   # waist
-    "Bone02": (("Bone02", "Bone03"), ("ball", 20.0, (-15.0, 15.0))),   # back
-    "Bone03": (("Bone03", "Bone04"), ("ball", 20.0, (-15.0, 15.0))),   # upper back, with the clavicles
-    "Bone04": (("Bone04", None), ("ball", 40.0, (-50.0, 50.0))),       # neck and head
-    "Bone07": (("Bone07", "Bone08"), ("ball", 140.0, (-60.0, 60.0))),  # right shoulder
-    "Bone08": (("Bone08", "Bone09"), ("hinge", -145.0, 5.0)),           # right elbow (bends forward)
-    "Bone09": (("Bone09", None), ("ball", 40.0, (-30.0, 30.0))),       # right wrist
-    "Bone11": (("Bone11", "Bone12"), ("ball", 140.0, (-60.0, 60.0))),
-    "Bone12": (("Bone12", "Bone13"), ("hinge", -145.0, 5.0)),
-    "Bone13": (("Bone13", None), ("ball", 40.0, (-30.0, 30.0))),
-    "Bone14": (("Bone14", "Bone15"), ("ball", 80.0, (-40.0, 40.0))),   # left hip
-    "Bone15": (("Bone15", "Bone16"), ("hinge", -5.0, 140.0)),           # left knee (bends back)
-    "Bone16": (("Bone16", "Bone17"), ("ball", 60.0, (-20.0, 20.0))),   # left ankle, with the toe
-    "Bone18": (("Bone18", "Bone19"), ("ball", 80.0, (-40.0, 40.0))),
-    "Bone19": (("Bone19", "Bone20"), ("hinge", -5.0, 140.0)),
-    "Bone20": (("Bone20", "Bone21"), ("ball", 60.0, (-20.0, 20.0))),
-}
+MIN_BONE = 0.02   # of the skeleton's extent: a shorter bone gets no body of its own (it rides on its parent's)
+DEFAULT_BALL = ("ball", 45.0, (-30.0, 30.0))   # a fitted joint's swing and twist limits, degrees
 
 
 @dataclass
@@ -64,9 +48,10 @@ class Fit:
 def fit(skeleton, skins: list, primitives: list, bind_world: np.ndarray, total_mass: float,
         overrides: dict[str, tuple] | None = None, table: dict | None = None) -> Fit:
     """The ragdoll of a model: `bind_world` (N, 4, 4) its nodes' model-space bind pose;
-    `overrides` replace joint kinds and limits by bone name. A KeyError names a bone the
-    skeleton lacks."""
-    table = dict(GUY_BODIES if table is None else table)
+    `table` (bone: (segment ends, joint kind)) which bones get a body, `skeleton_table`'s
+    when None; `overrides` replace joint kinds and limits by bone name. A KeyError names a
+    bone the skeleton lacks."""
+    table = dict(skeleton_table(skeleton, skins, bind_world) if table is None else table)
     index = {k: i for i, k in enumerate(skeleton.keys)}
     missing = [n for bone, (ends, _) in table.items() for n in (bone, *ends) if n is not None and n not in index]
     if missing:
@@ -91,8 +76,9 @@ def fit(skeleton, skins: list, primitives: list, bind_world: np.ndarray, total_m
         p0 = pos[index[e0]]
         p1 = pos[index[e1]] if e1 is not None else None
         if p1 is None:   # a leaf: along the bone from its parent joint, to where its vertices end
-            along = p0 - pos[skeleton.parents[index[e0]]]
-            along /= np.linalg.norm(along)
+            up = skeleton.parents[index[e0]]
+            along = p0 - pos[up] if up >= 0 else np.array([0.0, 1.0, 0.0])
+            along /= max(float(np.linalg.norm(along)), 1e-12)
             reach = float(((mine - p0) @ along).max()) if len(mine) else 0.1
             p1 = p0 + along * reach
         r = float(np.percentile(_to_segment(mine, p0, p1), RADIUS_PERCENTILE)) if len(mine) else 0.05
@@ -116,6 +102,34 @@ def fit(skeleton, skins: list, primitives: list, bind_world: np.ndarray, total_m
     offset = quat.mul(quat.conj(bone_q), frame)
     kinds = [tuple(overrides[b]) if overrides and b in overrides else table[b][1] for b in bones]
     return Fit(bones, joint, parent, owner, radius, height, mass, centre, offset, kinds)
+
+
+def skeleton_table(skeleton, skins: list, bind_world: np.ndarray) -> dict[str, tuple]:
+    """A body table for any character: every skin joint (every node without skins) whose
+    bone, to its child with the most descendants, is at least MIN_BONE of the skeleton's
+    extent (leaves end where their vertices do), the topmost the root; the others on
+    ball joints with DEFAULT_BALL's limits."""
+    n = len(skeleton.parents)
+    joints = sorted({int(j) for s in skins for j in s.joints}) if skins else list(range(n))
+    member = np.zeros(n, dtype=bool)
+    member[joints] = True
+    pos = bind_world[:, :3, 3]
+    size = np.zeros(n, dtype=int)    # descendants among the joints
+    for j in reversed(range(n)):     # parents come before children
+        p = skeleton.parents[j]
+        if p >= 0 and member[j]:
+            size[p] += size[j] + 1
+    extent = float(np.ptp(pos[joints], axis=0).max()) if joints else 0.0
+    keys, table = skeleton.keys, {}
+    for j in joints:
+        kids = [c for c in range(n) if skeleton.parents[c] == j and member[c]]
+        main = max(kids, key=lambda c: size[c]) if kids else None
+        rooted = skeleton.parents[j] < 0 or not member[skeleton.parents[j]]
+        if main is not None and float(np.linalg.norm(pos[main] - pos[j])) < MIN_BONE * extent and not rooted:
+            continue
+        kind = ("root",) if rooted else DEFAULT_BALL
+        table[keys[j]] = ((keys[j], keys[main] if main is not None else None), kind)
+    return table
 
 
 def _vertices(skins: list, primitives: list, bind_world: np.ndarray, owner: np.ndarray):
