@@ -70,7 +70,10 @@ class CrowdSpec:
 
 
 @dataclass
-class _State:
+class CrowdState:
+    """The crowd's arrays: a resource (`app.resources[CrowdState]`, `.crowd`)."""
+
+    resource_name = "crowd"
     spec: CrowdSpec
     rng: Any
     entities: np.ndarray
@@ -142,15 +145,15 @@ def scene_loaded(app):
                        precision=spec.precision)
         entities[i] = app.world.create(f"guy{i:0{digits}d}", tr, ch)
     wait = rng.uniform(0.0, float(spec.pause[1]), n)
-    app.resources["crowd"] = _State(spec, rng, entities, pos, rot, heading, np.zeros(n), xz.copy(),
+    app.resources.insert(CrowdState(spec, rng, entities, pos, rot, heading, np.zeros(n), xz.copy(),
                                     np.zeros(n, dtype=bool), wait, np.zeros(n),
-                                    by_entity={int(e): i for i, e in enumerate(entities)})
+                                    by_entity={int(e): i for i, e in enumerate(entities)}))
 
 
 @hookimpl(specname="scene_loaded", trylast=True)
 def bind_pool(app):
     """After the pools are built: the members' columns, clips and start phases."""
-    st: _State | None = app.resources.get("crowd")
+    st: CrowdState | None = app.resources.get(CrowdState)
     if st is None:
         return
     chars = [app.world.get(int(e), Character) for e in st.entities]
@@ -168,7 +171,7 @@ def bind_pool(app):
 
 @hookimpl
 def fixed_update(app, dt):
-    st: _State | None = app.resources.get("crowd")
+    st: CrowdState | None = app.resources.get(CrowdState)
     if st is None:
         return
     spec, n = st.spec, len(st.entities)
@@ -203,7 +206,7 @@ def fixed_update(app, dt):
 
 @hookimpl
 def dump_entity(app, entity, name):
-    st: _State | None = app.resources.get("crowd")
+    st: CrowdState | None = app.resources.get(CrowdState)
     if st is None:
         return None
     k = st.by_entity.get(entity)
@@ -216,7 +219,7 @@ def dump_entity(app, entity, name):
 
 @hookimpl
 def dump_metrics(app):
-    st: _State | None = app.resources.get("crowd")
+    st: CrowdState | None = app.resources.get(CrowdState)
     if st is None:
         return None
     near = st.min_distance if math.isfinite(st.min_distance) else -1.0

@@ -28,7 +28,7 @@ def test_members_are_named_entities_in_one_pool_sharing_compiled_clips():
     app = _crowd("crowd.count=30")
     names = [n for n in app.world.names if n.startswith("guy")]
     assert sorted(names) == [f"guy{i:04d}" for i in range(30)]
-    pools = app.resources["pools"]
+    pools = app.resources.pools
     assert len(pools) == 1 and pools[0].count == 30
     chars = [app.world.get(app.world.by_name(n), Character) for n in names]
     shared = compiled_clips(pools[0].path, "float32")
@@ -38,7 +38,7 @@ def test_members_are_named_entities_in_one_pool_sharing_compiled_clips():
 
 def test_count_from_the_command_line_and_reruns_bit_identical():
     a, b = _crowd("crowd.count=60"), _crowd("crowd.count=60")
-    assert len(a.resources["crowd"].entities) == 60
+    assert len(a.resources.crowd.entities) == 60
     for _ in range(150):
         a.step()
         b.step()
@@ -57,7 +57,7 @@ def _all_pairs_min(pos: np.ndarray) -> float:
 
 def test_members_keep_half_a_metre_apart_and_reach_goals():
     app = _crowd("crowd.count=120", "crowd.area=[11,11]", "crowd.pause=[0.2,1.0]")
-    st = app.resources["crowd"]
+    st = app.resources.crowd
     worst, arrivals, moved = np.inf, 0, np.zeros(120, dtype=bool)
     start = st.pos.copy()
     for _ in range(900):
@@ -75,7 +75,7 @@ def test_members_keep_half_a_metre_apart_and_reach_goals():
 
 def test_walk_clock_follows_speed_idle_when_stopped_and_phases_differ():
     app = _crowd("crowd.count=80")
-    st = app.resources["crowd"]
+    st = app.resources.crowd
     pool = st.pool
     pb = pool.playback
     assert len(np.unique(np.round(pb.time[st.slots], 9))) == 80     # different phases
@@ -104,7 +104,7 @@ def test_dump_gives_position_rotation_clip_and_time_joints_only_when_asked():
     app2 = _crowd("crowd.count=5", "crowd.dump_joints=true")
     app2.step()
     joints = json.loads(dump.line(app2))["entities"]["guy0003"]["joints"]
-    assert len(joints) == len(app2.resources["pools"][0].skeleton.keys)
+    assert len(joints) == len(app2.resources.pools[0].skeleton.keys)
 
 
 def test_grid_pairs_are_all_close_pairs():

@@ -122,14 +122,14 @@ def test_mouse_spring_drags_a_body():
     app.deliver(Event(frame=0, type="key_press", key="SPACE"))
     x, y = screen(app.world.get(bob, Transform).position)
     app.deliver(Event(frame=0, type="mouse_press", x=x, y=y, button="left"))
-    assert app.resources["picking"].entity == bob
+    assert app.resources.picking.entity == bob
     start = app.world.get(bob, Transform).position.copy()
     for _ in range(60):  # drag 4 px a frame to the left for a second
         x -= 4
         app.deliver(Event(frame=app.frame, type="mouse_drag", x=x, y=y, dx=-4, dy=0, buttons=["left"]))
         app.step()
     end = app.world.get(bob, Transform).position
-    drag = app.resources["picking"].drag_point
+    drag = app.resources.picking.drag_point
     # pulled most of the way (the rod keeps it from reaching a point beyond its length)
     assert end[0] < start[0] - 0.5
     assert np.linalg.norm(end - drag) < 0.5 * np.linalg.norm(start - drag)

@@ -48,7 +48,7 @@ def test_two_reaching_guys_in_one_pool_are_solved_together(tmp_path, monkeypatch
     scene = tmp_path / "two.yaml"
     scene.write_text(TWO)
     app = App.load(str(scene))
-    assert len(app.resources["pools"]) == 1 and app.resources["pools"][0].count == 2
+    assert len(app.resources.pools) == 1 and app.resources.pools[0].count == 2
     for _ in range(120):
         app.step()
     assert len(calls) >= 90 and all(shape == (2, 7, 4) for shape in calls)

@@ -32,7 +32,7 @@ def test_crowd_transforms_are_checked_as_blocks():
     app = App.load(CROWD, ["crowd.count=40"])
     app.step()
     plan = app.state_check.plans[Transform]
-    st = app.resources["crowd"]
+    st = app.resources.crowd
     blocks = [b for b in plan.blocks if isinstance(b, np.ndarray)]
     assert any(b is st.pos for b in blocks) and any(b is st.rot for b in blocks)
     assert len(plan.blocks) == 3 and plan.loose_at == []   # position, rotation, scale: no loose rows

@@ -174,6 +174,13 @@ class Pool:
         self.resources.clear()
 
 
+class Pools(list):
+    """The app's character pools, one per model as played: a resource
+    (`app.resources[Pools]`, `.pools`)."""
+
+    resource_name = "pools"
+
+
 def _coverage(clips: list[CompiledClip], n: int) -> np.ndarray:
     """(clips, 3, n) bool: which nodes each clip animates, per path (T, R, S)."""
     out = np.zeros((len(clips), 3, n), dtype=bool)

@@ -10,7 +10,7 @@ from engine.animation import character as ch_mod
 from engine.animation import foot_lock
 from engine.animation.character import Character
 from engine.animation.foot_lock import FootLock
-from engine.animation.pool import Pool
+from engine.animation.pool import Pool, Pools
 from engine.assets import character_models
 from engine.components import Transform
 from engine.errors import EngineError
@@ -26,7 +26,7 @@ def register_components(registry):
 
 def pools(app) -> list[Pool]:
     """The app's character pools (one per model), built at scene load."""
-    return app.resources.get("pools", [])
+    return app.resources.get(Pools, [])
 
 
 @hookimpl(tryfirst=True)
@@ -48,7 +48,7 @@ def scene_loaded(app):  # first, so game plugins find their characters loaded
         # one pool per model as played: the file, its retargeted clips, the precision
         key = (str(path), character_models.clip_sources(ch, path, app.scene.path), ch.precision)
         groups.setdefault(key, []).append((entity, ch))
-    app.resources["pools"] = [Pool(path, members) for (path, _, _), members in groups.items()]
+    app.resources.insert(Pools(Pool(path, members) for (path, _, _), members in groups.items()))
     for pool in pools(app):
         for i, entity in enumerate(pool.entities.tolist()):
             lock = app.world.try_get(entity, FootLock)

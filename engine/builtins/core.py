@@ -16,6 +16,8 @@ def dump_metrics(app):
     if app.renderer is None:
         return None
     out = {"draw_calls": app.renderer.draw_calls}
-    if app.resources.get("pools") and hasattr(app.renderer, "instances"):
+    from engine.animation.pool import Pools
+
+    if app.resources.get(Pools) and hasattr(app.renderer, "instances"):
         out["instances_drawn"] = app.renderer.instances
     return out

@@ -48,7 +48,9 @@ class Pickable:
 
 @dataclass
 class PickState:
-    """What the mouse holds: app.resources['picking']."""
+    """What the mouse holds: the resource `app.resources[PickState]` (`.picking`)."""
+
+    resource_name = "picking"
 
     active: bool = False
     entity: int | None = None
@@ -69,7 +71,7 @@ def register_components(registry):
 @hookimpl
 def scene_loaded(app):
     if "picking" in app.sections:
-        app.resources["picking"] = PickState()
+        app.resources.insert(PickState())
 
 
 def pick_radius(app, entity: int, p: Pickable) -> float:
@@ -120,7 +122,7 @@ def _set_highlight(app, entity: int | None, on: bool) -> None:
 
 @hookimpl(tryfirst=True)
 def input_event(app, event):
-    st: PickState | None = app.resources.get("picking")
+    st: PickState | None = app.resources.get(PickState)
     if st is None:
         return None
     cfg: Picking = app.sections["picking"]
@@ -180,7 +182,7 @@ def _release(app, st: PickState) -> None:
 
 @hookimpl
 def dump_metrics(app):
-    st: PickState | None = app.resources.get("picking")
+    st: PickState | None = app.resources.get(PickState)
     if st is None:
         return None
     return {"pick_mode": st.active, "picked": app.world.name_of(st.entity) if st.entity is not None else None}

@@ -14,6 +14,7 @@ from typing import Any
 from engine import plugins as plugin_mod
 from engine.components import Camera
 from engine.core.objects import Registry, World
+from engine.core.resources import Resources
 from engine.core.system import Counters, log
 from engine.errors import EngineError
 from engine.plugins import Plugins
@@ -39,7 +40,7 @@ class App:
         self.input = InputState(width=int(self.settings.window[0]),
                                 height=int(self.settings.window[1]))
         self.rng = np.random.default_rng(self.settings.seed)
-        self.resources: dict[str, Any] = {}
+        self.resources = Resources()
         self.counters = Counters()
         self.recorder: Recorder | None = None
         self.renderer = None
