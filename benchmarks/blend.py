@@ -12,14 +12,15 @@ import os
 import tempfile
 from pathlib import Path
 
-from benchmarks.run import median_time, python_json
+from benchmarks.registry import bench
+from benchmarks.timing import median_time, python_json
 
 ROOT = Path(__file__).resolve().parents[1]
 COUNT = 1000
 
 SETUP = """
 import numpy as np
-from engine.animation import character as ch_mod
+from engine.assets import character_models as ch_mod
 from engine.animation.character import Character
 from engine.animation.pool import Pool
 from engine.animation.pool_blend import BlendSlot, PoolBlend
@@ -107,3 +108,9 @@ def rows() -> list[tuple[str, float, str, str]]:
 
 if __name__ == "__main__":
     print(json.dumps(rows()))
+
+
+@bench
+def blend():
+    """issue 25: blending in pools against one clip per member at 1,000."""
+    return rows()

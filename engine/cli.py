@@ -366,7 +366,7 @@ COMMANDS: dict[str, Command] = {  # in the order `engine --help` lists them
     "validate": Command("check a scene; exit 0 or print the error, exit 2", _validate_args, _validate),
     "plugins": Command("list the installed plugins and the hooks each implements; with SCENE, also that "
                        "scene's own plugins and its frame schedule", _plugins_args, _plugins),
-    "view": Command("look at a glTF, .x or .bvh model with the hw1 controls", _view_args, _view),
+    "view": Command("look at a glTF, .x or .bvh model with the character keys", _view_args, _view),
     "inspect": Command("a model's joint tree, clips and meshes", _model_arg, _inspect),
     "pose": Command("world joint matrices and skinned positions at clip times", _pose_args, _pose),
     "plot": Command("run a scene without rendering and plot its curves and metrics", _plot_args, _plot),

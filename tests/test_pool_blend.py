@@ -8,13 +8,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from engine.animation import character as ch_mod
 from engine.animation.additive import make_additive
 from engine.animation.character import Character
 from engine.animation.mixer import BlendInput, animated, mix, subtree_mask
 from engine.animation.pool import Pool
 from engine.animation.pool_blend import BlendSlot, PoolBlend
 from engine.animation.sampling import rest_pose, sample
+from engine.assets import character_models as ch_mod
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 GUY = ROOT / "assets/lowpoly_guy.glb"

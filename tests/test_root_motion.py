@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from helpers import engine
 
-from engine.animation import character as ch_mod
 from engine.animation.character import Character
+from engine.assets import character_models as ch_mod
 
 SCENE = "games/mocap.yaml"
 

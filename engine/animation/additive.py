@@ -10,13 +10,14 @@ from dataclasses import replace
 
 import numpy as np
 
-from engine.animation.sampling import CompiledClip, Track
+from engine.animation.sampling import CompiledClip, Track, pack
 from engine.math import quat
 
 
 def make_additive(clip: CompiledClip) -> CompiledClip:
     """A new compiled clip holding `clip`'s differences from its first frame."""
-    return replace(clip, name=f"{clip.name} (additive)", tracks=[_relative(tr) for tr in clip.tracks])
+    tracks = [_relative(tr) for tr in clip.tracks]
+    return replace(clip, name=f"{clip.name} (additive)", tracks=tracks, packed=pack(tracks))
 
 
 def _relative(tr: Track) -> Track:

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from engine.animation.sampling import _SLOT, CompiledClip
+from engine.animation.sampling import SLOT, CompiledClip
 from engine.assets.model import Skeleton
 from engine.math import quat
 
@@ -52,7 +52,7 @@ def animated(clip: CompiledClip, n: int) -> np.ndarray:
     """(3, n) bool: the joints whose translation, rotation, scale the clip has keys for."""
     out = np.zeros((3, n), dtype=bool)
     for tr in clip.tracks:
-        out[_SLOT[tr.path], tr.nodes] = True
+        out[SLOT[tr.path], tr.nodes] = True
     return out
 
 

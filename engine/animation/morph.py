@@ -13,13 +13,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.animation.sampling import Track, sample_track
+from engine.animation.sampling import Track
+from engine.animation.track_sample import sample_track
 from engine.assets.model import Clip, Model, Primitive
 
 
 def compile_morphs(clip: Clip, dtype=np.float64) -> list[Track]:
     """One track per weights channel (targets differ in count from mesh to mesh), values
-    (1, K, M) or (1, K, 3, M) for CUBICSPLINE, sampled by `sampling.sample_track`."""
+    (1, K, M) or (1, K, 3, M) for CUBICSPLINE, sampled by `track_sample.sample_track`."""
     return [Track("weights", ch.interpolation, ch.times, np.array([ch.node]),
                   ch.values[None].astype(dtype)) for ch in clip.morphs]
 

@@ -23,7 +23,8 @@ import numpy as np
 from engine.animation.additive import make_additive
 from engine.animation.mixer import MODES, animated, subtree_mask
 from engine.animation.pool_playback import local_times
-from engine.animation.sampling import _SLOT, CompiledClip, sample_track
+from engine.animation.sampling import SLOT, CompiledClip
+from engine.animation.track_sample import sample_track
 
 
 @dataclass
@@ -111,7 +112,7 @@ class PoolBlend:
 
         cols = self.cols
         for tr in clip.tracks:
-            k = _SLOT[tr.path]
+            k = SLOT[tr.path]
             rot = k == 1
             if tr.interpolation == "LINEAR" and len(tr.times) > 1:
                 bk.accumulate_linear(tr.times, tr.values, tr.theta if rot else tr.values,
@@ -123,15 +124,12 @@ class PoolBlend:
 
 
 def _sample_tracks(clip: CompiledClip, times: np.ndarray, cols: np.ndarray, dest: tuple) -> None:
-    """Every track of `clip` at the members' times into dest's columns (LINEAR tracks by
-    the compiled sampler, the others by numpy)."""
+    """Every track of `clip` at the members' clip-local times into dest's columns, by the
+    compiled sampler of packed clips (no wrapping: the times are local already)."""
     from engine.animation import pool_kernels as pk
 
-    for tr in clip.tracks:
-        out = dest[_SLOT[tr.path]]
-        if tr.interpolation == "LINEAR" and len(tr.times) > 1:
-            rot = tr.path == "rotation"
-            pk.sample_linear(tr.times, tr.values, tr.theta if rot else tr.values, tr.inv_sin if rot else tr.values,
-                             tr.nodes, rot, times, cols, out)
-        else:
-            out[tr.nodes[:, None], cols] = sample_track(tr, times)
+    p = clip.packed
+    local = np.zeros(int(cols.max()) + 1 if cols.size else 0)
+    local[cols] = times
+    pk.sample_clip(p.meta, p.nodes, p.data, clip.duration, local, np.zeros(local.shape, dtype=np.bool_), cols,
+                   *dest)

@@ -1,5 +1,5 @@
 """Playback clocks of a whole pool as arrays (one entry per member), advanced in one go,
-and a per-member view with `Playback`'s attributes so single-character code (hw1's keys,
+and a per-member view with `Playback`'s attributes so single-character code (the character keys,
 `switch`, `sync_walk`) edits the pool's arrays in place."""
 
 from __future__ import annotations
@@ -57,7 +57,8 @@ class PoolPlayback:
 
 
 def local_times(time: np.ndarray, duration: float, loop: np.ndarray) -> np.ndarray:
-    """`playback.local_time` over arrays: wrapped where looping, else clamped."""
+    """`playback.local_time` over arrays: wrapped where looping, else clamped (blend slots
+    read their clips' local times from the members' clocks)."""
     if duration <= 0:
         return np.zeros_like(time)
     return np.where(loop, np.mod(time, duration), np.minimum(np.maximum(time, 0.0), duration))

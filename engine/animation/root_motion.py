@@ -15,7 +15,7 @@ import numpy as np
 
 from engine.animation.local_to_world import world_matrices
 from engine.animation.playback import local_time
-from engine.animation.sampling import sample_track
+from engine.animation.track_sample import sample_track
 from engine.math import quat
 
 

@@ -10,7 +10,8 @@ from engine.animation import character as ch_mod
 from engine.animation import foot_lock
 from engine.animation.character import Character
 from engine.animation.foot_lock import FootLock
-from engine.animation.pool import Pool
+from engine.animation.pool import Pool, Pools
+from engine.assets import character_models
 from engine.components import Transform
 from engine.core import find_file
 from engine.errors import EngineError
@@ -26,7 +27,7 @@ def register_components(registry):
 
 def pools(app) -> list[Pool]:
     """The app's character pools (one per model), built at scene load."""
-    return app.resources.get("pools", [])
+    return app.resources.get(Pools, [])
 
 
 @hookimpl(tryfirst=True)
@@ -37,7 +38,7 @@ def scene_loaded(app):  # first, so game plugins find their characters loaded
         path = ch_mod.resolve_asset(ch.model, app.scene.path)
         _check_files(app, where, ch, path)
         try:
-            ch_mod.attach(ch, path, app.scene.path, pose=False)
+            character_models.attach(ch, path, app.scene.path, pose=False)
         except EngineError as exc:
             field = "model" if exc.file in (None, str(path)) or not ch.clips else "clips"
             raise app.scene.lines.error(where + (field,), f"{ch.model if field == 'model' else 'clips'}: "
@@ -47,9 +48,9 @@ def scene_loaded(app):  # first, so game plugins find their characters loaded
         if not app.world.has(entity, Transform):
             app.world.add(entity, Transform())
         # one pool per model as played: the file, its retargeted clips, the precision
-        key = (str(path), ch_mod.clip_sources(ch, path, app.scene.path), ch.precision)
+        key = (str(path), character_models.clip_sources(ch, path, app.scene.path), ch.precision)
         groups.setdefault(key, []).append((entity, ch))
-    app.resources["pools"] = [Pool(path, members) for (path, _, _), members in groups.items()]
+    app.resources.insert(Pools(Pool(path, members) for (path, _, _), members in groups.items()))
     for pool in pools(app):
         for i, entity in enumerate(pool.entities.tolist()):
             lock = app.world.try_get(entity, FootLock)
