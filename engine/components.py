@@ -67,6 +67,9 @@ class Camera:
             raise ValueError("need 0 < near < far")
 
 
+SIZE_RANGE = (1e-6, 1e6)  # metres a shape may measure: past these its volume and inertia overflow or vanish
+
+
 @plain_values
 @dataclass
 class Shape:
@@ -79,8 +82,10 @@ class Shape:
     height: float = 1.0
 
     def __post_init__(self) -> None:
-        if self.radius <= 0 or self.height < 0 or np.any(self.size <= 0):
-            raise ValueError("shape dimensions must be above 0")
+        lo, hi = SIZE_RANGE
+        sizes_ok = np.all(self.size >= lo) and np.all(self.size <= hi)
+        if not lo <= self.radius <= hi or not 0 <= self.height <= hi or not sizes_ok:
+            raise ValueError(f"shape dimensions must lie in [{lo:g}, {hi:g}] m (height may be 0)")
 
 
 @plain_values
@@ -95,6 +100,10 @@ class Material:
     def __post_init__(self) -> None:
         if np.any(self.color < 0) or np.any(self.color > 1) or not 0 <= self.opacity <= 1:
             raise ValueError("color and opacity must lie in [0, 1]")
+
+
+MAX_WINDOW = 16384      # pixels a side: what OpenGL implementations allow a framebuffer
+MAX_GRID_LINES = 10000  # floor grid lines a side
 
 
 @plain_values
@@ -120,8 +129,12 @@ class Settings:
             raise ValueError("msaa must be 0, 2, 4 or 8 samples")
         if self.max_steps_per_frame < 1:
             raise ValueError("max_steps_per_frame must be at least 1")
-        if np.any(self.window < 16) or np.any(self.window != np.round(self.window)):
-            raise ValueError("window must be two whole numbers of pixels, at least 16")
+        if np.any(self.window < 16) or np.any(self.window > MAX_WINDOW) or np.any(self.window != np.round(self.window)):
+            raise ValueError(f"window must be two whole numbers of pixels, 16 to {MAX_WINDOW}")
+        if self.seed < 0:
+            raise ValueError("seed must be 0 or more")
+        if not self.grid_step > 0 or not self.grid_size > 0 or self.grid_size / self.grid_step > MAX_GRID_LINES:
+            raise ValueError(f"grid_size and grid_step must be above 0, at most {MAX_GRID_LINES} steps apart")
 
 
 def register_core(registry) -> None:

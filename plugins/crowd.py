@@ -29,6 +29,10 @@ SKIN = 0.4             # m: neighbour pairs are found this much farther out ...
 REBUILD = 4            # ... and kept for this many steps (members move 2 x 0.09 m apart at most)
 
 
+MAX_COUNT = 100_000  # members: past this the pool and its broadphase are the wrong tool
+MAX_AREA = 1e6  # metres a side
+
+
 @dataclass
 class CrowdSpec:
     """The scene's `crowd:` section: how many members, of which model, on a floor area
@@ -56,13 +60,15 @@ class CrowdSpec:
     precision: Literal["float32", "float64"] = "float32"
 
     def __post_init__(self) -> None:
-        if self.count < 1:
-            raise ValueError("count must be at least 1")
-        if np.any(np.asarray(self.area) <= 0):
-            raise ValueError("area must be two sizes above 0 m")
+        if self.seed < 0:
+            raise ValueError("seed must be 0 or more")
+        if not 1 <= self.count <= MAX_COUNT:
+            raise ValueError(f"count must be 1 to {MAX_COUNT}")
         for name in ("max_speed", "max_accel", "max_turn_rate", "slow_radius", "gap"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be above 0")
+        if np.any(np.asarray(self.area) < self.gap) or np.any(np.asarray(self.area) > MAX_AREA):
+            raise ValueError(f"area must be two sizes from the gap ({self.gap:g} m) to {MAX_AREA:g} m")
         if self.separation < self.gap:
             raise ValueError("separation must be at least the gap")
         if not 0 <= self.pause[0] <= self.pause[1]:

@@ -22,6 +22,21 @@ def test_missing_scene(tmp_path):
     assert "nope.yaml: scene not found" in line
 
 
+@pytest.mark.parametrize("value, needle", [
+    ("!!python/object:os.system x", "could not determine a constructor for the tag"),
+    ("!!binary abcde", "failed to decode base64 data"),
+    ("!!timestamp nope", "'nope' is not a valid timestamp"),
+    ("!!int abc", "'abc' is not a valid int"),
+    ("!!float x", "'x' is not a valid float"),
+    ("!!float ''", "'' is not a valid float (IndexError)"),
+    ("{<<: [1]}", "bad merge key: expected a mapping for merging, but found scalar"),
+])
+def test_a_yaml_value_its_constructor_refuses_is_one_line(tmp_path, value, needle):
+    """Found by tests/test_fuzz_loaders.py: PyYAML's message ran on to a second line."""
+    f = write(tmp_path, "s.yaml", f"entities:\n  - name: a\n    transform: {{position: {value}}}\n")
+    assert_one_line_error(engine("validate", f), "s.yaml:3: ", needle)
+
+
 def test_yaml_syntax_error(tmp_path):
     f = write(tmp_path, "s.yaml", "entities:\n  - name: a\n    transform: {position: [0, 1\n")
     assert_one_line_error(engine("validate", f), "s.yaml:", "YAML syntax error")
@@ -93,6 +108,11 @@ def test_set_overrides_a_value(tmp_path):
          ["r.yaml:1:", "dt=0.01", "--dt 0.01"]),
         ("scene: games/other.yaml\ndt: 0.016666666666666666\nwindow: [1280, 720]\nevents: []\n",
          ["recorded for scene 'games/other.yaml'"]),
+        # found by tests/test_fuzz_loaders.py: a zero window divided the events' scale by zero
+        ("scene: games/empty.yaml\ndt: 0.016666666666666666\nwindow: [0, 720]\nevents: []\n",
+         ["r.yaml:3:", "window: expected [width, height] in pixels, each 1 or more, got [0, 720]"]),
+        ("scene: games/empty.yaml\ndt: 0.016666666666666666\nwindow: [1280, 1e-300]\nevents: []\n",
+         ["r.yaml:3:", "got [1280, 1e-300]"]),
     ],
 )
 def test_bad_replays(tmp_path, text, needles):
@@ -139,6 +159,25 @@ def test_plugin_exception_names_plugin_and_hook(tmp_path):
     assert proc.returncode == 1
     first = proc.stderr.strip().splitlines()[0]
     assert first.startswith("error: ") and "bad.py:7:" in first, first
-    assert "plugin 'bad.py' raised ZeroDivisionError in hook 'fixed_update': boom" in first
+    assert "plugin 'bad.py' raised ZeroDivisionError in hook 'fixed_update' at frame 4: boom" in first
     assert "Traceback" not in proc.stderr
     assert not dump.exists()
+
+
+@pytest.mark.parametrize("scene, override, needle", [
+    ("empty", "settings.seed=-1", ":5: settings: seed must be 0 or more"),  # was numpy's ValueError, a traceback
+    ("empty", "settings.window=[100000,100]", "window must be two whole numbers of pixels, 16 to 16384"),
+    ("empty", "settings.grid_step=0", "grid_size and grid_step must be above 0, at most 10000 steps apart"),
+    ("empty", "settings.grid_step=1e-9", "at most 10000 steps apart"),
+    ("chain", "chain.links=200000000", ":9: chain: links must be 1 to 10000"),  # was a hang building them
+    ("crowd", "crowd.area=[1e308,1e308]", "area must be two sizes from the gap (0.6 m) to 1e+06 m"),  # OverflowError
+    ("crowd", "crowd.area=[30,1e-320]", "area must be two sizes from the gap (0.6 m) to 1e+06 m"),  # OverflowError
+    ("crowd", "crowd.count=1000000", "count must be 1 to 100000"),
+    ("crowd", "crowd.seed=-1", "seed must be 0 or more"),  # was numpy's ValueError inside the plugin
+    ("boxes", "entities.pill.shape.radius=1e308", "shape dimensions must lie in [1e-06, 1e+06] m"),  # OverflowError
+    ("chain", "chain.radius=1e-320", "shape dimensions must lie in [1e-06, 1e+06] m"),  # ZeroDivisionError
+])
+def test_scene_values_past_their_limits_are_one_line(scene, override, needle):
+    """Found while fuzzing scene values: each was a traceback, a plugin's exception or a hang."""
+    assert_one_line_error(engine("validate", f"games/{scene}.yaml", "--set", override, timeout=60),
+                          f"games/{scene}.yaml:", needle)

@@ -40,6 +40,13 @@ def local_matrices(T, R, S) -> np.ndarray:
     return m
 
 
+def overflowing_node(world: np.ndarray) -> int | None:
+    """The first node whose world matrix (N, 4, 4) or (N, B, 4, 4) holds a NaN or an
+    infinity (finite inputs too large to compose), else None."""
+    bad = np.flatnonzero(~np.isfinite(world.reshape(len(world), -1)).all(axis=1))
+    return int(bad[0]) if bad.size else None
+
+
 def parents_first(skeleton: Skeleton, levels=None) -> np.ndarray:
     """Every node, each after its parent (the order the compiled job visits them)."""
     levels = levels if levels is not None else skeleton.levels()

@@ -39,6 +39,7 @@ _TOKEN = re.compile(r'"[^"]*"|[{};,]|<[^>]*>|[^\s{};,"<]+')
 _NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 MIRROR = np.diag([1.0, 1.0, -1.0, 1.0])
 DEFAULT_TICKS = 4800.0
+MAX_NESTING = 256  # objects inside objects; a real file's frame tree is tens deep (the parser recurses)
 
 
 @dataclass
@@ -61,6 +62,7 @@ class _Parser:
             cut = re.split(r"//|#", line, maxsplit=1)[0] if ("//" in line or "#" in line) else line
             self.tokens.extend((t, lineno) for t in _TOKEN.findall(cut))
         self.i = 0
+        self.depth = 0
 
     def error(self, message: str, line: int | None = None) -> EngineError:
         if line is None:
@@ -92,6 +94,9 @@ class _Parser:
             raise self.error(f"expected '{{' after {kind} {name}".rstrip())
         self.i += 1
         obj = XObject(kind, name, line)
+        self.depth += 1
+        if self.depth > MAX_NESTING:
+            raise self.error(f"objects nest more than {MAX_NESTING} levels deep (at {kind} {name})".replace(" )", ")"))
         while True:
             t = self.peek()
             if t is None:
@@ -119,6 +124,7 @@ class _Parser:
                 self.i += 1
             else:
                 obj.children.append(self.object())
+        self.depth -= 1
         return None if kind == "template" else obj
 
 
@@ -128,10 +134,13 @@ class _Data:
     def __init__(self, obj: XObject, file: str):
         self.obj, self.file, self.k = obj, file, 0
 
+    def where(self) -> str:
+        """The object's kind and name (`SkinWeights`, `Mesh Body`), for its errors."""
+        return f"{self.obj.kind} {self.obj.name}".strip()
+
     def take(self, n: int) -> list:
         if self.k + n > len(self.obj.data):
-            raise EngineError(f"{self.obj.kind} {self.obj.name}: too few values (truncated?)".replace("  ", " "),
-                              self.file, self.obj.line)
+            raise EngineError(f"{self.where()}: too few values (truncated?)", self.file, self.obj.line)
         out = self.obj.data[self.k: self.k + n]
         self.k += n
         return out
@@ -148,7 +157,7 @@ class _Data:
             raise EngineError(f"{self.obj.kind}: expected numbers", self.file, self.obj.line)
         arr = np.array(vals, dtype=np.float64)
         if not np.all(np.isfinite(arr)):
-            raise EngineError(f"{self.obj.kind} {self.obj.name}: NaN or infinite values", self.file, self.obj.line)
+            raise EngineError(f"{self.where()}: NaN or infinite values", self.file, self.obj.line)
         return arr
 
     def string(self) -> str:
