@@ -119,7 +119,7 @@ def test_grid_pairs_are_all_close_pairs():
 
 @pytest.mark.parametrize(("setting", "needle"), [("crowd.count=0", "count must be at least 1"),
                                                  ("crowd.count=5000", "do not fit"),
-                                                 ("crowd.walk_clip=run", "run")])
+                                                 ("crowd.walk_clip=sprint", "sprint")])
 def test_bad_crowd_settings_are_one_line_errors(setting, needle):
     assert_one_line_error(engine("validate", SCENE, "--set", setting), "crowd", needle)
 
