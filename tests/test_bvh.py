@@ -289,3 +289,12 @@ def test_joints_nested_deeper_than_the_parser_reads_is_one_line(tmp_path):
     deep.write_text(_nested_bvh(3000))
     assert_one_line_error(engine("inspect", str(deep)), "deep.bvh:1026: joints nest more than 256 levels deep",
                           "(at J255)")
+
+
+@pytest.mark.parametrize("frames", ["nan", "inf", "-inf", "1e999"])
+def test_frames_not_a_finite_count_is_one_line(tmp_path, frames):
+    """Found by the long fuzz run: `Frames: nan` reached int() (ValueError, OverflowError)."""
+    text = (DATA / "orders.bvh").read_text()
+    bad = tmp_path / "f.bvh"
+    bad.write_text(re.sub(r"Frames:\s*\d+", f"Frames: {frames}", text))
+    assert_one_line_error(engine("inspect", str(bad)), "f.bvh:", "Frames: expected a whole number, got")

@@ -202,7 +202,7 @@ def _motion_header(lines: list[str], start: int, file: str) -> tuple[int, float,
         values.append((v, i + 1))
         i += 1
     (frames, fline), (dt, tline) = values
-    if frames != int(frames) or frames < 0:
+    if not np.isfinite(frames) or frames != int(frames) or frames < 0:  # Frames: nan / inf, before int()
         raise EngineError(f"Frames: expected a whole number, got {frames:g}", file, fline)
     if not np.isfinite(dt) or dt <= 0:
         raise EngineError(f"Frame Time must be above 0 seconds, got {dt:g}", file, tline)
