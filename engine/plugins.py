@@ -95,7 +95,6 @@ class Hooks:
         """The run ends (normally or not): release what the plugin holds."""
 
 
-STEP_HOOKS = ("fixed_update", "edit_pose")  # run inside a step, which makes frame app.frame + 1
 BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control", "engine.builtins.picking",
             "engine.builtins.physics", "engine.builtins.animation")
 
@@ -200,6 +199,9 @@ class Plugins:
                     line = g.tb_lineno
             return PluginError(impl.plugin_name, hook, exc, short(file), line, where)
         return exc
+
+
+STEP_HOOKS = ("fixed_update", "edit_pose")  # run inside a step, which makes frame app.frame + 1
 
 
 class Blaming:
