@@ -321,16 +321,18 @@ def _convert(args) -> int:
     return 0
 
 
-def _retarget_args(r: argparse.ArgumentParser) -> None:
-    from engine.commands import retarget
+def _module(name: str) -> tuple[Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]:
+    """The arguments and run functions of a command living in engine/commands/NAME.py (its
+    `add_arguments(parser)` and `run(args)`), the module imported when they are called."""
+    import importlib
 
-    retarget.add_arguments(r)
+    def arguments(p: argparse.ArgumentParser) -> None:
+        importlib.import_module(f"engine.commands.{name}").add_arguments(p)
 
+    def run(args: argparse.Namespace) -> int:
+        return importlib.import_module(f"engine.commands.{name}").run(args)
 
-def _retarget(args) -> int:
-    from engine.commands import retarget
-
-    return retarget.run(args)
+    return arguments, run
 
 
 @dataclass(frozen=True)
@@ -356,7 +358,7 @@ COMMANDS: dict[str, Command] = {  # in the order `engine --help` lists them
     "batch": Command("run a jobs file, or a folder or glob of scene tests, on many processes",
                      _batch_args, _batch),
     "convert": Command("convert a model (.x, .gltf, .glb, .bvh) to glTF binary (.glb)", _convert_args, _convert),
-    "retarget": Command("retarget a BVH clip onto a skinned model and write it as .glb", _retarget_args, _retarget),
+    "retarget": Command("retarget a BVH clip onto a skinned model and write it as .glb", *_module("retarget")),
 }
 
 
