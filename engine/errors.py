@@ -21,7 +21,8 @@ class EngineError(Exception):
         where = self.file or "<input>"
         if self.line is not None:
             where = f"{where}:{self.line}"
-        return f"{where}: {self.message}"
+        text = f"{where}: {self.message}"  # one line, whatever a file's bytes put into the message
+        return text.replace("\r", "\\r").replace("\n", "\\n")
 
 
 class PluginError(Exception):

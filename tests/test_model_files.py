@@ -306,3 +306,13 @@ def test_x_nesting_deeper_than_the_parser_reads_is_one_line(tmp_path):
     assert world_matrices(sk, sk.rest_t, sk.rest_r, sk.rest_s)[-1][1, 3] == pytest.approx(250.0)
     assert_one_line_error(engine("inspect", str(write(tmp_path, "deep.x", _nested_x(3000)))),
                           "deep.x:257: objects nest more than 256 levels deep")
+
+
+def test_a_line_break_inside_an_error_stays_one_line(tmp_path):
+    """Found by the long fuzz run: a .x header's format field holding a newline was echoed
+    into the message, which then ran on to a second line."""
+    assert_one_line_error(engine("inspect", str(write(tmp_path, "h.x", b"xof 0303t\nxt 0032\n"))),
+                          "h.x:1: only the text .x format is supported (this file is 't\\nxt')")
+    from engine.errors import EngineError
+
+    assert str(EngineError("a\nb\rc", "f.yaml", 3)) == "f.yaml:3: a\\nb\\rc"

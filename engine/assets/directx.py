@@ -196,7 +196,7 @@ def load_x(path: str | Path) -> Model:
         raise EngineError("not a DirectX .x file (no 'xof' header)", file, 1)
     if header[8:12] != b"txt ":
         fmt = header[8:12].decode("latin-1").strip()
-        raise EngineError(f"only the text .x format is supported (this file is '{fmt}')", file, 1)
+        raise EngineError(f"only the text .x format is supported (this file is {fmt!r})", file, 1)
     text = raw[16:].decode("latin-1")
     objects = _Parser(text, file).objects()
     try:  # the checks name most problems; values of the wrong kind land here
