@@ -115,7 +115,7 @@ def test_committed_models_pass_the_validator():
     in asset.generator): no error, no warning. (twist_arm.glb had
     1,260 ACCESSOR_JOINTS_USED_ZERO_WEIGHT warnings before the writer named joint 0 for
     its unused influences.) The eight-influence test file is malformed on purpose
-    (weights that sum to 36, 12 root joints) and the validator says so: the check bites."""
+    (weights that sum to 36) and the validator says so: the check bites."""
     files = [f for f in sorted((ROOT / "assets").glob("*.glb"))   # those the engine wrote (not a
              if gltf_json(f)["asset"].get("generator", "").startswith(("content.", "engine"))]  # sample's own)
     assert {f.name for f in files} >= {"lowpoly_guy.glb", "twist_arm.glb"}
@@ -277,3 +277,20 @@ def test_skinned_vertices_in_three_are_the_engines(tmp_path, scene, frames, at):
             sim.step()
     print(f"{scene}: skinned vertices, largest difference {worst:.2e} m")
     assert 0 < worst < 1e-4
+
+
+def test_converted_models_pass_the_validator(tmp_path, conformance):
+    """`engine convert` of every public sample (glTF, .x, BVH): no error, no warning. The
+    writer merges a joint named twice in one vertex (anim_test.x names two missing frames,
+    both bound to the mesh's) and gives joints with no common root one (glTF requires it)."""
+    sources = sorted(p for d in ("gltf", "x", "bvh") for p in (conformance / d).glob("*.*")
+                     if p.suffix.lower() in (".glb", ".gltf", ".x", ".bvh"))
+    outs = []
+    for src in sources:
+        out = tmp_path / f"{src.name}.glb"
+        proc = engine("convert", str(src), str(out))
+        assert proc.returncode == 0, proc.stderr
+        outs.append(out)
+    assert any(o.name == "anim_test.x.glb" for o in outs)
+    for out, report in validate(*outs).items():
+        assert report == {"errors": 0, "warnings": 0, "codes": {}}, out

@@ -1,6 +1,8 @@
 """glTF 2.0 binary (.glb) writer for a `Model`: nodes, one skin per Skin, one mesh per
 primitive, LINEAR / STEP / CUBICSPLINE clips with their extras. Output is deterministic
-(the same model gives the same bytes)."""
+(the same model gives the same bytes) and passes the Khronos glTF Validator with no
+warning (tests/test_export.py): skin joints with no common root get one
+(`skeleton_root`), skinned mesh nodes are roots with no transform."""
 
 from __future__ import annotations
 
@@ -48,6 +50,13 @@ class Builder:
 def floats(values) -> list[float]:
     """Plain Python floats of any array (for the JSON chunk)."""
     return [float(x) for x in np.asarray(values, dtype=np.float64).reshape(-1)]
+
+
+def _top(parents: np.ndarray, node: int) -> int:
+    """The root of the tree `node` is in."""
+    while parents[node] >= 0:
+        node = int(parents[node])
+    return int(node)
 
 
 def to_glb(model: Model, generator: str = "engine") -> bytes:
@@ -102,6 +111,9 @@ def to_glb(model: Model, generator: str = "engine") -> bytes:
             anim["extras"] = clip.extras
         animations.append(anim)
     roots = [i for i in range(len(sk)) if sk.parents[i] < 0]
+    if any(len({_top(sk.parents, j) for j in s.joints}) > 1 for s in model.skins):
+        nodes.append({"name": "skeleton_root", "children": roots})  # glTF: a skin's joints share a root
+        roots = [len(nodes) - 1]
     roots += [i for i in range(len(sk), len(nodes)) if "skin" in nodes[i]]
     doc = {"asset": {"version": "2.0", "generator": generator}, "scene": 0, "scenes": [{"nodes": roots}],
            "nodes": nodes, "buffers": [{"byteLength": len(b.blob)}], "bufferViews": b.views,
@@ -122,7 +134,9 @@ def material(color) -> dict:
 
 def primitive(b: Builder, p: Primitive, material_index: int) -> dict:
     """A mesh primitive's JSON, its arrays added to `b`: positions, normals, UVs, and the
-    skin influences in sets of 4 (JOINTS_n / WEIGHTS_n), an unused influence on joint 0."""
+    skin influences in sets of 4 (JOINTS_n / WEIGHTS_n) as the Khronos validator wants
+    them: a joint named twice in a vertex merged into one influence of the summed weight
+    (the same skinning), an unused influence on joint 0."""
     attrs = {"POSITION": b.add(p.positions, 34962, minmax=True), "NORMAL": b.add(p.normals, 34962)}
     if p.uvs is not None:
         attrs["TEXCOORD_0"] = b.add(p.uvs, 34962)
@@ -130,6 +144,11 @@ def primitive(b: Builder, p: Primitive, material_index: int) -> dict:
         width = -(-p.joints.shape[1] // 4) * 4
         pad = ((0, 0), (0, width - p.joints.shape[1]))
         joints, weights = np.pad(p.joints.astype(np.uint16), pad), np.pad(p.weights.astype(np.float32), pad)
+        for k in range(1, width):  # a joint named twice in a vertex: one influence of the summed weight
+            for m in range(k):
+                same = (joints[:, k] == joints[:, m]) & (weights[:, m] > 0)
+                weights[same, m] += weights[same, k]
+                weights[same, k] = 0
         joints[weights == 0] = 0  # glTF: no joint is named with weight 0
         for n in range(width // 4):
             attrs[f"JOINTS_{n}"] = b.add(joints[:, 4 * n:4 * n + 4], 34962)
