@@ -12,12 +12,18 @@ from pathlib import Path
 
 from engine.errors import EngineError
 
+HELP = "bake a run into one glTF binary (.glb) for any viewer"
+
 
 def add_parser(sub) -> None:
+    """The `export` subcommand, added to the command line's subparsers."""
+    add_arguments(sub.add_parser("export", help=HELP))
+
+
+def add_arguments(e: argparse.ArgumentParser) -> None:
     """The `export` subcommand's arguments."""
     from engine.cli import _positive_float, _positive_int
 
-    e = sub.add_parser("export", help="bake a run into one glTF binary (.glb) for any viewer")
     e.add_argument("scene", help="scene file (YAML)")
     e.add_argument("--out", required=True, metavar="RUN.glb", help="the .glb file to write")
     length = e.add_mutually_exclusive_group()
