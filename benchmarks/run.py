@@ -647,6 +647,15 @@ def ragdoll():
     return rows()
 
 
+@bench
+def physics_faults():
+    """issue 23: the fault corpus (creep, slide, overlaps, fast ball, mass ratio), the
+    World beside PyBullet on the same bodies (benchmarks/physics_faults.py)."""
+    from benchmarks.physics_faults import rows
+
+    return rows()
+
+
 def main(argv: list[str]) -> int:
     if any(a in ("-h", "--help") for a in argv):
         print("python -m benchmarks.run [NAME ...]: run the named benchmarks (all by default) and print\n"

@@ -325,6 +325,11 @@ def _plugins(scene: str | None = None, overrides: list[str] = ()) -> int:
     if schedule is not None:
         print(f"schedule of {scene} (each fixed step, in this order):")
         print("\n".join("  " + line for line in schedule))
+        if app.resources.get("physics") is not None:   # the physics step's own stages (engine.physics.step)
+            from engine.physics.step import describe
+
+            print("physics step (in the simulate stage, each fixed step):")
+            print("\n".join("  " + line for line in describe(app.resources["physics"].substeps)))
     return 0
 
 

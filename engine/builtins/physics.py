@@ -6,18 +6,23 @@ schedule's `simulate` stage (after the game plugins' `update` and the characters
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 
 from engine.builtins.physics_draw import debug_draw, plot  # noqa: F401  (hooks: registered with this module)
-from engine.builtins.physics_joints import Owners, cones_of, entries, limits_of, springs_of
 from engine.components import Shape, Transform
 from engine.errors import EngineError, StateError
 from engine.physics import constraints as cons
-from engine.physics.bodies import Bodies, shape_inertia
+from engine.physics.bodies import shape_inertia
+from engine.physics.bodies_live import BodySpec
+from engine.physics.joint_spec import JointSpec
+from engine.physics.joints_live import Owners, cones_of, entries, limits_of, refresh, springs_of
+from engine.physics.world import World
 from engine.plugins import hookimpl
 from engine.schedule import step
+
+__all__ = ["JointSpec", "PhysicsSettings", "PhysicsState", "RigidBody"]
 
 
 @dataclass
@@ -32,6 +37,8 @@ class RigidBody:
     inertia: tuple[float, float, float] | None = None
     restitution: float = 0.0           # bounce, 0 (none) to 1 (elastic); a pair uses the larger
     collision_group: str | None = None  # bodies in the same group pass through each other
+    friction: float | None = None      # None: the scene's; a pair uses the geometric mean
+    bullet: bool = False               # continuous collision against moving bodies too (fast, small bodies)
     index: int = field(default=-1, init=False)
 
     def __post_init__(self) -> None:
@@ -41,6 +48,8 @@ class RigidBody:
             raise ValueError("inertia must be three moments above 0 (a singular inertia cannot turn)")
         if not 0.0 <= self.restitution <= 1.0:
             raise ValueError(f"restitution must lie in [0, 1] (got {self.restitution})")
+        if self.friction is not None and not self.friction >= 0:
+            raise ValueError(f"friction must be 0 or more (got {self.friction})")
 
 
 @dataclass
@@ -68,101 +77,86 @@ class PhysicsSettings:
             raise ValueError("damping, ks and kd must be 0 or more")
 
 
-@dataclass
-class JointSpec:
-    """One entry of `joints:`: a ball joint, a distance rod, a hinge or a spring between
-    body `a` and body `b` (`world` for a fixed point), at anchors given in each body's
-    frame (world coordinates on the world side); `length` defaults to the distance at
-    load; a hinge turns about `axis_a` (in a's frame), kept along `axis_b` (in b's
-    frame), within `limits` if given; a spring pulls with `stiffness` and `damping`."""
+class PhysicsState(World):
+    """The scene's World (engine.physics.World), with the calls a plugin makes on it by
+    entity while running (docs/physics_api.md): `add`, `remove`, `add_joint`,
+    `remove_joint`, `set_shape`. A body's id in the World is its entity."""
 
-    type: Literal["ball", "distance", "hinge", "spring"]
-    a: str
-    b: str = "world"
-    anchor_a: tuple[float, float, float] = field(default_factory=lambda: np.zeros(3))
-    anchor_b: tuple[float, float, float] = field(default_factory=lambda: np.zeros(3))
-    length: float | None = None
-    axis_a: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
-    axis_b: tuple[float, float, float] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
-    limits: tuple[float, float] | None = None   # hinge: [lowest, highest] angle, degrees from the start pose
-    swing: float | None = None                  # ball: the cone's half angle about axis_a, degrees
-    twist: tuple[float, float] | None = None    # ball: [lowest, highest] turn about axis_a, degrees
-    stiffness: float = 0.0                      # spring: N/m (a spring is a force, not a constraint)
-    damping: float = 0.0                        # spring: N s/m along the spring
+    def __init__(self, settings: PhysicsSettings) -> None:
+        st = settings
+        super().__init__(st.gravity, substeps=st.substeps, floor=st.floor, friction=st.friction,
+                         collisions=st.collisions, sleep=st.sleep, integrator=st.integrator, tolerance=st.tolerance,
+                         damping=st.damping)
+        self.params.ks, self.params.kd = st.ks, st.kd
+        self.settings = st
 
-    def __post_init__(self) -> None:
-        if self.type == "hinge" and (np.linalg.norm(self.axis_a) < 1e-9 or np.linalg.norm(self.axis_b) < 1e-9):
-            raise ValueError("a hinge axis of zero length")
-        if self.length is not None and not self.length >= 0:
-            raise ValueError(f"length must be 0 m or more (got {self.length})")
-        if self.type == "spring" and not (self.stiffness > 0 and self.damping >= 0):
-            raise ValueError(f"a spring needs stiffness > 0 and damping >= 0 "
-                             f"(got {self.stiffness:g}, {self.damping:g})")
-        if self.swing is not None or self.twist is not None:
-            from engine.physics.cone_twist import check
-
-            if self.type != "ball":
-                raise ValueError("swing and twist limits belong to a ball joint")
-            if np.linalg.norm(self.axis_a) < 1e-9:
-                raise ValueError("a twist axis of zero length")
-            check(self.swing, self.twist)
-        if self.limits is not None:
-            lo, hi = (float(v) for v in self.limits)
-            if self.type != "hinge":
-                raise ValueError("limits belong to a hinge joint")
-            if not (np.isfinite(lo) and np.isfinite(hi) and -180.0 < lo <= 0.0 <= hi < 180.0):
-                raise ValueError(f"hinge limits must satisfy -180 < lowest <= 0 <= highest < 180 degrees "
-                                 f"(the start pose is 0; got [{lo:g}, {hi:g}])")
-
-
-@dataclass
-class PhysicsState:
-    bodies: Bodies
-    entities: list[int]
-    joints: cons.Joints
-    params: Any
-    integrator: Any
-    settings: PhysicsSettings
-    colliders: Any = None
-    limits: Any = None     # engine.physics.limits.HingeLimits
-    jointed: Any = None    # (N,) bool: bodies in a joint (contacts on them need the joints re-projected)
-    sleep: Any = None      # engine.physics.sleep.Sleep, or None where sleeping is off
-    owners: Any = None     # engine.builtins.physics_joints.Owners: the joint id of each entry
-    cone_limits: Any = None  # engine.physics.cone_twist.ConeTwistLimits (ragdolls' ball joints)
-    couple_joints: bool = False  # solve the joints with the contacts and limits in one system (ragdolls)
+    @property
+    def entities(self) -> list[int]:
+        return self.keys
 
     def add(self, app, entity: int) -> int:
         """Start simulating an entity with a transform and a rigid_body (and a shape to
-        collide) while running; returns its body index (engine.builtins.physics_edit)."""
-        from engine.builtins.physics_edit import add
+        collide) while running; returns its body index."""
+        tr, rb = app.world.try_get(entity, Transform), app.world.try_get(entity, RigidBody)
+        if tr is None or rb is None:
+            raise ValueError(f"physics.add: entity '{_name(app, entity)}' needs a transform and a rigid_body")
+        if entity in self.keys:
+            raise ValueError(f"physics.add: entity '{_name(app, entity)}' is simulated already")
+        rb.index = self.insert(entity, _spec(app, entity, tr, rb))
+        return rb.index
 
-        return add(self, app, entity)
-
-    def remove(self, app, entity: int) -> None:
+    def remove(self, app, entity: int) -> None:  # type: ignore[override]  (by entity, with the app)
         """Stop simulating an entity: its body and the joints, springs and limits on it."""
-        from engine.builtins.physics_edit import remove
+        k = self.index_of(app, entity, "physics.remove")
+        super().remove(entity)
+        app.world.get(entity, RigidBody).index = -1
+        for e in self.keys[k:]:
+            app.world.get(e, RigidBody).index -= 1
 
-        remove(self, app, entity)
+    def add_joint(self, app, spec) -> int:  # type: ignore[override]
+        """Join bodies while running (a JointSpec or a mapping of a `joints:` entry's keys,
+        bodies by name); returns the joint's id (engine.physics.joints_live)."""
+        from engine.physics.joints_live import add_joint
 
-    def add_joint(self, app, spec) -> int:
-        """Join bodies while running (a JointSpec or a mapping of a `joints:` entry's keys);
-        returns the joint's id (engine.builtins.physics_joints)."""
-        from engine.builtins.physics_joints import add_joint
+        return add_joint(self, spec)
 
-        return add_joint(self, app, spec)
-
-    def remove_joint(self, app, joint: int) -> None:
+    def remove_joint(self, app, joint: int) -> None:  # type: ignore[override]
         """Take out the joint with this id (a scene joint's id is its place in `joints:`)."""
-        from engine.builtins.physics_joints import remove_joint
+        super().remove_joint(joint)
 
-        remove_joint(self, app, joint)
-
-    def set_shape(self, app, entity: int, shape: Shape | None) -> None:
+    def set_shape(self, app, entity: int, shape: Shape | None) -> None:  # type: ignore[override]
         """Give a simulated body a new shape (None: none) while running; its inertia follows
-        unless its rigid_body gives one (engine.builtins.physics_edit)."""
-        from engine.builtins.physics_edit import set_shape
+        unless its rigid_body gives one."""
+        from engine.physics.bodies_live import reshape
 
-        set_shape(self, app, entity, shape)
+        k = self.index_of(app, entity, "physics.set_shape")
+        rb = app.world.get(entity, RigidBody)
+        if shape is None:
+            app.world.remove(entity, Shape)
+        else:
+            app.world.add(entity, shape)
+        s = _spec(app, entity, app.world.get(entity, Transform), rb)
+        reshape(self, k, s.shape, s.half, s.radius, s.height, s.inertia)
+
+    def index_of(self, app, entity: int, what: str) -> int:
+        """The entity's body index (ValueError, one line, where it is not simulated)."""
+        if entity not in self.keys:
+            raise ValueError(f"{what}: entity '{_name(app, entity)}' is not a simulated body")
+        return self.keys.index(entity)
+
+
+def _name(app, entity: int) -> str:
+    return app.world.name_of(entity) or f"body_{entity}"
+
+
+def _spec(app, entity: int, tr: Transform, rb: RigidBody) -> BodySpec:
+    """The World's description of an entity's body."""
+    shape = app.world.try_get(entity, Shape)
+    return BodySpec(_name(app, entity), None if shape is None else shape.kind,
+                    shape.size / 2 if shape is not None else np.zeros(3),
+                    shape.radius if shape is not None else 0.0, shape.height if shape is not None else 0.0,
+                    rb.mass, rb.fixed, tr.position, tr.rotation, rb.linear_velocity, rb.angular_velocity,
+                    body_inertia(rb, shape), rb.restitution, rb.friction, rb.collision_group, rb.bullet)
 
 
 def body_inertia(rb: RigidBody, shape: Shape | None) -> np.ndarray:
@@ -186,23 +180,19 @@ def scene_loaded(app):
     ents = list(app.world.query(Transform, RigidBody))
     if not ents and "physics" not in app.sections:
         return
-    names, x, q, v, w, inv_m, inertia, ids = [], [], [], [], [], [], [], []
-    for k, (entity, tr, rb) in enumerate(ents):
-        rb.index = k
-        inert = body_inertia(rb, app.world.try_get(entity, Shape))
-        names.append(app.world.name_of(entity) or f"body_{entity}")
-        ids.append(entity)
-        x.append(tr.position)
-        q.append(tr.rotation)
-        v.append(rb.linear_velocity)
-        w.append(rb.angular_velocity)
-        inv_m.append(0.0 if rb.fixed else 1.0 / rb.mass)
-        inertia.append(inert)
-    n = len(names)
-    bodies = Bodies(names, np.array(x).reshape(n, 3), np.array(q).reshape(n, 4), np.array(v).reshape(n, 3),
-                    np.array(w).reshape(n, 3), np.array(inv_m), np.array(inertia).reshape(n, 3))
-    specs = app.sections.get("joints", [])
-    index = {nm: i for i, nm in enumerate(names)}
+    ps = PhysicsState(app.sections.get("physics") or PhysicsSettings())
+    for entity, tr, rb in ents:
+        rb.index = ps.insert(entity, _spec(app, entity, tr, rb))
+    _load_joints(app, ps, app.sections.get("joints", []))
+    app.resources["physics"] = ps
+
+
+def _load_joints(app, ps: PhysicsState, specs: list) -> None:
+    """The scene's `joints:` into the World, all at once: rows, springs, hinge and cone
+    limits, each entry's id its place in the list; the bodies start from the nearest pose
+    where the joints hold (one-line errors naming the entry)."""
+    bodies = ps.bodies
+    index = {nm: i for i, nm in enumerate(bodies.names)}
     rows, hinge_limits, springs, cones, owner = [], [], [], [], ([], [], [], [])
     for i, s in enumerate(specs):
         where = ("joints", i)
@@ -226,94 +216,48 @@ def scene_loaded(app):
             raise app.scene.lines.error(("joints",), "joints: a distance joint of zero length")
         off = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
         if off > 1e-6:  # start from the nearest pose where they hold (a step from here could explode)
-            from engine.core.system import log
-            from engine.physics.band_system import quiet
-            from engine.physics.integrators import Params, project_positions
-
-            with quiet():
-                project_positions(bodies, joints, Params(np.zeros(3), max_iterations=100))
-            left = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
-            if not left < 1e-6:
-                raise EngineError(f"physics: the joints cannot all hold at once (off by {off:.3g} m in the start "
-                                  f"pose, {left:.3g} after projecting); check their anchors and lengths",
-                                  app.scene.path)
-            log.warning("physics: the joints did not hold in the scene's start pose (off by %.3g); the bodies "
-                        "start from the nearest pose where they do", off)
-            for k, (_, tr, _) in enumerate(ents):
-                tr.position, tr.rotation = bodies.x[k].copy(), bodies.q[k].copy()
-    from engine.physics.integrators import INTEGRATORS, Params  # scipy: only for physics scenes
-
-    st: PhysicsSettings = app.sections.get("physics") or PhysicsSettings()
-    params = Params(np.asarray(st.gravity, dtype=float), st.damping, st.ks, st.kd, st.tolerance,
-                    springs=springs_of(springs, bodies))
-    colliders = _colliders(app, ents, ids, joints, st)
-    limits = limits_of(hinge_limits, bodies)
-    jointed = np.zeros(n, dtype=bool)
-    jointed[joints.a[joints.a >= 0]] = jointed[joints.b[joints.b >= 0]] = True
-    from engine.physics import sleep
-
-    app.resources["physics"] = PhysicsState(bodies, ids, joints, params, INTEGRATORS[st.integrator], st,
-                                            colliders, limits, jointed,
-                                            sleep.make(bodies, colliders, jointed) if st.sleep else None,
-                                            Owners(*(np.array(o, dtype=int) for o in owner), dict(enumerate(specs)),
-                                                   len(specs)),
-                                            cones_of(cones, bodies))
+            _hold_at_load(app, ps, joints, off)
+    ps.joints = joints
+    ps.params.springs = springs_of(springs, bodies)
+    ps.limits = limits_of(hinge_limits, bodies)
+    ps.cone_limits = cones_of(cones, bodies)
+    ps.owners = Owners(*(np.array(o, dtype=int) for o in owner), dict(enumerate(specs)), len(specs))
+    refresh(ps)
 
 
-def _colliders(app, ents: list, ids: list[int], joints: cons.Joints, st: PhysicsSettings):
-    """Shapes for the contact solver: the floor, and the pairs that may touch (bodies in
-    one joint or one collision group never do; none where no body has a shape)."""
-    from engine.physics.collide import BOX, CAPSULE, SPHERE, Colliders
+def _hold_at_load(app, ps: PhysicsState, joints: cons.Joints, off: float) -> None:
+    from engine.core.system import log
+    from engine.physics.band_system import quiet
+    from engine.physics.integrators import Params, project_positions
 
-    kinds = {"sphere": SPHERE, "box": BOX, "capsule": CAPSULE}
-    shapes = [app.world.try_get(e, Shape) for e in ids]
-    bodies_rb = [rb for _, _, rb in ents]
-    n = len(ids)
-    groups = {g: k for k, g in enumerate(sorted({r.collision_group for r in bodies_rb} - {None}))}
-    joined = frozenset((min(x, y), max(x, y)) for x, y in zip(joints.a.tolist(), joints.b.tolist(), strict=True)
-                       if x >= 0 and y >= 0)
-    colliders = Colliders(
-        kind=np.array([kinds[s.kind] if s is not None else -1 for s in shapes], dtype=int),
-        half=np.array([s.size / 2 if s is not None else np.zeros(3) for s in shapes]).reshape(n, 3),
-        radius=np.array([s.radius if s is not None else 0.0 for s in shapes]),
-        height=np.array([s.height if s is not None else 0.0 for s in shapes]), friction=st.friction,
-        restitution=np.array([r.restitution for r in bodies_rb]), floor=st.floor, skip=joined,
-        group=np.array([groups.get(r.collision_group, -1) for r in bodies_rb], dtype=int),
-        collisions=st.collisions)
-    colliders.cache["group_names"] = groups   # bodies added while running join the same groups
-    return colliders
+    bodies = ps.bodies
+    with quiet():
+        project_positions(bodies, joints, Params(np.zeros(3), max_iterations=100))
+    left = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
+    if not left < 1e-6:
+        raise EngineError(f"physics: the joints cannot all hold at once (off by {off:.3g} m in the start "
+                          f"pose, {left:.3g} after projecting); check their anchors and lengths", app.scene.path)
+    log.warning("physics: the joints did not hold in the scene's start pose (off by %.3g); the bodies "
+                "start from the nearest pose where they do", off)
+    for k, entity in enumerate(ps.keys):
+        tr = app.world.get(entity, Transform)
+        tr.position, tr.rotation = bodies.x[k].copy(), bodies.q[k].copy()
 
 
 @step("simulate")
 def simulate(app, dt):
-    """`substeps` integrator steps with contacts, joints and the mouse spring."""
+    """One frame of the World (engine.physics.step: `substeps` steps with contacts, joints
+    and the mouse spring)."""
     ps: PhysicsState | None = app.resources.get("physics")
     if ps is None:
         return
-    h = dt / ps.settings.substeps
-    b = ps.bodies
-    if ps.sleep is not None:
-        from engine.physics import sleep
+    from engine.physics.step import frame
 
-        sleep.before_frame(ps.sleep, b, ps.colliders, dt)
-    spring = _mouse_spring(app, ps)
-    with np.errstate(all="ignore"):  # a body gone non-finite is reported below, by name
-        for _ in range(ps.settings.substeps):
-            if spring is not None:
-                spring()
-            ps.integrator(b, ps.joints, ps.params, h)
-            if ps.colliders is not None:
-                _contacts_and_joints(ps, b, h)
-    ps.params.extra_force = ps.params.extra_torque = None
-    if ps.sleep is not None:
-        sleep.after_frame(ps.sleep, b, None if ps.colliders is None else ps.colliders.cache.get("island"))
-    with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too
-        bad = ~(np.all(np.isfinite(b.x), axis=1) & np.isfinite(np.sum(b.v * b.v, axis=1))
-                & np.isfinite(np.sum(b.w * b.w, axis=1)) & np.all(np.isfinite(b.q), axis=1))
-    if np.any(bad):
-        first = b.names[int(np.flatnonzero(bad)[0])]
-        raise StateError(f"physics: body '{first}' went non-finite at frame {app.frame + 1} "
-                          f"(integrator {ps.settings.integrator}, dt {h:g} s); the run stops here", app.scene.path)
+    bad = frame(ps, dt, ps.settings.substeps, _mouse_spring(app, ps))
+    if bad is not None:
+        raise StateError(f"physics: body '{ps.bodies.names[bad]}' went non-finite at frame {app.frame + 1} "
+                         f"(integrator {ps.settings.integrator}, dt {dt / ps.settings.substeps:g} s); the run "
+                         "stops here", app.scene.path)
 
 
 @step("post")
@@ -323,21 +267,10 @@ def write_back(app, dt):
     if ps is None:
         return
     b = ps.bodies
-    for k, entity in enumerate(ps.entities):
+    for k, entity in enumerate(ps.keys):
         tr = app.world.get(entity, Transform)
         tr.position = b.x[k].copy()
         tr.rotation = b.q[k].copy()
-
-
-def _contacts_and_joints(ps: PhysicsState, b: Bodies, h: float) -> None:
-    """Contacts and limits after the joints, alternating with the joints' velocity
-    projection where they touch jointed bodies (see engine.physics.contacts.solve)."""
-    from engine.physics.contacts import solve as contacts
-    from engine.physics.integrators import project_positions, project_velocities
-
-    between = (lambda: project_velocities(b, ps.joints)) if len(ps.joints.kind) else None
-    contacts(ps.colliders, b, h, [ps.limits, ps.cone_limits], ps.jointed, between,
-             lambda: project_positions(b, ps.joints, ps.params), ps.joints if ps.couple_joints else None)
 
 
 SPRING_STIFFNESS = 60.0   # 1/s^2 per unit mass: the grabbed point follows the mouse in ~0.2 s

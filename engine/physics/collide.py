@@ -49,17 +49,27 @@ class Colliders:
     never: frozenset = frozenset()          # pairs that never collide though not joined (a ragdoll's overlaps)
     group: np.ndarray | None = None         # (N,) bodies sharing a group >= 0 never collide
     collisions: bool = True                 # body-body contacts at all (the floor is `floor`)
+    mu: np.ndarray | None = None            # (N,) each body's friction (None: `friction` for all)
+    bullet: np.ndarray | None = None        # (N,) bool: continuous collision against moving bodies too
 
     def __post_init__(self) -> None:
         n = len(self.kind)
         if self.restitution is None:
             self.restitution = np.zeros(n)
+        self.mu = np.full(n, float(self.friction)) if self.mu is None else np.asarray(self.mu, dtype=float)
+        self.bullet = np.zeros(n, dtype=bool) if self.bullet is None else np.asarray(self.bullet, dtype=bool)
         self.group = np.full(n, -1, dtype=np.int64) if self.group is None else np.asarray(self.group, dtype=np.int64)
         self.broad = SweepAndPrune(n, self.skip)
         self.cache: dict = {}   # the solver's: last step's impulses (warm start), islands
 
     def __len__(self) -> int:
         return len(self.kind)
+
+    def pair_friction(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Each contact's friction: the geometric mean of its two bodies' (Box2D's and
+        Bullet's rule); against the floor or the world, the body's own with the world's."""
+        other = np.where(b < 0, self.friction, self.mu[np.maximum(b, 0)])
+        return np.sqrt(self.mu[a] * other)
 
     def candidates(self, b: Bodies, rot: np.ndarray, margin=MARGIN) -> np.ndarray:
         """The broadphase's pairs (P, 2), i < j: bounds (grown by `margin`) overlap, at least

@@ -20,10 +20,8 @@ from engine.math import quat
 from engine.physics import collide, pgs
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders, Contacts
+from engine.physics.contact_tuning import BOUNCE_SPEED, bounded, push_speed
 
-SLOP = 5e-5          # metres of penetration left alone (no jitter at rest)
-BETA = 0.8           # share of the remaining penetration removed per step
-BOUNCE_SPEED = 0.2   # m/s: slower approaches do not bounce (resting contacts stay resting)
 TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
 ITERATIONS = 800     # passes at most per island (velocities; the split impulses the same) ...
 BUDGET = 24000       # ... and at most this many contact updates per island: a big pile's islands
@@ -36,13 +34,15 @@ WARM_REACH = 0.02    # metres: last step's contact within this of a new one (in 
 
 
 def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=None,
-          reproject=None, joints=None) -> np.ndarray:
+          reproject=None, joints=None, gravity=None) -> np.ndarray:
     """Find this step's contacts (and the hinge limits that are near, engine.physics.limits),
     solve them island by island, keep the impulses for the next step's warm start; returns
     the bodies the contacts touched. `held` (N,) bool: bodies in joints; `between()` (the
     joints' velocity projection) and `reproject()` (their positions) run where contacts
     move jointed bodies (see engine.physics.contacts_exact). `joints` (engine.physics.
-    constraints.Joints): solved with the exact islands' contacts and limits in one system."""
+    constraints.Joints): solved with the exact islands' contacts and limits in one system.
+    `gravity` (3,): the step's drift under it is taken back where contacts cancel it (see
+    `_drift`)."""
     rot = quat.to_matrix(b.q)
     con = collide.find(c, b, rot)
     lim = _limit_rows(limits, b)
@@ -50,6 +50,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     moving = b.inv_mass > 0
     label = pgs.islands(con.a, np.where(con.b < 0, n, con.b), moving, n)
     c.cache["island"] = label
+    c.cache["contacts"] = con   # for inspection (World.contacts)
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)
         return np.zeros(0, dtype=int)
@@ -65,7 +66,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     if exact.any() or len(lim[0]):
         touched.append(_exact(c, b, _subset(con, exact), lim, h, held, between, reproject, joints=joints))
     if not exact.all():
-        touched.append(_iterative(c, b, rot, _subset(con, ~exact), label, h))
+        touched.append(_iterative(c, b, rot, _subset(con, ~exact), label, h, gravity))
     else:
         c.cache.pop("warm", None)
     return np.unique(np.concatenate(touched))
@@ -175,7 +176,7 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
 
         mine = np.repeat(on, joints.rows)
         rows = (blocks(joints, b.x, b.q)[mine], local(row_bodies(joints)[mine]))
-    touched = contacts_exact.solve(con_l, lim_l, sub, h, c.friction, c.restitution[ids],
+    touched = contacts_exact.solve(con_l, lim_l, sub, h, c.pair_friction(con.a, con.b), c.restitution[ids],
                                    None if held is None else held[ids], wrap(between), wrap(reproject), strict,
                                    joint_rows=rows)
     if touched is None:
@@ -184,7 +185,8 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
     return ids[touched]
 
 
-def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float) -> np.ndarray:
+def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float,
+               gravity=None) -> np.ndarray:
     """The compiled stages (engine.physics.pgs) on the contacts of islands without joints."""
     from engine.physics.integrators import rotate_by
 
@@ -203,13 +205,15 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     v, w = pad_zero(b.v), pad_zero(b.w)
     keys = ia * (n + 1) + ib
     local = np.einsum("mji,mj->mi", rot[ia], con.point - b.x[ia])
-    lam = _warm(c, rows, keys, local)
+    mu = c.pair_friction(con.a, con.b)
+    lam = _warm(c, rows, keys, local, mu)
     pgs.warm_start(rows, lam, v, w, inv_m)
     approach = np.einsum("mk,mk->m", v[ia] - v[ib], rows.dirs[:, 0]) + np.einsum(
         "mk,mk->m", w[ia], rows.ang_a[:, 0]) - np.einsum("mk,mk->m", w[ib], rows.ang_b[:, 0])
     target = np.where(con.depth < 0.0, con.depth / h, 0.0)
     before_v, before_w = b.v, b.w  # not written until the solve's result is stored below
-    _, done = pgs.solve(rows, order, starts, lam, target, c.friction, v, w, inv_m, TOLERANCE, BUDGET, ITERATIONS)
+    start_v = b.v.copy()
+    _, done = pgs.solve(rows, order, starts, lam, target, mu, v, w, inv_m, TOLERANCE, BUDGET, ITERATIONS)
     body_speed = np.linalg.norm(pad_zero(before_v), axis=1)
     speed = np.maximum(body_speed[ia], body_speed[ib])
     redo = _redo(con, order, starts, done, speed)
@@ -222,19 +226,38 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     redo = [mask for mask in redo if _redo_exactly(c, b, con, mask, before_v, before_w, h)]
     by_key = np.argsort(keys, kind="stable")
     c.cache["warm"] = (keys[by_key], local[by_key], np.einsum("mr,mrk->mk", lam, rows.dirs)[by_key])
-    bias = np.where(con.depth > SLOP, BETA * (con.depth - SLOP) / h, 0.0)
+    _drift(b, b.v - start_v, gravity, h)
+    bias = push_speed(con.depth, h)
     for mask in redo:
         bias[mask] = 0.0
     if bias.max() > 0.0:
         pv, pw = pgs.relax(rows, order, starts, bias, inv_m, n + 1, TOLERANCE, BUDGET, ITERATIONS)
         moved = np.flatnonzero(np.any(pv[:n] != 0.0, axis=1) | np.any(pw[:n] != 0.0, axis=1))
-        b.x[moved] += h * pv[moved]
+        b.x[moved] += h * bounded(pv[moved])
         b.q[moved] = rotate_by(b.q[moved], h * pw[moved])
     touched = np.unique(np.concatenate([ia, ib]))
     return touched[touched < n]
 
 
-def _warm(c: Colliders, rows, keys: np.ndarray, local: np.ndarray) -> np.ndarray:
+def _drift(b: Bodies, dv: np.ndarray, gravity, h: float) -> None:
+    """Positions made to agree with the contacts' impulses: the integrator drifted every
+    body by h^2 / 2 of gravity before the contacts acted. A contact force that acts over
+    the whole step (resting, sliding) moves the body by h / 2 of its velocity change dv,
+    so that much is added, with dv capped at what gravity gives in a step (|g| h): a hit's
+    larger impulse is not a force over the step. This is what makes friction hold on a
+    slope (no creep) and a resting body's reported velocity its true motion."""
+    if gravity is None:
+        return
+    cap = float(np.linalg.norm(gravity)) * h
+    size = np.sqrt(np.einsum("ij,ij->i", dv, dv))
+    moved = np.flatnonzero((size > 0.0) & (b.inv_mass > 0))
+    if cap <= 0.0 or not len(moved):
+        return
+    scale = np.minimum(1.0, cap / size[moved])
+    b.x[moved] += 0.5 * h * dv[moved] * scale[:, None]
+
+
+def _warm(c: Colliders, rows, keys: np.ndarray, local: np.ndarray, mu: np.ndarray) -> np.ndarray:
     """Last step's impulses on the matching contacts, in this step's rows (M, 3): normal
     pushing only, friction inside its disc."""
     old = c.cache.get("warm")
@@ -244,7 +267,7 @@ def _warm(c: Colliders, rows, keys: np.ndarray, local: np.ndarray) -> np.ndarray
     lam = np.einsum("mrk,mk->mr", rows.dirs, impulse)
     lam[:, 0] = np.maximum(lam[:, 0], 0.0)
     size = np.hypot(lam[:, 1], lam[:, 2])
-    lim = c.friction * lam[:, 0]
+    lim = mu * lam[:, 0]
     scale = np.where(size > lim, lim / np.maximum(size, 1e-300), 1.0)
     lam[:, 1:] *= scale[:, None]
     return lam

@@ -39,23 +39,23 @@ def system(jac: np.ndarray, wjt: np.ndarray, joint_rows, inv_m: np.ndarray, inv_
     return jfull, wfull, jfull @ wfull, r
 
 
-def impulses(coupled, target: np.ndarray, u: np.ndarray, m: int, mu: float) -> np.ndarray:
+def impulses(coupled, target: np.ndarray, u: np.ndarray, m: int, mu: np.ndarray) -> np.ndarray:
     """The impulses (3 m contact and limit rows, then the joints') that bring the rows to
-    `target` (the joints to 0) from velocities u, friction within mu: the direct
-    solve (engine.physics.contacts_exact._direct) where it is inside every friction
+    `target` (the joints to 0) from velocities u, friction within mu (per row triple): the direct
+    solve (engine.physics.direct_solve.direct) where it is inside every friction
     pyramid and leaves no dropped row approaching faster than its target; else
     projected Gauss-Seidel on the same matrix, started from it (clipped)."""
-    from engine.physics.contacts_exact import _clamp, _direct, _in_cones
+    from engine.physics.direct_solve import clamp, direct, in_cones
 
     jfull, _, kfull, extra = coupled
     rhs = np.concatenate([target, np.zeros(extra)]) - jfull @ u
-    lam = _direct(kfull, rhs, m, extra=extra)
+    lam = direct(kfull, rhs, m, extra=extra)
     normal = np.arange(0, 3 * m, 3)
     tol = 1e-9 + 1e-9 * float(np.abs(rhs).max())
     behind = (lam[normal] <= 0.0) & (kfull[normal] @ lam - rhs[normal] < -tol)
-    if _in_cones(lam[:3 * m], mu) and not behind.any():
+    if in_cones(lam[:3 * m], mu) and not behind.any():
         return lam
-    lam[:3 * m] = _clamp(lam[:3 * m], mu)
+    lam[:3 * m] = clamp(lam[:3 * m], mu)
     from engine.physics.pgs_dense import pgs
 
     pgs(np.ascontiguousarray(kfull), rhs, lam, m, mu, ITERATIONS, 1e-10)
@@ -65,9 +65,9 @@ def impulses(coupled, target: np.ndarray, u: np.ndarray, m: int, mu: float) -> n
 def push(coupled, bias: np.ndarray, m: int) -> np.ndarray:
     """Split impulses: pseudo-velocities (N + 1, 6) that move each contact's (and
     limit's) normal row by `bias` (the joints' rows held at 0)."""
-    from engine.physics.contacts_exact import _direct
+    from engine.physics.direct_solve import direct
 
     _, wfull, kfull, extra = coupled
     rows = np.concatenate([np.arange(0, 3 * m, 3), 3 * m + np.arange(extra)])
-    p = _direct(kfull[np.ix_(rows, rows)], np.concatenate([bias, np.zeros(extra)]), m, normal_only=True, extra=extra)
+    p = direct(kfull[np.ix_(rows, rows)], np.concatenate([bias, np.zeros(extra)]), m, normal_only=True, extra=extra)
     return (wfull[:, rows] @ p).reshape(-1, 6)

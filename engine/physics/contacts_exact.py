@@ -27,11 +27,11 @@ import numpy as np
 from engine.math.vec import cross
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Contacts
-from engine.physics.contacts import BETA, BOUNCE_SPEED, SLOP  # one set of tunings for both solvers
+from engine.physics.contact_tuning import BOUNCE_SPEED, bounded, push_speed  # one set of tunings for both solvers
+from engine.physics.direct_solve import clamp, direct, in_cones
 
 ITERATIONS = 30      # Gauss-Seidel passes at most, where the direct solve slides
 PASSES = 6           # contact solves alternated with the joints' velocity projection, at most
-REGULARISE = 1e-9    # of the mean diagonal: picks the least-norm share of redundant rows
 _X, _Y = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
 
 
@@ -42,12 +42,12 @@ def _basis(n: np.ndarray) -> np.ndarray:
     return np.stack([n, t1, cross(n, t1)], axis=1)
 
 
-def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, restitution: np.ndarray,
+def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, restitution: np.ndarray,
           held=None, between=None, reproject=None, strict: bool = False, joint_rows=None) -> np.ndarray | None:
     """Apply the contacts' (and the near hinge limits' rows, see engine.physics.limits)
     impulses and position corrections on bodies `b` (an island's own, see
     engine.physics.contacts); returns the bodies the contacts touched. `held` (N,) bool:
-    bodies in joints; `restitution` (N,) per body. Where the
+    bodies in joints; `friction` (M,) per contact; `restitution` (N,) per body. Where the
     impulses change a jointed body's velocity, `between()` (the joints' velocity
     projection) runs after them and the two alternate until the contacts hold too (at
     most PASSES times): alternating projections in the mass metric, converging on
@@ -85,6 +85,7 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, resti
     e = np.zeros(m)
     e[:nc] = np.maximum(restitution[con.a], np.append(restitution, 0.0)[ib[:nc]])
     depth = np.concatenate([con.depth, -lgap])
+    friction = np.concatenate([np.broadcast_to(friction, nc), np.zeros(len(la))])  # a limit has no tangent rows
 
     def python_rows():
         """The rows as tuples of Python floats, for the sequential passes (built only
@@ -126,12 +127,12 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, resti
             b.v[:] = u.reshape(-1, 6)[:n_b, :3]
             b.w[:] = u.reshape(-1, 6)[:n_b, 3:]
             break
-        lam = _direct(kmat, target - jac @ u, m)
-        if not _in_cones(lam, friction):
+        lam = direct(kmat, target - jac @ u, m)
+        if not in_cones(lam, friction):
             if strict:
                 return None
             rows = rows or python_rows()
-            acc = _clamp(lam, friction).tolist()
+            acc = clamp(lam, friction).tolist()
             vel, omg = _lists(u)
             for row in rows:
                 if acc[row[0]]:
@@ -149,7 +150,7 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: float, resti
         if np.all((jac @ u)[0::3] >= target[0::3] - 1e-6):
             break
 
-    moved = _push_out(b, h, depth, kmat, wjt, m, coupled)
+    moved = _push_out(b, h, depth, kmat, wjt, m, nc, coupled)
     if alternate and held[moved].any():
         reproject()
     return touched
@@ -171,17 +172,18 @@ def _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b: int):
     return jac, wjt
 
 
-def _push_out(b: Bodies, h: float, depth: np.ndarray, kmat: np.ndarray, wjt: np.ndarray, m: int,
+def _push_out(b: Bodies, h: float, depth: np.ndarray, kmat: np.ndarray, wjt: np.ndarray, m: int, nc: int,
               coupled=None) -> np.ndarray:
     """Penetration: split impulses on pseudo-velocities (normal rows only, and the joints'
     rows held at 0 where `coupled`), then a position move of BETA of each depth beyond
-    SLOP; returns the bodies moved."""
-    bias = np.where(depth > SLOP, BETA * (depth - SLOP) / h, 0.0)
+    SLOP (contacts' at a bounded speed; the nc contacts come before the limits, whose
+    angles are put back whole); returns the bodies moved."""
+    bias = np.concatenate([push_speed(depth[:nc], h), push_speed(depth[nc:], h, np.inf)])
     if bias.max() <= 0.0:
         return np.zeros(0, dtype=int)
     normal = np.arange(0, 3 * m, 3)
     if coupled is None:
-        p = _direct(kmat[np.ix_(normal, normal)], bias, m, normal_only=True)
+        p = direct(kmat[np.ix_(normal, normal)], bias, m, normal_only=True)
         pu = (wjt[:, normal] @ p).reshape(-1, 6)[:len(b)]
     else:
         from engine.physics.contacts_coupled import push
@@ -190,7 +192,7 @@ def _push_out(b: Bodies, h: float, depth: np.ndarray, kmat: np.ndarray, wjt: np.
     from engine.physics.integrators import rotate_by
 
     moving = (b.inv_mass > 0)[:, None]
-    b.x = b.x + h * pu[:, :3] * moving
+    b.x = b.x + h * bounded(pu[:, :3]) * moving
     b.q = rotate_by(b.q, h * pu[:, 3:] * moving)
     return np.flatnonzero(np.any(pu != 0.0, axis=1) & moving[:, 0])
 
@@ -203,47 +205,6 @@ def _lists(u: np.ndarray):
 
 def _flat(vel, omg) -> np.ndarray:
     return np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
-
-
-def _direct(kmat: np.ndarray, rhs: np.ndarray, m: int, normal_only: bool = False, extra: int = 0) -> np.ndarray:
-    """lambda with K lambda = rhs on the active rows, normal impulses >= 0: contacts whose
-    normal impulse comes out negative are dropped and the rest solved again. `extra`
-    rows after the contacts' are equalities (joints: engine.physics.contacts_coupled),
-    always active."""
-    per = 1 if normal_only else 3
-    active = np.ones(m, dtype=bool)
-    lam = np.zeros(per * m + extra)
-    eps = REGULARISE * max(float(np.trace(kmat)) / len(kmat), 1e-30)
-    for _ in range(m + 1):
-        rows = np.flatnonzero(np.concatenate([np.repeat(active, per), np.ones(extra, dtype=bool)]))
-        lam[:] = 0.0
-        if not len(rows):
-            break
-        sub = kmat[np.ix_(rows, rows)] + eps * np.eye(len(rows))
-        try:
-            lam[rows] = np.linalg.solve(sub, rhs[rows])
-        except np.linalg.LinAlgError:  # exactly singular (or non-finite): the least-squares answer
-            lam[rows] = np.linalg.lstsq(sub, rhs[rows], rcond=None)[0]
-        pulling = active & (lam[0:per * m:per] < 0.0)
-        if not np.any(pulling):
-            break
-        active &= ~pulling
-    return lam
-
-
-def _in_cones(lam: np.ndarray, mu: float) -> bool:
-    """Every contact's friction inside its pyramid (with a hair of tolerance)."""
-    ln = lam[0::3]
-    return bool(np.all(np.abs(lam[1::3]) <= mu * ln + 1e-12) and np.all(np.abs(lam[2::3]) <= mu * ln + 1e-12))
-
-
-def _clamp(lam: np.ndarray, mu: float) -> np.ndarray:
-    out = lam.copy()
-    out[0::3] = np.maximum(out[0::3], 0.0)
-    lim = mu * out[0::3]
-    out[1::3] = np.clip(out[1::3], -lim, lim)
-    out[2::3] = np.clip(out[2::3], -lim, lim)
-    return out
 
 
 def _rel(row, vel, omg) -> float:
@@ -290,10 +251,11 @@ def _collide(normal_rows, e: list[float], reach: np.ndarray, vel, omg) -> None:
             break
 
 
-def _pgs(rows, acc: list[float], mu: float, vel, omg, bias: list[float]) -> None:
+def _pgs(rows, acc: list[float], mu: np.ndarray, vel, omg, bias: list[float]) -> None:
     """Projected Gauss-Seidel: normal rows (index == their contact's) push only (>= 0)
     towards their target speed `bias`, friction rows stay within mu times their
     contact's normal impulse."""
+    mu = np.asarray(mu, dtype=float).tolist()
     for _ in range(ITERATIONS):
         biggest = 0.0
         for row in rows:
@@ -303,7 +265,7 @@ def _pgs(rows, acc: list[float], mu: float, vel, omg, bias: list[float]) -> None
             if r == nr:
                 new = max(0.0, old + (bias[r // 3] - rel) * eff)
             else:
-                lim = mu * acc[nr]
+                lim = mu[nr // 3] * acc[nr]
                 new = min(lim, max(-lim, old - rel * eff))
             delta = new - old
             if delta != 0.0:

@@ -135,7 +135,7 @@ def _sweep(rows, order, lo, hi, lam, target, mu, v, w, inv_m):
     biggest = 0.0
     for t in range(lo, hi):
         c = order[t]
-        lim = mu * lam[c, 0]
+        lim = mu[c] * lam[c, 0]
         t1 = lam[c, 1] - _rel(rows, c, 1, v, w) * eff[c, 1]
         t2 = lam[c, 2] - _rel(rows, c, 2, v, w) * eff[c, 2]
         size = np.sqrt(t1 * t1 + t2 * t2)

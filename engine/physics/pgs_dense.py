@@ -9,7 +9,7 @@ from numba import njit
 
 
 @njit(cache=True)
-def pgs(k: np.ndarray, rhs: np.ndarray, lam: np.ndarray, m: int, mu: float, iterations: int, tol: float) -> int:
+def pgs(k: np.ndarray, rhs: np.ndarray, lam: np.ndarray, m: int, mu: np.ndarray, iterations: int, tol: float) -> int:
     """Improve `lam` in place towards K lam = rhs under the bounds; returns the passes run
     (stops when no impulse changes by more than tol)."""
     n = len(rhs)
@@ -27,7 +27,7 @@ def pgs(k: np.ndarray, rhs: np.ndarray, lam: np.ndarray, m: int, mu: float, iter
                 if i % 3 == 0:
                     new = max(new, 0.0)
                 else:
-                    bound = mu * lam[i - i % 3]
+                    bound = mu[i // 3] * lam[i - i % 3]
                     new = min(max(new, -bound), bound)
             change = abs(new - lam[i])
             if change > biggest:

@@ -1,10 +1,8 @@
-"""Joints that come and go while running: the physics resource's `add_joint` and
-`remove_joint`, and the rows each `joints:` entry becomes (shared with the scene's load).
+"""Joints that come and go while running: `World.add_joint` and `remove_joint`, and the
+rows each `joints:` entry becomes (shared with the scene's load).
 
-    ps = app.resources["physics"]
-    k = ps.add_joint(app, {"type": "ball", "a": "link3", "b": "link2",
-                           "anchor_a": [0, 0.1, 0], "anchor_b": [0, -0.1, 0]})
-    ps.remove_joint(app, k)
+    k = world.add_joint("ball", link3, link2, anchor_a=[0, 0.1, 0], anchor_b=[0, -0.1, 0])
+    world.remove_joint(k)
 
 A joint's id is its place in the scene's `joints:` list for the joints loaded with the
 scene; each added joint takes the next number. Ids are never reused. A spec takes the
@@ -71,9 +69,9 @@ def _concat(cls, old, new, names: tuple[str, ...]):
 
 def _spec(spec):
     """A JointSpec from a spec or a mapping of a `joints:` entry's keys (ValueError if bad)."""
-    from engine.builtins.physics import JointSpec
     from engine.core.schema import Lines, build
     from engine.errors import EngineError
+    from engine.physics.joint_spec import JointSpec
 
     if isinstance(spec, JointSpec):
         return spec
@@ -94,7 +92,7 @@ def _same(s, t) -> bool:
     return False
 
 
-def add_joint(ps, app, spec) -> int:
+def add_joint(ps, spec) -> int:
     """Join two simulated bodies (or a body and the world) from the next step; returns the
     joint's id. ValueError, one line, for a bad spec, an unknown body or a duplicate."""
     s = _spec(spec)
@@ -159,13 +157,13 @@ def _hold(ps, k: int) -> None:
         left = float(np.abs(cons.violation(j, b.x, b.q)).max())
         if not left < HOLD:
             b.x, b.q = x, q
-            remove_joint(ps, None, k)
+            remove_joint(ps, k)
             raise ValueError(f"add_joint: the joints cannot all hold at once with this one (off by {off:.3g} m, "
                              f"{left:.3g} after projecting); check its anchors and length")
     project_velocities(b, j)
 
 
-def remove_joint(ps, app, k: int) -> None:
+def remove_joint(ps, k: int) -> None:
     """Take joint `k` (its id) out from the next step: its rows, spring and limit."""
     own = ps.owners
     if k not in own.specs:

@@ -1,0 +1,78 @@
+"""One frame of a World in named stages (STAGES; `engine plugins SCENE` prints them
+under the frame schedule): wake, then per sub-step the forces, the integrator, the sweep
+of fast bodies, and the contacts' stages (engine.physics.contacts: pairs, narrow phase,
+islands, prepare, warm start, solve, restitution, store impulses, drift, relax), then
+sleep and the finite check."""
+
+from __future__ import annotations
+
+import numpy as np
+
+STAGES = (  # (name, what runs, whether it runs once per sub-step)
+    ("wake", "sleeping islands a moving body can reach this frame wake whole (sleep.before_frame)", False),
+    ("forces", "the caller's forces for the sub-step: the mouse spring", True),
+    ("integrate", "the integrator: gravity, springs, joints held exactly (integrators.rattle)", True),
+    ("sweep", "fast bodies back to their time of impact (ccd.sweep)", True),
+    ("pairs", "broadphase pairs, sweep and prune kept step to step (broadphase)", True),
+    ("narrow", "contact points, normals, depths (collide, box_box)", True),
+    ("islands", "bodies joined by contacts, union-find (pgs.islands)", True),
+    ("prepare", "each contact's rows: normal, two tangents, effective masses (pgs.prepare)", True),
+    ("warm start", "last step's impulses on the matching contacts (pgs.warm_start)", True),
+    ("solve", "per island: Gauss-Seidel, or the direct solve of jointed and limited islands "
+              "(pgs.solve, contacts_exact)", True),
+    ("restitution", "bouncy pairs leave at -e times their approach speed (pgs.restitution)", True),
+    ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
+    ("drift", "positions follow the contacts' impulses over the step (contacts._drift)", True),
+    ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax, contact_tuning)", True),
+    ("sleep", "islands still for a second sleep (sleep.after_frame)", False),
+    ("check", "the first body gone non-finite stops the run", False),
+)
+
+
+def describe(substeps: int) -> list[str]:
+    """The stages as numbered lines (`engine plugins SCENE` prints them under the schedule)."""
+    return [f"{k}. {name}{f' (x{substeps})' if per else ''}: {what}"
+            for k, (name, what, per) in enumerate(STAGES, 1)]
+
+
+def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
+    """Advance world `w` by dt in `substeps` equal steps; `forces()` runs before each
+    (it may set w.params.extra_force / extra_torque). Returns the index of the first body
+    gone non-finite, or None."""
+    h = dt / substeps
+    b = w.bodies
+    if w.sleep is not None:
+        from engine.physics import sleep
+
+        sleep.before_frame(w.sleep, b, w.colliders, dt)
+    with np.errstate(all="ignore"):  # a body gone non-finite is reported by index
+        for _ in range(substeps):
+            if forces is not None:
+                forces()
+            x0 = b.x.copy()
+            w.integrator(b, w.joints, w.params, h)
+            if w.colliders is not None and len(b):
+                from engine.physics.ccd import sweep
+
+                sweep(w.colliders, b, x0)
+                contacts_and_joints(w, h)
+    w.params.extra_force = w.params.extra_torque = None
+    if w.sleep is not None:
+        sleep.after_frame(w.sleep, b, None if w.colliders is None else w.colliders.cache.get("island"))
+    with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too
+        bad = ~(np.all(np.isfinite(b.x), axis=1) & np.isfinite(np.sum(b.v * b.v, axis=1))
+                & np.isfinite(np.sum(b.w * b.w, axis=1)) & np.all(np.isfinite(b.q), axis=1))
+    return int(np.flatnonzero(bad)[0]) if bad.any() else None
+
+
+def contacts_and_joints(w, h: float) -> None:
+    """Contacts and limits after the joints, alternating with the joints' velocity
+    projection where they touch jointed bodies (see engine.physics.contacts.solve)."""
+    from engine.physics.contacts import solve as contacts
+    from engine.physics.integrators import project_positions, project_velocities
+
+    b = w.bodies
+    between = (lambda: project_velocities(b, w.joints)) if len(w.joints.kind) else None
+    contacts(w.colliders, b, h, [w.limits, w.cone_limits], w.jointed, between,
+             lambda: project_positions(b, w.joints, w.params), w.joints if w.couple_joints else None,
+             gravity=w.params.gravity)

@@ -1,0 +1,213 @@
+"""`World`: all physics state and its step, with no App and no window: usable from a plain
+script or a notebook, and the state behind a scene's physics (engine.builtins.physics
+adapts components to it; the ragdoll joins its bodies in the same World).
+
+    from engine.physics import World
+
+    w = World(gravity=(0, -9.81, 0), substeps=4)
+    ground = w.add_body("box", size=(4, 0.2, 4), fixed=True, position=(0, -0.1, 0))
+    box = w.add_body("box", size=(0.2, 0.2, 0.2), mass=1.0, position=(0, 1, 0))
+    rod = w.add_joint("distance", box, None, anchor_b=(0, 2, 0))
+    for _ in range(60):
+        w.step(1 / 60)
+    w.position(box), w.rotation(box), w.velocity(box), w.contacts()
+
+Bodies and joints are named by ids that never change (a removal renumbers the arrays
+inside, not the ids). docs/physics_api.md sets the calls beside PyBullet's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.physics import constraints as cons
+from engine.physics.bodies import Bodies, shape_inertia
+from engine.physics.bodies_live import KINDS, BodySpec, append, delete, reshape
+from engine.physics.joints_live import Owners, limits_of
+
+_UP = np.array([0.0, 0.0, 0.0, 1.0])
+
+
+def _vec(value, n: int, what: str) -> np.ndarray:
+    out = np.asarray(value, dtype=float).reshape(-1)
+    if out.shape != (n,) or not np.all(np.isfinite(out)):
+        raise ValueError(f"{what} must be {n} finite numbers (got {value!r})")
+    return out
+
+
+class World:
+    """Bodies, joints, limits, contacts and the step. Sleep, the floor (the plane y = 0)
+    and body-body collisions are on unless turned off; `substeps` steps of dt / substeps
+    make one `step(dt)`."""
+
+    def __init__(self, gravity=(0.0, -9.81, 0.0), *, substeps: int = 1, floor: bool = True, friction: float = 0.5,
+                 collisions: bool = True, sleep: bool = True, integrator: str = "rattle",
+                 tolerance: float = 1e-10, damping: float = 0.0) -> None:
+        from engine.physics.collide import Colliders
+        from engine.physics.integrators import INTEGRATORS, Params
+
+        if integrator not in INTEGRATORS:
+            raise ValueError(f"integrator must be one of {', '.join(INTEGRATORS)} (got {integrator!r})")
+        if not substeps >= 1 or friction < 0:
+            raise ValueError("substeps must be at least 1 and friction 0 or more")
+        empty = np.zeros((0, 3))
+        self.bodies = Bodies([], empty, np.zeros((0, 4)), empty.copy(), empty.copy(), np.zeros(0), empty.copy())
+        self.keys: list = []          # each body's id (an entity's, in a scene)
+        self.joints = cons.from_rows([], self.bodies.x, self.bodies.q)
+        self.params = Params(_vec(gravity, 3, "gravity"), damping, tolerance=tolerance)
+        self.integrator = INTEGRATORS[integrator]
+        self.substeps = int(substeps)
+        self.colliders = Colliders(np.zeros(0, dtype=int), empty.copy(), np.zeros(0), np.zeros(0), friction=friction,
+                                   floor=floor, collisions=collisions)
+        self.limits = limits_of([], self.bodies)
+        self.cone_limits = None
+        self.jointed = np.zeros(0, dtype=bool)
+        self.sleep = None
+        if sleep:
+            from engine.physics.sleep import make
+
+            self.sleep = make(self.bodies, self.colliders, self.jointed)
+        self.owners = Owners(*(np.zeros(0, dtype=int) for _ in range(4)))
+        self.couple_joints = False    # a ragdoll's: its joints solved with its contacts in one system
+        self.next_key = 0
+
+    # bodies ---------------------------------------------------------------------------
+
+    def add_body(self, shape: str | None = "box", *, size=None, radius: float | None = None,
+                 height: float | None = None, mass: float = 1.0, fixed: bool = False, position=(0.0, 0.0, 0.0),
+                 rotation=(0.0, 0.0, 0.0, 1.0), velocity=(0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, 0.0),
+                 friction: float | None = None, restitution: float = 0.0, inertia=None, group: str | None = None,
+                 bullet: bool = False, name: str | None = None) -> int:
+        """A body from the next step: a box of full extents `size`, a sphere of `radius`, a
+        capsule of `radius` and `height` (between its end spheres, along its local y), or
+        None (no collider); `fixed=True` for one that never moves. Returns its id."""
+        key = self.next_key
+        spec = body_spec(name or f"body{key}", shape, size, radius, height, mass, fixed, position, rotation,
+                         velocity, angular_velocity, friction, restitution, inertia, group, bullet)
+        if spec.name in self.bodies.names:
+            raise ValueError(f"add_body: a body named '{spec.name}' exists already")
+        self.insert(key, spec)
+        self.next_key += 1
+        return key
+
+    def insert(self, key, spec: BodySpec) -> int:
+        """Add a body described by `spec` under id `key`; returns its index in the arrays."""
+        k = append(self, spec)
+        self.keys.append(key)
+        return k
+
+    def remove(self, key) -> None:
+        """Take body `key` out, with the joints, springs and limits on it."""
+        k = self.index(key, "remove")
+        delete(self, k)
+        del self.keys[k]
+
+    def set_shape(self, key, shape: str | None, *, size=None, radius: float | None = None,
+                  height: float | None = None) -> None:
+        """Give body `key` a new collider (None: none); its inertia follows, its mass stays."""
+        k = self.index(key, "set_shape")
+        mass = float(self.bodies.mass[k]) or 1.0
+        s = body_spec("", shape, size, radius, height, mass, False, np.zeros(3), _UP, np.zeros(3), np.zeros(3),
+                      None, 0.0, None, None, False)
+        reshape(self, k, s.shape, s.half, s.radius, s.height, s.inertia if shape is not None else None)
+
+    def index(self, key, what: str = "body") -> int:
+        """Body `key`'s row in the arrays (ValueError, one line, for an unknown id)."""
+        try:
+            return self.keys.index(key)
+        except ValueError:
+            raise ValueError(f"{what}: no body {key!r}") from None
+
+    # joints ---------------------------------------------------------------------------
+
+    def add_joint(self, type: str, a, b=None, **options) -> int:
+        """Join body `a` to body `b` (None: the world) from the next step: `ball`,
+        `distance`, `hinge` or `spring`, with the options of a scene's `joints:` entry
+        (anchor_a, anchor_b, length, axis_a, axis_b, limits, swing, twist, stiffness,
+        damping). Returns the joint's id."""
+        from engine.physics.joints_live import add_joint
+
+        names = self.bodies.names
+        spec = {"type": type, "a": names[self.index(a, "add_joint")],
+                "b": "world" if b is None else names[self.index(b, "add_joint")]}
+        spec.update({k: (list(v) if isinstance(v, np.ndarray | tuple) else v) for k, v in options.items()})
+        return add_joint(self, spec)
+
+    def remove_joint(self, joint: int) -> None:
+        """Take out joint `joint` (its id): its rows, its spring, its limits."""
+        from engine.physics.joints_live import remove_joint
+
+        remove_joint(self, joint)
+
+    # the step and the state -------------------------------------------------------------
+
+    def step(self, dt: float, forces=None) -> None:
+        """Advance by dt (in `substeps` equal steps; `forces()` before each); ValueError
+        where a body went non-finite."""
+        from engine.physics.step import frame
+
+        bad = frame(self, dt, self.substeps, forces)
+        if bad is not None:
+            raise ValueError(f"step: body '{self.bodies.names[bad]}' went non-finite")
+
+    def position(self, key) -> np.ndarray:
+        return self.bodies.x[self.index(key)].copy()
+
+    def rotation(self, key) -> np.ndarray:
+        """Unit quaternion [x, y, z, w]."""
+        return self.bodies.q[self.index(key)].copy()
+
+    def velocity(self, key) -> np.ndarray:
+        return self.bodies.v[self.index(key)].copy()
+
+    def angular_velocity(self, key) -> np.ndarray:
+        return self.bodies.w[self.index(key)].copy()
+
+    def contacts(self) -> dict:
+        """The last sub-step's contacts: body ids `a` and `b` (None: the floor or the world),
+        `point`, `normal` (from b towards a) and `depth` (> 0: overlap) per contact."""
+        con = self.colliders.cache.get("contacts")
+        if con is None:
+            return {"a": [], "b": [], "point": np.zeros((0, 3)), "normal": np.zeros((0, 3)), "depth": np.zeros(0)}
+        return {"a": [self.keys[i] for i in con.a.tolist()],
+                "b": [None if j < 0 else self.keys[j] for j in con.b.tolist()],
+                "point": con.point.copy(), "normal": con.normal.copy(), "depth": con.depth.copy()}
+
+
+def body_spec(name: str, shape, size, radius, height, mass, fixed, position, rotation, velocity,
+              angular_velocity, friction, restitution, inertia, group, bullet) -> BodySpec:
+    """A checked BodySpec (ValueError, one line, for a bad value); inertia from the shape
+    unless given."""
+    if shape is not None and shape not in KINDS:
+        raise ValueError(f"add_body: shape must be one of box, sphere, capsule or None (got {shape!r})")
+    if not fixed and not mass > 0:
+        raise ValueError(f"add_body: mass must be above 0 kg (got {mass}); use fixed=True for a static body")
+    if friction is not None and not friction >= 0:
+        raise ValueError(f"add_body: friction must be 0 or more (got {friction})")
+    if not 0.0 <= restitution <= 1.0:
+        raise ValueError(f"add_body: restitution must lie in [0, 1] (got {restitution})")
+    half, r, hh = np.zeros(3), 0.0, 0.0
+    if shape == "box":
+        half = 0.5 * _vec(size if size is not None else (1.0, 1.0, 1.0), 3, "add_body: size")
+        if np.any(half <= 0):
+            raise ValueError(f"add_body: a box's size must be above 0 (got {size!r})")
+    elif shape in ("sphere", "capsule"):
+        r = 0.5 if radius is None else float(radius)
+        hh = (1.0 if height is None else float(height)) if shape == "capsule" else 0.0
+        if not (r > 0 and hh >= 0):
+            raise ValueError(f"add_body: radius must be above 0 and height 0 or more (got {radius}, {height})")
+    q = _vec(rotation, 4, "add_body: rotation (x, y, z, w)")
+    if abs(np.linalg.norm(q) - 1.0) > 1e-6:
+        raise ValueError(f"add_body: rotation must be a unit quaternion (x, y, z, w) (got {rotation!r})")
+    m = 1.0 if fixed else float(mass)
+    if inertia is not None:
+        moments = _vec(inertia, 3, "add_body: inertia")
+        if np.any(moments <= 0):
+            raise ValueError("add_body: inertia must be three moments above 0")
+    elif shape is not None:
+        moments = shape_inertia(shape, m, 2 * half, r, hh)
+    else:
+        moments = np.full(3, 0.4 * m * 0.1 ** 2)
+    return BodySpec(name, shape, half, r, hh, m, bool(fixed), _vec(position, 3, "add_body: position"), q,
+                    _vec(velocity, 3, "add_body: velocity"), _vec(angular_velocity, 3, "add_body: angular_velocity"),
+                    moments, float(restitution), friction, group, bool(bullet))

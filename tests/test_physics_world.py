@@ -1,0 +1,108 @@
+"""engine.physics.World from a plain script (no App, no window): bodies, joints, the step,
+the state read back by id, the contacts, per-body friction, and bad input as one line."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from helpers import ROOT
+
+from engine.math import quat
+from engine.physics import World
+
+DT = 1 / 60
+
+
+def test_world_needs_no_app_and_no_window():
+    """A script that imports only engine.physics steps a World without pyglet or the App."""
+    code = ("import sys\nfrom engine.physics import World\nw = World()\nb = w.add_body('sphere', radius=0.1, "
+            "position=(0, 1, 0))\nw.step(1 / 60)\nprint(sorted(m for m in sys.modules if m.startswith('pyglet') "
+            "or m.startswith('engine.run') or m.startswith('engine.builtins')))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
+
+
+def test_free_fall_then_rest_on_the_floor():
+    """A 0.1 m ball dropped from 1 m follows y0 + g t^2 / 2 exactly (to 1e-9 m) until it
+    touches, then rests on the floor at its radius with four sub-steps a frame; the
+    contacts name it and the floor (None), normal +y."""
+    w = World(substeps=4, sleep=False)
+    ball = w.add_body("sphere", radius=0.1, position=(0, 1, 0))
+    for f in range(1, 21):
+        w.step(DT)
+        assert w.position(ball)[1] == pytest.approx(1 - 0.5 * 9.81 * (f * DT) ** 2, abs=1e-9)
+    for _ in range(100):
+        w.step(DT)
+    assert w.position(ball)[1] == pytest.approx(0.1, abs=2e-4)
+    assert np.abs(w.velocity(ball)).max() < 1e-6
+    con = w.contacts()
+    assert con["a"] == [ball] and con["b"] == [None] and np.allclose(con["normal"], [[0, 1, 0]])
+
+
+def test_ids_stay_when_a_body_goes_and_joints_come_and_go():
+    """Three bodies; the middle one removed: the others keep their ids and state. A rod to
+    the world holds its length to 1e-9 m while swinging; removed, the bob falls at g."""
+    w = World(substeps=4, sleep=False, floor=False)
+    a = w.add_body("box", size=(0.1, 0.1, 0.1), position=(1, 2, 0))
+    mid = w.add_body("sphere", radius=0.1, position=(5, 5, 5))
+    bob = w.add_body("sphere", radius=0.05, position=(0.6, 2, 0))
+    w.remove(mid)
+    assert w.position(bob).tolist() == [0.6, 2, 0] and w.position(a).tolist() == [1, 2, 0]
+    rod = w.add_joint("distance", bob, None, anchor_b=(0, 2, 0))
+    w.remove(a)
+    for _ in range(60):
+        w.step(DT)
+        assert np.linalg.norm(w.position(bob) - [0, 2, 0]) == pytest.approx(0.6, abs=1e-9)
+    w.remove_joint(rod)
+    x0, v0 = w.position(bob), w.velocity(bob)
+    for _ in range(10):
+        w.step(DT)
+    t = 10 * DT
+    assert np.allclose(w.position(bob), x0 + v0 * t + 0.5 * np.array([0, -9.81, 0]) * t * t, atol=1e-9)
+    with pytest.raises(ValueError, match="remove: no body 1"):
+        w.remove(mid)
+
+
+def test_each_body_has_its_own_friction():
+    """On a 20 degree ramp (world friction 0.5) a box of friction 0.2 slides (the pair's
+    geometric mean, 0.316, is under tan 20 = 0.364) at g (sin 20 - 0.316 cos 20), to 1 mm
+    over 2 s; a box of friction 0.5 holds."""
+    def run(mu):
+        w = World(substeps=4, sleep=False, floor=False, friction=0.5)
+        q = quat.from_axis_angle([0.0, 0.0, 1.0], np.radians(20))
+        r = quat.to_matrix(q[None])[0]
+        w.add_body("box", size=(6, 0.2, 1), fixed=True, position=(0, 1, 0), rotation=q)
+        box = w.add_body("box", size=(0.2, 0.2, 0.2), position=np.array([0, 1, 0]) + r @ [2.7, 0.2, 0],
+                         rotation=q, friction=mu)
+        x0 = w.position(box)
+        for _ in range(120):
+            w.step(DT)
+        return -(w.position(box) - x0) @ r[:, 0]
+
+    mu = np.sqrt(0.2 * 0.5)
+    a = 9.81 * (np.sin(np.radians(20)) - mu * np.cos(np.radians(20)))
+    assert run(0.2) == pytest.approx(0.5 * a * 4.0, abs=1e-3)
+    assert abs(run(0.5)) < 1e-6
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda w: w.add_body("cone"), "add_body: shape must be one of box, sphere, capsule"),
+    (lambda w: w.add_body("box", mass=0), "add_body: mass must be above 0 kg"),
+    (lambda w: w.add_body("box", size=(1, 0, 1)), "add_body: a box's size must be above 0"),
+    (lambda w: w.add_body("sphere", position=(0, np.nan, 0)), "add_body: position must be 3 finite numbers"),
+    (lambda w: w.add_body("box", rotation=(0, 0, 0, 2)), "add_body: rotation must be a unit quaternion"),
+    (lambda w: w.add_body("box", friction=-1), "add_body: friction must be 0 or more"),
+    (lambda w: w.add_joint("ball", 7), "add_joint: no body 7"),
+    (lambda w: w.add_joint("weld", 0), "add_joint: joint.type:"),
+    (lambda w: w.remove_joint(3), "remove_joint: no joint 3"),
+])
+def test_bad_input_is_one_line(call, message):
+    w = World()
+    w.add_body("box")
+    with pytest.raises(ValueError, match=message) as err:
+        call(w)
+    assert "\n" not in str(err.value)
