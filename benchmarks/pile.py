@@ -149,3 +149,21 @@ def run_stack(n: int = 40, seconds: float = 10.0) -> dict:
         tilt = max(tilt, float(2 * np.degrees(np.arccos(np.clip(np.abs(b.q[:, 3]), 0, 1))).max()))
         sink = max(sink, float((start - b.x[:, 1]).max()))
     return {"drift": drift, "tilt": tilt, "sink": sink}
+
+
+def impact_rows(sizes=(100, 300), frames: int = 300) -> list[tuple[str, float, str, str]]:
+    """Issue 23's pile rows: ms per frame over frames 2 to `frames` after the drop (the
+    impact and the settling, the frames that matter), mean and p95, the engine (sleep on,
+    as scenes run) beside PyBullet in the same run; targets mean <= 1.0x, p95 <= 2x."""
+    out = []
+    for n in sizes:
+        ours = np.array(run_engine(n, frames / 60)["frame"][1:]) * 1e3
+        out.append((f"pile of {n}, frames 2-{frames}: mean / p95", float(ours.mean()), "ms",
+                    f"p95 {np.percentile(ours, 95):.1f} ms"))
+        if available():
+            theirs = np.array(run_pybullet(n, frames / 60)["frame"][1:]) * 1e3
+            out.append(("  PyBullet, same pile: mean / p95", float(theirs.mean()), "ms",
+                        f"p95 {np.percentile(theirs, 95):.1f} ms"))
+            out.append(("  ratio mean / p95", ours.mean() / theirs.mean(), "x",
+                        f"{np.percentile(ours, 95) / np.percentile(theirs, 95):.1f}x (targets <= 1.0x / <= 2x)"))
+    return out

@@ -648,6 +648,17 @@ def ragdoll():
 
 
 @bench
+def physics_piles():
+    """issue 23: piles of 100 and 300 boxes, mean and p95 ms per frame over the first 5 s
+    after the drop, beside PyBullet (benchmarks/pile.py; sizes: BENCH_PILES=100)."""
+    import os
+
+    from benchmarks.pile import impact_rows
+
+    return impact_rows([int(s) for s in os.environ.get("BENCH_PILES", "100,300").split(",")])
+
+
+@bench
 def physics_faults():
     """issue 23: the fault corpus (creep, slide, overlaps, fast ball, mass ratio), the
     World beside PyBullet on the same bodies (benchmarks/physics_faults.py)."""

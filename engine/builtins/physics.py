@@ -317,17 +317,7 @@ def dump_entity(app, entity, name):
     return {"linear_velocity": ps.bodies.v[rb.index].tolist(), "angular_velocity": ps.bodies.w[rb.index].tolist()}
 
 
-def energies(ps: PhysicsState) -> tuple[float, float]:
-    b = ps.bodies
-    lw = np.einsum("nij,nj->ni", b.inertia_world(), b.w)
-    kinetic = 0.5 * float(np.sum(b.mass * np.sum(b.v * b.v, axis=1)) + np.sum(b.w * lw))
-    potential = -float(np.sum(b.mass * (b.x @ ps.params.gravity)))
-    sp = ps.params.springs
-    if sp is not None:
-        from engine.physics.springs import stretch
-
-        potential += float(np.sum(0.5 * sp.stiffness * stretch(sp, b.x, b.q) ** 2))
-    return kinetic, potential
+energies = World.energies   # energies(ps): kinetic and potential (J)
 
 
 @hookimpl

@@ -30,11 +30,11 @@ def system(jac: np.ndarray, wjt: np.ndarray, joint_rows, inv_m: np.ndarray, inv_
     w = np.empty_like(jb)
     w[..., :3] = inv_m[side][..., None] * jb[..., :3]
     w[..., 3:] = np.einsum("rsij,rsj->rsi", inv_i[side], jb[..., 3:])
-    rows = np.arange(r)
-    for s in (0, 1):
+    rows = np.arange(r)[:, None]
+    for s in (0, 1):   # a row's two sides are never the same body: plain assignment, no add.at
         cols = 6 * side[:, s, None] + np.arange(6)
-        np.add.at(jj, (rows[:, None], cols), jb[:, s])
-        np.add.at(wj, (cols, rows[:, None]), w[:, s])
+        jj[rows, cols] = jb[:, s]
+        wj[cols, rows] = w[:, s]
     jfull, wfull = np.concatenate([jac, jj]), np.concatenate([wjt, wj], axis=1)
     return jfull, wfull, jfull @ wfull, r
 

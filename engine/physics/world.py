@@ -163,6 +163,19 @@ class World:
     def angular_velocity(self, key) -> np.ndarray:
         return self.bodies.w[self.index(key)].copy()
 
+    def energies(self) -> tuple[float, float]:
+        """Kinetic and potential energy (J): gravity's and the springs'."""
+        b = self.bodies
+        lw = np.einsum("nij,nj->ni", b.inertia_world(), b.w)
+        kinetic = 0.5 * float(np.sum(b.mass * np.sum(b.v * b.v, axis=1)) + np.sum(b.w * lw))
+        potential = -float(np.sum(b.mass * (b.x @ self.params.gravity)))
+        sp = self.params.springs
+        if sp is not None:
+            from engine.physics.springs import stretch
+
+            potential += float(np.sum(0.5 * sp.stiffness * stretch(sp, b.x, b.q) ** 2))
+        return kinetic, potential
+
     def contacts(self) -> dict:
         """The last sub-step's contacts: body ids `a` and `b` (None: the floor or the world),
         `point`, `normal` (from b towards a) and `depth` (> 0: overlap) per contact."""
