@@ -106,3 +106,28 @@ def test_bad_input_is_one_line(call, message):
     with pytest.raises(ValueError, match=message) as err:
         call(w)
     assert "\n" not in str(err.value)
+
+
+def test_a_scene_gives_friction_and_bullet_per_body(tmp_path):
+    """`rigid_body: {bullet: true}` in a scene: a 60 m/s ball hits the free box (the World
+    underneath is the scene's resource); `friction: 0.2` reaches the World's per-body
+    array; a negative friction is a one-line error."""
+    from helpers import assert_one_line_error, engine
+
+    from engine.run.app import App
+
+    text = ("physics: {gravity: [0, 0, 0], floor: false, substeps: 4, sleep: false}\nentities:\n"
+            "  - name: box\n    transform: {position: [1, 0, 0]}\n    shape: {kind: box, size: [0.2, 0.2, 0.2]}\n"
+            "    rigid_body: {mass: 1.0, friction: 0.2}\n"
+            "  - name: ball\n    transform: {position: [0, 0, 0]}\n    shape: {kind: sphere, radius: 0.05}\n"
+            "    rigid_body: {mass: 0.1, linear_velocity: [60, 0, 0], bullet: true}\n")
+    (tmp_path / "s.yaml").write_text(text)
+    app = App.load(str(tmp_path / "s.yaml"))
+    ps = app.resources["physics"]
+    assert isinstance(ps, World) and ps.colliders.mu.tolist() == [0.2, 0.5]
+    for _ in range(10):
+        app.step()
+    box, ball = ps.keys
+    assert ps.position(ball)[0] < ps.position(box)[0] and ps.velocity(box)[0] == pytest.approx(6 / 1.1)
+    (tmp_path / "bad.yaml").write_text(text.replace("friction: 0.2", "friction: -1"))
+    assert_one_line_error(engine("validate", str(tmp_path / "bad.yaml")), "friction must be 0 or more")
