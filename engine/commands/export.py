@@ -12,6 +12,7 @@ from pathlib import Path
 
 from engine.errors import EngineError
 
+
 def add_arguments(e: argparse.ArgumentParser) -> None:
     """The `export` command's arguments."""
     from engine.cli import _positive_float, _positive_int
