@@ -54,7 +54,7 @@ def hw4_rotation():
     rows = []
     for label, (scene, sets, dt) in scenes.items():
         app = App.load(str(ROOT / scene), sets, dt=dt)
-        params = app.resources["physics"].params
+        params = app.resources.physics.params
         for _ in range(240):
             app.step()
         times = {"first_order": [], "splitting": []}

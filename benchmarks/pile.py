@@ -71,7 +71,7 @@ def _penetration_engine(app) -> float:
     """The deepest overlap now: box into floor, box into box (the engine's own narrow phase)."""
     from engine.physics import collide
 
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     saved = ps.bodies.inv_mass.copy()
     ps.bodies.inv_mass[:] = 1.0   # count sleeping bodies too
     con = collide.find(ps.colliders, ps.bodies)
@@ -82,7 +82,7 @@ def _penetration_engine(app) -> float:
 def run_engine(n: int, seconds: float = 8.0, sleep: bool = True) -> dict:
     """Frame times (s), share at rest, deepest penetration (m) sampled every 10 frames, lowest centre."""
     app = load_engine(scene_text(n, sleep))
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     times, deepest, lowest = [], 0.0, np.inf
     for f in range(round(seconds * 60)):
         t0 = time.perf_counter()
@@ -140,7 +140,7 @@ def run_pybullet(n: int, seconds: float = 8.0) -> dict:
 def run_stack(n: int = 40, seconds: float = 10.0) -> dict:
     """The n-box stack with sleep off: the largest drift (m), tilt (degrees) and sink (m)."""
     app = load_engine(stack_text(n))
-    b = app.resources["physics"].bodies
+    b = app.resources.physics.bodies
     start = 0.1 + 0.2 * np.arange(n)
     drift = tilt = sink = 0.0
     for _ in range(round(seconds * 60)):

@@ -28,10 +28,10 @@ def ours() -> tuple[float, float, object]:
     from engine.run.app import App
 
     app = App.load(str(ROOT / "games/ragdoll.yaml"))
-    st = app.resources["ragdolls"][0]
+    st = app.resources.ragdolls[0]
     while st.limp_at is None:
         app.step()
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     start = (ps.bodies.x[st.index].copy(), ps.bodies.q[st.index].copy(), ps.bodies.v[st.index].copy(),
              ps.bodies.w[st.index].copy())
     fall = median_time(app.step, FALL)

@@ -30,7 +30,7 @@ def ours(dt: float, rotation: str) -> tuple[float, float]:
     from engine.run.app import App
 
     app = App.load(str(ROOT / "games/tumble.yaml"), dt=dt)
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     ps.params.rotation = rotation
     b, k = ps.bodies, ps.bodies.names.index("box")
     q, w = [b.q[k].copy()], [b.w[k].copy()]

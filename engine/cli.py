@@ -33,7 +33,7 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
-def _positive_int(text: str) -> int:
+def positive_int(text: str) -> int:
     try:
         v = int(text)
     except ValueError:
@@ -43,7 +43,7 @@ def _positive_int(text: str) -> int:
     return v
 
 
-def _positive_float(text: str) -> float:
+def positive_float(text: str) -> float:
     try:
         v = float(text)
     except ValueError:
@@ -72,9 +72,9 @@ def _run_options(r: argparse.ArgumentParser) -> None:
     mode.add_argument("--headless", action="store_true", help="render offscreen through EGL")
     mode.add_argument("--no-render", action="store_true", help="simulate only, no OpenGL")
     length = r.add_mutually_exclusive_group()
-    length.add_argument("--frames", type=_positive_int, help="fixed steps to run")
-    length.add_argument("--seconds", type=_positive_float, help="simulated seconds to run")
-    r.add_argument("--dt", type=_positive_float, help="fixed step in seconds (default 1/60)")
+    length.add_argument("--frames", type=positive_int, help="fixed steps to run")
+    length.add_argument("--seconds", type=positive_float, help="simulated seconds to run")
+    r.add_argument("--dt", type=positive_float, help="fixed step in seconds (default 1/60)")
     r.add_argument("--replay", metavar="FILE", help="play recorded input")
     r.add_argument("--record", metavar="FILE", help="record input to a replay file")
     r.add_argument("--dump-state", metavar="FILE", help="write the state of every frame (JSONL)")
@@ -82,7 +82,7 @@ def _run_options(r: argparse.ArgumentParser) -> None:
     _overrides(r, "override a scene value by dotted path (YAML value)")
     r.add_argument("--size", type=_size, metavar="WxH", help="window size in pixels")
     r.add_argument("--video", metavar="OUT.mp4|OUT.gif", help="record the rendered frames (complete or absent)")
-    r.add_argument("--video-fps", type=_positive_float, metavar="N",
+    r.add_argument("--video-fps", type=positive_float, metavar="N",
                    help="video frames per second (default: the simulation's rate; a GIF at most 50)")
 
 
@@ -197,11 +197,13 @@ def _plugins(args) -> int:
     if schedule is not None:
         print(f"schedule of {scene} (each fixed step, in this order):")
         print("\n".join("  " + line for line in schedule))
-        if app.resources.get("physics") is not None:   # the physics step's own stages (engine.physics.step)
+        from engine.builtins.physics import PhysicsState
+
+        if app.resources.get(PhysicsState) is not None:   # the physics step's own stages (engine.physics.step)
             from engine.physics.step import describe
 
             print("physics step (in the simulate stage, each fixed step):")
-            print("\n".join("  " + line for line in describe(app.resources["physics"].substeps)))
+            print("\n".join("  " + line for line in describe(app.resources[PhysicsState].substeps)))
     return 0
 
 
@@ -248,8 +250,8 @@ def _pose(args) -> int:
 def _plot_args(pl: argparse.ArgumentParser) -> None:
     pl.add_argument("scene", help="scene file (YAML)")
     pl.add_argument("out", help="PNG file to write")
-    pl.add_argument("--seconds", type=_positive_float, help="simulated seconds (default: the scene's own)")
-    pl.add_argument("--dt", type=_positive_float, help="fixed step in seconds")
+    pl.add_argument("--seconds", type=positive_float, help="simulated seconds (default: the scene's own)")
+    pl.add_argument("--dt", type=positive_float, help="fixed step in seconds")
     pl.add_argument("--replay", metavar="FILE", help="play recorded input")
     _overrides(pl)
 
@@ -289,12 +291,12 @@ def _new(args) -> int:
 
 def _batch_args(b: argparse.ArgumentParser) -> None:
     b.add_argument("jobs", help="jobs file (YAML), or a folder or glob of scene-test files")
-    b.add_argument("--workers", type=_positive_int, help="jobs at once (default: the number of cores)")
+    b.add_argument("--workers", type=positive_int, help="jobs at once (default: the number of cores)")
     b.add_argument("--backend", choices=["local", "ray"], default="local", help="process pool or Ray")
     b.add_argument("--address", help="a Ray cluster to connect to (with --backend ray)")
     b.add_argument("--out", metavar="FILE", help="results, one JSON line a job (JSONL)")
     b.add_argument("--dumps", metavar="DIR", help="keep every job's --dump-state file here")
-    b.add_argument("--timeout", type=_positive_float, metavar="S", help="seconds a job may take")
+    b.add_argument("--timeout", type=positive_float, metavar="S", help="seconds a job may take")
 
 
 def _batch(args) -> int:
@@ -310,7 +312,7 @@ def _batch(args) -> int:
 def _convert_args(c: argparse.ArgumentParser) -> None:
     c.add_argument("input", help=".x, .gltf, .glb or .bvh file")
     c.add_argument("output", help=".glb file to write")
-    c.add_argument("--scale", type=_positive_float, help="multiply a .bvh file's lengths (CMU: 0.056444)")
+    c.add_argument("--scale", type=positive_float, help="multiply a .bvh file's lengths (CMU: 0.056444)")
 
 
 def _convert(args) -> int:

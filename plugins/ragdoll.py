@@ -25,6 +25,7 @@ import numpy as np
 from engine.animation import character as ch_mod
 from engine.animation.character import Character
 from engine.assets import character_models
+from engine.builtins.physics import PhysicsState
 from engine.components import Transform
 from engine.keys import check_key
 from engine.math import quat
@@ -100,8 +101,14 @@ def register_components(registry):
     registry.component("ragdoll", Ragdoll)
 
 
+class Ragdolls(list):
+    """The scene's ragdolls' states: the resource `app.resources[Ragdolls]` (`.ragdolls`)."""
+
+    resource_name = "ragdolls"
+
+
 def ragdolls(app) -> list[_State]:
-    return app.resources.get("ragdolls", [])
+    return app.resources.get(Ragdolls, [])
 
 
 def _live(app) -> list[_State]:
@@ -155,7 +162,7 @@ def scene_loaded(app):
             bodies.append(app.world.create(f"{name}.{bone}", Transform(position=x[k], rotation=q[k]),
                                            RigidBody(mass=float(f.mass[k]), fixed=True, inertia=inertia)))
         states.append(_State(entity, rd, f, bind, bodies))
-    app.resources["ragdolls"] = states
+    app.resources.insert(Ragdolls(states))
 
 
 def body_table(skeleton, skins: list, bind) -> dict:
@@ -194,7 +201,7 @@ def _overrides(app, entity: int, rd: Ragdoll, table: dict) -> dict[str, tuple]:
 def _after_load(app):
     """The capsules' shapes and their never-colliding neighbours, into the physics; their
     first poses from the animation."""
-    ps = app.resources.get("physics")
+    ps = app.resources.get(PhysicsState)
     if ps is None or not ragdolls(app):
         return
     from engine.builtins.physics import RigidBody
@@ -275,7 +282,7 @@ def stroll(app, dt):
 def kinematic_or_limp(app, dt):
     """Before the physics step: animated ragdolls follow their bones, and go limp when
     hit (or asked)."""
-    ps = app.resources.get("physics")
+    ps = app.resources.get(PhysicsState)
     if ps is None:
         return
     for st in _live(app):
@@ -344,7 +351,7 @@ def _go_limp(app, ps, st: _State) -> None:
 @step("post")
 def pose_from_bodies(app, dt):
     """Limp ragdolls: the skeleton's pose from the bodies (then world and palettes)."""
-    ps = app.resources.get("physics")
+    ps = app.resources.get(PhysicsState)
     if ps is None:
         return
     from engine.physics.ragdoll_pose import local_pose_from_bodies
@@ -374,7 +381,7 @@ def input_event(app, event):
 @hookimpl
 def dump_metrics(app):
     states = ragdolls(app)
-    ps = app.resources.get("physics")
+    ps = app.resources.get(PhysicsState)
     if not states or ps is None:
         return None
     from engine.physics.ragdoll_join import limits_of_joint

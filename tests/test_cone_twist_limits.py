@@ -67,7 +67,7 @@ def _run(path: str, seconds: float):
     from engine.run.app import App
 
     app = App.load(path)
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     out = []
     for _ in range(round(seconds * 60)):
         app.step()
@@ -84,7 +84,7 @@ def test_a_swing_stops_at_the_cone(tmp_path):
     assert swing.max() < np.radians(30) + 0.02 and swing.max() > np.radians(30) - 0.02, np.degrees(swing.max())
     assert out[:, 2].max() < 0.02
     print(f"\n  cone 30 deg: largest swing {np.degrees(swing.max()):.3f} deg, at rest {np.degrees(swing[-1]):.3f}")
-    assert app.resources["physics"].bodies.x[0] @ [0, 1, 0] < 1.5
+    assert app.resources.physics.bodies.x[0] @ [0, 1, 0] < 1.5
 
 
 def test_a_twist_stops_at_its_limits(tmp_path):

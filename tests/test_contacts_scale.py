@@ -96,7 +96,7 @@ def test_waking_a_sleeping_pile_adds_no_energy():
     from engine.physics.sleep import wake
 
     app = pile.load_engine(pile.scene_text(20))
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     for _ in range(300):
         app.step()
     assert ps.sleep.asleep.mean() >= 0.9
@@ -120,7 +120,7 @@ def test_bodies_added_and_removed_while_running():
     from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "stack.yaml"))
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     for _ in range(30):
         app.step()
     extra = app.world.create("extra", Transform(position=np.array([0.0, 2.5, 0.0])),
@@ -151,7 +151,7 @@ def test_removing_a_jointed_body_drops_its_joints(tmp_path):
         "    shape: {kind: box, size: [0.8, 0.1, 0.3]}\n    rigid_body: {mass: 2.0}\n  - name: ball\n"
         "    transform: {position: [3, 1, 0]}\n    shape: {kind: sphere, radius: 0.1}\n    rigid_body: {mass: 1}\n")
     app = App.load(str(tmp_path / "s.yaml"))
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     app.step()
     ps.remove(app, app.world.by_name("door"))
     assert len(ps.joints.kind) == 0 and len(ps.limits) == 0 and len(ps.bodies) == 1

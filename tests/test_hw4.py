@@ -138,7 +138,7 @@ def test_mouse_spring_drags_a_body():
     from engine.builtins.physics import PhysicsState
     from engine.physics.constraints import joint_gaps
 
-    ps: PhysicsState = app.resources["physics"]
+    ps: PhysicsState = app.resources.physics
     assert joint_gaps(ps.joints, ps.bodies.x, ps.bodies.q).max() < 1e-6
     assert app.camera.frozen
 
@@ -257,7 +257,7 @@ def _chain_run(links: int, angle: float, seconds: float) -> tuple[float, float, 
     from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "chain.yaml"), [f"chain.links={links}", f"chain.release_angle={angle}"])
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     e0 = sum(energies(ps))
     gap = change = spin = 0.0
     for _ in range(round(seconds * 60)):
@@ -356,7 +356,7 @@ def test_resting_bodies_sleep_and_wake_when_hit(tmp_path):
         "  - name: ball\n    transform: {position: [0.27, 10.0, 0.1]}\n    shape: {kind: sphere, radius: 0.1}\n"
         "    rigid_body: {mass: 3.0}\n")
     app = App.load(str(tmp_path / "s.yaml"))
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     box = ps.bodies.names.index("box")
     for _ in range(70):
         app.step()
@@ -451,5 +451,5 @@ def test_a_loose_tolerance_does_not_split_steps():
     app = App.load(str(ROOT / "games" / "chain.yaml"), ["physics.tolerance=1e-6"])
     for _ in range(60):
         app.step()
-    assert app.resources["physics"].joints.cache.get("level", 0) == 0
+    assert app.resources.physics.joints.cache.get("level", 0) == 0
     assert app.plugins.call("dump_metrics", app=app)[0]["constraint_error"] < 1e-6

@@ -39,7 +39,7 @@ def test_pendulum_caught_then_let_go(tmp_path):
     out: the exact large-angle period (2e-5, as hw4's pendulum); let go at the top of a
     swing it falls as x(t) = x0 + v0 t + g t^2 / 2 (to 1e-9 m)."""
     app = pendulum_app(tmp_path)
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     for _ in range(30):
         app.step()
     assert np.abs(ps.bodies.x[0] - BOB).max() < 1e-12   # hung still
@@ -106,7 +106,7 @@ def apart(one: App, other: App, frames: int) -> float:
     for _ in range(frames):
         one.step()
         other.step()
-        worst = max(worst, float(np.abs(state(one.resources["physics"]) - state(other.resources["physics"])).max()))
+        worst = max(worst, float(np.abs(state(one.resources.physics) - state(other.resources.physics)).max()))
     return worst
 
 
@@ -116,7 +116,7 @@ def test_chain_built_link_by_link_equals_the_loaded_chain(tmp_path):
     follow the chain loaded from a scene to 1e-9."""
     loaded = load(tmp_path, chain_scene(), "a.yaml")
     built = load(tmp_path, "physics: {integrator: rattle, substeps: 4, floor: false}\n", "b.yaml")
-    ps = built.resources["physics"]
+    ps = built.resources.physics
     for _ in range(10):
         built.step()
     for k in range(LINKS):
@@ -125,7 +125,7 @@ def test_chain_built_link_by_link_equals_the_loaded_chain(tmp_path):
                                RigidBody(mass=1.0, collision_group="chain"))
         assert ps.add(built, e) == k
         assert ps.add_joint(built, chain_joint(k)) == k
-    assert state(ps).shape == state(loaded.resources["physics"]).shape
+    assert state(ps).shape == state(loaded.resources.physics).shape
     assert apart(loaded, built, 120) < 1e-9
     assert float(np.ptp(ps.bodies.x[:, 1])) > 0.5   # it really swung
 
@@ -134,7 +134,7 @@ def test_removing_a_body_removes_its_joints(tmp_path):
     """Removing link 2 of the six takes its two joints (ids 2 and 3); the top two links
     keep their joints, the three below fall with their centre of mass at g (1e-9 m)."""
     app = load(tmp_path, chain_scene())
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     for _ in range(20):
         app.step()
     ps.remove(app, app.world.by_name("link2"))
@@ -146,7 +146,7 @@ def test_removing_a_body_removes_its_joints(tmp_path):
         app.step()
         s = f / 60
         assert np.abs(ps.bodies.x[low].mean(axis=0) - (c0 + v0 * s + 0.5 * g * s * s)).max() < 1e-9
-    assert app.resources["physics"].params is ps.params
+    assert app.resources.physics.params is ps.params
     from engine.physics.constraints import joint_gaps
 
     assert joint_gaps(ps.joints, ps.bodies.x, ps.bodies.q).max() < 1e-9
@@ -166,7 +166,7 @@ def test_door_hinge_added_at_the_start_equals_the_loaded_door(tmp_path):
     exactly as the door whose hinge the scene gives (1e-9 over 3 s)."""
     loaded = load(tmp_path, DOOR.replace("{joints}", f"joints:\n  - {flow(HINGE)}\n"), "a.yaml")
     added = load(tmp_path, DOOR.replace("{joints}", ""), "b.yaml")
-    ps = added.resources["physics"]
+    ps = added.resources.physics
     assert ps.add_joint(added, HINGE) == 0 and len(ps.limits) == 1
     assert apart(loaded, added, 180) < 1e-9
     q = ps.bodies.q[0]
@@ -183,7 +183,7 @@ def test_door_hinge_added_at_the_start_equals_the_loaded_door(tmp_path):
 ])
 def test_bad_specs_give_one_line(tmp_path, spec, message):
     app = pendulum_app(tmp_path)
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     with pytest.raises(ValueError) as got:
         ps.add_joint(app, spec)
     assert str(got.value).startswith(message) and "\n" not in str(got.value), str(got.value)
@@ -195,7 +195,7 @@ def test_a_shape_given_and_changed_while_running(tmp_path):
     0.4 m box it settles at 0.2 with the box's inertia (m s^2 / 6)."""
     app = load(tmp_path, "physics: {integrator: rattle, substeps: 4}\nentities:\n  - name: ball\n"
                          "    transform: {position: [0, 0.5, 0]}\n    rigid_body: {mass: 3.0}\n")
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     e = app.world.by_name("ball")
     ps.set_shape(app, e, Shape(kind="sphere", radius=0.1))
     for _ in range(90):

@@ -123,7 +123,7 @@ def test_a_scene_gives_friction_and_bullet_per_body(tmp_path):
             "    rigid_body: {mass: 0.1, linear_velocity: [60, 0, 0], bullet: true}\n")
     (tmp_path / "s.yaml").write_text(text)
     app = App.load(str(tmp_path / "s.yaml"))
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     assert isinstance(ps, World) and ps.colliders.mu.tolist() == [0.2, 0.5]
     for _ in range(10):
         app.step()

@@ -24,8 +24,8 @@ def fall():
     from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "ragdoll.yaml"))
-    ps = app.resources["physics"]
-    st = app.resources["ragdolls"][0]
+    ps = app.resources.physics
+    st = app.resources.ragdolls[0]
     guy = app.world.names["guy"]
     out = {"joints": [], "limit": [], "speed": [], "spin": [], "energy": [], "t": []}
     for _ in range(round(SECONDS * 60)):
@@ -188,13 +188,13 @@ def test_any_character_is_fitted_from_its_skeleton(tmp_path):
         "plugins: [ragdoll]\nentities:\n  - name: arm\n    transform: {position: [0, 1, 0]}\n"
         "    character: {model: assets/twist_arm.glb}\n    ragdoll: {limp: true}\n")
     app = App.load(str(tmp_path / "s.yaml"))
-    st = app.resources["ragdolls"][0]
+    st = app.resources.ragdolls[0]
     assert st.fit.bones == ["Arm", "Forearm"] and [k[0] for k in st.fit.kinds] == ["root", "ball"]
     sk = st.fit.joint
     assert np.all(st.fit.height > 0) and abs(st.fit.mass.sum() - 70.0) < 1e-9
     for _ in range(120):
         app.step()
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     assert len(sk) == 2 and np.all(np.isfinite(ps.bodies.x)) and ps.bodies.x[:, 1].min() < 0.5
     (tmp_path / "t.yaml").write_text("plugins: [ragdoll]\nentities:\n  - name: box\n    ragdoll: {}\n")
     assert_one_line_error(engine("validate", str(tmp_path / "t.yaml")), "t.yaml:4:", "no character")

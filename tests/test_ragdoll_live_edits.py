@@ -23,13 +23,13 @@ def _limp_guy():
     from engine.run.app import App
 
     app = App.load(str(ROOT / "games" / "ragdoll.yaml"))
-    st = app.resources["ragdolls"][0]
+    st = app.resources.ragdolls[0]
     while st.limp_at is None:
         app.step()
         assert app.frame < 150, "the ball never hit him"
     for _ in range(10):
         app.step()
-    return app, app.resources["physics"], st
+    return app, app.resources.physics, st
 
 
 def test_removing_the_ball_renumbers_the_ragdoll_and_it_holds():
@@ -72,7 +72,7 @@ def test_a_cone_added_while_running_holds_and_goes_with_its_joint(tmp_path):
         "    shape: {kind: capsule, radius: 0.05, height: 0.5}\n"
         "    rigid_body: {mass: 1.0}\n")
     app = App.load(str(tmp_path / "s.yaml"))
-    ps = app.resources["physics"]
+    ps = app.resources.physics
     for _ in range(5):
         app.step()
     spec = {"type": "ball", "a": "rod", "anchor_a": [0, 0.3, 0], "b": "world", "anchor_b": [0, 1.5, 0],

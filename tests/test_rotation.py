@@ -207,7 +207,7 @@ def test_heavy_top_tracks_the_ode(heavy_top, tmp_path):
         w = r @ ((r.T @ y[4:]) / moments)
         return np.concatenate([0.5 * quat.mul(np.append(w, 0.0), q), np.cross(ARM * r[:, 1], [0, -TOP_MASS * G, 0])])
 
-    b = App.load("games/top.yaml").resources["physics"].bodies
+    b = App.load("games/top.yaml").resources.physics.bodies
     r0 = quat.to_matrix(b.q[0])
     y0 = np.concatenate([b.q[0], r0 @ (moments * (r0.T @ b.w[0]))])
     sol = solve_ivp(rhs, (0, 2.0), y0, dense_output=True, rtol=1e-12, atol=1e-12, method="DOP853")

@@ -24,108 +24,18 @@ one that cannot be found or decoded is a warning, and the material is drawn unte
 
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from engine.assets.directx_parse import Parser, XObject
 from engine.assets.model import Channel, Clip, Model, Primitive, Skeleton, Skin
 from engine.core.system import log
 from engine.errors import EngineError
 from engine.math import quat
 
-_TOKEN = re.compile(r'"[^"]*"|[{};,]|<[^>]*>|[^\s{};,"<]+')
-_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 MIRROR = np.diag([1.0, 1.0, -1.0, 1.0])
 DEFAULT_TICKS = 4800.0
-MAX_NESTING = 256  # objects inside objects; a real file's frame tree is tens deep (the parser recurses)
-
-
-@dataclass
-class XObject:
-    kind: str
-    name: str
-    line: int
-    data: list = field(default_factory=list)
-    children: list = field(default_factory=list)
-
-    def find(self, kind: str) -> list[XObject]:
-        return [c for c in self.children if c.kind == kind]
-
-
-class _Parser:
-    def __init__(self, text: str, file: str):
-        self.file = file
-        self.tokens: list[tuple[str, int]] = []
-        for lineno, line in enumerate(text.splitlines(), 1):
-            cut = re.split(r"//|#", line, maxsplit=1)[0] if ("//" in line or "#" in line) else line
-            self.tokens.extend((t, lineno) for t in _TOKEN.findall(cut))
-        self.i = 0
-        self.depth = 0
-
-    def error(self, message: str, line: int | None = None) -> EngineError:
-        if line is None:
-            line = self.tokens[min(self.i, len(self.tokens) - 1)][1] if self.tokens else None
-        return EngineError(message, self.file, line)
-
-    def peek(self, k: int = 0) -> str | None:
-        j = self.i + k
-        return self.tokens[j][0] if j < len(self.tokens) else None
-
-    def objects(self) -> list[XObject]:
-        out = []
-        while self.i < len(self.tokens):
-            obj = self.object()
-            if obj is not None:
-                out.append(obj)
-        return out
-
-    def object(self) -> XObject | None:
-        kind, line = self.tokens[self.i]
-        if kind in ("{", "}", ";", ","):
-            raise self.error(f"unexpected '{kind}'")
-        self.i += 1
-        name = ""
-        if self.peek() != "{":
-            name = self.peek() or ""
-            self.i += 1
-        if self.peek() != "{":
-            raise self.error(f"expected '{{' after {kind} {name}".rstrip())
-        self.i += 1
-        obj = XObject(kind, name, line)
-        self.depth += 1
-        if self.depth > MAX_NESTING:
-            raise self.error(f"objects nest more than {MAX_NESTING} levels deep (at {kind} {name})".replace(" )", ")"))
-        while True:
-            t = self.peek()
-            if t is None:
-                raise self.error(f"the file ends inside {kind} {name} (opened at line {line}): truncated?")
-            if t == "}":
-                self.i += 1
-                break
-            if t in (";", ","):
-                self.i += 1
-            elif t == "{":  # a reference: { FrameName }
-                ref = self.peek(1)
-                if ref is None or self.peek(2) != "}":
-                    raise self.error("malformed reference (expected { Name })")
-                obj.children.append(XObject("ref", ref.strip('"'), self.tokens[self.i][1]))
-                self.i += 3
-            elif t.startswith('"'):
-                obj.data.append(t[1:-1])
-                self.i += 1
-            elif t.startswith("<"):
-                self.i += 1  # a template's uuid
-            elif _NUMBER.match(t):
-                obj.data.append(float(t))
-                self.i += 1
-            elif kind == "template":
-                self.i += 1
-            else:
-                obj.children.append(self.object())
-        self.depth -= 1
-        return None if kind == "template" else obj
 
 
 class _Data:
@@ -198,7 +108,7 @@ def load_x(path: str | Path) -> Model:
         fmt = header[8:12].decode("latin-1").strip()
         raise EngineError(f"only the text .x format is supported (this file is {fmt!r})", file, 1)
     text = raw[16:].decode("latin-1")
-    objects = _Parser(text, file).objects()
+    objects = Parser(text, file).objects()
     try:  # the checks name most problems; values of the wrong kind land here
         return _Builder(file, objects).model()
     except (TypeError, ValueError, IndexError, KeyError, OverflowError, np.linalg.LinAlgError) as exc:

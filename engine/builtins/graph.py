@@ -4,7 +4,7 @@ an entity round a circle at a graph parameter's speed, facing along it). Each st
 `animate` before the pools sample, parameters follow their curves, each graph takes its
 transitions and advances, and its blend is set on its pool (engine/animation/pool_blend.py);
 morph weights follow their parameters. Key bindings change parameters on key presses
-(from a window, a replay or `Sim.send`); plugins set `app.resources['graphs'][entity].params`."""
+(from a window, a replay or `Sim.send`); plugins set `app.resources.graphs[entity].params`."""
 
 from __future__ import annotations
 
@@ -58,8 +58,15 @@ def register_components(registry):
     registry.component("circle_walk", CircleWalk)
 
 
+class Graphs(dict):
+    """The scene's graph runtimes by entity: the resource `app.resources[Graphs]`
+    (`.graphs`); a plugin sets `app.resources.graphs[entity].params`."""
+
+    resource_name = "graphs"
+
+
 def graphs(app) -> dict[int, GraphRuntime]:
-    return app.resources.get("graphs", {})
+    return app.resources.get(Graphs, {})
 
 
 @hookimpl
@@ -78,7 +85,7 @@ def scene_loaded(app):
         if entity not in runtimes or walk.speed not in runtimes[entity].params:
             raise app.scene.lines.error(app.field(entity, "circle_walk", "speed"),
                                         f"circle_walk: speed: no graph parameter '{walk.speed}' on this entity")
-    app.resources["graphs"] = runtimes
+    app.resources.insert(Graphs(runtimes))
     for pool in pools(app):
         members = [runtimes.get(int(e)) for e in pool.entities]
         if not any(members):

@@ -11,6 +11,7 @@ from typing import Literal
 import numpy as np
 
 from engine.builtins.physics_draw import debug_draw, plot  # noqa: F401  (hooks: registered with this module)
+from engine.builtins.picking import PickState
 from engine.components import Shape, Transform
 from engine.errors import EngineError, StateError
 from engine.physics import constraints as cons
@@ -81,7 +82,10 @@ class PhysicsSettings:
 class PhysicsState(World):
     """The scene's World (engine.physics.World), with the calls a plugin makes on it by
     entity while running (docs/physics_api.md): `add`, `remove`, `add_joint`,
-    `remove_joint`, `set_shape`. A body's id in the World is its entity."""
+    `remove_joint`, `set_shape`. A body's id in the World is its entity. The resource
+    `app.resources[PhysicsState]` (`.physics`)."""
+
+    resource_name = "physics"
 
     def __init__(self, settings: PhysicsSettings) -> None:
         st = settings
@@ -185,7 +189,7 @@ def scene_loaded(app):
     for entity, tr, rb in ents:
         rb.index = ps.insert(entity, _spec(app, entity, tr, rb))
     _load_joints(app, ps, app.sections.get("joints", []))
-    app.resources["physics"] = ps
+    app.resources.insert(ps)
 
 
 def _load_joints(app, ps: PhysicsState, specs: list) -> None:
@@ -249,7 +253,7 @@ def _hold_at_load(app, ps: PhysicsState, joints: cons.Joints, off: float) -> Non
 def simulate(app, dt):
     """One frame of the World (engine.physics.step: `substeps` steps with contacts, joints
     and the mouse spring)."""
-    ps: PhysicsState | None = app.resources.get("physics")
+    ps: PhysicsState | None = app.resources.get(PhysicsState)
     if ps is None:
         return
     from engine.physics.step import frame
@@ -264,7 +268,7 @@ def simulate(app, dt):
 @step("post")
 def write_back(app, dt):
     """The bodies' positions and orientations into their entities' transforms."""
-    ps: PhysicsState | None = app.resources.get("physics")
+    ps: PhysicsState | None = app.resources.get(PhysicsState)
     if ps is None:
         return
     b = ps.bodies
@@ -281,7 +285,7 @@ SPRING_DAMPING = 12.0     # 1/s per unit mass
 def _mouse_spring(app, ps: PhysicsState):
     """While the mouse holds a `pickable: {mode: spring}` body, a damped spring pulls the
     grabbed point towards the drag point (force at that point, so it also turns)."""
-    st = app.resources.get("picking")
+    st = app.resources.get(PickState)
     if st is None or st.entity is None or st.drag_point is None:
         return None
     rb = app.world.try_get(st.entity, RigidBody)
@@ -311,7 +315,7 @@ def _mouse_spring(app, ps: PhysicsState):
 
 @hookimpl
 def dump_entity(app, entity, name):
-    ps: PhysicsState | None = app.resources.get("physics")
+    ps: PhysicsState | None = app.resources.get(PhysicsState)
     rb = app.world.try_get(entity, RigidBody)
     if ps is None or rb is None:
         return None
@@ -323,7 +327,7 @@ energies = World.energies   # energies(ps): kinetic and potential (J)
 
 @hookimpl
 def dump_metrics(app):
-    ps: PhysicsState | None = app.resources.get("physics")
+    ps: PhysicsState | None = app.resources.get(PhysicsState)
     if ps is None:
         return None
     kinetic, potential = energies(ps)

@@ -13,7 +13,9 @@ from engine.plugins import hookimpl
 @hookimpl
 def plot(app, history, figure):
     """`engine plot`: the energies and the total's drift, and the largest joint gap."""
-    if app.resources.get("physics") is None or figure.axes:
+    from engine.builtins.physics import PhysicsState
+
+    if app.resources.get(PhysicsState) is None or figure.axes:
         return None
     t = np.array([h["t"] for h in history])
     ke = np.array([h["metrics"]["kinetic_energy"] for h in history])
@@ -43,9 +45,10 @@ def plot(app, history, figure):
 @hookimpl
 def debug_draw(app, lines):
     """Rods (distance joints) and springs as lines between their anchors."""
-    from engine.builtins.physics import RigidBody
+    from engine.builtins.physics import PhysicsState, RigidBody
+    from engine.builtins.picking import PickState
 
-    ps = app.resources.get("physics")
+    ps = app.resources.get(PhysicsState)
     if ps is None:
         return
     if len(ps.joints.kind):
@@ -58,7 +61,7 @@ def debug_draw(app, lines):
         pa, _, pb, _ = ends(ps.params.springs, ps.bodies.x, ps.bodies.q)
         for p, q in zip(pa, pb, strict=True):
             lines.line(p, q, (0.2, 0.6, 0.3))
-    st = app.resources.get("picking")
+    st = app.resources.get(PickState)
     if st is not None and st.entity is not None and st.drag_point is not None:
         rb = app.world.try_get(st.entity, RigidBody)
         if rb is not None and rb.index >= 0:

@@ -2,8 +2,8 @@
 resources). A plugin inserts a value of its own type and looks it up by that type
 (`app.resources[PickState]`, `app.resources.get(PickState)`) or by the type's name as an
 attribute (`app.resources.picking`: the class's `resource_name`, else its name in
-snake_case). String keys (`app.resources["physics"]`) still work while the physics
-plugin moves to a type; a string also finds a typed value by its name."""
+snake_case). A string finds a typed value by its name (`app.resources["physics"]`), and
+values kept under a plain string key (`resources["mine"] = ...`) are found that way."""
 
 from __future__ import annotations
 

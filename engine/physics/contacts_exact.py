@@ -59,43 +59,13 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     gives them): the joints' velocity rows, solved in the same system as equalities
     (J u = 0) instead of alternating, wherever the direct answer stays inside the
     friction cones (a ragdoll: many limits and joints pulling on each other)."""
-    la, lb, laxis, lgap = limit_rows
-    nc = len(con)
-    m = nc + len(la)
-    if not m:
+    rows_of = _rows(con, limit_rows, b, friction, restitution)
+    if rows_of is None:
         return np.zeros(0, dtype=int)
-    n_b = len(b)
-    ia = np.concatenate([con.a, la])
-    ib = np.where(np.concatenate([con.b, lb]) < 0, n_b, np.concatenate([con.b, lb]))
-    xp = pad_zero(b.x)
-    inv_m = pad_zero(b.inv_mass)
-    inv_i = pad_zero(b.inv_inertia_world())
-    dirs = _basis(con.normal)                                          # (nc, 3, 3)
-    ra, rb = con.point - xp[con.a], con.point - xp[ib[:nc]]
-    lin = np.zeros((m, 3, 3))              # per row: the linear part, then the angular ones
-    ang_a, ang_b = np.zeros((m, 3, 3)), np.zeros((m, 3, 3))
-    lin[:nc] = dirs
-    ang_a[:nc] = cross(ra[:, None, :], dirs)
-    ang_b[:nc] = cross(rb[:, None, :], dirs)
-    ang_a[nc:, 0] = ang_b[nc:, 0] = laxis  # a limit: (w_a - w_b) . axis, no tangent rows
-    resp_a = np.einsum("mij,mdj->mdi", inv_i[ia], ang_a)
-    resp_b = np.einsum("mij,mdj->mdi", inv_i[ib], ang_b)
-    k = (inv_m[ia] + inv_m[ib])[:, None] * np.sum(lin * lin, axis=2) + np.sum(ang_a * resp_a + ang_b * resp_b, axis=2)
-    eff = np.where(k > 1e-12, 1.0 / np.maximum(k, 1e-12), 0.0)
-    e = np.zeros(m)
-    e[:nc] = np.maximum(restitution[con.a], np.append(restitution, 0.0)[ib[:nc]])
-    depth = np.concatenate([con.depth, -lgap])
-    friction = np.concatenate([np.broadcast_to(friction, nc), np.zeros(len(la))])  # a limit has no tangent rows
+    m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction = rows_of
 
     def python_rows():
-        """The rows as tuples of Python floats, for the sequential passes (built only
-        when one runs)."""
-        data = np.concatenate([
-            (np.arange(3 * m))[:, None], np.repeat(3 * np.arange(m), 3)[:, None], np.repeat(ia, 3)[:, None],
-            np.repeat(ib, 3)[:, None], lin.reshape(-1, 3), ang_a.reshape(-1, 3), ang_b.reshape(-1, 3),
-            resp_a.reshape(-1, 3), resp_b.reshape(-1, 3), eff.reshape(-1, 1), np.repeat(inv_m[ia], 3)[:, None],
-            np.repeat(inv_m[ib], 3)[:, None]], axis=1).tolist()
-        return [(int(r[0]), int(r[1]), int(r[2]), int(r[3]), *r[4:]) for r in data]
+        return _python_rows(m, ia, ib, lin, ang_a, ang_b, resp_a, resp_b, eff, inv_m)
 
     jac, wjt = _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b)
     kmat = jac @ wjt
@@ -132,13 +102,7 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
             if strict:
                 return None
             rows = rows or python_rows()
-            acc = clamp(lam, friction).tolist()
-            vel, omg = _lists(u)
-            for row in rows:
-                if acc[row[0]]:
-                    _push(row, acc[row[0]], vel, omg)
-            _pgs(rows, acc, friction, vel, omg, target[0::3].tolist())
-            u = _flat(vel, omg)
+            u = _sequential(rows, lam, friction, u, target)
         else:
             u = u + wjt @ lam
         b.v[:] = u.reshape(-1, 6)[:n_b, :3]
@@ -154,6 +118,63 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     if alternate and held[moved].any():
         reproject()
     return touched
+
+
+def _rows(con: Contacts, limit_rows, b: Bodies, friction, restitution):
+    """The contacts' and limits' rows (three per contact: normal and two tangents; one per
+    limit) with their responses and effective masses, or None when there are none."""
+    la, lb, laxis, lgap = limit_rows
+    nc = len(con)
+    m = nc + len(la)
+    if not m:
+        return None
+    n_b = len(b)
+    ia = np.concatenate([con.a, la])
+    ib = np.where(np.concatenate([con.b, lb]) < 0, n_b, np.concatenate([con.b, lb]))
+    xp = pad_zero(b.x)
+    inv_m = pad_zero(b.inv_mass)
+    inv_i = pad_zero(b.inv_inertia_world())
+    dirs = _basis(con.normal)                                          # (nc, 3, 3)
+    ra, rb = con.point - xp[con.a], con.point - xp[ib[:nc]]
+    lin = np.zeros((m, 3, 3))              # per row: the linear part, then the angular ones
+    ang_a, ang_b = np.zeros((m, 3, 3)), np.zeros((m, 3, 3))
+    lin[:nc] = dirs
+    ang_a[:nc] = cross(ra[:, None, :], dirs)
+    ang_b[:nc] = cross(rb[:, None, :], dirs)
+    ang_a[nc:, 0] = ang_b[nc:, 0] = laxis  # a limit: (w_a - w_b) . axis, no tangent rows
+    resp_a = np.einsum("mij,mdj->mdi", inv_i[ia], ang_a)
+    resp_b = np.einsum("mij,mdj->mdi", inv_i[ib], ang_b)
+    k = (inv_m[ia] + inv_m[ib])[:, None] * np.sum(lin * lin, axis=2) + np.sum(ang_a * resp_a + ang_b * resp_b, axis=2)
+    eff = np.where(k > 1e-12, 1.0 / np.maximum(k, 1e-12), 0.0)
+    e = np.zeros(m)
+    e[:nc] = np.maximum(restitution[con.a], np.append(restitution, 0.0)[ib[:nc]])
+    depth = np.concatenate([con.depth, -lgap])
+    friction = np.concatenate([np.broadcast_to(friction, nc), np.zeros(len(la))])  # a limit has no tangent rows
+    return m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction
+
+
+def _python_rows(m, ia, ib, lin, ang_a, ang_b, resp_a, resp_b, eff, inv_m) -> list[tuple]:
+    """The rows as tuples of Python floats, for the sequential passes (built only when one
+    runs)."""
+    data = np.concatenate([
+        (np.arange(3 * m))[:, None], np.repeat(3 * np.arange(m), 3)[:, None], np.repeat(ia, 3)[:, None],
+        np.repeat(ib, 3)[:, None], lin.reshape(-1, 3), ang_a.reshape(-1, 3), ang_b.reshape(-1, 3),
+        resp_a.reshape(-1, 3), resp_b.reshape(-1, 3), eff.reshape(-1, 1), np.repeat(inv_m[ia], 3)[:, None],
+        np.repeat(inv_m[ib], 3)[:, None]], axis=1).tolist()
+    return [(int(r[0]), int(r[1]), int(r[2]), int(r[3]), *r[4:]) for r in data]
+
+
+def _sequential(rows: list[tuple], lam: np.ndarray, friction: np.ndarray, u: np.ndarray,
+                target: np.ndarray) -> np.ndarray:
+    """Where the direct answer leaves a friction cone: its impulses clamped into the cones
+    as the warm start of sequential passes; the velocities after them."""
+    acc = clamp(lam, friction).tolist()
+    vel, omg = _lists(u)
+    for row in rows:
+        if acc[row[0]]:
+            _push(row, acc[row[0]], vel, omg)
+    _pgs(rows, acc, friction, vel, omg, target[0::3].tolist())
+    return _flat(vel, omg)
 
 
 def _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b: int):
