@@ -84,7 +84,10 @@ def _matrix(values: np.ndarray) -> np.ndarray:
 
 def _decompose(m: np.ndarray, file: str, line: int):
     t = m[:3, 3].copy()
-    s = np.linalg.norm(m[:3, :3], axis=0)
+    with np.errstate(over="ignore"):   # entries near 1e308: the scale is reported below, not warned about
+        s = np.linalg.norm(m[:3, :3], axis=0)
+    if not np.isfinite(s).all():
+        raise EngineError("a transform matrix is too large (its scale overflows)", file, line)
     if np.any(s < 1e-12):
         raise EngineError("a transform matrix has a zero scale", file, line)
     if np.linalg.det(m[:3, :3]) < 0:
