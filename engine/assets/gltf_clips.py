@@ -50,6 +50,9 @@ def read_clip(r: GltfReader, i: int, a: dict, order: dict[int, int]) -> Clip:
             raise r.error(f"{cw}: {len(values)} output values for {len(times)} keys")
         if per == 3:
             values = values.reshape(len(times), 3, dim)
+        elif path == "rotation" and np.any(np.linalg.norm(values, axis=-1) < 1e-12):
+            k = int(np.flatnonzero(np.linalg.norm(values, axis=-1) < 1e-12)[0])
+            raise r.error(f"{cw}: rotation key {k} is a zero quaternion (no rotation has length 0)")
         (morphs if path == "weights" else channels).append(Channel(order[node], path, interp, times, values))
     name = str(a.get("name") or f"animation_{i}")
     extras = a.get("extras") if isinstance(a.get("extras"), dict) else {}
