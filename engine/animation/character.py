@@ -122,7 +122,7 @@ def finish_pose(ch: Character) -> None:
     ch.world, ch.palettes = pose_matrices(ch.asset, *ch.pose)
 
 
-def pose_matrices(asset, T, R, S, levels=None) -> tuple[np.ndarray, list[np.ndarray]]:
+def pose_matrices(asset, T, R, S) -> tuple[np.ndarray, list[np.ndarray]]:
     """World matrices (N, 4, 4) of a local pose and one palette per skin of `asset`."""
-    world = world_matrices(asset.skeleton, T, R, S, levels)
+    world = world_matrices(asset.skeleton, T, R, S)
     return world, [palette(world, skin) for skin in asset.skins]

@@ -47,13 +47,7 @@ def overflowing_node(world: np.ndarray) -> int | None:
     return int(bad[0]) if bad.size else None
 
 
-def parents_first(skeleton: Skeleton, levels=None) -> np.ndarray:
-    """Every node, each after its parent (the order the compiled job visits them)."""
-    levels = levels if levels is not None else skeleton.levels()
-    return np.concatenate(levels).astype(np.int64) if levels else np.zeros(0, np.int64)
-
-
-def world_matrices(skeleton: Skeleton, T, R, S, levels=None, out: np.ndarray | None = None) -> np.ndarray:
+def world_matrices(skeleton: Skeleton, T, R, S, out: np.ndarray | None = None) -> np.ndarray:
     """World matrices of every node: (N, 4, 4) from (N, dim) poses, or (N, B, 4, 4) for a
     batch (N, B, dim); written into `out` if given (float64 by default)."""
     from engine.animation import pool_kernels as kern
@@ -64,5 +58,5 @@ def world_matrices(skeleton: Skeleton, T, R, S, levels=None, out: np.ndarray | N
     if len(skeleton.parents) != len(T) or out.shape != T.shape[:-1] + (4, 4):
         raise ValueError(f"a pose of {len(T)} nodes for a skeleton of {len(skeleton.parents)}, out {out.shape}")
     cols = (T, R, S, out) if batch else (T[:, None], R[:, None], S[:, None], out[:, None])
-    kern.world_matrices(parents_first(skeleton, levels), skeleton.parents, *cols)
+    kern.world_matrices(skeleton.order(), skeleton.parents, *cols)
     return out

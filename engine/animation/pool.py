@@ -16,7 +16,6 @@ from typing import Any
 import numpy as np
 
 from engine.animation.character import Character
-from engine.animation.local_to_world import parents_first
 from engine.animation.pool_playback import PlaybackView, PoolPlayback
 from engine.animation.sampling import SLOT, CompiledClip, pack, rest_pose
 
@@ -60,7 +59,7 @@ class Pool:
         self._columns = np.arange(n, dtype=np.int64)
         self._nodes = np.arange(len(self.skeleton.parents), dtype=np.int64)
         self._before = None   # scratch pose of the clips faded out of
-        self._order = parents_first(self.skeleton, self.levels)
+        self._order = self.skeleton.order()
         self._parents = self.skeleton.parents
         self.resources: dict[str, Any] = {}
         self.foot_locks: list[tuple[int, int, Any]] = []   # (member, entity, FootLock)

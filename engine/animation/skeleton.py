@@ -47,6 +47,16 @@ class Skeleton:
             self.__dict__["_levels"] = cached
         return cached
 
+    def order(self) -> np.ndarray:
+        """Every node, each after its parent (int64): the order the compiled local-to-world
+        job visits them (cached with the levels)."""
+        cached = self.__dict__.get("_order")
+        if cached is None:
+            levels = self.levels()
+            cached = np.concatenate(levels).astype(np.int64) if levels else np.zeros(0, np.int64)
+            self.__dict__["_order"] = cached
+        return cached
+
 
 @dataclass
 class Skin:
