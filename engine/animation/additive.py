@@ -30,4 +30,4 @@ def _relative(tr: Track) -> Track:
         keys[...] = quat.mul(np.broadcast_to(inv, keys.shape), keys)
     else:
         keys -= ref
-    return replace(tr, values=values.astype(tr.values.dtype), keys=list(tr.keys))
+    return replace(tr, values=values.astype(tr.values.dtype))

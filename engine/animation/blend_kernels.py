@@ -105,7 +105,7 @@ def accumulate(values, nodes, cols, weights, acc, cum, rotation) -> None:
 
 @njit(cache=True, error_model="numpy")
 def accumulate_linear(keys, values, theta, inv_sin, nodes, rotation, times, cols, weights, acc, cum) -> None:
-    """A LINEAR track sampled at each member's time (as pool_kernels.sample_linear) and
+    """A LINEAR track sampled at each member's time (as pool_kernels.sample_clip samples one) and
     accumulated into acc by the member's weight in the same pass (no scratch pose)."""
     for k in range(cols.shape[0]):
         w = weights[k]

@@ -58,15 +58,24 @@ def space_weights(st: StateSpec, params: dict[str, float]) -> np.ndarray:
 class GraphRuntime:
     """One character's graph: its parameters, active states, fade and layer clocks."""
 
-    def __init__(self, spec: GraphSpec, model: Model) -> None:
+    def __init__(self, spec: GraphSpec, model: Model, gaits: dict[int, tuple[float, int]] | None = None) -> None:
+        """`gaits`: the model's measured touchdowns by clip index, shared by the characters
+        that play the model (measured here on first need: sampling a clip costs ms)."""
         self.spec, self.model = spec, model
         self.params = dict(spec.parameters)
         self.active = [Active(spec.start, 1.0)]
         self.fade, self.fade_elapsed = 0.0, 0.0
         self.layer_clock = {ly.name: 0.0 for ly in spec.layers}
+        gaits = {} if gaits is None else gaits
         foot = left_foot(model)
-        self.gait = {name: [foot_down(model, c, foot) if st.sync and len(st.clips) > 1 else (0.0, 1)
-                            for c in st.clips] for name, st in spec.states.items()}
+
+        def gait(c: int) -> tuple[float, int]:
+            if c not in gaits:
+                gaits[c] = foot_down(model, c, foot)
+            return gaits[c]
+
+        self.gait = {name: [gait(c) if st.sync and len(st.clips) > 1 else (0.0, 1) for c in st.clips]
+                     for name, st in spec.states.items()}
 
     @property
     def state(self) -> str:

@@ -30,7 +30,6 @@ class Pool:
         first = members[0][1]
         self.path, self.asset, self.clips = path, first.asset, first.compiled
         self.skeleton = first.asset.skeleton
-        self.levels = self.skeleton.levels()
         self.entities = np.array([e for e, _ in members], dtype=np.int64)
         self.characters = [ch for _, ch in members]
         n = len(members)
@@ -165,7 +164,9 @@ class Pool:
     def palette_rows(self, skin: int) -> np.ndarray:
         """Skin `skin`'s matrices of every member as (B, J, 3, 4) float32: the top three
         rows of each affine, the layout the instanced vertex shader reads."""
-        joints, inverse_bind, _ = self._skins[skin]
+        joints, inverse_bind, palette = self._skins[skin]
+        if self._palettes_current:   # drawn one by one too this frame: made already
+            return palette[..., :3, :].transpose(1, 0, 2, 3).astype(np.float32)
         out = np.empty((self.count, len(joints), 3, 4), dtype=np.float32)
         self._kern.palette(self._world, joints, inverse_bind, out.transpose(1, 0, 2, 3))
         return out

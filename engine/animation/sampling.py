@@ -11,7 +11,7 @@ into three flat arrays (`PackedClip`) that one compiled loop samples
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -34,10 +34,6 @@ class Track:
     values: np.ndarray
     theta: np.ndarray | None = None      # (C, K-1, 1) for LINEAR rotation
     inv_sin: np.ndarray | None = None    # (C, K-1, 1)
-    keys: list[float] = field(default_factory=list)  # times as Python floats, for one-time lookups
-
-    def __post_init__(self) -> None:
-        self.keys = self.times.tolist()
 
 
 @dataclass

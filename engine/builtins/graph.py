@@ -72,13 +72,14 @@ def graphs(app) -> dict[int, GraphRuntime]:
 @hookimpl
 def scene_loaded(app):
     runtimes = {}
+    gaits: dict[int, dict] = {}   # per model (by identity: characters share loaded models)
     for entity, g in app.world.query(AnimGraph):
         ch = app.world.try_get(entity, Character)
         where = app.field(entity, "graph")
         if ch is None:
             raise app.scene.lines.error(where, "graph: the entity has no character")
         try:
-            runtimes[entity] = GraphRuntime(build_graph(g, ch.asset), ch.asset)
+            runtimes[entity] = GraphRuntime(build_graph(g, ch.asset), ch.asset, gaits.setdefault(id(ch.asset), {}))
         except ValueError as exc:
             raise app.scene.lines.error(where, f"graph: {exc}") from None
     for entity, walk in app.world.query(CircleWalk):
