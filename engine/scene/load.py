@@ -128,6 +128,10 @@ def check(path: str, data: dict, lines: Lines, registry: Registry) -> Scene:
         raise lines.error(("entities",), "entities: expected a list of entities")
     entities: list[EntitySpec] = []
     seen: set[str] = set()
+    by_entity: dict[tuple, list[tuple]] = {}   # each entity's line entries, indexed once (not rescanned per name)
+    for p in lines.table:
+        if len(p) >= 2 and p[0] == "entities":
+            by_entity.setdefault(p[:2], []).append(p)
     for i, raw in enumerate(raw_entities):
         where = ("entities", i)
         if not isinstance(raw, dict):
@@ -142,9 +146,8 @@ def check(path: str, data: dict, lines: Lines, registry: Registry) -> Scene:
         named = where
         if ename is not None:  # errors say entities.NAME.component, lines stay findable
             named = ("entities", ename)
-            for p, ln in list(lines.table.items()):
-                if p[:2] == where:
-                    lines.table[named + p[2:]] = ln
+            for p in by_entity.get(where, ()):
+                lines.table[named + p[2:]] = lines.table[p]
         comps = {}
         for cname, cdata in raw.items():
             if cname == "name":
