@@ -3,6 +3,7 @@ the state read back by id, the contacts, per-body friction, and bad input as one
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 
@@ -91,7 +92,8 @@ def test_each_body_has_its_own_friction():
 
 @pytest.mark.parametrize("call, message", [
     (lambda w: w.add_body("cone"), "add_body: shape must be one of box, sphere, capsule"),
-    (lambda w: w.add_body("box", mass=0), "add_body: mass must be above 0 kg"),
+    (lambda w: w.add_body("box", mass=0), re.escape("add_body: mass must lie in [1e-06, 1e+09] kg (got 0)")),
+    (lambda w: w.add_body("box", mass=1e12), re.escape("add_body: mass must lie in [1e-06, 1e+09] kg (got 1e+12)")),
     (lambda w: w.add_body("box", size=(1, 0, 1)), "add_body: a box's size must be above 0"),
     (lambda w: w.add_body("sphere", position=(0, np.nan, 0)), "add_body: position must be 3 finite numbers"),
     (lambda w: w.add_body("box", rotation=(0, 0, 0, 2)), "add_body: rotation must be a unit quaternion"),

@@ -15,7 +15,7 @@ from engine.builtins.picking import PickState
 from engine.components import Shape, Transform
 from engine.errors import EngineError, StateError
 from engine.physics import constraints as cons
-from engine.physics.bodies import MASS_RANGE, shape_inertia
+from engine.physics.bodies import mass_error, shape_inertia
 from engine.physics.bodies_live import BodySpec
 from engine.physics.joint_spec import JointSpec
 from engine.physics.joints_live import Owners, cones_of, entries, limits_of, refresh, springs_of
@@ -43,9 +43,9 @@ class RigidBody:
     index: int = field(default=-1, init=False)
 
     def __post_init__(self) -> None:
-        if not self.fixed and not MASS_RANGE[0] <= self.mass <= MASS_RANGE[1]:
-            raise ValueError(f"mass must lie in [{MASS_RANGE[0]:g}, {MASS_RANGE[1]:g}] kg (got {self.mass}); "
-                             f"use fixed: true for a static body")
+        why = None if self.fixed else mass_error(self.mass, "fixed: true")
+        if why:
+            raise ValueError(why)
         if self.inertia is not None and np.any(np.asarray(self.inertia) <= 0):
             raise ValueError("inertia must be three moments above 0 (a singular inertia cannot turn)")
         if not 0.0 <= self.restitution <= 1.0:

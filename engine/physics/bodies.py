@@ -12,6 +12,15 @@ from engine.math import quat
 MASS_RANGE = (1e-6, 1e9)  # kg a moving body may have: past these its inertia and impulses overflow or vanish
 
 
+def mass_error(mass: float, fixed_hint: str) -> str | None:
+    """Why a moving body cannot have this mass (outside MASS_RANGE), or None; the one check
+    behind the scene's rigid_body and World.add_body (`fixed_hint` names their option)."""
+    if MASS_RANGE[0] <= mass <= MASS_RANGE[1]:
+        return None
+    lo, hi = MASS_RANGE
+    return f"mass must lie in [{lo:g}, {hi:g}] kg (got {mass:g}); use {fixed_hint} for a static body"
+
+
 @dataclass
 class Bodies:
     """N bodies. A body with `inv_mass` 0 is fixed (it never moves)."""

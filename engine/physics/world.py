@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from engine.physics import constraints as cons
-from engine.physics.bodies import Bodies, shape_inertia
+from engine.physics.bodies import Bodies, mass_error, shape_inertia
 from engine.physics.bodies_live import KINDS, BodySpec, append, delete, reshape
 from engine.physics.joints_live import Owners, limits_of
 
@@ -193,8 +193,9 @@ def body_spec(name: str, shape, size, radius, height, mass, fixed, position, rot
     unless given."""
     if shape is not None and shape not in KINDS:
         raise ValueError(f"add_body: shape must be one of box, sphere, capsule or None (got {shape!r})")
-    if not fixed and not mass > 0:
-        raise ValueError(f"add_body: mass must be above 0 kg (got {mass}); use fixed=True for a static body")
+    why = None if fixed else mass_error(mass, "fixed=True")
+    if why:
+        raise ValueError(f"add_body: {why}")
     if friction is not None and not friction >= 0:
         raise ValueError(f"add_body: friction must be 0 or more (got {friction})")
     if not 0.0 <= restitution <= 1.0:
