@@ -258,17 +258,14 @@ def _plot_args(pl: argparse.ArgumentParser) -> None:
 
 def _plot(args) -> int:
     from engine.commands.plot import plot_scene
-    from engine.run.app import App, ReplayFeed
-    from engine.run.input import check_replay, load_replay
+    from engine.run.app import App, replay_feed
     from engine.run.length import replay_steps
 
     app = App.load(args.scene, args.set, dt=args.dt)
     feed = None
     seconds = args.seconds
     if args.replay:
-        replay = load_replay(args.replay)
-        check_replay(replay, args.replay, args.scene, app.dt)
-        feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
+        replay, feed = replay_feed(app, args.replay, args.scene)
         if seconds is None:  # to the replay's last event, as `run` does
             seconds = replay_steps(replay) * app.dt
     frames = plot_scene(app, args.out, seconds, feed)

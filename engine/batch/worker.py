@@ -48,17 +48,14 @@ def _simulate(job: Job, dumps: str | None, progress: list[int]) -> tuple[int, di
     """Load and run the job's scene; (frames, last metrics, expectation results)."""
     from engine.core.output import AtomicLines
     from engine.run import dump
-    from engine.run.app import App, ReplayFeed
-    from engine.run.input import check_replay, load_replay
+    from engine.run.app import App, replay_feed
     from engine.run.scenetest import Expect, evaluate
 
     app = App.load(job.scene_path, job.set, dt=job.dt)
     try:
         replay = feed = None
         if job.replay:
-            replay = load_replay(job.replay)
-            check_replay(replay, job.replay, job.scene_path, app.dt)
-            feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
+            replay, feed = replay_feed(app, job.replay, job.scene_path)
         n = _length(job, app, replay)
         expects = [Expect(**e) for e in job.expect]
         states = [dump.state(app)] if expects else None

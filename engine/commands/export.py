@@ -31,9 +31,8 @@ def add_arguments(e: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from engine.core.output import write_atomic
-    from engine.run.app import App, ReplayFeed
+    from engine.run.app import App, replay_feed
     from engine.run.gltf_export import run_glb
-    from engine.run.input import check_replay, load_replay
     from engine.run.length import given_steps, suggested_seconds
     from engine.run.record import record
 
@@ -42,9 +41,7 @@ def run(args: argparse.Namespace) -> int:
     app = App.load(args.scene, args.set, dt=args.dt)
     replay = feed = None
     if args.replay:
-        replay = load_replay(args.replay)
-        check_replay(replay, args.replay, args.scene, app.dt)
-        feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
+        replay, feed = replay_feed(app, args.replay, args.scene)
     frames = given_steps(app.dt, args.frames, args.seconds, replay)
     if frames is None:
         frames = round(suggested_seconds(app) / app.dt)

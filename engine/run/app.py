@@ -158,3 +158,14 @@ class ReplayFeed:
             out.append(self.events[self.index])
             self.index += 1
         return out
+
+
+def replay_feed(app: App, path: str, scene: str, shown: str | None = None) -> tuple[Replay, ReplayFeed]:
+    """A replay file read and checked against the app's scene (errors name `shown`, else
+    `path`), and its feed at the scene's window size: what plot, export, scene tests and
+    batch jobs do with a replay before running."""
+    from engine.run.input import check_replay, load_replay
+
+    replay = load_replay(path)
+    check_replay(replay, shown or path, scene, app.dt)
+    return replay, ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))

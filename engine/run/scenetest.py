@@ -122,16 +122,13 @@ def frames_for(at: Any, n: int) -> range | list[int]:
 def run_scene_test(spec: SceneTest, root: Path) -> list[str]:
     """Run the scene with no rendering and return failure lines (empty: all passed)."""
     from engine.run import dump
-    from engine.run.app import App, ReplayFeed
-    from engine.run.input import check_replay, load_replay
+    from engine.run.app import App, replay_feed
     from engine.run.length import replay_steps
 
     app = App.load(str(root / spec.scene), spec.set, dt=spec.dt)
     feed, n = None, spec.frames
     if spec.replay:
-        replay = load_replay(str(root / spec.replay))
-        check_replay(replay, spec.replay, str(root / spec.scene), app.dt)
-        feed = ReplayFeed(replay, int(app.settings.window[0]), int(app.settings.window[1]))
+        replay, feed = replay_feed(app, str(root / spec.replay), str(root / spec.scene), spec.replay)
         if n is None:
             n = replay_steps(replay)
     if n is None:
