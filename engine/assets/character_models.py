@@ -13,7 +13,6 @@ from engine.animation.character import Character, finish_pose, resolve_asset, up
 from engine.animation.playback import Playback
 from engine.animation.sampling import CompiledClip, compile_clip
 from engine.assets import load_model
-from engine.assets.retarget_files import retarget_files
 
 
 @cache
@@ -26,6 +25,8 @@ def load_cached(path: str):
 def with_retargeted(path: str, sources: tuple[tuple[str, str, str | None, str], ...]):
     """The model at `path` with clips retargeted from (name, motion file, map, feet),
     made once per process (engine/animation/retarget.py)."""
+    from engine.assets.retarget_files import retarget_files  # only for scenes that retarget
+
     model = load_cached(path)
     for name, source, jmap, feet in sources:
         model = retarget_files(source, path, jmap, name, feet, target=model)[0]

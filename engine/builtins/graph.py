@@ -9,18 +9,18 @@ morph weights follow their parameters. Key bindings change parameters on key pre
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from engine.animation.character import Character
-from engine.animation.graph import GraphRuntime
-from engine.animation.graph_build import build_graph
-from engine.animation.pool_blend import BlendSlot, PoolBlend
 from engine.builtins.animation import pools
 from engine.components import Transform
 from engine.plugins import hookimpl
 from engine.schedule import step
+
+if TYPE_CHECKING:   # the graph's modules load only for scenes that have one (start-up)
+    from engine.animation.graph import GraphRuntime
 
 
 @dataclass
@@ -72,6 +72,13 @@ def graphs(app) -> dict[int, GraphRuntime]:
 @hookimpl
 def scene_loaded(app):
     runtimes = {}
+    if next(app.world.query(AnimGraph), None) is None and next(app.world.query(CircleWalk), None) is None:
+        app.resources.insert(Graphs(runtimes))
+        return
+    from engine.animation.graph import GraphRuntime
+    from engine.animation.graph_build import build_graph
+    from engine.animation.pool_blend import BlendSlot, PoolBlend
+
     gaits: dict[int, dict] = {}   # per model (by identity: characters share loaded models)
     for entity, g in app.world.query(AnimGraph):
         ch = app.world.try_get(entity, Character)
