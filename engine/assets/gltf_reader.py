@@ -207,7 +207,8 @@ class GltfReader:
         a = self.accessor(index, where)
         if a.shape[1] != width:
             raise self.error(f"{where}: expected {width} components per element, got {a.shape[1]}")
-        a = a.astype(np.float64)
+        with np.errstate(invalid="ignore"):   # a value the cast cannot hold is reported just below
+            a = a.astype(np.float64)
         if not np.all(np.isfinite(a)):
             raise self.error(f"{where}: accessor {index} holds NaN or infinite values")
         return a
