@@ -13,13 +13,13 @@ entities:
   - name: robot
     transform: {position: [4, 0, 0]}
     character: {model: assets/RobotExpressive.glb, clip: Idle}
-    circle_walk: {radius: 4.0, speed: speed}
+    circle_walk: {radius: 4.0}     # at the blend's ground speed: planted feet stay put
     graph:
       parameters: {speed: 0.0, wave: 0.0, nod: 0.0}
       states:
         move:
           blend: speed
-          clips: {Idle: 0.0, Walking: 3.6, Running: 6.2}
+          clips: {Idle: 0.0, Walking: 3.4, Running: 8.5}
         jump: {clip: Jump, loop: false}
       start: move
       transitions:
@@ -28,9 +28,9 @@ entities:
       layers:
         wave: {clip: Wave, mask: [ShoulderR], mode: override, weight: wave}
         nod: {clip: "Yes", mode: additive, weight: nod}   # quoted: YAML reads a bare Yes as true
-      morphs: {Surprised: speed / 6.2}
+      morphs: {Surprised: speed / 8.5}
       curves:
-        speed: [[0, 0], [1, 0], [6, 6.2], [7, 6.2], [11, 0], [12, 0]]
+        speed: [[0, 0], [1, 0], [6, 8.5], [7, 8.5], [11, 0], [12, 0]]
         wave: [[0, 0], [2.8, 0], [3.0, 1], [5.0, 1], [5.2, 0]]
         nod: [[0, 0], [7.9, 0], [8.1, 1], [9.5, 1], [9.7, 0]]
       keys:

@@ -48,7 +48,7 @@ def test_locomotion_weights_sum_to_one_and_follow_speed(rows):
     by_t = {round(r["t"], 4): _graph(r) for r in rows}
     assert by_t[0.5]["weights"]["Idle"] == 1.0
     assert by_t[6.5]["weights"]["Running"] == pytest.approx(1.0)
-    assert by_t[6.5]["parameters"]["speed"] == pytest.approx(6.2)
+    assert by_t[6.5]["parameters"]["speed"] == pytest.approx(8.5)
 
 
 def test_mid_speeds_blend_walk_and_run(rows):
@@ -64,6 +64,36 @@ def test_wave_layer_raises_the_right_hand_above_the_shoulder(rows):
     assert max(during) > 0.5
     assert max(outside) < 0.0
     assert all(_graph(r)["layers"]["wave"] == 1.0 for r in rows if 3.0 <= r["t"] <= 5.0)
+
+
+def test_planted_feet_do_not_slide(rows, capsys):
+    """Over the ramp (idle, walk, run and back), a foot on the floor (its lowest joint within
+    5 cm of it) moves under 10% of the body's speed in the world; the body goes at the
+    blend's ground speed on average and stays on its circle."""
+    t = np.array([r["t"] for r in rows])
+    pos = np.array([r["entities"]["robot"]["position"] for r in rows])
+    body = np.r_[0.0, np.linalg.norm(np.diff(pos[:, [0, 2]], axis=0), axis=1)] * 60.0
+    ratios = []
+    for side in "LR":
+        names = [f"Foot{side}", f"Foot{side}_1", f"Foot{side}_end"]
+        feet = np.array([[_joint(r, k)[:3, 3] for k in names] for r in rows])     # (F, 3, 3)
+        low = feet[:, :, 1].argmin(axis=1)
+        frames = np.arange(1, len(rows))
+        moved = np.linalg.norm((feet[frames, low[1:]] - feet[frames - 1, low[1:]])[:, [0, 2]], axis=1) * 60.0
+        down = feet[np.arange(len(rows)), low, 1] < 0.05
+        sel = down[1:] & down[:-1] & (body[1:] > 0.3)
+        assert sel.sum() > 100
+        ratios.append(moved[sel].sum() / body[1:][sel].sum())
+    with capsys.disabled():
+        print(f"\n  locomotion planted-foot slide: {100 * ratios[0]:.1f}% (left), {100 * ratios[1]:.1f}% (right) "
+              f"of the body's speed")
+    assert max(ratios) < 0.10
+    ground = np.array([_graph(r)["ground_speed"] for r in rows])
+    for a in np.arange(1.5, 10.5, 1.0):   # one-second windows over the ramp
+        w = (t > a) & (t <= a + 1)
+        assert body[w].mean() == pytest.approx(ground[w].mean(), rel=0.1), a
+    radius = np.hypot(pos[:, 0], pos[:, 2])
+    assert np.abs(radius - 4.0).max() < 0.2
 
 
 def test_weights_change_smoothly_and_no_joint_pops(rows):
@@ -93,20 +123,51 @@ def test_weights_change_smoothly_and_no_joint_pops(rows):
 
 def test_blend_space_clips_step_together():
     """At any speed the blend space's clips are at the same gait phase: each clip's time,
-    as a share of its length, minus its touchdown share, is the graph's phase."""
+    turned into distance phase (its warp), minus its touchdown phase, is the graph's phase."""
     model = load_model(ROOT / "assets" / "RobotExpressive.glb")
-    g = AnimGraph(parameters={"speed": 4.9}, states={"move": {"blend": "speed",
-                                                              "clips": {"Idle": 0, "Walking": 3.6, "Running": 6.2}}})
+    g = AnimGraph(parameters={"speed": 5.95}, states={"move": {"blend": "speed",
+                                                               "clips": {"Idle": 0, "Walking": 3.4, "Running": 8.5}}})
     rt = GraphRuntime(build_graph(g, model), model)
     for _ in range(37):
         rt.step(1 / 60)
     w, t = rt.weights_times()
     st = rt.spec.states["move"]
     assert w.tolist() == pytest.approx([0.0, 0.5, 0.5])
-    phases = [(tc / model.clips[c].duration - down) % 1.0 for c, tc, (down, _) in zip(st.clips, t, rt.gait["move"],
-                                                                                       strict=True)]
-    assert phases[1] == pytest.approx(phases[2]) and phases[0] == pytest.approx(phases[1])
-    assert rt.gait["move"][1][0] != rt.gait["move"][2][0]   # touchdowns differ: aligning them matters
+    gaits = rt.gait["move"]
+    phases = [(gt.share_inverse(tc / model.clips[c].duration) - gt.down) % 1.0
+              for c, tc, gt in zip(st.clips[1:], t[1:], gaits[1:], strict=True)]
+    assert phases[0] == pytest.approx(phases[1], abs=1e-6)
+    assert phases[0] == pytest.approx(rt.active[0].clock % 1.0, abs=1e-6)
+    assert gaits[1].down != gaits[2].down   # touchdowns differ: aligning them matters
+
+
+def test_gaits_measured_from_the_feet():
+    """Walking and Running: strides from the planted feet (stride / cycle = the speed a
+    body must move for them to stay still), warps that straighten the planted feet."""
+    from engine.animation.graph_phase import measure_gait
+
+    model = load_model(ROOT / "assets" / "RobotExpressive.glb")
+    sk = model.skeleton
+    for name, lo, hi in (("Walking", 3.0, 3.8), ("Running", 7.5, 9.5), ("Idle", 0.0, 0.0)):
+        c = model.clip(name)
+        g = measure_gait(model, model.clips.index(c))
+        speed = g.stride * g.cycles / c.duration
+        assert lo <= speed <= hi, (name, speed)
+    walk = model.clip("Walking")
+    g = measure_gait(model, model.clips.index(walk))
+    # played by distance phase at a steady rate, the planted left foot goes back at the stride speed
+    phase = np.linspace(0.0, 1.0, 241)[:-1]
+    times = np.array([g.share(p) for p in phase]) * walk.duration
+    foot = world_matrices(sk, *sample(compile_clip(walk), sk, times))[sk.index("FootL_end"), :, :3, 3]
+    down = foot[:, 1] < foot[:, 1].min() + 0.02
+    v = -np.gradient(foot[:, 2], phase * walk.duration)
+    speed = g.stride / walk.duration
+    inner = down & np.roll(down, 2) & np.roll(down, -2)
+    assert inner.sum() > 40
+    assert np.abs(v[inner] - speed).mean() < 0.1 * speed
+    plain = world_matrices(sk, *sample(compile_clip(walk), sk, phase * walk.duration))[sk.index("FootL_end"), :, 2, 3]
+    raw = -np.gradient(plain, phase * walk.duration)
+    assert np.abs(raw[inner] - speed).mean() > 0.2 * speed   # played by time, the same foot would slide
 
 
 def test_two_parameter_blend_space_weights():
@@ -154,7 +215,7 @@ def test_morph_follows_speed():
     ("entities.robot.graph.transitions=[{from: move, to: jump, when: 'height > 1'}]", ["parameters"]),
     ("entities.robot.graph.layers.wave.mask=[Tail]", ["no joint 'Tail'"]),
     ("entities.robot.graph.morphs={Happy: 1}", ["no morph target 'Happy'"]),
-    ("entities.robot.circle_walk.speed=pace", ["no graph parameter 'pace'"]),
+    ("entities.robot.circle_walk.speed=pace", ["'stride' or a graph parameter", "'pace'"]),
 ])
 def test_bad_graph_is_one_line(setting, needles):
     assert_one_line_error(engine("run", SCENE, "--no-render", "--frames", "1", "--set", setting), *needles)

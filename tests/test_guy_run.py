@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from helpers import ROOT
 
-from engine.animation.graph_phase import foot_down
+from engine.animation.graph_phase import measure_gait
 from engine.animation.local_to_world import world_matrices
 from engine.animation.sampling import compile_clip, sample
 from engine.assets import load_model
@@ -39,9 +39,10 @@ def test_run_planted_feet_match_the_stride_speed():
 
 def test_walk_and_run_share_a_touchdown_phase():
     model = load_model(ROOT / "assets" / "lowpoly_guy.glb")
-    names = model.skeleton.names
-    foot = names.index("Bone20")
-    walk = foot_down(model, [c.name for c in model.clips].index("walk"), foot)
-    run = foot_down(model, [c.name for c in model.clips].index("run"), foot)
-    assert walk[1] == run[1] == 1
-    assert abs(walk[0] - run[0]) < 0.02
+    names = [c.name for c in model.clips]
+    feet = [model.skeleton.index("Bone20"), model.skeleton.index("Bone16")]   # left, right
+    walk, run = (measure_gait(model, names.index(n), feet) for n in ("walk", "run"))
+    assert walk.cycles == run.cycles == 1
+    assert abs(walk.down - run.down) < 0.02
+    assert walk.stride == model.clip("walk").extras["stride_length"] and run.stride == model.clip("run").extras[
+        "stride_length"]

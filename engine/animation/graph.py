@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from engine.animation.graph_phase import foot_down, left_foot
+from engine.animation.graph_phase import Gait, feet, measure_gait
 from engine.animation.graph_spec import GraphSpec, StateSpec, holds
 from engine.assets.model import Model
 
@@ -58,8 +58,8 @@ def space_weights(st: StateSpec, params: dict[str, float]) -> np.ndarray:
 class GraphRuntime:
     """One character's graph: its parameters, active states, fade and layer clocks."""
 
-    def __init__(self, spec: GraphSpec, model: Model, gaits: dict[int, tuple[float, int]] | None = None) -> None:
-        """`gaits`: the model's measured touchdowns by clip index, shared by the characters
+    def __init__(self, spec: GraphSpec, model: Model, gaits: dict[int, Gait] | None = None) -> None:
+        """`gaits`: the model's measured gaits by clip index, shared by the characters
         that play the model (measured here on first need: sampling a clip costs ms)."""
         self.spec, self.model = spec, model
         self.params = dict(spec.parameters)
@@ -67,15 +67,21 @@ class GraphRuntime:
         self.fade, self.fade_elapsed = 0.0, 0.0
         self.layer_clock = {ly.name: 0.0 for ly in spec.layers}
         gaits = {} if gaits is None else gaits
-        foot = left_foot(model)
 
-        def gait(c: int) -> tuple[float, int]:
+        def gait(c: int) -> Gait:
             if c not in gaits:
-                gaits[c] = foot_down(model, c, foot)
+                gaits[c] = measure_gait(model, c, spec.feet)
             return gaits[c]
 
-        self.gait = {name: [gait(c) if st.sync and len(st.clips) > 1 else (0.0, 1) for c in st.clips]
+        self.gait = {name: [gait(c) if st.sync and len(st.clips) > 1 else Gait() for c in st.clips]
                      for name, st in spec.states.items()}
+        self.cycle = {name: np.array([model.clips[c].duration / g.cycles for c, g in zip(st.clips, self.gait[name],
+                                                                                            strict=True)])
+                      for name, st in spec.states.items()}
+        self.stride = {name: np.array([g.stride for g in self.gait[name]]) for name in spec.states}
+        contacts = [g.contact for gs in self.gait.values() for g in gs if g.stride > 0 and g.contact is not None]
+        self.feet = feet(model, spec.feet)   # each foot's joints, and the model-space height it is down below
+        self.contact = min(contacts) if contacts else None
 
     @property
     def state(self) -> str:
@@ -131,14 +137,34 @@ class GraphRuntime:
         return [a.start_weight * (1.0 - f) for a in self.active[:-1]] + [f]
 
     def _rate(self, name: str) -> float:
-        """Clock units a second: gait cycles for a synced blend space, else seconds."""
+        """Clock units a second: gait cycles for a synced blend space (one over the
+        weighted cycle time of its stepping clips; of all its clips where none steps),
+        else seconds."""
         st = self.spec.states[name]
         if not (st.sync and len(st.clips) > 1):
             return st.speed
         w = space_weights(st, self.params)
-        cycle = sum(wc * self.model.clips[c].duration / n for wc, c, (_, n) in zip(w, st.clips, self.gait[name],
-                                                                                   strict=True))
+        steps = w * (self.stride[name] > 0)
+        if steps.sum() > 1e-12:
+            w = steps / steps.sum()
+        cycle = float(w @ self.cycle[name])
         return st.speed / cycle if cycle > 0 else 0.0
+
+    def ground_speed(self) -> float:
+        """Model-space metres a second the blend's planted feet go back (each synced
+        state: its gait rate times its weighted stride; a clip state: its extras'
+        stride_length / cycle): the speed that keeps them still in the world."""
+        out = 0.0
+        for a, share in zip(self.active, self._state_weights(), strict=True):
+            st = self.spec.states[a.state]
+            if st.sync and len(st.clips) > 1:
+                out += share * self._rate(a.state) * float(space_weights(st, self.params) @ self.stride[a.state])
+                continue
+            clip = self.model.clips[st.clips[0]]
+            stride, cycle = clip.extras.get("stride_length"), clip.extras.get("cycle", clip.duration)
+            if isinstance(stride, int | float) and isinstance(cycle, int | float) and cycle > 0:
+                out += share * st.speed * float(stride) / float(cycle)
+        return out
 
     def _progress(self, a: Active) -> float:
         """How far through its cycle a state is (0..1; a clamped clip: up to 1)."""
@@ -160,10 +186,10 @@ class GraphRuntime:
             clock[a.state] = a.clock
         for name, st in self.spec.states.items():
             cw = space_weights(st, self.params) * share[name]
-            for c, w, (down, n) in zip(st.clips, cw, self.gait[name], strict=True):
+            for c, w, g in zip(st.clips, cw, self.gait[name], strict=True):
                 d = self.model.clips[c].duration
                 if st.sync and len(st.clips) > 1:
-                    t = ((clock[name] / n + down) % 1.0) * d
+                    t = g.share((clock[name] / g.cycles + g.down) % 1.0) * d
                 else:
                     t = (clock[name] % d if st.loop else min(clock[name], d)) if d > 0 else 0.0
                 weights.append(w)
@@ -177,7 +203,8 @@ class GraphRuntime:
         return np.array(weights), np.array(times)
 
     def report(self) -> dict:
-        """The dump's `graph` entry: state, parameters, clip weights, layer weights."""
+        """The dump's `graph` entry: state, parameters, clip weights, layer weights, and the
+        blend's ground speed (model-space m/s)."""
         w, _ = self.weights_times()
         clips: dict[str, float] = {}
         slots = self.slots()
@@ -186,4 +213,5 @@ class GraphRuntime:
                 name = self.model.clips[c].name
                 clips[name] = clips.get(name, 0.0) + float(wc)
         layers = {ly.name: max(0.0, ly.weight.value(self.params)) for ly in self.spec.layers}
-        return {"state": self.state, "parameters": dict(self.params), "weights": clips, "layers": layers}
+        return {"state": self.state, "parameters": dict(self.params), "weights": clips, "layers": layers,
+                "ground_speed": self.ground_speed()}

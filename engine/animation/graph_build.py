@@ -43,7 +43,17 @@ def build_graph(g, model: Model) -> GraphSpec:
         if not isinstance(deltas, dict) or any(p not in params for p in deltas):
             raise ValueError(f"keys.{key}: expected {{PARAMETER: CHANGE}} (parameters: {', '.join(params)})")
         keys[str(key)] = {p: _number(v, f"keys.{key}.{p}") for p, v in deltas.items()}
-    return GraphSpec(params, states, start, transitions, layers, morphs, curves, keys)
+    feet = None
+    if g.feet:
+        if not isinstance(g.feet, list) or len(g.feet) > 2:
+            raise ValueError("feet: expected [LEFT_FOOT_JOINT, RIGHT_FOOT_JOINT]")
+        feet = []
+        for j in g.feet:
+            try:
+                feet.append(model.skeleton.index(str(j)))
+            except ValueError:
+                raise ValueError(f"feet: no joint '{j}'") from None
+    return GraphSpec(params, states, start, transitions, layers, morphs, curves, keys, feet)
 
 
 def _number(v, where: str) -> float:

@@ -1,60 +1,145 @@
-"""Phase sync of a blend space: where in each clip the left foot touches down, measured
-from the clip at 60 frames a second (the start of the longest stretch with the foot
-within 15% of its height range above its lowest point and sliding back, as a planted
-foot does in an in-place clip), or given in the clip's extras (`foot_down`, a share of its length), and
-how many gait cycles the clip holds (extras `cycles`, default 1). A blend space then plays clip c, at P gait cycles
-since it began, at ((P / cycles_c + down_c) mod 1) * duration_c: touchdowns aligned, one
-step for one step whatever the clips' lengths. A clip with no steps (idle) has 1 cycle
-and aligns at 0."""
+"""Phase sync of a blend space, measured from a clip's feet (or given in its extras).
+
+A clip's gait is where its left foot touches down, how many gait cycles it holds, how far
+the ground moves under its planted feet per cycle (its stride; speed = stride / cycle
+time), and how its time maps to *distance phase*: the share of the stride the planted
+feet have travelled. An in-place clip moves a planted foot back at an uneven speed
+(RobotExpressive's walk: 0.7 to 7 m/s within one stance); played at a constant body speed
+that foot would slide. Played by distance phase (the clip's time warped so its planted
+foot goes back at a steady rate, as distance matching does), a body moving at
+stride / cycle leaves the planted foot still, and two clips on one distance phase, aligned
+at their touchdowns, plant and lift their feet together.
+
+Measured at 60 frames a second: each foot's lowest joint (the foot joint or one below
+it) counts as down within 15% of its height range above its lowest point and moving
+back; the ground speed at a frame is the backward speed of the feet down (where none is,
+a flight phase, it is the neighbours' interpolated). Clip extras override: `foot_down`
+(a share of the clip's length), `cycles` (default 1) and `stride_length` (metres per
+cycle; such a clip is taken as authored at a steady ground speed: no warp). A clip with
+no steps (idle) has stride 0, 1 cycle and aligns at 0."""
 
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 
 import numpy as np
 
-from engine.animation.foot_contact import runs
+from engine.animation.foot_contact import foot_joints, runs
 from engine.animation.local_to_world import world_matrices
 from engine.animation.sampling import compile_clip, sample
 from engine.assets.model import Model
 
 FPS = 60.0
 CONTACT = 0.15   # share of the foot's height range above its lowest point that counts as down
-_LEFT_FOOT = re.compile(r"(foot|ankle).?l$|^l.?(foot|ankle)|left.?(foot|ankle)", re.IGNORECASE)
+SLOWEST = 0.1    # the ground speed is held at least this share of its mean (the warp stays invertible)
+_LEFT = re.compile(r"(foot|ankle).?l$|^l.?(foot|ankle)|left.?(foot|ankle)", re.IGNORECASE)
+_RIGHT = re.compile(r"(foot|ankle).?r$|^r.?(foot|ankle)|right.?(foot|ankle)", re.IGNORECASE)
+
+
+@dataclass
+class Gait:
+    """A clip's gait: the distance phase of its left touchdown, its cycles, its stride
+    (model-space metres per cycle; 0: no steps) and its warp (distance phases and the
+    clip shares at them, both rising 0..1; None: time is distance)."""
+
+    down: float = 0.0
+    cycles: int = 1
+    stride: float = 0.0
+    warp: tuple[np.ndarray, np.ndarray] | None = None
+    contact: float | None = None   # model-space height a foot's lowest joint is down below (measured)
+
+    def share(self, phase: float) -> float:
+        """The share of the clip's length at distance phase `phase` (0..1)."""
+        return phase if self.warp is None else float(np.interp(phase, *self.warp))
+
+    def share_inverse(self, share: float) -> float:
+        """The distance phase at clip share `share`."""
+        return share if self.warp is None else float(np.interp(share, self.warp[1], self.warp[0]))
 
 
 def left_foot(model: Model) -> int | None:
     """The skeleton index of the joint that looks like the left foot (FootL, LeftFoot, ...)."""
-    for i, name in enumerate(model.skeleton.names):
-        if _LEFT_FOOT.search(name):
-            return i
-    return None
+    return _find(model, _LEFT)
 
 
-def foot_down(model: Model, clip_index: int, foot: int | None) -> tuple[float, int]:
-    """(down, cycles): the share of the clip at its left-foot touchdown, and its cycles."""
+def feet(model: Model, named: list[int] | None = None) -> list[list[int]]:
+    """Each foot's joints (the left, then the right foot joint, and every joint below it);
+    the foot joints `named` (skeleton indices, left first), or found by their names."""
+    found = named if named is not None else [f for f in (_find(model, _LEFT), _find(model, _RIGHT)) if f is not None]
+    return [foot_joints(model.skeleton, f) for f in found]
+
+
+def _find(model: Model, pattern: re.Pattern) -> int | None:
+    return next((i for i, name in enumerate(model.skeleton.names) if pattern.search(name)), None)
+
+
+def _number(extras: dict, key: str):
+    v = extras.get(key)
+    return float(v) if isinstance(v, int | float) and not isinstance(v, bool) and np.isfinite(v) else None
+
+
+def measure_gait(model: Model, clip_index: int, named: list[int] | None = None) -> Gait:
+    """The gait of clip `clip_index`: its extras where given, the rest measured from the
+    feet (`named`: the foot joints, left first; else found by name, see `feet`)."""
     clip = model.clips[clip_index]
-    given, cycles = clip.extras.get("foot_down"), clip.extras.get("cycles", 1)
-    cycles = max(1, int(cycles)) if isinstance(cycles, int | float) and not isinstance(cycles, bool) else 1
-    if isinstance(given, int | float) and not isinstance(given, bool):
-        return float(given) % 1.0, cycles
-    if foot is None or clip.duration <= 0:
-        return 0.0, cycles
+    cycles = _number(clip.extras, "cycles")
+    cycles = max(1, int(cycles)) if cycles is not None else 1
+    given, stride = _number(clip.extras, "foot_down"), _number(clip.extras, "stride_length")
+    if given is not None and stride is not None:
+        return Gait(given % 1.0, cycles, max(stride, 0.0))
+    joints = feet(model, named)
+    times = np.arange(0.0, clip.duration, 1.0 / FPS) if clip.duration > 0 else np.zeros(0)
+    if not joints or len(times) < 4:
+        return Gait(0.0 if given is None else given % 1.0, cycles, max(stride or 0.0, 0.0))
     sk = model.skeleton
-    times = np.arange(0.0, clip.duration, 1.0 / FPS)
-    if len(times) < 4:
-        return 0.0, 1
-    pos = world_matrices(sk, *sample(compile_clip(clip), sk, times))[foot, :, :3, 3]
-    height = pos[:, 1]
-    low, span = float(height.min()), float(np.ptp(height))
-    if span < 1e-6:
-        return 0.0, cycles
-    near = height - low < CONTACT * span
-    vel = np.gradient(pos[:, [0, 2]], times, axis=0)
-    back = (vel * near[:, None]).sum(axis=0)           # a planted foot slides back in place
-    flags = near & (vel @ back > 0) if np.linalg.norm(back) > 1e-9 else near
-    if flags.all() or not flags.any():
-        return 0.0, cycles
-    shift = int(np.argmin(flags))                     # start the scan where the foot is up
-    a, _ = max(runs(np.roll(flags, -shift)), key=lambda r: r[1] - r[0])
-    return float(times[(a + shift) % len(flags)] / clip.duration), cycles
+    world = world_matrices(sk, *sample(compile_clip(clip), sk, times))[..., :3, 3]
+    down, speed, contact = zip(*(_foot(world[j], len(times)) for j in joints), strict=True)
+    down, speed = np.array(down), np.array(speed)           # (feet, F) each
+    gait = Gait(0.0, cycles, 0.0)
+    if down.any():
+        ground = np.where(down, speed, 0.0).sum(axis=0) / np.maximum(down.sum(axis=0), 1)
+        gait = _warped(ground, down.any(axis=0), cycles, len(times))
+        gait.contact = min(contact)
+    if stride is not None:
+        gait.stride, gait.warp = max(stride, 0.0), None
+    if given is not None:
+        gait.down = given % 1.0
+    elif down[0].any() and not down[0].all():
+        shift = int(np.argmin(down[0]))                      # start the scan where the foot is up
+        a, _ = max(runs(np.roll(down[0], -shift)), key=lambda r: r[1] - r[0])
+        gait.down = gait.share_inverse((a + shift) % len(times) / len(times))
+    return gait
+
+
+def _foot(pos: np.ndarray, frames: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """(down, back speed) per frame of one foot from its joints' positions (J, F, 3), and
+    the height its lowest joint counts as down below."""
+    low = np.argmin(pos[:, :, 1], axis=0)
+    lowest = pos[low, np.arange(frames)]                    # (F, 3)
+    # each frame's velocity from the same (lowest) joint a frame either side, the clip looping
+    ahead, behind = pos[low, (np.arange(frames) + 1) % frames], pos[low, (np.arange(frames) - 1) % frames]
+    vel = (ahead - behind)[:, [0, 2]] * (FPS / 2.0)
+    height = lowest[:, 1]
+    span = float(np.ptp(height))
+    contact = float(height.min()) + CONTACT * span
+    near = height < contact if span > 1e-6 else np.zeros(frames, dtype=bool)
+    back = vel[near].sum(axis=0)
+    if np.linalg.norm(back) < 1e-9:
+        return np.zeros(frames, dtype=bool), np.zeros(frames), contact
+    speed = vel @ (back / np.linalg.norm(back))
+    return near & (speed > 0), speed, contact
+
+
+def _warped(ground: np.ndarray, any_down: np.ndarray, cycles: int, frames: int) -> Gait:
+    """The stride and warp of a clip from its ground speed at the frames a foot is down
+    (a flight phase filled from its neighbours, periodically)."""
+    k = np.arange(frames)
+    known = np.flatnonzero(any_down)
+    filled = np.interp(k, known, ground[known], period=frames)
+    filled = np.maximum(filled, SLOWEST * filled.mean())
+    travel = np.concatenate([[0.0], np.cumsum(filled)]) / FPS    # at the frames' starts, and the end
+    total = float(travel[-1])
+    phases = travel / total
+    shares = np.arange(frames + 1) / frames
+    return Gait(0.0, cycles, total / cycles, (phases, shares))

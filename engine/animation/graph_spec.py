@@ -72,6 +72,7 @@ class GraphSpec:
     morphs: dict[str, Weight] = field(default_factory=dict)
     curves: dict[str, np.ndarray] = field(default_factory=dict)    # (K, 2) time, value
     keys: dict[str, dict[str, float]] = field(default_factory=dict)  # key -> {param: delta}
+    feet: list[int] | None = None   # foot joints, left first (None: found by name)
 
 
 def parse_weight(value, params: dict, where: str) -> Weight:

@@ -35,17 +35,20 @@ class AnimGraph:
     morphs: dict[str, Any] = field(default_factory=dict)
     curves: dict[str, Any] = field(default_factory=dict)
     keys: dict[str, Any] = field(default_factory=dict)
+    feet: list[str] = field(default_factory=list)   # the foot joints, left first ([]: found by name)
 
 
 @dataclass
 class CircleWalk:
-    """Walk round a circle of `radius` metres about `center` at the speed held by graph
-    parameter `speed`, facing along the circle (counter-clockwise seen from above)."""
+    """Walk round a circle of `radius` metres about `center`, facing along it
+    (counter-clockwise seen from above), at the graph blend's ground speed (`speed:
+    stride`: its planted feet stay still) or at a graph parameter's value (m/s)."""
 
     radius: float = 4.0
     center: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    speed: str = "speed"
+    speed: str = "stride"
     angle: float = 0.0
+    stance: Any = field(default=None, init=False, repr=False)   # circle_walk.Stance: its planted foot
 
     def __post_init__(self) -> None:
         if not self.radius > 0:
@@ -79,20 +82,22 @@ def scene_loaded(app):
     from engine.animation.graph_build import build_graph
     from engine.animation.pool_blend import BlendSlot, PoolBlend
 
-    gaits: dict[int, dict] = {}   # per model (by identity: characters share loaded models)
+    gaits: dict[tuple, dict] = {}   # per model (by identity: characters share loaded models) and feet
     for entity, g in app.world.query(AnimGraph):
         ch = app.world.try_get(entity, Character)
         where = app.field(entity, "graph")
         if ch is None:
             raise app.scene.lines.error(where, "graph: the entity has no character")
         try:
-            runtimes[entity] = GraphRuntime(build_graph(g, ch.asset), ch.asset, gaits.setdefault(id(ch.asset), {}))
+            shared = gaits.setdefault((id(ch.asset), tuple(g.feet)), {})
+            runtimes[entity] = GraphRuntime(build_graph(g, ch.asset), ch.asset, shared)
         except ValueError as exc:
             raise app.scene.lines.error(where, f"graph: {exc}") from None
     for entity, walk in app.world.query(CircleWalk):
-        if entity not in runtimes or walk.speed not in runtimes[entity].params:
+        if entity not in runtimes or (walk.speed != "stride" and walk.speed not in runtimes[entity].params):
             raise app.scene.lines.error(app.field(entity, "circle_walk", "speed"),
-                                        f"circle_walk: speed: no graph parameter '{walk.speed}' on this entity")
+                                        f"circle_walk: speed: 'stride' or a graph parameter of this entity, "
+                                        f"got '{walk.speed}'")
     app.resources.insert(Graphs(runtimes))
     for pool in pools(app):
         members = [runtimes.get(int(e)) for e in pool.entities]
@@ -121,29 +126,39 @@ def _apply(app, pool, members: list[GraphRuntime]) -> None:
 
 @step("animate", tryfirst=True)
 def run_graphs(app, dt):
-    """Parameters from their curves, every graph's transitions and clocks, the circle
-    walkers moved, the blends set on the pools."""
+    """Parameters from their curves, every graph's transitions and clocks, the blends set
+    on the pools."""
     runtimes = graphs(app)
     for rt in runtimes.values():
         for p, keys in rt.spec.curves.items():
             rt.params[p] = float(np.interp(app.time + dt, keys[:, 0], keys[:, 1]))
         rt.step(dt)
-    circle_walks(app, dt)
     for pool in pools(app):
         if pool.blend is not None and int(pool.entities[0]) in runtimes:
             _apply(app, pool, [runtimes[int(e)] for e in pool.entities])
 
 
+@step("post")
 def circle_walks(app, dt):
-    """Each circle walker on by speed * dt along its circle."""
+    """Each circle walker on by speed * dt along its circle, turned about its planted foot
+    (engine/animation/circle_walk.py): after the pose of this step is built."""
+    from engine.animation import circle_walk as cw
+
     for entity, walk in app.world.query(CircleWalk):
-        speed = graphs(app)[entity].params[walk.speed]
-        walk.angle += speed * dt / walk.radius
+        rt = graphs(app)[entity]
         tr = app.world.get(entity, Transform)
+        scale = float(np.mean(tr.scale))
+        speed = rt.ground_speed() * scale if walk.speed == "stride" else rt.params[walk.speed]
+        if walk.stance is None:
+            walk.stance = cw.Stance()
+        world = app.world.get(entity, Character).world
         c = np.asarray(walk.center, dtype=float)
-        tr.position = c + walk.radius * np.array([np.cos(walk.angle), 0.0, -np.sin(walk.angle)])
-        yaw = walk.angle + np.pi   # the model's +z turned onto the way it goes, (-sin, 0, -cos)
-        tr.rotation = np.array([0.0, np.sin(yaw / 2), 0.0, np.cos(yaw / 2)])
+        down = cw.planted(world, rt.feet, rt.contact)
+        tr.position, yaw = cw.step(np.asarray(tr.position, dtype=float), np.asarray(tr.rotation, dtype=float), scale,
+                                   c, walk.radius, speed, dt, walk.stance, world, *down)
+        tr.rotation = cw.yaw_quat(yaw)
+        rel = tr.position - c
+        walk.angle = float(np.arctan2(-rel[2], rel[0]))
 
 
 @hookimpl
