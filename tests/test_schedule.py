@@ -76,7 +76,7 @@ def test_steps_run_in_their_declared_stage_whatever_the_file_order(tmp_path):
     assert [ln.split(":")[0] for ln in lines] == [f"{k}. {s}" for k, s in enumerate(STAGES, 1)]
     assert "recorder.py.before_physics physics.simulate" in lines[4]
     assert "[edit_pose: recorder.py]" in lines[3]
-    assert lines[5] == "6. post: recorder.py.after_physics physics.write_back"
+    assert lines[5] == "6. post: recorder.py.after_physics graph.circle_walks physics.write_back"
 
 
 def test_builtins_declare_their_stages():
@@ -87,7 +87,7 @@ def test_builtins_declare_their_stages():
     assert stages["animate"] == ["graph.run_graphs", "animation.animate", "root_motion.move_roots"]
     assert stages["edit_pose"] == ["morphs.sample_morphs", "animation.edit_and_finish"]
     assert stages["simulate"] == ["physics.simulate"]
-    assert stages["post"] == ["physics.write_back"]
+    assert stages["post"] == ["graph.circle_walks", "physics.write_back"]
 
 
 def test_plugins_command_prints_the_scene_schedule():

@@ -1,18 +1,29 @@
 """Root motion as a plugin: after the pools sample (`animate`, last), every character
-with `root_motion: true` has its entity moved by its root's travel and its root put back
-over the entity (engine/animation/root_motion.py)."""
+with `root_motion: true` has its entity moved and turned by its root's travel and yaw,
+and its root put back over the entity (engine/animation/root_motion.py)."""
 
 from __future__ import annotations
 
 from engine.animation import root_motion as rm
 from engine.builtins.animation import pools
 from engine.components import Transform
+from engine.plugins import hookimpl
 from engine.schedule import step
+
+
+@hookimpl(trylast=True)
+def scene_loaded(app):
+    """Each root-motion member's root state from the pose sampled at load (so the first
+    step's travel counts), its root put over the entity."""
+    move_roots(app, 0.0)
+    for pool in pools(app):
+        if "root_motion" in pool.resources:
+            pool.finish()
 
 
 @step("animate", trylast=True)
 def move_roots(app, dt):
-    """Each root-motion member's entity on by its root's travel this step."""
+    """Each root-motion member's entity on and round by its root's travel this step."""
     for pool in pools(app):
         members = [i for i, ch in enumerate(pool.characters) if ch.root_motion]
         if not members:
@@ -27,7 +38,8 @@ def move_roots(app, dt):
         for i in members:
             ch = pool.characters[i]
             tr = app.world.get(int(pool.entities[i]), Transform)
-            rm.step(res.track, res.states[i], ch.playback, durations, pool.T[res.track.node, i], tr)
+            rm.step(res.track, res.states[i], ch.playback, durations, pool.T[res.track.node, i],
+                    pool.R[res.track.node, i], tr)
 
 
 class _Resource:
