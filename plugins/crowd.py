@@ -56,6 +56,7 @@ class CrowdSpec:
     pause: tuple[float, float] = field(default_factory=lambda: np.array([0.5, 4.0]))
     walk_clip: str = "walk"
     idle_clip: str = "idle"
+    run_clip: str = ""          # e.g. "run": blended in above a walk's speed (engine/animation/run_blend.py)
     dump_joints: bool = False
     precision: Literal["float32", "float64"] = "float32"
 
@@ -96,6 +97,7 @@ class CrowdState:
     walk: int = 0
     idle: int = 0
     unit_speed: float = 1.0
+    run: Any = None               # the pool's RunBlend, with a run_clip
     by_entity: dict[int, int] = field(default_factory=dict)
     min_distance: float = math.inf
     pairs: tuple = ()
@@ -171,6 +173,16 @@ def bind_pool(app):
         st.unit_speed = stride_speed(chars[0], st.spec.walk_clip)
     except KeyError as exc:
         raise app.scene.lines.error(where, f"crowd: {exc.args[0]}") from None
+    if st.spec.run_clip:
+        from engine.animation import run_blend
+
+        if all(c.name != st.spec.run_clip for c in st.pool.asset.clips):
+            raise app.scene.lines.error(where, f"crowd: run_clip: no clip '{st.spec.run_clip}' (clips: "
+                                        f"{', '.join(c.name for c in st.pool.asset.clips)})")
+        try:
+            st.run = run_blend.attach(st.pool, st.walk, st.spec.run_clip, st.idle)
+        except ValueError as exc:
+            raise app.scene.lines.error(where, f"crowd: run_clip: {exc}") from None
     pb = st.pool.playback
     pb.time[st.slots] = st.rng.uniform(0.0, st.pool.clips[st.idle].duration, len(st.slots))
 
@@ -207,6 +219,8 @@ def fixed_update(app, dt):
     st.pos[:, 0], st.pos[:, 2] = x, z
     st.rot[:, 1], st.rot[:, 3] = np.sin(st.heading / 2), np.cos(st.heading / 2)
     sync_walk_members(st.pool.playback, st.slots, st.speed, st.walk, st.idle, st.unit_speed, STOP_SPEED)
+    if st.run is not None:
+        st.run.set_speeds(st.pool.playback, st.slots, st.speed)
     st.min_distance = min_distance(x, z, i, j, spec.separation) if n > 1 else math.inf
 
 
@@ -219,8 +233,10 @@ def dump_entity(app, entity, name):
     if k is None:
         return None
     pb, s = st.pool.playback, st.slots[k]
-    return {"clip": st.pool.clips[int(pb.clip[s])].name, "clip_time": float(pb.time[s]),
-            "speed": float(st.speed[k])}
+    out = {"clip": st.pool.clips[int(pb.clip[s])].name, "clip_time": float(pb.time[s]), "speed": float(st.speed[k])}
+    if st.run is not None:
+        out["run_share"] = float(st.run.u[s])
+    return out
 
 
 @hookimpl

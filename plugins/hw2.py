@@ -41,12 +41,14 @@ class PathWalk:
     lookahead: float = 0.8
     walk_clip: str = "walk"
     idle_clip: str = "idle"
+    run_clip: str = "run"       # blended in above the walk's stride speed ('' or a model without it: walk only)
     path: Any = field(default=None, init=False, repr=False)
     time: float = field(default=0.0, init=False)
     distance: float = field(default=0.0, init=False)
     velocity: float = field(default=0.0, init=False)
     heading: float = field(default=0.0, init=False)
     unit_speed: float = field(default=1.0, init=False)
+    run: Any = field(default=None, init=False, repr=False)   # the RunBlend (engine/animation/run_blend.py)
 
     def __post_init__(self) -> None:
         if not 0 < self.tangent_factor <= 1:
@@ -83,7 +85,19 @@ def scene_loaded(app):
         except KeyError as exc:
             raise app.scene.lines.error(where + ("walk_clip",), f"path_walk: {exc.args[0]}") from None
         ch.playback.clip, ch.playback.time = walk, 0.0  # double support: both feet down at rest
+        pw.run = _run_blend(app, entity, ch, pw.run_clip, walk, pw.idle_clip)
         _place(app, entity, pw, ch)
+
+
+def _run_blend(app, entity, ch: Character, run_clip: str, walk: int, idle_clip: str):
+    """The character's pool blending walk into run by speed (None: no run clip)."""
+    from engine.animation import run_blend
+
+    try:
+        return run_blend.attach(ch.pool, walk, run_clip, ch.clip_index(idle_clip) if idle_clip else None)
+    except (KeyError, ValueError) as exc:
+        msg = exc.args[0] if isinstance(exc, KeyError) else str(exc)
+        raise app.scene.lines.error(app.field(entity, "path_walk", "run_clip"), f"path_walk: {msg}") from None
 
 
 def _place(app, entity, pw: PathWalk, ch: Character) -> None:
@@ -97,6 +111,8 @@ def _place(app, entity, pw: PathWalk, ch: Character) -> None:
     tr.rotation = from_axis_angle([0.0, 1.0, 0.0], pw.heading)
     idle = ch.clip_index(pw.idle_clip) if pw.idle_clip else None
     sync_walk(ch, pw.velocity, ch.clip_index(pw.walk_clip), idle, pw.unit_speed)
+    if pw.run is not None:
+        pw.run.set_speeds(ch.pool.playback, np.array([ch.index]), np.array([pw.velocity]))
 
 
 @hookimpl
@@ -122,7 +138,10 @@ def debug_draw(app, lines):
 @hookimpl
 def dump_metrics(app):
     for _, pw in app.world.query(PathWalk):
-        return {"arc_length": pw.distance, "speed": pw.velocity, "heading": pw.heading}
+        out = {"arc_length": pw.distance, "speed": pw.velocity, "heading": pw.heading}
+        if pw.run is not None:
+            out["run_share"] = float(pw.run.u[0])
+        return out
     return None
 
 

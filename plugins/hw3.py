@@ -48,6 +48,7 @@ class Reach:
     blend_time: float = 0.4
     walk_clip: str = "walk"
     idle_clip: str = "idle"
+    run_clip: str = "run"       # blended in when the steering goes faster than a walk ('': walk only)
     state: Any = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -77,6 +78,7 @@ class _State:
     unit_speed: float = 1.0
     walk: int = 0
     idle: int | None = None
+    run: Any = None             # the RunBlend (engine/animation/run_blend.py), or None
 
 
 @hookimpl
@@ -124,6 +126,12 @@ def scene_loaded(app):
                 st.idle = ch.clip_index(reach.idle_clip) if reach.idle_clip else None
             except KeyError as exc:
                 raise err(where, f"reach: {exc.args[0]}") from None
+            from engine.animation import run_blend
+
+            try:
+                st.run = run_blend.attach(ch.pool, st.walk, reach.run_clip, st.idle)
+            except ValueError as exc:
+                raise err(where + ("run_clip",), f"reach.run_clip: {exc}") from None
         reach.state = st
 
 
@@ -170,6 +178,8 @@ def fixed_update(app, dt):
             tr.position = np.array([x, tr.position[1], z])
             tr.rotation = from_axis_angle([0.0, 1.0, 0.0], heading)
             sync_walk(ch, steer.speed, st.walk, st.idle, st.unit_speed)
+            if st.run is not None:
+                st.run.set_speeds(ch.pool.playback, np.array([ch.index]), np.array([steer.speed]))
         # reach while standing (a walker out of reach walks first, arms swinging)
         still = steer is None or (steer.speed < 0.05 and not steer.moving)
         want = 1.0 if still else 0.0
@@ -270,6 +280,8 @@ def dump_metrics(app):
                "reach_weight": st.weight, "limit_error": st.chain.limit_error()}
         if steer is not None:
             out["speed"] = steer.speed
+        if st.run is not None:
+            out["run_share"] = float(st.run.u[ch.index])
         return out
     return None
 

@@ -149,3 +149,30 @@ def test_instanced_draw_calls_do_not_grow_with_the_crowd_and_culling_skips_the_u
                              "entities.camera.camera.target=[300,0,300]", "entities.camera.camera.distance=4")
     assert away["instances_drawn"] == 0
     assert away["draw_calls"] == many["draw_calls"] - 2 * prims   # the pool's draws left out
+
+
+def test_the_crowd_runs_with_a_run_clip():
+    """`run_clip: run` and a top speed of 3 m/s: members above 1.5 m/s blend the run in (its
+    share linear in speed up to 1 at 2.1 m/s), their walk clocks at the blend's cadence,
+    T_walk * speed / ((1 - u) L_walk + u L_run), so the blend's ground speed is theirs;
+    the pool's run slot carries each walking member's share."""
+    app = _crowd("crowd.count=60", "crowd.run_clip=run", "crowd.max_speed=3.0", "crowd.max_accel=2.0")
+    st = app.resources.crowd
+    pb, blend = st.pool.playback, st.run
+    assert blend.stride == [1.0, pytest.approx(2.1)] and blend.band == (1.5, pytest.approx(2.1))
+    ran = blended = 0
+    for _ in range(400):
+        app.step()
+        v = st.speed
+        u = np.clip((v - 1.5) / 0.6, 0.0, 1.0)
+        assert np.allclose(blend.u[st.slots], u, atol=1e-6)
+        walking = (pb.clip[st.slots] == st.walk) & (v >= 0.02)
+        want = 1.0 * v / ((1 - u) * 1.0 + u * 2.1)
+        assert np.allclose(pb.speed[st.slots][walking], want[walking], rtol=1e-6)
+        steady = walking & (pb.fade_from[st.slots] < 0)
+        assert np.allclose(blend.slots[-1].weights[st.slots][steady], u[steady], atol=1e-6)
+        ran += int((u[walking] > 0.999).sum())
+        blended += int(((u > 0.01) & (u < 0.99))[walking].sum())
+    assert ran > 500 and blended > 100
+    state = json.loads(dump.line(app))
+    assert "run_share" in state["entities"]["guy0003"]

@@ -98,7 +98,11 @@ def test_ease_curves(kind):
 @pytest.fixture(scope="module")
 def walk():
     """The hw2 scene run to its end: per-frame root, heading, speed and feet."""
-    app = App.load(str(ROOT / "games" / "hw2.yaml"))
+    return _record()
+
+
+def _record(overrides=()):
+    app = App.load(str(ROOT / "games" / "hw2.yaml"), list(overrides))
     from engine.animation.character import Character
     from engine.components import Transform
 
@@ -108,13 +112,14 @@ def walk():
     feet = {side: [sk.index(n) for n in names] for side, names in
             (("left", ("Bone16", "Bone17")), ("right", ("Bone20", "Bone21")))}
     frames = round(app.plugins.call("suggested_seconds", app=app) / app.dt)
-    rec = {"pos": [], "heading": [], "speed": [], "left": [], "right": []}
+    rec = {"pos": [], "heading": [], "speed": [], "left": [], "right": [], "run_share": []}
     for _ in range(frames):
         app.step()
         m = app.plugins.call("dump_metrics", app=app)[0]
         rec["pos"].append(tr.position.copy())
         rec["heading"].append(m["heading"])
         rec["speed"].append(m["speed"])
+        rec["run_share"].append(m.get("run_share", 0.0))
         world = tr.matrix() @ ch.world
         for side, idx in feet.items():
             rec[side].append(world[idx, :3, 3])
@@ -144,9 +149,10 @@ def test_cruise_speed_is_steady(walk):
     assert (v.max() - v.min()) / 1.2 < 0.01, (v.min(), v.max())
 
 
-def test_feet_do_not_slide(walk, capsys):
+def _slide(walk, cruise_speed):
+    """The planted feet's mean world speed over the cruise, as shares of the body's."""
     dt = walk["dt"]
-    cruise = walk["speed"] == 1.2
+    cruise = walk["speed"] == cruise_speed
     ratios = []
     for side in ("left", "right"):
         feet = walk[side]  # (frames, 2 joints, 3)
@@ -155,11 +161,33 @@ def test_feet_do_not_slide(walk, capsys):
         contact = lowest[:, 1] <= lowest[:, 1].min() + 0.02
         speed = np.linalg.norm(np.diff(lowest[:, [0, 2]], axis=0), axis=1) / dt
         sel = contact[1:] & contact[:-1] & cruise[1:]
-        assert sel.sum() > 300
-        ratios.append(speed[sel].mean() / 1.2)
+        assert sel.sum() > 100
+        ratios.append(speed[sel].mean() / cruise_speed)
+    return ratios
+
+
+def test_feet_do_not_slide(walk, capsys):
+    ratios = _slide(walk, 1.2)
     with capsys.disabled():
         print(f"\n  hw2 foot sliding over the cruise: {100 * ratios[0]:.2f}% (left), {100 * ratios[1]:.2f}% "
               f"(right) of the body's speed")
+    assert max(ratios) < 0.05
+
+
+def test_the_guy_runs_when_fast(walk, capsys):
+    """With a cruise of 3 m/s the guy runs (the run's share follows the speed: 0 at a walk,
+    1 from 0.7 of the run's stride speed) and his planted feet still stay put; at the shipped
+    1.2 m/s he walks."""
+    assert max(walk["run_share"]) == 0.0   # 1.2 m/s: below the blend band (1.5 to 2.1 m/s)
+    run = _record(["entities.guy.path_walk.speed=3.0"])
+    share, speed = np.array(run["run_share"]), run["speed"]
+    assert np.all(share[speed <= 1.5] == 0.0) and np.allclose(share[speed >= 2.1], 1.0)
+    mid = (speed > 1.6) & (speed < 2.0)
+    assert mid.sum() > 5
+    assert np.allclose(share[mid], (speed[mid] - 1.5) / 0.6, atol=1e-6)
+    ratios = _slide(run, 3.0)
+    with capsys.disabled():
+        print(f"\n  hw2 running at 3 m/s, foot sliding: {100 * ratios[0]:.2f}% (left), {100 * ratios[1]:.2f}% (right)")
     assert max(ratios) < 0.05
 
 

@@ -351,3 +351,41 @@ def test_nan_target_stops_the_run_at_its_step():
     app.world.get(app.world.by_name("target"), Transform).position[0] = np.nan
     with pytest.raises(StateError, match="frame 4: entity 'target': transform.position holds a non-finite"):
         app.step()
+
+
+def test_the_guy_runs_to_a_far_target():
+    """With a top speed of 3 m/s and the target 14 m away the guy walks, runs (the run's
+    share 0 up to 1.5 m/s, rising linearly to 1 at 2.1 m/s) and slows back to a walk to
+    stop and reach; at a run his planted feet stay put (under 5% of his speed)."""
+    from engine.animation.character import Character
+    from engine.components import Transform
+    from engine.run.app import App
+
+    app = App.load(str(ROOT / "games" / "hw3.yaml"), ["entities.guy.steering.max_speed=3.0",
+                                                     "entities.target.transform.position=[0,1.2,14]"])
+    guy = app.world.by_name("guy")
+    ch, tr = app.world.get(guy, Character), app.world.get(guy, Transform)
+    feet = [ch.asset.skeleton.index(b) for b in ("Bone16", "Bone20")]
+    rows = []
+    for _ in range(int(10 / app.dt)):
+        app.step()
+        m = app.plugins.call("dump_metrics", app=app)[0]
+        world = tr.matrix() @ ch.world
+        rows.append((m["speed"], m["run_share"], tr.position.copy(), world[feet, :3, 3]))
+    speed = np.array([r[0] for r in rows])
+    share = np.array([r[1] for r in rows])
+    assert speed.max() == pytest.approx(3.0) and speed[-1] < 0.05
+    assert np.all(share[speed <= 1.5] == 0.0) and np.allclose(share[speed >= 2.1], 1.0)
+    mid = (speed > 1.5) & (speed < 2.1)
+    assert mid.sum() > 5 and np.allclose(share[mid], (speed[mid] - 1.5) / 0.6, atol=1e-6)
+    pos = np.array([r[2] for r in rows])
+    feet_w = np.array([r[3] for r in rows])          # (frames, 2, 3)
+    body = np.linalg.norm(np.diff(pos[:, [0, 2]], axis=0), axis=1)
+    running = (speed[1:] == 3.0) & (speed[:-1] == 3.0)
+    assert running.sum() > 60
+    for f in range(2):
+        y = feet_w[:, f, 1]
+        down = (y[1:] < y.min() + 0.02) & (y[:-1] < y.min() + 0.02) & running
+        moved = np.linalg.norm(np.diff(feet_w[:, f, [0, 2]], axis=0), axis=1)
+        assert down.sum() > 10
+        assert moved[down].sum() < 0.05 * body[down].sum()
