@@ -1,5 +1,5 @@
-"""Blending in pools (engine/animation/pool_blend.py on the compiled kernels) against the
-numpy mixing job (engine/animation/mixer.py) member by member: normal clips with
+"""Blending in pools (engine/animation/pool_blend.py on the compiled kernels) against a
+numpy reference of three.js's mixing rules (tests/blend_oracle.py) member by member: normal clips with
 per-member weights (sums above and below 1), an override layer on an arm, additive
 clips, each member at its own clip times."""
 
@@ -7,10 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from blend_oracle import BlendInput, mix
 
 from engine.animation.additive import make_additive
 from engine.animation.character import Character
-from engine.animation.mixer import BlendInput, animated, mix, subtree_mask
+from engine.animation.mixer import animated, subtree_mask
 from engine.animation.pool import Pool
 from engine.animation.pool_blend import BlendSlot, PoolBlend
 from engine.animation.sampling import rest_pose, sample

@@ -1,4 +1,4 @@
-"""Blending (engine/animation/mixer.py, `engine pose --weight/--with/--additive/--layer`)
+"""Blending (engine/animation/pool_blend.py, `engine pose --weight/--with/--additive/--layer`)
 against three.js r187's AnimationMixer on RobotExpressive (js/pose_oracle.mjs, run live:
 skipped with the reason where node is missing), and against hand-worked blends of the
 guy's clips (always on)."""
@@ -13,9 +13,9 @@ import pytest
 from helpers import ROOT, assert_one_line_error, engine
 from js_oracles import js_dir, run_node
 
-from engine.animation.additive import make_additive
-from engine.animation.mixer import BlendInput, animated, mix, subtree_mask
-from engine.animation.sampling import compile_clip, rest_pose, sample
+from engine.animation.mixer import animated, subtree_mask
+from engine.animation.pool_blend import BlendSlot, blend_batch
+from engine.animation.sampling import compile_clip, sample
 from engine.assets import load_model
 from engine.math import quat
 
@@ -110,15 +110,16 @@ def guy():
     return m, {c.name: compile_clip(c) for c in m.clips}
 
 
-def _inp(guy, name, t, w, mode="normal", mask=None):
-    m, clips = guy
-    c = make_additive(clips[name]) if mode == "additive" else clips[name]
-    return BlendInput(sample(c, m.skeleton, t), w, animated(c, len(m.skeleton)), mode, mask)
+def _inp(guy, name, t, w, mode="normal", roots=()):
+    return name, BlendSlot(0, np.array([w]), mode, list(roots), np.array([t]))
 
 
 def _mix(guy, *inputs):
-    sk = guy[0].skeleton
-    return mix(list(inputs), rest_pose(sk), rest_pose(sk))
+    """The engine's blending job (pool_blend.blend_batch) on a batch of one."""
+    m, clips = guy
+    order = [clips[name] for name, _ in inputs]
+    slots = [BlendSlot(i, s.weights, s.mode, s.roots, s.times) for i, (_, s) in enumerate(inputs)]
+    return tuple(a[:, 0] for a in blend_batch(m.skeleton, order, slots, 1))
 
 
 def test_one_clip_at_weight_one_is_the_clip(guy):
@@ -171,7 +172,7 @@ def test_override_layer_drives_only_its_subtree(guy):
     assert arm.sum() == 4
     walk, wave = sample(clips["walk"], sk, 0.4), sample(clips["wave"], sk, 0.9)
     for w in (0.0, 0.5, 1.0):
-        _, R, _ = _mix(guy, _inp(guy, "walk", 0.4, 1.0), _inp(guy, "wave", 0.9, w, "override", arm))
+        _, R, _ = _mix(guy, _inp(guy, "walk", 0.4, 1.0), _inp(guy, "wave", 0.9, w, "override", [sk.index("Bone06")]))
         assert np.allclose(R[~arm], walk[1][~arm])
         assert np.allclose(R[arm], quat.slerp(walk[1][arm], wave[1][arm], w))
 

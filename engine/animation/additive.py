@@ -1,7 +1,7 @@
 """Additive clips, as three.js's `AnimationUtils.makeClipAdditive(clip, 0)`: every key
 made relative to the track's first key (translation and scale minus it; rotation the
 first key's conjugate times the key), so the clip sampled at a time is the difference
-from its first frame, applied on top of a pose by `mixer.mix` (mode 'additive').
+from its first frame, applied on top of a pose by the blending job (mode 'additive').
 CUBICSPLINE keys shift their values and keep their tangents, as three.js does."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The mixer's stages (engine/animation/mixer.py) compiled (numba) over a pool's arrays,
+"""The blending rules' stages (engine/animation/mixer.py) compiled (numba) over a pool's arrays,
 (N, B, dim) poses written in place for the given member columns: accumulate a sampled
 clip by weight (three.js's PropertyMixer.accumulate; for LINEAR tracks sampled in the
 same pass), fill a weight sum below 1 from the rest pose, mix an override layer in over

@@ -16,8 +16,9 @@ from typing import Any
 import numpy as np
 
 from engine.animation.character import Character
+from engine.animation.mixer import animated
 from engine.animation.pool_playback import PlaybackView, PoolPlayback
-from engine.animation.sampling import SLOT, CompiledClip, pack, rest_pose
+from engine.animation.sampling import pack, rest_pose
 
 
 class Pool:
@@ -47,7 +48,8 @@ class Pool:
         self.T, self.R, self.S = rest_pose(self.skeleton, n, self.dtype.type)
         sk = self.skeleton
         self._rest = (sk.rest_t, sk.rest_r, sk.rest_s)
-        cover = _coverage(self.clips, len(sk.parents))
+        cover = np.array([animated(c, len(sk.parents)) for c in self.clips], dtype=bool).reshape(-1, 3,
+                                                                                               len(sk.parents))
         some = cover.any(axis=0)
         never = [(k, np.flatnonzero(~some[k])) for k in range(3) if not some[k].all()]
         # per clip: its tracks, and the rest pose for the nodes it does not animate (those
@@ -184,11 +186,3 @@ class Pools(list):
 
     resource_name = "pools"
 
-
-def _coverage(clips: list[CompiledClip], n: int) -> np.ndarray:
-    """(clips, 3, n) bool: which nodes each clip animates, per path (T, R, S)."""
-    out = np.zeros((len(clips), 3, n), dtype=bool)
-    for c, clip in enumerate(clips):
-        for tr in clip.tracks:
-            out[c, SLOT[tr.path], tr.nodes] = True
-    return out

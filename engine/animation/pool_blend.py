@@ -1,6 +1,8 @@
-"""Blending in pools: every member of a pool posed by the same blend of clips, each
-member with its own weights (and times), as `mixer.mix` does for one character, on the
-compiled kernels (engine/animation/blend_kernels.py) straight into the pool's arrays.
+"""The blending job (three.js's AnimationMixer rules, engine/animation/mixer.py): every
+member of a pool posed by the same blend of clips, each member with its own weights (and
+times), on the compiled kernels (engine/animation/blend_kernels.py) straight into the
+pool's arrays. It is the one implementation: a single character is a pool of one, and
+`engine pose` blends its times as the members of a batch (`blend_batch`).
 
 Usage (a crowd walking and running by speed)::
 
@@ -17,13 +19,15 @@ clamped) to the clip's length."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from engine.animation.additive import make_additive
 from engine.animation.mixer import MODES, animated, subtree_mask
 from engine.animation.pool_playback import local_times
-from engine.animation.sampling import SLOT, CompiledClip
+from engine.animation.sampling import SLOT, CompiledClip, rest_pose
+from engine.animation.skeleton import Skeleton
 from engine.animation.track_sample import sample_track
 
 
@@ -133,3 +137,33 @@ def _sample_tracks(clip: CompiledClip, times: np.ndarray, cols: np.ndarray, dest
     local[cols] = times
     pk.sample_clip(p.meta, p.nodes, p.data, clip.duration, local, np.zeros(local.shape, dtype=np.bool_), cols,
                    *dest)
+
+
+@dataclass
+class PoseBatch:
+    """B local poses of one skeleton, (N, B, dim) each, with the compiled clips the slots
+    index: what PoolBlend needs of a pool, for blends outside one (`engine pose`)."""
+
+    skeleton: Skeleton
+    clips: list[CompiledClip]
+    T: np.ndarray
+    R: np.ndarray
+    S: np.ndarray
+    playback: Any = None
+
+    @property
+    def count(self) -> int:
+        return self.T.shape[1]
+
+    @property
+    def dtype(self) -> np.dtype:
+        return self.T.dtype
+
+
+def blend_batch(skeleton: Skeleton, clips: list[CompiledClip], slots: list[BlendSlot], count: int,
+                dtype=np.float64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(T, R, S), (N, count, dim) each: the blend of `slots` (every slot with `times`), one
+    column per batch entry, on the pools' kernels."""
+    batch = PoseBatch(skeleton, clips, *rest_pose(skeleton, count, dtype))
+    PoolBlend(batch, slots).sample(batch)
+    return batch.T, batch.R, batch.S

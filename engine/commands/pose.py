@@ -12,6 +12,7 @@ from engine.animation.dqs import skin_positions
 from engine.animation.local_to_world import overflowing_node, world_matrices
 from engine.animation.morph import compile_morphs, morph_weights, morphed
 from engine.animation.palette import palette
+from engine.animation.playback import local_time
 from engine.animation.sampling import compile_clip, rest_pose, sample
 from engine.assets.model import Model
 from engine.commands.pose_mix import PoseMix, mixed_pose, parse_layer
@@ -60,14 +61,11 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
             raise EngineError(str(exc.args[0]), model.path) from None
         compiled = compile_clip(clip)
         duration = clip.duration
-        if loop and duration > 0:
-            local_times = [t % duration for t in times]
-        else:
-            local_times = [min(max(t, 0.0), duration) for t in times]
+        local_times = [local_time(t, duration, loop) for t in times]
         if blend is None or blend.plain:
             T, R, S = sample(compiled, sk, np.array(local_times))
         else:
-            T, R, S = mixed_pose(model, clip_ref, blend, times, loop)
+            T, R, S = mixed_pose(model, compiled, blend, times, loop)
         clip_name = clip.name
         morph_tracks = compile_morphs(clip)
     with np.errstate(all="ignore"):  # an overflow is reported below, by the node it reaches

@@ -1,8 +1,9 @@
 """`engine pose`'s blending flags: `--weight W` (the main clip's), `--with CLIP=W,...`,
 `--additive CLIP=W,...` (three.js's makeClipAdditive(clip, 0)), `--layer CLIP@JOINT[=W]`
 (CLIP drives JOINT and everything below it), each clip sampled at the same clip-local
-times (clamped to its own length, or wrapped with --loop), blended by engine.animation.mixer
-as three.js r187's AnimationMixer does."""
+times (clamped to its own length, or wrapped with --loop), blended as three.js r187's
+AnimationMixer does by the pools' blending job (engine/animation/pool_blend.py), the times
+as the members of a batch."""
 
 from __future__ import annotations
 
@@ -10,10 +11,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from engine.animation.additive import make_additive
-from engine.animation.mixer import BlendInput, animated, mix, subtree_mask
 from engine.animation.playback import local_time
-from engine.animation.sampling import compile_clip, rest_pose, sample
+from engine.animation.pool_blend import BlendSlot, blend_batch
+from engine.animation.sampling import CompiledClip, compile_clip
 from engine.assets.model import Model
 from engine.errors import EngineError
 
@@ -45,32 +45,36 @@ def parse_layer(text: str) -> tuple[str, str, float]:
     return clip.strip(), joint.strip(), weight
 
 
-def mixed_pose(model: Model, main: str, blend: PoseMix, times: list[float], loop: bool):
-    """(T, R, S), (N, len(times), dim) each: the blend at each clip-local time."""
+def mixed_pose(model: Model, main: CompiledClip, blend: PoseMix, times: list[float], loop: bool):
+    """(T, R, S), (N, len(times), dim) each: the blend at each clip-local time (`main`: the
+    main clip, compiled)."""
     sk = model.skeleton
-    n = len(sk)
-    inputs = [_input(model, main, blend.weight, times, loop, "normal", "--clip")]
-    inputs += [_input(model, c, w, times, loop, "normal", "--with") for c, w in blend.others.items()]
+    clips: list[CompiledClip] = [main]
+    slots = [_slot(clips, main, 0, blend.weight, times, loop)]
+    for c, w in blend.others.items():
+        slots.append(_slot(clips, _compiled(model, c, "--with"), len(clips), w, times, loop))
     for c, joint, w in blend.layers:
         try:
             root = sk.index(joint)
         except ValueError:
             raise EngineError(f"--layer: no joint '{joint}'", model.path) from None
-        inputs.append(_input(model, c, w, times, loop, "override", "--layer", subtree_mask(sk, [root])))
-    inputs += [_input(model, c, w, times, loop, "additive", "--additive") for c, w in blend.additive.items()]
-    out = rest_pose(sk, len(times))
-    return mix(inputs, rest_pose(sk), out) if n else out
+        slots.append(_slot(clips, _compiled(model, c, "--layer"), len(clips), w, times, loop, "override", [root]))
+    for c, w in blend.additive.items():
+        slots.append(_slot(clips, _compiled(model, c, "--additive"), len(clips), w, times, loop, "additive"))
+    return blend_batch(sk, clips, slots, len(times))
 
 
-def _input(model: Model, ref: str, weight: float, times: list[float], loop: bool, mode: str, flag: str,
-           mask: np.ndarray | None = None) -> BlendInput:
+def _compiled(model: Model, ref: str, flag: str) -> CompiledClip:
     try:
-        clip = model.clip(ref)
+        return compile_clip(model.clip(ref))
     except KeyError as exc:
         raise EngineError(f"{flag}: {exc.args[0]}", model.path) from None
-    compiled = compile_clip(clip)
-    if mode == "additive":
-        compiled = make_additive(compiled)
+
+
+def _slot(clips: list[CompiledClip], clip: CompiledClip, index: int, weight: float, times: list[float], loop: bool,
+          mode: str = "normal", roots: list[int] | None = None) -> BlendSlot:
+    """A slot of the batch: `clip` (appended to `clips` unless it is there) at the times."""
+    if index == len(clips):
+        clips.append(clip)
     local = np.array([local_time(t, clip.duration, loop) for t in times])
-    pose = sample(compiled, model.skeleton, local)
-    return BlendInput(pose, weight, animated(compiled, len(model.skeleton)), mode, mask)
+    return BlendSlot(index, np.full(len(times), float(weight)), mode, roots or [], local)
