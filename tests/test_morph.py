@@ -127,3 +127,52 @@ def test_robot_morphs_match_threejs(conformance, tmp_path):
 def test_robot_morph_reference_needs_the_morphs(conformance, tmp_path):
     with pytest.raises(AssertionError):   # the check can fail: the face differs unmorphed
         _robot_check(conformance, tmp_path, "RobotExpressive.Idle.morph.json")
+
+
+def test_pool_morph_weights_match_each_character_alone():
+    """A pool of 7 members of the sample (each its own clip: LINEAR, STEP, CUBICSPLINE
+    channels; its own time; one looping past the end; one cross-fading; two with `morphs`
+    overrides; one at rest) gets each member's weights in one array, sampled per clip for
+    all its members, equal to the single-character job (morph.morph_weights) at that
+    member's time; the fading one is the fade's blend of the two."""
+    from pathlib import Path
+
+    from engine.animation import morph_pool
+    from engine.animation.character import Character
+    from engine.animation.morph import compile_morphs, morph_weights
+    from engine.animation.playback import fade_weight, local_time, switch
+    from engine.animation.pool import Pool
+    from engine.assets import character_models as ch_mod
+
+    specs = [("linear", 0.25, {}), ("step", 0.6, {}), ("cubic", 0.4, {}), ("linear", 1.7, {"Tall": 0.3}),
+             ("cubic", 0.9, {"Wide": -0.5, "Tall": 2.0}), ("step", 0.1, {}), ("", 0.0, {"Wide": 0.7})]
+    members = []
+    for i, (clip, t, morphs) in enumerate(specs):
+        ch = Character(model=str(SAMPLE), clip=clip, morphs=dict(morphs))
+        ch_mod.attach(ch, Path(SAMPLE))
+        ch.playback.time = t
+        members.append((i, ch))
+    pool = Pool(str(SAMPLE), members)
+    chars = pool.characters
+    switch(chars[5].playback, chars[5].clip_index("linear"), fade=0.5, restart=False)
+    pool.animate(0.2)
+    morph_pool.update(pool)
+    got = morph_pool.morph_state(pool).weights
+    model = chars[0].asset
+    tracks = [compile_morphs(c) for c in model.clips]
+    for b, ch in enumerate(chars):
+        pb = ch.playback
+        if pb.rest:
+            want = morph_weights(model, [], 0.0, ch.morphs)
+        else:
+            want = morph_weights(model, tracks[pb.clip], local_time(pb.time, model.clips[pb.clip].duration, pb.loop),
+                                 ch.morphs)
+        if pb.fade_from is not None:
+            old = morph_weights(model, tracks[pb.fade_from],
+                                local_time(pb.fade_from_time, model.clips[pb.fade_from].duration, pb.loop))
+            f = fade_weight(pb)
+            assert 0.0 < f < 1.0
+            want = {k: old[k] + (v - old[k]) * f for k, v in want.items()}
+        for node, w in want.items():
+            assert np.allclose(got[b][node], w, atol=1e-12), (b, node, got[b][node], w)
+    assert not np.allclose(got[0][2], got[3][2])   # the members differ
