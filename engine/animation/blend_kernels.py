@@ -12,16 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-
-@njit(cache=True, error_model="numpy", inline="always")
-def key_span(keys, time):
-    """(i, u): the key interval [keys[i], keys[i + 1]] holding `time` (clamped to the
-    keys) and the fraction u of the way through it."""
-    n = keys.shape[0]
-    t = min(max(time, keys[0]), keys[n - 1])
-    i = min(np.searchsorted(keys, t, side="right") - 1, n - 2)
-    t0 = keys[i]
-    return i, (t - t0) / (keys[i + 1] - t0)
+from engine.animation.pool_kernels import key_span
 
 SERIES_FROM = 0.85   # cos of the 4D angle from which slerp's weights use the series
 _I = np.arange(1.0, 11.0)

@@ -16,6 +16,17 @@ KEY0, NKEYS, INTERP, SLOT, CHAN0, NCHAN, VAL0, ANG0 = range(8)
 LINEAR, STEP, CUBIC = 0, 1, 2
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def key_span(keys, time):
+    """(i, u): the key interval [keys[i], keys[i + 1]] holding `time` (clamped to the
+    keys) and the fraction u of the way through it (1 at and past the last key)."""
+    n = keys.shape[0]
+    t = min(max(time, keys[0]), keys[n - 1])
+    i = min(np.searchsorted(keys, t, side="right") - 1, n - 2)
+    t0 = keys[i]
+    return i, (t - t0) / (keys[i + 1] - t0)
+
+
 @njit(cache=True, error_model="numpy")
 def sample_clip(meta, nodes, data, duration, times, loop, cols, T, R, S) -> None:
     """Every track of a packed clip into T, R, S (N, B, 3 / 4 / 3) at the members'
@@ -42,19 +53,15 @@ def sample_clip(meta, nodes, data, duration, times, loop, cols, T, R, S) -> None
                     for d in range(dim):
                         dest[nodes[c0 + c], col, d] = data[base + d]
                 continue
-            first, last = data[k0], data[k0 + nk - 1]
-            t = min(max(local[k], first), last)
-            i = min(np.searchsorted(data[k0:k0 + nk], t, side="right") - 1, nk - 2)
+            i, u = key_span(data[k0:k0 + nk], local[k])
             if interp == STEP:
-                j = nk - 1 if t >= last else i
+                j = nk - 1 if local[k] >= data[k0 + nk - 1] else i
                 for c in range(nc):
                     base = v0 + (c * nk + j) * dim
                     for d in range(dim):
                         dest[nodes[c0 + c], col, d] = data[base + d]
                 continue
-            t0 = data[k0 + i]
-            dt = data[k0 + i + 1] - t0
-            u = (t - t0) / dt
+            dt = data[k0 + i + 1] - data[k0 + i]
             if interp == LINEAR:
                 _linear(data, nodes[c0:c0 + nc], v0, a0, nk, i, u, slot == 1, dim, col, dest)
             else:
