@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from engine.animation.graph_spec import GraphSpec, LayerSpec, StateSpec, TransitionSpec, parse_conditions, parse_weight
-from engine.animation.morph import target_names
+from engine.animation.morph import target_names, unknown_target
 from engine.assets.model import Model
 from engine.keys import check_key
 
@@ -22,12 +22,11 @@ def build_graph(g, model: Model) -> GraphSpec:
         raise ValueError(f"start: no state '{start}' (states: {', '.join(states)})")
     transitions = [_transition(i, t, states, params) for i, t in enumerate(g.transitions)]
     layers = [_layer(name, spec, model, params) for name, spec in g.layers.items()]
-    names = target_names(model)
-    morphs = {}
-    for target, w in g.morphs.items():
-        if target not in names:
-            raise ValueError(f"morphs: no morph target '{target}' (targets: {', '.join(names) or 'none'})")
-        morphs[target] = parse_weight(w, params, f"morphs.{target}")
+    try:
+        unknown_target(target_names(model), g.morphs)
+    except KeyError as exc:
+        raise ValueError(f"morphs: {exc.args[0]}") from None
+    morphs = {target: parse_weight(w, params, f"morphs.{target}") for target, w in g.morphs.items()}
     curves = {}
     for p, keys in g.curves.items():
         if p not in params:

@@ -48,16 +48,21 @@ def morph_weights(model: Model, tracks: list[Track], time: float,
 def set_by_name(model: Model, weights: dict[int, np.ndarray], values: dict[str, float]) -> None:
     """Set targets by name on every mesh that has them, in place; KeyError names an
     unknown target and lists those there are."""
-    names = target_names(model)
-    for name in values:
-        if name not in names:
-            raise KeyError(f"no morph target '{name}' (targets: {', '.join(names) or 'none'})")
+    unknown_target(target_names(model), values)
     for p in model.primitives:
         if p.morph_weights is None:
             continue
         for name, w in values.items():
             if name in p.morph_names:
                 weights[p.node][p.morph_names.index(name)] = float(w)
+
+
+def unknown_target(names: list[str], wanted) -> None:
+    """KeyError naming the first of `wanted` that is not among the model's target `names`
+    (and listing them): the one check behind --morph, `morphs` fields and graphs."""
+    for name in wanted:
+        if name not in names:
+            raise KeyError(f"no morph target '{name}' (targets: {', '.join(names) or 'none'})")
 
 
 def target_names(model: Model) -> list[str]:
@@ -75,11 +80,16 @@ def apply_morph(base: np.ndarray, deltas: np.ndarray | None, weights: np.ndarray
     return base + np.tensordot(np.asarray(weights, dtype=base.dtype), deltas, axes=1)
 
 
+def morphed_positions(prim: Primitive, weights: dict[int, np.ndarray]) -> np.ndarray:
+    """The primitive's bind positions with its morph weights applied (no normals made)."""
+    return apply_morph(prim.positions, prim.morph_positions, weights.get(prim.node))
+
+
 def morphed(prim: Primitive, weights: dict[int, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """The primitive's bind positions and normals with its morph weights applied (normals
     renormalised)."""
     w = weights.get(prim.node)
-    pos = apply_morph(prim.positions, prim.morph_positions, w)
+    pos = morphed_positions(prim, weights)
     nrm = apply_morph(prim.normals, prim.morph_normals, w)
     if nrm is not prim.normals:
         length = np.linalg.norm(nrm, axis=1, keepdims=True)

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from engine.animation.morph import compile_morphs, target_names
+from engine.animation.morph import compile_morphs, target_names, unknown_target
 from engine.animation.pool_playback import local_times
 from engine.animation.sampling import Track
 from engine.animation.track_sample import sample_track
@@ -77,10 +77,8 @@ def _build(pool) -> MorphState:
 def check_names(asset, morphs: dict[str, float]) -> None:
     """KeyError for a `morphs` entry naming no target of the model; ValueError for a
     weight that is not a finite number."""
-    names = target_names(asset)
+    unknown_target(target_names(asset), morphs)
     for name, w in morphs.items():
-        if name not in names:
-            raise KeyError(f"no morph target '{name}' (targets: {', '.join(names) or 'none'})")
         if isinstance(w, bool) or not isinstance(w, int | float) or not np.isfinite(w):
             raise ValueError(f"morph weight of '{name}' should be a finite number, got {w!r}")
 
@@ -123,6 +121,8 @@ def _override(st: MorphState, pool, member: int, morphs: dict[str, float]) -> No
     for name, w in morphs.items():
         cols = st.columns.get(name)
         if cols is None:   # a plugin set a name the model lacks
-            names = ", ".join(st.columns) or "none"
-            raise EngineError(f"character: morphs: no morph target '{name}' (targets: {names})", pool.path)
+            try:
+                unknown_target(list(st.columns), [name])
+            except KeyError as exc:
+                raise EngineError(f"character: morphs: {exc.args[0]}", pool.path) from None
         st.flat[member, cols] = float(w)

@@ -10,7 +10,7 @@ import numpy as np
 
 from engine.animation.dqs import skin_positions
 from engine.animation.local_to_world import overflowing_node, world_matrices
-from engine.animation.morph import compile_morphs, morph_weights, morphed
+from engine.animation.morph import compile_morphs, morph_weights, morphed_positions
 from engine.animation.palette import palette
 from engine.animation.playback import local_time
 from engine.animation.sampling import compile_clip, rest_pose, sample
@@ -83,7 +83,7 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
         weights = _morph_weights(model, morph_tracks, t, morphs)
         meshes = []
         for prim in model.primitives:
-            bind = morphed(prim, weights)[0]
+            bind = morphed_positions(prim, weights)
             if prim.skin is None:
                 m = world[prim.node, b]
                 pos = bind @ m[:3, :3].T + m[:3, 3]
