@@ -18,7 +18,7 @@ from engine.physics import constraints as cons
 from engine.physics.bodies import mass_error, shape_inertia
 from engine.physics.bodies_live import BodySpec
 from engine.physics.joint_spec import JointSpec
-from engine.physics.joints_live import Owners, cones_of, entries, limits_of, refresh, springs_of
+from engine.physics.joints_live import Owners, cones_of, entries, limits_of, motor_of, refresh, springs_of
 from engine.physics.world import World
 from engine.plugins import hookimpl
 from engine.schedule import step
@@ -228,6 +228,12 @@ def _load_joints(app, ps: PhysicsState, specs: list) -> None:
     ps.cone_limits = cones_of(cones, bodies)
     ps.owners = Owners(*(np.array(o, dtype=int) for o in owner), dict(enumerate(specs)), len(specs))
     refresh(ps)
+    for i, s in enumerate(specs):
+        if s.motor is not None:
+            try:
+                motor_of(ps, i, s, -1 if s.a == "world" else index[s.a], -1 if s.b == "world" else index[s.b])
+            except ValueError as exc:
+                raise app.scene.lines.error(("joints", i, "motor"), f"joints.{i}: {exc}") from None
 
 
 def _hold_at_load(app, ps: PhysicsState, joints: cons.Joints, off: float) -> None:

@@ -109,7 +109,7 @@ def delete(w, k: int) -> None:
     def on(obj) -> np.ndarray:
         return np.zeros(0, dtype=bool) if obj is None else (obj.a == k) | (obj.b == k)
 
-    drop(w, on(w.joints), on(w.params.springs), on(w.limits), on(w.cone_limits), remap)
+    drop(w, on(w.joints), on(w.params.springs), on(w.limits), on(w.cone_limits), remap, on(w.motors))
     reset(c)
 
 

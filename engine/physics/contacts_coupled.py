@@ -44,8 +44,8 @@ def impulses(coupled, target: np.ndarray, u: np.ndarray, m: int, mu: np.ndarray)
     `target` (the joints to 0) from velocities u, friction within mu (per row triple): the direct
     solve (engine.physics.direct_solve.direct) where it is inside every friction
     pyramid and leaves no dropped row approaching faster than its target; else
-    projected Gauss-Seidel on the same matrix, started from it (clipped)."""
-    from engine.physics.direct_solve import clamp, direct, in_cones
+    projected Gauss-Seidel on the same matrix, started from it (clipped): engine.physics.solver's bounded rows."""
+    from engine.physics.direct_solve import direct, in_cones
 
     jfull, _, kfull, extra = coupled
     rhs = np.concatenate([target, np.zeros(extra)]) - jfull @ u
@@ -55,10 +55,9 @@ def impulses(coupled, target: np.ndarray, u: np.ndarray, m: int, mu: np.ndarray)
     behind = (lam[normal] <= 0.0) & (kfull[normal] @ lam - rhs[normal] < -tol)
     if in_cones(lam[:3 * m], mu) and not behind.any():
         return lam
-    lam[:3 * m] = clamp(lam[:3 * m], mu)
-    from engine.physics.pgs_dense import pgs
+    from engine.physics.solver import bounded, threes
 
-    pgs(np.ascontiguousarray(kfull), rhs, lam, m, mu, ITERATIONS, 1e-10)
+    lam = bounded(kfull, rhs, *threes(m, extra, mu), lam=lam, iterations=ITERATIONS, iterate=True)
     return lam
 
 

@@ -298,6 +298,19 @@ def project_velocities(b: Bodies, j: Joints) -> None:
     b.v, b.w = u[:, :3], u[:, 3:]
 
 
+def project_columns(b: Bodies, j: Joints, cols: np.ndarray) -> np.ndarray:
+    """Velocity changes (N + 1, 6, C) (engine.physics.rows.responses) onto the joints'
+    tangent space, (I - W J^T (J W J^T)^-1 J) cols: what each impulse does to the bodies
+    once their joints have taken their share (row N is the world's, left zero)."""
+    s = _System.at(b, j)
+    side = np.where(s.pattern.body < 0, len(b), s.pattern.body)            # (R, 2)
+    y = s.solve(np.einsum("rsk,rskc->rc", s.jb, cols[side]))               # (R, C)
+    corr = np.zeros_like(cols)
+    np.add.at(corr, side.ravel(), (s.wjb[..., None] * y[:, None, None, :]).reshape(-1, 6, cols.shape[2]))
+    corr[len(b)] = 0.0
+    return cols - corr
+
+
 def constraint_accelerations(b: Bodies, j: Joints, p: Params, damping_force: bool = True):
     """Witkin: accelerations (N, 3) and angular accelerations (N, 3) with the constraint
     forces from J W J^T lambda = -Jdot qdot - J W Q - ks C - kd Cdot."""

@@ -1,6 +1,6 @@
 """One joint's description, as a scene's `joints:` entry gives it and as
 `engine.physics.World.add_joint` takes it: the kind, the two bodies, anchors, axes,
-limits and spring constants, checked when built."""
+limits, spring constants and motor, checked when built."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+
+from engine.physics.motors import MotorSpec
 
 
 @dataclass
@@ -31,6 +33,7 @@ class JointSpec:
     twist: tuple[float, float] | None = None    # ball: [lowest, highest] turn about axis_a, degrees
     stiffness: float = 0.0                      # spring: N/m (a spring is a force, not a constraint)
     damping: float = 0.0                        # spring: N s/m along the spring
+    motor: MotorSpec | None = None              # hinge, ball: a target rotation or spin (engine.physics.motors)
 
     def __post_init__(self) -> None:
         if self.type == "hinge" and (np.linalg.norm(self.axis_a) < 1e-9 or np.linalg.norm(self.axis_b) < 1e-9):
@@ -48,6 +51,12 @@ class JointSpec:
             if np.linalg.norm(self.axis_a) < 1e-9:
                 raise ValueError("a twist axis of zero length")
             check(self.swing, self.twist)
+        if self.motor is not None and self.type not in ("hinge", "ball"):
+            raise ValueError(f"motor: a motor belongs to a hinge or a ball joint (not a {self.type})")
+        if self.motor is not None:
+            from engine.physics.motors import fits
+
+            fits(self.motor, self.type == "hinge")
         if self.limits is not None:
             lo, hi = (float(v) for v in self.limits)
             if self.type != "hinge":

@@ -140,7 +140,17 @@ def add_joint(ps, spec) -> int:
     refresh(ps)
     if rows:
         _hold(ps, k)
+    if s.motor is not None:
+        motor_of(ps, k, s, ia, ib)
     return k
+
+
+def motor_of(ps, k: int, s, ia: int, ib: int) -> None:
+    """Joint k's motor (spec `s.motor`) on bodies ia, ib, its angle 0 the pose now."""
+    from engine.physics.motors import attach
+
+    attach(ps.motors, k, s.motor, ia, ib, ps.bodies.q, s.axis_b if s.type == "hinge" else None)
+    refresh(ps)
 
 
 def _hold(ps, k: int) -> None:
@@ -169,8 +179,9 @@ def remove_joint(ps, k: int) -> None:
     if k not in own.specs:
         present = ", ".join(str(i) for i in sorted(own.specs)) or "none"
         raise ValueError(f"remove_joint: no joint {k} (joints now: {present})")
-    on = np.unique(np.concatenate([ps.joints.a[own.joints == k], ps.joints.b[own.joints == k]]))
-    drop(ps, own.joints == k, own.springs == k, own.limits == k, own.cones == k)
+    on = np.unique(np.concatenate([ps.joints.a[own.joints == k], ps.joints.b[own.joints == k],
+                                   ps.motors.a[ps.motors.owner == k], ps.motors.b[ps.motors.owner == k]]))
+    drop(ps, own.joints == k, own.springs == k, own.limits == k, own.cones == k, motors=ps.motors.owner == k)
     if ps.sleep is not None:
         from engine.physics.sleep import wake
 
@@ -178,10 +189,16 @@ def remove_joint(ps, k: int) -> None:
 
 
 def drop(ps, joints: np.ndarray, springs: np.ndarray, limits: np.ndarray, cones: np.ndarray,
-         remap: np.ndarray | None = None) -> None:
-    """Drop the masked joint, spring and limit entries; `remap` (old body -> new, with
-    remap[-1] = -1) renumbers the bodies of those left after a body was removed."""
+         remap: np.ndarray | None = None, motors: np.ndarray | None = None) -> None:
+    """Drop the masked joint, spring, limit and motor entries; `remap` (old body -> new,
+    with remap[-1] = -1) renumbers the bodies of those left after a body was removed."""
+    from engine.physics.motors import keep as keep_motors
+
     own = ps.owners
+    if motors is not None and len(motors):
+        keep_motors(ps.motors, ~motors, remap)
+    elif remap is not None:
+        keep_motors(ps.motors, np.ones(len(ps.motors), dtype=bool), remap)
 
     def keep(obj, names, mask, body=("a", "b")):
         for f in names:
@@ -205,7 +222,8 @@ def drop(ps, joints: np.ndarray, springs: np.ndarray, limits: np.ndarray, cones:
     if ps.cone_limits is not None:
         keep(ps.cone_limits, CONE_FIELDS, cones)
         own.cones = own.cones[~cones]
-    alive = set(own.joints.tolist()) | set(own.springs.tolist()) | set(own.limits.tolist()) | set(own.cones.tolist())
+    alive = (set(own.joints.tolist()) | set(own.springs.tolist()) | set(own.limits.tolist())
+             | set(own.cones.tolist()) | set(ps.motors.owner.tolist()))
     own.specs = {k: s for k, s in own.specs.items() if k in alive}
     refresh(ps)
 
@@ -224,8 +242,10 @@ def refresh(ps) -> None:
                            if x >= 0 and y >= 0) | c.never
         c.broad.n = n
         c.broad.set_skip(c.skip)
-        if ps.sleep is not None:
-            ps.sleep.can_sleep = (c.kind >= 0) & (ps.sleep.inv_mass > 0) & ~jointed
+        if ps.sleep is not None:   # jointed and motor-driven bodies never sleep
+            motored = np.zeros(n + 1, dtype=bool)
+            motored[ps.motors.a] = motored[ps.motors.b] = True
+            ps.sleep.can_sleep = (c.kind >= 0) & (ps.sleep.inv_mass > 0) & ~jointed & ~motored[:n]
 
 
 def limits_of(specs: list, bodies: Bodies):

@@ -11,6 +11,8 @@ import numpy as np
 STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("wake", "sleeping islands a moving body can reach this frame wake whole (sleep.before_frame)", False),
     ("forces", "the caller's forces for the sub-step: the mouse spring", True),
+    ("motors", "joint motors' rows (implicit PD, torque-clamped) solved through the joints' projection "
+               "(motor_step.drive, solver.solve_rows)", True),
     ("integrate", "the integrator: gravity, springs, joints held exactly (integrators.rattle)", True),
     ("sweep", "fast bodies back to their time of impact (ccd.sweep)", True),
     ("pairs", "broadphase pairs, sweep and prune kept step to step (broadphase)", True),
@@ -49,6 +51,10 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
         for _ in range(substeps):
             if forces is not None:
                 forces()
+            if len(w.motors):
+                from engine.physics.motor_step import drive
+
+                drive(w, h)
             x0 = b.x.copy()
             w.integrator(b, w.joints, w.params, h)
             if w.colliders is not None and len(b):

@@ -68,6 +68,9 @@ class World:
 
             self.sleep = make(self.bodies, self.colliders, self.jointed)
         self.owners = Owners(*(np.zeros(0, dtype=int) for _ in range(4)))
+        from engine.physics.motors import Motors
+
+        self.motors = Motors()        # joint motors (engine.physics.motors)
         self.couple_joints = False    # a ragdoll's: its joints solved with its contacts in one system
         self.next_key = 0
 
@@ -124,14 +127,69 @@ class World:
         """Join body `a` to body `b` (None: the world) from the next step: `ball`,
         `distance`, `hinge` or `spring`, with the options of a scene's `joints:` entry
         (anchor_a, anchor_b, length, axis_a, axis_b, limits, swing, twist, stiffness,
-        damping). Returns the joint's id."""
+        damping, motor). Returns the joint's id. `motor={...}` (a hinge or ball joint):
+        `target` [x, y, z, w] (or a hinge's `angle`, rad) with `stiffness`, `damping`,
+        `max_torque`, or `velocity` with `max_torque` (engine.physics.motors)."""
         from engine.physics.joints_live import add_joint
 
         names = self.bodies.names
         spec = {"type": type, "a": names[self.index(a, "add_joint")],
                 "b": "world" if b is None else names[self.index(b, "add_joint")]}
-        spec.update({k: (list(v) if isinstance(v, np.ndarray | tuple) else v) for k, v in options.items()})
+        spec.update({k: _listed(v) for k, v in options.items()})
         return add_joint(self, spec)
+
+    def add_motor(self, a, b=None, *, axis_b=None, **motor) -> int:
+        """A motor alone between bodies a and b (None: the world), for joints made another
+        way (a ragdoll's): a hinge's one row about `axis_b` (b's frame), or without it a ball
+        joint's three; the keys of `motor:`. Returns its id (set_motor, motor_torque,
+        remove_joint take it)."""
+        from engine.physics.motors import attach
+
+        ia = self.index(a, "add_motor")
+        ib = -1 if b is None else self.index(b, "add_motor")
+        spec = _motor_spec(motor)
+        if axis_b is not None:
+            axis_b = _vec(axis_b, 3, "add_motor: axis_b")
+            if np.linalg.norm(axis_b) < 1e-9:
+                raise ValueError("add_motor: axis_b of zero length")
+        own = self.owners
+        k = own.next
+        from engine.physics.joints_live import refresh
+
+        attach(self.motors, k, spec, ia, ib, self.bodies.q, axis_b)
+        own.next += 1
+        own.specs[k] = MotorOnly()
+        refresh(self)
+        return k
+
+    def set_motor(self, joint: int, *, target=None, angle=None, velocity=None, stiffness=None, damping=None,
+                  max_torque=None) -> None:
+        """Change joint `joint`'s motor from the next step: a new position target (target
+        or angle) or velocity target, and/or its gains and torque limit (the rest stay)."""
+        m = self.motors
+        at = np.flatnonzero(m.owner == joint)
+        if not len(at):
+            raise ValueError(f"set_motor: joint {joint!r} has no motor")
+        from engine.physics.motors import fits
+
+        for i in at.tolist():
+            try:
+                spec = m.specs[i].changed(target=_listed(target), angle=angle, velocity=_listed(velocity),
+                                          stiffness=stiffness, damping=damping, max_torque=max_torque)
+                fits(spec, bool(m.hinge[i]))
+            except (ValueError, TypeError) as exc:
+                raise ValueError(f"set_motor: {exc}") from None
+            m.specs[i] = spec
+        m.table.clear()
+
+    def motor_torque(self, joint: int) -> np.ndarray:
+        """The torque (N m, world frame, on body a) joint `joint`'s motor applied over the
+        last step's last sub-step."""
+        m = self.motors
+        at = m.owner == joint
+        if not at.any():
+            raise ValueError(f"motor_torque: joint {joint!r} has no motor")
+        return m.torque[at].sum(axis=0)
 
     def remove_joint(self, joint: int) -> None:
         """Take out joint `joint` (its id): its rows, its spring, its limits."""
@@ -185,6 +243,31 @@ class World:
         return {"a": [self.keys[i] for i in con.a.tolist()],
                 "b": [None if j < 0 else self.keys[j] for j in con.b.tolist()],
                 "point": con.point.copy(), "normal": con.normal.copy(), "depth": con.depth.copy()}
+
+
+class MotorOnly:
+    """What a motor added alone (World.add_motor) stands for among the joints' specs."""
+
+    type = "motor"
+
+
+def _listed(v):
+    """Arrays and tuples as lists (what a scene's YAML gives), inside mappings too."""
+    if isinstance(v, dict):
+        return {k: _listed(x) for k, x in v.items()}
+    return list(np.asarray(v, dtype=float).reshape(-1)) if isinstance(v, np.ndarray | tuple | list) else v
+
+
+def _motor_spec(motor: dict):
+    """A checked MotorSpec from `motor:` keys (ValueError, one line)."""
+    from engine.core.schema import Lines, build
+    from engine.errors import EngineError
+    from engine.physics.motors import MotorSpec
+
+    try:
+        return build(MotorSpec, _listed(motor), ("motor",), Lines("add_motor"))
+    except EngineError as exc:
+        raise ValueError(f"add_motor: {exc.message}") from None
 
 
 def body_spec(name: str, shape, size, radius, height, mass, fixed, position, rotation, velocity,

@@ -1,0 +1,72 @@
+"""The one solver of engine.physics.rows' rows: the system (J W J^T + soft) lambda = rhs
+of an island's rows, bounded row by row (lo <= lambda <= hi, or friction within mu
+times its normal row's impulse).
+
+Solved directly first (a dense factor of the whole system: exact where no bound is
+active, as a jointed chain or a motor inside its torque needs); where the direct
+answer leaves a bound, projected Gauss-Seidel on the same matrix takes over, started
+from the direct answer clipped into the bounds (engine.physics.solver_kernels, compiled).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.physics.rows import Rows
+
+ITERATIONS = 200   # Gauss-Seidel passes at most, where the direct answer leaves a bound
+TOLERANCE = 1e-10  # impulse change (N s) under which the passes stop
+REGULARISE = 1e-12  # of the mean diagonal: rows the joints block entirely stay solvable
+
+
+def clip(lam: np.ndarray, lo: np.ndarray, hi: np.ndarray, bound: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    """lambda inside its bounds: [lo, hi], or within mu times its bounding row's impulse."""
+    out = np.clip(lam, lo, hi)
+    fr = bound >= 0
+    if fr.any():
+        lim = mu[fr] * np.maximum(out[bound[fr]], 0.0)
+        out[fr] = np.clip(lam[fr], -lim, lim)
+    return out
+
+
+def bounded(k: np.ndarray, rhs: np.ndarray, lo: np.ndarray, hi: np.ndarray, bound: np.ndarray, mu: np.ndarray,
+            lam: np.ndarray | None = None, iterations: int = ITERATIONS, tol: float = TOLERANCE,
+            iterate: bool = False) -> np.ndarray:
+    """lambda with K lambda = rhs under the bounds: the direct answer (or `lam`, the
+    caller's direct answer) where it is inside them, else Gauss-Seidel from it clipped
+    (`iterate`: always, where the caller knows the direct answer is not complementary)."""
+    if lam is None:
+        eps = REGULARISE * max(float(np.trace(k)) / max(len(k), 1), 1e-30)
+        lam = np.linalg.solve(k + eps * np.eye(len(k)), rhs)
+    inside = clip(lam, lo, hi, bound, mu)
+    if not iterate and np.allclose(inside, lam, rtol=0.0, atol=1e-12):
+        return lam
+    from engine.physics.solver_kernels import box_pgs
+
+    lam = np.ascontiguousarray(inside)
+    box_pgs(np.ascontiguousarray(k), np.ascontiguousarray(rhs), lam, lo, hi, bound.astype(np.int64), mu,
+            iterations, tol)
+    return lam
+
+
+def solve_rows(rows: Rows, delassus: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """The rows' impulses: (D + diag soft) lambda = target - velocity under the rows'
+    bounds, D = J W J^T the rows' Delassus matrix (the joints' projection folded in where
+    the caller built it so) and `velocity` the rows' present velocities J u."""
+    k = delassus + np.diag(rows.soft)
+    return bounded(k, rows.target - velocity, rows.lo, rows.hi, rows.bound, rows.mu)
+
+
+def threes(m: int, extra: int, mu: np.ndarray):
+    """Bounds of a contact system laid out in threes (normal >= 0, two friction rows
+    within mu times it) followed by `extra` free rows (joints): lo, hi, bound, mu."""
+    n = 3 * m + extra
+    lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+    bound = np.full(n, -1, dtype=np.int64)
+    lo[0:3 * m:3] = 0.0
+    normal = np.repeat(3 * np.arange(m), 2)
+    fr = np.flatnonzero((np.arange(n) < 3 * m) & (np.arange(n) % 3 != 0))
+    bound[fr] = normal
+    mus = np.zeros(n)
+    mus[fr] = np.repeat(np.broadcast_to(np.asarray(mu, dtype=float), (m,)), 2)
+    return lo, hi, bound, mus
