@@ -13,9 +13,10 @@ is over the island's own bodies only, never the scene's.
    (J W J^T + eps) lambda = -J u; contacts that would pull are dropped and the solve
    repeated (an active set). Four corners on a face are redundant rows; the tiny
    regularisation picks the least-norm, symmetric share, so a stack stands still.
-3. Where the direct answer leaves a friction cone (sliding), projected Gauss-Seidel
-   takes over from it (sequential impulses, normal >= 0, each friction impulse within mu
-   times the normal one: a friction pyramid) until the largest change is under 1e-9 N s.
+3. Where the direct answer leaves a friction cone (sliding), the one solver's projected
+   Gauss-Seidel takes over from it on the same rows (engine.physics.solver: normal >= 0,
+   each friction impulse within mu times the normal one: a friction pyramid) until the
+   largest change is under 1e-9 N s.
 4. Penetration: the normal rows on pseudo-velocities that move the positions only
    (split impulses) remove BETA of the depth beyond SLOP per step, adding no energy.
 """
@@ -28,7 +29,7 @@ from engine.math.vec import cross
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Contacts
 from engine.physics.contact_tuning import BOUNCE_SPEED, bounded, push_speed  # one set of tunings for both solvers
-from engine.physics.direct_solve import clamp, direct, in_cones
+from engine.physics.direct_solve import direct, in_cones
 
 ITERATIONS = 30      # Gauss-Seidel passes at most, where the direct solve slides
 PASSES = 6           # contact solves alternated with the joints' velocity projection, at most
@@ -101,8 +102,7 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
         if not in_cones(lam, friction):
             if strict:
                 return None
-            rows = rows or python_rows()
-            u = _sequential(rows, lam, friction, u, target)
+            u = _sequential(kmat, wjt, jac, lam, friction, u, target, m)
         else:
             u = u + wjt @ lam
         b.v[:] = u.reshape(-1, 6)[:n_b, :3]
@@ -164,17 +164,16 @@ def _python_rows(m, ia, ib, lin, ang_a, ang_b, resp_a, resp_b, eff, inv_m) -> li
     return [(int(r[0]), int(r[1]), int(r[2]), int(r[3]), *r[4:]) for r in data]
 
 
-def _sequential(rows: list[tuple], lam: np.ndarray, friction: np.ndarray, u: np.ndarray,
-                target: np.ndarray) -> np.ndarray:
-    """Where the direct answer leaves a friction cone: its impulses clamped into the cones
-    as the warm start of sequential passes; the velocities after them."""
-    acc = clamp(lam, friction).tolist()
-    vel, omg = _lists(u)
-    for row in rows:
-        if acc[row[0]]:
-            _push(row, acc[row[0]], vel, omg)
-    _pgs(rows, acc, friction, vel, omg, target[0::3].tolist())
-    return _flat(vel, omg)
+def _sequential(kmat, wjt, jac, lam: np.ndarray, friction: np.ndarray, u: np.ndarray, target: np.ndarray,
+                m: int) -> np.ndarray:
+    """Where the direct answer leaves a friction cone: projected Gauss-Seidel on the same
+    rows (engine.physics.solver), started from the direct answer clipped into the cones;
+    the velocities after it."""
+    from engine.physics.solver import bounded, threes
+
+    lam = bounded(kmat, target - jac @ u, *threes(m, 0, friction), lam=lam, iterations=ITERATIONS,
+                  tol=1e-9, iterate=True)
+    return u + wjt @ lam
 
 
 def _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b: int):
@@ -269,29 +268,4 @@ def _collide(normal_rows, e: list[float], reach: np.ndarray, vel, omg) -> None:
                 _push(row, -(1.0 + ei) * rel * row[19], vel, omg)
                 hit = True
         if not hit:
-            break
-
-
-def _pgs(rows, acc: list[float], mu: np.ndarray, vel, omg, bias: list[float]) -> None:
-    """Projected Gauss-Seidel: normal rows (index == their contact's) push only (>= 0)
-    towards their target speed `bias`, friction rows stay within mu times their
-    contact's normal impulse."""
-    mu = np.asarray(mu, dtype=float).tolist()
-    for _ in range(ITERATIONS):
-        biggest = 0.0
-        for row in rows:
-            r, nr, eff = row[0], row[1], row[19]
-            rel = _rel(row, vel, omg)
-            old = acc[r]
-            if r == nr:
-                new = max(0.0, old + (bias[r // 3] - rel) * eff)
-            else:
-                lim = mu[nr // 3] * acc[nr]
-                new = min(lim, max(-lim, old - rel * eff))
-            delta = new - old
-            if delta != 0.0:
-                acc[r] = new
-                _push(row, delta, vel, omg)
-                biggest = max(biggest, abs(delta))
-        if biggest < 1e-9:
             break

@@ -1,7 +1,7 @@
 """The direct solve both exact contact paths share (engine.physics.contacts_exact per
 island, engine.physics.contacts_coupled with the joints' rows): K lambda = rhs on the
 active rows with an active set for contacts that would pull, and the friction pyramid's
-test and clip."""
+test (the clip into it: engine.physics.solver.clip)."""
 
 from __future__ import annotations
 
@@ -40,13 +40,3 @@ def in_cones(lam: np.ndarray, mu: np.ndarray) -> bool:
     """Every contact's friction inside its pyramid (with a hair of tolerance)."""
     ln = lam[0::3]
     return bool(np.all(np.abs(lam[1::3]) <= mu * ln + 1e-12) and np.all(np.abs(lam[2::3]) <= mu * ln + 1e-12))
-
-
-def clamp(lam: np.ndarray, mu: np.ndarray) -> np.ndarray:
-    """Normal impulses >= 0 and each friction row within mu times its normal one."""
-    out = lam.copy()
-    out[0::3] = np.maximum(out[0::3], 0.0)
-    lim = mu * out[0::3]
-    out[1::3] = np.clip(out[1::3], -lim, lim)
-    out[2::3] = np.clip(out[2::3], -lim, lim)
-    return out
