@@ -24,3 +24,12 @@ def physics_faults():
     from benchmarks.physics_faults import rows
 
     return rows()
+
+
+@bench
+def physics_motors():
+    """issue 23: joint motors' cost per frame (a 16-link chain with and without a servo on
+    every joint) and a fresh process's first frame (benchmarks/physics_motors.py)."""
+    from benchmarks.physics_motors import rows
+
+    return rows()

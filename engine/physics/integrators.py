@@ -305,8 +305,10 @@ def project_columns(b: Bodies, j: Joints, cols: np.ndarray) -> np.ndarray:
     s = _System.at(b, j)
     side = np.where(s.pattern.body < 0, len(b), s.pattern.body)            # (R, 2)
     y = s.solve(np.einsum("rsk,rskc->rc", s.jb, cols[side]))               # (R, C)
-    corr = np.zeros_like(cols)
-    np.add.at(corr, side.ravel(), (s.wjb[..., None] * y[:, None, None, :]).reshape(-1, 6, cols.shape[2]))
+    c = cols.shape[2]
+    index = (side[:, :, None, None] * 6 + np.arange(6)[:, None]) * c + np.arange(c)   # (R, 2, 6, C) flat
+    corr = np.bincount(index.ravel(), (s.wjb[..., None] * y[:, None, None, :]).ravel(), minlength=cols.size)
+    corr = corr.reshape(cols.shape)
     corr[len(b)] = 0.0
     return cols - corr
 

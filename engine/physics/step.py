@@ -1,6 +1,6 @@
 """One frame of a World in named stages (STAGES; `engine plugins SCENE` prints them
-under the frame schedule): wake, then per sub-step the forces, the integrator, the sweep
-of fast bodies, and the contacts' stages (engine.physics.contacts: pairs, narrow phase,
+under the frame schedule): wake, then per sub-step the forces, the motors, the integrator,
+the sweep of fast bodies, and the contacts' stages (engine.physics.contacts: pairs, narrow phase,
 islands, prepare, warm start, solve, restitution, store impulses, drift, relax), then
 sleep and the finite check."""
 
@@ -20,8 +20,9 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("islands", "bodies joined by contacts, union-find (pgs.islands)", True),
     ("prepare", "each contact's rows: normal, two tangents, effective masses (pgs.prepare)", True),
     ("warm start", "last step's impulses on the matching contacts (pgs.warm_start)", True),
-    ("solve", "per island: Gauss-Seidel, or the direct solve of jointed and limited islands "
-              "(pgs.solve, contacts_exact)", True),
+    ("solve", "per island: Gauss-Seidel (pgs.solve), or the direct solve of jointed and limited islands "
+              "(contacts_exact, contacts_coupled) with the one solver's bounded Gauss-Seidel where it "
+              "slides (solver.bounded)", True),
     ("restitution", "bouncy pairs leave at -e times their approach speed (pgs.restitution)", True),
     ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
     ("drift", "positions follow the contacts' impulses over the step (contacts._drift)", True),
