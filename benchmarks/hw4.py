@@ -23,7 +23,7 @@ def hw4_chain():
             app.step()
         ours[links] = median_time(app.step, repeat=7, number=10) * 1e3
         rows.append((f"chain step, {links} links (dt 1/240 s)", ours[links], "ms",
-                     "<= 10x PyBullet at 50 links"))
+                     "<= 2x PyBullet (issue 23)"))
         if pybullet_chain.available():
             pb = pybullet_chain.Chain(links)
             for _ in range(240):

@@ -92,12 +92,12 @@ def rows() -> list[tuple[str, float, str, str]]:
     from benchmarks import pybullet_chain
 
     fall, rest, hit = ours()
-    out = [("ragdoll.yaml per frame (no render), falling", fall, "ms", "(no target set; PyBullet below)"),
-           ("  lying still (from 5 s)", rest, "ms", "")]
+    out = [("ragdoll.yaml per frame (no render), falling", fall, "ms", "<= 2x PyBullet (issue 23)"),
+           ("  lying still (from 5 s)", rest, "ms", "<= 2x PyBullet (issue 23)")]
     if pybullet_chain.available():
         pf, pr = pybullet(*hit)
-        out += [("  PyBullet, same capsules, ball joints, no limits: falling", pf, "ms", "(comparison)"),
-                ("  PyBullet lying still", pr, "ms", "")]
+        out += [("  PyBullet, same capsules, ball joints, no limits: falling", pf, "ms", f"ratio {fall / pf:.1f}x"),
+                ("  PyBullet lying still", pr, "ms", f"ratio {rest / pr:.1f}x")]
     return out
 
 
