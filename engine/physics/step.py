@@ -1,6 +1,6 @@
 """One frame of a World in named stages (STAGES; `engine plugins SCENE` prints them
-under the frame schedule): wake, then per sub-step the forces, the integrator, the sweep
-of fast bodies, and the contacts' stages (engine.physics.contacts: pairs, narrow phase,
+under the frame schedule): wake, then per sub-step the forces, the motors, the integrator,
+the sweep of fast bodies, and the contacts' stages (engine.physics.contacts: pairs, narrow phase,
 islands, prepare, warm start, solve, restitution, store impulses, drift, relax), then
 sleep and the finite check."""
 
@@ -11,6 +11,8 @@ import numpy as np
 STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("wake", "sleeping islands a moving body can reach this frame wake whole (sleep.before_frame)", False),
     ("forces", "the caller's forces for the sub-step: the mouse spring", True),
+    ("motors", "joint motors' rows (implicit PD, torque-clamped) solved through the joints' projection "
+               "(motor_step.drive, solver.solve_rows)", True),
     ("integrate", "the integrator: gravity, springs, joints held exactly (integrators.rattle)", True),
     ("sweep", "fast bodies back to their time of impact (ccd.sweep)", True),
     ("pairs", "broadphase pairs, sweep and prune kept step to step (broadphase)", True),
@@ -18,8 +20,9 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("islands", "bodies joined by contacts, union-find (pgs.islands)", True),
     ("prepare", "each contact's rows: normal, two tangents, effective masses (pgs.prepare)", True),
     ("warm start", "last step's impulses on the matching contacts (pgs.warm_start)", True),
-    ("solve", "per island: Gauss-Seidel, or the direct solve of jointed and limited islands "
-              "(pgs.solve, contacts_exact)", True),
+    ("solve", "per island: Gauss-Seidel (pgs.solve), or the direct solve of jointed and limited islands "
+              "(contacts_exact, contacts_coupled) with the one solver's bounded Gauss-Seidel where it "
+              "slides (solver.bounded)", True),
     ("restitution", "bouncy pairs leave at -e times their approach speed (pgs.restitution)", True),
     ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
     ("drift", "positions follow the contacts' impulses over the step (contacts._drift)", True),
@@ -49,6 +52,10 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
         for _ in range(substeps):
             if forces is not None:
                 forces()
+            if len(w.motors):
+                from engine.physics.motor_step import drive
+
+                drive(w, h)
             x0 = b.x.copy()
             w.integrator(b, w.joints, w.params, h)
             if w.colliders is not None and len(b):
