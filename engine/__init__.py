@@ -13,6 +13,14 @@ As a library (see `engine.run.sim`)::
         image = sim.render(width=640, height=360)  # uint8 (360, 640, 3), headless
 """
 
+import os
+
+# The physics solves many small systems a step; BLAS threads only spin against each other
+# there (3x slower frames on a busy 2-core machine) and can change rounding between runs.
+# Set before numpy loads, so it holds for `engine ...` and for scripts importing engine
+# first; a value the user set is kept.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 __version__ = "0.1.0"
 __all__ = ["open", "Sim", "__version__"]
 
