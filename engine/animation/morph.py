@@ -11,11 +11,16 @@ Usage::
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+from engine.animation.clip import Clip
 from engine.animation.sampling import Track
 from engine.animation.track_sample import sample_track
-from engine.assets.model import Clip, Model, Primitive
+
+if TYPE_CHECKING:   # a loaded model (engine/assets): its primitives and morph targets
+    from engine.assets.model import Model, Primitive
 
 
 def compile_morphs(clip: Clip, dtype=np.float64) -> list[Track]:

@@ -193,7 +193,7 @@ def _run_window(app: App, n: int | None, feed, dumper, screenshot, width, height
     import pyglet
 
     from engine.graphics.renderer import Renderer
-    from engine.graphics.window_events import attach
+    from engine.run.window_events import attach
 
     app.renderer = Renderer(window, app.settings)
     extras.window_video(app, width, height)  # frame 0 of the video, drawn offscreen
