@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from engine.animation.blend import blend
-from engine.animation.local_to_world import local_matrices, world_matrices, world_qvs
+from engine.animation.local_to_world import local_matrices, world_matrices, world_transforms
 from engine.animation.playback import Playback, advance, evaluate, fade_weight, switch
 from engine.animation.sampling import compile_clip, sample
 from engine.animation.skinning import skin_positions
@@ -136,9 +136,12 @@ def test_qv_world_equals_matrix_product(seed, scale):
     got2 = world_matrices(sk, T, R, S2)
     local2 = local_matrices(T, R, S2)
     assert np.allclose(got2[4], local2[0] @ local2[1] @ local2[3] @ local2[4])
-    wt, wq, ws = world_qvs(sk, T, R, S)  # the seed's QV composition agrees
-    assert np.allclose(wt, got[:, :3, 3])
-    assert np.allclose(quat.to_matrix(wq) * ws[..., None], got[:, :3, :3])
+    wt, wq = world_transforms(sk, T, R, S)  # against the QV composition, parent by parent
+    for i in range(n):
+        q, v, j = np.array([0.0, 0.0, 0.0, 1.0]), np.zeros(3), i
+        while j >= 0:  # (q1, v1, s1) o (q2, v2, s2) = (q1 q2, v1 + s1 q1 v2, s1 s2), from the leaf up
+            q, v, j = quat.mul(R[j], q), T[j] + scale * quat.rotate(R[j], v), sk.parents[j]
+        assert np.allclose(wt[i], v) and abs(abs(np.dot(wq[i], q)) - 1.0) < 1e-9
     # a batch of 40 equals 40 single evaluations
     Tb = T[:, None] + rng.normal(size=(n, 40, 3))
     Rb = quat.normalize(R[:, None] + 0.3 * rng.normal(size=(n, 40, 4)))
@@ -146,6 +149,11 @@ def test_qv_world_equals_matrix_product(seed, scale):
     batch = world_matrices(sk, Tb, Rb, Sb)
     for b in (0, 17, 39):
         assert np.allclose(batch[:, b], world_matrices(sk, Tb[:, b], Rb[:, b], Sb[:, b]))
+    # over frames, each node's world quaternions keep to one hemisphere, the same rotations
+    _, wqb = world_transforms(sk, Tb, Rb, Sb)
+    assert (np.sum(wqb[:, 1:] * wqb[:, :-1], axis=-1) >= 0).all()
+    basis = batch[..., :3, :3]
+    assert np.allclose(quat.to_matrix(wqb), basis / np.linalg.norm(basis, axis=-2, keepdims=True))
 
 
 def test_skinning_matches_a_per_vertex_loop():

@@ -4,10 +4,9 @@ pose (T, R, S), over all nodes (and characters) at once.
 `world_matrices` is the job: each local pair turned into its matrix and composed with
 its parent's, parents first, by one compiled loop (`pool_kernels.world_matrices`) for one
 character or a batch, exact for non-uniform scales as well (which a QV pair cannot carry
-through a rotation). `world_qvs` composes quaternion-vector pairs with a uniform scale
-level by level, as the seed does, (q1, v1, s1) o (q2, v2, s2) = (q1 q2, v1 + s1 q1 v2,
-s1 s2), for callers that want world rotations as quaternions (retargeting); the tests
-hold the two to each other.
+through a rotation). It is the one local-to-world: `world_transforms` reads world
+positions and quaternions off its matrices for callers that want rotations as
+quaternions (retargeting).
 """
 
 from __future__ import annotations
@@ -18,17 +17,19 @@ from engine.animation.skeleton import Skeleton
 from engine.math import quat
 
 
-def world_qvs(skeleton: Skeleton, T, R, S, levels=None):
-    """World (t, q, s) of every node, s uniform (N, ..., 1), composed level by level."""
-    parents = skeleton.parents
-    s_local = S.mean(axis=-1, keepdims=True)
-    wt, wq, ws = T.copy(), R.copy(), s_local.copy()
-    for lvl in (levels if levels is not None else skeleton.levels())[1:]:  # level 0: roots
-        p = parents[lvl]
-        wq[lvl] = quat.mul(wq[p], R[lvl])
-        wt[lvl] = wt[p] + ws[p] * quat.rotate(wq[p], T[lvl])
-        ws[lvl] = ws[p] * s_local[lvl]
-    return wt, wq, ws
+def world_transforms(skeleton: Skeleton, T, R, S) -> tuple[np.ndarray, np.ndarray]:
+    """World positions (N, [F,] 3) and rotations (N, [F,] 4) of every node, read off
+    `world_matrices` (the rotation is the world matrix's with its columns' scale divided
+    out), for callers that work on world rotations as quaternions (retargeting). Over
+    frames (N, F, ...), each node's quaternions keep to the hemisphere of the frame before
+    (q and -q are one rotation), so keys made from them interpolate the short way."""
+    world = world_matrices(skeleton, T, R, S)
+    basis = world[..., :3, :3]
+    q = quat.from_matrix(basis / np.linalg.norm(basis, axis=-2, keepdims=True))
+    if q.ndim == 3 and q.shape[1] > 1:
+        flips = np.where(np.einsum("nfc,nfc->nf", q[:, 1:], q[:, :-1]) < 0, -1.0, 1.0)
+        q[:, 1:] *= np.cumprod(flips, axis=1)[..., None]
+    return world[..., :3, 3].copy(), q
 
 
 def local_matrices(T, R, S) -> np.ndarray:

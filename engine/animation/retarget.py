@@ -33,7 +33,7 @@ import numpy as np
 from engine.animation.clip import Channel, Clip
 from engine.animation.foot_contact import foot_joints, planted
 from engine.animation.joint_maps import JointMap
-from engine.animation.local_to_world import world_qvs
+from engine.animation.local_to_world import world_transforms
 from engine.animation.sampling import compile_clip, rest_pose, sample
 from engine.animation.skeleton import Skeleton
 from engine.core.system import log
@@ -81,14 +81,13 @@ def source_motion(model: Model, clip: Clip) -> Motion:
             {"translation": T, "rotation": R, "scale": S}[c.path][c.node] = c.values
     else:
         T, R, S = sample(compile_clip(clip), model.skeleton, times)
-    wt, wq, _ = world_qvs(model.skeleton, T, R, S)
+    wt, wq = world_transforms(model.skeleton, T, R, S)
     return Motion(times, wt, wq)
 
 
 def rest_world(sk: Skeleton) -> tuple[np.ndarray, np.ndarray]:
     """World positions (N, 3) and rotations (N, 4) of a skeleton's rest pose."""
-    wt, wq, _ = world_qvs(sk, *rest_pose(sk))
-    return wt, wq
+    return world_transforms(sk, *rest_pose(sk))
 
 
 def _pairs(source: Skeleton, target: Skeleton, jmap: JointMap, file: str) -> dict[int, int]:
@@ -203,7 +202,7 @@ def retarget(source: Model, clip: Clip, target: Model, jmap: JointMap, name: str
     T = np.repeat(tgt.rest_t[:, None], frames, axis=1)
     T[root] = _to_local(tgt, root, pos, tgt_t0, tgt_q0)
     S = np.repeat(tgt.rest_s[:, None], frames, axis=1)
-    world_t, world_q2, _ = world_qvs(tgt, T, local_r, S)
+    world_t, world_q2 = world_transforms(tgt, T, local_r, S)
     contacts = source_contacts(src, motion, mapped, legs)
     lift = _floor_lift(tgt, legs, contacts, world_t, tgt_t0)
     world_t[..., 1] += lift
@@ -213,7 +212,7 @@ def retarget(source: Model, clip: Clip, target: Model, jmap: JointMap, name: str
         from engine.animation.retarget_feet import fix_feet
 
         if fix_feet(moved, legs, contacts, tgt, tgt_t0, local_r, feet == "lock"):
-            wt, wq, _ = world_qvs(tgt, T, local_r, S)
+            wt, wq = world_transforms(tgt, T, local_r, S)
             moved = Motion(motion.times, wt, wq)
     channels = [Channel(root, "translation", "LINEAR", motion.times, T[root])]
     channels += [Channel(j, "rotation", "LINEAR", motion.times, local_r[j]) for j in sorted(mapped)]
