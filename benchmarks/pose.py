@@ -94,7 +94,7 @@ def cpu_skinning():
     import numpy as np
 
     from engine.animation import dqs
-    from engine.animation.skinning import prepare, skin
+    from engine.animation.skinning import output, prepare, skin
     from engine.math import quat
 
     rng = np.random.default_rng(0)
@@ -109,10 +109,11 @@ def cpu_skinning():
     rows = []
     for dtype, name in ((np.float32, "float32"), (np.float64, "float64")):
         mesh = prepare(pos, joints, w, dtype)
+        out = output(mesh)
         lin, dq = [], []
         for _ in range(7):
-            lin.append(median_time(lambda m=mesh: skin(pal, m), repeat=1))
-            dq.append(median_time(lambda m=mesh: dqs.skin("dqs", pal, m), repeat=1))
+            lin.append(median_time(lambda m=mesh, o=out: skin(pal, m, o), repeat=1))
+            dq.append(median_time(lambda m=mesh, o=out: dqs.skin("dqs", pal, m, o), repeat=1))
         lin_ms, dq_ms = statistics.median(lin) * 1e3, statistics.median(dq) * 1e3
         rows.append((f"CPU skinning 100k vertices, {name}", lin_ms, "ms", "< 10 ms"))
         rows.append((f"  dual quaternions, {name} / ratio to linear blend", dq_ms, "ms",

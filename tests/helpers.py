@@ -28,3 +28,15 @@ def assert_one_line_error(proc: subprocess.CompletedProcess, *needles: str, code
     for n in needles:
         assert n in lines[0], (n, lines[0])
     return lines[0]
+
+
+def skin_once(palette, positions, joints, weights, method: str = "linear", label: str = "mesh"):
+    """(V, 3) positions from the CPU skinning job for one palette: the mesh prepared and its
+    output made here, as a caller that skins once would (engine/animation/skinning.py)."""
+    import numpy as np
+
+    from engine.animation import dqs
+    from engine.animation.skinning import output, prepare
+
+    mesh = prepare(positions, joints, weights, np.result_type(palette, positions))
+    return dqs.skin(method, palette, mesh, output(mesh), label)

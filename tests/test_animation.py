@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import skin_once
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -11,7 +12,6 @@ from engine.animation.blend import blend
 from engine.animation.local_to_world import local_matrices, world_matrices, world_transforms
 from engine.animation.playback import Playback, advance, evaluate, fade_weight, switch
 from engine.animation.sampling import compile_clip, sample
-from engine.animation.skinning import skin_positions
 from engine.assets.model import Channel, Clip, Skeleton
 from engine.math import quat
 
@@ -156,6 +156,31 @@ def test_qv_world_equals_matrix_product(seed, scale):
     assert np.allclose(quat.to_matrix(wqb), basis / np.linalg.norm(basis, axis=-2, keepdims=True))
 
 
+def test_skinning_job_writes_into_the_callers_buffer_and_checks_once():
+    from engine.animation import dqs
+    from engine.animation.skinning import output, prepare, skin
+
+    rng = np.random.default_rng(5)
+    pal = np.tile(np.eye(4), (3, 1, 1))
+    pal[:, :3, 3] = rng.normal(size=(3, 3))
+    pos, joints = rng.normal(size=(20, 3)), rng.integers(0, 3, size=(20, 2))
+    w = np.full((20, 2), 0.5)
+    mesh = prepare(pos, joints, w)
+    out = output(mesh)
+    for method in ("linear", "dqs"):   # translations only: both give pos + the mean offset
+        out[:] = np.nan
+        assert dqs.skin(method, pal, mesh, out) is out
+        assert np.allclose(out, pos + 0.5 * (pal[joints[:, 0], :3, 3] + pal[joints[:, 1], :3, 3]))
+    with pytest.raises(ValueError, match="palette"):
+        skin(pal[:2], mesh, out)                              # a joint the palette lacks
+    with pytest.raises(ValueError, match="output"):
+        skin(pal, mesh, np.empty((20, 3), np.float32))        # the wrong precision
+    with pytest.raises(ValueError, match="output"):
+        dqs.skin("dqs", pal, mesh, np.empty((19, 3)))
+    with pytest.raises(ValueError, match="must be"):
+        prepare(pos, joints[:19], w[:19])
+
+
 def test_skinning_matches_a_per_vertex_loop():
     rng = np.random.default_rng(4)
     J, V = 7, 50
@@ -166,7 +191,7 @@ def test_skinning_matches_a_per_vertex_loop():
     joints = rng.integers(0, J, size=(V, 4))
     w = rng.uniform(size=(V, 4))
     w /= w.sum(1, keepdims=True)
-    got = skin_positions(pal, pos, joints, w)
+    got = skin_once(pal, pos, joints, w)
     for v in range(V):
         m = sum(w[v, k] * pal[joints[v, k]] for k in range(4))
         assert np.allclose(got[v], (m @ np.append(pos[v], 1))[:3])

@@ -9,7 +9,7 @@ import logging
 
 import numpy as np
 import pytest
-from helpers import ROOT, assert_one_line_error, engine
+from helpers import ROOT, assert_one_line_error, engine, skin_once
 
 from content import twist_arm as arm
 from engine.animation import dqs
@@ -17,7 +17,7 @@ from engine.animation.influences import gpu_influences
 from engine.animation.local_to_world import world_matrices
 from engine.animation.palette import palette
 from engine.animation.sampling import compile_clip, sample
-from engine.animation.skinning import prepare, skin_positions
+from engine.animation.skinning import output, prepare
 from engine.assets import load_model
 from engine.math import quat
 
@@ -32,8 +32,8 @@ def posed_palette(model, clip: str, t: float) -> np.ndarray:
 
 
 def both(pal, prim):
-    return (dqs.skin_positions(pal, prim.positions, prim.joints, prim.weights, "linear"),
-            dqs.skin_positions(pal, prim.positions, prim.joints, prim.weights, "dqs"))
+    return (skin_once(pal, prim.positions, prim.joints, prim.weights, "linear"),
+            skin_once(pal, prim.positions, prim.joints, prim.weights, "dqs"))
 
 
 def rot_y(angle: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -66,7 +66,8 @@ def test_tube_twisted_180_degrees_candy_wrapper():
         # quaternions turn each ring by 2 atan2(w, 1 - w) at its rest radius and height
         assert np.allclose(r_lin, np.abs(1 - 2 * w1) * rest_r, atol=1e-6)
         assert np.allclose(dq, rot_y(2 * np.arctan2(w1, 1 - w1), prim.positions), atol=1e-6)
-        normals = dqs.skin_normals_dqs(dqs.dual_palette(pal), prim.normals, prim.joints, prim.weights)
+        nmesh = prepare(prim.normals, prim.joints, prim.weights)
+        normals = dqs.skin_normals_dqs(dqs.dual_palette(pal), nmesh, output(nmesh))
         assert np.allclose(normals, rot_y(2 * np.arctan2(w1, 1 - w1), prim.normals), atol=1e-6)
 
 
@@ -90,8 +91,8 @@ def test_uniform_scale_is_applied_to_the_bind_position_first():
     pal = posed_palette(model, "twist", 1.3)
     prim = model.primitives[0]
     scaled = pal @ np.diag([1.7, 1.7, 1.7, 1.0])
-    got = dqs.skin_positions(scaled, prim.positions, prim.joints, prim.weights, "dqs")
-    want = dqs.skin_positions(pal, 1.7 * prim.positions, prim.joints, prim.weights, "dqs")
+    got = skin_once(scaled, prim.positions, prim.joints, prim.weights, "dqs")
+    want = skin_once(pal, 1.7 * prim.positions, prim.joints, prim.weights, "dqs")
     assert np.abs(got - want).max() < 1e-6  # (the file's float32 weights sum to 1 within 1e-7)
 
 
@@ -128,9 +129,9 @@ def test_dqs_matches_kavans_algorithm_vertex_by_vertex():
     w = rng.uniform(size=(V, K))
     w /= w.sum(1, keepdims=True)
     want = kavan_reference(pal, pos, joints, w)
-    assert np.abs(dqs.skin_positions(pal, pos, joints, w, "dqs") - want).max() < 1e-9
+    assert np.abs(skin_once(pal, pos, joints, w, "dqs") - want).max() < 1e-9
     mesh32 = prepare(pos, joints, w, np.float32)
-    assert np.abs(dqs.skin("dqs", pal, mesh32) - want).max() < 1e-5
+    assert np.abs(dqs.skin("dqs", pal, mesh32, output(mesh32)) - want).max() < 1e-5
 
 
 def test_antipodal_quaternions_blend_as_one_rotation():
@@ -141,7 +142,7 @@ def test_antipodal_quaternions_blend_as_one_rotation():
     pos = np.array([[0.3, 0.5, -0.7], [1.0, 0.0, 0.0]])
     mesh = prepare(pos, np.array([[0, 1], [1, 0]]), np.array([[0.5, 0.5], [0.3, 0.7]]))
     want = quat.rotate(q, pos) + [0.4, -0.2, 1.5]
-    assert np.abs(dqs.skin_dqs(dp, mesh) - want).max() < 1e-12
+    assert np.abs(dqs.skin_dqs(dp, mesh, output(mesh)) - want).max() < 1e-12
 
 
 class _Records(logging.Handler):
@@ -163,8 +164,8 @@ def test_non_uniform_scale_falls_back_to_linear_blend_with_one_warning():
     dqs.log.addHandler(records)
     try:
         for _ in range(3):
-            got = dqs.skin_positions(pal, prim.positions, prim.joints, prim.weights, "dqs", "arm test")
-            assert np.array_equal(got, skin_positions(pal, prim.positions, prim.joints, prim.weights))
+            got = skin_once(pal, prim.positions, prim.joints, prim.weights, "dqs", "arm test")
+            assert np.array_equal(got, skin_once(pal, prim.positions, prim.joints, prim.weights))
     finally:
         dqs.log.removeHandler(records)
     assert len(records.messages) == 1 and "falls back to linear blend" in records.messages[0]
@@ -217,7 +218,7 @@ def test_eight_and_more_influences_against_written_out_references():
     pal[:, 1, 3] = np.arange(12)
     rise = [168 / 36, 286 / 78, 6.4, 4.0, 5.0, 7.75]
     for method in ("linear", "dqs"):
-        got = dqs.skin_positions(pal, prim.positions, prim.joints, prim.weights, method)
+        got = skin_once(pal, prim.positions, prim.joints, prim.weights, method)
         assert np.allclose(got - prim.positions, np.outer(rise, [0, 1, 0]), atol=1e-5)
     # the clip's pose: the sum over every influence as written, one vertex at a time
     pal = posed_palette(model, "wiggle", 0.7)
@@ -226,7 +227,7 @@ def test_eight_and_more_influences_against_written_out_references():
         total = sum(w for _, w in infl)
         m = sum(w / total * pal[j] for j, w in infl)
         want = (m @ np.append(gen.POSITIONS[v], 1.0))[:3]
-        assert np.allclose(skin_positions(pal, prim.positions, prim.joints, prim.weights)[v], want, atol=1e-6)
+        assert np.allclose(skin_once(pal, prim.positions, prim.joints, prim.weights)[v], want, atol=1e-6)
     # the GPU's two sets: the 8 heaviest, renormalised (vertex 1 keeps joints 0..7, 12..5 / 68)
     gpu = gpu_influences(prim.joints, prim.weights)
     j8 = np.concatenate([gpu["joints"], gpu["joints1"]], axis=1)

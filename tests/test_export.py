@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 from gltf_oracles import gltf_json, play, validate
-from helpers import ROOT, assert_one_line_error, engine
+from helpers import ROOT, assert_one_line_error, engine, skin_once
 
 from engine.math.quat import to_matrix
 
@@ -237,13 +237,12 @@ def test_entities_that_come_and_go_are_hidden_while_absent(tmp_path):
 def engine_vertices(ch, tr) -> dict[int, np.ndarray]:
     """The engine's own world positions of each primitive of a character now: CPU
     skinning with its palettes (a rigid one: its node's world matrix)."""
-    from engine.animation.skinning import skin_positions
 
     model = tr.matrix()
     out = {}
     for i, p in enumerate(ch.asset.primitives):
         if p.skin is not None:
-            local = skin_positions(ch.palettes[p.skin], p.positions, p.joints, p.weights)
+            local = skin_once(ch.palettes[p.skin], p.positions, p.joints, p.weights)
             out[i] = local @ model[:3, :3].T + model[:3, 3]
         else:
             m = model @ ch.world[p.node]

@@ -25,8 +25,8 @@ SCRIPT = textwrap.dedent("""
     from engine.animation.local_to_world import world_matrices
     from engine.animation.morph import morphed
     from engine.animation.palette import palette
-    from engine.animation.skinning import skin_positions
     from engine.animation.influences import gpu_influences
+    from helpers import skin_once
     from engine.graphics.gpu_mesh import GpuMesh
     from engine.graphics.morph_gpu import MorphTexture, bind_morphs
     from engine.graphics.shaders import SHADER_DIR, source
@@ -75,7 +75,7 @@ SCRIPT = textwrap.dedent("""
     gpu = capture(mesh, n)
     def cpu_pose(bind):
         if prim.skin is not None:
-            return skin_positions(pal, bind, prim.joints, prim.weights)
+            return skin_once(pal, bind, prim.joints, prim.weights)
         return bind @ model_m[:3, :3].T + model_m[:3, 3]
     cpu = cpu_pose(morphed(prim, {prim.node: weights})[0])
     moved = float(np.abs(cpu - cpu_pose(prim.positions)).max())

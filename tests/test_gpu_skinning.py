@@ -24,6 +24,7 @@ SCRIPT = textwrap.dedent("""
     from engine.animation.palette import palette
     from engine.animation import dqs
     from engine.animation.influences import gpu_influences
+    from helpers import skin_once
     from engine.graphics.gpu_mesh import GpuMesh
     from engine.graphics.shaders import SHADER_DIR
     from engine.graphics.skinned import _Palette
@@ -61,7 +62,7 @@ SCRIPT = textwrap.dedent("""
         n = len(prim.positions)
         mesh = GpuMesh({"position": prim.positions, "normal": prim.normals, **attrs}, None, gl.GL_POINTS)
         gpu = capture(mesh, n)
-        cpu = dqs.skin_positions(pal, prim.positions, joints, weights, method)
+        cpu = skin_once(pal, prim.positions, joints, weights, method)
         results.append(float(np.abs(gpu - cpu).max()))
     print(results[0], results[1], float(np.ptp(cpu, axis=0).max()), n, int(eight))
 """)

@@ -12,7 +12,7 @@ import pytest
 from helpers import ROOT, engine
 
 from engine.animation.morph import compile_morphs, morph_weights, morphed
-from engine.animation.skinning import prepare, skin
+from engine.animation.skinning import output, prepare, skin
 from engine.assets import load_model
 
 SAMPLE = ROOT / "tests" / "data" / "morph_sample.gltf"
@@ -94,7 +94,10 @@ def test_skinning_job_adds_morph_offsets_first():
     assert np.allclose(nrm, np.array([0, 0.5, 1]) / np.sqrt(1.25))   # NORMAL delta, renormalised
     pal = np.tile(np.eye(4), (1, 1, 1))
     pal[0, :3, 3] = [0, 0, 3]
-    got = skin(pal, prepare(p.positions, p.joints, p.weights), pos - p.positions)
+    mesh = prepare(p.positions, p.joints, p.weights)
+    out = output(mesh)
+    got = skin(pal, mesh, out, pos - p.positions)
+    assert got is out
     assert np.allclose(got, pos + [0, 0, 3])
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import skin_once
 
 from engine.animation import character as ch_mod
 from engine.animation.character import Character
@@ -154,7 +155,6 @@ def test_bounds_follow_the_skinned_pose_and_pick_a_raised_arm():
     """Every CPU-skinned vertex of every member lies inside its bounds sphere; during the
     wave the sphere reaches the raised hand, which a ray through the hand then hits."""
     from engine.animation.bounds import member_sphere, member_spheres, model_matrices
-    from engine.animation.skinning import skin_positions
     from engine.core.camera import ray_sphere
     from engine.math.quat import from_axis_angle
 
@@ -165,7 +165,7 @@ def test_bounds_follow_the_skinned_pose_and_pick_a_raised_arm():
     centres, radii = member_spheres(pool, models)
     for i, ch in enumerate(chars):
         for prim in pool.asset.primitives:
-            local = skin_positions(ch.palettes[prim.skin], prim.positions, prim.joints, prim.weights)
+            local = skin_once(ch.palettes[prim.skin], prim.positions, prim.joints, prim.weights)
             world = local @ models[i][:3, :3].T + models[i][:3, 3]
             assert np.linalg.norm(world - centres[i], axis=1).max() <= radii[i] + 1e-9
     hand = (models[0] @ chars[0].world[pool.skeleton.index("Bone09")])[:3, 3]

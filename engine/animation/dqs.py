@@ -91,40 +91,39 @@ def blend(dp: DualPalette, mesh: SkinInput) -> tuple[np.ndarray, np.ndarray, np.
     return quat.to_matrix_soa(r), t, scale
 
 
-def skin_dqs(dp: DualPalette, mesh: SkinInput) -> np.ndarray:
-    """(V, 3) positions skinned with dual quaternions, in the mesh's precision."""
-    rot, out, scale = blend(dp, mesh)
+def skin_dqs(dp: DualPalette, mesh: SkinInput, out: np.ndarray) -> np.ndarray:
+    """Positions skinned with dual quaternions, in the mesh's precision, written into
+    `out` (V, 3) and returned."""
+    rot, t, scale = blend(dp, mesh)
     pt = mesh.positions if scale is None else mesh.positions * scale
-    out += rot[:, 0] * pt[0]
-    out += rot[:, 1] * pt[1]
-    out += rot[:, 2] * pt[2]
-    return out.T
+    o = out.T   # (3, V), a view of the caller's array
+    o[...] = t
+    o += rot[:, 0] * pt[0]
+    o += rot[:, 1] * pt[1]
+    o += rot[:, 2] * pt[2]
+    return out
 
 
-def skin_normals_dqs(dp: DualPalette, normals: np.ndarray, joints: np.ndarray,
-                     weights: np.ndarray) -> np.ndarray:
-    """(V, 3) normals turned by each vertex's blended rotation (unit length kept)."""
-    rot, _, _ = blend(dp, skinning.prepare(normals, joints, weights))
-    n = np.ascontiguousarray(normals.T, dtype=np.float64)
-    return np.einsum("ijv,jv->vi", rot, n)
+def skin_normals_dqs(dp: DualPalette, mesh: SkinInput, out: np.ndarray) -> np.ndarray:
+    """Normals (the mesh prepared from them in place of positions) turned by each
+    vertex's blended rotation (unit length kept), written into `out` (V, 3)."""
+    rot, _, _ = blend(dp, mesh)
+    np.einsum("ijv,jv->vi", rot, mesh.positions, out=out)
+    return out
 
 
-def skin(method: str, palette: np.ndarray, mesh: SkinInput, label: str = "mesh") -> np.ndarray:
-    """(V, 3) positions by `method` ('linear' or 'dqs'); a palette dual quaternions cannot
-    represent is skinned by linear blend, with one warning per `label`."""
+def skin(method: str, palette: np.ndarray, mesh: SkinInput, out: np.ndarray, label: str = "mesh") -> np.ndarray:
+    """Positions by `method` ('linear' or 'dqs') written into `out` (V, 3), which the
+    caller owns (`skinning.output`), and returned; the palette and output are checked
+    against the mesh once (`skinning.check`). A palette dual quaternions cannot represent
+    is skinned by linear blend, with one warning per `label`."""
     if method == "dqs":
+        skinning.check(palette, mesh, out)
         dp = dual_palette(palette)
         if dp is not None:
-            return skin_dqs(dp, mesh)
+            return skin_dqs(dp, mesh, out)
         warn_fallback(label)
-    return skinning.skin(palette, mesh)
-
-
-def skin_positions(palette: np.ndarray, positions: np.ndarray, joints: np.ndarray, weights: np.ndarray,
-                   method: str = "linear", label: str = "mesh") -> np.ndarray:
-    """(V, 3) skinned positions from a (J, 4, 4) palette and (V, K) joints and weights."""
-    mesh = skinning.prepare(positions, joints, weights, np.result_type(palette, positions))
-    return skin(method, palette, mesh, label)
+    return skinning.skin(palette, mesh, out)
 
 
 def warn_fallback(label: str) -> None:

@@ -8,11 +8,12 @@ import json
 
 import numpy as np
 
-from engine.animation.dqs import skin_positions
+from engine.animation import dqs
 from engine.animation.local_to_world import overflowing_node, world_matrices
 from engine.animation.morph import compile_morphs, morph_weights, morphed
 from engine.animation.palette import palette
 from engine.animation.sampling import compile_clip, rest_pose, sample
+from engine.animation.skinning import output, prepare
 from engine.assets.model import Model
 from engine.commands.pose_mix import PoseMix, mixed_pose, parse_layer
 from engine.errors import EngineError
@@ -80,18 +81,21 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
     keys = joint_keys(model)
     pals = [palette(world, skin) for skin in model.skins]
     frames = []
+    meshes_in = {i: prepare(p.positions, p.joints, p.weights) for i, p in enumerate(model.primitives)
+                 if p.skin is not None}
+    outs = {i: output(mesh) for i, mesh in meshes_in.items()}   # one buffer per mesh, reused each frame
     for b, t in enumerate(local_times):
         joints = {key: _gl(world[j, b]) for j, key in keys.items()}
         weights = _morph_weights(model, morph_tracks, t, morphs)
         meshes = []
-        for prim in model.primitives:
+        for i, prim in enumerate(model.primitives):
             bind = morphed(prim, weights)[0]
             if prim.skin is None:
                 m = world[prim.node, b]
                 pos = bind @ m[:3, :3].T + m[:3, 3]
             else:
-                pos = skin_positions(pals[prim.skin][:, b], bind, prim.joints, prim.weights,
-                                     skinning, f"{model.path}: skin {prim.skin}")
+                mesh = meshes_in[i] if bind is prim.positions else prepare(bind, prim.joints, prim.weights)
+                pos = dqs.skin(skinning, pals[prim.skin][:, b], mesh, outs[i], f"{model.path}: skin {prim.skin}")
             if not np.isfinite(pos).all():
                 raise EngineError(f"mesh '{prim.name}': its positions overflow in the pose at t={t:g} (values too "
                                   f"large to compose)", model.path)
