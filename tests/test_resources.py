@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
 import pytest
 from helpers import ROOT
 
@@ -67,3 +68,21 @@ def test_the_engines_resources_are_typed():
     pools = app.resources[Pools]
     assert isinstance(pools, Pools) and app.resources.pools is pools and pools[0].count == 3
     assert len(app.resources[CrowdState].entities) == 3 and app.resources.crowd is app.resources[CrowdState]
+
+
+def test_a_pools_resources_are_typed_too():
+    """A pool keeps what its jobs make by type: the robot's morph weights are its
+    MorphState, found by type and by name, and released with the pool."""
+    from engine.animation.morph_pool import MorphState
+    from engine.animation.pool import Pools
+    from engine.run.app import App
+
+    app = App.load(str(ROOT / "games/robot.yaml"))
+    app.step()
+    pool = next(p for p in app.resources[Pools] if p.resources.get(MorphState) is not None)
+    assert isinstance(pool.resources, Resources)
+    state = pool.resources[MorphState]
+    assert pool.resources.morphs is state and len(state.weights) == pool.count
+    assert any(np.any(w) for member in state.weights for w in member.values())   # sampled, not empty
+    pool.release()
+    assert MorphState not in pool.resources

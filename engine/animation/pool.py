@@ -18,6 +18,7 @@ import numpy as np
 from engine.animation.character import Character
 from engine.animation.pool_playback import PlaybackView, PoolPlayback
 from engine.animation.sampling import SLOT, CompiledClip, pack, rest_pose
+from engine.core.resources import Resources
 
 
 class Pool:
@@ -60,7 +61,7 @@ class Pool:
         self._before = None   # scratch pose of the clips faded out of
         self._order = self.skeleton.order()
         self._parents = self.skeleton.parents
-        self.resources: dict[str, Any] = {}
+        self.resources = Resources()   # what renderers and jobs made for this pool, one per type
         self.foot_locks: list[tuple[int, int, Any]] = []   # (member, entity, FootLock)
         self.blend: Any = None   # a pool_blend.PoolBlend: its members blend clips instead
         self._world = np.empty((len(sk.parents), n, 4, 4), dtype=self.dtype)

@@ -87,6 +87,12 @@ class Resources:
             raise AttributeError(f"no resource named '{name}' (there are: {', '.join(sorted(self._names)) or 'none'})")
         return self._typed[kind]
 
+    def clear(self) -> None:
+        """Forget every resource (their owner has released them)."""
+        self._typed.clear()
+        self._names.clear()
+        self._strings.clear()
+
     def values(self) -> list[Any]:
         """Every resource, typed first, in the order inserted."""
         return [*self._typed.values(), *self._strings.values()]

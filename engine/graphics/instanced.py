@@ -20,6 +20,8 @@ class _Textures:
     """The pool's instance textures, one per skin (a pool resource): (3 J + 1) texels
     wide, one row per drawn instance."""
 
+    resource_name = "instance_textures"
+
     def __init__(self, count: int) -> None:
         self.items = [FloatTexture() for _ in range(count)]
 
@@ -65,9 +67,9 @@ def draw_instanced(renderer, pool, members: np.ndarray, models: np.ndarray, tint
     if len(seen) == 0:
         return 0
     gm = gpu_model(pool)
-    textures = pool.resources.get("instance_textures")
+    textures = pool.resources.get(_Textures)
     if textures is None:
-        textures = pool.resources["instance_textures"] = _Textures(len(pool.asset.skins))
+        textures = pool.resources.insert(_Textures(len(pool.asset.skins)))
     for k, tex in enumerate(textures.items):
         tex.upload_texels(instance_rows(pool, k, seen, models, tints))
     prog = program("skinned_instanced", "lit", ("INSTANCED",))

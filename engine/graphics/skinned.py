@@ -87,9 +87,9 @@ class GpuModel:
 
 def gpu_model(pool) -> GpuModel:
     """The pool's GPU model, made on first use and owned by the pool's resources."""
-    res = pool.resources.get("gpu_model")
+    res = pool.resources.get(GpuModel)
     if res is None:
-        res = pool.resources["gpu_model"] = GpuModel(pool.asset)
+        res = pool.resources.insert(GpuModel(pool.asset))
     return res
 
 
