@@ -95,10 +95,6 @@ class PhysicsState(World):
         self.params.ks, self.params.kd = st.ks, st.kd
         self.settings = st
 
-    @property
-    def entities(self) -> list[int]:
-        return self.keys
-
     def add(self, app, entity: int) -> int:
         """Start simulating an entity with a transform and a rigid_body (and a shape to
         collide) while running; returns its body index."""
@@ -144,10 +140,11 @@ class PhysicsState(World):
         reshape(self, k, s.shape, s.half, s.radius, s.height, s.inertia)
 
     def index_of(self, app, entity: int, what: str) -> int:
-        """The entity's body index (ValueError, one line, where it is not simulated)."""
-        if entity not in self.keys:
-            raise ValueError(f"{what}: entity '{_name(app, entity)}' is not a simulated body")
-        return self.keys.index(entity)
+        """The entity's body index: World.index, with the error naming the entity."""
+        try:
+            return self.index(entity, what)
+        except ValueError:
+            raise ValueError(f"{what}: entity '{_name(app, entity)}' is not a simulated body") from None
 
 
 def _name(app, entity: int) -> str:
