@@ -98,6 +98,7 @@ class Hooks:
 BUILTINS = ("engine.builtins.core", "engine.builtins.camera_control", "engine.builtins.picking",
             "engine.builtins.physics", "engine.builtins.animation", "engine.builtins.morphs",
             "engine.builtins.graph", "engine.builtins.root_motion")
+BUILTIN_NAMES = tuple(module.rsplit(".", 1)[-1] for module in BUILTINS)   # the names a run registers them by
 
 
 @cache

@@ -70,8 +70,8 @@ class App:
                 raise lines.error(("settings",), "settings: expected a mapping")
             data["settings"]["dt"] = dt
         plugins = Plugins()
-        for name in plugin_mod.BUILTINS:
-            plugins.register(plugin_mod.load_module(name), name.rsplit(".", 1)[-1])
+        for module, name in zip(plugin_mod.BUILTINS, plugin_mod.BUILTIN_NAMES, strict=True):
+            plugins.register(plugin_mod.load_module(module), name)
         base = Path(path).resolve().parent
         for i, spec in enumerate(data.get("plugins", [])):
             try:
@@ -89,8 +89,7 @@ class App:
         plugins.call("scene_loaded", app=app)
         from engine.run.state_check import StateCheck
 
-        builtin = {name.rsplit(".", 1)[-1] for name in plugin_mod.BUILTINS}
-        app.state_check = StateCheck(registry, plugins, builtin)
+        app.state_check = StateCheck(registry, plugins, set(plugin_mod.BUILTIN_NAMES))
         app.state_check(app, "after scene_loaded")
         app.check_steps = app.state_check.active
         return app

@@ -132,3 +132,17 @@ def history(app, frames: int, feed=None, progress: str | None = None, take=state
     finally:
         app.shutdown()
     return states
+
+
+def state_value(state: dict, path: str) -> Any:
+    """The value at a dotted path of a dumped state (`entities.bob.position.1`: list items
+    by index); KeyError naming the part that is not there."""
+    node: Any = state
+    for part in path.split("."):
+        if isinstance(node, list) and part.lstrip("-").isdigit() and -len(node) <= int(part) < len(node):
+            node = node[int(part)]
+        elif isinstance(node, dict) and part in node:
+            node = node[part]
+        else:
+            raise KeyError(f"no '{part}' in state path '{path}'")
+    return node

@@ -76,17 +76,16 @@ def video(sim, seconds: float, width: int, height: int, fps: float | None, fmt: 
 def lookup(state: dict, what: str) -> float:
     """A number of a state by metric name (`kinetic_energy`) or dotted path
     (`entities.bob.position.1`)."""
+    from engine.run.dump import state_value
+
     if what in state["metrics"]:
         return float(state["metrics"][what])
-    node = state
-    for part in what.split("."):
-        try:
-            node = node[int(part)] if isinstance(node, list) else node[part]
-        except (KeyError, IndexError, ValueError):
-            metrics = ", ".join(sorted(state["metrics"])) or "none"
-            raise EngineError(f"no '{what}' in the state (metrics: {metrics}; or a dotted path like "
-                              f"entities.NAME.position.1)", "sim") from None
-    return float(node)
+    try:
+        return float(state_value(state, what))
+    except (KeyError, TypeError, ValueError):
+        metrics = ", ".join(sorted(state["metrics"])) or "none"
+        raise EngineError(f"no '{what}' in the state (metrics: {metrics}; or a dotted path like "
+                          f"entities.NAME.position.1)", "sim") from None
 
 
 def _figure_class():

@@ -29,6 +29,7 @@ import pytest
 
 from engine.core.schema import build
 from engine.errors import EngineError
+from engine.run.dump import state_value
 
 
 @dataclass
@@ -65,18 +66,6 @@ class SceneTest:
     dt: float | None = None
 
 
-def resolve(state: dict, path: str) -> Any:
-    node: Any = state
-    for part in path.split("."):
-        if isinstance(node, list):
-            node = node[int(part)]
-        elif isinstance(node, dict) and part in node:
-            node = node[part]
-        else:
-            raise KeyError(f"no '{part}' in state path '{path}'")
-    return node
-
-
 def _point(value: Any) -> list[float]:
     if isinstance(value, list) and len(value) == 16:
         return value[12:15]
@@ -85,13 +74,13 @@ def _point(value: Any) -> list[float]:
 
 def measure(e: Expect, states: list[dict], state: dict) -> Any:
     if e.value is not None:
-        v = resolve(state, e.value)
+        v = state_value(state, e.value)
         return v if e.equals is not None else float(v)
     if e.distance is not None:
-        a, b = (_point(resolve(state, p)) for p in e.distance)
+        a, b = (_point(state_value(state, p)) for p in e.distance)
         return math.dist(a, b)
-    first = float(resolve(states[0], e.drift))
-    last = float(resolve(state, e.drift))
+    first = float(state_value(states[0], e.drift))
+    last = float(state_value(state, e.drift))
     return abs(last - first) / max(abs(first), 1e-12)
 
 
