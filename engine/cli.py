@@ -11,6 +11,15 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from engine.commands.options import (
+    add_dt,
+    add_length,
+    add_overrides,
+    add_replay,
+    positive_float,
+    positive_int,
+    window_size,
+)
 from engine.errors import EngineError, PluginError, StateError
 
 LOG_LEVELS = ("debug", "info", "warning", "error")
@@ -23,36 +32,6 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WxH, like 1280x720, got {text!r}") from None
-    if w < 16 or h < 16:
-        raise argparse.ArgumentTypeError("size must be at least 16x16")
-    return w, h
-
-
-def positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError("must be 0 or more")
-    return v
-
-
-def positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not v > 0 or v != v or v == float("inf"):
-        raise argparse.ArgumentTypeError("must be a finite number above 0")
-    return v
-
-
 def _global_options(default) -> argparse.ArgumentParser:
     """The options every command takes, before the command or after it. After it they
     default to SUPPRESS, so the value given before the command (or the default) stands."""
@@ -62,25 +41,19 @@ def _global_options(default) -> argparse.ArgumentParser:
     return g
 
 
-def _overrides(p: argparse.ArgumentParser, help: str | None = None) -> None:
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help=help)
-
-
 def _run_options(r: argparse.ArgumentParser) -> None:
     """The options `run` and `view` share."""
     mode = r.add_mutually_exclusive_group()
     mode.add_argument("--headless", action="store_true", help="render offscreen through EGL")
     mode.add_argument("--no-render", action="store_true", help="simulate only, no OpenGL")
-    length = r.add_mutually_exclusive_group()
-    length.add_argument("--frames", type=positive_int, help="fixed steps to run")
-    length.add_argument("--seconds", type=positive_float, help="simulated seconds to run")
-    r.add_argument("--dt", type=positive_float, help="fixed step in seconds (default 1/60)")
-    r.add_argument("--replay", metavar="FILE", help="play recorded input")
+    add_length(r)
+    add_dt(r)
+    add_replay(r)
     r.add_argument("--record", metavar="FILE", help="record input to a replay file")
     r.add_argument("--dump-state", metavar="FILE", help="write the state of every frame (JSONL)")
     r.add_argument("--screenshot", metavar="FILE", help="save the last frame as PNG")
-    _overrides(r, "override a scene value by dotted path (YAML value)")
-    r.add_argument("--size", type=_size, metavar="WxH", help="window size in pixels")
+    add_overrides(r)
+    r.add_argument("--size", type=window_size, metavar="WxH", help="window size in pixels")
     r.add_argument("--video", metavar="OUT.mp4|OUT.gif", help="record the rendered frames (complete or absent)")
     r.add_argument("--video-fps", type=positive_float, metavar="N",
                    help="video frames per second (default: the simulation's rate; a GIF at most 50)")
@@ -149,7 +122,7 @@ def _run_app(app, args, watch) -> int:
 
 def _validate_args(v: argparse.ArgumentParser) -> None:
     v.add_argument("scene")
-    _overrides(v)
+    add_overrides(v)
 
 
 def _validate(args) -> int:
@@ -157,8 +130,7 @@ def _validate(args) -> int:
     from engine.run.app import App
 
     app = App.load(args.scene, args.set)
-    builtin = {name.rsplit(".", 1)[-1] for name in pm.BUILTINS}
-    names = [n for n in app.plugins.names() if n not in builtin]
+    names = [n for n in app.plugins.names() if n not in pm.BUILTIN_NAMES]
     print(f"ok: {args.scene}: {len(app.scene.entities)} entities, "
           f"plugins: {', '.join(names) or 'none'}")
     return 0
@@ -166,7 +138,7 @@ def _validate(args) -> int:
 
 def _plugins_args(pg: argparse.ArgumentParser) -> None:
     pg.add_argument("scene", nargs="?", help="a scene: list its own plugins and the stages of its fixed step")
-    _overrides(pg)
+    add_overrides(pg)
 
 
 def _plugins(args) -> int:
@@ -190,7 +162,7 @@ def _plugins(args) -> int:
             plugins.register(ep.load(), name)
         except Exception as exc:  # a broken plugin is listed, not fatal
             print(f"{name}: cannot load ({type(exc).__name__}: {exc})")
-    builtin = {n.rsplit(".", 1)[-1] for n in pm.BUILTINS} | set(pm.BUILTINS)
+    builtin = {*pm.BUILTIN_NAMES, *pm.BUILTINS}   # a scene's run registers them by name, this list by module
     for name, hooks in pm.describe(plugins):
         kind = "builtin" if name in builtin else f"scene {scene}" if name in own else "entry point"
         print(f"{name} ({kind}): {', '.join(hooks) or 'no hooks'}")
@@ -251,9 +223,9 @@ def _plot_args(pl: argparse.ArgumentParser) -> None:
     pl.add_argument("scene", help="scene file (YAML)")
     pl.add_argument("out", help="PNG file to write")
     pl.add_argument("--seconds", type=positive_float, help="simulated seconds (default: the scene's own)")
-    pl.add_argument("--dt", type=positive_float, help="fixed step in seconds")
-    pl.add_argument("--replay", metavar="FILE", help="play recorded input")
-    _overrides(pl)
+    add_dt(pl)
+    add_replay(pl)
+    add_overrides(pl)
 
 
 def _plot(args) -> int:

@@ -14,19 +14,16 @@ from engine.errors import EngineError
 
 
 def add_arguments(e: argparse.ArgumentParser) -> None:
-    """The `export` command's arguments."""
-    from engine.cli import positive_float, positive_int
+    """The `export` command's arguments: the length, step, replay and overrides as `run`
+    takes them (engine/commands/options.py)."""
+    from engine.commands.options import add_dt, add_length, add_overrides, add_replay
 
     e.add_argument("scene", help="scene file (YAML)")
     e.add_argument("--out", required=True, metavar="RUN.glb", help="the .glb file to write")
-    length = e.add_mutually_exclusive_group()
-    length.add_argument("--frames", type=positive_int, help="fixed steps to run")
-    length.add_argument("--seconds", type=positive_float, help="simulated seconds to run (default: the "
-                        "scene's suggested length, or 10 s)")
-    e.add_argument("--dt", type=positive_float, help="fixed step in seconds (default 1/60)")
-    e.add_argument("--replay", metavar="FILE", help="play recorded input")
-    e.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scene value by dotted path (YAML value)")
+    add_length(e, "simulated seconds to run (default: the scene's suggested length, or 10 s)")
+    add_dt(e)
+    add_replay(e)
+    add_overrides(e)
 
 
 def run(args: argparse.Namespace) -> int:
