@@ -79,7 +79,10 @@ def fixed_update(app, dt):
     if app.frame == 3 and mode == "raise":
         raise RuntimeError("boom")
     if app.frame == 3 and mode == "hang":
-        time.sleep(60)
+        if os.environ.get("FAULT_HANG_FIFO"):  # tell a waiting test this job now hangs
+            with open(os.environ["FAULT_HANG_FIFO"], "w") as fifo:
+                fifo.write("hanging")
+        time.sleep(600)   # until killed (a --timeout or Ctrl-C), however slow the machine
     if app.frame == 3 and mode == "crash":
         os.kill(os.getpid(), signal.SIGSEGV)
     if app.frame == 3 and mode == "nan":
@@ -242,8 +245,11 @@ def test_ray_backend_gives_the_local_results(tmp_path):
 
 
 def test_ctrl_c_stops_the_workers_and_still_writes_every_line(tmp_path):
+    """Ctrl-C while a job is mid-run: the batch stops it, removes its half-written dump,
+    writes a line for every job and exits 130. The test interrupts only once the job
+    says (through a FIFO) that it is hanging at frame 3, so it holds under any load."""
+    import select
     import signal
-    import time
 
     _faulty_scene(tmp_path)
     jobs = write(tmp_path / "jobs.yaml", """
@@ -251,17 +257,31 @@ jobs:
   - {name: hangs, scene: faulty.yaml, frames: 5, set: ["fault.mode=hang"]}
   - {name: never, scene: faulty.yaml, frames: 5}
 """)
-    out, dumps = tmp_path / "r.jsonl", tmp_path / "dumps"
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    out, dumps, fifo = tmp_path / "r.jsonl", tmp_path / "dumps", tmp_path / "hanging.fifo"
+    os.mkfifo(fifo)
+    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)   # open before the job can write
+    env = dict(os.environ, PYTHONPATH=str(ROOT), FAULT_HANG_FIFO=str(fifo))
     proc = subprocess.Popen([sys.executable, "-m", "engine.cli", "batch", str(jobs), "--workers", "1",
                              "--out", str(out), "--dumps", str(dumps)], env=env, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 120
-    while not (dumps.is_dir() and any(dumps.iterdir())):  # the hanging job has begun its dump
-        assert time.monotonic() < deadline and proc.poll() is None
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=60)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            # Ctrl-C as a terminal gives it, even where this test runs in a background job
+                            # (which starts with SIGINT ignored, and Python then keeps it ignored)
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        said = b""
+        while not said:   # wait for the job's word (a select on the FIFO, not a guessed sleep)
+            ready, _, _ = select.select([reader], [], [], 1.0)
+            said = os.read(reader, 64) if ready else b""
+            assert said or proc.poll() is None, "the batch ended before its job hung: " + proc.stderr.read()
+        assert said == b"hanging"
+        assert [p.name for p in dumps.iterdir()][0].startswith(".0000-hangs.jsonl")  # its dump half-written
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=300)
+    finally:
+        os.close(reader)
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
     assert proc.returncode == 130, stderr
     lines = results(out)
     assert [r["error"] for r in lines] == ["not run: the batch was interrupted"] * 2
