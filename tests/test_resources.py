@@ -6,7 +6,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
 import pytest
 from helpers import ROOT
 
@@ -71,18 +70,24 @@ def test_the_engines_resources_are_typed():
 
 
 def test_a_pools_resources_are_typed_too():
-    """A pool keeps what its jobs make by type: the robot's morph weights are its
-    MorphState, found by type and by name, and released with the pool."""
-    from engine.animation.morph_pool import MorphState
+    """A pool keeps per-pool values as the app does, one per type: found by type and by
+    name, and each released (then forgotten) with the pool."""
     from engine.animation.pool import Pools
     from engine.run.app import App
 
-    app = App.load(str(ROOT / "games/robot.yaml"))
+    @dataclass
+    class FootCache:
+        released: list = field(default_factory=list)
+
+        def release(self) -> None:
+            self.released.append(True)
+
+    app = App.load(str(ROOT / "games/crowd.yaml"), ["crowd.count=2"])
     app.step()
-    pool = next(p for p in app.resources[Pools] if p.resources.get(MorphState) is not None)
+    pool = app.resources[Pools][0]
     assert isinstance(pool.resources, Resources)
-    state = pool.resources[MorphState]
-    assert pool.resources.morphs is state and len(state.weights) == pool.count
-    assert any(np.any(w) for member in state.weights for w in member.values())   # sampled, not empty
+    cache = pool.resources.insert(FootCache())
+    assert pool.resources[FootCache] is cache and pool.resources.foot_cache is cache
+    assert pool.resources.get(FootCache) is cache and FootCache in pool.resources
     pool.release()
-    assert MorphState not in pool.resources
+    assert cache.released == [True] and FootCache not in pool.resources and not pool.resources.values()

@@ -17,10 +17,7 @@ from engine.errors import EngineError
 
 @dataclass
 class MorphState:
-    """Compiled weights channels per clip (shared by the members) and each member's weights
-    now: a pool resource (`pool.resources[MorphState]`, `.morphs`)."""
-
-    resource_name = "morphs"
+    """Compiled weights channels per clip (shared by the members) and each member's weights now."""
 
     tracks: list[list[Track]]
     weights: list[dict[int, np.ndarray]] = field(default_factory=list)
@@ -37,9 +34,9 @@ def morph_state(pool) -> MorphState | None:
     """The pool's MorphState (made on first use), or None when its model has no targets."""
     if not has_morphs(pool.asset):
         return None
-    st = pool.resources.get(MorphState)
+    st = pool.resources.get("morphs")
     if st is None:
-        st = pool.resources.insert(MorphState([compile_morphs(c) for c in pool.asset.clips]))
+        st = pool.resources["morphs"] = MorphState([compile_morphs(c) for c in pool.asset.clips])
     return st
 
 

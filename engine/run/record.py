@@ -73,15 +73,13 @@ def entity_name(world, entity: int) -> str:
 def morph_weights(ch, prim: int) -> np.ndarray | None:
     """The weights primitive `prim` of the character's model is drawn with now, where the
     model has morph targets (`Primitive.morph_weights`, its defaults): the pool's sampled
-    weights of this member (`pool.resources[MorphState].weights[member][node]`) where the
+    weights of this member (`pool.resources["morphs"].weights[member][node]`) where the
     animation has sampled them, else the defaults; None for a primitive with no targets."""
     p = ch.asset.primitives[prim]
     default = getattr(p, "morph_weights", None)
     if default is None:
         return None
-    from engine.animation.morph_pool import MorphState
-
-    state = getattr(ch.pool, "resources", {}).get(MorphState)
+    state = getattr(ch.pool, "resources", {}).get("morphs")
     members = getattr(state, "weights", None)
     if members and 0 <= ch.index < len(members):
         return np.asarray(members[ch.index].get(p.node, default), dtype=np.float64)
