@@ -67,3 +67,27 @@ def test_the_engines_resources_are_typed():
     pools = app.resources[Pools]
     assert isinstance(pools, Pools) and app.resources.pools is pools and pools[0].count == 3
     assert len(app.resources[CrowdState].entities) == 3 and app.resources.crowd is app.resources[CrowdState]
+
+
+def test_a_pools_resources_are_typed_too():
+    """A pool keeps per-pool values as the app does, one per type: found by type and by
+    name, and each released (then forgotten) with the pool."""
+    from engine.animation.pool import Pools
+    from engine.run.app import App
+
+    @dataclass
+    class FootCache:
+        released: list = field(default_factory=list)
+
+        def release(self) -> None:
+            self.released.append(True)
+
+    app = App.load(str(ROOT / "games/crowd.yaml"), ["crowd.count=2"])
+    app.step()
+    pool = app.resources[Pools][0]
+    assert isinstance(pool.resources, Resources)
+    cache = pool.resources.insert(FootCache())
+    assert pool.resources[FootCache] is cache and pool.resources.foot_cache is cache
+    assert pool.resources.get(FootCache) is cache and FootCache in pool.resources
+    pool.release()
+    assert cache.released == [True] and FootCache not in pool.resources and not pool.resources.values()

@@ -10,12 +10,15 @@ slot's weight and clip-local time now, for a PoolBlend."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from engine.animation.graph_phase import Gait, feet, measure_gait
 from engine.animation.graph_spec import GraphSpec, StateSpec, holds
-from engine.assets.model import Model
+
+if TYPE_CHECKING:
+    from engine.assets.model import Model
 
 
 @dataclass

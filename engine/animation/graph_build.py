@@ -3,12 +3,16 @@ component's plain values and the character's model; ValueError names the bad ent
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from engine.animation.graph_spec import GraphSpec, LayerSpec, StateSpec, TransitionSpec, parse_conditions, parse_weight
 from engine.animation.morph import target_names, unknown_target
-from engine.assets.model import Model
 from engine.keys import check_key
+
+if TYPE_CHECKING:
+    from engine.assets.model import Model
 
 
 def build_graph(g, model: Model) -> GraphSpec:

@@ -22,13 +22,16 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from engine.animation.foot_contact import foot_joints, runs
 from engine.animation.local_to_world import world_matrices
 from engine.animation.sampling import compile_clip, sample
-from engine.assets.model import Model
+
+if TYPE_CHECKING:
+    from engine.assets.model import Model
 
 FPS = 60.0
 CONTACT = 0.15   # share of the foot's height range above its lowest point that counts as down

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from engine.animation.sampling import SLOT, CompiledClip
-from engine.assets.model import Skeleton
+from engine.animation.skeleton import Skeleton
 
 MODES = ("normal", "additive", "override")
 

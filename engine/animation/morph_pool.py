@@ -41,10 +41,9 @@ def has_morphs(asset) -> bool:
 
 def morph_state(pool) -> MorphState | None:
     """The pool's MorphState (made on first use), or None when its model has no targets."""
-    if "morphs" not in pool.resources:
-        pool.resources["morphs"] = _build(pool) if has_morphs(pool.asset) else _NoMorphs()
-    st = pool.resources["morphs"]
-    return None if isinstance(st, _NoMorphs) else st
+    if MorphState not in pool.resources and _NoMorphs not in pool.resources:
+        pool.resources.insert(_build(pool) if has_morphs(pool.asset) else _NoMorphs())
+    return pool.resources.get(MorphState)
 
 
 class _NoMorphs:

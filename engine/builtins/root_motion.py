@@ -17,7 +17,7 @@ def scene_loaded(app):
     step's travel counts), its root put over the entity."""
     move_roots(app, 0.0)
     for pool in pools(app):
-        if "root_motion" in pool.resources:
+        if _Resource in pool.resources:
             pool.finish()
 
 
@@ -28,10 +28,10 @@ def move_roots(app, dt):
         members = [i for i, ch in enumerate(pool.characters) if ch.root_motion]
         if not members:
             continue
-        res = pool.resources.get("root_motion")
+        res = pool.resources.get(_Resource)
         if res is None:
             track = rm.root_track(pool.asset, pool.clips)
-            res = pool.resources["root_motion"] = _Resource(track, {i: rm.RootState() for i in members})
+            res = pool.resources.insert(_Resource(track, {i: rm.RootState() for i in members}))
         if res.track is None:
             continue
         durations = [c.duration for c in pool.clips]
