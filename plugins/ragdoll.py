@@ -1,18 +1,20 @@
-"""ragdoll: a `ragdoll:` component on a character, which goes limp when hit.
+"""ragdoll: a `ragdoll:` component on a character: capsule bodies that follow its
+animation (kinematic), are driven toward it by joint motors (powered), or hang limp;
+hits that stagger or floor him, and getting up.
 
 At load the character gets one capsule body per body bone (engine.physics.ragdoll_fit:
 lengths from the skeleton, radii from the skinned mesh), entities named `NAME.BONE`.
-Until it goes limp each body is kinematic: a fixed body (inverse mass 0) placed every
-frame where the animation puts its bone, so moving bodies bounce off the animated guy.
-It goes limp when a moving body would touch one of its capsules within the frame (its
-path this frame against the capsules), when its key is pressed, or from the start
-(`limp: true`): the bodies get their masses and the animation's velocities (finite
-differences of the last two animated poses), and the joints and limits
-(engine.physics.ragdoll_pose) join the physics before that frame's step, so the ball's
-impulse is shared with the bodies it hits. From then on the skeleton's pose is written
-from the bodies after each step, so the skinned mesh, `--dump-state`'s `joints` and
-everything that reads the pose follow them. `ragdoll_limit_error` in the dump metrics
-is the largest joint-limit violation (radians) this frame.
+`mode: kinematic`: each body is a fixed body placed every frame where the animation puts
+its bone; it goes limp when a moving body touches a capsule, its key is pressed or a
+hit lands. `mode: powered`: the bodies are dynamic and jointed, and every frame motors
+drive each joint toward the animation's pose while a bounded spring holds the pelvis
+toward the animated pelvis (plugins/ragdoll_drive.py); a hit above `limp_impulse`, or a
+tracking error above `limp_error`, makes him limp, a smaller one makes him stagger.
+Limp and at rest, he gets up (plugins/ragdoll_getup.py) into idle and goes back to his
+clip and mode. The states (plugins/ragdoll_modes.py) are kinematic, powered, limp,
+getting_up and animated; `--dump-state` gives `ragdoll: {state, tracking_error}` per
+character and the metric `ragdoll_limit_error` (the largest joint-limit violation,
+radians).
 """
 
 from __future__ import annotations
@@ -32,19 +34,27 @@ from engine.math import quat
 from engine.physics.bodies import MASS_RANGE
 from engine.plugins import hookimpl
 from engine.schedule import step
+from plugins.ragdoll_modes import State
 
-HIT_MARGIN = 0.01   # m: a body this close to a capsule (along its path this frame) counts as a hit
+MODES = ("kinematic", "powered", "limp")
 
 
 @dataclass
 class Ragdoll:
-    """mass (kg, shared by the capsules' volumes); `limp` from the start; `on_hit`: a
-    moving body's touch makes it limp; `key` makes it limp; `joints` overrides the
-    default limits by bone, degrees: `{Bone07: {swing: 90, twist: [-45, 45]}}` for a ball
-    joint, `{Bone15: {limits: [0, 150]}}` for a hinge; `walk`: while animated, the
+    """mass (kg, shared by the capsules' volumes); `mode`: kinematic (the animation moves
+    the bodies until a hit), powered (motors drive the bodies toward the animation) or
+    limp (from the start; `limp: true` says the same); `on_hit`: a moving body's touch
+    makes a kinematic ragdoll limp; `key` makes it limp; `joints` overrides the default
+    limits by bone, degrees: `{Bone07: {swing: 90, twist: [-45, 45]}}` for a ball joint,
+    `{Bone15: {limits: [0, 150]}}` for a hinge; `walk`: while animated or powered, the
     character moves forward (its facing, +Z) at its walk clip's stride speed;
     `damping`: once limp, each joint's relative spin decays at this rate (1/s; equal and
-    opposite angular impulses on the two bodies, so it only takes energy)."""
+    opposite angular impulses on the two bodies, so it only takes energy). Powered:
+    `frequency` (Hz) of the motors, `hold` (N) the pelvis spring's force limit, a hit of
+    `limp_impulse` N s or more or a tracking error over `limp_error` m makes him limp;
+    `get_up` (default: on when powered) once limp and at rest. `hits`: scripted
+    `[{t: SECONDS, bone: NAME, impulse: [X, Y, Z]}]` (N s, world frame); `push` (N s):
+    a click's push in the window."""
 
     mass: float = 70.0
     limp: bool = False
@@ -53,47 +63,58 @@ class Ragdoll:
     joints: dict[str, dict[str, Any]] = field(default_factory=dict)
     walk: bool = False
     damping: float = 2.0   # 1/s: each joint's relative spin decays at this rate once limp (muscle tone)
+    mode: str | None = None
+    frequency: float = 6.0       # Hz: the drive's natural frequency
+    hold: float = 5000.0         # N: the drive's force limit, over the whole body (his weight and 60 m/s^2)
+    limp_impulse: float = 60.0   # N s: a hit this strong floors him
+    limp_error: float = 0.3      # m: so does a tracking error this large
+    get_up: bool | None = None
+    hits: list[dict[str, Any]] = field(default_factory=list)
+    push: float = 30.0           # N s: a click on a body part
 
     def __post_init__(self) -> None:
         if not MASS_RANGE[0] <= self.mass <= MASS_RANGE[1]:
             raise ValueError(f"mass must lie in [{MASS_RANGE[0]:g}, {MASS_RANGE[1]:g}] kg (got {self.mass})")
         if not (np.isfinite(self.damping) and self.damping >= 0):
             raise ValueError(f"damping must be 0 1/s or more (got {self.damping})")
+        if self.mode is None:
+            self.mode = "limp" if self.limp else "kinematic"
+        if self.mode not in MODES:
+            raise ValueError(f"mode must be one of {', '.join(MODES)} (got {self.mode!r})")
+        for name, lo in (("frequency", 0.1), ("hold", 0.0), ("limp_impulse", 0.0), ("limp_error", 0.01),
+                         ("push", 0.0)):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and np.isfinite(value) and value >= lo):
+                raise ValueError(f"{name} must be a number, {lo:g} or more (got {value!r})")
+        if self.get_up is None:
+            self.get_up = self.mode == "powered"
+        from plugins.ragdoll_hits import check_hits
+
+        check_hits(self.hits)
         if self.key is not None:
             check_key(self.key)
-        from engine.physics.cone_twist import check
-
-        for bone, spec in self.joints.items():
-            if not isinstance(spec, dict) or not spec or set(spec) - {"swing", "twist", "limits"}:
-                raise ValueError(f"joints: {bone}: expected {{swing: DEG, twist: [LO, HI]}} or {{limits: [LO, HI]}}")
-            if "limits" in spec and set(spec) != {"limits"}:
-                raise ValueError(f"joints: {bone}: limits (a hinge's) go without swing and twist")
-            try:
-                if "limits" in spec:
-                    lo, hi = (float(v) for v in spec["limits"])
-                    if not (np.isfinite(lo) and np.isfinite(hi) and -180.0 < lo <= 0.0 <= hi < 180.0):
-                        raise ValueError(f"hinge limits must satisfy -180 < lowest <= 0 <= highest < 180 degrees "
-                                         f"(the bind pose is 0; got [{lo:g}, {hi:g}])")
-                else:
-                    check(spec.get("swing"), spec.get("twist"))
-            except (TypeError, ValueError) as exc:
-                raise ValueError(f"joints: {bone}: {exc}") from None
+        _check_joints(self.joints)
 
 
-@dataclass
-class _State:
-    entity: int
-    spec: Ragdoll
-    fit: Any                      # engine.physics.ragdoll_fit.Fit
-    bind: np.ndarray              # (N, 4, 4) the skeleton's model-space bind pose
-    bodies: list[int]             # the capsules' entities
-    index: np.ndarray = None      # (K,) their physics body indices
-    prev: tuple | None = None     # the last animated body poses (x, q)
-    velocity: tuple | None = None  # ... and their finite-difference velocities (v, w)
-    limp_at: int | None = None    # the frame it went limp
-    pending: bool = False         # its key was pressed
-    frozen: tuple | None = None   # the local (T, R) when it went limp
-    joint: int | None = None      # its joints' id in the physics resource, once limp
+def _check_joints(joints: dict) -> None:
+    """The `joints:` overrides' shapes and ranges (ValueError, one line)."""
+    from engine.physics.cone_twist import check
+
+    for bone, spec in joints.items():
+        if not isinstance(spec, dict) or not spec or set(spec) - {"swing", "twist", "limits"}:
+            raise ValueError(f"joints: {bone}: expected {{swing: DEG, twist: [LO, HI]}} or {{limits: [LO, HI]}}")
+        if "limits" in spec and set(spec) != {"limits"}:
+            raise ValueError(f"joints: {bone}: limits (a hinge's) go without swing and twist")
+        try:
+            if "limits" in spec:
+                lo, hi = (float(v) for v in spec["limits"])
+                if not (np.isfinite(lo) and np.isfinite(hi) and -180.0 < lo <= 0.0 <= hi < 180.0):
+                    raise ValueError(f"hinge limits must satisfy -180 < lowest <= 0 <= highest < 180 degrees "
+                                     f"(the bind pose is 0; got [{lo:g}, {hi:g}])")
+            else:
+                check(spec.get("swing"), spec.get("twist"))
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"joints: {bone}: {exc}") from None
 
 
 @hookimpl
@@ -107,11 +128,11 @@ class Ragdolls(list):
     resource_name = "ragdolls"
 
 
-def ragdolls(app) -> list[_State]:
+def ragdolls(app) -> list[State]:
     return app.resources.get(Ragdolls, [])
 
 
-def _live(app) -> list[_State]:
+def _live(app) -> list[State]:
     """The ragdolls whose bodies are all still simulated, their body indices read again
     (another body's removal renumbers them); a ragdoll one of whose bodies was removed
     stops being driven: its other bodies and joints go on, its pose stays as it was."""
@@ -161,8 +182,25 @@ def scene_loaded(app):
             inertia = shape_inertia("capsule", float(f.mass[k]), radius=float(f.radius[k]), height=float(f.height[k]))
             bodies.append(app.world.create(f"{name}.{bone}", Transform(position=x[k], rotation=q[k]),
                                            RigidBody(mass=float(f.mass[k]), fixed=True, inertia=inertia)))
-        states.append(_State(entity, rd, f, bind, bodies))
+        from plugins.ragdoll_drive import gains
+
+        states.append(State(entity, rd, f, bind, bodies, gains(f, bind, rd.frequency, rd.hold),
+                            _hits(app, entity, rd, f, sk)))
     app.resources.insert(Ragdolls(states))
+
+
+def _hits(app, entity: int, rd: Ragdoll, f, skeleton) -> list[dict]:
+    """The scripted hits, each with the body its bone rides on; a bone the model lacks is
+    one error line naming the nearest."""
+    from plugins.ragdoll_hits import body_of_bone, bone_error, check_hits
+
+    hits = check_hits(rd.hits)
+    for h in hits:
+        bad = bone_error(h["bone"], list(skeleton.keys))
+        if bad:
+            raise app.scene.lines.error(app.field(entity, "ragdoll", "hits", h["n"]), f"ragdoll: hits[{h['n']}]: {bad}")
+        h["body"] = body_of_bone(f, skeleton, h["bone"])
+    return hits
 
 
 def body_table(skeleton, skins: list, bind) -> dict:
@@ -219,12 +257,17 @@ def _after_load(app):
         c.broad.resize(len(c.kind), c.skip)
         if ps.sleep is not None:
             ps.sleep.can_sleep[st.index] = False
-        _place(app, ps, st, None)
-        if st.spec.limp:
-            st.pending = True
+        from plugins.ragdoll_modes import animated, place
+
+        animated(app, st, None)
+        place(ps, st)
+        if st.spec.mode == "limp":
+            st.pending.append(None)
+        elif st.spec.mode == "powered":
+            st.state = "powered"
 
 
-def _neighbours(st: _State) -> frozenset:
+def _neighbours(st: State) -> frozenset:
     """Body pairs that never collide: a body and its parent, and any two that overlap in
     the bind pose (the thighs and the pelvis, the upper arms and the chest)."""
     from engine.physics.ragdoll_pose import bodies_from_world
@@ -243,35 +286,14 @@ def _neighbours(st: _State) -> frozenset:
     return frozenset(pairs)
 
 
-def _place(app, ps, st: _State, dt: float | None) -> None:
-    """Kinematic: the capsules where the animation has the bones now, and their
-    velocities since the last frame."""
-    from engine.physics.ragdoll_pose import bodies_from_world
-
-    ch = app.world.get(st.entity, Character)
-    x, q = bodies_from_world(st.fit, ch.world, app.world.get(st.entity, Transform).matrix())
-    if st.prev is None or dt is None:
-        v, w = np.zeros_like(x), np.zeros_like(x)
-    else:
-        v = (x - st.prev[0]) / dt
-        dq = quat.mul(q, quat.conj(st.prev[1]))
-        dq *= np.where(dq[:, 3:] < 0, -1.0, 1.0)
-        s = np.linalg.norm(dq[:, :3], axis=1)
-        angle = 2.0 * np.arctan2(s, dq[:, 3])
-        w = dq[:, :3] * (angle / np.maximum(s, 1e-300) / dt)[:, None]
-    st.prev, st.velocity = (x, q), (v, w)
-    b = ps.bodies
-    b.x[st.index], b.q[st.index] = x, q
-    b.v[st.index], b.w[st.index] = 0.0, 0.0
-
-
 @step("update")
 def stroll(app, dt):
-    """`walk: true`: an animated ragdoll character moves forward at its stride speed."""
+    """`walk: true`: a kinematic or powered ragdoll character moves forward at its stride
+    speed."""
     from engine.animation.locomotion import stride_speed
 
     for st in ragdolls(app):
-        if st.spec.walk and st.limp_at is None:
+        if st.spec.walk and st.state in ("kinematic", "powered"):
             ch = app.world.get(st.entity, Character)
             tr = app.world.get(st.entity, Transform)
             tr.position = tr.position + quat.rotate(tr.rotation, np.array([0.0, 0.0, 1.0])) * (
@@ -279,103 +301,64 @@ def stroll(app, dt):
 
 
 @step("simulate", tryfirst=True)
-def kinematic_or_limp(app, dt):
-    """Before the physics step: animated ragdolls follow their bones, and go limp when
-    hit (or asked)."""
+def drive(app, dt):
+    """Before the physics step: each ragdoll's state's work (plugins/ragdoll_modes.py)."""
     ps = app.resources.get(PhysicsState)
     if ps is None:
         return
+    from plugins.ragdoll_modes import frame
+
     for st in _live(app):
-        if st.limp_at is not None:
-            if st.spec.damping > 0:
-                from engine.physics.ragdoll_join import damp
-
-                damp(ps.bodies, st.index[st.fit.parent >= 0], st.index[st.fit.parent[st.fit.parent >= 0]],
-                     1.0 - np.exp(-st.spec.damping * dt))
-            continue
-        _place(app, ps, st, dt)
-        if st.pending or (st.spec.on_hit and _hit(ps, st, dt)):
-            _go_limp(app, ps, st)
-
-
-def _hit(ps, st: _State, dt: float) -> bool:
-    """Whether a moving body outside the ragdoll would touch one of its capsules this
-    frame: its path (a segment) against each capsule's, by bounding radius."""
-    from engine.physics.collide import BOX, CAPSULE, SPHERE
-    from engine.physics.segments import closest
-
-    b, c = ps.bodies, ps.colliders
-    mine = np.zeros(len(b), dtype=bool)
-    mine[st.index] = True
-    movers = np.flatnonzero((b.inv_mass > 0) & ~mine & (c.kind >= 0))
-    if not len(movers):
-        return False
-    f = st.fit
-    x, q = b.x[st.index], b.q[st.index]
-    half = quat.rotate(q, np.array([0.0, 1.0, 0.0])) * (0.5 * f.height)[:, None]
-    centre = x.mean(axis=0)
-    reach = float(np.max(np.linalg.norm(x - centre, axis=1) + 0.5 * f.height + f.radius))
-    for k in movers.tolist():
-        size = {SPHERE: c.radius[k], CAPSULE: c.radius[k] + 0.5 * c.height[k],
-                BOX: float(np.linalg.norm(c.half[k]))}[int(c.kind[k])]
-        path = np.stack([b.x[k], b.x[k] + dt * b.v[k] + 0.5 * dt * dt * ps.params.gravity])
-        if np.linalg.norm(0.5 * (path[0] + path[1]) - centre) > reach + size + np.linalg.norm(path[1] - path[0]):
-            continue
-        for i in range(len(f.bones)):
-            p, r = closest(path[0], path[1], x[i] - half[i], x[i] + half[i])
-            if np.linalg.norm(p - r) < size + f.radius[i] + HIT_MARGIN:
-                return True
-    return False
-
-
-def _go_limp(app, ps, st: _State) -> None:
-    """The bodies take their masses and the animation's velocities; the joints and
-    limits join the physics."""
-    from engine.physics.ragdoll_join import join
-
-    b = ps.bodies
-    k = st.index
-    b.mass[k] = st.fit.mass
-    b.inv_mass[k] = 1.0 / st.fit.mass
-    if ps.sleep is not None:
-        ps.sleep.inv_mass[k] = b.inv_mass[k]
-    b.v[k], b.w[k] = st.velocity
-    st.joint = join(ps, st.fit, st.bind, k)
-    pool = app.world.get(st.entity, Character).pool
-    i = app.world.get(st.entity, Character).index
-    st.frozen = (pool.T[:, i].copy(), pool.R[:, i].copy())
-    st.limp_at = app.frame
-    st.pending = False
+        frame(app, ps, st, dt)
 
 
 @step("post")
 def pose_from_bodies(app, dt):
-    """Limp ragdolls: the skeleton's pose from the bodies (then world and palettes)."""
+    """Powered and limp ragdolls: the skeleton's pose from the bodies (then world and
+    palettes), and the tracking error."""
     ps = app.resources.get(PhysicsState)
     if ps is None:
         return
-    from engine.physics.ragdoll_pose import local_pose_from_bodies
+    from plugins import ragdoll_modes
 
     for st in _live(app):
-        if st.limp_at is None:
-            continue
-        ch = app.world.get(st.entity, Character)
-        pool, i = ch.pool, ch.index
-        b = ps.bodies
-        lt, lr = local_pose_from_bodies(st.fit, pool.skeleton, b.x[st.index], b.q[st.index],
-                                        app.world.get(st.entity, Transform).matrix(), st.frozen[0], st.frozen[1],
-                                        pool.S[:, i])
-        pool.T[:, i], pool.R[:, i] = lt, lr
-        pool.finish()
+        ragdoll_modes.pose_from_bodies(app, ps, st)
 
 
 @hookimpl
 def input_event(app, event):
-    if event.type != "key_press":
-        return
+    """Its key makes a ragdoll limp; a middle click (or CTRL and a left click) on a body
+    part pushes it `push` N s along the view ray."""
+    if event.type == "key_press":
+        for st in ragdolls(app):
+            if st.spec.key is not None and event.key == st.spec.key and st.state != "limp":
+                st.pending.append(None)
+        return None
+    if event.type != "mouse_press" or app.camera is None or not (
+            event.button == "middle" or (event.button == "left" and "CTRL" in (event.modifiers or []))):
+        return None
+    from engine.builtins.picking import ray_at
+    from plugins.ragdoll_hits import clicked_body
+
+    origin, direction = ray_at(app, event)
+    ps = app.resources.get(PhysicsState)
+    best = None
+    for st in _live(app):
+        got = clicked_body(origin, direction, st.fit, ps.bodies.x[st.index], ps.bodies.q[st.index])
+        if got is not None and (best is None or got[1] < best[1]):
+            best = (st, got[0], got[1])
+    if best is None:
+        return None
+    best[0].pending.append((best[1], best[0].spec.push * direction))
+    return True
+
+
+@hookimpl
+def dump_entity(app, entity, name):
     for st in ragdolls(app):
-        if st.spec.key is not None and event.key == st.spec.key and st.limp_at is None:
-            st.pending = True
+        if st.entity == entity:
+            return {"ragdoll": {"state": st.state, "tracking_error": st.tracking}}
+    return None
 
 
 @hookimpl

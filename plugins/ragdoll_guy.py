@@ -27,3 +27,36 @@ GUY_BODIES: dict[str, tuple[tuple[str, str | None], tuple]] = {
     "Bone19": (("Bone19", "Bone20"), ("hinge", -5.0, 140.0)),
     "Bone20": (("Bone20", "Bone21"), ("ball", 60.0, (-20.0, 20.0))),
 }
+
+# His get-up, from lying face up or face down: key poses on the way to the idle clip's
+# first frame, each (seconds to reach it, {bone: (axis, degrees)}, root (x, y, z) in the
+# model frame, root (axis, degrees)). Bones left out take the idle pose's rotation. X
+# rotations: + bends the spine forward and a knee back, - flexes a hip (thigh forward)
+# and an elbow, - swings an arm forward. Each pose is inside the ragdoll's limits.
+_CROUCH = (0.8, {"Bone14": ((1, 0, 0), -75.0), "Bone18": ((1, 0, 0), -75.0),
+                 "Bone15": ((1, 0, 0), 130.0), "Bone19": ((1, 0, 0), 130.0),
+                 "Bone16": ((1, 0, 0), -55.0), "Bone20": ((1, 0, 0), -55.0),
+                 "Bone01": ((1, 0, 0), 18.0), "Bone02": ((1, 0, 0), 18.0), "Bone03": ((1, 0, 0), 15.0),
+                 "Bone07": ((1, 0, 0), -45.0), "Bone11": ((1, 0, 0), -45.0),
+                 "Bone08": ((1, 0, 0), -30.0), "Bone12": ((1, 0, 0), -30.0)},
+           (0.0, 0.47, -0.06), ((1, 0, 0), 0.0))
+GUY_GET_UP: dict[str, list[tuple]] = {
+    # face up: sit up, knees drawn in and feet flat, hands behind on the floor; then crouch
+    "up": [(0.8, {"Bone14": ((1, 0, 0), -60.0), "Bone18": ((1, 0, 0), -60.0),
+                  "Bone15": ((1, 0, 0), 110.0), "Bone19": ((1, 0, 0), 110.0),
+                  "Bone16": ((1, 0, 0), -50.0), "Bone20": ((1, 0, 0), -50.0),
+                  "Bone01": ((1, 0, 0), 12.0), "Bone02": ((1, 0, 0), 12.0), "Bone03": ((1, 0, 0), 8.0),
+                  "Bone07": ((1, 0, 0), 30.0), "Bone11": ((1, 0, 0), 30.0)},
+           (0.0, 0.17, 0.0), ((1, 0, 0), -10.0)),
+           _CROUCH],
+    # face down: onto hands and knees (thighs upright, shins along the floor), then crouch
+    "down": [(0.7, {"Bone14": ((1, 0, 0), -70.0), "Bone18": ((1, 0, 0), -70.0),
+                    "Bone15": ((1, 0, 0), 90.0), "Bone19": ((1, 0, 0), 90.0),
+                    "Bone16": ((1, 0, 0), 40.0), "Bone20": ((1, 0, 0), 40.0),
+                    "Bone01": ((1, 0, 0), 7.0), "Bone02": ((1, 0, 0), 7.0), "Bone03": ((1, 0, 0), 6.0),
+                    "Bone07": ((1, 0, 0), -85.0), "Bone11": ((1, 0, 0), -85.0),
+                    "Bone08": ((1, 0, 0), -15.0), "Bone12": ((1, 0, 0), -15.0)},
+             (0.0, 0.52, 0.0), ((1, 0, 0), 70.0)),
+             _CROUCH],
+}
+GET_UP_LAST = 0.8   # seconds from the last key pose to the idle clip's first frame

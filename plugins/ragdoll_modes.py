@@ -1,0 +1,292 @@
+"""A ragdoll's states and what each does every frame, before the physics step.
+
+    kinematic   fixed bodies placed where the animation has the bones; a touch, a hit or
+                the key makes him limp
+    powered     dynamic, jointed bodies; motors and the pelvis spring (which
+                also carries his weight) drive them toward the animation (plugins/ragdoll_drive.py);
+                a hit under `limp_impulse` staggers him, one at or over it (or a tracking
+                error over `limp_error`) makes him limp
+    limp        dynamic, jointed, only the joints' damping; at rest for REST_TIME he
+                gets up (`get_up`)
+    getting_up  fixed bodies again, the pose from the get-up's keys (plugins/ragdoll_getup.py)
+    animated    the idle clip for IDLE_TIME, then his clip again over its fade; then
+                back to his mode (powered or kinematic)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from engine.animation.character import Character
+from engine.components import Transform
+from engine.math import quat
+
+REST_TIME = 0.3   # s: limp and every body slower than 0.15 m/s and 1 rad/s this long: at rest
+LIMP_MAX = 4.0    # s: he gets up after this long limp even if something still rocks him
+IDLE_TIME = 0.4   # s: standing in idle after the get-up, before his own clip fades back in
+
+
+@dataclass
+class State:
+    """One ragdoll's run-time state (the resource `app.resources.ragdolls` lists them)."""
+
+    entity: int
+    spec: Any                     # the Ragdoll component
+    fit: Any                      # engine.physics.ragdoll_fit.Fit
+    bind: np.ndarray              # (N, 4, 4) the skeleton's model-space bind pose
+    bodies: list[int]             # the capsules' entities
+    gains: Any = None             # plugins.ragdoll_drive.Gains
+    hits: list[dict] = field(default_factory=list)   # scripted, sorted by time
+    index: np.ndarray = None      # (K,) their physics body indices
+    state: str = "kinematic"
+    prev: tuple | None = None     # the last animated body poses (x, q)
+    anim: tuple | None = None     # this frame's animated bodies (x, q, v, w)
+    anim_joints: np.ndarray | None = None   # (N, 3) this frame's animated joints, world
+    anim_local: tuple | None = None         # (T, R) this frame's animated local pose
+    tracking: float = 0.0         # m: the tracking error after the last step
+    limp_at: int | None = None    # the frame it last went limp
+    pending: list = field(default_factory=list)   # (body, impulse) pushes for the next step; None: the key
+    frozen: tuple | None = None   # the local (T, R) of the joints without a body, while limp
+    joint: int | None = None      # its joints' id in the physics resource, while dynamic
+    clock: float = 0.0            # s in the current state
+    rest: float = 0.0             # s at rest while limp
+    getup: Any = None             # plugins.ragdoll_getup.GetUp
+    clip: int | None = None       # the clip he played when he went limp
+    torque: np.ndarray | None = None   # the motors' last torques (J, 3)
+
+
+def animated(app, st: State, dt: float | None) -> None:
+    """This frame's animated bodies (and their finite-difference velocities since the
+    last frame), joints and local pose, from the character's pose now."""
+    from engine.physics.ragdoll_pose import bodies_from_world
+
+    ch = app.world.get(st.entity, Character)
+    model = app.world.get(st.entity, Transform).matrix()
+    x, q = bodies_from_world(st.fit, ch.world, model)
+    if st.prev is None or dt is None:
+        v, w = np.zeros_like(x), np.zeros_like(x)
+    else:
+        from plugins.ragdoll_drive import rotvec
+
+        v = (x - st.prev[0]) / dt
+        w = rotvec(quat.mul(q, quat.conj(st.prev[1]))) / dt
+    st.prev = (x, q)
+    st.anim = (x, q, v, w)
+    st.anim_joints = (model @ ch.world)[:, :3, 3].copy()
+    st.anim_local = (ch.pool.T[:, ch.index].copy(), ch.pool.R[:, ch.index].copy())
+
+
+def place(ps, st: State) -> None:
+    """Kinematic: the capsules where the animation has the bones now."""
+    b = ps.bodies
+    b.x[st.index], b.q[st.index] = st.anim[0], st.anim[1]
+    b.v[st.index], b.w[st.index] = 0.0, 0.0
+
+
+def go_dynamic(ps, st: State, state: str) -> None:
+    """The bodies take their masses and the animation's velocities; the joints and limits
+    join the physics."""
+    from engine.physics.ragdoll_join import join
+
+    b, k = ps.bodies, st.index
+    b.mass[k] = st.fit.mass
+    b.inv_mass[k] = 1.0 / st.fit.mass
+    if ps.sleep is not None:
+        ps.sleep.inv_mass[k] = b.inv_mass[k]
+    b.x[k], b.q[k] = st.anim[0], st.anim[1]
+    b.v[k], b.w[k] = st.anim[2], st.anim[3]
+    st.joint = join(ps, st.fit, st.bind, k)
+    enter(st, state)
+
+
+def go_fixed(app, ps, st: State, state: str) -> None:
+    """The bodies fixed again (the animation places them), the joints out of the physics."""
+    if st.joint is not None:
+        ps.remove_joint(app, st.joint)
+        st.joint = None
+    b, k = ps.bodies, st.index
+    b.inv_mass[k] = 0.0
+    if ps.sleep is not None:
+        ps.sleep.inv_mass[k] = 0.0
+    b.v[k], b.w[k] = 0.0, 0.0
+    enter(st, state)
+
+
+def enter(st: State, state: str) -> None:
+    st.state, st.clock, st.rest = state, 0.0, 0.0
+
+
+def go_limp(app, ps, st: State) -> None:
+    """Limp from any state: dynamic if it was not, the joints without a body kept where
+    they are now, the motors off."""
+    if st.joint is None:
+        go_dynamic(ps, st, "limp")
+    enter(st, "limp")
+    st.frozen = st.anim_local
+    st.limp_at = app.frame
+    ch = app.world.get(st.entity, Character)
+    st.clip = int(ch.playback.clip) if st.clip is None else st.clip
+
+
+def push(ps, st: State, pushes: list) -> None:
+    """Apply hits (body, impulse N s) at the bodies' centres."""
+    b = ps.bodies
+    for body, impulse in pushes:
+        k = int(st.index[body])
+        b.v[k] += impulse * b.inv_mass[k]
+
+
+def frame(app, ps, st: State, dt: float) -> None:
+    """This frame's work for ragdoll `st`, before the physics step."""
+    from plugins.ragdoll_hits import due, touched
+
+    animated(app, st, dt)
+    st.clock += dt
+    pushes = [(h["body"], h["impulse"]) for h in due(st.hits, app.frame * dt, (app.frame + 1) * dt)]
+    key = any(p is None for p in st.pending)
+    pushes += [p for p in st.pending if p is not None]
+    st.pending = []
+    strong = any(np.linalg.norm(i) >= st.spec.limp_impulse for _, i in pushes)
+    if st.state == "powered" and st.joint is None:
+        go_dynamic(ps, st, "powered")
+    s = st.state
+    if s == "kinematic":
+        place(ps, st)
+        if key or pushes or (st.spec.on_hit and touched(ps, st.index, st.fit, dt)):
+            go_limp(app, ps, st)
+    elif s == "powered":
+        if key or strong or st.tracking > st.spec.limp_error:
+            go_limp(app, ps, st)
+        else:
+            _power(ps, st, dt)
+    elif s == "limp":
+        _limp(app, ps, st, dt)
+    elif s in ("getting_up", "animated"):
+        if key or strong:
+            go_limp(app, ps, st)
+        else:
+            (_getting_up if s == "getting_up" else _standing)(app, ps, st, dt)
+    if st.state in ("powered", "limp"):
+        push(ps, st, pushes)
+
+
+def _power(ps, st: State, dt: float) -> None:
+    """The bodies driven toward this frame's animated pose (plugins/ragdoll_drive.py)."""
+    from plugins.ragdoll_drive import motors
+
+    x, q, v, w = st.anim
+    st.torque = motors(ps.bodies, st.index, st.gains, x, v, q, w, ps.params.gravity, dt)
+
+
+def _limp(app, ps, st: State, dt: float) -> None:
+    """Damping; once at rest (or limp LIMP_MAX), the get-up starts."""
+    from plugins.ragdoll_getup import at_rest
+
+    if st.spec.damping > 0:
+        from engine.physics.ragdoll_join import damp
+
+        f = st.fit
+        damp(ps.bodies, st.index[f.parent >= 0], st.index[f.parent[f.parent >= 0]],
+             1.0 - np.exp(-st.spec.damping * dt))
+    if not st.spec.get_up:
+        return
+    st.rest = st.rest + dt if at_rest(ps.bodies, st.index) else 0.0
+    if st.rest >= REST_TIME or st.clock >= LIMP_MAX:
+        _start_getting_up(app, ps, st)
+
+
+def _start_getting_up(app, ps, st: State) -> None:
+    """Plan the get-up from the pose he lies in; the character moves to where he lies."""
+    from plugins.ragdoll_getup import plan
+    from plugins.ragdoll_guy import GET_UP_LAST, GUY_BODIES, GUY_GET_UP
+
+    ch = app.world.get(st.entity, Character)
+    tr = app.world.get(st.entity, Transform)
+    sk = ch.asset.skeleton
+    lying = (ch.pool.T[:, ch.index].copy(), ch.pool.R[:, ch.index].copy())
+    table = GUY_GET_UP if st.fit.bones == list(GUY_BODIES) else None
+    st.getup = plan(sk, lying, tr.matrix(), _idle_start(ch), table, GET_UP_LAST)
+    m = st.getup.model
+    tr.position = m[:3, 3].copy()
+    tr.rotation = quat.normalize(quat.from_matrix(m[:3, :3]))
+    go_fixed(app, ps, st, "getting_up")
+    _getting_up(app, ps, st, 0.0)
+
+
+def _idle_start(ch) -> tuple[np.ndarray, np.ndarray]:
+    """The idle clip's first frame (the clip he plays when there is none named idle)."""
+    from engine.animation.sampling import sample
+
+    names = [c.name for c in ch.asset.clips]
+    k = names.index("idle") if "idle" in names else int(ch.playback.clip)
+    t, r, _ = sample(ch.compiled[k], ch.asset.skeleton, 0.0)
+    return np.asarray(t, dtype=float), np.asarray(r, dtype=float)
+
+
+def _getting_up(app, ps, st: State, dt: float) -> None:
+    """The get-up's pose now, into the character's pose and the fixed bodies; at its end
+    he stands in the idle clip."""
+    from plugins.ragdoll_getup import pose_at
+
+    ch = app.world.get(st.entity, Character)
+    pool, i = ch.pool, ch.index
+    g = st.getup
+    g.elapsed += dt
+    pool.T[:, i], pool.R[:, i] = pose_at(g, ch.asset.skeleton, pool.S[:, i], g.elapsed)
+    pool.finish()
+    st.prev = None
+    animated(app, st, None)
+    place(ps, st)
+    if g.elapsed >= g.duration:
+        _switch(ch, "idle", 0.0)
+        enter(st, "animated")
+
+
+def _standing(app, ps, st: State, dt: float) -> None:
+    """Idle for IDLE_TIME, then his clip fades back in; then his mode again."""
+    ch = app.world.get(st.entity, Character)
+    place(ps, st)
+    back = st.clip if st.clip is not None else int(ch.playback.clip)
+    if st.clock >= IDLE_TIME and int(ch.playback.clip) != back:
+        from engine.animation.playback import switch
+
+        switch(ch.playback, back, ch.fade)
+    if st.clock >= IDLE_TIME + ch.fade and int(ch.playback.clip) == back:
+        st.clip = None
+        if st.spec.mode == "powered":
+            go_dynamic(ps, st, "powered")
+        else:
+            enter(st, "kinematic")
+
+
+def _switch(ch, name: str, fade: float) -> None:
+    from engine.animation.playback import switch
+
+    names = [c.name for c in ch.asset.clips]
+    if name in names:
+        switch(ch.playback, names.index(name), fade)
+
+
+def pose_from_bodies(app, ps, st: State) -> None:
+    """Dynamic states: the skeleton's pose from the bodies (the joints without a body at
+    the animation's pose when powered, where they were when limp), then the tracking
+    error against this frame's animation."""
+    from engine.physics.ragdoll_pose import local_pose_from_bodies
+    from plugins.ragdoll_drive import tracking_error
+
+    if st.state not in ("powered", "limp"):
+        st.tracking = 0.0
+        return
+    ch = app.world.get(st.entity, Character)
+    pool, i = ch.pool, ch.index
+    b = ps.bodies
+    model = app.world.get(st.entity, Transform).matrix()
+    keep = st.anim_local if st.state == "powered" else st.frozen
+    lt, lr = local_pose_from_bodies(st.fit, pool.skeleton, b.x[st.index], b.q[st.index], model, keep[0], keep[1],
+                                    pool.S[:, i])
+    pool.T[:, i], pool.R[:, i] = lt, lr
+    pool.finish()
+    st.tracking = tracking_error((model @ ch.world)[:, :3, 3], st.anim_joints)
