@@ -19,5 +19,5 @@ entities:
       mass: 70.0
       walk: true
       hits:
-        - {t: 2.0, bone: Bone03, impulse: [25.0, 0.0, 0.0]}     # a shove: he staggers
-        - {t: 6.0, bone: Bone03, impulse: [0.0, 10.0, -90.0]}   # a blow to the chest: he falls
+        - {t: 2.0, bone: Bone03, impulse: [50.0, 0.0, 0.0]}     # a shove (under limp_impulse, 80 N s): he staggers
+        - {t: 6.0, bone: Bone03, impulse: [0.0, 10.0, -95.0]}   # a blow to the chest: he falls

@@ -66,7 +66,7 @@ class Ragdoll:
     mode: str | None = None
     frequency: float = 6.0       # Hz: the drive's natural frequency
     hold: float = 5000.0         # N: the drive's force limit, over the whole body (his weight and 60 m/s^2)
-    limp_impulse: float = 60.0   # N s: a hit this strong floors him
+    limp_impulse: float = 80.0   # N s: a hit this strong floors him
     limp_error: float = 0.3      # m: so does a tracking error this large
     get_up: bool | None = None
     hits: list[dict[str, Any]] = field(default_factory=list)

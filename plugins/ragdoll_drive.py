@@ -1,14 +1,8 @@
-"""A powered ragdoll's muscles: joint motors toward the animation's pose and a bounded
-spring holding the pelvis toward the animated root; and the tracking error (how far the
-bodies' pose is from the animation's).
-
-Every joint's motor is a position target (the relative rotation of the child body to its
-parent, conj(q_parent) q_child, taken from the animation's bodies this frame) with a
-stiffness, a damping and a torque limit (docs/ragdoll.md, "Motors"). The gains come
-from the fit: each joint drives the bodies beyond it (its subtree), so its stiffness is
-that subtree's moment of inertia about the joint times (2 pi f)^2 and its damping
-2 zeta (2 pi f) times the same moment, f the ragdoll's `frequency`. `motors()` is the one
-place the targets reach the physics.
+"""A powered ragdoll's drive: every body pulled toward its animated pose each frame by a
+bounded, critically damped stable-PD step that also carries its weight (docs/ragdoll.md,
+"The drive"); the joint motors' targets and gains for the physics world's motor rows;
+and the tracking error (how far the bodies' pose is from the animation's). `motors()`
+is the one place the targets reach the physics.
 """
 
 from __future__ import annotations
@@ -19,56 +13,45 @@ import numpy as np
 
 from engine.math import quat
 
-ZETA = 1.0              # the motors' and the pelvis spring's damping ratio (critical)
+ZETA = 1.0              # the drive's and the motors' damping ratio (critical)
 TORQUE_RANGE = 1.5      # rad: a motor's torque limit is its stiffness times this
-ROOT_FREQUENCY = 4.0    # Hz: the pelvis spring's natural frequency (for the whole body's mass)
 
 
 @dataclass
 class Gains:
-    """Per joint (J = bodies - 1, child order, parents first): the child and parent body,
-    the anchor in the child's frame, the motor's stiffness (N m/rad), damping
-    (N m s/rad) and torque limit (N m), the subtree's bodies and mass; and the whole
-    body's mass and moment of inertia about the pelvis (for the pelvis spring)."""
+    """Per joint (J = bodies - 1, child order, parents first): the child and parent body
+    and the motor gains of the bodies beyond it, stiffness (N m/rad), damping
+    (N m s/rad) and torque limit (N m), for the World's joint motors; and the drive's
+    whole-body mass, force limit and natural frequency."""
 
     child: np.ndarray
     parent: np.ndarray
-    anchor: np.ndarray          # (J, 3)
     stiffness: np.ndarray
     damping: np.ndarray
     max_torque: np.ndarray
-    subtree: list[np.ndarray]
-    sub_mass: np.ndarray
     total_mass: float
-    root_inertia: float
-    hold: float                 # N: the pelvis spring's force limit
-    omega: float                # rad/s: the motors' natural frequency
+    hold: float                 # N: the drive's force limit over the whole body
+    omega: float                # rad/s: its natural frequency
 
 
 def gains(f, bind_world: np.ndarray, frequency: float, hold: float) -> Gains:
-    """The motors' gains from fit `f` in its bind pose (`bind_world`, model space)."""
+    """The drive's gains from fit `f` in its bind pose (`bind_world`, model space): each
+    joint's motor drives the bodies beyond it, so its stiffness is their moment of
+    inertia about the joint times (2 pi f)^2 and its damping 2 zeta (2 pi f) times it."""
     from engine.physics.ragdoll_pose import bodies_from_world
 
-    x, q = bodies_from_world(f, bind_world, np.eye(4))
+    x, _ = bodies_from_world(f, bind_world, np.eye(4))
     child = np.flatnonzero(f.parent >= 0)
-    parent = f.parent[child]
     omega = 2.0 * np.pi * frequency
-    anchors, stiff, damp, subs, masses = [], [], [], [], []
-    for k in child.tolist():
-        pj = bind_world[f.joint[k], :3, 3]
-        anchors.append(quat.rotate(quat.conj(q[k]), pj - x[k]))
+    moment = np.zeros(len(child))
+    for j, k in enumerate(child.tolist()):
         sub = _subtree(f.parent, k)
-        r2 = np.sum((x[sub] - pj) ** 2, axis=1)
+        r2 = np.sum((x[sub] - bind_world[f.joint[k], :3, 3]) ** 2, axis=1)
         own = f.mass[sub] * (f.radius[sub] ** 2 + f.height[sub] ** 2 / 12.0)   # each capsule's own spin, roughly
-        moment = float(np.sum(f.mass[sub] * r2 + own))
-        stiff.append(moment * omega * omega)
-        damp.append(2.0 * ZETA * moment * omega)
-        subs.append(sub)
-        masses.append(float(f.mass[sub].sum()))
-    stiffness = np.array(stiff)
-    root = np.sum(f.mass * np.sum((x - x[0]) ** 2, axis=1))
-    return Gains(child, parent, np.array(anchors), stiffness, np.array(damp), stiffness * TORQUE_RANGE, subs,
-                 np.array(masses), float(f.mass.sum()), float(root), float(hold), float(omega))
+        moment[j] = np.sum(f.mass[sub] * r2 + own)
+    stiffness = moment * omega * omega
+    return Gains(child, f.parent[child], stiffness, 2.0 * ZETA * moment * omega, stiffness * TORQUE_RANGE,
+                 float(f.mass.sum()), float(hold), float(omega))
 
 
 def _subtree(parent: np.ndarray, k: int) -> np.ndarray:
@@ -120,32 +103,6 @@ def motors(b, index: np.ndarray, g: Gains, x: np.ndarray, v: np.ndarray, q: np.n
     dw = (om * om * (e - dt * b.w[k]) + 2.0 * ZETA * om * (w - b.w[k])) / damp * dt
     b.w[k] += dw
     return float(used.max())
-
-
-def hold_root(b, index: np.ndarray, g: Gains, x: np.ndarray, v: np.ndarray, q: np.ndarray, w: np.ndarray,
-              gravity: np.ndarray, dt: float) -> float:
-    """The pelvis (body index[0]) pulled toward the animated pelvis (x, v, q, w: where it
-    should be at the end of this frame) by a critically damped spring for the whole
-    body's mass, plus the body's weight, the force at most `g.hold` newtons, and turned
-    toward its orientation by a torque of at most 0.3 m times that. The force and torque
-    act on the whole body as gravity does (each body gets its share of the velocity
-    change, a rigid motion), so they strain no joint. Returns the force's size."""
-    k = int(index[0])
-    omega = 2.0 * np.pi * ROOT_FREQUENCY
-    m = g.total_mass
-    force = m * (omega * omega * (x - b.x[k] - dt * b.v[k]) + 2.0 * ZETA * omega * (v - b.v[k])) - m * gravity
-    size = float(np.linalg.norm(force))
-    if size > g.hold:
-        force *= g.hold / size
-    e = rotvec(quat.mul(q, quat.conj(b.q[k]))[None])[0]
-    torque = g.root_inertia * (omega * omega * (e - dt * b.w[k]) + 2.0 * ZETA * omega * (w - b.w[k]))
-    turn = float(np.linalg.norm(torque))
-    if turn > 0.3 * g.hold:
-        torque *= 0.3 * g.hold / turn
-    spin = torque * dt / g.root_inertia
-    b.v[index] += force * dt / m + np.cross(spin, b.x[index] - b.x[k])
-    b.w[index] += spin
-    return min(size, g.hold)
 
 
 def tracking_error(joints_now: np.ndarray, joints_anim: np.ndarray) -> float:

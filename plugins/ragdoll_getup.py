@@ -102,6 +102,6 @@ def pose_at(g: GetUp, skeleton, scale: np.ndarray, t: float) -> tuple[np.ndarray
     return lt, lr
 
 
-def at_rest(b, index: np.ndarray, speed: float = 0.15, spin: float = 1.0) -> bool:
+def at_rest(b, index: np.ndarray, speed: float = 0.3, spin: float = 2.0) -> bool:
     """Whether every body of the ragdoll moves slower than `speed` m/s and `spin` rad/s."""
     return bool(np.linalg.norm(b.v[index], axis=1).max() < speed and np.linalg.norm(b.w[index], axis=1).max() < spin)

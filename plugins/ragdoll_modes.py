@@ -24,8 +24,8 @@ from engine.animation.character import Character
 from engine.components import Transform
 from engine.math import quat
 
-REST_TIME = 0.3   # s: limp and every body slower than 0.15 m/s and 1 rad/s this long: at rest
-LIMP_MAX = 4.0    # s: he gets up after this long limp even if something still rocks him
+REST_TIME = 0.3   # s: limp and every body slower than 0.3 m/s and 2 rad/s this long: at rest
+LIMP_MAX = 3.0    # s: he gets up after this long limp even if something still rocks him
 IDLE_TIME = 0.4   # s: standing in idle after the get-up, before his own clip fades back in
 
 
@@ -206,14 +206,23 @@ def _start_getting_up(app, ps, st: State) -> None:
     ch = app.world.get(st.entity, Character)
     tr = app.world.get(st.entity, Transform)
     sk = ch.asset.skeleton
-    lying = (ch.pool.T[:, ch.index].copy(), ch.pool.R[:, ch.index].copy())
-    table = GUY_GET_UP if st.fit.bones == list(GUY_BODIES) else None
+    lying = _lying_pose(ps, st, ch, tr.matrix())
+    table = GUY_GET_UP if set(st.fit.bones) == set(GUY_BODIES) else None
     st.getup = plan(sk, lying, tr.matrix(), _idle_start(ch), table, GET_UP_LAST)
     m = st.getup.model
     tr.position = m[:3, 3].copy()
     tr.rotation = quat.normalize(quat.from_matrix(m[:3, :3]))
     go_fixed(app, ps, st, "getting_up")
     _getting_up(app, ps, st, 0.0)
+
+
+def _lying_pose(ps, st: State, ch, model: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The local pose the bodies lie in (the pool holds this frame's clip pose by now)."""
+    from engine.physics.ragdoll_pose import local_pose_from_bodies
+
+    b = ps.bodies
+    return local_pose_from_bodies(st.fit, ch.asset.skeleton, b.x[st.index], b.q[st.index], model, st.frozen[0],
+                                  st.frozen[1], ch.pool.S[:, ch.index])
 
 
 def _idle_start(ch) -> tuple[np.ndarray, np.ndarray]:

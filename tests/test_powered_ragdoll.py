@@ -1,0 +1,128 @@
+"""The powered ragdoll (games/stumble.yaml): he walks driven toward the walk clip, a shove
+at 2 s staggers him, a blow at 6 s floors him, he gets up and walks on. Measured from
+the dump's `ragdoll: {state, tracking_error}`, his joints and `ragdoll_limit_error`,
+frame by frame; bad hits are one error line."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from helpers import ROOT, assert_one_line_error, engine
+
+SECONDS = 14.0
+SHOVE, BLOW = 2.0, 6.0
+GUY = f"plugins: [ragdoll]\nentities:\n  - name: guy\n    character: {{model: {ROOT}/assets/lowpoly_guy.glb}}"
+
+
+@pytest.fixture(scope="module")
+def run():
+    """games/stumble.yaml in process for SECONDS: per frame the dumped ragdoll state and
+    tracking error, the hips' height (the Dummy01 joint), the lowest joint, the clip, the
+    limit error."""
+    from engine.animation.character import Character
+    from engine.run.app import App
+
+    app = App.load(str(ROOT / "games" / "stumble.yaml"))
+    guy = app.world.names["guy"]
+    ch = app.world.get(guy, Character)
+    skin = [ch.asset.skeleton.keys[i] for i in ch.asset.skins[0].joints]   # the 22 joints, not the scene's nodes
+    out = {k: [] for k in ("state", "tracking", "hips", "low", "limit", "clip", "t")}
+    for _ in range(round(SECONDS * 60)):
+        app.step()
+        entity, metrics = {}, {}
+        for d in app.plugins.call("dump_entity", app=app, entity=guy, name="guy"):
+            entity.update(d or {})
+        for d in app.plugins.call("dump_metrics", app=app):
+            metrics.update(d or {})
+        joints = {k: np.array(v).reshape(4, 4).T[:3, 3] for k, v in entity["joints"].items()}
+        out["state"].append(entity["ragdoll"]["state"])
+        out["tracking"].append(entity["ragdoll"]["tracking_error"])
+        out["hips"].append(joints["Dummy01"][1])
+        out["low"].append(min(joints[k][1] for k in skin))
+        out["limit"].append(metrics["ragdoll_limit_error"])
+        out["clip"].append(int(ch.playback.clip))
+        out["t"].append(app.frame / 60)
+    res = {k: np.array(v) for k, v in out.items()}
+    res["walk"] = [c.name for c in ch.asset.clips].index("walk")
+    return res
+
+
+def _window(run, t0: float, t1: float) -> np.ndarray:
+    return (run["t"] > t0) & (run["t"] <= t1)
+
+
+def test_tracks_the_walk_within_3_cm_until_the_shove(run):
+    before = _window(run, 0.0, SHOVE - 0.5 / 60)   # the frames before the one the shove lands in
+    worst = run["tracking"][before].max()
+    print(f"\n  stumble: tracking error before the shove {worst * 100:.2f} cm (target 3)")
+    assert set(run["state"][before]) == {"powered"} and worst <= 0.03
+
+
+def test_the_shove_staggers_him_and_he_recovers(run):
+    """After the shove: never limp, hips above 0.75 m, the tracking error above 5 cm and
+    back under 3 cm within 2.5 s (and staying there until the blow)."""
+    after = _window(run, SHOVE, BLOW - 0.5 / 60)
+    peak = run["tracking"][after].max()
+    back = _window(run, SHOVE + 2.5, BLOW - 0.5 / 60)
+    print(f"\n  stumble: after the shove peak {peak * 100:.1f} cm, lowest hips {run['hips'][after].min():.3f} m, "
+          f"from 2.5 s on at most {run['tracking'][back].max() * 100:.2f} cm")
+    assert set(run["state"][after]) == {"powered"}
+    assert run["hips"][after].min() > 0.75
+    assert peak > 0.05 and run["tracking"][back].max() < 0.03
+
+
+def test_the_blow_floors_him(run):
+    soon = _window(run, BLOW, BLOW + 0.5)
+    limp = np.flatnonzero(soon & (run["state"] == "limp"))
+    assert len(limp), "not limp within 0.5 s of the blow"
+    down = _window(run, BLOW, BLOW + 3.0)
+    print(f"\n  stumble: limp {run['t'][limp[0]] - BLOW:.3f} s after the blow, hips down to "
+          f"{run['hips'][down].min():.3f} m")
+    assert run["hips"][down].min() < 0.5
+
+
+def test_he_gets_up_and_walks_on(run):
+    """Limp, getting_up, animated, powered again in that order; up (hips above 0.85 m) and
+    walking within 3 cm 7 s after the blow; the get-up done within 4 s of lying still."""
+    after = _window(run, BLOW, SECONDS)
+    seq = [s for k, s in enumerate(run["state"][after]) if k == 0 or s != run["state"][after][k - 1]]
+    assert seq == ["limp", "getting_up", "animated", "powered"], seq
+    end = _window(run, BLOW + 7.0, SECONDS)
+    t = run["t"]
+    up = t[np.flatnonzero(after & (run["state"] == "getting_up"))[0]]
+    walking = t[np.flatnonzero(after & (run["state"] == "powered"))[0]]
+    print(f"\n  stumble: get-up at {up:.2f} s, walking powered at {walking:.2f} s ({walking - up:.2f} s), "
+          f"from {BLOW + 7:.0f} s hips {run['hips'][end].min():.3f} m, "
+          f"tracking {run['tracking'][end].max() * 100:.2f} cm")
+    assert walking - up <= 4.0
+    assert run["hips"][end].min() > 0.85 and run["tracking"][end].max() <= 0.03
+    assert set(run["clip"][end]) == {run["walk"]}
+
+
+def test_limits_held_and_no_joint_below_the_floor(run):
+    print(f"\n  stumble: largest limit violation {run['limit'].max():.4f} rad, lowest joint "
+          f"{run['low'].min() * 100:.2f} cm")
+    assert run["limit"].max() <= 0.02 and run["low"].min() > 0.0
+
+
+def test_a_hit_on_a_bone_the_model_lacks_is_one_line_naming_the_near_ones(tmp_path):
+    scene = (ROOT / "games" / "stumble.yaml").read_text().replace("Bone03, impulse: [50", "Bone3, impulse: [50")
+    path = tmp_path / "bad.yaml"
+    path.write_text(scene.replace("assets/", str(ROOT / "assets") + "/"))
+    line = assert_one_line_error(engine("run", str(path), "--no-render", "--frames", "1"), "Bone3", "nearest")
+    assert "Bone03" in line
+
+
+@pytest.mark.parametrize("hit, needle", [("{t: -1, bone: Bone03, impulse: [1, 0, 0]}", "t must be"),
+                                         ("{t: 1, bone: Bone03}", "hits[0]"),
+                                         ("{t: 1, bone: Bone03, impulse: [1, 0]}", "impulse")])
+def test_malformed_hits_are_one_line(tmp_path, hit, needle):
+    path = tmp_path / "bad.yaml"
+    path.write_text(f"{GUY}\n    ragdoll: {{mode: powered, hits: [{hit}]}}\n")
+    assert_one_line_error(engine("run", str(path), "--no-render", "--frames", "1"), needle)
+
+
+def test_an_unknown_mode_is_one_line(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text(f"{GUY}\n    ragdoll: {{mode: floppy}}\n")
+    assert_one_line_error(engine("run", str(path), "--no-render", "--frames", "1"), "mode must be one of")
