@@ -10,7 +10,7 @@ settings:
 physics: {integrator: rattle, substeps: 4, friction: 0.8, tolerance: 1.0e-8}
 entities:
   - name: camera
-    camera: {target: [0, 0.8, 3.0], distance: 6.0, yaw: 1.3, pitch: 0.2}
+    camera: {target: [0, 0.8, 5.5], distance: 8.0, yaw: 1.57, pitch: 0.15}
   - name: guy
     transform: {position: [0, 0, 0]}
     character: {model: assets/lowpoly_guy.glb, clip: walk, fade: 0.3}

@@ -64,8 +64,8 @@ class Ragdoll:
     walk: bool = False
     damping: float = 2.0   # 1/s: each joint's relative spin decays at this rate once limp (muscle tone)
     mode: str | None = None
-    frequency: float = 6.0       # Hz: the drive's natural frequency
-    hold: float = 5000.0         # N: the drive's force limit, over the whole body (his weight and 60 m/s^2)
+    frequency: float = 8.0       # Hz: the joint motors' natural frequency
+    hold: float = 2000.0         # N: the pelvis spring's force limit (his weight and 19 m/s^2 more)
     limp_impulse: float = 80.0   # N s: a hit this strong floors him
     limp_error: float = 0.3      # m: so does a tracking error this large
     get_up: bool | None = None

@@ -1,8 +1,8 @@
-"""A powered ragdoll's drive: every body pulled toward its animated pose each frame by a
-bounded, critically damped stable-PD step that also carries its weight (docs/ragdoll.md,
-"The drive"); the joint motors' targets and gains for the physics world's motor rows;
-and the tracking error (how far the bodies' pose is from the animation's). `motors()`
-is the one place the targets reach the physics.
+"""A powered ragdoll's drive (docs/ragdoll.md, "The drive"): one joint motor per joint
+aimed at the animation's relative rotations (the physics world's motor rows), their gains
+from the fit, a bounded spring holding the pelvis toward the animated pelvis; and the
+tracking error (how far the bodies' pose is from the animation's). `motors()` is the one
+place the targets reach the physics each frame.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from engine.math import quat
 
 ZETA = 1.0              # the drive's and the motors' damping ratio (critical)
 TORQUE_RANGE = 1.5      # rad: a motor's torque limit is its stiffness times this
+ROOT_FREQUENCY = 10.0    # Hz: the pelvis spring's natural frequency (for the whole body's mass)
 
 
 @dataclass
@@ -30,14 +31,18 @@ class Gains:
     damping: np.ndarray
     max_torque: np.ndarray
     total_mass: float
-    hold: float                 # N: the drive's force limit over the whole body
-    omega: float                # rad/s: its natural frequency
+    hold: float                 # N: the pelvis spring's force limit
+    omega: float                # rad/s: the motors' natural frequency
+    root_omega: float           # rad/s: the pelvis spring's
+    root_inertia: float         # kg m^2: the whole body's moment about the pelvis (roughly)
 
 
 def gains(f, bind_world: np.ndarray, frequency: float, hold: float) -> Gains:
-    """The drive's gains from fit `f` in its bind pose (`bind_world`, model space): each
-    joint's motor drives the bodies beyond it, so its stiffness is their moment of
-    inertia about the joint times (2 pi f)^2 and its damping 2 zeta (2 pi f) times it."""
+    """The motors' gains from fit `f` in its bind pose (`bind_world`, model space): a
+    joint's motor turns the bodies on one side of it against the other (the limb beyond
+    it, or, with that foot planted, the body above), so its stiffness is the larger
+    side's moment of inertia about the joint times (2 pi f)^2 and its damping
+    2 zeta (2 pi f) times it."""
     from engine.physics.ragdoll_pose import bodies_from_world
 
     x, _ = bodies_from_world(f, bind_world, np.eye(4))
@@ -45,13 +50,15 @@ def gains(f, bind_world: np.ndarray, frequency: float, hold: float) -> Gains:
     omega = 2.0 * np.pi * frequency
     moment = np.zeros(len(child))
     for j, k in enumerate(child.tolist()):
-        sub = _subtree(f.parent, k)
-        r2 = np.sum((x[sub] - bind_world[f.joint[k], :3, 3]) ** 2, axis=1)
-        own = f.mass[sub] * (f.radius[sub] ** 2 + f.height[sub] ** 2 / 12.0)   # each capsule's own spin, roughly
-        moment[j] = np.sum(f.mass[sub] * r2 + own)
+        r2 = np.sum((x - bind_world[f.joint[k], :3, 3]) ** 2, axis=1)
+        about = f.mass * (r2 + f.radius ** 2 + f.height ** 2 / 12.0)   # each capsule's moment about the joint, roughly
+        sub = np.zeros(len(f.bones), dtype=bool)
+        sub[_subtree(f.parent, k)] = True
+        moment[j] = max(about[sub].sum(), about[~sub].sum())   # either side may be the one held (a planted foot)
     stiffness = moment * omega * omega
+    root = float(np.sum(f.mass * (np.sum((x - x[0]) ** 2, axis=1) + f.radius ** 2 + f.height ** 2 / 12.0)))
     return Gains(child, f.parent[child], stiffness, 2.0 * ZETA * moment * omega, stiffness * TORQUE_RANGE,
-                 float(f.mass.sum()), float(hold), float(omega))
+                 float(f.mass.sum()), float(hold), float(omega), 2.0 * np.pi * ROOT_FREQUENCY, root)
 
 
 def _subtree(parent: np.ndarray, k: int) -> np.ndarray:
@@ -71,38 +78,72 @@ def rotvec(q: np.ndarray) -> np.ndarray:
     return q[:, :3] * (angle / np.maximum(s, 1e-300))[:, None]
 
 
-def relative_targets(g: Gains, q_anim: np.ndarray, w_anim: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def relative_targets(g: Gains, q_anim: np.ndarray) -> np.ndarray:
     """Each joint's target: the animation's relative rotation conj(q_parent) q_child (xyzw,
-    the motor contract's), and its relative spin w_child - w_parent (world)."""
-    rel = quat.mul(quat.conj(q_anim[g.parent]), q_anim[g.child])
-    return quat.normalize(rel), w_anim[g.child] - w_anim[g.parent]
+    the motors' convention), the short way round (w >= 0)."""
+    rel = quat.normalize(quat.mul(quat.conj(q_anim[g.parent]), q_anim[g.child]))
+    return rel * np.where(rel[:, 3:] < 0, -1.0, 1.0)
 
 
-def motors(b, index: np.ndarray, g: Gains, x: np.ndarray, v: np.ndarray, q: np.ndarray, w: np.ndarray,
-           gravity: np.ndarray, dt: float) -> float:
-    """Drive every body toward its animated pose (x, q) and motion (v, w) at the end of
-    this frame, the one place the targets reach the physics; returns the largest share
-    of its limit a body used. Each body gets a stable PD step (Tan, Liu and Turk 2011) of
-    its own mass and inertia, kp = (2 pi f)^2, kd = 2 zeta (2 pi f) per unit mass, with
-    its weight carried, the force at most its share (by mass) of `hold` and the torque
-    its stiffness times TORQUE_RANGE; the joints' projection in the physics step then
-    keeps the bodies jointed. (The World's joint motor rows, `World.set_motor(joint,
-    target=, stiffness=, damping=, max_torque=)`, are to take the relative part over.)"""
-    k = index
-    om = g.omega
+def attach_motors(ps, st, q_anim: np.ndarray) -> list[int]:
+    """One World joint motor per joint of ragdoll `st` (a ball joint's three rows, a
+    hinge's one about its axis), aimed at the animated pose `q_anim`; their ids."""
+    from engine.physics.ragdoll_pose import constraints
+
+    g = st.gains
+    specs, _, _ = constraints(st.fit, st.bind, st.index)
+    target = relative_targets(g, q_anim)
+    ids = []
+    for j, (kind, *_rest, axis_b) in enumerate(specs):
+        c, p = int(g.child[j]), int(g.parent[j])
+        ids.append(ps.add_motor(st.bodies[c], st.bodies[p], axis_b=axis_b if kind == "hinge" else None,
+                                target=target[j].tolist(), stiffness=float(g.stiffness[j]),
+                                damping=float(g.damping[j]), max_torque=float(g.max_torque[j])))
+    return ids
+
+
+def motors(ps, ids: list[int], g: Gains, q_anim: np.ndarray, q_before: np.ndarray, dt: float) -> None:
+    """Each joint's motor aimed at this frame's animated relative rotation (the one place
+    the targets reach the physics), led by the damping's lag: a PD servo with damping kd
+    on the relative spin trails a moving target by kd / kp seconds, so the target is the
+    animation's relative rotation carried on at its present rate for that long (from the
+    last frame's, `q_before`)."""
+    from engine.physics.integrators import rotate_by
+
+    now, before = relative_targets(g, q_anim), relative_targets(g, q_before)
+    rate = rotvec(quat.mul(now, quat.conj(before)))
+    lead = 2.0 * ZETA / g.omega / dt
+    for j, q in zip(ids, rotate_by(now, rate * lead).tolist(), strict=True):
+        ps.set_motor(j, target=q)
+
+
+def hold_root(b, index: np.ndarray, g: Gains, x: np.ndarray, v: np.ndarray, q: np.ndarray, w: np.ndarray,
+              gravity: np.ndarray, dt: float) -> float:
+    """The pelvis (body index[0]) pulled toward the animated pelvis (x, v, q, w: where it should
+    be at the end of this frame) by a critically damped stable-PD spring sized for the
+    whole body's mass (the motors hold the rest to it), plus his weight; the force at most
+    `hold` newtons, its turning part at most 0.3 m times that. The force acts on the
+    pelvis (the joints carry it to the rest); the turning part turns the whole body
+    rigidly, its moment `root_inertia` (no motor has to pass it on). Returns the force's
+    size."""
+    k = int(index[0])
+    om = g.root_omega
+    m = g.total_mass
     damp = 1.0 + dt * (dt * om * om + 2.0 * ZETA * om)
-    dv = (om * om * (x - b.x[k] - dt * b.v[k]) + 2.0 * ZETA * om * (v - b.v[k])) / damp
-    dv = dv * dt - gravity * dt
-    m = b.mass[k]
-    limit = g.hold * m / g.total_mass * dt / m
-    size = np.linalg.norm(dv, axis=1)
-    used = size / limit
-    dv *= np.minimum(1.0, limit / np.maximum(size, 1e-300))[:, None]
-    b.v[k] += dv
-    e = rotvec(quat.mul(q, quat.conj(b.q[k])))
-    dw = (om * om * (e - dt * b.w[k]) + 2.0 * ZETA * om * (w - b.w[k])) / damp * dt
-    b.w[k] += dw
-    return float(used.max())
+    force = m * (om * om * (x - b.x[k] - dt * b.v[k]) + 2.0 * ZETA * om * (v - b.v[k])) / damp - m * gravity
+    size = float(np.linalg.norm(force))
+    if size > g.hold:
+        force *= g.hold / size
+    b.v[k] += force * dt * b.inv_mass[k]
+    e = rotvec(quat.mul(q, quat.conj(b.q[k]))[None])[0]
+    torque = g.root_inertia * (om * om * (e - dt * b.w[k]) + 2.0 * ZETA * om * (w - b.w[k])) / damp
+    turn = float(np.linalg.norm(torque))
+    if turn > 0.3 * g.hold:
+        torque *= 0.3 * g.hold / turn
+    spin = torque * dt / g.root_inertia
+    b.w[index] += spin
+    b.v[index] += np.cross(spin, b.x[index] - b.x[k])
+    return min(size, g.hold)
 
 
 def tracking_error(joints_now: np.ndarray, joints_anim: np.ndarray) -> float:

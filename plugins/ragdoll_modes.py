@@ -43,6 +43,7 @@ class State:
     index: np.ndarray = None      # (K,) their physics body indices
     state: str = "kinematic"
     prev: tuple | None = None     # the last animated body poses (x, q)
+    before: np.ndarray | None = None   # the animated orientations a frame before this one's
     anim: tuple | None = None     # this frame's animated bodies (x, q, v, w)
     anim_joints: np.ndarray | None = None   # (N, 3) this frame's animated joints, world
     anim_local: tuple | None = None         # (T, R) this frame's animated local pose
@@ -55,7 +56,8 @@ class State:
     rest: float = 0.0             # s at rest while limp
     getup: Any = None             # plugins.ragdoll_getup.GetUp
     clip: int | None = None       # the clip he played when he went limp
-    torque: np.ndarray | None = None   # the motors' last torques (J, 3)
+    motors: list[int] = field(default_factory=list)   # its joint motors' ids, while powered
+    pelvis_force: float = 0.0     # N: the pelvis spring's force last frame
 
 
 def animated(app, st: State, dt: float | None) -> None:
@@ -73,6 +75,7 @@ def animated(app, st: State, dt: float | None) -> None:
 
         v = (x - st.prev[0]) / dt
         w = rotvec(quat.mul(q, quat.conj(st.prev[1]))) / dt
+    st.before = q if st.prev is None else st.prev[1]
     st.prev = (x, q)
     st.anim = (x, q, v, w)
     st.anim_joints = (model @ ch.world)[:, :3, 3].copy()
@@ -99,11 +102,16 @@ def go_dynamic(ps, st: State, state: str) -> None:
     b.x[k], b.q[k] = st.anim[0], st.anim[1]
     b.v[k], b.w[k] = st.anim[2], st.anim[3]
     st.joint = join(ps, st.fit, st.bind, k)
+    if state == "powered":
+        from plugins.ragdoll_drive import attach_motors
+
+        st.motors = attach_motors(ps, st, st.anim[1])
     enter(st, state)
 
 
 def go_fixed(app, ps, st: State, state: str) -> None:
     """The bodies fixed again (the animation places them), the joints out of the physics."""
+    unpower(app, ps, st)
     if st.joint is not None:
         ps.remove_joint(app, st.joint)
         st.joint = None
@@ -115,6 +123,13 @@ def go_fixed(app, ps, st: State, state: str) -> None:
     enter(st, state)
 
 
+def unpower(app, ps, st: State) -> None:
+    """The joint motors out of the physics."""
+    for k in st.motors:
+        ps.remove_joint(app, k)
+    st.motors = []
+
+
 def enter(st: State, state: str) -> None:
     st.state, st.clock, st.rest = state, 0.0, 0.0
 
@@ -124,6 +139,7 @@ def go_limp(app, ps, st: State) -> None:
     they are now, the motors off."""
     if st.joint is None:
         go_dynamic(ps, st, "limp")
+    unpower(app, ps, st)
     enter(st, "limp")
     st.frozen = st.anim_local
     st.limp_at = app.frame
@@ -174,11 +190,12 @@ def frame(app, ps, st: State, dt: float) -> None:
 
 
 def _power(ps, st: State, dt: float) -> None:
-    """The bodies driven toward this frame's animated pose (plugins/ragdoll_drive.py)."""
-    from plugins.ragdoll_drive import motors
+    """The pelvis spring and the joint motors, toward this frame's animated pose."""
+    from plugins.ragdoll_drive import hold_root, motors
 
     x, q, v, w = st.anim
-    st.torque = motors(ps.bodies, st.index, st.gains, x, v, q, w, ps.params.gravity, dt)
+    st.pelvis_force = hold_root(ps.bodies, st.index, st.gains, x[0], v[0], q[0], w[0], ps.params.gravity, dt)
+    motors(ps, st.motors, st.gains, q, st.before, dt)
 
 
 def _limp(app, ps, st: State, dt: float) -> None:

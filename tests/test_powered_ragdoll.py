@@ -126,3 +126,33 @@ def test_an_unknown_mode_is_one_line(tmp_path):
     path = tmp_path / "bad.yaml"
     path.write_text(f"{GUY}\n    ragdoll: {{mode: floppy}}\n")
     assert_one_line_error(engine("run", str(path), "--no-render", "--frames", "1"), "mode must be one of")
+
+
+def test_a_middle_click_on_the_chest_pushes_it_along_the_view_ray():
+    """The window pixel where the chest capsule's centre projects, clicked with the middle
+    button: that body (and no other first) gets `push` N s along the ray through it; a
+    left click without CTRL pushes nothing."""
+    from engine.core import camera as cam_math
+    from engine.run.app import App
+    from engine.run.input import Event
+
+    app = App.load(str(ROOT / "games" / "stumble.yaml"))
+    app.step()
+    st = app.resources.ragdolls[0]
+    ps = app.resources.physics
+    chest = st.fit.bones.index("Bone03")
+    k = int(st.index[chest])
+    w, h = app.input.width, app.input.height
+    p = cam_math.projection_matrix(app.camera, w, h) @ cam_math.view_matrix(app.camera) @ np.append(ps.bodies.x[k], 1)
+    x, y = (p[0] / p[3] + 1) * w / 2, (p[1] / p[3] + 1) * h / 2
+    app.deliver(Event(frame=app.frame, type="mouse_press", x=x, y=y, button="left"))
+    assert st.pending == []
+    app.deliver(Event(frame=app.frame, type="mouse_press", x=x, y=y, button="middle"))
+    (body, impulse), = st.pending
+    _, ray = cam_math.screen_to_ray(app.camera, x, y, w, h)
+    assert body == chest and np.allclose(impulse, st.spec.push * ray)
+    before = ps.bodies.v[k].copy()
+    from plugins.ragdoll_modes import push
+
+    push(ps, st, st.pending)
+    assert np.allclose(ps.bodies.v[k] - before, impulse / st.fit.mass[chest])
