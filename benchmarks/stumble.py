@@ -18,29 +18,32 @@ SECONDS = 14.0
 RUNS = 3
 
 
-def one_run() -> tuple[float, dict[str, list[float]]]:
-    """Wall seconds of SECONDS simulated (loading apart), and ms per frame by state."""
+def one_run() -> tuple[float, float, dict[str, list[float]]]:
+    """Wall and CPU seconds (this process's) of SECONDS simulated (loading apart), and ms
+    per frame by state."""
     from engine.run.app import App
 
     app = App.load(str(ROOT / "games/stumble.yaml"))
     st = app.resources.ragdolls[0]
     frames: dict[str, list[float]] = {}
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for _ in range(round(SECONDS / app.dt)):
         state = st.state
         t0 = time.perf_counter()
         app.step()
         frames.setdefault(state, []).append((time.perf_counter() - t0) * 1e3)
-    return time.perf_counter() - start, frames
+    return time.perf_counter() - start, time.process_time() - cpu, frames
 
 
 def rows() -> list[tuple[str, float, str, str]]:
     runs = [one_run() for _ in range(RUNS)]
-    wall = float(np.median([w for w, _ in runs]))
+    wall = float(np.median([w for w, _, _ in runs]))
+    cpu = float(np.median([c for _, c, _ in runs]))
     out = [(f"stumble.yaml, {SECONDS:g} s simulated (no render): wall, median of {RUNS}", wall, "s",
-            f"<= {SECONDS:g} s (real time)")]
+            f"<= {SECONDS:g} s (real time)"),
+           ("  the same runs' CPU time (this process; less than the wall on a loaded machine)", cpu, "s", "")]
     for state in ("powered", "limp", "getting_up", "animated"):
-        ms = np.concatenate([np.array(f.get(state, [])) for _, f in runs])
+        ms = np.concatenate([np.array(f.get(state, [])) for _, _, f in runs])
         if len(ms):
             out += [(f"  {state}: mean ms per frame", float(ms.mean()), "ms", ""),
                     (f"  {state}: p95 ms per frame", float(np.percentile(ms, 95)), "ms", "")]
