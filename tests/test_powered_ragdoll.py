@@ -156,3 +156,45 @@ def test_a_middle_click_on_the_chest_pushes_it_along_the_view_ray():
 
     push(ps, st, st.pending)
     assert np.allclose(ps.bodies.v[k] - before, impulse / st.fit.mass[chest])
+
+
+def _fall_and_get_up(tmp_path, push: float) -> dict:
+    """stumble.yaml with only a blow of `push` N s along Z at 0.5 s, run until he walks
+    powered again: the get-up's face, its time to powered, the lowest skin joint and the
+    hips during and after it."""
+    from engine.animation.character import Character
+    from engine.components import Transform
+    from engine.run.app import App
+
+    scene = (ROOT / "games" / "stumble.yaml").read_text()
+    scene = scene.replace("[50.0, 0.0, 0.0]", "[0.0, 0.0, 0.0]").replace("t: 6.0", "t: 0.5")
+    path = tmp_path / f"fall{push:g}.yaml"
+    path.write_text(scene.replace("-95.0]", f"{push}]").replace("assets/", str(ROOT / "assets") + "/"))
+    app = App.load(str(path))
+    st = app.resources.ragdolls[0]
+    guy = app.world.names["guy"]
+    ch = app.world.get(guy, Character)
+    skin = ch.asset.skins[0].joints
+    seen, low, start = [], np.inf, None
+    while app.frame < 9 * 60 and not (seen and seen[-1] == "powered" and "getting_up" in seen):
+        app.step()
+        if not seen or seen[-1] != st.state:
+            seen.append(st.state)
+        if st.state == "getting_up":
+            start = app.frame if start is None else start
+            low = min(low, float((app.world.get(guy, Transform).matrix() @ ch.world)[skin, 1, 3].min()))
+    hips = (app.world.get(guy, Transform).matrix() @ ch.world)[ch.asset.skeleton.keys.index("Dummy01"), 1, 3]
+    return {"seen": seen, "face": st.getup.face, "seconds": (app.frame - start) / 60, "low": low, "hips": hips}
+
+
+def test_he_gets_up_from_lying_face_up_and_from_lying_face_down(tmp_path):
+    """Blows from the front and from behind leave him lying one face up and one face
+    down; from each he gets up through that side's key poses, no joint below the floor
+    on the way, standing (hips above 0.85 m) and powered again within 4 s."""
+    runs = [_fall_and_get_up(tmp_path, push) for push in (-95.0, 95.0)]
+    for r in runs:
+        print(f"\n  get-up face {r['face']}: {r['seconds']:.2f} s to powered, lowest joint {r['low'] * 100:.2f} cm, "
+              f"hips {r['hips']:.3f} m")
+        assert r["seen"][-3:] == ["getting_up", "animated", "powered"]
+        assert r["seconds"] <= 4.0 and r["low"] > 0.0 and r["hips"] > 0.85
+    assert {r["face"] for r in runs} == {"up", "down"}
