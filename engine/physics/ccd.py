@@ -19,7 +19,13 @@ import numpy as np
 from engine.math import quat
 from engine.physics.bodies import Bodies
 from engine.physics.collide import Colliders
-from engine.physics.shapes import BOX, CAPSULE, SPHERE
+from engine.physics.separation import box_gaps, floor_gap
+from engine.physics.shapes import BOX, CAPSULE, MARGIN, SPHERE
+
+TOUCH = 0.5 * MARGIN   # metres: conservative advancement stops this close (inside the contacts' reach)
+SLOP = 0.2             # of its inner radius: how much deeper a body already touching may go in a step
+MAX_TURN = 0.25 * np.pi  # radians a step: the most a body put back at its impact may turn
+ADVANCE_STEPS = 64     # at most this many advances per body and step (then it stops where it got)
 
 
 def inner_radius(c: Colliders) -> np.ndarray:
@@ -28,20 +34,119 @@ def inner_radius(c: Colliders) -> np.ndarray:
     return np.where(c.kind == BOX, box, np.where((c.kind == SPHERE) | (c.kind == CAPSULE), c.radius, 0.0))
 
 
-def sweep(c: Colliders, b: Bodies, x0: np.ndarray) -> np.ndarray:
-    """Put each fast body of `b` (moved from `x0` this step) back at its first touch;
-    returns the indices of the bodies moved back."""
+def outer_radius(c: Colliders) -> np.ndarray:
+    """(N,) each body's farthest point from its centre (a box's half diagonal)."""
+    box = np.linalg.norm(c.half, axis=1) if len(c.kind) else np.zeros(0)
+    return np.where(c.kind == BOX, box, np.where(c.kind == CAPSULE, 0.5 * c.height + c.radius,
+                                                 np.where(c.kind == SPHERE, c.radius, 0.0)))
+
+
+def turn(q0: np.ndarray, q1: np.ndarray, spin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each body's turn over the step, q1 = exp(axis * angle) q0 (world frame): the unit
+    axis (N, 3) and the angle (N,), wound the way `spin` (its angular velocity times the
+    step) points, so a body turning more than half a turn a step is not swept backwards."""
+    rel = quat.mul(q1, quat.conj(q0))
+    rel *= np.where(rel[:, 3:] < 0.0, -1.0, 1.0)
+    size = np.linalg.norm(rel[:, :3], axis=1)
+    axis = rel[:, :3] / np.where(size > 0.0, size, 1.0)[:, None]
+    angle = 2.0 * np.arctan2(size, rel[:, 3])
+    along = np.einsum("ij,ij->i", spin, axis)
+    return axis, angle + 2.0 * np.pi * np.round((along - angle) / (2.0 * np.pi))
+
+
+def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None, h: float = 0.0) -> np.ndarray:
+    """Put each fast body of `b` (moved from pose `x0`, `q0` this step of `h` s) back at
+    its first touch; returns the indices of the bodies moved back. A body is fast where
+    its motion bound |dx| + |turn| r_max exceeds its inner radius (a sphere's turning is
+    not motion)."""
     inner = inner_radius(c)
     d = b.x - x0
     travel = np.sqrt(np.einsum("ij,ij->i", d, d))
-    fast = np.flatnonzero((c.kind >= 0) & (b.inv_mass > 0) & (travel > inner) & (inner > 0))
+    axis, angle = (np.zeros((len(d), 3)), np.zeros(len(d))) if q0 is None else turn(q0, b.q, b.w * h)
+    spin = np.where(c.kind == SPHERE, 0.0, np.abs(angle) * outer_radius(c))
+    fast = np.flatnonzero((c.kind >= 0) & (b.inv_mass > 0) & (travel + spin > inner) & (inner > 0))
     hit = []
     for i in fast.tolist():
-        t = _first_touch(c, b, i, x0[i], d[i], inner[i])
+        if c.kind[i] == SPHERE or q0 is None:
+            t = _first_touch(c, b, i, x0[i], d[i], inner[i])
+        else:
+            t = advance(c, b, i, x0[i], q0[i], axis[i] * angle[i], travel[i] + spin[i], SLOP * inner[i])
         if t < 1.0:
+            if q0 is not None:
+                b.q[i] = _turned(q0[i], axis[i] * angle[i], t)
             b.x[i] = x0[i] + t * d[i]
+            _cap_spin(b, i, h)
             hit.append(i)
     return np.array(hit, dtype=int)
+
+
+def _cap_spin(b: Bodies, i: int, h: float) -> None:
+    """A body put back at its impact turns at most MAX_TURN a step from there (Box2D v3
+    caps every body so): pivoting faster about the touching corner, its contacts cannot
+    see the rest of it coming, and it would be put back at once, step after step."""
+    speed = float(np.linalg.norm(b.w[i]))
+    if h > 0.0 and speed * h > MAX_TURN:
+        b.w[i] *= MAX_TURN / (speed * h)
+
+
+def _turned(q0: np.ndarray, phi: np.ndarray, t: float) -> np.ndarray:
+    """q0 turned by the fraction t of the rotation vector phi (world frame)."""
+    size = float(np.linalg.norm(phi))
+    if size == 0.0:
+        return q0.copy()
+    return quat.normalize(quat.mul(quat.from_axis_angle(phi / size, t * size), q0))
+
+
+def _half(c: Colliders, js: np.ndarray) -> np.ndarray:
+    """(M, 3) half extents of boxes holding each shape: a box's own, a sphere's cube, a
+    capsule's bounding box in its frame (its axis along local y)."""
+    r = c.radius[js][:, None]
+    cap = np.concatenate([r, 0.5 * c.height[js][:, None] + r, r], axis=1)
+    return np.where((c.kind[js] == BOX)[:, None], c.half[js], np.where((c.kind[js] == CAPSULE)[:, None], cap,
+                                                                     np.repeat(r, 3, axis=1)))
+
+
+def advance(c: Colliders, b: Bodies, i: int, p0: np.ndarray, q0: np.ndarray, phi: np.ndarray, bound: float,
+            slop: float) -> float:
+    """Conservative advancement of body i (its bounding box) from (p0, q0) to its pose now,
+    the centre moved linearly and the orientation turned by t phi: t steps by the least gap over
+    `bound` (no point of the body moves further than that over the whole step) until a
+    gap is under its stop. A target apart at the start (separating-axis gap at least
+    TOUCH) stops it at TOUCH; one touching or overlapping at the start (and the floor)
+    is measured along its fixed face axes and stops it `slop` deeper than it started.
+    Returns that t, or 1 if it gets through."""
+    p1 = b.x[i].copy()
+    ha = _half(c, np.array([i]))[0]
+    js = _targets(c, b, i)
+    xb, rb, hb = b.x[js], quat.to_matrix(b.q[js]), _half(c, js)
+
+    def gaps(t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Each target's separating-axis gap and face-axis gap (the floor's last) at t."""
+        xa = p0 + t * (p1 - p0)
+        ra = quat.to_matrix(_turned(q0, phi, t)[None])[0]
+        g = box_gaps(xa, ra, ha, xb, rb, hb)
+        sat, face = g.max(axis=1), g[:, 3:6].max(axis=1)
+        if c.floor:
+            ground = floor_gap(xa, ra, ha)
+            sat, face = np.append(sat, ground), np.append(face, ground)
+        return sat, face
+
+    sat, face = gaps(0.0)
+    apart = sat >= TOUCH
+    stop = np.where(apart, TOUCH, face - slop)
+    if not len(stop):
+        return 1.0
+    t = 0.0
+    for _ in range(ADVANCE_STEPS):
+        left = np.where(apart, sat, face) - stop
+        least = float(left.min())
+        if least <= 0.0 or (t > 0.0 and least < 0.25 * TOUCH):
+            return t
+        t += least / bound
+        if t >= 1.0:
+            return 1.0
+        sat, face = gaps(t)
+    return t
 
 
 def _targets(c: Colliders, b: Bodies, i: int) -> np.ndarray:

@@ -56,12 +56,12 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
                 from engine.physics.motor_step import drive
 
                 drive(w, h)
-            x0 = b.x.copy()
+            x0, q0 = b.x.copy(), b.q.copy()
             w.integrator(b, w.joints, w.params, h)
             if w.colliders is not None and len(b):
                 from engine.physics.ccd import sweep
 
-                sweep(w.colliders, b, x0)
+                sweep(w.colliders, b, x0, q0, h)
                 contacts_and_joints(w, h)
     w.params.extra_force = w.params.extra_torque = None
     if w.sleep is not None:
