@@ -133,3 +133,23 @@ def test_a_scene_gives_friction_and_bullet_per_body(tmp_path):
     assert ps.position(ball)[0] < ps.position(box)[0] and ps.velocity(box)[0] == pytest.approx(6 / 1.1)
     (tmp_path / "bad.yaml").write_text(text.replace("friction: 0.2", "friction: -1"))
     assert_one_line_error(engine("validate", str(tmp_path / "bad.yaml")), "friction must be 0 or more")
+
+
+def test_removing_a_body_keys_the_never_colliding_pairs_once_and_right(monkeypatch):
+    """Three boxes in a chain (0-1, 1-2 jointed) and a fourth: taking out box 0 keys the
+    broadphase's never-colliding pairs once (not again on the reset after the joints'
+    refresh), and for the new count: the one joint left, (0, 1) now, keyed as 0 * 3 + 1."""
+    from engine.physics.broadphase import SweepAndPrune
+
+    w = World(floor=False, gravity=(0, 0, 0))
+    ids = [w.add_body("box", size=(0.2, 0.2, 0.2), position=(0.3 * k, 0, 0)) for k in range(4)]
+    w.add_joint("ball", ids[0], ids[1], anchor_a=(0.15, 0, 0))
+    w.add_joint("ball", ids[1], ids[2], anchor_a=(0.15, 0, 0))
+    calls = []
+    real = SweepAndPrune.set_skip
+    monkeypatch.setattr(SweepAndPrune, "set_skip", lambda self, skip: (calls.append(len(skip)), real(self, skip)))
+    w.remove(ids[0])
+    broad = w.colliders.broad
+    assert calls == [1] and broad.n == 3 and broad.skip_keys.tolist() == [1]
+    w.step(DT)
+    assert not any({int(a), int(b)} == {0, 1} for a, b in zip(w.contacts()["a"], w.contacts()["b"], strict=True))

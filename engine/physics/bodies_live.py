@@ -110,7 +110,7 @@ def delete(w, k: int) -> None:
         return np.zeros(0, dtype=bool) if obj is None else (obj.a == k) | (obj.b == k)
 
     drop(w, on(w.joints), on(w.params.springs), on(w.limits), on(w.cone_limits), remap, on(w.motors))
-    reset(c)
+    reset(c, keyed=True)   # drop's refresh keyed the never-colliding pairs for the new count
 
 
 def reshape(w, k: int, shape: str | None, half, radius: float, height: float, inertia) -> None:
@@ -132,8 +132,9 @@ def reshape(w, k: int, shape: str | None, half, radius: float, height: float, in
     refresh(w)
 
 
-def reset(c) -> None:
-    """The broadphase's order and the solver's warm start start afresh next step."""
-    c.broad.resize(len(c.kind), c.skip)
+def reset(c, keyed: bool = False) -> None:
+    """The broadphase's order and the solver's warm start start afresh next step; the
+    pairs that never collide are keyed for the new body count unless `keyed` already."""
+    c.broad.resize(len(c.kind), None if keyed else c.skip)
     c.cache.pop("warm", None)
     c.cache.pop("island", None)

@@ -94,11 +94,13 @@ class SweepAndPrune:
         """Pairs (i, j), i < j, that never collide (bodies in one joint), as sorted keys."""
         self.skip_keys = np.sort(np.array([i * self.n + j for i, j in skip], dtype=np.int64))
 
-    def resize(self, n: int, skip: frozenset) -> None:
-        """Bodies were added or removed: start the order afresh (one full sort)."""
+    def resize(self, n: int, skip: frozenset | None) -> None:
+        """Bodies were added or removed: start the order afresh (one full sort), and key
+        `skip` for n bodies (None: the caller has keyed them already)."""
         self.orders.clear()
         self.n = n
-        self.set_skip(skip)
+        if skip is not None:
+            self.set_skip(skip)
 
     def pairs(self, lo: np.ndarray, hi: np.ndarray, kind: np.ndarray, moving: np.ndarray,
               group: np.ndarray) -> np.ndarray:
