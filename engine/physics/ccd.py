@@ -1,15 +1,17 @@
-"""Continuous collision: a body that moved further in one step than its own inner radius
-(a sphere's or capsule's radius, a box's smallest half extent) is swept from where it
-started the step to where it ended, against the fixed bodies (and the sleeping ones, held
-fixed), the floor, and for a body marked `bullet` the moving bodies too (at their poses
-at the step's end). Where the sweep meets one, the body is put back at the first touch
-(its time of impact, as Box2D v3 does for fast bodies against static ones), keeping its
-velocity and orientation, so this step's contact solve stops or bounces it there.
+"""Continuous collision: a body whose motion bound over a step, |dx| + |turn| r_max,
+exceeds its inner radius (a sphere's or capsule's radius, a box's smallest half extent)
+is swept from where it started the step to where it ended, against the fixed bodies (and
+the sleeping ones, held fixed), the floor, and for a body marked `bullet` the moving
+bodies too (at their poses at the step's end). Where the sweep meets one, the body is
+put back at the first touch (its time of impact, as Box2D v3 does for fast bodies
+against static ones), keeping its velocity, so this step's contact solve stops it there.
 
-The sweep is the body's centre as a point against each target grown by the moving body's
-inner radius: a box (or a capsule's bounding box) by slabs in its own frame, a sphere by
-its radius. Targets it starts inside are left to the contacts. Only fast bodies are
-swept, so a pile or a ragdoll costs one comparison per body.
+A sphere's sweep is its centre as a point against each target grown by its radius: a
+box (or a capsule's bounding box) by slabs in its own frame, a sphere by its radius;
+targets it starts inside are left to the contacts. A box or capsule (its bounding box)
+is advanced conservatively (Erin Catto's "Continuous Collision"), turning as it spins, by
+the separating-axis gaps of engine.physics.separation. Only fast bodies are swept, so a
+pile or a ragdoll costs one comparison per body.
 """
 
 from __future__ import annotations

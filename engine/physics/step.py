@@ -14,7 +14,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("motors", "joint motors' rows (implicit PD, torque-clamped) solved through the joints' projection "
                "(motor_step.drive, solver.solve_rows)", True),
     ("integrate", "the integrator: gravity, springs, joints held exactly (integrators.rattle)", True),
-    ("sweep", "fast bodies back to their time of impact (ccd.sweep)", True),
+    ("sweep", "bodies moved or turned past their inner radius back to their time of impact: spheres "
+              "by their centre, boxes and capsules by conservative advancement (ccd.sweep)", True),
     ("pairs", "broadphase pairs, sweep and prune kept step to step (broadphase)", True),
     ("narrow", "contact points, normals, depths (collide, box_box)", True),
     ("islands", "bodies joined by contacts, union-find (pgs.islands)", True),
