@@ -64,9 +64,14 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     inner = inner_radius(c)
     d = b.x - x0
     travel = np.sqrt(np.einsum("ij,ij->i", d, d))
-    axis, angle = (np.zeros((len(d), 3)), np.zeros(len(d))) if q0 is None else turn(q0, b.q, b.w * h)
+    fast = np.flatnonzero((c.kind >= 0) & (b.inv_mass > 0) & (travel + _rough_spin(c, b, q0, h) > inner)
+                          & (inner > 0))
+    if not len(fast):
+        return fast
+    axis, angle = np.zeros((len(d), 3)), np.zeros(len(d))
+    if q0 is not None:   # the wound turn only for the few that may be fast
+        axis[fast], angle[fast] = turn(q0[fast], b.q[fast], b.w[fast] * h)
     spin = np.where(c.kind == SPHERE, 0.0, np.abs(angle) * outer_radius(c))
-    fast = np.flatnonzero((c.kind >= 0) & (b.inv_mass > 0) & (travel + spin > inner) & (inner > 0))
     hit = []
     for i in fast.tolist():
         if c.kind[i] == SPHERE or q0 is None:
@@ -80,6 +85,17 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
             _cap_spin(b, i, h)
             hit.append(i)
     return np.array(hit, dtype=int)
+
+
+def _rough_spin(c: Colliders, b: Bodies, q0: np.ndarray | None, h: float) -> np.ndarray:
+    """(N,) a cheap bound on how far each body's points move by turning this step: the
+    larger of the short angle from q0 and |w| h, times r_max (where both are under a
+    radian, as for every body it lets through, the wound turn is the short angle)."""
+    if q0 is None:
+        return np.zeros(len(b))
+    short = 2.0 * np.arccos(np.minimum(np.abs(np.einsum("ij,ij->i", q0, b.q)), 1.0))
+    spun = np.sqrt(np.einsum("ij,ij->i", b.w, b.w)) * h
+    return np.where(c.kind == SPHERE, 0.0, np.maximum(short, spun) * outer_radius(c))
 
 
 def _cap_spin(b: Bodies, i: int, h: float) -> None:
