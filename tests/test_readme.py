@@ -40,6 +40,6 @@ def test_readme_commands_match_ci():
     readme = (ROOT / "README.md").read_text()
     ci = (ROOT / ".ci" / "run").read_text()
     test_cmd = next(b for b in blocks("sh") if "pytest" in b).strip()
-    assert test_cmd.replace(" && .venv/bin/python -m pytest", "") in ci
-    assert ".venv/bin/python -m pytest" in ci
+    assert test_cmd in ci, "the README's test command is not what .ci/run runs"
+    assert ".venv/bin/python -m pytest" in test_cmd
     assert "engine run games/" in readme

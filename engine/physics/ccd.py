@@ -56,16 +56,19 @@ def turn(q0: np.ndarray, q1: np.ndarray, spin: np.ndarray) -> tuple[np.ndarray, 
     return axis, angle + 2.0 * np.pi * np.round((along - angle) / (2.0 * np.pi))
 
 
-def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None, h: float = 0.0) -> np.ndarray:
+def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None, h: float = 0.0,
+          jointed: np.ndarray | None = None) -> np.ndarray:
     """Put each fast body of `b` (moved from pose `x0`, `q0` this step of `h` s) back at
     its first touch; returns the indices of the bodies moved back. A body is fast where
     its motion bound |dx| + |turn| r_max exceeds its inner radius (a sphere's turning is
-    not motion)."""
+    not motion). Jointed bodies are swept along their travel only: turning one body of a
+    ragdoll back alone would wrench its joints and limits open."""
     inner = inner_radius(c)
     d = b.x - x0
     travel = np.sqrt(np.einsum("ij,ij->i", d, d))
-    fast = np.flatnonzero((c.kind >= 0) & (b.inv_mass > 0) & (travel + _rough_spin(c, b, q0, h) > inner)
-                          & (inner > 0))
+    turning = np.ones(len(d), dtype=bool) if jointed is None or len(jointed) != len(d) else ~jointed
+    fast = np.flatnonzero((c.kind >= 0) & (b.inv_mass > 0) & (inner > 0)
+                          & (travel + np.where(turning, _rough_spin(c, b, q0, h), 0.0) > inner))
     if not len(fast):
         return fast
     axis, angle = np.zeros((len(d), 3)), np.zeros(len(d))
@@ -74,15 +77,16 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     spin = np.where(c.kind == SPHERE, 0.0, np.abs(angle) * outer_radius(c))
     hit = []
     for i in fast.tolist():
-        if c.kind[i] == SPHERE or q0 is None:
+        swept_turn = q0 is not None and c.kind[i] != SPHERE and turning[i]
+        if not swept_turn:
             t = _first_touch(c, b, i, x0[i], d[i], inner[i])
         else:
             t = advance(c, b, i, x0[i], q0[i], axis[i] * angle[i], travel[i] + spin[i], SLOP * inner[i])
         if t < 1.0:
-            if q0 is not None:
-                b.q[i] = _turned(q0[i], axis[i] * angle[i], t)
             b.x[i] = x0[i] + t * d[i]
-            _cap_spin(b, i, h)
+            if swept_turn:
+                b.q[i] = _turned(q0[i], axis[i] * angle[i], t)
+                _cap_spin(b, i, h)
             hit.append(i)
     return np.array(hit, dtype=int)
 

@@ -62,7 +62,7 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
             if w.colliders is not None and len(b):
                 from engine.physics.ccd import sweep
 
-                sweep(w.colliders, b, x0, q0, h)
+                sweep(w.colliders, b, x0, q0, h, w.jointed)
                 contacts_and_joints(w, h)
     w.params.extra_force = w.params.extra_torque = None
     if w.sleep is not None:
