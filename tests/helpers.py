@@ -1,4 +1,4 @@
-"""Running the `engine` command line the way a user does, in a subprocess."""
+"""Running the `engine` command line (and plain scripts) the way a user does, in a subprocess."""
 
 from __future__ import annotations
 
@@ -16,6 +16,13 @@ def engine(*args: str, cwd: Path | str = ROOT, timeout: float = 120) -> subproce
     env.pop("DISPLAY", None)
     return subprocess.run([sys.executable, "-m", "engine.cli", *args], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=timeout)
+
+
+def python(code: str, *args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    """Run `python -c CODE ARGS` in a fresh interpreter from the project root (what a
+    script sees on import) and capture its output."""
+    return subprocess.run([sys.executable, "-c", code, *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=timeout)
 
 
 def assert_one_line_error(proc: subprocess.CompletedProcess, *needles: str, code: int = 2) -> str:

@@ -5,7 +5,7 @@ pyglet's (a lower-case or misspelt key is an error, never a key that silently ne
 from __future__ import annotations
 
 import pytest
-from helpers import ROOT, assert_one_line_error, engine
+from helpers import ROOT, assert_one_line_error, engine, python
 
 from engine.keys import check_key, key_names
 
@@ -75,11 +75,9 @@ def test_key_name_checked_in_a_replay(tmp_path):
 
 
 def test_importing_the_key_table_opens_no_window_system():
-    import subprocess
-    import sys
 
     code = "import sys; from engine.keys import key_names; key_names(); print('pyglet.window' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    out = python(code)
     assert out.stdout.strip() == "False", out.stderr
 
 

@@ -4,12 +4,10 @@ the state read back by id, the contacts, per-body friction, and bad input as one
 from __future__ import annotations
 
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
-from helpers import ROOT
+from helpers import python
 
 from engine.math import quat
 from engine.physics import World
@@ -22,7 +20,7 @@ def test_world_needs_no_app_and_no_window():
     code = ("import sys\nfrom engine.physics import World\nw = World()\nb = w.add_body('sphere', radius=0.1, "
             "position=(0, 1, 0))\nw.step(1 / 60)\nprint(sorted(m for m in sys.modules if m.startswith('pyglet') "
             "or m.startswith('engine.run') or m.startswith('engine.builtins')))")
-    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    out = python(code)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
 

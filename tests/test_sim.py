@@ -4,13 +4,11 @@ same frame, its pictures are --screenshot's pixel for pixel, its input is a repl
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 import yaml
-from helpers import ROOT, engine
+from helpers import ROOT, engine, python
 from PIL import Image
 
 import engine as engine_pkg
@@ -114,7 +112,7 @@ def test_import_engine_is_cheap():
     code = ("import sys, engine; assert 'numpy' not in sys.modules and 'pyglet' not in sys.modules; "
             "s = engine.open('games/hw4.yaml'); s.step(3); s.state(); s.close(); "
             "assert 'pyglet' not in sys.modules; print(engine.Sim.__name__)")
-    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    proc = python(code)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "Sim"
 
@@ -125,7 +123,7 @@ def test_readme_example_runs():
 
     text = (ROOT / "README.md").read_text()
     code = next(b for b in re.findall(r"```python\n(.*?)```", text, flags=re.S) if b.startswith("import engine"))
-    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    proc = python(code)
     assert proc.returncode == 0, proc.stderr
     frame, position = proc.stdout.split(" ", 1)
     assert frame == "60" and len(json.loads(position)) == 3
