@@ -66,7 +66,7 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     inner = inner_radius(c)
     d = b.x - x0
     travel = np.sqrt(np.einsum("ij,ij->i", d, d))
-    turning = np.ones(len(d), dtype=bool) if jointed is None or len(jointed) != len(d) else ~jointed
+    turning = np.ones(len(d), dtype=bool) if jointed is None else ~jointed
     fast = np.flatnonzero((c.kind >= 0) & (b.inv_mass > 0) & (inner > 0)
                           & (travel + np.where(turning, _rough_spin(c, b, q0, h), 0.0) > inner))
     if not len(fast):
