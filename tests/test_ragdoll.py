@@ -117,6 +117,44 @@ def test_default_limits_hold_the_clips():
             assert limit_error(hinges, cones, q) == 0.0
 
 
+def test_pose_from_bodies_inverts_bodies_from_pose():
+    """Bodies placed from a walk pose (moved and turned by a model matrix) give that pose
+    back: each body bone's local translation and rotation to 1e-9, every other joint at
+    its frozen local pose (here a later frame's), and the pose rebuilt puts every body
+    back where it was."""
+    from engine.animation.local_to_world import world_matrices
+    from engine.animation.sampling import sample
+    from engine.assets.character_models import compiled_clips, load_cached
+    from engine.math import quat
+    from engine.physics.ragdoll_fit import fit
+    from engine.physics.ragdoll_pose import bodies_from_world, local_pose_from_bodies
+    from plugins.ragdoll_guy import GUY_BODIES
+
+    path = str(ROOT / "assets" / "lowpoly_guy.glb")
+    model = load_cached(path)
+    sk = model.skeleton
+    f = fit(sk, model.skins, model.primitives, world_matrices(sk, sk.rest_t, sk.rest_r, sk.rest_s), 70.0,
+            table=GUY_BODIES)
+    walk = compiled_clips(path)[1]
+    t, r, s = sample(walk, sk, np.array([0.3, 0.7]))
+    m = np.eye(4)
+    m[:3, :3] = quat.to_matrix(quat.from_axis_angle(np.array([0.0, 1.0, 0.0]), 0.8))
+    m[:3, 3] = [1.5, 0.1, -2.0]
+    x, q = bodies_from_world(f, world_matrices(sk, t[:, 0], r[:, 0], s[:, 0]), m)
+    lt, lr = local_pose_from_bodies(f, sk, x, q, m, t[:, 1], r[:, 1], s[:, 0])
+    body = np.zeros(len(sk.parents), dtype=bool)
+    body[f.joint] = True
+    assert body.sum() == 17 and (~body).sum() > 0
+    assert np.array_equal(lt[~body], t[~body, 1]) and np.array_equal(lr[~body], r[~body, 1])
+    x2, q2 = bodies_from_world(f, world_matrices(sk, lt, lr, s[:, 0]), m)   # forward again: the same bodies
+    assert np.abs(x2 - x).max() < 1e-9 and np.abs(np.abs(np.einsum("nk,nk->n", q2, q)) - 1.0).max() < 1e-9
+    # a body under a body (or the root) has the pose's own local back
+    direct = body & np.isin(np.asarray(sk.parents), np.r_[-1, f.joint])
+    assert direct.sum() >= 15
+    assert np.abs(lt[direct] - t[direct, 0]).max() < 1e-9
+    assert np.abs(np.abs(np.einsum("nk,nk->n", lr[direct], r[direct, 0])) - 1.0).max() < 1e-9
+
+
 def test_capsules_fit_the_bones():
     """Lengths from the skeleton (a shin's cap centres at knee and ankle: 0.42 m), radii
     from the mesh (a thigh thicker than a shin thicker than a forearm), 70 kg in all."""

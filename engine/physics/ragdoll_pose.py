@@ -40,7 +40,6 @@ def local_pose_from_bodies(f: Fit, skeleton, x: np.ndarray, q: np.ndarray, model
     pj = x - quat.rotate(qj, f.centre)
     inv = np.linalg.inv(model)
     n = len(skeleton.parents)
-    w = np.zeros((n, 4, 4))
     lt, lr = frozen_t.copy(), frozen_r.copy()
     rot_model = inv[:3, :3]
     body_world = np.zeros((len(f.bones), 4, 4))
@@ -49,22 +48,22 @@ def local_pose_from_bodies(f: Fit, skeleton, x: np.ndarray, q: np.ndarray, model
     body_world[:, 3, 3] = 1.0
     is_body = np.full(n, -1)
     is_body[f.joint] = np.arange(len(f.bones))
-    for level in skeleton.levels():
-        for node in level.tolist():
-            p = skeleton.parents[node]
-            parent_w = w[p] if p >= 0 else np.eye(4)
-            k = is_body[node]
-            if k >= 0:
-                w[node] = body_world[k]
-                local = np.linalg.inv(parent_w) @ w[node]
-                s = scale[node]
-                lt[node] = local[:3, 3]
-                lr[node] = quat.normalize(quat.from_matrix(local[:3, :3] / s[None, :]))
-            else:
-                local = np.eye(4)
-                local[:3, :3] = quat.to_matrix(lr[node]) * scale[node][None, :]
-                local[:3, 3] = lt[node]
-                w[node] = parent_w @ local
+    frozen_local = np.zeros((n, 4, 4))
+    frozen_local[:, :3, :3] = quat.to_matrix(frozen_r) * scale[:, None, :]
+    frozen_local[:, :3, 3] = frozen_t
+    frozen_local[:, 3, 3] = 1.0
+    parents = np.asarray(skeleton.parents)
+    w_ext = np.zeros((n + 1, 4, 4))   # row n: the identity, every root's parent
+    w_ext[n] = np.eye(4)
+    for level in skeleton.levels():   # depth by depth: a bodiless node rides on its parent
+        k = is_body[level]
+        w_ext[level] = np.where((k >= 0)[:, None, None], body_world[np.maximum(k, 0)],
+                                w_ext[np.where(parents[level] >= 0, parents[level], n)] @ frozen_local[level])
+    nodes = f.joint
+    par = np.where(parents[nodes] >= 0, parents[nodes], n)
+    local = np.linalg.inv(w_ext[par]) @ w_ext[nodes]
+    lt[nodes] = local[:, :3, 3]
+    lr[nodes] = quat.normalize(quat.from_matrix(local[:, :3, :3] / scale[nodes][:, None, :]))
     return lt, lr
 
 
