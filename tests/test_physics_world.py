@@ -151,3 +151,26 @@ def test_removing_a_body_keys_the_never_colliding_pairs_once_and_right(monkeypat
     assert calls == [1] and broad.n == 3 and broad.skip_keys.tolist() == [1]
     w.step(DT)
     assert not any({int(a), int(b)} == {0, 1} for a, b in zip(w.contacts()["a"], w.contacts()["b"], strict=True))
+
+
+def test_a_joints_list_loads_whole_and_names_its_bad_entry():
+    """engine.physics.joints_load on a plain World: a 1 m rod whose bob starts 1.2 m out
+    is moved onto the rod (returns 0.2 m off), swings on it at the rod's length; an entry
+    naming no body is a JointLoadError naming that entry."""
+    from engine.physics.joint_spec import JointSpec
+    from engine.physics.joints_load import JointLoadError, load_joints
+
+    w = World(floor=False, sleep=False)
+    bob = w.add_body("sphere", radius=0.05, position=(1.2, 2.0, 0.0))
+    rod = JointSpec("distance", w.bodies.names[bob], anchor_b=(0.0, 2.0, 0.0), length=1.0)
+    assert load_joints(w, [rod]) == pytest.approx(0.2, abs=1e-9)
+    assert np.linalg.norm(w.position(bob) - [0, 2, 0]) == pytest.approx(1.0, abs=1e-9)
+    for _ in range(30):
+        w.step(DT)
+    assert np.linalg.norm(w.position(bob) - [0, 2, 0]) == pytest.approx(1.0, abs=1e-9)
+    assert w.position(bob)[1] < 2.0 - 1e-3   # it swung down
+    w2 = World(floor=False)
+    w2.add_body("sphere", radius=0.05, position=(1.0, 2.0, 0.0))
+    with pytest.raises(JointLoadError, match="joints.1: no rigid body named 'nobody'") as err:
+        load_joints(w2, [JointSpec("distance", "body0", length=1.0), JointSpec("ball", "nobody")])
+    assert err.value.where == (1,)

@@ -18,7 +18,6 @@ from engine.physics import constraints as cons
 from engine.physics.bodies import mass_error, shape_inertia
 from engine.physics.bodies_live import BodySpec
 from engine.physics.joint_spec import JointSpec
-from engine.physics.joints_live import Owners, cones_of, entries, limits_of, motor_of, refresh, springs_of
 from engine.physics.world import World
 from engine.plugins import hookimpl
 from engine.schedule import step
@@ -190,66 +189,24 @@ def scene_loaded(app):
 
 
 def _load_joints(app, ps: PhysicsState, specs: list) -> None:
-    """The scene's `joints:` into the World, all at once: rows, springs, hinge and cone
-    limits, each entry's id its place in the list; the bodies start from the nearest pose
-    where the joints hold (one-line errors naming the entry)."""
-    bodies = ps.bodies
-    index = {nm: i for i, nm in enumerate(bodies.names)}
-    rows, hinge_limits, springs, cones, owner = [], [], [], [], ([], [], [], [])
-    for i, s in enumerate(specs):
-        where = ("joints", i)
-        for side in (s.a, s.b):
-            if side != "world" and side not in index:
-                raise app.scene.lines.error(where, f"joints.{i}: no rigid body named '{side}'")
-        ia = -1 if s.a == "world" else index[s.a]
-        ib = -1 if s.b == "world" else index[s.b]
-        if ia < 0 and ib < 0:
-            raise app.scene.lines.error(where, f"joints.{i}: a joint needs at least one body")
-        mine, spring, limit, cone = entries(s, ia, ib)
-        rows += mine
-        owner[0].extend([i] * len(mine))
-        for store, got, mark in ((springs, spring, owner[1]), (hinge_limits, limit, owner[2]), (cones, cone, owner[3])):
-            if got is not None:
-                store.append(got)
-                mark.append(i)
-    joints = cons.from_rows(rows, bodies.x, bodies.q)
-    if len(rows):
-        if np.any(joints.length[joints.kind == cons.DISTANCE] <= 0):
-            raise app.scene.lines.error(("joints",), "joints: a distance joint of zero length")
-        off = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
-        if off > 1e-6:  # start from the nearest pose where they hold (a step from here could explode)
-            _hold_at_load(app, ps, joints, off)
-    ps.joints = joints
-    ps.params.springs = springs_of(springs, bodies)
-    ps.limits = limits_of(hinge_limits, bodies)
-    ps.cone_limits = cones_of(cones, bodies)
-    ps.owners = Owners(*(np.array(o, dtype=int) for o in owner), dict(enumerate(specs)), len(specs))
-    refresh(ps)
-    for i, s in enumerate(specs):
-        if s.motor is not None:
-            try:
-                motor_of(ps, i, s, -1 if s.a == "world" else index[s.a], -1 if s.b == "world" else index[s.b])
-            except ValueError as exc:
-                raise app.scene.lines.error(("joints", i, "motor"), f"joints.{i}: {exc}") from None
-
-
-def _hold_at_load(app, ps: PhysicsState, joints: cons.Joints, off: float) -> None:
+    """The scene's `joints:` into the World (engine.physics.joints_load), its errors one
+    line at the entry; where the start pose did not hold, a warning and the transforms
+    moved to where the bodies now start."""
     from engine.core.system import log
-    from engine.physics.band_system import quiet
-    from engine.physics.integrators import Params, project_positions
+    from engine.physics.joints_load import JointLoadError, load_joints
 
-    bodies = ps.bodies
-    with quiet():
-        project_positions(bodies, joints, Params(np.zeros(3), max_iterations=100))
-    left = np.abs(cons.violation(joints, bodies.x, bodies.q)).max()
-    if not left < 1e-6:
-        raise EngineError(f"physics: the joints cannot all hold at once (off by {off:.3g} m in the start "
-                          f"pose, {left:.3g} after projecting); check their anchors and lengths", app.scene.path)
-    log.warning("physics: the joints did not hold in the scene's start pose (off by %.3g); the bodies "
-                "start from the nearest pose where they do", off)
-    for k, entity in enumerate(ps.keys):
-        tr = app.world.get(entity, Transform)
-        tr.position, tr.rotation = bodies.x[k].copy(), bodies.q[k].copy()
+    try:
+        off = load_joints(ps, specs)
+    except JointLoadError as exc:
+        raise app.scene.lines.error(("joints", *exc.where), str(exc)) from None
+    except ValueError as exc:
+        raise EngineError(str(exc), app.scene.path) from None
+    if off:
+        log.warning("physics: the joints did not hold in the scene's start pose (off by %.3g); the bodies "
+                    "start from the nearest pose where they do", off)
+        for k, entity in enumerate(ps.keys):
+            tr = app.world.get(entity, Transform)
+            tr.position, tr.rotation = ps.bodies.x[k].copy(), ps.bodies.q[k].copy()
 
 
 @step("simulate")
