@@ -155,3 +155,25 @@ def test_no_package_cycle():
 def test_no_private_name_imported_across_modules():
     _, private = scan()
     assert not private, "private names used across modules:\n" + "\n".join(private)
+
+
+def module_graph(package: str) -> dict[str, dict[str, list[str]]]:
+    """{module: {module: [where]}} inside one package (engine/<package>), lazy imports too."""
+    graph: dict[str, dict[str, list[str]]] = defaultdict(lambda: defaultdict(list))
+    for path in sorted((ENGINE / package).glob("*.py")):
+        module, rel = module_name(path), path.relative_to(ENGINE.parent)
+        for line, target, name, _ in imports(path):
+            full = f"{target}.{name}" if name and is_module(f"{target}.{name}") else target
+            if full.startswith(f"engine.{package}.") and full != module:
+                graph[module][full].append(f"{rel}:{line} imports {full}")
+    return graph
+
+
+def test_no_module_cycle_inside_physics():
+    """engine/physics's modules import one way, lazily or not (issue 23: the solvers once
+    imported each other)."""
+    graph = module_graph("physics")
+    assert "engine.physics.contacts" in graph["engine.physics.step"]   # the scan sees the lazy import
+    found = cycles(graph)
+    lines = [w for comp in found for a in comp for b in comp for w in graph[a].get(b, [])[:2]]
+    assert not found, "module cycles in engine/physics " + str(found) + ":\n" + "\n".join(lines)
