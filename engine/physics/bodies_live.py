@@ -3,8 +3,9 @@ and `set_shape`.
 
 Every per-body array (bodies, shapes, sleep) grows or shrinks in place; indices after a
 removed body move down by one in the joints, springs, limits and never-collide pairs.
-The broadphase starts its sort order afresh (one full sort), the warm-start impulses and
-islands are dropped for one step, and the joints' band pattern is rebuilt from the
+The broadphase starts its sort order afresh (one full sort), the warm-start impulses are
+dropped for one step, the islands (engine.physics.islands) keep theirs (a removed body's
+island is marked for splitting), and the joints' band pattern is rebuilt from the
 joints that remain (engine.physics.joints_live). Nothing else of the world is rebuilt.
 """
 
@@ -100,6 +101,7 @@ def delete(w, k: int) -> None:
     for name in ("kind", "half", "radius", "height", "restitution", "group", "mu", "bullet"):
         setattr(c, name, getattr(c, name)[keep])
     c.never = frozenset((int(remap[i]), int(remap[j])) for i, j in c.never if k not in (i, j))
+    c.islands.keep(keep)
     sl = w.sleep
     if sl is not None:
         for name in ("inv_mass", "can_sleep", "still", "asleep", "group"):
@@ -136,5 +138,6 @@ def reset(c, keyed: bool = False) -> None:
     """The broadphase's order and the solver's warm start start afresh next step; the
     pairs that never collide are keyed for the new body count unless `keyed` already."""
     c.broad.resize(len(c.kind), None if keyed else c.skip)
+    c.islands.grow(len(c.kind))
     c.cache.pop("warm", None)
     c.cache.pop("island", None)

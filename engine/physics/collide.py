@@ -29,6 +29,7 @@ from engine.math import quat
 from engine.physics import box_box
 from engine.physics.bodies import Bodies
 from engine.physics.broadphase import SweepAndPrune, bounds
+from engine.physics.islands import make as make_islands
 from engine.physics.segments import closest
 from engine.physics.shapes import BOX, CAPSULE, MARGIN, SPHERE
 
@@ -60,7 +61,8 @@ class Colliders:
         self.bullet = np.zeros(n, dtype=bool) if self.bullet is None else np.asarray(self.bullet, dtype=bool)
         self.group = np.full(n, -1, dtype=np.int64) if self.group is None else np.asarray(self.group, dtype=np.int64)
         self.broad = SweepAndPrune(n, self.skip)
-        self.cache: dict = {}   # the solver's: last step's impulses (warm start), islands
+        self.islands = make_islands(n)   # kept step to step (engine.physics.islands)
+        self.cache: dict = {}   # the solver's: last step's impulses (warm start), contacts
 
     def __len__(self) -> int:
         return len(self.kind)

@@ -1,11 +1,13 @@
-"""Resting islands go to sleep: an island (bodies joined by contacts, see
-engine.physics.contacts) whose every body (with a shape, in no joint) has moved slower
-than LINEAR m/s and ANGULAR rad/s for FRAMES frames stops being simulated, each body held
-as a fixed one (its inverse mass set to 0, its velocities to 0), so a settled pile costs
-nothing. The whole island wakes, with its masses back, when a moving body's bounds
-(grown by MARGIN and twice what it travels in the frame) reach any of its bodies, or the
-mouse grabs one: a pile never wakes half way, with awake bodies pressed into sleeping
-ones, so waking adds no energy. The rule reads only the state: runs stay bit-identical."""
+"""Resting islands go to sleep: an island (bodies joined by contacts and joints, kept from
+step to step: engine.physics.islands) whose every body (with a shape, in no joint) has
+moved slower than LINEAR m/s and ANGULAR rad/s for FRAMES frames stops being simulated,
+each body held as a fixed one (its inverse mass set to 0, its velocities to 0), so a
+settled pile costs nothing. An island a link left (a box bounced off it) is split first,
+when part of it is ready to sleep, so the part at rest sleeps while the rest moves on.
+The whole island wakes, with its masses back, when a moving body's bounds (grown by
+MARGIN and twice what it travels in the frame) reach any of its bodies, or the mouse
+grabs one: a pile never wakes half way, with awake bodies pressed into sleeping ones, so
+waking adds no energy. The rule reads only the state: runs stay bit-identical."""
 
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ import numpy as np
 
 from engine.physics.bodies import Bodies
 from engine.physics.collide import Colliders
+from engine.physics.islands import Islands, split
 
 LINEAR = 0.02    # m/s
 ANGULAR = 0.05   # rad/s
@@ -73,15 +76,21 @@ def before_frame(s: Sleep, b: Bodies, c: Colliders, dt: float) -> None:
         wake(s, b, np.concatenate([i[hit], j[hit]]))
 
 
-def after_frame(s: Sleep, b: Bodies, island: np.ndarray | None = None) -> None:
-    """Count still frames; put the islands (`island`: a label per body, from the last
-    contact solve; None: each body its own) whose bodies have all been still for long
-    enough to sleep."""
+def after_frame(s: Sleep, b: Bodies, islands: Islands | None = None) -> None:
+    """Count still frames; put the islands (`islands`: kept step to step; None: each body
+    its own) whose bodies have all been still for long enough to sleep. A marked island
+    (a link of it went away) with a body ready is split first, and its pieces judged."""
     slow = ((np.einsum("ij,ij->i", b.v, b.v) < LINEAR * LINEAR)
             & (np.einsum("ij,ij->i", b.w, b.w) < ANGULAR * ANGULAR) & s.can_sleep & ~s.asleep)
     s.still = np.where(slow, s.still + 1, 0)
     n = len(s.still)
-    label = np.arange(n) if island is None or len(island) != n else island
+    if islands is None or len(islands) != n:
+        label = np.arange(n)
+    else:
+        ready = slow & (s.still >= FRAMES)
+        stale = np.unique(islands.label[ready & islands.split[islands.label]])
+        split(islands, stale)
+        label = islands.label
     ready = np.where(s.asleep, FRAMES, np.where(slow, s.still, -1))   # sleepers do not hold an island back
     least = np.full(n, np.iinfo(np.int64).max)
     np.minimum.at(least, label, ready)

@@ -18,7 +18,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
               "by their centre, boxes and capsules by conservative advancement (ccd.sweep)", True),
     ("pairs", "broadphase pairs, sweep and prune kept step to step (broadphase)", True),
     ("narrow", "contact points, normals, depths (collide, box_box)", True),
-    ("islands", "bodies joined by contacts, union-find (pgs.islands)", True),
+    ("islands", "this step's contact islands for the solve (pgs.islands); the islands kept step to step "
+                "take the new links (merged at once) and the lost ones (split lazily, islands.link)", True),
     ("prepare", "each contact's rows: normal, two tangents, effective masses (pgs.prepare)", True),
     ("warm start", "last step's impulses on the matching contacts (pgs.warm_start)", True),
     ("solve", "per island: Gauss-Seidel (pgs.solve), or the direct solve of jointed and limited islands "
@@ -28,7 +29,7 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
     ("drift", "positions follow the contacts' impulses over the step (contacts._drift)", True),
     ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax, contact_tuning)", True),
-    ("sleep", "islands still for a second sleep (sleep.after_frame)", False),
+    ("sleep", "islands still for a second sleep whole, a marked one split first (sleep.after_frame)", False),
     ("check", "the first body gone non-finite stops the run", False),
 )
 
@@ -64,13 +65,26 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
 
                 sweep(w.colliders, b, x0, q0, h, w.jointed)
                 contacts_and_joints(w, h)
+                link_islands(w)
     w.params.extra_force = w.params.extra_torque = None
     if w.sleep is not None:
-        sleep.after_frame(w.sleep, b, None if w.colliders is None else w.colliders.cache.get("island"))
+        sleep.after_frame(w.sleep, b, None if w.colliders is None else w.colliders.islands)
     with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too
         bad = ~(np.all(np.isfinite(b.x), axis=1) & np.isfinite(np.sum(b.v * b.v, axis=1))
                 & np.isfinite(np.sum(b.w * b.w, axis=1)) & np.all(np.isfinite(b.q), axis=1))
     return int(np.flatnonzero(bad)[0]) if bad.any() else None
+
+
+def link_islands(w) -> None:
+    """The islands kept step to step take this sub-step's links: the contacts between
+    moving bodies and the joints (engine.physics.islands.link); sleepers keep theirs."""
+    from engine.physics.islands import link
+
+    c, b = w.colliders, w.bodies
+    con = c.cache.get("contacts")
+    a, other = (con.a, con.b) if con is not None else (np.zeros(0, dtype=np.int64),) * 2
+    held = w.sleep.asleep if w.sleep is not None else np.zeros(len(b), dtype=bool)
+    link(c.islands, np.concatenate([a, w.joints.a]), np.concatenate([other, w.joints.b]), b.inv_mass > 0, held)
 
 
 def contacts_and_joints(w, h: float) -> None:
