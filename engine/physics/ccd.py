@@ -17,6 +17,7 @@ pile or a ragdoll costs one comparison per body.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from engine.math import quat
 from engine.physics.bodies import Bodies
@@ -30,17 +31,54 @@ MAX_TURN = 0.25 * np.pi  # radians a step: the most a body put back at its impac
 ADVANCE_STEPS = 64     # at most this many advances per body and step (then it stops where it got)
 
 
-def inner_radius(c: Colliders) -> np.ndarray:
-    """(N,) the radius of the largest sphere about each body's centre inside its shape."""
-    box = np.min(c.half, axis=1) if len(c.kind) else np.zeros(0)
-    return np.where(c.kind == BOX, box, np.where((c.kind == SPHERE) | (c.kind == CAPSULE), c.radius, 0.0))
+def inner_radius(c: Colliders, k: np.ndarray | None = None) -> np.ndarray:
+    """The radius of the largest sphere about each body's centre inside its shape (bodies
+    k, or all)."""
+    kind, half, radius = (c.kind, c.half, c.radius) if k is None else (c.kind[k], c.half[k], c.radius[k])
+    box = np.min(half, axis=1) if len(kind) else np.zeros(0)
+    return np.where(kind == BOX, box, np.where((kind == SPHERE) | (kind == CAPSULE), radius, 0.0))
 
 
-def outer_radius(c: Colliders) -> np.ndarray:
-    """(N,) each body's farthest point from its centre (a box's half diagonal)."""
-    box = np.linalg.norm(c.half, axis=1) if len(c.kind) else np.zeros(0)
-    return np.where(c.kind == BOX, box, np.where(c.kind == CAPSULE, 0.5 * c.height + c.radius,
-                                                 np.where(c.kind == SPHERE, c.radius, 0.0)))
+def outer_radius(c: Colliders, k: np.ndarray | None = None) -> np.ndarray:
+    """Each body's farthest point from its centre (a box's half diagonal; bodies k, or all)."""
+    kind, half, radius, height = ((c.kind, c.half, c.radius, c.height) if k is None
+                                  else (c.kind[k], c.half[k], c.radius[k], c.height[k]))
+    box = np.linalg.norm(half, axis=1) if len(kind) else np.zeros(0)
+    return np.where(kind == BOX, box, np.where(kind == CAPSULE, 0.5 * height + radius,
+                                               np.where(kind == SPHERE, radius, 0.0)))
+
+
+@njit(cache=True)
+def _fast(kind, half, radius, height, inv_mass, x, x0, q, q0, w, h, turning):
+    """The bodies that may be fast this step, by one cheap bound per body: a shaped moving
+    body whose travel |dx| plus (where it is `turning`, not a sphere) the larger of its
+    short turn from q0 and |w| h, times its farthest point from its centre, exceeds its
+    inner radius. Where both angles are under a radian, as for every body let through,
+    the wound turn is the short angle, so the bound holds."""
+    out = np.empty(len(kind), dtype=np.int64)
+    count = 0
+    for i in range(len(kind)):
+        k = kind[i]
+        if k < 0 or inv_mass[i] <= 0.0:
+            continue
+        if k == BOX:
+            inner = min(half[i, 0], half[i, 1], half[i, 2])
+            outer = np.sqrt(half[i, 0] ** 2 + half[i, 1] ** 2 + half[i, 2] ** 2)
+        else:
+            inner = radius[i]
+            outer = 0.5 * height[i] + radius[i] if k == CAPSULE else 0.0
+        if inner <= 0.0:
+            continue
+        d0, d1, d2 = x[i, 0] - x0[i, 0], x[i, 1] - x0[i, 1], x[i, 2] - x0[i, 2]
+        bound = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        if turning[i] and outer > 0.0 and bound <= inner:
+            dot = abs(q[i, 0] * q0[i, 0] + q[i, 1] * q0[i, 1] + q[i, 2] * q0[i, 2] + q[i, 3] * q0[i, 3])
+            spun = np.sqrt(w[i, 0] ** 2 + w[i, 1] ** 2 + w[i, 2] ** 2) * h
+            bound += max(2.0 * np.arccos(min(dot, 1.0)), spun) * outer
+        if bound > inner:
+            out[count] = i
+            count += 1
+    return out[:count]
 
 
 def turn(q0: np.ndarray, q1: np.ndarray, spin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -63,18 +101,22 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     its motion bound |dx| + |turn| r_max exceeds its inner radius (a sphere's turning is
     not motion). Jointed bodies are swept along their travel only: turning one body of a
     ragdoll back alone would wrench its joints and limits open."""
-    inner = inner_radius(c)
     d = b.x - x0
-    travel = np.sqrt(np.einsum("ij,ij->i", d, d))
-    turning = np.ones(len(d), dtype=bool) if jointed is None else ~jointed
-    fast = np.flatnonzero((c.kind >= 0) & (b.inv_mass > 0) & (inner > 0)
-                          & (travel + np.where(turning, _rough_spin(c, b, q0, h), 0.0) > inner))
+    turning = np.ones(len(d), dtype=bool) if jointed is None or q0 is None else ~jointed
+    if q0 is None:
+        turning[:] = False
+    fast = _fast(c.kind, c.half, c.radius, c.height, b.inv_mass, b.x, x0, b.q, b.q if q0 is None else q0, b.w,
+                 float(h), turning)
     if not len(fast):
         return fast
+    inner = np.zeros(len(d))
+    inner[fast] = inner_radius(c, fast)
+    travel = np.sqrt(np.einsum("ij,ij->i", d, d))
     axis, angle = np.zeros((len(d), 3)), np.zeros(len(d))
     if q0 is not None:   # the wound turn only for the few that may be fast
         axis[fast], angle[fast] = turn(q0[fast], b.q[fast], b.w[fast] * h)
-    spin = np.where(c.kind == SPHERE, 0.0, np.abs(angle) * outer_radius(c))
+    spin = np.zeros(len(d))
+    spin[fast] = np.where(c.kind[fast] == SPHERE, 0.0, np.abs(angle[fast]) * outer_radius(c, fast))
     hit = []
     for i in fast.tolist():
         swept_turn = q0 is not None and c.kind[i] != SPHERE and turning[i]
@@ -89,17 +131,6 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
                 _cap_spin(b, i, h)
             hit.append(i)
     return np.array(hit, dtype=int)
-
-
-def _rough_spin(c: Colliders, b: Bodies, q0: np.ndarray | None, h: float) -> np.ndarray:
-    """(N,) a cheap bound on how far each body's points move by turning this step: the
-    larger of the short angle from q0 and |w| h, times r_max (where both are under a
-    radian, as for every body it lets through, the wound turn is the short angle)."""
-    if q0 is None:
-        return np.zeros(len(b))
-    short = 2.0 * np.arccos(np.minimum(np.abs(np.einsum("ij,ij->i", q0, b.q)), 1.0))
-    spun = np.sqrt(np.einsum("ij,ij->i", b.w, b.w)) * h
-    return np.where(c.kind == SPHERE, 0.0, np.maximum(short, spun) * outer_radius(c))
 
 
 def _cap_spin(b: Bodies, i: int, h: float) -> None:
