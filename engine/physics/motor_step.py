@@ -10,7 +10,7 @@ import numpy as np
 from engine.math import quat
 from engine.physics import rows as rw
 from engine.physics.bodies import pad_q
-from engine.physics.motors import Motors, hinge_angle
+from engine.physics.motors import Motors, MotorTable, hinge_angle
 
 _UNIT = np.array([0.0, 0.0, 0.0, 1.0])
 
@@ -24,11 +24,10 @@ def _log(q: np.ndarray) -> np.ndarray:
     return q[:, :3] * scale[:, None]
 
 
-def table(m: Motors) -> dict:
-    """The specs as arrays, kept until a motor is added, removed or changed: position or
-    velocity, stiffness, damping (NaN: rigid velocity motor), torque limit, a hinge's
-    goal angle and spin, a ball joint's goal rotation and spin (b's frame)."""
-    if m.table:
+def table(m: Motors) -> MotorTable:
+    """The specs as arrays, kept on `m` until a motor is added, removed or changed (which
+    set m.table to None)."""
+    if m.table is not None:
         return m.table
     specs = m.specs
     pos = np.array([s.velocity is None for s in specs], dtype=bool)
@@ -40,11 +39,11 @@ def table(m: Motors) -> dict:
     for i, s in enumerate(specs):
         if s.velocity is not None:
             spin[i] = s.velocity if not np.isscalar(s.velocity) else float(s.velocity) * m.axis_b[i]
-    m.table.update(pos=pos, goal_q=goal_q, angle=angle, spin=spin,
-                   k=np.array([s.stiffness or 0.0 for s in specs]),
-                   c=np.array([np.nan if s.velocity is not None and s.damping is None else (s.damping or 0.0)
-                               for s in specs]),
-                   limit=np.array([np.inf if s.max_torque is None else s.max_torque for s in specs]))
+    m.table = MotorTable(pos=pos, goal_q=goal_q, angle=angle, spin=spin,
+                         k=np.array([s.stiffness or 0.0 for s in specs]),
+                         c=np.array([np.nan if s.velocity is not None and s.damping is None else (s.damping or 0.0)
+                                     for s in specs]),
+                         limit=np.array([np.inf if s.max_torque is None else s.max_torque for s in specs]))
     return m.table
 
 
@@ -60,11 +59,11 @@ def rows_of(m: Motors, q: np.ndarray, h: float) -> tuple[rw.Rows, np.ndarray]:
     owner = np.concatenate([hinge, np.repeat(ball, 3)])
     axes = np.concatenate([quat.rotate(qb[hinge], m.axis_b[hinge]), np.tile(np.eye(3), (len(ball), 1))])
     err = np.concatenate([
-        np.angle(np.exp(1j * (hinge_angle(m.axis_b[hinge], m.rest[hinge], rel[hinge]) - t["angle"][hinge]))),
-        quat.rotate(qb[ball], _log(quat.mul(rel[ball], quat.conj(t["goal_q"][ball])))).reshape(-1)])
-    spin_w = quat.rotate(qb, t["spin"])
+        np.angle(np.exp(1j * (hinge_angle(m.axis_b[hinge], m.rest[hinge], rel[hinge]) - t.angle[hinge]))),
+        quat.rotate(qb[ball], _log(quat.mul(rel[ball], quat.conj(t.goal_q[ball])))).reshape(-1)])
+    spin_w = quat.rotate(qb, t.spin)
     spin = np.concatenate([np.einsum("ik,ik->i", spin_w[hinge], axes[:len(hinge)]), spin_w[ball].reshape(-1)])
-    k, c, pos = t["k"][owner], t["c"][owner], t["pos"][owner]
+    k, c, pos = t.k[owner], t.c[owner], t.pos[owner]
     rigid = np.isnan(c)
     denom = np.where(pos, h * k + c, 1.0)
     r = rw.empty(len(owner))
@@ -73,7 +72,7 @@ def rows_of(m: Motors, q: np.ndarray, h: float) -> tuple[rw.Rows, np.ndarray]:
     r.ang_a, r.ang_b = axes, -axes
     r.target = np.where(pos, -err * k / denom, spin)
     r.soft = np.where(pos, 1.0 / (h * denom), np.where(rigid, 0.0, 1.0 / (h * np.where(rigid, 1.0, c))))
-    r.hi = t["limit"][owner] * h
+    r.hi = t.limit[owner] * h
     r.lo = -r.hi
     return r, owner
 

@@ -98,6 +98,22 @@ class MotorSpec:
 
 
 @dataclass
+class MotorTable:
+    """The motors' specs as arrays (engine.physics.motor_step.table builds it), one entry
+    per motor: position or velocity motor, stiffness, damping (NaN: a rigid velocity
+    motor), torque limit, a hinge's goal angle, a ball joint's goal rotation (xyzw) and
+    the goal spin (b's frame)."""
+
+    pos: np.ndarray      # (M,) bool: a position target
+    goal_q: np.ndarray   # (M, 4)
+    angle: np.ndarray    # (M,) rad
+    spin: np.ndarray     # (M, 3) rad/s
+    k: np.ndarray        # (M,) N m/rad
+    c: np.ndarray        # (M,) N m s/rad
+    limit: np.ndarray    # (M,) N m, inf: none
+
+
+@dataclass
 class Motors:
     """M motors as arrays (a ball joint's motor is one entry of three rows)."""
 
@@ -109,7 +125,7 @@ class Motors:
     rest: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))            # (M, 4) q_rel at angle 0
     specs: list = field(default_factory=list)                                     # (M,) MotorSpec
     torque: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))          # (M, 3) last step's, on a
-    table: dict = field(default_factory=dict, repr=False)   # the specs as arrays (motor_step), rebuilt on change
+    table: MotorTable | None = field(default=None, repr=False)   # the specs as arrays; None: rebuild (a change)
 
     def __len__(self) -> int:
         return len(self.owner)
@@ -131,7 +147,7 @@ def attach(m: Motors, owner: int, spec: MotorSpec, ia: int, ib: int, q: np.ndarr
     m.axis_b, m.rest = np.vstack([m.axis_b, axis]), np.vstack([m.rest, rest])
     m.torque = np.vstack([m.torque, np.zeros(3)])
     m.specs.append(spec)
-    m.table.clear()
+    m.table = None
 
 
 def fits(spec: MotorSpec, hinge: bool) -> None:
@@ -147,7 +163,7 @@ def keep(m: Motors, mask: np.ndarray, remap: np.ndarray | None = None) -> None:
     for name in ARRAYS:
         setattr(m, name, getattr(m, name)[mask])
     m.specs = [s for s, k in zip(m.specs, mask.tolist(), strict=True) if k]
-    m.table.clear()
+    m.table = None
     if remap is not None:
         m.a, m.b = remap[m.a], remap[m.b]
 

@@ -180,7 +180,7 @@ class World:
             except (ValueError, TypeError) as exc:
                 raise ValueError(f"set_motor: {exc}") from None
             m.specs[i] = spec
-        m.table.clear()
+        m.table = None
 
     def motor_torque(self, joint: int) -> np.ndarray:
         """The torque (N m, world frame, on body a) joint `joint`'s motor applied over the
