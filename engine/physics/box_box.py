@@ -111,11 +111,12 @@ def _clip_faces(cr, rr, hr, k, n, ci, ri, hi, inc, ref, out_a, out_b, out_p, out
 
 
 @njit(cache=True)
-def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work):
-    axes, ids, overlap, dist, buf, tmp = work
-    ra, rb = axes_of[i], axes_of[j]
-    ha, hb = half[i], half[j]
-    d = x[j] - x[i]
+def _sat(ra, rb, ha, hb, d, axes, ids, overlap, dist, apart):
+    """The separating-axis test of boxes A and B (axes as rows ra, rb; half extents ha, hb;
+    d from A's centre to B's): fills each axis (unit), its code (0-2 A's faces, 3-5 B's,
+    6 + 3 ka + kb the cross of A's edge ka and B's kb, left out where they are parallel),
+    the centres' distance along it and the overlap (> 0: overlapping along it). Returns
+    the axes' count, or -1 as soon as one separates them by more than `apart`."""
     na = 0
     for k in range(3):
         _copy(axes, na, ra[k])
@@ -140,8 +141,39 @@ def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work
         pb = abs(_dot(ax, rb[0])) * hb[0] + abs(_dot(ax, rb[1])) * hb[1] + abs(_dot(ax, rb[2])) * hb[2]
         dist[s] = _dot(ax, d)
         overlap[s] = pa + pb - abs(dist[s])
-        if overlap[s] < -MARGIN:
-            return count
+        if overlap[s] < -apart:
+            return -1
+    return na
+
+
+@njit(cache=True)
+def gaps(xa, ra, ha, xb, rb, hb):
+    """(M, 15) the gaps (minus the overlaps of `_sat`) of box A (centre xa, axes as rows ra,
+    half extents ha) from each box B (xb (M, 3), rb (M, 3, 3) rows, hb (M, 3)), by axis
+    code; -inf for a cross of parallel edges. A row's max is the separating-axis gap:
+    never more than the true distance, positive exactly when they are apart
+    (engine.physics.separation)."""
+    m = len(xb)
+    out = np.full((m, 15), -np.inf)
+    axes, ids, overlap, dist = np.empty((15, 3)), np.empty(15, dtype=np.int64), np.empty(15), np.empty(15)
+    d = np.empty(3)
+    for r in range(m):
+        for k in range(3):
+            d[k] = xb[r, k] - xa[k]
+        na = _sat(ra, rb[r], ha, hb[r], d, axes, ids, overlap, dist, np.inf)
+        for s in range(na):
+            out[r, ids[s]] = -overlap[s]
+    return out
+
+
+@njit(cache=True)
+def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work):
+    axes, ids, overlap, dist, buf, tmp = work
+    ra, rb = axes_of[i], axes_of[j]
+    ha, hb = half[i], half[j]
+    na = _sat(ra, rb, ha, hb, x[j] - x[i], axes, ids, overlap, dist, MARGIN)
+    if na < 0:
+        return count
     face = 0
     for s in range(1, 6):
         if overlap[s] < overlap[face]:

@@ -16,19 +16,13 @@ def box_gaps(xa: np.ndarray, ra: np.ndarray, ha: np.ndarray,
     """(M, 15) the gaps of box A (centre xa, rotation ra (3, 3) with its axes as columns,
     half extents ha) from each box B (xb (M, 3), rb (M, 3, 3), hb (M, 3)) along A's face
     axes, B's (columns 3:6) and their crosses; -inf for a cross of parallel edges. The
-    row's max is the separating-axis gap, negative where they overlap."""
-    a = np.broadcast_to(ra.T[None], (len(xb), 3, 3))             # A's axes as rows
-    b = np.swapaxes(rb, 1, 2)                                    # B's axes as rows
-    cross = np.cross(a[:, :, None, :], b[:, None, :, :]).reshape(len(xb), 9, 3)
-    size = np.linalg.norm(cross, axis=2, keepdims=True)
-    parallel = size[..., 0] < 1e-9
-    cross = cross / np.where(size < 1e-9, 1.0, size)
-    n = np.concatenate([a, b, cross], axis=1)                    # (M, 15, 3)
-    reach_a = np.abs(np.einsum("mkj,ij->mki", n, ra.T)) @ ha      # (M, 15)
-    reach_b = np.einsum("mki,mi->mk", np.abs(np.einsum("mkj,mij->mki", n, b)), hb)
-    gap = np.abs(np.einsum("mkj,mj->mk", n, xb - xa)) - reach_a - reach_b
-    gap[:, 6:][parallel] = -np.inf                               # parallel edges give no axis
-    return gap
+    row's max is the separating-axis gap, negative where they overlap. The contacts' own
+    separating-axis test (engine.physics.box_box.gaps, compiled) computes them."""
+    from engine.physics.box_box import gaps
+
+    f = np.ascontiguousarray
+    return gaps(f(xa, dtype=float), f(ra.T, dtype=float), f(ha, dtype=float), f(xb, dtype=float),
+                f(np.swapaxes(rb, 1, 2), dtype=float), f(hb, dtype=float))
 
 
 def floor_gap(xa: np.ndarray, ra: np.ndarray, ha: np.ndarray) -> float:
