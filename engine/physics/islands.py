@@ -51,16 +51,6 @@ def components(a: np.ndarray, b: np.ndarray, moving: np.ndarray, n: int) -> np.n
     return _roots(a[ok], b[ok], n)
 
 
-def _pairs(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
-    """The distinct links (L, 2), i < j, of bodies a[k], b[k] (b < 0: the world, no link),
-    sorted by (i, j)."""
-    a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
-    ok = (b >= 0) & (a >= 0) & (a != b)
-    lo, hi = np.minimum(a[ok], b[ok]), np.maximum(a[ok], b[ok])
-    keys = np.unique(lo * n + hi)
-    return np.stack([keys // n, keys % n], axis=1) if n else np.zeros((0, 2), dtype=np.int64)
-
-
 @dataclass
 class Islands:
     """N bodies' islands: `label` (N,) each body's island id (the smallest body index in
@@ -107,33 +97,74 @@ def make(n: int) -> Islands:
     return isl
 
 
+@njit(cache=True)
+def _link(a, b, moving, held, label, split, old):
+    """The compiled body of `link`: this step's links keyed i * n + j (i < j) and sorted,
+    walked beside last step's (old, sorted) once; returns the labels, the split marks
+    and the links kept."""
+    n = len(label)
+    keys = np.empty(len(a), dtype=np.int64)
+    m = 0
+    for k in range(len(a)):
+        i, j = a[k], b[k]
+        if i < 0 or j < 0 or i == j or not (moving[i] and moving[j]):
+            continue
+        keys[m] = min(i, j) * n + max(i, j)
+        m += 1
+    keys = np.sort(keys[:m])
+    out = np.empty((len(old) + m, 2), dtype=np.int64)
+    parent = np.arange(n)
+    count, p, q, merged = 0, 0, 0, False
+    top = n * n
+    while p < len(old) or q < m:
+        ko = old[p, 0] * n + old[p, 1] if p < len(old) else top
+        kn = keys[q] if q < m else top
+        if q > 0 and q < m and kn == keys[q - 1]:   # the same link twice this step
+            q += 1
+            continue
+        if kn <= ko:   # seen now: kept (kn == ko) or new
+            i, j = kn // n, kn % n
+            if kn < ko:
+                r, t = label[i], label[j]
+                while parent[r] != r:
+                    r = parent[r]
+                while parent[t] != t:
+                    t = parent[t]
+                if r != t:
+                    parent[max(r, t)] = min(r, t)
+                    merged = True
+            else:
+                p += 1
+            q += 1
+        else:          # last seen before: it stays between sleepers, else it is gone
+            i, j = old[p, 0], old[p, 1]
+            p += 1
+            if not (held[i] and held[j]):
+                split[label[i]] = True
+                continue
+        out[count, 0], out[count, 1] = i, j
+        count += 1
+    if merged:
+        for k in range(n):   # parent[k] <= k: the parents before k are roots already
+            parent[k] = parent[parent[k]]
+        marks = np.zeros(n, dtype=np.bool_)
+        for k in range(n):
+            if split[k]:
+                marks[parent[k]] = True
+        for k in range(n):
+            label[k] = parent[label[k]]
+        split = marks
+    return label, split, out[:count]
+
+
 def link(isl: Islands, a: np.ndarray, b: np.ndarray, moving: np.ndarray, held: np.ndarray) -> np.ndarray:
     """This step's links: pairs (a[k], b[k]) (contacts and joints; b < 0 the world) of bodies
     both `moving`. New links merge their islands now; a link last seen and gone now marks
     its island for splitting, unless both its bodies are `held` (asleep: a sleeping
     island's links stay). Returns the islands' labels (N,)."""
-    n = len(isl.label)
-    a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
-    ok = (a >= 0) & (b >= 0)
-    ok[ok] = moving[a[ok]] & moving[b[ok]]
-    new = _pairs(a[ok], b[ok], n)
-    old = isl.links
-    new_keys, old_keys = new[:, 0] * n + new[:, 1], old[:, 0] * n + old[:, 1]
-    kept = old[np.isin(old_keys, new_keys) | (held[old[:, 0]] & held[old[:, 1]])]
-    gone = old[~np.isin(old_keys, new_keys) & ~(held[old[:, 0]] & held[old[:, 1]])]
-    if len(gone):
-        isl.split[isl.label[gone[:, 0]]] = True
-    added = new[~np.isin(new_keys, old_keys)]
-    lab = isl.label
-    if len(added):
-        merge = lab[added[:, 0]] != lab[added[:, 1]]
-        if merge.any():
-            root = _roots(lab[added[merge, 0]], lab[added[merge, 1]], n)
-            split = np.zeros(n, dtype=bool)
-            np.logical_or.at(split, root, isl.split)
-            isl.label, isl.split = root[lab], split
-    both = np.concatenate([kept, new])
-    isl.links = _pairs(both[:, 0], both[:, 1], n)
+    isl.label, isl.split, isl.links = _link(np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64),
+                                            np.asarray(moving, dtype=np.bool_), np.asarray(held, dtype=np.bool_),
+                                            isl.label.copy(), isl.split.copy(), isl.links)
     return isl.label
 
 
