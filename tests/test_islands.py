@@ -27,16 +27,17 @@ def test_link_merges_at_once_and_splits_only_when_asked():
     them into island 0; losing 1-2 only marks it, and the split gives {0, 1} and {2, 3} back.
     Links between held (sleeping) bodies stay though no contact names them."""
     isl = make(4)
-    moving, held = np.ones(4, dtype=bool), np.zeros(4, dtype=bool)
-    assert link(isl, np.array([0, 2, 3]), np.array([1, 3, -1]), moving, held).tolist() == [0, 0, 2, 2]
-    assert link(isl, np.array([0, 2, 1]), np.array([1, 3, 2]), moving, held).tolist() == [0, 0, 0, 0]
+    moving = np.ones(4, dtype=bool)
+    assert link(isl, np.array([0, 2, 3]), np.array([1, 3, -1]), moving).tolist() == [0, 0, 2, 2]
+    assert link(isl, np.array([0, 2, 1]), np.array([1, 3, 2]), moving).tolist() == [0, 0, 0, 0]
+    assert link(isl, np.array([0, 2, 1]), np.array([1, 3, 2]), moving).tolist() == [0, 0, 0, 0]   # again: no change
     assert not isl.split.any()
-    assert link(isl, np.array([0, 2]), np.array([1, 3]), moving, held).tolist() == [0, 0, 0, 0]
+    assert link(isl, np.array([0, 2]), np.array([1, 3]), moving).tolist() == [0, 0, 0, 0]
     assert isl.split.tolist() == [True, False, False, False]
     split(isl, np.array([0]))
     assert isl.label.tolist() == [0, 0, 2, 2] and not isl.split.any()
-    held[:2] = True   # 0 and 1 asleep: their link stays with no contact
-    link(isl, np.array([2]), np.array([3]), moving & ~held, held)
+    moving[:2] = False   # 0 and 1 asleep (held fixed): their link stays with no contact
+    link(isl, np.array([2]), np.array([3]), moving)
     assert isl.links.tolist() == [[0, 1], [2, 3]] and not isl.split.any()
 
 
@@ -44,7 +45,7 @@ def test_keep_renumbers_and_marks_the_island_that_lost_a_body():
     """Removing body 0 of the chain 0-1-2 (island 0) leaves island {1, 2} renamed 0 (its
     smallest body now) and marked for a split; body 3 alone is renamed 2."""
     isl = make(4)
-    link(isl, np.array([0, 1]), np.array([1, 2]), np.ones(4, dtype=bool), np.zeros(4, dtype=bool))
+    link(isl, np.array([0, 1]), np.array([1, 2]), np.ones(4, dtype=bool))
     isl.keep(np.array([False, True, True, True]))
     assert isl.label.tolist() == [0, 0, 2]
     assert isl.split.tolist() == [True, False, False]

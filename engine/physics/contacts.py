@@ -17,7 +17,7 @@ from dataclasses import replace
 import numpy as np
 
 from engine.math import quat
-from engine.physics import collide, pgs
+from engine.physics import collide, islands, pgs
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders, Contacts
 from engine.physics.contact_tuning import BOUNCE_SPEED, bounded, push_speed
@@ -48,7 +48,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     lim = _limit_rows(limits, b)
     n = len(b)
     moving = b.inv_mass > 0
-    label = pgs.islands(con.a, np.where(con.b < 0, n, con.b), moving, n)
+    label = islands.link(c.islands, con.a, con.b, moving)   # kept step to step (engine.physics.islands)
     c.cache["island"] = label
     c.cache["contacts"] = con   # for inspection (World.contacts)
     if not len(con) and not len(lim[0]):

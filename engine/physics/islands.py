@@ -1,6 +1,6 @@
 """Islands kept from step to step (Box2D v3's persistent islands): each body's island id
-survives the step; a link (a contact between two moving bodies, a joint) that begins
-merges its two islands at once, and a link that ends only marks its island for a split.
+survives the step; a link (a contact between two moving bodies) that begins merges its
+two islands at once, and a link that ends only marks its island for a split.
 The split is lazy: it runs when part of a marked island has been still long enough to
 sleep (engine.physics.sleep), so the pieces that rest can sleep while the rest moves on,
 and an island that keeps moving is never split. Links between sleeping bodies are kept,
@@ -44,7 +44,7 @@ def _roots(a, b, n):
 def components(a: np.ndarray, b: np.ndarray, moving: np.ndarray, n: int) -> np.ndarray:
     """This step's islands: bodies joined by contacts (a[k], b[k]; b < 0 or b >= n the
     world) between moving bodies, as a label per body (the smallest index in its island).
-    The same answer as engine.physics.pgs.islands, for the contacts' per-island solve."""
+    The same answer as engine.physics.pgs.islands: one step's islands alone."""
     a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
     ok = (b >= 0) & (b < n)
     ok[ok] = moving[a[ok]] & moving[b[ok]]
@@ -157,14 +157,16 @@ def _link(a, b, moving, held, label, split, old):
     return label, split, out[:count]
 
 
-def link(isl: Islands, a: np.ndarray, b: np.ndarray, moving: np.ndarray, held: np.ndarray) -> np.ndarray:
-    """This step's links: pairs (a[k], b[k]) (contacts and joints; b < 0 the world) of bodies
-    both `moving`. New links merge their islands now; a link last seen and gone now marks
-    its island for splitting, unless both its bodies are `held` (asleep: a sleeping
-    island's links stay). Returns the islands' labels (N,)."""
-    isl.label, isl.split, isl.links = _link(np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64),
-                                            np.asarray(moving, dtype=np.bool_), np.asarray(held, dtype=np.bool_),
-                                            isl.label.copy(), isl.split.copy(), isl.links)
+def link(isl: Islands, a: np.ndarray, b: np.ndarray, moving: np.ndarray) -> np.ndarray:
+    """This step's contacts (a[k], b[k]; b < 0 the world) as links between bodies both
+    `moving`: new links merge their islands now; a link last seen and gone now marks its
+    island for splitting, unless neither body moves now (a sleeping island's links stay).
+    Returns the islands' labels (N,), the smallest body index in each (shaped as
+    engine.physics.pgs.islands' answer), for the contacts' per-island solve. Calling it
+    again with the same contacts changes nothing."""
+    moving = np.asarray(moving, dtype=np.bool_)
+    isl.label, isl.split, isl.links = _link(np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64), moving,
+                                            ~moving, isl.label.copy(), isl.split.copy(), isl.links)
     return isl.label
 
 

@@ -1,5 +1,5 @@
-"""Resting islands go to sleep: an island (bodies joined by contacts and joints, kept from
-step to step: engine.physics.islands) whose every body (with a shape, in no joint) has
+"""Resting islands go to sleep: an island (bodies joined by contacts, kept from step to
+step: engine.physics.islands) whose every body (with a shape, in no joint) has
 moved slower than LINEAR m/s and ANGULAR rad/s for FRAMES frames stops being simulated,
 each body held as a fixed one (its inverse mass set to 0, its velocities to 0), so a
 settled pile costs nothing. An island a link left (a box bounced off it) is split first,

@@ -18,8 +18,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
               "by their centre, boxes and capsules by conservative advancement (ccd.sweep)", True),
     ("pairs", "broadphase pairs, sweep and prune kept step to step (broadphase)", True),
     ("narrow", "contact points, normals, depths (collide, box_box)", True),
-    ("islands", "this step's contact islands for the solve (pgs.islands); the islands kept step to step "
-                "take the new links (merged at once) and the lost ones (split lazily, islands.link)", True),
+    ("islands", "islands kept step to step: new contacts merge theirs at once, a lost one marks its island "
+                "for a split, done lazily when part of it may sleep (islands.link)", True),
     ("prepare", "each contact's rows: normal, two tangents, effective masses (pgs.prepare)", True),
     ("warm start", "last step's impulses on the matching contacts (pgs.warm_start)", True),
     ("solve", "per island: Gauss-Seidel (pgs.solve), or the direct solve of jointed and limited islands "
@@ -76,15 +76,14 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
 
 
 def link_islands(w) -> None:
-    """The islands kept step to step take this sub-step's links: the contacts between
-    moving bodies and the joints (engine.physics.islands.link); sleepers keep theirs."""
+    """The islands kept step to step take this sub-step's contacts between moving bodies
+    as links (engine.physics.islands.link; again where the contacts' solve took them
+    already, which changes nothing); sleepers keep theirs."""
     from engine.physics.islands import link
 
-    c, b = w.colliders, w.bodies
-    con = c.cache.get("contacts")
-    a, other = (con.a, con.b) if con is not None else (np.zeros(0, dtype=np.int64),) * 2
-    held = w.sleep.asleep if w.sleep is not None else np.zeros(len(b), dtype=bool)
-    link(c.islands, np.concatenate([a, w.joints.a]), np.concatenate([other, w.joints.b]), b.inv_mass > 0, held)
+    con = w.colliders.cache.get("contacts")
+    if con is not None:
+        link(w.colliders.islands, con.a, con.b, w.bodies.inv_mass > 0)
 
 
 def contacts_and_joints(w, h: float) -> None:
