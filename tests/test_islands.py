@@ -149,3 +149,20 @@ def test_labels_are_identical_run_to_run_and_each_id_is_its_smallest_body():
     for label in one:
         assert np.all(label <= np.arange(len(label))) and np.array_equal(label[label], label)
     assert len(np.unique(one[-1])) < 40
+
+
+def test_world_names_a_body_island_and_keeps_islands_through_a_removal():
+    """World.island lists the ids of a body's island (its own first) and World.awake says
+    whether it sleeps; removing the top box of stack A keeps the islands consistent (each
+    id its smallest body) and the rest still sleeps whole."""
+    w = World(substeps=4)
+    a, b = _stack(w, 0.0), _stack(w, 0.2)
+    w.step(DT)
+    assert w.island(b[1]) == [b[1], a[0], a[1], b[0]] and w.awake(a[0])
+    w.remove(a[1])
+    label = w.colliders.islands.label
+    assert np.array_equal(label[label], label) and np.all(label <= np.arange(len(label)))
+    for _ in range(200):
+        w.step(DT)
+    assert not any(w.awake(k) for k in [a[0]] + b)
+    assert sorted(w.island(a[0])) == sorted([a[0]] + b)

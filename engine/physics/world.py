@@ -221,6 +221,19 @@ class World:
     def angular_velocity(self, key) -> np.ndarray:
         return self.bodies.w[self.index(key)].copy()
 
+    def island(self, key) -> list:
+        """The ids of the bodies in body `key`'s island (bodies joined by contacts, kept
+        from step to step: engine.physics.islands), its own first; sleep puts an island to
+        sleep and wakes it whole."""
+        k = self.index(key, "island")
+        label = self.colliders.islands.label
+        return [self.keys[k]] + [self.keys[j] for j in np.flatnonzero(label == label[k]).tolist() if j != k]
+
+    def awake(self, key) -> bool:
+        """Whether body `key` is simulated: False while its island sleeps."""
+        k = self.index(key, "awake")
+        return self.sleep is None or not bool(self.sleep.asleep[k])
+
     def energies(self) -> tuple[float, float]:
         """Kinetic and potential energy (J): gravity's and the springs'."""
         b = self.bodies
