@@ -25,20 +25,10 @@ def _dot(a, b) -> float:
 
 
 @njit(cache=True)
-def _to_local(axes, v):
-    """Components of v along a box's three axes (rows of `axes`)."""
-    out = np.empty(3)
+def _to_local_into(dst, r, axes, v) -> None:
+    """dst[r] = components of v along a box's three axes (rows of `axes`)."""
     for k in range(3):
-        out[k] = _dot(axes[k], v)
-    return out
-
-
-@njit(cache=True)
-def _to_world(axes, p):
-    out = np.empty(3)
-    for k in range(3):
-        out[k] = axes[0, k] * p[0] + axes[1, k] * p[1] + axes[2, k] * p[2]
-    return out
+        dst[r, k] = _dot(axes[k], v)
 
 
 @njit(cache=True)
@@ -80,12 +70,12 @@ def _clip_faces(cr, rr, hr, k, n, ci, ri, hi, inc, ref, out_a, out_b, out_p, out
             best, m = c, t
     s = -1.0 if _dot(ri[m], n) > 0.0 else 1.0
     u, v = (1, 2) if m == 0 else ((0, 2) if m == 1 else (0, 1))
-    rel = np.empty(3)
+    rel = tmp[15]   # scratch: clipping never fills past eight points
     for c in range(4):
         for e in range(3):   # (k is the reference face's axis)
             rel[e] = (ci[e] + ri[m, e] * (hi[m] * s) + (_CORNERS[c, 0] * hi[u]) * ri[u, e]
                       + (_CORNERS[c, 1] * hi[v]) * ri[v, e]) - cr[e]
-        _copy(buf, c, _to_local(rr, rel))
+        _to_local_into(buf, c, rr, rel)
     num = np.int64(4)
     for t in range(3):
         if t == k:
@@ -101,9 +91,10 @@ def _clip_faces(cr, rr, hr, k, n, ci, ri, hi, inc, ref, out_a, out_b, out_p, out
         depth = hr[k] - side * buf[idx, k]
         if depth > -MARGIN:
             out_a[count], out_b[count] = inc, ref
-            world = _to_world(rr, buf[idx])
+            p = buf[idx]
             for e in range(3):
-                out_p[count, e] = cr[e] + world[e] + n[e] * (0.5 * depth)
+                world = rr[0, e] * p[0] + rr[1, e] * p[1] + rr[2, e] * p[2]
+                out_p[count, e] = cr[e] + world + n[e] * (0.5 * depth)
             _copy(out_n, count, n)
             out_d[count] = depth
             count += 1
@@ -168,10 +159,12 @@ def gaps(xa, ra, ha, xb, rb, hb):
 
 @njit(cache=True)
 def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work):
-    axes, ids, overlap, dist, buf, tmp = work
+    axes, ids, overlap, dist, buf, tmp, d, axis = work
     ra, rb = axes_of[i], axes_of[j]
     ha, hb = half[i], half[j]
-    na = _sat(ra, rb, ha, hb, x[j] - x[i], axes, ids, overlap, dist, MARGIN)
+    for k in range(3):
+        d[k] = x[j, k] - x[i, k]
+    na = _sat(ra, rb, ha, hb, d, axes, ids, overlap, dist, MARGIN)
     if na < 0:
         return count
     face = 0
@@ -187,7 +180,6 @@ def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work
         if overlap[edge] < overlap[face] - FACE_BIAS:
             best = edge
     sign = 1.0 if dist[best] >= 0.0 else -1.0
-    axis = np.empty(3)
     for k in range(3):
         axis[k] = axes[best, k] * sign   # from box i towards box j
     code = ids[best]
@@ -232,7 +224,7 @@ def find(pairs, x, axes_of, half):
     out_d = np.empty(cap)
     count = np.int64(0)   # not a literal 0: one specialisation of _pair, not two
     work = (np.empty((15, 3)), np.empty(15, dtype=np.int64), np.empty(15), np.empty(15), np.empty((16, 3)),
-            np.empty((16, 3)))
+            np.empty((16, 3)), np.empty(3), np.empty(3))
     for s in range(len(pairs)):
         count = _pair(pairs[s, 0], pairs[s, 1], x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work)
     return out_a[:count], out_b[:count], out_p[:count], out_n[:count], out_d[:count]
