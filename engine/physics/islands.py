@@ -181,7 +181,7 @@ def split(isl: Islands, ids: np.ndarray) -> None:
     chosen[ids] = True
     mine = chosen[isl.label]
     inside = isl.links[mine[isl.links[:, 0]]] if len(isl.links) else isl.links
-    root = _roots(inside[:, 0], inside[:, 1], n)
+    root = _roots(np.ascontiguousarray(inside[:, 0]), np.ascontiguousarray(inside[:, 1]), n)   # one compiled form
     isl.label = np.where(mine, root, isl.label)
     isl.split[ids] = False
     isl.split[isl.label[mine]] = False
