@@ -166,3 +166,20 @@ def test_world_names_a_body_island_and_keeps_islands_through_a_removal():
         w.step(DT)
     assert not any(w.awake(k) for k in [a[0]] + b)
     assert sorted(w.island(a[0])) == sorted([a[0]] + b)
+
+
+def test_with_sleep_off_an_island_with_a_jointed_body_splits_once_apart():
+    """Sleep off: box B slides into box A, pinned to the world by a ball joint at its
+    centre, so they are one island (solved exactly, A being jointed); B is then sent back
+    at 4 m/s and once apart the island is split within a frame, though nothing sleeps."""
+    w = World(substeps=4, sleep=False)
+    a = w.add_body("box", size=(0.2, 0.2, 0.2), position=(0.0, 0.1, 0.0))
+    w.add_joint("ball", a, None, anchor_b=(0.0, 0.1, 0.0))
+    b = w.add_body("box", size=(0.2, 0.2, 0.2), position=(0.4, 0.1, 0.0), velocity=(-2.0, 0.0, 0.0))
+    for _ in range(10):
+        w.step(DT)
+    assert w.island(b) == [b, a]
+    w.bodies.v[w.index(b)] = (4.0, 0.0, 0.0)
+    for _ in range(5):
+        w.step(DT)
+    assert w.position(b)[0] > 0.25 and w.island(b) == [b] and w.island(a) == [a]

@@ -185,3 +185,12 @@ def split(isl: Islands, ids: np.ndarray) -> None:
     isl.label = np.where(mine, root, isl.label)
     isl.split[ids] = False
     isl.split[isl.label[mine]] = False
+
+
+def split_marked(isl: Islands, where: np.ndarray) -> None:
+    """Split the marked islands that hold a body of `where` (N,) bool: sleep's bodies
+    ready to sleep, or the jointed bodies (an island with one is solved exactly, so it
+    is kept to what touches them now)."""
+    if len(isl.label) != len(where) or not isl.split.any():
+        return
+    split(isl, np.unique(isl.label[where & isl.split[isl.label]]))

@@ -17,7 +17,7 @@ import numpy as np
 
 from engine.physics.bodies import Bodies
 from engine.physics.collide import Colliders
-from engine.physics.islands import Islands, split
+from engine.physics.islands import Islands, split_marked
 
 LINEAR = 0.02    # m/s
 ANGULAR = 0.05   # rad/s
@@ -87,9 +87,7 @@ def after_frame(s: Sleep, b: Bodies, islands: Islands | None = None) -> None:
     if islands is None or len(islands) != n:
         label = np.arange(n)
     else:
-        ready = slow & (s.still >= FRAMES)
-        stale = np.unique(islands.label[ready & islands.split[islands.label]])
-        split(islands, stale)
+        split_marked(islands, slow & (s.still >= FRAMES))
         label = islands.label
     ready = np.where(s.asleep, FRAMES, np.where(slow, s.still, -1))   # sleepers do not hold an island back
     least = np.full(n, np.iinfo(np.int64).max)

@@ -29,7 +29,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
     ("drift", "positions follow the contacts' impulses over the step (contacts._drift)", True),
     ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax, contact_tuning)", True),
-    ("sleep", "islands still for a second sleep whole, a marked one split first (sleep.after_frame)", False),
+    ("sleep", "marked islands with a jointed body split (islands.split_marked); islands still for a second "
+              "sleep whole, a marked one split first (sleep.after_frame)", False),
     ("check", "the first body gone non-finite stops the run", False),
 )
 
@@ -67,6 +68,10 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
                 contacts_and_joints(w, h)
                 link_islands(w)
     w.params.extra_force = w.params.extra_torque = None
+    if w.colliders is not None and w.jointed.any():   # an island with a jointed body is solved exactly:
+        from engine.physics.islands import split_marked  # kept to what touches the joints now
+
+        split_marked(w.colliders.islands, w.jointed)
     if w.sleep is not None:
         sleep.after_frame(w.sleep, b, None if w.colliders is None else w.colliders.islands)
     with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too
