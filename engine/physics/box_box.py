@@ -25,20 +25,10 @@ def _dot(a, b) -> float:
 
 
 @njit(cache=True)
-def _to_local(axes, v):
-    """Components of v along a box's three axes (rows of `axes`)."""
-    out = np.empty(3)
+def _to_local_into(dst, r, axes, v) -> None:
+    """dst[r] = components of v along a box's three axes (rows of `axes`)."""
     for k in range(3):
-        out[k] = _dot(axes[k], v)
-    return out
-
-
-@njit(cache=True)
-def _to_world(axes, p):
-    out = np.empty(3)
-    for k in range(3):
-        out[k] = axes[0, k] * p[0] + axes[1, k] * p[1] + axes[2, k] * p[2]
-    return out
+        dst[r, k] = _dot(axes[k], v)
 
 
 @njit(cache=True)
@@ -80,12 +70,12 @@ def _clip_faces(cr, rr, hr, k, n, ci, ri, hi, inc, ref, out_a, out_b, out_p, out
             best, m = c, t
     s = -1.0 if _dot(ri[m], n) > 0.0 else 1.0
     u, v = (1, 2) if m == 0 else ((0, 2) if m == 1 else (0, 1))
-    rel = np.empty(3)
+    rel = tmp[15]   # scratch: clipping never fills past eight points
     for c in range(4):
         for e in range(3):   # (k is the reference face's axis)
             rel[e] = (ci[e] + ri[m, e] * (hi[m] * s) + (_CORNERS[c, 0] * hi[u]) * ri[u, e]
                       + (_CORNERS[c, 1] * hi[v]) * ri[v, e]) - cr[e]
-        _copy(buf, c, _to_local(rr, rel))
+        _to_local_into(buf, c, rr, rel)
     num = np.int64(4)
     for t in range(3):
         if t == k:
@@ -101,9 +91,10 @@ def _clip_faces(cr, rr, hr, k, n, ci, ri, hi, inc, ref, out_a, out_b, out_p, out
         depth = hr[k] - side * buf[idx, k]
         if depth > -MARGIN:
             out_a[count], out_b[count] = inc, ref
-            world = _to_world(rr, buf[idx])
+            p = buf[idx]
             for e in range(3):
-                out_p[count, e] = cr[e] + world[e] + n[e] * (0.5 * depth)
+                world = rr[0, e] * p[0] + rr[1, e] * p[1] + rr[2, e] * p[2]
+                out_p[count, e] = cr[e] + world + n[e] * (0.5 * depth)
             _copy(out_n, count, n)
             out_d[count] = depth
             count += 1
@@ -111,11 +102,12 @@ def _clip_faces(cr, rr, hr, k, n, ci, ri, hi, inc, ref, out_a, out_b, out_p, out
 
 
 @njit(cache=True)
-def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work):
-    axes, ids, overlap, dist, buf, tmp = work
-    ra, rb = axes_of[i], axes_of[j]
-    ha, hb = half[i], half[j]
-    d = x[j] - x[i]
+def _sat(ra, rb, ha, hb, d, axes, ids, overlap, dist, apart):
+    """The separating-axis test of boxes A and B (axes as rows ra, rb; half extents ha, hb;
+    d from A's centre to B's): fills each axis (unit), its code (0-2 A's faces, 3-5 B's,
+    6 + 3 ka + kb the cross of A's edge ka and B's kb, left out where they are parallel),
+    the centres' distance along it and the overlap (> 0: overlapping along it). Returns
+    the axes' count, or -1 as soon as one separates them by more than `apart`."""
     na = 0
     for k in range(3):
         _copy(axes, na, ra[k])
@@ -140,8 +132,41 @@ def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work
         pb = abs(_dot(ax, rb[0])) * hb[0] + abs(_dot(ax, rb[1])) * hb[1] + abs(_dot(ax, rb[2])) * hb[2]
         dist[s] = _dot(ax, d)
         overlap[s] = pa + pb - abs(dist[s])
-        if overlap[s] < -MARGIN:
-            return count
+        if overlap[s] < -apart:
+            return -1
+    return na
+
+
+@njit(cache=True)
+def gaps(xa, ra, ha, xb, rb, hb):
+    """(M, 15) the gaps (minus the overlaps of `_sat`) of box A (centre xa, axes as rows ra,
+    half extents ha) from each box B (xb (M, 3), rb (M, 3, 3) rows, hb (M, 3)), by axis
+    code; -inf for a cross of parallel edges. A row's max is the separating-axis gap:
+    never more than the true distance, positive exactly when they are apart
+    (engine.physics.separation)."""
+    m = len(xb)
+    out = np.full((m, 15), -np.inf)
+    axes, ids, overlap, dist = np.empty((15, 3)), np.empty(15, dtype=np.int64), np.empty(15), np.empty(15)
+    d = np.empty(3)
+    for r in range(m):
+        for k in range(3):
+            d[k] = xb[r, k] - xa[k]
+        na = _sat(ra, rb[r], ha, hb[r], d, axes, ids, overlap, dist, np.inf)
+        for s in range(na):
+            out[r, ids[s]] = -overlap[s]
+    return out
+
+
+@njit(cache=True)
+def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work):
+    axes, ids, overlap, dist, buf, tmp, d, axis = work
+    ra, rb = axes_of[i], axes_of[j]
+    ha, hb = half[i], half[j]
+    for k in range(3):
+        d[k] = x[j, k] - x[i, k]
+    na = _sat(ra, rb, ha, hb, d, axes, ids, overlap, dist, MARGIN)
+    if na < 0:
+        return count
     face = 0
     for s in range(1, 6):
         if overlap[s] < overlap[face]:
@@ -155,7 +180,6 @@ def _pair(i, j, x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work
         if overlap[edge] < overlap[face] - FACE_BIAS:
             best = edge
     sign = 1.0 if dist[best] >= 0.0 else -1.0
-    axis = np.empty(3)
     for k in range(3):
         axis[k] = axes[best, k] * sign   # from box i towards box j
     code = ids[best]
@@ -200,7 +224,7 @@ def find(pairs, x, axes_of, half):
     out_d = np.empty(cap)
     count = np.int64(0)   # not a literal 0: one specialisation of _pair, not two
     work = (np.empty((15, 3)), np.empty(15, dtype=np.int64), np.empty(15), np.empty(15), np.empty((16, 3)),
-            np.empty((16, 3)))
+            np.empty((16, 3)), np.empty(3), np.empty(3))
     for s in range(len(pairs)):
         count = _pair(pairs[s, 0], pairs[s, 1], x, axes_of, half, out_a, out_b, out_p, out_n, out_d, count, work)
     return out_a[:count], out_b[:count], out_p[:count], out_n[:count], out_d[:count]
