@@ -18,8 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from engine.math import quat
-from engine.math.vec import cross
-from engine.physics.bodies import pad_q, padded
+from engine.physics.bodies import padded
 
 
 @dataclass
@@ -53,7 +52,6 @@ class Joints:
 
 
 BALL, DISTANCE, ALIGN = 0, 1, 2
-_EYE = np.eye(3)
 
 
 def joint_rows(kind: str, ia: int, ib: int, anchor_a, anchor_b, axis_a=None, axis_b=None,
@@ -94,14 +92,6 @@ def concat(old: Joints, new: Joints) -> Joints:
 FIELDS = ("kind", "a", "b", "ra", "rb", "length", "rb2")
 
 
-def _axes(j: Joints, rp: np.ndarray):
-    """World axes of the align joints: a (on body a), p1 and p2 (on body b or the world),
-    from the padded rotation matrices."""
-    def turn(body, v):
-        return np.einsum("kij,kj->ki", rp[body], v)
-    return turn(j.a, j.ra), turn(j.b, j.rb), turn(j.b, j.rb2)
-
-
 def anchors(j: Joints, x: np.ndarray, q: np.ndarray, rp: np.ndarray | None = None):
     """World anchor points and lever arms R r on both sides (a world side's lever is its
     point; nothing moves it). `rp`: the padded rotation matrices, if already made."""
@@ -113,32 +103,32 @@ def anchors(j: Joints, x: np.ndarray, q: np.ndarray, rp: np.ndarray | None = Non
     return xp[j.a] + la, la, xp[j.b] + lb, lb
 
 
-def _directions(j: Joints, d: np.ndarray):
-    """Per joint, its constraint rows' directions: (K, 3, 3), unused rows zero."""
-    if j.all_ball:
-        return np.broadcast_to(_EYE, (len(j.kind), 3, 3))
-    dirs = np.zeros((len(j.kind), 3, 3))
-    dirs[j.ball] = _EYE
-    length = np.linalg.norm(d, axis=1)
-    n = d / np.maximum(length, 1e-12)[:, None]
-    dirs[~j.ball, 0] = n[~j.ball]
-    return dirs
+def arrays(j: Joints) -> tuple:
+    """The joints in the compiled kernels' form (engine.physics.joint_kernels): kind, a, b,
+    ra, rb, rb2, length and each joint's first stacked row; kept with them."""
+    if "arrays" not in j.cache:
+        f = np.ascontiguousarray
+        first = np.concatenate([[0], np.cumsum(j.rows)[:-1]]).astype(np.int64)
+        j.cache["arrays"] = (j.kind.astype(np.int64), j.a.astype(np.int64), j.b.astype(np.int64),
+                             *(f(getattr(j, k), dtype=float) for k in ("ra", "rb", "rb2", "length")), first)
+    return j.cache["arrays"]
+
+
+def _state(x: np.ndarray, q: np.ndarray) -> tuple:
+    """Positions and rotation matrices as the kernels take them."""
+    from engine.physics import joint_kernels as jk
+
+    return np.ascontiguousarray(x, dtype=float), jk.rotations(np.ascontiguousarray(q, dtype=float))
 
 
 def violation(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The stacked constraint values C (ball: 3 numbers, distance: 1, align: 2)."""
-    rp = quat.to_matrix(pad_q(q))
-    pa, _, pb, _ = anchors(j, x, q, rp)
-    d = pa - pb
-    if j.all_ball:
-        return d.reshape(-1)
-    out = np.where(j.ball[:, None], d, 0.0)
-    out[j.dist, 0] = np.linalg.norm(d[j.dist], axis=1) - j.length[j.dist]
-    if j.any_align:
-        a, p1, p2 = _axes(j, rp)
-        out[j.align, 0] = np.sum(a * p1, axis=1)[j.align]
-        out[j.align, 1] = np.sum(a * p2, axis=1)[j.align]
-    return out[j.used]
+    from engine.physics import joint_kernels as jk
+
+    out = np.empty(int(j.rows.sum()))
+    if len(out):
+        jk.violation(arrays(j), *_state(x, q), out)
+    return out
 
 
 def joint_gaps(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -154,35 +144,13 @@ def row_bodies(j: Joints) -> np.ndarray:
     return np.repeat(np.stack([j.a, j.b], axis=1), j.rows, axis=0)
 
 
-_BALL_TEMPLATE = np.zeros((3, 2, 6))
-_BALL_TEMPLATE[:, 0, :3] = np.eye(3)
-_BALL_TEMPLATE[:, 1, :3] = -np.eye(3)
-# row e's angular part on side a is lever x e_e: lever components picked and signed
-_SKEW_IDX = np.array([[0, 2, 1], [2, 0, 0], [1, 0, 0]])
-_SKEW_SIGN = np.array([[0.0, 1.0, -1.0], [-1.0, 0.0, 1.0], [1.0, -1.0, 0.0]])
-
-
 def blocks(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The Jacobian dC/d[v, w] at (x, q) as (R, 2, 6) blocks, one 6-vector per row side
     (see engine.physics.band_system): row e of a joint gives e . v + (lever x e) . w on
     side a, minus the same on side b; an align row is (w_a - w_b) . (a x p)."""
-    rp = quat.to_matrix(pad_q(q))
-    pa, la, pb, lb = anchors(j, x, q, rp)
-    if j.all_ball:  # constant translation parts, skew-symmetric angular ones
-        out = np.broadcast_to(_BALL_TEMPLATE, (len(j.kind), 3, 2, 6)).copy()
-        out[:, :, 0, 3:] = la[:, _SKEW_IDX] * _SKEW_SIGN
-        out[:, :, 1, 3:] = lb[:, _SKEW_IDX] * -_SKEW_SIGN
-        return out.reshape(-1, 2, 6)
-    dirs = _directions(j, pa - pb)
-    out = np.empty((len(j.kind), 3, 2, 6))
-    out[:, :, 0, :3] = dirs
-    out[:, :, 1, :3] = -dirs
-    out[:, :, 0, 3:] = cross(la[:, None, :], dirs)
-    out[:, :, 1, 3:] = -cross(lb[:, None, :], dirs)
-    if j.any_align:
-        a, p1, p2 = _axes(j, rp)
-        rot = np.stack([cross(a, p1), cross(a, p2), np.zeros_like(a)], axis=1)[j.align]
-        out[j.align, :, :, :3] = 0.0
-        out[j.align, :, 0, 3:] = rot
-        out[j.align, :, 1, 3:] = -rot
-    return out[j.used]
+    from engine.physics import joint_kernels as jk
+
+    out = np.empty((int(j.rows.sum()), 2, 6))
+    if len(out):
+        jk.blocks(arrays(j), *_state(x, q), out)
+    return out

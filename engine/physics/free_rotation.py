@@ -49,6 +49,7 @@ class Split:
         rows = np.arange(n)
         even = order[:, 1] == (order[:, 0] + 1) % 3   # a cyclic order of the axes
         self.key = inertia.copy()
+        self.order = order.astype(np.int64)   # body axis of each split-frame axis (lo, mid, hi)
         self.sign = np.ones((n, 3))
         self.sign[:, 2] = np.where(even, 1.0, -1.0)   # (lo, mid, +-hi) right-handed
         self.gather = order + 3 * rows[:, None]       # body component of each split-frame axis

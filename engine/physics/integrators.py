@@ -29,7 +29,9 @@ common case (spheres, capsules, square boxes) exact; docs/physics_rotation.md.
 `Params.rotation = "first_order"` keeps the old update (q <- exp(h w / 2) q, gyroscopic
 torque -w x (I w) as a force) for comparison; the other integrators use it too. Every
 linear system of the joints (J W J^T) is solved on the band pattern fixed at load
-(engine.physics.band_system).
+(engine.physics.band_system). With joints, RATTLE's sub-step is one compiled call
+(engine.physics.joint_solver, rattle_kernel): at a chain's or a ragdoll's size numpy's
+cost per call was the whole bill.
 """
 
 from __future__ import annotations
@@ -41,10 +43,9 @@ import numpy as np
 
 from engine.math import quat
 from engine.math.vec import cross
-from engine.physics import band_system as band
 from engine.physics import free_rotation
 from engine.physics.bodies import Bodies
-from engine.physics.constraints import Joints, blocks, row_bodies, violation
+from engine.physics.constraints import Joints, blocks, violation
 from engine.physics.springs import forces as spring_forces
 
 
@@ -96,55 +97,6 @@ def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = T
     return f, tau
 
 
-def pattern_of(j: Joints, n_bodies: int) -> band.Pattern:
-    """The joints' band pattern, built on first use and kept with them."""
-    key = ("pattern", n_bodies)
-    if key not in j.cache:
-        j.cache[key] = band.pattern(row_bodies(j), n_bodies)
-    return j.cache[key]
-
-
-class _System:
-    """The Jacobian at one configuration with W J^T and the factorised J W J^T."""
-
-    def __init__(self, b: Bodies, j: Joints, x: np.ndarray, q: np.ndarray) -> None:
-        self.x, self.q = x.copy(), q.copy()
-        self.pattern = pattern_of(j, len(b))
-        self.jb = blocks(j, x, q)
-        self.wjb = band.weighted(self.pattern, self.jb, b.inv_mass, b.inv_inertia_world(q))
-        self.solve = band.factor(self.pattern, self.jb, self.wjb)
-
-    @classmethod
-    def at(cls, b: Bodies, j: Joints) -> _System:
-        """The system at the bodies' present configuration; the one the last velocity
-        projection built is reused when nothing has moved since (the next step starts
-        where RATTLE's projection ended)."""
-        last = j.cache.get("system")
-        if last is not None:
-            k = last.pattern.jointed   # only the jointed bodies' state enters J and J W J^T
-            if np.array_equal(last.x[k], b.x[k]) and np.array_equal(last.q[k], b.q[k]):
-                return last
-        j.cache["system"] = s = cls(b, j, b.x, b.q)
-        return s
-
-    def newton(self, j: Joints, x: np.ndarray, q: np.ndarray):
-        """Solve with Newton's matrix J(x, q) W J^T for corrections along this Jacobian."""
-        return band.factor_general(self.pattern, blocks(j, x, q), self.wjb)
-
-    def times(self, u: np.ndarray) -> np.ndarray:
-        return band.times(self.pattern, self.jb, u)
-
-    def w_jt(self, lam: np.ndarray) -> np.ndarray:
-        """W J^T lam, (N, 6)."""
-        return band.spread(self.pattern, self.wjb, lam)
-
-
-def _apply(x, q, v, w, delta: np.ndarray, h: float):
-    """Move positions by a generalised displacement (N, 6) and the velocities to match."""
-    return x + delta[:, :3], rotate_by(q, delta[:, 3:]), v + delta[:, :3] / h, w + delta[:, 3:] / h
-
-
-ACCEPT = 1e-9   # metres: a SHAKE that ends above its tolerance but under this (or the tolerance) is accepted
 MAX_SPLITS = 8  # a step whose SHAKE fails is redone as two half steps, at most this deep
 RETRY = 64      # steps between tries of a coarser split after one was needed
 
@@ -175,26 +127,26 @@ def rattle(b: Bodies, j: Joints, p: Params, h: float) -> int:
 
 def _rattle(b: Bodies, j: Joints, p: Params, h: float, depth: int) -> tuple[int, int]:
     """One RATTLE step (split in two while SHAKE fails); returns the iterations and the
-    deepest split used."""
-    moving = (b.inv_mass > 0)[:, None]
-    split = None if p.rotation == "first_order" else _split_of(b, j)
-    x, q, v, w, lm = _kick_drift(b, p, h, moving, split)
-    iters = 0
+    deepest split used. With joints it is one compiled call (engine.physics.rattle_kernel
+    .step); without, the kicks and the drift are a few vectorised numpy calls, and a
+    world without joints (a pile, a tumbling box) loads no kernels for them."""
     if len(j.kind):
-        x, q, v, w2, iters, worst = _shake(b, j, p, h, x, q, v, w)
-        if worst > max(ACCEPT, p.tolerance) and depth < MAX_SPLITS:
+        from engine.physics.joint_solver import JointSolver
+
+        out, iters = JointSolver.of(j, len(b)).step(b, p, _split_of(b, j), h, depth < MAX_SPLITS)
+        if out is None:
             i1, d1 = _rattle(b, j, p, 0.5 * h, depth + 1)
             i2, d2 = _rattle(b, j, p, 0.5 * h, depth + 1)
             return iters + i1 + i2, max(d1, d2)
-        if lm is not None:  # w2 is then W J^T mu / h: its angular impulses J^T mu / h go into L
-            lm = lm + free_rotation.momentum(quat.to_matrix(b.q), w2, b.inertia)
-        w = w2
+        b.x, b.q, b.v, b.w = out
+        return iters, depth
+    moving = (b.inv_mass > 0)[:, None]
+    split = None if p.rotation == "first_order" else _split_of(b, j)
+    x, q, v, w, lm = _kick_drift(b, p, h, moving, split)
     b.x, b.q = x, q
     v, w = _kick(b, p, h, v, w, lm, moving)
     b.v, b.w = v * moving, w * moving
-    if len(j.kind):
-        project_velocities(b, j)
-    return iters, depth
+    return 0, depth
 
 
 def _split_of(b: Bodies, j: Joints) -> free_rotation.Split:
@@ -244,70 +196,36 @@ def _kick(b: Bodies, p: Params, h: float, v, w, lm, moving: np.ndarray):
     return v, free_rotation.velocity(r, lm if tau is None else lm + 0.5 * h * tau, inv)
 
 
-def _shake(b: Bodies, j: Joints, p: Params, h: float, x, q, v, w):
-    """SHAKE: positions back onto the joints by corrections along the old Jacobian, the
-    velocities changed to match. Newton's matrix J(now) W J_old^T is first taken as
-    J_old W J_old^T (factorised once, shared with the last velocity projection); when that
-    converges slowly, the true matrix at the present iterate is factorised instead. A
-    correction that would make things worse is halved; one that gains less than half
-    after the true matrix has been tried ends the attempt (the caller splits the step).
-    Returns the new state, the iterations and the largest violation left."""
-    old = _System.at(b, j)
-    solve = old.solve
-    c = violation(j, x, q)
-    worst = np.abs(c).max()
-    iters = 0
-    while worst >= p.tolerance and iters < p.max_iterations and np.isfinite(worst):
-        iters += 1
-        dmu = solve(-c)
-        step = 1.0
-        while True:
-            x2, q2, v2, w2 = _apply(x, q, v, w, old.w_jt(step * dmu), h)
-            c2 = violation(j, x2, q2)
-            worst2 = np.abs(c2).max()
-            if worst2 < worst or step < 1e-3:
-                break
-            step *= 0.5
-        stalled = worst2 > 0.5 * worst
-        if worst2 > 0.05 * worst:
-            if solve is not old.solve and stalled:
-                return x2, q2, v2, w2, iters, worst2
-            solve = old.newton(j, x2, q2)
-        x, q, v, w, c, worst = x2, q2, v2, w2, c2, worst2
-    return x, q, v, w, iters, worst
-
-
 def project_positions(b: Bodies, j: Joints, p: Params) -> None:
     """Positions back onto the joints after something else moved them (the contacts'
     push-out): Newton steps along the present Jacobian, velocities untouched."""
-    for _ in range(p.max_iterations):
-        c = violation(j, b.x, b.q)
-        if np.abs(c).max() < p.tolerance:
-            return
-        s = _System(b, j, b.x, b.q)
-        d = s.w_jt(s.solve(-c))
-        b.x, b.q = b.x + d[:, :3], rotate_by(b.q, d[:, 3:])
+    if len(j.kind):
+        from engine.physics.joint_solver import JointSolver
+
+        JointSolver.of(j, len(b)).project_positions(b, p.tolerance, p.max_iterations)
 
 
 def project_velocities(b: Bodies, j: Joints) -> None:
     """Velocities onto the joints' tangent space (J u = 0), the least change in the
     mass-weighted norm (RATTLE's second projection)."""
-    s = _System.at(b, j)
-    u = np.concatenate([b.v, b.w], axis=1)
-    u = u + s.w_jt(s.solve(-s.times(u)))
-    b.v, b.w = u[:, :3], u[:, 3:]
+    from engine.physics.joint_solver import JointSolver
+
+    JointSolver.of(j, len(b)).project_velocities(b)
 
 
 def project_columns(b: Bodies, j: Joints, cols: np.ndarray) -> np.ndarray:
     """Velocity changes (N + 1, 6, C) (engine.physics.rows.responses) onto the joints'
     tangent space, (I - W J^T (J W J^T)^-1 J) cols: what each impulse does to the bodies
     once their joints have taken their share (row N is the world's, left zero)."""
-    s = _System.at(b, j)
+    from engine.physics.joint_solver import JointSolver
+
+    s = JointSolver.of(j, len(b))
+    jb, wjb, solve = s.system(b)
     side = np.where(s.pattern.body < 0, len(b), s.pattern.body)            # (R, 2)
-    y = s.solve(np.einsum("rsk,rskc->rc", s.jb, cols[side]))               # (R, C)
+    y = solve(np.einsum("rsk,rskc->rc", jb, cols[side]))                    # (R, C)
     c = cols.shape[2]
     index = (side[:, :, None, None] * 6 + np.arange(6)[:, None]) * c + np.arange(c)   # (R, 2, 6, C) flat
-    corr = np.bincount(index.ravel(), (s.wjb[..., None] * y[:, None, None, :]).ravel(), minlength=cols.size)
+    corr = np.bincount(index.ravel(), (wjb[..., None] * y[:, None, None, :]).ravel(), minlength=cols.size)
     corr = corr.reshape(cols.shape)
     corr[len(b)] = 0.0
     return cols - corr
@@ -320,14 +238,17 @@ def constraint_accelerations(b: Bodies, j: Joints, p: Params, damping_force: boo
     iw = b.inv_inertia_world()
     acc = np.concatenate([b.inv_mass[:, None] * f, np.einsum("nij,nj->ni", iw, tau)], axis=1)  # W Q
     if len(j.kind):
-        s = _System(b, j, b.x, b.q)
+        from engine.physics.joint_solver import JointSolver
+
+        s = JointSolver.of(j, len(b))
+        jb, wjb, solve = s.system(b)
         u = np.concatenate([b.v, b.w], axis=1)
         eps = 1e-7
-        ju = s.times(u)
-        jdot_u = (band.times(s.pattern, blocks(j, b.x + eps * b.v, rotate_by(b.q, eps * b.w)), u) - ju) / eps
+        ju = s.times(jb, u)
+        jdot_u = (s.times(blocks(j, b.x + eps * b.v, rotate_by(b.q, eps * b.w)), u) - ju) / eps
         c = violation(j, b.x, b.q)
-        lam = s.solve(-jdot_u - s.times(acc) - p.ks * c - p.kd * ju)
-        acc = acc + s.w_jt(lam)
+        lam = solve(-jdot_u - s.times(jb, acc) - p.ks * c - p.kd * ju)
+        acc = acc + s.spread(wjb, lam)
     return acc[:, :3], acc[:, 3:]
 
 

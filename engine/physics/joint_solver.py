@@ -1,0 +1,137 @@
+"""The joints' compiled solver for one set of joints over N bodies: their arrays and band
+pattern in the form the kernels take (engine.physics.joint_kernels, rattle_kernel), and
+the last J W J^T factorised, kept from one call to the next (a sub-step's velocity
+projection, the contacts' projections in between, the next sub-step's SHAKE all start
+from it while the jointed bodies have not moved). Built once per Joints and body count
+(`of`); RATTLE's sub-step, the velocity and position projections and the projection of
+impulse columns run through it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.physics import band_system as band
+from engine.physics.bodies import Bodies
+from engine.physics.constraints import Joints, arrays, row_bodies
+
+_I = np.int64
+ACCEPT = 1e-9   # metres: a SHAKE that ends above its tolerance but under this (or the tolerance) is accepted
+
+
+class JointSolver:
+    """One set of joints' kernel arguments and kept system."""
+
+    def __init__(self, j: Joints, n_bodies: int) -> None:
+        self.pattern = p = band.pattern(row_bodies(j), n_bodies)
+        self.cons = arrays(j)
+        fi, fsi, fj, fsj, _ = p.full
+        self.pat = (p.ri.astype(_I), p.si.astype(_I), p.rj.astype(_I), p.sj.astype(_I), p.where.astype(_I),
+                    np.array([p.band], dtype=_I), fi.astype(_I), fsi.astype(_I), fj.astype(_I), fsj.astype(_I),
+                    p.body.astype(_I))
+        self.jointed = p.jointed.astype(_I)
+        r = p.rows
+        self.kept = (np.zeros((n_bodies, 3)), np.zeros((n_bodies, 4)), np.zeros((r, 2, 6)), np.zeros((r, 2, 6)),
+                     np.zeros((p.band + 1, r)), np.zeros(2, dtype=_I))
+
+    @classmethod
+    def of(cls, j: Joints, n_bodies: int) -> JointSolver:
+        """The solver kept with the joints, built on first use."""
+        key = ("solver", n_bodies)
+        if key not in j.cache:
+            j.cache[key] = cls(j, n_bodies)
+        return j.cache[key]
+
+    def body(self, b: Bodies, x=None, q=None, v=None, w=None) -> tuple:
+        """The bodies' kernel tuple (state arrays default to the bodies' own)."""
+        return (_f(b.x if x is None else x), _f(b.q if q is None else q), _f(b.v if v is None else v),
+                _f(b.w if w is None else w), _f(b.inv_mass), _f(b.mass), _f(b.inertia), self.jointed)
+
+    def warn(self) -> None:
+        """The singular-system warning (once per run), where a factorisation regularised."""
+        outcome = int(self.kept[5][1])
+        self.kept[5][1] = 0
+        if outcome:
+            band.singular()
+
+    def step(self, b: Bodies, p, split, h: float, may_split: bool):
+        """One RATTLE sub-step of h (engine.physics.rattle_kernel.step) from the bodies'
+        state; returns (x, q, v, w) or None where SHAKE failed and `may_split`, and the
+        SHAKE iterations."""
+        from engine.physics import rattle_kernel as rk
+
+        n = len(b)
+        zero = np.zeros((n, 3))
+        load = (_f(p.gravity), np.array([float(p.damping)]),
+                zero if p.extra_force is None else _f(p.extra_force),
+                zero if p.extra_torque is None else _f(p.extra_torque))
+        out = (np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3)))
+        iters, _, done = rk.step(self.cons, self.pat, self.kept, self.body(b), load, _springs(p.springs),
+                                 (split.order, split.sign[:, 2].copy(), split.iso, split.c_lo, split.c_hi),
+                                 p.rotation == "first_order", h,
+                                 float(p.tolerance), int(p.max_iterations), ACCEPT, may_split, *out)
+        self.warn()
+        return (out if done else None), int(iters)
+
+    def project_velocities(self, b: Bodies) -> None:
+        """b.v, b.w onto the joints' tangent space (in place on fresh arrays)."""
+        from engine.physics import rattle_kernel as rk
+
+        b.v, b.w = np.array(b.v, dtype=float), np.array(b.w, dtype=float)
+        rk.project_velocities(self.cons, self.pat, self.kept, self.body(b))
+        self.warn()
+
+    def project_positions(self, b: Bodies, tolerance: float, iterations: int) -> None:
+        """b.x, b.q back onto the joints by Newton steps along the present Jacobian."""
+        from engine.physics import rattle_kernel as rk
+
+        b.x, b.q = np.array(b.x, dtype=float), np.array(b.q, dtype=float)
+        _, outcome = rk.project_positions(self.cons, self.pat, self.body(b), tolerance, iterations)
+        self.kept[5][1] = max(int(self.kept[5][1]), int(outcome))
+        self.warn()
+
+    def system(self, b: Bodies):
+        """The blocks J and W J^T at the bodies' configuration now and solve(rhs) with
+        J W J^T (in row order)."""
+        from engine.physics import joint_kernels as jk
+        from engine.physics import rattle_kernel as rk
+
+        rk.ensure(self.cons, self.pat, self.kept, self.body(b))
+        self.warn()
+
+        def solve(rhs: np.ndarray) -> np.ndarray:
+            rhs = np.ascontiguousarray(rhs, dtype=float)
+            if rhs.ndim == 2:
+                return np.stack([solve(col) for col in rhs.T], axis=1)
+            out = np.empty(len(rhs))
+            jk.solve(self.pat, self.kept[4], rhs, out)
+            return out
+
+        return self.kept[2], self.kept[3], solve
+
+    def times(self, jb: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """J u (R,) of the blocks jb for generalised velocities u (N, 6)."""
+        from engine.physics import joint_kernels as jk
+
+        out = np.empty(len(jb))
+        jk.times(self.pat[10], _f(jb), _f(u), out)
+        return out
+
+    def spread(self, wjb: np.ndarray, lam: np.ndarray) -> np.ndarray:
+        """W J^T lam (N, 6) from the weighted blocks."""
+        from engine.physics import joint_kernels as jk
+
+        out = np.zeros((self.pattern.n_bodies, 6))
+        jk.spread(self.pat[10], _f(wjb), _f(lam), 1.0, out)
+        return out
+
+
+def _springs(s) -> tuple:
+    """The springs' kernel tuple (empty arrays where there are none)."""
+    if s is None or not len(s):
+        return (np.zeros(0, dtype=_I), np.zeros(0, dtype=_I), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0),
+                np.zeros(0), np.zeros(0))
+    return (s.a.astype(_I), s.b.astype(_I), _f(s.ra), _f(s.rb), _f(s.length), _f(s.stiffness), _f(s.damping))
+
+
+def _f(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64)

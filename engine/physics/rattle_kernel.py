@@ -1,0 +1,426 @@
+"""RATTLE's sub-step as compiled loops (numba, cached; imported only where a world has
+joints): the half kick, the drift (the free-rotation splitting of engine.physics.
+free_rotation), SHAKE's Newton iterations, the second half kick and the velocity
+projection, in one call per sub-step (engine.physics.integrators documents the method).
+
+Arguments are grouped in tuples: `cons` (engine.physics.joint_kernels), `pat` (the band
+pattern's arrays, engine.physics.joint_solver), `kept` (the last system built: its
+configuration x, q, blocks J and W J^T, Cholesky factor, and flags [valid, outcome]),
+`body` (x, q, v, w, inverse mass, mass, principal moments, jointed body indices),
+`load` (gravity, damping, extra force and torque (N, 3)), `spr` (the springs, from
+engine.physics.springs) and `split` (per body the splitting's axis order, handedness
+sign, and coefficients iso, c_lo, c_hi).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from engine.physics import joint_kernels as jk
+
+
+@njit(cache=True, inline="always")
+def _qmul(a0, a1, a2, a3, b0, b1, b2, b3):
+    """The Hamilton product a * b of quaternions [x, y, z, w] given by components."""
+    return (a3 * b0 + a0 * b3 + a1 * b2 - a2 * b1, a3 * b1 - a0 * b2 + a1 * b3 + a2 * b0,
+            a3 * b2 + a0 * b1 - a1 * b0 + a2 * b3, a3 * b3 - a0 * b0 - a1 * b1 - a2 * b2)
+
+
+@njit(cache=True, inline="always")
+def _store(p, out, k):
+    """out[k] = the quaternion p (a 4-tuple) normalised."""
+    size = np.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3])
+    out[k, 0], out[k, 1], out[k, 2], out[k, 3] = p[0] / size, p[1] / size, p[2] / size, p[3] / size
+
+
+@njit(cache=True, inline="always")
+def rotate_by(q, k, r0, r1, r2, out):
+    """out[k] = q[k] turned by the world rotation vector (r0, r1, r2), renormalised."""
+    angle = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    half = 0.5 * angle
+    scale = np.sin(half) / angle if angle > 1e-300 else 0.5
+    _store(_qmul(r0 * scale, r1 * scale, r2 * scale, np.cos(half), q[k, 0], q[k, 1], q[k, 2], q[k, 3]), out, k)
+
+
+@njit(cache=True, inline="always")
+def _rows(src, dst, index):
+    """dst[k] = src[k] for k in index (2-D arrays)."""
+    for k in index:
+        for e in range(src.shape[1]):
+            dst[k, e] = src[k, e]
+
+
+@njit(cache=True)
+def _worst(c):
+    """max |c| (0 for none); NaN where any is NaN."""
+    out = 0.0
+    for i in range(len(c)):
+        a = abs(c[i])
+        if a > out or a != a:
+            out = a
+            if a != a:
+                return a
+    return out
+
+
+@njit(cache=True)
+def ensure(cons, pat, kept, body):
+    """The kept system rebuilt unless it is at the jointed bodies' configuration now (the
+    next step starts where the last velocity projection ended)."""
+    x, q, inv_mass, inertia, jointed = body[0], body[1], body[4], body[6], body[7]
+    sx, sq, jb, wjb, chol, flags = kept
+    if flags[0]:
+        same = True
+        for k in jointed:
+            for e in range(3):
+                same = same and sx[k, e] == x[k, e]
+            for e in range(4):
+                same = same and sq[k, e] == q[k, e]
+        if same:
+            return
+    r = jk.rotations(q)
+    jk.blocks(cons, x, r, jb)
+    jk.weighted(pat[10], jb, inv_mass, jk.inv_inertia_world(r, inertia, inv_mass), wjb)
+    flags[1] = max(flags[1], jk.factor(pat, jb, wjb, chol))
+    jk.copy(x, sx)
+    jk.copy(q, sq)
+    flags[0] = 1
+
+
+@njit(cache=True)
+def project_velocities(cons, pat, kept, body):
+    """Velocities v, w (in `body`) onto the joints' tangent space, J u = 0, the least
+    change in the mass-weighted norm."""
+    v, w = body[2], body[3]
+    ensure(cons, pat, kept, body)
+    jb, wjb, chol = kept[2], kept[3], kept[4]
+    n = len(v)
+    u = np.empty((n, 6))
+    for k in range(n):
+        for e in range(3):
+            u[k, e], u[k, 3 + e] = v[k, e], w[k, e]
+    rows = jb.shape[0]
+    ju, lam = np.empty(rows), np.empty(rows)
+    jk.times(pat[10], jb, u, ju)
+    for i in range(rows):
+        ju[i] = -ju[i]
+    jk.solve(pat, chol, ju, lam)
+    jk.spread(pat[10], wjb, lam, 1.0, u)
+    for k in range(n):
+        for e in range(3):
+            v[k, e], w[k, e] = u[k, e], u[k, 3 + e]
+
+
+@njit(cache=True)
+def project_positions(cons, pat, body, tol, iterations):
+    """Positions x, q (in `body`) back onto the joints by Newton steps along the present
+    Jacobian (after something else moved them); returns the largest violation left
+    and the worst factorisation outcome."""
+    x, q, inv_mass, inertia = body[0], body[1], body[4], body[6]
+    rows = len(pat[4])
+    c, lam = np.empty(rows), np.empty(rows)
+    jb, wjb = np.empty((rows, 2, 6)), np.empty((rows, 2, 6))
+    chol = np.empty((pat[5][0] + 1, rows))
+    d = np.empty((len(x), 6))
+    outcome, worst = jk.OK, 0.0
+    for _ in range(iterations):
+        r = jk.rotations(q)
+        jk.violation(cons, x, r, c)
+        worst = _worst(c)
+        if worst < tol:
+            break
+        jk.blocks(cons, x, r, jb)
+        jk.weighted(pat[10], jb, inv_mass, jk.inv_inertia_world(r, inertia, inv_mass), wjb)
+        outcome = max(outcome, jk.factor(pat, jb, wjb, chol))
+        for i in range(rows):
+            c[i] = -c[i]
+        jk.solve(pat, chol, c, lam)
+        jk.zero(d)
+        jk.spread(pat[10], wjb, lam, 1.0, d)
+        for k in body[7]:
+            for e in range(3):
+                x[k, e] += d[k, e]
+            rotate_by(q, k, d[k, 3], d[k, 4], d[k, 5], q)
+    return worst, outcome
+
+
+@njit(cache=True)
+def _apply(body, x, q, v, w, d, h, x2, q2, v2, w2):
+    """(x2, q2, v2, w2) = the state moved by the generalised displacement d (N, 6) on the
+    jointed bodies, the velocities changed to match."""
+    for k in body[7]:
+        for e in range(3):
+            x2[k, e] = x[k, e] + d[k, e]
+            v2[k, e] = v[k, e] + d[k, e] / h
+            w2[k, e] = w[k, e] + d[k, 3 + e] / h
+        rotate_by(q, k, d[k, 3], d[k, 4], d[k, 5], q2)
+
+
+@njit(cache=True)
+def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
+    """SHAKE on (x, q, v, w) in place: corrections along the kept (old) Jacobian, Newton's
+    matrix first taken as J_old W J_old^T, the true J(now) W J_old^T once that converges
+    slowly; a correction that makes things worse is halved, one that gains less than
+    half after the true matrix was tried ends it. Returns the iterations and the
+    largest violation left."""
+    wjb, chol = kept[3], kept[4]
+    rows = wjb.shape[0]
+    c, c2, dmu = np.empty(rows), np.empty(rows), np.empty(rows)
+    x2, q2, v2, w2 = x.copy(), q.copy(), v.copy(), w.copy()
+    d = np.empty((len(x), 6))
+    jl = np.empty((rows, 2, 6))
+    lu = np.empty((rows, 3 * pat[5][0] + 1))
+    piv = np.empty(rows, dtype=np.int64)
+    jk.violation(cons, x, jk.rotations(q), c)
+    worst = _worst(c)
+    iters, newton = 0, False
+    while worst >= tol and iters < iterations and np.isfinite(worst):
+        iters += 1
+        for i in range(rows):
+            c[i] = -c[i]
+        if newton:
+            jk.lu_solve(pat, lu, piv, c, dmu)
+        else:
+            jk.solve(pat, chol, c, dmu)
+        step = 1.0
+        while True:
+            jk.zero(d)
+            jk.spread(pat[10], wjb, dmu, step, d)
+            _apply(body, x, q, v, w, d, h, x2, q2, v2, w2)
+            r2 = jk.rotations(q2)
+            jk.violation(cons, x2, r2, c2)
+            worst2 = _worst(c2)
+            if worst2 < worst or step < 1e-3:
+                break
+            step *= 0.5
+        done = False
+        if worst2 > 0.05 * worst:
+            if newton and worst2 > 0.5 * worst:   # stalled with the true matrix
+                done = True
+            else:
+                jk.blocks(cons, x2, r2, jl)
+                if not jk.lu_factor(pat, jl, wjb, lu, piv):
+                    done, worst2 = True, np.inf
+                newton = True
+        _rows(x2, x, body[7])
+        _rows(q2, q, body[7])
+        _rows(v2, v, body[7])
+        _rows(w2, w, body[7])
+        for i in range(rows):
+            c[i] = c2[i]
+        worst = worst2
+        if done:
+            break
+    return iters, worst
+
+
+@njit(cache=True)
+def spring_forces(spr, x, r, v, w, f, tau):
+    """Add the springs' forces and torques at (x, rotations r, v, w) into f, tau (N, 3)."""
+    a, b, ra, rb, length, stiffness, damping = spr
+    pa, la, pb, lb = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    u, rel, arm = np.empty(3), np.empty(3), np.empty(3)
+    for s in range(len(a)):
+        jk._anchor(x, r, a[s], ra, s, pa, la)
+        jk._anchor(x, r, b[s], rb, s, pb, lb)
+        size = np.sqrt((pa[0] - pb[0]) ** 2 + (pa[1] - pb[1]) ** 2 + (pa[2] - pb[2]) ** 2)
+        for e in range(3):
+            u[e] = (pa[e] - pb[e]) / max(size, 1e-12)
+            rel[e] = 0.0
+        _relative(a[s], la, 1.0, v, w, arm, rel)
+        _relative(b[s], lb, -1.0, v, w, arm, rel)
+        mag = -stiffness[s] * (size - length[s]) - damping[s] * (rel[0] * u[0] + rel[1] * u[1] + rel[2] * u[2])
+        for e in range(3):
+            u[e] *= mag
+        _push(a[s], la, 1.0, u, arm, f, tau)
+        _push(b[s], lb, -1.0, u, arm, f, tau)
+
+
+@njit(cache=True, inline="always")
+def _relative(k, lever, side, v, w, arm, rel):
+    """rel += side (v + w x lever) of body k (nothing for the world)."""
+    if k >= 0:
+        arm[0] = w[k, 1] * lever[2] - w[k, 2] * lever[1]
+        arm[1] = w[k, 2] * lever[0] - w[k, 0] * lever[2]
+        arm[2] = w[k, 0] * lever[1] - w[k, 1] * lever[0]
+        for e in range(3):
+            rel[e] += side * (v[k, e] + arm[e])
+
+
+@njit(cache=True, inline="always")
+def _push(k, lever, side, force, arm, f, tau):
+    """side times the force at the lever's end into body k's force and torque."""
+    if k >= 0:
+        jk._cross(lever, force, arm)
+        for e in range(3):
+            f[k, e] += side * force[e]
+            tau[k, e] += side * arm[e]
+
+
+@njit(cache=True, inline="always")
+def _frame(r, k, a0, a1, a2, transpose):
+    """R[k] a, or R[k]^T a, as a 3-tuple."""
+    if transpose:
+        return (r[k, 0, 0] * a0 + r[k, 1, 0] * a1 + r[k, 2, 0] * a2, r[k, 0, 1] * a0 + r[k, 1, 1] * a1
+                + r[k, 2, 1] * a2, r[k, 0, 2] * a0 + r[k, 1, 2] * a1 + r[k, 2, 2] * a2)
+    return (r[k, 0, 0] * a0 + r[k, 0, 1] * a1 + r[k, 0, 2] * a2, r[k, 1, 0] * a0 + r[k, 1, 1] * a1
+            + r[k, 1, 2] * a2, r[k, 2, 0] * a0 + r[k, 2, 1] * a1 + r[k, 2, 2] * a2)
+
+
+@njit(cache=True, inline="always")
+def _through(r, k, m0, m1, m2, a, out):
+    """out[k] = R[k] diag(m) R[k]^T a[k]: momentum from angular velocity (m the moments)
+    or back (m their inverses)."""
+    b0, b1, b2 = _frame(r, k, a[k, 0], a[k, 1], a[k, 2], True)
+    out[k, 0], out[k, 1], out[k, 2] = _frame(r, k, m0 * b0, m1 * b1, m2 * b2, False)
+
+
+@njit(cache=True, inline="always")
+def _half_turn(half):
+    sh, ch = np.sin(half), np.cos(half)
+    return sh, ch, 2.0 * sh * ch, 1.0 - 2.0 * sh * sh
+
+
+@njit(cache=True)
+def turn(q, k, r, lm, split, h, out):
+    """out[k]: q[k] after a step h of torque-free rotation with world angular momentum
+    lm[k] (r: the rotation matrices at q), by engine.physics.free_rotation's splitting
+    lo(h/2) hi(h) lo(h/2) iso(h)."""
+    order, sign2, iso, c_lo, c_hi = split
+    lb = _frame(r, k, lm[k, 0], lm[k, 1], lm[k, 2], True)
+    o0, o1, o2 = order[k, 0], order[k, 1], order[k, 2]
+    l0, l1, l2 = lb[o0], lb[o1], lb[o2] * sign2[k]
+    a1, b1, s, c = _half_turn((0.5 * h) * c_lo[k] * l0)
+    l1, l2 = c * l1 + s * l2, c * l2 - s * l1
+    a2, b2, s, c = _half_turn(h * c_hi[k] * l2)
+    t3 = (0.5 * h) * c_lo[k] * (c * l0 + s * l1)
+    a3, b3 = np.sin(t3), np.cos(t3)
+    x, y, z, w = a1 * b2, -a1 * a2, b1 * a2, b1 * b2
+    body = np.empty(4)
+    body[o0], body[o1], body[o2] = x * b3 + w * a3, y * b3 + z * a3, (z * b3 - y * a3) * sign2[k]
+    body[3] = w * b3 - x * a3
+    p = _qmul(q[k, 0], q[k, 1], q[k, 2], q[k, 3], body[0], body[1], body[2], body[3])
+    m0, m1, m2 = lm[k, 0], lm[k, 1], lm[k, 2]
+    size = np.sqrt(m0 * m0 + m1 * m1 + m2 * m2)
+    half = (0.5 * h) * iso[k] * size
+    scale = np.sin(half) / (size if size > 0.0 else 1.0)
+    _store(_qmul(m0 * scale, m1 * scale, m2 * scale, np.cos(half), p[0], p[1], p[2], p[3]), out, k)
+
+
+@njit(cache=True)
+def _loads(body, load, spr, x, r, v, w, lm, f, tau):
+    """Gravity, damping (on v and the momenta lm), springs at (x, r, v, w) and the extra
+    force and torque, into f and tau."""
+    mass = body[5]
+    g, damping, extra_f, extra_t = load
+    c = damping[0]
+    jk.zero(f)
+    jk.zero(tau)
+    spring_forces(spr, x, r, v, w, f, tau)
+    for k in range(len(mass)):
+        for e in range(3):
+            f[k, e] += mass[k] * g[e] - c * mass[k] * v[k, e] + extra_f[k, e]
+            tau[k, e] += extra_t[k, e] - c * lm[k, e]
+
+
+@njit(cache=True, inline="always")
+def _inverse_moments(inv_mass, inertia):
+    """(N, 3) inverse principal moments, zero for a fixed body (and a zero moment)."""
+    inv = np.zeros(inertia.shape)
+    for k in range(len(inv_mass)):
+        for e in range(3):
+            if inv_mass[k] > 0.0 and inertia[k, e] > 0.0:
+                inv[k, e] = 1.0 / inertia[k, e]
+    return inv
+
+
+@njit(cache=True, inline="always")
+def _kick(body, load, spr, x, r, v, w, lm, f, tau, inv, h, first_order):
+    """A half kick of v and w at (x, r): with the splitting from the momenta lm (w then
+    their angular velocities), else (`first_order`) by the torques, the gyroscopic
+    -w x I w among them, on w itself (lm is then made I w)."""
+    inv_mass, inertia = body[4], body[6]
+    n = len(inv_mass)
+    if first_order:
+        for k in range(n):
+            _through(r, k, inertia[k, 0], inertia[k, 1], inertia[k, 2], w, lm)
+    _loads(body, load, spr, x, r, v, w, lm, f, tau)
+    if first_order:
+        for k in range(n):
+            tau[k, 0] -= w[k, 1] * lm[k, 2] - w[k, 2] * lm[k, 1]
+            tau[k, 1] -= w[k, 2] * lm[k, 0] - w[k, 0] * lm[k, 2]
+            tau[k, 2] -= w[k, 0] * lm[k, 1] - w[k, 1] * lm[k, 0]
+    dw = np.empty((n, 3))
+    for k in range(n):
+        for e in range(3):
+            v[k, e] += 0.5 * h * inv_mass[k] * f[k, e]
+            if first_order:
+                tau[k, e] *= 0.5 * h
+            else:
+                lm[k, e] += 0.5 * h * tau[k, e]
+        if first_order:
+            _through(r, k, inv[k, 0], inv[k, 1], inv[k, 2], tau, dw)
+            for e in range(3):
+                w[k, e] += dw[k, e]
+        else:
+            _through(r, k, inv[k, 0], inv[k, 1], inv[k, 2], lm, w)
+
+
+@njit(cache=True)
+def step(cons, pat, kept, body, load, spr, split, first_order, h, tol, iterations, accept, may_split, x, q, v, w):
+    """One RATTLE sub-step of h from `body` into (x, q, v, w), turning bodies by the
+    splitting or (`first_order`) by exp(h w / 2). Returns the SHAKE iterations, the
+    violation left and whether the step was finished: where SHAKE ends above
+    max(accept, tol) and `may_split`, nothing past SHAKE is done (the caller redoes the
+    step as two halves)."""
+    x0, q0, v0, w0, inv_mass, mass, inertia, jointed = body
+    n = len(x0)
+    r0 = jk.rotations(q0)
+    inv = _inverse_moments(inv_mass, inertia)
+    lm, f, tau = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+    for k in range(n):
+        _through(r0, k, inertia[k, 0], inertia[k, 1], inertia[k, 2], w0, lm)
+        for e in range(3):
+            v[k, e], w[k, e] = v0[k, e], w0[k, e]
+    _kick(body, load, spr, x0, r0, v, w, lm, f, tau, inv, h, first_order)
+    for k in range(n):
+        if inv_mass[k] > 0.0:
+            for e in range(3):
+                x[k, e] = x0[k, e] + h * v[k, e]
+            if first_order:
+                rotate_by(q0, k, h * w[k, 0], h * w[k, 1], h * w[k, 2], q)
+            else:
+                turn(q0, k, r0, lm, split, h, q)
+        else:
+            for e in range(4):
+                q[k, e] = q0[k, e]
+            for e in range(3):
+                x[k, e] = x0[k, e]
+        if not first_order:   # SHAKE adds only its corrections to w
+            for e in range(3):
+                w[k, e] = 0.0
+    iters, worst = 0, 0.0
+    if len(cons[0]):
+        ensure(cons, pat, kept, body)
+        iters, worst = shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations)
+        if may_split and not worst <= max(accept, tol):
+            return iters, worst, False
+        if not first_order:   # w is W J^T mu / h here: its angular impulses go into L
+            dl = np.zeros((n, 3))
+            for k in jointed:
+                _through(r0, k, inertia[k, 0], inertia[k, 1], inertia[k, 2], w, dl)
+                for e in range(3):
+                    lm[k, e] += dl[k, e]
+    r = jk.rotations(q)
+    if not first_order:
+        for k in range(n):
+            _through(r, k, inv[k, 0], inv[k, 1], inv[k, 2], lm, w)
+    _kick(body, load, spr, x, r, v, w, lm, f, tau, inv, h, first_order)
+    for k in range(n):
+        if inv_mass[k] <= 0.0:
+            for e in range(3):
+                v[k, e], w[k, e] = 0.0, 0.0
+    if len(cons[0]):
+        project_velocities(cons, pat, kept, (x, q, v, w, inv_mass, mass, inertia, jointed))
+    return iters, worst, True

@@ -1,0 +1,114 @@
+"""The joints' compiled kernels against independent answers: each joint kind's Jacobian
+blocks against central differences of its violation (a ball, a distance rod and a hinge,
+on bodies and on the world), the banded Cholesky and LU solves against numpy's dense
+solve of the same J W J^T, and RATTLE's compiled sub-step bit-identical run to run."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from engine.physics import constraints as cons
+from engine.physics.bodies import Bodies
+from engine.physics.integrators import rotate_by
+
+
+def scene(seed: int = 0):
+    """Four bodies turned at random: a hinge to the world, a ball, a rod, a hinge."""
+    rng = np.random.default_rng(seed)
+    n = 4
+    x = rng.normal(size=(n, 3))
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    rows = cons.joint_rows("hinge", 0, -1, [0.1, 0.2, 0.0], [0.0, 1.0, 0.0], [0, 0, 1], [0, 1, 1])
+    rows += cons.joint_rows("ball", 1, 0, [0.0, 0.1, 0.0], [0.3, 0.0, -0.1])
+    rows += cons.joint_rows("distance", 2, 1, [0.05, 0.0, 0.0], [0.0, -0.2, 0.1])
+    rows += cons.joint_rows("hinge", 3, 2, [0.0, 0.1, 0.1], [0.1, 0.0, 0.0], [1, 0, 0], [0, 1, 0])
+    j = cons.from_rows(rows, x, q)
+    inertia = rng.uniform(0.01, 0.1, size=(n, 3))
+    b = Bodies([str(i) for i in range(n)], x, q, rng.normal(size=(n, 3)), rng.normal(size=(n, 3)),
+               rng.uniform(0.5, 2.0, size=n), inertia)
+    return b, j
+
+
+def test_blocks_are_the_violation_derivative():
+    """J u = dC/dt along every generalised velocity direction, by central differences."""
+    b, j = scene()
+    jb = cons.blocks(j, b.x, b.q)
+    body = cons.row_bodies(j)
+    assert set(j.kind.tolist()) == {cons.BALL, cons.DISTANCE, cons.ALIGN}
+    eps = 1e-6
+    for k in range(len(b)):
+        for e in range(6):
+            u = np.zeros((len(b), 6))
+            u[k, e] = 1.0
+            x1, x2 = b.x + eps * u[:, :3], b.x - eps * u[:, :3]
+            q1, q2 = rotate_by(b.q, eps * u[:, 3:]), rotate_by(b.q, -eps * u[:, 3:])
+            numeric = (cons.violation(j, x1, q1) - cons.violation(j, x2, q2)) / (2 * eps)
+            padded = np.vstack([u, np.zeros((1, 6))])
+            analytic = np.einsum("rsk,rsk->r", jb, padded[body])
+            assert np.abs(numeric - analytic).max() < 1e-8, (k, e)
+
+
+def dense_system(b, j):
+    """J W J^T by dense matrices, from the blocks."""
+    jb = cons.blocks(j, b.x, b.q)
+    body = cons.row_bodies(j)
+    n = len(b)
+    jac = np.zeros((len(jb), 6 * n))
+    for r in range(len(jb)):
+        for s in (0, 1):
+            if body[r, s] >= 0:
+                jac[r, 6 * body[r, s]:6 * body[r, s] + 6] += jb[r, s]
+    w = np.zeros((6 * n, 6 * n))
+    iw = b.inv_inertia_world()
+    for k in range(n):
+        w[6 * k:6 * k + 3, 6 * k:6 * k + 3] = b.inv_mass[k] * np.eye(3)
+        w[6 * k + 3:6 * k + 6, 6 * k + 3:6 * k + 6] = iw[k]
+    return jac, w
+
+
+def test_banded_solves_match_a_dense_solve():
+    """The kept Cholesky factor and Newton's banded LU (J at a moved pose against the kept
+    W J^T) solve what numpy's dense solve does."""
+    from engine.physics import joint_kernels as jk
+    from engine.physics.joint_solver import JointSolver
+
+    b, j = scene(1)
+    s = JointSolver(j, len(b))
+    jb, wjb, solve = s.system(b)
+    jac, w = dense_system(b, j)
+    rhs = np.random.default_rng(2).normal(size=len(jb))
+    exact = np.linalg.solve(jac @ w @ jac.T, rhs)
+    assert np.abs(solve(rhs) - exact).max() < 1e-9 * np.abs(exact).max()
+    moved = Bodies(b.names, b.x + 0.01, rotate_by(b.q, np.full((len(b), 3), 0.02)), b.v, b.w, b.inv_mass, b.inertia)
+    jac2, _ = dense_system(moved, j)
+    lu = np.empty((len(jb), 3 * s.pattern.band + 1))
+    piv = np.empty(len(jb), dtype=np.int64)
+    assert jk.lu_factor(s.pat, cons.blocks(j, moved.x, moved.q), wjb, lu, piv)
+    out = np.empty(len(jb))
+    jk.lu_solve(s.pat, lu, piv, rhs, out)
+    exact = np.linalg.solve(jac2 @ w @ jac.T, rhs)
+    assert np.abs(out - exact).max() < 1e-9 * np.abs(exact).max()
+
+
+@pytest.mark.parametrize("rotation", ["splitting", "first_order"])
+def test_compiled_step_holds_the_joints_and_repeats_bit_for_bit(rotation):
+    """Projected onto the joints, 200 sub-steps keep every joint at round-off, and a
+    second run gives the same bits."""
+    from engine.physics.integrators import Params, project_positions, project_velocities, rattle
+
+    def run():
+        b, j = scene(3)
+        p = Params(np.array([0.0, -9.81, 0.0]), rotation=rotation, max_iterations=100)
+        project_positions(b, j, p)
+        project_velocities(b, j)
+        for _ in range(200):
+            rattle(b, j, p, 1 / 240)
+        return b, j
+
+    b1, j1 = run()
+    b2, _ = run()
+    assert np.abs(cons.violation(j1, b1.x, b1.q)).max() < 1e-9
+    for a, c in zip((b1.x, b1.q, b1.v, b1.w), (b2.x, b2.q, b2.v, b2.w), strict=True):
+        assert np.array_equal(a, c)
