@@ -54,113 +54,85 @@ def rotations(q):
     return r
 
 
-@njit(cache=True, inline="always")
-def _turn(r, body, v, k, out):
-    """out = R[body] v[k] (v[k] itself for the world, body < 0); rows by index, not as
-    views (a view costs a reference count)."""
-    if body < 0:
-        for i in range(3):
-            out[i] = v[k, i]
-        return
-    for i in range(3):
-        out[i] = r[body, i, 0] * v[k, 0] + r[body, i, 1] * v[k, 1] + r[body, i, 2] * v[k, 2]
+@njit(cache=True)
+def anchors(body, local, x, r, point, lever):
+    """World points and lever arms R r of local anchors (K, 3) on bodies (K,) into point
+    and lever (a world side's point is its anchor, and so is its lever: nothing turns it)."""
+    for k in range(len(body)):
+        i = body[k]
+        for e in range(3):
+            if i >= 0:
+                lever[k, e] = r[i, e, 0] * local[k, 0] + r[i, e, 1] * local[k, 1] + r[i, e, 2] * local[k, 2]
+                point[k, e] = lever[k, e] + x[i, e]
+            else:
+                lever[k, e] = point[k, e] = local[k, e]
 
 
-@njit(cache=True, inline="always")
-def _anchor(x, r, body, local, k, point, lever):
-    """The world point and lever arm R r of local anchor local[k] (a world side's is its
-    point)."""
-    _turn(r, body, local, k, lever)
-    for i in range(3):
-        point[i] = lever[i] + (x[body, i] if body >= 0 else 0.0)
-
-
-@njit(cache=True, inline="always")
-def _cross(a, b, out):
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-
-
-@njit(cache=True, inline="always")
-def _ends(cons, x, r, k, pa, la, pb, lb, p2):
-    """Joint k's world anchors and lever arms on both sides; for an align joint, la is
-    its axis on a and lb, p2 the two perpendiculars across b."""
-    kind, a, b, ra, rb, rb2 = cons[0], cons[1], cons[2], cons[3], cons[4], cons[5]
-    _anchor(x, r, a[k], ra, k, pa, la)
-    _anchor(x, r, b[k], rb, k, pb, lb)
-    if kind[k] != BALL and kind[k] != DISTANCE:
-        _turn(r, b[k], rb2, k, p2)
+@njit(cache=True)
+def geometry(cons, x, r):
+    """(6, K, 3): per joint its world anchors and lever arms on a and b, and the second
+    perpendicular across b (an align joint's: then lever a is its axis, lever b the first;
+    the sixth is scratch)."""
+    g = np.empty((6, len(cons[0]), 3))
+    anchors(cons[1], cons[3], x, r, g[0], g[1])
+    anchors(cons[2], cons[4], x, r, g[2], g[3])
+    anchors(cons[2], cons[5], x, r, g[5], g[4])
+    return g
 
 
 @njit(cache=True)
 def violation(cons, x, r, c):
     """The stacked constraint values into c (ball 3 numbers, distance 1, align 2)."""
     kind, length, first = cons[0], cons[6], cons[7]
-    pa, la, pb, lb, p2 = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    g = geometry(cons, x, r)
+    pa, la, pb, lb, p2 = g[0], g[1], g[2], g[3], g[4]
     for k in range(len(kind)):
         i = first[k]
-        _ends(cons, x, r, k, pa, la, pb, lb, p2)
         if kind[k] == BALL:
             for e in range(3):
-                c[i + e] = pa[e] - pb[e]
+                c[i + e] = pa[k, e] - pb[k, e]
         elif kind[k] == DISTANCE:
-            d0, d1, d2 = pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]
+            d0, d1, d2 = pa[k, 0] - pb[k, 0], pa[k, 1] - pb[k, 1], pa[k, 2] - pb[k, 2]
             c[i] = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - length[k]
         else:
-            c[i] = la[0] * lb[0] + la[1] * lb[1] + la[2] * lb[2]
-            c[i + 1] = la[0] * p2[0] + la[1] * p2[1] + la[2] * p2[2]
-
-
-@njit(cache=True, inline="always")
-def _row(jb, i, d, la, lb, tmp):
-    """Row i along direction d: [d, la x d] on side a, minus [d, lb x d] on side b."""
-    _cross(la, d, tmp)
-    for e in range(3):
-        jb[i, 0, e] = d[e]
-        jb[i, 1, e] = -d[e]
-        jb[i, 0, 3 + e] = tmp[e]
-    _cross(lb, d, tmp)
-    for e in range(3):
-        jb[i, 1, 3 + e] = -tmp[e]
+            c[i] = la[k, 0] * lb[k, 0] + la[k, 1] * lb[k, 1] + la[k, 2] * lb[k, 2]
+            c[i + 1] = la[k, 0] * p2[k, 0] + la[k, 1] * p2[k, 1] + la[k, 2] * p2[k, 2]
 
 
 @njit(cache=True)
 def blocks(cons, x, r, jb):
-    """The Jacobian dC/d[v, w] into jb (R, 2, 6), one 6-vector per row side; an align
-    row is (w_a - w_b) . (a x p)."""
+    """The Jacobian dC/d[v, w] into jb (R, 2, 6), one 6-vector per row side: row e of a
+    joint along direction d gives [d, la x d] on side a, minus [d, lb x d] on side b; an
+    align row is (w_a - w_b) . (a x p)."""
     kind, first = cons[0], cons[7]
-    pa, la, pb, lb = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-    d, tmp, p2 = np.empty(3), np.empty(3), np.empty(3)
+    g = geometry(cons, x, r)
+    pa, la, pb, lb, p2 = g[0], g[1], g[2], g[3], g[4]
     for k in range(len(kind)):
-        i = first[k]
-        _ends(cons, x, r, k, pa, la, pb, lb, p2)
-        if kind[k] == BALL:
-            for e in range(3):
-                for m in range(3):
-                    d[m] = 1.0 if m == e else 0.0
-                _row(jb, i + e, d, la, lb, tmp)
-        elif kind[k] == DISTANCE:
-            for e in range(3):
-                d[e] = pa[e] - pb[e]
-            size = max(np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), 1e-12)
-            for e in range(3):
-                d[e] /= size
-            _row(jb, i, d, la, lb, tmp)
+        a0, a1, a2 = la[k, 0], la[k, 1], la[k, 2]
+        b0, b1, b2 = lb[k, 0], lb[k, 1], lb[k, 2]
+        if kind[k] == BALL or kind[k] == DISTANCE:
+            d0, d1, d2 = pa[k, 0] - pb[k, 0], pa[k, 1] - pb[k, 1], pa[k, 2] - pb[k, 2]
+            size = max(np.sqrt(d0 * d0 + d1 * d1 + d2 * d2), 1e-12)
+            for e in range(3 if kind[k] == BALL else 1):
+                if kind[k] == BALL:
+                    d0, d1, d2 = 1.0 if e == 0 else 0.0, 1.0 if e == 1 else 0.0, 1.0 if e == 2 else 0.0
+                else:
+                    d0, d1, d2 = d0 / size, d1 / size, d2 / size
+                i = first[k] + e
+                jb[i, 0, 0], jb[i, 0, 1], jb[i, 0, 2] = d0, d1, d2
+                jb[i, 1, 0], jb[i, 1, 1], jb[i, 1, 2] = -d0, -d1, -d2
+                jb[i, 0, 3], jb[i, 0, 4], jb[i, 0, 5] = a1 * d2 - a2 * d1, a2 * d0 - a0 * d2, a0 * d1 - a1 * d0
+                jb[i, 1, 3], jb[i, 1, 4], jb[i, 1, 5] = b2 * d1 - b1 * d2, b0 * d2 - b2 * d0, b1 * d0 - b0 * d1
         else:
-            _align_row(jb, i, la, lb, tmp)
-            _align_row(jb, i + 1, la, p2, tmp)
-
-
-@njit(cache=True, inline="always")
-def _align_row(jb, i, axis, p, tmp):
-    """Row i of an align joint: (w_a - w_b) . (axis x p)."""
-    _cross(axis, p, tmp)
-    for e in range(3):
-        jb[i, 0, e] = 0.0
-        jb[i, 1, e] = 0.0
-        jb[i, 0, 3 + e] = tmp[e]
-        jb[i, 1, 3 + e] = -tmp[e]
+            for e in range(2):
+                i = first[k] + e
+                if e == 1:
+                    b0, b1, b2 = p2[k, 0], p2[k, 1], p2[k, 2]
+                c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+                for m in range(3):
+                    jb[i, 0, m] = jb[i, 1, m] = 0.0
+                jb[i, 0, 3], jb[i, 0, 4], jb[i, 0, 5] = c0, c1, c2
+                jb[i, 1, 3], jb[i, 1, 4], jb[i, 1, 5] = -c0, -c1, -c2
 
 
 @njit(cache=True)
@@ -241,7 +213,7 @@ def _cholesky(ab, band):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _assemble(ri, si, rj, sj, where, jl, wjr, out, band):
     """J_l W J_r^T's products, pair by pair (ri side si with rj side sj), into out: the
     lower band ab[i - j, j] with band < 0, else row i's columns from i - band."""
@@ -284,7 +256,7 @@ def factor(pat, jb, wjb, chol):
     return REGULARISED if _cholesky(chol, band) else FAILED
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _to_band(where, rhs):
     """rhs (row order) in band order, a new array."""
     y = np.empty(len(rhs))
@@ -293,7 +265,7 @@ def _to_band(where, rhs):
     return y
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _from_band(where, y, out):
     """out (row order) = y (band order)."""
     for r in range(len(y)):

@@ -20,21 +20,21 @@ from numba import njit
 from engine.physics import joint_kernels as jk
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _qmul(a0, a1, a2, a3, b0, b1, b2, b3):
     """The Hamilton product a * b of quaternions [x, y, z, w] given by components."""
     return (a3 * b0 + a0 * b3 + a1 * b2 - a2 * b1, a3 * b1 - a0 * b2 + a1 * b3 + a2 * b0,
             a3 * b2 + a0 * b1 - a1 * b0 + a2 * b3, a3 * b3 - a0 * b0 - a1 * b1 - a2 * b2)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _store(p, out, k):
     """out[k] = the quaternion p (a 4-tuple) normalised."""
     size = np.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3])
     out[k, 0], out[k, 1], out[k, 2], out[k, 3] = p[0] / size, p[1] / size, p[2] / size, p[3] / size
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def rotate_by(q, k, r0, r1, r2, out):
     """out[k] = q[k] turned by the world rotation vector (r0, r1, r2), renormalised."""
     angle = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
@@ -43,7 +43,7 @@ def rotate_by(q, k, r0, r1, r2, out):
     _store(_qmul(r0 * scale, r1 * scale, r2 * scale, np.cos(half), q[k, 0], q[k, 1], q[k, 2], q[k, 3]), out, k)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _rows(src, dst, index):
     """dst[k] = src[k] for k in index (2-D arrays)."""
     for k in index:
@@ -217,48 +217,39 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
 
 @njit(cache=True)
 def spring_forces(spr, x, r, v, w, f, tau):
-    """Add the springs' forces and torques at (x, rotations r, v, w) into f, tau (N, 3)."""
+    """Add the springs' forces and torques at (x, rotations r, v, w) into f, tau (N, 3):
+    F = -k (|d| - L) - c (relative anchor speed along d), at each anchor."""
     a, b, ra, rb, length, stiffness, damping = spr
-    pa, la, pb, lb = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-    u, rel, arm = np.empty(3), np.empty(3), np.empty(3)
-    for s in range(len(a)):
-        jk._anchor(x, r, a[s], ra, s, pa, la)
-        jk._anchor(x, r, b[s], rb, s, pb, lb)
-        size = np.sqrt((pa[0] - pb[0]) ** 2 + (pa[1] - pb[1]) ** 2 + (pa[2] - pb[2]) ** 2)
+    m = len(a)
+    pa, la, pb, lb = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+    jk.anchors(a, ra, x, r, pa, la)
+    jk.anchors(b, rb, x, r, pb, lb)
+    rel, u = np.empty(3), np.empty(3)
+    for s in range(m):
+        size = np.sqrt((pa[s, 0] - pb[s, 0]) ** 2 + (pa[s, 1] - pb[s, 1]) ** 2 + (pa[s, 2] - pb[s, 2]) ** 2)
         for e in range(3):
-            u[e] = (pa[e] - pb[e]) / max(size, 1e-12)
+            u[e] = (pa[s, e] - pb[s, e]) / max(size, 1e-12)
             rel[e] = 0.0
-        _relative(a[s], la, 1.0, v, w, arm, rel)
-        _relative(b[s], lb, -1.0, v, w, arm, rel)
+        for side in range(2):
+            k, lever, sign = (a[s], la, 1.0) if side == 0 else (b[s], lb, -1.0)
+            if k >= 0:
+                rel[0] += sign * (v[k, 0] + w[k, 1] * lever[s, 2] - w[k, 2] * lever[s, 1])
+                rel[1] += sign * (v[k, 1] + w[k, 2] * lever[s, 0] - w[k, 0] * lever[s, 2])
+                rel[2] += sign * (v[k, 2] + w[k, 0] * lever[s, 1] - w[k, 1] * lever[s, 0])
         mag = -stiffness[s] * (size - length[s]) - damping[s] * (rel[0] * u[0] + rel[1] * u[1] + rel[2] * u[2])
-        for e in range(3):
-            u[e] *= mag
-        _push(a[s], la, 1.0, u, arm, f, tau)
-        _push(b[s], lb, -1.0, u, arm, f, tau)
+        f0, f1, f2 = u[0] * mag, u[1] * mag, u[2] * mag
+        for side in range(2):
+            k, lever, sign = (a[s], la, 1.0) if side == 0 else (b[s], lb, -1.0)
+            if k >= 0:
+                f[k, 0] += sign * f0
+                f[k, 1] += sign * f1
+                f[k, 2] += sign * f2
+                tau[k, 0] += sign * (lever[s, 1] * f2 - lever[s, 2] * f1)
+                tau[k, 1] += sign * (lever[s, 2] * f0 - lever[s, 0] * f2)
+                tau[k, 2] += sign * (lever[s, 0] * f1 - lever[s, 1] * f0)
 
 
-@njit(cache=True, inline="always")
-def _relative(k, lever, side, v, w, arm, rel):
-    """rel += side (v + w x lever) of body k (nothing for the world)."""
-    if k >= 0:
-        arm[0] = w[k, 1] * lever[2] - w[k, 2] * lever[1]
-        arm[1] = w[k, 2] * lever[0] - w[k, 0] * lever[2]
-        arm[2] = w[k, 0] * lever[1] - w[k, 1] * lever[0]
-        for e in range(3):
-            rel[e] += side * (v[k, e] + arm[e])
-
-
-@njit(cache=True, inline="always")
-def _push(k, lever, side, force, arm, f, tau):
-    """side times the force at the lever's end into body k's force and torque."""
-    if k >= 0:
-        jk._cross(lever, force, arm)
-        for e in range(3):
-            f[k, e] += side * force[e]
-            tau[k, e] += side * arm[e]
-
-
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _frame(r, k, a0, a1, a2, transpose):
     """R[k] a, or R[k]^T a, as a 3-tuple."""
     if transpose:
@@ -268,7 +259,7 @@ def _frame(r, k, a0, a1, a2, transpose):
             + r[k, 1, 2] * a2, r[k, 2, 0] * a0 + r[k, 2, 1] * a1 + r[k, 2, 2] * a2)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _through(r, k, m0, m1, m2, a, out):
     """out[k] = R[k] diag(m) R[k]^T a[k]: momentum from angular velocity (m the moments)
     or back (m their inverses)."""
@@ -276,7 +267,7 @@ def _through(r, k, m0, m1, m2, a, out):
     out[k, 0], out[k, 1], out[k, 2] = _frame(r, k, m0 * b0, m1 * b1, m2 * b2, False)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _half_turn(half):
     sh, ch = np.sin(half), np.cos(half)
     return sh, ch, 2.0 * sh * ch, 1.0 - 2.0 * sh * sh
@@ -324,7 +315,7 @@ def _loads(body, load, spr, x, r, v, w, lm, f, tau):
             tau[k, e] += extra_t[k, e] - c * lm[k, e]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _inverse_moments(inv_mass, inertia):
     """(N, 3) inverse principal moments, zero for a fixed body (and a zero moment)."""
     inv = np.zeros(inertia.shape)
@@ -335,7 +326,7 @@ def _inverse_moments(inv_mass, inertia):
     return inv
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _kick(body, load, spr, x, r, v, w, lm, f, tau, inv, h, first_order):
     """A half kick of v and w at (x, r): with the splitting from the momenta lm (w then
     their angular velocities), else (`first_order`) by the torques, the gyroscopic
