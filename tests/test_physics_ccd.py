@@ -106,3 +106,33 @@ def test_separating_axis_gaps_match_distances_by_hand():
     assert gap == pytest.approx(2.5 - np.sqrt(0.5))
     assert box_gaps(np.zeros(3), np.eye(3), h[0], np.array([[0.5, 0, 0]]), eye, h).max() == pytest.approx(-0.5)
     assert floor_gap(np.array([0, 1.0, 0]), rz, h[0]) == pytest.approx(1 - np.sqrt(0.5))
+
+
+def test_the_bounds_test_drops_only_sweeps_that_find_nothing(monkeypatch):
+    """A hundred fast boxes, spheres and capsules thrown in all directions, some at a fixed
+    wall and the floor, most through empty space: the bounds test (ccd._near) skips the
+    far ones, and every body ends each sub-step bit for bit where the full sweep puts it."""
+    def run(near):
+        monkeypatch.setattr(ccd, "_near", near)
+        rng = np.random.default_rng(7)
+        w = World(substeps=4, sleep=False, gravity=(0, -9.81, 0))
+        w.add_body("box", size=(0.05, 2, 2), fixed=True, position=(FACE + 0.025, 1.0, 0))
+        for k in range(100):
+            p = rng.uniform([-3, 0.3, -3], [3, 3, 3])
+            v = rng.normal(size=3) * rng.uniform(5, 80)
+            shape = ("box", "sphere", "capsule")[k % 3]
+            size = dict(size=(0.05, 0.08, 0.1)) if shape == "box" else dict(radius=0.03)
+            if shape == "capsule":
+                size["height"] = 0.1
+            w.add_body(shape, **size, mass=1.0, position=p, velocity=v, angular_velocity=rng.normal(size=3) * 20)
+        seen = []
+        for _ in range(6):
+            w.step(DT)
+            seen.append(np.concatenate([w.bodies.x.ravel(), w.bodies.q.ravel()]))
+        return np.array(seen)
+
+    calls = []
+    real = ccd._near
+    lean = run(lambda *a: calls.append(real(*a)) or calls[-1])
+    assert calls and 0 < sum(int(k.sum()) for k in calls) < sum(len(k) for k in calls)   # some skipped, some kept
+    assert np.array_equal(run(lambda c, b, x0, fast: np.ones(len(fast), dtype=bool)), lean)

@@ -107,6 +107,8 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
         turning[:] = False
     fast = _fast(c.kind, c.half, c.radius, c.height, b.inv_mass, b.x, x0, b.q, b.q if q0 is None else q0, b.w,
                  float(h), turning)
+    if len(fast):
+        fast = fast[_near(c, b, x0, fast)]
     if not len(fast):
         return fast
     inner = np.zeros(len(d))
@@ -131,6 +133,30 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
                 _cap_spin(b, i, h)
             hit.append(i)
     return np.array(hit, dtype=int)
+
+
+NEAR_PAIRS = 4_000_000   # fast bodies times targets up to which the bounds test is one array
+
+
+def _near(c: Colliders, b: Bodies, x0: np.ndarray, fast: np.ndarray) -> np.ndarray:
+    """Which fast bodies may meet something this step: a bullet always; any other where
+    the box around its swept bounding sphere (grown by MARGIN) reaches the floor or a
+    fixed or sleeping body's bounding sphere. The sweep of any other finds nothing, so
+    a fast chain in the air costs no per-body sweep."""
+    r = outer_radius(c, fast) + MARGIN
+    lo = np.minimum(x0[fast], b.x[fast]) - r[:, None]
+    hi = np.maximum(x0[fast], b.x[fast]) + r[:, None]
+    keep = c.bullet[fast].copy()
+    if c.floor:
+        keep |= lo[:, 1] <= 0.0
+    tg = np.flatnonzero((c.kind >= 0) & (b.inv_mass == 0)) if c.collisions else np.zeros(0, dtype=int)
+    if not len(tg) or keep.all():
+        return keep
+    if len(fast) * len(tg) > NEAR_PAIRS:
+        return np.ones(len(fast), dtype=bool)
+    rt = outer_radius(c, tg)[:, None]
+    tlo, thi = b.x[tg] - rt, b.x[tg] + rt
+    return keep | np.all((lo[:, None] <= thi[None]) & (hi[:, None] >= tlo[None]), axis=2).any(axis=1)
 
 
 def _cap_spin(b: Bodies, i: int, h: float) -> None:
