@@ -12,7 +12,8 @@ from benchmarks.timing import ROOT, median_time, scene_update
 def hw4_chain():
     """hw4: one step (dt = 1/240 s) of the hanging chain at 10, 50 and 200 links after 1 s
     of swinging, beside PyBullet's on the same chain (optional: pip install pybullet), and
-    games/hw4.yaml's update per frame."""
+    games/hw4.yaml's update per frame. Ours is timed twice: the app's whole frame, and the
+World's step alone (what PyBullet's stepSimulation does)."""
     from benchmarks import pybullet_chain
     from engine.run.app import App
 
@@ -24,13 +25,17 @@ def hw4_chain():
         ours[links] = median_time(app.step, repeat=7, number=10) * 1e3
         rows.append((f"chain step, {links} links (dt 1/240 s)", ours[links], "ms",
                      "<= 2x PyBullet (issue 23)"))
+        ps = app.resources.physics   # the World's step alone, as PyBullet's stepSimulation is timed
+        world = median_time(lambda ps=ps: ps.step(1 / 240), repeat=7, number=10) * 1e3
+        rows.append(("  of which the World's step alone", world, "ms", ""))
         if pybullet_chain.available():
             pb = pybullet_chain.Chain(links)
             for _ in range(240):
                 pb.step()
             theirs = median_time(pb.step, repeat=7, number=10) * 1e3
             pb.close()
-            rows.append(("  PyBullet, same chain / ratio ours:theirs", theirs, "ms", f"{ours[links] / theirs:.1f}x"))
+            rows.append(("  PyBullet, same chain / ratio ours:theirs (frame; World step)", theirs, "ms",
+                         f"{ours[links] / theirs:.1f}x; {world / theirs:.1f}x"))
     if not pybullet_chain.available():
         rows.append(("  PyBullet: not installed (pip install pybullet)", float("nan"), "", ""))
     rows.append(("  chain cost 50 -> 200 links", ours[200] / ours[50], "x", "<= 6x"))

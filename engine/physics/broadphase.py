@@ -20,18 +20,48 @@ def bounds(kind: np.ndarray, half: np.ndarray, radius: np.ndarray, height: np.nd
            rot: np.ndarray, margin) -> tuple[np.ndarray, np.ndarray]:
     """Each body's world bounds (lo, hi), (N, 3) each, grown by `margin` (metres, one for
     all or one per body): a box's from its turned half extents, a capsule's from its
-    segment plus radius, a sphere's radius."""
-    ext = np.zeros_like(x)
-    box = kind == BOX
-    if box.any():
-        ext[box] = np.einsum("nij,nj->ni", np.abs(rot[box]), half[box])
-    cap = kind == CAPSULE
-    if cap.any():
-        ext[cap] = np.abs(rot[cap, :, 1]) * (0.5 * height[cap])[:, None] + radius[cap, None]
-    sph = kind == SPHERE
-    ext[sph] = radius[sph, None]
-    ext += np.reshape(margin, (-1, 1))
-    return x - ext, x + ext
+    segment plus radius, a sphere's radius (compiled: a handful of bodies costs no numpy
+    calls per shape kind)."""
+    grow = np.ascontiguousarray(np.broadcast_to(np.asarray(margin, dtype=float), (len(kind),)))
+    lo, hi = np.empty_like(x), np.empty_like(x)
+    _bounds(kind, half, radius, height, x, rot, grow, lo, hi)
+    return lo, hi
+
+
+@njit(cache=True)
+def _bounds(kind, half, radius, height, x, rot, grow, lo, hi) -> None:
+    for i in range(len(kind)):
+        for k in range(3):
+            if kind[i] == BOX:
+                e = abs(rot[i, k, 0]) * half[i, 0] + abs(rot[i, k, 1]) * half[i, 1] + abs(rot[i, k, 2]) * half[i, 2]
+            elif kind[i] == CAPSULE:
+                e = abs(rot[i, k, 1]) * (0.5 * height[i]) + radius[i]
+            elif kind[i] == SPHERE:
+                e = radius[i]
+            else:
+                e = 0.0
+            e += grow[i]
+            lo[i, k] = x[i, k] - e
+            hi[i, k] = x[i, k] + e
+
+
+@njit(cache=True)
+def _spread_axis(lo, hi) -> int:
+    """The axis the bounds' centres spread most along (largest variance; the first on a tie)."""
+    n = len(lo)
+    best, axis = -1.0, 0
+    for k in range(3):
+        mean = 0.0
+        for i in range(n):
+            mean += lo[i, k] + hi[i, k]
+        mean /= n
+        var = 0.0
+        for i in range(n):
+            d = lo[i, k] + hi[i, k] - mean
+            var += d * d
+        if var > best:
+            best, axis = var, k
+    return axis
 
 
 @njit(cache=True)
@@ -108,8 +138,7 @@ class SweepAndPrune:
         n = len(kind)
         if n < 2:
             return np.zeros((0, 2), dtype=np.int64)
-        centre = lo + hi
-        axis = int(np.argmax(centre.var(axis=0)))
+        axis = _spread_axis(lo, hi)
         order = self.orders.get(axis)
         if order is None or len(order) != n:
             order = np.argsort(lo[:, axis], kind="stable").astype(np.int64)

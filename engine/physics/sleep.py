@@ -79,7 +79,10 @@ def before_frame(s: Sleep, b: Bodies, c: Colliders, dt: float) -> None:
 def after_frame(s: Sleep, b: Bodies, islands: Islands | None = None) -> None:
     """Count still frames; put the islands (`islands`: kept step to step; None: each body
     its own) whose bodies have all been still for long enough to sleep. A marked island
-    (a link of it went away) with a body ready is split first, and its pieces judged."""
+    (a link of it went away) with a body ready is split first, and its pieces judged.
+    Where no body can sleep (a chain: all jointed) there is nothing to count."""
+    if not s.can_sleep.any():
+        return
     slow = ((np.einsum("ij,ij->i", b.v, b.v) < LINEAR * LINEAR)
             & (np.einsum("ij,ij->i", b.w, b.w) < ANGULAR * ANGULAR) & s.can_sleep & ~s.asleep)
     s.still = np.where(slow, s.still + 1, 0)

@@ -74,10 +74,10 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
         split_marked(w.colliders.islands, w.jointed)
     if w.sleep is not None:
         sleep.after_frame(w.sleep, b, None if w.colliders is None else w.colliders.islands)
-    with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too
-        bad = ~(np.all(np.isfinite(b.x), axis=1) & np.isfinite(np.sum(b.v * b.v, axis=1))
-                & np.isfinite(np.sum(b.w * b.w, axis=1)) & np.all(np.isfinite(b.q), axis=1))
-    return int(np.flatnonzero(bad)[0]) if bad.any() else None
+    from engine.physics.finite import first_non_finite  # a speed whose square overflows counts too
+
+    bad = first_non_finite(b.x, b.v, b.w, b.q) if len(b) else -1
+    return None if bad < 0 else int(bad)
 
 
 def link_islands(w) -> None:
