@@ -22,7 +22,7 @@ def bounds(kind: np.ndarray, half: np.ndarray, radius: np.ndarray, height: np.nd
     all or one per body): a box's from its turned half extents, a capsule's from its
     segment plus radius, a sphere's radius (compiled: a handful of bodies costs no numpy
     calls per shape kind)."""
-    grow = np.ascontiguousarray(np.broadcast_to(np.asarray(margin, dtype=float), (len(kind),)))
+    grow = np.full(len(kind), float(margin)) if np.ndim(margin) == 0 else np.ascontiguousarray(margin, dtype=float)
     lo, hi = np.empty_like(x), np.empty_like(x)
     _bounds(kind, half, radius, height, x, rot, grow, lo, hi)
     return lo, hi
