@@ -16,39 +16,62 @@ G = 9.81
 DT = 1 / 60
 
 
-def _slope(deg: float, length: float = 4.0, mu: float = 0.5):
-    """A fixed 0.2 m thick ramp turned `deg` about z (no floor) with a 0.2 m box resting on
-    its top face near the upper end; returns the world, the box and the ramp's downhill-
-    negative direction (its local +x)."""
+def _slope(deg: float, length: float = 4.0, mu: float = 0.5, jointed: bool = False):
+    """A 0.2 m thick ramp turned `deg` about z (no floor) with a 0.2 m box resting on its
+    top face near the upper end; returns the world, the box, the ramp's downhill-negative
+    direction (its local +x) and the ramp. The ramp is fixed, or (`jointed`) a dynamic
+    20 kg body held by a hinge to the world with limits [0, 0]."""
     w = World(substeps=4, sleep=False, floor=False, friction=mu)
     q = quat.from_axis_angle([0.0, 0.0, 1.0], np.radians(deg))
     r = quat.to_matrix(q[None])[0]
-    w.add_body("box", size=(length, 0.2, 1.0), fixed=True, position=(0, 1, 0), rotation=q)
+    if jointed:
+        ramp = w.add_body("box", size=(length, 0.2, 1.0), mass=20.0, position=(0, 1, 0), rotation=q)
+        w.add_joint("hinge", ramp, None, anchor_b=(0, 1, 0), limits=(0, 0))
+    else:
+        ramp = w.add_body("box", size=(length, 0.2, 1.0), fixed=True, position=(0, 1, 0), rotation=q)
     box = w.add_body("box", size=(0.2, 0.2, 0.2), position=np.array([0, 1, 0]) + r @ [length / 2 - 0.3, 0.2, 0],
                      rotation=q)
-    return w, box, r[:, 0]
+    return w, box, r[:, 0], ramp
 
 
-def test_a_box_on_20_degrees_with_friction_half_holds_and_reports_its_true_speed():
-    """tan 20 deg = 0.36 < 0.5: the box must hold. With sleep off it creeps at most 0.1 mm
-    over 5 s (was 7 mm/s), and each frame's dx/dt agrees with its velocity to 1 mm/s."""
-    w, box, along = _slope(20)
+def _hold(w, box, along) -> tuple[float, float]:
+    """5.5 s of the box on its ramp: its creep along the ramp from 0.5 s on (m) and the
+    largest |dx/dt - v| of a frame (m/s)."""
     xs, vs = [], []
     for _ in range(330):
         w.step(DT)
         xs.append(w.position(box))
         vs.append(w.velocity(box))
     xs, vs = np.array(xs), np.array(vs)
-    creep = abs((xs[-1] - xs[30]) @ along)
-    truth = np.abs(np.diff(xs, axis=0) / DT - vs[1:]).max()
+    return abs((xs[-1] - xs[30]) @ along), np.abs(np.diff(xs, axis=0) / DT - vs[1:]).max()
+
+
+def test_a_box_on_20_degrees_with_friction_half_holds_and_reports_its_true_speed():
+    """tan 20 deg = 0.36 < 0.5: the box must hold. With sleep off it creeps at most 0.1 mm
+    over 5 s (was 7 mm/s), and each frame's dx/dt agrees with its velocity to 1 mm/s."""
+    w, box, along, _ = _slope(20)
+    creep, truth = _hold(w, box, along)
     print(f"\n  20 deg: creep {creep * 1e3:.2e} mm over 5 s, |dx/dt - v| {truth * 1e3:.2e} mm/s")
     assert creep <= 1e-4 and truth <= 1e-3
+
+
+def test_a_box_on_a_jointed_20_degree_ramp_holds_like_one_on_a_fixed_slope():
+    """The same 20 deg ramp, but a dynamic body held by a hinge with limits [0, 0] (its
+    island is solved exactly, with the joints): the box (friction 0.5) creeps at most
+    0.1 mm over 5 s with sleep off (was 35 mm: the exact path took no gravity drift back),
+    its dumped velocity matches its motion to 1 mm/s, and the ramp stays put."""
+    w, box, along, ramp = _slope(20, jointed=True)
+    creep, truth = _hold(w, box, along)
+    turned = abs(quat.to_matrix(w.rotation(ramp)[None])[0][:, 0] @ np.cross([0, 0, 1], along))
+    print(f"\n  jointed 20 deg: creep {creep * 1e3:.2e} mm over 5 s, |dx/dt - v| {truth * 1e3:.2e} mm/s, "
+          f"ramp turned {turned:.1e} rad")
+    assert creep <= 1e-4 and truth <= 1e-3 and turned < 1e-3
 
 
 def test_a_box_slides_down_30_degrees_by_the_analytic_distance():
     """tan 30 deg > 0.5: it slides with a = g (sin 30 - 0.5 cos 30); after 3 s it has gone
     a t^2 / 2 to 1 mm (was 2.65 cm ahead)."""
-    w, box, along = _slope(30, length=8.0)
+    w, box, along, _ = _slope(30, length=8.0)
     x0 = w.position(box)
     for _ in range(180):
         w.step(DT)

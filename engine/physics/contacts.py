@@ -20,7 +20,8 @@ from engine.math import quat
 from engine.physics import collide, pgs
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders, Contacts
-from engine.physics.contact_tuning import BOUNCE_SPEED, bounded, push_speed
+from engine.physics.contact_tuning import bounded, drift, push_speed
+from engine.physics.restitution import bounce, thresholds
 
 TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
 ITERATIONS = 800     # passes at most per island (velocities; the split impulses the same) ...
@@ -41,8 +42,8 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     joints' velocity projection) and `reproject()` (their positions) run where contacts
     move jointed bodies (see engine.physics.contacts_exact). `joints` (engine.physics.
     constraints.Joints): solved with the exact islands' contacts and limits in one system.
-    `gravity` (3,): the step's drift under it is taken back where contacts cancel it (see
-    `_drift`)."""
+    `gravity` (3,): the step's drift under it is taken back where contacts cancel it, in
+    every island (engine.physics.contact_tuning.drift)."""
     rot = quat.to_matrix(b.q)
     con = collide.find(c, b, rot)
     lim = _limit_rows(limits, b)
@@ -64,7 +65,8 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
         exact = marked[label[con.a]] | ((con.b >= 0) & marked[label[np.maximum(con.b, 0)]])
     touched = [np.zeros(0, dtype=int)]
     if exact.any() or len(lim[0]):
-        touched.append(_exact(c, b, _subset(con, exact), lim, h, held, between, reproject, joints=joints))
+        touched.append(_exact(c, b, _subset(con, exact), lim, h, held, between, reproject, joints=joints,
+                              gravity=gravity))
     if not exact.all():
         touched.append(_iterative(c, b, rot, _subset(con, ~exact), label, h, gravity))
     else:
@@ -126,7 +128,7 @@ def _limit_rows(limits, b: Bodies):
 
 
 def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between, reproject,
-           strict: bool = False, joints=None) -> np.ndarray | None:
+           strict: bool = False, joints=None, gravity=None) -> np.ndarray | None:
     """The exact solve on the bodies these contacts and limits touch, as a compact set
     (the rest of the scene does not enter its matrices); with `joints`, also every body
     jointed to those, and the joints' rows."""
@@ -178,7 +180,7 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
         rows = (blocks(joints, b.x, b.q)[mine], local(row_bodies(joints)[mine]))
     touched = contacts_exact.solve(con_l, lim_l, sub, h, c.pair_friction(con.a, con.b), c.restitution[ids],
                                    None if held is None else held[ids], wrap(between), wrap(reproject), strict,
-                                   joint_rows=rows)
+                                   joint_rows=rows, gravity=gravity)
     if touched is None:
         return None
     out()
@@ -206,10 +208,11 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     keys = ia * (n + 1) + ib
     local = np.einsum("mji,mj->mi", rot[ia], con.point - b.x[ia])
     mu = c.pair_friction(con.a, con.b)
+    e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
+    bounce(ia, ib, rows.dirs[:, 0], rows.ang_a[:, 0], rows.ang_b[:, 0], rows.resp_a[:, 0], rows.resp_b[:, 0],
+            rows.eff[:, 0], inv_m, e, thresholds(con.depth, h), v, w)   # the one restitution rule, first
     lam = _warm(c, rows, keys, local, mu)
     pgs.warm_start(rows, lam, v, w, inv_m)
-    approach = np.einsum("mk,mk->m", v[ia] - v[ib], rows.dirs[:, 0]) + np.einsum(
-        "mk,mk->m", w[ia], rows.ang_a[:, 0]) - np.einsum("mk,mk->m", w[ib], rows.ang_b[:, 0])
     target = np.where(con.depth < 0.0, con.depth / h, 0.0)
     before_v, before_w = b.v, b.w  # not written until the solve's result is stored below
     start_v = b.v.copy()
@@ -217,16 +220,13 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     body_speed = np.linalg.norm(pad_zero(before_v), axis=1)
     speed = np.maximum(body_speed[ia], body_speed[ib])
     redo = _redo(con, order, starts, done, speed)
-    e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
-    if e.any():
-        pgs.restitution(rows, lam, e, approach, BOUNCE_SPEED, v, w, inv_m)
     if redo:
         before_v, before_w = before_v.copy(), before_w.copy()
     b.v[:], b.w[:] = v[:n], w[:n]
     redo = [mask for mask in redo if _redo_exactly(c, b, con, mask, before_v, before_w, h)]
     by_key = np.argsort(keys, kind="stable")
     c.cache["warm"] = (keys[by_key], local[by_key], np.einsum("mr,mrk->mk", lam, rows.dirs)[by_key])
-    _drift(b, b.v - start_v, gravity, h)
+    drift(b.x, b.inv_mass, b.v - start_v, gravity, h)
     bias = push_speed(con.depth, h)
     for mask in redo:
         bias[mask] = 0.0
@@ -237,24 +237,6 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
         b.q[moved] = rotate_by(b.q[moved], h * pw[moved])
     touched = np.unique(np.concatenate([ia, ib]))
     return touched[touched < n]
-
-
-def _drift(b: Bodies, dv: np.ndarray, gravity, h: float) -> None:
-    """Positions made to agree with the contacts' impulses: the integrator drifted every
-    body by h^2 / 2 of gravity before the contacts acted. A contact force that acts over
-    the whole step (resting, sliding) moves the body by h / 2 of its velocity change dv,
-    so that much is added, with dv capped at what gravity gives in a step (|g| h): a hit's
-    larger impulse is not a force over the step. This is what makes friction hold on a
-    slope (no creep) and a resting body's reported velocity its true motion."""
-    if gravity is None:
-        return
-    cap = float(np.linalg.norm(gravity)) * h
-    size = np.sqrt(np.einsum("ij,ij->i", dv, dv))
-    moved = np.flatnonzero((size > 0.0) & (b.inv_mass > 0))
-    if cap <= 0.0 or not len(moved):
-        return
-    scale = np.minimum(1.0, cap / size[moved])
-    b.x[moved] += 0.5 * h * dv[moved] * scale[:, None]
 
 
 def _warm(c: Colliders, rows, keys: np.ndarray, local: np.ndarray, mu: np.ndarray) -> np.ndarray:

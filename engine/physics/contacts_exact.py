@@ -28,8 +28,9 @@ import numpy as np
 from engine.math.vec import cross
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Contacts
-from engine.physics.contact_tuning import BOUNCE_SPEED, bounded, push_speed  # one set of tunings for both solvers
+from engine.physics.contact_tuning import bounded, drift, push_speed  # one set of tunings for both solvers
 from engine.physics.direct_solve import direct, in_cones
+from engine.physics.restitution import bounce, thresholds
 
 ITERATIONS = 30      # Gauss-Seidel passes at most, where the direct solve slides
 PASSES = 6           # contact solves alternated with the joints' velocity projection, at most
@@ -44,7 +45,8 @@ def _basis(n: np.ndarray) -> np.ndarray:
 
 
 def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, restitution: np.ndarray,
-          held=None, between=None, reproject=None, strict: bool = False, joint_rows=None) -> np.ndarray | None:
+          held=None, between=None, reproject=None, strict: bool = False, joint_rows=None,
+          gravity=None) -> np.ndarray | None:
     """Apply the contacts' (and the near hinge limits' rows, see engine.physics.limits)
     impulses and position corrections on bodies `b` (an island's own, see
     engine.physics.contacts); returns the bodies the contacts touched. `held` (N,) bool:
@@ -59,14 +61,14 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     `joint_rows` (blocks (R, 2, 6), bodies (R, 2), as engine.physics.constraints.blocks
     gives them): the joints' velocity rows, solved in the same system as equalities
     (J u = 0) instead of alternating, wherever the direct answer stays inside the
-    friction cones (a ragdoll: many limits and joints pulling on each other)."""
+    friction cones (a ragdoll: many limits and joints pulling on each other). `gravity`
+    (3,): positions follow the contacts' impulses over the step (contact_tuning.drift),
+    as in the iterative islands, so a box on a jointed ramp holds like one on a fixed
+    slope."""
     rows_of = _rows(con, limit_rows, b, friction, restitution)
     if rows_of is None:
         return np.zeros(0, dtype=int)
     m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction = rows_of
-
-    def python_rows():
-        return _python_rows(m, ia, ib, lin, ang_a, ang_b, resp_a, resp_b, eff, inv_m)
 
     jac, wjt = _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b)
     kmat = jac @ wjt
@@ -76,12 +78,13 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
 
         coupled = system(jac, wjt, joint_rows, inv_m, pad_zero(b.inv_inertia_world()), n_b)
     u = pad_zero(np.concatenate([b.v, b.w], axis=1)).reshape(-1)
-    rows = None
-    if np.any((e > 0.0) & ((jac @ u)[0::3] < -np.maximum(BOUNCE_SPEED, -depth / h))):  # a bouncy hit
-        rows = python_rows()
-        vel, omg = _lists(u)
-        _collide(rows[0::3], e.tolist(), np.maximum(-depth, 0.0) / h, vel, omg)
-        u = _flat(vel, omg)
+    start_v = b.v.copy()
+    fast = thresholds(depth, h)
+    if np.any((e > 0.0) & ((jac @ u)[0::3] < fast)):  # a bouncy hit: the one restitution rule
+        vel, omg = u.reshape(-1, 6)[:, :3].copy(), u.reshape(-1, 6)[:, 3:].copy()
+        bounce(ia, ib, lin[:, 0], ang_a[:, 0], ang_b[:, 0], resp_a[:, 0], resp_b[:, 0], eff[:, 0], inv_m, e, fast,
+                vel, omg)
+        u = np.concatenate([vel, omg], axis=1).reshape(-1)
     # a contact (or limit) not yet touching may close its gap this step, not more
     target = np.zeros(3 * m)
     target[0::3] = np.where(depth < 0.0, depth / h, 0.0)
@@ -114,7 +117,8 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
         if np.all((jac @ u)[0::3] >= target[0::3] - 1e-6):
             break
 
-    moved = _push_out(b, h, depth, kmat, wjt, m, nc, coupled)
+    drifted = drift(b.x, b.inv_mass, b.v - start_v, gravity, h)
+    moved = np.union1d(drifted, _push_out(b, h, depth, kmat, wjt, m, nc, coupled))
     if alternate and held[moved].any():
         reproject()
     return touched
@@ -151,17 +155,6 @@ def _rows(con: Contacts, limit_rows, b: Bodies, friction, restitution):
     depth = np.concatenate([con.depth, -lgap])
     friction = np.concatenate([np.broadcast_to(friction, nc), np.zeros(len(la))])  # a limit has no tangent rows
     return m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction
-
-
-def _python_rows(m, ia, ib, lin, ang_a, ang_b, resp_a, resp_b, eff, inv_m) -> list[tuple]:
-    """The rows as tuples of Python floats, for the sequential passes (built only when one
-    runs)."""
-    data = np.concatenate([
-        (np.arange(3 * m))[:, None], np.repeat(3 * np.arange(m), 3)[:, None], np.repeat(ia, 3)[:, None],
-        np.repeat(ib, 3)[:, None], lin.reshape(-1, 3), ang_a.reshape(-1, 3), ang_b.reshape(-1, 3),
-        resp_a.reshape(-1, 3), resp_b.reshape(-1, 3), eff.reshape(-1, 1), np.repeat(inv_m[ia], 3)[:, None],
-        np.repeat(inv_m[ib], 3)[:, None]], axis=1).tolist()
-    return [(int(r[0]), int(r[1]), int(r[2]), int(r[3]), *r[4:]) for r in data]
 
 
 def _sequential(kmat, wjt, jac, lam: np.ndarray, friction: np.ndarray, u: np.ndarray, target: np.ndarray,
@@ -215,57 +208,3 @@ def _push_out(b: Bodies, h: float, depth: np.ndarray, kmat: np.ndarray, wjt: np.
     b.x = b.x + h * bounded(pu[:, :3]) * moving
     b.q = rotate_by(b.q, h * pu[:, 3:] * moving)
     return np.flatnonzero(np.any(pu != 0.0, axis=1) & moving[:, 0])
-
-
-def _lists(u: np.ndarray):
-    """Stacked generalised velocities as per-body float lists (v, w), for the sequential passes."""
-    u6 = u.reshape(-1, 6)
-    return u6[:, :3].tolist(), u6[:, 3:].tolist()
-
-
-def _flat(vel, omg) -> np.ndarray:
-    return np.concatenate([np.array(vel), np.array(omg)], axis=1).reshape(-1)
-
-
-def _rel(row, vel, omg) -> float:
-    """The row's relative velocity: (v_a - v_b) . d + w_a . (r_a x d) - w_b . (r_b x d)."""
-    _, _, a, bb, dx, dy, dz, aax, aay, aaz, abx, aby, abz = row[:13]
-    va, wa, vb, wb = vel[a], omg[a], vel[bb], omg[bb]
-    return ((va[0] - vb[0]) * dx + (va[1] - vb[1]) * dy + (va[2] - vb[2]) * dz
-            + wa[0] * aax + wa[1] * aay + wa[2] * aaz - wb[0] * abx - wb[1] * aby - wb[2] * abz)
-
-
-def _push(row, delta: float, vel, omg) -> None:
-    """Apply an impulse `delta` along the row to both bodies."""
-    (_, _, a, bb, dx, dy, dz, _, _, _, _, _, _, rax, ray, raz, rbx, rby, rbz, _, ima, imb) = row
-    va, wa, vb, wb = vel[a], omg[a], vel[bb], omg[bb]
-    s = ima * delta
-    va[0] += s * dx
-    va[1] += s * dy
-    va[2] += s * dz
-    wa[0] += rax * delta
-    wa[1] += ray * delta
-    wa[2] += raz * delta
-    s = imb * delta
-    vb[0] -= s * dx
-    vb[1] -= s * dy
-    vb[2] -= s * dz
-    wb[0] -= rbx * delta
-    wb[1] -= rby * delta
-    wb[2] -= rbz * delta
-
-
-def _collide(normal_rows, e: list[float], reach: np.ndarray, vel, omg) -> None:
-    """Restitution passes: each approaching contact of a bouncy pair that closes its gap
-    within the step gets -(1 + e) times its normal speed, until none approaches (at most
-    two passes per contact)."""
-    bouncy = [(row, e[i], -max(BOUNCE_SPEED, float(reach[i]))) for i, row in enumerate(normal_rows) if e[i] > 0.0]
-    for _ in range(2 * len(bouncy)):
-        hit = False
-        for row, ei, fast in bouncy:
-            rel = _rel(row, vel, omg)
-            if rel < fast:
-                _push(row, -(1.0 + ei) * rel * row[19], vel, omg)
-                hit = True
-        if not hit:
-            break

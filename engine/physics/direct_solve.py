@@ -1,6 +1,6 @@
 """The direct solve both exact contact paths share (engine.physics.contacts_exact per
 island, engine.physics.contacts_coupled with the joints' rows): K lambda = rhs on the
-active rows with an active set for contacts that would pull, and the friction pyramid's
+active rows with an active set for contacts that would pull, and the friction disc's
 test (the clip into it: engine.physics.solver.clip)."""
 
 from __future__ import annotations
@@ -37,6 +37,6 @@ def direct(kmat: np.ndarray, rhs: np.ndarray, m: int, normal_only: bool = False,
 
 
 def in_cones(lam: np.ndarray, mu: np.ndarray) -> bool:
-    """Every contact's friction inside its pyramid (with a hair of tolerance)."""
-    ln = lam[0::3]
-    return bool(np.all(np.abs(lam[1::3]) <= mu * ln + 1e-12) and np.all(np.abs(lam[2::3]) <= mu * ln + 1e-12))
+    """Every contact's friction inside its disc, |lambda_t| <= mu lambda_n (with a hair of
+    tolerance)."""
+    return bool(np.all(np.hypot(lam[1::3], lam[2::3]) <= mu * lam[0::3] + 1e-12))

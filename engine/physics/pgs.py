@@ -11,8 +11,6 @@ island by island, in named stages after Box2D v3's solver:
   impulse, a disc; normal impulses push only, towards a target speed that lets a gap close
   this step and no more) until the largest impulse change is under a relative tolerance
   of the island's largest impulse, or the iteration cap;
-- `restitution`: contacts of a bouncy pair that approached faster than the bounce speed
-  get -e times their approach speed (Box2D's restitution pass);
 - `relax` (integrate positions): split impulses on pseudo-velocities, normal rows only,
   remove BETA of each depth beyond SLOP without adding velocity (no energy gained);
 - store impulses: the caller keeps the accumulated impulses for the next warm start.
@@ -185,20 +183,6 @@ def solve(rows, order, starts, lam, target, mu, v, w, inv_m, tol, budget, most):
                 done[k] = True
                 break
     return passes, done
-
-
-@njit(cache=True)
-def restitution(rows, lam, e, approach, threshold, v, w, inv_m):
-    """Contacts with e > 0 that approached faster than `threshold` leave at -e times
-    their approach speed (the normal impulse only grows)."""
-    eff = rows.eff
-    for c in range(len(e)):
-        if e[c] > 0.0 and approach[c] < -threshold:
-            new = max(0.0, lam[c, 0] + (-e[c] * approach[c] - _rel(rows, c, 0, v, w)) * eff[c, 0])
-            delta = new - lam[c, 0]
-            if delta != 0.0:
-                lam[c, 0] = new
-                _push(rows, c, 0, delta, v, w, inv_m)
 
 
 @njit(cache=True)

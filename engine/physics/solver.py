@@ -1,6 +1,7 @@
 """The one solver of engine.physics.rows' rows: the system (J W J^T + soft) lambda = rhs
-of an island's rows, bounded row by row (lo <= lambda <= hi, or friction within mu
-times its normal row's impulse).
+of an island's rows, bounded row by row (lo <= lambda <= hi, or a contact's two
+friction rows inside the disc of radius mu times its normal row's impulse: the one
+friction model of every contact solve, iterative or direct).
 
 Solved directly first (a dense factor of the whole system: exact where no bound is
 active, as a jointed chain or a motor inside its torque needs); where the direct
@@ -20,12 +21,14 @@ REGULARISE = 1e-12  # of the mean diagonal: rows the joints block entirely stay 
 
 
 def clip(lam: np.ndarray, lo: np.ndarray, hi: np.ndarray, bound: np.ndarray, mu: np.ndarray) -> np.ndarray:
-    """lambda inside its bounds: [lo, hi], or within mu times its bounding row's impulse."""
+    """lambda inside its bounds: [lo, hi], or, for the rows bound to one row (a contact's
+    two friction rows), inside the disc of radius mu times that row's impulse."""
     out = np.clip(lam, lo, hi)
-    fr = bound >= 0
-    if fr.any():
+    fr = np.flatnonzero(bound >= 0)
+    if len(fr):
         lim = mu[fr] * np.maximum(out[bound[fr]], 0.0)
-        out[fr] = np.clip(lam[fr], -lim, lim)
+        size = np.sqrt(np.bincount(bound[fr], weights=lam[fr] ** 2, minlength=len(lam))[bound[fr]])
+        out[fr] = lam[fr] * np.where(size > lim, lim / np.maximum(size, 1e-300), 1.0)
     return out
 
 
@@ -59,7 +62,8 @@ def solve_rows(rows: Rows, delassus: np.ndarray, velocity: np.ndarray) -> np.nda
 
 def threes(m: int, extra: int, mu: np.ndarray):
     """Bounds of a contact system laid out in threes (normal >= 0, two friction rows
-    within mu times it) followed by `extra` free rows (joints): lo, hi, bound, mu."""
+    inside the disc of radius mu times it) followed by `extra` free rows (joints): lo,
+    hi, bound, mu."""
     n = 3 * m + extra
     lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
     bound = np.full(n, -1, dtype=np.int64)
