@@ -4,11 +4,12 @@ joints' projection (engine.physics.contacts_exact) converges slowly.
 
 The joints' velocity rows (J u = 0) join the contacts' and limits' rows in one dense
 system (J W J^T) lambda = rhs over the island's bodies, solved directly: the joints'
-impulses free, contacts that would pull dropped (an active set), and friction kept
-inside its pyramid by fixing the tangent impulses that leave it at mu times their
-contact's normal impulse (with their sign) and solving the rest again, a few rounds;
-what is left outside after the last round is clipped. The push-out (split impulses)
-holds the joints' rows at 0 the same way, so it does not pull the joints apart.
+impulses free, contacts that would pull dropped (an active set). Where that answer
+leaves a friction disc (|lambda_t| <= mu lambda_n, the one friction model) or a dropped
+contact approaching, the one solver's bounded Gauss-Seidel (engine.physics.solver)
+takes over on the same matrix, from the direct answer clipped. The push-out (split
+impulses) holds the joints' rows at 0 the same way, so it does not pull the joints
+apart.
 """
 
 from __future__ import annotations

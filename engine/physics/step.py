@@ -1,7 +1,7 @@
 """One frame of a World in named stages (STAGES; `engine plugins SCENE` prints them
 under the frame schedule): wake, then per sub-step the forces, the motors, the integrator,
 the sweep of fast bodies, and the contacts' stages (engine.physics.contacts: pairs, narrow phase,
-islands, prepare, warm start, solve, restitution, store impulses, drift, relax), then
+islands, prepare, restitution, warm start, solve, store impulses, drift, relax), then
 sleep and the finite check."""
 
 from __future__ import annotations
@@ -18,16 +18,23 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
               "by their centre, boxes and capsules by conservative advancement (ccd.sweep)", True),
     ("pairs", "broadphase pairs, sweep and prune kept step to step (broadphase)", True),
     ("narrow", "contact points, normals, depths (collide, box_box)", True),
-    ("islands", "bodies joined by contacts, union-find (pgs.islands)", True),
-    ("prepare", "each contact's rows: normal, two tangents, effective masses (pgs.prepare)", True),
-    ("warm start", "last step's impulses on the matching contacts (pgs.warm_start)", True),
-    ("solve", "per island: Gauss-Seidel (pgs.solve), or the direct solve of jointed and limited islands "
-              "(contacts_exact, contacts_coupled) with the one solver's bounded Gauss-Seidel where it "
-              "slides (solver.bounded)", True),
-    ("restitution", "bouncy pairs leave at -e times their approach speed (pgs.restitution)", True),
+    ("islands", "bodies joined by contacts, union-find (pgs.islands); an island with a jointed body "
+                "or a near limit is solved directly, every other one iteratively", True),
+    ("prepare", "each contact's rows: normal, two tangents, effective masses (pgs.prepare; "
+                "contacts_exact for the direct islands, with the limits' rows)", True),
+    ("restitution", "the one rule, before the solve: Guendelman-Bridson-Fedkiw collision passes on the "
+                    "normal rows of bouncy pairs that approach faster than 0.2 m/s, until none does "
+                    "(restitution.bounce, compiled)", True),
+    ("warm start", "last step's impulses on the matching contacts (pgs.warm_start; iterative islands)", True),
+    ("solve", "per island, one friction model (a disc, |lambda_t| <= mu lambda_n): Gauss-Seidel on the "
+              "sparse rows (pgs.solve), or the direct solve of jointed and limited islands (contacts_exact; "
+              "a ragdoll's contacts, limits and joints in one system, contacts_coupled) with the one "
+              "solver's bounded Gauss-Seidel where it slides (solver.bounded)", True),
     ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
-    ("drift", "positions follow the contacts' impulses over the step (contacts._drift)", True),
-    ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax, contact_tuning)", True),
+    ("drift", "positions follow the contacts' impulses over the step, in every island "
+              "(contact_tuning.drift)", True),
+    ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax; contacts_exact's direct push "
+              "for the direct islands; contact_tuning)", True),
     ("sleep", "islands still for a second sleep (sleep.after_frame)", False),
     ("check", "the first body gone non-finite stops the run", False),
 )
