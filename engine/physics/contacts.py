@@ -32,6 +32,8 @@ RESTING = 0.05       # m/s: ... when none of its bodies moves faster (a step's g
 REDO = 2             # ... at most this many islands a step ...
 TOWER = 5            # ... and only towers: at least this many bodies per body resting on the ground
 WARM_REACH = 0.02    # metres: last step's contact within this of a new one (in body a's frame) warm starts it
+SPIN_RESTING = 0.5   # rad/s: a coupled island (a ragdoll) slower than this and RESTING warm starts its
+                     # Gauss-Seidel from last step's impulses
 
 
 def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=None,
@@ -172,19 +174,42 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
 
     con_l = Contacts(local(con.a), local(con.b), con.point, con.normal, con.depth)
     lim_l = (local(lim[0]), local(lim[1]), lim[2], lim[3])
-    rows = None
+    rows, memory = None, None
     if on is not None and on.any():
         from engine.physics.constraints import blocks, row_bodies
 
         mine = np.repeat(on, joints.rows)
         rows = (blocks(joints, b.x, b.q)[mine], local(row_bodies(joints)[mine]))
+        memory = _coupled_memory(c, con, lim, mine, _still(b, ids))
     touched = contacts_exact.solve(con_l, lim_l, sub, h, c.pair_friction(con.a, con.b), c.restitution[ids],
                                    None if held is None else held[ids], wrap(between), wrap(reproject), strict,
-                                   joint_rows=rows, gravity=gravity)
+                                   joint_rows=rows, gravity=gravity, memory=memory)
+    if memory is not None:
+        c.cache["coupled"] = memory
     if touched is None:
         return None
     out()
     return ids[touched]
+
+
+def _still(b: Bodies, ids: np.ndarray) -> bool:
+    """Every one of these bodies slower than RESTING (m/s) and SPIN_RESTING (rad/s)."""
+    return bool(np.all(np.einsum("ij,ij->i", b.v[ids], b.v[ids]) < RESTING ** 2)
+                and np.all(np.einsum("ij,ij->i", b.w[ids], b.w[ids]) < SPIN_RESTING ** 2))
+
+
+def _coupled_memory(c: Colliders, con: Contacts, lim, joint_rows: np.ndarray, still: bool) -> dict:
+    """The coupled system's warm start: last step's impulses where this step's system is
+    the same one (the same contacts and limits between the same bodies in the same
+    order, each contact within WARM_REACH of last step's point, the same joint rows)
+    and its bodies are `still` (a ragdoll lying down; a falling one's answer changes too
+    much from step to step to start from the last), else none; the solve leaves this
+    step's in it."""
+    key = np.concatenate([con.a, con.b, lim[0], lim[1], np.flatnonzero(joint_rows)])
+    old = c.cache.get("coupled")
+    same = (still and old is not None and np.array_equal(old["key"], key) and old["point"].shape == con.point.shape
+            and bool(np.all(np.abs(old["point"] - con.point) < WARM_REACH)))
+    return {"key": key, "point": con.point.copy(), "lam": old["lam"] if same else None}
 
 
 def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float,

@@ -7,7 +7,9 @@ system (J W J^T) lambda = rhs over the island's bodies, solved directly: the joi
 impulses free, contacts that would pull dropped (an active set). Where that answer
 leaves a friction disc (|lambda_t| <= mu lambda_n, the one friction model) or a dropped
 contact approaching, the one solver's bounded Gauss-Seidel (engine.physics.solver)
-takes over on the same matrix, from the direct answer clipped. The push-out (split
+takes over on the same matrix, from last step's impulses where the system is the same
+one (the same contacts, limits and joint rows: a ragdoll lying still), else from the
+direct answer clipped. The push-out (split
 impulses) holds the joints' rows at 0 the same way, so it does not pull the joints
 apart.
 """
@@ -16,7 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-ITERATIONS = 200   # Gauss-Seidel passes at most, where the direct answer slides or leaves a row behind
+ITERATIONS = 200   # Gauss-Seidel passes at most, where the direct answer slides or leaves a row behind ...
+WARM_ITERATIONS = 50  # ... and where last step's impulses of the same system start them
 
 
 def system(jac: np.ndarray, wjt: np.ndarray, joint_rows, inv_m: np.ndarray, inv_i: np.ndarray, n_b: int):
@@ -40,12 +43,18 @@ def system(jac: np.ndarray, wjt: np.ndarray, joint_rows, inv_m: np.ndarray, inv_
     return jfull, wfull, jfull @ wfull, r
 
 
-def impulses(coupled, target: np.ndarray, u: np.ndarray, m: int, mu: np.ndarray) -> np.ndarray:
+def impulses(coupled, target: np.ndarray, u: np.ndarray, m: int, mu: np.ndarray, memory: dict | None = None
+             ) -> np.ndarray:
     """The impulses (3 m contact and limit rows, then the joints') that bring the rows to
-    `target` (the joints to 0) from velocities u, friction within mu (per row triple): the direct
-    solve (engine.physics.direct_solve.direct) where it is inside every friction
-    pyramid and leaves no dropped row approaching faster than its target; else
-    projected Gauss-Seidel on the same matrix, started from it (clipped): engine.physics.solver's bounded rows."""
+    `target` (the joints to 0) from velocities u, friction within mu (per row triple): the
+    direct solve (engine.physics.direct_solve.direct) where it is inside every friction
+    disc and leaves no dropped row approaching faster than its target; else projected
+    Gauss-Seidel on the same matrix (engine.physics.solver's bounded rows), started from
+    last step's impulses where `memory["lam"]` holds them for this same system and they
+    are nearer the answer than the direct one (`_error`; warm: WARM_ITERATIONS passes,
+    the convergence carried on from step to step, as the iterative islands' warm start
+    does), else from the direct answer clipped (ITERATIONS passes). The answer is left
+    in `memory["lam"]` for the next step."""
     from engine.physics.direct_solve import direct, in_cones
 
     jfull, _, kfull, extra = coupled
@@ -54,12 +63,28 @@ def impulses(coupled, target: np.ndarray, u: np.ndarray, m: int, mu: np.ndarray)
     normal = np.arange(0, 3 * m, 3)
     tol = 1e-9 + 1e-9 * float(np.abs(rhs).max())
     behind = (lam[normal] <= 0.0) & (kfull[normal] @ lam - rhs[normal] < -tol)
-    if in_cones(lam[:3 * m], mu) and not behind.any():
-        return lam
-    from engine.physics.solver import bounded, threes
+    if not (in_cones(lam[:3 * m], mu) and not behind.any()):
+        from engine.physics.solver import bounded, clip, threes
 
-    lam = bounded(kfull, rhs, *threes(m, extra, mu), lam=lam, iterations=ITERATIONS, iterate=True)
+        bounds = threes(m, extra, mu)
+        warm = None if memory is None else memory.get("lam")
+        start = lam
+        if warm is not None and len(warm) == len(lam) and _error(kfull, rhs, clip(warm, *bounds), m) < _error(
+                kfull, rhs, clip(lam, *bounds), m):
+            start = warm
+        lam = bounded(kfull, rhs, *bounds, lam=start, iterate=True,
+                      iterations=ITERATIONS if start is lam else WARM_ITERATIONS)
+    if memory is not None:
+        memory["lam"] = lam
     return lam
+
+
+def _error(k: np.ndarray, rhs: np.ndarray, lam: np.ndarray, m: int) -> float:
+    """How far impulses inside their bounds are from the answer, in m/s (rad/s): the
+    largest of the joints' rows' velocity error and the contacts' (and limits') speed
+    into each other."""
+    r = k @ lam - rhs
+    return max(float(np.abs(r[3 * m:]).max(initial=0.0)), float(-r[0:3 * m:3].min(initial=0.0)))
 
 
 def push(coupled, bias: np.ndarray, m: int) -> np.ndarray:

@@ -46,7 +46,7 @@ def _basis(n: np.ndarray) -> np.ndarray:
 
 def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, restitution: np.ndarray,
           held=None, between=None, reproject=None, strict: bool = False, joint_rows=None,
-          gravity=None) -> np.ndarray | None:
+          gravity=None, memory: dict | None = None) -> np.ndarray | None:
     """Apply the contacts' (and the near hinge limits' rows, see engine.physics.limits)
     impulses and position corrections on bodies `b` (an island's own, see
     engine.physics.contacts); returns the bodies the contacts touched. `held` (N,) bool:
@@ -64,7 +64,8 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     friction cones (a ragdoll: many limits and joints pulling on each other). `gravity`
     (3,): positions follow the contacts' impulses over the step (contact_tuning.drift),
     as in the iterative islands, so a box on a jointed ramp holds like one on a fixed
-    slope."""
+    slope. `memory`: the coupled system's warm start (engine.physics.contacts_coupled.
+    impulses)."""
     rows_of = _rows(con, limit_rows, b, friction, restitution)
     if rows_of is None:
         return np.zeros(0, dtype=int)
@@ -97,7 +98,7 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
         if coupled is not None:   # contacts, limits and joints in one system (engine.physics.contacts_coupled)
             from engine.physics.contacts_coupled import impulses
 
-            u = u + coupled[1] @ impulses(coupled, target, u, m, friction)
+            u = u + coupled[1] @ impulses(coupled, target, u, m, friction, memory)
             b.v[:] = u.reshape(-1, 6)[:n_b, :3]
             b.w[:] = u.reshape(-1, 6)[:n_b, 3:]
             break
