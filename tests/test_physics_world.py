@@ -151,3 +151,20 @@ def test_removing_a_body_keys_the_never_colliding_pairs_once_and_right(monkeypat
     assert calls == [1] and broad.n == 3 and broad.skip_keys.tolist() == [1]
     w.step(DT)
     assert not any({int(a), int(b)} == {0, 1} for a, b in zip(w.contacts()["a"], w.contacts()["b"], strict=True))
+
+
+@pytest.mark.parametrize("extra", [1, 2])
+def test_a_body_added_after_a_joint_falls_freely(extra):
+    """A still pendulum bob on a ball joint, then `extra` free boxes added far from it: each
+    falls g t^2 / 2 in 0.5 s (the joints' Jacobian cached for the old body count used to
+    be reused while the bob stayed still: its world row, padded as body N, held the first
+    added box in the air, and two added boxes failed the step)."""
+    w = World(substeps=4, sleep=False, floor=False)
+    bob = w.add_body("box", size=(1, 0.2, 1), mass=20.0, position=(0, 1, 0))
+    w.add_joint("ball", bob, None, anchor_b=(0, 1, 0))
+    boxes = [w.add_body("box", size=(0.2, 0.2, 0.2), position=(5 + k, 3, 0)) for k in range(extra)]
+    for _ in range(30):
+        w.step(DT)
+    for box in boxes:
+        assert w.position(box)[1] == pytest.approx(3 - 0.5 * 9.81 * 0.25, abs=1e-3)
+    assert np.abs(w.position(bob) - [0, 1, 0]).max() < 1e-9
