@@ -4,21 +4,24 @@ direct solve per island is cheap and alternating with the joints' projection mat
 Every other island goes to the iterative solver (engine.physics.pgs). The system here
 is over the island's own bodies only, never the scene's.
 
-1. Collisions: passes over the contacts that approach faster than BOUNCE_SPEED, each
-   given the impulse that reverses its normal speed times the pair's restitution, until
-   no contact approaches (Guendelman, Bridson and Fedkiw's collision step). One pass
-   after another carries a hit down a row of touching balls: a Newton's cradle.
+1. Collisions: the one restitution rule (engine.physics.restitution, compiled): passes
+   over the contacts that approach faster than BOUNCE_SPEED, each given the impulse
+   that reverses its normal speed times the pair's restitution, until no contact
+   approaches (Guendelman, Bridson and Fedkiw's collision step). One pass after another
+   carries a hit down a row of touching balls: a Newton's cradle.
 2. Resting contact and friction, directly: the impulses that stop every contact's
    relative velocity (normal and both tangents) come from one linear solve of
    (J W J^T + eps) lambda = -J u; contacts that would pull are dropped and the solve
    repeated (an active set). Four corners on a face are redundant rows; the tiny
    regularisation picks the least-norm, symmetric share, so a stack stands still.
-3. Where the direct answer leaves a friction cone (sliding), the one solver's projected
+3. Where the direct answer leaves a friction disc (sliding), the one solver's projected
    Gauss-Seidel takes over from it on the same rows (engine.physics.solver: normal >= 0,
-   each friction impulse within mu times the normal one: a friction pyramid) until the
-   largest change is under 1e-9 N s.
-4. Penetration: the normal rows on pseudo-velocities that move the positions only
-   (split impulses) remove BETA of the depth beyond SLOP per step, adding no energy.
+   each contact's two friction impulses inside the disc of radius mu times the normal
+   one, the one friction model) until the largest change is under 1e-9 N s.
+4. Penetration: positions follow the impulses over the step (contact_tuning.drift, as
+   in the iterative islands), and the normal rows on pseudo-velocities that move the
+   positions only (split impulses) remove BETA of the depth beyond SLOP per step,
+   adding no energy.
 """
 
 from __future__ import annotations

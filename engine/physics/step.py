@@ -18,8 +18,9 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
               "by their centre, boxes and capsules by conservative advancement (ccd.sweep)", True),
     ("pairs", "broadphase pairs, sweep and prune kept step to step (broadphase)", True),
     ("narrow", "contact points, normals, depths (collide, box_box)", True),
-    ("islands", "bodies joined by contacts, union-find (pgs.islands); an island with a jointed body "
-                "or a near limit is solved directly, every other one iteratively", True),
+    ("islands", "islands kept step to step: new contacts merge theirs at once, a lost one marks its island "
+                "for a split, done lazily when part of it may sleep (islands.link); an island with a jointed "
+                "body or a near limit is solved directly, every other one iteratively", True),
     ("prepare", "each contact's rows: normal, two tangents, effective masses (pgs.prepare; "
                 "contacts_exact for the direct islands, with the limits' rows)", True),
     ("restitution", "the one rule, before the solve: Guendelman-Bridson-Fedkiw collision passes on the "
@@ -36,7 +37,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
               "(contact_tuning.drift)", True),
     ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax; contacts_exact's direct push "
               "for the direct islands; contact_tuning)", True),
-    ("sleep", "islands still for a second sleep (sleep.after_frame)", False),
+    ("sleep", "marked islands with a jointed body split (islands.split_marked); islands still for a second "
+              "sleep whole, a marked one split first (sleep.after_frame)", False),
     ("check", "the first body gone non-finite stops the run", False),
 )
 
@@ -72,13 +74,29 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
 
                 sweep(w.colliders, b, x0, q0, h, w.jointed)
                 contacts_and_joints(w, h)
+                link_islands(w)
     w.params.extra_force = w.params.extra_torque = None
+    if w.colliders is not None and w.jointed.any():   # an island with a jointed body is solved exactly:
+        from engine.physics.islands import split_marked  # kept to what touches the joints now
+
+        split_marked(w.colliders.islands, w.jointed)
     if w.sleep is not None:
-        sleep.after_frame(w.sleep, b, None if w.colliders is None else w.colliders.cache.get("island"))
+        sleep.after_frame(w.sleep, b, None if w.colliders is None else w.colliders.islands)
     with np.errstate(all="ignore"):  # a speed whose square overflows counts as non-finite too
         bad = ~(np.all(np.isfinite(b.x), axis=1) & np.isfinite(np.sum(b.v * b.v, axis=1))
                 & np.isfinite(np.sum(b.w * b.w, axis=1)) & np.all(np.isfinite(b.q), axis=1))
     return int(np.flatnonzero(bad)[0]) if bad.any() else None
+
+
+def link_islands(w) -> None:
+    """The islands kept step to step take this sub-step's contacts between moving bodies
+    as links (engine.physics.islands.link; again where the contacts' solve took them
+    already, which changes nothing); sleepers keep theirs."""
+    from engine.physics.islands import link
+
+    con = w.colliders.cache.get("contacts")
+    if con is not None:
+        link(w.colliders.islands, con.a, con.b, w.bodies.inv_mass > 0)
 
 
 def contacts_and_joints(w, h: float) -> None:
