@@ -1,0 +1,343 @@
+"""The joints' compiled loops (numba, cached; imported only where a world has joints):
+rotation matrices, the joints' violations and Jacobian blocks, W J^T, and J W J^T built
+and solved on the band pattern fixed at load (engine.physics.band_system: banded
+Cholesky, and banded LU with partial pivoting for Newton's unsymmetric matrix).
+
+At a ragdoll's or a chain's size numpy's cost per call is the whole bill, so these are
+plain loops over joints, rows and bodies. Joint arrays are `cons`: (kind, a, b, ra, rb,
+rb2, length, first), `first[k]` joint k's first stacked row (engine.physics.constraints
+documents the kinds). Band storage is LAPACK's lower form, ab[i - j, j] = A[i, j], in
+band order (row r at position where[r]).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+BALL, DISTANCE = 0, 1   # engine.physics.constraints' kind codes (2: align)
+OK, REGULARISED, FAILED = 0, 1, 2   # a factorisation's outcome
+
+
+@njit(cache=True)
+def zero(a):
+    """a (2-D) = 0, as a plain loop (numba's whole-array assignments are slow to compile)."""
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            a[i, j] = 0.0
+
+
+@njit(cache=True)
+def copy(src, dst):
+    """dst (2-D) = src."""
+    for i in range(src.shape[0]):
+        for j in range(src.shape[1]):
+            dst[i, j] = src[i, j]
+
+
+@njit(cache=True)
+def rotations(q):
+    """(N, 3, 3) rotation matrices of unit quaternions [x, y, z, w] (N, 4)."""
+    n = q.shape[0]
+    r = np.empty((n, 3, 3))
+    for i in range(n):
+        x, y, z, w = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        r[i, 0, 0] = 1.0 - 2.0 * (y * y + z * z)
+        r[i, 0, 1] = 2.0 * (x * y - z * w)
+        r[i, 0, 2] = 2.0 * (x * z + y * w)
+        r[i, 1, 0] = 2.0 * (x * y + z * w)
+        r[i, 1, 1] = 1.0 - 2.0 * (x * x + z * z)
+        r[i, 1, 2] = 2.0 * (y * z - x * w)
+        r[i, 2, 0] = 2.0 * (x * z - y * w)
+        r[i, 2, 1] = 2.0 * (y * z + x * w)
+        r[i, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
+    return r
+
+
+@njit(cache=True)
+def anchors(body, local, x, r, point, lever):
+    """World points and lever arms R r of local anchors (K, 3) on bodies (K,) into point
+    and lever (a world side's point is its anchor, and so is its lever: nothing turns it)."""
+    for k in range(len(body)):
+        i = body[k]
+        for e in range(3):
+            if i >= 0:
+                lever[k, e] = r[i, e, 0] * local[k, 0] + r[i, e, 1] * local[k, 1] + r[i, e, 2] * local[k, 2]
+                point[k, e] = lever[k, e] + x[i, e]
+            else:
+                lever[k, e] = point[k, e] = local[k, e]
+
+
+@njit(cache=True)
+def geometry(cons, x, r):
+    """(6, K, 3): per joint its world anchors and lever arms on a and b, and the second
+    perpendicular across b (an align joint's: then lever a is its axis, lever b the first;
+    the sixth is scratch)."""
+    g = np.empty((6, len(cons[0]), 3))
+    anchors(cons[1], cons[3], x, r, g[0], g[1])
+    anchors(cons[2], cons[4], x, r, g[2], g[3])
+    anchors(cons[2], cons[5], x, r, g[5], g[4])
+    return g
+
+
+@njit(cache=True)
+def violation(cons, x, r, c):
+    """The stacked constraint values into c (ball 3 numbers, distance 1, align 2)."""
+    kind, length, first = cons[0], cons[6], cons[7]
+    g = geometry(cons, x, r)
+    pa, la, pb, lb, p2 = g[0], g[1], g[2], g[3], g[4]
+    for k in range(len(kind)):
+        i = first[k]
+        if kind[k] == BALL:
+            for e in range(3):
+                c[i + e] = pa[k, e] - pb[k, e]
+        elif kind[k] == DISTANCE:
+            d0, d1, d2 = pa[k, 0] - pb[k, 0], pa[k, 1] - pb[k, 1], pa[k, 2] - pb[k, 2]
+            c[i] = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - length[k]
+        else:
+            c[i] = la[k, 0] * lb[k, 0] + la[k, 1] * lb[k, 1] + la[k, 2] * lb[k, 2]
+            c[i + 1] = la[k, 0] * p2[k, 0] + la[k, 1] * p2[k, 1] + la[k, 2] * p2[k, 2]
+
+
+@njit(cache=True)
+def blocks(cons, x, r, jb):
+    """The Jacobian dC/d[v, w] into jb (R, 2, 6), one 6-vector per row side: row e of a
+    joint along direction d gives [d, la x d] on side a, minus [d, lb x d] on side b; an
+    align row is (w_a - w_b) . (a x p)."""
+    kind, first = cons[0], cons[7]
+    g = geometry(cons, x, r)
+    pa, la, pb, lb, p2 = g[0], g[1], g[2], g[3], g[4]
+    for k in range(len(kind)):
+        a0, a1, a2 = la[k, 0], la[k, 1], la[k, 2]
+        b0, b1, b2 = lb[k, 0], lb[k, 1], lb[k, 2]
+        if kind[k] == BALL or kind[k] == DISTANCE:
+            d0, d1, d2 = pa[k, 0] - pb[k, 0], pa[k, 1] - pb[k, 1], pa[k, 2] - pb[k, 2]
+            size = max(np.sqrt(d0 * d0 + d1 * d1 + d2 * d2), 1e-12)
+            for e in range(3 if kind[k] == BALL else 1):
+                if kind[k] == BALL:
+                    d0, d1, d2 = 1.0 if e == 0 else 0.0, 1.0 if e == 1 else 0.0, 1.0 if e == 2 else 0.0
+                else:
+                    d0, d1, d2 = d0 / size, d1 / size, d2 / size
+                i = first[k] + e
+                jb[i, 0, 0], jb[i, 0, 1], jb[i, 0, 2] = d0, d1, d2
+                jb[i, 1, 0], jb[i, 1, 1], jb[i, 1, 2] = -d0, -d1, -d2
+                jb[i, 0, 3], jb[i, 0, 4], jb[i, 0, 5] = a1 * d2 - a2 * d1, a2 * d0 - a0 * d2, a0 * d1 - a1 * d0
+                jb[i, 1, 3], jb[i, 1, 4], jb[i, 1, 5] = b2 * d1 - b1 * d2, b0 * d2 - b2 * d0, b1 * d0 - b0 * d1
+        else:
+            for e in range(2):
+                i = first[k] + e
+                if e == 1:
+                    b0, b1, b2 = p2[k, 0], p2[k, 1], p2[k, 2]
+                c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+                for m in range(3):
+                    jb[i, 0, m] = jb[i, 1, m] = 0.0
+                jb[i, 0, 3], jb[i, 0, 4], jb[i, 0, 5] = c0, c1, c2
+                jb[i, 1, 3], jb[i, 1, 4], jb[i, 1, 5] = -c0, -c1, -c2
+
+
+@njit(cache=True)
+def inv_inertia_world(r, inertia, inv_mass):
+    """(N, 3, 3) R I^-1 R^T, zero for a fixed body (and along a zero moment)."""
+    n = len(inv_mass)
+    out = np.zeros((n, 3, 3))
+    for k in range(n):
+        if inv_mass[k] <= 0.0:
+            continue
+        for m in range(3):
+            inv = 1.0 / inertia[k, m] if inertia[k, m] > 0.0 else 0.0
+            for i in range(3):
+                for j in range(3):
+                    out[k, i, j] += r[k, i, m] * inv * r[k, j, m]
+    return out
+
+
+@njit(cache=True)
+def weighted(body, jb, inv_mass, iw, wjb):
+    """W J^T as blocks into wjb: each row side through its body's inverse mass and
+    world inverse inertia (zero on the world side)."""
+    for row in range(jb.shape[0]):
+        for s in range(2):
+            k = body[row, s]
+            if k < 0:
+                for e in range(6):
+                    wjb[row, s, e] = 0.0
+                continue
+            for e in range(3):
+                wjb[row, s, e] = inv_mass[k] * jb[row, s, e]
+                wjb[row, s, 3 + e] = (iw[k, e, 0] * jb[row, s, 3] + iw[k, e, 1] * jb[row, s, 4]
+                                      + iw[k, e, 2] * jb[row, s, 5])
+
+
+@njit(cache=True)
+def times(body, jb, u, out):
+    """J u into out (R,) for generalised velocities u (N, 6)."""
+    for row in range(jb.shape[0]):
+        t = 0.0
+        for s in range(2):
+            k = body[row, s]
+            if k >= 0:
+                for e in range(6):
+                    t += jb[row, s, e] * u[k, e]
+        out[row] = t
+
+
+@njit(cache=True)
+def spread(body, wjb, lam, scale, out):
+    """out (N, 6) += scale sum_r wjb[r, s] lam[r] onto each row side's body: W J^T lam."""
+    for row in range(wjb.shape[0]):
+        for s in range(2):
+            k = body[row, s]
+            if k >= 0:
+                f = scale * lam[row]
+                for e in range(6):
+                    out[k, e] += wjb[row, s, e] * f
+
+
+@njit(cache=True)
+def _cholesky(ab, band):
+    """In place banded Cholesky of the lower band ab; False where a pivot is not positive."""
+    n = ab.shape[1]
+    for j in range(n):
+        s = ab[0, j]
+        for k in range(max(0, j - band), j):
+            s -= ab[j - k, k] * ab[j - k, k]
+        if not s > 0.0:
+            return False
+        d = np.sqrt(s)
+        ab[0, j] = d
+        for i in range(j + 1, min(n, j + band + 1)):
+            t = ab[i - j, j]
+            for k in range(max(0, i - band), j):
+                t -= ab[i - k, k] * ab[j - k, k]
+            ab[i - j, j] = t / d
+    return True
+
+
+@njit(cache=True)
+def _assemble(ri, si, rj, sj, where, jl, wjr, out, band):
+    """J_l W J_r^T's products, pair by pair (ri side si with rj side sj), into out: the
+    lower band ab[i - j, j] with band < 0, else row i's columns from i - band."""
+    zero(out)
+    for p in range(len(ri)):
+        t = 0.0
+        for e in range(6):
+            t += jl[ri[p], si[p], e] * wjr[rj[p], sj[p], e]
+        i, j = where[ri[p]], where[rj[p]]
+        if band < 0:
+            out[i - j, j] += t
+        else:
+            out[i, j - i + band] += t
+
+
+@njit(cache=True)
+def factor(pat, jb, wjb, chol):
+    """J W J^T into chol (band + 1, R) and factorised there; returns OK, or REGULARISED
+    where a pivot fell under 1e-10 of its diagonal (a singular or over-constrained
+    system: 1e-9 of the largest diagonal added), FAILED where even that fails (non-finite
+    input)."""
+    ri, si, rj, sj, where, band = pat[0], pat[1], pat[2], pat[3], pat[4], pat[5][0]
+    _assemble(ri, si, rj, sj, where, jb, wjb, chol, -1)
+    kept = np.empty_like(chol)
+    copy(chol, kept)
+    good = _cholesky(chol, band)
+    if good:
+        for j in range(chol.shape[1]):
+            if not chol[0, j] * chol[0, j] > 1e-10 * max(kept[0, j], 1e-300):
+                good = False
+                break
+    if good:
+        return OK
+    copy(kept, chol)
+    big = 1e-30
+    for j in range(chol.shape[1]):
+        big = max(big, abs(kept[0, j]))
+    for j in range(chol.shape[1]):
+        chol[0, j] += 1e-9 * big + 1e-300
+    return REGULARISED if _cholesky(chol, band) else FAILED
+
+
+@njit(cache=True)
+def _to_band(where, rhs):
+    """rhs (row order) in band order, a new array."""
+    y = np.empty(len(rhs))
+    for r in range(len(rhs)):
+        y[where[r]] = rhs[r]
+    return y
+
+
+@njit(cache=True)
+def _from_band(where, y, out):
+    """out (row order) = y (band order)."""
+    for r in range(len(y)):
+        out[r] = y[where[r]]
+
+
+@njit(cache=True)
+def solve(pat, chol, rhs, out):
+    """(J W J^T)^-1 rhs into out, both in row order, from `factor`'s chol."""
+    where, band = pat[4], pat[5][0]
+    n = len(rhs)
+    y = _to_band(where, rhs)
+    for i in range(n):
+        s = y[i]
+        for k in range(max(0, i - band), i):
+            s -= chol[i - k, k] * y[k]
+        y[i] = s / chol[0, i]
+    for i in range(n - 1, -1, -1):
+        s = y[i]
+        for k in range(i + 1, min(n, i + band + 1)):
+            s -= chol[k - i, i] * y[k]
+        y[i] = s / chol[0, i]
+    _from_band(where, y, out)
+
+
+@njit(cache=True)
+def lu_factor(pat, jl, wjr, lu, piv):
+    """J_l W J_r^T (two Jacobians on one pattern: Newton's matrix once the rows have moved)
+    into lu (R, 3 band + 1), row i holding columns i - band on, and factorised there with
+    partial pivoting (piv: the row swapped in at each step); False where it is singular."""
+    fi, fsi, fj, fsj, where, band = pat[6], pat[7], pat[8], pat[9], pat[4], pat[5][0]
+    n = lu.shape[0]
+    _assemble(fi, fsi, fj, fsj, where, jl, wjr, lu, band)
+    for k in range(n):
+        p, big = k, abs(lu[k, band])
+        for i in range(k + 1, min(n, k + band + 1)):
+            if abs(lu[i, k - i + band]) > big:
+                p, big = i, abs(lu[i, k - i + band])
+        piv[k] = p
+        last = min(n, k + 2 * band + 1)
+        if p != k:
+            for c in range(k, last):
+                t = lu[k, c - k + band]
+                lu[k, c - k + band] = lu[p, c - p + band]
+                lu[p, c - p + band] = t
+        d = lu[k, band]
+        if d == 0.0 or not np.isfinite(d):
+            return False
+        for i in range(k + 1, min(n, k + band + 1)):
+            f = lu[i, k - i + band] / d
+            lu[i, k - i + band] = f
+            if f != 0.0:
+                for c in range(k + 1, last):
+                    lu[i, c - i + band] -= f * lu[k, c - k + band]
+    return True
+
+
+@njit(cache=True)
+def lu_solve(pat, lu, piv, rhs, out):
+    """Newton's matrix's solve from `lu_factor`, rhs and out in row order."""
+    where, band = pat[4], pat[5][0]
+    n = len(rhs)
+    y = _to_band(where, rhs)
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            y[k], y[p] = y[p], y[k]
+        for i in range(k + 1, min(n, k + band + 1)):
+            y[i] -= lu[i, k - i + band] * y[k]
+    for k in range(n - 1, -1, -1):
+        s = y[k]
+        for c in range(k + 1, min(n, k + 2 * band + 1)):
+            s -= lu[k, c - k + band] * y[c]
+        y[k] = s / lu[k, band]
+    _from_band(where, y, out)
