@@ -179,9 +179,10 @@ def test_a_joints_list_loads_whole_and_names_its_bad_entry():
 @pytest.mark.parametrize("extra", [1, 2])
 def test_a_body_added_after_a_joint_falls_freely(extra):
     """A still pendulum bob on a ball joint, then `extra` free boxes added far from it: each
-    falls g t^2 / 2 in 0.5 s (the joints' Jacobian cached for the old body count used to
-    be reused while the bob stayed still: its world row, padded as body N, held the first
-    added box in the air, and two added boxes failed the step)."""
+    falls g t^2 / 2 in 0.5 s (a joints' Jacobian cached for the old body count was once
+    reused while the bob stayed still: its world row, padded as body N, held the first
+    added box in the air, and two added boxes failed the step; the joint solver is now
+    kept per body count)."""
     w = World(substeps=4, sleep=False, floor=False)
     bob = w.add_body("box", size=(1, 0.2, 1), mass=20.0, position=(0, 1, 0))
     w.add_joint("ball", bob, None, anchor_b=(0, 1, 0))

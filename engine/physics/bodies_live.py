@@ -58,7 +58,6 @@ def append(w, s: BodySpec) -> int:
     b.mass = np.append(b.mass, 0.0 if s.fixed else s.mass)
     b.inertia = np.vstack([b.inertia, s.inertia])
     w.jointed = np.append(w.jointed, False)
-    w.joints.cache.pop("system", None)   # the joints' Jacobian built for the old body count
     c = w.colliders
     groups = c.cache.setdefault("group_names", {})
     c.kind = np.append(c.kind, KINDS[s.shape] if s.shape is not None else -1)
