@@ -174,3 +174,21 @@ def test_a_joints_list_loads_whole_and_names_its_bad_entry():
     with pytest.raises(JointLoadError, match="joints.1: no rigid body named 'nobody'") as err:
         load_joints(w2, [JointSpec("distance", "body0", length=1.0), JointSpec("ball", "nobody")])
     assert err.value.where == (1,)
+
+
+@pytest.mark.parametrize("extra", [1, 2])
+def test_a_body_added_after_a_joint_falls_freely(extra):
+    """A still pendulum bob on a ball joint, then `extra` free boxes added far from it: each
+    falls g t^2 / 2 in 0.5 s (a joints' Jacobian cached for the old body count was once
+    reused while the bob stayed still: its world row, padded as body N, held the first
+    added box in the air, and two added boxes failed the step; the joint solver is now
+    kept per body count)."""
+    w = World(substeps=4, sleep=False, floor=False)
+    bob = w.add_body("box", size=(1, 0.2, 1), mass=20.0, position=(0, 1, 0))
+    w.add_joint("ball", bob, None, anchor_b=(0, 1, 0))
+    boxes = [w.add_body("box", size=(0.2, 0.2, 0.2), position=(5 + k, 3, 0)) for k in range(extra)]
+    for _ in range(30):
+        w.step(DT)
+    for box in boxes:
+        assert w.position(box)[1] == pytest.approx(3 - 0.5 * 9.81 * 0.25, abs=1e-3)
+    assert np.abs(w.position(bob) - [0, 1, 0]).max() < 1e-9
