@@ -74,7 +74,6 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
 
                 sweep(w.colliders, b, x0, q0, h, w.jointed)
                 contacts_and_joints(w, h)
-                link_islands(w)
     w.params.extra_force = w.params.extra_torque = None
     if w.colliders is not None and w.jointed.any():   # an island with a jointed body is solved exactly:
         from engine.physics.islands import split_marked  # kept to what touches the joints now
@@ -86,17 +85,6 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
 
     bad = first_non_finite(b.x, b.v, b.w, b.q) if len(b) else -1
     return None if bad < 0 else int(bad)
-
-
-def link_islands(w) -> None:
-    """The islands kept step to step take this sub-step's contacts between moving bodies
-    as links (engine.physics.islands.link; again where the contacts' solve took them
-    already, which changes nothing); sleepers keep theirs."""
-    from engine.physics.islands import link
-
-    con = w.colliders.cache.get("contacts")
-    if con is not None:
-        link(w.colliders.islands, con.a, con.b, w.bodies.inv_mass > 0)
 
 
 def contacts_and_joints(w, h: float) -> None:
