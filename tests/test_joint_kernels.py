@@ -112,3 +112,30 @@ def test_compiled_step_holds_the_joints_and_repeats_bit_for_bit(rotation):
     assert np.abs(cons.violation(j1, b1.x, b1.q)).max() < 1e-9
     for a, c in zip((b1.x, b1.q, b1.v, b1.w), (b2.x, b2.q, b2.v, b2.w), strict=True):
         assert np.array_equal(a, c)
+
+
+def test_a_cold_cache_is_announced_before_the_long_compile(tmp_path):
+    """With numba's cache empty (NUMBA_CACHE_DIR a fresh folder) the joint solver says, as
+    it is built and before anything compiles, that its kernels are compiling; with the
+    cache holding them (this run's, once a jointed step has run) it says nothing."""
+    from helpers import python
+
+    code = (f"import os, logging\nos.environ['NUMBA_CACHE_DIR'] = {str(tmp_path)!r}\n"
+            "logging.basicConfig(level=logging.WARNING, format='%(message)s')\n"
+            "import numpy as np\nfrom engine.physics import constraints as cons\n"
+            "from engine.physics.joint_solver import JointSolver, kernels_cached\n"
+            "x, q = np.array([[0.0, 1.0, 0.0]]), np.array([[0.0, 0.0, 0.0, 1.0]])\n"
+            "j = cons.from_rows(cons.joint_rows('distance', 0, -1, (0, 0, 0), (0, 2, 0), (0, 0, 1), (0, 0, 1), 1.0),"
+            " x, q)\nprint(kernels_cached())\nJointSolver(j, 1)\n")
+    out = python(code)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "False"
+    assert "compiling the joint solver's kernels" in out.stderr
+    from engine.physics import World
+    from engine.physics.joint_solver import kernels_cached
+
+    w = World(floor=False)
+    a = w.add_body("sphere", radius=0.05, position=(0, 1, 0))
+    w.add_joint("distance", a, None, anchor_b=(0, 2, 0))
+    w.step(1 / 60)
+    assert kernels_cached()

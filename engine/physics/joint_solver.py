@@ -32,6 +32,10 @@ class JointSolver:
         r = p.rows
         self.kept = (np.zeros((n_bodies, 3)), np.zeros((n_bodies, 4)), np.zeros((r, 2, 6)), np.zeros((r, 2, 6)),
                      np.zeros((p.band + 1, r)), np.zeros(2, dtype=_I))
+        if not kernels_cached():
+            from engine.core.system import log
+
+            log.warning("physics: compiling the joint solver's kernels (numba; once per checkout, about 20 s)")
 
     @classmethod
     def of(cls, j: Joints, n_bodies: int) -> JointSolver:
@@ -123,6 +127,19 @@ class JointSolver:
         out = np.zeros((self.pattern.n_bodies, 6))
         jk.spread(self.pat[10], _f(wjb), _f(lam), 1.0, out)
         return out
+
+
+def kernels_cached() -> bool:
+    """Whether numba's cache holds the compiled RATTLE step (its index file where numba
+    keeps that module's cache): if not, the first jointed step compiles it, which takes
+    long enough that a user should be told why the scene has not started. True where
+    numba does not say where its cache is (no message rather than a wrong one)."""
+    from pathlib import Path
+
+    from engine.physics import rattle_kernel as rk
+
+    where = getattr(getattr(rk.step, "_cache", None), "_cache_path", None)   # numba's own record of it
+    return where is None or any(Path(where).glob("rattle_kernel.step-*.nbi"))
 
 
 def _springs(s) -> tuple:
