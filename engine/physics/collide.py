@@ -20,7 +20,6 @@ joined by a joint never collide with each other (chain links overlap at their en
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +29,7 @@ from engine.physics import box_box
 from engine.physics.bodies import Bodies
 from engine.physics.broadphase import SweepAndPrune, bounds
 from engine.physics.islands import make as make_islands
-from engine.physics.segments import closest
+from engine.physics.segments import round_pairs
 from engine.physics.shapes import BOX, CAPSULE, MARGIN, SPHERE
 
 __all__ = ["BOX", "CAPSULE", "MARGIN", "SPHERE", "Colliders", "Contacts", "find"]
@@ -108,12 +107,9 @@ def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
             axes = np.ascontiguousarray(np.swapaxes(rot, 1, 2))
             parts.append(box_box.find(np.ascontiguousarray(pairs[boxes]), np.ascontiguousarray(b.x), axes,
                                       np.ascontiguousarray(c.half, dtype=float)))
-        out: list[tuple[int, int, np.ndarray, np.ndarray, float]] = []
-        for ia, ib in pairs[~boxes].tolist():
-            _pair(c, b, rot, ia, ib, out)
-        if out:
-            a, bb, p, n, dep = zip(*out, strict=True)
-            parts.append((np.array(a), np.array(bb), np.array(p), np.array(n), np.array(dep)))
+        rest = pairs[~boxes]
+        if len(rest):
+            parts.append(_round(c, b, rot, rest))
     parts = [p for p in parts if len(p[0])]
     if not parts:
         z = np.zeros((0, 3))
@@ -153,6 +149,39 @@ def _floor(c: Colliders, b: Bodies, rot: np.ndarray):
     return a, world, np.concatenate(out_p), np.tile(up, (len(a), 1)), np.concatenate(out_d)
 
 
+def _round(c: Colliders, b: Bodies, rot: np.ndarray, rest: np.ndarray):
+    """The pairs with a sphere or capsule as arrays (a, b, point, normal, depth), in pair
+    order: sphere and capsule pairs in one compiled call (engine.physics.segments.
+    round_pairs), a box against one by `_pair`."""
+    paired = (c.kind[rest[:, 0]] != BOX) & (c.kind[rest[:, 1]] != BOX)
+    rows, ab = [np.zeros(0, dtype=np.int64)], [np.zeros((0, 2), dtype=np.int64)]
+    pts, nrm, dep = [np.zeros((0, 3))], [np.zeros((0, 3))], [np.zeros(0)]
+    if paired.any():
+        at = np.flatnonzero(paired)
+        r, p, n, d = round_pairs(np.ascontiguousarray(rest[at]), c.kind, np.ascontiguousarray(b.x), rot, c.radius,
+                                 c.height, MARGIN, CAPSULE)
+        rows.append(at[r])
+        ab.append(rest[at[r]])
+        pts.append(p)
+        nrm.append(n)
+        dep.append(d)
+    out: list[tuple[int, int, np.ndarray, np.ndarray, float]] = []
+    for k in np.flatnonzero(~paired).tolist():
+        before = len(out)
+        _pair(c, b, rot, int(rest[k, 0]), int(rest[k, 1]), out)
+        rows.append(np.full(len(out) - before, k, dtype=np.int64))
+    if out:
+        ia, ib, p, n, d = zip(*out, strict=True)
+        ab.append(np.stack([np.array(ia), np.array(ib)], axis=1).astype(np.int64))
+        pts.append(np.array(p))
+        nrm.append(np.array(n))
+        dep.append(np.array(d))
+    order = np.argsort(np.concatenate(rows), kind="stable")   # pair order; a pair's contacts as found
+    pair = np.concatenate(ab)[order]
+    return (pair[:, 0], pair[:, 1], np.concatenate(pts)[order], np.concatenate(nrm)[order],
+            np.concatenate(dep)[order])
+
+
 def _segment(c: Colliders, b: Bodies, rot: np.ndarray, k: int) -> np.ndarray:
     """A sphere's centre, or a capsule's two end centres, (1 or 2, 3)."""
     if c.kind[k] == SPHERE:
@@ -162,24 +191,11 @@ def _segment(c: Colliders, b: Bodies, rot: np.ndarray, k: int) -> np.ndarray:
 
 
 def _pair(c: Colliders, b: Bodies, rot: np.ndarray, i: int, j: int, out: list) -> None:
-    """A pair with at least one sphere or capsule (box-box pairs go to engine.physics.box_box)."""
-    ki, kj = c.kind[i], c.kind[j]
-    if ki == BOX or kj == BOX:
-        box, other = (i, j) if ki == BOX else (j, i)
-        for center in _segment(c, b, rot, other):
-            _box_sphere(c, b, rot, box, other, center, c.radius[other], out)
-        return
-    if ki == SPHERE and kj == SPHERE:
-        p, q = b.x[i], b.x[j]
-    else:
-        si, sj = _segment(c, b, rot, i), _segment(c, b, rot, j)
-        p, q = closest(si[0], si[-1], sj[0], sj[-1])
-    d = p - q
-    dist = math.sqrt(float(d @ d))
-    depth = c.radius[i] + c.radius[j] - dist
-    if depth > -MARGIN:
-        n = d / dist if dist > 1e-12 else np.array([0.0, 1.0, 0.0])
-        out.append((i, j, q + n * (c.radius[j] - 0.5 * depth), n, depth))
+    """A box against a sphere or capsule: the box's closest point to each of the other's
+    end centres (sphere and capsule pairs: round_pairs; box-box: engine.physics.box_box)."""
+    box, other = (i, j) if c.kind[i] == BOX else (j, i)
+    for center in _segment(c, b, rot, other):
+        _box_sphere(c, b, rot, box, other, center, c.radius[other], out)
 
 
 def _box_sphere(c: Colliders, b: Bodies, rot, box: int, other: int, center, radius: float, out: list) -> None:
