@@ -192,3 +192,33 @@ def test_a_body_added_after_a_joint_falls_freely(extra):
     for box in boxes:
         assert w.position(box)[1] == pytest.approx(3 - 0.5 * 9.81 * 0.25, abs=1e-3)
     assert np.abs(w.position(bob) - [0, 1, 0]).max() < 1e-9
+
+
+def test_round_shapes_touch_where_geometry_says():
+    """The compiled sphere and capsule pairs against closed forms: two crossed capsules
+    (axes 0.25 m apart, radii 0.1 and 0.2) overlap 0.05 m along the line between their
+    axes, at the midpoint of the overlap; a sphere by a capsule's end cap; two spheres
+    apart by more than the margin give nothing; a box and a sphere still go by the box."""
+    from engine.physics import collide
+
+    w = World(floor=False, collisions=True)
+    w.add_body("capsule", radius=0.1, height=1.0, position=(0, 0, 0))                       # along y
+    w.add_body("capsule", radius=0.2, height=1.0, position=(0.25, 0.1, 0),
+               rotation=quat.from_axis_angle([1.0, 0, 0], np.pi / 2))                        # along z
+    w.add_body("sphere", radius=0.1, position=(0, 0.5 + 0.15, 0))                            # into capsule 0's cap
+    w.add_body("sphere", radius=0.1, position=(5, 0, 0))
+    w.add_body("sphere", radius=0.1, position=(5.2 + 0.01, 0, 0))                            # 1 cm apart
+    w.add_body("box", size=(0.2, 0.2, 0.2), position=(-5, 0, 0))
+    w.add_body("sphere", radius=0.1, position=(-5, 0.18, 0))                                 # 2 cm into the box's top
+    con = collide.find(w.colliders, w.bodies)
+    got = {(int(a), int(b)): (p, n, d) for a, b, p, n, d in zip(con.a, con.b, con.point, con.normal, con.depth,
+                                                                  strict=True)}
+    assert set(got) == {(0, 1), (0, 2), (6, 5)}
+    p, n, d = got[(0, 1)]
+    assert d == pytest.approx(0.05, abs=1e-12) and np.allclose(n, [-1, 0, 0], atol=1e-12)
+    assert np.allclose(p, [0.25 - 0.2 + 0.025, 0.1, 0], atol=1e-12)
+    p, n, d = got[(0, 2)]
+    assert d == pytest.approx(0.05, abs=1e-12) and np.allclose(n, [0, -1, 0], atol=1e-12)
+    assert np.allclose(p, [0, 0.575, 0], atol=1e-12)
+    _, n, d = got[(6, 5)]
+    assert d == pytest.approx(0.02, abs=1e-12) and np.allclose(n, [0, 1, 0], atol=1e-12)
