@@ -2,7 +2,8 @@
 (a crate on a rope bridge, a door on its limit, a Newton's cradle): small systems where a
 direct solve per island is cheap and alternating with the joints' projection matters.
 Every other island goes to the iterative solver (engine.physics.pgs). The system here
-is over the island's own bodies only, never the scene's.
+is over the island's own bodies only, never the scene's; its contact rows come from the
+iterative solver's own compiled builder (pgs.prepare), the near limits' rows after them.
 
 1. Collisions: the one restitution rule (engine.physics.restitution, compiled): passes
    over the contacts that approach faster than BOUNCE_SPEED, each given the impulse
@@ -28,23 +29,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.math.vec import cross
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Contacts
 from engine.physics.contact_tuning import bounded, drift, push_speed  # one set of tunings for both solvers
 from engine.physics.direct_solve import direct, in_cones
+from engine.physics.pgs import prepare
 from engine.physics.restitution import bounce, thresholds
 
 ITERATIONS = 30      # Gauss-Seidel passes at most, where the direct solve slides
 PASSES = 6           # contact solves alternated with the joints' velocity projection, at most
-_X, _Y = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
-
-
-def _basis(n: np.ndarray) -> np.ndarray:
-    """(M, 3, 3): each normal with two unit tangents."""
-    t1 = np.where((np.abs(n[:, 0]) < 0.9)[:, None], cross(n, _X), cross(n, _Y))
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    return np.stack([n, t1, cross(n, t1)], axis=1)
 
 
 def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, restitution: np.ndarray,
@@ -142,18 +135,19 @@ def _rows(con: Contacts, limit_rows, b: Bodies, friction, restitution):
     xp = pad_zero(b.x)
     inv_m = pad_zero(b.inv_mass)
     inv_i = pad_zero(b.inv_inertia_world())
-    dirs = _basis(con.normal)                                          # (nc, 3, 3)
-    ra, rb = con.point - xp[con.a], con.point - xp[ib[:nc]]
     lin = np.zeros((m, 3, 3))              # per row: the linear part, then the angular ones
     ang_a, ang_b = np.zeros((m, 3, 3)), np.zeros((m, 3, 3))
-    lin[:nc] = dirs
-    ang_a[:nc] = cross(ra[:, None, :], dirs)
-    ang_b[:nc] = cross(rb[:, None, :], dirs)
-    ang_a[nc:, 0] = ang_b[nc:, 0] = laxis  # a limit: (w_a - w_b) . axis, no tangent rows
-    resp_a = np.einsum("mij,mdj->mdi", inv_i[ia], ang_a)
-    resp_b = np.einsum("mij,mdj->mdi", inv_i[ib], ang_b)
-    k = (inv_m[ia] + inv_m[ib])[:, None] * np.sum(lin * lin, axis=2) + np.sum(ang_a * resp_a + ang_b * resp_b, axis=2)
-    eff = np.where(k > 1e-12, 1.0 / np.maximum(k, 1e-12), 0.0)
+    resp_a, resp_b, eff = np.zeros((m, 3, 3)), np.zeros((m, 3, 3)), np.zeros((m, 3))
+    if nc:   # the contacts' rows: built as the iterative islands build theirs (one builder, compiled)
+        ca, cb = ia[:nc].astype(np.int64), ib[:nc].astype(np.int64)
+        lin[:nc], ang_a[:nc], ang_b[:nc], resp_a[:nc], resp_b[:nc], eff[:nc] = prepare(
+            ca, cb, np.ascontiguousarray(con.point), np.ascontiguousarray(con.normal), xp, inv_m, inv_i)
+    if len(la):   # a limit: (w_a - w_b) . axis, no tangent rows
+        ang_a[nc:, 0] = ang_b[nc:, 0] = laxis
+        resp_a[nc:, 0] = np.einsum("mij,mj->mi", inv_i[ia[nc:]], laxis)
+        resp_b[nc:, 0] = np.einsum("mij,mj->mi", inv_i[ib[nc:]], laxis)
+        k = np.einsum("mi,mi->m", laxis, resp_a[nc:, 0] + resp_b[nc:, 0])
+        eff[nc:, 0] = np.where(k > 1e-12, 1.0 / np.maximum(k, 1e-12), 0.0)
     e = np.zeros(m)
     e[:nc] = np.maximum(restitution[con.a], np.append(restitution, 0.0)[ib[:nc]])
     depth = np.concatenate([con.depth, -lgap])
