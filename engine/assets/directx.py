@@ -321,7 +321,10 @@ class _Builder:
             d = _Data(s, self.file)
             bone = d.string()
             n = d.count()
-            idx = d.floats(n).astype(np.int64)
+            raw = d.floats(n)
+            if n and not np.all(np.isfinite(raw) & (raw == np.floor(raw))):
+                raise EngineError(f"SkinWeights {bone}: a vertex index is not a whole number", self.file, s.line)
+            idx = raw.astype(np.int64)
             w = d.floats(n)
             offset = _matrix(d.floats(16))
             if n and (idx.min() < 0 or idx.max() >= nv):
