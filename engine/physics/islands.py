@@ -43,8 +43,8 @@ def _roots(a, b, n):
 
 def components(a: np.ndarray, b: np.ndarray, moving: np.ndarray, n: int) -> np.ndarray:
     """This step's islands: bodies joined by contacts (a[k], b[k]; b < 0 or b >= n the
-    world) between moving bodies, as a label per body (the smallest index in its island).
-    The same answer as engine.physics.pgs.islands: one step's islands alone."""
+    world) between moving bodies, as a label per body (the smallest index in its island):
+    one step's islands alone, what `link` keeps from step to step."""
     a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
     ok = (b >= 0) & (b < n)
     ok[ok] = moving[a[ok]] & moving[b[ok]]
@@ -162,7 +162,7 @@ def link(isl: Islands, a: np.ndarray, b: np.ndarray, moving: np.ndarray) -> np.n
     `moving`: new links merge their islands now; a link last seen and gone now marks its
     island for splitting, unless neither body moves now (a sleeping island's links stay).
     Returns the islands' labels (N,), the smallest body index in each (shaped as
-    engine.physics.pgs.islands' answer), for the contacts' per-island solve. Calling it
+    `components`' answer), for the contacts' per-island solve. Calling it
     again with the same contacts changes nothing."""
     moving = np.asarray(moving, dtype=np.bool_)
     isl.label, isl.split, isl.links = _link(np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64), moving,

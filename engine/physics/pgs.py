@@ -235,27 +235,3 @@ def match(old_keys, old_local, old_impulse, keys, local, reach):
             for k in range(3):
                 out[c, k] = old_impulse[pick, k]
     return out
-
-
-@njit(cache=True)
-def islands(a, b, moving, n):
-    """Union-find over contacts between moving bodies: a label per body (its root)."""
-    parent = np.arange(n)
-    for c in range(len(a)):
-        i, j = a[c], b[c]
-        if j >= n or not (moving[i] and moving[j]):
-            continue
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        while parent[j] != j:
-            parent[j] = parent[parent[j]]
-            j = parent[j]
-        if i != j:
-            parent[max(i, j)] = min(i, j)
-    for k in range(n):
-        r = k
-        while parent[r] != r:
-            r = parent[r]
-        parent[k] = r
-    return parent

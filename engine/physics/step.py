@@ -21,8 +21,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("islands", "islands kept step to step: new contacts merge theirs at once, a lost one marks its island "
                 "for a split, done lazily when part of it may sleep (islands.link); an island with a jointed "
                 "body or a near limit is solved directly, every other one iteratively", True),
-    ("prepare", "each contact's rows: normal, two tangents, effective masses (pgs.prepare; "
-                "contacts_exact for the direct islands, with the limits' rows)", True),
+    ("prepare", "each contact's rows: normal, two tangents, effective masses (pgs.prepare, for every "
+                "island; the direct islands add the near limits' rows, contacts_exact)", True),
     ("restitution", "the one rule, before the solve: Guendelman-Bridson-Fedkiw collision passes on the "
                     "normal rows of bouncy pairs that approach faster than 0.2 m/s, until none does "
                     "(restitution.bounce, compiled)", True),
