@@ -10,15 +10,13 @@ from __future__ import annotations
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-from benchmarks.timing import median_time
+from benchmarks.timing import ROOT, median_time
 
 LINKS = 16
 SERVO = {"target": [0, 0, 0, 1], "stiffness": 5.0, "damping": 0.2, "max_torque": 3.0}
-ROOT = Path(__file__).resolve().parents[1]
 FIRST = """
 import time
 t0 = time.perf_counter()

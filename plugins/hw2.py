@@ -137,10 +137,11 @@ def debug_draw(app, lines):
 
 @hookimpl
 def dump_metrics(app):
-    for _, pw in app.world.query(PathWalk):
+    for entity, pw in app.world.query(PathWalk):
         out = {"arc_length": pw.distance, "speed": pw.velocity, "heading": pw.heading}
-        if pw.run is not None:
-            out["run_share"] = float(pw.run.u[0])
+        ch = app.world.try_get(entity, Character)
+        if pw.run is not None and ch is not None:
+            out["run_share"] = float(pw.run.u[ch.index])   # the run blend is the pool's: this walker's row
         return out
     return None
 

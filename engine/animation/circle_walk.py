@@ -26,11 +26,6 @@ class Stance:
     model: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
-def yaw_quat(yaw: float) -> np.ndarray:
-    """The rotation by `yaw` about +y (xyzw): the model's +z turned to (sin yaw, 0, cos yaw)."""
-    return np.array([0.0, np.sin(yaw / 2), 0.0, np.cos(yaw / 2)])
-
-
 def yaw_of(q: np.ndarray) -> float:
     """The heading of rotation q: the angle of its +z about +y."""
     x, y, z, w = (float(v) for v in q)

@@ -61,11 +61,6 @@ class Gait:
         return share if self.warp is None else float(np.interp(share, self.warp[1], self.warp[0]))
 
 
-def left_foot(model: Model) -> int | None:
-    """The skeleton index of the joint that looks like the left foot (FootL, LeftFoot, ...)."""
-    return _find(model, _LEFT)
-
-
 def feet(model: Model, named: list[int] | None = None) -> list[list[int]]:
     """Each foot's joints (the left, then the right foot joint, and every joint below it);
     the foot joints `named` (skeleton indices, left first), or found by their names."""

@@ -65,10 +65,6 @@ def _wrap(a: float) -> float:
     return float((a + np.pi) % (2 * np.pi) - np.pi)
 
 
-def _yaw_q(a: float) -> np.ndarray:
-    return np.array([0.0, np.sin(a / 2), 0.0, np.cos(a / 2)])
-
-
 def root_track(asset, compiled) -> RootTrack | None:
     """The model's root-motion joint and the ends of each clip's root translation and yaw."""
     sk = asset.skeleton
@@ -121,14 +117,14 @@ def step(track: RootTrack, state: RootState, pb, durations: list[float], T_root:
         for a, b, ya, yb in pieces:
             move = track.parent @ (b - a)
             move[1] = 0.0
-            move = quat.rotate(_yaw_q(-_wrap(ya - ends.yaw_first)), move)   # out of the root's own heading
+            move = quat.rotate(quat.about_y(-_wrap(ya - ends.yaw_first)), move)   # out of the root's own heading
             transform.position = transform.position + quat.rotate(transform.rotation, move * transform.scale)
-            transform.rotation = quat.normalize(quat.mul(transform.rotation, _yaw_q(_wrap(yb - ya))))
+            transform.rotation = quat.normalize(quat.mul(transform.rotation, quat.about_y(_wrap(yb - ya))))
     state.clip, state.time, state.last, state.yaw = pb.clip, t, now, heading
     if ends is not None:
         offset = track.parent @ now
         offset[1] = 0.0
         T_root[...] = now - track.parent_inv @ offset
-        turn = quat.mul(quat.mul(quat.conj(track.parent_q), _yaw_q(-_wrap(heading - ends.yaw_first))),
+        turn = quat.mul(quat.mul(quat.conj(track.parent_q), quat.about_y(-_wrap(heading - ends.yaw_first))),
                         track.parent_q)
         R_root[...] = quat.normalize(quat.mul(turn, np.asarray(R_root, dtype=np.float64)))

@@ -16,6 +16,7 @@ import numpy as np
 from engine.animation.character import Character
 from engine.builtins.animation import pools
 from engine.components import Transform
+from engine.math import quat
 from engine.plugins import hookimpl
 from engine.schedule import step
 
@@ -156,7 +157,7 @@ def circle_walks(app, dt):
         down = cw.planted(world, rt.feet, rt.contact)
         tr.position, yaw = cw.step(np.asarray(tr.position, dtype=float), np.asarray(tr.rotation, dtype=float), scale,
                                    c, walk.radius, speed, dt, walk.stance, world, *down)
-        tr.rotation = cw.yaw_quat(yaw)
+        tr.rotation = quat.about_y(yaw)
         rel = tr.position - c
         walk.angle = float(np.arctan2(-rel[2], rel[0]))
 

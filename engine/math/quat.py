@@ -80,6 +80,11 @@ def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
                      vz + w * tz + x * ty - y * tx], axis=-1)
 
 
+def about_y(angle: float) -> np.ndarray:
+    """The rotation by `angle` about +y (xyzw): a heading, +z turned to (sin a, 0, cos a)."""
+    return np.array([0.0, np.sin(angle / 2), 0.0, np.cos(angle / 2)])
+
+
 def to_matrix(q: np.ndarray) -> np.ndarray:
     """3x3 rotation matrices from unit quaternions (one outer product and one matmul)."""
     q = np.asarray(q, dtype=np.float64)
