@@ -42,16 +42,13 @@ class Pattern:
 
     body: np.ndarray       # (R, 2) body per row side, -1 the world
     n_bodies: int
-    order: np.ndarray      # (R,) band position -> row
     where: np.ndarray      # (R,) row -> band position
     band: int              # lower bandwidth
     ri: np.ndarray         # per coupled pair: the later row and its side ...
     si: np.ndarray
     rj: np.ndarray         # ... and the earlier row (or the same) and its side
     sj: np.ndarray
-    flat: np.ndarray       # index into the (band + 1, R) lower band storage
-    full: tuple            # every ordered pair (row i, side, row j, side, index into the
-                           # (2 band + 1, R) general band storage), for unsymmetric products
+    full: tuple            # every ordered pair (row i, side, row j, side), for unsymmetric products
 
     @property
     def rows(self) -> int:
@@ -92,10 +89,8 @@ def pattern(body: np.ndarray, n_bodies: int) -> Pattern:
     where = np.empty_like(order)
     where[order] = np.arange(n_rows)
     pi, pj = where[pr[:, 0]], where[pr[:, 2]]
-    full_band = int(np.abs(pi - pj).max()) if len(pi) else 0
-    full = (pr[:, 0], pr[:, 1], pr[:, 2], pr[:, 3], (full_band + pi - pj) * n_rows + pj)
+    full = (pr[:, 0], pr[:, 1], pr[:, 2], pr[:, 3])
     lower = pi >= pj
     pr, pi, pj = pr[lower], pi[lower], pj[lower]
     band = int((pi - pj).max()) if len(pi) else 0
-    return Pattern(body, n_bodies, order, where, band, pr[:, 0], pr[:, 1], pr[:, 2], pr[:, 3],
-                   (pi - pj) * n_rows + pj, full)
+    return Pattern(body, n_bodies, where, band, pr[:, 0], pr[:, 1], pr[:, 2], pr[:, 3], full)

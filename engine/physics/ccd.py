@@ -260,10 +260,7 @@ def _first_touch(c: Colliders, b: Bodies, i: int, p0: np.ndarray, d: np.ndarray,
         best = min(best, _spheres(b.x[sph] - p0, c.radius[sph] + r, d))
     box = js[c.kind[js] != SPHERE]
     if len(box):
-        half = np.where((c.kind[box] == CAPSULE)[:, None],
-                        np.stack([c.radius[box], 0.5 * c.height[box] + c.radius[box], c.radius[box]], axis=1),
-                        c.half[box])
-        best = min(best, _boxes(b.x[box], quat.to_matrix(b.q[box]), half + r, p0, d))
+        best = min(best, _boxes(b.x[box], quat.to_matrix(b.q[box]), _half(c, box) + r, p0, d))
     return best
 
 

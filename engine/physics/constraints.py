@@ -39,16 +39,7 @@ class Joints:
         if self.rb2 is None:
             self.rb2 = np.zeros_like(self.rb)
         self.ball, self.dist, self.align = self.kind == BALL, self.kind == DISTANCE, self.kind == ALIGN
-        self.all_ball = bool(np.all(self.ball))
-        self.any_align = bool(np.any(self.align))
-        self.used = np.zeros((len(self.kind), 3), dtype=bool)   # which of a joint's 3 row slots it uses
-        self.used[:, 0] = True
-        self.used[self.ball] = True
-        self.used[self.align, 1] = True
-
-    @property
-    def rows(self) -> np.ndarray:
-        return self.used.sum(axis=1)
+        self.rows = np.where(self.ball, 3, np.where(self.align, 2, 1))   # each joint's rows
 
 
 BALL, DISTANCE, ALIGN = 0, 1, 2

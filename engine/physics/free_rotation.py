@@ -27,12 +27,6 @@ import numpy as np
 from engine.math import quat
 
 
-def momentum(r: np.ndarray, w: np.ndarray, inertia: np.ndarray) -> np.ndarray:
-    """World angular momentum R I R^T w (N, 3) of angular velocities w; r (N, 3, 3) the
-    bodies' rotation matrices."""
-    return np.einsum("nij,nj->ni", r, inertia * np.einsum("nji,nj->ni", r, w))
-
-
 def velocity(r: np.ndarray, lm: np.ndarray, inv_inertia: np.ndarray) -> np.ndarray:
     """World angular velocity R I^-1 R^T L (N, 3) of angular momenta L; `inv_inertia` (N, 3)
     is zero where a body cannot turn (a fixed one)."""

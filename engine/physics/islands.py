@@ -7,8 +7,9 @@ and an island that keeps moving is never split. Links between sleeping bodies ar
 so a sleeping island stays whole and wakes whole.
 
 An island's id is the smallest body index in it, so ids come out the same run to run
-whatever the order links came and went in. `components` is the one-step grouping (this
-step's contacts only: the label the contacts' per-island solve takes)."""
+whatever the order links came and went in. `link` gives the contacts' per-island solve
+its labels; `components` is the one-step grouping of this step's contacts alone (what
+the kept islands are checked against)."""
 
 from __future__ import annotations
 

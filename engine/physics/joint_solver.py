@@ -24,7 +24,7 @@ class JointSolver:
     def __init__(self, j: Joints, n_bodies: int) -> None:
         self.pattern = p = band.pattern(row_bodies(j), n_bodies)
         self.cons = arrays(j)
-        fi, fsi, fj, fsj, _ = p.full
+        fi, fsi, fj, fsj = p.full
         self.pat = (p.ri.astype(_I), p.si.astype(_I), p.rj.astype(_I), p.sj.astype(_I), p.where.astype(_I),
                     np.array([p.band], dtype=_I), fi.astype(_I), fsi.astype(_I), fj.astype(_I), fsj.astype(_I),
                     p.body.astype(_I))
