@@ -216,7 +216,9 @@ CLI_CASES = [  # (seed, how it is broken, the command ({} is the broken file), w
     ("tests/data/fuzz/skinned_strip.x", lambda t: t.replace(b"4;\n   0, 1, 2, 3;", b"40;\n   0, 1, 2, 3;"),
      ["inspect", "{}"], ":38: SkinWeights: too few values (truncated?)"),
     ("tests/data/fuzz/skinned_strip.x", lambda t: t.replace(b"4;\n   0, 1, 2, 3;", b"4;\n   0, 1.5, 2, 3;", 1),
-     ["inspect", "{}"], "a vertex index is not a whole number"),
+     ["inspect", "{}"], "SkinWeights: an index is not a whole number from 0 up"),
+    ("tests/data/fuzz/skinned_strip.x", lambda t: t.replace(b"0,0,1,1;;", b"0,0,1,1e30;;", 1),
+     ["inspect", "{}"], "MeshMaterialList: an index is not a whole number from 0 up"),
     ("tests/data/bvh/orders.bvh", lambda t: b"\n".join(t.split(b"\n")[:-3]), ["pose", "{}", "--clip", "0"],
      "truncated motion: Frames says 4, the file has 2 frame lines"),
 ]

@@ -70,6 +70,14 @@ class _Data:
             raise EngineError(f"{self.where()}: NaN or infinite values", self.file, self.obj.line)
         return arr
 
+    def indices(self, n: int) -> np.ndarray:
+        """n indices: whole numbers from 0 up (as int64; a fraction, a negative or one past
+        2^53 is an error here, before any cast)."""
+        arr = self.floats(n)
+        if n and not np.all((arr >= 0) & (arr < 2.0 ** 53) & (arr == np.floor(arr))):
+            raise EngineError(f"{self.where()}: an index is not a whole number from 0 up", self.file, self.obj.line)
+        return arr.astype(np.int64)
+
     def string(self) -> str:
         v = self.take(1)[0]
         if not isinstance(v, str):
@@ -208,7 +216,7 @@ class _Builder:
             dm = _Data(ml, self.file)
             nmat = dm.count()
             nfi = dm.count()
-            idx = dm.floats(nfi).astype(np.int64)
+            idx = dm.indices(nfi)
             if nfi and (idx.min() < 0 or idx.max() >= max(nmat, 1)):
                 raise EngineError("MeshMaterialList: a face names a material that does not exist",
                                   self.file, ml.line)
@@ -264,10 +272,10 @@ class _Builder:
         faces = []
         for _ in range(nf):
             k = d.count()
-            idx = [int(x) for x in d.floats(k)]
+            idx = d.indices(k).tolist()
             if k < 3:
                 raise EngineError(f"{obj.kind}: a face with {k} vertices", self.file, obj.line)
-            if min(idx) < 0 or max(idx) >= nv:
+            if max(idx) >= nv:
                 raise EngineError(f"{obj.kind}: a face index is beyond the {nv} vertices", self.file, obj.line)
             faces.append(idx)
         return faces
@@ -321,10 +329,7 @@ class _Builder:
             d = _Data(s, self.file)
             bone = d.string()
             n = d.count()
-            raw = d.floats(n)
-            if n and not np.all(np.isfinite(raw) & (raw == np.floor(raw))):
-                raise EngineError(f"SkinWeights {bone}: a vertex index is not a whole number", self.file, s.line)
-            idx = raw.astype(np.int64)
+            idx = d.indices(n)
             w = d.floats(n)
             offset = _matrix(d.floats(16))
             if n and (idx.min() < 0 or idx.max() >= nv):
