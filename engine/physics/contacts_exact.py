@@ -32,7 +32,7 @@ import numpy as np
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Contacts
 from engine.physics.contact_tuning import bounded, drift, push_speed  # one set of tunings for both solvers
-from engine.physics.direct_solve import direct, in_cones
+from engine.physics.island_system import IslandSystem, system
 from engine.physics.pgs import prepare
 from engine.physics.restitution import bounce, thresholds
 
@@ -67,17 +67,13 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
         return np.zeros(0, dtype=int)
     m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction = rows_of
 
-    jac, wjt = _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b)
-    kmat = jac @ wjt
-    coupled = None
-    if joint_rows is not None and len(joint_rows[0]):
-        from engine.physics.contacts_coupled import system
-
-        coupled = system(jac, wjt, joint_rows, inv_m, pad_zero(b.inv_inertia_world()), n_b)
+    island = system(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, pad_zero(b.inv_inertia_world()), n_b,
+                    joint_rows if joint_rows is not None and len(joint_rows[0]) else None)
+    coupled = len(island.body) > 3 * m   # the joints' rows in the same system (engine.physics.contacts_coupled)
     u = pad_zero(np.concatenate([b.v, b.w], axis=1)).reshape(-1)
     start_v = b.v.copy()
     fast = thresholds(depth, h)
-    if np.any((e > 0.0) & ((jac @ u)[0::3] < fast)):  # a bouncy hit: the one restitution rule
+    if np.any((e > 0.0) & (island.speeds(u)[0:3 * m:3] < fast)):  # a bouncy hit: the one restitution rule
         vel, omg = u.reshape(-1, 6)[:, :3].copy(), u.reshape(-1, 6)[:, 3:].copy()
         bounce(ia, ib, lin[:, 0], ang_a[:, 0], ang_b[:, 0], resp_a[:, 0], resp_b[:, 0], eff[:, 0], inv_m, e, fast,
                 vel, omg)
@@ -91,31 +87,28 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     held6 = None if held is None else np.repeat(np.append(held, False), 6)
     for _ in range(PASSES if alternate else 1):
         before = u
-        if coupled is not None:   # contacts, limits and joints in one system (engine.physics.contacts_coupled)
+        if coupled:
             from engine.physics.contacts_coupled import impulses
 
-            u = u + coupled[1] @ impulses(coupled, target, u, m, friction, memory)
+            u = u + impulses(island, target, u, friction, memory)
             b.v[:] = u.reshape(-1, 6)[:n_b, :3]
             b.w[:] = u.reshape(-1, 6)[:n_b, 3:]
             break
-        lam = direct(kmat, target - jac @ u, m)
-        if not in_cones(lam, friction):
-            if strict:
-                return None
-            u = _sequential(kmat, wjt, jac, lam, friction, u, target, m)
-        else:
-            u = u + wjt @ lam
+        du = island.settle(target, u, friction, strict)
+        if du is None:
+            return None
+        u = u + du
         b.v[:] = u.reshape(-1, 6)[:n_b, :3]
         b.w[:] = u.reshape(-1, 6)[:n_b, 3:]
         if not alternate or np.abs(u - before)[held6].max() < 1e-12:
             break  # no jointed body's velocity changed: the joints still hold
         between()
         u = pad_zero(np.concatenate([b.v, b.w], axis=1)).reshape(-1)
-        if np.all((jac @ u)[0::3] >= target[0::3] - 1e-6):
+        if np.all(island.speeds(u)[0:3 * m:3] >= target[0::3] - 1e-6):
             break
 
     drifted = drift(b.x, b.inv_mass, b.v - start_v, gravity, h)
-    moved = np.union1d(drifted, _push_out(b, h, depth, kmat, wjt, m, nc, coupled))
+    moved = np.union1d(drifted, _push_out(b, h, depth, island, nc))
     if alternate and held[moved].any():
         reproject()
     return touched
@@ -155,53 +148,17 @@ def _rows(con: Contacts, limit_rows, b: Bodies, friction, restitution):
     return m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction
 
 
-def _sequential(kmat, wjt, jac, lam: np.ndarray, friction: np.ndarray, u: np.ndarray, target: np.ndarray,
-                m: int) -> np.ndarray:
-    """Where the direct answer leaves a friction cone: projected Gauss-Seidel on the same
-    rows (engine.physics.solver), started from the direct answer clipped into the cones;
-    the velocities after it."""
-    from engine.physics.solver import bounded, threes
+def _push_out(b: Bodies, h: float, depth: np.ndarray, island: IslandSystem, nc: int) -> np.ndarray:
+    """Penetration: split impulses on pseudo-velocities (normal rows only, the joints'
+    rows held at 0), then a position move of BETA of each depth beyond SLOP (contacts'
+    at a bounded speed; the nc contacts come before the limits, whose angles are put
+    back whole); returns the bodies moved."""
+    from engine.physics.integrators import rotate_by
 
-    lam = bounded(kmat, target - jac @ u, *threes(m, 0, friction), lam=lam, iterations=ITERATIONS,
-                  tol=1e-9, iterate=True)
-    return u + wjt @ lam
-
-
-def _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, n_b: int):
-    """The rows as a dense J (3m, 6 (N + 1)) and W J^T, for the direct solves."""
-    m3 = 3 * len(ia)
-    r3 = np.arange(m3)[:, None]
-    col_a = (6 * np.repeat(ia, 3))[:, None] + np.arange(6)
-    col_b = (6 * np.repeat(ib, 3))[:, None] + np.arange(6)
-    jac = np.zeros((m3, 6 * (n_b + 1)))
-    wjt = np.zeros((6 * (n_b + 1), m3))
-    d_flat = lin.reshape(-1, 3)
-    jac[r3, col_a] = np.concatenate([d_flat, ang_a.reshape(-1, 3)], axis=1)
-    jac[r3, col_b] = -np.concatenate([d_flat, ang_b.reshape(-1, 3)], axis=1)
-    wjt[col_a, r3] = np.concatenate([np.repeat(inv_m[ia], 3)[:, None] * d_flat, resp_a.reshape(-1, 3)], axis=1)
-    wjt[col_b, r3] = -np.concatenate([np.repeat(inv_m[ib], 3)[:, None] * d_flat, resp_b.reshape(-1, 3)], axis=1)
-    return jac, wjt
-
-
-def _push_out(b: Bodies, h: float, depth: np.ndarray, kmat: np.ndarray, wjt: np.ndarray, m: int, nc: int,
-              coupled=None) -> np.ndarray:
-    """Penetration: split impulses on pseudo-velocities (normal rows only, and the joints'
-    rows held at 0 where `coupled`), then a position move of BETA of each depth beyond
-    SLOP (contacts' at a bounded speed; the nc contacts come before the limits, whose
-    angles are put back whole); returns the bodies moved."""
     bias = np.concatenate([push_speed(depth[:nc], h), push_speed(depth[nc:], h, np.inf)])
     if bias.max() <= 0.0:
         return np.zeros(0, dtype=int)
-    normal = np.arange(0, 3 * m, 3)
-    if coupled is None:
-        p = direct(kmat[np.ix_(normal, normal)], bias, m, normal_only=True)
-        pu = (wjt[:, normal] @ p).reshape(-1, 6)[:len(b)]
-    else:
-        from engine.physics.contacts_coupled import push
-
-        pu = push(coupled, bias, m)[:len(b)]
-    from engine.physics.integrators import rotate_by
-
+    pu = island.push(bias)[:len(b)]
     moving = (b.inv_mass > 0)[:, None]
     b.x = b.x + h * bounded(pu[:, :3]) * moving
     b.q = rotate_by(b.q, h * pu[:, 3:] * moving)

@@ -1,0 +1,316 @@
+"""The exact islands' compiled loops (numba, cached; imported only where they run): one
+island's rows (contacts in threes: normal, two tangents; a limit's one row; the
+joints' rows after them) held sparsely, as two sides of six numbers per row (the body,
+J's part and W J^T's part), and everything the direct contact solve does with them:
+the Delassus matrix K = J W J^T from the sides that share a body, the rows' speeds,
+the active-set direct solve, projected Gauss-Seidel in velocity form (a row's update
+reads and moves the bodies' velocity changes, 24 products, not a dense row of K), the
+impulses' velocity change, and the split-impulse push-out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+REGULARISE = 1e-9    # of the mean diagonal: picks the least-norm share of redundant rows
+
+
+@njit(cache=True)
+def sides(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, jb, jside, inv_i):
+    """The rows' two sides: body (R, 2), J (R, 2, 6) and W J^T (R, 2, 6), for the m
+    contacts' and limits' row triples (lin, ang_a/b, resp_a/b: (m, 3, 3) as
+    engine.physics.pgs.prepare gives them; side b enters with a minus) then the joints'
+    rows (jb (r, 2, 6), jside (r, 2), the world padded as the last body)."""
+    m, r = len(ia), len(jb)
+    n = 3 * m + r
+    body = np.empty((n, 2), dtype=np.int64)
+    jac = np.zeros((n, 2, 6))
+    wjt = np.zeros((n, 2, 6))
+    for c in range(m):
+        a, b = ia[c], ib[c]
+        for k in range(3):
+            i = 3 * c + k
+            body[i, 0], body[i, 1] = a, b
+            for d in range(3):
+                jac[i, 0, d] = lin[c, k, d]
+                jac[i, 0, 3 + d] = ang_a[c, k, d]
+                jac[i, 1, d] = -lin[c, k, d]
+                jac[i, 1, 3 + d] = -ang_b[c, k, d]
+                wjt[i, 0, d] = inv_m[a] * lin[c, k, d]
+                wjt[i, 0, 3 + d] = resp_a[c, k, d]
+                wjt[i, 1, d] = -inv_m[b] * lin[c, k, d]
+                wjt[i, 1, 3 + d] = -resp_b[c, k, d]
+    for t in range(r):
+        i = 3 * m + t
+        for s in range(2):
+            g = jside[t, s]
+            body[i, s] = g
+            for d in range(3):
+                jac[i, s, d] = jb[t, s, d]
+                jac[i, s, 3 + d] = jb[t, s, 3 + d]
+                wjt[i, s, d] = inv_m[g] * jb[t, s, d]
+                acc = 0.0
+                for e in range(3):
+                    acc += inv_i[g, d, e] * jb[t, s, 3 + e]
+                wjt[i, s, 3 + d] = acc
+    return body, jac, wjt
+
+
+@njit(cache=True)
+def delassus(body, jac, wjt):
+    """K = J W J^T (R, R): row i's J against row j's W J^T on every body they share."""
+    n = len(body)
+    k = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for s in range(2):
+                for t in range(2):
+                    if body[i, s] == body[j, t]:
+                        for d in range(6):
+                            acc += jac[i, s, d] * wjt[j, t, d]
+            k[i, j] = acc
+    return k
+
+
+@njit(cache=True)
+def speeds(body, jac, u):
+    """J u (R,): each row's velocity from the bodies' (N + 1, 6) velocities."""
+    n = len(body)
+    out = np.zeros(n)
+    for i in range(n):
+        acc = 0.0
+        for s in range(2):
+            g = body[i, s]
+            for d in range(6):
+                acc += jac[i, s, d] * u[g, d]
+        out[i] = acc
+    return out
+
+
+@njit(cache=True)
+def change(body, wjt, lam, nb):
+    """W J^T lambda as the bodies' (nb, 6) velocity changes."""
+    du = np.zeros((nb, 6))
+    for i in range(len(body)):
+        if lam[i] != 0.0:
+            for s in range(2):
+                g = body[i, s]
+                for d in range(6):
+                    du[g, d] += wjt[i, s, d] * lam[i]
+    return du
+
+
+@njit(cache=True)
+def direct(k, rhs, m, per, extra):
+    """lambda with K lambda = rhs on the active rows, the m contacts in groups of `per`
+    rows (3: normal and two tangents; 1: normal only) kept pushing: a contact whose
+    normal impulse comes out negative is dropped and the rest solved again (an active
+    set); the `extra` rows after them (joints) always active. A tiny regularisation
+    (REGULARISE of the mean diagonal) picks the least-norm share of redundant rows; an
+    exactly singular system takes the least-squares answer."""
+    n = per * m + extra
+    lam = np.zeros(n)
+    trace = 0.0
+    for i in range(n):
+        trace += k[i, i]
+    eps = REGULARISE * max(trace / max(n, 1), 1e-30)
+    active = np.ones(m, dtype=np.bool_)
+    for _ in range(m + 1):
+        idx = np.empty(n, dtype=np.int64)
+        cnt = 0
+        for i in range(n):
+            if i >= per * m or active[i // per]:
+                idx[cnt] = i
+                cnt += 1
+        lam[:] = 0.0
+        if cnt == 0:
+            break
+        sub = np.empty((cnt, cnt))
+        b = np.empty(cnt)
+        for p in range(cnt):
+            b[p] = rhs[idx[p]]
+            for q in range(cnt):
+                sub[p, q] = k[idx[p], idx[q]]
+            sub[p, p] += eps
+        x = _solve(sub, b)
+        for p in range(cnt):
+            lam[idx[p]] = x[p]
+        pulling = False
+        for c in range(m):
+            if active[c] and lam[per * c] < 0.0:
+                active[c] = False
+                pulling = True
+        if not pulling:
+            break
+    return lam
+
+
+@njit(cache=True)
+def _solve(a, b):
+    """a x = b by LU; the least-squares answer where a is singular or not finite."""
+    ok = True
+    for v in a.ravel():
+        if not np.isfinite(v):
+            ok = False
+    if ok:
+        try:
+            return np.linalg.solve(a, b)
+        except Exception:  # noqa: BLE001 - numba raises LinAlgError as a plain exception
+            pass
+    clean = np.where(np.isfinite(a), a, 0.0)
+    return np.linalg.lstsq(clean, np.where(np.isfinite(b), b, 0.0))[0]
+
+
+@njit(cache=True)
+def clip(lam, m, mu):
+    """lambda inside its bounds: each contact's normal impulse >= 0, its two friction
+    impulses inside the disc of radius mu times it; the rows after the contacts free."""
+    out = lam.copy()
+    for c in range(m):
+        i = 3 * c
+        out[i] = max(lam[i], 0.0)
+        lim = mu[c] * out[i]
+        size = np.sqrt(lam[i + 1] ** 2 + lam[i + 2] ** 2)
+        if size > lim:
+            scale = lim / size if size > 1e-300 else 0.0
+            out[i + 1], out[i + 2] = lam[i + 1] * scale, lam[i + 2] * scale
+    return out
+
+
+@njit(cache=True)
+def error(k, rhs, lam, m):
+    """How far lambda is from the answer (m/s, rad/s): the largest of the rows' after the
+    contacts' velocity error and the contacts' (limits') speed into each other."""
+    r = k @ lam - rhs
+    worst = 0.0
+    for i in range(3 * m, len(rhs)):
+        worst = max(worst, abs(r[i]))
+    for c in range(m):
+        worst = max(worst, -r[3 * c])
+    return worst
+
+
+@njit(cache=True)
+def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb):
+    """Projected Gauss-Seidel on K lambda = rhs in velocity form, improving `lam` in
+    place: contact normals >= 0, each contact's two friction rows updated together
+    from the same velocities and scaled into the disc of radius mu times its normal
+    impulse (the one friction model), the rows after the contacts free. Returns the
+    passes run (stops when no impulse changes by more than tol)."""
+    n = len(rhs)
+    du = change(body, wjt, lam, nb)
+    new = np.zeros(2)
+    for it in range(iterations):
+        biggest = 0.0
+        i = 0
+        while i < n:
+            width = 2 if i < 3 * m and i % 3 == 1 else 1
+            for s in range(width):
+                r = i + s
+                new[s] = lam[r]
+                d = k[r, r]
+                if d > 1e-300:
+                    res = rhs[r]
+                    for side in range(2):
+                        g = body[r, side]
+                        for e in range(6):
+                            res -= jac[r, side, e] * du[g, e]
+                    new[s] += res / d
+            if i < 3 * m:
+                if width == 2:
+                    lim = mu[i // 3] * max(lam[i - 1], 0.0)
+                    size = np.sqrt(new[0] ** 2 + new[1] ** 2)
+                    if size > lim:
+                        scale = lim / size if size > 0.0 else 0.0
+                        new[0], new[1] = new[0] * scale, new[1] * scale
+                else:
+                    new[0] = max(new[0], 0.0)
+            for s in range(width):
+                r = i + s
+                delta = new[s] - lam[r]
+                if abs(delta) > biggest:
+                    biggest = abs(delta)
+                if delta != 0.0:
+                    lam[r] = new[s]
+                    for side in range(2):
+                        g = body[r, side]
+                        for e in range(6):
+                            du[g, e] += wjt[r, side, e] * delta
+            i += width
+        if biggest < tol:
+            return it + 1
+    return iterations
+
+
+@njit(cache=True)
+def in_cones(lam, m, mu):
+    """Every contact's friction inside its disc, |lambda_t| <= mu lambda_n (with a hair
+    of tolerance)."""
+    for c in range(m):
+        i = 3 * c
+        if np.sqrt(lam[i + 1] ** 2 + lam[i + 2] ** 2) > mu[c] * lam[i] + 1e-12:
+            return False
+    return True
+
+
+@njit(cache=True)
+def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol):
+    """The coupled system's impulses (3 m contact and limit rows, then the joints') that
+    bring the rows to `target` from velocities u (N + 1, 6): the direct answer where it
+    is inside every friction disc and leaves no dropped contact approaching faster than
+    its target, else projected Gauss-Seidel from the direct answer clipped (`iterations`
+    passes) or from `warm` clipped (last step's, where it has this system's length and
+    is nearer the answer: `warm_iterations` passes). Returns (lambda, the velocity
+    change (N + 1, 6))."""
+    n = len(target)
+    rhs = target - speeds(body, jac, u)
+    lam = direct(k, rhs, m, 3, n - 3 * m)
+    biggest = 0.0
+    for i in range(n):
+        biggest = max(biggest, abs(rhs[i]))
+    tol_behind = 1e-9 + 1e-9 * biggest
+    settled = in_cones(lam, m, mu)
+    for c in range(m):
+        i = 3 * c
+        if settled and lam[i] <= 0.0:
+            res = -rhs[i]
+            for j in range(n):
+                res += k[i, j] * lam[j]
+            if res < -tol_behind:
+                settled = False
+    if not settled:
+        start = clip(lam, m, mu)
+        passes = iterations
+        if len(warm) == n:
+            again = clip(warm, m, mu)
+            if error(k, rhs, again, m) < error(k, rhs, start, m):
+                start, passes = again, warm_iterations
+        lam = start
+        gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, passes, tol, len(u))
+    return lam, change(body, wjt, lam, len(u))
+
+
+@njit(cache=True)
+def push(body, wjt, k, bias, m, nb):
+    """Split impulses: the pseudo-velocities (nb, 6) that move each contact's (and
+    limit's) normal row by bias (m,), the rows after the contacts (joints) held at 0."""
+    n = len(body)
+    extra = n - 3 * m
+    rows = np.empty(m + extra, dtype=np.int64)
+    for c in range(m):
+        rows[c] = 3 * c
+    for t in range(extra):
+        rows[m + t] = 3 * m + t
+    sub = np.empty((len(rows), len(rows)))
+    for p in range(len(rows)):
+        for q in range(len(rows)):
+            sub[p, q] = k[rows[p], rows[q]]
+    rhs = np.zeros(len(rows))
+    rhs[:m] = bias
+    p = direct(sub, rhs, m, 1, extra)
+    lam = np.zeros(n)
+    for i in range(len(rows)):
+        lam[rows[i]] = p[i]
+    return change(body, wjt, lam, nb)

@@ -1,0 +1,78 @@
+"""One exact island's rows as a system: the contacts' and limits' row triples (normal
+and two tangents, as engine.physics.pgs.prepare builds them) and, for a ragdoll, the
+joints' rows after them, held as each row's two sides (body, J's part, W J^T's part)
+with their Delassus matrix K = J W J^T over the island's own bodies (the world padded
+as the last). The direct solve, the Gauss-Seidel passes and the push-out on it are
+compiled (engine.physics.island_kernel); engine.physics.contacts_exact and
+engine.physics.contacts_coupled decide what to solve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+ITERATIONS = 30      # Gauss-Seidel passes at most, where the direct answer of contacts alone slides
+TOLERANCE = 1e-9     # ... until no impulse changes by more than this (N s)
+
+
+@dataclass
+class IslandSystem:
+    """An island's rows as sides (engine.physics.island_kernel.sides) and their K."""
+
+    body: np.ndarray   # (R, 2) the body on each side, the world padded as body N
+    jac: np.ndarray    # (R, 2, 6) J's part on each side
+    wjt: np.ndarray    # (R, 2, 6) W J^T's part on each side
+    k: np.ndarray      # (R, R) J W J^T
+    m: int             # contacts and limits, three rows each, before the joints' rows
+    bodies: int        # N + 1
+
+    def speeds(self, u: np.ndarray) -> np.ndarray:
+        """J u: every row's velocity from the bodies' stacked (6 (N + 1),) velocities."""
+        from engine.physics.island_kernel import speeds
+
+        return speeds(self.body, self.jac, u.reshape(-1, 6))
+
+    def change(self, lam: np.ndarray) -> np.ndarray:
+        """W J^T lambda: the impulses' velocity change, stacked (6 (N + 1),)."""
+        from engine.physics.island_kernel import change
+
+        return change(self.body, self.wjt, lam, self.bodies).reshape(-1)
+
+    def settle(self, target: np.ndarray, u: np.ndarray, mu: np.ndarray, strict: bool) -> np.ndarray | None:
+        """The velocity change that brings the contacts' rows (no joints' rows) to
+        `target` from u: the direct answer where it stays inside every friction disc, else
+        Gauss-Seidel from it clipped (ITERATIONS passes), or None where `strict`."""
+        from engine.physics import island_kernel as ik
+
+        lam = ik.direct(self.k, target - self.speeds(u), self.m, 3, 0)
+        mu = np.ascontiguousarray(np.broadcast_to(mu, self.m), dtype=float)
+        if not ik.in_cones(lam, self.m, mu):
+            if strict:
+                return None
+            lam = ik.clip(lam, self.m, mu)
+            ik.gauss_seidel(self.body, self.jac, self.wjt, self.k, target - self.speeds(u), lam, self.m, mu,
+                            ITERATIONS, TOLERANCE, self.bodies)
+        return self.change(lam)
+
+    def push(self, bias: np.ndarray) -> np.ndarray:
+        """Split impulses: pseudo-velocities (N + 1, 6) that move each contact's (and
+        limit's) normal row by `bias`, the joints' rows held at 0."""
+        from engine.physics.island_kernel import push
+
+        return push(self.body, self.wjt, self.k, np.ascontiguousarray(bias, dtype=float), self.m, self.bodies)
+
+
+def system(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m: np.ndarray, inv_i: np.ndarray, n_b: int,
+           joint_rows=None) -> IslandSystem:
+    """The contacts' and limits' rows (as engine.physics.contacts_exact._rows lays them
+    out) with the joints' (`joint_rows`: blocks (R, 2, 6) and bodies (R, 2), -1 the
+    world; None: none) after them, over n_b bodies and the world padded as body n_b."""
+    from engine.physics import island_kernel as ik
+
+    jb, body = joint_rows if joint_rows is not None else (np.zeros((0, 2, 6)), np.zeros((0, 2), dtype=np.int64))
+    side = np.where(body < 0, n_b, body).astype(np.int64)
+    rows = ik.sides(ia.astype(np.int64), ib.astype(np.int64), lin, ang_a, ang_b, resp_a, resp_b, inv_m,
+                    np.ascontiguousarray(jb), side, np.ascontiguousarray(inv_i))
+    return IslandSystem(*rows, ik.delassus(*rows), len(ia), n_b + 1)
