@@ -49,23 +49,19 @@ class ConeTwistLimits:
         return rows(self, q)
 
 
-def frames(lim: ConeTwistLimits, q: np.ndarray):
-    """World axes and references of both sides: u_a, u_b, p_a, p_b, (L, 3) each."""
-    qp = pad_q(q)
-    return (quat.rotate(qp[lim.a], lim.axis_a), quat.rotate(qp[lim.b], lim.axis_b),
-            quat.rotate(qp[lim.a], lim.ref_a), quat.rotate(qp[lim.b], lim.ref_b))
+def measure(lim: ConeTwistLimits, q: np.ndarray):
+    """Each limit's swing (0 to pi), twist (-pi to pi), the swing's push axis
+    unit(u_b x u_a) and the twist's rate axis (u_a + u_b) / (1 + u_a . u_b), (L,) and
+    (L, 3) (engine.physics.cone_twist_kernel, compiled)."""
+    from engine.physics.cone_twist_kernel import measure as kernel
+
+    return kernel(lim.a.astype(np.int64), lim.b.astype(np.int64), *(np.ascontiguousarray(v, dtype=float) for v in (
+        lim.axis_a, lim.axis_b, lim.ref_a, lim.ref_b)), pad_q(q))
 
 
 def angles(lim: ConeTwistLimits, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Each limit's swing (0 to pi) and twist (-pi to pi), radians."""
-    ua, ub, pa, pb = frames(lim, q)
-    c = np.clip(np.sum(ua * ub, axis=1), -1.0, 1.0)
-    swing = np.arccos(c)
-    # p_b carried by the shortest turn from u_b to u_a: the quaternion [u_b x u_a, 1 + c]
-    turn = np.concatenate([cross(ub, ua), (1.0 + c)[:, None]], axis=1)
-    turn /= np.maximum(np.linalg.norm(turn, axis=1, keepdims=True), 1e-300)
-    carried = quat.rotate(turn, pb)
-    twist = np.arctan2(np.sum(cross(carried, pa) * ua, axis=1), np.sum(carried * pa, axis=1))
+    swing, twist, _, _ = measure(lim, q)
     return swing, twist
 
 
@@ -83,11 +79,7 @@ def rows(lim: ConeTwistLimits, q: np.ndarray):
     (negative: passed)."""
     if not len(lim):
         return _EMPTY
-    swing, twist = angles(lim, q)
-    ua, ub, _, _ = frames(lim, q)
-    n = cross(ub, ua)
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
-    t = (ua + ub) / np.maximum(1.0 + np.sum(ua * ub, axis=1), 1e-6)[:, None]
+    swing, twist, n, t = measure(lim, q)
     gaps = (lim.swing - swing, twist - lim.twist_lo, lim.twist_hi - twist)
     axes = (-n, t, -t)
     near = [g < MARGIN for g in gaps]

@@ -140,13 +140,18 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
     ids = ids[ids >= 0]
     on = None
     if joints is not None and len(joints.kind):
+        ja, jb = joints.a, np.where(joints.b < 0, len(b), joints.b)   # the world padded, never marked
+        mark = np.zeros(len(b) + 1, dtype=bool)
+        mark[ids] = True
         while True:   # every body the joints reach from these
-            on = np.isin(joints.a, ids) | np.isin(joints.b, ids)
-            more = np.unique(np.concatenate([ids, joints.a[on], joints.b[on]]))
-            more = more[more >= 0]
-            if len(more) == len(ids):
+            on = mark[ja] | mark[jb]
+            grown = mark.copy()
+            grown[ja[on]] = grown[jb[on]] = True
+            grown[-1] = False
+            if grown.sum() == mark.sum():
                 break
-            ids = more
+            mark = grown
+        ids = np.flatnonzero(mark[:-1])
     where = np.full(len(b) + 1, -1)
     where[ids] = np.arange(len(ids))
 

@@ -149,18 +149,37 @@ def direct(k, rhs, m, per, extra):
 
 @njit(cache=True)
 def _solve(a, b):
-    """a x = b by LU; the least-squares answer where a is singular or not finite."""
-    ok = True
-    for v in a.ravel():
-        if not np.isfinite(v):
-            ok = False
-    if ok:
-        try:
-            return np.linalg.solve(a, b)
-        except Exception:  # noqa: BLE001 - numba raises LinAlgError as a plain exception
-            pass
-    clean = np.where(np.isfinite(a), a, 0.0)
-    return np.linalg.lstsq(clean, np.where(np.isfinite(b), b, 0.0))[0]
+    """a x = b for a symmetric positive definite (K plus its regularisation), by
+    Cholesky in plain loops: no BLAS threads, so the answer is the same on any machine
+    and thread count; where a pivot is not positive (a singular or non-finite system)
+    the least-squares answer."""
+    n = len(b)
+    low = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i + 1):
+            acc = a[i, j]
+            for p in range(j):
+                acc -= low[i, p] * low[j, p]
+            if i == j:
+                if not acc > 0.0:   # also NaN
+                    clean = np.where(np.isfinite(a), a, 0.0)
+                    return np.linalg.lstsq(clean, np.where(np.isfinite(b), b, 0.0))[0]
+                low[i, i] = np.sqrt(acc)
+            else:
+                low[i, j] = acc / low[j, j]
+    y = np.empty(n)
+    for i in range(n):
+        acc = b[i]
+        for p in range(i):
+            acc -= low[i, p] * y[p]
+        y[i] = acc / low[i, i]
+    x = np.empty(n)
+    for i in range(n - 1, -1, -1):
+        acc = y[i]
+        for p in range(i + 1, n):
+            acc -= low[p, i] * x[p]
+        x[i] = acc / low[i, i]
+    return x
 
 
 @njit(cache=True)
@@ -183,7 +202,13 @@ def clip(lam, m, mu):
 def error(k, rhs, lam, m):
     """How far lambda is from the answer (m/s, rad/s): the largest of the rows' after the
     contacts' velocity error and the contacts' (limits') speed into each other."""
-    r = k @ lam - rhs
+    n = len(rhs)
+    r = np.empty(n)
+    for i in range(n):
+        acc = -rhs[i]
+        for j in range(n):
+            acc += k[i, j] * lam[j]
+        r[i] = acc
     worst = 0.0
     for i in range(3 * m, len(rhs)):
         worst = max(worst, abs(r[i]))
