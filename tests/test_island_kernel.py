@@ -13,6 +13,7 @@ import pytest
 from engine.physics import constraints as cons
 from engine.physics import island_kernel as ik
 from engine.physics.bodies import Bodies, pad_zero
+from engine.physics.island_direct import REGULARISE, solve_spd
 from engine.physics.island_system import system
 from engine.physics.pgs import prepare
 
@@ -66,7 +67,7 @@ def test_direct_solve_is_numpys_on_its_active_rows_and_complementary(seed):
     normal = lam[0:3 * s.m:3]
     active = np.repeat(normal != 0.0, 3)
     rows = np.flatnonzero(np.concatenate([active, np.ones(len(s.body) - 3 * s.m, dtype=bool)]))
-    eps = ik.REGULARISE * np.trace(s.k) / len(s.k)
+    eps = REGULARISE * np.trace(s.k) / len(s.k)
     want = np.linalg.solve(s.k[np.ix_(rows, rows)] + eps * np.eye(len(rows)), rhs[rows])
     np.testing.assert_allclose(lam[rows], want, rtol=1e-9, atol=1e-9)
     assert np.all(normal >= 0.0) and np.all(lam[~np.concatenate([active, np.ones(len(s.body) - 3 * s.m, bool)])] == 0)
@@ -108,6 +109,6 @@ def test_push_moves_the_normal_rows_and_holds_the_joints():
 def test_a_singular_or_non_finite_system_is_answered_not_raised():
     a = np.zeros((3, 3))
     a[0, 0] = 2.0
-    np.testing.assert_allclose(ik._solve(a, np.array([4.0, 1.0, 0.0])), [2.0, 0.0, 0.0])
+    np.testing.assert_allclose(solve_spd(a, np.array([4.0, 1.0, 0.0])), [2.0, 0.0, 0.0])
     a[1, 1] = np.nan
-    assert np.all(np.isfinite(ik._solve(a, np.array([4.0, 1.0, np.inf]))))
+    assert np.all(np.isfinite(solve_spd(a, np.array([4.0, 1.0, np.inf]))))

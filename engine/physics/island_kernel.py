@@ -3,7 +3,7 @@ island's rows (contacts in threes: normal, two tangents; a limit's one row; the
 joints' rows after them) held sparsely, as two sides of six numbers per row (the body,
 J's part and W J^T's part), and everything the direct contact solve does with them:
 the Delassus matrix K = J W J^T from the sides that share a body, the rows' speeds,
-the active-set direct solve, projected Gauss-Seidel in velocity form (a row's update
+the active-set direct solve (engine.physics.island_direct), projected Gauss-Seidel in velocity form (a row's update
 reads and moves the bodies' velocity changes, 24 products, not a dense row of K), the
 impulses' velocity change, and the split-impulse push-out.
 """
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-REGULARISE = 1e-9    # of the mean diagonal: picks the least-norm share of redundant rows
+from engine.physics.island_direct import direct
 
 
 @njit(cache=True)
@@ -100,86 +100,6 @@ def change(body, wjt, lam, nb):
                 for d in range(6):
                     du[g, d] += wjt[i, s, d] * lam[i]
     return du
-
-
-@njit(cache=True)
-def direct(k, rhs, m, per, extra):
-    """lambda with K lambda = rhs on the active rows, the m contacts in groups of `per`
-    rows (3: normal and two tangents; 1: normal only) kept pushing: a contact whose
-    normal impulse comes out negative is dropped and the rest solved again (an active
-    set); the `extra` rows after them (joints) always active. A tiny regularisation
-    (REGULARISE of the mean diagonal) picks the least-norm share of redundant rows; an
-    exactly singular system takes the least-squares answer."""
-    n = per * m + extra
-    lam = np.zeros(n)
-    trace = 0.0
-    for i in range(n):
-        trace += k[i, i]
-    eps = REGULARISE * max(trace / max(n, 1), 1e-30)
-    active = np.ones(m, dtype=np.bool_)
-    for _ in range(m + 1):
-        idx = np.empty(n, dtype=np.int64)
-        cnt = 0
-        for i in range(n):
-            if i >= per * m or active[i // per]:
-                idx[cnt] = i
-                cnt += 1
-        lam[:] = 0.0
-        if cnt == 0:
-            break
-        sub = np.empty((cnt, cnt))
-        b = np.empty(cnt)
-        for p in range(cnt):
-            b[p] = rhs[idx[p]]
-            for q in range(cnt):
-                sub[p, q] = k[idx[p], idx[q]]
-            sub[p, p] += eps
-        x = _solve(sub, b)
-        for p in range(cnt):
-            lam[idx[p]] = x[p]
-        pulling = False
-        for c in range(m):
-            if active[c] and lam[per * c] < 0.0:
-                active[c] = False
-                pulling = True
-        if not pulling:
-            break
-    return lam
-
-
-@njit(cache=True)
-def _solve(a, b):
-    """a x = b for a symmetric positive definite (K plus its regularisation), by
-    Cholesky in plain loops: no BLAS threads, so the answer is the same on any machine
-    and thread count; where a pivot is not positive (a singular or non-finite system)
-    the least-squares answer."""
-    n = len(b)
-    low = np.zeros((n, n))
-    for i in range(n):
-        for j in range(i + 1):
-            acc = a[i, j]
-            for p in range(j):
-                acc -= low[i, p] * low[j, p]
-            if i == j:
-                if not acc > 0.0:   # also NaN
-                    clean = np.where(np.isfinite(a), a, 0.0)
-                    return np.linalg.lstsq(clean, np.where(np.isfinite(b), b, 0.0))[0]
-                low[i, i] = np.sqrt(acc)
-            else:
-                low[i, j] = acc / low[j, j]
-    y = np.empty(n)
-    for i in range(n):
-        acc = b[i]
-        for p in range(i):
-            acc -= low[i, p] * y[p]
-        y[i] = acc / low[i, i]
-    x = np.empty(n)
-    for i in range(n - 1, -1, -1):
-        acc = y[i]
-        for p in range(i + 1, n):
-            acc -= low[p, i] * x[p]
-        x[i] = acc / low[i, i]
-    return x
 
 
 @njit(cache=True)

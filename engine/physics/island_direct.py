@@ -1,0 +1,161 @@
+"""The exact islands' direct solve, compiled (numba, cached): K lambda = rhs with an
+active set for contacts that would pull, by Cholesky in plain loops (no BLAS threads,
+so the answer is the same on any machine and thread count). Where the rows after the
+contacts (a ragdoll's joints) are always active, their block is factored once and the
+active set iterates on the contacts' Schur complement only: the same answer, for the
+price of a system the contacts' size instead of the whole island's each time round."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+REGULARISE = 1e-9    # of the mean diagonal: picks the least-norm share of redundant rows
+
+
+@njit(cache=True)
+def cholesky(a):
+    """The lower factor L of a = L L^T, and whether every pivot was positive (False:
+    singular, indefinite or not finite)."""
+    n = len(a)
+    low = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i + 1):
+            acc = a[i, j]
+            for p in range(j):
+                acc -= low[i, p] * low[j, p]
+            if i == j:
+                if not acc > 0.0:   # also NaN
+                    return low, False
+                low[i, i] = np.sqrt(acc)
+            else:
+                low[i, j] = acc / low[j, j]
+    return low, True
+
+
+@njit(cache=True)
+def forward(low, b):
+    """L^-1 b."""
+    n = len(b)
+    y = np.empty(n)
+    for i in range(n):
+        acc = b[i]
+        for p in range(i):
+            acc -= low[i, p] * y[p]
+        y[i] = acc / low[i, i]
+    return y
+
+
+@njit(cache=True)
+def backward(low, y):
+    """L^-T y."""
+    n = len(y)
+    x = np.empty(n)
+    for i in range(n - 1, -1, -1):
+        acc = y[i]
+        for p in range(i + 1, n):
+            acc -= low[p, i] * x[p]
+        x[i] = acc / low[i, i]
+    return x
+
+
+@njit(cache=True)
+def solve_spd(a, b):
+    """a x = b for a symmetric positive definite; where a pivot is not positive (a
+    singular or non-finite system) the least-squares answer."""
+    low, ok = cholesky(a)
+    if ok:
+        return backward(low, forward(low, b))
+    clean = np.where(np.isfinite(a), a, 0.0)
+    return np.linalg.lstsq(clean, np.where(np.isfinite(b), b, 0.0))[0]
+
+
+@njit(cache=True)
+def _active_set(k, rhs, m, per, eps):
+    """lambda with (k + eps I) lambda = rhs on the active rows of m contacts in groups of
+    `per` (normal first): a contact whose normal impulse comes out negative is dropped
+    and the rest solved again."""
+    n = per * m
+    lam = np.zeros(n)
+    active = np.ones(m, dtype=np.bool_)
+    for _ in range(m + 1):
+        idx = np.empty(n, dtype=np.int64)
+        cnt = 0
+        for i in range(n):
+            if active[i // per]:
+                idx[cnt] = i
+                cnt += 1
+        lam[:] = 0.0
+        if cnt == 0:
+            break
+        sub = np.empty((cnt, cnt))
+        b = np.empty(cnt)
+        for p in range(cnt):
+            b[p] = rhs[idx[p]]
+            for q in range(cnt):
+                sub[p, q] = k[idx[p], idx[q]]
+            sub[p, p] += eps
+        x = solve_spd(sub, b)
+        for p in range(cnt):
+            lam[idx[p]] = x[p]
+        pulling = False
+        for c in range(m):
+            if active[c] and lam[per * c] < 0.0:
+                active[c] = False
+                pulling = True
+        if not pulling:
+            break
+    return lam
+
+
+@njit(cache=True)
+def direct(k, rhs, m, per, extra):
+    """lambda with K lambda = rhs on the active rows, the m contacts in groups of `per`
+    rows (3: normal and two tangents; 1: normal only) kept pushing: a contact whose
+    normal impulse comes out negative is dropped and the rest solved again (an active
+    set); the `extra` rows after them (joints) always active, eliminated first (their
+    block's Cholesky factor, then the contacts' Schur complement). A tiny regularisation
+    (REGULARISE of the mean diagonal) picks the least-norm share of redundant rows; an
+    exactly singular system takes the least-squares answer."""
+    nc = per * m
+    n = nc + extra
+    trace = 0.0
+    for i in range(n):
+        trace += k[i, i]
+    eps = REGULARISE * max(trace / max(n, 1), 1e-30)
+    if extra == 0:
+        return _active_set(k, rhs, m, per, eps)
+    kjj = k[nc:, nc:].copy()
+    for i in range(extra):
+        kjj[i, i] += eps
+    low, ok = cholesky(kjj)
+    if not ok:   # the joints' block alone singular: the whole system at once, least squares
+        full = k.copy()
+        for i in range(n):
+            full[i, i] += eps
+        return solve_spd(full, rhs)
+    xt = np.empty((nc, extra))        # (L^-1 K_jc)^T, a contact row's column at a time
+    for c in range(nc):
+        xt[c] = forward(low, np.ascontiguousarray(k[nc:, c]))
+    yj = forward(low, np.ascontiguousarray(rhs[nc:]))
+    schur = np.empty((nc, nc))
+    rc = np.empty(nc)
+    for i in range(nc):
+        acc = rhs[i]
+        for p in range(extra):
+            acc -= xt[i, p] * yj[p]
+        rc[i] = acc
+        for j in range(i + 1):
+            acc = k[i, j]
+            for p in range(extra):
+                acc -= xt[i, p] * xt[j, p]
+            schur[i, j] = schur[j, i] = acc
+    lam = np.zeros(n)
+    lam[:nc] = _active_set(schur, rc, m, per, eps)
+    for p in range(extra):            # the joints' impulses: L^-T (L^-1 r_j - L^-1 K_jc lambda_c)
+        acc = yj[p]
+        for c in range(nc):
+            acc -= xt[c, p] * lam[c]
+        yj[p] = acc
+    lam[nc:] = backward(low, yj)
+    return lam
