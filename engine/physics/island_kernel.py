@@ -138,6 +138,26 @@ def error(k, rhs, lam, m):
 
 
 @njit(cache=True)
+def _residual(body, jac, du, rhs, r):
+    """rhs[r] minus row r's speed from the velocity changes du."""
+    res = rhs[r]
+    for side in range(2):
+        g = body[r, side]
+        for e in range(6):
+            res -= jac[r, side, e] * du[g, e]
+    return res
+
+
+@njit(cache=True)
+def _move(body, wjt, du, r, delta):
+    """du += row r's W J^T times delta."""
+    for side in range(2):
+        g = body[r, side]
+        for e in range(6):
+            du[g, e] += wjt[r, side, e] * delta
+
+
+@njit(cache=True)
 def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb):
     """Projected Gauss-Seidel on K lambda = rhs in velocity form, improving `lam` in
     place: contact normals >= 0, each contact's two friction rows updated together
@@ -146,44 +166,43 @@ def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb):
     passes run (stops when no impulse changes by more than tol)."""
     n = len(rhs)
     du = change(body, wjt, lam, nb)
-    new = np.zeros(2)
     for it in range(iterations):
         biggest = 0.0
-        i = 0
-        while i < n:
-            width = 2 if i < 3 * m and i % 3 == 1 else 1
-            for s in range(width):
-                r = i + s
-                new[s] = lam[r]
-                d = k[r, r]
-                if d > 1e-300:
-                    res = rhs[r]
-                    for side in range(2):
-                        g = body[r, side]
-                        for e in range(6):
-                            res -= jac[r, side, e] * du[g, e]
-                    new[s] += res / d
-            if i < 3 * m:
-                if width == 2:
-                    lim = mu[i // 3] * max(lam[i - 1], 0.0)
-                    size = np.sqrt(new[0] ** 2 + new[1] ** 2)
-                    if size > lim:
-                        scale = lim / size if size > 0.0 else 0.0
-                        new[0], new[1] = new[0] * scale, new[1] * scale
-                else:
-                    new[0] = max(new[0], 0.0)
-            for s in range(width):
-                r = i + s
-                delta = new[s] - lam[r]
-                if abs(delta) > biggest:
-                    biggest = abs(delta)
+        for c in range(m):
+            i = 3 * c
+            new = lam[i]
+            if k[i, i] > 1e-300:
+                new = max(new + _residual(body, jac, du, rhs, i) / k[i, i], 0.0)
+            else:
+                new = max(new, 0.0)
+            delta = new - lam[i]
+            biggest = max(biggest, abs(delta))
+            if delta != 0.0:
+                lam[i] = new
+                _move(body, wjt, du, i, delta)
+            t0, t1 = lam[i + 1], lam[i + 2]   # both tangents from the same velocities
+            if k[i + 1, i + 1] > 1e-300:
+                t0 += _residual(body, jac, du, rhs, i + 1) / k[i + 1, i + 1]
+            if k[i + 2, i + 2] > 1e-300:
+                t1 += _residual(body, jac, du, rhs, i + 2) / k[i + 2, i + 2]
+            lim = mu[c] * max(lam[i], 0.0)
+            size = np.sqrt(t0 * t0 + t1 * t1)
+            if size > lim:
+                scale = lim / size if size > 0.0 else 0.0
+                t0, t1 = t0 * scale, t1 * scale
+            for r, value in ((i + 1, t0), (i + 2, t1)):
+                delta = value - lam[r]
+                biggest = max(biggest, abs(delta))
                 if delta != 0.0:
-                    lam[r] = new[s]
-                    for side in range(2):
-                        g = body[r, side]
-                        for e in range(6):
-                            du[g, e] += wjt[r, side, e] * delta
-            i += width
+                    lam[r] = value
+                    _move(body, wjt, du, r, delta)
+        for r in range(3 * m, n):
+            if k[r, r] > 1e-300:
+                delta = _residual(body, jac, du, rhs, r) / k[r, r]
+                biggest = max(biggest, abs(delta))
+                if delta != 0.0:
+                    lam[r] += delta
+                    _move(body, wjt, du, r, delta)
         if biggest < tol:
             return it + 1
     return iterations
