@@ -183,3 +183,21 @@ def test_with_sleep_off_an_island_with_a_jointed_body_splits_once_apart():
     for _ in range(5):
         w.step(DT)
     assert w.position(b)[0] > 0.25 and w.island(b) == [b] and w.island(a) == [a]
+
+
+def test_with_sleep_off_piles_that_part_split_within_frames():
+    """Sleep off: two stacks placed touching are one island; B is kicked away at 6 m/s and,
+    once the stacks are apart, the island is split within a few frames (the largest
+    marked island each frame), though nothing sleeps; with nothing marked, no split."""
+    w = World(substeps=4, sleep=False)
+    a, b = _stack(w, 0.0), _stack(w, 0.2)
+    for _ in range(20):
+        w.step(DT)
+    assert len(set(_labels(w, a + b))) == 1 and not w.colliders.islands.split.any()
+    for k in b:
+        w.bodies.v[w.index(k), 0] = 6.0
+    for _ in range(10):
+        w.step(DT)
+    la, lb = _labels(w, a), _labels(w, b)
+    assert w.position(b[0])[0] - w.position(a[0])[0] > 0.3
+    assert la[0] == la[1] and lb[0] == lb[1] and la[0] != lb[0]

@@ -31,14 +31,15 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("solve", "per island, one friction model (a disc, |lambda_t| <= mu lambda_n): Gauss-Seidel on the "
               "sparse rows (pgs.solve), or the direct solve of jointed and limited islands (contacts_exact; "
               "a ragdoll's contacts, limits and joints in one system, contacts_coupled) with the one "
-              "solver's bounded Gauss-Seidel where it slides (solver.bounded)", True),
+              "Gauss-Seidel where it slides, compiled over the rows' sides (island_system, island_kernel)", True),
     ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
     ("drift", "positions follow the contacts' impulses over the step, in every island "
               "(contact_tuning.drift)", True),
     ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax; contacts_exact's direct push "
               "for the direct islands; contact_tuning)", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands still for a second "
-              "sleep whole, a marked one split first (sleep.after_frame)", False),
+              "sleep whole, a marked one split first (sleep.after_frame); with sleep off, the largest "
+              "marked island split (islands.split_largest)", False),
     ("check", "the first body gone non-finite stops the run", False),
 )
 
@@ -81,6 +82,10 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
         split_marked(w.colliders.islands, w.jointed)
     if w.sleep is not None:
         sleep.after_frame(w.sleep, b, None if w.colliders is None else w.colliders.islands)
+    elif w.colliders is not None:   # nothing sleeps, so nothing else would split an island
+        from engine.physics.islands import split_largest
+
+        split_largest(w.colliders.islands)
     from engine.physics.finite import first_non_finite  # a speed whose square overflows counts too
 
     bad = first_non_finite(b.x, b.v, b.w, b.q) if len(b) else -1
