@@ -61,13 +61,29 @@ def backward(low, y):
 
 @njit(cache=True)
 def solve_spd(a, b):
-    """a x = b for a symmetric positive definite; where a pivot is not positive (a
-    singular or non-finite system) the least-squares answer."""
+    """a x = b for a symmetric positive definite; where a pivot is not positive (rows
+    so redundant that rounding beats the regularisation) the diagonal is raised by
+    1e-6, then 1e-3 and 1 of its mean and the factor tried again; a system that is
+    not finite gets no impulses (zeros: the step's finite check names the body)."""
+    n = len(b)
     low, ok = cholesky(a)
     if ok:
         return backward(low, forward(low, b))
-    clean = np.where(np.isfinite(a), a, 0.0)
-    return np.linalg.lstsq(clean, np.where(np.isfinite(b), b, 0.0))[0]
+    mean = 0.0
+    for i in range(n):
+        mean += abs(a[i, i]) / n
+    finite = np.isfinite(mean)
+    for i in range(n):
+        finite = finite and np.isfinite(b[i])
+    if finite and mean > 0.0:
+        for shift in (1e-6, 1e-3, 1.0):
+            raised = a.copy()
+            for i in range(n):
+                raised[i, i] += shift * mean
+            low, ok = cholesky(raised)
+            if ok:
+                return backward(low, forward(low, b))
+    return np.zeros(n)
 
 
 @njit(cache=True)
@@ -115,8 +131,8 @@ def direct(k, rhs, m, per, extra):
     normal impulse comes out negative is dropped and the rest solved again (an active
     set); the `extra` rows after them (joints) always active, eliminated first (their
     block's Cholesky factor, then the contacts' Schur complement). A tiny regularisation
-    (REGULARISE of the mean diagonal) picks the least-norm share of redundant rows; an
-    exactly singular system takes the least-squares answer."""
+    (REGULARISE of the mean diagonal) picks the least-norm share of redundant rows
+    (solve_spd: what happens where even that is not enough)."""
     nc = per * m
     n = nc + extra
     trace = 0.0
@@ -129,7 +145,7 @@ def direct(k, rhs, m, per, extra):
     for i in range(extra):
         kjj[i, i] += eps
     low, ok = cholesky(kjj)
-    if not ok:   # the joints' block alone singular: the whole system at once, least squares
+    if not ok:   # the joints' block alone not positive definite: the whole system at once
         full = k.copy()
         for i in range(n):
             full[i, i] += eps
