@@ -101,6 +101,52 @@ def test_skinning_job_adds_morph_offsets_first():
     assert np.allclose(got, pos + [0, 0, 3])
 
 
+@pytest.mark.parametrize("method", ["linear", "dqs"])
+def test_both_skinning_methods_take_morph_offsets_on_the_mesh_prepared_once(method):
+    """Linear blend and dual quaternions both add the offsets inside the job: skinning the
+    unmorphed mesh (prepared once) with offsets gives what preparing the morphed positions
+    gives, under a turn about z and a shift; offsets of another shape are a ValueError."""
+    from engine.animation import dqs
+    from engine.animation.morph import position_offsets
+
+    m = load_model(SAMPLE)
+    p = m.primitives[0]
+    w = morph_weights(m, compile_morphs(m.clip("linear")), 1.0, {"Wide": 0.5, "Tall": 0.75})
+    delta = position_offsets(p, w)
+    assert np.abs(delta).max() > 0.1
+    c, s = np.cos(0.6), np.sin(0.6)
+    pal = np.eye(4)[None].copy()
+    pal[0, :3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+    pal[0, :3, 3] = [1, 2, 3]
+    once = prepare(p.positions, p.joints, p.weights)
+    got = dqs.skin(method, pal, once, output(once), "sample", delta)
+    again = prepare(p.positions + delta, p.joints, p.weights)
+    want = dqs.skin(method, pal, again, output(again), "sample")
+    assert np.abs(got - want).max() < 1e-12
+    assert np.abs(got - ((p.positions + delta) @ pal[0, :3, :3].T + [1, 2, 3])).max() < 1e-6
+    with pytest.raises(ValueError, match="morph offsets"):
+        dqs.skin(method, pal, once, output(once), "sample", delta[:2])
+
+
+def test_pose_prepares_each_skinned_mesh_once_morphed_or_not(monkeypatch):
+    """`engine pose` over 5 times with morph weights changing: the skinned mesh is prepared
+    once (its offsets go into the job), not once a frame, and its positions are still the
+    morphed, skinned ones."""
+    from engine.commands import pose
+
+    calls = []
+    real = pose.prepare
+    monkeypatch.setattr(pose, "prepare", lambda *a, **k: calls.append(1) or real(*a, **k))
+    m = load_model(SAMPLE)
+    doc = pose.pose_report(m, "linear", [0.0, 0.25, 0.5, 0.75, 1.0])
+    assert len(calls) == sum(p.skin is not None for p in m.primitives) == 1
+    skinned = [next(x for x in f["meshes"] if x["node"] == 2) for f in doc["frames"]]
+    assert skinned[2]["morph_weights"] == pytest.approx([0.5, 0.25])
+    c, s = np.cos(np.pi / 4), np.sin(np.pi / 4)
+    want = (TRI + [0.5, 0, 0.25]) @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]).T
+    assert np.abs(np.array(skinned[2]["positions"]) - want).max() < 1e-6
+
+
 def _robot_check(conformance, tmp_path, reference: str, *flags: str) -> None:
     expected = json.loads((conformance / "expected" / reference).read_text())
     got = _pose(tmp_path, str(conformance / "gltf" / "RobotExpressive.glb"), "--clip", expected["clip"],

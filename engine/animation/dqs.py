@@ -91,11 +91,13 @@ def blend(dp: DualPalette, mesh: SkinInput) -> tuple[np.ndarray, np.ndarray, np.
     return quat.to_matrix_soa(r), t, scale
 
 
-def skin_dqs(dp: DualPalette, mesh: SkinInput, out: np.ndarray) -> np.ndarray:
+def skin_dqs(dp: DualPalette, mesh: SkinInput, out: np.ndarray, morph: np.ndarray | None = None) -> np.ndarray:
     """Positions skinned with dual quaternions, in the mesh's precision, written into
-    `out` (V, 3) and returned."""
+    `out` (V, 3) and returned; `morph` (V, 3) offsets added to the bind positions first."""
     rot, t, scale = blend(dp, mesh)
-    pt = mesh.positions if scale is None else mesh.positions * scale
+    pt = skinning.bind_positions(mesh, morph)
+    if scale is not None:
+        pt = pt * scale
     o = out.T   # (3, V), a view of the caller's array
     o[...] = t
     o += rot[:, 0] * pt[0]
@@ -112,18 +114,20 @@ def skin_normals_dqs(dp: DualPalette, mesh: SkinInput, out: np.ndarray) -> np.nd
     return out
 
 
-def skin(method: str, palette: np.ndarray, mesh: SkinInput, out: np.ndarray, label: str = "mesh") -> np.ndarray:
+def skin(method: str, palette: np.ndarray, mesh: SkinInput, out: np.ndarray, label: str = "mesh",
+         morph: np.ndarray | None = None) -> np.ndarray:
     """Positions by `method` ('linear' or 'dqs') written into `out` (V, 3), which the
-    caller owns (`skinning.output`), and returned; the palette and output are checked
-    against the mesh once (`skinning.check`). A palette dual quaternions cannot represent
-    is skinned by linear blend, with one warning per `label`."""
+    caller owns (`skinning.output`), and returned; `morph` (V, 3) offsets are added to the
+    bind positions first (`skinning.skin`). The palette and output are checked against
+    the mesh once (`skinning.check`). A palette dual quaternions cannot represent is
+    skinned by linear blend, with one warning per `label`."""
     if method == "dqs":
         skinning.check(palette, mesh, out)
         dp = dual_palette(palette)
         if dp is not None:
-            return skin_dqs(dp, mesh, out)
+            return skin_dqs(dp, mesh, out, morph)
         warn_fallback(label)
-    return skinning.skin(palette, mesh, out)
+    return skinning.skin(palette, mesh, out, morph)
 
 
 def warn_fallback(label: str) -> None:

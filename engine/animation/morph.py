@@ -6,7 +6,8 @@ Usage::
 
     tracks = compile_morphs(clip)                 # once per clip
     w = morph_weights(model, tracks, 0.5, {"Surprised": 1.0})   # {node: (M,)}
-    pos = apply_morph(prim.positions, prim.morph_positions, w[prim.node])
+    pos = apply_morph(prim.positions, prim.morph_positions, w[prim.node])   # a rigid mesh
+    skin(palette, mesh, out, position_offsets(prim, w))   # a skinned one, prepared once
 """
 
 from __future__ import annotations
@@ -78,11 +79,23 @@ def target_names(model: Model) -> list[str]:
     return out
 
 
+def offsets(deltas: np.ndarray | None, weights: np.ndarray | None, dtype=np.float64) -> np.ndarray | None:
+    """(V, 3) sum_m w_m delta_m, in `dtype`; None when unmorphed (no targets or all weights 0)."""
+    if deltas is None or weights is None or not np.any(weights):
+        return None
+    return np.tensordot(np.asarray(weights, dtype=dtype), deltas, axes=1)
+
+
 def apply_morph(base: np.ndarray, deltas: np.ndarray | None, weights: np.ndarray | None) -> np.ndarray:
     """(V, 3) base + sum_m w_m delta_m (positions or normals); base itself when unmorphed."""
-    if deltas is None or weights is None or not np.any(weights):
-        return base
-    return base + np.tensordot(np.asarray(weights, dtype=base.dtype), deltas, axes=1)
+    d = offsets(deltas, weights, base.dtype)
+    return base if d is None else base + d
+
+
+def position_offsets(prim: Primitive, weights: dict[int, np.ndarray]) -> np.ndarray | None:
+    """The primitive's morph offsets to its bind positions at these weights (None: unmorphed),
+    what the skinning job adds before skinning (`skinning.skin(..., morph=)`)."""
+    return offsets(prim.morph_positions, weights.get(prim.node), prim.positions.dtype)
 
 
 def morphed_positions(prim: Primitive, weights: dict[int, np.ndarray]) -> np.ndarray:

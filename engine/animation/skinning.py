@@ -10,6 +10,10 @@ writes the positions into `out`:
     mesh = prepare(prim.positions, prim.joints, prim.weights)   # once per mesh
     out = output(mesh)                                         # (V, 3), the caller's
     skin(palette, mesh, out)                                   # each frame
+    skin(palette, mesh, out, morph=offsets)                    # morphed: (V, 3) offsets added first
+
+A morphed mesh is prepared once too: its weighted morph-target offsets
+(`morph.position_offsets`) are added to the prepared bind positions inside the job.
 """
 
 from __future__ import annotations
@@ -63,19 +67,31 @@ def check(palette: np.ndarray, mesh: SkinInput, out: np.ndarray) -> None:
                          f"({mesh.positions.shape[1]}, 3) {mesh.positions.dtype}")
 
 
+def bind_positions(mesh: SkinInput, morph: np.ndarray | None) -> np.ndarray:
+    """The (3, V) positions to skin: the prepared bind positions, plus `morph` (V, 3 offsets,
+    the weighted morph-target deltas of engine/animation/morph.py) where given; a ValueError
+    for offsets of another shape."""
+    if morph is None:
+        return mesh.positions
+    if morph.shape != (mesh.positions.shape[1], 3):
+        raise ValueError(f"skinning: morph offsets {morph.shape} for a mesh of {mesh.positions.shape[1]} vertices "
+                         f"(expected ({mesh.positions.shape[1]}, 3))")
+    return mesh.positions + morph.T.astype(mesh.positions.dtype, copy=False)
+
+
 def skin(palette: np.ndarray, mesh: SkinInput, out: np.ndarray, morph: np.ndarray | None = None) -> np.ndarray:
     """Skinned positions written into `out` (V, 3), which is returned: the K influences'
     3x4 matrices are gathered in one call, blended by their weights (M = sum_k w_k
     P[j_k]) and applied once, in the precision the mesh was prepared in. `morph`, (V, 3),
-    is the weighted sum of the mesh's morph-target deltas (engine/animation/morph.py),
-    added before skinning."""
+    is the weighted sum of the mesh's morph-target deltas, added before skinning (so a
+    morphed mesh is prepared once, not each frame)."""
     check(palette, mesh, out)
+    pt = bind_positions(mesh, morph)
     dtype = mesh.positions.dtype
     k, v = mesh.joints.shape
     p = np.ascontiguousarray(palette[:, :3, :].reshape(len(palette), 12).T, dtype=dtype)  # (12, J)
     gathered = np.take(p, mesh.joints.reshape(-1), axis=1).reshape(12, k, v)
     m = np.einsum("ckv,kv->cv", gathered, mesh.weights)
-    pt = mesh.positions if morph is None else mesh.positions + morph.T.astype(dtype)
     o = out.T   # (3, V), a view: the rows below land in the caller's array
     np.multiply(m[0:12:4], pt[0], out=o)
     o += m[1:12:4] * pt[1]

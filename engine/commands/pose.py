@@ -10,7 +10,7 @@ import numpy as np
 
 from engine.animation import dqs
 from engine.animation.local_to_world import overflowing_node, world_matrices
-from engine.animation.morph import compile_morphs, morph_weights, morphed_positions
+from engine.animation.morph import compile_morphs, morph_weights, morphed_positions, position_offsets
 from engine.animation.palette import palette
 from engine.animation.playback import local_time
 from engine.animation.sampling import compile_clip, rest_pose, sample
@@ -79,21 +79,22 @@ def pose_report(model: Model, clip_ref: str | None, times: list[float], loop: bo
     keys = joint_keys(model)
     pals = [palette(world, skin) for skin in model.skins]
     frames = []
+    # each skinned mesh prepared once, morphed or not (its offsets go into the job), and one
+    # output buffer per mesh, reused each frame
     meshes_in = {i: prepare(p.positions, p.joints, p.weights) for i, p in enumerate(model.primitives)
                  if p.skin is not None}
-    outs = {i: output(mesh) for i, mesh in meshes_in.items()}   # one buffer per mesh, reused each frame
+    outs = {i: output(mesh) for i, mesh in meshes_in.items()}
     for b, t in enumerate(local_times):
         joints = {key: _gl(world[j, b]) for j, key in keys.items()}
         weights = _morph_weights(model, morph_tracks, t, morphs)
         meshes = []
         for i, prim in enumerate(model.primitives):
-            bind = morphed_positions(prim, weights)
             if prim.skin is None:
                 m = world[prim.node, b]
-                pos = bind @ m[:3, :3].T + m[:3, 3]
+                pos = morphed_positions(prim, weights) @ m[:3, :3].T + m[:3, 3]
             else:
-                mesh = meshes_in[i] if bind is prim.positions else prepare(bind, prim.joints, prim.weights)
-                pos = dqs.skin(skinning, pals[prim.skin][:, b], mesh, outs[i], f"{model.path}: skin {prim.skin}")
+                pos = dqs.skin(skinning, pals[prim.skin][:, b], meshes_in[i], outs[i],
+                               f"{model.path}: skin {prim.skin}", position_offsets(prim, weights))
             if not np.isfinite(pos).all():
                 raise EngineError(f"mesh '{prim.name}': its positions overflow in the pose at t={t:g} (values too "
                                   f"large to compose)", model.path)
