@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from engine.animation.graph_phase import Gait, feet, measure_gait
+from engine.animation.graph_phase import Gait, feet, measure_gait, stride_speed
 from engine.animation.graph_spec import GraphSpec, StateSpec, holds
 
 if TYPE_CHECKING:
@@ -156,17 +156,14 @@ class GraphRuntime:
     def ground_speed(self) -> float:
         """Model-space metres a second the blend's planted feet go back (each synced
         state: its gait rate times its weighted stride; a clip state: its extras'
-        stride_length / cycle): the speed that keeps them still in the world."""
+        stride speed, graph_phase.stride_speed): the speed that keeps them still in the world."""
         out = 0.0
         for a, share in zip(self.active, self._state_weights(), strict=True):
             st = self.spec.states[a.state]
             if st.sync and len(st.clips) > 1:
                 out += share * self._rate(a.state) * float(space_weights(st, self.params) @ self.stride[a.state])
                 continue
-            clip = self.model.clips[st.clips[0]]
-            stride, cycle = clip.extras.get("stride_length"), clip.extras.get("cycle", clip.duration)
-            if isinstance(stride, int | float) and isinstance(cycle, int | float) and cycle > 0:
-                out += share * st.speed * float(stride) / float(cycle)
+            out += share * st.speed * stride_speed(self.model.clips[st.clips[0]])
         return out
 
     def _progress(self, a: Active) -> float:

@@ -14,9 +14,10 @@ Measured at 60 frames a second: each foot's lowest joint (the foot joint or one 
 it) counts as down within 15% of its height range above its lowest point and moving
 back; the ground speed at a frame is the backward speed of the feet down (where none is,
 a flight phase, it is the neighbours' interpolated). Clip extras override: `foot_down`
-(a share of the clip's length), `cycles` (default 1) and `stride_length` (metres per
-cycle; such a clip is taken as authored at a steady ground speed: no warp). A clip with
-no steps (idle) has stride 0, 1 cycle and aligns at 0."""
+(a share of the clip's length), `cycles` (default 1), `stride_length` (metres per
+cycle; such a clip is taken as authored at a steady ground speed: no warp) and `cycle`
+(seconds per cycle: the cycles are the length over it, where `cycles` is not given). A
+clip with no steps (idle) has stride 0, 1 cycle and aligns at 0."""
 
 from __future__ import annotations
 
@@ -31,6 +32,7 @@ from engine.animation.local_to_world import world_matrices
 from engine.animation.sampling import compile_clip, sample
 
 if TYPE_CHECKING:
+    from engine.animation.clip import Clip
     from engine.assets.model import Model
 
 FPS = 60.0
@@ -52,13 +54,38 @@ class Gait:
     warp: tuple[np.ndarray, np.ndarray] | None = None
     contact: float | None = None   # model-space height a foot's lowest joint is down below (measured)
 
-    def share(self, phase: float) -> float:
-        """The share of the clip's length at distance phase `phase` (0..1)."""
-        return phase if self.warp is None else float(np.interp(phase, *self.warp))
+    def share(self, phase: float | np.ndarray) -> float | np.ndarray:
+        """The share of the clip's length at distance phase `phase` (0..1): a float for a
+        float, an array for an array (many members at once)."""
+        return phase if self.warp is None else _interp(phase, *self.warp)
 
-    def share_inverse(self, share: float) -> float:
-        """The distance phase at clip share `share`."""
-        return share if self.warp is None else float(np.interp(share, self.warp[1], self.warp[0]))
+    def share_inverse(self, share: float | np.ndarray) -> float | np.ndarray:
+        """The distance phase at clip share `share` (a float or an array, as `share`)."""
+        return share if self.warp is None else _interp(share, self.warp[1], self.warp[0])
+
+
+def _interp(x: float | np.ndarray, xp: np.ndarray, fp: np.ndarray) -> float | np.ndarray:
+    y = np.interp(x, xp, fp)
+    return float(y) if np.ndim(x) == 0 else y
+
+
+def clip_cycles(clip: Clip) -> int:
+    """Gait cycles the clip holds: its extras.cycles, else its length over extras.cycle
+    (seconds per cycle) rounded, else 1."""
+    cycles, cycle = _number(clip.extras, "cycles"), _number(clip.extras, "cycle")
+    if cycles is None and cycle is not None and cycle > 0:
+        cycles = round(clip.duration / cycle)
+    return max(1, int(cycles)) if cycles is not None else 1
+
+
+def stride_speed(clip: Clip, gait: Gait | None = None) -> float:
+    """Metres a second the ground goes back under the clip's planted feet at playback speed
+    1 (the body speed that keeps them still): the stride (the gait's; without one, the
+    clip's extras.stride_length) per cycle of length / cycles; 0 for a clip that does not
+    step. The one rule behind sync_walk, the graph's ground speed and the run blend."""
+    stride = gait.stride if gait is not None else _number(clip.extras, "stride_length") or 0.0
+    cycles = gait.cycles if gait is not None else clip_cycles(clip)
+    return stride * cycles / clip.duration if stride > 0 and clip.duration > 0 else 0.0
 
 
 def feet(model: Model, named: list[int] | None = None) -> list[list[int]]:
@@ -81,8 +108,7 @@ def measure_gait(model: Model, clip_index: int, named: list[int] | None = None) 
     """The gait of clip `clip_index`: its extras where given, the rest measured from the
     feet (`named`: the foot joints, left first; else found by name, see `feet`)."""
     clip = model.clips[clip_index]
-    cycles = _number(clip.extras, "cycles")
-    cycles = max(1, int(cycles)) if cycles is not None else 1
+    cycles = clip_cycles(clip)
     given, stride = _number(clip.extras, "foot_down"), _number(clip.extras, "stride_length")
     if given is not None and stride is not None:
         return Gait(given % 1.0, cycles, max(stride, 0.0))

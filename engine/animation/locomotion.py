@@ -4,6 +4,7 @@ a planted foot moves backwards under the body exactly as fast as the body moves 
 
 from __future__ import annotations
 
+from engine.animation import graph_phase
 from engine.animation.character import Character
 from engine.animation.playback import switch
 from engine.errors import EngineError
@@ -12,14 +13,12 @@ STOP_SPEED = 0.02  # m/s: slower than this counts as standing
 
 
 def stride_speed(ch: Character, walk: str = "walk") -> float:
-    """Metres per second the walk clip covers at playback speed 1 (its extras)."""
-    clip = ch.asset.clip(walk)
-    extras = clip.extras
-    stride = extras.get("stride_length")
-    if not isinstance(stride, int | float) or stride <= 0:
+    """Metres per second the walk clip covers at playback speed 1, from its extras
+    (graph_phase.stride_speed: stride_length per cycle)."""
+    speed = graph_phase.stride_speed(ch.asset.clip(walk))
+    if speed <= 0:
         raise EngineError(f"clip '{walk}' has no positive extras.stride_length (metres per cycle)", ch.model)
-    cycle = extras.get("cycle", clip.duration)
-    return float(stride) / float(cycle)
+    return speed
 
 
 def sync_walk(ch: Character, speed: float, walk_index: int, idle_index: int | None, unit_speed: float,

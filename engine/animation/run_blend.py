@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.animation.graph_phase import measure_gait
+from engine.animation.graph_phase import measure_gait, stride_speed
 from engine.animation.pool_blend import BlendSlot, PoolBlend
 from engine.animation.pool_playback import local_times
 
@@ -38,9 +38,9 @@ class RunBlend(PoolBlend):
         self.gaits = [measure_gait(pool.asset, c) for c in (walk, run)]
         self.cycle = [clips[c].duration / g.cycles for c, g in zip((walk, run), self.gaits, strict=True)]
         self.stride = [g.stride for g in self.gaits]
-        if min(self.stride) <= 0:
+        self.speeds = [stride_speed(clips[c], g) for c, g in zip((walk, run), self.gaits, strict=True)]
+        if min(self.speeds) <= 0:
             raise ValueError("the walk and run clips need strides (extras.stride_length, or feet to measure)")
-        self.speeds = [s / t for s, t in zip(self.stride, self.cycle, strict=True)]
         if self.speeds[1] <= self.speeds[0]:
             raise ValueError(f"the run's stride speed ({self.speeds[1]:.3g} m/s) is not above the walk's "
                              f"({self.speeds[0]:.3g} m/s)")
@@ -85,13 +85,9 @@ class RunBlend(PoolBlend):
         walk_share = np.where(on_walk, np.where(fading, f, 1.0), np.where(fading & (pb.fade_from == self.walk),
                                                                           1.0 - f, 0.0))
         walk_clock = np.where(on_walk, pb.time, pb.fade_from_time)
-        (gw, gr), tw = self.gaits, self.cycle[0]
-        walk_share_of_cycle = (walk_clock / tw) % 1.0
-        if gw.warp is not None:
-            walk_share_of_cycle = np.interp(walk_share_of_cycle, gw.warp[1], gw.warp[0])
-        phase = walk_share_of_cycle - gw.down                     # gait cycles since the walk's touchdown
-        run_local = (phase / gr.cycles + gr.down) % 1.0
-        run_time = np.interp(run_local, *gr.warp) if gr.warp is not None else run_local
+        gw, gr = self.gaits
+        phase = gw.share_inverse((walk_clock / self.cycle[0]) % 1.0) - gw.down   # cycles since the walk's touchdown
+        run_time = gr.share((phase / gr.cycles + gr.down) % 1.0)
         walk_time = local_times(walk_clock, pool.clips[self.walk].duration, np.ones(n, dtype=bool))
         slots = self.slots
         if self.idle is not None:
