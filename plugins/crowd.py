@@ -218,9 +218,8 @@ def fixed_update(app, dt):
         st.wait[done] = st.rng.uniform(float(spec.pause[0]), float(spec.pause[1]), len(done))
     st.pos[:, 0], st.pos[:, 2] = x, z
     st.rot[:, 1], st.rot[:, 3] = np.sin(st.heading / 2), np.cos(st.heading / 2)
-    sync_walk_members(st.pool.playback, st.slots, st.speed, st.walk, st.idle, st.unit_speed, STOP_SPEED)
-    if st.run is not None:
-        st.run.set_speeds(st.pool.playback, st.slots, st.speed)
+    unit = st.unit_speed if st.run is None else st.run.unit_speeds(st.slots, st.speed)
+    sync_walk_members(st.pool.playback, st.slots, st.speed, st.walk, st.idle, unit, STOP_SPEED)
     st.min_distance = min_distance(x, z, i, j, spec.separation) if n > 1 else math.inf
 
 

@@ -110,9 +110,8 @@ def _place(app, entity, pw: PathWalk, ch: Character) -> None:
     tr.position = np.array([pos[0], 0.0, pos[2]])
     tr.rotation = from_axis_angle([0.0, 1.0, 0.0], pw.heading)
     idle = ch.clip_index(pw.idle_clip) if pw.idle_clip else None
-    sync_walk(ch, pw.velocity, ch.clip_index(pw.walk_clip), idle, pw.unit_speed)
-    if pw.run is not None:
-        pw.run.set_speeds(ch.pool.playback, np.array([ch.index]), np.array([pw.velocity]))
+    unit = pw.unit_speed if pw.run is None else pw.run.unit_speed(ch.index, pw.velocity)
+    sync_walk(ch, pw.velocity, ch.clip_index(pw.walk_clip), idle, unit)
 
 
 @hookimpl

@@ -177,9 +177,8 @@ def fixed_update(app, dt):
             x, z, heading = step(steer, x, z, heading, gx, gz, face, dt)
             tr.position = np.array([x, tr.position[1], z])
             tr.rotation = from_axis_angle([0.0, 1.0, 0.0], heading)
-            sync_walk(ch, steer.speed, st.walk, st.idle, st.unit_speed)
-            if st.run is not None:
-                st.run.set_speeds(ch.pool.playback, np.array([ch.index]), np.array([steer.speed]))
+            unit = st.unit_speed if st.run is None else st.run.unit_speed(ch.index, steer.speed)
+            sync_walk(ch, steer.speed, st.walk, st.idle, unit)
         # reach while standing (a walker out of reach walks first, arms swinging)
         still = steer is None or (steer.speed < 0.05 and not steer.moving)
         want = 1.0 if still else 0.0

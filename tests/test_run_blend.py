@@ -65,3 +65,33 @@ def test_gait_share_takes_arrays_as_the_run_blend_samples_them():
     assert np.array_equal(gait.share(x), [gait.share(float(v)) for v in x])
     assert np.array_equal(gait.share_inverse(x), [gait.share_inverse(float(v)) for v in x])
     assert isinstance(gait.share(0.15), float) and gait.share(0.15) == pytest.approx(0.25)
+
+
+def test_sync_walk_sets_the_walk_clocks_at_the_blends_cadence_from_its_unit_speeds():
+    """The run blend hands sync_walk the stride speed to follow instead of rewriting the
+    clocks after it: members at 0, 0.01, 1, 1.5, 1.8 and 2.5 m/s (the band 1.5 to 2.1 m/s)
+    get walk rates speed / ((1 - u) 1 m + u 2.1 m) / 1 s, their own walk's 1 m/s below the
+    band; the one at 0 fades to idle at rate 1; one member alone through sync_walk gets the
+    same rate as the pool's row."""
+    from engine.animation.locomotion import STOP_SPEED, sync_walk
+    from engine.animation.pool_playback import sync_walk_members
+
+    pool = _pool(6)
+    blend, ch = _blend(pool), pool.characters[0]
+    walk, idle = ch.clip_index("walk"), ch.clip_index("idle")
+    v = np.array([0.0, 0.01, 1.0, 1.5, 1.8, 2.5])
+    members = np.arange(6)
+    pb = pool.playback
+    pb.clip[:], pb.speed[:] = walk, 7.0
+    unit = blend.unit_speeds(members, v)
+    u = np.clip((v - 1.5) / 0.6, 0.0, 1.0)
+    assert np.allclose(blend.u, u) and np.array_equal(blend.speed, v)
+    assert np.allclose(unit, (1 - u) * 1.0 + u * 2.1)
+    sync_walk_members(pb, members, v, walk, idle, unit, STOP_SPEED)
+    assert pb.clip[0] == idle and pb.speed[0] == 1.0
+    assert np.allclose(pb.speed[1:], v[1:] / ((1 - u[1:]) * 1.0 + u[1:] * 2.1))
+    assert pb.speed[4] == pytest.approx(1.8 / 1.55)   # inside the band: u = 0.5
+    one = _pool(1)
+    solo = _blend(one)
+    sync_walk(one.characters[0], 1.8, walk, idle, solo.unit_speed(0, 1.8))
+    assert one.playback.speed[0] == pytest.approx(pb.speed[4]) and solo.u[0] == pytest.approx(0.5)

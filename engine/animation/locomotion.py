@@ -23,7 +23,8 @@ def stride_speed(ch: Character, walk: str = "walk") -> float:
 
 def sync_walk(ch: Character, speed: float, walk_index: int, idle_index: int | None, unit_speed: float,
               fade: float = 0.3) -> None:
-    """Play the walk at `speed` m/s (its clock scaled to match), or idle when standing."""
+    """Play the walk at `speed` m/s (its clock at speed / `unit_speed`, the stride speed:
+    the walk's, or a run blend's, RunBlend.unit_speed), or idle when standing."""
     pb = ch.playback
     if speed >= STOP_SPEED or idle_index is None:
         if pb.clip != walk_index:

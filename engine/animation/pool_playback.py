@@ -117,9 +117,10 @@ def switch_members(pb: PoolPlayback, members: np.ndarray, clip: int, fade: float
 
 
 def sync_walk_members(pb: PoolPlayback, members: np.ndarray, speed: np.ndarray, walk: int, idle: int,
-                      unit_speed: float, stop_speed: float, fade: float = 0.3) -> None:
+                      unit_speed: float | np.ndarray, stop_speed: float, fade: float = 0.3) -> None:
     """`locomotion.sync_walk` for many members: the walk clock runs at speed / stride
-    speed, and a member that has stopped fades to idle (and back when it starts)."""
+    speed (`unit_speed`, one for all or one per member: a run blend's, RunBlend.unit_speeds),
+    and a member that has stopped fades to idle (and back when it starts)."""
     clip = pb.clip[members]
     walking = speed >= stop_speed
     switch_members(pb, members[walking & (clip != walk)], walk, fade, restart=False)

@@ -4,7 +4,7 @@ members' own clocks kept as they were (the walk clock, the idle fade), so a plug
 bookkeeping does not change.
 
 A member walks up to `walk_max` times the walk's stride speed (its walk clock quickened
-to speed / stride speed, as sync_walk does: the planted feet stay still) and runs from
+to speed / stride speed, by sync_walk: the planted feet stay still) and runs from
 `run_min` times the run's (its cadence speed / the run's stride speed). Between the two
 it blends them on one gait phase (touchdowns aligned, engine/animation/graph_phase.py),
 the run's share u rising linearly with speed and the cycle time the blend's own,
@@ -14,7 +14,8 @@ The band is kept narrow because a walk (planted 60% of its cycle, the guy's) and
 foot slides; outside it, it does not. Usage::
 
     blend = RunBlend(pool, walk, run, idle)
-    blend.set_speeds(pb, members, speed)   # after sync_walk(_members) set the clocks, each step
+    unit = blend.unit_speeds(members, speed)              # each step: the speeds, recorded
+    sync_walk_members(pb, members, speed, walk, idle, unit, STOP_SPEED)   # the clocks, set once
 """
 
 from __future__ import annotations
@@ -59,19 +60,21 @@ class RunBlend(PoolBlend):
         lo, hi = self.band
         return np.clip((np.asarray(speed, dtype=np.float64) - lo) / (hi - lo), 0.0, 1.0)
 
-    def set_speeds(self, pb, members: np.ndarray, speed: np.ndarray) -> None:
-        """The members' speeds this step; the walk clocks of those walking faster than the
-        walk's stride speed run at the blend's cycle, T_walk * speed / ((1 - u) L_walk + u L_run)
-        (call after sync_walk set them: below, its speed / stride speed is the same)."""
+    def unit_speeds(self, members: np.ndarray, speed: np.ndarray) -> np.ndarray:
+        """Records the members' speeds this step (their run shares u) and gives the stride
+        speed each walk clock follows, ((1 - u) L_walk + u L_run) / T_walk: the unit speed
+        to hand sync_walk(_members), so the walk clock runs at the blend's cycle,
+        T_walk * speed / ((1 - u) L_walk + u L_run) (below the band, the walk's own stride
+        speed: speed / stride speed, sync_walk's rule unchanged)."""
         speed = np.asarray(speed, dtype=np.float64)
         u = self.run_share(speed)
         self.u[members], self.speed[members] = u, speed
-        fast = speed > self.speeds[0]
-        if fast.any():
-            (lw, lr), tw = self.stride, self.cycle[0]
-            rate = tw * speed[fast] / ((1 - u[fast]) * lw + u[fast] * lr)
-            on_walk = pb.clip[members[fast]] == self.walk
-            pb.speed[members[fast][on_walk]] = rate[on_walk]
+        (lw, lr), tw = self.stride, self.cycle[0]
+        return ((1 - u) * lw + u * lr) / tw
+
+    def unit_speed(self, member: int, speed: float) -> float:
+        """`unit_speeds` of one member, for `locomotion.sync_walk`."""
+        return float(self.unit_speeds(np.array([member]), np.array([speed]))[0])
 
     def sample(self, pool) -> None:
         """The slots' weights and times from the members' clocks, then the blend."""
