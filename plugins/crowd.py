@@ -176,13 +176,10 @@ def bind_pool(app):
     if st.spec.run_clip:
         from engine.animation import run_blend
 
-        if all(c.name != st.spec.run_clip for c in st.pool.asset.clips):
-            raise app.scene.lines.error(where, f"crowd: run_clip: no clip '{st.spec.run_clip}' (clips: "
-                                        f"{', '.join(c.name for c in st.pool.asset.clips)})")
         try:
-            st.run = run_blend.attach(st.pool, st.walk, st.spec.run_clip, st.idle)
-        except ValueError as exc:
-            raise app.scene.lines.error(where, f"crowd: run_clip: {exc}") from None
+            st.run = run_blend.attach(st.pool, st.walk, st.spec.run_clip, st.idle, required=True)
+        except (KeyError, ValueError) as exc:
+            raise app.scene.lines.error(where, f"crowd: run_clip: {exc.args[0]}") from None
     pb = st.pool.playback
     pb.time[st.slots] = st.rng.uniform(0.0, st.pool.clips[st.idle].duration, len(st.slots))
 

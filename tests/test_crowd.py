@@ -120,7 +120,8 @@ def test_grid_pairs_are_all_close_pairs():
 
 @pytest.mark.parametrize(("setting", "needle"), [("crowd.count=0", "count must be 1 to 100000"),
                                                  ("crowd.count=5000", "do not fit"),
-                                                 ("crowd.walk_clip=sprint", "sprint")])
+                                                 ("crowd.walk_clip=sprint", "sprint"),
+                                                 ("crowd.run_clip=sprint", "run_clip: no clip 'sprint'")])
 def test_bad_crowd_settings_are_one_line_errors(setting, needle):
     assert_one_line_error(engine("validate", SCENE, "--set", setting), "crowd", needle)
 

@@ -95,3 +95,19 @@ def test_sync_walk_sets_the_walk_clocks_at_the_blends_cadence_from_its_unit_spee
     solo = _blend(one)
     sync_walk(one.characters[0], 1.8, walk, idle, solo.unit_speed(0, 1.8))
     assert one.playback.speed[0] == pytest.approx(pb.speed[4]) and solo.u[0] == pytest.approx(0.5)
+
+
+def test_attach_looks_the_run_clip_up_once_and_a_required_one_must_exist():
+    """attach: '' is no blend; a clip the model lacks is no blend (hw2 and hw3's default
+    `run`), or with `required` (the crowd's) a KeyError listing the clips; a named clip
+    makes the pool's blend once and gives it back after."""
+    pool = _pool(2)
+    walk, idle = pool.characters[0].clip_index("walk"), pool.characters[0].clip_index("idle")
+    assert run_blend.attach(pool, walk, "", idle) is None
+    assert run_blend.attach(pool, walk, "sprint", idle) is None and pool.blend is None
+    with pytest.raises(KeyError, match=r"no clip 'sprint' \(clips: 0: idle, 1: walk"):
+        run_blend.attach(pool, walk, "sprint", idle, required=True)
+    blend = run_blend.attach(pool, walk, "run", idle, required=True)
+    assert isinstance(blend, run_blend.RunBlend) and pool.blend is blend
+    assert blend.run == pool.characters[0].clip_index("run")
+    assert run_blend.attach(pool, walk, "run", idle) is blend

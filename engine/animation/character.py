@@ -95,7 +95,7 @@ class Character:
 
     def clip_index(self, ref: str) -> int:
         """A clip index by name or number; KeyError lists the clips."""
-        return self.asset.clips.index(self.asset.clip(ref))
+        return self.asset.clip_index(ref)
 
     def joint_world(self, name: str, model_matrix: np.ndarray) -> np.ndarray:
         """World 4x4 of a joint, given the entity's model matrix."""

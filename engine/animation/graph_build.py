@@ -67,7 +67,7 @@ def _number(v, where: str) -> float:
 
 def _clip(model: Model, ref, where: str) -> int:
     try:
-        return model.clips.index(model.clip(str(ref)))
+        return model.clip_index(str(ref))
     except KeyError as exc:
         raise ValueError(f"{where}: {exc.args[0]}") from None
 

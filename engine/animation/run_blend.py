@@ -104,15 +104,22 @@ class RunBlend(PoolBlend):
         super().sample(pool)
 
 
-def attach(pool, walk: int, run_clip: str, idle: int | None) -> RunBlend | None:
-    """The pool's RunBlend (made and set as its blend on first need; None where `run_clip`
-    is '' or the model has no such clip). ValueError: the clips cannot blend."""
-    if not run_clip or all(c.name != run_clip for c in pool.asset.clips):
+def attach(pool, walk: int, run_clip: str, idle: int | None, required: bool = False) -> RunBlend | None:
+    """The pool's RunBlend (made and set as its blend on first need); None where `run_clip`
+    is '' or, unless `required`, the model has no such clip (one lookup, by name or index).
+    KeyError: a required clip the model lacks (it lists the clips); ValueError: the clips
+    cannot blend."""
+    if not run_clip:
+        return None
+    try:
+        run = pool.asset.clip_index(run_clip)
+    except KeyError:
+        if required:
+            raise
         return None
     if isinstance(pool.blend, RunBlend):
         return pool.blend
     if pool.blend is not None:
         raise ValueError("the character's pool blends by an animation graph already")
-    run = [c.name for c in pool.asset.clips].index(run_clip)
     pool.blend = RunBlend(pool, walk, run, idle)
     return pool.blend

@@ -48,12 +48,17 @@ class Model:
 
     def clip(self, name_or_index: str | int) -> Clip:
         """A clip by name or index; KeyError lists the clips there are."""
+        return self.clips[self.clip_index(name_or_index)]
+
+    def clip_index(self, name_or_index: str | int) -> int:
+        """A clip's index by its name or index, in one pass over the clips; KeyError lists
+        the clips there are."""
         if isinstance(name_or_index, int) or str(name_or_index).isdigit():
             i = int(name_or_index)
             if 0 <= i < len(self.clips):
-                return self.clips[i]
-        for c in self.clips:
+                return i
+        for i, c in enumerate(self.clips):
             if c.name == name_or_index:
-                return c
+                return i
         names = ", ".join(f"{i}: {c.name}" for i, c in enumerate(self.clips)) or "none"
         raise KeyError(f"no clip '{name_or_index}' (clips: {names})")
