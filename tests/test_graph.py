@@ -216,6 +216,7 @@ def test_morph_follows_speed():
     ("entities.robot.graph.layers.wave.mask=[Tail]", ["no joint 'Tail'"]),
     ("entities.robot.graph.morphs={Happy: 1}", ["no morph target 'Happy'"]),
     ("entities.robot.circle_walk.speed=pace", ["'stride' or a graph parameter", "'pace'"]),
+    ("entities.robot.circle_walk.angle=1", ["unknown key 'angle'", "radius, center, speed"]),   # it did nothing
 ])
 def test_bad_graph_is_one_line(setting, needles):
     assert_one_line_error(engine("run", SCENE, "--no-render", "--frames", "1", "--set", setting), *needles)

@@ -139,14 +139,14 @@ class GraphRuntime:
         f = self._fade_share()
         return [a.start_weight * (1.0 - f) for a in self.active[:-1]] + [f]
 
-    def _rate(self, name: str) -> float:
+    def _rate(self, name: str, w: np.ndarray | None = None) -> float:
         """Clock units a second: gait cycles for a synced blend space (one over the
         weighted cycle time of its stepping clips; of all its clips where none steps),
-        else seconds."""
+        else seconds. `w`: the state's space weights, where the caller has them already."""
         st = self.spec.states[name]
         if not (st.sync and len(st.clips) > 1):
             return st.speed
-        w = space_weights(st, self.params)
+        w = space_weights(st, self.params) if w is None else w
         steps = w * (self.stride[name] > 0)
         if steps.sum() > 1e-12:
             w = steps / steps.sum()
@@ -161,7 +161,8 @@ class GraphRuntime:
         for a, share in zip(self.active, self._state_weights(), strict=True):
             st = self.spec.states[a.state]
             if st.sync and len(st.clips) > 1:
-                out += share * self._rate(a.state) * float(space_weights(st, self.params) @ self.stride[a.state])
+                w = space_weights(st, self.params)   # once: the rate and the stride both weigh by them
+                out += share * self._rate(a.state, w) * float(w @ self.stride[a.state])
                 continue
             out += share * st.speed * stride_speed(self.model.clips[st.clips[0]])
         return out

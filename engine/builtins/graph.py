@@ -48,7 +48,6 @@ class CircleWalk:
     radius: float = 4.0
     center: tuple[float, float, float] = (0.0, 0.0, 0.0)
     speed: str = "stride"
-    angle: float = 0.0
     stance: Any = field(default=None, init=False, repr=False)   # circle_walk.Stance: its planted foot
 
     def __post_init__(self) -> None:
@@ -153,13 +152,11 @@ def circle_walks(app, dt):
         if walk.stance is None:
             walk.stance = cw.Stance()
         world = app.world.get(entity, Character).world
-        c = np.asarray(walk.center, dtype=float)
         down = cw.planted(world, rt.feet, rt.contact)
         tr.position, yaw = cw.step(np.asarray(tr.position, dtype=float), np.asarray(tr.rotation, dtype=float), scale,
-                                   c, walk.radius, speed, dt, walk.stance, world, *down)
+                                   np.asarray(walk.center, dtype=float), walk.radius, speed, dt, walk.stance, world,
+                                   *down)
         tr.rotation = quat.about_y(yaw)
-        rel = tr.position - c
-        walk.angle = float(np.arctan2(-rel[2], rel[0]))
 
 
 @hookimpl
