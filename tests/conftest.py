@@ -1,11 +1,24 @@
-"""Test set-up: scene tests in tests/scenes/*.yaml, and paths the tests share."""
+"""Test set-up: scene tests in tests/scenes/*.yaml, paths the tests share, and the Hypothesis
+profiles (derandomized by default)."""
 
 import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 pytest_plugins = ["engine.run.scenetest"]
+
+# Hypothesis (the loader fuzzers, property tests): "ci", the default, derandomizes, so every
+# run on a clean clone tries the same cases, and keeps no example database; "random" draws
+# new cases each run and keeps failing ones in .hypothesis/. ENGINE_HYPOTHESIS_PROFILE=random
+# (or pytest's --hypothesis-profile random, which wins) picks it.
+settings.register_profile("ci", derandomize=True, database=None, print_blob=True)
+settings.register_profile("random", derandomize=False)
+PROFILE = os.environ.get("ENGINE_HYPOTHESIS_PROFILE", "ci")
+if PROFILE not in ("ci", "random"):
+    raise pytest.UsageError(f"ENGINE_HYPOTHESIS_PROFILE: expected 'ci' or 'random', got {PROFILE!r}")
+settings.load_profile(PROFILE)
 
 ROOT = Path(__file__).resolve().parents[1]
 # ENGINE_CONFORMANCE points a work tree elsewhere at the conformance folder

@@ -7,6 +7,9 @@ never another exception, never a hang. A model that loads is also inspected and 
 ENGINE_FUZZ_EXAMPLES sets the examples per format (default 300; 10000 for a long run):
 
     ENGINE_FUZZ_EXAMPLES=10000 python -m pytest -q tests/test_fuzz_loaders.py --hypothesis-show-statistics
+
+The cases are the same every run (tests/conftest.py's derandomized `ci` profile);
+ENGINE_HYPOTHESIS_PROFILE=random draws new ones each run.
 """
 
 from __future__ import annotations
