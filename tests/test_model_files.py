@@ -233,6 +233,11 @@ def test_bad_json_missing_buffer_unknown_clip_truncated_x(tmp_path):
     assert_one_line_error(engine("inspect", str(write(tmp_path, "bin.x", b"xof 0303bin 0032\x00\x01"))),
                           "only the text .x format")
     assert_one_line_error(engine("inspect", str(tmp_path / "nope.glb")), "nope.glb: model not found")
+    # found by the derandomized fuzzer: a tick count past what its tick rate can turn into seconds
+    slow = SMALL_X.replace("AnimTicksPerSecond { 10; }", "AnimTicksPerSecond { 1e-300; }").replace(
+        "10;4;0.7071068", "1e10;4;0.7071068")
+    assert_one_line_error(engine("inspect", str(write(tmp_path, "slow.x", slow))), "slow.x:21:",
+                          "key time 1e+10 ticks at 1e-300 ticks a second is no finite number of seconds")
     assert_one_line_error(engine("convert", str(GUY), str(tmp_path / "x.obj")), "ending in .glb")
 
 

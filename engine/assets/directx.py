@@ -395,11 +395,16 @@ class _Builder:
             if count != width:
                 raise EngineError(f"AnimationKey type {ktype}: {count} values per key, expected {width}",
                                   self.file, key.line)
-            times.append(t / self.ticks)
+            times.append(t)
             values.append(d.floats(width))
         if not times:
             return []
-        times_a = np.array(times)
+        with np.errstate(over="ignore"):   # a tick count too large for its tick rate: the error below
+            times_a = np.array(times) / self.ticks
+        bad = np.flatnonzero(~np.isfinite(times_a))
+        if len(bad):
+            raise EngineError(f"AnimationKey: key time {times[bad[0]]:g} ticks at {self.ticks:g} ticks a second "
+                              f"is no finite number of seconds", self.file, key.line)
         vals = np.array(values)
         keep = np.concatenate([[True], np.diff(times_a) > 0])
         if not np.all(np.diff(times_a) >= 0):
