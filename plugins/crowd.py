@@ -176,13 +176,10 @@ def bind_pool(app):
     if st.spec.run_clip:
         from engine.animation import run_blend
 
-        if all(c.name != st.spec.run_clip for c in st.pool.asset.clips):
-            raise app.scene.lines.error(where, f"crowd: run_clip: no clip '{st.spec.run_clip}' (clips: "
-                                        f"{', '.join(c.name for c in st.pool.asset.clips)})")
         try:
-            st.run = run_blend.attach(st.pool, st.walk, st.spec.run_clip, st.idle)
-        except ValueError as exc:
-            raise app.scene.lines.error(where, f"crowd: run_clip: {exc}") from None
+            st.run = run_blend.attach(st.pool, st.walk, st.spec.run_clip, st.idle, required=True)
+        except (KeyError, ValueError) as exc:
+            raise app.scene.lines.error(where, f"crowd: run_clip: {exc.args[0]}") from None
     pb = st.pool.playback
     pb.time[st.slots] = st.rng.uniform(0.0, st.pool.clips[st.idle].duration, len(st.slots))
 
@@ -218,9 +215,8 @@ def fixed_update(app, dt):
         st.wait[done] = st.rng.uniform(float(spec.pause[0]), float(spec.pause[1]), len(done))
     st.pos[:, 0], st.pos[:, 2] = x, z
     st.rot[:, 1], st.rot[:, 3] = np.sin(st.heading / 2), np.cos(st.heading / 2)
-    sync_walk_members(st.pool.playback, st.slots, st.speed, st.walk, st.idle, st.unit_speed, STOP_SPEED)
-    if st.run is not None:
-        st.run.set_speeds(st.pool.playback, st.slots, st.speed)
+    unit = st.unit_speed if st.run is None else st.run.unit_speeds(st.slots, st.speed)
+    sync_walk_members(st.pool.playback, st.slots, st.speed, st.walk, st.idle, unit, STOP_SPEED)
     st.min_distance = min_distance(x, z, i, j, spec.separation) if n > 1 else math.inf
 
 

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from engine.animation.graph_phase import Gait, feet, measure_gait
+from engine.animation.graph_phase import Gait, feet, measure_gait, stride_speed
 from engine.animation.graph_spec import GraphSpec, StateSpec, holds
 
 if TYPE_CHECKING:
@@ -139,14 +139,14 @@ class GraphRuntime:
         f = self._fade_share()
         return [a.start_weight * (1.0 - f) for a in self.active[:-1]] + [f]
 
-    def _rate(self, name: str) -> float:
+    def _rate(self, name: str, w: np.ndarray | None = None) -> float:
         """Clock units a second: gait cycles for a synced blend space (one over the
         weighted cycle time of its stepping clips; of all its clips where none steps),
-        else seconds."""
+        else seconds. `w`: the state's space weights, where the caller has them already."""
         st = self.spec.states[name]
         if not (st.sync and len(st.clips) > 1):
             return st.speed
-        w = space_weights(st, self.params)
+        w = space_weights(st, self.params) if w is None else w
         steps = w * (self.stride[name] > 0)
         if steps.sum() > 1e-12:
             w = steps / steps.sum()
@@ -156,17 +156,15 @@ class GraphRuntime:
     def ground_speed(self) -> float:
         """Model-space metres a second the blend's planted feet go back (each synced
         state: its gait rate times its weighted stride; a clip state: its extras'
-        stride_length / cycle): the speed that keeps them still in the world."""
+        stride speed, graph_phase.stride_speed): the speed that keeps them still in the world."""
         out = 0.0
         for a, share in zip(self.active, self._state_weights(), strict=True):
             st = self.spec.states[a.state]
             if st.sync and len(st.clips) > 1:
-                out += share * self._rate(a.state) * float(space_weights(st, self.params) @ self.stride[a.state])
+                w = space_weights(st, self.params)   # once: the rate and the stride both weigh by them
+                out += share * self._rate(a.state, w) * float(w @ self.stride[a.state])
                 continue
-            clip = self.model.clips[st.clips[0]]
-            stride, cycle = clip.extras.get("stride_length"), clip.extras.get("cycle", clip.duration)
-            if isinstance(stride, int | float) and isinstance(cycle, int | float) and cycle > 0:
-                out += share * st.speed * float(stride) / float(cycle)
+            out += share * st.speed * stride_speed(self.model.clips[st.clips[0]])
         return out
 
     def _progress(self, a: Active) -> float:

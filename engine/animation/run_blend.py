@@ -4,7 +4,7 @@ members' own clocks kept as they were (the walk clock, the idle fade), so a plug
 bookkeeping does not change.
 
 A member walks up to `walk_max` times the walk's stride speed (its walk clock quickened
-to speed / stride speed, as sync_walk does: the planted feet stay still) and runs from
+to speed / stride speed, by sync_walk: the planted feet stay still) and runs from
 `run_min` times the run's (its cadence speed / the run's stride speed). Between the two
 it blends them on one gait phase (touchdowns aligned, engine/animation/graph_phase.py),
 the run's share u rising linearly with speed and the cycle time the blend's own,
@@ -14,14 +14,15 @@ The band is kept narrow because a walk (planted 60% of its cycle, the guy's) and
 foot slides; outside it, it does not. Usage::
 
     blend = RunBlend(pool, walk, run, idle)
-    blend.set_speeds(pb, members, speed)   # after sync_walk(_members) set the clocks, each step
+    unit = blend.unit_speeds(members, speed)              # each step: the speeds, recorded
+    sync_walk_members(pb, members, speed, walk, idle, unit, STOP_SPEED)   # the clocks, set once
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from engine.animation.graph_phase import measure_gait
+from engine.animation.graph_phase import measure_gait, stride_speed
 from engine.animation.pool_blend import BlendSlot, PoolBlend
 from engine.animation.pool_playback import local_times
 
@@ -38,9 +39,9 @@ class RunBlend(PoolBlend):
         self.gaits = [measure_gait(pool.asset, c) for c in (walk, run)]
         self.cycle = [clips[c].duration / g.cycles for c, g in zip((walk, run), self.gaits, strict=True)]
         self.stride = [g.stride for g in self.gaits]
-        if min(self.stride) <= 0:
+        self.speeds = [stride_speed(clips[c], g) for c, g in zip((walk, run), self.gaits, strict=True)]
+        if min(self.speeds) <= 0:
             raise ValueError("the walk and run clips need strides (extras.stride_length, or feet to measure)")
-        self.speeds = [s / t for s, t in zip(self.stride, self.cycle, strict=True)]
         if self.speeds[1] <= self.speeds[0]:
             raise ValueError(f"the run's stride speed ({self.speeds[1]:.3g} m/s) is not above the walk's "
                              f"({self.speeds[0]:.3g} m/s)")
@@ -59,19 +60,21 @@ class RunBlend(PoolBlend):
         lo, hi = self.band
         return np.clip((np.asarray(speed, dtype=np.float64) - lo) / (hi - lo), 0.0, 1.0)
 
-    def set_speeds(self, pb, members: np.ndarray, speed: np.ndarray) -> None:
-        """The members' speeds this step; the walk clocks of those walking faster than the
-        walk's stride speed run at the blend's cycle, T_walk * speed / ((1 - u) L_walk + u L_run)
-        (call after sync_walk set them: below, its speed / stride speed is the same)."""
+    def unit_speeds(self, members: np.ndarray, speed: np.ndarray) -> np.ndarray:
+        """Records the members' speeds this step (their run shares u) and gives the stride
+        speed each walk clock follows, ((1 - u) L_walk + u L_run) / T_walk: the unit speed
+        to hand sync_walk(_members), so the walk clock runs at the blend's cycle,
+        T_walk * speed / ((1 - u) L_walk + u L_run) (below the band, the walk's own stride
+        speed: speed / stride speed, sync_walk's rule unchanged)."""
         speed = np.asarray(speed, dtype=np.float64)
         u = self.run_share(speed)
         self.u[members], self.speed[members] = u, speed
-        fast = speed > self.speeds[0]
-        if fast.any():
-            (lw, lr), tw = self.stride, self.cycle[0]
-            rate = tw * speed[fast] / ((1 - u[fast]) * lw + u[fast] * lr)
-            on_walk = pb.clip[members[fast]] == self.walk
-            pb.speed[members[fast][on_walk]] = rate[on_walk]
+        (lw, lr), tw = self.stride, self.cycle[0]
+        return ((1 - u) * lw + u * lr) / tw
+
+    def unit_speed(self, member: int, speed: float) -> float:
+        """`unit_speeds` of one member, for `locomotion.sync_walk`."""
+        return float(self.unit_speeds(np.array([member]), np.array([speed]))[0])
 
     def sample(self, pool) -> None:
         """The slots' weights and times from the members' clocks, then the blend."""
@@ -85,13 +88,9 @@ class RunBlend(PoolBlend):
         walk_share = np.where(on_walk, np.where(fading, f, 1.0), np.where(fading & (pb.fade_from == self.walk),
                                                                           1.0 - f, 0.0))
         walk_clock = np.where(on_walk, pb.time, pb.fade_from_time)
-        (gw, gr), tw = self.gaits, self.cycle[0]
-        walk_share_of_cycle = (walk_clock / tw) % 1.0
-        if gw.warp is not None:
-            walk_share_of_cycle = np.interp(walk_share_of_cycle, gw.warp[1], gw.warp[0])
-        phase = walk_share_of_cycle - gw.down                     # gait cycles since the walk's touchdown
-        run_local = (phase / gr.cycles + gr.down) % 1.0
-        run_time = np.interp(run_local, *gr.warp) if gr.warp is not None else run_local
+        gw, gr = self.gaits
+        phase = gw.share_inverse((walk_clock / self.cycle[0]) % 1.0) - gw.down   # cycles since the walk's touchdown
+        run_time = gr.share((phase / gr.cycles + gr.down) % 1.0)
         walk_time = local_times(walk_clock, pool.clips[self.walk].duration, np.ones(n, dtype=bool))
         slots = self.slots
         if self.idle is not None:
@@ -105,15 +104,22 @@ class RunBlend(PoolBlend):
         super().sample(pool)
 
 
-def attach(pool, walk: int, run_clip: str, idle: int | None) -> RunBlend | None:
-    """The pool's RunBlend (made and set as its blend on first need; None where `run_clip`
-    is '' or the model has no such clip). ValueError: the clips cannot blend."""
-    if not run_clip or all(c.name != run_clip for c in pool.asset.clips):
+def attach(pool, walk: int, run_clip: str, idle: int | None, required: bool = False) -> RunBlend | None:
+    """The pool's RunBlend (made and set as its blend on first need); None where `run_clip`
+    is '' or, unless `required`, the model has no such clip (one lookup, by name or index).
+    KeyError: a required clip the model lacks (it lists the clips); ValueError: the clips
+    cannot blend."""
+    if not run_clip:
+        return None
+    try:
+        run = pool.asset.clip_index(run_clip)
+    except KeyError:
+        if required:
+            raise
         return None
     if isinstance(pool.blend, RunBlend):
         return pool.blend
     if pool.blend is not None:
         raise ValueError("the character's pool blends by an animation graph already")
-    run = [c.name for c in pool.asset.clips].index(run_clip)
     pool.blend = RunBlend(pool, walk, run, idle)
     return pool.blend
