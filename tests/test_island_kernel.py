@@ -42,14 +42,65 @@ def island(seed: int = 0, joints: bool = True):
         j = cons.from_rows(spec, x, q)
         rows = (cons.blocks(j, x, q), cons.row_bodies(j))
     s = system(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, n, rows)
-    jac = np.zeros((len(s.body), 6 * (n + 1)))
-    wjt = np.zeros((6 * (n + 1), len(s.body)))
-    for r in range(len(s.body)):
-        for side in range(2):
-            g = s.body[r, side]
-            jac[r, 6 * g:6 * g + 6] += s.jac[r, side]
-            wjt[6 * g:6 * g + 6, r] += s.wjt[r, side]
+    jac, wjt = _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, rows, n)
     return s, jac, wjt, rng
+
+
+def _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, joint_rows, n):
+    """J (R, 6 (n + 1)) and W J^T from the builder's rows by hand (side b with a minus)
+    and the joints' blocks, as the dense exact path once laid them out."""
+    cols = 6 * (n + 1)
+    jrows, wrows = [], []
+    for c in range(len(ia)):
+        for k in range(3):
+            j, w = np.zeros(cols), np.zeros(cols)
+            a, b = 6 * ia[c], 6 * ib[c]
+            j[a:a + 3], j[a + 3:a + 6] = lin[c, k], ang_a[c, k]
+            j[b:b + 3], j[b + 3:b + 6] = -lin[c, k], -ang_b[c, k]
+            w[a:a + 3], w[a + 3:a + 6] = inv_m[ia[c]] * lin[c, k], resp_a[c, k]
+            w[b:b + 3], w[b + 3:b + 6] = -inv_m[ib[c]] * lin[c, k], -resp_b[c, k]
+            jrows.append(j)
+            wrows.append(w)
+    if joint_rows is not None:
+        for block, body in zip(*joint_rows, strict=True):
+            j, w = np.zeros(cols), np.zeros(cols)
+            for side in range(2):
+                g = n if body[side] < 0 else body[side]
+                j[6 * g:6 * g + 6] += block[side]
+                w[6 * g:6 * g + 3] += inv_m[g] * block[side, :3]
+                w[6 * g + 3:6 * g + 6] += inv_i[g] @ block[side, 3:]
+            jrows.append(j)
+            wrows.append(w)
+    return np.array(jrows), np.array(wrows).T
+
+
+def _reference_direct(k, rhs, m, per, extra):
+    """The numpy active set: solve (K + eps I) on the active rows, drop contacts whose
+    normal impulse comes out negative, again."""
+    active = np.ones(m, dtype=bool)
+    eps = REGULARISE * np.trace(k) / len(k)
+    while True:
+        rows = np.flatnonzero(np.concatenate([np.repeat(active, per), np.ones(extra, dtype=bool)]))
+        lam = np.zeros(len(rhs))
+        lam[rows] = np.linalg.solve(k[np.ix_(rows, rows)] + eps * np.eye(len(rows)), rhs[rows])
+        pulling = active & (lam[0:per * m:per] < 0)
+        if not pulling.any():
+            return lam
+        active &= ~pulling
+
+
+def _bounds(m, extra, mu):
+    """box_pgs's bounds for rows in threes (normal >= 0, both tangents bound to it) and
+    `extra` free rows."""
+    n = 3 * m + extra
+    lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+    lo[0:3 * m:3] = 0.0
+    bound = np.full(n, -1, dtype=np.int64)
+    mus = np.zeros(n)
+    for c in range(m):
+        bound[3 * c + 1:3 * c + 3] = 3 * c
+        mus[3 * c + 1:3 * c + 3] = mu[c]
+    return lo, hi, bound, mus
 
 
 def test_k_from_the_sides_is_the_dense_delassus_matrix():
@@ -59,37 +110,59 @@ def test_k_from_the_sides_is_the_dense_delassus_matrix():
     np.testing.assert_allclose(s.k, s.k.T, rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("seed", range(5))
-def test_direct_solve_is_numpys_on_its_active_rows_and_complementary(seed):
-    s, jac, wjt, rng = island(seed)
+@pytest.mark.parametrize("seed", range(4))   # 1 to 3 of the 6 contacts stay pushing in each
+def test_direct_solve_is_numpys_active_set(seed):
+    s, _, _, rng = island(seed)
     rhs = rng.normal(size=len(s.body))
-    lam = ik.direct(s.k, rhs, s.m, 3, len(s.body) - 3 * s.m)
-    normal = lam[0:3 * s.m:3]
-    active = np.repeat(normal != 0.0, 3)
-    rows = np.flatnonzero(np.concatenate([active, np.ones(len(s.body) - 3 * s.m, dtype=bool)]))
-    eps = REGULARISE * np.trace(s.k) / len(s.k)
-    want = np.linalg.solve(s.k[np.ix_(rows, rows)] + eps * np.eye(len(rows)), rhs[rows])
-    np.testing.assert_allclose(lam[rows], want, rtol=1e-9, atol=1e-9)
-    assert np.all(normal >= 0.0) and np.all(lam[~np.concatenate([active, np.ones(len(s.body) - 3 * s.m, bool)])] == 0)
+    extra = len(s.body) - 3 * s.m
+    lam = ik.direct(s.k, rhs, s.m, 3, extra)
+    want = _reference_direct(s.k, rhs, s.m, 3, extra)
+    np.testing.assert_allclose(lam, want, rtol=1e-8, atol=1e-8)
+    normal = want[0:3 * s.m:3]
+    assert np.all(normal >= 0.0) and 0 < np.count_nonzero(normal) < s.m   # some contacts dropped, not all
 
 
 def test_velocity_form_gauss_seidel_is_the_dense_one():
-    from engine.physics.solver import threes
     from engine.physics.solver_kernels import box_pgs
 
     s, _, _, rng = island(3)
     rhs = rng.normal(size=len(s.body))
     mu = np.full(s.m, 0.4)
     extra = len(s.body) - 3 * s.m
+    start = ik.clip(rng.normal(size=len(rhs)), s.m, mu)   # from impulses already on the bodies
     for passes in (1, 7, 40):
-        mine = ik.clip(np.zeros(len(rhs)), s.m, mu)
+        mine = start.copy()
         ik.gauss_seidel(s.body, s.jac, s.wjt, s.k, rhs, mine, s.m, mu, passes, 0.0, s.bodies)
-        dense = np.zeros(len(rhs))
-        lo, hi, bound, mus = threes(s.m, extra, mu)
-        box_pgs(s.k, rhs, dense, lo, hi, bound, mus, passes, 0.0)
+        dense = start.copy()
+        box_pgs(s.k, rhs, dense, *_bounds(s.m, extra, mu), passes, 0.0)
         np.testing.assert_allclose(mine, dense, rtol=1e-9, atol=1e-9)
     tangent = np.hypot(mine[1:3 * s.m:3], mine[2:3 * s.m:3])
     assert np.all(tangent <= 0.4 * mine[0:3 * s.m:3] + 1e-12) and np.all(mine[0:3 * s.m:3] >= 0)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_coupled_impulses_are_the_dense_reference(seed):
+    """ik.impulses against numpy: the direct answer where it holds, else dense Gauss-Seidel
+    from the direct answer clipped (200 passes) or from a nearer warm start (50)."""
+    from engine.physics.solver_kernels import box_pgs
+
+    s, jac, wjt, rng = island(seed)
+    extra = len(s.body) - 3 * s.m
+    u = rng.normal(size=(s.bodies, 6))
+    u[-1] = 0.0
+    target = np.zeros(len(s.body))
+    mu = np.full(s.m, 0.3)
+    rhs = target - jac @ u.reshape(-1)
+    direct = _reference_direct(s.k, rhs, s.m, 3, extra)
+    for warm in (np.zeros(0), direct + rng.normal(scale=0.01, size=len(direct))):
+        lam, du = ik.impulses(s.body, s.jac, s.wjt, s.k, target, u, s.m, mu, warm, 200, 50, 1e-10)
+        start, passes = ik.clip(direct, s.m, mu), 200
+        if len(warm) and ik.error(s.k, rhs, ik.clip(warm, s.m, mu), s.m) < ik.error(s.k, rhs, start, s.m):
+            start, passes = ik.clip(warm, s.m, mu), 50
+        want = start.copy()
+        box_pgs(s.k, rhs, want, *_bounds(s.m, extra, mu), passes, 1e-10)
+        np.testing.assert_allclose(lam, want, rtol=1e-7, atol=1e-7)
+        np.testing.assert_allclose(du.reshape(-1), wjt @ lam, atol=1e-9)
 
 
 def test_push_moves_the_normal_rows_and_holds_the_joints():

@@ -15,10 +15,10 @@ iterative solver's own compiled builder (pgs.prepare), the near limits' rows aft
    (J W J^T + eps) lambda = -J u; contacts that would pull are dropped and the solve
    repeated (an active set). Four corners on a face are redundant rows; the tiny
    regularisation picks the least-norm, symmetric share, so a stack stands still.
-3. Where the direct answer leaves a friction disc (sliding), the one solver's projected
-   Gauss-Seidel takes over from it on the same rows (engine.physics.solver: normal >= 0,
-   each contact's two friction impulses inside the disc of radius mu times the normal
-   one, the one friction model) until the largest change is under 1e-9 N s.
+3. Where the direct answer leaves a friction disc (sliding), projected Gauss-Seidel
+   takes over from it on the same rows (engine.physics.island_kernel.gauss_seidel:
+   normal >= 0, each contact's two friction impulses inside the disc of radius mu times
+   the normal one, the one friction model) until the largest change is under 1e-9 N s.
 4. Penetration: positions follow the impulses over the step (contact_tuning.drift, as
    in the iterative islands), and the normal rows on pseudo-velocities that move the
    positions only (split impulses) remove BETA of the depth beyond SLOP per step,
@@ -36,7 +36,6 @@ from engine.physics.island_system import IslandSystem, system
 from engine.physics.pgs import prepare
 from engine.physics.restitution import bounce, thresholds
 
-ITERATIONS = 30      # Gauss-Seidel passes at most, where the direct solve slides
 PASSES = 6           # contact solves alternated with the joints' velocity projection, at most
 
 
@@ -65,9 +64,9 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     rows_of = _rows(con, limit_rows, b, friction, restitution)
     if rows_of is None:
         return np.zeros(0, dtype=int)
-    m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction = rows_of
+    m, nc, n_b, ia, ib, inv_m, inv_i, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction = rows_of
 
-    island = system(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, pad_zero(b.inv_inertia_world()), n_b,
+    island = system(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, n_b,
                     joint_rows if joint_rows is not None and len(joint_rows[0]) else None)
     coupled = len(island.body) > 3 * m   # the joints' rows in the same system (engine.physics.contacts_coupled)
     u = pad_zero(np.concatenate([b.v, b.w], axis=1)).reshape(-1)
@@ -145,7 +144,7 @@ def _rows(con: Contacts, limit_rows, b: Bodies, friction, restitution):
     e[:nc] = np.maximum(restitution[con.a], np.append(restitution, 0.0)[ib[:nc]])
     depth = np.concatenate([con.depth, -lgap])
     friction = np.concatenate([np.broadcast_to(friction, nc), np.zeros(len(la))])  # a limit has no tangent rows
-    return m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction
+    return m, nc, n_b, ia, ib, inv_m, inv_i, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction
 
 
 def _push_out(b: Bodies, h: float, depth: np.ndarray, island: IslandSystem, nc: int) -> np.ndarray:

@@ -1,4 +1,6 @@
-"""The exact islands' direct solve, compiled (numba, cached): K lambda = rhs with an
+"""The exact islands' direct solve, compiled (numba, cached; engine.physics.island_kernel
+compiles it into its own cached kernels, so after editing this file delete the
+`engine/physics/__pycache__/island_kernel.*.nb[ic]` files, docs/design.md): K lambda = rhs with an
 active set for contacts that would pull, by Cholesky in plain loops (no BLAS threads,
 so the answer is the same on any machine and thread count). Where the rows after the
 contacts (a ragdoll's joints) are always active, their block is factored once and the
@@ -63,8 +65,10 @@ def backward(low, y):
 def solve_spd(a, b):
     """a x = b for a symmetric positive definite; where a pivot is not positive (rows
     so redundant that rounding beats the regularisation) the diagonal is raised by
-    1e-6, then 1e-3 and 1 of its mean and the factor tried again; a system that is
-    not finite gets no impulses (zeros: the step's finite check names the body)."""
+    1e-6, then 1e-3 and 1 of its mean and the factor tried again (the last is a heavy
+    damping, not the exact answer); a matrix or rhs that is not finite and cannot be
+    factored gets no impulses (zeros; a finite matrix with a non-finite rhs gives
+    non-finite impulses). Either way the step's finite check names a body gone bad."""
     n = len(b)
     low, ok = cholesky(a)
     if ok:
@@ -87,18 +91,18 @@ def solve_spd(a, b):
 
 
 @njit(cache=True)
-def _active_set(k, rhs, m, per, eps):
+def _active_set(k, rhs, m, per, extra, eps):
     """lambda with (k + eps I) lambda = rhs on the active rows of m contacts in groups of
-    `per` (normal first): a contact whose normal impulse comes out negative is dropped
-    and the rest solved again."""
-    n = per * m
+    `per` (normal first), the `extra` rows after them always active: a contact whose
+    normal impulse comes out negative is dropped and the rest solved again."""
+    n = per * m + extra
     lam = np.zeros(n)
     active = np.ones(m, dtype=np.bool_)
     for _ in range(m + 1):
         idx = np.empty(n, dtype=np.int64)
         cnt = 0
         for i in range(n):
-            if active[i // per]:
+            if i >= per * m or active[i // per]:
                 idx[cnt] = i
                 cnt += 1
         lam[:] = 0.0
@@ -140,16 +144,13 @@ def direct(k, rhs, m, per, extra):
         trace += k[i, i]
     eps = REGULARISE * max(trace / max(n, 1), 1e-30)
     if extra == 0:
-        return _active_set(k, rhs, m, per, eps)
+        return _active_set(k, rhs, m, per, 0, eps)
     kjj = k[nc:, nc:].copy()
     for i in range(extra):
         kjj[i, i] += eps
     low, ok = cholesky(kjj)
-    if not ok:   # the joints' block alone not positive definite: the whole system at once
-        full = k.copy()
-        for i in range(n):
-            full[i, i] += eps
-        return solve_spd(full, rhs)
+    if not ok:   # the joints' block alone not positive definite: the whole system's active set
+        return _active_set(k, rhs, m, per, extra, eps)
     xt = np.empty((nc, extra))        # (L^-1 K_jc)^T, a contact row's column at a time
     for c in range(nc):
         xt[c] = forward(low, np.ascontiguousarray(k[nc:, c]))
@@ -167,7 +168,7 @@ def direct(k, rhs, m, per, extra):
                 acc -= xt[i, p] * xt[j, p]
             schur[i, j] = schur[j, i] = acc
     lam = np.zeros(n)
-    lam[:nc] = _active_set(schur, rc, m, per, eps)
+    lam[:nc] = _active_set(schur, rc, m, per, 0, eps)
     for p in range(extra):            # the joints' impulses: L^-T (L^-1 r_j - L^-1 K_jc lambda_c)
         acc = yj[p]
         for c in range(nc):

@@ -214,7 +214,7 @@ def in_cones(lam, m, mu):
     of tolerance)."""
     for c in range(m):
         i = 3 * c
-        if np.sqrt(lam[i + 1] ** 2 + lam[i + 2] ** 2) > mu[c] * lam[i] + 1e-12:
+        if not np.sqrt(lam[i + 1] ** 2 + lam[i + 2] ** 2) <= mu[c] * lam[i] + 1e-12:   # NaN: outside
             return False
     return True
 

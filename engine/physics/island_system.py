@@ -46,14 +46,15 @@ class IslandSystem:
         Gauss-Seidel from it clipped (ITERATIONS passes), or None where `strict`."""
         from engine.physics import island_kernel as ik
 
-        lam = ik.direct(self.k, target - self.speeds(u), self.m, 3, 0)
+        rhs = target - self.speeds(u)
+        lam = ik.direct(self.k, rhs, self.m, 3, 0)
         mu = np.ascontiguousarray(np.broadcast_to(mu, self.m), dtype=float)
         if not ik.in_cones(lam, self.m, mu):
             if strict:
                 return None
             lam = ik.clip(lam, self.m, mu)
-            ik.gauss_seidel(self.body, self.jac, self.wjt, self.k, target - self.speeds(u), lam, self.m, mu,
-                            ITERATIONS, TOLERANCE, self.bodies)
+            ik.gauss_seidel(self.body, self.jac, self.wjt, self.k, rhs, lam, self.m, mu, ITERATIONS, TOLERANCE,
+                            self.bodies)
         return self.change(lam)
 
     def push(self, bias: np.ndarray) -> np.ndarray:

@@ -58,19 +58,3 @@ def solve_rows(rows: Rows, delassus: np.ndarray, velocity: np.ndarray) -> np.nda
     the caller built it so) and `velocity` the rows' present velocities J u."""
     k = delassus + np.diag(rows.soft)
     return bounded(k, rows.target - velocity, rows.lo, rows.hi, rows.bound, rows.mu)
-
-
-def threes(m: int, extra: int, mu: np.ndarray):
-    """Bounds of a contact system laid out in threes (normal >= 0, two friction rows
-    inside the disc of radius mu times it) followed by `extra` free rows (joints): lo,
-    hi, bound, mu."""
-    n = 3 * m + extra
-    lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
-    bound = np.full(n, -1, dtype=np.int64)
-    lo[0:3 * m:3] = 0.0
-    normal = np.repeat(3 * np.arange(m), 2)
-    fr = np.flatnonzero((np.arange(n) < 3 * m) & (np.arange(n) % 3 != 0))
-    bound[fr] = normal
-    mus = np.zeros(n)
-    mus[fr] = np.repeat(np.broadcast_to(np.asarray(mu, dtype=float), (m,)), 2)
-    return lo, hi, bound, mus
