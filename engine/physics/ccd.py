@@ -22,7 +22,7 @@ from numba import njit
 from engine.math import quat
 from engine.physics.bodies import Bodies
 from engine.physics.collide import Colliders
-from engine.physics.separation import box_gaps, floor_gap
+from engine.physics.separation import floor_gap, gaps_to, targets
 from engine.physics.shapes import BOX, CAPSULE, MARGIN, SPHERE
 
 TOUCH = 0.5 * MARGIN   # metres: conservative advancement stops this close (inside the contacts' reach)
@@ -197,13 +197,13 @@ def advance(c: Colliders, b: Bodies, i: int, p0: np.ndarray, q0: np.ndarray, phi
     p1 = b.x[i].copy()
     ha = _half(c, np.array([i]))[0]
     js = _targets(c, b, i)
-    xb, rb, hb = b.x[js], quat.to_matrix(b.q[js]), _half(c, js)
+    boxes = targets(b.x[js], quat.to_matrix(b.q[js]), _half(c, js))   # their rotations laid out once, not per advance
 
     def gaps(t: float) -> tuple[np.ndarray, np.ndarray]:
         """Each target's separating-axis gap and face-axis gap (the floor's last) at t."""
         xa = p0 + t * (p1 - p0)
         ra = quat.to_matrix(_turned(q0, phi, t)[None])[0]
-        g = box_gaps(xa, ra, ha, xb, rb, hb)
+        g = gaps_to(xa, ra, ha, boxes)
         sat, face = g.max(axis=1), g[:, 3:6].max(axis=1)
         if c.floor:
             ground = floor_gap(xa, ra, ha)

@@ -18,11 +18,22 @@ def box_gaps(xa: np.ndarray, ra: np.ndarray, ha: np.ndarray,
     axes, B's (columns 3:6) and their crosses; -inf for a cross of parallel edges. The
     row's max is the separating-axis gap, negative where they overlap. The contacts' own
     separating-axis test (engine.physics.box_box.gaps, compiled) computes them."""
+    return gaps_to(xa, ra, ha, targets(xb, rb, hb))
+
+
+def targets(xb: np.ndarray, rb: np.ndarray, hb: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Boxes B (as box_gaps takes them) in the compiled test's form, axes as rows: made
+    once where one box A is measured against the same targets many times."""
+    f = np.ascontiguousarray
+    return f(xb, dtype=float), f(np.swapaxes(rb, 1, 2), dtype=float), f(hb, dtype=float)
+
+
+def gaps_to(xa: np.ndarray, ra: np.ndarray, ha: np.ndarray, b: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
+    """box_gaps of box A from the boxes `b` (made by targets)."""
     from engine.physics.box_box import gaps
 
     f = np.ascontiguousarray
-    return gaps(f(xa, dtype=float), f(ra.T, dtype=float), f(ha, dtype=float), f(xb, dtype=float),
-                f(np.swapaxes(rb, 1, 2), dtype=float), f(hb, dtype=float))
+    return gaps(f(xa, dtype=float), f(ra.T, dtype=float), f(ha, dtype=float), *b)
 
 
 def floor_gap(xa: np.ndarray, ra: np.ndarray, ha: np.ndarray) -> float:
