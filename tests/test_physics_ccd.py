@@ -135,4 +135,4 @@ def test_the_bounds_test_drops_only_sweeps_that_find_nothing(monkeypatch):
     real = ccd._near
     lean = run(lambda *a: calls.append(real(*a)) or calls[-1])
     assert calls and 0 < sum(int(k.sum()) for k in calls) < sum(len(k) for k in calls)   # some skipped, some kept
-    assert np.array_equal(run(lambda c, b, x0, fast: np.ones(len(fast), dtype=bool)), lean)
+    assert np.array_equal(run(lambda c, b, x0, fast, outer: np.ones(len(fast), dtype=bool)), lean)

@@ -31,14 +31,6 @@ MAX_TURN = 0.25 * np.pi  # radians a step: the most a body put back at its impac
 ADVANCE_STEPS = 64     # at most this many advances per body and step (then it stops where it got)
 
 
-def inner_radius(c: Colliders, k: np.ndarray | None = None) -> np.ndarray:
-    """The radius of the largest sphere about each body's centre inside its shape (bodies
-    k, or all)."""
-    kind, half, radius = (c.kind, c.half, c.radius) if k is None else (c.kind[k], c.half[k], c.radius[k])
-    box = np.min(half, axis=1) if len(kind) else np.zeros(0)
-    return np.where(kind == BOX, box, np.where((kind == SPHERE) | (kind == CAPSULE), radius, 0.0))
-
-
 def outer_radius(c: Colliders, k: np.ndarray | None = None) -> np.ndarray:
     """Each body's farthest point from its centre (a box's half diagonal; bodies k, or all)."""
     kind, half, radius, height = ((c.kind, c.half, c.radius, c.height) if k is None
@@ -54,8 +46,10 @@ def _fast(kind, half, radius, height, inv_mass, x, x0, q, q0, w, h, turning):
     body whose travel |dx| plus (where it is `turning`, not a sphere) the larger of its
     short turn from q0 and |w| h, times its farthest point from its centre, exceeds its
     inner radius. Where both angles are under a radian, as for every body let through,
-    the wound turn is the short angle, so the bound holds."""
+    the wound turn is the short angle, so the bound holds. Returns those bodies and their
+    inner radii and outer ones (outer_radius), which the sweep goes on with."""
     out = np.empty(len(kind), dtype=np.int64)
+    inners, outers = np.empty(len(kind)), np.empty(len(kind))
     count = 0
     for i in range(len(kind)):
         k = kind[i]
@@ -64,21 +58,23 @@ def _fast(kind, half, radius, height, inv_mass, x, x0, q, q0, w, h, turning):
         if k == BOX:
             inner = min(half[i, 0], half[i, 1], half[i, 2])
             outer = np.sqrt(half[i, 0] ** 2 + half[i, 1] ** 2 + half[i, 2] ** 2)
-        else:
+        elif k == SPHERE or k == CAPSULE:
             inner = radius[i]
-            outer = 0.5 * height[i] + radius[i] if k == CAPSULE else 0.0
+            outer = 0.5 * height[i] + radius[i] if k == CAPSULE else radius[i]
+        else:
+            continue
         if inner <= 0.0:
             continue
         d0, d1, d2 = x[i, 0] - x0[i, 0], x[i, 1] - x0[i, 1], x[i, 2] - x0[i, 2]
         bound = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        if turning[i] and outer > 0.0 and bound <= inner:
+        if turning[i] and k != SPHERE and outer > 0.0 and bound <= inner:
             dot = abs(q[i, 0] * q0[i, 0] + q[i, 1] * q0[i, 1] + q[i, 2] * q0[i, 2] + q[i, 3] * q0[i, 3])
             spun = np.sqrt(w[i, 0] ** 2 + w[i, 1] ** 2 + w[i, 2] ** 2) * h
             bound += max(2.0 * np.arccos(min(dot, 1.0)), spun) * outer
         if bound > inner:
-            out[count] = i
+            out[count], inners[count], outers[count] = i, inner, outer
             count += 1
-    return out[:count]
+    return out[:count], inners[:count], outers[:count]
 
 
 def turn(q0: np.ndarray, q1: np.ndarray, spin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -105,20 +101,21 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     turning = np.ones(len(d), dtype=bool) if jointed is None or q0 is None else ~jointed
     if q0 is None:
         turning[:] = False
-    fast = _fast(c.kind, c.half, c.radius, c.height, b.inv_mass, b.x, x0, b.q, b.q if q0 is None else q0, b.w,
-                 float(h), turning)
+    fast, inner_of, outer_of = _fast(c.kind, c.half, c.radius, c.height, b.inv_mass, b.x, x0, b.q,
+                                     b.q if q0 is None else q0, b.w, float(h), turning)
     if len(fast):
-        fast = fast[_near(c, b, x0, fast)]
+        near = _near(c, b, x0, fast, outer_of)
+        fast, inner_of, outer_of = fast[near], inner_of[near], outer_of[near]
     if not len(fast):
         return fast
     inner = np.zeros(len(d))
-    inner[fast] = inner_radius(c, fast)
+    inner[fast] = inner_of
     travel = np.sqrt(np.einsum("ij,ij->i", d, d))
     axis, angle = np.zeros((len(d), 3)), np.zeros(len(d))
     if q0 is not None:   # the wound turn only for the few that may be fast
         axis[fast], angle[fast] = turn(q0[fast], b.q[fast], b.w[fast] * h)
     spin = np.zeros(len(d))
-    spin[fast] = np.where(c.kind[fast] == SPHERE, 0.0, np.abs(angle[fast]) * outer_radius(c, fast))
+    spin[fast] = np.where(c.kind[fast] == SPHERE, 0.0, np.abs(angle[fast]) * outer_of)
     hit = []
     for i in fast.tolist():
         swept_turn = q0 is not None and c.kind[i] != SPHERE and turning[i]
@@ -138,12 +135,12 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
 NEAR_PAIRS = 4_000_000   # fast bodies times targets up to which the bounds test is one array
 
 
-def _near(c: Colliders, b: Bodies, x0: np.ndarray, fast: np.ndarray) -> np.ndarray:
-    """Which fast bodies may meet something this step: a bullet always; any other where
-    the box around its swept bounding sphere (grown by MARGIN) reaches the floor or a
-    fixed or sleeping body's bounding sphere. The sweep of any other finds nothing, so
-    a fast chain in the air costs no per-body sweep."""
-    r = outer_radius(c, fast) + MARGIN
+def _near(c: Colliders, b: Bodies, x0: np.ndarray, fast: np.ndarray, outer: np.ndarray) -> np.ndarray:
+    """Which fast bodies (their outer radii `outer`) may meet something this step: a
+    bullet always; any other where the box around its swept bounding sphere (grown by
+    MARGIN) reaches the floor or a fixed or sleeping body's bounding sphere. The sweep of
+    any other finds nothing, so a fast chain in the air costs no per-body sweep."""
+    r = outer + MARGIN
     lo = np.minimum(x0[fast], b.x[fast]) - r[:, None]
     hi = np.maximum(x0[fast], b.x[fast]) + r[:, None]
     keep = c.bullet[fast].copy()
