@@ -38,9 +38,15 @@ def copy(src, dst):
 @njit(cache=True)
 def rotations(q):
     """(N, 3, 3) rotation matrices of unit quaternions [x, y, z, w] (N, 4)."""
-    n = q.shape[0]
-    r = np.empty((n, 3, 3))
-    for i in range(n):
+    r = np.empty((q.shape[0], 3, 3))
+    rotations_into(q, r)
+    return r
+
+
+@njit(cache=True)
+def rotations_into(q, r):
+    """r (N, 3, 3) = the rotation matrices of q (rotations, into a kept buffer)."""
+    for i in range(q.shape[0]):
         x, y, z, w = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
         r[i, 0, 0] = 1.0 - 2.0 * (y * y + z * z)
         r[i, 0, 1] = 2.0 * (x * y - z * w)
@@ -51,7 +57,6 @@ def rotations(q):
         r[i, 2, 0] = 2.0 * (x * z - y * w)
         r[i, 2, 1] = 2.0 * (y * z + x * w)
         r[i, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
-    return r
 
 
 @njit(cache=True)
@@ -136,18 +141,29 @@ def blocks(cons, x, r, jb):
 
 
 @njit(cache=True)
-def inv_inertia_world(r, inertia, inv_mass):
-    """(N, 3, 3) R I^-1 R^T, zero for a fixed body (and along a zero moment)."""
+def inverse_moments(inv_mass, inertia):
+    """(N, 3) inverse principal moments, zero for a fixed body (and a zero moment)."""
+    inv = np.zeros(inertia.shape)
+    for k in range(len(inv_mass)):
+        for e in range(3):
+            if inv_mass[k] > 0.0 and inertia[k, e] > 0.0:
+                inv[k, e] = 1.0 / inertia[k, e]
+    return inv
+
+
+@njit(cache=True)
+def world_inverse(r, inv, inv_mass):
+    """(N, 3, 3) R diag(inv) R^T from the inverse moments (inverse_moments), zero for a
+    fixed body."""
     n = len(inv_mass)
     out = np.zeros((n, 3, 3))
     for k in range(n):
         if inv_mass[k] <= 0.0:
             continue
         for m in range(3):
-            inv = 1.0 / inertia[k, m] if inertia[k, m] > 0.0 else 0.0
             for i in range(3):
                 for j in range(3):
-                    out[k, i, j] += r[k, i, m] * inv * r[k, j, m]
+                    out[k, i, j] += r[k, i, m] * inv[k, m] * r[k, j, m]
     return out
 
 

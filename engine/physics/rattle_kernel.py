@@ -65,23 +65,28 @@ def _worst(c):
 
 
 @njit(cache=True)
-def ensure(cons, pat, kept, body):
-    """The kept system rebuilt unless it is at the jointed bodies' configuration now (the
-    next step starts where the last velocity projection ended)."""
-    x, q, inv_mass, inertia, jointed = body[0], body[1], body[4], body[6], body[7]
+def _same(kept, x, q, jointed):
+    """Whether the kept system was built at the jointed bodies' configuration (x, q)."""
+    sx, sq, flags = kept[0], kept[1], kept[5]
+    if not flags[0]:
+        return False
+    for k in jointed:
+        for e in range(3):
+            if sx[k, e] != x[k, e]:
+                return False
+        for e in range(4):
+            if sq[k, e] != q[k, e]:
+                return False
+    return True
+
+
+@njit(cache=True)
+def _rebuild(cons, pat, kept, x, q, r, inv, inv_mass):
+    """The kept system built at (x, q); r: the rotations at q, inv: the inverse principal
+    moments (jk.inverse_moments), both the caller's."""
     sx, sq, jb, wjb, chol, flags = kept
-    if flags[0]:
-        same = True
-        for k in jointed:
-            for e in range(3):
-                same = same and sx[k, e] == x[k, e]
-            for e in range(4):
-                same = same and sq[k, e] == q[k, e]
-        if same:
-            return
-    r = jk.rotations(q)
     jk.blocks(cons, x, r, jb)
-    jk.weighted(pat[10], jb, inv_mass, jk.inv_inertia_world(r, inertia, inv_mass), wjb)
+    jk.weighted(pat[10], jb, inv_mass, jk.world_inverse(r, inv, inv_mass), wjb)
     flags[1] = max(flags[1], jk.factor(pat, jb, wjb, chol))
     jk.copy(x, sx)
     jk.copy(q, sq)
@@ -89,11 +94,18 @@ def ensure(cons, pat, kept, body):
 
 
 @njit(cache=True)
-def project_velocities(cons, pat, kept, body):
-    """Velocities v, w (in `body`) onto the joints' tangent space, J u = 0, the least
-    change in the mass-weighted norm."""
-    v, w = body[2], body[3]
-    ensure(cons, pat, kept, body)
+def ensure(cons, pat, kept, body):
+    """The kept system rebuilt unless it is at the jointed bodies' configuration now (the
+    next step starts where the last velocity projection ended)."""
+    x, q, inv_mass, inertia, jointed = body[0], body[1], body[4], body[6], body[7]
+    if not _same(kept, x, q, jointed):
+        _rebuild(cons, pat, kept, x, q, jk.rotations(q), jk.inverse_moments(inv_mass, inertia), inv_mass)
+
+
+@njit(cache=True)
+def _project(pat, kept, v, w):
+    """v, w onto the tangent space of the kept system (J u = 0), the least change in the
+    mass-weighted norm."""
     jb, wjb, chol = kept[2], kept[3], kept[4]
     n = len(v)
     u = np.empty((n, 6))
@@ -113,6 +125,14 @@ def project_velocities(cons, pat, kept, body):
 
 
 @njit(cache=True)
+def project_velocities(cons, pat, kept, body):
+    """Velocities v, w (in `body`) onto the joints' tangent space, J u = 0, the least
+    change in the mass-weighted norm."""
+    ensure(cons, pat, kept, body)
+    _project(pat, kept, body[2], body[3])
+
+
+@njit(cache=True)
 def project_positions(cons, pat, body, tol, iterations):
     """Positions x, q (in `body`) back onto the joints by Newton steps along the present
     Jacobian (after something else moved them); returns the largest violation left
@@ -123,6 +143,7 @@ def project_positions(cons, pat, body, tol, iterations):
     jb, wjb = np.empty((rows, 2, 6)), np.empty((rows, 2, 6))
     chol = np.empty((pat[5][0] + 1, rows))
     d = np.empty((len(x), 6))
+    inv = jk.inverse_moments(inv_mass, inertia)
     outcome, worst = jk.OK, 0.0
     for _ in range(iterations):
         r = jk.rotations(q)
@@ -131,7 +152,7 @@ def project_positions(cons, pat, body, tol, iterations):
         if worst < tol:
             break
         jk.blocks(cons, x, r, jb)
-        jk.weighted(pat[10], jb, inv_mass, jk.inv_inertia_world(r, inertia, inv_mass), wjb)
+        jk.weighted(pat[10], jb, inv_mass, jk.world_inverse(r, inv, inv_mass), wjb)
         outcome = max(outcome, jk.factor(pat, jb, wjb, chol))
         for i in range(rows):
             c[i] = -c[i]
@@ -162,17 +183,17 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
     """SHAKE on (x, q, v, w) in place: corrections along the kept (old) Jacobian, Newton's
     matrix first taken as J_old W J_old^T, the true J(now) W J_old^T once that converges
     slowly; a correction that makes things worse is halved, one that gains less than
-    half after the true matrix was tried ends it. Returns the iterations and the
-    largest violation left."""
+    half after the true matrix was tried ends it. Returns the iterations, the largest
+    violation left and the rotation matrices at q as it leaves it."""
     wjb, chol = kept[3], kept[4]
     rows = wjb.shape[0]
     c, c2, dmu = np.empty(rows), np.empty(rows), np.empty(rows)
     x2, q2, v2, w2 = x.copy(), q.copy(), v.copy(), w.copy()
     d = np.empty((len(x), 6))
-    jl = np.empty((rows, 2, 6))
-    lu = np.empty((rows, 3 * pat[5][0] + 1))
-    piv = np.empty(rows, dtype=np.int64)
-    jk.violation(cons, x, jk.rotations(q), c)
+    jl, lu, piv = np.empty((0, 2, 6)), np.empty((0, 0)), np.empty(0, dtype=np.int64)   # made once Newton needs them
+    r = jk.rotations(q)
+    r2 = np.empty_like(r)
+    jk.violation(cons, x, r, c)
     worst = _worst(c)
     iters, newton = 0, False
     while worst >= tol and iters < iterations and np.isfinite(worst):
@@ -188,7 +209,7 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
             jk.zero(d)
             jk.spread(pat[10], wjb, dmu, step, d)
             _apply(body, x, q, v, w, d, h, x2, q2, v2, w2)
-            r2 = jk.rotations(q2)
+            jk.rotations_into(q2, r2)
             jk.violation(cons, x2, r2, c2)
             worst2 = _worst(c2)
             if worst2 < worst or step < 1e-3:
@@ -199,6 +220,9 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
             if newton and worst2 > 0.5 * worst:   # stalled with the true matrix
                 done = True
             else:
+                if not len(lu):
+                    jl, lu = np.empty((rows, 2, 6)), np.empty((rows, 3 * pat[5][0] + 1))
+                    piv = np.empty(rows, dtype=np.int64)
                 jk.blocks(cons, x2, r2, jl)
                 if not jk.lu_factor(pat, jl, wjb, lu, piv):
                     done, worst2 = True, np.inf
@@ -207,12 +231,13 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
         _rows(q2, q, body[7])
         _rows(v2, v, body[7])
         _rows(w2, w, body[7])
+        r, r2 = r2, r   # q's other rows are q2's already
         for i in range(rows):
             c[i] = c2[i]
         worst = worst2
         if done:
             break
-    return iters, worst
+    return iters, worst, r
 
 
 @njit(cache=True)
@@ -260,17 +285,30 @@ def _frame(r, k, a0, a1, a2, transpose):
 
 
 @njit(cache=True)
-def _through(r, k, m0, m1, m2, a, out):
-    """out[k] = R[k] diag(m) R[k]^T a[k]: momentum from angular velocity (m the moments)
+def _via(r, k, m0, m1, m2, a0, a1, a2):
+    """R[k] diag(m) R[k]^T a as a 3-tuple: momentum from angular velocity (m the moments)
     or back (m their inverses)."""
-    b0, b1, b2 = _frame(r, k, a[k, 0], a[k, 1], a[k, 2], True)
-    out[k, 0], out[k, 1], out[k, 2] = _frame(r, k, m0 * b0, m1 * b1, m2 * b2, False)
+    b0, b1, b2 = _frame(r, k, a0, a1, a2, True)
+    return _frame(r, k, m0 * b0, m1 * b1, m2 * b2, False)
+
+
+@njit(cache=True)
+def _through(r, k, m0, m1, m2, a, out):
+    """out[k] = R[k] diag(m) R[k]^T a[k] (_via)."""
+    out[k, 0], out[k, 1], out[k, 2] = _via(r, k, m0, m1, m2, a[k, 0], a[k, 1], a[k, 2])
 
 
 @njit(cache=True)
 def _half_turn(half):
     sh, ch = np.sin(half), np.cos(half)
     return sh, ch, 2.0 * sh * ch, 1.0 - 2.0 * sh * sh
+
+
+@njit(cache=True)
+def _pick(e, o0, o1, s0, s1, s2):
+    """Body axis e's component of a vector given on the split axes (s0, s1, s2), which
+    are the body's axes o0, o1 and the third."""
+    return s0 if e == o0 else (s1 if e == o1 else s2)
 
 
 @njit(cache=True)
@@ -288,10 +326,9 @@ def turn(q, k, r, lm, split, h, out):
     t3 = (0.5 * h) * c_lo[k] * (c * l0 + s * l1)
     a3, b3 = np.sin(t3), np.cos(t3)
     x, y, z, w = a1 * b2, -a1 * a2, b1 * a2, b1 * b2
-    body = np.empty(4)
-    body[o0], body[o1], body[o2] = x * b3 + w * a3, y * b3 + z * a3, (z * b3 - y * a3) * sign2[k]
-    body[3] = w * b3 - x * a3
-    p = _qmul(q[k, 0], q[k, 1], q[k, 2], q[k, 3], body[0], body[1], body[2], body[3])
+    s0, s1, s2 = x * b3 + w * a3, y * b3 + z * a3, (z * b3 - y * a3) * sign2[k]   # on split axes lo, mid, hi
+    p = _qmul(q[k, 0], q[k, 1], q[k, 2], q[k, 3], _pick(0, o0, o1, s0, s1, s2), _pick(1, o0, o1, s0, s1, s2),
+              _pick(2, o0, o1, s0, s1, s2), w * b3 - x * a3)
     m0, m1, m2 = lm[k, 0], lm[k, 1], lm[k, 2]
     size = np.sqrt(m0 * m0 + m1 * m1 + m2 * m2)
     half = (0.5 * h) * iso[k] * size
@@ -316,17 +353,6 @@ def _loads(body, load, spr, x, r, v, w, lm, f, tau):
 
 
 @njit(cache=True)
-def _inverse_moments(inv_mass, inertia):
-    """(N, 3) inverse principal moments, zero for a fixed body (and a zero moment)."""
-    inv = np.zeros(inertia.shape)
-    for k in range(len(inv_mass)):
-        for e in range(3):
-            if inv_mass[k] > 0.0 and inertia[k, e] > 0.0:
-                inv[k, e] = 1.0 / inertia[k, e]
-    return inv
-
-
-@njit(cache=True)
 def _kick(body, load, spr, x, r, v, w, lm, f, tau, inv, h, first_order):
     """A half kick of v and w at (x, r): with the splitting from the momenta lm (w then
     their angular velocities), else (`first_order`) by the torques, the gyroscopic
@@ -342,7 +368,6 @@ def _kick(body, load, spr, x, r, v, w, lm, f, tau, inv, h, first_order):
             tau[k, 0] -= w[k, 1] * lm[k, 2] - w[k, 2] * lm[k, 1]
             tau[k, 1] -= w[k, 2] * lm[k, 0] - w[k, 0] * lm[k, 2]
             tau[k, 2] -= w[k, 0] * lm[k, 1] - w[k, 1] * lm[k, 0]
-    dw = np.empty((n, 3))
     for k in range(n):
         for e in range(3):
             v[k, e] += 0.5 * h * inv_mass[k] * f[k, e]
@@ -351,9 +376,8 @@ def _kick(body, load, spr, x, r, v, w, lm, f, tau, inv, h, first_order):
             else:
                 lm[k, e] += 0.5 * h * tau[k, e]
         if first_order:
-            _through(r, k, inv[k, 0], inv[k, 1], inv[k, 2], tau, dw)
-            for e in range(3):
-                w[k, e] += dw[k, e]
+            d0, d1, d2 = _via(r, k, inv[k, 0], inv[k, 1], inv[k, 2], tau[k, 0], tau[k, 1], tau[k, 2])
+            w[k, 0], w[k, 1], w[k, 2] = w[k, 0] + d0, w[k, 1] + d1, w[k, 2] + d2
         else:
             _through(r, k, inv[k, 0], inv[k, 1], inv[k, 2], lm, w)
 
@@ -368,7 +392,7 @@ def step(cons, pat, kept, body, load, spr, split, first_order, h, tol, iteration
     x0, q0, v0, w0, inv_mass, mass, inertia, jointed = body
     n = len(x0)
     r0 = jk.rotations(q0)
-    inv = _inverse_moments(inv_mass, inertia)
+    inv = jk.inverse_moments(inv_mass, inertia)
     lm, f, tau = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
     for k in range(n):
         _through(r0, k, inertia[k, 0], inertia[k, 1], inertia[k, 2], w0, lm)
@@ -392,18 +416,18 @@ def step(cons, pat, kept, body, load, spr, split, first_order, h, tol, iteration
             for e in range(3):
                 w[k, e] = 0.0
     iters, worst = 0, 0.0
-    if len(cons[0]):
-        ensure(cons, pat, kept, body)
-        iters, worst = shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations)
+    if not len(cons[0]):
+        r = jk.rotations(q)
+    else:   # SHAKE leaves the rotations at q
+        if not _same(kept, x0, q0, jointed):
+            _rebuild(cons, pat, kept, x0, q0, r0, inv, inv_mass)
+        iters, worst, r = shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations)
         if may_split and not worst <= max(accept, tol):
             return iters, worst, False
         if not first_order:   # w is W J^T mu / h here: its angular impulses go into L
-            dl = np.zeros((n, 3))
             for k in jointed:
-                _through(r0, k, inertia[k, 0], inertia[k, 1], inertia[k, 2], w, dl)
-                for e in range(3):
-                    lm[k, e] += dl[k, e]
-    r = jk.rotations(q)
+                d0, d1, d2 = _via(r0, k, inertia[k, 0], inertia[k, 1], inertia[k, 2], w[k, 0], w[k, 1], w[k, 2])
+                lm[k, 0], lm[k, 1], lm[k, 2] = lm[k, 0] + d0, lm[k, 1] + d1, lm[k, 2] + d2
     if not first_order:
         for k in range(n):
             _through(r, k, inv[k, 0], inv[k, 1], inv[k, 2], lm, w)
@@ -412,6 +436,8 @@ def step(cons, pat, kept, body, load, spr, split, first_order, h, tol, iteration
         if inv_mass[k] <= 0.0:
             for e in range(3):
                 v[k, e], w[k, e] = 0.0, 0.0
-    if len(cons[0]):
-        project_velocities(cons, pat, kept, (x, q, v, w, inv_mass, mass, inertia, jointed))
+    if len(cons[0]):   # the projection's system at the step's end, from the rotations just made
+        if not _same(kept, x, q, jointed):
+            _rebuild(cons, pat, kept, x, q, r, inv, inv_mass)
+        _project(pat, kept, v, w)
     return iters, worst, True
