@@ -139,3 +139,63 @@ def test_a_cold_cache_is_announced_before_the_long_compile(tmp_path):
     w.add_joint("distance", a, None, anchor_b=(0, 2, 0))
     w.step(1 / 60)
     assert kernels_cached()
+
+
+def test_kept_step_inputs_follow_every_change_of_loads_and_springs(monkeypatch):
+    """The joint solver keeps the step's loads, springs and splitting in the kernels' form
+    between calls; a world whose gravity is replaced and edited in place, whose damping
+    changes, which gains a spring and loses it again and is pushed for a frame (the same
+    force arrays every sub-step) ends bit for bit where the same world does with those
+    inputs made afresh every sub-step; and with nothing changed the kept inputs are the
+    very same objects."""
+    from engine.physics import World
+    from engine.physics.joint_solver import JointSolver
+
+    def world():
+        w = World(substeps=4, floor=False, sleep=False)
+        prev = None
+        for k in range(5):
+            body = w.add_body("box", size=(0.05, 0.4, 0.05), position=(0.0, -0.2 - 0.4 * k, 0.0),
+                              angular_velocity=(0.5, 0.2 * k, 0.0))
+            w.add_joint("ball", body, prev, anchor_a=(0, 0.2, 0),
+                        anchor_b=(0, -0.2, 0) if prev is not None else (0, 0, 0))
+            prev = body
+        return w, prev
+
+    def run(fresh: bool):
+        real = JointSolver.inputs
+        if fresh:
+            monkeypatch.setattr(JointSolver, "inputs", lambda s, p, split: (setattr(s, "_inputs", None),
+                                                                              real(s, p, split))[1])
+        w, tip = world()
+        spring = None
+        force, torque = np.zeros((len(w.bodies), 3)), np.zeros((len(w.bodies), 3))
+        force[tip], torque[tip] = (0.0, 0.0, 5.0), (0.0, 0.3, 0.0)
+
+        def push() -> None:
+            w.params.extra_force, w.params.extra_torque = force, torque
+        for frame in range(40):
+            if frame == 5:
+                w.params.gravity = np.array([1.0, -9.81, 0.0])
+            elif frame == 10:
+                w.params.gravity[2] = -3.0
+            elif frame == 15:
+                w.params.damping = 0.5
+            elif frame == 20:
+                spring = w.add_joint("spring", tip, None, anchor_b=(2.0, -1.0, 0.0), stiffness=40.0, damping=1.0)
+            elif frame == 30:
+                w.remove_joint(spring)
+            w.step(1 / 60, push if frame == 25 else None)
+        monkeypatch.setattr(JointSolver, "inputs", real)
+        b = w.bodies
+        return np.concatenate([b.x.ravel(), b.q.ravel(), b.v.ravel(), b.w.ravel()]), w
+
+    kept, w = run(False)
+    fresh, _ = run(True)
+    assert np.array_equal(kept, fresh)
+    s = JointSolver.of(w.joints, len(w.bodies))
+    from engine.physics.integrators import _split_of
+
+    split = _split_of(w.bodies, w.joints)
+    first = s.inputs(w.params, split)
+    assert all(a is b for a, b in zip(first, s.inputs(w.params, split), strict=True))

@@ -3,10 +3,13 @@ pattern in the form the kernels take (engine.physics.joint_kernels, rattle_kerne
 the last J W J^T factorised, kept from one call to the next (a sub-step's velocity
 projection, the contacts' projections in between, the next sub-step's SHAKE all start
 from it while the jointed bodies have not moved). Built once per Joints and body count
-(`of`); RATTLE's sub-step, the velocity and position projections and the projection of
-impulse columns run through it."""
+(`of`), with the step's loads, springs and splitting in the kernels' form kept beside
+it until one of them is replaced; RATTLE's sub-step, the velocity and position
+projections and the projection of impulse columns run through it."""
 
 from __future__ import annotations
+
+from dataclasses import fields
 
 import numpy as np
 
@@ -32,6 +35,7 @@ class JointSolver:
         r = p.rows
         self.kept = (np.zeros((n_bodies, 3)), np.zeros((n_bodies, 4)), np.zeros((r, 2, 6)), np.zeros((r, 2, 6)),
                      np.zeros((p.band + 1, r)), np.zeros(2, dtype=_I))
+        self._inputs: tuple | None = None   # inputs()'s: (damping, the sources' objects, the kernels' tuples)
         if not kernels_cached():
             from engine.core.system import log
 
@@ -50,12 +54,35 @@ class JointSolver:
         return (_f(b.x if x is None else x), _f(b.q if q is None else q), _f(b.v if v is None else v),
                 _f(b.w if w is None else w), _f(b.inv_mass), _f(b.mass), _f(b.inertia), self.jointed)
 
-    def warn(self) -> None:
-        """The singular-system warning (once per run), where a factorisation regularised."""
-        outcome = int(self.kept[5][1])
-        self.kept[5][1] = 0
+    def warn(self, outcome: int = 0) -> None:
+        """The singular-system warning (once per run), where a factorisation regularised:
+        one the kept flags hold (then cleared) or `outcome`."""
+        flags = self.kept[5]
+        if flags[1]:
+            outcome, flags[1] = max(outcome, int(flags[1])), 0
         if outcome:
             band.singular()
+
+    def inputs(self, p, split) -> tuple:
+        """The step's inputs that stay put from call to call (the loads, springs and the
+        splitting in the kernels' form), kept on the solver and made again only where one
+        of their sources is another object (or the damping another number) than last time;
+        arrays already of the kernels' type are passed as they are, so edits in place
+        carry through."""
+        sp = p.springs
+        key = (p.gravity, p.extra_force, p.extra_torque, sp, split,
+               *(() if sp is None else tuple(getattr(sp, f.name) for f in fields(sp))))
+        old = self._inputs
+        if (old is None or old[0] != float(p.damping) or len(old[1]) != len(key)
+                or any(a is not b for a, b in zip(old[1], key, strict=True))):
+            n = self.pattern.n_bodies
+            zero = np.zeros((n, 3))
+            load = (_f(p.gravity), np.array([float(p.damping)]),
+                    zero if p.extra_force is None else _f(p.extra_force),
+                    zero if p.extra_torque is None else _f(p.extra_torque))
+            parts = (load, _springs(sp), (split.order, split.sign[:, 2].copy(), split.iso, split.c_lo, split.c_hi))
+            self._inputs = old = (float(p.damping), key, parts)
+        return old[2]
 
     def step(self, b: Bodies, p, split, h: float, may_split: bool):
         """One RATTLE sub-step of h (engine.physics.rattle_kernel.step) from the bodies'
@@ -64,16 +91,13 @@ class JointSolver:
         from engine.physics import rattle_kernel as rk
 
         n = len(b)
-        zero = np.zeros((n, 3))
-        load = (_f(p.gravity), np.array([float(p.damping)]),
-                zero if p.extra_force is None else _f(p.extra_force),
-                zero if p.extra_torque is None else _f(p.extra_torque))
+        load, springs, splitting = self.inputs(p, split)
         out = (np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3)))
-        iters, _, done = rk.step(self.cons, self.pat, self.kept, self.body(b), load, _springs(p.springs),
-                                 (split.order, split.sign[:, 2].copy(), split.iso, split.c_lo, split.c_hi),
-                                 p.rotation == "first_order", h,
-                                 float(p.tolerance), int(p.max_iterations), ACCEPT, may_split, *out)
-        self.warn()
+        iters, _, done, outcome = rk.step(self.cons, self.pat, self.kept, self.body(b), load, springs, splitting,
+                                          p.rotation == "first_order", h, float(p.tolerance), int(p.max_iterations),
+                                          ACCEPT, may_split, *out)
+        if outcome:
+            band.singular()
         return (out if done else None), int(iters)
 
     def project_velocities(self, b: Bodies) -> None:
@@ -90,8 +114,7 @@ class JointSolver:
 
         b.x, b.q = np.array(b.x, dtype=float), np.array(b.q, dtype=float)
         _, outcome = rk.project_positions(self.cons, self.pat, self.body(b), tolerance, iterations)
-        self.kept[5][1] = max(int(self.kept[5][1]), int(outcome))
-        self.warn()
+        self.warn(int(outcome))
 
     def system(self, b: Bodies):
         """The blocks J and W J^T at the bodies' configuration now and solve(rhs) with
@@ -147,8 +170,12 @@ def _springs(s) -> tuple:
     if s is None or not len(s):
         return (np.zeros(0, dtype=_I), np.zeros(0, dtype=_I), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0),
                 np.zeros(0), np.zeros(0))
-    return (s.a.astype(_I), s.b.astype(_I), _f(s.ra), _f(s.rb), _f(s.length), _f(s.stiffness), _f(s.damping))
+    return (_i(s.a), _i(s.b), _f(s.ra), _f(s.rb), _f(s.length), _f(s.stiffness), _f(s.damping))
 
 
 def _f(a: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _i(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=_I)

@@ -383,12 +383,21 @@ def _kick(body, load, spr, x, r, v, w, lm, f, tau, inv, h, first_order):
 
 
 @njit(cache=True)
+def _outcome(kept):
+    """The worst factorisation outcome since the last call (the kept flags'), cleared."""
+    flags = kept[5]
+    out = flags[1]
+    flags[1] = 0
+    return out
+
+
+@njit(cache=True)
 def step(cons, pat, kept, body, load, spr, split, first_order, h, tol, iterations, accept, may_split, x, q, v, w):
     """One RATTLE sub-step of h from `body` into (x, q, v, w), turning bodies by the
     splitting or (`first_order`) by exp(h w / 2). Returns the SHAKE iterations, the
-    violation left and whether the step was finished: where SHAKE ends above
-    max(accept, tol) and `may_split`, nothing past SHAKE is done (the caller redoes the
-    step as two halves)."""
+    violation left, whether the step was finished (where SHAKE ends above max(accept,
+    tol) and `may_split`, nothing past SHAKE is done: the caller redoes the step as two
+    halves) and the worst factorisation outcome the kept flags held (then cleared)."""
     x0, q0, v0, w0, inv_mass, mass, inertia, jointed = body
     n = len(x0)
     r0 = jk.rotations(q0)
@@ -423,7 +432,7 @@ def step(cons, pat, kept, body, load, spr, split, first_order, h, tol, iteration
             _rebuild(cons, pat, kept, x0, q0, r0, inv, inv_mass)
         iters, worst, r = shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations)
         if may_split and not worst <= max(accept, tol):
-            return iters, worst, False
+            return iters, worst, False, _outcome(kept)
         if not first_order:   # w is W J^T mu / h here: its angular impulses go into L
             for k in jointed:
                 d0, d1, d2 = _via(r0, k, inertia[k, 0], inertia[k, 1], inertia[k, 2], w[k, 0], w[k, 1], w[k, 2])
@@ -440,4 +449,4 @@ def step(cons, pat, kept, body, load, spr, split, first_order, h, tol, iteration
         if not _same(kept, x, q, jointed):
             _rebuild(cons, pat, kept, x, q, r, inv, inv_mass)
         _project(pat, kept, v, w)
-    return iters, worst, True
+    return iters, worst, True, _outcome(kept)
