@@ -55,8 +55,9 @@ class Split:
         self.c_hi = 0.5 / moments[:, 2] - 0.5 * self.iso
 
 
-def _half_turn(half: np.ndarray):
-    """sin and cos of half a turn, and of the whole turn from them (two calls, not four)."""
+def half_turn(half: np.ndarray | float):
+    """sin and cos of half a turn, and of the whole turn from them (two calls, not four):
+    on arrays here, on floats where engine.physics.rattle_kernel compiles it."""
     sh, ch = np.sin(half), np.cos(half)
     return sh, ch, 2.0 * sh * ch, 1.0 - 2.0 * sh * sh
 
@@ -65,9 +66,9 @@ def _axis_turns(lb: np.ndarray, split: Split, h: float):
     """The flows of c_lo Lb_lo^2 over h/2, c_hi Lb_hi^2 over h and c_lo Lb_lo^2 over h/2, as
     the (sine, cosine) of half of each turn, from Lb in the split frame (columns)."""
     l0, l1, l2 = lb
-    a1, b1, s, c = _half_turn((0.5 * h) * split.c_lo * l0)   # about lo: Lb turns back as much
+    a1, b1, s, c = half_turn((0.5 * h) * split.c_lo * l0)   # about lo: Lb turns back as much
     l1, l2 = c * l1 + s * l2, c * l2 - s * l1
-    a2, b2, s, c = _half_turn(h * split.c_hi * l2)            # about hi (only lo's part matters next)
+    a2, b2, s, c = half_turn(h * split.c_hi * l2)            # about hi (only lo's part matters next)
     t3 = (0.5 * h) * split.c_lo * (c * l0 + s * l1)          # about lo again
     return (a1, b1), (a2, b2), (np.sin(t3), np.cos(t3))
 

@@ -17,14 +17,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from engine.math import small
+from engine.physics import free_rotation
 from engine.physics import joint_kernels as jk
 
-
-@njit(cache=True)
-def _qmul(a0, a1, a2, a3, b0, b1, b2, b3):
-    """The Hamilton product a * b of quaternions [x, y, z, w] given by components."""
-    return (a3 * b0 + a0 * b3 + a1 * b2 - a2 * b1, a3 * b1 - a0 * b2 + a1 * b3 + a2 * b0,
-            a3 * b2 + a0 * b1 - a1 * b0 + a2 * b3, a3 * b3 - a0 * b0 - a1 * b1 - a2 * b2)
+_qmul = njit(cache=True)(small.qmul)   # the one Hamilton product of (x, y, z, w) tuples, compiled
+_half_turn = njit(cache=True)(free_rotation.half_turn)   # the splitting's own, compiled
 
 
 @njit(cache=True)
@@ -40,7 +38,7 @@ def rotate_by(q, k, r0, r1, r2, out):
     angle = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
     half = 0.5 * angle
     scale = np.sin(half) / angle if angle > 1e-300 else 0.5
-    _store(_qmul(r0 * scale, r1 * scale, r2 * scale, np.cos(half), q[k, 0], q[k, 1], q[k, 2], q[k, 3]), out, k)
+    _store(_qmul((r0 * scale, r1 * scale, r2 * scale, np.cos(half)), (q[k, 0], q[k, 1], q[k, 2], q[k, 3])), out, k)
 
 
 @njit(cache=True)
@@ -299,12 +297,6 @@ def _through(r, k, m0, m1, m2, a, out):
 
 
 @njit(cache=True)
-def _half_turn(half):
-    sh, ch = np.sin(half), np.cos(half)
-    return sh, ch, 2.0 * sh * ch, 1.0 - 2.0 * sh * sh
-
-
-@njit(cache=True)
 def _pick(e, o0, o1, s0, s1, s2):
     """Body axis e's component of a vector given on the split axes (s0, s1, s2), which
     are the body's axes o0, o1 and the third."""
@@ -327,13 +319,13 @@ def turn(q, k, r, lm, split, h, out):
     a3, b3 = np.sin(t3), np.cos(t3)
     x, y, z, w = a1 * b2, -a1 * a2, b1 * a2, b1 * b2
     s0, s1, s2 = x * b3 + w * a3, y * b3 + z * a3, (z * b3 - y * a3) * sign2[k]   # on split axes lo, mid, hi
-    p = _qmul(q[k, 0], q[k, 1], q[k, 2], q[k, 3], _pick(0, o0, o1, s0, s1, s2), _pick(1, o0, o1, s0, s1, s2),
-              _pick(2, o0, o1, s0, s1, s2), w * b3 - x * a3)
+    p = _qmul((q[k, 0], q[k, 1], q[k, 2], q[k, 3]), (_pick(0, o0, o1, s0, s1, s2), _pick(1, o0, o1, s0, s1, s2),
+                                                     _pick(2, o0, o1, s0, s1, s2), w * b3 - x * a3))
     m0, m1, m2 = lm[k, 0], lm[k, 1], lm[k, 2]
     size = np.sqrt(m0 * m0 + m1 * m1 + m2 * m2)
     half = (0.5 * h) * iso[k] * size
     scale = np.sin(half) / (size if size > 0.0 else 1.0)
-    _store(_qmul(m0 * scale, m1 * scale, m2 * scale, np.cos(half), p[0], p[1], p[2], p[3]), out, k)
+    _store(_qmul((m0 * scale, m1 * scale, m2 * scale, np.cos(half)), p), out, k)
 
 
 @njit(cache=True)
