@@ -34,7 +34,7 @@ def bounce(a, b, d, ang_a, ang_b, resp_a, resp_b, eff, inv_m, e, fast, v, w) -> 
     bouncy = np.flatnonzero(e > 0.0).astype(np.int64)
     if not len(bouncy):
         return 0
-    from engine.physics.solver_kernels import collision_passes
+    from engine.physics.restitution_kernel import collision_passes
 
     return collision_passes(bouncy, a.astype(np.int64), b.astype(np.int64), np.ascontiguousarray(d),
                             np.ascontiguousarray(ang_a), np.ascontiguousarray(ang_b),

@@ -1,6 +1,5 @@
-"""The solver's compiled loops (numba, cached; imported only where they run): projected
-Gauss-Seidel on a dense bounded system (engine.physics.solver) and the collision passes
-of the one restitution rule (engine.physics.restitution)."""
+"""The solver's compiled loop (numba, cached; imported only where it runs): projected
+Gauss-Seidel on a dense bounded system (engine.physics.solver)."""
 
 from __future__ import annotations
 
@@ -58,31 +57,3 @@ def box_pgs(k, rhs, lam, lo, hi, bound, mu, iterations, tol):
         if biggest < tol:
             return it + 1
     return iterations
-
-
-@njit(cache=True)
-def collision_passes(bouncy, a, b, d, ang_a, ang_b, resp_a, resp_b, eff, inv_m, e, fast, v, w):
-    """Guendelman-Bridson-Fedkiw collision passes over contacts `bouncy` (see
-    engine.physics.restitution): each that approaches faster than fast[c] gets
-    -(1 + e) times its normal speed, until none does (at most two passes per contact)."""
-    passes = 0
-    for _ in range(2 * len(bouncy)):
-        passes += 1
-        hit = False
-        for t in range(len(bouncy)):
-            c = bouncy[t]
-            ia, ib = a[c], b[c]
-            rel = 0.0
-            for k in range(3):
-                rel += (v[ia, k] - v[ib, k]) * d[c, k] + w[ia, k] * ang_a[c, k] - w[ib, k] * ang_b[c, k]
-            if rel < fast[c]:
-                delta = -(1.0 + e[c]) * rel * eff[c]
-                for k in range(3):
-                    v[ia, k] += inv_m[ia] * delta * d[c, k]
-                    v[ib, k] -= inv_m[ib] * delta * d[c, k]
-                    w[ia, k] += delta * resp_a[c, k]
-                    w[ib, k] -= delta * resp_b[c, k]
-                hit = True
-        if not hit:
-            break
-    return passes
