@@ -8,7 +8,8 @@ Shapes: a sphere; a capsule (a segment along its local Y of length `height`, swe
   each end sphere of a capsule;
 - box against box: the separating-axis test over the 15 axes, then clipping (compiled,
   many pairs at once: engine.physics.box_box);
-- the floor: each box corner, each sphere's lowest point, each capsule end sphere's.
+- the floor: each box corner, each sphere's lowest point, each capsule end sphere's
+  (compiled: engine.physics.floor_contacts).
 
 Only the pairs the broadphase finds (engine.physics.broadphase: sweep and prune over each
 shape's own bounds) are tested.
@@ -33,7 +34,6 @@ from engine.physics.segments import round_pairs
 from engine.physics.shapes import BOX, CAPSULE, MARGIN, SPHERE
 
 __all__ = ["BOX", "CAPSULE", "MARGIN", "SPHERE", "Colliders", "Contacts", "find"]
-_CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
 
 
 @dataclass
@@ -99,7 +99,7 @@ def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
     so two sleepers never touch anew."""
     if rot is None:
         rot = quat.to_matrix(b.q)
-    parts = [_floor(c, b, rot)] if c.floor else []
+    parts = [floor(c, b, rot)] if c.floor else []
     pairs = c.candidates(b, rot)
     if len(pairs):
         boxes = (c.kind[pairs[:, 0]] == BOX) & (c.kind[pairs[:, 1]] == BOX)
@@ -117,36 +117,19 @@ def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
     return Contacts(*(np.concatenate([p[k] for p in parts]) for k in range(5)))
 
 
-def _floor(c: Colliders, b: Bodies, rot: np.ndarray):
-    """Box corners, sphere bottoms and capsule end-sphere bottoms at or under y = 0, as
-    arrays (a, b, point, normal, depth)."""
-    up = np.array([0.0, 1.0, 0.0])
-    moving = (c.kind >= 0) & (b.inv_mass > 0)
-    out_a, out_p, out_d = [], [], []
-    boxes = np.flatnonzero(moving & (c.kind == BOX))
-    if len(boxes):
-        low = b.x[boxes, 1] - np.einsum("kj,kj->k", np.abs(rot[boxes, 1, :]), c.half[boxes])
-        boxes = boxes[low < MARGIN]   # only boxes whose lowest corner is near the floor
-        pts = b.x[boxes, None, :] + np.einsum("kij,kcj->kci", rot[boxes], _CORNERS[None] * c.half[boxes, None, :])
-        k, corner = np.nonzero(pts[:, :, 1] < MARGIN)
-        out_a.append(boxes[k])
-        out_p.append(pts[k, corner])
-        out_d.append(-pts[k, corner, 1])
-    round_ = np.flatnonzero(moving & ((c.kind == SPHERE) | (c.kind == CAPSULE)))
-    if len(round_):
-        axis = rot[round_, :, 1] * (0.5 * np.where(c.kind[round_] == CAPSULE, c.height[round_], 0.0))[:, None]
-        centers = np.stack([b.x[round_] - axis, b.x[round_] + axis], axis=1)        # (k, 2, 3)
-        depth = c.radius[round_, None] - centers[:, :, 1]
-        k, end = np.nonzero((depth > -MARGIN) & ~((np.arange(2) == 1)[None, :] & (c.kind[round_] == SPHERE)[:, None]))
-        body = round_[k]
-        out_a.append(body)
-        out_p.append(centers[k, end] - up * c.radius[body, None])
-        out_d.append(depth[k, end])
-    if not out_a:
-        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
-    a = np.concatenate(out_a).astype(np.int64)
-    world = np.full(len(a), -1, dtype=np.int64)
-    return a, world, np.concatenate(out_p), np.tile(up, (len(a), 1)), np.concatenate(out_d)
+def floor(c: Colliders, b: Bodies, rot: np.ndarray):
+    """Box corners, sphere bottoms and capsule end-sphere bottoms at or under y = 0 (within
+    MARGIN), as arrays (a, b, point, normal, depth): boxes first, then the round bodies,
+    each in body order (engine.physics.floor_contacts, compiled)."""
+    from engine.physics.floor_contacts import contacts
+
+    f = np.ascontiguousarray
+    a, point, depth = contacts(f(c.kind, dtype=np.int64), f(c.half, dtype=float), f(c.radius, dtype=float),
+                               f(c.height, dtype=float), f(b.inv_mass, dtype=float), f(b.x, dtype=float),
+                               f(rot, dtype=float), MARGIN)
+    normal = np.zeros((len(a), 3))
+    normal[:, 1] = 1.0
+    return a, np.full(len(a), -1, dtype=np.int64), point, normal, depth
 
 
 def _round(c: Colliders, b: Bodies, rot: np.ndarray, rest: np.ndarray):
