@@ -92,6 +92,26 @@ def test_banded_solves_match_a_dense_solve():
     assert np.abs(out - exact).max() < 1e-9 * np.abs(exact).max()
 
 
+def test_projected_columns_match_the_dense_projection():
+    """Impulse columns (N + 1, 6, C) projected onto the joints' tangent space (the motors'
+    responses) are (I - W J^T (J W J^T)^-1 J) of them by dense matrices, the world's row
+    untouched, the input left as it was; a projected column moves no joint (J u = 0)."""
+    from engine.physics.joint_solver import JointSolver
+
+    b, j = scene(4)
+    n = len(b)
+    cols = np.random.default_rng(5).normal(size=(n + 1, 6, 7))
+    cols[n] = 0.0
+    before = cols.copy()
+    out = JointSolver(j, n).project_columns(b, cols)
+    jac, w = dense_system(b, j)
+    flat = cols[:n].reshape(6 * n, 7)
+    exact = flat - w @ jac.T @ np.linalg.solve(jac @ w @ jac.T, jac @ flat)
+    assert np.abs(out[:n].reshape(6 * n, 7) - exact).max() < 1e-10 * np.abs(exact).max()
+    assert np.abs(jac @ out[:n].reshape(6 * n, 7)).max() < 1e-10 * np.abs(flat).max()
+    assert np.array_equal(cols, before) and not out[n].any()
+
+
 @pytest.mark.parametrize("rotation", ["splitting", "first_order"])
 def test_compiled_step_holds_the_joints_and_repeats_bit_for_bit(rotation):
     """Projected onto the joints, 200 sub-steps keep every joint at round-off, and a

@@ -219,16 +219,7 @@ def project_columns(b: Bodies, j: Joints, cols: np.ndarray) -> np.ndarray:
     once their joints have taken their share (row N is the world's, left zero)."""
     from engine.physics.joint_solver import JointSolver
 
-    s = JointSolver.of(j, len(b))
-    jb, wjb, solve = s.system(b)
-    side = np.where(s.pattern.body < 0, len(b), s.pattern.body)            # (R, 2)
-    y = solve(np.einsum("rsk,rskc->rc", jb, cols[side]))                    # (R, C)
-    c = cols.shape[2]
-    index = (side[:, :, None, None] * 6 + np.arange(6)[:, None]) * c + np.arange(c)   # (R, 2, 6, C) flat
-    corr = np.bincount(index.ravel(), (wjb[..., None] * y[:, None, None, :]).ravel(), minlength=cols.size)
-    corr = corr.reshape(cols.shape)
-    corr[len(b)] = 0.0
-    return cols - corr
+    return JointSolver.of(j, len(b)).project_columns(b, cols)
 
 
 def constraint_accelerations(b: Bodies, j: Joints, p: Params, damping_force: bool = True):

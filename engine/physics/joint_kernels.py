@@ -308,6 +308,32 @@ def solve(pat, chol, rhs, out):
 
 
 @njit(cache=True)
+def project_columns(pat, jb, wjb, chol, cols):
+    """cols (N + 1, 6, C), velocity changes per impulse column, onto the joints' tangent
+    space in place: each column minus W J^T (J W J^T)^-1 J of it (`factor`'s chol; row N,
+    the world's, left as it is)."""
+    body = pat[10]
+    rows = jb.shape[0]
+    rhs, y = np.empty(rows), np.empty(rows)
+    for c in range(cols.shape[2]):
+        for r in range(rows):
+            t = 0.0
+            for s in range(2):
+                k = body[r, s]
+                if k >= 0:
+                    for e in range(6):
+                        t += jb[r, s, e] * cols[k, e, c]
+            rhs[r] = t
+        solve(pat, chol, rhs, y)
+        for r in range(rows):
+            for s in range(2):
+                k = body[r, s]
+                if k >= 0:
+                    for e in range(6):
+                        cols[k, e, c] -= wjb[r, s, e] * y[r]
+
+
+@njit(cache=True)
 def lu_factor(pat, jl, wjr, lu, piv):
     """J_l W J_r^T (two Jacobians on one pattern: Newton's matrix once the rows have moved)
     into lu (R, 3 band + 1), row i holding columns i - band on, and factorised there with

@@ -135,6 +135,19 @@ class JointSolver:
 
         return self.kept[2], self.kept[3], solve
 
+    def project_columns(self, b: Bodies, cols: np.ndarray) -> np.ndarray:
+        """Velocity changes (N + 1, 6, C) (engine.physics.rows.responses) onto the joints'
+        tangent space at the bodies' configuration now, (I - W J^T (J W J^T)^-1 J) cols, as
+        a new array (compiled: engine.physics.joint_kernels.project_columns)."""
+        from engine.physics import joint_kernels as jk
+        from engine.physics import rattle_kernel as rk
+
+        rk.ensure(self.cons, self.pat, self.kept, self.body(b))
+        self.warn()
+        out = np.array(cols, dtype=np.float64, order="C")
+        jk.project_columns(self.pat, self.kept[2], self.kept[3], self.kept[4], out)
+        return out
+
     def times(self, jb: np.ndarray, u: np.ndarray) -> np.ndarray:
         """J u (R,) of the blocks jb for generalised velocities u (N, 6)."""
         from engine.physics import joint_kernels as jk
