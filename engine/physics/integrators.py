@@ -214,7 +214,7 @@ def project_velocities(b: Bodies, j: Joints) -> None:
 
 
 def project_columns(b: Bodies, j: Joints, cols: np.ndarray) -> np.ndarray:
-    """Velocity changes (N + 1, 6, C) (engine.physics.rows.responses) onto the joints'
+    """Velocity changes (N + 1, 6, C) (engine.physics.motor_kernel.responses) onto the joints'
     tangent space, (I - W J^T (J W J^T)^-1 J) cols: what each impulse does to the bodies
     once their joints have taken their share (row N is the world's, left zero)."""
     from engine.physics.joint_solver import JointSolver

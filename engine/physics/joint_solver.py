@@ -136,7 +136,7 @@ class JointSolver:
         return self.kept[2], self.kept[3], solve
 
     def project_columns(self, b: Bodies, cols: np.ndarray) -> np.ndarray:
-        """Velocity changes (N + 1, 6, C) (engine.physics.rows.responses) onto the joints'
+        """Velocity changes (N + 1, 6, C) (engine.physics.motor_kernel.responses) onto the joints'
         tangent space at the bodies' configuration now, (I - W J^T (J W J^T)^-1 J) cols, as
         a new array (compiled: engine.physics.joint_kernels.project_columns)."""
         from engine.physics import joint_kernels as jk

@@ -64,31 +64,3 @@ def concat(parts: list[Rows]) -> Rows:
             vals = [np.where(v >= 0, v + s, -1) for v, s in zip(vals, shift, strict=True)]
         out[f.name] = np.concatenate(vals)
     return Rows(**out)
-
-
-def responses(rows: Rows, inv_mass: np.ndarray, inv_inertia: np.ndarray) -> np.ndarray:
-    """W J^T per row as generalised velocity changes (N + 1, 6, R): what a unit impulse
-    along each row does to every body (row N is the world, always zero)."""
-    n = len(inv_mass)
-    out = np.zeros((n + 1, 6, len(rows)))
-    col = np.arange(len(rows))
-    for body, lin, ang in ((rows.a, rows.lin_a, rows.ang_a), (rows.b, rows.lin_b, rows.ang_b)):
-        on = body >= 0
-        k, c = body[on], col[on]
-        out[k, :3, c] += inv_mass[k, None] * lin[on]
-        out[k, 3:, c] += np.einsum("rij,rj->ri", inv_inertia[k], ang[on])
-    return out
-
-
-def velocities(rows: Rows, v: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Each row's velocity J u (R,) for body velocities v, w (N, 3); the world is still."""
-    vp, wp = np.vstack([v, np.zeros(3)]), np.vstack([w, np.zeros(3)])
-    return (np.einsum("rk,rk->r", rows.lin_a, vp[rows.a]) + np.einsum("rk,rk->r", rows.ang_a, wp[rows.a])
-            + np.einsum("rk,rk->r", rows.lin_b, vp[rows.b]) + np.einsum("rk,rk->r", rows.ang_b, wp[rows.b]))
-
-
-def apply_columns(rows: Rows, cols: np.ndarray) -> np.ndarray:
-    """J times response columns (N + 1, 6, C): each row's velocity change per column, (R, C)."""
-    ga, gb = cols[rows.a], cols[rows.b]   # (R, 6, C); body -1 reads the world's zero row
-    return (np.einsum("rk,rkc->rc", rows.lin_a, ga[:, :3]) + np.einsum("rk,rkc->rc", rows.ang_a, ga[:, 3:])
-            + np.einsum("rk,rkc->rc", rows.lin_b, gb[:, :3]) + np.einsum("rk,rkc->rc", rows.ang_b, gb[:, 3:]))

@@ -1,0 +1,148 @@
+"""The motors' stage compiled (numba, cached; imported only where a world has motors):
+their rows built from the pose now, each row's response W J^T (a motor row is angular
+only), and the rows' Delassus matrix and speed over the coming drift from the responses
+once the joints' projection has folded into them (engine.physics.motor_step runs them,
+engine.physics.motors has the model)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from engine.math import small
+
+_qmul = njit(cache=True)(small.qmul)
+_rotate = njit(cache=True)(small.rotate)
+_qconj = njit(cache=True)(small.qconj)
+
+
+@njit(cache=True)
+def _q(a, k):
+    """Row k of a quaternion array as a tuple."""
+    return a[k, 0], a[k, 1], a[k, 2], a[k, 3]
+
+
+@njit(cache=True)
+def _v(a, k):
+    """Row k of a vector array as a tuple."""
+    return a[k, 0], a[k, 1], a[k, 2]
+
+
+@njit(cache=True)
+def _log(q):
+    """The rotation vector of a unit quaternion, the short way round."""
+    sign = -1.0 if q[3] < 0.0 else 1.0
+    x, y, z, w = q[0] * sign, q[1] * sign, q[2] * sign, q[3] * sign
+    s = np.sqrt(x * x + y * y + z * z)
+    scale = 2.0 * np.arctan2(s, w) / max(s, 1e-300) if s > 1e-12 else 2.0
+    return x * scale, y * scale, z * scale
+
+
+@njit(cache=True)
+def _row(r, pos, k, c, limit, h, err, spin, target, soft, hi):
+    """Row r's target, compliance and impulse bound: implicit PD for a position motor
+    (lambda = -h (k (C + h C') + c C')), a velocity motor's target spin (rigid where c is
+    NaN, else soft with gain c)."""
+    if pos:
+        denom = h * k + c
+        target[r] = -err * k / denom
+        soft[r] = 1.0 / (h * denom)
+    else:
+        target[r] = spin
+        soft[r] = 0.0 if np.isnan(c) else 1.0 / (h * c)
+    hi[r] = limit * h
+
+
+@njit(cache=True)
+def rows(a, b, hinge, axis_b, rest, qp, angle, goal_q, spin, k, c, pos, limit, h):
+    """The motors' rows at orientations qp (N + 1, 4, the world last): each hinge's one row
+    about its axis (motor order), then each ball joint's three along the world axes.
+    Returns each row's motor, its axis (ang_a; ang_b is minus it), target, compliance
+    and impulse bound (lo = -hi)."""
+    m = len(a)
+    n_hinge = 0
+    for i in range(m):
+        n_hinge += 1 if hinge[i] else 0
+    count = n_hinge + 3 * (m - n_hinge)
+    owner = np.empty(count, dtype=np.int64)
+    axes, target, soft, hi = np.zeros((count, 3)), np.empty(count), np.empty(count), np.empty(count)
+    r = 0
+    for pass_ in range(2):   # hinges first, then ball joints
+        for i in range(m):
+            if hinge[i] != (pass_ == 0):
+                continue
+            qb = _q(qp, b[i])
+            rel = _qmul(_qconj(qb), _q(qp, a[i]))
+            turn = _rotate(qb, _v(spin, i))
+            if hinge[i]:
+                ax = _v(axis_b, i)
+                d = _qmul(rel, _qconj(_q(rest, i)))
+                off = 2.0 * np.arctan2(d[0] * ax[0] + d[1] * ax[1] + d[2] * ax[2], d[3]) - angle[i]
+                world = _rotate(qb, ax)
+                owner[r] = i
+                axes[r, 0], axes[r, 1], axes[r, 2] = world
+                _row(r, pos[i], k[i], c[i], limit[i], h, np.arctan2(np.sin(off), np.cos(off)),
+                     turn[0] * world[0] + turn[1] * world[1] + turn[2] * world[2], target, soft, hi)
+                r += 1
+            else:
+                err = _rotate(qb, _log(_qmul(rel, _qconj(_q(goal_q, i)))))
+                for e in range(3):
+                    owner[r] = i
+                    axes[r, e] = 1.0
+                    _row(r, pos[i], k[i], c[i], limit[i], h, err[e], turn[e], target, soft, hi)
+                    r += 1
+    return owner, axes, target, soft, hi
+
+
+@njit(cache=True)
+def _sides(a, b):
+    """The rows' sides on bodies (the world's left out): each one's row, body and sign
+    (+1 on a, -1 on b: ang_b = -ang_a)."""
+    row, body, sign = np.empty(2 * len(a), dtype=np.int64), np.empty(2 * len(a), dtype=np.int64), np.empty(2 * len(a))
+    count = 0
+    for r in range(len(a)):
+        for k, s in ((a[r], 1.0), (b[r], -1.0)):
+            if k >= 0:
+                row[count], body[count], sign[count] = r, k, s
+                count += 1
+    return row[:count], body[:count], sign[:count]
+
+
+@njit(cache=True)
+def responses(a, b, axes, inv_inertia, n):
+    """W J^T per row (N + 1, 6, R) of angular rows (ang_a = axes, ang_b = -axes): what a
+    unit impulse along each row does to every body (row N, the world's, zero)."""
+    out = np.zeros((n + 1, 6, len(a)))
+    row, body, sign = _sides(a, b)
+    for p in range(len(row)):
+        r, k = row[p], body[p]
+        for i in range(3):
+            t = 0.0
+            for j in range(3):
+                t += inv_inertia[k, i, j] * axes[r, j]
+            out[k, 3 + i, r] += sign[p] * t
+    return out
+
+
+@njit(cache=True)
+def delassus(a, b, axes, cols, w, force, h):
+    """The rows' matrix J cols (R, C) and their speed over the coming drift: J u now plus
+    the half kick h / 2 of the loads `force` (N + 1, 6) through the responses cols."""
+    n, count = cols.shape[0] - 1, cols.shape[2]
+    out = np.zeros((len(a), count))
+    speed = np.zeros(len(a))
+    row, body, sign = _sides(a, b)
+    for p in range(len(row)):
+        r, k = row[p], body[p]
+        for e in range(3):
+            g = sign[p] * axes[r, e]
+            speed[r] += g * w[k, e]
+            for col in range(count):
+                out[r, col] += g * cols[k, 3 + e, col]
+    for r in range(len(a)):
+        kick = 0.0
+        for k in range(n):
+            for e in range(6):
+                kick += cols[k, e, r] * force[k, e]
+        speed[r] += 0.5 * h * kick
+    return out, speed
