@@ -308,29 +308,48 @@ def solve(pat, chol, rhs, out):
 
 
 @njit(cache=True)
+def _columns(body, where, blocks, cols, y, gather):
+    """Row by row over the blocks (R, 2, 6) and columns cols (N + 1, 6, C): y (R, C, band
+    order) += J cols (`gather`), else cols -= (W J^T) y."""
+    for r in range(blocks.shape[0]):
+        i = where[r]
+        for s in range(2):
+            k = body[r, s]
+            if k < 0:
+                continue
+            for e in range(6):
+                f = blocks[r, s, e]
+                for c in range(cols.shape[2]):
+                    if gather:
+                        y[i, c] += f * cols[k, e, c]
+                    else:
+                        cols[k, e, c] -= f * y[i, c]
+
+
+@njit(cache=True)
 def project_columns(pat, jb, wjb, chol, cols):
     """cols (N + 1, 6, C), velocity changes per impulse column, onto the joints' tangent
     space in place: each column minus W J^T (J W J^T)^-1 J of it (`factor`'s chol; row N,
-    the world's, left as it is)."""
-    body = pat[10]
-    rows = jb.shape[0]
-    rhs, y = np.empty(rows), np.empty(rows)
-    for c in range(cols.shape[2]):
-        for r in range(rows):
-            t = 0.0
-            for s in range(2):
-                k = body[r, s]
-                if k >= 0:
-                    for e in range(6):
-                        t += jb[r, s, e] * cols[k, e, c]
-            rhs[r] = t
-        solve(pat, chol, rhs, y)
-        for r in range(rows):
-            for s in range(2):
-                k = body[r, s]
-                if k >= 0:
-                    for e in range(6):
-                        cols[k, e, c] -= wjb[r, s, e] * y[r]
+    the world's, left as it is). All columns at once, each loop's innermost over them."""
+    body, where, band = pat[10], pat[4], pat[5][0]
+    rows, count = jb.shape[0], cols.shape[2]
+    y = np.zeros((rows, count))   # J cols, then the solve, in band order
+    _columns(body, where, jb, cols, y, True)
+    for i in range(rows):
+        for k in range(max(0, i - band), i):
+            f = chol[i - k, k]
+            for c in range(count):
+                y[i, c] -= f * y[k, c]
+        for c in range(count):
+            y[i, c] /= chol[0, i]
+    for i in range(rows - 1, -1, -1):
+        for k in range(i + 1, min(rows, i + band + 1)):
+            f = chol[k - i, i]
+            for c in range(count):
+                y[i, c] -= f * y[k, c]
+        for c in range(count):
+            y[i, c] /= chol[0, i]
+    _columns(body, where, wjb, cols, y, False)
 
 
 @njit(cache=True)
