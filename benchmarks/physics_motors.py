@@ -1,8 +1,8 @@
 """Joint motors' cost: ms per frame (4 sub-steps of 1/240 s) of a 16-link hanging chain
 of ball joints with and without a PD servo on every joint, in the same run, and the
-first frame of a fresh process whose servo meets its torque limit (the solver's
-compiled Gauss-Seidel loads from numba's cache: warm; `rm engine/physics/__pycache__/
-solver_kernels*` before a run for the cold figure). PyBullet's motors need a URDF
+first frame of a fresh process whose servo meets its torque limit (the motors' compiled
+stage and the solver's Gauss-Seidel load from numba's cache: warm; `rm engine/physics/
+__pycache__/{motor_kernel,solver_kernels}*` before a run for the cold figure). PyBullet's motors need a URDF
 multibody, not built here, so there is no PyBullet column."""
 
 from __future__ import annotations
