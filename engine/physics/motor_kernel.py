@@ -9,11 +9,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from engine.math import small
-
-_qmul = njit(cache=True)(small.qmul)
-_rotate = njit(cache=True)(small.rotate)
-_qconj = njit(cache=True)(small.qconj)
+from engine.math.small_kernels import qconj as _qconj
+from engine.math.small_kernels import qmul as _qmul
+from engine.math.small_kernels import rotate as _rotate
 
 
 @njit(cache=True)

@@ -17,11 +17,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from engine.math import small
+from engine.math.small_kernels import qmul as _qmul
 from engine.physics import free_rotation
 from engine.physics import joint_kernels as jk
 
-_qmul = njit(cache=True)(small.qmul)   # the one Hamilton product of (x, y, z, w) tuples, compiled
 _half_turn = njit(cache=True)(free_rotation.half_turn)   # the splitting's own, compiled
 
 
