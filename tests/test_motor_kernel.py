@@ -2,7 +2,8 @@
 replaced, kept here as the oracle: on a random world of hinge and ball motors (position
 and velocity, rigid and soft, on the world and between bodies, turned at random) the
 same rows in the same order (owners equal; axes, targets, compliances and bounds to
-1e-12), the same responses W J^T, and the same Delassus matrix and drift speed."""
+1e-12), the same responses W J^T, the same Delassus matrix and drift speed, and the
+motors' torques bit for bit."""
 
 from __future__ import annotations
 
@@ -82,7 +83,7 @@ def motor_world(seed: int):
 
 
 def test_compiled_motor_stage_matches_the_numpy_form():
-    from engine.physics.motor_kernel import delassus, responses
+    from engine.physics.motor_kernel import delassus, responses, torques
 
     h = 1 / 240
     for seed in range(4):
@@ -95,9 +96,8 @@ def test_compiled_motor_stage_matches_the_numpy_form():
         for got, exp in ((r.target, want[2]), (r.soft, want[3]), (r.hi, want[4]), (-r.lo, want[4])):
             assert np.allclose(got, exp, rtol=1e-12, atol=1e-12)
         assert np.array_equal(r.a, m.a[owner]) and np.array_equal(r.b, m.b[owner]) and (r.kind == rw.MOTOR).all()
-        iw = b.inv_inertia_world()
-        cols = responses(r.a, r.b, r.ang_a, iw, len(b))
-        assert np.abs(cols - numpy_responses(r, b.inv_mass, iw)).max() < 1e-12
+        cols = responses(r.a, r.b, r.ang_a, b.q, b.inertia, b.inv_mass)
+        assert np.abs(cols - numpy_responses(r, b.inv_mass, b.inv_inertia_world())).max() < 1e-12
         force = np.random.default_rng(seed).normal(size=(len(b) + 1, 6))
         force[-1] = 0.0
         matrix, speed = delassus(r.a, r.b, r.ang_a, cols, b.w, force, h)
@@ -107,3 +107,7 @@ def test_compiled_motor_stage_matches_the_numpy_form():
         now = np.einsum("rk,rk->r", r.ang_a, wp[r.a]) + np.einsum("rk,rk->r", r.ang_b, wp[r.b])
         assert np.abs(matrix - exact).max() < 1e-12 * np.abs(exact).max()
         assert np.abs(speed - (now + 0.5 * h * np.einsum("nkr,nk->r", cols, force))).max() < 1e-12
+        lam = np.random.default_rng(seed + 1).normal(size=len(owner))
+        torque = np.zeros((len(m), 3))
+        np.add.at(torque, owner, lam[:, None] * r.ang_a / h)
+        assert np.array_equal(torques(owner, lam, r.ang_a, h, len(m)), torque)

@@ -12,6 +12,7 @@ from numba import njit
 from engine.math.small_kernels import qconj as _qconj
 from engine.math.small_kernels import qmul as _qmul
 from engine.math.small_kernels import rotate as _rotate
+from engine.physics import joint_kernels as jk
 
 
 @njit(cache=True)
@@ -107,9 +108,12 @@ def _sides(a, b):
 
 
 @njit(cache=True)
-def responses(a, b, axes, inv_inertia, n):
-    """W J^T per row (N + 1, 6, R) of angular rows (ang_a = axes, ang_b = -axes): what a
-    unit impulse along each row does to every body (row N, the world's, zero)."""
+def responses(a, b, axes, q, inertia, inv_mass):
+    """W J^T per row (N + 1, 6, R) of angular rows (ang_a = axes, ang_b = -axes) on bodies
+    at orientations q (N, 4) with principal moments `inertia`: what a unit impulse along
+    each row does to every body (row N, the world's, zero; a fixed body's too)."""
+    n = len(inv_mass)
+    inv_inertia = jk.world_inverse(jk.rotations(q), jk.inverse_moments(inv_mass, inertia), inv_mass)
     out = np.zeros((n + 1, 6, len(a)))
     row, body, sign = _sides(a, b)
     for p in range(len(row)):
@@ -144,3 +148,14 @@ def delassus(a, b, axes, cols, w, force, h):
                 kick += cols[k, e, r] * force[k, e]
         speed[r] += 0.5 * h * kick
     return out, speed
+
+
+@njit(cache=True)
+def torques(owner, lam, axes, h, m):
+    """Each of the m motors' torque on its body a (m, 3): its rows' impulses along their
+    axes over the sub-step h."""
+    out = np.zeros((m, 3))
+    for r in range(len(owner)):
+        for e in range(3):
+            out[owner[r], e] += lam[r] * axes[r, e] / h
+    return out

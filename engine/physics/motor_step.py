@@ -59,13 +59,15 @@ def rows_of(m: Motors, q: np.ndarray, h: float) -> tuple[rw.Rows, np.ndarray]:
 
 def drive(w, h: float) -> None:
     """Solve the motors' rows of World `w` for sub-step h and apply their impulses."""
-    from engine.physics.motor_kernel import delassus, responses
+    from engine.physics.motor_kernel import delassus, responses, torques
     from engine.physics.solver import solve_rows
 
     m, b = w.motors, w.bodies
     n = len(b)
     rows, owner = rows_of(m, b.q, h)
-    cols = responses(rows.a, rows.b, rows.ang_a, np.ascontiguousarray(b.inv_inertia_world()), n)
+    f = np.ascontiguousarray
+    cols = responses(rows.a, rows.b, rows.ang_a, f(b.q, dtype=float), f(b.inertia, dtype=float),
+                     f(b.inv_mass, dtype=float))
     if len(w.joints.kind):
         from engine.physics.integrators import project_columns
 
@@ -76,12 +78,10 @@ def drive(w, h: float) -> None:
         force[:n, :3] += w.params.extra_force
         force[:n, 3:] += w.params.extra_torque
     # the rows' speed over the coming drift: now, plus the half kick of the loads
-    matrix, speed = delassus(rows.a, rows.b, rows.ang_a, cols, np.ascontiguousarray(b.w, dtype=float), force, h)
+    matrix, speed = delassus(rows.a, rows.b, rows.ang_a, cols, f(b.w, dtype=float), force, h)
     lam = solve_rows(rows, matrix, speed)
     du = cols @ lam
     moving = (b.inv_mass > 0)[:, None]
     b.v = b.v + du[:n, :3] * moving
     b.w = b.w + du[:n, 3:] * moving
-    torque = np.zeros((len(m), 3))
-    np.add.at(torque, owner, lam[:, None] * rows.ang_a / h)
-    m.torque = torque
+    m.torque = torques(owner, lam, rows.ang_a, h, len(m))
