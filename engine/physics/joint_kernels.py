@@ -38,9 +38,15 @@ def copy(src, dst):
 @njit(cache=True)
 def rotations(q):
     """(N, 3, 3) rotation matrices of unit quaternions [x, y, z, w] (N, 4)."""
-    n = q.shape[0]
-    r = np.empty((n, 3, 3))
-    for i in range(n):
+    r = np.empty((q.shape[0], 3, 3))
+    rotations_into(q, r)
+    return r
+
+
+@njit(cache=True)
+def rotations_into(q, r):
+    """r (N, 3, 3) = the rotation matrices of q (rotations, into a kept buffer)."""
+    for i in range(q.shape[0]):
         x, y, z, w = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
         r[i, 0, 0] = 1.0 - 2.0 * (y * y + z * z)
         r[i, 0, 1] = 2.0 * (x * y - z * w)
@@ -51,7 +57,6 @@ def rotations(q):
         r[i, 2, 0] = 2.0 * (x * z - y * w)
         r[i, 2, 1] = 2.0 * (y * z + x * w)
         r[i, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
-    return r
 
 
 @njit(cache=True)
@@ -136,18 +141,29 @@ def blocks(cons, x, r, jb):
 
 
 @njit(cache=True)
-def inv_inertia_world(r, inertia, inv_mass):
-    """(N, 3, 3) R I^-1 R^T, zero for a fixed body (and along a zero moment)."""
+def inverse_moments(inv_mass, inertia):
+    """(N, 3) inverse principal moments, zero for a fixed body (and a zero moment)."""
+    inv = np.zeros(inertia.shape)
+    for k in range(len(inv_mass)):
+        for e in range(3):
+            if inv_mass[k] > 0.0 and inertia[k, e] > 0.0:
+                inv[k, e] = 1.0 / inertia[k, e]
+    return inv
+
+
+@njit(cache=True)
+def world_inverse(r, inv, inv_mass):
+    """(N, 3, 3) R diag(inv) R^T from the inverse moments (inverse_moments), zero for a
+    fixed body."""
     n = len(inv_mass)
     out = np.zeros((n, 3, 3))
     for k in range(n):
         if inv_mass[k] <= 0.0:
             continue
         for m in range(3):
-            inv = 1.0 / inertia[k, m] if inertia[k, m] > 0.0 else 0.0
             for i in range(3):
                 for j in range(3):
-                    out[k, i, j] += r[k, i, m] * inv * r[k, j, m]
+                    out[k, i, j] += r[k, i, m] * inv[k, m] * r[k, j, m]
     return out
 
 
@@ -289,6 +305,51 @@ def solve(pat, chol, rhs, out):
             s -= chol[k - i, i] * y[k]
         y[i] = s / chol[0, i]
     _from_band(where, y, out)
+
+
+@njit(cache=True)
+def _columns(body, where, blocks, cols, y, gather):
+    """Row by row over the blocks (R, 2, 6) and columns cols (N + 1, 6, C): y (R, C, band
+    order) += J cols (`gather`), else cols -= (W J^T) y."""
+    for r in range(blocks.shape[0]):
+        i = where[r]
+        for s in range(2):
+            k = body[r, s]
+            if k < 0:
+                continue
+            for e in range(6):
+                f = blocks[r, s, e]
+                for c in range(cols.shape[2]):
+                    if gather:
+                        y[i, c] += f * cols[k, e, c]
+                    else:
+                        cols[k, e, c] -= f * y[i, c]
+
+
+@njit(cache=True)
+def project_columns(pat, jb, wjb, chol, cols):
+    """cols (N + 1, 6, C), velocity changes per impulse column, onto the joints' tangent
+    space in place: each column minus W J^T (J W J^T)^-1 J of it (`factor`'s chol; row N,
+    the world's, left as it is). All columns at once, each loop's innermost over them."""
+    body, where, band = pat[10], pat[4], pat[5][0]
+    rows, count = jb.shape[0], cols.shape[2]
+    y = np.zeros((rows, count))   # J cols, then the solve, in band order
+    _columns(body, where, jb, cols, y, True)
+    for i in range(rows):
+        for k in range(max(0, i - band), i):
+            f = chol[i - k, k]
+            for c in range(count):
+                y[i, c] -= f * y[k, c]
+        for c in range(count):
+            y[i, c] /= chol[0, i]
+    for i in range(rows - 1, -1, -1):
+        for k in range(i + 1, min(rows, i + band + 1)):
+            f = chol[k - i, i]
+            for c in range(count):
+                y[i, c] -= f * y[k, c]
+        for c in range(count):
+            y[i, c] /= chol[0, i]
+    _columns(body, where, wjb, cols, y, False)
 
 
 @njit(cache=True)
