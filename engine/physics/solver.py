@@ -42,7 +42,7 @@ def bounded(k: np.ndarray, rhs: np.ndarray, lo: np.ndarray, hi: np.ndarray, boun
         eps = REGULARISE * max(float(np.trace(k)) / max(len(k), 1), 1e-30)
         lam = np.linalg.solve(k + eps * np.eye(len(k)), rhs)
     inside = clip(lam, lo, hi, bound, mu)
-    if not iterate and np.allclose(inside, lam, rtol=0.0, atol=1e-12):
+    if not iterate and float(np.max(np.abs(inside - lam), initial=0.0)) <= 1e-12:
         return lam
     from engine.physics.solver_kernels import box_pgs
 
