@@ -233,7 +233,8 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     # in one pass: 100 boxes settle in half the passes of the found order), ties as found
     isl = label[ia]
     order = np.lexsort((con.point[:, 1], isl)).astype(np.int64)
-    starts = np.flatnonzero(np.r_[True, isl[order][1:] != isl[order][:-1], True]).astype(np.int64)
+    sorted_isl = isl[order]
+    starts = np.flatnonzero(np.concatenate(([True], sorted_isl[1:] != sorted_isl[:-1], [True])))
     v, w = pad_zero(b.v), pad_zero(b.w)
     keys = ia * (n + 1) + ib
     local = np.einsum("mji,mj->mi", rot[ia], con.point - b.x[ia])
