@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from engine.physics.island_direct import direct
+from engine.physics.joint_kernels import spread, times, weighted
 
 
 @njit(cache=True)
@@ -43,17 +44,11 @@ def sides(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, jb, jside, inv_i):
                 wjt[i, 1, 3 + d] = -resp_b[c, k, d]
     for t in range(r):
         i = 3 * m + t
-        for s in range(2):
-            g = jside[t, s]
-            body[i, s] = g
-            for d in range(3):
-                jac[i, s, d] = jb[t, s, d]
-                jac[i, s, 3 + d] = jb[t, s, 3 + d]
-                wjt[i, s, d] = inv_m[g] * jb[t, s, d]
-                acc = 0.0
-                for e in range(3):
-                    acc += inv_i[g, d, e] * jb[t, s, 3 + e]
-                wjt[i, s, 3 + d] = acc
+        for side in range(2):
+            body[i, side] = jside[t, side]
+            for d in range(6):
+                jac[i, side, d] = jb[t, side, d]
+    weighted(body[3 * m:], jb, inv_m, inv_i, wjt[3 * m:])   # the joints' W J^T, as the joint solver's
     return body, jac, wjt
 
 
@@ -76,29 +71,18 @@ def delassus(body, jac, wjt):
 
 @njit(cache=True)
 def speeds(body, jac, u):
-    """J u (R,): each row's velocity from the bodies' (N + 1, 6) velocities."""
-    n = len(body)
-    out = np.zeros(n)
-    for i in range(n):
-        acc = 0.0
-        for s in range(2):
-            g = body[i, s]
-            for d in range(6):
-                acc += jac[i, s, d] * u[g, d]
-        out[i] = acc
+    """J u (R,): each row's velocity from the bodies' (N + 1, 6) velocities (the world's
+    row zero; joint_kernels.times, whose -1 world never occurs here)."""
+    out = np.empty(len(body))
+    times(body, jac, u, out)
     return out
 
 
 @njit(cache=True)
 def change(body, wjt, lam, nb):
-    """W J^T lambda as the bodies' (nb, 6) velocity changes."""
+    """W J^T lambda as the bodies' (nb, 6) velocity changes (joint_kernels.spread)."""
     du = np.zeros((nb, 6))
-    for i in range(len(body)):
-        if lam[i] != 0.0:
-            for s in range(2):
-                g = body[i, s]
-                for d in range(6):
-                    du[g, d] += wjt[i, s, d] * lam[i]
+    spread(body, wjt, lam, 1.0, du)
     return du
 
 
