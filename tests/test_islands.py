@@ -186,18 +186,22 @@ def test_with_sleep_off_an_island_with_a_jointed_body_splits_once_apart():
 
 
 def test_with_sleep_off_piles_that_part_split_within_frames():
-    """Sleep off: two stacks placed touching are one island; B is kicked away at 6 m/s and,
-    once the stacks are apart, the island is split within a few frames (the largest
-    marked island each frame), though nothing sleeps; with nothing marked, no split."""
+    """Sleep off: two pairs of touching stacks, 3 m apart, are two islands; in each pair
+    one stack is kicked away at 6 m/s. Nothing sleeps, yet in the first frame that splits
+    anything both islands split (every marked island, not one a frame) and the four
+    stacks are four islands; with nothing marked, no split."""
     w = World(substeps=4, sleep=False)
-    a, b = _stack(w, 0.0), _stack(w, 0.2)
+    pairs = [(_stack(w, x), _stack(w, x + 0.2)) for x in (0.0, 3.0)]
     for _ in range(20):
         w.step(DT)
-    assert len(set(_labels(w, a + b))) == 1 and not w.colliders.islands.split.any()
-    for k in b:
-        w.bodies.v[w.index(k), 0] = 6.0
-    for _ in range(10):
+    stacks = [s for pair in pairs for s in pair]
+    assert len({_labels(w, s)[0] for s in stacks}) == 2 and not w.colliders.islands.split.any()
+    for _, moved in pairs:
+        for k in moved:
+            w.bodies.v[w.index(k), 0] = 6.0
+    for _ in range(20):
         w.step(DT)
-    la, lb = _labels(w, a), _labels(w, b)
-    assert w.position(b[0])[0] - w.position(a[0])[0] > 0.3
-    assert la[0] == la[1] and lb[0] == lb[1] and la[0] != lb[0]
+        if len({_labels(w, s)[0] for s in stacks}) > 2:
+            break
+    labels = [_labels(w, s) for s in stacks]
+    assert all(la[0] == la[1] for la in labels) and len({la[0] for la in labels}) == 4

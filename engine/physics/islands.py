@@ -3,8 +3,8 @@ survives the step; a link (a contact between two moving bodies) that begins merg
 two islands at once, and a link that ends only marks its island for a split.
 The split is lazy: it runs when part of a marked island has been still long enough to
 sleep (engine.physics.sleep), so the pieces that rest can sleep while the rest moves on;
-with sleep off, the largest marked island is split at the end of each frame (one a
-frame, `split_largest`), so bodies that parted stop sharing one solve's budget. Links between sleeping bodies are kept,
+with sleep off, every marked island is split at the end of each frame (`split_all`), so
+bodies that parted stop sharing one solve's budget. Links between sleeping bodies are kept,
 so a sleeping island stays whole and wakes whole.
 
 An island's id is the smallest body index in it, so ids come out the same run to run
@@ -198,12 +198,9 @@ def split_marked(isl: Islands, where: np.ndarray) -> None:
     split(isl, np.unique(isl.label[where & isl.split[isl.label]]))
 
 
-def split_largest(isl: Islands) -> None:
-    """Split the marked island with the most bodies (the smallest id among equals), if
-    any: with sleep off nothing else splits an island, and one a frame keeps the cost
-    to one union-find over that island's links."""
-    if not isl.split.any():
-        return
-    sizes = np.bincount(isl.label, minlength=len(isl.label))
-    marked = np.flatnonzero(isl.split)
-    split(isl, marked[np.argmax(sizes[marked])][None])
+def split_all(isl: Islands) -> None:
+    """Split every marked island: with sleep off nothing else splits one, and the split is
+    one compiled union-find over the marked islands' links, so all of them go in a frame
+    (Box2D v3 splits one a step, the largest sleepy one; here the cost is small enough)."""
+    if isl.split.any():
+        split(isl, np.flatnonzero(isl.split))

@@ -38,8 +38,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax; contacts_exact's direct push "
               "for the direct islands; contact_tuning)", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands still for a second "
-              "sleep whole, a marked one split first (sleep.after_frame); with sleep off, the largest "
-              "marked island split (islands.split_largest)", False),
+              "sleep whole, a marked one split first (sleep.after_frame); with sleep off, every marked "
+              "island split (islands.split_all)", False),
     ("check", "the first body gone non-finite stops the run", False),
 )
 
@@ -83,9 +83,9 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
     if w.sleep is not None:
         sleep.after_frame(w.sleep, b, None if w.colliders is None else w.colliders.islands)
     elif w.colliders is not None:   # nothing sleeps, so nothing else would split an island
-        from engine.physics.islands import split_largest
+        from engine.physics.islands import split_all
 
-        split_largest(w.colliders.islands)
+        split_all(w.colliders.islands)
     from engine.physics.finite import first_non_finite  # a speed whose square overflows counts too
 
     bad = first_non_finite(b.x, b.v, b.w, b.q) if len(b) else -1
