@@ -42,11 +42,17 @@ class Bodies:
         return len(self.names)
 
     def inv_inertia_world(self, q: np.ndarray | None = None) -> np.ndarray:
-        """(N, 3, 3) world-frame inverse inertia R I^-1 R^T (zero for fixed bodies)."""
-        r = quat.to_matrix(self.q if q is None else q)
-        inv = np.where(self.inertia > 0, 1.0 / np.where(self.inertia > 0, self.inertia, 1.0), 0.0)
-        inv = inv * (self.inv_mass > 0)[:, None]
-        return (r * inv[:, None, :]) @ np.swapaxes(r, 1, 2)
+        """(N, 3, 3) world-frame inverse inertia R I^-1 R^T (zero for fixed bodies), in
+        the joint solver's compiled loops (a few microseconds, not some forty numpy
+        calls: the contact stages ask for it several times a sub-step)."""
+        from engine.physics import joint_kernels as jk
+
+        q = np.ascontiguousarray(self.q if q is None else q, dtype=np.float64)
+        inv_mass = np.ascontiguousarray(self.inv_mass, dtype=np.float64)
+        r = np.empty((len(q), 3, 3))
+        jk.rotations_into(q, r)
+        return jk.world_inverse(r, jk.inverse_moments(inv_mass, np.ascontiguousarray(self.inertia, dtype=np.float64)),
+                                inv_mass)
 
     def inertia_world(self) -> np.ndarray:
         r = quat.to_matrix(self.q)
