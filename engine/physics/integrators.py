@@ -64,15 +64,11 @@ class Params:
 
 
 def rotate_by(q: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
-    """q turned by the world-frame rotation vector `rotvec` (N, 3)."""
-    angle = np.sqrt(np.einsum("ij,ij->i", rotvec, rotvec))
-    half = 0.5 * angle
-    scale = np.where(angle > 1e-300, np.sin(half) / np.where(angle > 1e-300, angle, 1.0), 0.5)
-    dq = np.empty((len(q), 4))
-    dq[:, :3] = rotvec * scale[:, None]
-    dq[:, 3] = np.cos(half)
-    out = quat.mul(dq, q)
-    return out / np.sqrt(np.einsum("ij,ij->i", out, out))[:, None]
+    """q turned by the world-frame rotation vector `rotvec` (N, 3), renormalised (the
+    RATTLE kernel's compiled turn, body by body)."""
+    from engine.physics.rattle_kernel import rotate_all
+
+    return rotate_all(np.ascontiguousarray(q, dtype=np.float64), np.ascontiguousarray(rotvec, dtype=np.float64))
 
 
 def forces(b: Bodies, p: Params, v: np.ndarray, w: np.ndarray, damping: bool = True,

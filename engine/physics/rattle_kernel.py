@@ -41,6 +41,16 @@ def rotate_by(q, k, r0, r1, r2, out):
 
 
 @njit(cache=True)
+def rotate_all(q, rotvec):
+    """Every q[k] turned by the world rotation vector rotvec[k], renormalised: the numpy
+    paths' integrators.rotate_by in one compiled loop."""
+    out = np.empty((q.shape[0], 4))
+    for k in range(q.shape[0]):
+        rotate_by(q, k, rotvec[k, 0], rotvec[k, 1], rotvec[k, 2], out)
+    return out
+
+
+@njit(cache=True)
 def _rows(src, dst, index):
     """dst[k] = src[k] for k in index (2-D arrays)."""
     for k in index:
