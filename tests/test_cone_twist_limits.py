@@ -108,3 +108,24 @@ def test_bad_cone_limits_are_one_line_errors(tmp_path):
         "joints:\n  - {type: hinge, a: door, swing: 20}\nentities:\n  - name: door\n"
         "    transform: {position: [0, 1, 0]}\n    rigid_body: {mass: 1}\n")
     assert_one_line_error(engine("validate", str(tmp_path / "h.yaml")), "h.yaml:2:", "belong to a ball joint")
+
+
+@pytest.mark.parametrize("theta", [-2.5, -0.3, 0.0, 0.7, 3.0])
+def test_a_hinge_limits_angle_and_axis_against_a_turn_built_about_its_axis(theta):
+    """engine.physics.limits' compiled measure: body a set at q_b R(axis_b, theta) rest
+    reads theta back (on a body and on the world), with the axis q_b axis_b."""
+    from engine.physics.limits import HingeLimits, measure
+
+    rng = np.random.default_rng(3)
+    q_b = quat.normalize(rng.normal(size=4))
+    rest = quat.normalize(rng.normal(size=4))
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    turn = quat.from_axis_angle(axis, theta)
+    q_a = quat.mul(quat.mul(q_b, turn), rest)
+    q_world = quat.mul(turn, rest)
+    lim = HingeLimits(np.array([0, 2]), np.array([1, -1]), np.stack([axis, axis]), np.stack([rest, rest]),
+                      np.full(2, -1.0), np.full(2, 1.0))
+    got, world_axis = measure(lim, np.stack([q_a, q_b, q_world]))
+    np.testing.assert_allclose(got, [theta, theta], atol=1e-12)
+    np.testing.assert_allclose(world_axis, [quat.rotate(q_b, axis), axis], atol=1e-12)

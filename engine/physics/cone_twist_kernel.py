@@ -1,6 +1,7 @@
-"""The cone-twist limits' measure, compiled (numba, cached; imported only where limits
-run): per limit the swing and twist angles and the two rate axes of
-engine.physics.cone_twist, in one loop instead of some forty numpy calls a sub-step."""
+"""The limits' measures, compiled (numba, cached; imported only where limits run): per
+cone-twist limit the swing and twist angles and the two rate axes of
+engine.physics.cone_twist, per hinge limit its angle and world axis
+(engine.physics.limits), each in one loop instead of tens of numpy calls a sub-step."""
 
 from __future__ import annotations
 
@@ -46,3 +47,32 @@ def measure(a, b, axis_a, axis_b, ref_a, ref_b, qp):
             nrm[i, k] = x[k] / xs
             rate[i, k] = (ua[k] + ub[k]) / d
     return swing, twist, nrm, rate
+
+
+@njit(cache=True)
+def hinge_measure(a, b, axis_b, rest, qp):
+    """Each hinge limit's angle 2 atan2(d . axis_b, d_w), d = (q_b* q_a) rest*, and its
+    axis in the world (q_b turning axis_b), for orientations qp (N + 1, 4, the world's
+    identity last; b = -1 reads it): engine.physics.limits' measure in one loop."""
+    n_lim = len(a)
+    theta = np.empty(n_lim)
+    axis = np.empty((n_lim, 3))
+    for i in range(n_lim):
+        qa, qb = qp[a[i]], qp[b[i]]
+        # rel = q_b* q_a, then d = rel rest*
+        bx, by, bz, bw = -qb[0], -qb[1], -qb[2], qb[3]
+        ax, ay, az, aw = qa[0], qa[1], qa[2], qa[3]
+        rx = bw * ax + bx * aw + by * az - bz * ay
+        ry = bw * ay - bx * az + by * aw + bz * ax
+        rz = bw * az + bx * ay - by * ax + bz * aw
+        rw = bw * aw - bx * ax - by * ay - bz * az
+        cx, cy, cz, cw = -rest[i, 0], -rest[i, 1], -rest[i, 2], rest[i, 3]
+        dx = rw * cx + rx * cw + ry * cz - rz * cy
+        dy = rw * cy - rx * cz + ry * cw + rz * cx
+        dz = rw * cz + rx * cy - ry * cx + rz * cw
+        dw = rw * cw - rx * cx - ry * cy - rz * cz
+        theta[i] = 2.0 * np.arctan2(dx * axis_b[i, 0] + dy * axis_b[i, 1] + dz * axis_b[i, 2], dw)
+        turned = _turn(qb, axis_b[i])
+        for k in range(3):
+            axis[i, k] = turned[k]
+    return theta, axis

@@ -43,11 +43,19 @@ def relative(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
     return quat.mul(quat.conj(qp[b]), qp[a])
 
 
+def measure(lim: HingeLimits, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each hinge's angle (radians) from its start pose and its axis in the world, (L,)
+    and (L, 3) (engine.physics.cone_twist_kernel.hinge_measure, compiled)."""
+    from engine.physics.cone_twist_kernel import hinge_measure
+
+    f = np.ascontiguousarray
+    return hinge_measure(f(lim.a, dtype=np.int64), f(lim.b, dtype=np.int64), f(lim.axis_b, dtype=float),
+                         f(lim.rest, dtype=float), pad_q(q))
+
+
 def angles(lim: HingeLimits, q: np.ndarray) -> np.ndarray:
     """Each hinge's angle (radians) from its start pose."""
-    rel = relative(lim.a, lim.b, q)
-    d = quat.mul(rel, quat.conj(lim.rest))
-    return 2.0 * np.arctan2(np.sum(d[:, :3] * lim.axis_b, axis=1), d[:, 3])
+    return measure(lim, q)[0]
 
 
 def rows(lim: HingeLimits, q: np.ndarray):
@@ -55,8 +63,7 @@ def rows(lim: HingeLimits, q: np.ndarray):
     included), and the gap left (negative: passed)."""
     if not len(lim):
         return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
-    theta = angles(lim, q)
-    axis = quat.rotate(pad_q(q)[lim.b], lim.axis_b)
+    theta, axis = measure(lim, q)
     gap_lo, gap_hi = theta - lim.lo, lim.hi - theta
     near_lo, near_hi = gap_lo < MARGIN, gap_hi < MARGIN
     a = np.concatenate([lim.a[near_lo], lim.a[near_hi]])
