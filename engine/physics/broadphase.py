@@ -150,6 +150,7 @@ class SweepAndPrune:
         keys = found[:, 0] * n + found[:, 1]
         sort = np.argsort(keys)
         found, keys = found[sort], keys[sort]
-        if len(self.skip_keys):
-            found = found[~np.isin(keys, self.skip_keys)]
+        if len(self.skip_keys):   # skip_keys is sorted: one binary search per pair, not np.isin's sort
+            at = np.minimum(np.searchsorted(self.skip_keys, keys), len(self.skip_keys) - 1)
+            found = found[self.skip_keys[at] != keys]
         return found
