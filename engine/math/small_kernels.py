@@ -11,3 +11,5 @@ from engine.math import small
 qmul = njit(cache=True)(small.qmul)
 qconj = njit(cache=True)(small.qconj)
 rotate = njit(cache=True)(small.rotate)
+cross = njit(cache=True)(small.cross)
+dot = njit(cache=True)(small.dot)

@@ -8,14 +8,19 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from engine.math.small_kernels import cross, dot, qconj, qmul, rotate
+
 
 @njit(cache=True)
-def _turn(q, v):
-    """v rotated by the unit quaternion q (xyzw): v + w t + u x t, t = 2 u x v."""
-    x, y, z, w = q[0], q[1], q[2], q[3]
-    tx, ty, tz = 2.0 * (y * v[2] - z * v[1]), 2.0 * (z * v[0] - x * v[2]), 2.0 * (x * v[1] - y * v[0])
-    return np.array([v[0] + w * tx + y * tz - z * ty, v[1] + w * ty + z * tx - x * tz,
-                     v[2] + w * tz + x * ty - y * tx])
+def _q(a):
+    """Row a (4,) as the (x, y, z, w) tuple engine.math.small's compiled helpers take."""
+    return (a[0], a[1], a[2], a[3])
+
+
+@njit(cache=True)
+def _v(a):
+    """Row a (3,) as an (x, y, z) tuple."""
+    return (a[0], a[1], a[2])
 
 
 @njit(cache=True)
@@ -27,22 +32,18 @@ def measure(a, b, axis_a, axis_b, ref_a, ref_b, qp):
     swing, twist = np.empty(n_lim), np.empty(n_lim)
     nrm, rate = np.empty((n_lim, 3)), np.empty((n_lim, 3))
     for i in range(n_lim):
-        qa, qb = qp[a[i]], qp[b[i]]
-        ua, ub = _turn(qa, axis_a[i]), _turn(qb, axis_b[i])
-        pa, pb = _turn(qa, ref_a[i]), _turn(qb, ref_b[i])
-        c = min(max(ua[0] * ub[0] + ua[1] * ub[1] + ua[2] * ub[2], -1.0), 1.0)
+        qa, qb = _q(qp[a[i]]), _q(qp[b[i]])
+        ua, ub = rotate(qa, _v(axis_a[i])), rotate(qb, _v(axis_b[i]))
+        pa, pb = rotate(qa, _v(ref_a[i])), rotate(qb, _v(ref_b[i]))
+        c = min(max(dot(ua, ub), -1.0), 1.0)
         swing[i] = np.arccos(c)
-        x = np.array([ub[1] * ua[2] - ub[2] * ua[1], ub[2] * ua[0] - ub[0] * ua[2], ub[0] * ua[1] - ub[1] * ua[0]])
+        x = cross(ub, ua)
         # p_b carried onto u_a by the shortest turn from u_b: the quaternion [u_b x u_a, 1 + c]
-        size = np.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2 + (1.0 + c) ** 2)
-        size = max(size, 1e-300)
-        carried = _turn(np.array([x[0] / size, x[1] / size, x[2] / size, (1.0 + c) / size]), pb)
-        cp = np.array([carried[1] * pa[2] - carried[2] * pa[1], carried[2] * pa[0] - carried[0] * pa[2],
-                       carried[0] * pa[1] - carried[1] * pa[0]])
-        twist[i] = np.arctan2(cp[0] * ua[0] + cp[1] * ua[1] + cp[2] * ua[2],
-                              carried[0] * pa[0] + carried[1] * pa[1] + carried[2] * pa[2])
-        xs = max(np.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2), 1e-12)
-        d = max(1.0 + ua[0] * ub[0] + ua[1] * ub[1] + ua[2] * ub[2], 1e-6)
+        size = max(np.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2 + (1.0 + c) ** 2), 1e-300)
+        carried = rotate((x[0] / size, x[1] / size, x[2] / size, (1.0 + c) / size), pb)
+        twist[i] = np.arctan2(dot(cross(carried, pa), ua), dot(carried, pa))
+        xs = max(np.sqrt(dot(x, x)), 1e-12)
+        d = max(1.0 + dot(ua, ub), 1e-6)
         for k in range(3):
             nrm[i, k] = x[k] / xs
             rate[i, k] = (ua[k] + ub[k]) / d
@@ -58,21 +59,10 @@ def hinge_measure(a, b, axis_b, rest, qp):
     theta = np.empty(n_lim)
     axis = np.empty((n_lim, 3))
     for i in range(n_lim):
-        qa, qb = qp[a[i]], qp[b[i]]
-        # rel = q_b* q_a, then d = rel rest*
-        bx, by, bz, bw = -qb[0], -qb[1], -qb[2], qb[3]
-        ax, ay, az, aw = qa[0], qa[1], qa[2], qa[3]
-        rx = bw * ax + bx * aw + by * az - bz * ay
-        ry = bw * ay - bx * az + by * aw + bz * ax
-        rz = bw * az + bx * ay - by * ax + bz * aw
-        rw = bw * aw - bx * ax - by * ay - bz * az
-        cx, cy, cz, cw = -rest[i, 0], -rest[i, 1], -rest[i, 2], rest[i, 3]
-        dx = rw * cx + rx * cw + ry * cz - rz * cy
-        dy = rw * cy - rx * cz + ry * cw + rz * cx
-        dz = rw * cz + rx * cy - ry * cx + rz * cw
-        dw = rw * cw - rx * cx - ry * cy - rz * cz
-        theta[i] = 2.0 * np.arctan2(dx * axis_b[i, 0] + dy * axis_b[i, 1] + dz * axis_b[i, 2], dw)
-        turned = _turn(qb, axis_b[i])
+        qb = _q(qp[b[i]])
+        d = qmul(qmul(qconj(qb), _q(qp[a[i]])), qconj(_q(rest[i])))
+        theta[i] = 2.0 * np.arctan2(dot((d[0], d[1], d[2]), _v(axis_b[i])), d[3])
+        turned = rotate(qb, _v(axis_b[i]))
         for k in range(3):
             axis[i, k] = turned[k]
     return theta, axis
