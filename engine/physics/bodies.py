@@ -47,12 +47,10 @@ class Bodies:
         calls: the contact stages ask for it several times a sub-step)."""
         from engine.physics import joint_kernels as jk
 
-        q = np.ascontiguousarray(self.q if q is None else q, dtype=np.float64)
-        inv_mass = np.ascontiguousarray(self.inv_mass, dtype=np.float64)
-        r = np.empty((len(q), 3, 3))
-        jk.rotations_into(q, r)
-        return jk.world_inverse(r, jk.inverse_moments(inv_mass, np.ascontiguousarray(self.inertia, dtype=np.float64)),
-                                inv_mass)
+        f = np.ascontiguousarray
+        inv_mass = f(self.inv_mass, dtype=np.float64)
+        moments = jk.inverse_moments(inv_mass, f(self.inertia, dtype=np.float64))
+        return jk.world_inverse(jk.rotations(f(self.q if q is None else q, dtype=np.float64)), moments, inv_mass)
 
     def inertia_world(self) -> np.ndarray:
         r = quat.to_matrix(self.q)

@@ -127,6 +127,7 @@ def reshape(w, k: int, shape: str | None, half, radius: float, height: float, in
     c.radius[k] = radius
     c.height[k] = height
     c.cache.pop("warm", None)   # its contacts are new
+    c.cache.pop("coupled", None)
     if w.sleep is not None:
         from engine.physics.sleep import wake
 
@@ -140,4 +141,4 @@ def reset(c, keyed: bool = False) -> None:
     c.broad.resize(len(c.kind), None if keyed else c.skip)
     c.islands.grow(len(c.kind))
     c.cache.pop("warm", None)
-    c.cache.pop("island", None)
+    c.cache.pop("coupled", None)   # the exact islands' warm start is keyed by body indices too

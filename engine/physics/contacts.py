@@ -52,7 +52,6 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     n = len(b)
     moving = b.inv_mass > 0
     label = islands.link(c.islands, con.a, con.b, moving)   # kept step to step (engine.physics.islands)
-    c.cache["island"] = label
     c.cache["contacts"] = con   # for inspection (World.contacts)
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)

@@ -97,8 +97,7 @@ class JointSolver:
         iters, _, done, outcome = rk.step(self.cons, self.pat, self.kept, self.body(b), load, springs, splitting,
                                           p.rotation == "first_order", h, float(p.tolerance), int(p.max_iterations),
                                           ACCEPT, may_split, *out)
-        if outcome:
-            band.singular()
+        self.warn(outcome)
         return (out if done else None), int(iters)
 
     def project_velocities(self, b: Bodies) -> None:

@@ -33,6 +33,7 @@ def join(ps, f: Fit, bind: np.ndarray, index: np.ndarray) -> int:
     k = _own(ps.owners, len(rows), len(hinges), len(cones))
     if ps.colliders is not None:
         ps.colliders.cache.pop("warm", None)
+        ps.colliders.cache.pop("coupled", None)
     return k
 
 
