@@ -9,12 +9,12 @@ from hypothesis import settings
 
 pytest_plugins = ["engine.run.scenetest"]
 
-# Hypothesis (the loader fuzzers, property tests): "ci", the default, derandomizes, so every
-# run on a clean clone tries the same cases, and keeps no example database; "random" draws
-# new cases each run and keeps failing ones in .hypothesis/. ENGINE_HYPOTHESIS_PROFILE=random
+# Hypothesis (the loader fuzzers, property tests): its own "ci" profile, the default here,
+# derandomizes, so every run on a clean clone tries the same cases, keeps no example
+# database and has no deadline; "random" (Hypothesis's "default" settings under our name)
+# draws new cases each run and keeps failing ones in .hypothesis/. ENGINE_HYPOTHESIS_PROFILE=random
 # (or pytest's --hypothesis-profile random, which wins) picks it.
-settings.register_profile("ci", derandomize=True, database=None, print_blob=True)
-settings.register_profile("random", derandomize=False)
+settings.register_profile("random", parent=settings.get_profile("default"))
 PROFILE = os.environ.get("ENGINE_HYPOTHESIS_PROFILE", "ci")
 if PROFILE not in ("ci", "random"):
     raise pytest.UsageError(f"ENGINE_HYPOTHESIS_PROFILE: expected 'ci' or 'random', got {PROFILE!r}")
