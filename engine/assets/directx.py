@@ -71,10 +71,13 @@ class _Data:
         return arr
 
     def indices(self, n: int) -> np.ndarray:
-        """n indices: whole numbers from 0 up (as int64; a fraction, a negative or one past
-        2^53 is an error here, before any cast)."""
-        arr = self.floats(n)
-        if n and not np.all((arr >= 0) & (arr < 2.0 ** 53) & (arr == np.floor(arr))):
+        """n indices: whole numbers from 0 up (as int64; see `whole`)."""
+        return self.whole(self.floats(n))
+
+    def whole(self, arr: np.ndarray) -> np.ndarray:
+        """Numbers read as indices, as int64: a fraction, a negative or one past 2^53 is an
+        error here, before any cast."""
+        if len(arr) and not np.all((arr >= 0) & (arr < 2.0 ** 53) & (arr == np.floor(arr))):
             raise EngineError(f"{self.where()}: an index is not a whole number from 0 up", self.file, self.obj.line)
         return arr.astype(np.int64)
 
@@ -217,7 +220,7 @@ class _Builder:
             nmat = dm.count()
             nfi = dm.count()
             idx = dm.indices(nfi)
-            if nfi and (idx.min() < 0 or idx.max() >= max(nmat, 1)):
+            if nfi and idx.max() >= max(nmat, 1):
                 raise EngineError("MeshMaterialList: a face names a material that does not exist",
                                   self.file, ml.line)
             if nfi == 1:
@@ -269,16 +272,19 @@ class _Builder:
 
     def _faces(self, d: _Data, nv: int, obj: XObject) -> list[list[int]]:
         nf = d.count()
-        faces = []
-        for _ in range(nf):
+        sizes, values = [], []
+        for _ in range(nf):   # the numbers face by face; checked and cast once, all together
             k = d.count()
-            idx = d.indices(k).tolist()
             if k < 3:
                 raise EngineError(f"{obj.kind}: a face with {k} vertices", self.file, obj.line)
-            if max(idx) >= nv:
-                raise EngineError(f"{obj.kind}: a face index is beyond the {nv} vertices", self.file, obj.line)
-            faces.append(idx)
-        return faces
+            sizes.append(k)
+            values.append(d.floats(k))
+        flat = d.whole(np.concatenate(values)) if values else np.zeros(0, dtype=np.int64)
+        if len(flat) and flat.max() >= nv:
+            raise EngineError(f"{obj.kind}: a face index is beyond the {nv} vertices", self.file, obj.line)
+        flat = flat.tolist()
+        starts = np.cumsum([0] + sizes).tolist()
+        return [flat[a:b] for a, b in zip(starts[:-1], starts[1:], strict=True)]
 
     def _material(self, m: XObject) -> tuple[tuple, np.ndarray | None]:
         """A material's face colour and texture; a reference { Name } finds the named one."""
@@ -332,7 +338,7 @@ class _Builder:
             idx = d.indices(n)
             w = d.floats(n)
             offset = _matrix(d.floats(16))
-            if n and (idx.min() < 0 or idx.max() >= nv):
+            if n and idx.max() >= nv:
                 raise EngineError(f"SkinWeights {bone}: a vertex index is beyond the {nv} vertices",
                                   self.file, s.line)
             if bone in self.names:
