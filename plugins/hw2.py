@@ -16,7 +16,7 @@ from engine.animation.character import Character, resolve_asset
 from engine.animation.locomotion import stride_speed, sync_walk
 from engine.assets.path_points import load_points
 from engine.components import Transform
-from engine.math.quat import from_axis_angle
+from engine.math.quat import about_y
 from engine.plugins import hookimpl
 
 CURVE_COLOR = (0.95, 0.55, 0.1)
@@ -108,7 +108,7 @@ def _place(app, entity, pw: PathWalk, ch: Character) -> None:
     pw.heading = cf.heading_towards(pos, cf.center_of_interest(path, pw.distance), pw.heading)
     tr = app.world.get(entity, Transform)
     tr.position = np.array([pos[0], 0.0, pos[2]])
-    tr.rotation = from_axis_angle([0.0, 1.0, 0.0], pw.heading)
+    tr.rotation = about_y(pw.heading)
     idle = ch.clip_index(pw.idle_clip) if pw.idle_clip else None
     unit = pw.unit_speed if pw.run is None else pw.run.unit_speed(ch.index, pw.velocity)
     sync_walk(ch, pw.velocity, ch.clip_index(pw.walk_clip), idle, unit)

@@ -21,7 +21,7 @@ from engine.animation.steering import Steering, step
 from engine.components import Transform
 from engine.core.system import log
 from engine.math import small as sm
-from engine.math.quat import from_axis_angle
+from engine.math.quat import about_y
 from engine.plugins import hookimpl
 
 SEED_CHAIN = ["Bone01", "Bone02", "Bone03", "Bone06", "Bone07", "Bone08", "Bone09"]
@@ -176,7 +176,7 @@ def fixed_update(app, dt):
                 gx, gz = x + dx * k, z + dz * k
             x, z, heading = step(steer, x, z, heading, gx, gz, face, dt)
             tr.position = np.array([x, tr.position[1], z])
-            tr.rotation = from_axis_angle([0.0, 1.0, 0.0], heading)
+            tr.rotation = about_y(heading)
             unit = st.unit_speed if st.run is None else st.run.unit_speed(ch.index, steer.speed)
             sync_walk(ch, steer.speed, st.walk, st.idle, unit)
         # reach while standing (a walker out of reach walks first, arms swinging)

@@ -23,9 +23,9 @@ def eye(cam: Camera) -> np.ndarray:
 
 def orientation(cam: Camera) -> np.ndarray:
     """The camera's rotation [x, y, z, w]: yaw about +Y, then pitch down towards the target."""
-    from engine.math.quat import from_axis_angle, mul
+    from engine.math.quat import about_y, from_axis_angle, mul
 
-    return mul(from_axis_angle([0.0, 1.0, 0.0], cam.yaw), from_axis_angle([1.0, 0.0, 0.0], -cam.pitch))
+    return mul(about_y(cam.yaw), from_axis_angle([1.0, 0.0, 0.0], -cam.pitch))
 
 
 def view_matrix(cam: Camera) -> np.ndarray:
