@@ -71,7 +71,9 @@ def _interp(x: float | np.ndarray, xp: np.ndarray, fp: np.ndarray) -> float | np
 
 def clip_cycles(clip: Clip) -> int:
     """Gait cycles the clip holds: its extras.cycles, else its length over extras.cycle
-    (seconds per cycle) rounded, else 1."""
+    (seconds per cycle) rounded, else 1. A looping clip holds whole cycles, so the
+    rounding takes the clip's own length as the truth: a 1.0 s clip marked cycle 0.6 is
+    two cycles of 0.5 s (its walk clock runs 20% faster than stride / 0.6 would say)."""
     cycles, cycle = _number(clip.extras, "cycles"), _number(clip.extras, "cycle")
     if cycles is None and cycle is not None and cycle > 0:
         cycles = round(clip.duration / cycle)
