@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from engine.animation.graph_phase import Gait, feet, measure_gait, stride_speed
+from engine.animation.graph_phase import Gait, cycle_time, feet, measure_gait, stride_speed
 from engine.animation.graph_spec import GraphSpec, StateSpec, holds
 
 if TYPE_CHECKING:
@@ -78,8 +78,8 @@ class GraphRuntime:
 
         self.gait = {name: [gait(c) if st.sync and len(st.clips) > 1 else Gait() for c in st.clips]
                      for name, st in spec.states.items()}
-        self.cycle = {name: np.array([model.clips[c].duration / g.cycles for c, g in zip(st.clips, self.gait[name],
-                                                                                            strict=True)])
+        self.cycle = {name: np.array([cycle_time(model.clips[c], g) for c, g in zip(st.clips, self.gait[name],
+                                                                                      strict=True)])
                       for name, st in spec.states.items()}
         self.stride = {name: np.array([g.stride for g in self.gait[name]]) for name in spec.states}
         contacts = [g.contact for gs in self.gait.values() for g in gs if g.stride > 0 and g.contact is not None]

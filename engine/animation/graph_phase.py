@@ -80,6 +80,11 @@ def clip_cycles(clip: Clip) -> int:
     return max(1, int(cycles)) if cycles is not None else 1
 
 
+def cycle_time(clip: Clip, gait: Gait) -> float:
+    """Seconds one gait cycle of the clip takes (its length over the gait's cycles)."""
+    return clip.duration / gait.cycles
+
+
 def stride_speed(clip: Clip, gait: Gait | None = None) -> float:
     """Metres a second the ground goes back under the clip's planted feet at playback speed
     1 (the body speed that keeps them still): the stride (the gait's; without one, the

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.animation.graph_phase import measure_gait, stride_speed
+from engine.animation.graph_phase import cycle_time, measure_gait, stride_speed
 from engine.animation.pool_blend import BlendSlot, PoolBlend
 from engine.animation.pool_playback import local_times
 
@@ -37,7 +37,7 @@ class RunBlend(PoolBlend):
         self.walk, self.run, self.idle = walk, run, idle
         clips = pool.asset.clips
         self.gaits = [measure_gait(pool.asset, c) for c in (walk, run)]
-        self.cycle = [clips[c].duration / g.cycles for c, g in zip((walk, run), self.gaits, strict=True)]
+        self.cycle = [cycle_time(clips[c], g) for c, g in zip((walk, run), self.gaits, strict=True)]
         self.stride = [g.stride for g in self.gaits]
         self.speeds = [stride_speed(clips[c], g) for c, g in zip((walk, run), self.gaits, strict=True)]
         if min(self.speeds) <= 0:
