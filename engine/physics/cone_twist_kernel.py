@@ -51,6 +51,15 @@ def measure(a, b, axis_a, axis_b, ref_a, ref_b, qp):
 
 
 @njit(cache=True)
+def hinge(qb, rel, axis_b, rest):
+    """One hinge's angle 2 atan2(d . axis_b, d_w) with d = rel rest* (rel = q_b* q_a, the
+    tuples of engine.math.small) and its axis in the world, q_b turning axis_b: the
+    hinge limits' and the hinge motors' one measure."""
+    d = qmul(rel, qconj(rest))
+    return 2.0 * np.arctan2(dot((d[0], d[1], d[2]), axis_b), d[3]), rotate(qb, axis_b)
+
+
+@njit(cache=True)
 def hinge_measure(a, b, axis_b, rest, qp):
     """Each hinge limit's angle 2 atan2(d . axis_b, d_w), d = (q_b* q_a) rest*, and its
     axis in the world (q_b turning axis_b), for orientations qp (N + 1, 4, the world's
@@ -60,9 +69,7 @@ def hinge_measure(a, b, axis_b, rest, qp):
     axis = np.empty((n_lim, 3))
     for i in range(n_lim):
         qb = _q(qp[b[i]])
-        d = qmul(qmul(qconj(qb), _q(qp[a[i]])), qconj(_q(rest[i])))
-        theta[i] = 2.0 * np.arctan2(dot((d[0], d[1], d[2]), _v(axis_b[i])), d[3])
-        turned = rotate(qb, _v(axis_b[i]))
+        theta[i], turned = hinge(qb, qmul(qconj(qb), _q(qp[a[i]])), _v(axis_b[i]), _q(rest[i]))
         for k in range(3):
             axis[i, k] = turned[k]
     return theta, axis

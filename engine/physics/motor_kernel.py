@@ -13,6 +13,7 @@ from engine.math.small_kernels import qconj as _qconj
 from engine.math.small_kernels import qmul as _qmul
 from engine.math.small_kernels import rotate as _rotate
 from engine.physics import joint_kernels as jk
+from engine.physics.cone_twist_kernel import hinge as _hinge
 
 
 @njit(cache=True)
@@ -74,10 +75,8 @@ def rows(a, b, hinge, axis_b, rest, qp, angle, goal_q, spin, k, c, pos, limit, h
             rel = _qmul(_qconj(qb), _q(qp, a[i]))
             turn = _rotate(qb, _v(spin, i))
             if hinge[i]:
-                ax = _v(axis_b, i)
-                d = _qmul(rel, _qconj(_q(rest, i)))
-                off = 2.0 * np.arctan2(d[0] * ax[0] + d[1] * ax[1] + d[2] * ax[2], d[3]) - angle[i]
-                world = _rotate(qb, ax)
+                theta, world = _hinge(qb, rel, _v(axis_b, i), _q(rest, i))
+                off = theta - angle[i]
                 owner[r] = i
                 axes[r, 0], axes[r, 1], axes[r, 2] = world
                 _row(r, pos[i], k[i], c[i], limit[i], h, np.arctan2(np.sin(off), np.cos(off)),
