@@ -187,3 +187,51 @@ def test_a_singular_or_non_finite_system_is_answered_not_raised():
     bad = np.eye(3)
     bad[1, 1] = np.nan
     assert solve_spd(bad, np.array([4.0, 1.0, 1.0])).tolist() == [0.0, 0.0, 0.0]
+
+
+def test_the_envelope_factor_is_numpys_on_a_banded_tree():
+    """Cholesky and the triangular solves that skip the envelope's zeros (a ragdoll's
+    joints in chain order leave most of K_jj zero) against numpy's dense factor and
+    solve; the right-hand side's leading zeros skipped too."""
+    from engine.physics.island_direct import backward, cholesky, envelope, forward
+
+    rng = np.random.default_rng(3)
+    n = 12
+    a = np.zeros((n, n))
+    for i in range(n):          # a chain of 3-row blocks, each coupled to the block before it
+        for j in range(max(0, i - 4), i + 1):
+            a[i, j] = a[j, i] = rng.normal()
+    a = a @ a.T + n * np.eye(n)
+    a[np.abs(a) < 1e-12] = 0.0
+    low, ok = cholesky(a)
+    assert ok
+    np.testing.assert_allclose(low, np.linalg.cholesky(a), atol=1e-12)
+    first = envelope(a)
+    assert first[-1] > 0   # the envelope does skip columns
+    b = np.r_[np.zeros(5), rng.normal(size=n - 5)]
+    np.testing.assert_allclose(backward(low, forward(low, first, b)), np.linalg.solve(a, b), rtol=1e-10)
+
+
+def test_drift_and_bounded_follow_their_formulas():
+    """contact_tuning.drift (h / 2 of the velocity change, capped at |g| h, fixed bodies
+    left) and bounded (no body's push faster than PUSH_SPEED), compiled, against the
+    formulas written out in numpy."""
+    from engine.physics.contact_tuning import PUSH_SPEED, bounded, drift
+
+    rng = np.random.default_rng(4)
+    x = rng.normal(size=(6, 3))
+    dv = rng.normal(scale=0.05, size=(6, 3))
+    dv[2] = 0.0
+    inv_mass = np.array([1.0, 1.0, 1.0, 0.0, 2.0, 0.5])
+    g, h = np.array([0.0, -9.81, 0.0]), 1 / 240
+    cap = 9.81 * h
+    size = np.linalg.norm(dv, axis=1)
+    want = x + 0.5 * h * dv * np.minimum(1.0, cap / np.maximum(size, 1e-300))[:, None] * (inv_mass > 0)[:, None]
+    got = x.copy()
+    moved = drift(got, inv_mass, dv, g, h)
+    np.testing.assert_allclose(got, want, atol=1e-15)
+    assert moved.tolist() == [0, 1, 4, 5]
+    pv = rng.normal(scale=2.0, size=(5, 3))
+    out = bounded(pv)
+    np.testing.assert_allclose(np.linalg.norm(out, axis=1), np.minimum(np.linalg.norm(pv, axis=1), PUSH_SPEED))
+    np.testing.assert_allclose(np.cross(out, pv), 0.0, atol=1e-12)

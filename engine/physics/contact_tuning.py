@@ -20,9 +20,14 @@ def push_speed(depth: np.ndarray, h: float, cap: float = PUSH_SPEED) -> np.ndarr
 
 def bounded(pv: np.ndarray) -> np.ndarray:
     """Pseudo-velocities (N, 3) of the push-out scaled so that no body moves faster than
-    PUSH_SPEED (a stack of overlaps would otherwise add its contacts' speeds up)."""
-    size = np.sqrt(np.einsum("ij,ij->i", pv, pv))
-    return pv * np.minimum(1.0, PUSH_SPEED / np.maximum(size, 1e-300))[:, None]
+    PUSH_SPEED (a stack of overlaps would otherwise add its contacts' speeds up);
+    compiled in engine.physics.tuning_kernel, which the exact islands' kernel calls too."""
+    from engine.physics.tuning_kernel import bounded_into
+
+    pv = np.ascontiguousarray(pv, dtype=np.float64)
+    out = np.empty_like(pv)
+    bounded_into(pv, PUSH_SPEED, out)
+    return out
 
 
 def drift(x: np.ndarray, inv_mass: np.ndarray, dv: np.ndarray, gravity, h: float) -> np.ndarray:
@@ -33,13 +38,12 @@ def drift(x: np.ndarray, inv_mass: np.ndarray, dv: np.ndarray, gravity, h: float
     capped at what gravity gives in a step (|g| h): a hit's larger impulse is not a force
     over the step. This is what makes friction hold on a slope (no creep) and a resting
     body's reported velocity its true motion, in every island, jointed or not."""
-    if gravity is None:
+    cap = 0.0 if gravity is None else float(np.linalg.norm(gravity)) * h
+    if cap <= 0.0 or not len(x):
         return np.zeros(0, dtype=int)
-    cap = float(np.linalg.norm(gravity)) * h
-    size = np.sqrt(np.einsum("ij,ij->i", dv, dv))
-    moved = np.flatnonzero((size > 0.0) & (inv_mass > 0))
-    if cap <= 0.0 or not len(moved):
-        return np.zeros(0, dtype=int)
-    scale = np.minimum(1.0, cap / size[moved])
-    x[moved] += 0.5 * h * dv[moved] * scale[:, None]
-    return moved
+    from engine.physics.tuning_kernel import drift_into
+
+    moved = np.zeros(len(x), dtype=bool)
+    drift_into(x, np.ascontiguousarray(inv_mass, dtype=np.float64), np.ascontiguousarray(dv, dtype=np.float64),
+               cap, h, moved)
+    return np.flatnonzero(moved)

@@ -31,9 +31,8 @@ import numpy as np
 
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Contacts
-from engine.physics.contact_tuning import bounded, drift, push_speed  # one set of tunings for both solvers
-from engine.physics.island_system import IslandSystem, system
-from engine.physics.pgs import prepare
+from engine.physics.contact_tuning import PUSH_SPEED, bounded, drift, push_speed  # one set for both solvers
+from engine.physics.island_system import IslandSystem
 from engine.physics.restitution import bounce, thresholds
 
 PASSES = 6           # contact solves alternated with the joints' velocity projection, at most
@@ -59,40 +58,36 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     friction cones (a ragdoll: many limits and joints pulling on each other). `gravity`
     (3,): positions follow the contacts' impulses over the step (contact_tuning.drift),
     as in the iterative islands, so a box on a jointed ramp holds like one on a fixed
-    slope. `memory`: the coupled system's warm start (engine.physics.contacts_coupled.
-    impulses)."""
-    rows_of = _rows(con, limit_rows, b, friction, restitution)
+    slope. `memory`: the coupled system's warm start (engine.physics.coupled_kernel)."""
+    rows_of = _rows(con, limit_rows, b, friction, restitution,
+                    joint_rows if joint_rows is not None and len(joint_rows[0]) else None)
     if rows_of is None:
         return np.zeros(0, dtype=int)
-    m, nc, n_b, ia, ib, inv_m, inv_i, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction = rows_of
-
-    island = system(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, n_b,
-                    joint_rows if joint_rows is not None and len(joint_rows[0]) else None)
-    coupled = len(island.body) > 3 * m   # the joints' rows in the same system (engine.physics.contacts_coupled)
+    m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction, island = rows_of
+    coupled = len(island.body) > 3 * m   # the joints' rows in the same system (engine.physics.coupled_kernel)
     u = pad_zero(np.concatenate([b.v, b.w], axis=1)).reshape(-1)
     start_v = b.v.copy()
-    fast = thresholds(depth, h)
-    if np.any((e > 0.0) & (island.speeds(u)[0:3 * m:3] < fast)):  # a bouncy hit: the one restitution rule
-        vel, omg = u.reshape(-1, 6)[:, :3].copy(), u.reshape(-1, 6)[:, 3:].copy()
-        bounce(ia, ib, lin[:, 0], ang_a[:, 0], ang_b[:, 0], resp_a[:, 0], resp_b[:, 0], eff[:, 0], inv_m, e, fast,
-                vel, omg)
-        u = np.concatenate([vel, omg], axis=1).reshape(-1)
+    if e.any():
+        fast = thresholds(depth, h)
+        if np.any((e > 0.0) & (island.speeds(u)[0:3 * m:3] < fast)):  # a bouncy hit: the one restitution rule
+            vel, omg = u.reshape(-1, 6)[:, :3].copy(), u.reshape(-1, 6)[:, 3:].copy()
+            bounce(ia, ib, lin[:, 0], ang_a[:, 0], ang_b[:, 0], resp_a[:, 0], resp_b[:, 0], eff[:, 0], inv_m, e,
+                   fast, vel, omg)
+            u = np.concatenate([vel, omg], axis=1).reshape(-1)
     # a contact (or limit) not yet touching may close its gap this step, not more
     target = np.zeros(3 * m)
     target[0::3] = np.where(depth < 0.0, depth / h, 0.0)
     touched = np.unique(np.concatenate([ia, ib]))
     touched = touched[touched < n_b]
     alternate = between is not None and held is not None and bool(held[touched].any())
+    if coupled:
+        moved = _coupled(b, island, target, u, friction, memory, _bias(depth, nc, h), h, gravity)
+        if alternate and held[moved].any():
+            reproject()
+        return touched
     held6 = None if held is None else np.repeat(np.append(held, False), 6)
     for _ in range(PASSES if alternate else 1):
         before = u
-        if coupled:
-            from engine.physics.contacts_coupled import impulses
-
-            u = u + impulses(island, target, u, friction, memory)
-            b.v[:] = u.reshape(-1, 6)[:n_b, :3]
-            b.w[:] = u.reshape(-1, 6)[:n_b, 3:]
-            break
         du = island.settle(target, u, friction, strict)
         if du is None:
             return None
@@ -107,54 +102,81 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
             break
 
     drifted = drift(b.x, b.inv_mass, b.v - start_v, gravity, h)
-    moved = np.union1d(drifted, _push_out(b, h, depth, island, nc))
+    moved = np.union1d(drifted, _push_out(b, h, _bias(depth, nc, h), island))
     if alternate and held[moved].any():
         reproject()
     return touched
 
 
-def _rows(con: Contacts, limit_rows, b: Bodies, friction, restitution):
+def _coupled(b: Bodies, island: IslandSystem, target: np.ndarray, u: np.ndarray, friction: np.ndarray,
+             memory: dict | None, bias: np.ndarray, h: float, gravity) -> np.ndarray:
+    """A ragdoll's island: its contacts', limits' and joints' impulses in one system
+    (engine.physics.coupled_kernel), the drift and the push-out, in one compiled call;
+    returns the bodies the drift or push-out moved."""
+    from engine.physics import coupled_kernel as cc
+
+    full = np.concatenate([target, np.zeros(len(island.body) - len(target))])
+    warm = None if memory is None else memory.get("lam")
+    cap = 0.0 if gravity is None else float(np.linalg.norm(gravity)) * h
+    lam, u6, b.x, b.q, moved = cc.step(
+        island.body, island.jac, island.wjt, island.k, full, u.reshape(-1, 6), island.m,
+        np.ascontiguousarray(np.broadcast_to(friction, island.m), dtype=float),
+        np.zeros(0) if warm is None else warm, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE,
+        np.ascontiguousarray(b.x, dtype=float), np.ascontiguousarray(b.q, dtype=float),
+        np.ascontiguousarray(b.inv_mass, dtype=float), bias, h, cap, PUSH_SPEED)
+    if memory is not None:
+        memory["lam"] = lam
+    n_b = len(b)
+    b.v[:] = u6[:n_b, :3]
+    b.w[:] = u6[:n_b, 3:]
+    return np.flatnonzero(moved)
+
+
+def _bias(depth: np.ndarray, nc: int, h: float) -> np.ndarray:
+    """The push-out's speed per row: the contacts' bounded (contact_tuning.push_speed),
+    the limits' (after them) whole."""
+    return np.concatenate([push_speed(depth[:nc], h), push_speed(depth[nc:], h, np.inf)])
+
+
+def _rows(con: Contacts, limit_rows, b: Bodies, friction, restitution, joint_rows=None):
     """The contacts' and limits' rows (three per contact: normal and two tangents; one per
-    limit) with their responses and effective masses, or None when there are none."""
+    limit) with their responses and effective masses, and with the joints' rows
+    (`joint_rows`) their IslandSystem, built in one compiled call
+    (engine.physics.island_rows.build); None when there are none."""
+    from engine.physics.island_rows import build
+
     la, lb, laxis, lgap = limit_rows
     nc = len(con)
     m = nc + len(la)
     if not m:
         return None
     n_b = len(b)
-    ia = np.concatenate([con.a, la])
-    ib = np.where(np.concatenate([con.b, lb]) < 0, n_b, np.concatenate([con.b, lb]))
-    xp = pad_zero(b.x)
+    ia = np.concatenate([con.a, la]).astype(np.int64)
+    ib = np.concatenate([con.b, lb]).astype(np.int64)
+    ib[ib < 0] = n_b
     inv_m = pad_zero(b.inv_mass)
-    inv_i = pad_zero(b.inv_inertia_world())
-    lin = np.zeros((m, 3, 3))              # per row: the linear part, then the angular ones
-    ang_a, ang_b = np.zeros((m, 3, 3)), np.zeros((m, 3, 3))
-    resp_a, resp_b, eff = np.zeros((m, 3, 3)), np.zeros((m, 3, 3)), np.zeros((m, 3))
-    if nc:   # the contacts' rows: built as the iterative islands build theirs (one builder, compiled)
-        ca, cb = ia[:nc].astype(np.int64), ib[:nc].astype(np.int64)
-        lin[:nc], ang_a[:nc], ang_b[:nc], resp_a[:nc], resp_b[:nc], eff[:nc] = prepare(
-            ca, cb, np.ascontiguousarray(con.point), np.ascontiguousarray(con.normal), xp, inv_m, inv_i)
-    if len(la):   # a limit: (w_a - w_b) . axis, no tangent rows
-        ang_a[nc:, 0] = ang_b[nc:, 0] = laxis
-        resp_a[nc:, 0] = np.einsum("mij,mj->mi", inv_i[ia[nc:]], laxis)
-        resp_b[nc:, 0] = np.einsum("mij,mj->mi", inv_i[ib[nc:]], laxis)
-        k = np.einsum("mi,mi->m", laxis, resp_a[nc:, 0] + resp_b[nc:, 0])
-        eff[nc:, 0] = np.where(k > 1e-12, 1.0 / np.maximum(k, 1e-12), 0.0)
+    jb, body = joint_rows if joint_rows is not None else (np.zeros((0, 2, 6)), np.zeros((0, 2), dtype=np.int64))
+    side = np.where(body < 0, n_b, body).astype(np.int64)
+    f = np.ascontiguousarray
+    lin, ang_a, ang_b, resp_a, resp_b, eff, *sides = build(
+        ia, ib, nc, f(con.point, dtype=float), f(con.normal, dtype=float), f(laxis, dtype=float), pad_zero(b.x),
+        inv_m, pad_zero(b.inv_inertia_world()), f(jb, dtype=float), side)
+    rest = np.append(restitution, 0.0)
     e = np.zeros(m)
-    e[:nc] = np.maximum(restitution[con.a], np.append(restitution, 0.0)[ib[:nc]])
+    e[:nc] = np.maximum(rest[ia[:nc]], rest[ib[:nc]])
     depth = np.concatenate([con.depth, -lgap])
-    friction = np.concatenate([np.broadcast_to(friction, nc), np.zeros(len(la))])  # a limit has no tangent rows
-    return m, nc, n_b, ia, ib, inv_m, inv_i, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction
+    mu = np.zeros(m)
+    mu[:nc] = friction   # a limit has no tangent rows
+    return (m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, mu,
+            IslandSystem(*sides, m, n_b + 1))
 
 
-def _push_out(b: Bodies, h: float, depth: np.ndarray, island: IslandSystem, nc: int) -> np.ndarray:
+def _push_out(b: Bodies, h: float, bias: np.ndarray, island: IslandSystem) -> np.ndarray:
     """Penetration: split impulses on pseudo-velocities (normal rows only, the joints'
-    rows held at 0), then a position move of BETA of each depth beyond SLOP (contacts'
-    at a bounded speed; the nc contacts come before the limits, whose angles are put
-    back whole); returns the bodies moved."""
+    rows held at 0) at `bias` per row (_bias), then a position move at a bounded speed;
+    returns the bodies moved."""
     from engine.physics.integrators import rotate_by
 
-    bias = np.concatenate([push_speed(depth[:nc], h), push_speed(depth[nc:], h, np.inf)])
     if bias.max() <= 0.0:
         return np.zeros(0, dtype=int)
     pu = island.push(bias)[:len(b)]

@@ -16,15 +16,32 @@ REGULARISE = 1e-9    # of the mean diagonal: picks the least-norm share of redun
 
 
 @njit(cache=True)
+def envelope(a):
+    """Each row's first nonzero column at or left of the diagonal: the Cholesky factor's
+    rows start there too (no fill-in left of a row's envelope), so the loops below skip
+    only exact zeros and give the dense loops' answer bit for bit, at a fraction of the
+    cost where the rows are ordered along a chain or tree (a ragdoll's joints)."""
+    n = len(a)
+    first = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        j = 0
+        while j < i and a[i, j] == 0.0:
+            j += 1
+        first[i] = j
+    return first
+
+
+@njit(cache=True)
 def cholesky(a):
     """The lower factor L of a = L L^T, and whether every pivot was positive (False:
-    singular, indefinite or not finite)."""
+    singular, indefinite or not finite), within a's envelope."""
     n = len(a)
     low = np.zeros((n, n))
+    first = envelope(a)
     for i in range(n):
-        for j in range(i + 1):
+        for j in range(first[i], i + 1):
             acc = a[i, j]
-            for p in range(j):
+            for p in range(max(first[i], first[j]), j):
                 acc -= low[i, p] * low[j, p]
             if i == j:
                 if not acc > 0.0:   # also NaN
@@ -36,13 +53,17 @@ def cholesky(a):
 
 
 @njit(cache=True)
-def forward(low, b):
-    """L^-1 b."""
+def forward(low, first, b):
+    """L^-1 b, L's rows starting at `first` (envelope) and b's leading zeros skipped:
+    exact zeros, so the dense loop's answer bit for bit."""
     n = len(b)
-    y = np.empty(n)
-    for i in range(n):
+    y = np.zeros(n)
+    start = 0
+    while start < n and b[start] == 0.0:
+        start += 1
+    for i in range(start, n):
         acc = b[i]
-        for p in range(i):
+        for p in range(max(start, first[i]), i):
             acc -= low[i, p] * y[p]
         y[i] = acc / low[i, i]
     return y
@@ -56,7 +77,8 @@ def backward(low, y):
     for i in range(n - 1, -1, -1):
         acc = y[i]
         for p in range(i + 1, n):
-            acc -= low[p, i] * x[p]
+            if low[p, i] != 0.0:
+                acc -= low[p, i] * x[p]
         x[i] = acc / low[i, i]
     return x
 
@@ -72,7 +94,7 @@ def solve_spd(a, b):
     n = len(b)
     low, ok = cholesky(a)
     if ok:
-        return backward(low, forward(low, b))
+        return backward(low, forward(low, envelope(a), b))
     mean = 0.0
     for i in range(n):
         mean += abs(a[i, i]) / n
@@ -86,7 +108,7 @@ def solve_spd(a, b):
                 raised[i, i] += shift * mean
             low, ok = cholesky(raised)
             if ok:
-                return backward(low, forward(low, b))
+                return backward(low, forward(low, envelope(raised), b))
     return np.zeros(n)
 
 
@@ -151,20 +173,26 @@ def direct(k, rhs, m, per, extra):
     low, ok = cholesky(kjj)
     if not ok:   # the joints' block alone not positive definite: the whole system's active set
         return _active_set(k, rhs, m, per, extra, eps)
-    xt = np.empty((nc, extra))        # (L^-1 K_jc)^T, a contact row's column at a time
+    first = envelope(kjj)
+    xt = np.empty((nc, extra))        # (L^-1 K_jc)^T, a contact row's column at a time ...
+    lead = np.empty(nc, dtype=np.int64)  # ... zero before lead[c]
     for c in range(nc):
-        xt[c] = forward(low, np.ascontiguousarray(k[nc:, c]))
-    yj = forward(low, np.ascontiguousarray(rhs[nc:]))
+        xt[c] = forward(low, first, np.ascontiguousarray(k[nc:, c]))
+        p = 0
+        while p < extra and xt[c, p] == 0.0:
+            p += 1
+        lead[c] = p
+    yj = forward(low, first, np.ascontiguousarray(rhs[nc:]))
     schur = np.empty((nc, nc))
     rc = np.empty(nc)
     for i in range(nc):
         acc = rhs[i]
-        for p in range(extra):
+        for p in range(lead[i], extra):
             acc -= xt[i, p] * yj[p]
         rc[i] = acc
         for j in range(i + 1):
             acc = k[i, j]
-            for p in range(extra):
+            for p in range(max(lead[i], lead[j]), extra):
                 acc -= xt[i, p] * xt[j, p]
             schur[i, j] = schur[j, i] = acc
     lam = np.zeros(n)

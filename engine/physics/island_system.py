@@ -4,7 +4,7 @@ joints' rows after them, held as each row's two sides (body, J's part, W J^T's p
 with their Delassus matrix K = J W J^T over the island's own bodies (the world padded
 as the last). The direct solve, the Gauss-Seidel passes and the push-out on it are
 compiled (engine.physics.island_kernel); engine.physics.contacts_exact and
-engine.physics.contacts_coupled decide what to solve.
+engine.physics.coupled_kernel decide what to solve.
 """
 
 from __future__ import annotations

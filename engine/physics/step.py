@@ -27,10 +27,10 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
                     "normal rows of bouncy pairs that approach faster than 0.2 m/s, until none does "
                     "(restitution.bounce, compiled)", True),
     ("warm start", "last step's impulses on the matching contacts (pgs.warm_start; iterative islands), and "
-                   "a still ragdoll's coupled rows from last step's (contacts_coupled.impulses)", True),
+                   "a still ragdoll's coupled rows from last step's (coupled_kernel)", True),
     ("solve", "per island, one friction model (a disc, |lambda_t| <= mu lambda_n): Gauss-Seidel on the "
               "sparse rows (pgs.solve), or the direct solve of jointed and limited islands (contacts_exact; "
-              "a ragdoll's contacts, limits and joints in one system, contacts_coupled) with the one "
+              "a ragdoll's contacts, limits and joints in one system, coupled_kernel) with the one "
               "Gauss-Seidel where it slides, compiled over the rows' sides (island_system, island_kernel)", True),
     ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
     ("drift", "positions follow the contacts' impulses over the step, in every island "
