@@ -140,12 +140,39 @@ def test_velocity_form_gauss_seidel_is_the_dense_one():
     assert np.all(tangent <= 0.4 * mine[0:3 * s.m:3] + 1e-12) and np.all(mine[0:3 * s.m:3] >= 0)
 
 
+def _reference_pgs(k, rhs, lam, m, mu, passes, tol, omega):
+    """Projected Gauss-Seidel over-relaxed by omega on the dense K, written out row by
+    row: each contact's normal (>= 0), then its two tangents from the same impulses
+    scaled into the disc of radius mu times the normal, then the free rows."""
+    lam = lam.copy()
+    n = len(rhs)
+    for _ in range(passes):
+        biggest = 0.0
+        for c in range(m):
+            i = 3 * c
+            new = max(lam[i] + omega * (rhs[i] - k[i] @ lam) / k[i, i], 0.0)
+            biggest = max(biggest, abs(new - lam[i]))
+            lam[i] = new
+            t = lam[i + 1:i + 3] + omega * (rhs[i + 1:i + 3] - k[i + 1:i + 3] @ lam) / np.diag(k)[i + 1:i + 3]
+            size, most = np.hypot(*t), mu[c] * lam[i]
+            if size > most:
+                t = t * (most / size if size > 0 else 0.0)
+            biggest = max(biggest, np.abs(t - lam[i + 1:i + 3]).max())
+            lam[i + 1:i + 3] = t
+        for r in range(3 * m, n):
+            delta = omega * (rhs[r] - k[r] @ lam) / k[r, r]
+            biggest = max(biggest, abs(delta))
+            lam[r] += delta
+        if biggest < tol:
+            break
+    return lam
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_coupled_impulses_are_the_dense_reference(seed):
-    """ik.impulses against numpy: the direct answer where it holds, else dense Gauss-Seidel
-    from the direct answer clipped (200 passes) or from a nearer warm start (50)."""
-    from engine.physics.solver_kernels import box_pgs
-
+    """ik.impulses against numpy: the direct answer where it holds, else Gauss-Seidel
+    over-relaxed by ik.OMEGA from the direct answer clipped (200 passes) or from a nearer
+    warm start (50), written out densely."""
     s, jac, wjt, rng = island(seed)
     extra = len(s.body) - 3 * s.m
     u = rng.normal(size=(s.bodies, 6))
@@ -159,8 +186,7 @@ def test_coupled_impulses_are_the_dense_reference(seed):
         start, passes = ik.clip(direct, s.m, mu), 200
         if len(warm) and ik.error(s.k, rhs, ik.clip(warm, s.m, mu), s.m) < ik.error(s.k, rhs, start, s.m):
             start, passes = ik.clip(warm, s.m, mu), 50
-        want = start.copy()
-        box_pgs(s.k, rhs, want, *_bounds(s.m, extra, mu), passes, 1e-10)
+        want = _reference_pgs(s.k, rhs, start, s.m, mu, passes, 1e-10, ik.OMEGA)
         np.testing.assert_allclose(lam, want, rtol=1e-7, atol=1e-7)
         np.testing.assert_allclose(du.reshape(-1), wjt @ lam, atol=1e-9)
 

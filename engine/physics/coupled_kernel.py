@@ -25,7 +25,8 @@ from engine.physics.island_kernel import impulses, push
 from engine.physics.rattle_kernel import rotate_all
 from engine.physics.tuning_kernel import bounded_into, drift_into
 
-ITERATIONS = 200   # Gauss-Seidel passes at most, where the direct answer slides or leaves a row behind ...
+ITERATIONS = 120   # Gauss-Seidel passes at most (over-relaxed: island_kernel.OMEGA), where the direct
+                   # answer slides or leaves a row behind ...
 WARM_ITERATIONS = 50  # ... and where last step's impulses of the same system start them
 TOLERANCE = 1e-10  # impulse change (N s) under which the passes stop
 

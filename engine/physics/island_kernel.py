@@ -16,6 +16,10 @@ from numba import njit
 from engine.physics.island_direct import direct
 from engine.physics.joint_kernels import spread, times, weighted
 
+OMEGA = 1.3   # the coupled system's passes over-relaxed: on a falling ragdoll's systems 120 passes
+              # come 3 to 30 times nearer the answer than 200 plain ones; from about 1.6 the
+              # friction discs' projection makes them diverge
+
 
 @njit(cache=True)
 def sides(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, jb, jside, inv_i):
@@ -142,12 +146,13 @@ def _move(body, wjt, du, r, delta):
 
 
 @njit(cache=True)
-def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb):
+def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb, omega=1.0):
     """Projected Gauss-Seidel on K lambda = rhs in velocity form, improving `lam` in
     place: contact normals >= 0, each contact's two friction rows updated together
     from the same velocities and scaled into the disc of radius mu times its normal
     impulse (the one friction model), the rows after the contacts free. Returns the
-    passes run (stops when no impulse changes by more than tol)."""
+    passes run (stops when no impulse changes by more than tol). `omega`: each row's
+    step times this (successive over-relaxation; 1 is plain Gauss-Seidel)."""
     n = len(rhs)
     du = change(body, wjt, lam, nb)
     for it in range(iterations):
@@ -156,7 +161,7 @@ def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb):
             i = 3 * c
             new = lam[i]
             if k[i, i] > 1e-300:
-                new = max(new + _residual(body, jac, du, rhs, i) / k[i, i], 0.0)
+                new = max(new + omega * _residual(body, jac, du, rhs, i) / k[i, i], 0.0)
             else:
                 new = max(new, 0.0)
             delta = new - lam[i]
@@ -166,9 +171,9 @@ def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb):
                 _move(body, wjt, du, i, delta)
             t0, t1 = lam[i + 1], lam[i + 2]   # both tangents from the same velocities
             if k[i + 1, i + 1] > 1e-300:
-                t0 += _residual(body, jac, du, rhs, i + 1) / k[i + 1, i + 1]
+                t0 += omega * _residual(body, jac, du, rhs, i + 1) / k[i + 1, i + 1]
             if k[i + 2, i + 2] > 1e-300:
-                t1 += _residual(body, jac, du, rhs, i + 2) / k[i + 2, i + 2]
+                t1 += omega * _residual(body, jac, du, rhs, i + 2) / k[i + 2, i + 2]
             lim = mu[c] * max(lam[i], 0.0)
             size = np.sqrt(t0 * t0 + t1 * t1)
             if size > lim:
@@ -182,7 +187,7 @@ def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb):
                     _move(body, wjt, du, r, delta)
         for r in range(3 * m, n):
             if k[r, r] > 1e-300:
-                delta = _residual(body, jac, du, rhs, r) / k[r, r]
+                delta = omega * _residual(body, jac, du, rhs, r) / k[r, r]
                 biggest = max(biggest, abs(delta))
                 if delta != 0.0:
                     lam[r] += delta
@@ -236,7 +241,7 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
             if error(k, rhs, again, m) < error(k, rhs, start, m):
                 start, passes = again, warm_iterations
         lam = start
-        gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, passes, tol, len(u))
+        gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, passes, tol, len(u), OMEGA)
     return lam, change(body, wjt, lam, len(u))
 
 
