@@ -12,8 +12,6 @@ penetration). No matrix over the whole scene is ever formed.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
 from engine.math import quat
@@ -132,7 +130,7 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
            strict: bool = False, joints=None, gravity=None) -> np.ndarray | None:
     """The exact solve on the bodies these contacts and limits touch, as a compact set
     (the rest of the scene does not enter its matrices); with `joints`, also every body
-    jointed to those, and the joints' rows."""
+    jointed to those, and the joints' rows (a ragdoll: _coupled)."""
     from engine.physics import contacts_exact
 
     ids = np.unique(np.concatenate([con.a, con.b, lim[0], lim[1]]))
@@ -151,14 +149,15 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
                 break
             mark = grown
         ids = np.flatnonzero(mark[:-1])
-    where = np.full(len(b) + 1, -1)
+    where = np.full(len(b) + 1, -1)   # a body's index in the island (-1: the world, or not in it)
     where[ids] = np.arange(len(ids))
-
-    def local(k):
-        return np.where(k < 0, -1, where[k])
-
-    sub = replace(b, names=[b.names[k] for k in ids.tolist()], x=b.x[ids], q=b.q[ids], v=b.v[ids], w=b.w[ids],
-                  inv_mass=b.inv_mass[ids], inertia=b.inertia[ids], mass=b.mass[ids])
+    con_l = Contacts(where[con.a], where[con.b], con.point, con.normal, con.depth)
+    lim_l = (where[lim[0]], where[lim[1]], lim[2], lim[3])
+    if on is not None and on.any():
+        return _coupled(c, b, con, lim, con_l, lim_l, ids, where, np.repeat(on, joints.rows), h, held, reproject,
+                        joints, gravity)
+    sub = Bodies([b.names[k] for k in ids.tolist()], b.x[ids], b.q[ids], b.v[ids], b.w[ids], b.inv_mass[ids],
+                 b.inertia[ids], b.mass[ids])
 
     def out() -> None:
         b.x[ids], b.q[ids], b.v[ids], b.w[ids] = sub.x, sub.q, sub.v, sub.w
@@ -176,23 +175,32 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
             back()
         return call
 
-    con_l = Contacts(local(con.a), local(con.b), con.point, con.normal, con.depth)
-    lim_l = (local(lim[0]), local(lim[1]), lim[2], lim[3])
-    rows, memory = None, None
-    if on is not None and on.any():
-        from engine.physics.constraints import blocks, row_bodies
-
-        mine = np.repeat(on, joints.rows)
-        rows = (blocks(joints, b.x, b.q)[mine], local(row_bodies(joints)[mine]))
-        memory = _coupled_memory(c, con, lim, mine, _still(b, ids))
     touched = contacts_exact.solve(con_l, lim_l, sub, h, c.pair_friction(con.a, con.b), c.restitution[ids],
                                    None if held is None else held[ids], wrap(between), wrap(reproject), strict,
-                                   joint_rows=rows, gravity=gravity, memory=memory)
-    if memory is not None:
-        c.cache["coupled"] = memory
+                                   gravity=gravity)
     if touched is None:
         return None
     out()
+    return ids[touched]
+
+
+def _coupled(c: Colliders, b: Bodies, con: Contacts, lim, con_l: Contacts, lim_l, ids: np.ndarray,
+             where: np.ndarray, rows: np.ndarray, h: float, held, reproject, joints, gravity) -> np.ndarray:
+    """A ragdoll's island (engine.physics.contacts_exact.coupled) on its bodies `ids`, with
+    the joints' `rows` (a mask over the stacked rows) that reach them; the joints put
+    back where the push-out moved a jointed body."""
+    from engine.physics.constraints import blocks, row_bodies
+    from engine.physics.contacts_exact import coupled
+
+    memory = _coupled_memory(c, con, lim, rows, _still(b, ids))
+    joint_rows = (blocks(joints, b.x, b.q)[rows], where[row_bodies(joints)[rows]])
+    x, q, v, w, moved, touched = coupled(
+        con_l, lim_l, b.x[ids], b.q[ids], b.v[ids], b.w[ids], b.inv_mass[ids], b.inv_inertia_world()[ids], h,
+        c.pair_friction(con.a, con.b), c.restitution[ids], joint_rows, gravity, memory)
+    c.cache["coupled"] = memory
+    b.x[ids], b.q[ids], b.v[ids], b.w[ids] = x, q, v, w
+    if reproject is not None and held is not None and held[ids[touched]].any() and held[ids[moved]].any():
+        reproject()
     return ids[touched]
 
 

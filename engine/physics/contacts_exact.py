@@ -39,8 +39,7 @@ PASSES = 6           # contact solves alternated with the joints' velocity proje
 
 
 def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, restitution: np.ndarray,
-          held=None, between=None, reproject=None, strict: bool = False, joint_rows=None,
-          gravity=None, memory: dict | None = None) -> np.ndarray | None:
+          held=None, between=None, reproject=None, strict: bool = False, gravity=None) -> np.ndarray | None:
     """Apply the contacts' (and the near hinge limits' rows, see engine.physics.limits)
     impulses and position corrections on bodies `b` (an island's own, see
     engine.physics.contacts); returns the bodies the contacts touched. `held` (N,) bool:
@@ -52,39 +51,19 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     rest instead of buzzing. Where the push-out moves a jointed body, `reproject()`
     puts the joints back. `strict`: where the direct answer leaves a friction cone
     (something slides), change nothing and return None (the caller keeps its own answer).
-    `joint_rows` (blocks (R, 2, 6), bodies (R, 2), as engine.physics.constraints.blocks
-    gives them): the joints' velocity rows, solved in the same system as equalities
-    (J u = 0) instead of alternating, wherever the direct answer stays inside the
-    friction cones (a ragdoll: many limits and joints pulling on each other). `gravity`
-    (3,): positions follow the contacts' impulses over the step (contact_tuning.drift),
-    as in the iterative islands, so a box on a jointed ramp holds like one on a fixed
-    slope. `memory`: the coupled system's warm start (engine.physics.coupled_kernel)."""
-    rows_of = _rows(con, limit_rows, b, friction, restitution,
-                    joint_rows if joint_rows is not None and len(joint_rows[0]) else None)
+    `gravity` (3,): positions follow the contacts' impulses over the step
+    (contact_tuning.drift), as in the iterative islands, so a box on a jointed ramp holds
+    like one on a fixed slope. A ragdoll's islands go to `coupled` instead."""
+    rows_of = _rows(con, limit_rows, b.x, b.inv_mass, b.inv_inertia_world(), friction, restitution)
     if rows_of is None:
         return np.zeros(0, dtype=int)
-    m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, friction, island = rows_of
-    coupled = len(island.body) > 3 * m   # the joints' rows in the same system (engine.physics.coupled_kernel)
-    u = pad_zero(np.concatenate([b.v, b.w], axis=1)).reshape(-1)
+    m, nc, n_b, ia, ib, parts, e, depth, friction, island = rows_of
+    u = _bounced(island, e, parts, depth, h, pad_zero(np.concatenate([b.v, b.w], axis=1)))
     start_v = b.v.copy()
-    if e.any():
-        fast = thresholds(depth, h)
-        if np.any((e > 0.0) & (island.speeds(u)[0:3 * m:3] < fast)):  # a bouncy hit: the one restitution rule
-            vel, omg = u.reshape(-1, 6)[:, :3].copy(), u.reshape(-1, 6)[:, 3:].copy()
-            bounce(ia, ib, lin[:, 0], ang_a[:, 0], ang_b[:, 0], resp_a[:, 0], resp_b[:, 0], eff[:, 0], inv_m, e,
-                   fast, vel, omg)
-            u = np.concatenate([vel, omg], axis=1).reshape(-1)
-    # a contact (or limit) not yet touching may close its gap this step, not more
-    target = np.zeros(3 * m)
-    target[0::3] = np.where(depth < 0.0, depth / h, 0.0)
+    target = _target(depth, h)
     touched = np.unique(np.concatenate([ia, ib]))
     touched = touched[touched < n_b]
     alternate = between is not None and held is not None and bool(held[touched].any())
-    if coupled:
-        moved = _coupled(b, island, target, u, friction, memory, _bias(depth, nc, h), h, gravity)
-        if alternate and held[moved].any():
-            reproject()
-        return touched
     held6 = None if held is None else np.repeat(np.append(held, False), 6)
     for _ in range(PASSES if alternate else 1):
         before = u
@@ -108,28 +87,59 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     return touched
 
 
-def _coupled(b: Bodies, island: IslandSystem, target: np.ndarray, u: np.ndarray, friction: np.ndarray,
-             memory: dict | None, bias: np.ndarray, h: float, gravity) -> np.ndarray:
-    """A ragdoll's island: its contacts', limits' and joints' impulses in one system
-    (engine.physics.coupled_kernel), the drift and the push-out, in one compiled call;
-    returns the bodies the drift or push-out moved."""
+def coupled(con: Contacts, limit_rows, x: np.ndarray, q: np.ndarray, v: np.ndarray, w: np.ndarray,
+            inv_mass: np.ndarray, inv_i: np.ndarray, h: float, friction, restitution: np.ndarray, joint_rows,
+            gravity, memory: dict | None):
+    """A ragdoll's island (engine.physics.coupled_kernel): its contacts', limits' and
+    joints' rows (`joint_rows`: blocks (R, 2, 6) and bodies (R, 2), -1 the world, as
+    engine.physics.constraints.blocks gives them) in one system, solved with the drift
+    and the push-out in one compiled call, on the island's own bodies' arrays (N,):
+    returns their new x, q, v, w, the bodies the drift or push-out moved and the bodies
+    the contacts touched. `memory`: the warm start, left holding this step's impulses."""
     from engine.physics import coupled_kernel as cc
 
-    full = np.concatenate([target, np.zeros(len(island.body) - len(target))])
+    rows_of = _rows(con, limit_rows, x, inv_mass, inv_i, friction, restitution, joint_rows)
+    if rows_of is None:
+        return x, q, v, w, np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    m, nc, n_b, ia, ib, parts, e, depth, mu, island = rows_of
+    u = _bounced(island, e, parts, depth, h, pad_zero(np.concatenate([v, w], axis=1)))
+    full = np.zeros(len(island.body))
+    full[:3 * m] = _target(depth, h)
     warm = None if memory is None else memory.get("lam")
     cap = 0.0 if gravity is None else float(np.linalg.norm(gravity)) * h
-    lam, u6, b.x, b.q, moved = cc.step(
-        island.body, island.jac, island.wjt, island.k, full, u.reshape(-1, 6), island.m,
-        np.ascontiguousarray(np.broadcast_to(friction, island.m), dtype=float),
+    lam, u6, x, q, moved = cc.step(
+        island.body, island.jac, island.wjt, island.k, full, u.reshape(-1, 6), m, mu,
         np.zeros(0) if warm is None else warm, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE,
-        np.ascontiguousarray(b.x, dtype=float), np.ascontiguousarray(b.q, dtype=float),
-        np.ascontiguousarray(b.inv_mass, dtype=float), bias, h, cap, PUSH_SPEED)
+        *(np.ascontiguousarray(a, dtype=float) for a in (x, q, v, inv_mass)), _bias(depth, nc, h), h, cap,
+        PUSH_SPEED)
     if memory is not None:
         memory["lam"] = lam
-    n_b = len(b)
-    b.v[:] = u6[:n_b, :3]
-    b.w[:] = u6[:n_b, 3:]
-    return np.flatnonzero(moved)
+    touched = np.unique(np.concatenate([ia, ib]))
+    return x, q, u6[:n_b, :3], u6[:n_b, 3:], np.flatnonzero(moved), touched[touched < n_b]
+
+
+def _bounced(island: IslandSystem, e: np.ndarray, parts: tuple, depth: np.ndarray, h: float,
+             u: np.ndarray) -> np.ndarray:
+    """The velocities u (N + 1, 6) after the one restitution rule's collision passes on
+    the bouncy rows that approach fast (engine.physics.restitution; `parts`: the rows'
+    bodies, inverse masses and triples as _rows gives them), flattened."""
+    if e.any():
+        fast = thresholds(depth, h)
+        if np.any((e > 0.0) & (island.speeds(u)[0:3 * island.m:3] < fast)):
+            ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff = parts
+            vel, omg = u[:, :3].copy(), u[:, 3:].copy()
+            bounce(ia, ib, lin[:, 0], ang_a[:, 0], ang_b[:, 0], resp_a[:, 0], resp_b[:, 0], eff[:, 0], inv_m, e,
+                   fast, vel, omg)
+            u = np.concatenate([vel, omg], axis=1)
+    return u.reshape(-1)
+
+
+def _target(depth: np.ndarray, h: float) -> np.ndarray:
+    """Each row triple's target speeds: a contact (or limit) not yet touching may close
+    its gap this step, not more; the tangents 0."""
+    target = np.zeros(3 * len(depth))
+    target[0::3] = np.where(depth < 0.0, depth / h, 0.0)
+    return target
 
 
 def _bias(depth: np.ndarray, nc: int, h: float) -> np.ndarray:
@@ -138,10 +148,11 @@ def _bias(depth: np.ndarray, nc: int, h: float) -> np.ndarray:
     return np.concatenate([push_speed(depth[:nc], h), push_speed(depth[nc:], h, np.inf)])
 
 
-def _rows(con: Contacts, limit_rows, b: Bodies, friction, restitution, joint_rows=None):
+def _rows(con: Contacts, limit_rows, x: np.ndarray, inv_mass: np.ndarray, inv_i: np.ndarray, friction,
+          restitution: np.ndarray, joint_rows=None):
     """The contacts' and limits' rows (three per contact: normal and two tangents; one per
-    limit) with their responses and effective masses, and with the joints' rows
-    (`joint_rows`) their IslandSystem, built in one compiled call
+    limit) over bodies x, inv_mass, inv_i (N,), with the joints' rows (`joint_rows`)
+    after them, as an IslandSystem, built in one compiled call
     (engine.physics.island_rows.build); None when there are none."""
     from engine.physics.island_rows import build
 
@@ -150,25 +161,24 @@ def _rows(con: Contacts, limit_rows, b: Bodies, friction, restitution, joint_row
     m = nc + len(la)
     if not m:
         return None
-    n_b = len(b)
+    n_b = len(x)
     ia = np.concatenate([con.a, la]).astype(np.int64)
     ib = np.concatenate([con.b, lb]).astype(np.int64)
     ib[ib < 0] = n_b
-    inv_m = pad_zero(b.inv_mass)
+    inv_m = pad_zero(inv_mass)
     jb, body = joint_rows if joint_rows is not None else (np.zeros((0, 2, 6)), np.zeros((0, 2), dtype=np.int64))
     side = np.where(body < 0, n_b, body).astype(np.int64)
     f = np.ascontiguousarray
-    lin, ang_a, ang_b, resp_a, resp_b, eff, *sides = build(
-        ia, ib, nc, f(con.point, dtype=float), f(con.normal, dtype=float), f(laxis, dtype=float), pad_zero(b.x),
-        inv_m, pad_zero(b.inv_inertia_world()), f(jb, dtype=float), side)
+    *triples, body, jac, wjt, k = build(
+        ia, ib, nc, f(con.point, dtype=float), f(con.normal, dtype=float), f(laxis, dtype=float), pad_zero(x),
+        inv_m, pad_zero(inv_i), f(jb, dtype=float), side)
     rest = np.append(restitution, 0.0)
     e = np.zeros(m)
     e[:nc] = np.maximum(rest[ia[:nc]], rest[ib[:nc]])
     depth = np.concatenate([con.depth, -lgap])
     mu = np.zeros(m)
     mu[:nc] = friction   # a limit has no tangent rows
-    return (m, nc, n_b, ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff, e, depth, mu,
-            IslandSystem(*sides, m, n_b + 1))
+    return m, nc, n_b, ia, ib, (ia, ib, inv_m, *triples), e, depth, mu, IslandSystem(body, jac, wjt, k, m, n_b + 1)
 
 
 def _push_out(b: Bodies, h: float, bias: np.ndarray, island: IslandSystem) -> np.ndarray:

@@ -32,11 +32,13 @@ TOLERANCE = 1e-10  # impulse change (N s) under which the passes stop
 
 @njit(cache=True)
 def step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol,
-         x, q, inv_mass, bias, h, cap, push_most):
+         x, q, v0, inv_mass, bias, h, cap, push_most):
     """From velocities u (N + 1, 6, the world last), the bodies' x (N, 3) and q (N, 4):
     the impulses lambda, the new u, x, q and which bodies the drift or the push-out
-    moved (N,). `bias` (m,): the push-out's speed per contact and limit row; `cap`: the
-    drift's cap |g| h (0: no drift); `push_most`: the push-out's speed bound."""
+    moved (N,). The drift follows the velocity change from v0 (N, 3: before the
+    restitution's passes, as the iterative islands' does); `bias` (m,): the push-out's
+    speed per contact and limit row; `cap`: the drift's cap |g| h (0: no drift);
+    `push_most`: the push-out's speed bound."""
     n_b = len(x)
     lam, du = impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol)
     out = u + du
@@ -46,7 +48,7 @@ def step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
         dv = np.empty((n_b, 3))
         for i in range(n_b):
             for e in range(3):
-                dv[i, e] = out[i, e] - u[i, e]
+                dv[i, e] = out[i, e] - v0[i, e]
         drift_into(x, inv_mass, dv, cap, h, moved)
     most = 0.0
     for i in range(m):
