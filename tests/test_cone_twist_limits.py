@@ -129,3 +129,31 @@ def test_a_hinge_limits_angle_and_axis_against_a_turn_built_about_its_axis(theta
     got, world_axis = measure(lim, np.stack([q_a, q_b, q_world]))
     np.testing.assert_allclose(got, [theta, theta], atol=1e-12)
     np.testing.assert_allclose(world_axis, [quat.rotate(q_b, axis), axis], atol=1e-12)
+
+
+def test_both_kinds_near_rows_in_one_call_are_each_kinds_own():
+    """cone_twist.near_rows (hinge and cone-twist limits measured and picked in one
+    compiled call, as a World's contact stage asks) gives the rows of limits.rows then
+    cone_twist.rows exactly, on random poses where some limits are near and some not."""
+    from engine.physics import limits
+    from engine.physics.cone_twist import near_rows
+
+    rng = np.random.default_rng(5)
+    n = 6
+    axes = rng.normal(size=(n, 3))
+    axes /= np.linalg.norm(axes, axis=1)[:, None]
+    cones = at_start(np.arange(1, n), np.arange(n - 1) - 1, axes[1:], quat.normalize(rng.normal(size=(n, 4))),
+                     np.full(n - 1, 0.3), np.full(n - 1, -0.2), np.full(n - 1, 0.2))
+    hinges = limits.HingeLimits(np.array([1, 3]), np.array([0, -1]), axes[:2], quat.normalize(rng.normal(size=(2, 4))),
+                                np.array([-0.5, -0.1]), np.array([0.4, 0.1]))
+    seen = 0
+    for _ in range(20):
+        q = quat.normalize(rng.normal(size=(n, 4)))
+        want = [np.concatenate(parts) for parts in zip(limits.rows(hinges, q), rows(cones, q), strict=True)]
+        got = near_rows(hinges, cones, q)
+        for w, g in zip(want, got, strict=True):
+            np.testing.assert_array_equal(g, w)
+        seen += len(want[0])
+    assert 0 < seen < 20 * (2 * 2 + 3 * (n - 1))   # some limits near, not all
+    none = near_rows(None, cones, q)
+    np.testing.assert_array_equal(none[3], rows(cones, q)[3])

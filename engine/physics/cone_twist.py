@@ -123,3 +123,27 @@ def radians(swing: list, twist: list) -> tuple[np.ndarray, np.ndarray, np.ndarra
     lo = np.array([-np.inf if t is None else np.radians(float(t[0])) for t in twist])
     hi = np.array([np.inf if t is None else np.radians(float(t[1])) for t in twist])
     return s, lo, hi
+
+
+def near_rows(hinges, cones, q: np.ndarray):
+    """Both kinds' limit rows to solve now (engine.physics.limits.rows' then rows' here,
+    in that order), measured and picked in one compiled call (cone_twist_kernel)."""
+    from engine.physics.cone_twist_kernel import near_rows as kernel
+    from engine.physics.limits import HingeLimits
+
+    hinges = hinges if hinges is not None else HingeLimits(*_NONE_HINGE)
+    cones = cones if cones is not None else ConeTwistLimits(*_NONE_CONE)
+    f = np.ascontiguousarray
+    i64 = np.int64
+    return kernel(f(hinges.a, dtype=i64), f(hinges.b, dtype=i64), f(hinges.axis_b, dtype=float),
+                  f(hinges.rest, dtype=float), f(hinges.lo, dtype=float), f(hinges.hi, dtype=float),
+                  f(cones.a, dtype=i64), f(cones.b, dtype=i64),
+                  *(f(getattr(cones, k), dtype=float) for k in ("axis_a", "axis_b", "ref_a", "ref_b", "swing",
+                                                                  "twist_lo", "twist_hi")),
+                  pad_q(q), MARGIN)
+
+
+_NONE_HINGE = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 4)),
+               np.zeros(0), np.zeros(0))
+_NONE_CONE = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), *(np.zeros((0, 3)) for _ in range(4)),
+              np.zeros(0), np.zeros(0), np.zeros(0))

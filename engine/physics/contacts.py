@@ -119,9 +119,16 @@ def _subset(con: Contacts, keep: np.ndarray) -> Contacts:
 def _limit_rows(limits, b: Bodies):
     """The near limits' rows: `limits` is one set (engine.physics.limits.HingeLimits,
     engine.physics.cone_twist.ConeTwistLimits: anything with `rows(q)`), a list of them, or None."""
+    from engine.physics.cone_twist import ConeTwistLimits, near_rows
+    from engine.physics.limits import HingeLimits
+
     sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
     if not sets:
         return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
+    kinds = [type(s) for s in sets]
+    if kinds in ([HingeLimits], [ConeTwistLimits], [HingeLimits, ConeTwistLimits]):   # a World's: one call
+        return near_rows(sets[0] if kinds[0] is HingeLimits else None, sets[-1] if kinds[-1] is ConeTwistLimits
+                         else None, b.q)
     parts = [s.rows(b.q) for s in sets]
     return tuple(np.concatenate([p[k] for p in parts]) for k in range(4))
 
