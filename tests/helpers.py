@@ -47,3 +47,17 @@ def skin_once(palette, positions, joints, weights, method: str = "linear", label
 
     mesh = prepare(positions, joints, weights, np.result_type(palette, positions))
     return dqs.skin(method, palette, mesh, output(mesh), label)
+
+
+def random_bodies(n: int, rng):
+    """n bodies at seeded random positions and orientations, at rest, with random masses
+    (0.5 to 2 kg) and principal moments (0.05 to 0.2): engine.physics.bodies.Bodies."""
+    import numpy as np
+
+    from engine.physics.bodies import Bodies
+
+    x = rng.normal(size=(n, 3))
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    return Bodies([str(i) for i in range(n)], x, q, np.zeros((n, 3)), np.zeros((n, 3)),
+                  rng.uniform(0.5, 2.0, size=n), rng.uniform(0.05, 0.2, size=(n, 3)))

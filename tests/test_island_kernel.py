@@ -12,10 +12,11 @@ import pytest
 
 from engine.physics import constraints as cons
 from engine.physics import island_kernel as ik
-from engine.physics.bodies import Bodies, pad_zero
+from engine.physics.bodies import pad_zero
 from engine.physics.island_direct import REGULARISE, solve_spd
 from engine.physics.island_system import system
 from engine.physics.pgs import prepare
+from tests.helpers import random_bodies
 
 
 def island(seed: int = 0, joints: bool = True):
@@ -23,11 +24,8 @@ def island(seed: int = 0, joints: bool = True):
     hinge joining three of them: an IslandSystem and its dense J and W J^T."""
     rng = np.random.default_rng(seed)
     n = 5
-    x = rng.normal(size=(n, 3))
-    q = rng.normal(size=(n, 4))
-    q /= np.linalg.norm(q, axis=1)[:, None]
-    b = Bodies([str(i) for i in range(n)], x, q, np.zeros((n, 3)), np.zeros((n, 3)),
-               rng.uniform(0.5, 2.0, size=n), rng.uniform(0.05, 0.2, size=(n, 3)))
+    b = random_bodies(n, rng)
+    x, q = b.x, b.q
     ia = np.array([0, 1, 2, 3, 4, 0])
     ib = np.array([n, 0, 1, n, 2, 3])
     normal = rng.normal(size=(6, 3))

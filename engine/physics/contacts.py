@@ -218,65 +218,66 @@ def _coupled_memory(c: Colliders, con: Contacts, lim, joint_rows: np.ndarray, st
 
 def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float,
                gravity=None) -> np.ndarray:
-    """The compiled stages (engine.physics.pgs) on the contacts of islands without joints."""
+    """The compiled stages (engine.physics.pgs) on the contacts of islands without joints,
+    their rows in the exact islands' sides form and swept by the same row update."""
     from engine.physics.integrators import rotate_by
 
     n = len(b)
     ia = con.a.astype(np.int64)
     ib = np.where(con.b < 0, n, con.b).astype(np.int64)
-    xp = pad_zero(b.x)
     inv_m = pad_zero(b.inv_mass)
-    inv_i = pad_zero(b.inv_inertia_world())
-    rows = pgs.ContactRows(ia, ib, *pgs.prepare(ia, ib, con.point, con.normal, xp, inv_m, inv_i))
+    body, jac, wjt, eff = pgs.rows(ia, ib, con.point, con.normal, pad_zero(b.x), inv_m, pad_zero(b.inv_inertia_world()))
+    dirs = pgs.directions(jac)
     # island by island; inside one, contacts from the lowest up (a pile's load travels up
     # in one pass: 100 boxes settle in half the passes of the found order), ties as found
     isl = label[ia]
     order = np.lexsort((con.point[:, 1], isl)).astype(np.int64)
     sorted_isl = isl[order]
     starts = np.flatnonzero(np.concatenate(([True], sorted_isl[1:] != sorted_isl[:-1], [True])))
-    v, w = pad_zero(b.v), pad_zero(b.w)
+    u = pad_zero(np.concatenate([b.v, b.w], axis=1))
     keys = ia * (n + 1) + ib
     local = np.einsum("mji,mj->mi", rot[ia], con.point - b.x[ia])
     mu = c.pair_friction(con.a, con.b)
     e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
-    bounce(ia, ib, rows.dirs[:, 0], rows.ang_a[:, 0], rows.ang_b[:, 0], rows.resp_a[:, 0], rows.resp_b[:, 0],
-            rows.eff[:, 0], inv_m, e, thresholds(con.depth, h), v, w)   # the one restitution rule, first
-    lam = _warm(c, rows, keys, local, mu)
-    pgs.warm_start(rows, lam, v, w, inv_m)
-    target = np.where(con.depth < 0.0, con.depth / h, 0.0)
+    bounce(body, jac, wjt, eff[0::3], e, thresholds(con.depth, h), u)   # the one restitution rule, first
+    lam = _warm(c, dirs, keys, local, mu).reshape(-1)
+    pgs.warm_start(body, wjt, lam, u)
+    rhs = np.zeros(3 * len(con))
+    rhs[0::3] = np.where(con.depth < 0.0, con.depth / h, 0.0)
     before_v, before_w = b.v, b.w  # not written until the solve's result is stored below
     start_v = b.v.copy()
-    _, done = pgs.solve(rows, order, starts, lam, target, mu, v, w, inv_m, TOLERANCE, BUDGET, ITERATIONS)
+    _, done = pgs.solve(body, jac, wjt, eff, order, starts, lam, rhs, mu, u, TOLERANCE, BUDGET, ITERATIONS)
     body_speed = np.linalg.norm(pad_zero(before_v), axis=1)
     speed = np.maximum(body_speed[ia], body_speed[ib])
     redo = _redo(con, order, starts, done, speed)
     if redo:
         before_v, before_w = before_v.copy(), before_w.copy()
-    b.v[:], b.w[:] = v[:n], w[:n]
+    b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
     redo = [mask for mask in redo if _redo_exactly(c, b, con, mask, before_v, before_w, h)]
     by_key = np.argsort(keys, kind="stable")
-    c.cache["warm"] = (keys[by_key], local[by_key], np.einsum("mr,mrk->mk", lam, rows.dirs)[by_key])
+    c.cache["warm"] = (keys[by_key], local[by_key], np.einsum("mr,mrk->mk", lam.reshape(-1, 3), dirs)[by_key])
     drift(b.x, b.inv_mass, b.v - start_v, gravity, h)
     bias = push_speed(con.depth, h)
     for mask in redo:
         bias[mask] = 0.0
     if bias.max() > 0.0:
-        pv, pw = pgs.relax(rows, order, starts, bias, inv_m, n + 1, TOLERANCE, BUDGET, ITERATIONS)
-        moved = np.flatnonzero(np.any(pv[:n] != 0.0, axis=1) | np.any(pw[:n] != 0.0, axis=1))
-        b.x[moved] += h * bounded(pv[moved])
-        b.q[moved] = rotate_by(b.q[moved], h * pw[moved])
+        pu = pgs.relax(body, jac, wjt, eff, order, starts, bias, n + 1, TOLERANCE, BUDGET, ITERATIONS)[:n]
+        moved = np.flatnonzero(np.any(pu != 0.0, axis=1))
+        b.x[moved] += h * bounded(pu[moved, :3])
+        b.q[moved] = rotate_by(b.q[moved], h * pu[moved, 3:])
     touched = np.unique(np.concatenate([ia, ib]))
     return touched[touched < n]
 
 
-def _warm(c: Colliders, rows, keys: np.ndarray, local: np.ndarray, mu: np.ndarray) -> np.ndarray:
-    """Last step's impulses on the matching contacts, in this step's rows (M, 3): normal
-    pushing only, friction inside its disc."""
+def _warm(c: Colliders, dirs: np.ndarray, keys: np.ndarray, local: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    """Last step's impulses on the matching contacts, along this step's directions dirs
+    (M, 3, 3: normal, two tangents), as (M, 3): normal pushing only, friction inside its
+    disc."""
     old = c.cache.get("warm")
     if old is None or not len(old[0]):
         return np.zeros((len(keys), 3))
     impulse = pgs.match(old[0], old[1], old[2], keys, local, WARM_REACH)
-    lam = np.einsum("mrk,mk->mr", rows.dirs, impulse)
+    lam = np.einsum("mrk,mk->mr", dirs, impulse)
     lam[:, 0] = np.maximum(lam[:, 0], 0.0)
     size = np.hypot(lam[:, 1], lam[:, 2])
     lim = mu * lam[:, 0]

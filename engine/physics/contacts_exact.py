@@ -73,10 +73,9 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     start_v = b.v.copy()
     fast = thresholds(depth, h)
     if np.any((e > 0.0) & (island.speeds(u)[0:3 * m:3] < fast)):  # a bouncy hit: the one restitution rule
-        vel, omg = u.reshape(-1, 6)[:, :3].copy(), u.reshape(-1, 6)[:, 3:].copy()
-        bounce(ia, ib, lin[:, 0], ang_a[:, 0], ang_b[:, 0], resp_a[:, 0], resp_b[:, 0], eff[:, 0], inv_m, e, fast,
-                vel, omg)
-        u = np.concatenate([vel, omg], axis=1).reshape(-1)
+        u = u.reshape(-1, 6).copy()
+        bounce(island.body, island.jac, island.wjt, eff[:, 0], e, fast, u)
+        u = u.reshape(-1)
     # a contact (or limit) not yet touching may close its gap this step, not more
     target = np.zeros(3 * m)
     target[0::3] = np.where(depth < 0.0, depth / h, 0.0)

@@ -3,8 +3,9 @@ island's rows (contacts in threes: normal, two tangents; a limit's one row; the
 joints' rows after them) held sparsely, as two sides of six numbers per row (the body,
 J's part and W J^T's part), and everything the direct contact solve does with them:
 the Delassus matrix K = J W J^T from the sides that share a body, the rows' speeds,
-the active-set direct solve (engine.physics.island_direct), projected Gauss-Seidel in velocity form (a row's update
-reads and moves the bodies' velocity changes, 24 products, not a dense row of K), the
+the active-set direct solve (engine.physics.island_direct), projected Gauss-Seidel in velocity form (the one row
+update, engine.physics.row_sweep: it reads and moves the bodies' velocity changes, 24 products, not a dense row of
+K), the
 impulses' velocity change, and the split-impulse push-out.
 """
 
@@ -15,6 +16,7 @@ from numba import njit
 
 from engine.physics.island_direct import direct
 from engine.physics.joint_kernels import spread, times, weighted
+from engine.physics.row_sweep import inverse_diagonal, sweep
 
 
 @njit(cache=True)
@@ -122,72 +124,18 @@ def error(k, rhs, lam, m):
 
 
 @njit(cache=True)
-def _residual(body, jac, du, rhs, r):
-    """rhs[r] minus row r's speed from the velocity changes du."""
-    res = rhs[r]
-    for side in range(2):
-        g = body[r, side]
-        for e in range(6):
-            res -= jac[r, side, e] * du[g, e]
-    return res
-
-
-@njit(cache=True)
-def _move(body, wjt, du, r, delta):
-    """du += row r's W J^T times delta."""
-    for side in range(2):
-        g = body[r, side]
-        for e in range(6):
-            du[g, e] += wjt[r, side, e] * delta
-
-
-@njit(cache=True)
 def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb):
     """Projected Gauss-Seidel on K lambda = rhs in velocity form, improving `lam` in
-    place: contact normals >= 0, each contact's two friction rows updated together
-    from the same velocities and scaled into the disc of radius mu times its normal
-    impulse (the one friction model), the rows after the contacts free. Returns the
-    passes run (stops when no impulse changes by more than tol)."""
-    n = len(rhs)
+    place with the one row update (engine.physics.row_sweep, which the iterative islands
+    sweep with too): contact normals >= 0, each contact's two friction rows updated
+    together from the same velocities and scaled into the disc of radius mu times its
+    normal impulse, the rows after the contacts free. Returns the passes run (stops when
+    no impulse changes by more than tol)."""
     du = change(body, wjt, lam, nb)
+    inv_d = inverse_diagonal(k)
+    order = np.arange(m)
     for it in range(iterations):
-        biggest = 0.0
-        for c in range(m):
-            i = 3 * c
-            new = lam[i]
-            if k[i, i] > 1e-300:
-                new = max(new + _residual(body, jac, du, rhs, i) / k[i, i], 0.0)
-            else:
-                new = max(new, 0.0)
-            delta = new - lam[i]
-            biggest = max(biggest, abs(delta))
-            if delta != 0.0:
-                lam[i] = new
-                _move(body, wjt, du, i, delta)
-            t0, t1 = lam[i + 1], lam[i + 2]   # both tangents from the same velocities
-            if k[i + 1, i + 1] > 1e-300:
-                t0 += _residual(body, jac, du, rhs, i + 1) / k[i + 1, i + 1]
-            if k[i + 2, i + 2] > 1e-300:
-                t1 += _residual(body, jac, du, rhs, i + 2) / k[i + 2, i + 2]
-            lim = mu[c] * max(lam[i], 0.0)
-            size = np.sqrt(t0 * t0 + t1 * t1)
-            if size > lim:
-                scale = lim / size if size > 0.0 else 0.0
-                t0, t1 = t0 * scale, t1 * scale
-            for r, value in ((i + 1, t0), (i + 2, t1)):
-                delta = value - lam[r]
-                biggest = max(biggest, abs(delta))
-                if delta != 0.0:
-                    lam[r] = value
-                    _move(body, wjt, du, r, delta)
-        for r in range(3 * m, n):
-            if k[r, r] > 1e-300:
-                delta = _residual(body, jac, du, rhs, r) / k[r, r]
-                biggest = max(biggest, abs(delta))
-                if delta != 0.0:
-                    lam[r] += delta
-                    _move(body, wjt, du, r, delta)
-        if biggest < tol:
+        if sweep(body, jac, wjt, inv_d, rhs, lam, mu, du, order, 0, m, 3 * m, True) < tol:
             return it + 1
     return iterations
 

@@ -1,43 +1,35 @@
 """The iterative contact solver, compiled (numba): sequential impulses on sparse rows,
 island by island, in named stages after Box2D v3's solver:
 
-- `prepare`: per contact (the constraint struct, struct-of-arrays: `ContactRows`) the
-  normal and two tangents, the lever arms' angular rows, each row's response W J^T and
-  effective mass 1 / (J W J^T); nothing couples two contacts but the bodies they share,
-  and no matrix over the scene is ever formed;
+- `prepare`: per contact the normal and two tangents, the lever arms' angular rows,
+  each row's response W J^T and effective mass 1 / (J W J^T); `rows` lays them out as
+  the rows' two sides (engine.physics.island_kernel.sides, the exact islands' layout:
+  body (R, 2), J's and W J^T's six numbers on each side), three rows per contact;
+  nothing couples two contacts but the bodies they share, and no matrix over the scene
+  is ever formed;
 - `warm_start`: last step's impulses (matched by body pair and anchor point) applied first,
   so a resting pile starts the iterations where the last step ended;
-- `solve`: projected Gauss-Seidel per island (friction within mu times the normal
-  impulse, a disc; normal impulses push only, towards a target speed that lets a gap close
-  this step and no more) until the largest impulse change is under a relative tolerance
-  of the island's largest impulse, or the iteration cap;
-- `relax` (integrate positions): split impulses on pseudo-velocities, normal rows only,
-  remove BETA of each depth beyond SLOP without adding velocity (no energy gained);
+- `solve`: projected Gauss-Seidel per island with the one row update
+  (engine.physics.row_sweep, which the exact islands' passes use too: normal impulses
+  push only, towards a target speed that lets a gap close this step and no more;
+  friction within mu times the normal impulse, a disc) until the largest impulse change
+  is under a relative tolerance of the island's largest impulse, or the island's budget;
+- `relax` (integrate positions): split impulses on pseudo-velocities, normal rows only
+  (the same normal-row update), remove BETA of each depth beyond SLOP without adding
+  velocity (no energy gained);
 - store impulses: the caller keeps the accumulated impulses for the next warm start.
 
-Body -1 (the world, the floor) is the padded row N: zero inverse mass and inertia.
+Velocities are (N + 1, 6), linear then angular; body N (the world, the floor) is the
+padded last row: zero inverse mass and inertia.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 from numba import njit
 
-
-class ContactRows(NamedTuple):
-    """The prepared constraint struct: per contact, three rows (normal, tangent 1, tangent 2).
-    A named tuple, so the compiled stages take it as one argument and read it by name."""
-
-    a: np.ndarray        # (M,) body pushed along +normal
-    b: np.ndarray        # (M,) the other body, N for the world
-    dirs: np.ndarray     # (M, 3, 3) normal, tangent 1, tangent 2
-    ang_a: np.ndarray    # (M, 3, 3) r_a x d per row
-    ang_b: np.ndarray    # (M, 3, 3) r_b x d
-    resp_a: np.ndarray   # (M, 3, 3) I_a^-1 (r_a x d)
-    resp_b: np.ndarray   # (M, 3, 3)
-    eff: np.ndarray      # (M, 3) 1 / (J W J^T) per row
+from engine.physics.joint_kernels import spread
+from engine.physics.row_sweep import sweep
 
 
 @njit(cache=True)
@@ -93,67 +85,26 @@ def prepare(a, b, point, normal, x, inv_m, inv_i):
     return dirs, ang_a, ang_b, resp_a, resp_b, eff
 
 
-@njit(cache=True)
-def _rel(rows, c, r, v, w):
-    """Row r of contact c: (v_a - v_b) . d + w_a . (r_a x d) - w_b . (r_b x d)."""
-    a, b = rows.a[c], rows.b[c]
-    d, aa, ab = rows.dirs[c, r], rows.ang_a[c, r], rows.ang_b[c, r]
-    va, vb, wa, wb = v[a], v[b], w[a], w[b]
-    return ((va[0] - vb[0]) * d[0] + (va[1] - vb[1]) * d[1] + (va[2] - vb[2]) * d[2]
-            + _dot(wa, aa) - _dot(wb, ab))
+def rows(a, b, point, normal, x, inv_m, inv_i):
+    """The contacts' rows in the sides form, three per contact (normal, two tangents):
+    body (3 M, 2), jac and wjt (3 M, 2, 6), and each row's effective mass (3 M,)."""
+    from engine.physics.island_kernel import sides
+
+    lin, ang_a, ang_b, resp_a, resp_b, eff = prepare(a, b, point, normal, x, inv_m, inv_i)
+    body, jac, wjt = sides(a, b, lin, ang_a, ang_b, resp_a, resp_b, inv_m, np.zeros((0, 2, 6)),
+                           np.zeros((0, 2), dtype=np.int64), inv_i)
+    return body, jac, wjt, eff.reshape(-1)
+
+
+def directions(jac: np.ndarray) -> np.ndarray:
+    """Each contact's normal and two tangents (M, 3, 3): its rows' linear part on side a."""
+    return jac[:, 0, :3].reshape(-1, 3, 3)
 
 
 @njit(cache=True)
-def _push(rows, c, r, delta, v, w, inv_m):
-    a, b = rows.a[c], rows.b[c]
-    d, qa, qb = rows.dirs[c, r], rows.resp_a[c, r], rows.resp_b[c, r]
-    sa, sb = inv_m[a] * delta, inv_m[b] * delta
-    for k in range(3):
-        v[a, k] += sa * d[k]
-        v[b, k] -= sb * d[k]
-        w[a, k] += delta * qa[k]
-        w[b, k] -= delta * qb[k]
-
-
-@njit(cache=True)
-def warm_start(rows, lam, v, w, inv_m):
-    """Apply the accumulated impulses (M, 3) from the last step."""
-    for c in range(len(rows.a)):
-        for r in range(3):
-            if lam[c, r] != 0.0:
-                _push(rows, c, r, lam[c, r], v, w, inv_m)
-
-
-@njit(cache=True)
-def _sweep(rows, order, lo, hi, lam, target, mu, v, w, inv_m):
-    """One Gauss-Seidel pass over contacts order[lo:hi] (floor first, then pairs in index
-    order: a stack's load travels up it in one pass): friction first (a disc of radius mu
-    times the normal impulse), then the normal row; returns the largest change."""
-    eff = rows.eff
-    biggest = 0.0
-    for t in range(lo, hi):
-        c = order[t]
-        lim = mu[c] * lam[c, 0]
-        t1 = lam[c, 1] - _rel(rows, c, 1, v, w) * eff[c, 1]
-        t2 = lam[c, 2] - _rel(rows, c, 2, v, w) * eff[c, 2]
-        size = np.sqrt(t1 * t1 + t2 * t2)
-        if size > lim:
-            scale = lim / size if size > 0.0 else 0.0
-            t1, t2 = t1 * scale, t2 * scale
-        for r in (1, 2):
-            new = t1 if r == 1 else t2
-            delta = new - lam[c, r]
-            if delta != 0.0:
-                lam[c, r] = new
-                _push(rows, c, r, delta, v, w, inv_m)
-                biggest = max(biggest, abs(delta))
-        new = max(0.0, lam[c, 0] + (target[c] - _rel(rows, c, 0, v, w)) * eff[c, 0])
-        delta = new - lam[c, 0]
-        if delta != 0.0:
-            lam[c, 0] = new
-            _push(rows, c, 0, delta, v, w, inv_m)
-            biggest = max(biggest, abs(delta))
-    return biggest
+def warm_start(body, wjt, lam, u):
+    """Apply the accumulated impulses lam (3 M,) from the last step to u (N + 1, 6)."""
+    spread(body, wjt, lam, 1.0, u)
 
 
 @njit(cache=True)
@@ -164,51 +115,52 @@ def _cap(budget, count, most):
 
 
 @njit(cache=True)
-def solve(rows, order, starts, lam, target, mu, v, w, inv_m, tol, budget, most):
-    """Projected Gauss-Seidel island by island (contacts order[starts[k]:starts[k+1]]),
-    each until its largest change is under tol times its largest impulse or its share of
-    the budget is spent; returns the passes used in all and, per island, whether it
-    converged."""
+def _largest_normal(lam, order, lo, hi):
+    """The largest normal impulse of contacts order[lo:hi]: the scale of the tolerance."""
+    scale = 0.0
+    for s in range(lo, hi):
+        scale = max(scale, lam[3 * order[s]])
+    return scale
+
+
+@njit(cache=True)
+def solve(body, jac, wjt, eff, order, starts, lam, rhs, mu, u, tol, budget, most):
+    """Projected Gauss-Seidel island by island (contacts order[starts[k]:starts[k+1]],
+    rows driven to rhs: the normal rows' target speeds, 0 for the tangents; u (N + 1, 6)
+    the velocities, improved in place with lam (3 M,)), each until its largest change is
+    under tol times its largest impulse or its share of the budget is spent; returns the
+    passes used in all and, per island, whether it converged."""
     passes = 0
     done = np.zeros(len(starts) - 1, dtype=np.bool_)
+    free = len(rhs)   # no free rows: contacts only
     for k in range(len(starts) - 1):
         lo, hi = starts[k], starts[k + 1]
         for _ in range(_cap(budget, hi - lo, most)):
             passes += 1
-            biggest = _sweep(rows, order, lo, hi, lam, target, mu, v, w, inv_m)
-            scale = 0.0
-            for s in range(lo, hi):
-                scale = max(scale, lam[order[s], 0])
-            if biggest <= tol * scale + 1e-12:
+            biggest = sweep(body, jac, wjt, eff, rhs, lam, mu, u, order, lo, hi, free, True)
+            if biggest <= tol * _largest_normal(lam, order, lo, hi) + 1e-12:
                 done[k] = True
                 break
     return passes, done
 
 
 @njit(cache=True)
-def relax(rows, order, starts, bias, inv_m, n_pad, tol, budget, most):
-    """Split impulses: pseudo-velocities (N + 1, 3) twice (linear, angular) from normal
-    rows pushing towards `bias` (m/s of depth to remove), island by island."""
-    v = np.zeros((n_pad, 3))
-    w = np.zeros((n_pad, 3))
-    lam = np.zeros(len(bias))
-    eff = rows.eff
+def relax(body, jac, wjt, eff, order, starts, bias, n_pad, tol, budget, most):
+    """Split impulses: the pseudo-velocities (n_pad, 6) from the normal rows pushing
+    towards `bias` (M,: m/s of depth to remove), island by island."""
+    pu = np.zeros((n_pad, 6))
+    lam = np.zeros(3 * len(bias))
+    rhs = np.zeros(3 * len(bias))
+    for c in range(len(bias)):
+        rhs[3 * c] = bias[c]
+    zero, free = np.zeros(len(bias)), len(rhs)   # no friction, no free rows
     for k in range(len(starts) - 1):
         lo, hi = starts[k], starts[k + 1]
         for _ in range(_cap(budget, hi - lo, most)):
-            biggest, scale = 0.0, 0.0
-            for t in range(lo, hi):
-                c = order[t]
-                new = max(0.0, lam[c] + (bias[c] - _rel(rows, c, 0, v, w)) * eff[c, 0])
-                delta = new - lam[c]
-                if delta != 0.0:
-                    lam[c] = new
-                    _push(rows, c, 0, delta, v, w, inv_m)
-                    biggest = max(biggest, abs(delta))
-                scale = max(scale, new)
-            if biggest <= tol * scale + 1e-12:
+            biggest = sweep(body, jac, wjt, eff, rhs, lam, zero, pu, order, lo, hi, free, False)
+            if biggest <= tol * _largest_normal(lam, order, lo, hi) + 1e-12:
                 break
-    return v, w
+    return pu
 
 
 @njit(cache=True)

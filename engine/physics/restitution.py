@@ -9,9 +9,9 @@ down a row of touching balls, so a Newton's cradle passes it through (Box2D's
 restitution after the solve does not: the solve spreads the hit over the whole row).
 The solve that follows sees separating contacts and leaves them alone.
 
-Rows are the contacts' normal rows in the contact solvers' layout: (v_a - v_b) . d +
-w_a . ang_a - w_b . ang_b, responses resp = I^-1 ang, eff = 1 / (J W J^T); body N (the
-padded last row of v, w, inv_m) is the world.
+Rows are the contact solvers' rows in the sides form (engine.physics.row_sweep: body,
+J and W J^T on each side, contact c's normal row 3 c, eff = 1 / (J W J^T) its effective
+mass); velocities u (N + 1, 6), body N (the padded last row) the world.
 """
 
 from __future__ import annotations
@@ -27,16 +27,13 @@ def thresholds(depth: np.ndarray, h: float) -> np.ndarray:
     return -np.maximum(BOUNCE_SPEED, np.maximum(-depth, 0.0) / h)
 
 
-def bounce(a, b, d, ang_a, ang_b, resp_a, resp_b, eff, inv_m, e, fast, v, w) -> int:
-    """The collision passes on velocities v, w (N + 1, 3), in place, over the contacts
-    with e > 0 (a contact's normal row: d, ang_a, ang_b, resp_a, resp_b (M, 3), eff (M,));
-    `fast` (M,): each contact's threshold (thresholds). Returns the passes run."""
+def bounce(body, jac, wjt, eff, e, fast, u) -> int:
+    """The collision passes on velocities u (N + 1, 6), in place, over the contacts with
+    e > 0 (contact c's normal row 3 c of the sides body, jac, wjt; eff (M,) its effective
+    mass); `fast` (M,): each contact's threshold (thresholds). Returns the passes run."""
     bouncy = np.flatnonzero(e > 0.0).astype(np.int64)
     if not len(bouncy):
         return 0
     from engine.physics.restitution_kernel import collision_passes
 
-    return collision_passes(bouncy, a.astype(np.int64), b.astype(np.int64), np.ascontiguousarray(d),
-                            np.ascontiguousarray(ang_a), np.ascontiguousarray(ang_b),
-                            np.ascontiguousarray(resp_a), np.ascontiguousarray(resp_b),
-                            np.ascontiguousarray(eff), inv_m, e, fast, v, w)
+    return collision_passes(bouncy, body, jac, wjt, np.ascontiguousarray(eff), e, fast, u)

@@ -1,0 +1,106 @@
+"""The one Gauss-Seidel row update of every sparse row solver, compiled (numba, cached;
+imported only where it runs): the iterative islands' island-by-island solve
+(engine.physics.pgs) and the exact islands' passes (engine.physics.island_kernel.
+gauss_seidel) both sweep with it, and the restitution passes read their rows with it.
+
+Rows are held in the sides form (engine.physics.island_kernel.sides): row r acts on
+bodies body[r, 0] and body[r, 1] (the world padded as the last body, zero inverse mass),
+with J's six numbers jac[r, s] and W J^T's wjt[r, s] on each side s; velocities u are
+(N + 1, 6) (linear, angular). A contact is three rows in a row, 3 c (normal) and 3 c + 1,
+3 c + 2 (tangents); rows after the contacts (joints) are free. A row's update drives it
+to rhs[r] - J_r u = 0 through inv_d[r] = 1 / (J W J^T)_rr (0: a row nothing moves):
+
+- the normal row first, its accumulated impulse clamped at >= 0 (pushing only; the
+  split impulses' push-out sweeps these rows alone);
+- then both tangents from the same velocities, scaled into the disc of radius mu times
+  the normal impulse (`disc`: the one friction model, also the dense solver's);
+- a free row unclamped.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def speed(body, jac, u, r) -> float:
+    """J_r u: row r's velocity."""
+    a, b = body[r, 0], body[r, 1]
+    out = 0.0
+    for e in range(6):
+        out += jac[r, 0, e] * u[a, e] + jac[r, 1, e] * u[b, e]
+    return out
+
+
+@njit(cache=True)
+def move(body, wjt, u, r, delta) -> None:
+    """u += W J_r^T delta: an impulse delta along row r."""
+    a, b = body[r, 0], body[r, 1]
+    for e in range(6):
+        u[a, e] += wjt[r, 0, e] * delta
+        u[b, e] += wjt[r, 1, e] * delta
+
+
+@njit(cache=True)
+def disc(t0, t1, lim):
+    """Two friction impulses scaled into the disc of radius lim (>= 0) where outside it."""
+    size = np.sqrt(t0 * t0 + t1 * t1)
+    if size > lim:
+        scale = lim / size if size > 0.0 else 0.0
+        return t0 * scale, t1 * scale
+    return t0, t1
+
+
+@njit(cache=True)
+def box(x, lo, hi):
+    """x clamped into [lo, hi]: a bounded row's impulse (a normal row: lo = 0, hi = inf)."""
+    return min(max(x, lo), hi)
+
+
+@njit(cache=True)
+def sweep(body, jac, wjt, inv_d, rhs, lam, mu, u, order, lo, hi, free, friction) -> float:
+    """One Gauss-Seidel pass, improving lam and u in place: the contacts order[lo:hi]
+    (rows 3 c, then 3 c + 1 and 3 c + 2 where `friction`; without it the normal rows
+    alone, the split impulses' pass), then the free rows from `free` to the last;
+    returns the largest impulse change. One function, not a call per row: a compiled
+    call that takes the arrays costs more than the row's 24 products."""
+    biggest = 0.0
+    for t in range(lo, hi):
+        c = order[t]
+        i = 3 * c
+        new = max(lam[i] + (rhs[i] - speed(body, jac, u, i)) * inv_d[i], 0.0)   # pushing only
+        delta = new - lam[i]
+        biggest = max(biggest, abs(delta))
+        if delta != 0.0:
+            lam[i] = new
+            move(body, wjt, u, i, delta)
+        if not friction:
+            continue
+        t0 = lam[i + 1] + (rhs[i + 1] - speed(body, jac, u, i + 1)) * inv_d[i + 1]   # both from the same u
+        t1 = lam[i + 2] + (rhs[i + 2] - speed(body, jac, u, i + 2)) * inv_d[i + 2]
+        t0, t1 = disc(t0, t1, mu[c] * lam[i])
+        for r, value in ((i + 1, t0), (i + 2, t1)):
+            delta = value - lam[r]
+            biggest = max(biggest, abs(delta))
+            if delta != 0.0:
+                lam[r] = value
+                move(body, wjt, u, r, delta)
+    for r in range(free, len(rhs)):
+        delta = (rhs[r] - speed(body, jac, u, r)) * inv_d[r]
+        biggest = max(biggest, abs(delta))
+        if delta != 0.0:
+            lam[r] += delta
+            move(body, wjt, u, r, delta)
+    return biggest
+
+
+@njit(cache=True)
+def inverse_diagonal(k):
+    """inv_d from a Delassus matrix K: 1 / K_rr, 0 where K_rr is not positive."""
+    n = len(k)
+    out = np.zeros(n)
+    for r in range(n):
+        if k[r, r] > 1e-300:
+            out[r] = 1.0 / k[r, r]
+    return out
