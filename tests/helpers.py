@@ -61,3 +61,33 @@ def random_bodies(n: int, rng):
     q /= np.linalg.norm(q, axis=1)[:, None]
     return Bodies([str(i) for i in range(n)], x, q, np.zeros((n, 3)), np.zeros((n, 3)),
                   rng.uniform(0.5, 2.0, size=n), rng.uniform(0.05, 0.2, size=(n, 3)))
+
+
+def dense_gauss_seidel(k, rhs, lam, m: int, mu, passes: int, tol: float = 0.0):
+    """An independent reference in plain numpy: projected Gauss-Seidel on a dense
+    K lambda = rhs for m contacts in threes (normal >= 0 first, then both tangents from
+    the same impulses scaled into the disc of radius mu[c] times the normal) and free
+    rows after them; improves `lam` in place, `passes` times or until no impulse changes
+    by tol or more. Returns the passes run."""
+    import numpy as np
+
+    for it in range(passes):
+        biggest = 0.0
+        for c in range(m):
+            i = 3 * c
+            old = lam[i:i + 3].copy()
+            if k[i, i] > 1e-300:
+                lam[i] = max(lam[i] + (rhs[i] - k[i] @ lam) / k[i, i], 0.0)
+            t = lam[i + 1:i + 3] + (rhs[i + 1:i + 3] - k[i + 1:i + 3] @ lam) / np.diag(k)[i + 1:i + 3]
+            size = np.hypot(*t)
+            if size > mu[c] * lam[i]:
+                t *= mu[c] * lam[i] / size
+            lam[i + 1:i + 3] = t
+            biggest = max(biggest, float(np.abs(lam[i:i + 3] - old).max()))
+        for r in range(3 * m, len(rhs)):
+            delta = (rhs[r] - k[r] @ lam) / k[r, r]
+            lam[r] += delta
+            biggest = max(biggest, abs(delta))
+        if biggest < tol:
+            return it + 1
+    return passes

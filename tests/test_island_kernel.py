@@ -2,7 +2,8 @@
 independent answers on random islands: K from the rows' sides against the dense
 J W J^T, the active-set direct solve against numpy's dense solve on the same active
 rows (and its complementarity), the velocity-form Gauss-Seidel against the dense
-bounded Gauss-Seidel (solver_kernels.box_pgs) pass for pass, the push-out holding the
+bounded Gauss-Seidel (solver_kernels.box_pgs, and both against plain numpy's) pass for
+pass, the push-out holding the
 joints' rows at 0, and a singular or non-finite system answered, not raised."""
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from engine.physics.bodies import pad_zero
 from engine.physics.island_direct import REGULARISE, solve_spd
 from engine.physics.island_system import system
 from engine.physics.pgs import prepare
-from tests.helpers import random_bodies
+from tests.helpers import dense_gauss_seidel, random_bodies
 
 
 def island(seed: int = 0, joints: bool = True):
@@ -134,6 +135,9 @@ def test_velocity_form_gauss_seidel_is_the_dense_one():
         dense = start.copy()
         box_pgs(s.k, rhs, dense, *_bounds(s.m, extra, mu), passes, 0.0)
         np.testing.assert_allclose(mine, dense, rtol=1e-9, atol=1e-9)
+        ref = start.copy()   # both against plain numpy (they share engine.physics.row_sweep's projection)
+        dense_gauss_seidel(s.k, rhs, ref, s.m, mu, passes)
+        np.testing.assert_allclose(dense, ref, rtol=1e-9, atol=1e-9)
     tangent = np.hypot(mine[1:3 * s.m:3], mine[2:3 * s.m:3])
     assert np.all(tangent <= 0.4 * mine[0:3 * s.m:3] + 1e-12) and np.all(mine[0:3 * s.m:3] >= 0)
 

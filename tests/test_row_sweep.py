@@ -1,10 +1,10 @@
 """The one Gauss-Seidel row update (engine.physics.row_sweep) as the iterative islands
 run it (engine.physics.pgs: rows in the sides layout, island by island, warm start,
 split-impulse push-out) against independent dense answers built with numpy from the
-builder's rows: the same passes as the dense bounded Gauss-Seidel (solver_kernels.
-box_pgs) on K = J W J^T, the push-out as that on the normal rows alone, the warm start
-as W J^T lambda, and two islands solved apart (one converged, one stopped by its
-budget)."""
+builder's rows: the same passes as plain numpy's projected Gauss-Seidel on
+K = J W J^T, the push-out as that on the normal rows alone, the warm start as
+W J^T lambda, two islands solved apart (one converged, one stopped by its budget);
+and the one projection rule (row_sweep.project, solver.clip's) against numpy's."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ import numpy as np
 
 from engine.physics import pgs
 from engine.physics.bodies import pad_zero
-from engine.physics.solver_kernels import box_pgs
-from tests.helpers import random_bodies
+from engine.physics.solver import clip
+from tests.helpers import dense_gauss_seidel, random_bodies
 
 
 def pile(seed: int = 0):
@@ -44,18 +44,6 @@ def pile(seed: int = 0):
     return rows, jac, wjt.T, rng
 
 
-def _bounds(m, mu):
-    """box_pgs's bounds for m contacts in threes: normal >= 0, both tangents bound to it."""
-    lo, hi = np.full(3 * m, -np.inf), np.full(3 * m, np.inf)
-    lo[0::3] = 0.0
-    bound = np.full(3 * m, -1, dtype=np.int64)
-    mus = np.zeros(3 * m)
-    for c in range(m):
-        bound[3 * c + 1:3 * c + 3] = 3 * c
-        mus[3 * c + 1:3 * c + 3] = mu[c]
-    return lo, hi, bound, mus
-
-
 def test_the_iterative_solve_is_the_dense_gauss_seidel_pass_for_pass():
     (body, jac, wjt, eff), j, w, rng = pile()
     k = j @ w
@@ -70,7 +58,7 @@ def test_the_iterative_solve_is_the_dense_gauss_seidel_pass_for_pass():
         u, lam = u0.copy(), np.zeros(24)
         used, done = pgs.solve(body, jac, wjt, eff, order, starts, lam, target, mu, u, 0.0, 8 * passes, passes)
         want = np.zeros(24)
-        box_pgs(k, target - j @ u0.reshape(-1), want, *_bounds(8, mu), used, 0.0)
+        dense_gauss_seidel(k, target - j @ u0.reshape(-1), want, 8, mu, used)
         assert used == passes or done[0]   # all its passes, or converged to 1e-12 before
         np.testing.assert_allclose(lam, want, rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(u.reshape(-1), u0.reshape(-1) + w @ lam, atol=1e-9)   # velocities moved with it
@@ -104,7 +92,7 @@ def _alone(j, w, u0, mu, m, passes):
     """Dense Gauss-Seidel on the first m contacts only (the rest left out)."""
     jj, ww = j[:3 * m], w[:, :3 * m]
     out = np.zeros(3 * m)
-    box_pgs(jj @ ww, -jj @ u0.reshape(-1), out, *_bounds(m, mu[:m]), passes, 0.0)
+    dense_gauss_seidel(jj @ ww, -jj @ u0.reshape(-1), out, m, mu, passes)
     return out
 
 
@@ -115,8 +103,10 @@ def test_the_push_out_is_gauss_seidel_on_the_normal_rows_alone():
     pu = pgs.relax(body, jac, wjt, eff, order, starts, bias, 7, 0.0, 8 * 40, 40)
     jn, wn = j[0::3], w[:, 0::3]
     want = np.zeros(8)
-    box_pgs(jn @ wn, bias, want, np.zeros(8), np.full(8, np.inf), np.full(8, -1, dtype=np.int64), np.zeros(8),
-            40, 0.0)
+    kn = jn @ wn
+    for _ in range(40):   # Gauss-Seidel on the normal rows, pushing only
+        for c in range(8):
+            want[c] = max(want[c] + (bias[c] - kn[c] @ want) / kn[c, c], 0.0)
     np.testing.assert_allclose(pu.reshape(-1), wn @ want, atol=1e-9)
     assert np.all(jn @ pu.reshape(-1) >= bias - 1e-6)   # every normal row pushed apart by its bias at least
 
@@ -128,3 +118,19 @@ def test_warm_start_applies_w_jt_lambda():
     want = u.reshape(-1) + w @ lam
     pgs.warm_start(body, wjt, lam, u)
     np.testing.assert_allclose(u.reshape(-1)[:-6], want[:-6], atol=1e-12)
+
+
+def test_the_projection_is_the_box_and_the_disc():
+    rng = np.random.default_rng(4)
+    lam = rng.normal(size=9)
+    lo, hi = np.full(9, -np.inf), np.full(9, np.inf)
+    lo[[0, 3]], hi[6], lo[7] = 0.0, 0.2, -0.3
+    bound = np.array([-1, 0, 0, -1, 3, -1, -1, -1, 7])   # two contacts' pairs; row 8 alone bound to row 7
+    mu = np.array([0, 0.5, 0.5, 0, 0.3, 0, 0, 0, 0.7])
+    lam[0], lam[3], lam[7] = 1.0, 2.0, 0.4
+    got = clip(lam, lo, hi, bound, mu)
+    want = np.clip(lam, lo, hi)
+    for rows, normal in (([1, 2], 0), ([4], 3), ([8], 7)):
+        size, lim = np.linalg.norm(lam[rows]), mu[rows[0]] * want[normal]
+        want[rows] = lam[rows] * min(1.0, lim / size)
+    np.testing.assert_allclose(got, want, rtol=1e-14)

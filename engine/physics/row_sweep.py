@@ -69,7 +69,7 @@ def sweep(body, jac, wjt, inv_d, rhs, lam, mu, u, order, lo, hi, free, friction)
     for t in range(lo, hi):
         c = order[t]
         i = 3 * c
-        new = max(lam[i] + (rhs[i] - speed(body, jac, u, i)) * inv_d[i], 0.0)   # pushing only
+        new = box(lam[i] + (rhs[i] - speed(body, jac, u, i)) * inv_d[i], 0.0, np.inf)   # pushing only
         delta = new - lam[i]
         biggest = max(biggest, abs(delta))
         if delta != 0.0:
@@ -93,6 +93,38 @@ def sweep(body, jac, wjt, inv_d, rhs, lam, mu, u, order, lo, hi, free, friction)
             lam[r] += delta
             move(body, wjt, u, r, delta)
     return biggest
+
+
+@njit(cache=True)
+def bounded(value, lam, r, lo, hi, bound, mu) -> float:
+    """Row r's impulse `value` inside its bounds, one row alone: [lo, hi], or, bound to
+    row bound[r] (friction), within mu times that row's impulse lam[bound[r]]."""
+    if bound[r] < 0:
+        return box(value, lo[r], hi[r])
+    lim = mu[r] * max(lam[bound[r]], 0.0)
+    return box(value, -lim, lim)
+
+
+@njit(cache=True)
+def project(lam, lo, hi, bound, mu):
+    """lambda inside its bounds (the rule the sweeps keep): each row in [lo, hi], then
+    the rows bound to another (friction) within mu times its bounded impulse, two
+    neighbouring rows bound to the same row (a contact's tangents) in the disc."""
+    n = len(lam)
+    out = lam.copy()
+    for i in range(n):
+        if bound[i] < 0:
+            out[i] = box(lam[i], lo[i], hi[i])
+    i = 0
+    while i < n:
+        if bound[i] >= 0 and i + 1 < n and bound[i + 1] == bound[i]:
+            out[i], out[i + 1] = disc(lam[i], lam[i + 1], mu[i] * max(out[bound[i]], 0.0))
+            i += 2
+            continue
+        if bound[i] >= 0:
+            out[i] = bounded(lam[i], out, i, lo, hi, bound, mu)
+        i += 1
+    return out
 
 
 @njit(cache=True)

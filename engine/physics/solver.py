@@ -22,14 +22,13 @@ REGULARISE = 1e-12  # of the mean diagonal: rows the joints block entirely stay 
 
 def clip(lam: np.ndarray, lo: np.ndarray, hi: np.ndarray, bound: np.ndarray, mu: np.ndarray) -> np.ndarray:
     """lambda inside its bounds: [lo, hi], or, for the rows bound to one row (a contact's
-    two friction rows), inside the disc of radius mu times that row's impulse."""
-    out = np.clip(lam, lo, hi)
-    fr = np.flatnonzero(bound >= 0)
-    if len(fr):
-        lim = mu[fr] * np.maximum(out[bound[fr]], 0.0)
-        size = np.sqrt(np.bincount(bound[fr], weights=lam[fr] ** 2, minlength=len(lam))[bound[fr]])
-        out[fr] = lam[fr] * np.where(size > lim, lim / np.maximum(size, 1e-300), 1.0)
-    return out
+    two friction rows), inside the disc of radius mu times that row's impulse (the
+    sweeps' projection, engine.physics.row_sweep.project)."""
+    from engine.physics.row_sweep import project
+
+    f = np.ascontiguousarray
+    return project(f(lam, dtype=float), f(lo, dtype=float), f(hi, dtype=float), f(bound, dtype=np.int64),
+                   f(mu, dtype=float))
 
 
 def bounded(k: np.ndarray, rhs: np.ndarray, lo: np.ndarray, hi: np.ndarray, bound: np.ndarray, mu: np.ndarray,

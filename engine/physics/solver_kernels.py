@@ -1,10 +1,12 @@
 """The solver's compiled loop (numba, cached; imported only where it runs): projected
-Gauss-Seidel on a dense bounded system (engine.physics.solver)."""
+Gauss-Seidel on a dense bounded system (engine.physics.solver), keeping each row in
+its bounds by the sparse sweeps' own projection (engine.physics.row_sweep)."""
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
+
+from engine.physics.row_sweep import bounded, disc
 
 
 @njit(cache=True)
@@ -36,17 +38,10 @@ def box_pgs(k, rhs, lam, lo, hi, bound, mu, iterations, tol):
                     n0 = new
                 else:
                     n1 = new
-            if bound[i] >= 0:
-                lim = mu[i] * max(lam[bound[i]], 0.0)
-                if pair:
-                    size = np.sqrt(n0 * n0 + n1 * n1)
-                    if size > lim:
-                        scale = lim / size if size > 0.0 else 0.0
-                        n0, n1 = n0 * scale, n1 * scale
-                else:
-                    n0 = min(max(n0, -lim), lim)
+            if pair:   # the one projection rule (engine.physics.row_sweep): the disc, or the box
+                n0, n1 = disc(n0, n1, mu[i] * max(lam[bound[i]], 0.0))
             else:
-                n0 = min(max(n0, lo[i]), hi[i])
+                n0 = bounded(n0, lam, i, lo, hi, bound, mu)
             for s in range(width):
                 new = n0 if s == 0 else n1
                 change = abs(new - lam[i + s])
