@@ -47,13 +47,15 @@ def numpy_rows(m, q, h):
 
 
 def numpy_responses(r, inv_mass, inv_inertia):
+    """W J^T per body (N + 1, 6, R) from the rows' sides by numpy."""
     out = np.zeros((len(inv_mass) + 1, 6, len(r)))
     col = np.arange(len(r))
-    for body, lin, ang in ((r.a, r.lin_a, r.ang_a), (r.b, r.lin_b, r.ang_b)):
+    for s in range(2):
+        body = r.body[:, s]
         on = body >= 0
         k, c = body[on], col[on]
-        out[k, :3, c] += inv_mass[k, None] * lin[on]
-        out[k, 3:, c] += np.einsum("rij,rj->ri", inv_inertia[k], ang[on])
+        out[k, :3, c] += inv_mass[k, None] * r.jac[on, s, :3]
+        out[k, 3:, c] += np.einsum("rij,rj->ri", inv_inertia[k], r.jac[on, s, 3:])
     return out
 
 
@@ -92,22 +94,30 @@ def test_compiled_motor_stage_matches_the_numpy_form():
         r, owner = rows_of(m, b.q, h)
         want = numpy_rows(m, b.q, h)
         assert np.array_equal(owner, want[0]) and len(owner) == 3 + 3 * 3
-        assert np.abs(r.ang_a - want[1]).max() < 1e-12 and np.array_equal(r.ang_b, -r.ang_a)
+        a, o, ang_a, ang_b = r.body[:, 0], r.body[:, 1], r.jac[:, 0, 3:], r.jac[:, 1, 3:]
+        assert np.abs(ang_a - want[1]).max() < 1e-12 and np.array_equal(ang_b, -ang_a)
+        assert not r.jac[:, :, :3].any()   # angular rows only
         for got, exp in ((r.target, want[2]), (r.soft, want[3]), (r.hi, want[4]), (-r.lo, want[4])):
             assert np.allclose(got, exp, rtol=1e-12, atol=1e-12)
-        assert np.array_equal(r.a, m.a[owner]) and np.array_equal(r.b, m.b[owner]) and (r.kind == rw.MOTOR).all()
-        cols = responses(r.a, r.b, r.ang_a, b.q, b.inertia, b.inv_mass)
+        assert np.array_equal(a, m.a[owner]) and np.array_equal(o, m.b[owner]) and (r.kind == rw.MOTOR).all()
+        cols = responses(r.body, r.jac, r.wjt, b.q, b.inertia, b.inv_mass)
         assert np.abs(cols - numpy_responses(r, b.inv_mass, b.inv_inertia_world())).max() < 1e-12
+        for s in range(2):   # the rows' own W J^T sides, filled on the way
+            on = r.body[:, s] >= 0
+            np.testing.assert_array_equal(r.wjt[on, s], cols[r.body[on, s], :, np.flatnonzero(on)])
+            assert not r.wjt[~on, s].any()
         force = np.random.default_rng(seed).normal(size=(len(b) + 1, 6))
         force[-1] = 0.0
-        matrix, speed = delassus(r.a, r.b, r.ang_a, cols, b.w, force, h)
-        ga, gb = cols[r.a], cols[r.b]
-        exact = np.einsum("rk,rkc->rc", r.ang_a, ga[:, 3:]) + np.einsum("rk,rkc->rc", r.ang_b, gb[:, 3:])
+        u = np.random.default_rng(seed + 2).normal(size=(len(b), 6))
+        u[:, 3:] = b.w
+        matrix, speed = delassus(r.body, r.jac, cols, u, force, h)
+        ga, gb = cols[a], cols[o]
+        exact = np.einsum("rk,rkc->rc", ang_a, ga[:, 3:]) + np.einsum("rk,rkc->rc", ang_b, gb[:, 3:])
         wp = np.vstack([b.w, np.zeros(3)])
-        now = np.einsum("rk,rk->r", r.ang_a, wp[r.a]) + np.einsum("rk,rk->r", r.ang_b, wp[r.b])
+        now = np.einsum("rk,rk->r", ang_a, wp[a]) + np.einsum("rk,rk->r", ang_b, wp[o])
         assert np.abs(matrix - exact).max() < 1e-12 * np.abs(exact).max()
         assert np.abs(speed - (now + 0.5 * h * np.einsum("nkr,nk->r", cols, force))).max() < 1e-12
         lam = np.random.default_rng(seed + 1).normal(size=len(owner))
         torque = np.zeros((len(m), 3))
-        np.add.at(torque, owner, lam[:, None] * r.ang_a / h)
-        assert np.array_equal(torques(owner, lam, r.ang_a, h, len(m)), torque)
+        np.add.at(torque, owner, lam[:, None] * ang_a / h)
+        assert np.array_equal(torques(owner, lam, r.jac, h, len(m)), torque)

@@ -1,8 +1,8 @@
 """The motors' stage compiled (numba, cached; imported only where a world has motors):
-their rows built from the pose now, each row's response W J^T (a motor row is angular
-only), and the rows' Delassus matrix and speed over the coming drift from the responses
-once the joints' projection has folded into them (engine.physics.motor_step runs them,
-engine.physics.motors has the model)."""
+their rows built from the pose now, each row's response W J^T from the rows' sides
+(engine.physics.rows; a motor row is angular only), and the rows' Delassus matrix and
+speed over the coming drift from the responses once the joints' projection has folded
+into them (engine.physics.motor_step runs them, engine.physics.motors has the model)."""
 
 from __future__ import annotations
 
@@ -93,54 +93,36 @@ def rows(a, b, hinge, axis_b, rest, qp, angle, goal_q, spin, k, c, pos, limit, h
 
 
 @njit(cache=True)
-def _sides(a, b):
-    """The rows' sides on bodies (the world's left out): each one's row, body and sign
-    (+1 on a, -1 on b: ang_b = -ang_a)."""
-    row, body, sign = np.empty(2 * len(a), dtype=np.int64), np.empty(2 * len(a), dtype=np.int64), np.empty(2 * len(a))
-    count = 0
-    for r in range(len(a)):
-        for k, s in ((a[r], 1.0), (b[r], -1.0)):
-            if k >= 0:
-                row[count], body[count], sign[count] = r, k, s
-                count += 1
-    return row[:count], body[:count], sign[:count]
-
-
-@njit(cache=True)
-def responses(a, b, axes, q, inertia, inv_mass):
-    """W J^T per row (N + 1, 6, R) of angular rows (ang_a = axes, ang_b = -axes) on bodies
-    at orientations q (N, 4) with principal moments `inertia`: what a unit impulse along
-    each row does to every body (row N, the world's, zero; a fixed body's too)."""
+def responses(body, jac, wjt, q, inertia, inv_mass):
+    """W J^T of rows in the sides form (engine.physics.rows: body (R, 2), -1 the world;
+    jac (R, 2, 6)) on bodies at orientations q (N, 4) with principal moments `inertia`:
+    filled into the rows' wjt (R, 2, 6), as the joints' (joint_kernels.weighted), and
+    returned per body as (N + 1, 6, R), what a unit impulse along each row does to every
+    body (row N, the world's, zero; a fixed body's too)."""
     n = len(inv_mass)
     inv_inertia = jk.world_inverse(jk.rotations(q), jk.inverse_moments(inv_mass, inertia), inv_mass)
-    out = np.zeros((n + 1, 6, len(a)))
-    row, body, sign = _sides(a, b)
-    for p in range(len(row)):
-        r, k = row[p], body[p]
-        for i in range(3):
-            t = 0.0
-            for j in range(3):
-                t += inv_inertia[k, i, j] * axes[r, j]
-            out[k, 3 + i, r] += sign[p] * t
+    jk.weighted(body, jac, inv_mass, inv_inertia, wjt)
+    out = np.zeros((n + 1, 6, len(body)))
+    for r in range(len(body)):
+        for s in range(2):
+            k = body[r, s]
+            if k >= 0:
+                for e in range(6):
+                    out[k, e, r] += wjt[r, s, e]
     return out
 
 
 @njit(cache=True)
-def delassus(a, b, axes, cols, w, force, h):
-    """The rows' matrix J cols (R, C) and their speed over the coming drift: J u now plus
-    the half kick h / 2 of the loads `force` (N + 1, 6) through the responses cols."""
+def delassus(body, jac, cols, u, force, h):
+    """The rows' matrix J cols (R, C) and their speed over the coming drift: J u now
+    (u (N, 6) the bodies' velocities) plus the half kick h / 2 of the loads `force`
+    (N + 1, 6) through the responses cols."""
     n, count = cols.shape[0] - 1, cols.shape[2]
-    out = np.zeros((len(a), count))
-    speed = np.zeros(len(a))
-    row, body, sign = _sides(a, b)
-    for p in range(len(row)):
-        r, k = row[p], body[p]
-        for e in range(3):
-            g = sign[p] * axes[r, e]
-            speed[r] += g * w[k, e]
-            for col in range(count):
-                out[r, col] += g * cols[k, 3 + e, col]
-    for r in range(len(a)):
+    out = np.zeros((len(body), count))
+    jk._columns(body, np.arange(len(body)), jac, cols, out, True)   # J cols, as the joints' projection gathers
+    speed = np.empty(len(body))
+    jk.times(body, jac, u, speed)
+    for r in range(len(body)):
         kick = 0.0
         for k in range(n):
             for e in range(6):
@@ -150,11 +132,11 @@ def delassus(a, b, axes, cols, w, force, h):
 
 
 @njit(cache=True)
-def torques(owner, lam, axes, h, m):
+def torques(owner, lam, jac, h, m):
     """Each of the m motors' torque on its body a (m, 3): its rows' impulses along their
-    axes over the sub-step h."""
+    axes (side a's angular J) over the sub-step h."""
     out = np.zeros((m, 3))
     for r in range(len(owner)):
         for e in range(3):
-            out[owner[r], e] += lam[r] * axes[r, e] / h
+            out[owner[r], e] += lam[r] * jac[r, 0, 3 + e] / h
     return out

@@ -51,8 +51,8 @@ def rows_of(m: Motors, q: np.ndarray, h: float) -> tuple[rw.Rows, np.ndarray]:
                                          t.goal_q, t.spin, t.k, t.c, t.pos, t.limit, float(h))
     r = rw.empty(len(owner))
     r.kind[:] = rw.MOTOR
-    r.a, r.b = m.a[owner].astype(np.int64), m.b[owner].astype(np.int64)
-    r.ang_a, r.ang_b = axes, -axes
+    r.body[:, 0], r.body[:, 1] = m.a[owner], m.b[owner]
+    r.jac[:, 0, 3:], r.jac[:, 1, 3:] = axes, -axes   # about the axis, side b with a minus
     r.target, r.soft, r.hi, r.lo = target, soft, hi, -hi
     return r, owner
 
@@ -66,7 +66,7 @@ def drive(w, h: float) -> None:
     n = len(b)
     rows, owner = rows_of(m, b.q, h)
     f = np.ascontiguousarray
-    cols = responses(rows.a, rows.b, rows.ang_a, f(b.q, dtype=float), f(b.inertia, dtype=float),
+    cols = responses(rows.body, rows.jac, rows.wjt, f(b.q, dtype=float), f(b.inertia, dtype=float),
                      f(b.inv_mass, dtype=float))
     if len(w.joints.kind):
         from engine.physics.integrators import project_columns
@@ -78,10 +78,10 @@ def drive(w, h: float) -> None:
         force[:n, :3] += w.params.extra_force
         force[:n, 3:] += w.params.extra_torque
     # the rows' speed over the coming drift: now, plus the half kick of the loads
-    matrix, speed = delassus(rows.a, rows.b, rows.ang_a, cols, f(b.w, dtype=float), force, h)
+    matrix, speed = delassus(rows.body, rows.jac, cols, np.concatenate([b.v, b.w], axis=1), force, h)
     lam = solve_rows(rows, matrix, speed)
     du = cols @ lam
     moving = (b.inv_mass > 0)[:, None]
     b.v = b.v + du[:n, :3] * moving
     b.w = b.w + du[:n, 3:] * moving
-    m.torque = torques(owner, lam, rows.ang_a, h, len(m))
+    m.torque = torques(owner, lam, rows.jac, h, len(m))

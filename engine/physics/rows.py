@@ -1,14 +1,18 @@
 """The solver's rows: one struct-of-arrays for every kind of constraint row (contact
-normal, friction, joint, limit, motor), so one solver (engine.physics.solver) reads
-them all by the same fields.
+normal, friction, joint, limit, motor), so the solvers (engine.physics.solver's dense
+one, engine.physics.row_sweep's sparse sweep) read them all by the same fields.
 
-A row r acts on bodies a[r] and b[r] (-1: the world). Its velocity is
-    lin_a . v_a + ang_a . w_a + lin_b . v_b + ang_b . w_b
-(the Jacobian's four 3-vector parts). The solver drives it to `target` (m/s or rad/s)
-with compliance `soft` (impulse per unit of velocity error: 0 is rigid; a spring's
-implicit softness from its stiffness and damping, engine.physics.motors), keeping the
-accumulated impulse `lam` in [lo, hi], or, where `bound` names another row, within
-mu times that row's impulse (friction bounded by its contact's normal row).
+Rows are held in the sides form, the contact islands' layout (engine.physics.
+island_kernel.sides): row r acts on bodies body[r, 0] and body[r, 1] (-1: the world),
+with J's six numbers jac[r, s] (linear, then angular) on each side s, so its velocity
+is jac[r, 0] . u[body[r, 0]] + jac[r, 1] . u[body[r, 1]] for the bodies' (N, 6)
+velocities; wjt[r, s] is W J^T's part on the same side (a unit impulse's velocity
+change of that body; `weigh` fills it). The solver drives a row to `target` (m/s or
+rad/s) with compliance `soft` (impulse per unit of velocity error: 0 is rigid; a
+spring's implicit softness from its stiffness and damping, engine.physics.motors),
+keeping the accumulated impulse `lam` in [lo, hi], or, where `bound` names another row,
+within mu times that row's impulse (friction bounded by its contact's normal row; two
+neighbouring friction rows bound to one normal row share a disc: row_sweep.project).
 """
 
 from __future__ import annotations
@@ -26,12 +30,9 @@ class Rows:
     """R rows of the solver, field by field (see the module's docstring)."""
 
     kind: np.ndarray     # (R,) NORMAL, FRICTION, JOINT, LIMIT or MOTOR
-    a: np.ndarray        # (R,) body a
-    b: np.ndarray        # (R,) body b, -1 the world
-    lin_a: np.ndarray    # (R, 3)
-    ang_a: np.ndarray    # (R, 3)
-    lin_b: np.ndarray    # (R, 3)
-    ang_b: np.ndarray    # (R, 3)
+    body: np.ndarray     # (R, 2) the body on each side, -1 the world
+    jac: np.ndarray      # (R, 2, 6) J's part on each side: linear, angular
+    wjt: np.ndarray      # (R, 2, 6) W J^T's part on each side (zero on the world's)
     target: np.ndarray   # (R,) the velocity the row is driven to
     soft: np.ndarray     # (R,) compliance, added to the row's diagonal of J W J^T
     lo: np.ndarray       # (R,) impulse bounds (N s or N m s)
@@ -45,11 +46,11 @@ class Rows:
 
 
 def empty(n: int = 0) -> Rows:
-    """n rows of nothing: rigid, unbounded, no impulse (fill the fields that matter)."""
-    z3 = np.zeros((n, 3))
-    return Rows(np.full(n, JOINT, dtype=np.int64), np.full(n, -1, dtype=np.int64), np.full(n, -1, dtype=np.int64),
-                z3, z3.copy(), z3.copy(), z3.copy(), np.zeros(n), np.zeros(n), np.full(n, -np.inf),
-                np.full(n, np.inf), np.full(n, -1, dtype=np.int64), np.zeros(n), np.zeros(n))
+    """n rows of nothing: rigid, unbounded, no impulse, on the world (fill the fields
+    that matter)."""
+    return Rows(np.full(n, JOINT, dtype=np.int64), np.full((n, 2), -1, dtype=np.int64), np.zeros((n, 2, 6)),
+                np.zeros((n, 2, 6)), np.zeros(n), np.zeros(n), np.full(n, -np.inf), np.full(n, np.inf),
+                np.full(n, -1, dtype=np.int64), np.zeros(n), np.zeros(n))
 
 
 def concat(parts: list[Rows]) -> Rows:
