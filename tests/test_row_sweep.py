@@ -11,12 +11,13 @@ from __future__ import annotations
 import numpy as np
 
 from engine.physics import pgs
+from engine.physics import rows as rw
 from engine.physics.bodies import pad_zero
 from engine.physics.solver import clip
 from tests.helpers import dense_gauss_seidel, random_bodies
 
 
-def pile(seed: int = 0):
+def pile(seed: int = 0, mu: float = 0.5):
     """Six bodies and eight contacts between them and the world (body 6): the builder's
     rows and their dense J (3 M, 42) and W J^T (42, 3 M), by hand (side b with a minus)."""
     rng = np.random.default_rng(seed)
@@ -40,13 +41,15 @@ def pile(seed: int = 0):
             jac[3 * c + k, o:o + 3], jac[3 * c + k, o + 3:o + 6] = -lin[c, k], -ang_b[c, k]
             wjt[3 * c + k, a:a + 3], wjt[3 * c + k, a + 3:a + 6] = inv_m[ia[c]] * lin[c, k], resp_a[c, k]
             wjt[3 * c + k, o:o + 3], wjt[3 * c + k, o + 3:o + 6] = -inv_m[ib[c]] * lin[c, k], -resp_b[c, k]
-    rows = pgs.rows(ia, ib, point, normal, pad_zero(x), inv_m, inv_i)
+    rows = pgs.rows(ia, ib, point, normal, pad_zero(x), inv_m, inv_i, np.full(8, mu))
     return rows, jac, wjt.T, rng
 
 
 def test_the_iterative_solve_is_the_dense_gauss_seidel_pass_for_pass():
-    (body, jac, wjt, eff), j, w, rng = pile()
+    (rows, eff), j, w, rng = pile()
     k = j @ w
+    assert (rows.kind[0::3] == rw.NORMAL).all() and (rows.kind[1::3] == rw.FRICTION).all()
+    assert np.array_equal(rows.bound[1::3], np.arange(0, 24, 3)) and (rows.lo[0::3] == 0.0).all()
     np.testing.assert_allclose(eff, 1.0 / np.diag(k), rtol=1e-12)
     u0 = rng.normal(size=(7, 6))
     u0[-1] = 0.0
@@ -54,9 +57,11 @@ def test_the_iterative_solve_is_the_dense_gauss_seidel_pass_for_pass():
     target[0::3] = rng.uniform(-0.5, 0.5, size=8)
     mu = np.full(8, 0.5)
     order, starts = np.arange(8, dtype=np.int64), np.array([0, 8], dtype=np.int64)
+    rows.target[:] = target
     for passes in (8, 13, 100):   # 8: the fewest passes an island gets (pgs._cap)
-        u, lam = u0.copy(), np.zeros(24)
-        used, done = pgs.solve(body, jac, wjt, eff, order, starts, lam, target, mu, u, 0.0, 8 * passes, passes)
+        u, lam = u0.copy(), rows.lam
+        lam[:] = 0.0
+        used, done = pgs.solve(rows, eff, order, starts, u, 0.0, 8 * passes, passes)
         want = np.zeros(24)
         dense_gauss_seidel(k, target - j @ u0.reshape(-1), want, 8, mu, used)
         assert used == passes or done[0]   # all its passes, or converged to 1e-12 before
@@ -67,18 +72,19 @@ def test_the_iterative_solve_is_the_dense_gauss_seidel_pass_for_pass():
 
 
 def test_islands_are_solved_apart_each_to_its_own_tolerance_or_budget():
-    (body, jac, wjt, eff), j, w, rng = pile(1)
+    (rows, eff), j, w, rng = pile(1, 0.4)
     u0 = rng.normal(size=(7, 6))
     u0[-1] = 0.0
-    target = np.zeros(24)
     mu = np.full(8, 0.4)
     order = np.array([0, 1, 2, 3, 4, 5, 6, 7], dtype=np.int64)
     starts = np.array([0, 4, 8], dtype=np.int64)   # contacts 0-3 (bodies 0-3), 4-7 (bodies 2-5)
-    lam, u = np.zeros(24), u0.copy()
-    used, done = pgs.solve(body, jac, wjt, eff, order, starts, lam, target, mu, u, 1e-9, 4 * 500, 500)
+    u = u0.copy()
+    used, done = pgs.solve(rows, eff, order, starts, u, 1e-9, 4 * 500, 500)
     assert done.all() and used < 1000
-    lam2, u2 = np.zeros(24), u0.copy()
-    _, done2 = pgs.solve(body, jac, wjt, eff, order, starts, lam2, target, mu, u2, 1e-9, 4 * 2, 500)
+    lam = rows.lam.copy()
+    rows.lam[:] = 0.0
+    _, done2 = pgs.solve(rows, eff, order, starts, u0.copy(), 1e-9, 4 * 2, 500)
+    lam2 = rows.lam
     assert not done2[1]   # a budget of two passes each (the cap's floor is 8): the second stopped early
     want = _alone(j, w, u0, mu, 4, 500)   # the first island alone, converged (it touches the second's bodies
     np.testing.assert_allclose(lam[:12], want, atol=1e-7)   # but is solved first)
@@ -97,10 +103,10 @@ def _alone(j, w, u0, mu, m, passes):
 
 
 def test_the_push_out_is_gauss_seidel_on_the_normal_rows_alone():
-    (body, jac, wjt, eff), j, w, rng = pile(2)
+    (rows, eff), j, w, rng = pile(2)
     bias = rng.uniform(0.0, 0.05, size=8)
     order, starts = np.arange(8, dtype=np.int64), np.array([0, 8], dtype=np.int64)
-    pu = pgs.relax(body, jac, wjt, eff, order, starts, bias, 7, 0.0, 8 * 40, 40)
+    pu = pgs.relax(rows, eff, order, starts, bias, 7, 0.0, 8 * 40, 40)
     jn, wn = j[0::3], w[:, 0::3]
     want = np.zeros(8)
     kn = jn @ wn
@@ -112,11 +118,11 @@ def test_the_push_out_is_gauss_seidel_on_the_normal_rows_alone():
 
 
 def test_warm_start_applies_w_jt_lambda():
-    (body, jac, wjt, eff), j, w, rng = pile(3)
-    lam = rng.normal(size=24)
+    (rows, eff), j, w, rng = pile(3)
+    rows.lam[:] = rng.normal(size=24)
     u = rng.normal(size=(7, 6))
-    want = u.reshape(-1) + w @ lam
-    pgs.warm_start(body, wjt, lam, u)
+    want = u.reshape(-1) + w @ rows.lam
+    pgs.warm_start(rows, u)
     np.testing.assert_allclose(u.reshape(-1)[:-6], want[:-6], atol=1e-12)
 
 

@@ -226,8 +226,9 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     ia = con.a.astype(np.int64)
     ib = np.where(con.b < 0, n, con.b).astype(np.int64)
     inv_m = pad_zero(b.inv_mass)
-    body, jac, wjt, eff = pgs.rows(ia, ib, con.point, con.normal, pad_zero(b.x), inv_m, pad_zero(b.inv_inertia_world()))
-    dirs = pgs.directions(jac)
+    mu = c.pair_friction(con.a, con.b)
+    rows, eff = pgs.rows(ia, ib, con.point, con.normal, pad_zero(b.x), inv_m, pad_zero(b.inv_inertia_world()), mu)
+    dirs = pgs.directions(rows)
     # island by island; inside one, contacts from the lowest up (a pile's load travels up
     # in one pass: 100 boxes settle in half the passes of the found order), ties as found
     isl = label[ia]
@@ -237,16 +238,14 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     u = pad_zero(np.concatenate([b.v, b.w], axis=1))
     keys = ia * (n + 1) + ib
     local = np.einsum("mji,mj->mi", rot[ia], con.point - b.x[ia])
-    mu = c.pair_friction(con.a, con.b)
     e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
-    bounce(body, jac, wjt, eff[0::3], e, thresholds(con.depth, h), u)   # the one restitution rule, first
-    lam = _warm(c, dirs, keys, local, mu).reshape(-1)
-    pgs.warm_start(body, wjt, lam, u)
-    rhs = np.zeros(3 * len(con))
-    rhs[0::3] = np.where(con.depth < 0.0, con.depth / h, 0.0)
+    bounce(rows.body, rows.jac, rows.wjt, eff[0::3], e, thresholds(con.depth, h), u)   # the one restitution rule
+    rows.lam[:] = _warm(c, dirs, keys, local, mu).reshape(-1)
+    pgs.warm_start(rows, u)
+    rows.target[0::3] = np.where(con.depth < 0.0, con.depth / h, 0.0)
     before_v, before_w = b.v, b.w  # not written until the solve's result is stored below
     start_v = b.v.copy()
-    _, done = pgs.solve(body, jac, wjt, eff, order, starts, lam, rhs, mu, u, TOLERANCE, BUDGET, ITERATIONS)
+    _, done = pgs.solve(rows, eff, order, starts, u, TOLERANCE, BUDGET, ITERATIONS)
     body_speed = np.linalg.norm(pad_zero(before_v), axis=1)
     speed = np.maximum(body_speed[ia], body_speed[ib])
     redo = _redo(con, order, starts, done, speed)
@@ -255,13 +254,13 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
     redo = [mask for mask in redo if _redo_exactly(c, b, con, mask, before_v, before_w, h)]
     by_key = np.argsort(keys, kind="stable")
-    c.cache["warm"] = (keys[by_key], local[by_key], np.einsum("mr,mrk->mk", lam.reshape(-1, 3), dirs)[by_key])
+    c.cache["warm"] = (keys[by_key], local[by_key], np.einsum("mr,mrk->mk", rows.lam.reshape(-1, 3), dirs)[by_key])
     drift(b.x, b.inv_mass, b.v - start_v, gravity, h)
     bias = push_speed(con.depth, h)
     for mask in redo:
         bias[mask] = 0.0
     if bias.max() > 0.0:
-        pu = pgs.relax(body, jac, wjt, eff, order, starts, bias, n + 1, TOLERANCE, BUDGET, ITERATIONS)[:n]
+        pu = pgs.relax(rows, eff, order, starts, bias, n + 1, TOLERANCE, BUDGET, ITERATIONS)[:n]
         moved = np.flatnonzero(np.any(pu != 0.0, axis=1))
         b.x[moved] += h * bounded(pu[moved, :3])
         b.q[moved] = rotate_by(b.q[moved], h * pu[moved, 3:])

@@ -16,7 +16,7 @@ from numba import njit
 
 from engine.physics.island_direct import direct
 from engine.physics.joint_kernels import spread, times, weighted
-from engine.physics.row_sweep import inverse_diagonal, sweep
+from engine.physics.row_sweep import contact_bounds, inverse_diagonal, sweep
 
 
 @njit(cache=True)
@@ -133,9 +133,10 @@ def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb):
     no impulse changes by more than tol)."""
     du = change(body, wjt, lam, nb)
     inv_d = inverse_diagonal(k)
+    lo, hi, bound, mus = contact_bounds(len(rhs), m, mu)
     order = np.arange(m)
     for it in range(iterations):
-        if sweep(body, jac, wjt, inv_d, rhs, lam, mu, du, order, 0, m, 3 * m, True) < tol:
+        if sweep(body, jac, wjt, inv_d, rhs, lam, lo, hi, bound, mus, du, order, 0, m, 3 * m, True) < tol:
             return it + 1
     return iterations
 

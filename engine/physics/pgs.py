@@ -3,8 +3,9 @@ island by island, in named stages after Box2D v3's solver:
 
 - `prepare`: per contact the normal and two tangents, the lever arms' angular rows,
   each row's response W J^T and effective mass 1 / (J W J^T); `rows` lays them out as
-  the rows' two sides (engine.physics.island_kernel.sides, the exact islands' layout:
-  body (R, 2), J's and W J^T's six numbers on each side), three rows per contact;
+  engine.physics.rows.Rows, the rows' two sides (engine.physics.island_kernel.sides,
+  the exact islands' layout: body (R, 2), J's and W J^T's six numbers on each side)
+  with their bounds, three rows per contact;
   nothing couples two contacts but the bodies they share, and no matrix over the scene
   is ever formed;
 - `warm_start`: last step's impulses (matched by body pair and anchor point) applied first,
@@ -29,7 +30,8 @@ import numpy as np
 from numba import njit
 
 from engine.physics.joint_kernels import spread
-from engine.physics.row_sweep import sweep
+from engine.physics.row_sweep import contact_bounds, sweep
+from engine.physics.rows import FRICTION, NORMAL, Rows
 
 
 @njit(cache=True)
@@ -85,26 +87,49 @@ def prepare(a, b, point, normal, x, inv_m, inv_i):
     return dirs, ang_a, ang_b, resp_a, resp_b, eff
 
 
-def rows(a, b, point, normal, x, inv_m, inv_i):
-    """The contacts' rows in the sides form, three per contact (normal, two tangents):
-    body (3 M, 2), jac and wjt (3 M, 2, 6), and each row's effective mass (3 M,)."""
+def rows(a, b, point, normal, x, inv_m, inv_i, mu) -> tuple[Rows, np.ndarray]:
+    """The contacts' rows (engine.physics.rows.Rows, the world padded as body N), three
+    per contact: the normal (pushing only), then two tangents bound to it with the
+    contact's mu (M,); and each row's effective mass (3 M,). Targets and impulses zero."""
     from engine.physics.island_kernel import sides
 
     lin, ang_a, ang_b, resp_a, resp_b, eff = prepare(a, b, point, normal, x, inv_m, inv_i)
     body, jac, wjt = sides(a, b, lin, ang_a, ang_b, resp_a, resp_b, inv_m, np.zeros((0, 2, 6)),
                            np.zeros((0, 2), dtype=np.int64), inv_i)
-    return body, jac, wjt, eff.reshape(-1)
+    n = len(body)
+    lo, hi, bound, mus = contact_bounds(n, len(a), np.ascontiguousarray(mu, dtype=float))
+    kind = np.full(n, FRICTION, dtype=np.int64)
+    kind[0::3] = NORMAL
+    return Rows(kind, body, jac, wjt, np.zeros(n), np.zeros(n), lo, hi, bound, mus, np.zeros(n)), eff.reshape(-1)
 
 
-def directions(jac: np.ndarray) -> np.ndarray:
+def directions(rows: Rows) -> np.ndarray:
     """Each contact's normal and two tangents (M, 3, 3): its rows' linear part on side a."""
-    return jac[:, 0, :3].reshape(-1, 3, 3)
+    return rows.jac[:, 0, :3].reshape(-1, 3, 3)
 
 
-@njit(cache=True)
-def warm_start(body, wjt, lam, u):
-    """Apply the accumulated impulses lam (3 M,) from the last step to u (N + 1, 6)."""
-    spread(body, wjt, lam, 1.0, u)
+def warm_start(rows: Rows, u: np.ndarray) -> None:
+    """Apply the rows' accumulated impulses (last step's, matched) to u (N + 1, 6)."""
+    spread(rows.body, rows.wjt, rows.lam, 1.0, u)
+
+
+def solve(rows: Rows, eff: np.ndarray, order: np.ndarray, starts: np.ndarray, u: np.ndarray, tol: float,
+          budget: int, most: int) -> tuple[int, np.ndarray]:
+    """Projected Gauss-Seidel island by island (contacts order[starts[k]:starts[k+1]]),
+    the rows driven to their targets, rows.lam and the velocities u (N + 1, 6) improved in
+    place, each island until its largest change is under tol times its largest impulse or
+    its share of the budget is spent; returns the passes used in all and, per island,
+    whether it converged."""
+    return _solve(rows.body, rows.jac, rows.wjt, eff, rows.target, rows.lam, rows.lo, rows.hi, rows.bound, rows.mu,
+                  u, order, starts, tol, budget, most)
+
+
+def relax(rows: Rows, eff: np.ndarray, order: np.ndarray, starts: np.ndarray, bias: np.ndarray, n_pad: int,
+          tol: float, budget: int, most: int) -> np.ndarray:
+    """Split impulses: the pseudo-velocities (n_pad, 6) from the normal rows alone pushing
+    towards `bias` (M,: m/s of depth to remove), island by island."""
+    return _relax(rows.body, rows.jac, rows.wjt, eff, rows.lo, rows.hi, rows.bound, rows.mu, order, starts,
+                  np.ascontiguousarray(bias, dtype=float), n_pad, tol, budget, most)
 
 
 @njit(cache=True)
@@ -115,50 +140,42 @@ def _cap(budget, count, most):
 
 
 @njit(cache=True)
-def _largest_normal(lam, order, lo, hi):
-    """The largest normal impulse of contacts order[lo:hi]: the scale of the tolerance."""
+def _largest_normal(lam, order, start, stop):
+    """The largest normal impulse of contacts order[start:stop]: the scale of the tolerance."""
     scale = 0.0
-    for s in range(lo, hi):
+    for s in range(start, stop):
         scale = max(scale, lam[3 * order[s]])
     return scale
 
 
 @njit(cache=True)
-def solve(body, jac, wjt, eff, order, starts, lam, rhs, mu, u, tol, budget, most):
-    """Projected Gauss-Seidel island by island (contacts order[starts[k]:starts[k+1]],
-    rows driven to rhs: the normal rows' target speeds, 0 for the tangents; u (N + 1, 6)
-    the velocities, improved in place with lam (3 M,)), each until its largest change is
-    under tol times its largest impulse or its share of the budget is spent; returns the
-    passes used in all and, per island, whether it converged."""
+def _solve(body, jac, wjt, eff, rhs, lam, lo, hi, bound, mu, u, order, starts, tol, budget, most):
     passes = 0
     done = np.zeros(len(starts) - 1, dtype=np.bool_)
-    free = len(rhs)   # no free rows: contacts only
+    free = len(rhs)   # no rows after the contacts
     for k in range(len(starts) - 1):
-        lo, hi = starts[k], starts[k + 1]
-        for _ in range(_cap(budget, hi - lo, most)):
+        start, stop = starts[k], starts[k + 1]
+        for _ in range(_cap(budget, stop - start, most)):
             passes += 1
-            biggest = sweep(body, jac, wjt, eff, rhs, lam, mu, u, order, lo, hi, free, True)
-            if biggest <= tol * _largest_normal(lam, order, lo, hi) + 1e-12:
+            biggest = sweep(body, jac, wjt, eff, rhs, lam, lo, hi, bound, mu, u, order, start, stop, free, True)
+            if biggest <= tol * _largest_normal(lam, order, start, stop) + 1e-12:
                 done[k] = True
                 break
     return passes, done
 
 
 @njit(cache=True)
-def relax(body, jac, wjt, eff, order, starts, bias, n_pad, tol, budget, most):
-    """Split impulses: the pseudo-velocities (n_pad, 6) from the normal rows pushing
-    towards `bias` (M,: m/s of depth to remove), island by island."""
+def _relax(body, jac, wjt, eff, lo, hi, bound, mu, order, starts, bias, n_pad, tol, budget, most):
     pu = np.zeros((n_pad, 6))
     lam = np.zeros(3 * len(bias))
     rhs = np.zeros(3 * len(bias))
     for c in range(len(bias)):
         rhs[3 * c] = bias[c]
-    zero, free = np.zeros(len(bias)), len(rhs)   # no friction, no free rows
     for k in range(len(starts) - 1):
-        lo, hi = starts[k], starts[k + 1]
-        for _ in range(_cap(budget, hi - lo, most)):
-            biggest = sweep(body, jac, wjt, eff, rhs, lam, zero, pu, order, lo, hi, free, False)
-            if biggest <= tol * _largest_normal(lam, order, lo, hi) + 1e-12:
+        start, stop = starts[k], starts[k + 1]
+        for _ in range(_cap(budget, stop - start, most)):
+            biggest = sweep(body, jac, wjt, eff, rhs, lam, lo, hi, bound, mu, pu, order, start, stop, len(rhs), False)
+            if biggest <= tol * _largest_normal(lam, order, start, stop) + 1e-12:
                 break
     return pu
 

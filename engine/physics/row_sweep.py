@@ -3,18 +3,19 @@ imported only where it runs): the iterative islands' island-by-island solve
 (engine.physics.pgs) and the exact islands' passes (engine.physics.island_kernel.
 gauss_seidel) both sweep with it, and the restitution passes read their rows with it.
 
-Rows are held in the sides form (engine.physics.island_kernel.sides): row r acts on
-bodies body[r, 0] and body[r, 1] (the world padded as the last body, zero inverse mass),
-with J's six numbers jac[r, s] and W J^T's wjt[r, s] on each side s; velocities u are
-(N + 1, 6) (linear, angular). A contact is three rows in a row, 3 c (normal) and 3 c + 1,
-3 c + 2 (tangents); rows after the contacts (joints) are free. A row's update drives it
+Rows are engine.physics.rows.Rows' fields, the sides form: row r acts on bodies
+body[r, 0] and body[r, 1] (the world padded as the last body, zero inverse mass), with
+J's six numbers jac[r, s] and W J^T's wjt[r, s] on each side s, its impulse in lo, hi or
+bound to another row's times mu; velocities u are (N + 1, 6) (linear, angular). A
+contact is three rows in a row, 3 c (normal) and 3 c + 1, 3 c + 2 (tangents, bound to
+the normal); rows after the contacts (joints) follow. A row's update drives it
 to rhs[r] - J_r u = 0 through inv_d[r] = 1 / (J W J^T)_rr (0: a row nothing moves):
 
-- the normal row first, its accumulated impulse clamped at >= 0 (pushing only; the
-  split impulses' push-out sweeps these rows alone);
+- the normal row first, its accumulated impulse kept in its box (>= 0: pushing only;
+  the split impulses' push-out sweeps these rows alone);
 - then both tangents from the same velocities, scaled into the disc of radius mu times
   the normal impulse (`disc`: the one friction model, also the dense solver's);
-- a free row unclamped.
+- a row after the contacts (a joint's: free) in its own bounds.
 """
 
 from __future__ import annotations
@@ -59,17 +60,17 @@ def box(x, lo, hi):
 
 
 @njit(cache=True)
-def sweep(body, jac, wjt, inv_d, rhs, lam, mu, u, order, lo, hi, free, friction) -> float:
-    """One Gauss-Seidel pass, improving lam and u in place: the contacts order[lo:hi]
+def sweep(body, jac, wjt, inv_d, rhs, lam, lo, hi, bound, mu, u, order, start, stop, free, friction) -> float:
+    """One Gauss-Seidel pass, improving lam and u in place: the contacts order[start:stop]
     (rows 3 c, then 3 c + 1 and 3 c + 2 where `friction`; without it the normal rows
-    alone, the split impulses' pass), then the free rows from `free` to the last;
-    returns the largest impulse change. One function, not a call per row: a compiled
-    call that takes the arrays costs more than the row's 24 products."""
+    alone, the split impulses' pass), then the free rows from `free` to the last, each
+    row kept in its bounds (lo, hi, bound, mu per row, engine.physics.rows' fields) by
+    `bounded` and `disc`; returns the largest impulse change. One function, not a call
+    per row: a compiled call that takes the arrays costs more than the row's 24 products."""
     biggest = 0.0
-    for t in range(lo, hi):
-        c = order[t]
-        i = 3 * c
-        new = box(lam[i] + (rhs[i] - speed(body, jac, u, i)) * inv_d[i], 0.0, np.inf)   # pushing only
+    for t in range(start, stop):
+        i = 3 * order[t]
+        new = bounded(lam[i] + (rhs[i] - speed(body, jac, u, i)) * inv_d[i], lam, i, lo, hi, bound, mu)
         delta = new - lam[i]
         biggest = max(biggest, abs(delta))
         if delta != 0.0:
@@ -79,7 +80,7 @@ def sweep(body, jac, wjt, inv_d, rhs, lam, mu, u, order, lo, hi, free, friction)
             continue
         t0 = lam[i + 1] + (rhs[i + 1] - speed(body, jac, u, i + 1)) * inv_d[i + 1]   # both from the same u
         t1 = lam[i + 2] + (rhs[i + 2] - speed(body, jac, u, i + 2)) * inv_d[i + 2]
-        t0, t1 = disc(t0, t1, mu[c] * lam[i])
+        t0, t1 = disc(t0, t1, mu[i + 1] * max(lam[bound[i + 1]], 0.0))
         for r, value in ((i + 1, t0), (i + 2, t1)):
             delta = value - lam[r]
             biggest = max(biggest, abs(delta))
@@ -87,12 +88,29 @@ def sweep(body, jac, wjt, inv_d, rhs, lam, mu, u, order, lo, hi, free, friction)
                 lam[r] = value
                 move(body, wjt, u, r, delta)
     for r in range(free, len(rhs)):
-        delta = (rhs[r] - speed(body, jac, u, r)) * inv_d[r]
+        new = bounded(lam[r] + (rhs[r] - speed(body, jac, u, r)) * inv_d[r], lam, r, lo, hi, bound, mu)
+        delta = new - lam[r]
         biggest = max(biggest, abs(delta))
         if delta != 0.0:
-            lam[r] += delta
+            lam[r] = new
             move(body, wjt, u, r, delta)
     return biggest
+
+
+@njit(cache=True)
+def contact_bounds(n, m, mu):
+    """The bounds of n rows whose first 3 m are m contacts' (mu (m,) each's friction):
+    lo, hi, bound, mu per row (engine.physics.rows' fields): a normal row pushing only
+    (lo 0), its two tangents bound to it with the contact's mu, the rows after free."""
+    lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+    bound = np.full(n, -1, dtype=np.int64)
+    mus = np.zeros(n)
+    for c in range(m):
+        i = 3 * c
+        lo[i] = 0.0
+        bound[i + 1] = bound[i + 2] = i
+        mus[i + 1] = mus[i + 2] = mu[c]
+    return lo, hi, bound, mus
 
 
 @njit(cache=True)

@@ -1,9 +1,12 @@
 """The solver's rows: one struct-of-arrays for every kind of constraint row (contact
 normal, friction, joint, limit, motor), so the solvers (engine.physics.solver's dense
-one, engine.physics.row_sweep's sparse sweep) read them all by the same fields.
+one for the motors, engine.physics.row_sweep's sparse sweep for the iterative contact
+islands, engine.physics.pgs) read them all by the same fields.
 
 Rows are held in the sides form, the contact islands' layout (engine.physics.
-island_kernel.sides): row r acts on bodies body[r, 0] and body[r, 1] (-1: the world),
+island_kernel.sides): row r acts on bodies body[r, 0] and body[r, 1] (the world -1,
+or, where the solver pads the velocities with the world's zero row, that row's index N:
+the contact islands', engine.physics.pgs.rows),
 with J's six numbers jac[r, s] (linear, then angular) on each side s, so its velocity
 is jac[r, 0] . u[body[r, 0]] + jac[r, 1] . u[body[r, 1]] for the bodies' (N, 6)
 velocities; wjt[r, s] is W J^T's part on the same side (a unit impulse's velocity
@@ -30,7 +33,7 @@ class Rows:
     """R rows of the solver, field by field (see the module's docstring)."""
 
     kind: np.ndarray     # (R,) NORMAL, FRICTION, JOINT, LIMIT or MOTOR
-    body: np.ndarray     # (R, 2) the body on each side, -1 the world
+    body: np.ndarray     # (R, 2) the body on each side, -1 (or the padded N) the world
     jac: np.ndarray      # (R, 2, 6) J's part on each side: linear, angular
     wjt: np.ndarray      # (R, 2, 6) W J^T's part on each side (zero on the world's)
     target: np.ndarray   # (R,) the velocity the row is driven to
