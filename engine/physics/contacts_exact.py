@@ -57,8 +57,8 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     rows_of = _rows(con, limit_rows, b.x, b.inv_mass, b.inv_inertia_world(), friction, restitution)
     if rows_of is None:
         return np.zeros(0, dtype=int)
-    m, nc, n_b, ia, ib, parts, e, depth, friction, island = rows_of
-    u = _bounced(island, e, parts, depth, h, pad_zero(np.concatenate([b.v, b.w], axis=1)))
+    m, nc, n_b, ia, ib, eff, e, depth, friction, island = rows_of
+    u = _bounced(island, e, eff, depth, h, pad_zero(np.concatenate([b.v, b.w], axis=1)))
     start_v = b.v.copy()
     target = _target(depth, h)
     touched = np.unique(np.concatenate([ia, ib]))
@@ -101,8 +101,8 @@ def coupled(con: Contacts, limit_rows, x: np.ndarray, q: np.ndarray, v: np.ndarr
     rows_of = _rows(con, limit_rows, x, inv_mass, inv_i, friction, restitution, joint_rows)
     if rows_of is None:
         return x, q, v, w, np.zeros(0, dtype=int), np.zeros(0, dtype=int)
-    m, nc, n_b, ia, ib, parts, e, depth, mu, island = rows_of
-    u = _bounced(island, e, parts, depth, h, pad_zero(np.concatenate([v, w], axis=1)))
+    m, nc, n_b, ia, ib, eff, e, depth, mu, island = rows_of
+    u = _bounced(island, e, eff, depth, h, pad_zero(np.concatenate([v, w], axis=1)))
     full = np.zeros(len(island.body))
     full[:3 * m] = _target(depth, h)
     warm = None if memory is None else memory.get("lam")
@@ -118,19 +118,16 @@ def coupled(con: Contacts, limit_rows, x: np.ndarray, q: np.ndarray, v: np.ndarr
     return x, q, u6[:n_b, :3], u6[:n_b, 3:], np.flatnonzero(moved), touched[touched < n_b]
 
 
-def _bounced(island: IslandSystem, e: np.ndarray, parts: tuple, depth: np.ndarray, h: float,
+def _bounced(island: IslandSystem, e: np.ndarray, eff: np.ndarray, depth: np.ndarray, h: float,
              u: np.ndarray) -> np.ndarray:
     """The velocities u (N + 1, 6) after the one restitution rule's collision passes on
-    the bouncy rows that approach fast (engine.physics.restitution; `parts`: the rows'
-    bodies, inverse masses and triples as _rows gives them), flattened."""
+    the bouncy rows that approach fast (engine.physics.restitution; `eff` (m, 3): the
+    rows' effective masses), flattened."""
     if e.any():
         fast = thresholds(depth, h)
         if np.any((e > 0.0) & (island.speeds(u)[0:3 * island.m:3] < fast)):
-            ia, ib, inv_m, lin, ang_a, ang_b, resp_a, resp_b, eff = parts
-            vel, omg = u[:, :3].copy(), u[:, 3:].copy()
-            bounce(ia, ib, lin[:, 0], ang_a[:, 0], ang_b[:, 0], resp_a[:, 0], resp_b[:, 0], eff[:, 0], inv_m, e,
-                   fast, vel, omg)
-            u = np.concatenate([vel, omg], axis=1)
+            u = u.copy()
+            bounce(island.body, island.jac, island.wjt, np.ascontiguousarray(eff[:, 0]), e, fast, u)
     return u.reshape(-1)
 
 
@@ -169,7 +166,7 @@ def _rows(con: Contacts, limit_rows, x: np.ndarray, inv_mass: np.ndarray, inv_i:
     jb, body = joint_rows if joint_rows is not None else (np.zeros((0, 2, 6)), np.zeros((0, 2), dtype=np.int64))
     side = np.where(body < 0, n_b, body).astype(np.int64)
     f = np.ascontiguousarray
-    *triples, body, jac, wjt, k = build(
+    *_, eff, body, jac, wjt, k = build(
         ia, ib, nc, f(con.point, dtype=float), f(con.normal, dtype=float), f(laxis, dtype=float), pad_zero(x),
         inv_m, pad_zero(inv_i), f(jb, dtype=float), side)
     rest = np.append(restitution, 0.0)
@@ -178,7 +175,7 @@ def _rows(con: Contacts, limit_rows, x: np.ndarray, inv_mass: np.ndarray, inv_i:
     depth = np.concatenate([con.depth, -lgap])
     mu = np.zeros(m)
     mu[:nc] = friction   # a limit has no tangent rows
-    return m, nc, n_b, ia, ib, (ia, ib, inv_m, *triples), e, depth, mu, IslandSystem(body, jac, wjt, k, m, n_b + 1)
+    return m, nc, n_b, ia, ib, eff, e, depth, mu, IslandSystem(body, jac, wjt, k, m, n_b + 1)
 
 
 def _push_out(b: Bodies, h: float, bias: np.ndarray, island: IslandSystem) -> np.ndarray:
