@@ -205,9 +205,7 @@ def _limp(app, ps, st: State, dt: float) -> None:
     if st.spec.damping > 0:
         from engine.physics.ragdoll_join import damp
 
-        f = st.fit
-        damp(ps.bodies, st.index[f.parent >= 0], st.index[f.parent[f.parent >= 0]],
-             1.0 - np.exp(-st.spec.damping * dt))
+        damp(ps.bodies, st.index[st.fit.child], st.index[st.fit.parent_of], 1.0 - np.exp(-st.spec.damping * dt))
     if not st.spec.get_up:
         return
     st.rest = st.rest + dt if at_rest(ps.bodies, st.index) else 0.0

@@ -144,38 +144,42 @@ def to_matrix_soa(q: np.ndarray) -> np.ndarray:
                      [2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)]])
 
 
+# Shepperd's four cases, by the largest of (m00, m11, m22, trace): per case, which of the
+# off-diagonal sums and differences (m21 - m12, m02 - m20, m10 - m01, m01 + m10, m02 + m20,
+# m12 + m21) each component divides by r; the case's own component (x, y, z, w for cases
+# 0..3) is r / 4 instead (its slot here is a placeholder).
+_SHEPPERD = np.array([[0, 3, 4, 0], [3, 0, 5, 1], [4, 5, 0, 2], [0, 1, 2, 0]])
+
+
 def from_matrix(m: np.ndarray) -> np.ndarray:
-    """Unit quaternions from 3x3 rotation matrices (Shepperd's method, batched)."""
+    """Unit quaternions from 3x3 rotation matrices (Shepperd's method, batched: each
+    matrix's case picked by one gather, so the cost does not grow with the cases met)."""
     m = np.asarray(m, dtype=np.float64)
     shape = m.shape[:-2]
-    m = m.reshape(-1, 3, 3)
-    tr = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
-    diag = np.stack([m[:, 0, 0], m[:, 1, 1], m[:, 2, 2], tr], axis=-1)
+    m = m.reshape(-1, 9)
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = m.T
+    n = m.shape[0]
+    diag = np.empty((n, 4))
+    diag[:, :3] = m[:, ::4]
+    diag[:, 3] = m00 + m11 + m22
     k = np.argmax(diag, axis=-1)
-    q = np.empty((m.shape[0], 4))
-    for case in range(4):
-        sel = k == case
-        if not np.any(sel):
-            continue
-        s = m[sel]
-        if case == 3:
-            r = np.sqrt(1.0 + tr[sel]) * 2
-            q[sel] = np.stack([(s[:, 2, 1] - s[:, 1, 2]) / r, (s[:, 0, 2] - s[:, 2, 0]) / r,
-                               (s[:, 1, 0] - s[:, 0, 1]) / r, 0.25 * r], axis=-1)
-        elif case == 0:
-            r = np.sqrt(1.0 + s[:, 0, 0] - s[:, 1, 1] - s[:, 2, 2]) * 2
-            q[sel] = np.stack([0.25 * r, (s[:, 0, 1] + s[:, 1, 0]) / r,
-                               (s[:, 0, 2] + s[:, 2, 0]) / r, (s[:, 2, 1] - s[:, 1, 2]) / r], axis=-1)
-        elif case == 1:
-            r = np.sqrt(1.0 + s[:, 1, 1] - s[:, 0, 0] - s[:, 2, 2]) * 2
-            q[sel] = np.stack([(s[:, 0, 1] + s[:, 1, 0]) / r, 0.25 * r,
-                               (s[:, 1, 2] + s[:, 2, 1]) / r, (s[:, 0, 2] - s[:, 2, 0]) / r], axis=-1)
-        else:
-            r = np.sqrt(1.0 + s[:, 2, 2] - s[:, 0, 0] - s[:, 1, 1]) * 2
-            q[sel] = np.stack([(s[:, 0, 2] + s[:, 2, 0]) / r, (s[:, 1, 2] + s[:, 2, 1]) / r,
-                               0.25 * r, (s[:, 1, 0] - s[:, 0, 1]) / r], axis=-1)
-    q = normalize(q)
-    return q.reshape(shape + (4,))
+    t = np.empty((n, 4))
+    t[:, 0] = 1.0 + m00 - m11 - m22
+    t[:, 1] = 1.0 + m11 - m00 - m22
+    t[:, 2] = 1.0 + m22 - m00 - m11
+    t[:, 3] = 1.0 + diag[:, 3]
+    rows = np.arange(n)
+    r = np.sqrt(t[rows, k]) * 2
+    terms = np.empty((n, 6))
+    np.subtract(m21, m12, out=terms[:, 0])
+    np.subtract(m02, m20, out=terms[:, 1])
+    np.subtract(m10, m01, out=terms[:, 2])
+    np.add(m01, m10, out=terms[:, 3])
+    np.add(m02, m20, out=terms[:, 4])
+    np.add(m12, m21, out=terms[:, 5])
+    q = terms[rows[:, None], _SHEPPERD[k]] / r[:, None]
+    q[rows, k] = 0.25 * r
+    return normalize(q).reshape(shape + (4,))
 
 
 def from_axis_angle(axis: np.ndarray, angle: np.ndarray | float) -> np.ndarray:

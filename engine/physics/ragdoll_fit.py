@@ -18,7 +18,7 @@ about the joint's X axis (knees, elbows), all measured from the bind pose.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -43,6 +43,15 @@ class Fit:
     centre: np.ndarray         # (K, 3) the capsule's centre in its bone's frame
     offset: np.ndarray         # (K, 4) the capsule's frame (its +Y the segment) in its bone's frame
     kinds: list[tuple]         # (K,) the joint to the parent: ("root",), ("ball", swing, (lo, hi)), ("hinge", lo, hi)
+    body_of: np.ndarray = field(init=False)   # (N,) per skeleton node: the body whose bone it is, -1 none
+    child: np.ndarray = field(init=False)     # (J,) each joint's child body (every body but the root)
+    parent_of: np.ndarray = field(init=False)   # (J,) and its parent body
+
+    def __post_init__(self) -> None:
+        self.body_of = np.full(len(self.owner), -1, dtype=np.int64)
+        self.body_of[self.joint] = np.arange(len(self.bones))
+        self.child = np.flatnonzero(self.parent >= 0)
+        self.parent_of = self.parent[self.child]
 
 
 def fit(skeleton, skins: list, primitives: list, bind_world: np.ndarray, total_mass: float,

@@ -39,13 +39,12 @@ def join(ps, f: Fit, bind: np.ndarray, index: np.ndarray) -> int:
 
 def damp(b, child: np.ndarray, parent: np.ndarray, share: float) -> None:
     """Take `share` of each joint's relative spin w_child - w_parent away, one joint after
-    the other, by equal and opposite angular impulses (momentum kept, energy only lost)."""
-    inv = b.inv_inertia_world()
-    for c, p in zip(child.tolist(), parent.tolist(), strict=True):
-        rel = b.w[c] - b.w[p]
-        impulse = np.linalg.solve(inv[c] + inv[p] + 1e-12 * np.eye(3), -share * rel)
-        b.w[c] += inv[c] @ impulse
-        b.w[p] -= inv[p] @ impulse
+    the other, by equal and opposite angular impulses (momentum kept, energy only lost;
+    compiled: engine.physics.ragdoll_kernels.damp)."""
+    from engine.physics.ragdoll_kernels import damp as kernel
+
+    kernel(b.w, b.inv_inertia_world(), np.ascontiguousarray(child, dtype=np.int64),
+           np.ascontiguousarray(parent, dtype=np.int64), float(share))
 
 
 class RagdollJoints:

@@ -35,35 +35,20 @@ def local_pose_from_bodies(f: Fit, skeleton, x: np.ndarray, q: np.ndarray, model
                            frozen_t: np.ndarray, frozen_r: np.ndarray, scale: np.ndarray):
     """The skeleton's local (T, R) (N, 3 / 4) that put every body bone where its capsule
     is; joints without a body keep `frozen_t`, `frozen_r` (their local pose when the
-    ragdoll took over). `scale` (N, 3): the local scales, kept."""
-    qj = quat.normalize(quat.mul(q, quat.conj(f.offset)))
-    pj = x - quat.rotate(qj, f.centre)
-    inv = np.linalg.inv(model)
-    n = len(skeleton.parents)
-    lt, lr = frozen_t.copy(), frozen_r.copy()
-    rot_model = inv[:3, :3]
-    body_world = np.zeros((len(f.bones), 4, 4))
-    body_world[:, :3, :3] = rot_model @ quat.to_matrix(qj)
-    body_world[:, :3, 3] = pj @ rot_model.T + inv[:3, 3]
-    body_world[:, 3, 3] = 1.0
-    is_body = np.full(n, -1)
-    is_body[f.joint] = np.arange(len(f.bones))
-    frozen_local = np.zeros((n, 4, 4))
-    frozen_local[:, :3, :3] = quat.to_matrix(frozen_r) * scale[:, None, :]
-    frozen_local[:, :3, 3] = frozen_t
-    frozen_local[:, 3, 3] = 1.0
-    parents = np.asarray(skeleton.parents)
-    w_ext = np.zeros((n + 1, 4, 4))   # row n: the identity, every root's parent
-    w_ext[n] = np.eye(4)
-    for level in skeleton.levels():   # depth by depth: a bodiless node rides on its parent
-        k = is_body[level]
-        w_ext[level] = np.where((k >= 0)[:, None, None], body_world[np.maximum(k, 0)],
-                                w_ext[np.where(parents[level] >= 0, parents[level], n)] @ frozen_local[level])
-    nodes = f.joint
-    par = np.where(parents[nodes] >= 0, parents[nodes], n)
-    local = np.linalg.inv(w_ext[par]) @ w_ext[nodes]
-    lt[nodes] = local[:, :3, 3]
-    lr[nodes] = quat.normalize(quat.from_matrix(local[:, :3, :3] / scale[nodes][:, None, :]))
+    ragdoll took over). `scale` (N, 3): the local scales, kept. The walk down the tree
+    is compiled (engine.physics.ragdoll_kernels.local_pose)."""
+    from engine.physics.ragdoll_kernels import local_pose
+
+    f64 = np.ascontiguousarray
+    k = len(f.bones)
+    out_t, out_m = np.empty((k, 3)), np.empty((k, 3, 3))
+    local_pose(f64(x, dtype=np.float64), f64(q, dtype=np.float64), f64(f.centre, dtype=np.float64),
+               f64(f.offset, dtype=np.float64), f64(model, dtype=np.float64), skeleton.order(),
+               np.asarray(skeleton.parents, dtype=np.int64), f.body_of, f64(frozen_t, dtype=np.float64),
+               f64(frozen_r, dtype=np.float64), f64(scale, dtype=np.float64), out_t, out_m)
+    lt, lr = np.array(frozen_t, dtype=np.float64), np.array(frozen_r, dtype=np.float64)
+    lt[f.joint] = out_t
+    lr[f.joint] = quat.normalize(quat.from_matrix(out_m))
     return lt, lr
 
 
