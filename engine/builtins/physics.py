@@ -227,15 +227,17 @@ def simulate(app, dt):
 
 @step("post")
 def write_back(app, dt):
-    """The bodies' positions and orientations into their entities' transforms."""
+    """The bodies' positions and orientations into their entities' transforms: each a row
+    of this frame's one copy of the bodies' arrays (its own memory, as a copy of its own
+    would be, at two copies a frame instead of two a body)."""
     ps: PhysicsState | None = app.resources.get(PhysicsState)
     if ps is None:
         return
-    b = ps.bodies
-    for k, entity in enumerate(ps.keys):
-        tr = app.world.get(entity, Transform)
-        tr.position = b.x[k].copy()
-        tr.rotation = b.q[k].copy()
+    get = app.world.get
+    for entity, x, q in zip(ps.keys, ps.bodies.x.copy(), ps.bodies.q.copy(), strict=False):
+        tr = get(entity, Transform)
+        tr.position = x
+        tr.rotation = q
 
 
 SPRING_STIFFNESS = 60.0   # 1/s^2 per unit mass: the grabbed point follows the mouse in ~0.2 s

@@ -22,15 +22,20 @@ def bounds(kind: np.ndarray, half: np.ndarray, radius: np.ndarray, height: np.nd
     all or one per body): a box's from its turned half extents, a capsule's from its
     segment plus radius, a sphere's radius (compiled: a handful of bodies costs no numpy
     calls per shape kind)."""
-    grow = np.full(len(kind), float(margin)) if np.ndim(margin) == 0 else np.ascontiguousarray(margin, dtype=float)
     lo, hi = np.empty_like(x), np.empty_like(x)
-    _bounds(kind, half, radius, height, x, rot, grow, lo, hi)
+    _bounds(kind, half, radius, height, x, rot, _grow(margin), lo, hi)
     return lo, hi
+
+
+def _grow(margin) -> np.ndarray:
+    """`margin` as the compiled loops take it: one value (1,) for all, or one per body."""
+    return np.full(1, float(margin)) if np.ndim(margin) == 0 else np.ascontiguousarray(margin, dtype=float)
 
 
 @njit(cache=True)
 def _bounds(kind, half, radius, height, x, rot, grow, lo, hi) -> None:
     for i in range(len(kind)):
+        g = grow[0] if len(grow) == 1 else grow[i]
         for k in range(3):
             if kind[i] == BOX:
                 e = abs(rot[i, k, 0]) * half[i, 0] + abs(rot[i, k, 1]) * half[i, 1] + abs(rot[i, k, 2]) * half[i, 2]
@@ -40,7 +45,7 @@ def _bounds(kind, half, radius, height, x, rot, grow, lo, hi) -> None:
                 e = radius[i]
             else:
                 e = 0.0
-            e += grow[i]
+            e += g
             lo[i, k] = x[i, k] - e
             hi[i, k] = x[i, k] + e
 
@@ -78,11 +83,12 @@ def _insertion_sort(order: np.ndarray, key: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def _sweep(order, lo, hi, axis, kind, moving, group):
-    """Overlapping bounds along `axis` tested on the two others; returns (P, 2) pairs."""
+def _sweep(order, lo, hi, axis, kind, moving, group, skip_keys):
+    """Overlapping bounds along `axis` tested on the two others, less the pairs keyed
+    (i * n + j) in sorted `skip_keys`; returns (P, 2) pairs, i < j, in key order."""
     n = len(order)
     cap = 4 * n + 16
-    out = np.empty((cap, 2), dtype=np.int64)
+    keys = np.empty(cap, dtype=np.int64)
     count = 0
     a1, a2 = (axis + 1) % 3, (axis + 2) % 3
     for s in range(n):
@@ -100,25 +106,64 @@ def _sweep(order, lo, hi, axis, kind, moving, group):
                 continue
             if lo[j, a1] > hi[i, a1] or lo[i, a1] > hi[j, a1] or lo[j, a2] > hi[i, a2] or lo[i, a2] > hi[j, a2]:
                 continue
+            key = min(i, j) * n + max(i, j)
+            at = np.searchsorted(skip_keys, key)
+            if at < len(skip_keys) and skip_keys[at] == key:
+                continue
             if count == cap:
-                bigger = np.empty((2 * cap, 2), dtype=np.int64)
+                bigger = np.empty(2 * cap, dtype=np.int64)
                 for r in range(cap):   # element by element: an array slice assignment costs seconds to compile
-                    bigger[r, 0], bigger[r, 1] = out[r, 0], out[r, 1]
-                out = bigger
+                    bigger[r] = keys[r]
+                keys = bigger
                 cap *= 2
-            out[count, 0] = min(i, j)
-            out[count, 1] = max(i, j)
+            keys[count] = key
             count += 1
-    return out[:count]
+    found = np.sort(keys[:count])
+    out = np.empty((count, 2), dtype=np.int64)
+    for r in range(count):
+        out[r, 0], out[r, 1] = found[r] // n, found[r] % n
+    return out
+
+
+@njit(cache=True)
+def _pairs(orders, ready, lo, hi, kind, moving, group, skip_keys):
+    """The sweep along the axis the bounds spread most on, its order (orders[axis], kept
+    step to step; sorted afresh, stably, where not `ready`) brought up to date first."""
+    axis = _spread_axis(lo, hi)
+    key = np.ascontiguousarray(lo[:, axis])
+    if not ready[axis]:
+        orders[axis] = np.argsort(key, kind="mergesort")
+        ready[axis] = True
+    _insertion_sort(orders[axis], key)
+    return _sweep(orders[axis], lo, hi, axis, kind, moving, group, skip_keys)
+
+
+@njit(cache=True)
+def _candidates(kind, half, radius, height, x, rot, grow, inv_mass, group, orders, ready, skip_keys):
+    """bounds and pairs in one compiled call (the broadphase's every step)."""
+    lo, hi = np.empty_like(x), np.empty_like(x)
+    _bounds(kind, half, radius, height, x, rot, grow, lo, hi)
+    return _pairs(orders, ready, lo, hi, kind, inv_mass > 0, group, skip_keys)
 
 
 class SweepAndPrune:
-    """The sorted order kept between steps (per axis), and the pairs that never collide."""
+    """The sorted order kept between steps (one per axis, `orders` (3, n), valid where
+    `ready`), and the pairs that never collide."""
 
     def __init__(self, n: int, skip: frozenset = frozenset()) -> None:
-        self.orders: dict[int, np.ndarray] = {}
         self.n = n
+        self._fresh(n)
         self.set_skip(skip)
+
+    def _fresh(self, n: int) -> None:
+        self.orders = np.zeros((3, n), dtype=np.int64)
+        self.ready = np.zeros(3, dtype=np.bool_)
+
+    def _ready(self, n: int) -> bool:
+        """Whether n bodies can pair at all; the kept orders fitted to n first."""
+        if self.orders.shape[1] != n:
+            self._fresh(n)
+        return n >= 2
 
     def set_skip(self, skip: frozenset) -> None:
         """Pairs (i, j), i < j, that never collide (bodies in one joint), as sorted keys."""
@@ -127,30 +172,24 @@ class SweepAndPrune:
     def resize(self, n: int, skip: frozenset | None) -> None:
         """Bodies were added or removed: start the order afresh (one full sort), and key
         `skip` for n bodies (None: the caller has keyed them already)."""
-        self.orders.clear()
         self.n = n
+        self._fresh(n)
         if skip is not None:
             self.set_skip(skip)
 
     def pairs(self, lo: np.ndarray, hi: np.ndarray, kind: np.ndarray, moving: np.ndarray,
               group: np.ndarray) -> np.ndarray:
-        """The pairs (P, 2), i < j, in key order, whose bounds overlap and that may collide."""
-        n = len(kind)
-        if n < 2:
+        """The pairs (P, 2), i < j, in key order, whose bounds overlap and that may collide
+        (one compiled call: the order kept, the sweep, the skipped pairs left out)."""
+        if not self._ready(len(kind)):
             return np.zeros((0, 2), dtype=np.int64)
-        axis = _spread_axis(lo, hi)
-        order = self.orders.get(axis)
-        if order is None or len(order) != n:
-            order = np.argsort(lo[:, axis], kind="stable").astype(np.int64)
-            self.orders[axis] = order
-        _insertion_sort(order, np.ascontiguousarray(lo[:, axis]))
-        found = _sweep(order, lo, hi, axis, kind, moving, group)
-        if not len(found):
-            return found
-        keys = found[:, 0] * n + found[:, 1]
-        sort = np.argsort(keys)
-        found, keys = found[sort], keys[sort]
-        if len(self.skip_keys):   # skip_keys is sorted: one binary search per pair, not np.isin's sort
-            at = np.minimum(np.searchsorted(self.skip_keys, keys), len(self.skip_keys) - 1)
-            found = found[self.skip_keys[at] != keys]
-        return found
+        return _pairs(self.orders, self.ready, lo, hi, kind, moving, group, self.skip_keys)
+
+    def candidates(self, kind: np.ndarray, half: np.ndarray, radius: np.ndarray, height: np.ndarray,
+                   x: np.ndarray, rot: np.ndarray, margin, inv_mass: np.ndarray, group: np.ndarray) -> np.ndarray:
+        """`pairs` of the shapes' `bounds` grown by `margin`, the moving bodies those with
+        inv_mass > 0: one compiled call, as every step asks."""
+        if not self._ready(len(kind)):
+            return np.zeros((0, 2), dtype=np.int64)
+        return _candidates(kind, half, radius, height, x, rot, _grow(margin), inv_mass, group, self.orders,
+                           self.ready, self.skip_keys)

@@ -28,7 +28,7 @@ import numpy as np
 from engine.math import quat
 from engine.physics import box_box
 from engine.physics.bodies import Bodies
-from engine.physics.broadphase import SweepAndPrune, bounds
+from engine.physics.broadphase import SweepAndPrune
 from engine.physics.islands import make as make_islands
 from engine.physics.segments import round_pairs
 from engine.physics.shapes import BOX, CAPSULE, MARGIN, SPHERE
@@ -77,8 +77,8 @@ class Colliders:
         one of the two moves, not joined, not in one collision group."""
         if not self.collisions:
             return np.zeros((0, 2), dtype=np.int64)
-        lo, hi = bounds(self.kind, self.half, self.radius, self.height, b.x, rot, margin)
-        return self.broad.pairs(lo, hi, self.kind, b.inv_mass > 0, self.group)
+        return self.broad.candidates(self.kind, self.half, self.radius, self.height, b.x, rot, margin, b.inv_mass,
+                                     self.group)
 
 
 @dataclass
@@ -91,6 +91,9 @@ class Contacts:
 
     def __len__(self) -> int:
         return len(self.a)
+
+
+_NONE = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
 
 
 def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
@@ -111,9 +114,8 @@ def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
         if len(rest):
             parts.append(_round(c, b, rot, rest))
     parts = [p for p in parts if len(p[0])]
-    if not parts:
-        z = np.zeros((0, 3))
-        return Contacts(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), z, z, np.zeros(0))
+    if not parts:   # empty arrays cannot change in place, so every empty answer shares them
+        return Contacts(*_NONE)
     return Contacts(*(np.concatenate([p[k] for p in parts]) for k in range(5)))
 
 

@@ -166,6 +166,8 @@ def link(isl: Islands, a: np.ndarray, b: np.ndarray, moving: np.ndarray) -> np.n
     Returns the islands' labels (N,), the smallest body index in each (shaped as
     `components`' answer), for the contacts' per-island solve. Calling it
     again with the same contacts changes nothing."""
+    if not len(a) and not len(isl.links):   # nothing linked before or now: nothing changes
+        return isl.label
     moving = np.asarray(moving, dtype=np.bool_)
     isl.label, isl.split, isl.links = _link(np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64), moving,
                                             ~moving, isl.label.copy(), isl.split.copy(), isl.links)
@@ -193,7 +195,7 @@ def split_marked(isl: Islands, where: np.ndarray) -> None:
     """Split the marked islands that hold a body of `where` (N,) bool: sleep's bodies
     ready to sleep, or the jointed bodies (an island with one is solved exactly, so it
     is kept to what touches them now)."""
-    if len(isl.label) != len(where) or not isl.split.any():
+    if len(isl.label) != len(where) or not np.count_nonzero(isl.split):
         return
     split(isl, np.unique(isl.label[where & isl.split[isl.label]]))
 
@@ -202,5 +204,5 @@ def split_all(isl: Islands) -> None:
     """Split every marked island: with sleep off nothing else splits one, and the split is
     one compiled union-find over the marked islands' links, so all of them go in a frame
     (Box2D v3 splits one a step, the largest sleepy one; here the cost is small enough)."""
-    if isl.split.any():
+    if np.count_nonzero(isl.split):
         split(isl, np.flatnonzero(isl.split))

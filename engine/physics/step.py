@@ -53,43 +53,57 @@ def describe(substeps: int) -> list[str]:
 def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
     """Advance world `w` by dt in `substeps` equal steps; `forces()` runs before each
     (it may set w.params.extra_force / extra_torque). Returns the index of the first body
-    gone non-finite, or None."""
+    gone non-finite, or None. The stages' own bookkeeping is kept to what they need: the
+    sweep's start poses only where there are shapes, the island splits only where an
+    island is marked (np.count_nonzero: a tenth of ndarray.any's cost at a chain's size)."""
     h = dt / substeps
     b = w.bodies
     if w.sleep is not None:
         from engine.physics import sleep
 
         sleep.before_frame(w.sleep, b, w.colliders, dt)
+    shapes = w.colliders is not None and len(b) > 0
+    if shapes:
+        from engine.physics.ccd import sweep
+    if len(w.motors):
+        from engine.physics.motor_step import drive
     with np.errstate(all="ignore"):  # a body gone non-finite is reported by index
         for _ in range(substeps):
             if forces is not None:
                 forces()
             if len(w.motors):
-                from engine.physics.motor_step import drive
-
                 drive(w, h)
-            x0, q0 = b.x.copy(), b.q.copy()
+            if shapes:
+                x0, q0 = b.x.copy(), b.q.copy()
             w.integrator(b, w.joints, w.params, h)
-            if w.colliders is not None and len(b):
-                from engine.physics.ccd import sweep
-
+            if shapes:
                 sweep(w.colliders, b, x0, q0, h, w.jointed)
                 contacts_and_joints(w, h)
     w.params.extra_force = w.params.extra_torque = None
-    if w.colliders is not None and w.jointed.any():   # an island with a jointed body is solved exactly:
-        from engine.physics.islands import split_marked  # kept to what touches the joints now
-
-        split_marked(w.colliders.islands, w.jointed)
-    if w.sleep is not None:
-        sleep.after_frame(w.sleep, b, None if w.colliders is None else w.colliders.islands)
-    elif w.colliders is not None:   # nothing sleeps, so nothing else would split an island
-        from engine.physics.islands import split_all
-
-        split_all(w.colliders.islands)
+    _split_islands(w)
     from engine.physics.finite import first_non_finite  # a speed whose square overflows counts too
 
     bad = first_non_finite(b.x, b.v, b.w, b.q) if len(b) else -1
     return None if bad < 0 else int(bad)
+
+
+def _split_islands(w) -> None:
+    """The sleep stage: marked islands with a jointed body split (an island with one is
+    solved exactly: kept to what touches the joints now); then sleep, or with sleep off
+    every marked island split (nothing else would split one)."""
+    isl = None if w.colliders is None else w.colliders.islands
+    if isl is not None and np.count_nonzero(isl.split) and np.count_nonzero(w.jointed):
+        from engine.physics.islands import split_marked
+
+        split_marked(isl, w.jointed)
+    if w.sleep is not None:
+        from engine.physics import sleep
+
+        sleep.after_frame(w.sleep, w.bodies, isl)
+    elif isl is not None:
+        from engine.physics.islands import split_all
+
+        split_all(isl)
 
 
 def contacts_and_joints(w, h: float) -> None:
