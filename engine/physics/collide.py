@@ -106,7 +106,7 @@ def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
     pairs = c.candidates(b, rot)
     if len(pairs):
         boxes = (c.kind[pairs[:, 0]] == BOX) & (c.kind[pairs[:, 1]] == BOX)
-        if boxes.any():
+        if np.count_nonzero(boxes):
             axes = np.ascontiguousarray(np.swapaxes(rot, 1, 2))
             parts.append(box_box.find(np.ascontiguousarray(pairs[boxes]), np.ascontiguousarray(b.x), axes,
                                       np.ascontiguousarray(c.half, dtype=float)))
@@ -116,6 +116,8 @@ def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
     parts = [p for p in parts if len(p[0])]
     if not parts:   # empty arrays cannot change in place, so every empty answer shares them
         return Contacts(*_NONE)
+    if len(parts) == 1:   # one kind of contact (the floor, or the pairs): its arrays as found
+        return Contacts(*parts[0])
     return Contacts(*(np.concatenate([p[k] for p in parts]) for k in range(5)))
 
 
@@ -139,6 +141,9 @@ def _round(c: Colliders, b: Bodies, rot: np.ndarray, rest: np.ndarray):
     order: sphere and capsule pairs in one compiled call (engine.physics.segments.
     round_pairs), a box against one by `_pair`."""
     paired = (c.kind[rest[:, 0]] != BOX) & (c.kind[rest[:, 1]] != BOX)
+    if paired.all():   # no box among them (a ragdoll): round_pairs' answer is in pair order already
+        r, p, n, d = round_pairs(rest, c.kind, np.ascontiguousarray(b.x), rot, c.radius, c.height, MARGIN, CAPSULE)
+        return rest[r, 0], rest[r, 1], p, n, d
     rows, ab = [np.zeros(0, dtype=np.int64)], [np.zeros((0, 2), dtype=np.int64)]
     pts, nrm, dep = [np.zeros((0, 3))], [np.zeros((0, 3))], [np.zeros(0)]
     if paired.any():
