@@ -83,9 +83,22 @@ def _insertion_sort(order: np.ndarray, key: np.ndarray) -> None:
 
 
 @njit(cache=True)
+def _skipped(skip_keys, key) -> bool:
+    """Whether `key` is in the sorted `skip_keys` (a binary search)."""
+    lo, hi = 0, len(skip_keys)
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if skip_keys[mid] < key:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo < len(skip_keys) and skip_keys[lo] == key
+
+
+@njit(cache=True)
 def _sweep(order, lo, hi, axis, kind, moving, group, skip_keys):
     """Overlapping bounds along `axis` tested on the two others, less the pairs keyed
-    (i * n + j) in sorted `skip_keys`; returns (P, 2) pairs, i < j, in key order."""
+    (i * n + j) in sorted `skip_keys`; returns their keys (P,), in sweep order."""
     n = len(order)
     cap = 4 * n + 16
     keys = np.empty(cap, dtype=np.int64)
@@ -107,8 +120,7 @@ def _sweep(order, lo, hi, axis, kind, moving, group, skip_keys):
             if lo[j, a1] > hi[i, a1] or lo[i, a1] > hi[j, a1] or lo[j, a2] > hi[i, a2] or lo[i, a2] > hi[j, a2]:
                 continue
             key = min(i, j) * n + max(i, j)
-            at = np.searchsorted(skip_keys, key)
-            if at < len(skip_keys) and skip_keys[at] == key:
+            if _skipped(skip_keys, key):
                 continue
             if count == cap:
                 bigger = np.empty(2 * cap, dtype=np.int64)
@@ -118,51 +130,50 @@ def _sweep(order, lo, hi, axis, kind, moving, group, skip_keys):
                 cap *= 2
             keys[count] = key
             count += 1
-    found = np.sort(keys[:count])
-    out = np.empty((count, 2), dtype=np.int64)
-    for r in range(count):
-        out[r, 0], out[r, 1] = found[r] // n, found[r] % n
-    return out
+    return keys[:count]
 
 
 @njit(cache=True)
-def _pairs(orders, ready, lo, hi, kind, moving, group, skip_keys):
+def _pairs(orders, lo, hi, kind, moving, group, skip_keys):
     """The sweep along the axis the bounds spread most on, its order (orders[axis], kept
-    step to step; sorted afresh, stably, where not `ready`) brought up to date first."""
+    step to step) brought up to date first."""
     axis = _spread_axis(lo, hi)
-    key = np.ascontiguousarray(lo[:, axis])
-    if not ready[axis]:
-        orders[axis] = np.argsort(key, kind="mergesort")
-        ready[axis] = True
-    _insertion_sort(orders[axis], key)
+    _insertion_sort(orders[axis], np.ascontiguousarray(lo[:, axis]))
     return _sweep(orders[axis], lo, hi, axis, kind, moving, group, skip_keys)
 
 
 @njit(cache=True)
-def _candidates(kind, half, radius, height, x, rot, grow, inv_mass, group, orders, ready, skip_keys):
+def _candidates(kind, half, radius, height, x, rot, grow, inv_mass, group, orders, skip_keys):
     """bounds and pairs in one compiled call (the broadphase's every step)."""
     lo, hi = np.empty_like(x), np.empty_like(x)
     _bounds(kind, half, radius, height, x, rot, grow, lo, hi)
-    return _pairs(orders, ready, lo, hi, kind, inv_mass > 0, group, skip_keys)
+    return _pairs(orders, lo, hi, kind, inv_mass > 0, group, skip_keys)
+
+
+def _in_key_order(keys: np.ndarray, n: int) -> np.ndarray:
+    """Pair keys i * n + j as pairs (P, 2), sorted by key: deterministic whatever the
+    sweep's order."""
+    if not len(keys):
+        return np.zeros((0, 2), dtype=np.int64)
+    keys = np.sort(keys)
+    return np.stack([keys // n, keys % n], axis=1)
 
 
 class SweepAndPrune:
-    """The sorted order kept between steps (one per axis, `orders` (3, n), valid where
-    `ready`), and the pairs that never collide."""
+    """The sorted orders kept between steps (`orders` (3, n), one per axis; None until
+    the first step after a resize), and the pairs that never collide."""
 
     def __init__(self, n: int, skip: frozenset = frozenset()) -> None:
         self.n = n
-        self._fresh(n)
+        self.orders: np.ndarray | None = None
         self.set_skip(skip)
 
-    def _fresh(self, n: int) -> None:
-        self.orders = np.zeros((3, n), dtype=np.int64)
-        self.ready = np.zeros(3, dtype=np.bool_)
-
-    def _ready(self, n: int) -> bool:
-        """Whether n bodies can pair at all; the kept orders fitted to n first."""
-        if self.orders.shape[1] != n:
-            self._fresh(n)
+    def _ready(self, n: int, start: np.ndarray) -> bool:
+        """Whether n bodies can pair at all; the orders started afresh where they do not
+        fit n, each axis's by one stable sort of `start` (N, 3) (the centres or the lower
+        bounds: the step's insertion sort finishes either)."""
+        if self.orders is None or self.orders.shape[1] != n:
+            self.orders = np.ascontiguousarray(np.argsort(start, axis=0, kind="stable").T, dtype=np.int64)
         return n >= 2
 
     def set_skip(self, skip: frozenset) -> None:
@@ -173,7 +184,7 @@ class SweepAndPrune:
         """Bodies were added or removed: start the order afresh (one full sort), and key
         `skip` for n bodies (None: the caller has keyed them already)."""
         self.n = n
-        self._fresh(n)
+        self.orders = None
         if skip is not None:
             self.set_skip(skip)
 
@@ -181,15 +192,18 @@ class SweepAndPrune:
               group: np.ndarray) -> np.ndarray:
         """The pairs (P, 2), i < j, in key order, whose bounds overlap and that may collide
         (one compiled call: the order kept, the sweep, the skipped pairs left out)."""
-        if not self._ready(len(kind)):
+        n = len(kind)
+        if not self._ready(n, lo):
             return np.zeros((0, 2), dtype=np.int64)
-        return _pairs(self.orders, self.ready, lo, hi, kind, moving, group, self.skip_keys)
+        return _in_key_order(_pairs(self.orders, lo, hi, kind, moving, group, self.skip_keys), n)
 
     def candidates(self, kind: np.ndarray, half: np.ndarray, radius: np.ndarray, height: np.ndarray,
                    x: np.ndarray, rot: np.ndarray, margin, inv_mass: np.ndarray, group: np.ndarray) -> np.ndarray:
         """`pairs` of the shapes' `bounds` grown by `margin`, the moving bodies those with
         inv_mass > 0: one compiled call, as every step asks."""
-        if not self._ready(len(kind)):
+        n = len(kind)
+        if not self._ready(n, x):
             return np.zeros((0, 2), dtype=np.int64)
-        return _candidates(kind, half, radius, height, x, rot, _grow(margin), inv_mass, group, self.orders,
-                           self.ready, self.skip_keys)
+        keys = _candidates(kind, half, radius, height, x, rot, _grow(margin), inv_mass, group, self.orders,
+                           self.skip_keys)
+        return _in_key_order(keys, n)

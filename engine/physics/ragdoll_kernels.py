@@ -100,7 +100,9 @@ def local_pose(x, q, centre, offset, model, order, parents, body_of, frozen_t, f
         k, p = body_of[node], parents[node]
         out = world[node]
         if k >= 0:
-            out[:, :] = bones[k]
+            for r in range(3):   # element by element: numba compiles slice assignments slowly
+                for s in range(4):
+                    out[r, s] = bones[k, r, s]
         elif p < 0:
             for r in range(3):
                 for s in range(3):
@@ -129,9 +131,9 @@ def _locals(order, parents, body_of, world, scale, out_t, out_m):
             continue
         own = world[node]
         if p < 0:
-            p_inv[:] = 0.0
             for r in range(3):
-                p_inv[r, r] = 1.0
+                for s in range(3):
+                    p_inv[r, s] = 1.0 if r == s else 0.0
                 d[r] = own[r, 3]
         else:
             inverse3(world[p, :, :3], p_inv)
