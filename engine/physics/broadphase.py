@@ -155,8 +155,9 @@ def _in_key_order(keys: np.ndarray, n: int) -> np.ndarray:
     sweep's order."""
     if not len(keys):
         return np.zeros((0, 2), dtype=np.int64)
-    keys = np.sort(keys)
-    return np.stack([keys // n, keys % n], axis=1)
+    out = np.empty((len(keys), 2), dtype=np.int64)
+    np.divmod(np.sort(keys), n, out=(out[:, 0], out[:, 1]))
+    return out
 
 
 class SweepAndPrune:
