@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from engine.physics import ccd, finite, islands, sleep  # by module, so a test may stand in for a stage
+
 STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("wake", "sleeping islands a moving body can reach this frame wake whole (sleep.before_frame)", False),
     ("forces", "the caller's forces for the sub-step: the mouse spring", True),
@@ -53,18 +55,16 @@ def describe(substeps: int) -> list[str]:
 def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
     """Advance world `w` by dt in `substeps` equal steps; `forces()` runs before each
     (it may set w.params.extra_force / extra_torque). Returns the index of the first body
-    gone non-finite, or None. The stages' own bookkeeping is kept to what they need: the
-    sweep's start poses only where there are shapes, the island splits only where an
-    island is marked (np.count_nonzero: a tenth of ndarray.any's cost at a chain's size)."""
+    gone non-finite, or None (a speed whose square overflows counts too). The stages' own
+    bookkeeping is kept to what they need: the sweep's start poses only where there are
+    shapes, the island splits only where an island is marked (np.count_nonzero: a tenth
+    of ndarray.any's cost at a chain's size); this module is imported only by a World
+    stepping or describing its stages, so its compiled stages are imported with it."""
     h = dt / substeps
     b = w.bodies
     if w.sleep is not None:
-        from engine.physics import sleep
-
         sleep.before_frame(w.sleep, b, w.colliders, dt)
     shapes = w.colliders is not None and len(b) > 0
-    if shapes:
-        from engine.physics.ccd import sweep
     if len(w.motors):
         from engine.physics.motor_step import drive
     with np.errstate(all="ignore"):  # a body gone non-finite is reported by index
@@ -77,13 +77,11 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
                 x0, q0 = b.x.copy(), b.q.copy()
             w.integrator(b, w.joints, w.params, h)
             if shapes:
-                sweep(w.colliders, b, x0, q0, h, w.jointed)
+                ccd.sweep(w.colliders, b, x0, q0, h, w.jointed)
                 contacts_and_joints(w, h)
     w.params.extra_force = w.params.extra_torque = None
     _split_islands(w)
-    from engine.physics.finite import first_non_finite  # a speed whose square overflows counts too
-
-    bad = first_non_finite(b.x, b.v, b.w, b.q) if len(b) else -1
+    bad = finite.first_non_finite(b.x, b.v, b.w, b.q) if len(b) else -1
     return None if bad < 0 else int(bad)
 
 
@@ -93,17 +91,11 @@ def _split_islands(w) -> None:
     every marked island split (nothing else would split one)."""
     isl = None if w.colliders is None else w.colliders.islands
     if isl is not None and np.count_nonzero(isl.split) and np.count_nonzero(w.jointed):
-        from engine.physics.islands import split_marked
-
-        split_marked(isl, w.jointed)
+        islands.split_marked(isl, w.jointed)
     if w.sleep is not None:
-        from engine.physics import sleep
-
         sleep.after_frame(w.sleep, w.bodies, isl)
     elif isl is not None:
-        from engine.physics.islands import split_all
-
-        split_all(isl)
+        islands.split_all(isl)
 
 
 def contacts_and_joints(w, h: float) -> None:
