@@ -158,11 +158,10 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
         ids = np.flatnonzero(mark[:-1])
     where = np.full(len(b) + 1, -1)   # a body's index in the island (-1: the world, or not in it)
     where[ids] = np.arange(len(ids))
+    if on is not None and on.any():
+        return _coupled(c, b, con, lim, ids, where, on, h, held, reproject, joints, gravity)
     con_l = Contacts(where[con.a], where[con.b], con.point, con.normal, con.depth)
     lim_l = (where[lim[0]], where[lim[1]], lim[2], lim[3])
-    if on is not None and on.any():
-        return _coupled(c, b, con, lim, con_l, lim_l, ids, where, np.repeat(on, joints.rows), h, held, reproject,
-                        joints, gravity)
     sub = Bodies([b.names[k] for k in ids.tolist()], b.x[ids], b.q[ids], b.v[ids], b.w[ids], b.inv_mass[ids],
                  b.inertia[ids], b.mass[ids])
 
@@ -191,21 +190,32 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
     return ids[touched]
 
 
-def _coupled(c: Colliders, b: Bodies, con: Contacts, lim, con_l: Contacts, lim_l, ids: np.ndarray,
-             where: np.ndarray, rows: np.ndarray, h: float, held, reproject, joints, gravity) -> np.ndarray:
-    """A ragdoll's island (engine.physics.contacts_exact.coupled) on its bodies `ids`, with
-    the joints' `rows` (a mask over the stacked rows) that reach them; the joints put
-    back where the push-out moved a jointed body."""
-    from engine.physics.constraints import blocks, row_bodies
-    from engine.physics.contacts_exact import coupled
+def _coupled(c: Colliders, b: Bodies, con: Contacts, lim, ids: np.ndarray, where: np.ndarray, on: np.ndarray,
+             h: float, held, reproject, joints, gravity) -> np.ndarray:
+    """A ragdoll's island on its bodies `ids` (where: their index among them), with the
+    joints `on` that reach them: contacts, limits and joints in one system, solved with
+    the drift and the push-out in one compiled call (engine.physics.coupled_kernel.
+    island); the joints put back where the push-out moved a jointed body."""
+    from engine.physics import coupled_kernel as cc
+    from engine.physics.constraints import arrays
+    from engine.physics.contact_tuning import PUSH_SPEED
+    from engine.physics.contacts_exact import bias_of
+    from engine.physics.restitution import thresholds
 
-    memory = _coupled_memory(c, con, lim, rows, _still(b, ids))
-    joint_rows = (blocks(joints, b.x, b.q)[rows], where[row_bodies(joints)[rows]])
-    x, q, v, w, moved, touched = coupled(
-        con_l, lim_l, b.x[ids], b.q[ids], b.v[ids], b.w[ids], b.inv_mass[ids], b.inv_inertia_world()[ids], h,
-        c.pair_friction(con.a, con.b), c.restitution[ids], joint_rows, gravity, memory)
+    memory = _coupled_memory(c, con, lim, np.repeat(on, joints.rows), _still(b, ids))
+    depth = np.concatenate([con.depth, -lim[3]])
+    warm = memory["lam"]
+    f = np.ascontiguousarray
+    lam, moved, touched = cc.island(
+        ids, where, con.a.astype(np.int64), con.b.astype(np.int64), f(con.point, dtype=float),
+        f(con.normal, dtype=float), lim[0].astype(np.int64), lim[1].astype(np.int64), f(lim[2], dtype=float), depth,
+        thresholds(depth, h), bias_of(depth, len(con), h), f(c.pair_friction(con.a, con.b), dtype=float),
+        f(c.restitution, dtype=float), arrays(joints), on, int(joints.rows.sum()), b.x, b.q, b.v, b.w,
+        f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
+        0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, PUSH_SPEED,
+        np.zeros(0) if warm is None else warm, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
+    memory["lam"] = lam
     c.cache["coupled"] = memory
-    b.x[ids], b.q[ids], b.v[ids], b.w[ids] = x, q, v, w
     if reproject is not None and held is not None and held[ids[touched]].any() and held[ids[moved]].any():
         reproject()
     return ids[touched]

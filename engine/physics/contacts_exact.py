@@ -31,7 +31,7 @@ import numpy as np
 
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Contacts
-from engine.physics.contact_tuning import PUSH_SPEED, bounded, drift, push_speed  # one set for both solvers
+from engine.physics.contact_tuning import bounded, drift, push_speed  # one set of tunings for both solvers
 from engine.physics.island_system import IslandSystem
 from engine.physics.restitution import bounce, thresholds
 
@@ -53,7 +53,8 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     (something slides), change nothing and return None (the caller keeps its own answer).
     `gravity` (3,): positions follow the contacts' impulses over the step
     (contact_tuning.drift), as in the iterative islands, so a box on a jointed ramp holds
-    like one on a fixed slope. A ragdoll's islands go to `coupled` instead."""
+    like one on a fixed slope. A ragdoll's islands go to engine.physics.coupled_kernel.island
+    instead."""
     rows_of = _rows(con, limit_rows, b.x, b.inv_mass, b.inv_inertia_world(), friction, restitution)
     if rows_of is None:
         return np.zeros(0, dtype=int)
@@ -81,41 +82,10 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
             break
 
     drifted = drift(b.x, b.inv_mass, b.v - start_v, gravity, h)
-    moved = np.union1d(drifted, _push_out(b, h, _bias(depth, nc, h), island))
+    moved = np.union1d(drifted, _push_out(b, h, bias_of(depth, nc, h), island))
     if alternate and held[moved].any():
         reproject()
     return touched
-
-
-def coupled(con: Contacts, limit_rows, x: np.ndarray, q: np.ndarray, v: np.ndarray, w: np.ndarray,
-            inv_mass: np.ndarray, inv_i: np.ndarray, h: float, friction, restitution: np.ndarray, joint_rows,
-            gravity, memory: dict | None):
-    """A ragdoll's island (engine.physics.coupled_kernel): its contacts', limits' and
-    joints' rows (`joint_rows`: blocks (R, 2, 6) and bodies (R, 2), -1 the world, as
-    engine.physics.constraints.blocks gives them) in one system, solved with the drift
-    and the push-out in one compiled call, on the island's own bodies' arrays (N,):
-    returns their new x, q, v, w, the bodies the drift or push-out moved and the bodies
-    the contacts touched. `memory`: the warm start, left holding this step's impulses."""
-    from engine.physics import coupled_kernel as cc
-
-    rows_of = _rows(con, limit_rows, x, inv_mass, inv_i, friction, restitution, joint_rows)
-    if rows_of is None:
-        return x, q, v, w, np.zeros(0, dtype=int), np.zeros(0, dtype=int)
-    m, nc, n_b, ia, ib, eff, e, depth, mu, island = rows_of
-    u = _bounced(island, e, eff, depth, h, pad_zero(np.concatenate([v, w], axis=1)))
-    full = np.zeros(len(island.body))
-    full[:3 * m] = _target(depth, h)
-    warm = None if memory is None else memory.get("lam")
-    cap = 0.0 if gravity is None else float(np.linalg.norm(gravity)) * h
-    lam, u6, x, q, moved = cc.step(
-        island.body, island.jac, island.wjt, island.k, full, u.reshape(-1, 6), m, mu,
-        np.zeros(0) if warm is None else warm, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE,
-        *(np.ascontiguousarray(a, dtype=float) for a in (x, q, v, inv_mass)), _bias(depth, nc, h), h, cap,
-        PUSH_SPEED)
-    if memory is not None:
-        memory["lam"] = lam
-    touched = np.unique(np.concatenate([ia, ib]))
-    return x, q, u6[:n_b, :3], u6[:n_b, 3:], np.flatnonzero(moved), touched[touched < n_b]
 
 
 def _bounced(island: IslandSystem, e: np.ndarray, eff: np.ndarray, depth: np.ndarray, h: float,
@@ -139,18 +109,18 @@ def _target(depth: np.ndarray, h: float) -> np.ndarray:
     return target
 
 
-def _bias(depth: np.ndarray, nc: int, h: float) -> np.ndarray:
+def bias_of(depth: np.ndarray, nc: int, h: float) -> np.ndarray:
     """The push-out's speed per row: the contacts' bounded (contact_tuning.push_speed),
     the limits' (after them) whole."""
     return np.concatenate([push_speed(depth[:nc], h), push_speed(depth[nc:], h, np.inf)])
 
 
 def _rows(con: Contacts, limit_rows, x: np.ndarray, inv_mass: np.ndarray, inv_i: np.ndarray, friction,
-          restitution: np.ndarray, joint_rows=None):
+          restitution: np.ndarray):
     """The contacts' and limits' rows (three per contact: normal and two tangents; one per
-    limit) over bodies x, inv_mass, inv_i (N,), with the joints' rows (`joint_rows`)
-    after them, as an IslandSystem, built in one compiled call
-    (engine.physics.island_rows.build); None when there are none."""
+    limit) over bodies x, inv_mass, inv_i (N,), as an IslandSystem, built in one compiled
+    call (engine.physics.island_rows.build, as a ragdoll's island is); None when there
+    are none."""
     from engine.physics.island_rows import build
 
     la, lb, laxis, lgap = limit_rows
@@ -163,12 +133,10 @@ def _rows(con: Contacts, limit_rows, x: np.ndarray, inv_mass: np.ndarray, inv_i:
     ib = np.concatenate([con.b, lb]).astype(np.int64)
     ib[ib < 0] = n_b
     inv_m = pad_zero(inv_mass)
-    jb, body = joint_rows if joint_rows is not None else (np.zeros((0, 2, 6)), np.zeros((0, 2), dtype=np.int64))
-    side = np.where(body < 0, n_b, body).astype(np.int64)
     f = np.ascontiguousarray
     *_, eff, body, jac, wjt, k = build(
         ia, ib, nc, f(con.point, dtype=float), f(con.normal, dtype=float), f(laxis, dtype=float), pad_zero(x),
-        inv_m, pad_zero(inv_i), f(jb, dtype=float), side)
+        inv_m, pad_zero(inv_i), np.zeros((0, 2, 6)), np.zeros((0, 2), dtype=np.int64))
     rest = np.append(restitution, 0.0)
     e = np.zeros(m)
     e[:nc] = np.maximum(rest[ia[:nc]], rest[ib[:nc]])
@@ -180,7 +148,7 @@ def _rows(con: Contacts, limit_rows, x: np.ndarray, inv_mass: np.ndarray, inv_i:
 
 def _push_out(b: Bodies, h: float, bias: np.ndarray, island: IslandSystem) -> np.ndarray:
     """Penetration: split impulses on pseudo-velocities (normal rows only, the joints'
-    rows held at 0) at `bias` per row (_bias), then a position move at a bounded speed;
+    rows held at 0) at `bias` per row (bias_of), then a position move at a bounded speed;
     returns the bodies moved."""
     from engine.physics.integrators import rotate_by
 

@@ -21,8 +21,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from engine.physics.island_kernel import impulses, push
+from engine.physics.island_kernel import impulses, push, speeds
+from engine.physics.island_rows import build
+from engine.physics.joint_kernels import blocks, inverse_moments, rotations, world_inverse
 from engine.physics.rattle_kernel import rotate_all
+from engine.physics.restitution_kernel import collision_passes
 from engine.physics.tuning_kernel import bounded_into, drift_into
 
 ITERATIONS = 120   # Gauss-Seidel passes at most (over-relaxed: island_kernel.OMEGA), where the direct
@@ -67,3 +70,91 @@ def step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
                 if pu[i, e] != 0.0 or pu[i, 3 + e] != 0.0:
                     moved[i] = True
     return lam, out, x, rotate_all(q, turn), moved
+
+
+@njit(cache=True)
+def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, mu_c, rest, cons, on, n_rows,
+           x, q, v, w, inv_mass, inertia, h, cap, push_most, warm, iterations, warm_iterations, tol):
+    """A ragdoll's island on the scene's bodies in one call: bodies `ids` (where: each
+    scene body's index among them, -1 for none and for the world, padded last), the nc
+    contacts (ca, cb scene bodies, point, normal) and the near limits (la, lb, laxis)
+    with their depths (m,: a limit's minus its gap), the restitution's thresholds
+    `fast` and the push-out's `bias` (m,), the contacts' friction mu_c (nc,) and the bodies'
+    restitution rest (N,), the joints (cons, engine.physics.constraints.arrays; `on`:
+    those reaching the island, n_rows rows in all): gathers the island's bodies, builds
+    its rows (island_rows.build), runs the one restitution rule's passes where a bouncy
+    row approaches fast, then `step`, and writes x, q, v, w (N,) back in place. Returns
+    lambda, and per island body whether the drift or push-out moved it and whether a
+    contact or limit touched it."""
+    n_b, nc, m = len(ids), len(ca), len(ca) + len(la)
+    r_all = rotations(q)
+    jb_all = np.empty((n_rows, 2, 6))
+    blocks(cons, x, r_all, jb_all)
+    kind, ja, jbody, first = cons[0], cons[1], cons[2], cons[7]
+    picked = 0
+    for k in range(len(kind)):
+        if on[k]:
+            picked += (first[k + 1] if k + 1 < len(kind) else n_rows) - first[k]
+    jb = np.empty((picked, 2, 6))
+    side = np.empty((picked, 2), dtype=np.int64)
+    t = 0
+    for k in range(len(kind)):
+        if not on[k]:
+            continue
+        for r in range(first[k], first[k + 1] if k + 1 < len(kind) else n_rows):
+            jb[t] = jb_all[r]
+            side[t, 0] = where[ja[k]] if where[ja[k]] >= 0 else n_b
+            side[t, 1] = where[jbody[k]] if jbody[k] >= 0 and where[jbody[k]] >= 0 else n_b
+            t += 1
+    xs = np.zeros((n_b + 1, 3))
+    inv_m = np.zeros(n_b + 1)
+    u = np.zeros((n_b + 1, 6))
+    for i in range(n_b):
+        g = ids[i]
+        inv_m[i] = inv_mass[g]
+        for e in range(3):
+            xs[i, e] = x[g, e]
+            u[i, e] = v[g, e]
+            u[i, 3 + e] = w[g, e]
+    inv_i = np.zeros((n_b + 1, 3, 3))
+    inv_i[:n_b] = world_inverse(r_all[ids], inverse_moments(inv_m[:n_b], inertia[ids]), inv_m[:n_b])
+    ia, ib = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+    e_row, mu = np.zeros(m), np.zeros(m)   # a limit has no tangent rows nor a bounce
+    mu[:nc] = mu_c
+    for c in range(m):
+        a, b = (ca[c], cb[c]) if c < nc else (la[c - nc], lb[c - nc])
+        ia[c] = where[a]
+        ib[c] = where[b] if b >= 0 and where[b] >= 0 else n_b
+        if c < nc:
+            e_row[c] = max(rest[a], rest[b] if b >= 0 else 0.0)
+    lin, ang_a, ang_b, resp_a, resp_b, eff, body, jac, wjt, k = build(ia, ib, nc, point, normal, laxis, xs, inv_m,
+                                                                     inv_i, jb, side)
+    v0 = u[:n_b, :3].copy()
+    bouncy = np.flatnonzero(e_row > 0.0)
+    if len(bouncy):
+        normal_speed = speeds(body, jac, u)
+        for c in bouncy:
+            if normal_speed[3 * c] < fast[c]:
+                collision_passes(bouncy, body, jac, wjt, eff[:, 0].copy(), e_row, fast, u)
+                break
+    target = np.zeros(len(body))
+    for c in range(m):
+        if depth[c] < 0.0:
+            target[3 * c] = depth[c] / h
+    qs = q[ids]
+    lam, out, xs_new, qs_new, moved = step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
+                                           tol, xs[:n_b].copy(), qs, v0, inv_m[:n_b].copy(), bias, h, cap, push_most)
+    touched = np.zeros(n_b, dtype=np.bool_)
+    for c in range(m):
+        touched[ia[c]] = True
+        if ib[c] < n_b:
+            touched[ib[c]] = True
+    for i in range(n_b):
+        g = ids[i]
+        for e in range(3):
+            x[g, e] = xs_new[i, e]
+            v[g, e] = out[i, e]
+            w[g, e] = out[i, 3 + e]
+        for e in range(4):
+            q[g, e] = qs_new[i, e]
+    return lam, moved, touched
