@@ -15,11 +15,11 @@ from __future__ import annotations
 import numpy as np
 
 from engine.math import quat
-from engine.physics import collide, islands, pgs
+from engine.physics import collide, islands
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders, Contacts
-from engine.physics.contact_tuning import bounded, drift, push_speed
-from engine.physics.restitution import bounce, thresholds
+from engine.physics.contact_tuning import push_speed
+from engine.physics.restitution import thresholds
 
 TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
 ITERATIONS = 800     # passes at most per island (velocities; the split impulses the same) ...
@@ -243,68 +243,43 @@ def _coupled_memory(c: Colliders, con: Contacts, lim, joint_rows: np.ndarray, st
 
 def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float,
                gravity=None) -> np.ndarray:
-    """The compiled stages (engine.physics.pgs) on the contacts of islands without joints,
-    their rows in the exact islands' sides form and swept by the same row update."""
-    from engine.physics.integrators import rotate_by
+    """The compiled stages (engine.physics.pgs, in two calls: engine.physics.
+    iterative_kernel) on the contacts of islands without joints, their rows in the exact
+    islands' sides form and swept by the same row update; towers the sweeps left
+    unsettled solved exactly in between (_redo)."""
+    from engine.physics import iterative_kernel as ik
+    from engine.physics.contact_tuning import PUSH_SPEED
 
     n = len(b)
     ia = con.a.astype(np.int64)
     ib = np.where(con.b < 0, n, con.b).astype(np.int64)
-    inv_m = pad_zero(b.inv_mass)
     mu = c.pair_friction(con.a, con.b)
-    rows, eff = pgs.rows(ia, ib, con.point, con.normal, pad_zero(b.x), inv_m, pad_zero(b.inv_inertia_world()), mu)
-    dirs = pgs.directions(rows)
-    # island by island; inside one, contacts from the lowest up (a pile's load travels up
-    # in one pass: 100 boxes settle in half the passes of the found order), ties as found
-    isl = label[ia]
-    order = np.lexsort((con.point[:, 1], isl)).astype(np.int64)
-    sorted_isl = isl[order]
-    starts = np.flatnonzero(np.concatenate(([True], sorted_isl[1:] != sorted_isl[:-1], [True])))
-    u = pad_zero(np.concatenate([b.v, b.w], axis=1))
-    keys = ia * (n + 1) + ib
-    local = np.einsum("mji,mj->mi", rot[ia], con.point - b.x[ia])
     e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
-    bounce(rows.body, rows.jac, rows.wjt, eff[0::3], e, thresholds(con.depth, h), u)   # the one restitution rule
-    rows.lam[:] = _warm(c, dirs, keys, local, mu).reshape(-1)
-    pgs.warm_start(rows, u)
-    rows.target[0::3] = np.where(con.depth < 0.0, con.depth / h, 0.0)
-    before_v, before_w = b.v, b.w  # not written until the solve's result is stored below
+    old = c.cache.get("warm") or _NO_WARM
+    f = np.ascontiguousarray
     start_v = b.v.copy()
-    _, done = pgs.solve(rows, eff, order, starts, u, TOLERANCE, BUDGET, ITERATIONS)
-    body_speed = np.linalg.norm(pad_zero(before_v), axis=1)
-    speed = np.maximum(body_speed[ia], body_speed[ib])
-    redo = _redo(con, order, starts, done, speed)
-    if redo:
-        before_v, before_w = before_v.copy(), before_w.copy()
-    b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
-    redo = [mask for mask in redo if _redo_exactly(c, b, con, mask, before_v, before_w, h)]
-    by_key = np.argsort(keys, kind="stable")
-    c.cache["warm"] = (keys[by_key], local[by_key], np.einsum("mr,mrk->mk", rows.lam.reshape(-1, 3), dirs)[by_key])
-    drift(b.x, b.inv_mass, b.v - start_v, gravity, h)
+    body, jac, wjt, eff, lo, hi, bound, mus, lam, u, order, starts, done, keys, local = ik.solve(
+        ia, ib, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float),
+        label[ia].astype(np.int64), b.x, b.q, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float),
+        f(mu, dtype=float), e, thresholds(con.depth, h), *old, WARM_REACH, h, TOLERANCE, BUDGET, ITERATIONS)
     bias = push_speed(con.depth, h)
-    for mask in redo:
-        bias[mask] = 0.0
-    if bias.max() > 0.0:
-        pu = pgs.relax(rows, eff, order, starts, bias, n + 1, TOLERANCE, BUDGET, ITERATIONS)[:n]
-        moved = np.flatnonzero(np.any(pu != 0.0, axis=1))
-        b.x[moved] += h * bounded(pu[moved, :3])
-        b.q[moved] = rotate_by(b.q[moved], h * pu[moved, 3:])
+    if not done.all():
+        body_speed = np.linalg.norm(pad_zero(start_v), axis=1)
+        redo = _redo(con, order, starts, done, np.maximum(body_speed[ia], body_speed[ib]))
+        before_w = b.w.copy()
+        b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
+        for mask in redo:
+            if _redo_exactly(c, b, con, mask, start_v, before_w, h):
+                bias[mask] = 0.0
+    else:
+        b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
+    *warm, b.q = ik.settle(body, jac, wjt, eff, lo, hi, bound, mus, lam, order, starts, keys, local, b.x,
+                           f(b.q, dtype=float), b.v - start_v, f(b.inv_mass, dtype=float), bias,
+                           0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, h, TOLERANCE, BUDGET,
+                           ITERATIONS, PUSH_SPEED)
+    c.cache["warm"] = tuple(warm)
     touched = np.unique(np.concatenate([ia, ib]))
     return touched[touched < n]
 
 
-def _warm(c: Colliders, dirs: np.ndarray, keys: np.ndarray, local: np.ndarray, mu: np.ndarray) -> np.ndarray:
-    """Last step's impulses on the matching contacts, along this step's directions dirs
-    (M, 3, 3: normal, two tangents), as (M, 3): normal pushing only, friction inside its
-    disc."""
-    old = c.cache.get("warm")
-    if old is None or not len(old[0]):
-        return np.zeros((len(keys), 3))
-    impulse = pgs.match(old[0], old[1], old[2], keys, local, WARM_REACH)
-    lam = np.einsum("mrk,mk->mr", dirs, impulse)
-    lam[:, 0] = np.maximum(lam[:, 0], 0.0)
-    size = np.hypot(lam[:, 1], lam[:, 2])
-    lim = mu * lam[:, 0]
-    scale = np.where(size > lim, lim / np.maximum(size, 1e-300), 1.0)
-    lam[:, 1:] *= scale[:, None]
-    return lam
+_NO_WARM = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)))   # no last step to start from

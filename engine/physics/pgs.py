@@ -120,16 +120,16 @@ def solve(rows: Rows, eff: np.ndarray, order: np.ndarray, starts: np.ndarray, u:
     place, each island until its largest change is under tol times its largest impulse or
     its share of the budget is spent; returns the passes used in all and, per island,
     whether it converged."""
-    return _solve(rows.body, rows.jac, rows.wjt, eff, rows.target, rows.lam, rows.lo, rows.hi, rows.bound, rows.mu,
-                  u, order, starts, tol, budget, most)
+    return solve_islands(rows.body, rows.jac, rows.wjt, eff, rows.target, rows.lam, rows.lo, rows.hi, rows.bound,
+                         rows.mu, u, order, starts, tol, budget, most)
 
 
 def relax(rows: Rows, eff: np.ndarray, order: np.ndarray, starts: np.ndarray, bias: np.ndarray, n_pad: int,
           tol: float, budget: int, most: int) -> np.ndarray:
     """Split impulses: the pseudo-velocities (n_pad, 6) from the normal rows alone pushing
     towards `bias` (M,: m/s of depth to remove), island by island."""
-    return _relax(rows.body, rows.jac, rows.wjt, eff, rows.lo, rows.hi, rows.bound, rows.mu, order, starts,
-                  np.ascontiguousarray(bias, dtype=float), n_pad, tol, budget, most)
+    return relax_islands(rows.body, rows.jac, rows.wjt, eff, rows.lo, rows.hi, rows.bound, rows.mu, order, starts,
+                         np.ascontiguousarray(bias, dtype=float), n_pad, tol, budget, most)
 
 
 @njit(cache=True)
@@ -149,7 +149,8 @@ def _largest_normal(lam, order, start, stop):
 
 
 @njit(cache=True)
-def _solve(body, jac, wjt, eff, rhs, lam, lo, hi, bound, mu, u, order, starts, tol, budget, most):
+def solve_islands(body, jac, wjt, eff, rhs, lam, lo, hi, bound, mu, u, order, starts, tol, budget, most):
+    """`solve` on the rows' fields: the compiled loop it and iterative_kernel call."""
     passes = 0
     done = np.zeros(len(starts) - 1, dtype=np.bool_)
     free = len(rhs)   # no rows after the contacts
@@ -165,7 +166,8 @@ def _solve(body, jac, wjt, eff, rhs, lam, lo, hi, bound, mu, u, order, starts, t
 
 
 @njit(cache=True)
-def _relax(body, jac, wjt, eff, lo, hi, bound, mu, order, starts, bias, n_pad, tol, budget, most):
+def relax_islands(body, jac, wjt, eff, lo, hi, bound, mu, order, starts, bias, n_pad, tol, budget, most):
+    """`relax` on the rows' fields: the compiled loop it and iterative_kernel call."""
     pu = np.zeros((n_pad, 6))
     lam = np.zeros(3 * len(bias))
     rhs = np.zeros(3 * len(bias))

@@ -23,22 +23,25 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("islands", "islands kept step to step: new contacts merge theirs at once, a lost one marks its island "
                 "for a split, done lazily when part of it may sleep (islands.link); an island with a jointed "
                 "body or a near limit is solved directly, every other one iteratively", True),
-    ("prepare", "each contact's rows: normal, two tangents, effective masses (pgs.prepare, for every "
-                "island; the direct islands add the near limits' rows, contacts_exact)", True),
+    ("prepare", "each contact's rows: normal, two tangents, effective masses, as sides (pgs.prepare, for "
+                "every island; the direct islands add the near limits' and a ragdoll's joints' rows, "
+                "island_rows)", True),
     ("restitution", "the one rule, before the solve: Guendelman-Bridson-Fedkiw collision passes on the "
                     "normal rows of bouncy pairs that approach faster than 0.2 m/s, until none does "
                     "(restitution.bounce, compiled)", True),
-    ("warm start", "last step's impulses on the matching contacts (pgs.warm_start; iterative islands), and "
+    ("warm start", "last step's impulses on the matching contacts (pgs.match; iterative islands), and "
                    "a still ragdoll's coupled rows from last step's (coupled_kernel)", True),
     ("solve", "per island, one friction model (a disc, |lambda_t| <= mu lambda_n): Gauss-Seidel on the "
-              "sparse rows (pgs.solve), or the direct solve of jointed and limited islands (contacts_exact; "
+              "sparse rows (pgs.solve_islands, row_sweep), or the direct solve of jointed and limited islands "
+              "(contacts_exact; "
               "a ragdoll's contacts, limits and joints in one system, coupled_kernel) with the one "
               "Gauss-Seidel where it slides, compiled over the rows' sides (island_system, island_kernel)", True),
     ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
     ("drift", "positions follow the contacts' impulses over the step, in every island "
               "(contact_tuning.drift)", True),
-    ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax; contacts_exact's direct push "
-              "for the direct islands; contact_tuning)", True),
+    ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax_islands; the direct islands' push "
+              "island_kernel.push; contact_tuning). The iterative islands' stages run as two compiled "
+              "calls (iterative_kernel), a ragdoll's island as one (coupled_kernel.island)", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands still for a second "
               "sleep whole, a marked one split first (sleep.after_frame); with sleep off, every marked "
               "island split (islands.split_all)", False),
