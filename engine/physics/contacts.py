@@ -15,10 +15,12 @@ from __future__ import annotations
 import numpy as np
 
 from engine.math import quat
-from engine.physics import collide, islands
+from engine.physics import collide, contacts_exact, islands, iterative_kernel
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders, Contacts
-from engine.physics.contact_tuning import push_speed
+from engine.physics.cone_twist import ConeTwistLimits, near_rows
+from engine.physics.contact_tuning import PUSH_SPEED, push_speed
+from engine.physics.limits import HingeLimits
 from engine.physics.restitution import thresholds
 
 TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
@@ -119,9 +121,6 @@ def _subset(con: Contacts, keep: np.ndarray) -> Contacts:
 def _limit_rows(limits, b: Bodies):
     """The near limits' rows: `limits` is one set (engine.physics.limits.HingeLimits,
     engine.physics.cone_twist.ConeTwistLimits: anything with `rows(q)`), a list of them, or None."""
-    from engine.physics.cone_twist import ConeTwistLimits, near_rows
-    from engine.physics.limits import HingeLimits
-
     sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
     if not sets:
         return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
@@ -138,8 +137,6 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
     """The exact solve on the bodies these contacts and limits touch, as a compact set
     (the rest of the scene does not enter its matrices); with `joints`, also every body
     jointed to those, and the joints' rows (a ragdoll: _coupled)."""
-    from engine.physics import contacts_exact
-
     ids = np.unique(np.concatenate([con.a, con.b, lim[0], lim[1]]))
     ids = ids[ids >= 0]
     on = None
@@ -196,11 +193,8 @@ def _coupled(c: Colliders, b: Bodies, con: Contacts, lim, ids: np.ndarray, where
     joints `on` that reach them: contacts, limits and joints in one system, solved with
     the drift and the push-out in one compiled call (engine.physics.coupled_kernel.
     island); the joints put back where the push-out moved a jointed body."""
-    from engine.physics import coupled_kernel as cc
+    from engine.physics import coupled_kernel as cc  # lazily: only a ragdoll's scene compiles it
     from engine.physics.constraints import arrays
-    from engine.physics.contact_tuning import PUSH_SPEED
-    from engine.physics.contacts_exact import bias_of
-    from engine.physics.restitution import thresholds
 
     memory = _coupled_memory(c, con, lim, np.repeat(on, joints.rows), _still(b, ids))
     depth = np.concatenate([con.depth, -lim[3]])
@@ -209,7 +203,7 @@ def _coupled(c: Colliders, b: Bodies, con: Contacts, lim, ids: np.ndarray, where
     lam, moved, touched = cc.island(
         ids, where, con.a.astype(np.int64), con.b.astype(np.int64), f(con.point, dtype=float),
         f(con.normal, dtype=float), lim[0].astype(np.int64), lim[1].astype(np.int64), f(lim[2], dtype=float), depth,
-        thresholds(depth, h), bias_of(depth, len(con), h), f(c.pair_friction(con.a, con.b), dtype=float),
+        thresholds(depth, h), contacts_exact.bias_of(depth, len(con), h), f(c.pair_friction(con.a, con.b), dtype=float),
         f(c.restitution, dtype=float), arrays(joints), on, int(joints.rows.sum()), b.x, b.q, b.v, b.w,
         f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
         0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, PUSH_SPEED,
@@ -247,9 +241,7 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     iterative_kernel) on the contacts of islands without joints, their rows in the exact
     islands' sides form and swept by the same row update; towers the sweeps left
     unsettled solved exactly in between (_redo)."""
-    from engine.physics import iterative_kernel as ik
-    from engine.physics.contact_tuning import PUSH_SPEED
-
+    ik = iterative_kernel
     n = len(b)
     ia = con.a.astype(np.int64)
     ib = np.where(con.b < 0, n, con.b).astype(np.int64)
