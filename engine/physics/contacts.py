@@ -196,43 +196,25 @@ def _coupled(c: Colliders, b: Bodies, con: Contacts, lim, ids: np.ndarray, where
     from engine.physics import coupled_kernel as cc  # lazily: only a ragdoll's scene compiles it
     from engine.physics.constraints import arrays
 
-    memory = _coupled_memory(c, con, lim, np.repeat(on, joints.rows), _still(b, ids))
+    old = c.cache.get("coupled") or _NO_SYSTEM
     depth = np.concatenate([con.depth, -lim[3]])
-    warm = memory["lam"]
     f = np.ascontiguousarray
-    lam, moved, touched = cc.island(
-        ids, where, con.a.astype(np.int64), con.b.astype(np.int64), f(con.point, dtype=float),
+    point = f(con.point, dtype=float)
+    lam, moved, touched, key = cc.island(
+        ids, where, con.a.astype(np.int64), con.b.astype(np.int64), point,
         f(con.normal, dtype=float), lim[0].astype(np.int64), lim[1].astype(np.int64), f(lim[2], dtype=float), depth,
         thresholds(depth, h), contacts_exact.bias_of(depth, len(con), h), f(c.pair_friction(con.a, con.b), dtype=float),
         f(c.restitution, dtype=float), arrays(joints), on, int(joints.rows.sum()), b.x, b.q, b.v, b.w,
         f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
-        0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, PUSH_SPEED,
-        np.zeros(0) if warm is None else warm, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
-    memory["lam"] = lam
-    c.cache["coupled"] = memory
+        0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, PUSH_SPEED, old["key"], old["point"],
+        old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
+    c.cache["coupled"] = {"key": key, "point": point.copy(), "lam": lam}   # the next step's warm start
     if reproject is not None and held is not None and held[ids[touched]].any() and held[ids[moved]].any():
         reproject()
     return ids[touched]
 
 
-def _still(b: Bodies, ids: np.ndarray) -> bool:
-    """Every one of these bodies slower than RESTING (m/s) and SPIN_RESTING (rad/s)."""
-    return bool(np.all(np.einsum("ij,ij->i", b.v[ids], b.v[ids]) < RESTING ** 2)
-                and np.all(np.einsum("ij,ij->i", b.w[ids], b.w[ids]) < SPIN_RESTING ** 2))
-
-
-def _coupled_memory(c: Colliders, con: Contacts, lim, joint_rows: np.ndarray, still: bool) -> dict:
-    """The coupled system's warm start: last step's impulses where this step's system is
-    the same one (the same contacts and limits between the same bodies in the same
-    order, each contact within WARM_REACH of last step's point, the same joint rows)
-    and its bodies are `still` (a ragdoll lying down; a falling one's answer changes too
-    much from step to step to start from the last), else none; the solve leaves this
-    step's in it."""
-    key = np.concatenate([con.a, con.b, lim[0], lim[1], np.flatnonzero(joint_rows)])
-    old = c.cache.get("coupled")
-    same = (still and old is not None and np.array_equal(old["key"], key) and old["point"].shape == con.point.shape
-            and bool(np.all(np.abs(old["point"] - con.point) < WARM_REACH)))
-    return {"key": key, "point": con.point.copy(), "lam": old["lam"] if same else None}
+_NO_SYSTEM = {"key": np.zeros(0, dtype=np.int64), "point": np.zeros((0, 3)), "lam": np.zeros(0)}
 
 
 def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float,

@@ -74,7 +74,8 @@ def step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
 
 @njit(cache=True)
 def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, mu_c, rest, cons, on, n_rows,
-           x, q, v, w, inv_mass, inertia, h, cap, push_most, warm, iterations, warm_iterations, tol):
+           x, q, v, w, inv_mass, inertia, h, cap, push_most, old_key, old_point, old_lam, reach, resting, spin,
+           iterations, warm_iterations, tol):
     """A ragdoll's island on the scene's bodies in one call: bodies `ids` (where: each
     scene body's index among them, -1 for none and for the world, padded last), the nc
     contacts (ca, cb scene bodies, point, normal) and the near limits (la, lb, laxis)
@@ -83,10 +84,21 @@ def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, 
     restitution rest (N,), the joints (cons, engine.physics.constraints.arrays; `on`:
     those reaching the island, n_rows rows in all): gathers the island's bodies, builds
     its rows (island_rows.build), runs the one restitution rule's passes where a bouncy
-    row approaches fast, then `step`, and writes x, q, v, w (N,) back in place. Returns
-    lambda, and per island body whether the drift or push-out moved it and whether a
-    contact or limit touched it."""
+    row approaches fast, then `step`, and writes x, q, v, w (N,) back in place. Warm
+    started from last step's impulses old_lam where this step's system is the same one
+    (`same_system`) and every island body is slower than `resting` (m/s) and `spin`
+    (rad/s): a ragdoll lying down (a falling one's answer changes too much from step to
+    step to start from the last). Returns lambda, per island body whether the drift or
+    push-out moved it and whether a contact or limit touched it, and this system's key."""
     n_b, nc, m = len(ids), len(ca), len(ca) + len(la)
+    key = system_key(ca, cb, la, lb, on, first_rows(cons, n_rows))
+    still = True
+    for i in range(n_b):
+        g = ids[i]
+        if (v[g, 0] ** 2 + v[g, 1] ** 2 + v[g, 2] ** 2 >= resting ** 2
+                or w[g, 0] ** 2 + w[g, 1] ** 2 + w[g, 2] ** 2 >= spin ** 2):
+            still = False
+    warm = old_lam if still and same_system(old_key, old_point, key, point, reach) else np.zeros(0)
     r_all = rotations(q)
     jb_all = np.empty((n_rows, 2, 6))
     blocks(cons, x, r_all, jb_all)
@@ -157,4 +169,52 @@ def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, 
             w[g, e] = out[i, 3 + e]
         for e in range(4):
             q[g, e] = qs_new[i, e]
-    return lam, moved, touched
+    return lam, moved, touched, key
+
+
+@njit(cache=True)
+def first_rows(cons, n_rows):
+    """Each joint's stacked rows' end (K,): row k's rows run from cons' first[k] to it."""
+    first = cons[7]
+    end = np.empty(len(first), dtype=np.int64)
+    for k in range(len(first)):
+        end[k] = first[k + 1] if k + 1 < len(first) else n_rows
+    return end
+
+
+@njit(cache=True)
+def system_key(ca, cb, la, lb, on, end):
+    """What makes two steps' coupled systems the same one: the contacts' and limits'
+    bodies in order, and the joints' rows that take part."""
+    count = 2 * (len(ca) + len(la))
+    for k in range(len(on)):
+        if on[k]:
+            count += end[k] - (end[k - 1] if k else 0)
+    key = np.empty(count, dtype=np.int64)
+    t = 0
+    for part in (ca, cb, la, lb):
+        for i in range(len(part)):
+            key[t] = part[i]
+            t += 1
+    for k in range(len(on)):
+        if on[k]:
+            for r in range(end[k - 1] if k else 0, end[k]):
+                key[t] = r
+                t += 1
+    return key
+
+
+@njit(cache=True)
+def same_system(old_key, old_point, key, point, reach):
+    """Last step's system is this one: the same key, and every contact within `reach`
+    of last step's point (each coordinate)."""
+    if len(old_key) != len(key) or old_point.shape[0] != point.shape[0]:
+        return False
+    for i in range(len(key)):
+        if old_key[i] != key[i]:
+            return False
+    for c in range(point.shape[0]):
+        for e in range(3):
+            if not abs(old_point[c, e] - point[c, e]) < reach:
+                return False
+    return True
