@@ -83,12 +83,16 @@ def sweep(body, jac, wjt, inv_d, rhs, lam, lo, hi, bound, mu, u, order, start, s
         t0 = lam[i + 1] + omega * (rhs[i + 1] - speed(body, jac, u, i + 1)) * inv_d[i + 1]   # both from one u
         t1 = lam[i + 2] + omega * (rhs[i + 2] - speed(body, jac, u, i + 2)) * inv_d[i + 2]
         t0, t1 = disc(t0, t1, mu[i + 1] * max(lam[bound[i + 1]], 0.0))
-        for r, value in ((i + 1, t0), (i + 2, t1)):
-            delta = value - lam[r]
-            biggest = max(biggest, abs(delta))
-            if delta != 0.0:
-                lam[r] = value
-                move(body, wjt, u, r, delta)
+        delta = t0 - lam[i + 1]
+        biggest = max(biggest, abs(delta))
+        if delta != 0.0:
+            lam[i + 1] = t0
+            move(body, wjt, u, i + 1, delta)
+        delta = t1 - lam[i + 2]
+        biggest = max(biggest, abs(delta))
+        if delta != 0.0:
+            lam[i + 2] = t1
+            move(body, wjt, u, i + 2, delta)
     for r in range(free, len(rhs)):
         new = bounded(lam[r] + omega * (rhs[r] - speed(body, jac, u, r)) * inv_d[r], lam, r, lo, hi, bound, mu)
         delta = new - lam[r]
