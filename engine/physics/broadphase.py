@@ -138,16 +138,11 @@ def _pairs(orders, lo, hi, kind, moving, group, skip_keys):
     """The sweep along the axis the bounds spread most on, its order (orders[axis], kept
     step to step) brought up to date first."""
     axis = _spread_axis(lo, hi)
-    _insertion_sort(orders[axis], np.ascontiguousarray(lo[:, axis]))
+    key = np.empty(len(lo))
+    for i in range(len(lo)):   # a plain loop: numba compiles array expressions slowly
+        key[i] = lo[i, axis]
+    _insertion_sort(orders[axis], key)
     return _sweep(orders[axis], lo, hi, axis, kind, moving, group, skip_keys)
-
-
-@njit(cache=True)
-def _candidates(kind, half, radius, height, x, rot, grow, inv_mass, group, orders, skip_keys):
-    """bounds and pairs in one compiled call (the broadphase's every step)."""
-    lo, hi = np.empty_like(x), np.empty_like(x)
-    _bounds(kind, half, radius, height, x, rot, grow, lo, hi)
-    return _pairs(orders, lo, hi, kind, inv_mass > 0, group, skip_keys)
 
 
 def _in_key_order(keys: np.ndarray, n: int) -> np.ndarray:
@@ -201,10 +196,11 @@ class SweepAndPrune:
     def candidates(self, kind: np.ndarray, half: np.ndarray, radius: np.ndarray, height: np.ndarray,
                    x: np.ndarray, rot: np.ndarray, margin, inv_mass: np.ndarray, group: np.ndarray) -> np.ndarray:
         """`pairs` of the shapes' `bounds` grown by `margin`, the moving bodies those with
-        inv_mass > 0: one compiled call, as every step asks."""
+        inv_mass > 0 (never below 0): two compiled calls, as every step asks (one fused
+        call would save a microsecond and cost a second more to compile cold)."""
         n = len(kind)
         if not self._ready(n, x):
             return np.zeros((0, 2), dtype=np.int64)
-        keys = _candidates(kind, half, radius, height, x, rot, _grow(margin), inv_mass, group, self.orders,
-                           self.skip_keys)
-        return _in_key_order(keys, n)
+        lo, hi = np.empty_like(x), np.empty_like(x)
+        _bounds(kind, half, radius, height, x, rot, _grow(margin), lo, hi)
+        return _in_key_order(_pairs(self.orders, lo, hi, kind, inv_mass, group, self.skip_keys), n)
