@@ -39,14 +39,13 @@ def local_pose_from_bodies(f: Fit, skeleton, x: np.ndarray, q: np.ndarray, model
     is compiled (engine.physics.ragdoll_kernels.local_pose)."""
     from engine.physics.ragdoll_kernels import local_pose
 
-    f64 = np.ascontiguousarray
     k = len(f.bones)
     out_t, out_m = np.empty((k, 3)), np.empty((k, 3, 3))
-    local_pose(f64(x, dtype=np.float64), f64(q, dtype=np.float64), f64(f.centre, dtype=np.float64),
-               f64(f.offset, dtype=np.float64), f64(model, dtype=np.float64), skeleton.order(),
-               np.asarray(skeleton.parents, dtype=np.int64), f.body_of, f64(frozen_t, dtype=np.float64),
-               f64(frozen_r, dtype=np.float64), f64(scale, dtype=np.float64), out_t, out_m)
-    lt, lr = np.array(frozen_t, dtype=np.float64), np.array(frozen_r, dtype=np.float64)
+    x, q, centre, offset, model, frozen_t64, frozen_r64, scale = (
+        np.ascontiguousarray(a, dtype=np.float64) for a in (x, q, f.centre, f.offset, model, frozen_t, frozen_r, scale))
+    local_pose(x, q, centre, offset, model, skeleton.order(), np.asarray(skeleton.parents, dtype=np.int64),
+               f.body_of, frozen_t64, frozen_r64, scale, out_t, out_m)
+    lt, lr = frozen_t.copy(), frozen_r.copy()   # the pose's own dtype, the body bones' entries replaced
     lt[f.joint] = out_t
     lr[f.joint] = quat.normalize(quat.from_matrix(out_m))
     return lt, lr
