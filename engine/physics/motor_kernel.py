@@ -118,8 +118,11 @@ def delassus(body, jac, cols, u, force, h):
     (u (N, 6) the bodies' velocities) plus the half kick h / 2 of the loads `force`
     (N + 1, 6) through the responses cols."""
     n, count = cols.shape[0] - 1, cols.shape[2]
-    out = np.zeros((len(body), count))
-    jk._columns(body, np.arange(len(body)), jac, cols, out, True)   # J cols, as the joints' projection gathers
+    out = np.empty((len(body), count))
+    column = np.empty(len(body))
+    for col in range(count):   # J cols, column by column (each a velocity change of the bodies)
+        jk.times(body, jac, cols[:, :, col], column)
+        out[:, col] = column
     speed = np.empty(len(body))
     jk.times(body, jac, u, speed)
     for r in range(len(body)):
