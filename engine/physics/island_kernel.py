@@ -16,7 +16,7 @@ from numba import njit
 
 from engine.physics.island_direct import direct
 from engine.physics.joint_kernels import spread, times, weighted
-from engine.physics.row_sweep import contact_bounds, inverse_diagonal, sweep
+from engine.physics.row_sweep import contact_bounds, inverse_diagonal, project, sweep
 
 OMEGA = 1.3   # the coupled system's passes over-relaxed: on a falling ragdoll's systems 120 passes
               # come 3 to 30 times nearer the answer than 200 plain ones; from about 1.6 the
@@ -95,17 +95,10 @@ def change(body, wjt, lam, nb):
 @njit(cache=True)
 def clip(lam, m, mu):
     """lambda inside its bounds: each contact's normal impulse >= 0, its two friction
-    impulses inside the disc of radius mu times it; the rows after the contacts free."""
-    out = lam.copy()
-    for c in range(m):
-        i = 3 * c
-        out[i] = max(lam[i], 0.0)
-        lim = mu[c] * out[i]
-        size = np.sqrt(lam[i + 1] ** 2 + lam[i + 2] ** 2)
-        if size > lim:
-            scale = lim / size if size > 1e-300 else 0.0
-            out[i + 1], out[i + 2] = lam[i + 1] * scale, lam[i + 2] * scale
-    return out
+    impulses inside the disc of radius mu times it; the rows after the contacts free
+    (row_sweep.project on the contacts' bounds: the one projection rule)."""
+    lo, hi, bound, mus = contact_bounds(len(lam), m, mu)
+    return project(lam, lo, hi, bound, mus)
 
 
 @njit(cache=True)
