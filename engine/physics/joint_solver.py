@@ -40,7 +40,7 @@ class JointSolver:
             from engine.core.system import log
 
             log.warning("physics: compiling the joint solver's kernels (numba; once per checkout, 20 s to a "
-                        "minute with the contact kernels a jointed scene needs)")
+                        "minute and a half with the contact kernels a jointed scene needs)")
 
     @classmethod
     def of(cls, j: Joints, n_bodies: int) -> JointSolver:
