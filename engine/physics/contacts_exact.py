@@ -32,7 +32,7 @@ import numpy as np
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Contacts
 from engine.physics.contact_tuning import bounded, drift, push_speed  # one set of tunings for both solvers
-from engine.physics.island_system import IslandSystem
+from engine.physics.island_system import IslandSystem, of
 from engine.physics.restitution import bounce, thresholds
 
 PASSES = 6           # contact solves alternated with the joints' velocity projection, at most
@@ -58,7 +58,7 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     rows_of = _rows(con, limit_rows, b.x, b.inv_mass, b.inv_inertia_world(), friction, restitution)
     if rows_of is None:
         return np.zeros(0, dtype=int)
-    m, nc, n_b, ia, ib, eff, e, depth, friction, island = rows_of
+    m, nc, n_b, ia, ib, eff, e, depth, _, island = rows_of
     u = _bounced(island, e, eff, depth, h, pad_zero(np.concatenate([b.v, b.w], axis=1)))
     start_v = b.v.copy()
     target = _target(depth, h)
@@ -68,7 +68,7 @@ def solve(con: Contacts, limit_rows, b: Bodies, h: float, friction: np.ndarray, 
     held6 = None if held is None else np.repeat(np.append(held, False), 6)
     for _ in range(PASSES if alternate else 1):
         before = u
-        du = island.settle(target, u, friction, strict)
+        du = island.settle(target, u, strict)
         if du is None:
             return None
         u = u + du
@@ -143,7 +143,7 @@ def _rows(con: Contacts, limit_rows, x: np.ndarray, inv_mass: np.ndarray, inv_i:
     depth = np.concatenate([con.depth, -lgap])
     mu = np.zeros(m)
     mu[:nc] = friction   # a limit has no tangent rows
-    return m, nc, n_b, ia, ib, eff, e, depth, mu, IslandSystem(body, jac, wjt, k, m, n_b + 1)
+    return m, nc, n_b, ia, ib, eff, e, depth, mu, of(body, jac, wjt, k, nc, m, mu, n_b + 1)
 
 
 def _push_out(b: Bodies, h: float, bias: np.ndarray, island: IslandSystem) -> np.ndarray:

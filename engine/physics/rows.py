@@ -1,7 +1,10 @@
 """The solver's rows: one struct-of-arrays for every kind of constraint row (contact
 normal, friction, joint, limit, motor), so the solvers (engine.physics.solver's dense
 one for the motors, engine.physics.row_sweep's sparse sweep for the iterative contact
-islands, engine.physics.pgs) read them all by the same fields.
+islands, engine.physics.pgs, and the exact islands' direct solve and sweep,
+engine.physics.island_system) read them all by the same fields. The compiled sub-steps
+(engine.physics.iterative_kernel, engine.physics.coupled_kernel.island) pass the same
+fields as arrays, without building the object.
 
 Rows are held in the sides form, the contact islands' layout (engine.physics.
 island_kernel.sides): row r acts on bodies body[r, 0] and body[r, 1] (the world -1,
