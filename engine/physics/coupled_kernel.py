@@ -100,34 +100,8 @@ def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, 
             still = False
     warm = old_lam if still and same_system(old_key, old_point, key, point, reach) else np.zeros(0)
     r_all = rotations(q)
-    jb_all = np.empty((n_rows, 2, 6))
-    blocks(cons, x, r_all, jb_all)
-    kind, ja, jbody, first = cons[0], cons[1], cons[2], cons[7]
-    picked = 0
-    for k in range(len(kind)):
-        if on[k]:
-            picked += (first[k + 1] if k + 1 < len(kind) else n_rows) - first[k]
-    jb = np.empty((picked, 2, 6))
-    side = np.empty((picked, 2), dtype=np.int64)
-    t = 0
-    for k in range(len(kind)):
-        if not on[k]:
-            continue
-        for r in range(first[k], first[k + 1] if k + 1 < len(kind) else n_rows):
-            jb[t] = jb_all[r]
-            side[t, 0] = where[ja[k]] if where[ja[k]] >= 0 else n_b
-            side[t, 1] = where[jbody[k]] if jbody[k] >= 0 and where[jbody[k]] >= 0 else n_b
-            t += 1
-    xs = np.zeros((n_b + 1, 3))
-    inv_m = np.zeros(n_b + 1)
-    u = np.zeros((n_b + 1, 6))
-    for i in range(n_b):
-        g = ids[i]
-        inv_m[i] = inv_mass[g]
-        for e in range(3):
-            xs[i, e] = x[g, e]
-            u[i, e] = v[g, e]
-            u[i, 3 + e] = w[g, e]
+    jb, side = joint_rows(cons, on, n_rows, x, r_all, where, n_b)
+    xs, inv_m, u = gather(ids, x, v, w, inv_mass)
     inv_i = np.zeros((n_b + 1, 3, 3))
     inv_i[:n_b] = world_inverse(r_all[ids], inverse_moments(inv_m[:n_b], inertia[ids]), inv_m[:n_b])
     ia, ib = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
@@ -161,15 +135,65 @@ def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, 
         touched[ia[c]] = True
         if ib[c] < n_b:
             touched[ib[c]] = True
+    scatter(ids, xs_new, qs_new, out, x, q, v, w)
+    return lam, moved, touched, key
+
+
+@njit(cache=True)
+def joint_rows(cons, on, n_rows, x, r, where, n_b):
+    """The rows of the joints `on` (a mask over cons' joints, n_rows rows in all) at the
+    scene's x and rotations r: their blocks (R, 2, 6) and each side's island body
+    (`where`; the world, or a body outside, the padded n_b)."""
+    jb_all = np.empty((n_rows, 2, 6))
+    blocks(cons, x, r, jb_all)
+    ja, jbody, end = cons[1], cons[2], first_rows(cons, n_rows)
+    picked = 0
+    for k in range(len(on)):
+        if on[k]:
+            picked += end[k] - cons[7][k]
+    jb = np.empty((picked, 2, 6))
+    side = np.empty((picked, 2), dtype=np.int64)
+    t = 0
+    for k in range(len(on)):
+        if not on[k]:
+            continue
+        for row in range(cons[7][k], end[k]):
+            jb[t] = jb_all[row]
+            side[t, 0] = where[ja[k]] if where[ja[k]] >= 0 else n_b
+            side[t, 1] = where[jbody[k]] if jbody[k] >= 0 and where[jbody[k]] >= 0 else n_b
+            t += 1
+    return jb, side
+
+
+@njit(cache=True)
+def gather(ids, x, v, w, inv_mass):
+    """The island bodies' positions, inverse masses and velocities (N + 1, 6) from the
+    scene's, the world padded last (zero)."""
+    n_b = len(ids)
+    xs = np.zeros((n_b + 1, 3))
+    inv_m = np.zeros(n_b + 1)
+    u = np.zeros((n_b + 1, 6))
     for i in range(n_b):
         g = ids[i]
+        inv_m[i] = inv_mass[g]
         for e in range(3):
-            x[g, e] = xs_new[i, e]
-            v[g, e] = out[i, e]
-            w[g, e] = out[i, 3 + e]
+            xs[i, e] = x[g, e]
+            u[i, e] = v[g, e]
+            u[i, 3 + e] = w[g, e]
+    return xs, inv_m, u
+
+
+@njit(cache=True)
+def scatter(ids, xs, qs, u, x, q, v, w):
+    """The island bodies' new state written back into the scene's arrays, in place."""
+    for i in range(len(ids)):
+        g = ids[i]
+        for e in range(3):
+            x[g, e] = xs[i, e]
+            v[g, e] = u[i, e]
+            w[g, e] = u[i, 3 + e]
         for e in range(4):
-            q[g, e] = qs_new[i, e]
-    return lam, moved, touched, key
+            q[g, e] = qs[i, e]
 
 
 @njit(cache=True)

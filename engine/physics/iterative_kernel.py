@@ -46,20 +46,7 @@ def solve(ia, ib, point, normal, depth, isl, x, q, v, w, inv_mass, inertia, mu, 
                            np.zeros((0, 2), dtype=np.int64), inv_i)
     lo, hi, bound, mus = contact_bounds(3 * m, m, mu)
     eff = eff3.reshape(-1).copy()
-    # island by island; inside one, contacts from the lowest up (a pile's load travels up
-    # in one pass), ties as found: a stable sort by height, then a stable one by island
-    by_height = np.argsort(point[:, 1], kind="mergesort")
-    order = by_height[np.argsort(isl[by_height], kind="mergesort")].astype(np.int64)
-    cuts = 1
-    for t in range(1, m):
-        if isl[order[t]] != isl[order[t - 1]]:
-            cuts += 1
-    starts = np.empty(cuts + 1, dtype=np.int64)
-    starts[0], starts[cuts], k = 0, m, 1
-    for t in range(1, m):
-        if isl[order[t]] != isl[order[t - 1]]:
-            starts[k] = t
-            k += 1
+    order, starts = island_order(isl, point[:, 1])
     u = np.zeros((n + 1, 6))
     u[:n, :3] = v
     u[:n, 3:] = w
@@ -75,18 +62,7 @@ def solve(ia, ib, point, normal, depth, isl, x, q, v, w, inv_mass, inertia, mu, 
         collision_passes(bouncy, body, jac, wjt, eff[0::3].copy(), e, fast, u)
     lam = np.zeros(3 * m)
     if len(old_keys):   # last step's impulses on the matching contacts, inside their bounds
-        impulse = match(old_keys, old_local, old_impulse, keys, local, reach)
-        for c in range(m):
-            for s in range(3):
-                lam[3 * c + s] = (lin[c, s, 0] * impulse[c, 0] + lin[c, s, 1] * impulse[c, 1]
-                                  + lin[c, s, 2] * impulse[c, 2])
-            lam[3 * c] = max(lam[3 * c], 0.0)
-            size = np.hypot(lam[3 * c + 1], lam[3 * c + 2])
-            most_t = mu[c] * lam[3 * c]
-            if size > most_t:
-                scale = most_t / max(size, 1e-300)
-                lam[3 * c + 1] *= scale
-                lam[3 * c + 2] *= scale
+        lam = warm_impulses(match(old_keys, old_local, old_impulse, keys, local, reach), lin, mu)
         spread(body, wjt, lam, 1.0, u)
     target = np.zeros(3 * m)
     for c in range(m):
@@ -94,6 +70,48 @@ def solve(ia, ib, point, normal, depth, isl, x, q, v, w, inv_mass, inertia, mu, 
             target[3 * c] = depth[c] / h
     _, done = solve_islands(body, jac, wjt, eff, target, lam, lo, hi, bound, mus, u, order, starts, tol, budget, most)
     return body, jac, wjt, eff, lo, hi, bound, mus, lam, u, order, starts, done, keys, local
+
+
+@njit(cache=True)
+def island_order(isl, height):
+    """The sweep order: island by island; inside one, contacts from the lowest up (a
+    pile's load travels up it in one pass), ties as found (a stable sort by height, then
+    a stable one by island); and each island's start in it (with the end)."""
+    m = len(isl)
+    by_height = np.argsort(height, kind="mergesort")
+    order = by_height[np.argsort(isl[by_height], kind="mergesort")].astype(np.int64)
+    cuts = 1
+    for t in range(1, m):
+        if isl[order[t]] != isl[order[t - 1]]:
+            cuts += 1
+    starts = np.empty(cuts + 1, dtype=np.int64)
+    starts[0], starts[cuts], k = 0, m, 1
+    for t in range(1, m):
+        if isl[order[t]] != isl[order[t - 1]]:
+            starts[k] = t
+            k += 1
+    return order, starts
+
+
+@njit(cache=True)
+def warm_impulses(impulse, dirs, mu):
+    """Matched world impulses (M, 3) along each contact's normal and tangents dirs
+    (M, 3, 3), as its three rows' impulses (3 M,): the normal pushing only, the friction
+    inside its disc."""
+    m = len(impulse)
+    lam = np.zeros(3 * m)
+    for c in range(m):
+        for s in range(3):
+            lam[3 * c + s] = (dirs[c, s, 0] * impulse[c, 0] + dirs[c, s, 1] * impulse[c, 1]
+                              + dirs[c, s, 2] * impulse[c, 2])
+        lam[3 * c] = max(lam[3 * c], 0.0)
+        size = np.hypot(lam[3 * c + 1], lam[3 * c + 2])
+        most_t = mu[c] * lam[3 * c]
+        if size > most_t:
+            scale = most_t / max(size, 1e-300)
+            lam[3 * c + 1] *= scale
+            lam[3 * c + 2] *= scale
+    return lam
 
 
 @njit(cache=True)
