@@ -263,3 +263,76 @@ def test_drift_and_bounded_follow_their_formulas():
     out = bounded(pv)
     np.testing.assert_allclose(np.linalg.norm(out, axis=1), np.minimum(np.linalg.norm(pv, axis=1), PUSH_SPEED))
     np.testing.assert_allclose(np.cross(out, pv), 0.0, atol=1e-12)
+
+
+def test_a_ragdolls_island_in_one_call_is_its_stages_composed():
+    """coupled_kernel.island (gather the island's bodies from the scene's arrays, the
+    joints that reach them, rows, solve, drift, push-out, write back) against the same
+    stages composed from numpy and the separate kernels: an island of five of six
+    bodies (one left out), four contacts, one near limit, two joints on it and one not."""
+    from engine.physics import coupled_kernel as cc
+    from engine.physics.contact_tuning import PUSH_SPEED, bounded
+    from engine.physics.contacts_exact import bias_of
+    from engine.physics.integrators import rotate_by
+    from engine.physics.restitution import thresholds
+
+    rng = np.random.default_rng(7)
+    b = random_bodies(6, rng)
+    b.v[:], b.w[:] = rng.normal(scale=0.3, size=(6, 3)), rng.normal(scale=0.5, size=(6, 3))
+    ids = np.array([0, 1, 2, 4, 5])
+    where = np.full(7, -1)
+    where[ids] = np.arange(5)
+    ca, cb = np.array([0, 1, 4, 5]), np.array([-1, 0, 2, -1])
+    normal = rng.normal(size=(4, 3))
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    point = b.x[ca] + rng.normal(scale=0.2, size=(4, 3))
+    la, lb, laxis = np.array([4]), np.array([-1]), np.array([[0.0, 0.6, 0.8]])
+    depth = np.array([0.003, -0.001, 0.0004, 0.002, 0.01])   # the limit's minus its gap last
+    spec = cons.joint_rows("ball", 1, 0, [0.0, 0.1, 0.0], [0.3, 0.0, -0.1])
+    spec += cons.joint_rows("ball", 3, -1, [0.0, 0.2, 0.0], [0.0, 1.0, 0.0])
+    spec += cons.joint_rows("hinge", 2, 1, [0.0, 0.1, 0.1], [0.1, 0.0, 0.0], [1, 0, 0], [0, 1, 0])
+    j = cons.from_rows(spec, b.x, b.q)
+    on = np.array([True, False, True, True])   # the hinge is a ball and an align joint
+    mu_c, h, cap = np.full(4, 0.6), 1 / 240, 9.81 / 240
+    fast, bias = thresholds(depth, h), bias_of(depth, 4, h)
+
+    # the stages one by one, on the island's own bodies
+    inv_m, inv_i = pad_zero(b.inv_mass[ids]), pad_zero(b.inv_inertia_world()[ids])
+    ia, ib = where[np.r_[ca, la]], where[np.r_[cb, lb]]
+    ib[ib < 0] = 5
+    lin, ang_a, ang_b, resp_a, resp_b, _ = prepare(ia[:4], ib[:4], point, normal, pad_zero(b.x[ids]), inv_m, inv_i)
+    pad3 = np.zeros((1, 3, 3))
+    lin, ang_a, ang_b, resp_a, resp_b = (np.concatenate([p, pad3]) for p in (lin, ang_a, ang_b, resp_a, resp_b))
+    ang_a[4, 0] = ang_b[4, 0] = laxis[0]
+    resp_a[4, 0], resp_b[4, 0] = inv_i[ia[4]] @ laxis[0], inv_i[ib[4]] @ laxis[0]
+    mine = np.repeat(on, j.rows)
+    jrows = (cons.blocks(j, b.x, b.q)[mine], where[cons.row_bodies(j)[mine]])
+    s = system(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, 5, jrows)
+    u = pad_zero(np.concatenate([b.v[ids], b.w[ids]], axis=1))
+    target = np.zeros(len(s.body))
+    target[0:15:3] = np.where(depth < 0, depth / h, 0.0)
+    _, du = ik.impulses(s.body, s.jac, s.wjt, s.k, target, u, 5, np.r_[mu_c, 0.0], np.zeros(0), cc.ITERATIONS,
+                        cc.WARM_ITERATIONS, cc.TOLERANCE)
+    after = u + du
+    want_x = b.x[ids].copy()
+    dv = after[:5, :3] - u[:5, :3]
+    size = np.linalg.norm(dv, axis=1)
+    want_x += 0.5 * h * dv * np.minimum(1.0, cap / np.maximum(size, 1e-300))[:, None]
+    pu = ik.push(s.body, s.wjt, s.k, bias, 5, 6)[:5]
+    want_x += h * bounded(pu[:, :3])
+    want_q = rotate_by(b.q[ids], h * pu[:, 3:])
+
+    x, q, v, w = b.x.copy(), b.q.copy(), b.v.copy(), b.w.copy()
+    lam, moved, touched, key = cc.island(
+        ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, mu_c, np.zeros(6), cons.arrays(j), on,
+        int(j.rows.sum()), x, q, v, w, b.inv_mass.copy(), b.inertia.copy(), h, cap, PUSH_SPEED,
+        np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), 0.02, 0.05, 0.5, cc.ITERATIONS,
+        cc.WARM_ITERATIONS, cc.TOLERANCE)
+    np.testing.assert_allclose(v[ids], after[:5, :3], atol=1e-12)
+    np.testing.assert_allclose(w[ids], after[:5, 3:], atol=1e-12)
+    np.testing.assert_allclose(x[ids], want_x, atol=1e-12)
+    np.testing.assert_allclose(q[ids], want_q, atol=1e-12)
+    for k in (3,):   # the body outside the island is left alone
+        assert np.array_equal(x[k], b.x[k]) and np.array_equal(v[k], b.v[k]) and np.array_equal(q[k], b.q[k])
+    assert touched.tolist() == [True, True, True, True, True] and moved.all()
+    assert key.tolist() == [0, 1, 4, 5, -1, 0, 2, -1, 4, -1, 0, 1, 2, 6, 7, 8, 9, 10]   # bodies, then joint rows
