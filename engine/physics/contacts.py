@@ -14,8 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.math import quat
-from engine.physics import collide, contacts_exact, islands, iterative_kernel
+from engine.physics import collide, contacts_exact, islands, iterative_kernel, joint_kernels
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders, Contacts
 from engine.physics.cone_twist import ConeTwistLimits, near_rows
@@ -46,7 +45,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     constraints.Joints): solved with the exact islands' contacts and limits in one system.
     `gravity` (3,): the step's drift under it is taken back where contacts cancel it, in
     every island (engine.physics.contact_tuning.drift)."""
-    rot = quat.to_matrix(b.q)
+    rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))   # compiled: 1 us, not 5
     con = collide.find(c, b, rot)
     lim = _limit_rows(limits, b)
     n = len(b)
