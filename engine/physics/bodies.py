@@ -48,9 +48,8 @@ class Bodies:
         from engine.physics import joint_kernels as jk
 
         f = np.ascontiguousarray
-        inv_mass = f(self.inv_mass, dtype=np.float64)
-        moments = jk.inverse_moments(inv_mass, f(self.inertia, dtype=np.float64))
-        return jk.world_inverse(jk.rotations(f(self.q if q is None else q, dtype=np.float64)), moments, inv_mass)
+        return jk.inverse_inertia(jk.rotations(f(self.q if q is None else q, dtype=np.float64)),
+                                  f(self.inv_mass, dtype=np.float64), f(self.inertia, dtype=np.float64))
 
     def inertia_world(self) -> np.ndarray:
         r = quat.to_matrix(self.q)

@@ -233,7 +233,7 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     start_v = b.v.copy()
     body, jac, wjt, eff, lo, hi, bound, mus, lam, u, order, starts, done, keys, local = ik.solve(
         ia, ib, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float),
-        label[ia].astype(np.int64), b.x, b.q, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float),
+        label[ia].astype(np.int64), b.x, rot, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float),
         f(mu, dtype=float), e, thresholds(con.depth, h), *old, WARM_REACH, h, TOLERANCE, BUDGET, ITERATIONS)
     bias = push_speed(con.depth, h)
     if not done.all():

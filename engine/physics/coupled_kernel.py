@@ -23,7 +23,7 @@ from numba import njit
 
 from engine.physics.island_kernel import impulses, push, speeds
 from engine.physics.island_rows import build
-from engine.physics.joint_kernels import blocks, inverse_moments, rotations, world_inverse
+from engine.physics.joint_kernels import blocks, inverse_inertia, rotations
 from engine.physics.rattle_kernel import rotate_all
 from engine.physics.restitution_kernel import collision_passes
 from engine.physics.tuning_kernel import bounded_into, drift_into
@@ -103,7 +103,7 @@ def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, 
     jb, side = joint_rows(cons, on, n_rows, x, r_all, where, n_b)
     xs, inv_m, u = gather(ids, x, v, w, inv_mass)
     inv_i = np.zeros((n_b + 1, 3, 3))
-    inv_i[:n_b] = world_inverse(r_all[ids], inverse_moments(inv_m[:n_b], inertia[ids]), inv_m[:n_b])
+    inv_i[:n_b] = inverse_inertia(r_all[ids], inv_m[:n_b], inertia[ids])
     ia, ib = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
     e_row, mu = np.zeros(m), np.zeros(m)   # a limit has no tangent rows nor a bounce
     mu[:nc] = mu_c

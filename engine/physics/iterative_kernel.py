@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from engine.physics.island_kernel import sides
-from engine.physics.joint_kernels import inverse_moments, rotations, spread, world_inverse
+from engine.physics.joint_kernels import inverse_inertia, spread
 from engine.physics.pgs import match, prepare, relax_islands, solve_islands
 from engine.physics.rattle_kernel import rotate_all
 from engine.physics.restitution_kernel import collision_passes
@@ -24,10 +24,10 @@ from engine.physics.tuning_kernel import bounded_into, drift_into
 
 
 @njit(cache=True)
-def solve(ia, ib, point, normal, depth, isl, x, q, v, w, inv_mass, inertia, mu, e, fast, old_keys, old_local,
+def solve(ia, ib, point, normal, depth, isl, x, r, v, w, inv_mass, inertia, mu, e, fast, old_keys, old_local,
           old_impulse, reach, h, tol, budget, most):
     """The contacts (ia, ib: bodies, the world N; point, normal, depth; isl: each one's
-    island) on bodies x, q, v, w, inv_mass, inertia (N,): the rows (body, jac, wjt; eff:
+    island) on bodies x, v, w, inv_mass, inertia (N,) with rotation matrices r (N, 3, 3): the rows (body, jac, wjt; eff:
     1 / (J W J^T) per row; lo, hi, bound, mu: their bounds), the accumulated impulses
     lam, the velocities u (N + 1, 6) after the sweeps, the sweep order and the islands'
     starts in it, whether each island converged, and each contact's key and anchor in
@@ -38,9 +38,8 @@ def solve(ia, ib, point, normal, depth, isl, x, q, v, w, inv_mass, inertia, mu, 
     xp[:n] = x
     inv_m = np.zeros(n + 1)
     inv_m[:n] = inv_mass
-    r = rotations(q)
     inv_i = np.zeros((n + 1, 3, 3))
-    inv_i[:n] = world_inverse(r, inverse_moments(inv_mass, inertia), inv_mass)
+    inv_i[:n] = inverse_inertia(r, inv_mass, inertia)
     lin, ang_a, ang_b, resp_a, resp_b, eff3 = prepare(ia, ib, point, normal, xp, inv_m, inv_i)
     body, jac, wjt = sides(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, np.zeros((0, 2, 6)),
                            np.zeros((0, 2), dtype=np.int64), inv_i)

@@ -168,6 +168,13 @@ def world_inverse(r, inv, inv_mass):
 
 
 @njit(cache=True)
+def inverse_inertia(r, inv_mass, inertia):
+    """(N, 3, 3) world-frame inverse inertia R I^-1 R^T from the rotations r (N, 3, 3) and
+    principal moments, zero for a fixed body (world_inverse of inverse_moments)."""
+    return world_inverse(r, inverse_moments(inv_mass, inertia), inv_mass)
+
+
+@njit(cache=True)
 def weighted(body, jb, inv_mass, iw, wjb):
     """W J^T as blocks into wjb: each row side through its body's inverse mass and
     world inverse inertia (zero on the world side)."""

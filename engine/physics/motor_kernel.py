@@ -100,7 +100,7 @@ def responses(body, jac, wjt, q, inertia, inv_mass):
     returned per body as (N + 1, 6, R), what a unit impulse along each row does to every
     body (row N, the world's, zero; a fixed body's too)."""
     n = len(inv_mass)
-    inv_inertia = jk.world_inverse(jk.rotations(q), jk.inverse_moments(inv_mass, inertia), inv_mass)
+    inv_inertia = jk.inverse_inertia(jk.rotations(q), inv_mass, inertia)
     jk.weighted(body, jac, inv_mass, inv_inertia, wjt)
     out = np.zeros((n + 1, 6, len(body)))
     for r in range(len(body)):
