@@ -187,7 +187,8 @@ class SweepAndPrune:
     def pairs(self, lo: np.ndarray, hi: np.ndarray, kind: np.ndarray, moving: np.ndarray,
               group: np.ndarray) -> np.ndarray:
         """The pairs (P, 2), i < j, in key order, whose bounds overlap and that may collide
-        (one compiled call: the order kept, the sweep, the skipped pairs left out)."""
+        (one compiled call: the order kept, the sweep, the skipped pairs left out); a body
+        moves where `moving` (a mask, or the inverse masses) is above 0."""
         n = len(kind)
         if not self._ready(n, lo):
             return np.zeros((0, 2), dtype=np.int64)
@@ -198,9 +199,4 @@ class SweepAndPrune:
         """`pairs` of the shapes' `bounds` grown by `margin`, the moving bodies those with
         inv_mass > 0 (never below 0): two compiled calls, as every step asks (one fused
         call would save a microsecond and cost a second more to compile cold)."""
-        n = len(kind)
-        if not self._ready(n, x):
-            return np.zeros((0, 2), dtype=np.int64)
-        lo, hi = np.empty_like(x), np.empty_like(x)
-        _bounds(kind, half, radius, height, x, rot, _grow(margin), lo, hi)
-        return _in_key_order(_pairs(self.orders, lo, hi, kind, inv_mass, group, self.skip_keys), n)
+        return self.pairs(*bounds(kind, half, radius, height, x, rot, margin), kind, inv_mass, group)
