@@ -89,16 +89,17 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
 
 
 def _split_islands(w) -> None:
-    """The sleep stage: marked islands with a jointed body split (an island with one is
-    solved exactly: kept to what touches the joints now); then sleep, or with sleep off
-    every marked island split (nothing else would split one)."""
+    """The sleep stage: with sleep off every marked island split (nothing else would split
+    one); else the marked islands with a jointed body (an island with one is solved
+    exactly: kept to what touches the joints now), then sleep."""
     isl = None if w.colliders is None else w.colliders.islands
+    if w.sleep is None:
+        if isl is not None:
+            islands.split_all(isl)
+        return
     if isl is not None and np.count_nonzero(isl.split) and np.count_nonzero(w.jointed):
         islands.split_marked(isl, w.jointed)
-    if w.sleep is not None:
-        sleep.after_frame(w.sleep, w.bodies, isl)
-    elif isl is not None:
-        islands.split_all(isl)
+    sleep.after_frame(w.sleep, w.bodies, isl)
 
 
 def contacts_and_joints(w, h: float) -> None:
