@@ -44,16 +44,6 @@ def move(body, wjt, u, r, delta) -> None:
 
 
 @njit(cache=True)
-def assign(body, wjt, u, lam, r, value) -> float:
-    """Row r's accumulated impulse set to `value`, u moved by the change; returns its size."""
-    delta = value - lam[r]
-    if delta != 0.0:
-        lam[r] = value
-        move(body, wjt, u, r, delta)
-    return abs(delta)
-
-
-@njit(cache=True)
 def disc(t0, t1, lim):
     """Two friction impulses scaled into the disc of radius lim (>= 0) where outside it."""
     size = np.sqrt(t0 * t0 + t1 * t1)
@@ -77,23 +67,41 @@ def sweep(body, jac, wjt, inv_d, rhs, lam, lo, hi, bound, mu, u, order, start, s
     alone, the split impulses' pass), then the free rows from `free` to the last, each
     row kept in its bounds (lo, hi, bound, mu per row, engine.physics.rows' fields) by
     `bounded` and `disc`; returns the largest impulse change. `omega`: each row's step
-    times this (successive over-relaxation; 1, plain Gauss-Seidel, for the piles). One
-    compiled function over the rows, not a Python call per row: such a call costs more
-    than the row's 24 products."""
+    times this (successive over-relaxation; 1, plain Gauss-Seidel, for the piles). One function, not a call
+    per row: a compiled call that takes the arrays costs more than the row's 24 products."""
     biggest = 0.0
     for t in range(start, stop):
         i = 3 * order[t]
         new = bounded(lam[i] + omega * (rhs[i] - speed(body, jac, u, i)) * inv_d[i], lam, i, lo, hi, bound, mu)
-        biggest = max(biggest, assign(body, wjt, u, lam, i, new))
+        delta = new - lam[i]
+        biggest = max(biggest, abs(delta))
+        if delta != 0.0:
+            lam[i] = new
+            move(body, wjt, u, i, delta)
         if not friction:
             continue
         t0 = lam[i + 1] + omega * (rhs[i + 1] - speed(body, jac, u, i + 1)) * inv_d[i + 1]   # both from one u
         t1 = lam[i + 2] + omega * (rhs[i + 2] - speed(body, jac, u, i + 2)) * inv_d[i + 2]
         t0, t1 = disc(t0, t1, mu[i + 1] * max(lam[bound[i + 1]], 0.0))
-        biggest = max(biggest, assign(body, wjt, u, lam, i + 1, t0), assign(body, wjt, u, lam, i + 2, t1))
+        # each row's update written out, not through a helper: a compiled helper that sets
+        # lam and moves u made the ragdoll's passes four to five times slower (measured)
+        delta = t0 - lam[i + 1]
+        biggest = max(biggest, abs(delta))
+        if delta != 0.0:
+            lam[i + 1] = t0
+            move(body, wjt, u, i + 1, delta)
+        delta = t1 - lam[i + 2]
+        biggest = max(biggest, abs(delta))
+        if delta != 0.0:
+            lam[i + 2] = t1
+            move(body, wjt, u, i + 2, delta)
     for r in range(free, len(rhs)):
         new = bounded(lam[r] + omega * (rhs[r] - speed(body, jac, u, r)) * inv_d[r], lam, r, lo, hi, bound, mu)
-        biggest = max(biggest, assign(body, wjt, u, lam, r, new))
+        delta = new - lam[r]
+        biggest = max(biggest, abs(delta))
+        if delta != 0.0:
+            lam[r] = new
+            move(body, wjt, u, r, delta)
     return biggest
 
 
