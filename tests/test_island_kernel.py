@@ -173,24 +173,33 @@ def _reference_pgs(k, rhs, lam, m, mu, passes, tol, omega):
 @pytest.mark.parametrize("seed", range(4))
 def test_coupled_impulses_are_the_dense_reference(seed):
     """ik.impulses against numpy: the direct answer where it holds, else Gauss-Seidel
-    over-relaxed by ik.OMEGA from the direct answer clipped (200 passes) or from a nearer
-    warm start (50), written out densely."""
+    over-relaxed by ik.SCHUR_OMEGA on the contacts' Schur complement (the joints' rows
+    eliminated: S = K_cc - K_cj K_jj^-1 K_jc) from the direct answer clipped (200
+    passes) or from a nearer warm start (50), written out densely; the joints' impulses
+    then K_jj^-1 (r_j - K_jc lambda_c), so the joints' rows hold exactly."""
     s, jac, wjt, rng = island(seed)
-    extra = len(s.body) - 3 * s.m
+    nc = 3 * s.m
+    extra = len(s.body) - nc
     u = rng.normal(size=(s.bodies, 6))
     u[-1] = 0.0
     target = np.zeros(len(s.body))
     mu = np.full(s.m, 0.3)
     rhs = target - jac @ u.reshape(-1)
+    eps = 1e-9 * np.trace(s.k) / len(s.k)
+    kjj = s.k[nc:, nc:] + eps * np.eye(extra)
+    schur = s.k[:nc, :nc] - s.k[:nc, nc:] @ np.linalg.solve(kjj, s.k[nc:, :nc])
+    rc = rhs[:nc] - s.k[:nc, nc:] @ np.linalg.solve(kjj, rhs[nc:])
     direct = _reference_direct(s.k, rhs, s.m, 3, extra)
     for warm in (np.zeros(0), direct + rng.normal(scale=0.01, size=len(direct))):
-        lam, du = ik.impulses(s.body, s.jac, s.wjt, s.k, target, u, s.m, mu, warm, 200, 50, 1e-10)
-        start, passes = ik.clip(direct, s.m, mu), 200
-        if len(warm) and ik.error(s.k, rhs, ik.clip(warm, s.m, mu), s.m) < ik.error(s.k, rhs, start, s.m):
-            start, passes = ik.clip(warm, s.m, mu), 50
-        want = _reference_pgs(s.k, rhs, start, s.m, mu, passes, 1e-10, ik.OMEGA)
+        lam, du, _ = ik.impulses(s.body, s.jac, s.wjt, s.k, target, u, s.m, mu, warm, 200, 50, 1e-10)
+        start, passes = ik.clip(direct, s.m, mu)[:nc], 200
+        if len(warm) and ik.error(schur, rc, ik.clip(warm, s.m, mu)[:nc], s.m) < ik.error(schur, rc, start, s.m):
+            start, passes = ik.clip(warm, s.m, mu)[:nc], 50
+        want_c = _reference_pgs(schur, rc, start, s.m, mu, passes, 1e-10, ik.SCHUR_OMEGA)
+        want = np.r_[want_c, np.linalg.solve(kjj, rhs[nc:] - s.k[nc:, :nc] @ want_c)]
         np.testing.assert_allclose(lam, want, rtol=1e-7, atol=1e-7)
         np.testing.assert_allclose(du.reshape(-1), wjt @ lam, atol=1e-9)
+        np.testing.assert_allclose((s.k @ lam)[nc:], rhs[nc:], atol=1e-7)   # joints held, to the regularisation
 
 
 def test_push_moves_the_normal_rows_and_holds_the_joints():
@@ -311,7 +320,7 @@ def test_a_ragdolls_island_in_one_call_is_its_stages_composed():
     u = pad_zero(np.concatenate([b.v[ids], b.w[ids]], axis=1))
     target = np.zeros(len(s.body))
     target[0:15:3] = np.where(depth < 0, depth / h, 0.0)
-    _, du = ik.impulses(s.body, s.jac, s.wjt, s.k, target, u, 5, np.r_[mu_c, 0.0], np.zeros(0), cc.ITERATIONS,
+    _, du, _ = ik.impulses(s.body, s.jac, s.wjt, s.k, target, u, 5, np.r_[mu_c, 0.0], np.zeros(0), cc.ITERATIONS,
                         cc.WARM_ITERATIONS, cc.TOLERANCE)
     after = u + du
     want_x = b.x[ids].copy()

@@ -23,7 +23,7 @@ import numpy as np
 
 from engine.math import quat
 from engine.math.vec import cross
-from engine.physics.bodies import pad_q
+from engine.physics.bodies import pad_q, pad_zero
 from engine.physics.limits import MARGIN
 
 _EMPTY = (np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0))
@@ -125,9 +125,11 @@ def radians(swing: list, twist: list) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return s, lo, hi
 
 
-def near_rows(hinges, cones, q: np.ndarray):
+def near_rows(hinges, cones, q: np.ndarray, w: np.ndarray | None = None, reach: float = 0.0):
     """Both kinds' limit rows to solve now (engine.physics.limits.rows' then rows' here,
-    in that order), measured and picked in one compiled call (cone_twist_kernel)."""
+    in that order), measured and picked in one compiled call (cone_twist_kernel): those
+    within MARGIN, and those the bodies' angular velocities w (N, 3) close on faster
+    than the gap over `reach` seconds."""
     from engine.physics.cone_twist_kernel import near_rows as kernel
     from engine.physics.limits import HingeLimits
 
@@ -140,7 +142,7 @@ def near_rows(hinges, cones, q: np.ndarray):
                   f(cones.a, dtype=i64), f(cones.b, dtype=i64),
                   *(f(getattr(cones, k), dtype=float) for k in ("axis_a", "axis_b", "ref_a", "ref_b", "swing",
                                                                   "twist_lo", "twist_hi")),
-                  pad_q(q), MARGIN)
+                  pad_q(q), MARGIN, pad_zero(np.zeros((len(q), 3)) if w is None else w), float(reach))
 
 
 _NONE_HINGE = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 4)),

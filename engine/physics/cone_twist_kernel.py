@@ -77,45 +77,53 @@ def hinge_measure(a, b, axis_b, rest, qp):
 
 @njit(cache=True)
 def near_rows(h_a, h_b, h_axis_b, h_rest, h_lo, h_hi, c_a, c_b, c_axis_a, c_axis_b, c_ref_a, c_ref_b, c_swing,
-              c_lo, c_hi, qp, margin):
-    """The rows of every limit within `margin` of its bound, hinge limits' first (their
-    lower bounds, then their upper ones), then the cone-twist limits' (swings, then
-    twists' lower and upper bounds): bodies a, b (-1 the world), the world axis to push
-    along (sign and scale included) and the gap left (negative: passed), in the order
-    engine.physics.limits.rows and engine.physics.cone_twist.rows give them."""
+              c_lo, c_hi, qp, margin, wp, reach):
+    """The rows of every limit within `margin` of its bound, or nearer than `reach`
+    seconds at the speed the two bodies (angular velocities wp (N + 1, 3), the world's
+    zero last) close on it: a fast swing gets its row before it can jump the bound in a
+    step. Hinge limits' first (their lower bounds, then their upper ones), then the
+    cone-twist limits' (swings, then twists' lower and upper bounds): bodies a, b (-1
+    the world), the world axis to push along (sign and scale included) and the gap left
+    (negative: passed), in the order engine.physics.limits.rows and
+    engine.physics.cone_twist.rows give them."""
     theta, hax = hinge_measure(h_a, h_b, h_axis_b, h_rest, qp)
     swing, twist, nrm, rate = measure(c_a, c_b, c_axis_a, c_axis_b, c_ref_a, c_ref_b, qp)
     nh, ncone = len(h_a), len(c_a)
-    gaps = np.empty(2 * nh + 3 * ncone)
-    for i in range(nh):
-        gaps[i], gaps[nh + i] = theta[i] - h_lo[i], h_hi[i] - theta[i]
-    for i in range(ncone):
-        o = 2 * nh
-        gaps[o + i] = c_swing[i] - swing[i]
-        gaps[o + ncone + i] = twist[i] - c_lo[i]
-        gaps[o + 2 * ncone + i] = c_hi[i] - twist[i]
+    slots = 2 * nh + 3 * ncone
+    gaps = np.empty(slots)
+    ax = np.empty((slots, 3))
+    ia, ib = np.empty(slots, dtype=np.int64), np.empty(slots, dtype=np.int64)
+    for s in range(slots):
+        if s < 2 * nh:
+            i = s if s < nh else s - nh
+            gaps[s] = theta[i] - h_lo[i] if s < nh else h_hi[i] - theta[i]
+            ia[s], ib[s] = h_a[i], h_b[i]
+            sign = 1.0 if s < nh else -1.0
+            for k in range(3):
+                ax[s, k] = sign * hax[i, k]
+        else:
+            t = s - 2 * nh
+            kind, i = t // ncone, t % ncone
+            gaps[s] = c_swing[i] - swing[i] if kind == 0 else (twist[i] - c_lo[i] if kind == 1 else c_hi[i] - twist[i])
+            ia[s], ib[s] = c_a[i], c_b[i]
+            for k in range(3):
+                ax[s, k] = -nrm[i, k] if kind == 0 else (rate[i, k] if kind == 1 else -rate[i, k])
+    near = np.zeros(slots, dtype=np.bool_)
     count = 0
-    for g in gaps:
-        if g < margin:
+    for s in range(slots):
+        closing = 0.0
+        for k in range(3):
+            closing -= (wp[ia[s], k] - wp[ib[s], k]) * ax[s, k]
+        near[s] = gaps[s] < margin + reach * max(closing, 0.0)
+        if near[s]:
             count += 1
     a, b = np.empty(count, dtype=np.int64), np.empty(count, dtype=np.int64)
     axis, gap = np.empty((count, 3)), np.empty(count)
     r = 0
-    for s in range(len(gaps)):
-        if not gaps[s] < margin:
-            continue
-        gap[r] = gaps[s]
-        if s < 2 * nh:
-            i = s if s < nh else s - nh
-            a[r], b[r] = h_a[i], h_b[i]
-            sign = 1.0 if s < nh else -1.0
+    for s in range(slots):
+        if near[s]:
+            gap[r], a[r], b[r] = gaps[s], ia[s], ib[s]
             for k in range(3):
-                axis[r, k] = sign * hax[i, k]
-        else:
-            t = s - 2 * nh
-            kind, i = t // ncone, t % ncone
-            a[r], b[r] = c_a[i], c_b[i]
-            for k in range(3):
-                axis[r, k] = -nrm[i, k] if kind == 0 else (rate[i, k] if kind == 1 else -rate[i, k])
-        r += 1
+                axis[r, k] = ax[s, k]
+            r += 1
     return a, b, axis, gap

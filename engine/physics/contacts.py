@@ -33,6 +33,7 @@ TOWER = 5            # ... and only towers: at least this many bodies per body r
 WARM_REACH = 0.02    # metres: last step's contact within this of a new one (in body a's frame) warm starts it
 SPIN_RESTING = 0.5   # rad/s: a coupled island (a ragdoll) slower than this and RESTING warm starts its
                      # Gauss-Seidel from last step's impulses
+REACH = 4            # sub-steps: a limit the bodies close on within this many steps gets its row
 
 
 def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=None,
@@ -47,7 +48,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     every island (engine.physics.contact_tuning.drift)."""
     rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))   # compiled: 1 us, not 5
     con = collide.find(c, b, rot)
-    lim = _limit_rows(limits, b)
+    lim = _limit_rows(limits, b, REACH * h)
     n = len(b)
     moving = b.inv_mass > 0
     label = islands.link(c.islands, con.a, con.b, moving)   # kept step to step (engine.physics.islands)
@@ -117,16 +118,17 @@ def _subset(con: Contacts, keep: np.ndarray) -> Contacts:
     return Contacts(con.a[keep], con.b[keep], con.point[keep], con.normal[keep], con.depth[keep])
 
 
-def _limit_rows(limits, b: Bodies):
+def _limit_rows(limits, b: Bodies, reach: float = 0.0):
     """The near limits' rows: `limits` is one set (engine.physics.limits.HingeLimits,
-    engine.physics.cone_twist.ConeTwistLimits: anything with `rows(q)`), a list of them, or None."""
+    engine.physics.cone_twist.ConeTwistLimits: anything with `rows(q)`), a list of them, or None;
+    a World's also gets the rows its bodies close on within `reach` seconds (cone_twist.near_rows)."""
     sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
     if not sets:
         return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
     kinds = [type(s) for s in sets]
     if kinds in ([HingeLimits], [ConeTwistLimits], [HingeLimits, ConeTwistLimits]):   # a World's: one call
         return near_rows(sets[0] if kinds[0] is HingeLimits else None, sets[-1] if kinds[-1] is ConeTwistLimits
-                         else None, b.q)
+                         else None, b.q, b.w, reach)
     parts = [s.rows(b.q) for s in sets]
     return tuple(np.concatenate([p[k] for p in parts]) for k in range(4))
 

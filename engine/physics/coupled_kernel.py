@@ -7,12 +7,13 @@ The joints' velocity rows (J u = 0) join the contacts' and limits' rows in one s
 (J W J^T) lambda = rhs over the island's bodies (engine.physics.island_system), solved
 directly: the joints' impulses free, contacts that would pull dropped (an active set).
 Where that answer leaves a friction disc (|lambda_t| <= mu lambda_n, the one friction
-model) or a dropped contact approaching, projected Gauss-Seidel takes over on the same
-rows, from last step's impulses where the system is the same one (the same contacts,
+model) or a dropped contact approaching, projected Gauss-Seidel takes over on the
+contacts' and limits' Schur complement (the joints' rows eliminated exactly, so the passes
+do not have to converge them), from last step's impulses where the system is the same one (the same contacts,
 limits and joint rows: a ragdoll lying still), else from the direct answer clipped
 (engine.physics.island_kernel.impulses). Then the positions drift with the impulses
 (engine.physics.tuning_kernel, contact_tuning.drift's one rule) and the split-impulse
-push-out (island_kernel.push) holds the joints' rows at 0, so it does not pull the
+push-out (island_kernel.push_eliminated, from the same elimination) holds the joints' rows at 0, so it does not pull the
 joints apart, and moves the bodies at a bounded speed.
 """
 
@@ -21,14 +22,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from engine.physics.island_kernel import impulses, push, speeds
+from engine.physics.island_kernel import impulses, push_eliminated, speeds
 from engine.physics.island_rows import build
 from engine.physics.joint_kernels import blocks, inverse_inertia, rotations
 from engine.physics.rattle_kernel import rotate_all
 from engine.physics.restitution_kernel import collision_passes
 from engine.physics.tuning_kernel import bounded_into, drift_into
 
-ITERATIONS = 120   # Gauss-Seidel passes at most (over-relaxed: island_kernel.OMEGA), where the direct
+ITERATIONS = 120   # Gauss-Seidel passes at most (over-relaxed: island_kernel.SCHUR_OMEGA), where the direct
                    # answer slides or leaves a row behind ...
 WARM_ITERATIONS = 50  # ... and where last step's impulses of the same system start them
 TOLERANCE = 1e-10  # impulse change (N s) under which the passes stop
@@ -43,7 +44,7 @@ def step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
     speed per contact and limit row; `cap`: the drift's cap |g| h (0: no drift);
     `push_most`: the push-out's speed bound."""
     n_b = len(x)
-    lam, du = impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol)
+    lam, du, elim = impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol)
     out = u + du
     moved = np.zeros(n_b, dtype=np.bool_)
     x = x.copy()
@@ -58,7 +59,7 @@ def step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
         most = max(most, bias[i])
     if most <= 0.0:
         return lam, out, x, q, moved
-    pu = push(body, wjt, k, bias, m, len(u))
+    pu = push_eliminated(body, wjt, k, bias, m, len(u), elim)
     lin = np.empty((n_b, 3))
     bounded_into(pu[:n_b, :3], push_most, lin)
     turn = np.zeros((n_b, 3))

@@ -113,10 +113,12 @@ def solve_spd(a, b):
 
 
 @njit(cache=True)
-def _active_set(k, rhs, m, per, extra, eps):
+def active_set(k, rhs, m, per, extra, eps):
     """lambda with (k + eps I) lambda = rhs on the active rows of m contacts in groups of
     `per` (normal first), the `extra` rows after them always active: a contact whose
-    normal impulse comes out negative is dropped and the rest solved again."""
+    normal impulse comes out negative is dropped and the rest solved again. A row K is
+    zero on (a limit's tangent rows) stays out: its impulse is 0, the others' the same
+    to the bit (its eps pivot never meets them)."""
     n = per * m + extra
     lam = np.zeros(n)
     active = np.ones(m, dtype=np.bool_)
@@ -124,7 +126,7 @@ def _active_set(k, rhs, m, per, extra, eps):
         idx = np.empty(n, dtype=np.int64)
         cnt = 0
         for i in range(n):
-            if i >= per * m or active[i // per]:
+            if (i >= per * m or active[i // per]) and k[i, i] != 0.0:
                 idx[cnt] = i
                 cnt += 1
         lam[:] = 0.0
@@ -151,40 +153,42 @@ def _active_set(k, rhs, m, per, extra, eps):
 
 
 @njit(cache=True)
-def direct(k, rhs, m, per, extra):
-    """lambda with K lambda = rhs on the active rows, the m contacts in groups of `per`
-    rows (3: normal and two tangents; 1: normal only) kept pushing: a contact whose
-    normal impulse comes out negative is dropped and the rest solved again (an active
-    set); the `extra` rows after them (joints) always active, eliminated first (their
-    block's Cholesky factor, then the contacts' Schur complement). A tiny regularisation
-    (REGULARISE of the mean diagonal) picks the least-norm share of redundant rows
-    (solve_spd: what happens where even that is not enough)."""
-    nc = per * m
-    n = nc + extra
+def regularisation(k):
+    """REGULARISE of K's mean diagonal: the shift added to every pivot."""
+    n = len(k)
     trace = 0.0
     for i in range(n):
         trace += k[i, i]
-    eps = REGULARISE * max(trace / max(n, 1), 1e-30)
-    if extra == 0:
-        return _active_set(k, rhs, m, per, 0, eps)
+    return REGULARISE * max(trace / max(n, 1), 1e-30)
+
+
+@njit(cache=True)
+def eliminate(k, rhs, nc, eps):
+    """The rows after the first nc (joints: always active) eliminated from K lambda = rhs:
+    their block's factor L (with eps on its diagonal; ok False where it is not positive
+    definite), X^T = (L^-1 K_jc)^T a contact row at a time with each row's leading
+    zeros' count `lead`, y_j = L^-1 rhs_j, and the first nc rows' Schur complement S =
+    K_cc - X^T X and right-hand side rhs_c - X^T y_j: the contacts' system with the joints'
+    impulses exactly in it (recovered by `joints_back`)."""
+    extra = len(rhs) - nc
     kjj = k[nc:, nc:].copy()
     for i in range(extra):
         kjj[i, i] += eps
     low, ok = cholesky(kjj)
-    if not ok:   # the joints' block alone not positive definite: the whole system's active set
-        return _active_set(k, rhs, m, per, extra, eps)
+    xt = np.zeros((nc, extra))
+    lead = np.full(nc, extra, dtype=np.int64)
+    schur = np.zeros((nc, nc))
+    rc = np.zeros(nc)
+    if not ok:
+        return ok, low, xt, lead, rhs[nc:].copy(), schur, rc
     first = envelope(kjj)
-    xt = np.empty((nc, extra))        # (L^-1 K_jc)^T, a contact row's column at a time ...
-    lead = np.empty(nc, dtype=np.int64)  # ... zero before lead[c]
-    for c in range(nc):
+    for c in range(nc):              # (L^-1 K_jc)^T, a contact row's column at a time, zero before lead[c]
         xt[c] = forward(low, first, np.ascontiguousarray(k[nc:, c]))
         p = 0
         while p < extra and xt[c, p] == 0.0:
             p += 1
         lead[c] = p
     yj = forward(low, first, np.ascontiguousarray(rhs[nc:]))
-    schur = np.empty((nc, nc))
-    rc = np.empty(nc)
     for i in range(nc):
         acc = rhs[i]
         for p in range(lead[i], extra):
@@ -195,12 +199,38 @@ def direct(k, rhs, m, per, extra):
             for p in range(max(lead[i], lead[j]), extra):
                 acc -= xt[i, p] * xt[j, p]
             schur[i, j] = schur[j, i] = acc
-    lam = np.zeros(n)
-    lam[:nc] = _active_set(schur, rc, m, per, 0, eps)
-    for p in range(extra):            # the joints' impulses: L^-T (L^-1 r_j - L^-1 K_jc lambda_c)
-        acc = yj[p]
-        for c in range(nc):
-            acc -= xt[c, p] * lam[c]
-        yj[p] = acc
-    lam[nc:] = backward(low, yj)
+    return ok, low, xt, lead, yj, schur, rc
+
+
+@njit(cache=True)
+def joints_back(low, xt, lead, yj, lam_c):
+    """The joints' impulses L^-T (y_j - X lambda_c) for the contacts' lambda_c (eliminate's
+    pieces)."""
+    y = yj.copy()
+    for c in range(len(lam_c)):
+        if lam_c[c] != 0.0:
+            for p in range(lead[c], len(y)):
+                y[p] -= xt[c, p] * lam_c[c]
+    return backward(low, y)
+
+
+@njit(cache=True)
+def direct(k, rhs, m, per, extra):
+    """lambda with K lambda = rhs on the active rows, the m contacts in groups of `per`
+    rows (3: normal and two tangents; 1: normal only) kept pushing: a contact whose
+    normal impulse comes out negative is dropped and the rest solved again (an active
+    set); the `extra` rows after them (joints) always active, eliminated first (their
+    block's Cholesky factor, then the contacts' Schur complement). A tiny regularisation
+    (REGULARISE of the mean diagonal) picks the least-norm share of redundant rows
+    (solve_spd: what happens where even that is not enough)."""
+    nc = per * m
+    eps = regularisation(k)
+    if extra == 0:
+        return active_set(k, rhs, m, per, 0, eps)
+    ok, low, xt, lead, yj, schur, rc = eliminate(k, rhs, nc, eps)
+    if not ok:   # the joints' block alone not positive definite: the whole system's active set
+        return active_set(k, rhs, m, per, extra, eps)
+    lam = np.zeros(nc + extra)
+    lam[:nc] = active_set(schur, rc, m, per, 0, eps)
+    lam[nc:] = joints_back(low, xt, lead, yj, lam[:nc])
     return lam

@@ -3,10 +3,10 @@ island's rows (contacts in threes: normal, two tangents; a limit's one row; the
 joints' rows after them) held sparsely, as two sides of six numbers per row (the body,
 J's part and W J^T's part), and everything the direct contact solve does with them:
 the Delassus matrix K = J W J^T from the sides that share a body, the rows' speeds,
-the active-set direct solve (engine.physics.island_direct), projected Gauss-Seidel in velocity form (the one row
-update, engine.physics.row_sweep: it reads and moves the bodies' velocity changes, 24 products, not a dense row of
-K), the
-impulses' velocity change, and the split-impulse push-out.
+the active-set direct solve (engine.physics.island_direct), projected Gauss-Seidel
+(the one row update, engine.physics.row_sweep: on the contacts' Schur complement where
+the joints' rows are eliminated, else in velocity form, reading and moving the bodies'
+velocity changes), the impulses' velocity change, and the split-impulse push-out.
 """
 
 from __future__ import annotations
@@ -14,13 +14,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from engine.physics.island_direct import direct
+from engine.physics.island_direct import active_set, direct, eliminate, joints_back, regularisation
 from engine.physics.joint_kernels import spread, times, weighted
-from engine.physics.row_sweep import contact_bounds, inverse_diagonal, project, sweep
+from engine.physics.row_sweep import contact_bounds, dense_sweep, inverse_diagonal, project, sweep
 
 OMEGA = 1.3   # the coupled system's passes over-relaxed: on a falling ragdoll's systems 120 passes
               # come 3 to 30 times nearer the answer than 200 plain ones; from about 1.6 the
               # friction discs' projection makes them diverge
+SCHUR_OMEGA = 1.3  # the passes on the contacts' Schur complement (joints eliminated): on a falling ragdoll's
+                   # systems 80 land 10 to 100 times nearer the answer than 120 velocity-form ones did
 
 
 @njit(cache=True)
@@ -151,17 +153,90 @@ def in_cones(lam, m, mu):
 
 
 @njit(cache=True)
+def live(k, m):
+    """The rows of m contacts' (and limits') triples that anything moves (K_rr > 0): each
+    normal row, and its tangents with it (a limit has none; a normal row nothing moves
+    takes its tangents out with it: their disc is 0)."""
+    rows = np.empty(3 * m, dtype=np.int64)
+    cnt = 0
+    for c in range(m):
+        i = 3 * c
+        if not k[i, i] > 0.0:
+            continue
+        rows[cnt] = i
+        cnt += 1
+        for t in (1, 2):
+            if k[i + t, i + t] > 0.0:
+                rows[cnt] = i + t
+                cnt += 1
+    return rows[:cnt]
+
+
+@njit(cache=True)
+def schur_gauss_seidel(schur, rc, lam, m, mu, iterations, tol, omega=1.0):
+    """Projected Gauss-Seidel on the contacts' Schur complement (the joints' rows
+    eliminated exactly: engine.physics.island_direct.eliminate), improving the m
+    contacts' and limits' `lam` (3 m,) in place with the dense form of the one row update
+    (row_sweep.dense_sweep) over the rows anything moves (`live`; the others' impulses
+    0). Returns the passes run (stops when no impulse changes by more than tol)."""
+    rows = live(schur, m)
+    n = len(rows)
+    lo, hi, bound, mus = contact_bounds(3 * m, m, mu)
+    at = np.full(3 * m, -1, dtype=np.int64)
+    for p in range(n):
+        at[rows[p]] = p
+    s = np.empty((n, n))
+    r, x, inv_d = np.empty(n), np.empty(n), np.empty(n)
+    c_lo, c_hi, c_mu = np.empty(n), np.empty(n), np.empty(n)
+    c_bound = np.full(n, -1, dtype=np.int64)
+    for p in range(n):
+        i = rows[p]
+        for q in range(n):
+            s[p, q] = schur[i, rows[q]]
+        r[p], x[p], inv_d[p] = rc[i], lam[i], 1.0 / schur[i, i]
+        c_lo[p], c_hi[p], c_mu[p] = lo[i], hi[i], mus[i]
+        if bound[i] >= 0:
+            c_bound[p] = at[bound[i]]
+    passes = iterations
+    for it in range(iterations):
+        if dense_sweep(s, r, x, inv_d, c_lo, c_hi, c_bound, c_mu, omega) < tol:
+            passes = it + 1
+            break
+    lam[:] = 0.0
+    for p in range(n):
+        lam[rows[p]] = x[p]
+    return passes
+
+
+@njit(cache=True)
 def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol):
     """The coupled system's impulses (3 m contact and limit rows, then the joints') that
     bring the rows to `target` from velocities u (N + 1, 6): the direct answer where it
     is inside every friction disc and leaves no dropped contact approaching faster than
     its target, else projected Gauss-Seidel from the direct answer clipped (`iterations`
     passes) or from `warm` clipped (last step's, where it has this system's length and
-    is nearer the answer: `warm_iterations` passes). Returns (lambda, the velocity
-    change (N + 1, 6))."""
+    is nearer the answer: `warm_iterations` passes). The joints' rows (after the
+    contacts') are eliminated first (island_direct.eliminate), so both the direct
+    solve and the passes run on the contacts' Schur complement with the joints exact;
+    only where the joints' block cannot be factored do the passes sweep every row in
+    velocity form. Returns lambda, the velocity change (N + 1, 6) and the elimination
+    (ok, L, X^T, lead, S, eps) for the push-out (`push_eliminated`; ok False: none)."""
     n = len(target)
+    nc = 3 * m
     rhs = target - speeds(body, jac, u)
-    lam = direct(k, rhs, m, 3, n - 3 * m)
+    eps = regularisation(k)
+    ok = False
+    low, xt, lead, yj = np.zeros((0, 0)), np.zeros((nc, 0)), np.zeros(nc, dtype=np.int64), np.zeros(0)
+    schur, rc = np.zeros((nc, nc)), np.zeros(nc)
+    if n > nc:
+        ok, low, xt, lead, yj, schur, rc = eliminate(k, rhs, nc, eps)
+    elim = (ok, low, xt, lead, schur, eps)
+    if ok:
+        lam = np.zeros(n)
+        lam[:nc] = active_set(schur, rc, m, 3, 0, eps)
+        lam[nc:] = joints_back(low, xt, lead, yj, lam[:nc])
+    else:
+        lam = direct(k, rhs, m, 3, n - nc)
     biggest = 0.0
     for i in range(n):
         biggest = max(biggest, abs(rhs[i]))
@@ -175,16 +250,28 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
                 res += k[i, j] * lam[j]
             if res < -tol_behind:
                 settled = False
-    if not settled:
-        start = clip(lam, m, mu)
-        passes = iterations
+    if settled:
+        return lam, change(body, wjt, lam, len(u)), elim
+    start = clip(lam, m, mu)
+    passes = iterations
+    if ok:
         if len(warm) == n:
             again = clip(warm, m, mu)
-            if error(k, rhs, again, m) < error(k, rhs, start, m):
+            if error(schur, rc, again[:nc], m) < error(schur, rc, start[:nc], m):
                 start, passes = again, warm_iterations
-        lam = start
-        gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, passes, tol, len(u), OMEGA)
-    return lam, change(body, wjt, lam, len(u))
+        lam_c = start[:nc].copy()
+        schur_gauss_seidel(schur, rc, lam_c, m, mu, passes, tol, SCHUR_OMEGA)
+        lam = np.zeros(n)
+        lam[:nc] = lam_c
+        lam[nc:] = joints_back(low, xt, lead, yj, lam_c)
+        return lam, change(body, wjt, lam, len(u)), elim
+    if len(warm) == n:
+        again = clip(warm, m, mu)
+        if error(k, rhs, again, m) < error(k, rhs, start, m):
+            start, passes = again, warm_iterations
+    lam = start
+    gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, passes, tol, len(u), OMEGA)
+    return lam, change(body, wjt, lam, len(u)), elim
 
 
 @njit(cache=True)
@@ -208,4 +295,26 @@ def push(body, wjt, k, bias, m, nb):
     lam = np.zeros(n)
     for i in range(len(rows)):
         lam[rows[i]] = p[i]
+    return change(body, wjt, lam, nb)
+
+
+@njit(cache=True)
+def push_eliminated(body, wjt, k, bias, m, nb, elim):
+    """`push` from the impulses' elimination of the joints (their factor and the
+    contacts' Schur complement, whose normal rows are the push-out's system with the
+    joints held at 0): the same answer without factoring the joints' block again; `push`
+    itself where there was no elimination."""
+    ok, low, xt, lead, schur, eps = elim
+    if not ok:
+        return push(body, wjt, k, bias, m, nb)
+    nc = 3 * m
+    sub = np.empty((m, m))
+    for c in range(m):
+        for d in range(m):
+            sub[c, d] = schur[3 * c, 3 * d]
+    p = active_set(sub, bias, m, 1, 0, eps)
+    lam = np.zeros(len(body))
+    for c in range(m):
+        lam[3 * c] = p[c]
+    lam[nc:] = joints_back(low, xt, lead, np.zeros(len(body) - nc), lam[:nc])
     return change(body, wjt, lam, nb)

@@ -106,6 +106,39 @@ def sweep(body, jac, wjt, inv_d, rhs, lam, lo, hi, bound, mu, u, order, start, s
 
 
 @njit(cache=True)
+def dense_sweep(k, rhs, lam, inv_d, lo, hi, bound, mu, omega=1.0) -> float:
+    """One Gauss-Seidel pass on a dense Delassus matrix k (a Schur complement, where the
+    joints' rows are eliminated), the same row update as `sweep` with a row's speed read
+    as k_r lambda instead of J_r u: a row alone in its bounds (`bounded`), two
+    neighbouring rows bound to the same row (a contact's tangents) both from the same
+    impulses and into the disc (`disc`). Returns the largest impulse change."""
+    n = len(rhs)
+    biggest = 0.0
+    i = 0
+    while i < n:
+        if bound[i] >= 0 and i + 1 < n and bound[i + 1] == bound[i]:
+            s0, s1 = 0.0, 0.0
+            for j in range(n):
+                s0 += k[i, j] * lam[j]
+                s1 += k[i + 1, j] * lam[j]
+            t0 = lam[i] + omega * (rhs[i] - s0) * inv_d[i]
+            t1 = lam[i + 1] + omega * (rhs[i + 1] - s1) * inv_d[i + 1]
+            t0, t1 = disc(t0, t1, mu[i] * max(lam[bound[i]], 0.0))
+            biggest = max(biggest, abs(t0 - lam[i]), abs(t1 - lam[i + 1]))
+            lam[i], lam[i + 1] = t0, t1
+            i += 2
+            continue
+        acc = 0.0
+        for j in range(n):
+            acc += k[i, j] * lam[j]
+        new = bounded(lam[i] + omega * (rhs[i] - acc) * inv_d[i], lam, i, lo, hi, bound, mu)
+        biggest = max(biggest, abs(new - lam[i]))
+        lam[i] = new
+        i += 1
+    return biggest
+
+
+@njit(cache=True)
 def contact_bounds(n, m, mu):
     """The bounds of n rows whose first 3 m are m contacts' (mu (m,) each's friction):
     lo, hi, bound, mu per row (engine.physics.rows' fields): a normal row pushing only
