@@ -157,3 +157,26 @@ def test_both_kinds_near_rows_in_one_call_are_each_kinds_own():
     assert 0 < seen < 20 * (2 * 2 + 3 * (n - 1))   # some limits near, not all
     none = near_rows(None, cones, q)
     np.testing.assert_array_equal(none[3], rows(cones, q)[3])
+
+
+def test_a_limit_the_bodies_close_on_fast_gets_its_row_early():
+    """cone_twist.near_rows with angular velocities and a reach: a hinge 0.2 rad from
+    its upper bound (beyond MARGIN, 0.05) gets its row only while body a turns towards
+    the bound fast enough to close the 0.15 rad beyond MARGIN within the reach (9 rad/s
+    over 4 steps of 1/240 s); turning away, or slower, it does not."""
+    from engine.physics import limits
+    from engine.physics.cone_twist import near_rows
+
+    axis = np.array([0.0, 0.0, 1.0])
+    hinge = limits.HingeLimits(np.array([0]), np.array([-1]), axis[None], quat.IDENTITY[None].copy(),
+                               np.array([-1.0]), np.array([0.2]))
+    q = quat.IDENTITY[None].copy()
+    reach = 4 / 240
+    assert limits.MARGIN == 0.05
+    for spin, want in ((12.0, 1), (-12.0, 0), (6.0, 0), (0.0, 0)):
+        a, b, ax, gap = near_rows(hinge, None, q, np.array([[0.0, 0.0, spin]]), reach)
+        assert len(a) == want, spin
+        if want:
+            np.testing.assert_allclose(gap, [0.2])
+            assert np.dot(ax[0], axis) < 0       # pushes back from the upper bound
+    assert len(near_rows(hinge, None, q)[0]) == 0   # no velocities: MARGIN alone
