@@ -175,7 +175,7 @@ def test_coupled_impulses_are_the_dense_reference(seed):
     """ik.impulses against numpy: the direct answer where it holds, else Gauss-Seidel
     over-relaxed by ik.SCHUR_OMEGA on the contacts' Schur complement (the joints' rows
     eliminated: S = K_cc - K_cj K_jj^-1 K_jc) from the direct answer clipped (200
-    passes) or from a nearer warm start (50), written out densely; the joints' impulses
+    passes) or from the warm start given (50), written out densely; the joints' impulses
     then K_jj^-1 (r_j - K_jc lambda_c), so the joints' rows hold exactly."""
     s, jac, wjt, rng = island(seed)
     nc = 3 * s.m
@@ -193,7 +193,7 @@ def test_coupled_impulses_are_the_dense_reference(seed):
     for warm in (np.zeros(0), direct + rng.normal(scale=0.01, size=len(direct))):
         lam, du, _ = ik.impulses(s.body, s.jac, s.wjt, s.k, target, u, s.m, mu, warm, 200, 50, 1e-10)
         start, passes = ik.clip(direct, s.m, mu)[:nc], 200
-        if len(warm) and ik.error(schur, rc, ik.clip(warm, s.m, mu)[:nc], s.m) < ik.error(schur, rc, start, s.m):
+        if len(warm):
             start, passes = ik.clip(warm, s.m, mu)[:nc], 50
         want_c = _reference_pgs(schur, rc, start, s.m, mu, passes, 1e-10, ik.SCHUR_OMEGA)
         want = np.r_[want_c, np.linalg.solve(kjj, rhs[nc:] - s.k[nc:, :nc] @ want_c)]

@@ -214,8 +214,10 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     bring the rows to `target` from velocities u (N + 1, 6): the direct answer where it
     is inside every friction disc and leaves no dropped contact approaching faster than
     its target, else projected Gauss-Seidel from the direct answer clipped (`iterations`
-    passes) or from `warm` clipped (last step's, where it has this system's length and
-    is nearer the answer: `warm_iterations` passes). The joints' rows (after the
+    passes). Given `warm` (last step's impulses, where the caller found the system the
+    same one and the bodies still: a ragdoll lying down) of this system's length, the
+    passes carry on from it clipped (`warm_iterations`) without the direct solve, which
+    lying down never holds (friction shared by joined bodies). The joints' rows (after the
     contacts') are eliminated first (island_direct.eliminate), so both the direct
     solve and the passes run on the contacts' Schur complement with the joints exact;
     only where the joints' block cannot be factored do the passes sweep every row in
@@ -231,6 +233,13 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     if n > nc:
         ok, low, xt, lead, yj, schur, rc = eliminate(k, rhs, nc, eps)
     elim = (ok, low, xt, lead, schur, eps)
+    if ok and len(warm) == n:
+        lam_c = clip(warm, m, mu)[:nc].copy()
+        schur_gauss_seidel(schur, rc, lam_c, m, mu, warm_iterations, tol, SCHUR_OMEGA)
+        lam = np.zeros(n)
+        lam[:nc] = lam_c
+        lam[nc:] = joints_back(low, xt, lead, yj, lam_c)
+        return lam, change(body, wjt, lam, len(u)), elim
     if ok:
         lam = np.zeros(n)
         lam[:nc] = active_set(schur, rc, m, 3, 0, eps)
@@ -255,10 +264,6 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     start = clip(lam, m, mu)
     passes = iterations
     if ok:
-        if len(warm) == n:
-            again = clip(warm, m, mu)
-            if error(schur, rc, again[:nc], m) < error(schur, rc, start[:nc], m):
-                start, passes = again, warm_iterations
         lam_c = start[:nc].copy()
         schur_gauss_seidel(schur, rc, lam_c, m, mu, passes, tol, SCHUR_OMEGA)
         lam = np.zeros(n)
