@@ -62,18 +62,45 @@ def sides(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, jb, jside, inv_i):
 
 @njit(cache=True)
 def delassus(body, jac, wjt):
-    """K = J W J^T (R, R): row i's J against row j's W J^T on every body they share."""
+    """K = J W J^T (R, R): row i's J against row j's W J^T on every body they share,
+    gathered body by body (each body's rows that it moves, W J^T not zero there: the
+    world and fixed bodies move none), so the cost is the sum of each body's rows
+    squared, not every pair of rows."""
     n = len(body)
-    k = np.zeros((n, n))
+    nb = 0
     for i in range(n):
-        for j in range(n):
-            acc = 0.0
-            for s in range(2):
-                for t in range(2):
-                    if body[i, s] == body[j, t]:
-                        for d in range(6):
-                            acc += jac[i, s, d] * wjt[j, t, d]
-            k[i, j] = acc
+        nb = max(nb, body[i, 0] + 1, body[i, 1] + 1)
+    count = np.zeros(nb + 1, dtype=np.int64)
+    moves = np.zeros((n, 2), dtype=np.bool_)
+    for i in range(n):
+        for s in range(2):
+            for d in range(6):
+                if wjt[i, s, d] != 0.0:
+                    moves[i, s] = True
+                    break
+            if moves[i, s]:
+                count[body[i, s] + 1] += 1
+    for b in range(nb):
+        count[b + 1] += count[b]
+    row = np.empty(count[nb], dtype=np.int64)
+    side = np.empty(count[nb], dtype=np.int64)
+    fill = count[:nb].copy()
+    for i in range(n):
+        for s in range(2):
+            if moves[i, s]:
+                b = body[i, s]
+                row[fill[b]], side[fill[b]] = i, s
+                fill[b] += 1
+    k = np.zeros((n, n))
+    for b in range(nb):
+        for p in range(count[b], count[b + 1]):
+            i, s = row[p], side[p]
+            for q in range(count[b], count[b + 1]):
+                j, t = row[q], side[q]
+                acc = 0.0
+                for d in range(6):
+                    acc += jac[i, s, d] * wjt[j, t, d]
+                k[i, j] += acc
     return k
 
 
