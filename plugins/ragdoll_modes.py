@@ -96,9 +96,7 @@ def go_dynamic(ps, st: State, state: str) -> None:
 
     b, k = ps.bodies, st.index
     b.mass[k] = st.fit.mass
-    b.inv_mass[k] = 1.0 / st.fit.mass
-    if ps.sleep is not None:
-        ps.sleep.inv_mass[k] = b.inv_mass[k]
+    _own_mass(ps, k, 1.0 / st.fit.mass)
     b.x[k], b.q[k] = st.anim[0], st.anim[1]
     b.v[k], b.w[k] = st.anim[2], st.anim[3]
     st.joint = join(ps, st.fit, st.bind, k)
@@ -116,11 +114,20 @@ def go_fixed(app, ps, st: State, state: str) -> None:
         ps.remove_joint(app, st.joint)
         st.joint = None
     b, k = ps.bodies, st.index
-    b.inv_mass[k] = 0.0
-    if ps.sleep is not None:
-        ps.sleep.inv_mass[k] = 0.0
+    _own_mass(ps, k, 0.0)
     b.v[k], b.w[k] = 0.0, 0.0
     enter(st, state)
+
+
+def _own_mass(ps, k: np.ndarray, inv_mass) -> None:
+    """The capsules' inverse masses set (0: kinematic), their island woken first where it
+    sleeps (engine.physics.sleep.own_mass: a limp ragdoll lying still sleeps whole)."""
+    if ps.sleep is None:
+        ps.bodies.inv_mass[k] = inv_mass
+        return
+    from engine.physics.sleep import own_mass
+
+    own_mass(ps.sleep, ps.bodies, ps.colliders, k, inv_mass)
 
 
 def unpower(app, ps, st: State) -> None:
@@ -150,6 +157,10 @@ def go_limp(app, ps, st: State) -> None:
 def push(ps, st: State, pushes: list) -> None:
     """Apply hits (body, impulse N s) at the bodies' centres."""
     b = ps.bodies
+    if pushes and ps.sleep is not None:   # a sleeping ragdoll wakes whole first (asleep it is held fixed)
+        from engine.physics.sleep import wake
+
+        wake(ps.sleep, b, st.index[[int(body) for body, _ in pushes]])
     for body, impulse in pushes:
         k = int(st.index[body])
         b.v[k] += impulse * b.inv_mass[k]

@@ -92,6 +92,20 @@ class Islands:
         self.links = remap[self.links[~lost]]
 
 
+def joined(label: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The islands `label` (N,) (each body's id, the smallest index in its island) with
+    the extra links (a[k], b[k]) (joints; b < 0 the world, not a link) joining them: each
+    body's id in the joined islands, again the smallest index (sleep's islands: contacts
+    and joints, as Box2D v3 links islands by both)."""
+    n = len(label)
+    a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
+    ok = (a >= 0) & (b >= 0) & (a < n) & (b < n)
+    if not np.count_nonzero(ok):
+        return label
+    return _roots(np.concatenate([np.arange(n, dtype=np.int64), a[ok]]),
+                  np.concatenate([np.asarray(label, dtype=np.int64), b[ok]]), n)
+
+
 def make(n: int) -> Islands:
     """n bodies, each its own island, no links."""
     isl = Islands()

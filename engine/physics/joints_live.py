@@ -242,10 +242,10 @@ def refresh(ps) -> None:
                            if x >= 0 and y >= 0) | c.never
         c.broad.n = n
         c.broad.set_skip(c.skip)
-        if ps.sleep is not None:   # jointed and motor-driven bodies never sleep
+        if ps.sleep is not None:   # motor-driven bodies never sleep (nor, so, their islands)
             motored = np.zeros(n + 1, dtype=bool)
             motored[ps.motors.a] = motored[ps.motors.b] = True
-            ps.sleep.can_sleep = (c.kind >= 0) & (ps.sleep.inv_mass > 0) & ~jointed & ~motored[:n]
+            ps.sleep.can_sleep = (c.kind >= 0) & (ps.sleep.inv_mass > 0) & ~motored[:n]
 
 
 def limits_of(specs: list, bodies: Bodies):

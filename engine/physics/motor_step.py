@@ -57,8 +57,10 @@ def rows_of(m: Motors, q: np.ndarray, h: float) -> tuple[rw.Rows, np.ndarray]:
     return r, owner
 
 
-def drive(w, h: float) -> None:
-    """Solve the motors' rows of World `w` for sub-step h and apply their impulses."""
+def drive(w, h: float, joints=None) -> None:
+    """Solve the motors' rows of World `w` for sub-step h and apply their impulses, through
+    the projection of `joints` (None: the World's; the step passes those with a body
+    awake, engine.physics.awake)."""
     from engine.physics.motor_kernel import delassus, responses, torques
     from engine.physics.solver import solve_rows
 
@@ -68,10 +70,11 @@ def drive(w, h: float) -> None:
     f = np.ascontiguousarray
     cols = responses(rows.body, rows.jac, rows.wjt, f(b.q, dtype=float), f(b.inertia, dtype=float),
                      f(b.inv_mass, dtype=float))
-    if len(w.joints.kind):
+    joints = w.joints if joints is None else joints
+    if len(joints.kind):
         from engine.physics.integrators import project_columns
 
-        cols = project_columns(b, w.joints, cols)
+        cols = project_columns(b, joints, cols)
     force = np.zeros((n + 1, 6))
     force[:n, :3] = b.mass[:, None] * w.params.gravity
     if w.params.extra_force is not None:

@@ -2,16 +2,19 @@
 under the frame schedule): wake, then per sub-step the forces, the motors, the integrator,
 the sweep of fast bodies, and the contacts' stages (engine.physics.contacts: pairs, narrow phase,
 islands, prepare, restitution, warm start, solve, store impulses, drift, relax), then
-sleep and the finite check."""
+sleep and the finite check. Only the joints and limits with a body awake are solved
+(engine.physics.awake); a frame in which every body sleeps or is fixed steps nothing."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from engine.physics import ccd, finite, islands, sleep  # by module, so a test may stand in for a stage
+from engine.physics import awake, ccd, finite, islands, sleep  # by module, so a test may stand in for a stage
 
 STAGES = (  # (name, what runs, whether it runs once per sub-step)
-    ("wake", "sleeping islands a moving body can reach this frame wake whole (sleep.before_frame)", False),
+    ("wake", "sleeping islands a moving body can reach this frame wake whole, joints and all "
+             "(sleep.before_frame); the joints and limits whose bodies all sleep are left out of the "
+             "frame's solves (awake.view); with every body asleep or fixed the frame ends here", False),
     ("forces", "the caller's forces for the sub-step: the mouse spring", True),
     ("motors", "joint motors' rows (implicit PD, torque-clamped) solved through the joints' projection "
                "(motor_step.drive, solver.solve_rows)", True),
@@ -42,9 +45,10 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax_islands; the direct islands' push "
               "island_kernel.push; contact_tuning). The iterative islands' stages run as two compiled "
               "calls (iterative_kernel), a ragdoll's island as one (coupled_kernel.island)", True),
-    ("sleep", "marked islands with a jointed body split (islands.split_marked); islands still for a second "
-              "sleep whole, a marked one split first (sleep.after_frame); with sleep off, every marked "
-              "island split (islands.split_all)", False),
+    ("sleep", "marked islands with a jointed body split (islands.split_marked); islands (contacts, "
+              "joined by joints, springs and motors: sleep.links) still for a second sleep whole, a marked "
+              "one split first, an island with a motor never (sleep.after_frame); with sleep off, every "
+              "marked island split (islands.split_all)", False),
     ("check", "the first body gone non-finite stops the run", False),
 )
 
@@ -63,10 +67,22 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
     shapes, the island splits only where an island is marked (np.count_nonzero: a tenth
     of ndarray.any's cost at a chain's size); this module is imported only by a World
     stepping or describing its stages, so its compiled stages are imported with it."""
-    h = dt / substeps
     b = w.bodies
     if w.sleep is not None:
         sleep.before_frame(w.sleep, b, w.colliders, dt)
+        if len(b) and not np.count_nonzero(b.inv_mass):
+            _idle(w)
+            return None
+    _substeps(w, dt / substeps, substeps, forces, awake.view(w))
+    w.params.extra_force = w.params.extra_torque = None
+    _split_islands(w)
+    bad = finite.first_non_finite(b.x, b.v, b.w, b.q) if len(b) else -1
+    return None if bad < 0 else int(bad)
+
+
+def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
+    """The stages from forces to relax, `substeps` times, on the joints and limits `live`."""
+    b = w.bodies
     shapes = w.colliders is not None and len(b) > 0
     if len(w.motors):
         from engine.physics.motor_step import drive
@@ -75,17 +91,26 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
             if forces is not None:
                 forces()
             if len(w.motors):
-                drive(w, h)
+                drive(w, h, live.joints)
             if shapes:
                 x0, q0 = b.x.copy(), b.q.copy()
-            w.integrator(b, w.joints, w.params, h)
+            w.integrator(b, live.joints, w.params, h)
             if shapes:
                 ccd.sweep(w.colliders, b, x0, q0, h, w.jointed)
-                contacts_and_joints(w, h)
+                contacts_and_joints(w, h, live)
+
+
+def _idle(w) -> None:
+    """A frame with every body asleep or fixed (no body a force, joint or contact could
+    move): nothing is stepped, and what the stages would have left is set directly: no
+    velocities (the integrator's for a held body), no contacts (two held bodies never
+    touch anew), the sleepers' still counts kept."""
+    b, c = w.bodies, w.colliders
+    b.v, b.w = b.v * 0.0, b.w * 0.0
     w.params.extra_force = w.params.extra_torque = None
-    _split_islands(w)
-    bad = finite.first_non_finite(b.x, b.v, b.w, b.q) if len(b) else -1
-    return None if bad < 0 else int(bad)
+    if c is not None:
+        c.cache.pop("contacts", None)
+        c.cache.pop("warm", None)
 
 
 def _split_islands(w) -> None:
@@ -99,17 +124,21 @@ def _split_islands(w) -> None:
         return
     if isl is not None and np.count_nonzero(isl.split) and np.count_nonzero(w.jointed):
         islands.split_marked(isl, w.jointed)
-    sleep.after_frame(w.sleep, w.bodies, isl)
+    sleep.after_frame(w.sleep, w.bodies, isl, sleep.links(w))
 
 
-def contacts_and_joints(w, h: float) -> None:
+def contacts_and_joints(w, h: float, live: awake.Awake | None = None) -> None:
     """Contacts and limits after the joints, alternating with the joints' velocity
-    projection where they touch jointed bodies (see engine.physics.contacts.solve)."""
+    projection where they touch jointed bodies (see engine.physics.contacts.solve);
+    `live`: the joints and limits with a body awake (awake.view; None: all of them)."""
     from engine.physics.contacts import solve as contacts
     from engine.physics.integrators import project_positions, project_velocities
 
     b = w.bodies
-    between = (lambda: project_velocities(b, w.joints)) if len(w.joints.kind) else None
-    contacts(w.colliders, b, h, [w.limits, w.cone_limits], w.jointed, between,
-             lambda: project_positions(b, w.joints, w.params), w.joints if w.couple_joints else None,
+    if live is None:
+        live = awake.Awake(w.joints, w.limits, w.cone_limits, w.jointed)
+    j = live.joints
+    between = (lambda: project_velocities(b, j)) if len(j.kind) else None
+    contacts(w.colliders, b, h, [live.limits, live.cones], live.jointed, between,
+             lambda: project_positions(b, j, w.params), j if w.couple_joints else None,
              gravity=w.params.gravity)

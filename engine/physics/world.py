@@ -66,7 +66,7 @@ class World:
         if sleep:
             from engine.physics.sleep import make
 
-            self.sleep = make(self.bodies, self.colliders, self.jointed)
+            self.sleep = make(self.bodies, self.colliders)
         self.owners = Owners(*(np.zeros(0, dtype=int) for _ in range(4)))
         from engine.physics.motors import Motors
 
@@ -160,6 +160,7 @@ class World:
         own.next += 1
         own.specs[k] = MotorOnly()
         refresh(self)
+        self._wake([ia, ib])   # an island with a motor never sleeps
         return k
 
     def set_motor(self, joint: int, *, target=None, angle=None, velocity=None, stiffness=None, damping=None,
@@ -181,6 +182,7 @@ class World:
                 raise ValueError(f"set_motor: {exc}") from None
             m.specs[i] = spec
         m.table = None
+        self._wake(np.concatenate([m.a[at], m.b[at]]))
 
     def motor_torque(self, joint: int) -> np.ndarray:
         """The torque (N m, world frame, on body a) joint `joint`'s motor applied over the
@@ -221,12 +223,50 @@ class World:
     def angular_velocity(self, key) -> np.ndarray:
         return self.bodies.w[self.index(key)].copy()
 
+    def set_velocity(self, key, velocity=None, angular_velocity=None) -> None:
+        """Set body `key`'s velocity and/or angular velocity (world frame); its island wakes."""
+        k = self.index(key, "set_velocity")
+        self._wake(k)
+        if velocity is not None:
+            self.bodies.v[k] = _vec(velocity, 3, "set_velocity: velocity")
+        if angular_velocity is not None:
+            self.bodies.w[k] = _vec(angular_velocity, 3, "set_velocity: angular_velocity")
+
+    def set_pose(self, key, position=None, rotation=None) -> None:
+        """Move body `key` to `position` and/or `rotation` (xyzw), as PyBullet's
+        resetBasePositionAndOrientation: a jump, its joints are not carried along; its
+        island wakes."""
+        k = self.index(key, "set_pose")
+        q = None if rotation is None else _vec(rotation, 4, "set_pose: rotation (x, y, z, w)")
+        if q is not None and abs(np.linalg.norm(q) - 1.0) > 1e-6:
+            raise ValueError(f"set_pose: rotation must be a unit quaternion (x, y, z, w) (got {rotation!r})")
+        self._wake(k)
+        if position is not None:
+            self.bodies.x[k] = _vec(position, 3, "set_pose: position")
+        if q is not None:
+            self.bodies.q[k] = q
+
+    def wake(self, key) -> None:
+        """Wake body `key`'s island (contacts and joints) now, if it sleeps."""
+        self._wake(self.index(key, "wake"))
+
+    def _wake(self, k) -> None:
+        if self.sleep is not None:
+            from engine.physics.sleep import wake
+
+            k = np.atleast_1d(np.asarray(k, dtype=np.int64))
+            wake(self.sleep, self.bodies, k[k >= 0])
+
     def island(self, key) -> list:
         """The ids of the bodies in body `key`'s island (bodies joined by contacts, kept
-        from step to step: engine.physics.islands), its own first; sleep puts an island to
-        sleep and wakes it whole."""
+        from step to step: engine.physics.islands, and by joints, springs and motors
+        between moving bodies), its own first; sleep puts an island to sleep and wakes it
+        whole."""
         k = self.index(key, "island")
         label = self.colliders.islands.label
+        from engine.physics.sleep import labels, links
+
+        label = labels((self.bodies if self.sleep is None else self.sleep).inv_mass > 0, label, *links(self))
         return [self.keys[k]] + [self.keys[j] for j in np.flatnonzero(label == label[k]).tolist() if j != k]
 
     def awake(self, key) -> bool:
