@@ -205,3 +205,44 @@ def test_a_ball_thrown_at_the_sleeping_ragdoll_wakes_all_of_him(ragdoll):
         moved = max(moved, float(np.abs(ps.bodies.x[st.index] - x).max()))
         worst = max(worst, _gap(ps))
     assert woke is not None and moved > 0.01 and worst < 1e-8
+
+
+def test_a_push_wakes_the_sleeping_ragdoll_whole():
+    """A scripted push (the ragdoll's pending hits: a click or `hits:`) on his chest while
+    he sleeps: asleep he is held fixed, so the push must wake him first; the next frame
+    all 17 capsules are awake and the chest moves at about the push's speed."""
+    app, _, _ = _ragdoll_to_sleep()
+    ps, st = app.resources.physics, app.resources.ragdolls[0]
+    chest = st.fit.bones.index("Bone03") if "Bone03" in st.fit.bones else 0
+    k = int(st.index[chest])
+    st.pending.append((chest, np.array([0.0, 0.0, 40.0])))
+    app.step()
+    assert not ps.sleep.asleep[st.index].any()
+    assert float(ps.bodies.v[k, 2]) > 0.1
+
+
+def test_a_sleeping_ragdoll_made_kinematic_and_limp_again_never_sleeps_fixed():
+    """The mode changes on a sleeping ragdoll (the get-up's go_fixed, then limp again):
+    going kinematic wakes his island, his capsules take inverse mass 0 and are never
+    counted to sleep while the animation places them (100 frames); going limp gives
+    them their masses back, his joints rejoin the step and he falls with them held (to
+    1e-7 m: the scene's 1e-8 m and the contacts' push-out, as going limp from the walk)."""
+    from plugins.ragdoll_modes import go_fixed
+
+    app, _, _ = _ragdoll_to_sleep()
+    ps, st = app.resources.physics, app.resources.ragdolls[0]
+    go_fixed(app, ps, st, "kinematic")
+    assert not ps.sleep.asleep[st.index].any() and not ps.bodies.inv_mass[st.index].any()
+    assert not ps.sleep.inv_mass[st.index].any() and not ps.sleep.can_sleep[st.index].any()
+    for _ in range(100):
+        app.step()
+        assert not ps.sleep.asleep[st.index].any()
+    st.pending.append(None)   # the key: limp
+    app.step()
+    assert st.state == "limp" and (ps.bodies.inv_mass[st.index] > 0).all()
+    assert len(view(ps).joints.kind) == len(ps.joints.kind) > 0
+    worst = 0.0
+    for _ in range(30):
+        app.step()
+        worst = max(worst, _gap(ps))
+    assert worst < 1e-7 and not ps.sleep.asleep[st.index].any()   # as limp from a walk (1e-8 m, and the push-out)

@@ -251,7 +251,8 @@ class World:
         self._wake(self.index(key, "wake"))
 
     def _wake(self, k) -> None:
-        if self.sleep is not None:
+        """Wake bodies k's islands (rows; -1, the world, skipped) where anything sleeps."""
+        if self.sleep is not None and np.count_nonzero(self.sleep.asleep):
             from engine.physics.sleep import wake
 
             k = np.atleast_1d(np.asarray(k, dtype=np.int64))
