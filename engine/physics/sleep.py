@@ -133,8 +133,8 @@ def after_frame(s: Sleep, b: Bodies, islands: Islands | None = None, linked=None
     slow = ((np.einsum("ij,ij->i", b.v, b.v) < LINEAR * LINEAR)
             & (np.einsum("ij,ij->i", b.w, b.w) < ANGULAR * ANGULAR) & s.can_sleep & ~s.asleep)
     s.still = np.where(slow, s.still + 1, 0)
-    if not np.count_nonzero(slow):   # no body still: none can tire, nothing to split or join
-        return
+    if not np.count_nonzero(slow & (s.still >= FRAMES)):   # no body still long enough: none can tire (an
+        return                                             # island waits for its least still body)
     n = len(s.still)
     if islands is None or len(islands) != n:
         label = np.arange(n)

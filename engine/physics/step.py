@@ -106,7 +106,7 @@ def _idle(w) -> None:
     velocities (the integrator's for a held body), no contacts (two held bodies never
     touch anew), the sleepers' still counts kept."""
     b, c = w.bodies, w.colliders
-    b.v, b.w = b.v * 0.0, b.w * 0.0
+    b.v, b.w = np.zeros_like(b.v), np.zeros_like(b.w)
     w.params.extra_force = w.params.extra_torque = None
     if c is not None:
         c.cache.pop("contacts", None)
