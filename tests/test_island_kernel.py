@@ -175,8 +175,9 @@ def test_coupled_impulses_are_the_dense_reference(seed):
     """ik.impulses against numpy: the direct answer where it holds, else Gauss-Seidel
     over-relaxed by ik.SCHUR_OMEGA on the contacts' Schur complement (the joints' rows
     eliminated: S = K_cc - K_cj K_jj^-1 K_jc) from the direct answer clipped (200
-    passes) or from the warm start given (50), written out densely; the joints' impulses
-    then K_jj^-1 (r_j - K_jc lambda_c), so the joints' rows hold exactly."""
+    passes), written out densely; the joints' impulses then K_jj^-1 (r_j - K_jc
+    lambda_c), so the joints' rows hold exactly. From a warm start given: 50 passes over
+    every row in velocity form (over-relaxed by ik.OMEGA)."""
     s, jac, wjt, rng = island(seed)
     nc = 3 * s.m
     extra = len(s.body) - nc
@@ -192,10 +193,11 @@ def test_coupled_impulses_are_the_dense_reference(seed):
     direct = _reference_direct(s.k, rhs, s.m, 3, extra)
     for warm in (np.zeros(0), direct + rng.normal(scale=0.01, size=len(direct))):
         lam, du, _ = ik.impulses(s.body, s.jac, s.wjt, s.k, target, u, s.m, mu, warm, 200, 50, 1e-10)
-        start, passes = ik.clip(direct, s.m, mu)[:nc], 200
-        if len(warm):
-            start, passes = ik.clip(warm, s.m, mu)[:nc], 50
-        want_c = _reference_pgs(schur, rc, start, s.m, mu, passes, 1e-10, ik.SCHUR_OMEGA)
+        if len(warm):   # carried on from last step's impulses: every row, in velocity form
+            want = _reference_pgs(s.k, rhs, ik.clip(warm, s.m, mu), s.m, mu, 50, 1e-10, ik.OMEGA)
+            np.testing.assert_allclose(lam, want, rtol=1e-7, atol=1e-7)
+            continue
+        want_c = _reference_pgs(schur, rc, ik.clip(direct, s.m, mu)[:nc], s.m, mu, 200, 1e-10, ik.SCHUR_OMEGA)
         want = np.r_[want_c, np.linalg.solve(kjj, rhs[nc:] - s.k[nc:, :nc] @ want_c)]
         np.testing.assert_allclose(lam, want, rtol=1e-7, atol=1e-7)
         np.testing.assert_allclose(du.reshape(-1), wjt @ lam, atol=1e-9)

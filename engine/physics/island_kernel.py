@@ -243,8 +243,11 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     its target, else projected Gauss-Seidel from the direct answer clipped (`iterations`
     passes). Given `warm` (last step's impulses, where the caller found the system the
     same one and the bodies still: a ragdoll lying down) of this system's length, the
-    passes carry on from it clipped (`warm_iterations`) without the direct solve, which
-    lying down never holds (friction shared by joined bodies). The joints' rows (after the
+    passes carry on from it clipped (`warm_iterations`) over every row in velocity form,
+    without the direct solve, which lying down never holds (friction shared by joined
+    bodies): the joints' impulses carried from step to step too damp a lying ragdoll's
+    rocking, which the exact joints' let a limb keep up for seconds (measured: asleep
+    by 4 s instead of 6.5 s). The joints' rows (after the
     contacts') are eliminated first (island_direct.eliminate), so both the direct
     solve and the passes run on the contacts' Schur complement with the joints exact;
     only where the joints' block cannot be factored do the passes sweep every row in
@@ -260,12 +263,9 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     if n > nc:
         ok, low, xt, lead, yj, schur, rc = eliminate(k, rhs, nc, eps)
     elim = (ok, low, xt, lead, schur, eps)
-    if ok and len(warm) == n:
-        lam_c = clip(warm, m, mu)[:nc].copy()
-        schur_gauss_seidel(schur, rc, lam_c, m, mu, warm_iterations, tol, SCHUR_OMEGA)
-        lam = np.zeros(n)
-        lam[:nc] = lam_c
-        lam[nc:] = joints_back(low, xt, lead, yj, lam_c)
+    if len(warm) == n:
+        lam = clip(warm, m, mu)
+        gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, warm_iterations, tol, len(u), OMEGA)
         return lam, change(body, wjt, lam, len(u)), elim
     if ok:
         lam = np.zeros(n)
