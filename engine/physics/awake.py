@@ -38,6 +38,8 @@ def view(w) -> Awake:
     hold = held(s)
     out = Awake(_subset(w.joints, cons.FIELDS, ~(hold[w.joints.a] & hold[w.joints.b]), cons.Joints),
                 _limits(w.limits, hold), _limits(w.cone_limits, hold), w.jointed & ~s.asleep)
+    if out.joints is not w.joints:   # a jointed world keeps its compiled step for what still moves
+        out.joints.cache["compiled"] = True   # (a ball rolling beside a sleeping ragdoll: integrators.rattle)
     w.joints.cache["awake"] = (key, out)
     return out
 

@@ -124,9 +124,11 @@ def rattle(b: Bodies, j: Joints, p: Params, h: float) -> int:
 def _rattle(b: Bodies, j: Joints, p: Params, h: float, depth: int) -> tuple[int, int]:
     """One RATTLE step (split in two while SHAKE fails); returns the iterations and the
     deepest split used. With joints it is one compiled call (engine.physics.rattle_kernel
-    .step); without, the kicks and the drift are a few vectorised numpy calls, and a
-    world without joints (a pile, a tumbling box) loads no kernels for them."""
-    if len(j.kind):
+    .step), also where every joint of a jointed world sleeps (engine.physics.awake marks
+    that set `compiled`: a sixth of the numpy path's cost for a ball rolling on); without,
+    the kicks and the drift are a few vectorised numpy calls, and a world without joints
+    (a pile, a tumbling box) loads no kernels for them."""
+    if len(j.kind) or j.cache.get("compiled", False):
         from engine.physics.joint_solver import JointSolver
 
         out, iters = JointSolver.of(j, len(b)).step(b, p, _split_of(b, j), h, depth < MAX_SPLITS)
