@@ -169,7 +169,9 @@ def eliminate(k, rhs, nc, eps):
     definite), X^T = (L^-1 K_jc)^T a contact row at a time with each row's leading
     zeros' count `lead`, y_j = L^-1 rhs_j, and the first nc rows' Schur complement S =
     K_cc - X^T X and right-hand side rhs_c - X^T y_j: the contacts' system with the joints'
-    impulses exactly in it (recovered by `joints_back`)."""
+    impulses exactly in it (recovered by `joints_back`). The contact rows K is zero on (a
+    limit's tangents) are left out of the solves (zero in X and S); the others' columns
+    are solved together, a row of L against all of them at once."""
     extra = len(rhs) - nc
     kjj = k[nc:, nc:].copy()
     for i in range(extra):
@@ -182,23 +184,55 @@ def eliminate(k, rhs, nc, eps):
     if not ok:
         return ok, low, xt, lead, rhs[nc:].copy(), schur, rc
     first = envelope(kjj)
-    for c in range(nc):              # (L^-1 K_jc)^T, a contact row's column at a time, zero before lead[c]
-        xt[c] = forward(low, first, np.ascontiguousarray(k[nc:, c]))
+    cols = np.empty(nc, dtype=np.int64)
+    nl = 0
+    for c in range(nc):
+        if k[c, c] != 0.0:
+            cols[nl] = c
+            nl += 1
+    y = np.empty((extra, nl + 1))        # L^-1 [K_jc's live columns, rhs_j], row by row
+    for i in range(extra):
+        for t in range(nl):
+            y[i, t] = k[nc + i, cols[t]]
+        y[i, nl] = rhs[nc + i]
+        for p in range(first[i], i):
+            f = low[i, p]
+            if f != 0.0:
+                for t in range(nl + 1):
+                    y[i, t] -= f * y[p, t]
+        d = low[i, i]
+        for t in range(nl + 1):
+            y[i, t] /= d
+    for t in range(nl):
+        c = cols[t]
         p = 0
-        while p < extra and xt[c, p] == 0.0:
+        while p < extra and y[p, t] == 0.0:
             p += 1
         lead[c] = p
-    yj = forward(low, first, np.ascontiguousarray(rhs[nc:]))
-    for i in range(nc):
-        acc = rhs[i]
-        for p in range(lead[i], extra):
-            acc -= xt[i, p] * yj[p]
-        rc[i] = acc
-        for j in range(i + 1):
-            acc = k[i, j]
-            for p in range(max(lead[i], lead[j]), extra):
-                acc -= xt[i, p] * xt[j, p]
-            schur[i, j] = schur[j, i] = acc
+        for q in range(extra):
+            xt[c, q] = y[q, t]
+    sub = np.empty((nl, nl + 1))          # S and rc on the live rows: K_cc, rhs_c less the products
+    for a in range(nl):
+        for b in range(nl):
+            sub[a, b] = k[cols[a], cols[b]]
+        sub[a, nl] = rhs[cols[a]]
+    for p in range(extra):
+        for a in range(nl):
+            ya = y[p, a]
+            if ya != 0.0:
+                for b in range(nl + 1):
+                    sub[a, b] -= ya * y[p, b]
+    for a in range(nl):
+        ca = cols[a]
+        rc[ca] = sub[a, nl]
+        for b in range(nl):
+            schur[ca, cols[b]] = sub[a, b]
+    for c in range(nc):              # the rows left out keep rhs_c (their K row is zero)
+        if k[c, c] == 0.0:
+            rc[c] = rhs[c]
+    yj = np.empty(extra)
+    for q in range(extra):
+        yj[q] = y[q, nl]
     return ok, low, xt, lead, yj, schur, rc
 
 

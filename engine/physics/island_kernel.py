@@ -224,6 +224,11 @@ def schur_gauss_seidel(schur, rc, lam, m, mu, iterations, tol, omega=1.0):
         c_lo[p], c_hi[p], c_mu[p] = lo[i], hi[i], mus[i]
         if bound[i] >= 0:
             c_bound[p] = at[bound[i]]
+    for p in range(n):   # the residual r - S x, kept up to date by the sweeps
+        acc = r[p]
+        for q in range(n):
+            acc -= s[p, q] * x[q]
+        r[p] = acc
     passes = iterations
     for it in range(iterations):
         if dense_sweep(s, r, x, inv_d, c_lo, c_hi, c_bound, c_mu, omega) < tol:

@@ -106,34 +106,37 @@ def sweep(body, jac, wjt, inv_d, rhs, lam, lo, hi, bound, mu, u, order, start, s
 
 
 @njit(cache=True)
-def dense_sweep(k, rhs, lam, inv_d, lo, hi, bound, mu, omega=1.0) -> float:
-    """One Gauss-Seidel pass on a dense Delassus matrix k (a Schur complement, where the
-    joints' rows are eliminated), the same row update as `sweep` with a row's speed read
-    as k_r lambda instead of J_r u: a row alone in its bounds (`bounded`), two
-    neighbouring rows bound to the same row (a contact's tangents) both from the same
-    impulses and into the disc (`disc`). Returns the largest impulse change."""
-    n = len(rhs)
+def dense_sweep(k, res, lam, inv_d, lo, hi, bound, mu, omega=1.0) -> float:
+    """One Gauss-Seidel pass on a dense symmetric Delassus matrix k (a Schur complement,
+    where the joints' rows are eliminated), the same row update as `sweep` with a row's
+    speed error read from res = rhs - k lambda, which each impulse change keeps up to date
+    (a row whose impulse stays put, a contact parting or a limit not pushing, costs
+    nothing more): a row alone in its bounds (`bounded`), two neighbouring rows bound to
+    the same row (a contact's tangents) both from the same residual and into the disc
+    (`disc`). Improves lam and res in place; returns the largest impulse change."""
+    n = len(res)
     biggest = 0.0
     i = 0
     while i < n:
         if bound[i] >= 0 and i + 1 < n and bound[i + 1] == bound[i]:
-            s0, s1 = 0.0, 0.0
-            for j in range(n):
-                s0 += k[i, j] * lam[j]
-                s1 += k[i + 1, j] * lam[j]
-            t0 = lam[i] + omega * (rhs[i] - s0) * inv_d[i]
-            t1 = lam[i + 1] + omega * (rhs[i + 1] - s1) * inv_d[i + 1]
+            t0 = lam[i] + omega * res[i] * inv_d[i]
+            t1 = lam[i + 1] + omega * res[i + 1] * inv_d[i + 1]
             t0, t1 = disc(t0, t1, mu[i] * max(lam[bound[i]], 0.0))
-            biggest = max(biggest, abs(t0 - lam[i]), abs(t1 - lam[i + 1]))
-            lam[i], lam[i + 1] = t0, t1
+            d0, d1 = t0 - lam[i], t1 - lam[i + 1]
+            biggest = max(biggest, abs(d0), abs(d1))
+            if d0 != 0.0 or d1 != 0.0:
+                lam[i], lam[i + 1] = t0, t1
+                for j in range(n):
+                    res[j] -= k[i, j] * d0 + k[i + 1, j] * d1
             i += 2
             continue
-        acc = 0.0
-        for j in range(n):
-            acc += k[i, j] * lam[j]
-        new = bounded(lam[i] + omega * (rhs[i] - acc) * inv_d[i], lam, i, lo, hi, bound, mu)
-        biggest = max(biggest, abs(new - lam[i]))
-        lam[i] = new
+        new = bounded(lam[i] + omega * res[i] * inv_d[i], lam, i, lo, hi, bound, mu)
+        delta = new - lam[i]
+        biggest = max(biggest, abs(delta))
+        if delta != 0.0:
+            lam[i] = new
+            for j in range(n):
+                res[j] -= k[i, j] * delta
         i += 1
     return biggest
 
