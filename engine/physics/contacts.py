@@ -18,7 +18,8 @@ from engine.physics import collide, contacts_exact, islands, iterative_kernel, j
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders, Contacts
 from engine.physics.cone_twist import ConeTwistLimits, near_rows
-from engine.physics.contact_tuning import PUSH_SPEED, push_speed
+from engine.physics.constraints import arrays
+from engine.physics.contact_tuning import BETA, BOUNCE_SPEED, PUSH_SPEED, SLOP, push_speed
 from engine.physics.limits import HingeLimits
 from engine.physics.restitution import thresholds
 
@@ -48,30 +49,39 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))   # compiled: 1 us, not 5
     con = collide.find(c, b, rot)
     lim = _limit_rows(limits, b)
-    n = len(b)
     moving = b.inv_mass > 0
     label = islands.link(c.islands, con.a, con.b, moving)   # kept step to step (engine.physics.islands)
     c.cache["contacts"] = con   # for inspection (World.contacts)
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)
         return np.zeros(0, dtype=int)
-    exact = np.zeros(len(con), dtype=bool)
-    if (held is not None and held.any()) or len(lim[0]):
-        marked = np.zeros(n, dtype=bool)
-        if held is not None:
-            marked[label[held]] = True
-        marked[label[lim[0]]] = True
-        marked[label[lim[1][lim[1] >= 0]]] = True
-        exact = marked[label[con.a]] | ((con.b >= 0) & marked[label[np.maximum(con.b, 0)]])
-    touched = [np.zeros(0, dtype=int)]
-    if exact.any() or len(lim[0]):
-        touched.append(_exact(c, b, _subset(con, exact), lim, h, held, between, reproject, joints=joints,
-                              gravity=gravity))
-    if not exact.all():
-        touched.append(_iterative(c, b, rot, _subset(con, ~exact), label, h, gravity))
+    if (held is not None and held.any()) or len(lim[0]):   # the islands to solve exactly, picked compiled
+        exact, ids, where, on = _pick(label, held, lim, con, joints)
+    else:
+        exact = ids = where = on = None
+    touched = []
+    if exact is not None and (exact.any() or len(lim[0])):
+        touched.append(_exact(c, b, con, lim, h, held, between, reproject, joints=joints, gravity=gravity,
+                              picked=(exact, ids, where, on)))
+    if exact is None or not exact.all():
+        touched.append(_iterative(c, b, rot, con if exact is None else _subset(con, ~exact), label, h, gravity))
     else:
         c.cache.pop("warm", None)
-    return np.unique(np.concatenate(touched))
+    return touched[0] if len(touched) == 1 else np.unique(np.concatenate(touched))
+
+
+_NO_JOINTS = np.zeros(0, dtype=np.int64)
+
+
+def _pick(label: np.ndarray, held, lim, con: Contacts, joints) -> tuple:
+    """engine.physics.exact_pick.pick on this step's contacts and near limits: the
+    contacts in islands with a jointed body or a near limit, and the exact solve's
+    bodies (with every body `joints` reach from them)."""
+    from engine.physics.exact_pick import pick
+
+    cons = None if joints is None or not len(joints.kind) else arrays(joints)
+    return pick(label, np.zeros(0, dtype=bool) if held is None else held, lim[0], lim[1], con.a, con.b,
+                _NO_JOINTS if cons is None else cons[1], _NO_JOINTS if cons is None else cons[2])
 
 
 def _redo(con: Contacts, order: np.ndarray, starts: np.ndarray, done: np.ndarray,
@@ -132,30 +142,21 @@ def _limit_rows(limits, b: Bodies):
 
 
 def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between, reproject,
-           strict: bool = False, joints=None, gravity=None) -> np.ndarray | None:
+           strict: bool = False, joints=None, gravity=None, picked=None) -> np.ndarray | None:
     """The exact solve on the bodies these contacts and limits touch, as a compact set
-    (the rest of the scene does not enter its matrices); with `joints`, also every body
-    jointed to those, and the joints' rows (a ragdoll: _coupled)."""
-    ids = np.unique(np.concatenate([con.a, con.b, lim[0], lim[1]]))
-    ids = ids[ids >= 0]
-    on = None
-    if joints is not None and len(joints.kind):
-        ja, jb = joints.a, np.where(joints.b < 0, len(b), joints.b)   # the world padded, never marked
-        mark = np.zeros(len(b) + 1, dtype=bool)
-        mark[ids] = True
-        while True:   # every body the joints reach from these
-            on = mark[ja] | mark[jb]
-            grown = mark.copy()
-            grown[ja[on]] = grown[jb[on]] = True
-            grown[-1] = False
-            if grown.sum() == mark.sum():
-                break
-            mark = grown
-        ids = np.flatnonzero(mark[:-1])
-    where = np.full(len(b) + 1, -1)   # a body's index in the island (-1: the world, or not in it)
-    where[ids] = np.arange(len(ids))
-    if on is not None and on.any():
-        return _coupled(c, b, con, lim, ids, where, on, h, held, reproject, joints, gravity)
+    (the rest of the scene does not enter its matrices). `picked`: _pick's answer (the
+    contacts to take of `con`, the bodies, their index among them, the joints reaching
+    them); with joints among it, a ragdoll's system (_coupled). None: all of `con`."""
+    if picked is None:
+        ids = np.unique(np.concatenate([con.a, con.b, lim[0], lim[1]]))
+        ids = ids[ids >= 0]
+        where = np.full(len(b) + 1, -1)   # a body's index in the island (-1: the world, or not in it)
+        where[ids] = np.arange(len(ids))
+    else:
+        exact, ids, where, on = picked
+        if on.any():
+            return _coupled(c, b, con, exact, lim, ids, where, on, h, held, reproject, joints, gravity)
+        con = _subset(con, exact)
     con_l = Contacts(where[con.a], where[con.b], con.point, con.normal, con.depth)
     lim_l = (where[lim[0]], where[lim[1]], lim[2], lim[3])
     sub = Bodies([b.names[k] for k in ids.tolist()], b.x[ids], b.q[ids], b.v[ids], b.w[ids], b.inv_mass[ids],
@@ -186,33 +187,32 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
     return ids[touched]
 
 
-def _coupled(c: Colliders, b: Bodies, con: Contacts, lim, ids: np.ndarray, where: np.ndarray, on: np.ndarray,
-             h: float, held, reproject, joints, gravity) -> np.ndarray:
+def _coupled(c: Colliders, b: Bodies, con: Contacts, exact: np.ndarray, lim, ids: np.ndarray, where: np.ndarray,
+             on: np.ndarray, h: float, held, reproject, joints, gravity) -> np.ndarray:
     """A ragdoll's island on its bodies `ids` (where: their index among them), with the
-    joints `on` that reach them: contacts, limits and joints in one system, solved with
-    the drift and the push-out in one compiled call (engine.physics.coupled_kernel.
-    island); the joints put back where the push-out moved a jointed body."""
+    contacts `exact` picks of `con` and the joints `on` that reach them: contacts, limits
+    and joints in one system, solved with the drift and the push-out in one compiled
+    call (engine.physics.coupled_kernel.picked, the rows' inputs made inside it); the
+    joints put back where the push-out moved a jointed body."""
     from engine.physics import coupled_kernel as cc  # lazily: only a ragdoll's scene compiles it
-    from engine.physics.constraints import arrays
 
     old = c.cache.get("coupled") or _NO_SYSTEM
-    depth = np.concatenate([con.depth, -lim[3]])
     f = np.ascontiguousarray
-    point = f(con.point, dtype=float)
-    lam, moved, touched, key = cc.island(
-        ids, where, con.a.astype(np.int64), con.b.astype(np.int64), point,
-        f(con.normal, dtype=float), lim[0].astype(np.int64), lim[1].astype(np.int64), f(lim[2], dtype=float), depth,
-        thresholds(depth, h), contacts_exact.bias_of(depth, len(con), h), f(c.pair_friction(con.a, con.b), dtype=float),
-        f(c.restitution, dtype=float), arrays(joints), on, int(joints.rows.sum()), b.x, b.q, b.v, b.w,
-        f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
-        0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, PUSH_SPEED, old["key"], old["point"],
+    lam, key, point, again, touched = cc.picked(
+        exact, ids, where, on, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float),
+        f(con.depth, dtype=float), lim[0], lim[1], f(lim[2], dtype=float), f(lim[3], dtype=float), c.mu,
+        float(c.friction), f(c.restitution, dtype=float), arrays(joints), _NO_HELD if held is None else held, b.x,
+        b.q, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
+        0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, _TUNE, old["key"], old["point"],
         old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
-    c.cache["coupled"] = {"key": key, "point": point.copy(), "lam": lam}   # the next step's warm start
-    if reproject is not None and held is not None and held[ids[touched]].any() and held[ids[moved]].any():
+    c.cache["coupled"] = {"key": key, "point": point, "lam": lam}   # the next step's warm start
+    if again and reproject is not None:
         reproject()
-    return ids[touched]
+    return touched
 
 
+_TUNE = np.array([BOUNCE_SPEED, SLOP, BETA, PUSH_SPEED])   # coupled_kernel.picked's tunings, in its order
+_NO_HELD = np.zeros(0, dtype=bool)
 _NO_SYSTEM = {"key": np.zeros(0, dtype=np.int64), "point": np.zeros((0, 3)), "lam": np.zeros(0)}
 
 

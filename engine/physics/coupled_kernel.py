@@ -140,6 +140,49 @@ def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, 
 
 
 @njit(cache=True)
+def picked(exact, ids, where, on, ca, cb, point, normal, depth, la, lb, laxis, gap, mu_body, friction, rest, cons,
+           held, x, q, v, w, inv_mass, inertia, h, cap, tune, old_key, old_point, old_lam, reach, resting, spin,
+           iterations, warm_iterations, tol):
+    """`island` from the step's whole contact list: the contacts `exact` picks (engine.
+    physics.exact_pick) and the near limits (la, lb, laxis and their gaps), with each
+    row's depth, restitution threshold and push-out speed and each contact's friction
+    (the geometric mean of its bodies' mu_body, `friction` against the world) made here,
+    by the rules of engine.physics.restitution.thresholds, contacts_exact.bias_of and
+    Colliders.pair_friction (`tune`: BOUNCE_SPEED, SLOP, BETA, PUSH_SPEED). Returns
+    lambda, this system's key, the picked contacts' points (the next step's warm start),
+    whether the push-out or drift moved a jointed body of an island whose contacts touch
+    one (`held` (N,): then the joints are put back), and the bodies touched."""
+    sel = np.flatnonzero(exact)
+    nc, m = len(sel), len(sel) + len(la)
+    pa, pb = ca[sel], cb[sel]
+    p = point[sel]
+    d = np.empty(m)
+    for c in range(m):
+        d[c] = depth[sel[c]] if c < nc else -gap[c - nc]
+    fast, bias, mu_c = np.empty(m), np.empty(m), np.empty(nc)
+    bounce_speed, slop, beta, push_most = tune[0], tune[1], tune[2], tune[3]
+    for c in range(m):
+        fast[c] = -max(bounce_speed, max(-d[c], 0.0) / h)
+        bias[c] = beta * (d[c] - slop) / h if d[c] > slop else 0.0
+        if c < nc:
+            bias[c] = min(bias[c], push_most)
+            other = friction if pb[c] < 0 else mu_body[pb[c]]
+            mu_c[c] = np.sqrt(mu_body[pa[c]] * other)
+    n_rows = 0
+    for k in range(len(cons[0])):
+        n_rows += 3 if cons[0][k] == 0 else (2 if cons[0][k] == 2 else 1)
+    lam, moved, touched, key = island(ids, where, pa, pb, p, normal[sel], la, lb, laxis, d, fast, bias, mu_c, rest,
+                                      cons, on, n_rows, x, q, v, w, inv_mass, inertia, h, cap, push_most, old_key,
+                                      old_point, old_lam, reach, resting, spin, iterations, warm_iterations, tol)
+    hit = held_move = False
+    for i in range(len(ids)):
+        if len(held) and held[ids[i]]:
+            hit = hit or touched[i]
+            held_move = held_move or moved[i]
+    return lam, key, p, hit and held_move, ids[touched]
+
+
+@njit(cache=True)
 def joint_rows(cons, on, n_rows, x, r, where, n_b):
     """The rows of the joints `on` (a mask over cons' joints, n_rows rows in all) at the
     scene's x and rotations r: their blocks (R, 2, 6) and each side's island body
