@@ -83,3 +83,33 @@ def test_a_flat_box_touches_at_its_four_bottom_corners():
     assert point == pytest.approx(np.array([[0.8, -0.01, 1.7], [0.8, -0.01, 2.3], [1.2, -0.01, 1.7],
                                             [1.2, -0.01, 2.3]]), abs=1e-15)
     assert depth == pytest.approx([0.01] * 4, abs=1e-15) and normal.tolist() == [[0.0, 1.0, 0.0]] * 4
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_floor_and_round_pairs_in_one_call_are_the_two_calls(seed):
+    """floor_contacts.with_round_pairs (a ragdoll's sub-step: the floor and the sphere and
+    capsule pairs in one compiled call) gives exactly collide.floor's contacts followed by
+    segments.round_pairs' in pair order; with a box in a pair, only the floor's, and says so."""
+    from engine.physics.floor_contacts import with_round_pairs
+    from engine.physics.segments import round_pairs
+
+    c, b = random_scene(seed, 60)
+    b.x[:, [0, 2]] *= 0.15   # crowded: many pairs touch
+    rot = quat.to_matrix(b.q)
+    kind = np.where(c.kind == BOX, SPHERE, c.kind)   # no boxes: every pair is round
+    c = Colliders(kind, c.half, c.radius, c.height)
+    pairs = c.candidates(b, rot, 0.3)
+    assert len(pairs) > 20
+    args = (kind.astype(np.int64), c.half, c.radius, c.height, b.inv_mass, b.x, rot, MARGIN)
+    done, *got = with_round_pairs(True, pairs, *args)
+    fl = floor(c, b, rot)
+    r, p, n, d = round_pairs(pairs, kind, b.x, rot, c.radius, c.height, MARGIN, CAPSULE)
+    want = (np.r_[fl[0], pairs[r, 0]], np.r_[fl[1], pairs[r, 1]], np.r_[fl[2], p], np.r_[fl[3], n], np.r_[fl[4], d])
+    assert done and len(r) > 5 and len(fl[0]) > 5
+    for g, w in zip(got, want, strict=True):
+        assert np.array_equal(g, w)
+    done, *got = with_round_pairs(False, pairs, *args)
+    assert done and np.array_equal(got[0], pairs[r, 0]) and np.array_equal(got[4], d)
+    kind[pairs[3, 0]] = BOX
+    done, *got = with_round_pairs(True, pairs, *((kind.astype(np.int64),) + args[1:]))
+    assert not done and len(got[0]) == len(floor(Colliders(kind, c.half, c.radius, c.height), b, rot)[0])

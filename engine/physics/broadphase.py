@@ -136,22 +136,18 @@ def _sweep(order, lo, hi, axis, kind, moving, group, skip_keys):
 @njit(cache=True)
 def _pairs(orders, lo, hi, kind, moving, group, skip_keys):
     """The sweep along the axis the bounds spread most on, its order (orders[axis], kept
-    step to step) brought up to date first."""
+    step to step) brought up to date first; the pairs (P, 2) in key order (i * n + j,
+    sorted: deterministic whatever the sweep's order)."""
     axis = _spread_axis(lo, hi)
     key = np.empty(len(lo))
     for i in range(len(lo)):   # a plain loop: numba compiles array expressions slowly
         key[i] = lo[i, axis]
     _insertion_sort(orders[axis], key)
-    return _sweep(orders[axis], lo, hi, axis, kind, moving, group, skip_keys)
-
-
-def _in_key_order(keys: np.ndarray, n: int) -> np.ndarray:
-    """Pair keys i * n + j as pairs (P, 2), sorted by key: deterministic whatever the
-    sweep's order."""
-    if not len(keys):
-        return np.zeros((0, 2), dtype=np.int64)
+    keys = np.sort(_sweep(orders[axis], lo, hi, axis, kind, moving, group, skip_keys))
+    n = len(lo)
     out = np.empty((len(keys), 2), dtype=np.int64)
-    np.divmod(np.sort(keys), n, out=(out[:, 0], out[:, 1]))
+    for r in range(len(keys)):
+        out[r, 0], out[r, 1] = keys[r] // n, keys[r] % n
     return out
 
 
@@ -192,7 +188,7 @@ class SweepAndPrune:
         n = len(kind)
         if not self._ready(n, lo):
             return np.zeros((0, 2), dtype=np.int64)
-        return _in_key_order(_pairs(self.orders, lo, hi, kind, moving, group, self.skip_keys), n)
+        return _pairs(self.orders, lo, hi, kind, moving, group, self.skip_keys)
 
     def candidates(self, kind: np.ndarray, half: np.ndarray, radius: np.ndarray, height: np.ndarray,
                    x: np.ndarray, rot: np.ndarray, margin, inv_mass: np.ndarray, group: np.ndarray) -> np.ndarray:

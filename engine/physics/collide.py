@@ -99,12 +99,19 @@ _NONE = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 
 def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
     """Every contact this step: the floor first (body order), then box-box pairs, then
     the other pairs (each in pair order): deterministic. A sleeping body counts as fixed,
-    so two sleepers never touch anew."""
+    so two sleepers never touch anew. Without a box among the pairs (a ragdoll), the floor
+    and the pairs come from one compiled call (floor_contacts.with_round_pairs)."""
+    from engine.physics.floor_contacts import with_round_pairs
+
     if rot is None:
         rot = quat.to_matrix(b.q)
-    parts = [floor(c, b, rot)] if c.floor else []
     pairs = c.candidates(b, rot)
-    if len(pairs):
+    f = np.ascontiguousarray
+    done, *found = with_round_pairs(c.floor, pairs, f(c.kind, dtype=np.int64), f(c.half, dtype=float),
+                                    f(c.radius, dtype=float), f(c.height, dtype=float), f(b.inv_mass, dtype=float),
+                                    f(b.x, dtype=float), f(rot, dtype=float), MARGIN)
+    parts = [found]
+    if not done:
         boxes = (c.kind[pairs[:, 0]] == BOX) & (c.kind[pairs[:, 1]] == BOX)
         if np.count_nonzero(boxes):
             axes = np.ascontiguousarray(np.swapaxes(rot, 1, 2))

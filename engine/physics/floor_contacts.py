@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from engine.physics.segments import round_pairs
 from engine.physics.shapes import BOX, CAPSULE, SPHERE
 
 
@@ -66,3 +67,34 @@ def contacts(kind, half, radius, height, inv_mass, x, rot, margin):
             if depth > -margin:
                 count = _add(out_a, out_p, out_d, count, k, c0, c1 - radius[k], c2, depth)
     return out_a[:count], out_p[:count], out_d[:count]
+
+
+@njit(cache=True)
+def with_round_pairs(floor, pairs, kind, half, radius, height, inv_mass, x, rot, margin):
+    """The floor's contacts (where `floor`) and, where no pair of `pairs` has a box, the
+    sphere and capsule pairs' (engine.physics.segments.round_pairs) after them, as one
+    contact list a, b, point, normal, depth in one call (a ragdoll's every sub-step).
+    Returns whether the pairs were done too: where a pair has a box, only the floor's
+    are (the caller does the pairs)."""
+    a, p, d = contacts(kind, half, radius, height, inv_mass, x, rot, margin) if floor else (
+        np.empty(0, dtype=np.int64), np.empty((0, 3)), np.empty(0))
+    done = True
+    for r in range(len(pairs)):
+        if kind[pairs[r, 0]] == BOX or kind[pairs[r, 1]] == BOX:
+            done = False
+    nf = len(a)
+    if done and len(pairs):
+        row, rp, rn, rd = round_pairs(pairs, kind, x, rot, radius, height, margin, CAPSULE)
+    else:
+        row, rp, rn, rd = np.empty(0, dtype=np.int64), np.empty((0, 3)), np.empty((0, 3)), np.empty(0)
+    m = nf + len(row)
+    out_a, out_b = np.empty(m, dtype=np.int64), np.full(m, -1, dtype=np.int64)
+    point, normal, depth = np.empty((m, 3)), np.zeros((m, 3)), np.empty(m)
+    out_a[:nf], point[:nf], depth[:nf] = a, p, d
+    normal[:nf, 1] = 1.0
+    for c in range(len(row)):
+        out_a[nf + c], out_b[nf + c] = pairs[row[c], 0], pairs[row[c], 1]
+        for e in range(3):
+            point[nf + c, e], normal[nf + c, e] = rp[c, e], rn[c, e]
+        depth[nf + c] = rd[c]
+    return done, out_a, out_b, point, normal, depth

@@ -1,7 +1,8 @@
-"""A limp or powered ragdoll's per-frame loops compiled (numba, cached; imported only once
-a ragdoll is dynamic): the joints' spin damping, joint after joint, and the skeleton's
-local pose from the bodies. At 17 bodies numpy's cost per call was the whole bill (some
-sixteen 3x3 solves and a 4x4 inverse per body a frame), so these are plain loops. The
+"""A ragdoll's per-frame loops compiled (numba, cached; imported only by a scene with a
+ragdoll): the joints' spin damping, joint after joint, the skeleton's local pose from the
+bodies, and the bones' matrices to quaternions (unit_quats). At 17 bodies numpy's cost
+per call was the whole bill (some sixteen 3x3 solves and a 4x4 inverse per body a frame),
+so these are plain loops. The
 rotation matrices come from engine.physics.joint_kernels.rotations_into, the one builder
 the compiled physics uses."""
 
@@ -144,3 +145,43 @@ def _locals(order, parents, body_of, world, scale, out_t, out_m):
             for s in range(3):
                 out_m[k, r, s] = (p_inv[r, 0] * own[0, s] + p_inv[r, 1] * own[1, s]
                                   + p_inv[r, 2] * own[2, s]) / scale[node, s]
+
+
+@njit(cache=True)
+def unit_quats(m, out):
+    """out (K, 4) = quat.normalize(quat.from_matrix(m)) for rotation matrices m (K, 3, 3),
+    the same operations in the same order (Shepperd's method, its case the largest of the
+    diagonal and the trace, the first on a tie; then normalised twice), bit for bit: a
+    ragdoll's two calls a frame cost numpy some sixty calls."""
+    q = np.empty(4)
+    terms = np.empty(6)
+    for k in range(m.shape[0]):
+        a = m[k]
+        trace = a[0, 0] + a[1, 1] + a[2, 2]
+        case, best = 0, a[0, 0]
+        for e, value in ((1, a[1, 1]), (2, a[2, 2]), (3, trace)):
+            if value > best:
+                case, best = e, value
+        if case == 0:
+            t = 1.0 + a[0, 0] - a[1, 1] - a[2, 2]
+        elif case == 1:
+            t = 1.0 + a[1, 1] - a[0, 0] - a[2, 2]
+        elif case == 2:
+            t = 1.0 + a[2, 2] - a[0, 0] - a[1, 1]
+        else:
+            t = 1.0 + trace
+        r = np.sqrt(t) * 2
+        terms[0], terms[1], terms[2] = a[2, 1] - a[1, 2], a[0, 2] - a[2, 0], a[1, 0] - a[0, 1]
+        terms[3], terms[4], terms[5] = a[0, 1] + a[1, 0], a[0, 2] + a[2, 0], a[1, 2] + a[2, 1]
+        for e in range(4):
+            q[e] = terms[_SHEPPERD[case, e]] / r
+        q[case] = 0.25 * r
+        for _ in range(2):
+            norm = np.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+            for e in range(4):
+                q[e] = q[e] / norm
+        for e in range(4):
+            out[k, e] = q[e]
+
+
+_SHEPPERD = np.array([[0, 3, 4, 0], [3, 0, 5, 1], [4, 5, 0, 2], [0, 1, 2, 0]])   # quat.from_matrix's table

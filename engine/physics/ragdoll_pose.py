@@ -25,8 +25,11 @@ from engine.physics.ragdoll_fit import Fit
 def bodies_from_world(f: Fit, world: np.ndarray, model: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Capsule centres (K, 3) and orientations (K, 4) in the world, from the skeleton's
     model-space node matrices `world` (N, 4, 4) and the model matrix (rigid)."""
+    from engine.physics.ragdoll_kernels import unit_quats
+
     m = model @ world[f.joint]
-    qj = quat.normalize(quat.from_matrix(m[:, :3, :3]))
+    qj = np.empty((len(m), 4))
+    unit_quats(np.ascontiguousarray(m[:, :3, :3]), qj)   # quat.normalize(quat.from_matrix(...)), compiled
     x = m[:, :3, 3] + np.einsum("kij,kj->ki", m[:, :3, :3], f.centre)
     return x, quat.normalize(quat.mul(qj, f.offset))
 
@@ -37,7 +40,7 @@ def local_pose_from_bodies(f: Fit, skeleton, x: np.ndarray, q: np.ndarray, model
     is; joints without a body keep `frozen_t`, `frozen_r` (their local pose when the
     ragdoll took over). `scale` (N, 3): the local scales, kept. The walk down the tree
     is compiled (engine.physics.ragdoll_kernels.local_pose)."""
-    from engine.physics.ragdoll_kernels import local_pose
+    from engine.physics.ragdoll_kernels import local_pose, unit_quats
 
     k = len(f.bones)
     out_t, out_m = np.empty((k, 3)), np.empty((k, 3, 3))
@@ -47,7 +50,9 @@ def local_pose_from_bodies(f: Fit, skeleton, x: np.ndarray, q: np.ndarray, model
                f.body_of, frozen_t64, frozen_r64, scale, out_t, out_m)
     lt, lr = frozen_t.copy(), frozen_r.copy()   # the pose's own dtype, the body bones' entries replaced
     lt[f.joint] = out_t
-    lr[f.joint] = quat.normalize(quat.from_matrix(out_m))
+    qr = np.empty((k, 4))
+    unit_quats(out_m, qr)   # quat.normalize(quat.from_matrix(out_m)), compiled
+    lr[f.joint] = qr
     return lt, lr
 
 
