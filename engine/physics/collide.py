@@ -106,6 +106,8 @@ def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
     if rot is None:
         rot = quat.to_matrix(b.q)
     pairs = c.candidates(b, rot)
+    if not len(pairs) and not c.floor:   # nothing near anything (a hanging chain): no call at all
+        return Contacts(*_NONE)
     f = np.ascontiguousarray
     done, *found = with_round_pairs(c.floor, pairs, f(c.kind, dtype=np.int64), f(c.half, dtype=float),
                                     f(c.radius, dtype=float), f(c.height, dtype=float), f(b.inv_mass, dtype=float),

@@ -54,7 +54,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     c.cache["contacts"] = con   # for inspection (World.contacts)
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)
-        return np.zeros(0, dtype=int)
+        return _NO_LIMITS[0]
     if (held is not None and held.any()) or len(lim[0]):   # the islands to solve exactly, picked compiled
         exact, ids, where, on = _pick(label, held, lim, con, joints)
     else:
@@ -132,13 +132,17 @@ def _limit_rows(limits, b: Bodies):
     engine.physics.cone_twist.ConeTwistLimits: anything with `rows(q)`), a list of them, or None."""
     sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
     if not sets:
-        return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
+        return _NO_LIMITS
     kinds = [type(s) for s in sets]
     if kinds in ([HingeLimits], [ConeTwistLimits], [HingeLimits, ConeTwistLimits]):   # a World's: one call
         return near_rows(sets[0] if kinds[0] is HingeLimits else None, sets[-1] if kinds[-1] is ConeTwistLimits
                          else None, b.q)
     parts = [s.rows(b.q) for s in sets]
     return tuple(np.concatenate([p[k] for p in parts]) for k in range(4))
+
+
+_NO_LIMITS = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0))  # shared:
+# empty arrays cannot change in place
 
 
 def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between, reproject,
