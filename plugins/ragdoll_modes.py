@@ -42,7 +42,8 @@ class State:
     hits: list[dict] = field(default_factory=list)   # scripted, sorted by time
     index: np.ndarray = None      # (K,) their physics body indices
     state: str = "kinematic"
-    prev: tuple | None = None     # the last animated body poses (x, q)
+    prev: tuple | None = None     # the last animated body poses (x, q); this and the three below are
+                                  # not kept while limp (`animated`: nothing reads them then)
     before: np.ndarray | None = None   # the animated orientations a frame before this one's
     anim: tuple | None = None     # this frame's animated bodies (x, q, v, w)
     anim_joints: np.ndarray | None = None   # (N, 3) this frame's animated joints, world
@@ -60,13 +61,18 @@ class State:
     pelvis_force: float = 0.0     # N: the pelvis spring's force last frame
 
 
-def animated(app, st: State, dt: float | None) -> None:
-    """This frame's animated bodies (and their finite-difference velocities since the
-    last frame), joints and local pose, from the character's pose now."""
+def animated(app, st: State, dt: float | None, bodies: bool = True) -> None:
+    """This frame's animated joints and, with `bodies`, bodies (and their finite-difference
+    velocities since the last frame) and local pose, from the character's pose now. Limp,
+    nothing reads the bodies or the local pose (the tracking error reads the joints), so
+    they are left as they were: the get-up starts them afresh."""
     from engine.physics.ragdoll_pose import bodies_from_world
 
     ch = app.world.get(st.entity, Character)
     model = app.world.get(st.entity, Transform).matrix()
+    st.anim_joints = (model @ ch.world)[:, :3, 3].copy()
+    if not bodies:
+        return
     x, q = bodies_from_world(st.fit, ch.world, model)
     if st.prev is None or dt is None:
         v, w = np.zeros_like(x), np.zeros_like(x)
@@ -78,7 +84,6 @@ def animated(app, st: State, dt: float | None) -> None:
     st.before = q if st.prev is None else st.prev[1]
     st.prev = (x, q)
     st.anim = (x, q, v, w)
-    st.anim_joints = (model @ ch.world)[:, :3, 3].copy()
     st.anim_local = (ch.pool.T[:, ch.index].copy(), ch.pool.R[:, ch.index].copy())
 
 
@@ -159,7 +164,7 @@ def frame(app, ps, st: State, dt: float) -> None:
     """This frame's work for ragdoll `st`, before the physics step."""
     from plugins.ragdoll_hits import due, touched
 
-    animated(app, st, dt)
+    animated(app, st, dt, st.state != "limp")
     st.clock += dt
     pushes = [(h["body"], h["impulse"]) for h in due(st.hits, app.frame * dt, (app.frame + 1) * dt)]
     key = any(p is None for p in st.pending)
