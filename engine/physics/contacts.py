@@ -19,9 +19,8 @@ from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders, Contacts
 from engine.physics.cone_twist import ConeTwistLimits, near_rows
 from engine.physics.constraints import arrays
-from engine.physics.contact_tuning import BETA, BOUNCE_SPEED, PUSH_SPEED, SLOP, push_speed
+from engine.physics.contact_tuning import BETA, BOUNCE_SPEED, PUSH_SPEED, SLOP
 from engine.physics.limits import HingeLimits
-from engine.physics.restitution import thresholds
 
 TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
 ITERATIONS = 800     # passes at most per island (velocities; the split impulses the same) ...
@@ -226,20 +225,19 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     iterative_kernel) on the contacts of islands without joints, their rows in the exact
     islands' sides form and swept by the same row update; towers the sweeps left
     unsettled solved exactly in between (_redo)."""
+    from engine.physics.contact_rules import iterative as inputs
+
     ik = iterative_kernel
     n = len(b)
-    ia = con.a.astype(np.int64)
-    ib = np.where(con.b < 0, n, con.b).astype(np.int64)
-    mu = c.pair_friction(con.a, con.b)
-    e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
-    old = c.cache.get("warm") or _NO_WARM
     f = np.ascontiguousarray
+    ia, ib, lab, mu, e, fast, bias, touched = inputs(con.a, con.b, n, label, f(con.depth, dtype=float), c.mu,
+                                                    float(c.friction), f(c.restitution, dtype=float), h, _TUNE)
+    old = c.cache.get("warm") or _NO_WARM
     start_v = b.v.copy()
     body, jac, wjt, eff, lo, hi, bound, mus, lam, u, order, starts, done, keys, local = ik.solve(
-        ia, ib, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float),
-        label[ia].astype(np.int64), b.x, rot, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float),
-        f(mu, dtype=float), e, thresholds(con.depth, h), *old, WARM_REACH, h, TOLERANCE, BUDGET, ITERATIONS)
-    bias = push_speed(con.depth, h)
+        ia, ib, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float), lab, b.x, rot,
+        b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), mu, e, fast, *old, WARM_REACH, h, TOLERANCE,
+        BUDGET, ITERATIONS)
     if not done.all():
         body_speed = np.linalg.norm(pad_zero(start_v), axis=1)
         redo = _redo(con, order, starts, done, np.maximum(body_speed[ia], body_speed[ib]))
@@ -255,8 +253,7 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
                            0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, h, TOLERANCE, BUDGET,
                            ITERATIONS, PUSH_SPEED)
     c.cache["warm"] = tuple(warm)
-    touched = np.unique(np.concatenate([ia, ib]))
-    return touched[touched < n]
+    return touched
 
 
 _NO_WARM = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)))   # no last step to start from

@@ -21,6 +21,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from engine.physics.contact_rules import pairs as pair_rules
+from engine.physics.contact_rules import speeds as row_speeds
 from engine.physics.island_kernel import impulses, push, speeds
 from engine.physics.island_rows import build
 from engine.physics.joint_kernels import blocks, inverse_inertia, rotations
@@ -146,9 +148,8 @@ def picked(exact, ids, where, on, ca, cb, point, normal, depth, la, lb, laxis, g
     """`island` from the step's whole contact list: the contacts `exact` picks (engine.
     physics.exact_pick) and the near limits (la, lb, laxis and their gaps), with each
     row's depth, restitution threshold and push-out speed and each contact's friction
-    (the geometric mean of its bodies' mu_body, `friction` against the world) made here,
-    by the rules of engine.physics.restitution.thresholds, contacts_exact.bias_of and
-    Colliders.pair_friction (`tune`: BOUNCE_SPEED, SLOP, BETA, PUSH_SPEED). Returns
+    (the geometric mean of its bodies' mu_body, `friction` against the world) made here
+    (engine.physics.contact_rules; `tune`: BOUNCE_SPEED, SLOP, BETA, PUSH_SPEED). Returns
     lambda, this system's key, the picked contacts' points (the next step's warm start),
     whether the push-out or drift moved a jointed body of an island whose contacts touch
     one (`held` (N,): then the joints are put back), and the bodies touched."""
@@ -159,15 +160,11 @@ def picked(exact, ids, where, on, ca, cb, point, normal, depth, la, lb, laxis, g
     d = np.empty(m)
     for c in range(m):
         d[c] = depth[sel[c]] if c < nc else -gap[c - nc]
-    fast, bias, mu_c = np.empty(m), np.empty(m), np.empty(nc)
-    bounce_speed, slop, beta, push_most = tune[0], tune[1], tune[2], tune[3]
-    for c in range(m):
-        fast[c] = -max(bounce_speed, max(-d[c], 0.0) / h)
-        bias[c] = beta * (d[c] - slop) / h if d[c] > slop else 0.0
-        if c < nc:
-            bias[c] = min(bias[c], push_most)
-            other = friction if pb[c] < 0 else mu_body[pb[c]]
-            mu_c[c] = np.sqrt(mu_body[pa[c]] * other)
+    push_most = tune[3]
+    fast_c, bias_c = row_speeds(d[:nc], h, tune, push_most)
+    fast_l, bias_l = row_speeds(d[nc:], h, tune, np.inf)   # a limit's push-out is not bounded
+    fast, bias = np.concatenate((fast_c, fast_l)), np.concatenate((bias_c, bias_l))
+    mu_c = pair_rules(pa, pb, mu_body, friction, rest)[0]
     n_rows = 0
     for k in range(len(cons[0])):
         n_rows += 3 if cons[0][k] == 0 else (2 if cons[0][k] == 2 else 1)
