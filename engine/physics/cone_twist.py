@@ -129,18 +129,16 @@ def near_rows(hinges, cones, q: np.ndarray):
     """Both kinds' limit rows to solve now (engine.physics.limits.rows' then rows' here,
     in that order), measured and picked in one compiled call (cone_twist_kernel)."""
     from engine.physics.cone_twist_kernel import near_rows as kernel
-    from engine.physics.limits import HingeLimits
 
-    hinges = hinges if hinges is not None else HingeLimits(*_NONE_HINGE)
-    cones = cones if cones is not None else ConeTwistLimits(*_NONE_CONE)
     f = np.ascontiguousarray
-    i64 = np.int64
-    return kernel(f(hinges.a, dtype=i64), f(hinges.b, dtype=i64), f(hinges.axis_b, dtype=float),
-                  f(hinges.rest, dtype=float), f(hinges.lo, dtype=float), f(hinges.hi, dtype=float),
-                  f(cones.a, dtype=i64), f(cones.b, dtype=i64),
-                  *(f(getattr(cones, k), dtype=float) for k in ("axis_a", "axis_b", "ref_a", "ref_b", "swing",
-                                                                  "twist_lo", "twist_hi")),
-                  pad_q(q), MARGIN)
+    h = _NONE_HINGE if hinges is None else (
+        f(hinges.a, dtype=np.int64), f(hinges.b, dtype=np.int64), f(hinges.axis_b, dtype=float),
+        f(hinges.rest, dtype=float), f(hinges.lo, dtype=float), f(hinges.hi, dtype=float))
+    c = _NONE_CONE if cones is None else (
+        f(cones.a, dtype=np.int64), f(cones.b, dtype=np.int64), f(cones.axis_a, dtype=float),
+        f(cones.axis_b, dtype=float), f(cones.ref_a, dtype=float), f(cones.ref_b, dtype=float),
+        f(cones.swing, dtype=float), f(cones.twist_lo, dtype=float), f(cones.twist_hi, dtype=float))
+    return kernel(*h, *c, pad_q(q), MARGIN)
 
 
 _NONE_HINGE = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 4)),
