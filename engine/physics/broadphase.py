@@ -29,6 +29,8 @@ def bounds(kind: np.ndarray, half: np.ndarray, radius: np.ndarray, height: np.nd
 
 def _grow(margin) -> np.ndarray:
     """`margin` as the compiled loops take it: one value (1,) for all, or one per body."""
+    if isinstance(margin, float | int):   # the usual case, checked first: np.ndim costs a microsecond
+        return np.array([float(margin)])
     return np.full(1, float(margin)) if np.ndim(margin) == 0 else np.ascontiguousarray(margin, dtype=float)
 
 

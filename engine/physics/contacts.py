@@ -12,6 +12,8 @@ penetration). No matrix over the whole scene is ever formed.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from engine.physics import collide, contacts_exact, islands, iterative_kernel, joint_kernels
@@ -206,12 +208,18 @@ def _coupled(c: Colliders, b: Bodies, con: Contacts, exact: np.ndarray, lim, ids
         f(con.depth, dtype=float), lim[0], lim[1], f(lim[2], dtype=float), f(lim[3], dtype=float), c.mu,
         float(c.friction), f(c.restitution, dtype=float), arrays(joints), _NO_HELD if held is None else held, b.x,
         b.q, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
-        0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, _TUNE, old["key"], old["point"],
+        _drift_cap(gravity, h), _TUNE, old["key"], old["point"],
         old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
     c.cache["coupled"] = {"key": key, "point": point, "lam": lam}   # the next step's warm start
     if again and reproject is not None:
         reproject()
     return touched
+
+
+def _drift_cap(gravity, h: float) -> float:
+    """The drift's cap |g| h (0: no drift): np.linalg.norm's sqrt(g . g) without its
+    checks (a microsecond and a half a call, twice a sub-step)."""
+    return 0.0 if gravity is None else math.sqrt(float(np.dot(gravity, gravity))) * h
 
 
 _TUNE = np.array([BOUNCE_SPEED, SLOP, BETA, PUSH_SPEED])   # coupled_kernel.picked's tunings, in its order
@@ -250,7 +258,7 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
         b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
     *warm, b.q = ik.settle(body, jac, wjt, eff, lo, hi, bound, mus, lam, order, starts, keys, local, b.x,
                            f(b.q, dtype=float), b.v - start_v, f(b.inv_mass, dtype=float), bias,
-                           0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, h, TOLERANCE, BUDGET,
+                           _drift_cap(gravity, h), h, TOLERANCE, BUDGET,
                            ITERATIONS, PUSH_SPEED)
     c.cache["warm"] = tuple(warm)
     return touched
