@@ -35,9 +35,15 @@ def test_the_compiled_rules_are_numpys_bit_for_bit():
     assert np.array_equal(mu, c.pair_friction(a, b))
     assert np.array_equal(e, np.maximum(c.restitution[a], np.append(c.restitution, 0.0)[b]))
     label = rng.integers(0, n, size=n)
-    ia, ib, lab, mu2, e2, fast2, bias2, touched = iterative(a, b, n, label, depth, c.mu, 0.7, c.restitution, h, TUNE)
-    assert np.array_equal(ia, a) and np.array_equal(ib, np.where(b < 0, n, b)) and np.array_equal(lab, label[a])
-    assert np.array_equal(mu2, mu) and np.array_equal(e2, e) and np.array_equal(fast2, fast)
-    assert np.array_equal(bias2, bias)
-    want = np.unique(np.concatenate([a, b]))
-    assert np.array_equal(touched, want[want >= 0])
+    point, normal = rng.normal(size=(m, 3)), rng.normal(size=(m, 3))
+    for skip in (np.zeros(0, dtype=bool), rng.uniform(size=m) < 0.3):
+        keep = np.ones(m, dtype=bool) if not len(skip) else ~skip
+        ia, ib, p, nrm, d, lab, mu2, e2, fast2, bias2, touched = iterative(skip, a, b, point, normal, depth, n, label,
+                                                                       c.mu, 0.7, c.restitution, h, TUNE)
+        assert np.array_equal(ia, a[keep]) and np.array_equal(ib, np.where(b < 0, n, b)[keep])
+        assert np.array_equal(lab, label[a[keep]]) and np.array_equal(p, point[keep])
+        assert np.array_equal(nrm, normal[keep]) and np.array_equal(d, depth[keep])
+        assert np.array_equal(mu2, mu[keep]) and np.array_equal(e2, e[keep]) and np.array_equal(fast2, fast[keep])
+        assert np.array_equal(bias2, bias[keep])
+        want = np.unique(np.concatenate([a[keep], b[keep]]))
+        assert np.array_equal(touched, want[want >= 0]) and len(ia) == keep.sum() > 100

@@ -41,18 +41,23 @@ def pairs(a, b, mu_body, friction, rest):
 
 
 @njit(cache=True)
-def iterative(a, b, n, label, depth, mu_body, friction, rest, h, tune):
-    """The iterative islands' inputs (engine.physics.iterative_kernel.solve): bodies ia,
-    ib (the world as body n), each contact's island label[a], friction, restitution,
-    threshold and push-out speed, and the bodies the contacts touch (sorted)."""
-    m = len(a)
+def iterative(skip, a, b, point, normal, depth, n, label, mu_body, friction, rest, h, tune):
+    """The iterative islands' inputs (engine.physics.iterative_kernel.solve) from the
+    contacts not in `skip` (M, bool; empty: none skipped, the exact islands' taken):
+    bodies ia, ib (the world as body n), their points, normals and depths, each
+    contact's island label[a], friction, restitution, threshold and push-out speed, and
+    the bodies the contacts touch (sorted)."""
+    sel = np.flatnonzero(~skip) if len(skip) else np.arange(len(a))
+    m = len(sel)
     ia, ib, lab = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+    sa, sb = a[sel], b[sel]
     mark = np.zeros(n, dtype=np.bool_)
     for c in range(m):
-        ia[c], ib[c], lab[c] = a[c], b[c] if b[c] >= 0 else n, label[a[c]]
-        mark[a[c]] = True
-        if b[c] >= 0:
-            mark[b[c]] = True
-    mu, e = pairs(a, b, mu_body, friction, rest)
-    fast, bias = speeds(depth, h, tune, tune[3])
-    return ia, ib, lab, mu, e, fast, bias, np.flatnonzero(mark)
+        ia[c], ib[c], lab[c] = sa[c], sb[c] if sb[c] >= 0 else n, label[sa[c]]
+        mark[sa[c]] = True
+        if sb[c] >= 0:
+            mark[sb[c]] = True
+    d = depth[sel]
+    mu, e = pairs(sa, sb, mu_body, friction, rest)
+    fast, bias = speeds(d, h, tune, tune[3])
+    return ia, ib, point[sel], normal[sel], d, lab, mu, e, fast, bias, np.flatnonzero(mark)

@@ -65,13 +65,14 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
         touched.append(_exact(c, b, con, lim, h, held, between, reproject, joints=joints, gravity=gravity,
                               picked=(exact, ids, where, on)))
     if exact is None or not exact.all():
-        touched.append(_iterative(c, b, rot, con if exact is None else _subset(con, ~exact), label, h, gravity))
+        touched.append(_iterative(c, b, rot, con, label, h, gravity, _NO_HELD if exact is None else exact))
     else:
         c.cache.pop("warm", None)
     return touched[0] if len(touched) == 1 else np.unique(np.concatenate(touched))
 
 
 _NO_JOINTS = np.zeros(0, dtype=np.int64)
+_NO_HELD = np.zeros(0, dtype=bool)   # no jointed body; as _iterative's `skip`, no contact left out
 
 
 def _pick(label: np.ndarray, held, lim, con: Contacts, joints) -> tuple:
@@ -223,30 +224,31 @@ def _drift_cap(gravity, h: float) -> float:
 
 
 _TUNE = np.array([BOUNCE_SPEED, SLOP, BETA, PUSH_SPEED])   # coupled_kernel.picked's tunings, in its order
-_NO_HELD = np.zeros(0, dtype=bool)
 _NO_SYSTEM = {"key": np.zeros(0, dtype=np.int64), "point": np.zeros((0, 3)), "lam": np.zeros(0)}
 
 
 def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float,
-               gravity=None) -> np.ndarray:
+               gravity=None, skip: np.ndarray = _NO_HELD) -> np.ndarray:
     """The compiled stages (engine.physics.pgs, in two calls: engine.physics.
-    iterative_kernel) on the contacts of islands without joints, their rows in the exact
-    islands' sides form and swept by the same row update; towers the sweeps left
-    unsettled solved exactly in between (_redo)."""
+    iterative_kernel) on the contacts of islands without joints (`con`'s, less those in
+    `skip`: the exact islands'), their rows in the exact islands' sides form and swept
+    by the same row update; towers the sweeps left unsettled solved exactly in between
+    (_redo)."""
     from engine.physics.contact_rules import iterative as inputs
 
     ik = iterative_kernel
     n = len(b)
     f = np.ascontiguousarray
-    ia, ib, lab, mu, e, fast, bias, touched = inputs(con.a, con.b, n, label, f(con.depth, dtype=float), c.mu,
-                                                    float(c.friction), f(c.restitution, dtype=float), h, _TUNE)
+    ia, ib, point, normal, depth, lab, mu, e, fast, bias, touched = inputs(
+        skip, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float), n,
+        label, c.mu, float(c.friction), f(c.restitution, dtype=float), h, _TUNE)
     old = c.cache.get("warm") or _NO_WARM
     start_v = b.v.copy()
     body, jac, wjt, eff, lo, hi, bound, mus, lam, u, order, starts, done, keys, local = ik.solve(
-        ia, ib, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float), lab, b.x, rot,
-        b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), mu, e, fast, *old, WARM_REACH, h, TOLERANCE,
-        BUDGET, ITERATIONS)
+        ia, ib, point, normal, depth, lab, b.x, rot, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float),
+        mu, e, fast, *old, WARM_REACH, h, TOLERANCE, BUDGET, ITERATIONS)
     if not done.all():
+        con = Contacts(ia, np.where(ib == n, -1, ib), point, normal, depth)   # the contacts solved here
         body_speed = np.linalg.norm(pad_zero(start_v), axis=1)
         redo = _redo(con, order, starts, done, np.maximum(body_speed[ia], body_speed[ib]))
         before_w = b.w.copy()
