@@ -82,7 +82,7 @@ def _pick(label: np.ndarray, held, lim, con: Contacts, joints) -> tuple:
     from engine.physics.exact_pick import pick
 
     cons = None if joints is None or not len(joints.kind) else arrays(joints)
-    return pick(label, np.zeros(0, dtype=bool) if held is None else held, lim[0], lim[1], con.a, con.b,
+    return pick(label, _NO_HELD if held is None else held, lim[0], lim[1], con.a, con.b,
                 _NO_JOINTS if cons is None else cons[1], _NO_JOINTS if cons is None else cons[2])
 
 
