@@ -56,15 +56,18 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)
         return _NO_LIMITS[0]
-    if (held is not None and held.any()) or len(lim[0]):   # the islands to solve exactly, picked compiled
+    count = np.count_nonzero   # a tenth of ndarray.any's cost on small masks
+    if (held is not None and count(held)) or len(lim[0]):   # the islands to solve exactly, picked compiled
         exact, ids, where, on = _pick(label, held, lim, con, joints)
+        n_exact = count(exact)
     else:
         exact = ids = where = on = None
+        n_exact = 0
     touched = []
-    if exact is not None and (exact.any() or len(lim[0])):
+    if n_exact or len(lim[0]):
         touched.append(_exact(c, b, con, lim, h, held, between, reproject, joints=joints, gravity=gravity,
                               picked=(exact, ids, where, on)))
-    if exact is None or not exact.all():
+    if n_exact < len(con):
         touched.append(_iterative(c, b, rot, con, label, h, gravity, _NO_HELD if exact is None else exact))
     else:
         c.cache.pop("warm", None)
