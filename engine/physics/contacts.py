@@ -12,15 +12,17 @@ penetration). No matrix over the whole scene is ever formed.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from engine.physics import collide, contacts_exact, islands, iterative_kernel, joint_kernels
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders, Contacts
 from engine.physics.cone_twist import ConeTwistLimits, near_rows
-from engine.physics.contact_tuning import PUSH_SPEED, push_speed
+from engine.physics.constraints import arrays
+from engine.physics.contact_tuning import BETA, BOUNCE_SPEED, PUSH_SPEED, SLOP
 from engine.physics.limits import HingeLimits
-from engine.physics.restitution import thresholds
 
 TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
 ITERATIONS = 800     # passes at most per island (velocities; the split impulses the same) ...
@@ -49,30 +51,43 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))   # compiled: 1 us, not 5
     con = collide.find(c, b, rot)
     lim = _limit_rows(limits, b, REACH * h)
-    n = len(b)
     moving = b.inv_mass > 0
     label = islands.link(c.islands, con.a, con.b, moving)   # kept step to step (engine.physics.islands)
     c.cache["contacts"] = con   # for inspection (World.contacts)
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)
-        return np.zeros(0, dtype=int)
-    exact = np.zeros(len(con), dtype=bool)
-    if (held is not None and held.any()) or len(lim[0]):
-        marked = np.zeros(n, dtype=bool)
-        if held is not None:
-            marked[label[held]] = True
-        marked[label[lim[0]]] = True
-        marked[label[lim[1][lim[1] >= 0]]] = True
-        exact = marked[label[con.a]] | ((con.b >= 0) & marked[label[np.maximum(con.b, 0)]])
-    touched = [np.zeros(0, dtype=int)]
-    if exact.any() or len(lim[0]):
-        touched.append(_exact(c, b, _subset(con, exact), lim, h, held, between, reproject, joints=joints,
-                              gravity=gravity))
-    if not exact.all():
-        touched.append(_iterative(c, b, rot, _subset(con, ~exact), label, h, gravity))
+        return _NO_LIMITS[0]
+    count = np.count_nonzero   # a tenth of ndarray.any's cost on small masks
+    if (held is not None and count(held)) or len(lim[0]):   # the islands to solve exactly, picked compiled
+        exact, ids, where, on = _pick(label, held, lim, con, joints)
+        n_exact = count(exact)
+    else:
+        exact = ids = where = on = None
+        n_exact = 0
+    touched = []
+    if n_exact or len(lim[0]):
+        touched.append(_exact(c, b, con, lim, h, held, between, reproject, joints=joints, gravity=gravity,
+                              picked=(exact, ids, where, on)))
+    if n_exact < len(con):
+        touched.append(_iterative(c, b, rot, con, label, h, gravity, _NO_HELD if exact is None else exact))
     else:
         c.cache.pop("warm", None)
-    return np.unique(np.concatenate(touched))
+    return touched[0] if len(touched) == 1 else np.unique(np.concatenate(touched))
+
+
+_NO_JOINTS = np.zeros(0, dtype=np.int64)
+_NO_HELD = np.zeros(0, dtype=bool)   # no jointed body; as _iterative's `skip`, no contact left out
+
+
+def _pick(label: np.ndarray, held, lim, con: Contacts, joints) -> tuple:
+    """engine.physics.exact_pick.pick on this step's contacts and near limits: the
+    contacts in islands with a jointed body or a near limit, and the exact solve's
+    bodies (with every body `joints` reach from them)."""
+    from engine.physics.exact_pick import pick
+
+    cons = None if joints is None or not len(joints.kind) else arrays(joints)
+    return pick(label, _NO_HELD if held is None else held, lim[0], lim[1], con.a, con.b,
+                _NO_JOINTS if cons is None else cons[1], _NO_JOINTS if cons is None else cons[2])
 
 
 def _redo(con: Contacts, order: np.ndarray, starts: np.ndarray, done: np.ndarray,
@@ -124,7 +139,7 @@ def _limit_rows(limits, b: Bodies, reach: float = 0.0):
     a World's also gets the rows its bodies close on within `reach` seconds (cone_twist.near_rows)."""
     sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
     if not sets:
-        return np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
+        return _NO_LIMITS
     kinds = [type(s) for s in sets]
     if kinds in ([HingeLimits], [ConeTwistLimits], [HingeLimits, ConeTwistLimits]):   # a World's: one call
         return near_rows(sets[0] if kinds[0] is HingeLimits else None, sets[-1] if kinds[-1] is ConeTwistLimits
@@ -133,31 +148,26 @@ def _limit_rows(limits, b: Bodies, reach: float = 0.0):
     return tuple(np.concatenate([p[k] for p in parts]) for k in range(4))
 
 
+_NO_LIMITS = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0))  # shared:
+# empty arrays cannot change in place
+
+
 def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between, reproject,
-           strict: bool = False, joints=None, gravity=None) -> np.ndarray | None:
+           strict: bool = False, joints=None, gravity=None, picked=None) -> np.ndarray | None:
     """The exact solve on the bodies these contacts and limits touch, as a compact set
-    (the rest of the scene does not enter its matrices); with `joints`, also every body
-    jointed to those, and the joints' rows (a ragdoll: _coupled)."""
-    ids = np.unique(np.concatenate([con.a, con.b, lim[0], lim[1]]))
-    ids = ids[ids >= 0]
-    on = None
-    if joints is not None and len(joints.kind):
-        ja, jb = joints.a, np.where(joints.b < 0, len(b), joints.b)   # the world padded, never marked
-        mark = np.zeros(len(b) + 1, dtype=bool)
-        mark[ids] = True
-        while True:   # every body the joints reach from these
-            on = mark[ja] | mark[jb]
-            grown = mark.copy()
-            grown[ja[on]] = grown[jb[on]] = True
-            grown[-1] = False
-            if grown.sum() == mark.sum():
-                break
-            mark = grown
-        ids = np.flatnonzero(mark[:-1])
-    where = np.full(len(b) + 1, -1)   # a body's index in the island (-1: the world, or not in it)
-    where[ids] = np.arange(len(ids))
-    if on is not None and on.any():
-        return _coupled(c, b, con, lim, ids, where, on, h, held, reproject, joints, gravity)
+    (the rest of the scene does not enter its matrices). `picked`: _pick's answer (the
+    contacts to take of `con`, the bodies, their index among them, the joints reaching
+    them); with joints among it, a ragdoll's system (_coupled). None: all of `con`."""
+    if picked is None:
+        ids = np.unique(np.concatenate([con.a, con.b, lim[0], lim[1]]))
+        ids = ids[ids >= 0]
+        where = np.full(len(b) + 1, -1)   # a body's index in the island (-1: the world, or not in it)
+        where[ids] = np.arange(len(ids))
+    else:
+        exact, ids, where, on = picked
+        if on.any():
+            return _coupled(c, b, con, exact, lim, ids, where, on, h, held, reproject, joints, gravity)
+        con = _subset(con, exact)
     con_l = Contacts(where[con.a], where[con.b], con.point, con.normal, con.depth)
     lim_l = (where[lim[0]], where[lim[1]], lim[2], lim[3])
     sub = Bodies([b.names[k] for k in ids.tolist()], b.x[ids], b.q[ids], b.v[ids], b.w[ids], b.inv_mass[ids],
@@ -188,57 +198,62 @@ def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between,
     return ids[touched]
 
 
-def _coupled(c: Colliders, b: Bodies, con: Contacts, lim, ids: np.ndarray, where: np.ndarray, on: np.ndarray,
-             h: float, held, reproject, joints, gravity) -> np.ndarray:
+def _coupled(c: Colliders, b: Bodies, con: Contacts, exact: np.ndarray, lim, ids: np.ndarray, where: np.ndarray,
+             on: np.ndarray, h: float, held, reproject, joints, gravity) -> np.ndarray:
     """A ragdoll's island on its bodies `ids` (where: their index among them), with the
-    joints `on` that reach them: contacts, limits and joints in one system, solved with
-    the drift and the push-out in one compiled call (engine.physics.coupled_kernel.
-    island); the joints put back where the push-out moved a jointed body."""
+    contacts `exact` picks of `con` and the joints `on` that reach them: contacts, limits
+    and joints in one system, solved with the drift and the push-out in one compiled
+    call (engine.physics.coupled_kernel.picked, the rows' inputs made inside it); the
+    joints put back where the push-out moved a jointed body."""
     from engine.physics import coupled_kernel as cc  # lazily: only a ragdoll's scene compiles it
-    from engine.physics.constraints import arrays
 
     old = c.cache.get("coupled") or _NO_SYSTEM
-    depth = np.concatenate([con.depth, -lim[3]])
     f = np.ascontiguousarray
-    point = f(con.point, dtype=float)
-    lam, moved, touched, key = cc.island(
-        ids, where, con.a.astype(np.int64), con.b.astype(np.int64), point,
-        f(con.normal, dtype=float), lim[0].astype(np.int64), lim[1].astype(np.int64), f(lim[2], dtype=float), depth,
-        thresholds(depth, h), contacts_exact.bias_of(depth, len(con), h), f(c.pair_friction(con.a, con.b), dtype=float),
-        f(c.restitution, dtype=float), arrays(joints), on, int(joints.rows.sum()), b.x, b.q, b.v, b.w,
-        f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
-        0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, PUSH_SPEED, old["key"], old["point"],
+    lam, key, point, again, touched = cc.picked(
+        exact, ids, where, on, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float),
+        f(con.depth, dtype=float), lim[0], lim[1], f(lim[2], dtype=float), f(lim[3], dtype=float), c.mu,
+        float(c.friction), f(c.restitution, dtype=float), arrays(joints), _NO_HELD if held is None else held, b.x,
+        b.q, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
+        _drift_cap(gravity, h), _TUNE, old["key"], old["point"],
         old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
-    c.cache["coupled"] = {"key": key, "point": point.copy(), "lam": lam}   # the next step's warm start
-    if reproject is not None and held is not None and held[ids[touched]].any() and held[ids[moved]].any():
+    c.cache["coupled"] = {"key": key, "point": point, "lam": lam}   # the next step's warm start
+    if again and reproject is not None:
         reproject()
-    return ids[touched]
+    return touched
 
 
+def _drift_cap(gravity, h: float) -> float:
+    """The drift's cap |g| h (0: no drift): np.linalg.norm's sqrt(g . g) without its
+    checks (a microsecond and a half a call, twice a sub-step)."""
+    return 0.0 if gravity is None else math.sqrt(float(np.dot(gravity, gravity))) * h
+
+
+_TUNE = np.array([BOUNCE_SPEED, SLOP, BETA, PUSH_SPEED])   # coupled_kernel.picked's tunings, in its order
 _NO_SYSTEM = {"key": np.zeros(0, dtype=np.int64), "point": np.zeros((0, 3)), "lam": np.zeros(0)}
 
 
 def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float,
-               gravity=None) -> np.ndarray:
+               gravity=None, skip: np.ndarray = _NO_HELD) -> np.ndarray:
     """The compiled stages (engine.physics.pgs, in two calls: engine.physics.
-    iterative_kernel) on the contacts of islands without joints, their rows in the exact
-    islands' sides form and swept by the same row update; towers the sweeps left
-    unsettled solved exactly in between (_redo)."""
+    iterative_kernel) on the contacts of islands without joints (`con`'s, less those in
+    `skip`: the exact islands'), their rows in the exact islands' sides form and swept
+    by the same row update; towers the sweeps left unsettled solved exactly in between
+    (_redo)."""
+    from engine.physics.contact_rules import iterative as inputs
+
     ik = iterative_kernel
     n = len(b)
-    ia = con.a.astype(np.int64)
-    ib = np.where(con.b < 0, n, con.b).astype(np.int64)
-    mu = c.pair_friction(con.a, con.b)
-    e = np.maximum(c.restitution[ia], np.append(c.restitution, 0.0)[ib])
-    old = c.cache.get("warm") or _NO_WARM
     f = np.ascontiguousarray
+    ia, ib, point, normal, depth, lab, mu, e, fast, bias, touched = inputs(
+        skip, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float), n,
+        label, c.mu, float(c.friction), f(c.restitution, dtype=float), h, _TUNE)
+    old = c.cache.get("warm") or _NO_WARM
     start_v = b.v.copy()
     body, jac, wjt, eff, lo, hi, bound, mus, lam, u, order, starts, done, keys, local = ik.solve(
-        ia, ib, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float),
-        label[ia].astype(np.int64), b.x, rot, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float),
-        f(mu, dtype=float), e, thresholds(con.depth, h), *old, WARM_REACH, h, TOLERANCE, BUDGET, ITERATIONS)
-    bias = push_speed(con.depth, h)
+        ia, ib, point, normal, depth, lab, b.x, rot, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float),
+        mu, e, fast, *old, WARM_REACH, h, TOLERANCE, BUDGET, ITERATIONS)
     if not done.all():
+        con = Contacts(ia, np.where(ib == n, -1, ib), point, normal, depth)   # the contacts solved here
         body_speed = np.linalg.norm(pad_zero(start_v), axis=1)
         redo = _redo(con, order, starts, done, np.maximum(body_speed[ia], body_speed[ib]))
         before_w = b.w.copy()
@@ -250,11 +265,10 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
         b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
     *warm, b.q = ik.settle(body, jac, wjt, eff, lo, hi, bound, mus, lam, order, starts, keys, local, b.x,
                            f(b.q, dtype=float), b.v - start_v, f(b.inv_mass, dtype=float), bias,
-                           0.0 if gravity is None else float(np.linalg.norm(gravity)) * h, h, TOLERANCE, BUDGET,
+                           _drift_cap(gravity, h), h, TOLERANCE, BUDGET,
                            ITERATIONS, PUSH_SPEED)
     c.cache["warm"] = tuple(warm)
-    touched = np.unique(np.concatenate([ia, ib]))
-    return touched[touched < n]
+    return touched
 
 
 _NO_WARM = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)))   # no last step to start from

@@ -22,6 +22,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from engine.physics.contact_rules import pairs as pair_rules
+from engine.physics.contact_rules import speeds as row_speeds
 from engine.physics.island_kernel import impulses, push_eliminated, speeds
 from engine.physics.island_rows import build
 from engine.physics.joint_kernels import blocks, inverse_inertia, rotations
@@ -138,6 +140,44 @@ def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, 
             touched[ib[c]] = True
     scatter(ids, xs_new, qs_new, out, x, q, v, w)
     return lam, moved, touched, key
+
+
+@njit(cache=True)
+def picked(exact, ids, where, on, ca, cb, point, normal, depth, la, lb, laxis, gap, mu_body, friction, rest, cons,
+           held, x, q, v, w, inv_mass, inertia, h, cap, tune, old_key, old_point, old_lam, reach, resting, spin,
+           iterations, warm_iterations, tol):
+    """`island` from the step's whole contact list: the contacts `exact` picks (engine.
+    physics.exact_pick) and the near limits (la, lb, laxis and their gaps), with each
+    row's depth, restitution threshold and push-out speed and each contact's friction
+    (the geometric mean of its bodies' mu_body, `friction` against the world) made here
+    (engine.physics.contact_rules; `tune`: BOUNCE_SPEED, SLOP, BETA, PUSH_SPEED). Returns
+    lambda, this system's key, the picked contacts' points (the next step's warm start),
+    whether the push-out or drift moved a jointed body of an island whose contacts touch
+    one (`held` (N,): then the joints are put back), and the bodies touched."""
+    sel = np.flatnonzero(exact)
+    nc, m = len(sel), len(sel) + len(la)
+    pa, pb = ca[sel], cb[sel]
+    p = point[sel]
+    d = np.empty(m)
+    for c in range(m):
+        d[c] = depth[sel[c]] if c < nc else -gap[c - nc]
+    push_most = tune[3]
+    fast_c, bias_c = row_speeds(d[:nc], h, tune, push_most)
+    fast_l, bias_l = row_speeds(d[nc:], h, tune, np.inf)   # a limit's push-out is not bounded
+    fast, bias = np.concatenate((fast_c, fast_l)), np.concatenate((bias_c, bias_l))
+    mu_c = pair_rules(pa, pb, mu_body, friction, rest)[0]
+    n_rows = 0
+    for k in range(len(cons[0])):
+        n_rows += 3 if cons[0][k] == 0 else (2 if cons[0][k] == 2 else 1)
+    lam, moved, touched, key = island(ids, where, pa, pb, p, normal[sel], la, lb, laxis, d, fast, bias, mu_c, rest,
+                                      cons, on, n_rows, x, q, v, w, inv_mass, inertia, h, cap, push_most, old_key,
+                                      old_point, old_lam, reach, resting, spin, iterations, warm_iterations, tol)
+    hit = held_move = False
+    for i in range(len(ids)):
+        if len(held) and held[ids[i]]:
+            hit = hit or touched[i]
+            held_move = held_move or moved[i]
+    return lam, key, p, hit and held_move, ids[touched]
 
 
 @njit(cache=True)
