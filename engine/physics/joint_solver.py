@@ -39,8 +39,8 @@ class JointSolver:
         if not kernels_cached():
             from engine.core.system import log
 
-            log.warning("physics: compiling the joint solver's kernels (numba; once per checkout, 20 s to a "
-                        "minute and a half with the contact kernels a jointed scene needs)")
+            log.warning("physics: compiling the joint solver's kernels (numba; once per checkout, 20 s to two "
+                        "minutes with the contact kernels a jointed scene needs)")
 
     @classmethod
     def of(cls, j: Joints, n_bodies: int) -> JointSolver:
