@@ -22,7 +22,8 @@ OMEGA = 1.3   # the coupled system's passes over-relaxed: on a falling ragdoll's
               # come 3 to 30 times nearer the answer than 200 plain ones; from about 1.6 the
               # friction discs' projection makes them diverge
 SCHUR_OMEGA = 1.3  # the passes on the contacts' Schur complement (joints eliminated): on a falling ragdoll's
-                   # systems 80 land 10 to 100 times nearer the answer than 120 velocity-form ones did
+                   # systems 120 leave the median impulse 3e-6 of the largest from the answer (3e-2 after
+                   # 120 velocity-form passes over every row)
 
 
 @njit(cache=True)
@@ -131,25 +132,6 @@ def clip(lam, m, mu):
 
 
 @njit(cache=True)
-def error(k, rhs, lam, m):
-    """How far lambda is from the answer (m/s, rad/s): the largest of the rows' after the
-    contacts' velocity error and the contacts' (limits') speed into each other."""
-    n = len(rhs)
-    r = np.empty(n)
-    for i in range(n):
-        acc = -rhs[i]
-        for j in range(n):
-            acc += k[i, j] * lam[j]
-        r[i] = acc
-    worst = 0.0
-    for i in range(3 * m, len(rhs)):
-        worst = max(worst, abs(r[i]))
-    for c in range(m):
-        worst = max(worst, -r[3 * c])
-    return worst
-
-
-@njit(cache=True)
 def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb, omega=1.0):
     """Projected Gauss-Seidel on K lambda = rhs in velocity form, improving `lam` in
     place with the one row update (engine.physics.row_sweep, which the iterative islands
@@ -241,42 +223,50 @@ def schur_gauss_seidel(schur, rc, lam, m, mu, iterations, tol, omega=1.0):
 
 
 @njit(cache=True)
+def with_joints(lam_c, n, low, xt, lead, yj):
+    """The whole system's impulses (n,) from the contacts' and limits' lam_c (3 m,): the
+    joints' after them recovered from the elimination (island_direct.joints_back)."""
+    lam = np.zeros(n)
+    lam[:len(lam_c)] = lam_c
+    lam[len(lam_c):] = joints_back(low, xt, lead, yj, lam_c)
+    return lam
+
+
+@njit(cache=True)
 def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol):
     """The coupled system's impulses (3 m contact and limit rows, then the joints') that
-    bring the rows to `target` from velocities u (N + 1, 6): the direct answer where it
-    is inside every friction disc and leaves no dropped contact approaching faster than
-    its target, else projected Gauss-Seidel from the direct answer clipped (`iterations`
-    passes). Given `warm` (last step's impulses, where the caller found the system the
-    same one and the bodies still: a ragdoll lying down) of this system's length, the
-    passes carry on from it clipped (`warm_iterations`) over every row in velocity form,
-    without the direct solve, which lying down never holds (friction shared by joined
-    bodies): the joints' impulses carried from step to step too damp a lying ragdoll's
-    rocking, which the exact joints' let a limb keep up for seconds (measured: asleep
-    by 4 s instead of 6.5 s). The joints' rows (after the
-    contacts') are eliminated first (island_direct.eliminate), so both the direct
-    solve and the passes run on the contacts' Schur complement with the joints exact;
-    only where the joints' block cannot be factored do the passes sweep every row in
-    velocity form. Returns lambda, the velocity change (N + 1, 6) and the elimination
-    (ok, L, X^T, lead, S, eps) for the push-out (`push_eliminated`; ok False: none)."""
+    bring the rows to `target` from velocities u (N + 1, 6). Returns lambda, the velocity
+    change (N + 1, 6) and the elimination (ok, L, X^T, lead, S, eps) for the push-out
+    (`push_eliminated`; ok False: none made).
+
+    - Given `warm` of this system's length (last step's impulses, where the caller found
+      the system the same one and the bodies still: a ragdoll lying down), the passes
+      carry on from it clipped (`warm_iterations`) over every row in velocity form, with
+      no direct solve (lying down it never holds: friction shared by joined bodies) and
+      no elimination. The joints' impulses carried from step to step damp the rocking
+      that exact joints let a limb keep up for seconds (measured: asleep by 4 s, not 6.5).
+    - Else the joints' rows (after the contacts') are eliminated (island_direct.
+      eliminate) and the direct answer found on the contacts' Schur complement; where it
+      leaves a friction disc or a dropped contact approaching faster than its target,
+      `iterations` passes on that Schur complement from it clipped, the joints exact.
+    - Only where the joints' block cannot be factored do the passes sweep every row."""
     n = len(target)
     nc = 3 * m
     rhs = target - speeds(body, jac, u)
-    eps = regularisation(k)
-    ok = False
-    low, xt, lead, yj = np.zeros((0, 0)), np.zeros((nc, 0)), np.zeros(nc, dtype=np.int64), np.zeros(0)
-    schur, rc = np.zeros((nc, nc)), np.zeros(nc)
-    if n > nc:
-        ok, low, xt, lead, yj, schur, rc = eliminate(k, rhs, nc, eps)
-    elim = (ok, low, xt, lead, schur, eps)
+    none = (False, np.zeros((0, 0)), np.zeros((nc, 0)), np.zeros(nc, dtype=np.int64), np.zeros((nc, nc)), 0.0)
     if len(warm) == n:
         lam = clip(warm, m, mu)
         gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, warm_iterations, tol, len(u), OMEGA)
-        return lam, change(body, wjt, lam, len(u)), elim
+        return lam, change(body, wjt, lam, len(u)), none
+    eps = regularisation(k)
+    ok = False
+    if n > nc:
+        ok, low, xt, lead, yj, schur, rc = eliminate(k, rhs, nc, eps)
     if ok:
-        lam = np.zeros(n)
-        lam[:nc] = active_set(schur, rc, m, 3, 0, eps)
-        lam[nc:] = joints_back(low, xt, lead, yj, lam[:nc])
+        elim = (ok, low, xt, lead, schur, eps)
+        lam = with_joints(active_set(schur, rc, m, 3, 0, eps), n, low, xt, lead, yj)
     else:
+        elim = none
         lam = direct(k, rhs, m, 3, n - nc)
     biggest = 0.0
     for i in range(n):
@@ -291,23 +281,14 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
                 res += k[i, j] * lam[j]
             if res < -tol_behind:
                 settled = False
-    if settled:
-        return lam, change(body, wjt, lam, len(u)), elim
-    start = clip(lam, m, mu)
-    passes = iterations
-    if ok:
-        lam_c = start[:nc].copy()
-        schur_gauss_seidel(schur, rc, lam_c, m, mu, passes, tol, SCHUR_OMEGA)
-        lam = np.zeros(n)
-        lam[:nc] = lam_c
-        lam[nc:] = joints_back(low, xt, lead, yj, lam_c)
-        return lam, change(body, wjt, lam, len(u)), elim
-    if len(warm) == n:
-        again = clip(warm, m, mu)
-        if error(k, rhs, again, m) < error(k, rhs, start, m):
-            start, passes = again, warm_iterations
-    lam = start
-    gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, passes, tol, len(u), OMEGA)
+    if not settled:
+        lam = clip(lam, m, mu)
+        if ok:
+            lam_c = lam[:nc].copy()
+            schur_gauss_seidel(schur, rc, lam_c, m, mu, iterations, tol, SCHUR_OMEGA)
+            lam = with_joints(lam_c, n, low, xt, lead, yj)
+        else:
+            gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, len(u), OMEGA)
     return lam, change(body, wjt, lam, len(u)), elim
 
 
@@ -350,8 +331,7 @@ def push_eliminated(body, wjt, k, bias, m, nb, elim):
         for d in range(m):
             sub[c, d] = schur[3 * c, 3 * d]
     p = active_set(sub, bias, m, 1, 0, eps)
-    lam = np.zeros(len(body))
+    lam_c = np.zeros(nc)
     for c in range(m):
-        lam[3 * c] = p[c]
-    lam[nc:] = joints_back(low, xt, lead, np.zeros(len(body) - nc), lam[:nc])
-    return change(body, wjt, lam, nb)
+        lam_c[3 * c] = p[c]
+    return change(body, wjt, with_joints(lam_c, len(body), low, xt, lead, np.zeros(len(body) - nc)), nb)
