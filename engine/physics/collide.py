@@ -68,9 +68,13 @@ class Colliders:
 
     def pair_friction(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Each contact's friction: the geometric mean of its two bodies' (Box2D's and
-        Bullet's rule); against the floor or the world, the body's own with the world's."""
-        other = np.where(b < 0, self.friction, self.mu[np.maximum(b, 0)])
-        return np.sqrt(self.mu[a] * other)
+        Bullet's rule); against the floor or the world, the body's own with the world's
+        (the rule compiled in engine.physics.contact_rules.pairs)."""
+        from engine.physics.contact_rules import pairs
+
+        f = np.ascontiguousarray
+        return pairs(f(a, dtype=np.int64), f(b, dtype=np.int64), f(self.mu, dtype=np.float64), float(self.friction),
+                     f(self.restitution, dtype=np.float64))[0]
 
     def candidates(self, b: Bodies, rot: np.ndarray, margin=MARGIN) -> np.ndarray:
         """The broadphase's pairs (P, 2), i < j: bounds (grown by `margin`) overlap, at least

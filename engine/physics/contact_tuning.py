@@ -12,10 +12,17 @@ BOUNCE_SPEED = 0.2   # m/s: slower approaches do not bounce (resting contacts st
 PUSH_SPEED = 1.0     # m/s: overlaps are pushed apart no faster than this (never teleported)
 
 
+TUNE = np.array([BOUNCE_SPEED, SLOP, BETA, PUSH_SPEED])   # engine.physics.contact_rules' tunings, in its order
+
+
 def push_speed(depth: np.ndarray, h: float, cap: float = PUSH_SPEED) -> np.ndarray:
     """The split impulses' target speed per contact: BETA of the depth beyond SLOP per
-    step, at most PUSH_SPEED (a deep overlap is undone over several steps, not in one)."""
-    return np.minimum(np.where(depth > SLOP, BETA * (depth - SLOP) / h, 0.0), cap)
+    step, at most PUSH_SPEED (a deep overlap is undone over several steps, not in one);
+    the rule compiled in engine.physics.contact_rules.speeds, which the compiled
+    sub-steps call too."""
+    from engine.physics.contact_rules import speeds
+
+    return speeds(np.ascontiguousarray(depth, dtype=np.float64), float(h), TUNE, float(cap))[1]
 
 
 def bounded(pv: np.ndarray) -> np.ndarray:

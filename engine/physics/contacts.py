@@ -21,7 +21,7 @@ from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders, Contacts
 from engine.physics.cone_twist import ConeTwistLimits, near_rows
 from engine.physics.constraints import arrays
-from engine.physics.contact_tuning import BETA, BOUNCE_SPEED, PUSH_SPEED, SLOP
+from engine.physics.contact_tuning import PUSH_SPEED, TUNE
 from engine.physics.limits import HingeLimits
 
 TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
@@ -214,7 +214,7 @@ def _coupled(c: Colliders, b: Bodies, con: Contacts, exact: np.ndarray, lim, ids
         f(con.depth, dtype=float), lim[0], lim[1], f(lim[2], dtype=float), f(lim[3], dtype=float), c.mu,
         float(c.friction), f(c.restitution, dtype=float), arrays(joints), _NO_HELD if held is None else held, b.x,
         b.q, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
-        _drift_cap(gravity, h), _TUNE, old["key"], old["point"],
+        _drift_cap(gravity, h), TUNE, old["key"], old["point"],
         old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
     c.cache["coupled"] = {"key": key, "point": point, "lam": lam}   # the next step's warm start
     if again and reproject is not None:
@@ -228,7 +228,6 @@ def _drift_cap(gravity, h: float) -> float:
     return 0.0 if gravity is None else math.sqrt(float(np.dot(gravity, gravity))) * h
 
 
-_TUNE = np.array([BOUNCE_SPEED, SLOP, BETA, PUSH_SPEED])   # coupled_kernel.picked's tunings, in its order
 _NO_SYSTEM = {"key": np.zeros(0, dtype=np.int64), "point": np.zeros((0, 3)), "lam": np.zeros(0)}
 
 
@@ -246,7 +245,7 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     f = np.ascontiguousarray
     ia, ib, point, normal, depth, lab, mu, e, fast, bias, touched = inputs(
         skip, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float), n,
-        label, c.mu, float(c.friction), f(c.restitution, dtype=float), h, _TUNE)
+        label, c.mu, float(c.friction), f(c.restitution, dtype=float), h, TUNE)
     old = c.cache.get("warm") or _NO_WARM
     start_v = b.v.copy()
     body, jac, wjt, eff, lo, hi, bound, mus, lam, u, order, starts, done, keys, local = ik.solve(

@@ -18,13 +18,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.physics.contact_tuning import BOUNCE_SPEED
+from engine.physics.contact_tuning import PUSH_SPEED, TUNE
 
 
 def thresholds(depth: np.ndarray, h: float) -> np.ndarray:
     """Per contact, the normal speed (negative: approaching) below which it bounces: faster
-    than BOUNCE_SPEED and fast enough to close its gap (-depth) within the step."""
-    return -np.maximum(BOUNCE_SPEED, np.maximum(-depth, 0.0) / h)
+    than BOUNCE_SPEED and fast enough to close its gap (-depth) within the step (the rule
+    compiled in engine.physics.contact_rules.speeds)."""
+    from engine.physics.contact_rules import speeds
+
+    return speeds(np.ascontiguousarray(depth, dtype=np.float64), float(h), TUNE, PUSH_SPEED)[0]
 
 
 def bounce(body, jac, wjt, eff, e, fast, u) -> int:
