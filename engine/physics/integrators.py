@@ -196,7 +196,8 @@ def _kick(b: Bodies, p: Params, h: float, v, w, lm, moving: np.ndarray):
 
 def project_positions(b: Bodies, j: Joints, p: Params) -> None:
     """Positions back onto the joints after something else moved them (the contacts'
-    push-out): Newton steps along the present Jacobian, velocities untouched."""
+    push-out): chord Newton steps (engine.physics.rattle_kernel.project_positions),
+    velocities untouched."""
     if len(j.kind):
         from engine.physics.joint_solver import JointSolver
 

@@ -109,11 +109,12 @@ class JointSolver:
         self.warn()
 
     def project_positions(self, b: Bodies, tolerance: float, iterations: int) -> None:
-        """b.x, b.q back onto the joints by Newton steps along the present Jacobian."""
+        """b.x, b.q back onto the joints by chord Newton steps (rattle_kernel.project_positions),
+        the kept system factored where they start."""
         from engine.physics import rattle_kernel as rk
 
         b.x, b.q = np.array(b.x, dtype=float), np.array(b.q, dtype=float)
-        _, outcome = rk.project_positions(self.cons, self.pat, self.body(b), tolerance, iterations)
+        _, outcome = rk.project_positions(self.cons, self.pat, self.kept, self.body(b), tolerance, iterations)
         self.warn(int(outcome))
 
     def system(self, b: Bodies):

@@ -140,37 +140,45 @@ def project_velocities(cons, pat, kept, body):
 
 
 @njit(cache=True)
-def project_positions(cons, pat, body, tol, iterations):
-    """Positions x, q (in `body`) back onto the joints by Newton steps along the present
-    Jacobian (after something else moved them); returns the largest violation left
-    and the worst factorisation outcome."""
-    x, q, inv_mass, inertia = body[0], body[1], body[4], body[6]
+def project_positions(cons, pat, kept, body, tol, iterations):
+    """Positions x, q (in `body`) back onto the joints after something else moved them
+    (the contacts' push-out) by Newton steps along W J^T, the matrix factored where the
+    first step starts and again only where a step gains less than half (a chord method:
+    the push-out's few millimetres turn the Jacobian too little to slow it). The kept
+    system is that factorisation, taken as the configuration's the projection ends at
+    (its steps, the violation's size, move J less than the push-out did): the next
+    sub-step's SHAKE and a velocity projection start from it without factoring again.
+    Returns the largest violation left and the worst factorisation outcome."""
+    x, q, inv_mass, inertia, jointed = body[0], body[1], body[4], body[6], body[7]
     rows = len(pat[4])
     c, lam = np.empty(rows), np.empty(rows)
-    jb, wjb = np.empty((rows, 2, 6)), np.empty((rows, 2, 6))
-    chol = np.empty((pat[5][0] + 1, rows))
     d = np.empty((len(x), 6))
     inv = jk.inverse_moments(inv_mass, inertia)
-    outcome, worst = jk.OK, 0.0
+    worst, built = np.inf, False
     for _ in range(iterations):
         r = jk.rotations(q)
         jk.violation(cons, x, r, c)
-        worst = _worst(c)
-        if worst < tol:
+        now = _worst(c)
+        if now < tol or now != now:
+            worst = now
             break
-        jk.blocks(cons, x, r, jb)
-        jk.weighted(pat[10], jb, inv_mass, jk.world_inverse(r, inv, inv_mass), wjb)
-        outcome = max(outcome, jk.factor(pat, jb, wjb, chol))
+        if not built or now > 0.5 * worst:
+            _rebuild(cons, pat, kept, x, q, r, inv, inv_mass)
+            built = True
+        worst = now
         for i in range(rows):
             c[i] = -c[i]
-        jk.solve(pat, chol, c, lam)
+        jk.solve(pat, kept[4], c, lam)
         jk.zero(d)
-        jk.spread(pat[10], wjb, lam, 1.0, d)
-        for k in body[7]:
+        jk.spread(pat[10], kept[3], lam, 1.0, d)
+        for k in jointed:
             for e in range(3):
                 x[k, e] += d[k, e]
             rotate_by(q, k, d[k, 3], d[k, 4], d[k, 5], q)
-    return worst, outcome
+    if built:
+        jk.copy(x, kept[0])
+        jk.copy(q, kept[1])
+    return worst, _outcome(kept)
 
 
 @njit(cache=True)
