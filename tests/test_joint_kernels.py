@@ -92,6 +92,41 @@ def test_banded_solves_match_a_dense_solve():
     assert np.abs(out - exact).max() < 1e-9 * np.abs(exact).max()
 
 
+def test_a_tree_factors_within_its_envelope_as_a_dense_solve_does():
+    """A tree of joints (three limbs of two links on a hinged trunk, a ragdoll's shape):
+    its factor's envelope is narrower than its band, nothing outside the envelope is
+    nonzero, and L L^T is J W J^T, so the kept solve is numpy's dense one."""
+    from engine.physics.joint_solver import JointSolver
+
+    rng = np.random.default_rng(3)
+    n = 7
+    x, q = rng.normal(size=(n, 3)), rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    rows = cons.joint_rows("hinge", 0, -1, [0.1, 0.2, 0.0], [0.0, 1.0, 0.0], [0, 0, 1], [0, 1, 1])
+    for child, parent in [(1, 0), (2, 0), (3, 0), (4, 1), (5, 2), (6, 3)]:
+        rows += cons.joint_rows("ball", child, parent, rng.normal(size=3) * 0.1, rng.normal(size=3) * 0.1)
+    j = cons.from_rows(rows, x, q)
+    b = Bodies([str(i) for i in range(n)], x, q, np.zeros((n, 3)), np.zeros((n, 3)), rng.uniform(0.5, 2.0, size=n),
+               rng.uniform(0.01, 0.1, size=(n, 3)))
+    s = JointSolver(j, n)
+    p = s.pattern
+    jb, wjb, solve = s.system(b)
+    chol = s.kept[4]
+    assert int((np.arange(p.rows) - p.first + 1).sum()) < (p.band + 1) * p.rows - p.band * (p.band + 1) // 2
+    low = np.zeros((p.rows, p.rows))
+    for i in range(p.rows):
+        for k in range(max(0, i - p.band), i + 1):
+            low[i, k] = chol[i - k, k]
+            assert k >= p.first[i] or low[i, k] == 0.0
+    jac, w = dense_system(b, j)
+    order = np.argsort(p.where)   # band position -> row
+    a = (jac @ w @ jac.T)[np.ix_(order, order)]
+    assert np.abs(low @ low.T - a).max() < 1e-12 * np.abs(a).max()
+    rhs = rng.normal(size=len(jb))
+    exact = np.linalg.solve(jac @ w @ jac.T, rhs)
+    assert np.abs(solve(rhs) - exact).max() < 1e-9 * np.abs(exact).max()
+
+
 def test_projected_columns_match_the_dense_projection():
     """Impulse columns (N + 1, 6, C) projected onto the joints' tangent space (the motors'
     responses) are (I - W J^T (J W J^T)^-1 J) of them by dense matrices, the world's row

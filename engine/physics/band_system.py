@@ -3,9 +3,10 @@
 Rows that share a body couple; everything else is zero. The rows are reordered once by
 reverse Cuthill-McKee so a chain, a bridge or any graph of joints with few neighbours
 gives a narrow band; each step the compiled kernels (engine.physics.joint_kernels) fill
-the band (one product per pair of coupled row sides) and solve it by banded Cholesky,
-or banded LU for SHAKE's unsymmetric Newton matrix. Nothing sparse is rebuilt per step,
-and the cost grows linearly with the number of joints.
+the band (one product per pair of coupled row sides) and solve it by Cholesky within
+the band's envelope (each row from its first coupled column), or banded LU for SHAKE's
+unsymmetric Newton matrix. Nothing sparse is rebuilt per step, and the cost grows
+linearly with the number of joints.
 
 The Jacobian is kept as blocks: `jb[r, s]` is row r's 6-vector on its side s (0: body
 a, 1: body b) over that body's generalised velocity [v, w]; `body[r, s]` names the body,
@@ -49,6 +50,8 @@ class Pattern:
     rj: np.ndarray         # ... and the earlier row (or the same) and its side
     sj: np.ndarray
     full: tuple            # every ordered pair (row i, side, row j, side), for unsymmetric products
+    first: np.ndarray      # (R,) per band row, its first coupled band column: the factor's envelope
+    last: np.ndarray       # (R,) per band column, the last band row whose envelope reaches it
 
     @property
     def rows(self) -> int:
@@ -93,4 +96,18 @@ def pattern(body: np.ndarray, n_bodies: int) -> Pattern:
     lower = pi >= pj
     pr, pi, pj = pr[lower], pi[lower], pj[lower]
     band = int((pi - pj).max()) if len(pi) else 0
-    return Pattern(body, n_bodies, where, band, pr[:, 0], pr[:, 1], pr[:, 2], pr[:, 3], full)
+    first, last = envelope(pi, pj, n_rows)
+    return Pattern(body, n_bodies, where, band, pr[:, 0], pr[:, 1], pr[:, 2], pr[:, 3], full, first, last)
+
+
+def envelope(pi: np.ndarray, pj: np.ndarray, n_rows: int) -> tuple[np.ndarray, np.ndarray]:
+    """The band's envelope from its coupled pairs (band row pi >= column pj): each row's
+    first column and each column's last row reaching it. Cholesky fills nothing left of a
+    row's first column, so the kernels skip only exact zeros there: a tree of joints (a
+    ragdoll) factors in a fraction of its band's cost, with the band loops' answer."""
+    first = np.arange(n_rows)
+    np.minimum.at(first, pi, pj)
+    last = np.arange(n_rows)
+    for i in range(n_rows):   # row i reaches columns first[i]..i
+        last[first[i]:i] = np.maximum(last[first[i]:i], i)
+    return first, last

@@ -1,7 +1,7 @@
 """The joints' compiled loops (numba, cached; imported only where a world has joints):
 rotation matrices, the joints' violations and Jacobian blocks, W J^T, and J W J^T built
-and solved on the band pattern fixed at load (engine.physics.band_system: banded
-Cholesky, and banded LU with partial pivoting for Newton's unsymmetric matrix).
+and solved on the band pattern fixed at load (engine.physics.band_system: Cholesky within
+the band's envelope, and banded LU with partial pivoting for Newton's unsymmetric matrix).
 
 At a ragdoll's or a chain's size numpy's cost per call is the whole bill, so these are
 plain loops over joints, rows and bodies. Joint arrays are `cons`: (kind, a, b, ra, rb,
@@ -217,20 +217,25 @@ def spread(body, wjb, lam, scale, out):
 
 
 @njit(cache=True)
-def _cholesky(ab, band):
-    """In place banded Cholesky of the lower band ab; False where a pivot is not positive."""
+def _cholesky(ab, first, last):
+    """In place Cholesky of the lower band ab within its envelope (band_system.envelope:
+    row i from column first[i], column j down to row last[j]; what lies outside is an
+    exact zero the band loop would only have multiplied); False where a pivot is not
+    positive."""
     n = ab.shape[1]
     for j in range(n):
         s = ab[0, j]
-        for k in range(max(0, j - band), j):
+        for k in range(first[j], j):
             s -= ab[j - k, k] * ab[j - k, k]
         if not s > 0.0:
             return False
         d = np.sqrt(s)
         ab[0, j] = d
-        for i in range(j + 1, min(n, j + band + 1)):
+        for i in range(j + 1, last[j] + 1):
+            if first[i] > j:
+                continue
             t = ab[i - j, j]
-            for k in range(max(0, i - band), j):
+            for k in range(max(first[i], first[j]), j):
                 t -= ab[i - k, k] * ab[j - k, k]
             ab[i - j, j] = t / d
     return True
@@ -258,11 +263,11 @@ def factor(pat, jb, wjb, chol):
     where a pivot fell under 1e-10 of its diagonal (a singular or over-constrained
     system: 1e-9 of the largest diagonal added), FAILED where even that fails (non-finite
     input)."""
-    ri, si, rj, sj, where, band = pat[0], pat[1], pat[2], pat[3], pat[4], pat[5][0]
+    ri, si, rj, sj, where, first, last = pat[0], pat[1], pat[2], pat[3], pat[4], pat[11], pat[12]
     _assemble(ri, si, rj, sj, where, jb, wjb, chol, -1)
     kept = np.empty_like(chol)
     copy(chol, kept)
-    good = _cholesky(chol, band)
+    good = _cholesky(chol, first, last)
     if good:
         for j in range(chol.shape[1]):
             if not chol[0, j] * chol[0, j] > 1e-10 * max(kept[0, j], 1e-300):
@@ -276,7 +281,7 @@ def factor(pat, jb, wjb, chol):
         big = max(big, abs(kept[0, j]))
     for j in range(chol.shape[1]):
         chol[0, j] += 1e-9 * big + 1e-300
-    return REGULARISED if _cholesky(chol, band) else FAILED
+    return REGULARISED if _cholesky(chol, first, last) else FAILED
 
 
 @njit(cache=True)
@@ -298,17 +303,17 @@ def _from_band(where, y, out):
 @njit(cache=True)
 def solve(pat, chol, rhs, out):
     """(J W J^T)^-1 rhs into out, both in row order, from `factor`'s chol."""
-    where, band = pat[4], pat[5][0]
+    where, first, last = pat[4], pat[11], pat[12]
     n = len(rhs)
     y = _to_band(where, rhs)
     for i in range(n):
         s = y[i]
-        for k in range(max(0, i - band), i):
+        for k in range(first[i], i):
             s -= chol[i - k, k] * y[k]
         y[i] = s / chol[0, i]
     for i in range(n - 1, -1, -1):
         s = y[i]
-        for k in range(i + 1, min(n, i + band + 1)):
+        for k in range(i + 1, last[i] + 1):
             s -= chol[k - i, i] * y[k]
         y[i] = s / chol[0, i]
     _from_band(where, y, out)
@@ -338,19 +343,19 @@ def project_columns(pat, jb, wjb, chol, cols):
     """cols (N + 1, 6, C), velocity changes per impulse column, onto the joints' tangent
     space in place: each column minus W J^T (J W J^T)^-1 J of it (`factor`'s chol; row N,
     the world's, left as it is). All columns at once, each loop's innermost over them."""
-    body, where, band = pat[10], pat[4], pat[5][0]
+    body, where, first, last = pat[10], pat[4], pat[11], pat[12]
     rows, count = jb.shape[0], cols.shape[2]
     y = np.zeros((rows, count))   # J cols, then the solve, in band order
     _columns(body, where, jb, cols, y, True)
     for i in range(rows):
-        for k in range(max(0, i - band), i):
+        for k in range(first[i], i):
             f = chol[i - k, k]
             for c in range(count):
                 y[i, c] -= f * y[k, c]
         for c in range(count):
             y[i, c] /= chol[0, i]
     for i in range(rows - 1, -1, -1):
-        for k in range(i + 1, min(rows, i + band + 1)):
+        for k in range(i + 1, last[i] + 1):
             f = chol[k - i, i]
             for c in range(count):
                 y[i, c] -= f * y[k, c]

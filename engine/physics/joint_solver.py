@@ -30,7 +30,7 @@ class JointSolver:
         fi, fsi, fj, fsj = p.full
         self.pat = (p.ri.astype(_I), p.si.astype(_I), p.rj.astype(_I), p.sj.astype(_I), p.where.astype(_I),
                     np.array([p.band], dtype=_I), fi.astype(_I), fsi.astype(_I), fj.astype(_I), fsj.astype(_I),
-                    p.body.astype(_I))
+                    p.body.astype(_I), p.first.astype(_I), p.last.astype(_I))
         self.jointed = p.jointed.astype(_I)
         r = p.rows
         self.kept = (np.zeros((n_bodies, 3)), np.zeros((n_bodies, 4)), np.zeros((r, 2, 6)), np.zeros((r, 2, 6)),
