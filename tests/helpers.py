@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -91,3 +92,32 @@ def dense_gauss_seidel(k, rhs, lam, m: int, mu, passes: int, tol: float = 0.0):
         if biggest < tol:
             return it + 1
     return passes
+
+
+@dataclass
+class Island:
+    """An island's rows in the compiled kernels' sides form (body, J's and W J^T's part on
+    each side) and their K = J W J^T: m contacts' and limits' triples, then the joints'
+    rows, over `bodies` bodies (the world padded last)."""
+
+    body: object   # (R, 2) numpy arrays, as the kernels take them
+    jac: object    # (R, 2, 6)
+    wjt: object    # (R, 2, 6)
+    k: object      # (R, R)
+    m: int
+    bodies: int
+
+
+def island_rows(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, n_b: int, joint_rows=None) -> Island:
+    """The contacts' rows (as engine.physics.pgs.prepare gives them) with the joints'
+    (`joint_rows`: blocks (R, 2, 6) and bodies (R, 2), -1 the world; None: none) after
+    them, over n_b bodies and the world padded as body n_b."""
+    import numpy as np
+
+    from engine.physics import island_kernel as ik
+
+    jb, body = joint_rows if joint_rows is not None else (np.zeros((0, 2, 6)), np.zeros((0, 2), dtype=np.int64))
+    side = np.where(body < 0, n_b, body).astype(np.int64)
+    rows = ik.sides(ia.astype(np.int64), ib.astype(np.int64), lin, ang_a, ang_b, resp_a, resp_b, inv_m,
+                    np.ascontiguousarray(jb), side, np.ascontiguousarray(inv_i))
+    return Island(*rows, ik.delassus(*rows), len(ia), n_b + 1)

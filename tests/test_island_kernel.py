@@ -15,14 +15,13 @@ from engine.physics import constraints as cons
 from engine.physics import island_kernel as ik
 from engine.physics.bodies import pad_zero
 from engine.physics.island_direct import REGULARISE, solve_spd
-from engine.physics.island_system import system
 from engine.physics.pgs import prepare
-from tests.helpers import dense_gauss_seidel, random_bodies
+from tests.helpers import dense_gauss_seidel, island_rows, random_bodies
 
 
 def island(seed: int = 0, joints: bool = True):
     """Five bodies, six contacts between them and the world, and (`joints`) a ball and a
-    hinge joining three of them: an IslandSystem and its dense J and W J^T."""
+    hinge joining three of them: their rows (tests.helpers.Island) and the dense J and W J^T."""
     rng = np.random.default_rng(seed)
     n = 5
     b = random_bodies(n, rng)
@@ -40,7 +39,7 @@ def island(seed: int = 0, joints: bool = True):
         spec += cons.joint_rows("hinge", 2, 1, [0.0, 0.1, 0.1], [0.1, 0.0, 0.0], [1, 0, 0], [0, 1, 0])
         j = cons.from_rows(spec, x, q)
         rows = (cons.blocks(j, x, q), cons.row_bodies(j))
-    s = system(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, n, rows)
+    s = island_rows(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, n, rows)
     jac, wjt = _dense(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, rows, n)
     return s, jac, wjt, rng
 
@@ -207,7 +206,7 @@ def test_coupled_impulses_are_the_dense_reference(seed):
 def test_push_moves_the_normal_rows_and_holds_the_joints():
     s, jac, _, _ = island(1)
     bias = np.linspace(0.01, 0.06, s.m)
-    pu = s.push(bias)
+    pu = ik.push(s.body, s.wjt, s.k, bias, s.m, s.bodies)
     speed = jac @ pu.reshape(-1)
     np.testing.assert_allclose(speed[3 * s.m:], 0.0, atol=1e-7)
     rows = np.r_[0:3 * s.m:3, 3 * s.m:len(s.k)]
@@ -282,8 +281,7 @@ def test_a_ragdolls_island_in_one_call_is_its_stages_composed():
     stages composed from numpy and the separate kernels: an island of five of six
     bodies (one left out), four contacts, one near limit, two joints on it and one not."""
     from engine.physics import coupled_kernel as cc
-    from engine.physics.contact_tuning import PUSH_SPEED, bounded
-    from engine.physics.contacts_exact import bias_of
+    from engine.physics.contact_tuning import PUSH_SPEED, bounded, push_speed
     from engine.physics.integrators import rotate_by
     from engine.physics.restitution import thresholds
 
@@ -305,7 +303,7 @@ def test_a_ragdolls_island_in_one_call_is_its_stages_composed():
     j = cons.from_rows(spec, b.x, b.q)
     on = np.array([True, False, True, True])   # the hinge is a ball and an align joint
     mu_c, h, cap = np.full(4, 0.6), 1 / 240, 9.81 / 240
-    fast, bias = thresholds(depth, h), bias_of(depth, 4, h)
+    fast, bias = thresholds(depth, h), np.r_[push_speed(depth[:4], h), push_speed(depth[4:], h, np.inf)]
 
     # the stages one by one, on the island's own bodies
     inv_m, inv_i = pad_zero(b.inv_mass[ids]), pad_zero(b.inv_inertia_world()[ids])
@@ -318,7 +316,7 @@ def test_a_ragdolls_island_in_one_call_is_its_stages_composed():
     resp_a[4, 0], resp_b[4, 0] = inv_i[ia[4]] @ laxis[0], inv_i[ib[4]] @ laxis[0]
     mine = np.repeat(on, j.rows)
     jrows = (cons.blocks(j, b.x, b.q)[mine], where[cons.row_bodies(j)[mine]])
-    s = system(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, 5, jrows)
+    s = island_rows(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, 5, jrows)
     u = pad_zero(np.concatenate([b.v[ids], b.w[ids]], axis=1))
     target = np.zeros(len(s.body))
     target[0:15:3] = np.where(depth < 0, depth / h, 0.0)

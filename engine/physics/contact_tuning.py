@@ -1,5 +1,5 @@
 """The contact tunings both contact solvers share (engine.physics.contacts' iterative
-islands, engine.physics.contacts_exact's direct ones): one slop, one position
+islands, engine.physics.coupled_kernel's direct ones): one slop, one position
 correction (split impulses at a bounded push speed, and `drift`), one bounce threshold."""
 
 from __future__ import annotations

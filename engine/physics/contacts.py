@@ -2,12 +2,14 @@
 
 The contacts (engine.physics.collide: broadphase, then the narrow phase) are grouped into
 islands: bodies joined by contacts, fixed bodies, sleepers and the floor not joining
-them. An island that touches a jointed body or a hinge limit is solved exactly
-(engine.physics.contacts_exact: one direct solve over that island's own rows,
-alternating with the joints' velocity projection); every other island goes to the
+them. An island that touches a jointed body or a near limit (a crate on a rope bridge, a
+door on its limit, a Newton's cradle, a ragdoll) and a tower the iterations leave
+unsettled are solved directly, with every joint reaching them in the same system
+(engine.physics.coupled_kernel: one compiled call); every other island goes to the
 compiled iterative solver (engine.physics.pgs: sequential impulses on sparse rows, warm
 started from last step's impulses, stopped by a relative tolerance, split impulses for
-penetration). No matrix over the whole scene is ever formed.
+penetration). Both take their rows' rules from engine.physics.contact_rules. No matrix
+over the whole scene is ever formed.
 """
 
 from __future__ import annotations
@@ -16,11 +18,11 @@ import math
 
 import numpy as np
 
-from engine.physics import collide, contacts_exact, islands, iterative_kernel, joint_kernels
+from engine.physics import collide, islands, iterative_kernel, joint_kernels
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import Colliders, Contacts
 from engine.physics.cone_twist import ConeTwistLimits, near_rows
-from engine.physics.constraints import arrays
+from engine.physics.constraints import arrays, from_rows
 from engine.physics.contact_tuning import PUSH_SPEED, TUNE
 from engine.physics.limits import HingeLimits
 
@@ -28,7 +30,7 @@ TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes
 ITERATIONS = 800     # passes at most per island (velocities; the split impulses the same) ...
 BUDGET = 24000       # ... and at most this many contact updates per island: a big pile's islands
                      # stop early (warm starting carries the rest on), small ones converge fully
-EXACT_CONTACTS = 200  # a resting island the iterations could not settle is solved exactly up to this size
+EXACT_CONTACTS = 200  # a resting island the iterations could not settle is solved directly up to this size
 RESTING = 0.05       # m/s: ... when none of its bodies moves faster (a step's gravity is 0.04) ...
 REDO = 2             # ... at most this many islands a step ...
 TOWER = 5            # ... and only towers: at least this many bodies per body resting on the ground
@@ -38,16 +40,15 @@ SPIN_RESTING = 0.5   # rad/s: a coupled island (a ragdoll) slower than this and 
 REACH = 4            # sub-steps: a limit the bodies close on within this many steps gets its row
 
 
-def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=None,
-          reproject=None, joints=None, gravity=None) -> np.ndarray:
-    """Find this step's contacts (and the hinge limits that are near, engine.physics.limits),
-    solve them island by island, keep the impulses for the next step's warm start; returns
-    the bodies the contacts touched. `held` (N,) bool: bodies in joints; `between()` (the
-    joints' velocity projection) and `reproject()` (their positions) run where contacts
-    move jointed bodies (see engine.physics.contacts_exact). `joints` (engine.physics.
-    constraints.Joints): solved with the exact islands' contacts and limits in one system.
-    `gravity` (3,): the step's drift under it is taken back where contacts cancel it, in
-    every island (engine.physics.contact_tuning.drift)."""
+def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, reproject=None, joints=None,
+          gravity=None) -> np.ndarray:
+    """Find this step's contacts (and the hinge and cone-twist limits that are near), solve
+    them island by island, keep the impulses for the next step's warm start; returns the
+    bodies the contacts touched. `held` (N,) bool: bodies in `joints` (engine.physics.
+    constraints.Joints), whose rows join the direct islands' contacts and limits in one
+    system; `reproject()` puts the joints' positions back where the push-out moved a
+    jointed body. `gravity` (3,): the step's drift under it is taken back where contacts
+    cancel it, in every island (engine.physics.contact_tuning.drift)."""
     rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))   # compiled: 1 us, not 5
     con = collide.find(c, b, rot)
     lim = _limit_rows(limits, b, REACH * h)
@@ -58,20 +59,18 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
         c.cache.pop("warm", None)
         return _NO_LIMITS[0]
     count = np.count_nonzero   # a tenth of ndarray.any's cost on small masks
-    if (held is not None and count(held)) or len(lim[0]):   # the islands to solve exactly, picked compiled
+    exact, touched = None, []
+    if (held is not None and count(held)) or len(lim[0]):   # the islands to solve directly, picked compiled
         exact, ids, where, on = _pick(label, held, lim, con, joints)
-        n_exact = count(exact)
-    else:
-        exact = ids = where = on = None
-        n_exact = 0
-    touched = []
-    if n_exact or len(lim[0]):
-        touched.append(_exact(c, b, con, lim, h, held, between, reproject, joints=joints, gravity=gravity,
-                              picked=(exact, ids, where, on)))
-    if n_exact < len(con):
+        if len(ids):
+            touched.append(_direct(c, "coupled", b, con, exact, lim, ids, where, on, h, held, reproject, joints,
+                                   gravity))
+    if exact is None or count(exact) < len(con):
         touched.append(_iterative(c, b, rot, con, label, h, gravity, _NO_HELD if exact is None else exact))
     else:
         c.cache.pop("warm", None)
+    if not touched:
+        return _NO_LIMITS[0]
     return touched[0] if len(touched) == 1 else np.unique(np.concatenate(touched))
 
 
@@ -81,7 +80,7 @@ _NO_HELD = np.zeros(0, dtype=bool)   # no jointed body; as _iterative's `skip`, 
 
 def _pick(label: np.ndarray, held, lim, con: Contacts, joints) -> tuple:
     """engine.physics.exact_pick.pick on this step's contacts and near limits: the
-    contacts in islands with a jointed body or a near limit, and the exact solve's
+    contacts in islands with a jointed body or a near limit, and the direct solve's
     bodies (with every body `joints` reach from them)."""
     from engine.physics.exact_pick import pick
 
@@ -114,23 +113,16 @@ def _redo(con: Contacts, order: np.ndarray, starts: np.ndarray, done: np.ndarray
     return out
 
 
-def _redo_exactly(c: Colliders, b: Bodies, con: Contacts, mask: np.ndarray, before_v: np.ndarray,
-                  before_w: np.ndarray, h: float) -> bool:
-    """One island solved exactly from its velocities before the iterations; where that
-    answer slides, the iterations' answer stays (returns whether the exact one was taken)."""
-    k = np.unique(con.a[mask])
-    after_v, after_w = b.v[k], b.w[k]
-    b.v[k], b.w[k] = before_v[k], before_w[k]
-    if _exact(c, b, _subset(con, mask), _limit_rows(None, b), h, None, None, None, strict=True) is None:
-        b.v[k], b.w[k] = after_v, after_w
-        return False
-    return True
-
-
-def _subset(con: Contacts, keep: np.ndarray) -> Contacts:
-    if keep.all():
-        return con
-    return Contacts(con.a[keep], con.b[keep], con.point[keep], con.normal[keep], con.depth[keep])
+def _redo_directly(c: Colliders, b: Bodies, con: Contacts, mask: np.ndarray, before_v: np.ndarray,
+                   before_w: np.ndarray, h: float) -> None:
+    """One tower's island (`mask` of `con`) solved directly from its velocities before the
+    iterations (its drift left to the iterative islands' stage, which follows)."""
+    ids = np.unique(np.concatenate([con.a[mask], con.b[mask]]))
+    ids = ids[ids >= 0]
+    where = np.full(len(b) + 1, -1, dtype=np.int64)
+    where[ids] = np.arange(len(ids))
+    b.v[ids], b.w[ids] = before_v[ids], before_w[ids]
+    _direct(c, "tower", b, con, mask, _NO_LIMITS, ids, where, _NO_JOINTS.astype(bool), h, None, None, None, None)
 
 
 def _limit_rows(limits, b: Bodies, reach: float = 0.0):
@@ -152,71 +144,27 @@ _NO_LIMITS = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros
 # empty arrays cannot change in place
 
 
-def _exact(c: Colliders, b: Bodies, con: Contacts, lim, h: float, held, between, reproject,
-           strict: bool = False, joints=None, gravity=None, picked=None) -> np.ndarray | None:
-    """The exact solve on the bodies these contacts and limits touch, as a compact set
-    (the rest of the scene does not enter its matrices). `picked`: _pick's answer (the
-    contacts to take of `con`, the bodies, their index among them, the joints reaching
-    them); with joints among it, a ragdoll's system (_coupled). None: all of `con`."""
-    if picked is None:
-        ids = np.unique(np.concatenate([con.a, con.b, lim[0], lim[1]]))
-        ids = ids[ids >= 0]
-        where = np.full(len(b) + 1, -1)   # a body's index in the island (-1: the world, or not in it)
-        where[ids] = np.arange(len(ids))
-    else:
-        exact, ids, where, on = picked
-        if on.any():
-            return _coupled(c, b, con, exact, lim, ids, where, on, h, held, reproject, joints, gravity)
-        con = _subset(con, exact)
-    con_l = Contacts(where[con.a], where[con.b], con.point, con.normal, con.depth)
-    lim_l = (where[lim[0]], where[lim[1]], lim[2], lim[3])
-    sub = Bodies([b.names[k] for k in ids.tolist()], b.x[ids], b.q[ids], b.v[ids], b.w[ids], b.inv_mass[ids],
-                 b.inertia[ids], b.mass[ids])
+def _direct(c: Colliders, name: str, b: Bodies, con: Contacts, exact: np.ndarray, lim, ids: np.ndarray,
+            where: np.ndarray, on: np.ndarray, h: float, held, reproject, joints, gravity) -> np.ndarray:
+    """The direct islands on their bodies `ids` (where: their index among them), with the
+    contacts `exact` picks of `con`, the near limits and the joints `on` that reach them:
+    contacts, limits and joints in one system, solved with the drift and the push-out in
+    one compiled call (engine.physics.coupled_kernel.picked, the rows' inputs made inside
+    it); the joints put back where the push-out moved a jointed body. `name`: the cache
+    entry its impulses are kept in for the next step's warm start."""
+    from engine.physics import coupled_kernel as cc  # lazily: only a scene with such islands compiles it
 
-    def out() -> None:
-        b.x[ids], b.q[ids], b.v[ids], b.w[ids] = sub.x, sub.q, sub.v, sub.w
-
-    def back() -> None:
-        sub.x, sub.q, sub.v, sub.w = b.x[ids], b.q[ids], b.v[ids], b.w[ids]
-
-    def wrap(fn):
-        if fn is None:
-            return None
-
-        def call() -> None:
-            out()
-            fn()
-            back()
-        return call
-
-    touched = contacts_exact.solve(con_l, lim_l, sub, h, c.pair_friction(con.a, con.b), c.restitution[ids],
-                                   None if held is None else held[ids], wrap(between), wrap(reproject), strict,
-                                   gravity=gravity)
-    if touched is None:
-        return None
-    out()
-    return ids[touched]
-
-
-def _coupled(c: Colliders, b: Bodies, con: Contacts, exact: np.ndarray, lim, ids: np.ndarray, where: np.ndarray,
-             on: np.ndarray, h: float, held, reproject, joints, gravity) -> np.ndarray:
-    """A ragdoll's island on its bodies `ids` (where: their index among them), with the
-    contacts `exact` picks of `con` and the joints `on` that reach them: contacts, limits
-    and joints in one system, solved with the drift and the push-out in one compiled
-    call (engine.physics.coupled_kernel.picked, the rows' inputs made inside it); the
-    joints put back where the push-out moved a jointed body."""
-    from engine.physics import coupled_kernel as cc  # lazily: only a ragdoll's scene compiles it
-
-    old = c.cache.get("coupled") or _NO_SYSTEM
+    old = c.cache.get(name) or _NO_SYSTEM
     f = np.ascontiguousarray
+    cons = _NO_CONS if joints is None else arrays(joints)
     lam, key, point, again, touched = cc.picked(
         exact, ids, where, on, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float),
         f(con.depth, dtype=float), lim[0], lim[1], f(lim[2], dtype=float), f(lim[3], dtype=float), c.mu,
-        float(c.friction), f(c.restitution, dtype=float), arrays(joints), _NO_HELD if held is None else held, b.x,
+        float(c.friction), f(c.restitution, dtype=float), cons, _NO_HELD if held is None else held, b.x,
         b.q, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
         _drift_cap(gravity, h), TUNE, old["key"], old["point"],
         old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
-    c.cache["coupled"] = {"key": key, "point": point, "lam": lam}   # the next step's warm start
+    c.cache[name] = {"key": key, "point": point, "lam": lam}   # the next step's warm start
     if again and reproject is not None:
         reproject()
     return touched
@@ -229,14 +177,15 @@ def _drift_cap(gravity, h: float) -> float:
 
 
 _NO_SYSTEM = {"key": np.zeros(0, dtype=np.int64), "point": np.zeros((0, 3)), "lam": np.zeros(0)}
+_NO_CONS = arrays(from_rows([], np.zeros((0, 3)), np.zeros((0, 4))))   # no joints, in the kernels' form
 
 
 def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float,
                gravity=None, skip: np.ndarray = _NO_HELD) -> np.ndarray:
     """The compiled stages (engine.physics.pgs, in two calls: engine.physics.
     iterative_kernel) on the contacts of islands without joints (`con`'s, less those in
-    `skip`: the exact islands'), their rows in the exact islands' sides form and swept
-    by the same row update; towers the sweeps left unsettled solved exactly in between
+    `skip`: the direct islands'), their rows in the direct islands' sides form and swept
+    by the same row update; towers the sweeps left unsettled solved directly in between
     (_redo)."""
     from engine.physics.contact_rules import iterative as inputs
 
@@ -258,8 +207,8 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
         before_w = b.w.copy()
         b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
         for mask in redo:
-            if _redo_exactly(c, b, con, mask, start_v, before_w, h):
-                bias[mask] = 0.0
+            _redo_directly(c, b, con, mask, start_v, before_w, h)
+            bias[mask] = 0.0   # its push-out done
     else:
         b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
     *warm, b.q = ik.settle(body, jac, wjt, eff, lo, hi, bound, mus, lam, order, starts, keys, local, b.x,

@@ -1,8 +1,8 @@
-"""An exact island's rows in one compiled call (numba, cached): the contacts' row
+"""A direct island's rows in one compiled call (numba, cached): the contacts' row
 triples from the iterative solver's own builder (engine.physics.pgs.prepare), the near
 limits' one row each after them, the joints' rows last, as sides with their Delassus
-matrix (engine.physics.island_kernel.sides, delassus). One call a sub-step instead of
-some thirty numpy ones (engine.physics.contacts_exact)."""
+matrix (engine.physics.island_kernel.sides, delassus), inside engine.physics.
+coupled_kernel's sub-step: one compiled call instead of some thirty numpy ones."""
 
 from __future__ import annotations
 

@@ -27,7 +27,6 @@ def join(ps, f: Fit, bind: np.ndarray, index: np.ndarray) -> int:
             for r in cons.joint_rows(typ, ia, ib, anchor_a, anchor_b, axis_a, axis_b, 0.0)]
     ps.joints = cons.concat(ps.joints, cons.from_rows(rows, ps.bodies.x, ps.bodies.q))
     ps.jointed[index] = True
-    ps.couple_joints = True
     ps.limits = concat_limits(ps.limits, hinges)
     ps.cone_limits = concat_limits(ps.cone_limits, cones)
     k = _own(ps.owners, len(rows), len(hinges), len(cones))

@@ -1,6 +1,7 @@
 """The one restitution rule, for every contact solve (engine.physics.contacts' iterative
-islands and engine.physics.contacts_exact's direct ones): Guendelman, Bridson and
-Fedkiw's collision passes, before the solve, compiled (numba).
+islands and the direct ones, engine.physics.coupled_kernel): Guendelman, Bridson and
+Fedkiw's collision passes, before the solve, compiled (numba: engine.physics.
+restitution_kernel.collision_passes, which both call inside their sub-steps).
 
 Each contact of a bouncy pair that approaches faster than BOUNCE_SPEED (and closes its
 gap within the step) gets the impulse that turns its normal speed into -e times it;
@@ -28,15 +29,3 @@ def thresholds(depth: np.ndarray, h: float) -> np.ndarray:
     from engine.physics.contact_rules import speeds
 
     return speeds(np.ascontiguousarray(depth, dtype=np.float64), float(h), TUNE, PUSH_SPEED)[0]
-
-
-def bounce(body, jac, wjt, eff, e, fast, u) -> int:
-    """The collision passes on velocities u (N + 1, 6), in place, over the contacts with
-    e > 0 (contact c's normal row 3 c of the sides body, jac, wjt; eff (M,) its effective
-    mass); `fast` (M,): each contact's threshold (thresholds). Returns the passes run."""
-    bouncy = np.flatnonzero(e > 0.0).astype(np.int64)
-    if not len(bouncy):
-        return 0
-    from engine.physics.restitution_kernel import collision_passes
-
-    return collision_passes(bouncy, body, jac, wjt, np.ascontiguousarray(eff), e, fast, u)

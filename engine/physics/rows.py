@@ -1,8 +1,8 @@
 """The solver's rows: one struct-of-arrays for every kind of constraint row (contact
 normal, friction, joint, limit, motor), so the solvers (engine.physics.solver's dense
 one for the motors, engine.physics.row_sweep's sparse sweep for the iterative contact
-islands, engine.physics.pgs, and the exact islands' direct solve and sweep,
-engine.physics.island_system) read them all by the same fields. The compiled sub-steps
+islands, engine.physics.pgs, and the direct islands' solve and sweep, engine.physics.
+island_kernel) read them all by the same fields. The compiled sub-steps
 (engine.physics.iterative_kernel, engine.physics.coupled_kernel.island) pass the same
 fields as arrays, without building the object.
 

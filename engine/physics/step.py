@@ -31,20 +31,21 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
                 "island_rows)", True),
     ("restitution", "the one rule, before the solve: Guendelman-Bridson-Fedkiw collision passes on the "
                     "normal rows of bouncy pairs that approach faster than 0.2 m/s, until none does "
-                    "(restitution.bounce, compiled)", True),
+                    "(restitution_kernel.collision_passes)", True),
     ("warm start", "last step's impulses on the matching contacts (pgs.match; iterative islands), and "
                    "a still ragdoll's coupled rows from last step's (coupled_kernel)", True),
     ("solve", "per island, one friction model (a disc, |lambda_t| <= mu lambda_n): Gauss-Seidel on the "
-              "sparse rows (pgs.solve_islands, row_sweep), or the direct solve of jointed and limited islands "
-              "(contacts_exact; "
-              "a ragdoll's contacts, limits and joints in one system, coupled_kernel) with the one "
-              "Gauss-Seidel where it slides, compiled over the rows' sides (island_system, island_kernel)", True),
+              "sparse rows (pgs.solve_islands, row_sweep), or, for islands with a jointed body or a near limit "
+              "and unsettled towers, one direct solve of their contacts, limits and joints in one system "
+              "(coupled_kernel: the joints' rows eliminated, an active set) with the one Gauss-Seidel where "
+              "it slides, compiled over the rows' sides (island_kernel)", True),
     ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
     ("drift", "positions follow the contacts' impulses over the step, in every island "
               "(contact_tuning.drift)", True),
     ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax_islands; the direct islands' push "
-              "island_kernel.push; contact_tuning). The iterative islands' stages run as two compiled "
-              "calls (iterative_kernel), a ragdoll's island as one (coupled_kernel.island)", True),
+              "island_kernel.push_eliminated, the joints' rows held; contact_tuning). The iterative islands' "
+              "stages run as two compiled calls (iterative_kernel), the direct islands' as one "
+              "(coupled_kernel.picked)", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands (contacts, "
               "joined by joints, springs and motors: sleep.links) still for a second sleep whole, a marked "
               "one split first, an island with a motor never (sleep.after_frame); with sleep off, every "
@@ -128,17 +129,15 @@ def _split_islands(w) -> None:
 
 
 def contacts_and_joints(w, h: float, live: awake.Awake | None = None) -> None:
-    """Contacts and limits after the joints, alternating with the joints' velocity
-    projection where they touch jointed bodies (see engine.physics.contacts.solve);
-    `live`: the joints and limits with a body awake (awake.view; None: all of them)."""
+    """Contacts and limits after the joints, the islands that touch jointed bodies solved
+    with their joints in one system (see engine.physics.contacts.solve); `live`: the
+    joints and limits with a body awake (awake.view; None: all of them)."""
     from engine.physics.contacts import solve as contacts
-    from engine.physics.integrators import project_positions, project_velocities
+    from engine.physics.integrators import project_positions
 
     b = w.bodies
     if live is None:
         live = awake.Awake(w.joints, w.limits, w.cone_limits, w.jointed)
     j = live.joints
-    between = (lambda: project_velocities(b, j)) if len(j.kind) else None
-    contacts(w.colliders, b, h, [live.limits, live.cones], live.jointed, between,
-             lambda: project_positions(b, j, w.params), j if w.couple_joints else None,
-             gravity=w.params.gravity)
+    contacts(w.colliders, b, h, [live.limits, live.cones], live.jointed, lambda: project_positions(b, j, w.params),
+             j, gravity=w.params.gravity)

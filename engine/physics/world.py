@@ -71,7 +71,6 @@ class World:
         from engine.physics.motors import Motors
 
         self.motors = Motors()        # joint motors (engine.physics.motors)
-        self.couple_joints = False    # a ragdoll's: its joints solved with its contacts in one system
         self.next_key = 0
 
     # bodies ---------------------------------------------------------------------------
