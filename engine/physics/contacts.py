@@ -154,6 +154,9 @@ def _direct(c: Colliders, name: str, b: Bodies, con: Contacts, exact: np.ndarray
     entry its impulses are kept in for the next step's warm start."""
     from engine.physics import coupled_kernel as cc  # lazily: only a scene with such islands compiles it
 
+    if "announced" not in c.cache:
+        c.cache["announced"] = True
+        _announce(cc.picked, joints)
     old = c.cache.get(name) or _NO_SYSTEM
     f = np.ascontiguousarray
     cons = _NO_CONS if joints is None else arrays(joints)
@@ -168,6 +171,18 @@ def _direct(c: Colliders, name: str, b: Bodies, con: Contacts, exact: np.ndarray
     if again and reproject is not None:
         reproject()
     return touched
+
+
+def _announce(kernel, joints) -> None:
+    """The cold-cache notice for the direct solve's kernels, unless the joints' solver
+    already gave its own (engine.physics.joint_solver: the same minute, said once)."""
+    from engine.physics.kernel_cache import cached
+
+    if cached(kernel) or (joints is not None and joints.cache.get("announced")):
+        return
+    from engine.core.system import log
+
+    log.warning("physics: compiling the direct contact solve's kernels (numba; once per checkout, up to two minutes)")
 
 
 def _drift_cap(gravity, h: float) -> float:

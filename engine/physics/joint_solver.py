@@ -39,6 +39,7 @@ class JointSolver:
         if not kernels_cached():
             from engine.core.system import log
 
+            j.cache["announced"] = True   # the contacts' direct solve says nothing more (contacts._announce)
             log.warning("physics: compiling the joint solver's kernels (numba; once per checkout, 20 s to two "
                         "minutes with the contact kernels a jointed scene needs)")
 
@@ -167,16 +168,11 @@ class JointSolver:
 
 
 def kernels_cached() -> bool:
-    """Whether numba's cache holds the compiled RATTLE step (its index file where numba
-    keeps that module's cache): if not, the first jointed step compiles it, which takes
-    long enough that a user should be told why the scene has not started. True where
-    numba does not say where its cache is (no message rather than a wrong one)."""
-    from pathlib import Path
-
+    """Whether numba's cache holds the compiled RATTLE step (engine.physics.kernel_cache)."""
     from engine.physics import rattle_kernel as rk
+    from engine.physics.kernel_cache import cached
 
-    where = getattr(getattr(rk.step, "_cache", None), "_cache_path", None)   # numba's own record of it
-    return where is None or any(Path(where).glob("rattle_kernel.step-*.nbi"))
+    return cached(rk.step)
 
 
 def _springs(s) -> tuple:
