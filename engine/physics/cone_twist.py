@@ -132,6 +132,13 @@ def near_rows(hinges, cones, q: np.ndarray, w: np.ndarray | None = None, reach: 
     than the gap over `reach` seconds."""
     from engine.physics.cone_twist_kernel import near_rows as kernel
 
+    return kernel(*limit_arrays(hinges, cones), pad_q(q), MARGIN, pad_zero(np.zeros((len(q), 3)) if w is None else w),
+                  float(reach))
+
+
+def limit_arrays(hinges, cones) -> tuple:
+    """Both kinds' fields as the compiled near_rows takes them (None: none of that kind):
+    the hinge limits' six, then the cone-twist limits' nine."""
     f = np.ascontiguousarray
     h = _NONE_HINGE if hinges is None else (
         f(hinges.a, dtype=np.int64), f(hinges.b, dtype=np.int64), f(hinges.axis_b, dtype=float),
@@ -140,7 +147,7 @@ def near_rows(hinges, cones, q: np.ndarray, w: np.ndarray | None = None, reach: 
         f(cones.a, dtype=np.int64), f(cones.b, dtype=np.int64), f(cones.axis_a, dtype=float),
         f(cones.axis_b, dtype=float), f(cones.ref_a, dtype=float), f(cones.ref_b, dtype=float),
         f(cones.swing, dtype=float), f(cones.twist_lo, dtype=float), f(cones.twist_hi, dtype=float))
-    return kernel(*h, *c, pad_q(q), MARGIN, pad_zero(np.zeros((len(q), 3)) if w is None else w), float(reach))
+    return h + c
 
 
 _NONE_HINGE = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 4)),

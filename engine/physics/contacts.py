@@ -18,10 +18,11 @@ import numpy as np
 
 from engine.physics import collide, contacts_exact, islands, iterative_kernel, joint_kernels
 from engine.physics.bodies import Bodies, pad_zero
-from engine.physics.collide import Colliders, Contacts
+from engine.physics.collide import MARGIN, Colliders, Contacts
 from engine.physics.cone_twist import ConeTwistLimits, near_rows
 from engine.physics.constraints import arrays
 from engine.physics.contact_tuning import PUSH_SPEED, TUNE
+from engine.physics.limits import MARGIN as LIMIT_MARGIN
 from engine.physics.limits import HingeLimits
 
 TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
@@ -48,18 +49,22 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     constraints.Joints): solved with the exact islands' contacts and limits in one system.
     `gravity` (3,): the step's drift under it is taken back where contacts cancel it, in
     every island (engine.physics.contact_tuning.drift)."""
-    rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))   # compiled: 1 us, not 5
-    con = collide.find(c, b, rot)
-    lim = _limit_rows(limits, b, REACH * h)
-    moving = b.inv_mass > 0
-    label = islands.link(c.islands, con.a, con.b, moving)   # kept step to step (engine.physics.islands)
+    count = np.count_nonzero   # a tenth of ndarray.any's cost on small masks
+    front = _front(c, b, limits, held, joints, REACH * h)
+    if front is not None:   # a jointed world's first stages in one compiled call
+        rot, con, lim, label, picked = front
+    else:
+        rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))   # compiled: 1 us, not 5
+        con = collide.find(c, b, rot)
+        lim = _limit_rows(limits, b, REACH * h)
+        label = islands.link(c.islands, con.a, con.b, b.inv_mass > 0)   # kept step to step (engine.physics.islands)
+        picked = None
     c.cache["contacts"] = con   # for inspection (World.contacts)
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)
         return _NO_LIMITS[0]
-    count = np.count_nonzero   # a tenth of ndarray.any's cost on small masks
     if (held is not None and count(held)) or len(lim[0]):   # the islands to solve exactly, picked compiled
-        exact, ids, where, on = _pick(label, held, lim, con, joints)
+        exact, ids, where, on = picked or _pick(label, held, lim, con, joints)
         n_exact = count(exact)
     else:
         exact = ids = where = on = None
@@ -77,6 +82,46 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
 
 _NO_JOINTS = np.zeros(0, dtype=np.int64)
 _NO_HELD = np.zeros(0, dtype=bool)   # no jointed body; as _iterative's `skip`, no contact left out
+
+
+def _front(c: Colliders, b: Bodies, limits, held, joints, reach: float):
+    """rotations, collide.find, _limit_rows, islands.link and _pick in one compiled call
+    (engine.physics.contact_front) where a body is jointed and the limits are a World's
+    (a ragdoll's sub-step): (rot, contacts, limit rows, labels, picked), or None where
+    the separate stages run (no jointed body, no collisions, the broadphase's order not
+    made yet, or a box among the shapes: its pairs are found apart)."""
+    if held is None or not np.count_nonzero(held) or not c.collisions or c.cache.get("boxes"):
+        return None
+    n = len(b)
+    orders = c.broad.orders
+    sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
+    kinds = [type(s) for s in sets]   # as _limit_rows takes them: at most one of each, hinges first
+    if n < 2 or orders is None or orders.shape[1] != n or kinds not in _WORLD_LIMITS:
+        return None
+    from engine.physics.cone_twist import limit_arrays
+    from engine.physics.contact_front import front
+
+    f = np.ascontiguousarray
+    isl = c.islands
+    cons = arrays(joints) if joints is not None and len(joints.kind) else None
+    (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, *picked) = front(
+        f(b.q, dtype=float), f(b.x, dtype=float), f(b.w, dtype=float), f(b.inv_mass, dtype=float),
+        f(c.kind, dtype=np.int64), f(c.half, dtype=float), f(c.radius, dtype=float), f(c.height, dtype=float),
+        f(c.group, dtype=np.int64), orders, c.broad.skip_keys, _GROW, c.floor, MARGIN,
+        *limit_arrays(sets[0] if kinds[:1] == [HingeLimits] else None,
+                      sets[-1] if kinds[-1:] == [ConeTwistLimits] else None), LIMIT_MARGIN, float(reach),
+        isl.label, isl.split, isl.links, held, _NO_JOINTS if cons is None else cons[1],
+        _NO_JOINTS if cons is None else cons[2])
+    if not done:   # a box among the pairs: from now on the stages run apart
+        c.cache["boxes"] = True
+        return None
+    if linked:
+        isl.label, isl.split, isl.links = label, split, links
+    return rot, Contacts(ca, cb, point, normal, depth), (la, lb, axis, gap), isl.label, tuple(picked)
+
+
+_WORLD_LIMITS = ([], [HingeLimits], [ConeTwistLimits], [HingeLimits, ConeTwistLimits])
+_GROW = np.array([MARGIN])   # the broadphase's margin as its compiled bounds take it (broadphase._grow)
 
 
 def _pick(label: np.ndarray, held, lim, con: Contacts, joints) -> tuple:

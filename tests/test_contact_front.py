@@ -1,0 +1,109 @@
+"""engine.physics.contact_front (a jointed world's rotations, broadphase, floor and round
+pairs, near limits, island link and exact pick in one compiled call) against those
+stages run apart (engine.physics.contacts with _front off): the same contacts, limit
+rows, islands and pick at every sub-step of a ragdoll's fall, the same run bit for bit,
+and a world with a box goes back to the stages apart."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import engine.physics.contacts as contacts
+from engine.physics import collide, islands, joint_kernels
+from engine.physics.world import World
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _apart(c, b, limits, held, joints, reach):
+    """The stages one by one on a copy of the islands: (rot, contacts, rows, label, pick)."""
+    c = copy.copy(c)
+    c.islands = copy.deepcopy(c.islands)
+    rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))
+    con = collide.find(c, b, rot)
+    lim = contacts._limit_rows(limits, b, reach)
+    label = islands.link(c.islands, con.a, con.b, b.inv_mass > 0)
+    return rot, con, lim, label, contacts._pick(label, held, lim, con, joints), c.islands
+
+
+def _same(got, want) -> None:
+    rot, con, lim, label, picked = got
+    rot_w, con_w, lim_w, label_w, picked_w, isl_w = want
+    assert np.array_equal(rot, rot_w)
+    for f in ("a", "b", "point", "normal", "depth"):
+        assert np.array_equal(getattr(con, f), getattr(con_w, f)), f
+    for x, y in zip((*lim, label, *picked), (*lim_w, label_w, *picked_w), strict=True):
+        assert x.dtype == y.dtype and np.array_equal(x, y)
+
+
+def _ragdoll_frames(frames: int, front: bool, check: bool = False) -> list:
+    from engine.run.app import App
+
+    app = App.load(str(ROOT / "games/ragdoll.yaml"))
+    seen = []
+    real, solve = contacts._front, contacts.solve
+
+    def checked(c, b, h, limits=None, held=None, between=None, reproject=None, joints=None, gravity=None):
+        want = _apart(c, b, limits, held, joints, contacts.REACH * h)
+        got = real(c, b, limits, held, joints, contacts.REACH * h)
+        if got is not None:
+            _same(got, want)
+            for f in ("label", "split", "links"):
+                assert np.array_equal(getattr(c.islands, f), getattr(want[5], f))
+            seen.append(len(got[1]))
+        return solve(c, b, h, limits, held, between, reproject, joints, gravity)
+
+    mp = pytest.MonkeyPatch()
+    if not front:
+        mp.setattr(contacts, "_front", lambda *a: None)
+    if check:   # the step imports contacts.solve as it runs
+        mp.setattr(contacts, "solve", checked)
+    try:
+        states = []
+        for _ in range(frames):
+            app.step()
+            b = app.resources.physics.bodies
+            states.append(tuple(a.copy() for a in (b.x, b.q, b.v, b.w)))
+    finally:
+        mp.undo()
+    return states if not check else seen
+
+
+def test_the_front_gives_the_stages_answers_at_every_sub_step_of_a_fall():
+    """Hit at frame 32, falling and landing by 110: each sub-step's fused answer is the
+    stages' own, contacts with the floor among them."""
+    seen = _ragdoll_frames(110, True, check=True)
+    assert len(seen) > 100 and max(seen) > 3
+
+
+def test_a_ragdoll_runs_the_same_with_the_stages_apart():
+    on, off = _ragdoll_frames(90, True), _ragdoll_frames(90, False)
+    for a, b in zip(on, off, strict=True):
+        assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+
+
+def test_a_box_among_the_pairs_sends_the_stages_apart():
+    """A jointed pair of spheres falling onto a box: the front sees the box's pair, says
+    so once (Colliders.cache), and the run is the stages' own."""
+    def run(front: bool):
+        w = World(substeps=2)
+        w.add_body("box", size=(1.0, 0.2, 1.0), fixed=True, position=(0.0, 0.1, 0.0))
+        s = [w.add_body("sphere", radius=0.1, position=(x, 0.5, 0.0)) for x in (-0.1, 0.15)]
+        w.add_joint("distance", s[0], s[1])
+        mp = pytest.MonkeyPatch()
+        if not front:
+            mp.setattr(contacts, "_front", lambda *a: None)
+        try:
+            for _ in range(40):
+                w.step(1 / 60)
+        finally:
+            mp.undo()
+        return w
+
+    on, off = run(True), run(False)
+    assert on.colliders.cache.get("boxes") is True and "boxes" not in off.colliders.cache
+    assert np.array_equal(on.bodies.x, off.bodies.x) and np.array_equal(on.bodies.w, off.bodies.w)
