@@ -139,10 +139,14 @@ def _live(app) -> list[State]:
     from engine.builtins.physics import RigidBody
 
     live = []
+    get = app.world.store(RigidBody).get
     for st in ragdolls(app):
-        rbs = [app.world.try_get(e, RigidBody) for e in st.bodies]
-        if all(rb is not None and rb.index >= 0 for rb in rbs):
-            st.index = np.array([rb.index for rb in rbs], dtype=int)
+        rbs = list(map(get, st.bodies))
+        if None in rbs:
+            continue
+        index = [rb.index for rb in rbs]
+        if not index or min(index) >= 0:
+            st.index = np.array(index, dtype=int)
             live.append(st)
     return live
 

@@ -81,3 +81,22 @@ def test_transform_matrix_and_normalised_rotation():
     m = t.matrix()
     assert np.allclose(m @ [1, 0, 0, 1], [1 - 2, 2, 3, 1])
     assert math.isclose(np.linalg.det(m[:3, :3]), 8.0)
+
+
+def test_transform_matrix_kept_follows_every_change_and_is_never_shared():
+    """The kept matrix: asked again unchanged it is the same numbers (a new array, so a
+    caller's edit cannot reach the next caller); written in place, replaced, or scaled,
+    it is made again, bit for bit as a new transform's."""
+    from engine.math import quat
+
+    t = Transform(position=np.array([1.0, 2, 3]), rotation=quat.normalize(np.array([0.1, 0.2, 0.3, 0.9])))
+    first = t.matrix()
+    first[0, 0] = 99.0
+    again = t.matrix()
+    assert again is not first and again[0, 0] != 99.0
+    for edit in (lambda: t.position.__setitem__(1, -4.0), lambda: setattr(t, "rotation", quat.about_y(0.7)),
+                 lambda: t.scale.__setitem__(2, 3.0), lambda: t.rotation.__setitem__(0, 0.0)):
+        edit()
+        fresh = Transform(position=t.position.copy(), rotation=t.rotation.copy(), scale=t.scale.copy())
+        fresh.rotation = t.rotation.copy()   # exactly these numbers, not normalised again
+        assert np.array_equal(t.matrix(), fresh.matrix())

@@ -75,6 +75,12 @@ class World:
         """(component type, {entity: component}) pairs: the state check walks these."""
         return list(self._components.items())
 
+    def store(self, cls: type[T]) -> dict[int, T]:
+        """{entity: component} of one type (empty where none has it), to read many at the
+        cost of one lookup each (a ragdoll's bodies every frame); change it with `add`
+        and `remove`, never in place."""
+        return self._components.get(cls) or {}
+
     def get(self, entity: int, cls: type[T]) -> T:
         return self._components[cls][entity]
 
