@@ -278,20 +278,33 @@ _NO_SYSTEM = {"key": np.zeros(0, dtype=np.int64), "point": np.zeros((0, 3)), "la
 
 def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float,
                gravity=None, skip: np.ndarray = _NO_HELD) -> np.ndarray:
-    """The compiled stages (engine.physics.pgs, in two calls: engine.physics.
-    iterative_kernel) on the contacts of islands without joints (`con`'s, less those in
-    `skip`: the exact islands'), their rows in the exact islands' sides form and swept
-    by the same row update; towers the sweeps left unsettled solved exactly in between
-    (_redo)."""
+    """The compiled stages (engine.physics.pgs, in engine.physics.iterative_kernel: one
+    call where every island converges, else three) on the contacts of islands without
+    joints (`con`'s, less those in `skip`: the exact islands'), their rows in the exact
+    islands' sides form and swept by the same row update; towers the sweeps left
+    unsettled solved exactly in between (_redo). A step that did not converge keeps the
+    next ones on the three calls (Colliders.cache "unsettled") until one does."""
     from engine.physics.contact_rules import iterative as inputs
 
     ik = iterative_kernel
     n = len(b)
     f = np.ascontiguousarray
+    old = c.cache.get("warm") or _NO_WARM
+    cap = _drift_cap(gravity, h)
+    if not c.cache.get("unsettled"):   # the whole sub-step in one call where every island converges
+        settled, *warm, q, touched = ik.step(
+            skip, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float),
+            label, c.mu, float(c.friction), f(c.restitution, dtype=float), TUNE, b.x, rot, b.v, b.w,
+            f(b.q, dtype=float), f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), *old, WARM_REACH, h,
+            TOLERANCE, BUDGET, ITERATIONS, cap, PUSH_SPEED)
+        if settled:
+            b.q = q
+            c.cache["warm"] = tuple(warm)
+            return touched
+        c.cache["unsettled"] = True   # apart until the sweeps converge again (a tower: each step)
     ia, ib, point, normal, depth, lab, mu, e, fast, bias, touched = inputs(
         skip, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float), n,
         label, c.mu, float(c.friction), f(c.restitution, dtype=float), h, TUNE)
-    old = c.cache.get("warm") or _NO_WARM
     start_v = b.v.copy()
     body, jac, wjt, eff, lo, hi, bound, mus, lam, u, order, starts, done, keys, local = ik.solve(
         ia, ib, point, normal, depth, lab, b.x, rot, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float),
@@ -307,10 +320,10 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
                 bias[mask] = 0.0
     else:
         b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
+        c.cache.pop("unsettled", None)
     *warm, b.q = ik.settle(body, jac, wjt, eff, lo, hi, bound, mus, lam, order, starts, keys, local, b.x,
-                           f(b.q, dtype=float), b.v - start_v, f(b.inv_mass, dtype=float), bias,
-                           _drift_cap(gravity, h), h, TOLERANCE, BUDGET,
-                           ITERATIONS, PUSH_SPEED)
+                           f(b.q, dtype=float), b.v - start_v, f(b.inv_mass, dtype=float), bias, cap, h, TOLERANCE,
+                           BUDGET, ITERATIONS, PUSH_SPEED)
     c.cache["warm"] = tuple(warm)
     return touched
 

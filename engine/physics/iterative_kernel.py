@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from engine.physics.contact_rules import iterative
 from engine.physics.island_kernel import sides
 from engine.physics.joint_kernels import inverse_inertia, spread
 from engine.physics.pgs import match, prepare, relax_islands, solve_islands
@@ -153,3 +154,31 @@ def settle(body, jac, wjt, eff, lo, hi, bound, mus, lam, order, starts, keys, lo
         q = q.copy()
         q[idx] = rotate_all(q[idx], turn)
     return keys[by_key], local[by_key], impulse[by_key], q
+
+
+@njit(cache=True)
+def step(skip, a, b, point, normal, depth, label, mu_body, friction, rest, tune, x, r, v, w, q, inv_mass, inertia,
+         old_keys, old_local, old_impulse, reach, h, tol, budget, most, cap, push_most):
+    """The iterative islands' whole sub-step where every island converges (a ball rolling
+    beside a ragdoll): the inputs (contact_rules.iterative, on the step's contacts a, b,
+    point, normal, depth less those in `skip`), `solve`, the velocities v, w (N, 3) set
+    from its answer and `settle` (x moved in place), in one call. Returns (converged,
+    keys, anchors, impulses, q, touched); where an island did not converge nothing is
+    changed and the caller runs the stages apart, its exact redo of towers between them."""
+    n = len(x)
+    ia, ib, pt, nm, d, lab, mu, e, fast, bias, touched = iterative(skip, a, b, point, normal, depth, n, label, mu_body,
+                                                                   friction, rest, h, tune)
+    body, jac, wjt, eff, lo, hi, bound, mus, lam, u, order, starts, done, keys, local = solve(
+        ia, ib, pt, nm, d, lab, x, r, v, w, inv_mass, inertia, mu, e, fast, old_keys, old_local, old_impulse, reach,
+        h, tol, budget, most)
+    for k in range(len(done)):
+        if not done[k]:
+            return False, np.empty(0, dtype=np.int64), np.empty((0, 3)), np.empty((0, 3)), q, touched
+    dv = np.empty((n, 3))
+    for i in range(n):   # v, w = the sweeps' velocities; dv what they changed v by (the drift's input)
+        for k in range(3):
+            dv[i, k] = u[i, k] - v[i, k]
+            v[i, k], w[i, k] = u[i, k], u[i, 3 + k]
+    keys_s, local_s, impulse_s, q_new = settle(body, jac, wjt, eff, lo, hi, bound, mus, lam, order, starts, keys, local,
+                                               x, q, dv, inv_mass, bias, cap, h, tol, budget, most, push_most)
+    return True, keys_s, local_s, impulse_s, q_new, touched
