@@ -40,11 +40,12 @@ def join(ps, f: Fit, bind: np.ndarray, index: np.ndarray) -> int:
 def damp(b, child: np.ndarray, parent: np.ndarray, share: float) -> None:
     """Take `share` of each joint's relative spin w_child - w_parent away, one joint after
     the other, by equal and opposite angular impulses (momentum kept, energy only lost;
-    compiled: engine.physics.ragdoll_kernels.damp)."""
-    from engine.physics.ragdoll_kernels import damp as kernel
+    compiled, the world inverse inertias with it: engine.physics.ragdoll_kernels.damp_bodies)."""
+    from engine.physics.ragdoll_kernels import damp_bodies
 
-    kernel(b.w, b.inv_inertia_world(), np.ascontiguousarray(child, dtype=np.int64),
-           np.ascontiguousarray(parent, dtype=np.int64), float(share))
+    f = np.ascontiguousarray
+    damp_bodies(b.w, f(b.q, dtype=np.float64), f(b.inv_mass, dtype=np.float64), f(b.inertia, dtype=np.float64),
+                f(child, dtype=np.int64), f(parent, dtype=np.int64), float(share))
 
 
 class RagdollJoints:

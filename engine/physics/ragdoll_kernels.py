@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from engine.math.small_kernels import qconj, qmul
-from engine.physics.joint_kernels import rotations_into
+from engine.physics.joint_kernels import inverse_inertia, rotations_into
 
 REGULARISE = 1e-12   # added to the joints' effective inverse inertia: a pair of fixed bodies stays solvable
 
@@ -55,6 +55,15 @@ def damp(w, inv, child, parent, share):
         for r in range(3):
             w[c, r] += inv[c, r, 0] * imp[0] + inv[c, r, 1] * imp[1] + inv[c, r, 2] * imp[2]
             w[p, r] -= inv[p, r, 0] * imp[0] + inv[p, r, 1] * imp[1] + inv[p, r, 2] * imp[2]
+
+
+@njit(cache=True)
+def damp_bodies(w, q, inv_mass, inertia, child, parent, share):
+    """`damp` with the bodies' world inverse inertias made first (joint_kernels.
+    inverse_inertia of the rotations of q): one call a limp frame, not three."""
+    r = np.empty((q.shape[0], 3, 3))
+    rotations_into(q, r)
+    damp(w, inverse_inertia(r, inv_mass, inertia), child, parent, share)
 
 
 @njit(cache=True)
@@ -118,6 +127,24 @@ def local_pose(x, q, centre, offset, model, order, parents, body_of, frozen_t, f
                 out[r, 3] = (par[r, 0] * frozen_t[node, 0] + par[r, 1] * frozen_t[node, 1]
                              + par[r, 2] * frozen_t[node, 2] + par[r, 3])
     _locals(order, parents, body_of, world, scale, out_t, out_m)
+
+
+@njit(cache=True)
+def local_pose_into(x, q, centre, offset, model, order, parents, body_of, joint, frozen_t, frozen_r, scale, lt, lr):
+    """local_pose, then unit_quats of its rotations, written into the local pose (lt, lr)
+    (N, 3 / 4, any float dtype) at the body bones' nodes `joint` (K,): one call for
+    ragdoll_pose.local_pose_from_bodies where it made two and two numpy scatters."""
+    k = x.shape[0]
+    out_t, out_m = np.empty((k, 3)), np.empty((k, 3, 3))
+    local_pose(x, q, centre, offset, model, order, parents, body_of, frozen_t, frozen_r, scale, out_t, out_m)
+    qr = np.empty((k, 4))
+    unit_quats(out_m, qr)
+    for b in range(k):
+        node = joint[b]
+        for e in range(3):
+            lt[node, e] = out_t[b, e]
+        for e in range(4):
+            lr[node, e] = qr[b, e]
 
 
 @njit(cache=True)

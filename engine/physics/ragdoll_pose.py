@@ -39,20 +39,17 @@ def local_pose_from_bodies(f: Fit, skeleton, x: np.ndarray, q: np.ndarray, model
     """The skeleton's local (T, R) (N, 3 / 4) that put every body bone where its capsule
     is; joints without a body keep `frozen_t`, `frozen_r` (their local pose when the
     ragdoll took over). `scale` (N, 3): the local scales, kept. The walk down the tree
-    is compiled (engine.physics.ragdoll_kernels.local_pose)."""
-    from engine.physics.ragdoll_kernels import local_pose, unit_quats
+    is compiled, and the rotations' quaternions (quat.normalize(quat.from_matrix(...)))
+    with it (engine.physics.ragdoll_kernels.local_pose_into)."""
+    from engine.physics.ragdoll_kernels import local_pose_into
 
-    k = len(f.bones)
-    out_t, out_m = np.empty((k, 3)), np.empty((k, 3, 3))
-    x, q, centre, offset, model, frozen_t64, frozen_r64, scale = (
-        np.ascontiguousarray(a, dtype=np.float64) for a in (x, q, f.centre, f.offset, model, frozen_t, frozen_r, scale))
-    local_pose(x, q, centre, offset, model, skeleton.order(), np.asarray(skeleton.parents, dtype=np.int64),
-               f.body_of, frozen_t64, frozen_r64, scale, out_t, out_m)
+    f64 = np.float64
+    c = np.ascontiguousarray
     lt, lr = frozen_t.copy(), frozen_r.copy()   # the pose's own dtype, the body bones' entries replaced
-    lt[f.joint] = out_t
-    qr = np.empty((k, 4))
-    unit_quats(out_m, qr)   # quat.normalize(quat.from_matrix(out_m)), compiled
-    lr[f.joint] = qr
+    local_pose_into(c(x, dtype=f64), c(q, dtype=f64), c(f.centre, dtype=f64), c(f.offset, dtype=f64),
+                    c(model, dtype=f64), skeleton.order(), np.asarray(skeleton.parents, dtype=np.int64), f.body_of,
+                    c(f.joint, dtype=np.int64), c(frozen_t, dtype=f64), c(frozen_r, dtype=f64), c(scale, dtype=f64),
+                    lt, lr)
     return lt, lr
 
 
