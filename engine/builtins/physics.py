@@ -233,9 +233,9 @@ def write_back(app, dt):
     ps: PhysicsState | None = app.resources.get(PhysicsState)
     if ps is None:
         return
-    get = app.world.get
+    transforms = app.world.store(Transform)
     for entity, x, q in zip(ps.keys, ps.bodies.x.copy(), ps.bodies.q.copy(), strict=False):
-        tr = get(entity, Transform)
+        tr = transforms[entity]
         tr.position = x
         tr.rotation = q
 

@@ -97,17 +97,15 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     its motion bound |dx| + |turn| r_max exceeds its inner radius (a sphere's turning is
     not motion). Jointed bodies are swept along their travel only: turning one body of a
     ragdoll back alone would wrench its joints and limits open."""
-    d = b.x - x0
-    turning = np.ones(len(d), dtype=bool) if jointed is None or q0 is None else ~jointed
-    if q0 is None:
-        turning[:] = False
+    turning = np.full(len(b.x), q0 is not None) if jointed is None or q0 is None else ~jointed
     fast, inner_of, outer_of = _fast(c.kind, c.half, c.radius, c.height, b.inv_mass, b.x, x0, b.q,
                                      b.q if q0 is None else q0, b.w, float(h), turning)
     if len(fast):
         near = _near(c, b, x0, fast, outer_of)
         fast, inner_of, outer_of = fast[near], inner_of[near], outer_of[near]
-    if not len(fast):
+    if not len(fast):   # the usual step: nothing fast, nothing more to make
         return fast
+    d = b.x - x0
     inner = np.zeros(len(d))
     inner[fast] = inner_of
     travel = np.sqrt(np.einsum("ij,ij->i", d, d))
