@@ -23,7 +23,7 @@ def bounds(kind: np.ndarray, half: np.ndarray, radius: np.ndarray, height: np.nd
     segment plus radius, a sphere's radius (compiled: a handful of bodies costs no numpy
     calls per shape kind)."""
     lo, hi = np.empty_like(x), np.empty_like(x)
-    _bounds(kind, half, radius, height, x, rot, _grow(margin), lo, hi)
+    bounds_into(kind, half, radius, height, x, rot, _grow(margin), lo, hi)
     return lo, hi
 
 
@@ -35,7 +35,7 @@ def _grow(margin) -> np.ndarray:
 
 
 @njit(cache=True)
-def _bounds(kind, half, radius, height, x, rot, grow, lo, hi) -> None:
+def bounds_into(kind, half, radius, height, x, rot, grow, lo, hi) -> None:
     for i in range(len(kind)):
         g = grow[0] if len(grow) == 1 else grow[i]
         for k in range(3):
@@ -136,7 +136,7 @@ def _sweep(order, lo, hi, axis, kind, moving, group, skip_keys):
 
 
 @njit(cache=True)
-def _pairs(orders, lo, hi, kind, moving, group, skip_keys):
+def kept_pairs(orders, lo, hi, kind, moving, group, skip_keys):
     """The sweep along the axis the bounds spread most on, its order (orders[axis], kept
     step to step) brought up to date first; the pairs (P, 2) in key order (i * n + j,
     sorted: deterministic whatever the sweep's order)."""
@@ -190,7 +190,7 @@ class SweepAndPrune:
         n = len(kind)
         if not self._ready(n, lo):
             return np.zeros((0, 2), dtype=np.int64)
-        return _pairs(self.orders, lo, hi, kind, moving, group, self.skip_keys)
+        return kept_pairs(self.orders, lo, hi, kind, moving, group, self.skip_keys)
 
     def candidates(self, kind: np.ndarray, half: np.ndarray, radius: np.ndarray, height: np.ndarray,
                    x: np.ndarray, rot: np.ndarray, margin, inv_mass: np.ndarray, group: np.ndarray) -> np.ndarray:

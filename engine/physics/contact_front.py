@@ -14,11 +14,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from engine.physics.broadphase import _bounds, _pairs
+from engine.physics.broadphase import bounds_into, kept_pairs
 from engine.physics.cone_twist_kernel import near_rows
 from engine.physics.exact_pick import pick
 from engine.physics.floor_contacts import with_round_pairs
-from engine.physics.islands import _link
+from engine.physics.islands import relink
 from engine.physics.joint_kernels import rotations_into
 
 
@@ -39,8 +39,8 @@ def front(q, x, w, inv_mass, kind, half, radius, height, group, orders, skip_key
     rot = np.empty((n, 3, 3))
     rotations_into(q, rot)
     lo, hi = np.empty((n, 3)), np.empty((n, 3))
-    _bounds(kind, half, radius, height, x, rot, grow, lo, hi)
-    pairs = _pairs(orders, lo, hi, kind, inv_mass, group, skip_keys)
+    bounds_into(kind, half, radius, height, x, rot, grow, lo, hi)
+    pairs = kept_pairs(orders, lo, hi, kind, inv_mass, group, skip_keys)
     done, ca, cb, point, normal, depth = with_round_pairs(floor, pairs, kind, half, radius, height, inv_mass, x, rot,
                                                           margin)
     qp, wp = np.empty((n + 1, 4)), np.zeros((n + 1, 3))   # the world padded last (bodies.pad_q, pad_zero)
@@ -55,7 +55,14 @@ def front(q, x, w, inv_mass, kind, half, radius, height, group, orders, skip_key
     linked = len(ca) > 0 or len(links) > 0   # islands.link: nothing linked before or now changes nothing
     if linked:
         moving = inv_mass > 0.0
-        label, split, links = _link(ca, cb, moving, ~moving, label.copy(), split.copy(), links)
+        label, split, links = relink(ca, cb, moving, ~moving, label.copy(), split.copy(), links)
     exact, ids, where, on = pick(label, held, la, lb, ca, cb, ja, jb)
     return (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids,
             where, on)
+
+
+@njit(cache=True)
+def union(a, b):
+    """np.unique(np.concatenate((a, b))) of two index arrays (the bodies the exact and the
+    iterative islands touched), compiled: a microsecond, not four."""
+    return np.unique(np.concatenate((a, b)))

@@ -19,8 +19,9 @@ import numpy as np
 from engine.physics import collide, contacts_exact, islands, iterative_kernel, joint_kernels
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import MARGIN, Colliders, Contacts
-from engine.physics.cone_twist import ConeTwistLimits, near_rows
+from engine.physics.cone_twist import ConeTwistLimits, limit_arrays, near_rows
 from engine.physics.constraints import arrays
+from engine.physics.contact_front import front, union
 from engine.physics.contact_tuning import PUSH_SPEED, TUNE
 from engine.physics.limits import MARGIN as LIMIT_MARGIN
 from engine.physics.limits import HingeLimits
@@ -77,7 +78,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
         touched.append(_iterative(c, b, rot, con, label, h, gravity, _NO_HELD if exact is None else exact))
     else:
         c.cache.pop("warm", None)
-    return touched[0] if len(touched) == 1 else np.unique(np.concatenate(touched))
+    return touched[0] if len(touched) == 1 else union(*touched)
 
 
 _NO_JOINTS = np.zeros(0, dtype=np.int64)
@@ -94,13 +95,9 @@ def _front(c: Colliders, b: Bodies, limits, held, joints, reach: float):
         return None
     n = len(b)
     orders = c.broad.orders
-    sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
-    kinds = [type(s) for s in sets]   # as _limit_rows takes them: at most one of each, hinges first
-    if n < 2 or orders is None or orders.shape[1] != n or kinds not in _WORLD_LIMITS:
+    lims = _world_limits(limits)
+    if n < 2 or orders is None or orders.shape[1] != n or lims is None:
         return None
-    from engine.physics.cone_twist import limit_arrays
-    from engine.physics.contact_front import front
-
     f = np.ascontiguousarray
     isl = c.islands
     cons = arrays(joints) if joints is not None and len(joints.kind) else None
@@ -108,8 +105,7 @@ def _front(c: Colliders, b: Bodies, limits, held, joints, reach: float):
         f(b.q, dtype=float), f(b.x, dtype=float), f(b.w, dtype=float), f(b.inv_mass, dtype=float),
         f(c.kind, dtype=np.int64), f(c.half, dtype=float), f(c.radius, dtype=float), f(c.height, dtype=float),
         f(c.group, dtype=np.int64), orders, c.broad.skip_keys, _GROW, c.floor, MARGIN,
-        *limit_arrays(sets[0] if kinds[:1] == [HingeLimits] else None,
-                      sets[-1] if kinds[-1:] == [ConeTwistLimits] else None), LIMIT_MARGIN, float(reach),
+        *limit_arrays(*lims), LIMIT_MARGIN, float(reach),
         isl.label, isl.split, isl.links, held, _NO_JOINTS if cons is None else cons[1],
         _NO_JOINTS if cons is None else cons[2])
     if not done:   # a box among the pairs: from now on the stages run apart
@@ -118,6 +114,21 @@ def _front(c: Colliders, b: Bodies, limits, held, joints, reach: float):
     if linked:
         isl.label, isl.split, isl.links = label, split, links
     return rot, Contacts(ca, cb, point, normal, depth), (la, lb, axis, gap), isl.label, tuple(picked)
+
+
+def _world_limits(limits):
+    """(hinges, cones), either None, where `limits` are as _limit_rows gives to near_rows
+    (at most one set of each kind, the hinges first; empty sets left out); else None."""
+    if type(limits) is list and len(limits) == 2:   # a World's step: [hinge limits, cone-twist limits]
+        hinges, cones = limits
+        if (hinges is None or type(hinges) is HingeLimits) and (cones is None or type(cones) is ConeTwistLimits):
+            return (hinges if hinges is not None and len(hinges) else None,
+                    cones if cones is not None and len(cones) else None)
+    sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
+    kinds = [type(s) for s in sets]
+    if kinds not in _WORLD_LIMITS:
+        return None
+    return (sets[0] if kinds[:1] == [HingeLimits] else None, sets[-1] if kinds[-1:] == [ConeTwistLimits] else None)
 
 
 _WORLD_LIMITS = ([], [HingeLimits], [ConeTwistLimits], [HingeLimits, ConeTwistLimits])

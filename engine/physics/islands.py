@@ -114,10 +114,10 @@ def make(n: int) -> Islands:
 
 
 @njit(cache=True)
-def _link(a, b, moving, held, label, split, old):
-    """The compiled body of `link`: this step's links keyed i * n + j (i < j) and sorted,
-    walked beside last step's (old, sorted) once; returns the labels, the split marks
-    and the links kept."""
+def relink(a, b, moving, held, label, split, old):
+    """`link` compiled (engine.physics.contact_front calls it too): this step's links
+    keyed i * n + j (i < j) and sorted, walked beside last step's (old, sorted) once;
+    returns the labels, the split marks and the links kept."""
     n = len(label)
     keys = np.empty(len(a), dtype=np.int64)
     m = 0
@@ -183,7 +183,7 @@ def link(isl: Islands, a: np.ndarray, b: np.ndarray, moving: np.ndarray) -> np.n
     if not len(a) and not len(isl.links):   # nothing linked before or now: nothing changes
         return isl.label
     moving = np.asarray(moving, dtype=np.bool_)
-    isl.label, isl.split, isl.links = _link(np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64), moving,
+    isl.label, isl.split, isl.links = relink(np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64), moving,
                                             ~moving, isl.label.copy(), isl.split.copy(), isl.links)
     return isl.label
 
