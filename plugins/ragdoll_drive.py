@@ -148,5 +148,7 @@ def hold_root(b, index: np.ndarray, g: Gains, x: np.ndarray, v: np.ndarray, q: n
 
 def tracking_error(joints_now: np.ndarray, joints_anim: np.ndarray) -> float:
     """The largest distance (m) between a joint of the bodies' pose and the same joint of
-    the animation's pose, both (N, 3) in the world."""
-    return float(np.max(np.linalg.norm(joints_now - joints_anim, axis=1)))
+    the animation's pose, both (N, 3) in the world (np.linalg.norm's own sum and root,
+    without its checks: the same number)."""
+    d = joints_now - joints_anim
+    return float(np.sqrt(np.add.reduce(d * d, axis=1)).max())
