@@ -130,11 +130,12 @@ def after_frame(s: Sleep, b: Bodies, islands: Islands | None = None, linked=None
     sleep (all fixed or motored) there is nothing to count."""
     if not np.count_nonzero(s.can_sleep):
         return
-    slow = ((np.einsum("ij,ij->i", b.v, b.v) < LINEAR * LINEAR)
-            & (np.einsum("ij,ij->i", b.w, b.w) < ANGULAR * ANGULAR) & s.can_sleep & ~s.asleep)
-    s.still = np.where(slow, s.still + 1, 0)
-    if not np.count_nonzero(slow & (s.still >= FRAMES)):   # no body still long enough: none can tire (an
-        return                                             # island waits for its least still body)
+    from engine.physics.sleep_kernel import count_still
+
+    slow, s.still, ready = count_still(np.einsum("ij,ij->i", b.v, b.v), np.einsum("ij,ij->i", b.w, b.w),
+                                       LINEAR * LINEAR, ANGULAR * ANGULAR, s.can_sleep, s.asleep, s.still, FRAMES)
+    if not ready:   # no body still long enough: none can tire (an island waits for its least still body)
+        return
     n = len(s.still)
     if islands is None or len(islands) != n:
         label = np.arange(n)
