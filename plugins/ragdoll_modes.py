@@ -23,6 +23,11 @@ import numpy as np
 from engine.animation.character import Character
 from engine.components import Transform
 from engine.math import quat
+from engine.physics.ragdoll_join import damp
+from engine.physics.ragdoll_pose import bodies_from_world, local_pose_from_bodies
+from plugins.ragdoll_drive import hold_root, motors, rotvec, tracking_error
+from plugins.ragdoll_getup import at_rest
+from plugins.ragdoll_hits import due, touched
 
 REST_TIME = 0.3   # s: limp and every body slower than 0.3 m/s and 2 rad/s this long: at rest
 LIMP_MAX = 3.0    # s: he gets up after this long limp even if something still rocks him
@@ -66,8 +71,6 @@ def animated(app, st: State, dt: float | None, bodies: bool = True) -> None:
     velocities since the last frame) and local pose, from the character's pose now. Limp,
     nothing reads the bodies or the local pose (the tracking error reads the joints), so
     they are left as they were: the get-up starts them afresh."""
-    from engine.physics.ragdoll_pose import bodies_from_world
-
     ch = app.world.get(st.entity, Character)
     model = app.world.get(st.entity, Transform).matrix()
     st.anim_joints = (model @ ch.world)[:, :3, 3].copy()
@@ -77,8 +80,6 @@ def animated(app, st: State, dt: float | None, bodies: bool = True) -> None:
     if st.prev is None or dt is None:
         v, w = np.zeros_like(x), np.zeros_like(x)
     else:
-        from plugins.ragdoll_drive import rotvec
-
         v = (x - st.prev[0]) / dt
         w = rotvec(quat.mul(q, quat.conj(st.prev[1]))) / dt
     st.before = q if st.prev is None else st.prev[1]
@@ -173,8 +174,6 @@ def push(ps, st: State, pushes: list) -> None:
 
 def frame(app, ps, st: State, dt: float) -> None:
     """This frame's work for ragdoll `st`, before the physics step."""
-    from plugins.ragdoll_hits import due, touched
-
     animated(app, st, dt, st.state != "limp")
     st.clock += dt
     pushes = [(h["body"], h["impulse"]) for h in due(st.hits, app.frame * dt, (app.frame + 1) * dt)]
@@ -207,8 +206,6 @@ def frame(app, ps, st: State, dt: float) -> None:
 
 def _power(ps, st: State, dt: float) -> None:
     """The pelvis spring and the joint motors, toward this frame's animated pose."""
-    from plugins.ragdoll_drive import hold_root, motors
-
     x, q, v, w = st.anim
     st.pelvis_force = hold_root(ps.bodies, st.index, st.gains, x[0], v[0], q[0], w[0], ps.params.gravity, dt)
     motors(ps, st.motors, st.gains, q, st.before, dt)
@@ -216,11 +213,7 @@ def _power(ps, st: State, dt: float) -> None:
 
 def _limp(app, ps, st: State, dt: float) -> None:
     """Damping; once at rest (or limp LIMP_MAX), the get-up starts."""
-    from plugins.ragdoll_getup import at_rest
-
     if st.spec.damping > 0:
-        from engine.physics.ragdoll_join import damp
-
         damp(ps.bodies, st.index[st.fit.child], st.index[st.fit.parent_of], 1.0 - np.exp(-st.spec.damping * dt))
     if not st.spec.get_up:
         return
@@ -249,8 +242,6 @@ def _start_getting_up(app, ps, st: State) -> None:
 
 def _lying_pose(ps, st: State, ch, model: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The local pose the bodies lie in (the pool holds this frame's clip pose by now)."""
-    from engine.physics.ragdoll_pose import local_pose_from_bodies
-
     b = ps.bodies
     return local_pose_from_bodies(st.fit, ch.asset.skeleton, b.x[st.index], b.q[st.index], model, st.frozen[0],
                                   st.frozen[1], ch.pool.S[:, ch.index])
@@ -314,9 +305,6 @@ def pose_from_bodies(app, ps, st: State) -> None:
     """Dynamic states: the skeleton's pose from the bodies (the joints without a body at
     the animation's pose when powered, where they were when limp), then the tracking
     error against this frame's animation."""
-    from engine.physics.ragdoll_pose import local_pose_from_bodies
-    from plugins.ragdoll_drive import tracking_error
-
     if st.state not in ("powered", "limp"):
         st.tracking = 0.0
         return

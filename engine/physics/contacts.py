@@ -295,8 +295,6 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     islands' sides form and swept by the same row update; towers the sweeps left
     unsettled solved exactly in between (_redo). A step that did not converge keeps the
     next ones on the three calls (Colliders.cache "unsettled") until one does."""
-    from engine.physics.contact_rules import iterative as inputs
-
     ik = iterative_kernel
     n = len(b)
     f = np.ascontiguousarray
@@ -313,6 +311,8 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
             c.cache["warm"] = tuple(warm)
             return touched
         c.cache["unsettled"] = True   # apart until the sweeps converge again (a tower: each step)
+    from engine.physics.contact_rules import iterative as inputs
+
     ia, ib, point, normal, depth, lab, mu, e, fast, bias, touched = inputs(
         skip, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float), n,
         label, c.mu, float(c.friction), f(c.restitution, dtype=float), h, TUNE)

@@ -25,6 +25,7 @@ import numpy as np
 from engine.physics.bodies import Bodies
 from engine.physics.collide import Colliders
 from engine.physics.islands import Islands, joined, split_marked
+from engine.physics.sleep_kernel import count_still
 
 LINEAR = 0.02    # m/s
 ANGULAR = 0.05   # rad/s
@@ -130,8 +131,6 @@ def after_frame(s: Sleep, b: Bodies, islands: Islands | None = None, linked=None
     sleep (all fixed or motored) there is nothing to count."""
     if not np.count_nonzero(s.can_sleep):
         return
-    from engine.physics.sleep_kernel import count_still
-
     slow, s.still, ready = count_still(np.einsum("ij,ij->i", b.v, b.v), np.einsum("ij,ij->i", b.w, b.w),
                                        LINEAR * LINEAR, ANGULAR * ANGULAR, s.can_sleep, s.asleep, s.still, FRAMES)
     if not ready:   # no body still long enough: none can tire (an island waits for its least still body)

@@ -1,8 +1,7 @@
-"""Sleep's per-frame count, compiled (numba, cached; imported by engine.physics.sleep only
-where a body can sleep): which bodies were slow this frame and their still frames, in
-one call instead of some eight numpy calls a frame. The speeds' squares come in from
-numpy (np.einsum, as sleep has always summed them), so the thresholds see the same
-numbers."""
+"""Sleep's per-frame count compiled (numba, cached; it compiles at the first frame a body
+can sleep in): which bodies were slow this frame and their still frames, in one call
+instead of some eight numpy calls a frame. The speeds' squares come in from numpy
+(np.einsum, as sleep has always summed them), so the thresholds see the same numbers."""
 
 from __future__ import annotations
 
