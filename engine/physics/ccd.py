@@ -41,13 +41,15 @@ def outer_radius(c: Colliders, k: np.ndarray | None = None) -> np.ndarray:
 
 
 @njit(cache=True)
-def _fast(kind, half, radius, height, inv_mass, x, x0, q, q0, w, h, turning):
+def _fast(kind, half, radius, height, inv_mass, x, x0, q, q0, w, h, turning, no_ids, no_radii):
     """The bodies that may be fast this step, by one cheap bound per body: a shaped moving
     body whose travel |dx| plus (where it is `turning`, not a sphere) the larger of its
     short turn from q0 and |w| h, times its farthest point from its centre, exceeds its
     inner radius. Where both angles are under a radian, as for every body let through,
     the wound turn is the short angle, so the bound holds. Returns those bodies and their
-    inner radii and outer ones (outer_radius), which the sweep goes on with."""
+    inner radii and outer ones (outer_radius), which the sweep goes on with; where none
+    is fast, the empty `no_ids`, `no_radii` given (handed back as they are: cheaper than
+    three new arrays, every sub-step)."""
     out = np.empty(len(kind), dtype=np.int64)
     inners, outers = np.empty(len(kind)), np.empty(len(kind))
     count = 0
@@ -74,6 +76,8 @@ def _fast(kind, half, radius, height, inv_mass, x, x0, q, q0, w, h, turning):
         if bound > inner:
             out[count], inners[count], outers[count] = i, inner, outer
             count += 1
+    if count == 0:
+        return no_ids, no_radii, no_radii
     return out[:count], inners[:count], outers[:count]
 
 
@@ -99,7 +103,7 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     ragdoll back alone would wrench its joints and limits open."""
     turning = np.full(len(b.x), q0 is not None) if jointed is None or q0 is None else ~jointed
     fast, inner_of, outer_of = _fast(c.kind, c.half, c.radius, c.height, b.inv_mass, b.x, x0, b.q,
-                                     b.q if q0 is None else q0, b.w, float(h), turning)
+                                     b.q if q0 is None else q0, b.w, float(h), turning, _NO_IDS, _NO_RADII)
     if len(fast):
         near = _near(c, b, x0, fast, outer_of)
         fast, inner_of, outer_of = fast[near], inner_of[near], outer_of[near]
@@ -130,6 +134,7 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     return np.array(hit, dtype=int)
 
 
+_NO_IDS, _NO_RADII = np.zeros(0, dtype=np.int64), np.zeros(0)   # shared: empty arrays cannot change in place
 NEAR_PAIRS = 4_000_000   # fast bodies times targets up to which the bounds test is one array
 
 
