@@ -33,8 +33,8 @@ def front(q, x, w, inv_mass, kind, half, radius, height, group, orders, skip_key
     links); the jointed bodies `held` and the joints (ja, jb) the pick follows. Returns
     rot, done (False: a pair has a box, and the contacts are the floor's only), the
     contacts (a, b, point, normal, depth), the limit rows (a, b, axis, gap), whether the
-    islands were linked and their (label, split, links), and the pick (exact, ids,
-    where, on)."""
+    islands changed and their (label, split, links) (the ones given where they did
+    not), and the pick (exact, ids, where, on)."""
     n = len(q)
     rot = np.empty((n, 3, 3))
     rotations_into(q, rot)
@@ -55,10 +55,24 @@ def front(q, x, w, inv_mass, kind, half, radius, height, group, orders, skip_key
     linked = len(ca) > 0 or len(links) > 0   # islands.link: nothing linked before or now changes nothing
     if linked:
         moving = inv_mass > 0.0
-        label, split, links = relink(ca, cb, moving, ~moving, label.copy(), split.copy(), links)
+        new_label, new_split, new_links = relink(ca, cb, moving, ~moving, label.copy(), split.copy(), links)
+        linked = not (_same(new_label, label) and _same(new_split, split) and _same(new_links.ravel(), links.ravel()))
+        if linked:   # else the kept arrays stand (handed back as they are: cheaper than three new ones)
+            label, split, links = new_label, new_split, new_links
     exact, ids, where, on = pick(label, held, la, lb, ca, cb, ja, jb)
     return (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids,
             where, on)
+
+
+@njit(cache=True)
+def _same(a, b) -> bool:
+    """Whether 1-D arrays a and b hold the same values."""
+    if len(a) != len(b):
+        return False
+    for i in range(len(a)):
+        if a[i] != b[i]:
+            return False
+    return True
 
 
 @njit(cache=True)

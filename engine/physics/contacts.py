@@ -111,7 +111,7 @@ def _front(c: Colliders, b: Bodies, limits, held, joints, reach: float):
     if not done:   # a box among the pairs: from now on the stages run apart
         c.cache["boxes"] = True
         return None
-    if linked:
+    if linked:   # the islands changed (new arrays, as islands.link makes them)
         isl.label, isl.split, isl.links = label, split, links
     return rot, Contacts(ca, cb, point, normal, depth), (la, lb, axis, gap), isl.label, tuple(picked)
 
