@@ -34,6 +34,7 @@ from engine.math import quat
 from engine.physics.bodies import MASS_RANGE
 from engine.plugins import hookimpl
 from engine.schedule import step
+from plugins import ragdoll_modes
 from plugins.ragdoll_modes import State
 
 MODES = ("kinematic", "powered", "limp")
@@ -310,10 +311,8 @@ def drive(app, dt):
     ps = app.resources.get(PhysicsState)
     if ps is None:
         return
-    from plugins.ragdoll_modes import frame
-
     for st in _live(app):
-        frame(app, ps, st, dt)
+        ragdoll_modes.frame(app, ps, st, dt)
 
 
 @step("post")
@@ -323,8 +322,6 @@ def pose_from_bodies(app, dt):
     ps = app.resources.get(PhysicsState)
     if ps is None:
         return
-    from plugins import ragdoll_modes
-
     for st in _live(app):
         ragdoll_modes.pose_from_bodies(app, ps, st)
 

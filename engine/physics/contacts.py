@@ -51,7 +51,8 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     `gravity` (3,): the step's drift under it is taken back where contacts cancel it, in
     every island (engine.physics.contact_tuning.drift)."""
     count = np.count_nonzero   # a tenth of ndarray.any's cost on small masks
-    front = _front(c, b, limits, held, joints, REACH * h)
+    jointed = held is not None and count(held) > 0
+    front = _front(c, b, limits, held, joints, REACH * h) if jointed else None
     if front is not None:   # a jointed world's first stages in one compiled call
         rot, con, lim, label, picked = front
     else:
@@ -64,7 +65,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, between=Non
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)
         return _NO_LIMITS[0]
-    if (held is not None and count(held)) or len(lim[0]):   # the islands to solve exactly, picked compiled
+    if jointed or len(lim[0]):   # the islands to solve exactly, picked compiled
         exact, ids, where, on = picked or _pick(label, held, lim, con, joints)
         n_exact = count(exact)
     else:
