@@ -34,6 +34,7 @@ from engine.math import quat
 from engine.physics.bodies import MASS_RANGE
 from engine.plugins import hookimpl
 from engine.schedule import step
+from plugins import ragdoll_modes
 from plugins.ragdoll_modes import State
 
 MODES = ("kinematic", "powered", "limp")
@@ -139,10 +140,14 @@ def _live(app) -> list[State]:
     from engine.builtins.physics import RigidBody
 
     live = []
+    get = app.world.store(RigidBody).get
     for st in ragdolls(app):
-        rbs = [app.world.try_get(e, RigidBody) for e in st.bodies]
-        if all(rb is not None and rb.index >= 0 for rb in rbs):
-            st.index = np.array([rb.index for rb in rbs], dtype=int)
+        rbs = list(map(get, st.bodies))
+        if None in rbs:
+            continue
+        index = [rb.index for rb in rbs]
+        if not index or min(index) >= 0:
+            st.index = np.array(index, dtype=int)
             live.append(st)
     return live
 
@@ -306,10 +311,8 @@ def drive(app, dt):
     ps = app.resources.get(PhysicsState)
     if ps is None:
         return
-    from plugins.ragdoll_modes import frame
-
     for st in _live(app):
-        frame(app, ps, st, dt)
+        ragdoll_modes.frame(app, ps, st, dt)
 
 
 @step("post")
@@ -319,8 +322,6 @@ def pose_from_bodies(app, dt):
     ps = app.resources.get(PhysicsState)
     if ps is None:
         return
-    from plugins import ragdoll_modes
-
     for st in _live(app):
         ragdoll_modes.pose_from_bodies(app, ps, st)
 

@@ -20,10 +20,12 @@ import numpy as np
 
 from engine.physics import collide, islands, iterative_kernel, joint_kernels
 from engine.physics.bodies import Bodies, pad_zero
-from engine.physics.collide import Colliders, Contacts
-from engine.physics.cone_twist import ConeTwistLimits, near_rows
+from engine.physics.collide import MARGIN, Colliders, Contacts
+from engine.physics.cone_twist import ConeTwistLimits, limit_arrays, near_rows
 from engine.physics.constraints import arrays, from_rows
+from engine.physics.contact_front import front, union
 from engine.physics.contact_tuning import PUSH_SPEED, TUNE
+from engine.physics.limits import MARGIN as LIMIT_MARGIN
 from engine.physics.limits import HingeLimits
 
 TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
@@ -49,19 +51,24 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, reproject=N
     system; `reproject()` puts the joints' positions back where the push-out moved a
     jointed body. `gravity` (3,): the step's drift under it is taken back where contacts
     cancel it, in every island (engine.physics.contact_tuning.drift)."""
-    rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))   # compiled: 1 us, not 5
-    con = collide.find(c, b, rot)
-    lim = _limit_rows(limits, b, REACH * h)
-    moving = b.inv_mass > 0
-    label = islands.link(c.islands, con.a, con.b, moving)   # kept step to step (engine.physics.islands)
+    count = np.count_nonzero   # a tenth of ndarray.any's cost on small masks
+    jointed = held is not None and count(held) > 0
+    front = _front(c, b, limits, held, joints, REACH * h) if jointed else None
+    if front is not None:   # a jointed world's first stages in one compiled call
+        rot, con, lim, label, picked = front
+    else:
+        rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))   # compiled: 1 us, not 5
+        con = collide.find(c, b, rot)
+        lim = _limit_rows(limits, b, REACH * h)
+        label = islands.link(c.islands, con.a, con.b, b.inv_mass > 0)   # kept step to step (engine.physics.islands)
+        picked = None
     c.cache["contacts"] = con   # for inspection (World.contacts)
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)
         return _NO_LIMITS[0]
-    count = np.count_nonzero   # a tenth of ndarray.any's cost on small masks
     exact, touched = None, []
-    if (held is not None and count(held)) or len(lim[0]):   # the islands to solve directly, picked compiled
-        exact, ids, where, on = _pick(label, held, lim, con, joints)
+    if jointed or len(lim[0]):   # the islands to solve directly, picked compiled
+        exact, ids, where, on = picked or _pick(label, held, lim, con, joints)
         if len(ids):
             touched.append(_direct(c, "coupled", b, con, exact, lim, ids, where, on, h, held, reproject, joints,
                                    gravity))
@@ -71,11 +78,61 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, reproject=N
         c.cache.pop("warm", None)
     if not touched:
         return _NO_LIMITS[0]
-    return touched[0] if len(touched) == 1 else np.unique(np.concatenate(touched))
+    return touched[0] if len(touched) == 1 else union(*touched)
 
 
 _NO_JOINTS = np.zeros(0, dtype=np.int64)
 _NO_HELD = np.zeros(0, dtype=bool)   # no jointed body; as _iterative's `skip`, no contact left out
+
+
+def _front(c: Colliders, b: Bodies, limits, held, joints, reach: float):
+    """rotations, collide.find, _limit_rows, islands.link and _pick in one compiled call
+    (engine.physics.contact_front) where a body is jointed and the limits are a World's
+    (a ragdoll's sub-step): (rot, contacts, limit rows, labels, picked), or None where
+    the separate stages run (no jointed body, no collisions, the broadphase's order not
+    made yet, or a box among the shapes: its pairs are found apart)."""
+    if held is None or not np.count_nonzero(held) or not c.collisions or c.cache.get("boxes"):
+        return None
+    n = len(b)
+    orders = c.broad.orders
+    lims = _world_limits(limits)
+    if n < 2 or orders is None or orders.shape[1] != n or lims is None:
+        return None
+    f = np.ascontiguousarray
+    isl = c.islands
+    cons = arrays(joints) if joints is not None and len(joints.kind) else None
+    (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, *picked) = front(
+        f(b.q, dtype=float), f(b.x, dtype=float), f(b.w, dtype=float), f(b.inv_mass, dtype=float),
+        f(c.kind, dtype=np.int64), f(c.half, dtype=float), f(c.radius, dtype=float), f(c.height, dtype=float),
+        f(c.group, dtype=np.int64), orders, c.broad.skip_keys, _GROW, c.floor, MARGIN,
+        *limit_arrays(*lims), LIMIT_MARGIN, float(reach),
+        isl.label, isl.split, isl.links, held, _NO_JOINTS if cons is None else cons[1],
+        _NO_JOINTS if cons is None else cons[2])
+    if not done:   # a box among the pairs: from now on the stages run apart
+        c.cache["boxes"] = True
+        return None
+    if linked:   # the islands changed (new arrays, as islands.link makes them)
+        isl.label, isl.split, isl.links = label, split, links
+    return rot, Contacts(ca, cb, point, normal, depth), (la, lb, axis, gap), isl.label, tuple(picked)
+
+
+def _world_limits(limits):
+    """(hinges, cones), either None, where `limits` are as _limit_rows gives to near_rows
+    (at most one set of each kind, the hinges first; empty sets left out); else None."""
+    if type(limits) is list and len(limits) == 2:   # a World's step: [hinge limits, cone-twist limits]
+        hinges, cones = limits
+        if (hinges is None or type(hinges) is HingeLimits) and (cones is None or type(cones) is ConeTwistLimits):
+            return (hinges if hinges is not None and len(hinges) else None,
+                    cones if cones is not None and len(cones) else None)
+    sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
+    kinds = [type(s) for s in sets]
+    if kinds not in _WORLD_LIMITS:
+        return None
+    return (sets[0] if kinds[:1] == [HingeLimits] else None, sets[-1] if kinds[-1:] == [ConeTwistLimits] else None)
+
+
+_WORLD_LIMITS = ([], [HingeLimits], [ConeTwistLimits], [HingeLimits, ConeTwistLimits])
+_GROW = np.array([MARGIN])   # the broadphase's margin as its compiled bounds take it (broadphase._grow)
 
 
 def _pick(label: np.ndarray, held, lim, con: Contacts, joints) -> tuple:
@@ -197,20 +254,33 @@ _NO_CONS = arrays(from_rows([], np.zeros((0, 3)), np.zeros((0, 4))))   # no join
 
 def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: np.ndarray, h: float,
                gravity=None, skip: np.ndarray = _NO_HELD) -> np.ndarray:
-    """The compiled stages (engine.physics.pgs, in two calls: engine.physics.
-    iterative_kernel) on the contacts of islands without joints (`con`'s, less those in
-    `skip`: the direct islands'), their rows in the direct islands' sides form and swept
-    by the same row update; towers the sweeps left unsettled solved directly in between
-    (_redo)."""
-    from engine.physics.contact_rules import iterative as inputs
-
+    """The compiled stages (engine.physics.pgs, in engine.physics.iterative_kernel: one
+    call where every island converges, else three) on the contacts of islands without
+    joints (`con`'s, less those in `skip`: the direct islands'), their rows in the direct
+    islands' sides form and swept by the same row update; towers the sweeps left
+    unsettled solved directly in between (_redo). A step that did not converge keeps the
+    next ones on the three calls (Colliders.cache "unsettled") until one does."""
     ik = iterative_kernel
     n = len(b)
     f = np.ascontiguousarray
+    old = c.cache.get("warm") or _NO_WARM
+    cap = _drift_cap(gravity, h)
+    if not c.cache.get("unsettled"):   # the whole sub-step in one call where every island converges
+        settled, *warm, q, touched = ik.step(
+            skip, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float),
+            label, c.mu, float(c.friction), f(c.restitution, dtype=float), TUNE, b.x, rot, b.v, b.w,
+            f(b.q, dtype=float), f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), *old, WARM_REACH, h,
+            TOLERANCE, BUDGET, ITERATIONS, cap, PUSH_SPEED)
+        if settled:
+            b.q = q
+            c.cache["warm"] = tuple(warm)
+            return touched
+        c.cache["unsettled"] = True   # apart until the sweeps converge again (a tower: each step)
+    from engine.physics.contact_rules import iterative as inputs
+
     ia, ib, point, normal, depth, lab, mu, e, fast, bias, touched = inputs(
         skip, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float), n,
         label, c.mu, float(c.friction), f(c.restitution, dtype=float), h, TUNE)
-    old = c.cache.get("warm") or _NO_WARM
     start_v = b.v.copy()
     body, jac, wjt, eff, lo, hi, bound, mus, lam, u, order, starts, done, keys, local = ik.solve(
         ia, ib, point, normal, depth, lab, b.x, rot, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float),
@@ -226,10 +296,10 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
             bias[mask] = 0.0   # its push-out done
     else:
         b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
+        c.cache.pop("unsettled", None)
     *warm, b.q = ik.settle(body, jac, wjt, eff, lo, hi, bound, mus, lam, order, starts, keys, local, b.x,
-                           f(b.q, dtype=float), b.v - start_v, f(b.inv_mass, dtype=float), bias,
-                           _drift_cap(gravity, h), h, TOLERANCE, BUDGET,
-                           ITERATIONS, PUSH_SPEED)
+                           f(b.q, dtype=float), b.v - start_v, f(b.inv_mass, dtype=float), bias, cap, h, TOLERANCE,
+                           BUDGET, ITERATIONS, PUSH_SPEED)
     c.cache["warm"] = tuple(warm)
     return touched
 
