@@ -47,7 +47,7 @@ def _ragdoll_frames(frames: int, front: bool, check: bool = False) -> list:
     seen = []
     real, solve = contacts._front, contacts.solve
 
-    def checked(c, b, h, limits=None, held=None, between=None, reproject=None, joints=None, gravity=None):
+    def checked(c, b, h, limits=None, held=None, reproject=None, joints=None, gravity=None):
         want = _apart(c, b, limits, held, joints, contacts.REACH * h)
         got = real(c, b, limits, held, joints, contacts.REACH * h)
         if got is not None:
@@ -55,7 +55,7 @@ def _ragdoll_frames(frames: int, front: bool, check: bool = False) -> list:
             for f in ("label", "split", "links"):
                 assert np.array_equal(getattr(c.islands, f), getattr(want[5], f))
             seen.append(len(got[1]))
-        return solve(c, b, h, limits, held, between, reproject, joints, gravity)
+        return solve(c, b, h, limits, held, reproject, joints, gravity)
 
     mp = pytest.MonkeyPatch()
     if not front:
