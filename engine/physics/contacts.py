@@ -40,6 +40,9 @@ WARM_REACH = 0.02    # metres: last step's contact within this of a new one (in 
 SPIN_RESTING = 0.5   # rad/s: a coupled island (a ragdoll) slower than this and RESTING warm starts its
                      # Gauss-Seidel from last step's impulses
 REACH = 4            # sub-steps: a limit the bodies close on within this many steps gets its row
+DIRECT_ROWS = 250    # rows at most in the direct solve (three a contact, one a limit, the joints'): past it
+                     # (a long chain lying on the floor) the contacts are swept iteratively and the joints'
+                     # positions put back after them, the limits still solved directly
 
 
 def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, reproject=None, joints=None,
@@ -66,19 +69,30 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, reproject=N
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)
         return _NO_LIMITS[0]
-    exact, touched = None, []
+    exact, touched, coupled = None, [], joints
     if jointed or len(lim[0]):   # the islands to solve directly, picked compiled
         exact, ids, where, on = picked or _pick(label, held, lim, con, joints)
+        if len(ids) and _direct_rows(exact, lim, on, joints) > DIRECT_ROWS:   # too big: the limits alone
+            exact, ids, where, on = _pick(label, None, lim, con, None)
+            coupled = None
         if len(ids):
-            touched.append(_direct(c, "coupled", b, con, exact, lim, ids, where, on, h, held, reproject, joints,
+            touched.append(_direct(c, "coupled", b, con, exact, lim, ids, where, on, h, held, reproject, coupled,
                                    gravity))
     if exact is None or count(exact) < len(con):
         touched.append(_iterative(c, b, rot, con, label, h, gravity, _NO_HELD if exact is None else exact))
+        if jointed and coupled is None and reproject is not None:   # a system too big: its push-out moved
+            reproject()                                             # jointed bodies, the joints put back
     else:
         c.cache.pop("warm", None)
     if not touched:
         return _NO_LIMITS[0]
     return touched[0] if len(touched) == 1 else union(*touched)
+
+
+def _direct_rows(exact: np.ndarray, lim, on: np.ndarray, joints) -> int:
+    """The direct solve's size: three rows a picked contact, one a near limit, the joints' `on`."""
+    rows = 3 * int(np.count_nonzero(exact)) + len(lim[0])
+    return rows + (int(joints.rows[on].sum()) if joints is not None and len(on) else 0)
 
 
 _NO_JOINTS = np.zeros(0, dtype=np.int64)
