@@ -35,14 +35,23 @@ def envelope(a):
 def cholesky(a):
     """The lower factor L of a = L L^T, and whether every pivot was positive (False:
     singular, indefinite or not finite), within a's envelope."""
+    return factor(a, envelope(a))
+
+
+@njit(cache=True)
+def factor(a, first):
+    """`cholesky` with a's envelope `first` given (its caller solves with it too); the
+    products inside the envelope that meet one of its zeros skipped (a tree's rows taken
+    leaves first leave most of it zero: an exact skip, the same answer)."""
     n = len(a)
     low = np.zeros((n, n))
-    first = envelope(a)
     for i in range(n):
         for j in range(first[i], i + 1):
             acc = a[i, j]
             for p in range(max(first[i], first[j]), j):
-                acc -= low[i, p] * low[j, p]
+                f = low[i, p]
+                if f != 0.0:
+                    acc -= f * low[j, p]
             if i == j:
                 if not acc > 0.0:   # also NaN
                     return low, False
@@ -72,14 +81,21 @@ def forward(low, first, b):
 @njit(cache=True)
 def backward(low, y):
     """L^-T y."""
+    return back(low, envelope(low), y)
+
+
+@njit(cache=True)
+def back(low, first, y):
+    """L^-T y, L's rows starting at `first`: each unknown once found taken out of the
+    rows its column reaches, read along L's rows (within their envelope)."""
     n = len(y)
-    x = np.empty(n)
+    x = y.copy()
     for i in range(n - 1, -1, -1):
-        acc = y[i]
-        for p in range(i + 1, n):
-            if low[p, i] != 0.0:
-                acc -= low[p, i] * x[p]
-        x[i] = acc / low[i, i]
+        x[i] /= low[i, i]
+        xi = x[i]
+        if xi != 0.0:
+            for p in range(first[i], i):
+                x[p] -= low[i, p] * xi
     return x
 
 
@@ -118,38 +134,87 @@ def active_set(k, rhs, m, per, extra, eps):
     `per` (normal first), the `extra` rows after them always active: a contact whose
     normal impulse comes out negative is dropped and the rest solved again. A row K is
     zero on (a limit's tangent rows) stays out: its impulse is 0, the others' the same
-    to the bit (its eps pivot never meets them)."""
+    to the bit (its eps pivot never meets them). Each round keeps the factor's rows
+    above the first row it drops (a principal block's factor is the whole one's leading
+    part) and factors only the rest again."""
     n = per * m + extra
     lam = np.zeros(n)
-    active = np.ones(m, dtype=np.bool_)
+    rows = np.empty(n, dtype=np.int64)
+    cnt = 0
+    for i in range(n):
+        if k[i, i] != 0.0:
+            rows[cnt] = i
+            cnt += 1
+    if cnt == 0:
+        return lam
+    a = np.empty((cnt, cnt))
+    b = np.empty(cnt)
+    for p in range(cnt):
+        b[p] = rhs[rows[p]]
+        for q in range(cnt):
+            a[p, q] = k[rows[p], rows[q]]
+        a[p, p] += eps
+    idx = np.arange(cnt)       # the active rows, positions in `rows`
+    low = np.zeros((cnt, cnt))
+    start = 0                  # the factor's first row to make again
     for _ in range(m + 1):
-        idx = np.empty(n, dtype=np.int64)
-        cnt = 0
-        for i in range(n):
-            if (i >= per * m or active[i // per]) and k[i, i] != 0.0:
-                idx[cnt] = i
-                cnt += 1
+        x, valid = solve_kept(a, b, idx, low, start)
         lam[:] = 0.0
-        if cnt == 0:
+        for p in range(len(idx)):
+            lam[rows[idx[p]]] = x[p]
+        kept = 0
+        start = len(idx)
+        for p in range(len(idx)):
+            i = rows[idx[p]]
+            if i < per * m and lam[per * (i // per)] < 0.0:   # its contact pulls: dropped
+                start = min(start, p)
+                continue
+            idx[kept] = idx[p]
+            kept += 1
+        if kept == len(idx):
             break
-        sub = np.empty((cnt, cnt))
-        b = np.empty(cnt)
-        for p in range(cnt):
-            b[p] = rhs[idx[p]]
-            for q in range(cnt):
-                sub[p, q] = k[idx[p], idx[q]]
-            sub[p, p] += eps
-        x = solve_spd(sub, b)
-        for p in range(cnt):
-            lam[idx[p]] = x[p]
-        pulling = False
-        for c in range(m):
-            if active[c] and lam[per * c] < 0.0:
-                active[c] = False
-                pulling = True
-        if not pulling:
+        start = min(start, valid)
+        idx = idx[:kept]
+        if kept == 0:   # every row dropped: no impulses
+            lam[:] = 0.0
             break
     return lam
+
+
+@njit(cache=True)
+def solve_kept(a, b, idx, low, start):
+    """a x = b on the rows idx of a (positive definite), the factor `low`'s rows before
+    `start` kept from the last round and the rest made again (dense: a Schur complement
+    has few zeros); `solve_spd` on the gathered block where a pivot is not positive.
+    Returns x and how many of the factor's rows hold (n, or the failed pivot's)."""
+    n = len(idx)
+    for i in range(start, n):
+        ri = idx[i]
+        for j in range(i + 1):
+            acc = a[ri, idx[j]]
+            for p in range(j):
+                acc -= low[i, p] * low[j, p]
+            if i == j:
+                if not acc > 0.0:   # also NaN
+                    sub = np.empty((n, n))
+                    for r in range(n):
+                        for q in range(n):
+                            sub[r, q] = a[idx[r], idx[q]]
+                    return solve_spd(sub, b[idx]), i
+                low[i, i] = np.sqrt(acc)
+            else:
+                low[i, j] = acc / low[j, j]
+    y = np.empty(n)
+    for i in range(n):
+        acc = b[idx[i]]
+        for p in range(i):
+            acc -= low[i, p] * y[p]
+        y[i] = acc / low[i, i]
+    for i in range(n - 1, -1, -1):   # L^T x = y, along L's rows
+        y[i] /= low[i, i]
+        for p in range(i):
+            y[p] -= low[i, p] * y[i]
+    return y, n
 
 
 @njit(cache=True)
@@ -164,88 +229,140 @@ def regularisation(k):
 
 @njit(cache=True)
 def eliminate(k, rhs, nc, eps):
-    """The rows after the first nc (joints: always active) eliminated from K lambda = rhs:
-    their block's factor L (with eps on its diagonal; ok False where it is not positive
-    definite), X^T = (L^-1 K_jc)^T a contact row at a time with each row's leading
-    zeros' count `lead`, y_j = L^-1 rhs_j, and the first nc rows' Schur complement S =
-    K_cc - X^T X and right-hand side rhs_c - X^T y_j: the contacts' system with the joints'
-    impulses exactly in it (recovered by `joints_back`). The contact rows K is zero on (a
-    limit's tangents) are left out of the solves (zero in X and S); the others' columns
-    are solved together, a row of L against all of them at once."""
+    """The rows after the first nc (joints: always active) eliminated from K lambda = rhs.
+    Returns ok (False where their block with eps on its diagonal is not positive
+    definite), then the elimination (`Elimination`: recovered joints by `joints_back`)
+    and the first nc rows' Schur complement S = K_cc - X^T X with its right-hand side
+    rhs_c - X^T y_j: the contacts' system with the joints' impulses exactly in it.
+
+    The joints' rows are factored in reverse (`order`): listed parents first (a ragdoll's
+    tree), reversed they run leaves first, the order a tree's rows factor in without
+    fill-in and in which a contact's column L^-1 K_jc fills only the rows from its body
+    to the root. The contact rows K is zero on (a limit's tangents) stay out of the
+    solves (zero in S); the others' columns are solved together, sorted by their first
+    joint row so each row of L meets only the columns already started."""
     extra = len(rhs) - nc
-    kjj = k[nc:, nc:].copy()
+    order = np.empty(extra, dtype=np.int64)
     for i in range(extra):
+        order[i] = nc + extra - 1 - i
+    kjj = np.empty((extra, extra))
+    for i in range(extra):
+        for j in range(extra):
+            kjj[i, j] = k[order[i], order[j]]
         kjj[i, i] += eps
-    low, ok = cholesky(kjj)
-    xt = np.zeros((nc, extra))
-    lead = np.full(nc, extra, dtype=np.int64)
-    schur = np.zeros((nc, nc))
-    rc = np.zeros(nc)
-    if not ok:
-        return ok, low, xt, lead, rhs[nc:].copy(), schur, rc
     first = envelope(kjj)
-    cols = np.empty(nc, dtype=np.int64)
-    nl = 0
-    for c in range(nc):
-        if k[c, c] != 0.0:
-            cols[nl] = c
-            nl += 1
-    y = np.empty((extra, nl + 1))        # L^-1 [K_jc's live columns, rhs_j], row by row
+    low, ok = factor(kjj, first)
+    if not ok:
+        return ok, (low, first, order, np.zeros((nc, extra)), np.full(nc, extra, dtype=np.int64),
+                    np.zeros(extra)), np.zeros((nc, nc)), np.zeros(nc)
+    cols, lead, upto = live_columns(k, nc, order)
+    y = columns(low, first, k, cols, order, upto)
+    bj = np.empty(extra)
     for i in range(extra):
-        for t in range(nl):
-            y[i, t] = k[nc + i, cols[t]]
-        y[i, nl] = rhs[nc + i]
-        for p in range(first[i], i):
-            f = low[i, p]
-            if f != 0.0:
-                for t in range(nl + 1):
-                    y[i, t] -= f * y[p, t]
-        d = low[i, i]
-        for t in range(nl + 1):
-            y[i, t] /= d
-    for t in range(nl):
+        bj[i] = rhs[order[i]]
+    yj = forward(low, first, bj)
+    schur, rc = complement(k, rhs, nc, cols, y, yj, upto)
+    xt = np.empty((nc, extra))
+    where = np.full(nc, extra, dtype=np.int64)   # the contact rows left out: no column
+    for t in range(len(cols)):
         c = cols[t]
-        p = 0
-        while p < extra and y[p, t] == 0.0:
-            p += 1
-        lead[c] = p
-        for q in range(extra):
-            xt[c, q] = y[q, t]
-    sub = np.empty((nl, nl + 1))          # S and rc on the live rows: K_cc, rhs_c less the products
-    for a in range(nl):
-        for b in range(nl):
-            sub[a, b] = k[cols[a], cols[b]]
-        sub[a, nl] = rhs[cols[a]]
-    for p in range(extra):
-        for a in range(nl):
-            ya = y[p, a]
-            if ya != 0.0:
-                for b in range(nl + 1):
-                    sub[a, b] -= ya * y[p, b]
-    for a in range(nl):
-        ca = cols[a]
-        rc[ca] = sub[a, nl]
-        for b in range(nl):
-            schur[ca, cols[b]] = sub[a, b]
-    for c in range(nc):              # the rows left out keep rhs_c (their K row is zero)
-        if k[c, c] == 0.0:
-            rc[c] = rhs[c]
-    yj = np.empty(extra)
-    for q in range(extra):
-        yj[q] = y[q, nl]
-    return ok, low, xt, lead, yj, schur, rc
+        where[c] = lead[t]
+        for i in range(lead[t], extra):
+            xt[c, i] = y[i, t]
+    return ok, (low, first, order, xt, where, yj), schur, rc
 
 
 @njit(cache=True)
-def joints_back(low, xt, lead, yj, lam_c):
-    """The joints' impulses L^-T (y_j - X lambda_c) for the contacts' lambda_c (eliminate's
-    pieces)."""
+def live_columns(k, nc, order):
+    """The contact rows K is not zero on, sorted by their column's first joint row (in
+    `order`): the rows (nl,), each one's first (nl,), and per joint row how many of the
+    sorted columns have started by it (extra,)."""
+    extra = len(order)
+    lead = np.empty(nc, dtype=np.int64)
+    live = np.empty(nc, dtype=np.int64)
+    nl = 0
+    for c in range(nc):
+        if k[c, c] != 0.0:
+            p = 0
+            while p < extra and k[order[p], c] == 0.0:
+                p += 1
+            live[nl], lead[nl] = c, p
+            nl += 1
+    by = np.argsort(lead[:nl], kind="mergesort")
+    cols, first = live[:nl][by], lead[:nl][by]
+    upto = np.empty(extra, dtype=np.int64)
+    t = 0
+    for i in range(extra):
+        while t < nl and first[t] <= i:
+            t += 1
+        upto[i] = t
+    return cols, first, upto
+
+
+@njit(cache=True)
+def columns(low, first, k, cols, order, upto):
+    """Y = L^-1 K_jc on the sorted live columns, row by row of L; a column is zero above
+    its first row, so row i computes only the upto[i] columns started by it."""
+    extra, nl = len(order), len(cols)
+    y = np.empty((extra, nl))
+    for i in range(extra):
+        for t in range(upto[i]):
+            y[i, t] = k[order[i], cols[t]]
+        for p in range(first[i], i):
+            f = low[i, p]
+            if f != 0.0:
+                for t in range(upto[p]):
+                    y[i, t] -= f * y[p, t]
+        d = low[i, i]
+        for t in range(upto[i]):
+            y[i, t] /= d
+    return y
+
+
+@njit(cache=True)
+def complement(k, rhs, nc, cols, y, yj, upto):
+    """S = K_cc - Y^T Y and rc = rhs_c - Y^T y_j on the live rows (nc, nc and nc: zero,
+    and rhs_c, on the rows left out), the lower half summed and mirrored."""
+    nl, extra = len(cols), len(yj)
+    sub = np.empty((nl, nl))
+    rl = np.empty(nl)
+    for a in range(nl):
+        rl[a] = rhs[cols[a]]
+        for b in range(a + 1):
+            sub[a, b] = k[cols[a], cols[b]]
+    for p in range(extra):
+        for a in range(upto[p]):
+            ya = y[p, a]
+            if ya != 0.0:
+                rl[a] -= ya * yj[p]
+                for b in range(a + 1):
+                    sub[a, b] -= ya * y[p, b]
+    schur = np.zeros((nc, nc))
+    rc = rhs[:nc].copy()
+    for a in range(nl):
+        ca = cols[a]
+        rc[ca] = rl[a]
+        for b in range(a + 1):
+            schur[ca, cols[b]] = schur[cols[b], ca] = sub[a, b]
+    return schur, rc
+
+
+@njit(cache=True)
+def joints_back(elim, lam_c):
+    """The joints' impulses (in their rows' order) L^-T (y_j - X lambda_c) for the
+    contacts' lambda_c, from `eliminate`'s elimination."""
+    low, first, order, xt, where, yj = elim
     y = yj.copy()
     for c in range(len(lam_c)):
         if lam_c[c] != 0.0:
-            for p in range(lead[c], len(y)):
+            for p in range(where[c], len(y)):
                 y[p] -= xt[c, p] * lam_c[c]
-    return backward(low, y)
+    x = back(low, first, y)
+    nc = len(lam_c)
+    out = np.empty(len(y))
+    for i in range(len(y)):
+        out[order[i] - nc] = x[i]
+    return out
 
 
 @njit(cache=True)
@@ -261,10 +378,10 @@ def direct(k, rhs, m, per, extra):
     eps = regularisation(k)
     if extra == 0:
         return active_set(k, rhs, m, per, 0, eps)
-    ok, low, xt, lead, yj, schur, rc = eliminate(k, rhs, nc, eps)
+    ok, elim, schur, rc = eliminate(k, rhs, nc, eps)
     if not ok:   # the joints' block alone not positive definite: the whole system's active set
         return active_set(k, rhs, m, per, extra, eps)
     lam = np.zeros(nc + extra)
     lam[:nc] = active_set(schur, rc, m, per, 0, eps)
-    lam[nc:] = joints_back(low, xt, lead, yj, lam[:nc])
+    lam[nc:] = joints_back(elim, lam[:nc])
     return lam

@@ -223,12 +223,12 @@ def schur_gauss_seidel(schur, rc, lam, m, mu, iterations, tol, omega=1.0):
 
 
 @njit(cache=True)
-def with_joints(lam_c, n, low, xt, lead, yj):
+def with_joints(lam_c, n, elim):
     """The whole system's impulses (n,) from the contacts' and limits' lam_c (3 m,): the
     joints' after them recovered from the elimination (island_direct.joints_back)."""
     lam = np.zeros(n)
     lam[:len(lam_c)] = lam_c
-    lam[len(lam_c):] = joints_back(low, xt, lead, yj, lam_c)
+    lam[len(lam_c):] = joints_back(elim, lam_c)
     return lam
 
 
@@ -253,7 +253,9 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     n = len(target)
     nc = 3 * m
     rhs = target - speeds(body, jac, u)
-    none = (False, np.zeros((0, 0)), np.zeros((nc, 0)), np.zeros(nc, dtype=np.int64), np.zeros((nc, nc)), 0.0)
+    no = np.zeros(0, dtype=np.int64)
+    none = (False, (np.zeros((0, 0)), no, no, np.zeros((nc, 0)), np.zeros(nc, dtype=np.int64), np.zeros(0)),
+            np.zeros((nc, nc)), 0.0)
     if len(warm) == n:
         lam = clip(warm, m, mu)
         gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, warm_iterations, tol, len(u), OMEGA)
@@ -261,10 +263,10 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     eps = regularisation(k)
     ok = False
     if n > nc:
-        ok, low, xt, lead, yj, schur, rc = eliminate(k, rhs, nc, eps)
+        ok, joints, schur, rc = eliminate(k, rhs, nc, eps)
     if ok:
-        elim = (ok, low, xt, lead, schur, eps)
-        lam = with_joints(active_set(schur, rc, m, 3, 0, eps), n, low, xt, lead, yj)
+        elim = (ok, joints, schur, eps)
+        lam = with_joints(active_set(schur, rc, m, 3, 0, eps), n, joints)
     else:
         elim = none
         lam = direct(k, rhs, m, 3, n - nc)
@@ -286,7 +288,7 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
         if ok:
             lam_c = lam[:nc].copy()
             schur_gauss_seidel(schur, rc, lam_c, m, mu, iterations, tol, SCHUR_OMEGA)
-            lam = with_joints(lam_c, n, low, xt, lead, yj)
+            lam = with_joints(lam_c, n, joints)
         else:
             gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, len(u), OMEGA)
     return lam, change(body, wjt, lam, len(u)), elim
@@ -322,7 +324,7 @@ def push_eliminated(body, wjt, k, bias, m, nb, elim):
     contacts' Schur complement, whose normal rows are the push-out's system with the
     joints held at 0): the same answer without factoring the joints' block again; `push`
     itself where there was no elimination."""
-    ok, low, xt, lead, schur, eps = elim
+    ok, joints, schur, eps = elim
     if not ok:
         return push(body, wjt, k, bias, m, nb)
     nc = 3 * m
@@ -334,4 +336,6 @@ def push_eliminated(body, wjt, k, bias, m, nb, elim):
     lam_c = np.zeros(nc)
     for c in range(m):
         lam_c[3 * c] = p[c]
-    return change(body, wjt, with_joints(lam_c, len(body), low, xt, lead, np.zeros(len(body) - nc)), nb)
+    low, first, order, xt, where, _ = joints
+    held = (low, first, order, xt, where, np.zeros(len(body) - nc))   # the joints' rows' target 0
+    return change(body, wjt, with_joints(lam_c, len(body), held), nb)
