@@ -231,9 +231,11 @@ def regularisation(k):
 def eliminate(k, rhs, nc, eps):
     """The rows after the first nc (joints: always active) eliminated from K lambda = rhs.
     Returns ok (False where their block with eps on its diagonal is not positive
-    definite), then the elimination (`Elimination`: recovered joints by `joints_back`)
-    and the first nc rows' Schur complement S = K_cc - X^T X with its right-hand side
-    rhs_c - X^T y_j: the contacts' system with the joints' impulses exactly in it.
+    definite), the elimination (L, its envelope, the rows' `order`, Y = L^-1 K_jc on the
+    live contact columns `cols` with each one's first row, y_j = L^-1 rhs_j: what
+    `joints_back` recovers the joints' impulses from) and the first nc rows' Schur
+    complement S = K_cc - Y^T Y with its right-hand side rhs_c - Y^T y_j: the contacts'
+    system with the joints' impulses exactly in it.
 
     The joints' rows are factored in reverse (`order`): listed parents first (a ragdoll's
     tree), reversed they run leaves first, the order a tree's rows factor in without
@@ -253,8 +255,8 @@ def eliminate(k, rhs, nc, eps):
     first = envelope(kjj)
     low, ok = factor(kjj, first)
     if not ok:
-        return ok, (low, first, order, np.zeros((nc, extra)), np.full(nc, extra, dtype=np.int64),
-                    np.zeros(extra)), np.zeros((nc, nc)), np.zeros(nc)
+        at = np.zeros(0, dtype=np.int64)
+        return ok, (low, first, order, np.zeros((extra, 0)), at, at, np.zeros(extra)), np.zeros((nc, nc)), np.zeros(nc)
     cols, lead, upto = live_columns(k, nc, order)
     y = columns(low, first, k, cols, order, upto)
     bj = np.empty(extra)
@@ -262,14 +264,7 @@ def eliminate(k, rhs, nc, eps):
         bj[i] = rhs[order[i]]
     yj = forward(low, first, bj)
     schur, rc = complement(k, rhs, nc, cols, y, yj, upto)
-    xt = np.empty((nc, extra))
-    where = np.full(nc, extra, dtype=np.int64)   # the contact rows left out: no column
-    for t in range(len(cols)):
-        c = cols[t]
-        where[c] = lead[t]
-        for i in range(lead[t], extra):
-            xt[c, i] = y[i, t]
-    return ok, (low, first, order, xt, where, yj), schur, rc
+    return ok, (low, first, order, y, cols, lead, yj), schur, rc
 
 
 @njit(cache=True)
@@ -349,18 +344,19 @@ def complement(k, rhs, nc, cols, y, yj, upto):
 
 @njit(cache=True)
 def joints_back(elim, lam_c):
-    """The joints' impulses (in their rows' order) L^-T (y_j - X lambda_c) for the
+    """The joints' impulses (in their rows' order) L^-T (y_j - Y lambda_c) for the
     contacts' lambda_c, from `eliminate`'s elimination."""
-    low, first, order, xt, where, yj = elim
-    y = yj.copy()
-    for c in range(len(lam_c)):
-        if lam_c[c] != 0.0:
-            for p in range(where[c], len(y)):
-                y[p] -= xt[c, p] * lam_c[c]
-    x = back(low, first, y)
+    low, first, order, y, cols, lead, yj = elim
+    z = yj.copy()
+    for t in range(len(cols)):
+        lc = lam_c[cols[t]]
+        if lc != 0.0:
+            for p in range(lead[t], len(z)):
+                z[p] -= y[p, t] * lc
+    x = back(low, first, z)
     nc = len(lam_c)
-    out = np.empty(len(y))
-    for i in range(len(y)):
+    out = np.empty(len(z))
+    for i in range(len(z)):
         out[order[i] - nc] = x[i]
     return out
 

@@ -236,8 +236,8 @@ def with_joints(lam_c, n, elim):
 def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol):
     """The coupled system's impulses (3 m contact and limit rows, then the joints') that
     bring the rows to `target` from velocities u (N + 1, 6). Returns lambda, the velocity
-    change (N + 1, 6) and the elimination (ok, L, X^T, lead, S, eps) for the push-out
-    (`push_eliminated`; ok False: none made).
+    change (N + 1, 6) and the elimination (ok, the joints' (island_direct.eliminate),
+    S, eps) for the push-out (`push_eliminated`; ok False: none made).
 
     - Given `warm` of this system's length (last step's impulses, where the caller found
       the system the same one and the bodies still: a ragdoll lying down), the passes
@@ -253,45 +253,52 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     n = len(target)
     nc = 3 * m
     rhs = target - speeds(body, jac, u)
-    no = np.zeros(0, dtype=np.int64)
-    none = (False, (np.zeros((0, 0)), no, no, np.zeros((nc, 0)), np.zeros(nc, dtype=np.int64), np.zeros(0)),
-            np.zeros((nc, nc)), 0.0)
+    none = no_elimination()
     if len(warm) == n:
         lam = clip(warm, m, mu)
         gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, warm_iterations, tol, len(u), OMEGA)
         return lam, change(body, wjt, lam, len(u)), none
     eps = regularisation(k)
-    ok = False
+    behind = 1e-9 + 1e-9 * np.abs(rhs).max() if n else 1e-9
     if n > nc:
         ok, joints, schur, rc = eliminate(k, rhs, nc, eps)
-    if ok:
-        elim = (ok, joints, schur, eps)
-        lam = with_joints(active_set(schur, rc, m, 3, 0, eps), n, joints)
-    else:
-        elim = none
-        lam = direct(k, rhs, m, 3, n - nc)
-    biggest = 0.0
-    for i in range(n):
-        biggest = max(biggest, abs(rhs[i]))
-    tol_behind = 1e-9 + 1e-9 * biggest
-    settled = in_cones(lam, m, mu)
+        if ok:
+            lam_c = active_set(schur, rc, m, 3, 0, eps)
+            if not settled(schur, rc, lam_c, m, mu, behind):
+                lam_c = clip(lam_c, m, mu)
+                schur_gauss_seidel(schur, rc, lam_c, m, mu, iterations, tol, SCHUR_OMEGA)
+            lam = with_joints(lam_c, n, joints)
+            return lam, change(body, wjt, lam, len(u)), (ok, joints, schur, eps)
+    lam = direct(k, rhs, m, 3, n - nc)
+    if not settled(k, rhs, lam, m, mu, behind):
+        lam = clip(lam, m, mu)
+        gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, len(u), OMEGA)
+    return lam, change(body, wjt, lam, len(u)), none
+
+
+@njit(cache=True)
+def settled(k, rhs, lam, m, mu, behind):
+    """The direct answer lam (of k lam = rhs: the whole system, or the contacts' Schur
+    complement with the joints' impulses in it) holds: every friction inside its disc,
+    and no dropped contact approaching faster than its target (by more than `behind`)."""
+    if not in_cones(lam, m, mu):
+        return False
     for c in range(m):
         i = 3 * c
-        if settled and lam[i] <= 0.0:
+        if lam[i] <= 0.0:
             res = -rhs[i]
-            for j in range(n):
+            for j in range(len(lam)):
                 res += k[i, j] * lam[j]
-            if res < -tol_behind:
-                settled = False
-    if not settled:
-        lam = clip(lam, m, mu)
-        if ok:
-            lam_c = lam[:nc].copy()
-            schur_gauss_seidel(schur, rc, lam_c, m, mu, iterations, tol, SCHUR_OMEGA)
-            lam = with_joints(lam_c, n, joints)
-        else:
-            gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, len(u), OMEGA)
-    return lam, change(body, wjt, lam, len(u)), elim
+            if res < -behind:
+                return False
+    return True
+
+
+@njit(cache=True)
+def no_elimination():
+    """`impulses`' elimination where none was made (ok False; the push-out makes its own)."""
+    none, at = np.zeros((0, 0)), np.zeros(0, dtype=np.int64)
+    return False, (none, at, at, none, at, at, np.zeros(0)), none, 0.0
 
 
 @njit(cache=True)
@@ -336,6 +343,6 @@ def push_eliminated(body, wjt, k, bias, m, nb, elim):
     lam_c = np.zeros(nc)
     for c in range(m):
         lam_c[3 * c] = p[c]
-    low, first, order, xt, where, _ = joints
-    held = (low, first, order, xt, where, np.zeros(len(body) - nc))   # the joints' rows' target 0
+    low, first, order, y, cols, lead, _ = joints
+    held = (low, first, order, y, cols, lead, np.zeros(len(body) - nc))   # the joints' rows' target 0
     return change(body, wjt, with_joints(lam_c, len(body), held), nb)
