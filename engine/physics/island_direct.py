@@ -21,11 +21,17 @@ def envelope(a):
     rows start there too (no fill-in left of a row's envelope), so the loops below skip
     only exact zeros and give the dense loops' answer bit for bit, at a fraction of the
     cost where the rows are ordered along a chain or tree (a ragdoll's joints)."""
-    n = len(a)
+    return block_envelope(a, np.arange(len(a)))
+
+
+@njit(cache=True)
+def block_envelope(k, order):
+    """`envelope` of k's block on the rows and columns `order`, read in place."""
+    n = len(order)
     first = np.empty(n, dtype=np.int64)
     for i in range(n):
         j = 0
-        while j < i and a[i, j] == 0.0:
+        while j < i and k[order[i], order[j]] == 0.0:
             j += 1
         first[i] = j
     return first
@@ -35,19 +41,22 @@ def envelope(a):
 def cholesky(a):
     """The lower factor L of a = L L^T, and whether every pivot was positive (False:
     singular, indefinite or not finite), within a's envelope."""
-    return factor(a, envelope(a))
+    order = np.arange(len(a))
+    return factor(a, order, 0.0, block_envelope(a, order))
 
 
 @njit(cache=True)
-def factor(a, first):
-    """`cholesky` with a's envelope `first` given (its caller solves with it too); the
+def factor(k, order, eps, first):
+    """`cholesky` of k's block on the rows and columns `order` (read in place) with eps
+    on its diagonal, its envelope `first` given (the caller solves with it too); the
     products inside the envelope that meet one of its zeros skipped (a tree's rows taken
     leaves first leave most of it zero: an exact skip, the same answer)."""
-    n = len(a)
+    n = len(order)
     low = np.zeros((n, n))
     for i in range(n):
+        ki = order[i]
         for j in range(first[i], i + 1):
-            acc = a[i, j]
+            acc = k[ki, order[j]] + (eps if i == j else 0.0)
             for p in range(max(first[i], first[j]), j):
                 f = low[i, p]
                 if f != 0.0:
@@ -247,13 +256,8 @@ def eliminate(k, rhs, nc, eps):
     order = np.empty(extra, dtype=np.int64)
     for i in range(extra):
         order[i] = nc + extra - 1 - i
-    kjj = np.empty((extra, extra))
-    for i in range(extra):
-        for j in range(extra):
-            kjj[i, j] = k[order[i], order[j]]
-        kjj[i, i] += eps
-    first = envelope(kjj)
-    low, ok = factor(kjj, first)
+    first = block_envelope(k, order)
+    low, ok = factor(k, order, eps, first)
     if not ok:
         at = np.zeros(0, dtype=np.int64)
         return ok, (low, first, order, np.zeros((extra, 0)), at, at, np.zeros(extra)), np.zeros((nc, nc)), np.zeros(nc)

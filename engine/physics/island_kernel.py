@@ -66,7 +66,8 @@ def delassus(body, jac, wjt):
     """K = J W J^T (R, R): row i's J against row j's W J^T on every body they share,
     gathered body by body (each body's rows that it moves, W J^T not zero there: the
     world and fixed bodies move none), so the cost is the sum of each body's rows
-    squared, not every pair of rows."""
+    squared, not every pair of rows; each pair once, K symmetric to the bit (J_i W J_j^T
+    = J_j W J_i^T, W symmetric)."""
     n = len(body)
     nb = 0
     for i in range(n):
@@ -96,12 +97,14 @@ def delassus(body, jac, wjt):
     for b in range(nb):
         for p in range(count[b], count[b + 1]):
             i, s = row[p], side[p]
-            for q in range(count[b], count[b + 1]):
+            for q in range(p, count[b + 1]):
                 j, t = row[q], side[q]
                 acc = 0.0
                 for d in range(6):
                     acc += jac[i, s, d] * wjt[j, t, d]
                 k[i, j] += acc
+                if j != i:
+                    k[j, i] += acc
     return k
 
 
