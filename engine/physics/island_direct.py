@@ -13,6 +13,7 @@ import numpy as np
 from numba import njit
 
 REGULARISE = 1e-9    # of the mean diagonal: picks the least-norm share of redundant rows
+TAKE_BACK = 2        # rounds of the active set that may take dropped contacts back
 
 
 @njit(cache=True)
@@ -141,34 +142,37 @@ def solve_spd(a, b):
 def active_set(k, rhs, m, per, extra, eps):
     """lambda with (k + eps I) lambda = rhs on the active rows of m contacts in groups of
     `per` (normal first), the `extra` rows after them always active: a contact whose
-    normal impulse comes out negative is dropped and the rest solved again. A row K is
-    zero on (a limit's tangent rows) stays out: its impulse is 0, the others' the same
-    to the bit (its eps pivot never meets them). Each round keeps the factor's rows
-    above the first row it drops (a principal block's factor is the whole one's leading
-    part) and factors only the rest again."""
+    normal impulse comes out negative is dropped and the rest solved again (`pivoting`'s
+    first answer). A row K is zero on (a limit's tangent rows) stays out: its impulse
+    is 0."""
+    return pivoting(k, rhs, m, per, extra, eps, np.inf, np.zeros(0))[0]
+
+
+@njit(cache=True)
+def pivoting(k, rhs, m, per, extra, eps, behind, mu):
+    """`active_set`'s answer, then, where a contact it dropped approaches faster than
+    its target by more than `behind`, that contact taken back and the rounds carried on
+    (dropping those that pull, taking back those that approach: principal pivoting for
+    the normals' complementarity) until neither is left, or TAKE_BACK rounds have taken
+    some back (then only dropping, so it ends); only while every friction is inside its
+    disc (mu (m,): a triple's; per 3), where the answer then holds without the passes.
+    Returns both answers (the same one where nothing was taken back). Each round keeps
+    the factor's rows above the first row it drops (a principal block's factor is the
+    whole one's leading part), puts the rows taken back last, and factors only the rest
+    again."""
     n = per * m + extra
     lam = np.zeros(n)
-    rows = np.empty(n, dtype=np.int64)
-    cnt = 0
-    for i in range(n):
-        if k[i, i] != 0.0:
-            rows[cnt] = i
-            cnt += 1
-    if cnt == 0:
-        return lam
-    a = np.empty((cnt, cnt))
-    b = np.empty(cnt)
-    for p in range(cnt):
-        b[p] = rhs[rows[p]]
-        for q in range(cnt):
-            a[p, q] = k[rows[p], rows[q]]
-        a[p, p] += eps
-    idx = np.arange(cnt)       # the active rows, positions in `rows`
-    low = np.zeros((cnt, cnt))
-    start = 0                  # the factor's first row to make again
-    for _ in range(m + 1):
+    rows, a, b = gathered(k, rhs, eps)
+    if len(rows) == 0:
+        return lam, lam
+    idx = np.arange(len(rows))   # the active rows, positions in `rows`
+    low = np.zeros((len(rows), len(rows)))
+    start = 0                    # the factor's first row to make again
+    takes = TAKE_BACK            # rounds that may take contacts back
+    first = lam
+    for _ in range(3 * m + 2):
         x, valid = solve_kept(a, b, idx, low, start)
-        lam[:] = 0.0
+        lam = np.zeros(n)
         for p in range(len(idx)):
             lam[rows[idx[p]]] = x[p]
         kept = 0
@@ -180,14 +184,87 @@ def active_set(k, rhs, m, per, extra, eps):
                 continue
             idx[kept] = idx[p]
             kept += 1
-        if kept == len(idx):
+        if kept < len(idx):
+            start = min(start, valid)
+            idx = idx[:kept]
+            if kept == 0:   # every row dropped: no impulses
+                lam = np.zeros(n)
+                break
+            continue
+        if takes == TAKE_BACK:
+            first = lam
+        if takes == 0 or (per == 3 and not in_cones(lam, m, mu)):
             break
-        start = min(start, valid)
-        idx = idx[:kept]
-        if kept == 0:   # every row dropped: no impulses
-            lam[:] = 0.0
+        back = approaching(a, b, rows, idx, x, per * m, per, behind)
+        if len(back) == 0:
             break
-    return lam
+        takes -= 1
+        start = min(len(idx), valid)
+        idx = np.concatenate((idx, back))
+    return (lam if takes == TAKE_BACK else first), lam
+
+
+@njit(cache=True)
+def in_cones(lam, m, mu):
+    """Every contact's friction inside its disc, |lambda_t| <= mu lambda_n (with a hair
+    of tolerance)."""
+    for c in range(m):
+        i = 3 * c
+        if not np.sqrt(lam[i + 1] ** 2 + lam[i + 2] ** 2) <= mu[c] * lam[i] + 1e-12:   # NaN: outside
+            return False
+    return True
+
+
+@njit(cache=True)
+def gathered(k, rhs, eps):
+    """The rows K is not zero on, K on them with eps on its diagonal, and rhs on them."""
+    n = len(rhs)
+    rows = np.empty(n, dtype=np.int64)
+    cnt = 0
+    for i in range(n):
+        if k[i, i] != 0.0:
+            rows[cnt] = i
+            cnt += 1
+    rows = rows[:cnt]
+    a = np.empty((cnt, cnt))
+    b = np.empty(cnt)
+    for p in range(cnt):
+        b[p] = rhs[rows[p]]
+        for q in range(cnt):
+            a[p, q] = k[rows[p], rows[q]]
+        a[p, p] += eps
+    return rows, a, b
+
+
+@njit(cache=True)
+def approaching(a, b, rows, idx, x, contact_rows, per, behind):
+    """The positions (in `rows`) of the rows of every contact left out of idx whose
+    normal row approaches faster than its target by more than `behind` at the active
+    rows' impulses x: (a x - b) < -behind."""
+    cnt = len(rows)
+    out = np.zeros(cnt, dtype=np.bool_)
+    for q in range(len(idx)):
+        out[idx[q]] = True
+    back = np.empty(cnt, dtype=np.int64)
+    nb = 0
+    p = 0
+    while p < cnt:
+        i = rows[p]
+        if i >= contact_rows or out[p] or i % per != 0:
+            p += 1
+            continue
+        res = -b[p]
+        for q in range(len(idx)):
+            res += a[p, idx[q]] * x[q]
+        end = p + 1
+        while end < cnt and rows[end] < contact_rows and rows[end] // per == i // per:
+            end += 1
+        if res < -behind:
+            for r in range(p, end):
+                back[nb] = r
+                nb += 1
+        p = end
+    return back[:nb]
 
 
 @njit(cache=True)
