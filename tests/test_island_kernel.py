@@ -141,7 +141,7 @@ def test_pivoting_takes_back_a_dropped_contact_that_approaches():
     answer is the complementarity problem's one answer (every active set tried) within
     the rounds it may take contacts back in; on some of these systems dropping alone
     does leave one approaching."""
-    from engine.physics.island_direct import active_set, pivoting
+    from engine.physics.island_active import active_set, pivoting
 
     fixed = 0
     for seed in range(40):

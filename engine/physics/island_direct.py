@@ -1,11 +1,12 @@
-"""The exact islands' direct solve, compiled (numba, cached; engine.physics.island_kernel
-compiles it into its own cached kernels, so after editing this file delete the
-`engine/physics/__pycache__/island_kernel.*.nb[ic]` files, docs/design.md): K lambda = rhs with an
-active set for contacts that would pull, by Cholesky in plain loops (no BLAS threads,
-so the answer is the same on any machine and thread count). Where the rows after the
-contacts (a ragdoll's joints) are always active, their block is factored once and the
-active set iterates on the contacts' Schur complement only: the same answer, for the
-price of a system the contacts' size instead of the whole island's each time round."""
+"""The exact islands' factors, compiled (numba, cached; engine.physics.island_kernel
+compiles them into its own cached kernels, so after editing this file delete the
+`engine/physics/__pycache__/*.nb[ic]` files, docs/design.md): Cholesky in plain loops
+within a matrix's envelope (no BLAS threads, so the answer is the same on any machine
+and thread count), and the elimination of the rows after the contacts (a ragdoll's
+joints, always active): their block factored once, leaves first along the tree, and
+the contacts' Schur complement made from it, so the active set (engine.physics.
+island_active) iterates on a system the contacts' size instead of the whole island's,
+and the joints' impulses are recovered from it (`joints_back`)."""
 
 from __future__ import annotations
 
@@ -13,7 +14,6 @@ import numpy as np
 from numba import njit
 
 REGULARISE = 1e-9    # of the mean diagonal: picks the least-norm share of redundant rows
-TAKE_BACK = 2        # rounds of the active set that may take dropped contacts back
 
 
 @njit(cache=True)
@@ -136,171 +136,6 @@ def solve_spd(a, b):
             if ok:
                 return backward(low, forward(low, envelope(raised), b))
     return np.zeros(n)
-
-
-@njit(cache=True)
-def active_set(k, rhs, m, per, extra, eps):
-    """lambda with (k + eps I) lambda = rhs on the active rows of m contacts in groups of
-    `per` (normal first), the `extra` rows after them always active: a contact whose
-    normal impulse comes out negative is dropped and the rest solved again (`pivoting`'s
-    first answer). A row K is zero on (a limit's tangent rows) stays out: its impulse
-    is 0."""
-    return pivoting(k, rhs, m, per, extra, eps, np.inf, np.zeros(0))[0]
-
-
-@njit(cache=True)
-def pivoting(k, rhs, m, per, extra, eps, behind, mu):
-    """`active_set`'s answer, then, where a contact it dropped approaches faster than
-    its target by more than `behind`, that contact taken back and the rounds carried on
-    (dropping those that pull, taking back those that approach: principal pivoting for
-    the normals' complementarity) until neither is left, or TAKE_BACK rounds have taken
-    some back (then only dropping, so it ends); only while every friction is inside its
-    disc (mu (m,): a triple's; per 3), where the answer then holds without the passes.
-    Returns both answers (the same one where nothing was taken back). Each round keeps
-    the factor's rows above the first row it drops (a principal block's factor is the
-    whole one's leading part), puts the rows taken back last, and factors only the rest
-    again."""
-    n = per * m + extra
-    lam = np.zeros(n)
-    rows, a, b = gathered(k, rhs, eps)
-    if len(rows) == 0:
-        return lam, lam
-    idx = np.arange(len(rows))   # the active rows, positions in `rows`
-    low = np.zeros((len(rows), len(rows)))
-    start = 0                    # the factor's first row to make again
-    takes = TAKE_BACK            # rounds that may take contacts back
-    first = lam
-    for _ in range(3 * m + 2):
-        x, valid = solve_kept(a, b, idx, low, start)
-        lam = np.zeros(n)
-        for p in range(len(idx)):
-            lam[rows[idx[p]]] = x[p]
-        kept = 0
-        start = len(idx)
-        for p in range(len(idx)):
-            i = rows[idx[p]]
-            if i < per * m and lam[per * (i // per)] < 0.0:   # its contact pulls: dropped
-                start = min(start, p)
-                continue
-            idx[kept] = idx[p]
-            kept += 1
-        if kept < len(idx):
-            start = min(start, valid)
-            idx = idx[:kept]
-            if kept == 0:   # every row dropped: no impulses
-                lam = np.zeros(n)
-                break
-            continue
-        if takes == TAKE_BACK:
-            first = lam
-        if takes == 0 or (per == 3 and not in_cones(lam, m, mu)):
-            break
-        back = approaching(a, b, rows, idx, x, per * m, per, behind)
-        if len(back) == 0:
-            break
-        takes -= 1
-        start = min(len(idx), valid)
-        idx = np.concatenate((idx, back))
-    return (lam if takes == TAKE_BACK else first), lam
-
-
-@njit(cache=True)
-def in_cones(lam, m, mu):
-    """Every contact's friction inside its disc, |lambda_t| <= mu lambda_n (with a hair
-    of tolerance)."""
-    for c in range(m):
-        i = 3 * c
-        if not np.sqrt(lam[i + 1] ** 2 + lam[i + 2] ** 2) <= mu[c] * lam[i] + 1e-12:   # NaN: outside
-            return False
-    return True
-
-
-@njit(cache=True)
-def gathered(k, rhs, eps):
-    """The rows K is not zero on, K on them with eps on its diagonal, and rhs on them."""
-    n = len(rhs)
-    rows = np.empty(n, dtype=np.int64)
-    cnt = 0
-    for i in range(n):
-        if k[i, i] != 0.0:
-            rows[cnt] = i
-            cnt += 1
-    rows = rows[:cnt]
-    a = np.empty((cnt, cnt))
-    b = np.empty(cnt)
-    for p in range(cnt):
-        b[p] = rhs[rows[p]]
-        for q in range(cnt):
-            a[p, q] = k[rows[p], rows[q]]
-        a[p, p] += eps
-    return rows, a, b
-
-
-@njit(cache=True)
-def approaching(a, b, rows, idx, x, contact_rows, per, behind):
-    """The positions (in `rows`) of the rows of every contact left out of idx whose
-    normal row approaches faster than its target by more than `behind` at the active
-    rows' impulses x: (a x - b) < -behind."""
-    cnt = len(rows)
-    out = np.zeros(cnt, dtype=np.bool_)
-    for q in range(len(idx)):
-        out[idx[q]] = True
-    back = np.empty(cnt, dtype=np.int64)
-    nb = 0
-    p = 0
-    while p < cnt:
-        i = rows[p]
-        if i >= contact_rows or out[p] or i % per != 0:
-            p += 1
-            continue
-        res = -b[p]
-        for q in range(len(idx)):
-            res += a[p, idx[q]] * x[q]
-        end = p + 1
-        while end < cnt and rows[end] < contact_rows and rows[end] // per == i // per:
-            end += 1
-        if res < -behind:
-            for r in range(p, end):
-                back[nb] = r
-                nb += 1
-        p = end
-    return back[:nb]
-
-
-@njit(cache=True)
-def solve_kept(a, b, idx, low, start):
-    """a x = b on the rows idx of a (positive definite), the factor `low`'s rows before
-    `start` kept from the last round and the rest made again (dense: a Schur complement
-    has few zeros); `solve_spd` on the gathered block where a pivot is not positive.
-    Returns x and how many of the factor's rows hold (n, or the failed pivot's)."""
-    n = len(idx)
-    for i in range(start, n):
-        ri = idx[i]
-        for j in range(i + 1):
-            acc = a[ri, idx[j]]
-            for p in range(j):
-                acc -= low[i, p] * low[j, p]
-            if i == j:
-                if not acc > 0.0:   # also NaN
-                    sub = np.empty((n, n))
-                    for r in range(n):
-                        for q in range(n):
-                            sub[r, q] = a[idx[r], idx[q]]
-                    return solve_spd(sub, b[idx]), i
-                low[i, i] = np.sqrt(acc)
-            else:
-                low[i, j] = acc / low[j, j]
-    y = np.empty(n)
-    for i in range(n):
-        acc = b[idx[i]]
-        for p in range(i):
-            acc -= low[i, p] * y[p]
-        y[i] = acc / low[i, i]
-    for i in range(n - 1, -1, -1):   # L^T x = y, along L's rows
-        y[i] /= low[i, i]
-        for p in range(i):
-            y[p] -= low[i, p] * y[i]
-    return y, n
 
 
 @njit(cache=True)
@@ -440,25 +275,3 @@ def joints_back(elim, lam_c):
     for i in range(len(z)):
         out[order[i] - nc] = x[i]
     return out
-
-
-@njit(cache=True)
-def direct(k, rhs, m, per, extra):
-    """lambda with K lambda = rhs on the active rows, the m contacts in groups of `per`
-    rows (3: normal and two tangents; 1: normal only) kept pushing: a contact whose
-    normal impulse comes out negative is dropped and the rest solved again (an active
-    set); the `extra` rows after them (joints) always active, eliminated first (their
-    block's Cholesky factor, then the contacts' Schur complement). A tiny regularisation
-    (REGULARISE of the mean diagonal) picks the least-norm share of redundant rows
-    (solve_spd: what happens where even that is not enough)."""
-    nc = per * m
-    eps = regularisation(k)
-    if extra == 0:
-        return active_set(k, rhs, m, per, 0, eps)
-    ok, elim, schur, rc = eliminate(k, rhs, nc, eps)
-    if not ok:   # the joints' block alone not positive definite: the whole system's active set
-        return active_set(k, rhs, m, per, extra, eps)
-    lam = np.zeros(nc + extra)
-    lam[:nc] = active_set(schur, rc, m, per, 0, eps)
-    lam[nc:] = joints_back(elim, lam[:nc])
-    return lam

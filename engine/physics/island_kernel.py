@@ -3,8 +3,8 @@ island's rows (contacts in threes: normal, two tangents; a limit's one row; the
 joints' rows after them) held sparsely, as two sides of six numbers per row (the body,
 J's part and W J^T's part), and everything the direct contact solve does with them:
 the Delassus matrix K = J W J^T from the sides that share a body, the rows' speeds,
-the active-set direct solve (engine.physics.island_direct), projected Gauss-Seidel
-(the one row update, engine.physics.row_sweep: on the contacts' Schur complement where
+the active-set direct solve (engine.physics.island_active, island_direct), projected
+Gauss-Seidel (the one row update, engine.physics.row_sweep: on the contacts' Schur complement where
 the joints' rows are eliminated, else in velocity form, reading and moving the bodies'
 velocity changes), the impulses' velocity change, and the split-impulse push-out.
 """
@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from engine.physics.island_direct import active_set, direct, eliminate, in_cones, joints_back, pivoting, regularisation
+from engine.physics.island_active import active_set, direct, in_cones, pivoting
+from engine.physics.island_direct import eliminate, joints_back, regularisation
 from engine.physics.joint_kernels import spread, times, weighted
 from engine.physics.row_sweep import contact_bounds, dense_sweep, inverse_diagonal, project, sweep
 
