@@ -195,7 +195,7 @@ def live_columns(k, nc, order):
     for c in range(nc):
         if k[c, c] != 0.0:
             p = 0
-            while p < extra and k[order[p], c] == 0.0:
+            while p < extra and k[c, order[p]] == 0.0:   # K symmetric to the bit (delassus): along row c
                 p += 1
             live[nl], lead[nl] = c, p
             nl += 1
