@@ -121,46 +121,6 @@ def test_direct_solve_is_numpys_active_set(seed):
     assert np.all(normal >= 0.0) and 0 < np.count_nonzero(normal) < s.m   # some contacts dropped, not all
 
 
-def _lcp(k, rhs):
-    """The one lambda >= 0 with w = k lambda - rhs >= 0 and lambda w = 0 (k positive
-    definite), every active set tried."""
-    m = len(rhs)
-    for mask in range(1 << m):
-        on = np.array([(mask >> c) & 1 for c in range(m)], dtype=bool)
-        lam = np.zeros(m)
-        if on.any():
-            lam[on] = np.linalg.solve(k[np.ix_(on, on)], rhs[on])
-        if np.all(lam >= -1e-12) and np.all((k @ lam - rhs)[~on] >= -1e-12):
-            return lam
-    raise AssertionError("no answer")
-
-
-def test_pivoting_takes_back_a_dropped_contact_that_approaches():
-    """island_direct.pivoting on normal rows alone: its first answer is the active set's
-    (dropping only), and where that leaves a dropped contact approaching, its second
-    answer is the complementarity problem's one answer (every active set tried) within
-    the rounds it may take contacts back in; on some of these systems dropping alone
-    does leave one approaching."""
-    from engine.physics.island_active import active_set, pivoting
-
-    fixed = 0
-    for seed in range(40):
-        rng = np.random.default_rng(seed)
-        a = rng.normal(size=(5, 5))
-        k = a @ a.T + 0.5 * np.eye(5)
-        rhs = rng.normal(size=5)
-        first, second = pivoting(k, rhs, 5, 1, 0, 0.0, 1e-9, np.zeros(5))
-        np.testing.assert_array_equal(first, active_set(k, rhs, 5, 1, 0, 0.0))
-        want = _lcp(k, rhs)
-        if np.all((k @ first - rhs)[first == 0.0] >= -1e-9):
-            np.testing.assert_allclose(second, first, rtol=0, atol=0)
-            continue
-        if np.all(second >= 0.0) and np.all((k @ second - rhs)[second == 0.0] >= -1e-9):
-            np.testing.assert_allclose(second, want, rtol=1e-9, atol=1e-12)
-            fixed += 1
-    assert fixed >= 3
-
-
 def test_velocity_form_gauss_seidel_is_the_dense_one():
     from engine.physics.solver_kernels import box_pgs
 

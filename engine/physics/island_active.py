@@ -1,9 +1,8 @@
 """The exact islands' active set, compiled (numba, cached; compiled into engine.physics.
 island_kernel's cached kernels: after editing, delete `engine/physics/__pycache__/*.nb[ic]`):
-K lambda = rhs with the contacts that would pull dropped and, where friction stays in its
-discs, the contacts dropped too early taken back (principal pivoting), each round's
-Cholesky factor kept above the first row it changes; `direct`, the whole island's answer
-with the joints' rows eliminated first (engine.physics.island_direct)."""
+K lambda = rhs with the contacts that would pull dropped, each round's Cholesky factor
+kept above the first row it drops; `direct`, the whole island's answer with the joints'
+rows eliminated first (engine.physics.island_direct)."""
 
 from __future__ import annotations
 
@@ -12,45 +11,26 @@ from numba import njit
 
 from engine.physics.island_direct import eliminate, joints_back, regularisation, solve_spd
 
-TAKE_BACK = 2   # rounds of the active set that may take dropped contacts back: on a falling ragdoll's
-                # sub-steps 1 settles 47 of 240 without the passes, 2 settle 57, 3 59 (dropping alone 18)
-
 
 @njit(cache=True)
 def active_set(k, rhs, m, per, extra, eps):
     """lambda with (k + eps I) lambda = rhs on the active rows of m contacts in groups of
     `per` (normal first), the `extra` rows after them always active: a contact whose
-    normal impulse comes out negative is dropped and the rest solved again (`pivoting`'s
-    first answer). A row K is zero on (a limit's tangent rows) stays out: its impulse
-    is 0."""
-    return pivoting(k, rhs, m, per, extra, eps, np.inf, np.zeros(0))[0]
-
-
-@njit(cache=True)
-def pivoting(k, rhs, m, per, extra, eps, behind, mu):
-    """`active_set`'s answer, then, where a contact it dropped approaches faster than
-    its target by more than `behind`, that contact taken back and the rounds carried on
-    (dropping those that pull, taking back those that approach: principal pivoting for
-    the normals' complementarity) until neither is left, or TAKE_BACK rounds have taken
-    some back (then only dropping, so it ends); only while every friction is inside its
-    disc (mu (m,): a triple's; per 3), where the answer then holds without the passes.
-    Returns both answers (the same one where nothing was taken back). Each round keeps
-    the factor's rows above the first row it drops (a principal block's factor is the
-    whole one's leading part), puts the rows taken back last, and factors only the rest
-    again."""
+    normal impulse comes out negative is dropped and the rest solved again. A row K is
+    zero on (a limit's tangent rows) stays out: its impulse is 0. Each round keeps the
+    factor's rows above the first row it drops (a principal block's factor is the whole
+    one's leading part) and factors only the rest again."""
     n = per * m + extra
     lam = np.zeros(n)
     rows, a, b = gathered(k, rhs, eps)
     if len(rows) == 0:
-        return lam, lam
+        return lam
     idx = np.arange(len(rows))   # the active rows, positions in `rows`
     low = np.zeros((len(rows), len(rows)))
     start = 0                    # the factor's first row to make again
-    takes = TAKE_BACK            # rounds that may take contacts back
-    first = lam
-    for _ in range(3 * m + 2):
+    for _ in range(m + 1):
         x, valid = solve_kept(a, b, idx, low, start)
-        lam = np.zeros(n)
+        lam[:] = 0.0
         for p in range(len(idx)):
             lam[rows[idx[p]]] = x[p]
         kept = 0
@@ -62,35 +42,14 @@ def pivoting(k, rhs, m, per, extra, eps, behind, mu):
                 continue
             idx[kept] = idx[p]
             kept += 1
-        if kept < len(idx):
-            start = min(start, valid)
-            idx = idx[:kept]
-            if kept == 0:   # every row dropped: no impulses
-                lam = np.zeros(n)
-                break
-            continue
-        if takes == TAKE_BACK:
-            first = lam
-        if takes == 0 or (per == 3 and not in_cones(lam, m, mu)):
+        if kept == len(idx):
             break
-        back = approaching(a, b, rows, idx, x, per * m, per, behind)
-        if len(back) == 0:
+        start = min(start, valid)
+        idx = idx[:kept]
+        if kept == 0:   # every row dropped: no impulses
+            lam[:] = 0.0
             break
-        takes -= 1
-        start = min(len(idx), valid)
-        idx = np.concatenate((idx, back))
-    return (lam if takes == TAKE_BACK else first), lam
-
-
-@njit(cache=True)
-def in_cones(lam, m, mu):
-    """Every contact's friction inside its disc, |lambda_t| <= mu lambda_n (with a hair
-    of tolerance)."""
-    for c in range(m):
-        i = 3 * c
-        if not np.sqrt(lam[i + 1] ** 2 + lam[i + 2] ** 2) <= mu[c] * lam[i] + 1e-12:   # NaN: outside
-            return False
-    return True
+    return lam
 
 
 @njit(cache=True)
@@ -112,37 +71,6 @@ def gathered(k, rhs, eps):
             a[p, q] = k[rows[p], rows[q]]
         a[p, p] += eps
     return rows, a, b
-
-
-@njit(cache=True)
-def approaching(a, b, rows, idx, x, contact_rows, per, behind):
-    """The positions (in `rows`) of the rows of every contact left out of idx whose
-    normal row approaches faster than its target by more than `behind` at the active
-    rows' impulses x: (a x - b) < -behind."""
-    cnt = len(rows)
-    out = np.zeros(cnt, dtype=np.bool_)
-    for q in range(len(idx)):
-        out[idx[q]] = True
-    back = np.empty(cnt, dtype=np.int64)
-    nb = 0
-    p = 0
-    while p < cnt:
-        i = rows[p]
-        if i >= contact_rows or out[p] or i % per != 0:
-            p += 1
-            continue
-        res = -b[p]
-        for q in range(len(idx)):
-            res += a[p, idx[q]] * x[q]
-        end = p + 1
-        while end < cnt and rows[end] < contact_rows and rows[end] // per == i // per:
-            end += 1
-        if res < -behind:
-            for r in range(p, end):
-                back[nb] = r
-                nb += 1
-        p = end
-    return back[:nb]
 
 
 @njit(cache=True)

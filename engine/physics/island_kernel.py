@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from engine.physics.island_active import active_set, direct, in_cones, pivoting
+from engine.physics.island_active import active_set, direct
 from engine.physics.island_direct import eliminate, joints_back, regularisation
 from engine.physics.joint_kernels import spread, times, weighted
 from engine.physics.row_sweep import contact_bounds, dense_sweep, inverse_diagonal, project, sweep
@@ -155,6 +155,17 @@ def gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, nb, omega=
 
 
 @njit(cache=True)
+def in_cones(lam, m, mu):
+    """Every contact's friction inside its disc, |lambda_t| <= mu lambda_n (with a hair
+    of tolerance)."""
+    for c in range(m):
+        i = 3 * c
+        if not np.sqrt(lam[i + 1] ** 2 + lam[i + 2] ** 2) <= mu[c] * lam[i] + 1e-12:   # NaN: outside
+            return False
+    return True
+
+
+@njit(cache=True)
 def live(k, m):
     """The rows of m contacts' (and limits') triples that anything moves (K_rr > 0): each
     normal row, and its tangents with it (a limit has none; a normal row nothing moves
@@ -256,10 +267,8 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     if n > nc:
         ok, joints, schur, rc = eliminate(k, rhs, nc, eps)
         if ok:
-            lam_c, taken = pivoting(schur, rc, m, 3, 0, eps, behind, mu)
-            if settled(schur, rc, taken, m, mu, behind):
-                lam_c = taken
-            else:   # the passes from the first answer (dropping only), clipped
+            lam_c = active_set(schur, rc, m, 3, 0, eps)
+            if not settled(schur, rc, lam_c, m, mu, behind):
                 lam_c = clip(lam_c, m, mu)
                 schur_gauss_seidel(schur, rc, lam_c, m, mu, iterations, tol, SCHUR_OMEGA)
             lam = with_joints(lam_c, n, joints)
