@@ -43,32 +43,67 @@ def cholesky(a):
     """The lower factor L of a = L L^T, and whether every pivot was positive (False:
     singular, indefinite or not finite), within a's envelope."""
     order = np.arange(len(a))
-    return factor(a, order, 0.0, block_envelope(a, order))
+    low, ok, _ = factor(a, order, 0.0, block_envelope(a, order))
+    return low, ok
 
 
 @njit(cache=True)
 def factor(k, order, eps, first):
     """`cholesky` of k's block on the rows and columns `order` (read in place) with eps
-    on its diagonal, its envelope `first` given (the caller solves with it too); the
-    products inside the envelope that meet one of its zeros skipped (a tree's rows taken
-    leaves first leave most of it zero: an exact skip, the same answer)."""
+    on its diagonal, its envelope `first` given; also the factor's row pattern (`pattern`'s
+    layout). Each entry's products run over its row's nonzeros found so far, so the
+    envelope's zeros cost nothing (a tree's rows taken leaves first leave most of it
+    zero): exact skips, the dense loops' answer bit for bit."""
     n = len(order)
     low = np.zeros((n, n))
+    size = n + 1
     for i in range(n):
+        size += i - first[i]
+    nz = np.empty(size, dtype=np.int64)
+    t = n + 1
+    for i in range(n):
+        nz[i] = t
         ki = order[i]
         for j in range(first[i], i + 1):
             acc = k[ki, order[j]] + (eps if i == j else 0.0)
-            for p in range(max(first[i], first[j]), j):
-                f = low[i, p]
-                if f != 0.0:
-                    acc -= f * low[j, p]
+            for q in range(nz[i], t):
+                p = nz[q]
+                acc -= low[i, p] * low[j, p]
             if i == j:
                 if not acc > 0.0:   # also NaN
-                    return low, False
+                    nz[i + 1:] = t
+                    return low, False, nz[:t]
                 low[i, i] = np.sqrt(acc)
-            else:
-                low[i, j] = acc / low[j, j]
-    return low, True
+            elif acc != 0.0:   # an entry the envelope holds but the tree does not: no division
+                v = acc / low[j, j]
+                low[i, j] = v
+                if v != 0.0:
+                    nz[t] = j
+                    t += 1
+    nz[n] = t
+    return low, True, nz[:t]
+
+
+@njit(cache=True)
+def pattern(low):
+    """A lower factor's row pattern: nz[i]:nz[i + 1] index the columns of row i's
+    nonzeros left of the diagonal, stored in nz after its n + 1 starts."""
+    n = len(low)
+    size = n + 1
+    for i in range(n):
+        for j in range(i):
+            if low[i, j] != 0.0:
+                size += 1
+    nz = np.empty(size, dtype=np.int64)
+    t = n + 1
+    for i in range(n):
+        nz[i] = t
+        for j in range(i):
+            if low[i, j] != 0.0:
+                nz[t] = j
+                t += 1
+    nz[n] = t
+    return nz
 
 
 @njit(cache=True)
@@ -91,20 +126,21 @@ def forward(low, first, b):
 @njit(cache=True)
 def backward(low, y):
     """L^-T y."""
-    return back(low, envelope(low), y)
+    return back(low, pattern(low), y)
 
 
 @njit(cache=True)
-def back(low, first, y):
-    """L^-T y, L's rows starting at `first`: each unknown once found taken out of the
-    rows its column reaches, read along L's rows (within their envelope)."""
+def back(low, nz, y):
+    """L^-T y, L's nonzeros in `pattern`'s layout: each unknown once found taken out of
+    the rows its column reaches, read along L's rows."""
     n = len(y)
     x = y.copy()
     for i in range(n - 1, -1, -1):
         x[i] /= low[i, i]
         xi = x[i]
         if xi != 0.0:
-            for p in range(first[i], i):
+            for q in range(nz[i], nz[i + 1]):
+                p = nz[q]
                 x[p] -= low[i, p] * xi
     return x
 
@@ -152,7 +188,7 @@ def regularisation(k):
 def eliminate(k, rhs, nc, eps):
     """The rows after the first nc (joints: always active) eliminated from K lambda = rhs.
     Returns ok (False where their block with eps on its diagonal is not positive
-    definite), the elimination (L, its envelope, the rows' `order`, Y = L^-1 K_jc on the
+    definite), the elimination (L, its row `pattern`, the rows' `order`, Y = L^-1 K_jc on the
     live contact columns `cols` with each one's first row, y_j = L^-1 rhs_j: what
     `joints_back` recovers the joints' impulses from) and the first nc rows' Schur
     complement S = K_cc - Y^T Y with its right-hand side rhs_c - Y^T y_j: the contacts'
@@ -169,18 +205,18 @@ def eliminate(k, rhs, nc, eps):
     for i in range(extra):
         order[i] = nc + extra - 1 - i
     first = block_envelope(k, order)
-    low, ok = factor(k, order, eps, first)
+    low, ok, nz = factor(k, order, eps, first)
     if not ok:
         at = np.zeros(0, dtype=np.int64)
-        return ok, (low, first, order, np.zeros((extra, 0)), at, at, np.zeros(extra)), np.zeros((nc, nc)), np.zeros(nc)
+        return ok, (low, nz, order, np.zeros((extra, 0)), at, at, np.zeros(extra)), np.zeros((nc, nc)), np.zeros(nc)
     cols, lead, upto = live_columns(k, nc, order)
-    y = columns(low, first, k, cols, order, upto)
+    y = columns(low, nz, k, cols, order, upto)
     bj = np.empty(extra)
     for i in range(extra):
         bj[i] = rhs[order[i]]
     yj = forward(low, first, bj)
     schur, rc = complement(k, rhs, nc, cols, y, yj, upto)
-    return ok, (low, first, order, y, cols, lead, yj), schur, rc
+    return ok, (low, nz, order, y, cols, lead, yj), schur, rc
 
 
 @njit(cache=True)
@@ -211,7 +247,7 @@ def live_columns(k, nc, order):
 
 
 @njit(cache=True)
-def columns(low, first, k, cols, order, upto):
+def columns(low, nz, k, cols, order, upto):
     """Y = L^-1 K_jc on the sorted live columns, row by row of L; a column is zero above
     its first row, so row i computes only the upto[i] columns started by it."""
     extra, nl = len(order), len(cols)
@@ -219,11 +255,11 @@ def columns(low, first, k, cols, order, upto):
     for i in range(extra):
         for t in range(upto[i]):
             y[i, t] = k[order[i], cols[t]]
-        for p in range(first[i], i):
+        for q in range(nz[i], nz[i + 1]):
+            p = nz[q]
             f = low[i, p]
-            if f != 0.0:
-                for t in range(upto[p]):
-                    y[i, t] -= f * y[p, t]
+            for t in range(upto[p]):
+                y[i, t] -= f * y[p, t]
         d = low[i, i]
         for t in range(upto[i]):
             y[i, t] /= d
@@ -262,14 +298,14 @@ def complement(k, rhs, nc, cols, y, yj, upto):
 def joints_back(elim, lam_c):
     """The joints' impulses (in their rows' order) L^-T (y_j - Y lambda_c) for the
     contacts' lambda_c, from `eliminate`'s elimination."""
-    low, first, order, y, cols, lead, yj = elim
+    low, nz, order, y, cols, lead, yj = elim
     z = yj.copy()
     for t in range(len(cols)):
         lc = lam_c[cols[t]]
         if lc != 0.0:
             for p in range(lead[t], len(z)):
                 z[p] -= y[p, t] * lc
-    x = back(low, first, z)
+    x = back(low, nz, z)
     nc = len(lam_c)
     out = np.empty(len(z))
     for i in range(len(z)):

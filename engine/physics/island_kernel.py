@@ -347,6 +347,6 @@ def push_eliminated(body, wjt, k, bias, m, nb, elim):
     lam_c = np.zeros(nc)
     for c in range(m):
         lam_c[3 * c] = p[c]
-    low, first, order, y, cols, lead, _ = joints
-    held = (low, first, order, y, cols, lead, np.zeros(len(body) - nc))   # the joints' rows' target 0
+    low, nz, order, y, cols, lead, _ = joints
+    held = (low, nz, order, y, cols, lead, np.zeros(len(body) - nc))   # the joints' rows' target 0
     return change(body, wjt, with_joints(lam_c, len(body), held), nb)
