@@ -220,12 +220,16 @@ def test_push_moves_the_normal_rows_and_holds_the_joints():
 
 def test_a_singular_or_non_finite_system_is_answered_not_raised():
     """A pivot rounding left at zero is solved with a raised diagonal (near the least-norm
-    answer); a non-finite system gets no impulses."""
+    answer), in the active set's rounds too; a non-finite system gets no impulses."""
     twice = np.ones((2, 2))   # one row twice: singular, the pivot rounds to 0
     np.testing.assert_allclose(solve_spd(twice, np.array([2.0, 2.0])), [1.0, 1.0], rtol=1e-5)
     bad = np.eye(3)
     bad[1, 1] = np.nan
     assert solve_spd(bad, np.array([4.0, 1.0, 1.0])).tolist() == [0.0, 0.0, 0.0]
+    from engine.physics.island_active import active_set
+
+    same = np.ones((3, 3))   # three contacts' normals on one row: the active set's own factor fails too
+    np.testing.assert_allclose(active_set(same, np.full(3, 3.0), 3, 1, 0, 0.0), [1.0, 1.0, 1.0], rtol=1e-5)
 
 
 def test_the_envelope_factor_is_numpys_on_a_banded_tree():
