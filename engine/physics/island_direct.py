@@ -1,11 +1,12 @@
-"""The exact islands' direct solve, compiled (numba, cached; engine.physics.island_kernel
-compiles it into its own cached kernels, so after editing this file delete the
-`engine/physics/__pycache__/island_kernel.*.nb[ic]` files, docs/design.md): K lambda = rhs with an
-active set for contacts that would pull, by Cholesky in plain loops (no BLAS threads,
-so the answer is the same on any machine and thread count). Where the rows after the
-contacts (a ragdoll's joints) are always active, their block is factored once and the
-active set iterates on the contacts' Schur complement only: the same answer, for the
-price of a system the contacts' size instead of the whole island's each time round."""
+"""The exact islands' factors, compiled (numba, cached; engine.physics.island_kernel
+compiles them into its own cached kernels, so after editing this file delete the
+`engine/physics/__pycache__/*.nb[ic]` files, docs/design.md): Cholesky in plain loops
+within a matrix's envelope (no BLAS threads, so the answer is the same on any machine
+and thread count), and the elimination of the rows after the contacts (a ragdoll's
+joints, always active): their block factored once, leaves first along the tree, and
+the contacts' Schur complement made from it, so the active set (engine.physics.
+island_active) iterates on a system the contacts' size instead of the whole island's,
+and the joints' impulses are recovered from it (`joints_back`)."""
 
 from __future__ import annotations
 
@@ -21,11 +22,17 @@ def envelope(a):
     rows start there too (no fill-in left of a row's envelope), so the loops below skip
     only exact zeros and give the dense loops' answer bit for bit, at a fraction of the
     cost where the rows are ordered along a chain or tree (a ragdoll's joints)."""
-    n = len(a)
+    return block_envelope(a, np.arange(len(a)))
+
+
+@njit(cache=True)
+def block_envelope(k, order):
+    """`envelope` of k's block on the rows and columns `order`, read in place."""
+    n = len(order)
     first = np.empty(n, dtype=np.int64)
     for i in range(n):
         j = 0
-        while j < i and a[i, j] == 0.0:
+        while j < i and k[order[i], order[j]] == 0.0:
             j += 1
         first[i] = j
     return first
@@ -35,21 +42,68 @@ def envelope(a):
 def cholesky(a):
     """The lower factor L of a = L L^T, and whether every pivot was positive (False:
     singular, indefinite or not finite), within a's envelope."""
-    n = len(a)
+    order = np.arange(len(a))
+    low, ok, _ = factor(a, order, 0.0, block_envelope(a, order))
+    return low, ok
+
+
+@njit(cache=True)
+def factor(k, order, eps, first):
+    """`cholesky` of k's block on the rows and columns `order` (read in place) with eps
+    on its diagonal, its envelope `first` given; also the factor's row pattern (`pattern`'s
+    layout). Each entry's products run over its row's nonzeros found so far, so the
+    envelope's zeros cost nothing (a tree's rows taken leaves first leave most of it
+    zero): exact skips, the dense loops' answer bit for bit."""
+    n = len(order)
     low = np.zeros((n, n))
-    first = envelope(a)
+    size = n + 1
     for i in range(n):
+        size += i - first[i]
+    nz = np.empty(size, dtype=np.int64)
+    t = n + 1
+    for i in range(n):
+        nz[i] = t
+        ki = order[i]
         for j in range(first[i], i + 1):
-            acc = a[i, j]
-            for p in range(max(first[i], first[j]), j):
+            acc = k[ki, order[j]] + (eps if i == j else 0.0)
+            for q in range(nz[i], t):
+                p = nz[q]
                 acc -= low[i, p] * low[j, p]
             if i == j:
                 if not acc > 0.0:   # also NaN
-                    return low, False
+                    nz[i + 1:] = t
+                    return low, False, nz[:t]
                 low[i, i] = np.sqrt(acc)
-            else:
-                low[i, j] = acc / low[j, j]
-    return low, True
+            elif acc != 0.0:   # an entry the envelope holds but the tree does not: no division
+                v = acc / low[j, j]
+                low[i, j] = v
+                if v != 0.0:
+                    nz[t] = j
+                    t += 1
+    nz[n] = t
+    return low, True, nz[:t]
+
+
+@njit(cache=True)
+def pattern(low):
+    """A lower factor's row pattern: nz[i]:nz[i + 1] index the columns of row i's
+    nonzeros left of the diagonal, stored in nz after its n + 1 starts."""
+    n = len(low)
+    size = n + 1
+    for i in range(n):
+        for j in range(i):
+            if low[i, j] != 0.0:
+                size += 1
+    nz = np.empty(size, dtype=np.int64)
+    t = n + 1
+    for i in range(n):
+        nz[i] = t
+        for j in range(i):
+            if low[i, j] != 0.0:
+                nz[t] = j
+                t += 1
+    nz[n] = t
+    return nz
 
 
 @njit(cache=True)
@@ -72,14 +126,22 @@ def forward(low, first, b):
 @njit(cache=True)
 def backward(low, y):
     """L^-T y."""
+    return back(low, pattern(low), y)
+
+
+@njit(cache=True)
+def back(low, nz, y):
+    """L^-T y, L's nonzeros in `pattern`'s layout: each unknown once found taken out of
+    the rows its column reaches, read along L's rows."""
     n = len(y)
-    x = np.empty(n)
+    x = y.copy()
     for i in range(n - 1, -1, -1):
-        acc = y[i]
-        for p in range(i + 1, n):
-            if low[p, i] != 0.0:
-                acc -= low[p, i] * x[p]
-        x[i] = acc / low[i, i]
+        x[i] /= low[i, i]
+        xi = x[i]
+        if xi != 0.0:
+            for q in range(nz[i], nz[i + 1]):
+                p = nz[q]
+                x[p] -= low[i, p] * xi
     return x
 
 
@@ -113,46 +175,6 @@ def solve_spd(a, b):
 
 
 @njit(cache=True)
-def active_set(k, rhs, m, per, extra, eps):
-    """lambda with (k + eps I) lambda = rhs on the active rows of m contacts in groups of
-    `per` (normal first), the `extra` rows after them always active: a contact whose
-    normal impulse comes out negative is dropped and the rest solved again. A row K is
-    zero on (a limit's tangent rows) stays out: its impulse is 0, the others' the same
-    to the bit (its eps pivot never meets them)."""
-    n = per * m + extra
-    lam = np.zeros(n)
-    active = np.ones(m, dtype=np.bool_)
-    for _ in range(m + 1):
-        idx = np.empty(n, dtype=np.int64)
-        cnt = 0
-        for i in range(n):
-            if (i >= per * m or active[i // per]) and k[i, i] != 0.0:
-                idx[cnt] = i
-                cnt += 1
-        lam[:] = 0.0
-        if cnt == 0:
-            break
-        sub = np.empty((cnt, cnt))
-        b = np.empty(cnt)
-        for p in range(cnt):
-            b[p] = rhs[idx[p]]
-            for q in range(cnt):
-                sub[p, q] = k[idx[p], idx[q]]
-            sub[p, p] += eps
-        x = solve_spd(sub, b)
-        for p in range(cnt):
-            lam[idx[p]] = x[p]
-        pulling = False
-        for c in range(m):
-            if active[c] and lam[per * c] < 0.0:
-                active[c] = False
-                pulling = True
-        if not pulling:
-            break
-    return lam
-
-
-@njit(cache=True)
 def regularisation(k):
     """REGULARISE of K's mean diagonal: the shift added to every pivot."""
     n = len(k)
@@ -164,107 +186,128 @@ def regularisation(k):
 
 @njit(cache=True)
 def eliminate(k, rhs, nc, eps):
-    """The rows after the first nc (joints: always active) eliminated from K lambda = rhs:
-    their block's factor L (with eps on its diagonal; ok False where it is not positive
-    definite), X^T = (L^-1 K_jc)^T a contact row at a time with each row's leading
-    zeros' count `lead`, y_j = L^-1 rhs_j, and the first nc rows' Schur complement S =
-    K_cc - X^T X and right-hand side rhs_c - X^T y_j: the contacts' system with the joints'
-    impulses exactly in it (recovered by `joints_back`). The contact rows K is zero on (a
-    limit's tangents) are left out of the solves (zero in X and S); the others' columns
-    are solved together, a row of L against all of them at once."""
+    """The rows after the first nc (joints: always active) eliminated from K lambda = rhs.
+    Returns ok (False where their block with eps on its diagonal is not positive
+    definite), the elimination (L, its row `pattern`, the rows' `order`, Y = L^-1 K_jc on the
+    live contact columns `cols` with each one's first row, y_j = L^-1 rhs_j: what
+    `joints_back` recovers the joints' impulses from) and the first nc rows' Schur
+    complement S = K_cc - Y^T Y with its right-hand side rhs_c - Y^T y_j: the contacts'
+    system with the joints' impulses exactly in it.
+
+    The joints' rows are factored in reverse (`order`): listed parents first (a ragdoll's
+    tree), reversed they run leaves first, the order a tree's rows factor in without
+    fill-in and in which a contact's column L^-1 K_jc fills only the rows from its body
+    to the root. The contact rows K is zero on (a limit's tangents) stay out of the
+    solves (zero in S); the others' columns are solved together, sorted by their first
+    joint row so each row of L meets only the columns already started."""
     extra = len(rhs) - nc
-    kjj = k[nc:, nc:].copy()
+    order = np.empty(extra, dtype=np.int64)
     for i in range(extra):
-        kjj[i, i] += eps
-    low, ok = cholesky(kjj)
-    xt = np.zeros((nc, extra))
-    lead = np.full(nc, extra, dtype=np.int64)
-    schur = np.zeros((nc, nc))
-    rc = np.zeros(nc)
+        order[i] = nc + extra - 1 - i
+    first = block_envelope(k, order)
+    low, ok, nz = factor(k, order, eps, first)
     if not ok:
-        return ok, low, xt, lead, rhs[nc:].copy(), schur, rc
-    first = envelope(kjj)
-    cols = np.empty(nc, dtype=np.int64)
+        at = np.zeros(0, dtype=np.int64)
+        return ok, (low, nz, order, np.zeros((extra, 0)), at, at, np.zeros(extra)), np.zeros((nc, nc)), np.zeros(nc)
+    cols, lead, upto = live_columns(k, nc, order)
+    y = columns(low, nz, k, cols, order, upto)
+    bj = np.empty(extra)
+    for i in range(extra):
+        bj[i] = rhs[order[i]]
+    yj = forward(low, first, bj)
+    schur, rc = complement(k, rhs, nc, cols, y, yj, upto)
+    return ok, (low, nz, order, y, cols, lead, yj), schur, rc
+
+
+@njit(cache=True)
+def live_columns(k, nc, order):
+    """The contact rows K is not zero on, sorted by their column's first joint row (in
+    `order`): the rows (nl,), each one's first (nl,), and per joint row how many of the
+    sorted columns have started by it (extra,)."""
+    extra = len(order)
+    lead = np.empty(nc, dtype=np.int64)
+    live = np.empty(nc, dtype=np.int64)
     nl = 0
     for c in range(nc):
         if k[c, c] != 0.0:
-            cols[nl] = c
+            p = 0
+            while p < extra and k[c, order[p]] == 0.0:   # K symmetric to the bit (delassus): along row c
+                p += 1
+            live[nl], lead[nl] = c, p
             nl += 1
-    y = np.empty((extra, nl + 1))        # L^-1 [K_jc's live columns, rhs_j], row by row
+    by = np.argsort(lead[:nl], kind="mergesort")
+    cols, first = live[:nl][by], lead[:nl][by]
+    upto = np.empty(extra, dtype=np.int64)
+    t = 0
     for i in range(extra):
-        for t in range(nl):
-            y[i, t] = k[nc + i, cols[t]]
-        y[i, nl] = rhs[nc + i]
-        for p in range(first[i], i):
+        while t < nl and first[t] <= i:
+            t += 1
+        upto[i] = t
+    return cols, first, upto
+
+
+@njit(cache=True)
+def columns(low, nz, k, cols, order, upto):
+    """Y = L^-1 K_jc on the sorted live columns, row by row of L; a column is zero above
+    its first row, so row i computes only the upto[i] columns started by it."""
+    extra, nl = len(order), len(cols)
+    y = np.empty((extra, nl))
+    for i in range(extra):
+        for t in range(upto[i]):
+            y[i, t] = k[order[i], cols[t]]
+        for q in range(nz[i], nz[i + 1]):
+            p = nz[q]
             f = low[i, p]
-            if f != 0.0:
-                for t in range(nl + 1):
-                    y[i, t] -= f * y[p, t]
+            for t in range(upto[p]):
+                y[i, t] -= f * y[p, t]
         d = low[i, i]
-        for t in range(nl + 1):
+        for t in range(upto[i]):
             y[i, t] /= d
-    for t in range(nl):
-        c = cols[t]
-        p = 0
-        while p < extra and y[p, t] == 0.0:
-            p += 1
-        lead[c] = p
-        for q in range(extra):
-            xt[c, q] = y[q, t]
-    sub = np.empty((nl, nl + 1))          # S and rc on the live rows: K_cc, rhs_c less the products
+    return y
+
+
+@njit(cache=True)
+def complement(k, rhs, nc, cols, y, yj, upto):
+    """S = K_cc - Y^T Y and rc = rhs_c - Y^T y_j on the live rows (nc, nc and nc: zero,
+    and rhs_c, on the rows left out), the lower half summed and mirrored."""
+    nl, extra = len(cols), len(yj)
+    sub = np.empty((nl, nl))
+    rl = np.empty(nl)
     for a in range(nl):
-        for b in range(nl):
+        rl[a] = rhs[cols[a]]
+        for b in range(a + 1):
             sub[a, b] = k[cols[a], cols[b]]
-        sub[a, nl] = rhs[cols[a]]
     for p in range(extra):
-        for a in range(nl):
+        for a in range(upto[p]):
             ya = y[p, a]
             if ya != 0.0:
-                for b in range(nl + 1):
+                rl[a] -= ya * yj[p]
+                for b in range(a + 1):
                     sub[a, b] -= ya * y[p, b]
+    schur = np.zeros((nc, nc))
+    rc = rhs[:nc].copy()
     for a in range(nl):
         ca = cols[a]
-        rc[ca] = sub[a, nl]
-        for b in range(nl):
-            schur[ca, cols[b]] = sub[a, b]
-    for c in range(nc):              # the rows left out keep rhs_c (their K row is zero)
-        if k[c, c] == 0.0:
-            rc[c] = rhs[c]
-    yj = np.empty(extra)
-    for q in range(extra):
-        yj[q] = y[q, nl]
-    return ok, low, xt, lead, yj, schur, rc
+        rc[ca] = rl[a]
+        for b in range(a + 1):
+            schur[ca, cols[b]] = schur[cols[b], ca] = sub[a, b]
+    return schur, rc
 
 
 @njit(cache=True)
-def joints_back(low, xt, lead, yj, lam_c):
-    """The joints' impulses L^-T (y_j - X lambda_c) for the contacts' lambda_c (eliminate's
-    pieces)."""
-    y = yj.copy()
-    for c in range(len(lam_c)):
-        if lam_c[c] != 0.0:
-            for p in range(lead[c], len(y)):
-                y[p] -= xt[c, p] * lam_c[c]
-    return backward(low, y)
-
-
-@njit(cache=True)
-def direct(k, rhs, m, per, extra):
-    """lambda with K lambda = rhs on the active rows, the m contacts in groups of `per`
-    rows (3: normal and two tangents; 1: normal only) kept pushing: a contact whose
-    normal impulse comes out negative is dropped and the rest solved again (an active
-    set); the `extra` rows after them (joints) always active, eliminated first (their
-    block's Cholesky factor, then the contacts' Schur complement). A tiny regularisation
-    (REGULARISE of the mean diagonal) picks the least-norm share of redundant rows
-    (solve_spd: what happens where even that is not enough)."""
-    nc = per * m
-    eps = regularisation(k)
-    if extra == 0:
-        return active_set(k, rhs, m, per, 0, eps)
-    ok, low, xt, lead, yj, schur, rc = eliminate(k, rhs, nc, eps)
-    if not ok:   # the joints' block alone not positive definite: the whole system's active set
-        return active_set(k, rhs, m, per, extra, eps)
-    lam = np.zeros(nc + extra)
-    lam[:nc] = active_set(schur, rc, m, per, 0, eps)
-    lam[nc:] = joints_back(low, xt, lead, yj, lam[:nc])
-    return lam
+def joints_back(elim, lam_c):
+    """The joints' impulses (in their rows' order) L^-T (y_j - Y lambda_c) for the
+    contacts' lambda_c, from `eliminate`'s elimination."""
+    low, nz, order, y, cols, lead, yj = elim
+    z = yj.copy()
+    for t in range(len(cols)):
+        lc = lam_c[cols[t]]
+        if lc != 0.0:
+            for p in range(lead[t], len(z)):
+                z[p] -= y[p, t] * lc
+    x = back(low, nz, z)
+    nc = len(lam_c)
+    out = np.empty(len(z))
+    for i in range(len(z)):
+        out[order[i] - nc] = x[i]
+    return out

@@ -3,8 +3,8 @@ island's rows (contacts in threes: normal, two tangents; a limit's one row; the
 joints' rows after them) held sparsely, as two sides of six numbers per row (the body,
 J's part and W J^T's part), and everything the direct contact solve does with them:
 the Delassus matrix K = J W J^T from the sides that share a body, the rows' speeds,
-the active-set direct solve (engine.physics.island_direct), projected Gauss-Seidel
-(the one row update, engine.physics.row_sweep: on the contacts' Schur complement where
+the active-set direct solve (engine.physics.island_active, island_direct), projected
+Gauss-Seidel (the one row update, engine.physics.row_sweep: on the contacts' Schur complement where
 the joints' rows are eliminated, else in velocity form, reading and moving the bodies'
 velocity changes), the impulses' velocity change, and the split-impulse push-out.
 """
@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from engine.physics.island_direct import active_set, direct, eliminate, joints_back, regularisation
+from engine.physics.island_active import active_set, direct
+from engine.physics.island_direct import eliminate, joints_back, regularisation
 from engine.physics.joint_kernels import spread, times, weighted
 from engine.physics.row_sweep import contact_bounds, dense_sweep, inverse_diagonal, project, sweep
 
@@ -66,7 +67,8 @@ def delassus(body, jac, wjt):
     """K = J W J^T (R, R): row i's J against row j's W J^T on every body they share,
     gathered body by body (each body's rows that it moves, W J^T not zero there: the
     world and fixed bodies move none), so the cost is the sum of each body's rows
-    squared, not every pair of rows."""
+    squared, not every pair of rows; each pair once, K symmetric to the bit (J_i W J_j^T
+    = J_j W J_i^T, W symmetric)."""
     n = len(body)
     nb = 0
     for i in range(n):
@@ -96,12 +98,14 @@ def delassus(body, jac, wjt):
     for b in range(nb):
         for p in range(count[b], count[b + 1]):
             i, s = row[p], side[p]
-            for q in range(count[b], count[b + 1]):
+            for q in range(p, count[b + 1]):
                 j, t = row[q], side[q]
                 acc = 0.0
                 for d in range(6):
                     acc += jac[i, s, d] * wjt[j, t, d]
                 k[i, j] += acc
+                if j != i:
+                    k[j, i] += acc
     return k
 
 
@@ -223,12 +227,12 @@ def schur_gauss_seidel(schur, rc, lam, m, mu, iterations, tol, omega=1.0):
 
 
 @njit(cache=True)
-def with_joints(lam_c, n, low, xt, lead, yj):
+def with_joints(lam_c, n, elim):
     """The whole system's impulses (n,) from the contacts' and limits' lam_c (3 m,): the
     joints' after them recovered from the elimination (island_direct.joints_back)."""
     lam = np.zeros(n)
     lam[:len(lam_c)] = lam_c
-    lam[len(lam_c):] = joints_back(low, xt, lead, yj, lam_c)
+    lam[len(lam_c):] = joints_back(elim, lam_c)
     return lam
 
 
@@ -236,8 +240,8 @@ def with_joints(lam_c, n, low, xt, lead, yj):
 def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol):
     """The coupled system's impulses (3 m contact and limit rows, then the joints') that
     bring the rows to `target` from velocities u (N + 1, 6). Returns lambda, the velocity
-    change (N + 1, 6) and the elimination (ok, L, X^T, lead, S, eps) for the push-out
-    (`push_eliminated`; ok False: none made).
+    change (N + 1, 6) and the elimination (ok, the joints' (island_direct.eliminate),
+    S, eps) for the push-out (`push_eliminated`; ok False: none made).
 
     - Given `warm` of this system's length (last step's impulses, where the caller found
       the system the same one and the bodies still: a ragdoll lying down), the passes
@@ -253,43 +257,52 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     n = len(target)
     nc = 3 * m
     rhs = target - speeds(body, jac, u)
-    none = (False, np.zeros((0, 0)), np.zeros((nc, 0)), np.zeros(nc, dtype=np.int64), np.zeros((nc, nc)), 0.0)
+    none = no_elimination()
     if len(warm) == n:
         lam = clip(warm, m, mu)
         gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, warm_iterations, tol, len(u), OMEGA)
         return lam, change(body, wjt, lam, len(u)), none
     eps = regularisation(k)
-    ok = False
+    behind = 1e-9 + 1e-9 * np.abs(rhs).max() if n else 1e-9
     if n > nc:
-        ok, low, xt, lead, yj, schur, rc = eliminate(k, rhs, nc, eps)
-    if ok:
-        elim = (ok, low, xt, lead, schur, eps)
-        lam = with_joints(active_set(schur, rc, m, 3, 0, eps), n, low, xt, lead, yj)
-    else:
-        elim = none
-        lam = direct(k, rhs, m, 3, n - nc)
-    biggest = 0.0
-    for i in range(n):
-        biggest = max(biggest, abs(rhs[i]))
-    tol_behind = 1e-9 + 1e-9 * biggest
-    settled = in_cones(lam, m, mu)
+        ok, joints, schur, rc = eliminate(k, rhs, nc, eps)
+        if ok:
+            lam_c = active_set(schur, rc, m, 3, 0, eps)
+            if not settled(schur, rc, lam_c, m, mu, behind):
+                lam_c = clip(lam_c, m, mu)
+                schur_gauss_seidel(schur, rc, lam_c, m, mu, iterations, tol, SCHUR_OMEGA)
+            lam = with_joints(lam_c, n, joints)
+            return lam, change(body, wjt, lam, len(u)), (ok, joints, schur, eps)
+    lam = direct(k, rhs, m, 3, n - nc)
+    if not settled(k, rhs, lam, m, mu, behind):
+        lam = clip(lam, m, mu)
+        gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, len(u), OMEGA)
+    return lam, change(body, wjt, lam, len(u)), none
+
+
+@njit(cache=True)
+def settled(k, rhs, lam, m, mu, behind):
+    """The direct answer lam (of k lam = rhs: the whole system, or the contacts' Schur
+    complement with the joints' impulses in it) holds: every friction inside its disc,
+    and no dropped contact approaching faster than its target (by more than `behind`)."""
+    if not in_cones(lam, m, mu):
+        return False
     for c in range(m):
         i = 3 * c
-        if settled and lam[i] <= 0.0:
+        if lam[i] <= 0.0:
             res = -rhs[i]
-            for j in range(n):
+            for j in range(len(lam)):
                 res += k[i, j] * lam[j]
-            if res < -tol_behind:
-                settled = False
-    if not settled:
-        lam = clip(lam, m, mu)
-        if ok:
-            lam_c = lam[:nc].copy()
-            schur_gauss_seidel(schur, rc, lam_c, m, mu, iterations, tol, SCHUR_OMEGA)
-            lam = with_joints(lam_c, n, low, xt, lead, yj)
-        else:
-            gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, len(u), OMEGA)
-    return lam, change(body, wjt, lam, len(u)), elim
+            if res < -behind:
+                return False
+    return True
+
+
+@njit(cache=True)
+def no_elimination():
+    """`impulses`' elimination where none was made (ok False; the push-out makes its own)."""
+    none, at = np.zeros((0, 0)), np.zeros(0, dtype=np.int64)
+    return False, (none, at, at, none, at, at, np.zeros(0)), none, 0.0
 
 
 @njit(cache=True)
@@ -322,7 +335,7 @@ def push_eliminated(body, wjt, k, bias, m, nb, elim):
     contacts' Schur complement, whose normal rows are the push-out's system with the
     joints held at 0): the same answer without factoring the joints' block again; `push`
     itself where there was no elimination."""
-    ok, low, xt, lead, schur, eps = elim
+    ok, joints, schur, eps = elim
     if not ok:
         return push(body, wjt, k, bias, m, nb)
     nc = 3 * m
@@ -334,4 +347,6 @@ def push_eliminated(body, wjt, k, bias, m, nb, elim):
     lam_c = np.zeros(nc)
     for c in range(m):
         lam_c[3 * c] = p[c]
-    return change(body, wjt, with_joints(lam_c, len(body), low, xt, lead, np.zeros(len(body) - nc)), nb)
+    low, nz, order, y, cols, lead, _ = joints
+    held = (low, nz, order, y, cols, lead, np.zeros(len(body) - nc))   # the joints' rows' target 0
+    return change(body, wjt, with_joints(lam_c, len(body), held), nb)
