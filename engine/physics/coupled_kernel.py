@@ -1,22 +1,21 @@
-"""Contacts, limits and joints in one system, for an island with many joints and limits
-pulling on each other (a ragdoll), where alternating the contact solve with the
-joints' projection (engine.physics.contacts_exact) converges slowly; its sub-step after
-the rows in one compiled call (numba, cached).
+"""The direct islands' solve: contacts, limits and joints in one system, for every island
+with a jointed body or a near limit (a ragdoll, a crate on a rope bridge, a door on its
+stop, the cradle) and a tower the iterations leave unsettled (engine.physics.contacts
+picks them); its sub-step after the rows in one compiled call (numba, cached).
 
 The joints' velocity rows (J u = 0) join the contacts' and limits' rows in one system
-(J W J^T) lambda = rhs over the island's bodies (engine.physics.island_system), solved
-directly: the joints' impulses free, contacts that would pull dropped (an active set).
-Where that answer leaves a friction disc (|lambda_t| <= mu lambda_n, the one friction
-model) or a dropped contact approaching, projected Gauss-Seidel takes over on the
-contacts' and limits' Schur complement (the joints' rows eliminated exactly, so the passes
-do not have to converge them), from last step's impulses where the system is the same one (the same contacts,
+(J W J^T) lambda = rhs over the island's bodies, solved directly: the joints' impulses
+free, contacts that would pull dropped (an active set). Where that answer leaves a
+friction disc (|lambda_t| <= mu lambda_n, the one friction model) or a dropped contact
+approaching, projected Gauss-Seidel takes over on the contacts' and limits' Schur
+complement (the joints' rows eliminated exactly, so the passes do not have to converge
+them), from last step's impulses where the system is the same one (the same contacts,
 limits and joint rows: a ragdoll lying still), else from the direct answer clipped
 (engine.physics.island_kernel.impulses). Then the positions drift with the impulses
 (engine.physics.tuning_kernel, contact_tuning.drift's one rule) and the split-impulse
-push-out (island_kernel.push_eliminated, from the same elimination) holds the joints' rows at 0, so it does not pull the
-joints apart, and moves the bodies at a bounded speed.
+push-out (island_kernel.push_eliminated, from the same elimination) holds the joints'
+rows at 0, so it does not pull the joints apart, and moves the bodies at a bounded speed.
 """
-
 from __future__ import annotations
 
 import numpy as np
