@@ -5,8 +5,9 @@ the hit, point-to-point joints at the same anchors, a floor, friction 0.8, 4 ste
 1/240 s per frame). PyBullet's constraints there are ball joints without the hinges'
 axes and without any limit (createConstraint has no cone or twist limits; a limited
 ragdoll needs a URDF multibody, not built here), so its figure is a lower bound on the
-work."""
-
+work. The two take turns ten frames at a time (ours, then PyBullet's), so a change in
+the machine's speed while it runs (a shared VM's drifts by up to 2x within minutes)
+reaches both alike and their ratio holds."""
 from __future__ import annotations
 
 import math
@@ -16,15 +17,15 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.registry import bench
-from benchmarks.timing import median_time
 from engine.math import quat
 
 ROOT = Path(__file__).resolve().parents[1]
 FALL, REST = 60, 60   # frames timed after the hit, and from 5 s on
+BLOCK = 10            # frames each takes in turn: both warm, both through the same stretch of the machine's speed
 
 
-def ours() -> tuple[float, float, object]:
-    """Median ms per frame during the fall and at rest; the app at the hit (for PyBullet)."""
+def _at_hit():
+    """The app stepped to the hit, and the guy's bodies' state there (for PyBullet)."""
     from engine.run.app import App
 
     app = App.load(str(ROOT / "games/ragdoll.yaml"))
@@ -34,15 +35,18 @@ def ours() -> tuple[float, float, object]:
     ps = app.resources.physics
     start = (ps.bodies.x[st.index].copy(), ps.bodies.q[st.index].copy(), ps.bodies.v[st.index].copy(),
              ps.bodies.w[st.index].copy())
-    fall = median_time(app.step, FALL)
-    while app.frame < 300:
-        app.step()
-    return fall * 1e3, median_time(app.step, REST) * 1e3, (st, start, ps)
+    return app, (st, start, ps)
 
 
-def pybullet(st, start, ps) -> tuple[float, float]:
-    """The same bodies and ball joints in PyBullet from the hit on: median ms per frame
-    over the fall and from 5 s on."""
+def _timed(fn) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def pybullet(st, start, ps):
+    """The same bodies and ball joints in PyBullet from the hit on: (a frame's four
+    steps, the disconnect)."""
     import pybullet as pb
 
     from engine.physics.ragdoll_pose import constraints
@@ -74,28 +78,39 @@ def pybullet(st, start, ps) -> tuple[float, float]:
             if (min(st.index[i], st.index[j]), max(st.index[i], st.index[j])) in ps.colliders.skip:
                 pb.setCollisionFilterPair(ids[i], ids[j], -1, -1, 0, physicsClientId=c)
 
-    def frame() -> float:
-        t0 = time.perf_counter()
+    def frame() -> None:
         for _ in range(4):
             pb.stepSimulation(physicsClientId=c)
-        return time.perf_counter() - t0
 
-    fall = [frame() for _ in range(FALL)]
-    for _ in range(300 - st.limp_at - FALL):
-        frame()
-    rest = [frame() for _ in range(REST)]
-    pb.disconnect(c)
-    return float(np.median(fall)) * 1e3, float(np.median(rest)) * 1e3
+    return frame, lambda: pb.disconnect(c)
 
 
 def rows() -> list[tuple[str, float, str, str]]:
+    """Median ms per frame over the fall and from 5 s on, ours and (where installed)
+    PyBullet's, frame for frame in turn."""
     from benchmarks import pybullet_chain
 
-    fall, rest, hit = ours()
+    app, state = _at_hit()
+    theirs, close = pybullet(*state) if pybullet_chain.available() else (None, None)
+    times: dict[str, list[float]] = {"fall": [], "fall_pb": [], "rest": [], "rest_pb": []}
+    hit = app.frame
+    frames = list(range(hit, 300 + REST))   # the fall's FALL frames from the hit, the rest's REST from 300
+    for k in range(0, len(frames), BLOCK):   # BLOCK frames of ours, then as many of PyBullet's
+        block = frames[k:k + BLOCK]
+        ours = [_timed(app.step) for _ in block]
+        pb = [_timed(theirs) if theirs is not None else 0.0 for _ in block]
+        for frame, t, u in zip(block, ours, pb, strict=True):
+            phase = "fall" if frame < hit + FALL else ("rest" if frame >= 300 else None)
+            if phase:
+                times[phase].append(t)
+                times[phase + "_pb"].append(u)
+    if close is not None:
+        close()
+    fall, rest = (float(np.median(times[k])) * 1e3 for k in ("fall", "rest"))
     out = [("ragdoll.yaml per frame (no render), falling", fall, "ms", "<= 2x PyBullet (issue 23)"),
            ("  lying still (from 5 s)", rest, "ms", "<= 2x PyBullet (issue 23)")]
-    if pybullet_chain.available():
-        pf, pr = pybullet(*hit)
+    if theirs is not None:
+        pf, pr = (float(np.median(times[k])) * 1e3 for k in ("fall_pb", "rest_pb"))
         out += [("  PyBullet, same capsules, ball joints, no limits: falling", pf, "ms", f"ratio {fall / pf:.1f}x"),
                 ("  PyBullet lying still", pr, "ms", f"ratio {rest / pr:.1f}x")]
     return out
