@@ -87,13 +87,13 @@ def test_a_ragdoll_runs_the_same_with_the_stages_apart():
 
 
 def test_a_box_among_the_pairs_sends_the_stages_apart():
-    """A jointed pair of spheres falling onto a box: the front sees the box's pair, says
-    so once (Colliders.cache), and the run is the stages' own."""
+    """A pair of spheres on a limited ball joint falling onto a box: the front sees the
+    box's pair, says so once (Colliders.cache), and the run is the stages' own."""
     def run(front: bool):
         w = World(substeps=2)
         w.add_body("box", size=(1.0, 0.2, 1.0), fixed=True, position=(0.0, 0.1, 0.0))
         s = [w.add_body("sphere", radius=0.1, position=(x, 0.5, 0.0)) for x in (-0.1, 0.15)]
-        w.add_joint("distance", s[0], s[1])
+        w.add_joint("ball", s[0], s[1], anchor_a=(0.125, 0.0, 0.0), anchor_b=(-0.125, 0.0, 0.0), swing=0.5)
         mp = pytest.MonkeyPatch()
         if not front:
             mp.setattr(contacts, "_front", lambda *a: None)

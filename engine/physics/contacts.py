@@ -103,15 +103,15 @@ def _front(c: Colliders, b: Bodies, limits, held, joints, reach: float):
     """rotations, collide.find, _limit_rows, islands.link and _pick in one compiled call
     (engine.physics.contact_front) where a body is jointed and the limits are a World's
     (a ragdoll's sub-step): (rot, contacts, limit rows, labels, picked), or None where
-    the separate stages run (no jointed body, no collisions, the broadphase's order not
-    made yet, or a box among the shapes: its pairs are found apart)."""
+    the separate stages run (no jointed body, no collisions, no limits, the broadphase's
+    order not made yet, or a box among the shapes: its pairs are found apart)."""
     if held is None or not np.count_nonzero(held) or not c.collisions or c.cache.get("boxes"):
         return None
     n = len(b)
     orders = c.broad.orders
     lims = _world_limits(limits)
-    if n < 2 or orders is None or orders.shape[1] != n or lims is None:
-        return None
+    if n < 2 or orders is None or orders.shape[1] != n or lims is None or lims[0] is lims[1] is None:
+        return None   # without limits (a hanging chain) the stages apart skip the narrow phase where nothing is near
     f = np.ascontiguousarray
     isl = c.islands
     cons = arrays(joints) if joints is not None and len(joints.kind) else None
