@@ -97,15 +97,16 @@ def _direct_rows(exact: np.ndarray, lim, on: np.ndarray, joints) -> int:
 
 _NO_JOINTS = np.zeros(0, dtype=np.int64)
 _NO_HELD = np.zeros(0, dtype=bool)   # no jointed body; as _iterative's `skip`, no contact left out
+_NO_ON = _NO_HELD                     # no joint reaching a direct island (for _NO_CONS)
 
 
 def _front(c: Colliders, b: Bodies, limits, held, joints, reach: float):
     """rotations, collide.find, _limit_rows, islands.link and _pick in one compiled call
-    (engine.physics.contact_front) where a body is jointed and the limits are a World's
+    (engine.physics.contact_front) for a jointed world (the caller's test) whose limits are a World's
     (a ragdoll's sub-step): (rot, contacts, limit rows, labels, picked), or None where
     the separate stages run (no jointed body, no collisions, no limits, the broadphase's
     order not made yet, or a box among the shapes: its pairs are found apart)."""
-    if held is None or not np.count_nonzero(held) or not c.collisions or c.cache.get("boxes"):
+    if not c.collisions or c.cache.get("boxes"):
         return None
     n = len(b)
     orders = c.broad.orders
@@ -138,11 +139,16 @@ def _world_limits(limits):
         if (hinges is None or type(hinges) is HingeLimits) and (cones is None or type(cones) is ConeTwistLimits):
             return (hinges if hinges is not None and len(hinges) else None,
                     cones if cones is not None and len(cones) else None)
-    sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
+    sets = _sets(limits)
     kinds = [type(s) for s in sets]
     if kinds not in _WORLD_LIMITS:
         return None
     return (sets[0] if kinds[:1] == [HingeLimits] else None, sets[-1] if kinds[-1:] == [ConeTwistLimits] else None)
+
+
+def _sets(limits) -> list:
+    """The non-empty limit sets of `limits` (one set, a list or tuple of them, or None)."""
+    return [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
 
 
 _WORLD_LIMITS = ([], [HingeLimits], [ConeTwistLimits], [HingeLimits, ConeTwistLimits])
@@ -193,21 +199,18 @@ def _redo_directly(c: Colliders, b: Bodies, con: Contacts, mask: np.ndarray, bef
     where = np.full(len(b) + 1, -1, dtype=np.int64)
     where[ids] = np.arange(len(ids))
     b.v[ids], b.w[ids] = before_v[ids], before_w[ids]
-    _direct(c, "tower", b, con, mask, _NO_LIMITS, ids, where, _NO_JOINTS.astype(bool), h, None, None, None, None)
+    _direct(c, "tower", b, con, mask, _NO_LIMITS, ids, where, _NO_ON, h, None, None, None, None)
 
 
 def _limit_rows(limits, b: Bodies, reach: float = 0.0):
     """The near limits' rows: `limits` is one set (engine.physics.limits.HingeLimits,
     engine.physics.cone_twist.ConeTwistLimits: anything with `rows(q)`), a list of them, or None;
-    a World's also gets the rows its bodies close on within `reach` seconds (cone_twist.near_rows)."""
-    sets = [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
-    if not sets:
-        return _NO_LIMITS
-    kinds = [type(s) for s in sets]
-    if kinds in ([HingeLimits], [ConeTwistLimits], [HingeLimits, ConeTwistLimits]):   # a World's: one call
-        return near_rows(sets[0] if kinds[0] is HingeLimits else None, sets[-1] if kinds[-1] is ConeTwistLimits
-                         else None, b.q, b.w, reach)
-    parts = [s.rows(b.q) for s in sets]
+    a World's (_world_limits) also gets the rows its bodies close on within `reach` seconds
+    (cone_twist.near_rows, one call for both kinds)."""
+    lims = _world_limits(limits)
+    if lims is not None:
+        return _NO_LIMITS if lims[0] is lims[1] is None else near_rows(*lims, b.q, b.w, reach)
+    parts = [s.rows(b.q) for s in _sets(limits)]
     return tuple(np.concatenate([p[k] for p in parts]) for k in range(4))
 
 
