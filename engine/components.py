@@ -32,22 +32,12 @@ class Transform:
         self.rotation = self.rotation / n
 
     def matrix(self) -> np.ndarray:
-        """The 4x4 model matrix (row-major numpy; transpose for OpenGL), a new array each
-        call. The last one is kept on the transform with the float64 values it was made
-        from, so asking again while they are unchanged (a ragdoll asks twice a frame)
-        costs a comparison and a copy, not some dozen numpy calls."""
-        f = np.asarray
-        key = (f(self.position, dtype=np.float64).tobytes(), f(self.rotation, dtype=np.float64).tobytes(),
-               f(self.scale, dtype=np.float64).tobytes())
-        kept = self.__dict__.get("_matrix")
-        if kept is not None and kept[0] == key:
-            return kept[1].copy()
+        """The 4x4 model matrix (row-major numpy; transpose for OpenGL), a new array each call."""
         from engine.math.quat import to_matrix
 
         m = np.eye(4)
         m[:3, :3] = to_matrix(self.rotation) * self.scale
         m[:3, 3] = self.position
-        self.__dict__["_matrix"] = (key, m.copy())
         return m
 
 

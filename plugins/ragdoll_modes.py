@@ -64,6 +64,19 @@ class State:
     clip: int | None = None       # the clip he played when he went limp
     motors: list[int] = field(default_factory=list)   # its joint motors' ids, while powered
     pelvis_force: float = 0.0     # N: the pelvis spring's force last frame
+    model: tuple | None = None    # (the transform's values, its model matrix): made once while they stay (_model)
+
+
+def _model(app, st: State) -> np.ndarray:
+    """The character's model matrix, made again only where its transform's values changed
+    (the frame asks before and after the step; read only, never edited)."""
+    tr = app.world.get(st.entity, Transform)
+    f = np.asarray
+    key = (f(tr.position, dtype=np.float64).tobytes(), f(tr.rotation, dtype=np.float64).tobytes(),
+           f(tr.scale, dtype=np.float64).tobytes())
+    if st.model is None or st.model[0] != key:
+        st.model = (key, tr.matrix())
+    return st.model[1]
 
 
 def animated(app, st: State, dt: float | None, bodies: bool = True) -> None:
@@ -72,7 +85,7 @@ def animated(app, st: State, dt: float | None, bodies: bool = True) -> None:
     nothing reads the bodies or the local pose (the tracking error reads the joints), so
     they are left as they were: the get-up starts them afresh."""
     ch = app.world.get(st.entity, Character)
-    model = app.world.get(st.entity, Transform).matrix()
+    model = _model(app, st)
     st.anim_joints = (model @ ch.world)[:, :3, 3].copy()
     if not bodies:
         return
@@ -311,7 +324,7 @@ def pose_from_bodies(app, ps, st: State) -> None:
     ch = app.world.get(st.entity, Character)
     pool, i = ch.pool, ch.index
     b = ps.bodies
-    model = app.world.get(st.entity, Transform).matrix()
+    model = _model(app, st)
     keep = st.anim_local if st.state == "powered" else st.frozen
     lt, lr = local_pose_from_bodies(st.fit, pool.skeleton, b.x[st.index], b.q[st.index], model, keep[0], keep[1],
                                     pool.S[:, i])

@@ -83,10 +83,10 @@ def test_transform_matrix_and_normalised_rotation():
     assert math.isclose(np.linalg.det(m[:3, :3]), 8.0)
 
 
-def test_transform_matrix_kept_follows_every_change_and_is_never_shared():
-    """The kept matrix: asked again unchanged it is the same numbers (a new array, so a
-    caller's edit cannot reach the next caller); written in place, replaced, or scaled,
-    it is made again, bit for bit as a new transform's."""
+def test_transform_matrix_follows_every_change_and_is_never_shared():
+    """Asked again unchanged it is the same numbers (a new array, so a caller's edit cannot
+    reach the next caller); written in place, replaced, or scaled, it follows, bit for bit
+    as a new transform's."""
     from engine.math import quat
 
     t = Transform(position=np.array([1.0, 2, 3]), rotation=quat.normalize(np.array([0.1, 0.2, 0.3, 0.9])))
@@ -100,3 +100,22 @@ def test_transform_matrix_kept_follows_every_change_and_is_never_shared():
         fresh = Transform(position=t.position.copy(), rotation=t.rotation.copy(), scale=t.scale.copy())
         fresh.rotation = t.rotation.copy()   # exactly these numbers, not normalised again
         assert np.array_equal(t.matrix(), fresh.matrix())
+
+
+def test_a_ragdolls_model_matrix_follows_its_transform():
+    """plugins.ragdoll_modes._model, made once while the character's transform stays the
+    same: after a move, a turn or an edit in place it is the transform's matrix again."""
+    from pathlib import Path
+
+    from engine.math import quat
+    from engine.run.app import App
+    from plugins.ragdoll_modes import _model
+
+    app = App.load(str(Path(__file__).resolve().parents[1] / "games/ragdoll.yaml"))
+    st = app.resources.ragdolls[0]
+    tr = app.world.get(st.entity, Transform)
+    assert np.array_equal(_model(app, st), tr.matrix()) and _model(app, st) is _model(app, st)
+    for edit in (lambda: setattr(tr, "position", tr.position + 0.5), lambda: setattr(tr, "rotation", quat.about_y(0.3)),
+                 lambda: tr.position.__setitem__(0, -2.0)):
+        edit()
+        assert np.array_equal(_model(app, st), tr.matrix())
