@@ -1,6 +1,6 @@
 """A jointed world's contact stages before the solve, in one compiled call a sub-step
-(numba, cached; imported by engine.physics.contacts only where a body is jointed or a
-limit is set): the bodies' rotation matrices (joint_kernels.rotations), the broadphase
+(numba, cached; imported with engine.physics.contacts, called for a jointed world with
+limits: a ragdoll's): the bodies' rotation matrices (joint_kernels.rotations), the broadphase
 (broadphase: bounds, the kept sweep), the floor's and the sphere and capsule pairs'
 contacts (floor_contacts.with_round_pairs), the near limits' rows (cone_twist_kernel.
 near_rows), the kept islands' link (islands.link) and the exact solve's pick
@@ -77,6 +77,6 @@ def _same(a, b) -> bool:
 
 @njit(cache=True)
 def union(a, b):
-    """np.unique(np.concatenate((a, b))) of two index arrays (the bodies the exact and the
+    """np.unique(np.concatenate((a, b))) of two index arrays (the bodies the direct and the
     iterative islands touched), compiled: a microsecond, not four."""
     return np.unique(np.concatenate((a, b)))

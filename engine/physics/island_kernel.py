@@ -257,11 +257,10 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     n = len(target)
     nc = 3 * m
     rhs = target - speeds(body, jac, u)
-    none = no_elimination()
     if len(warm) == n:
         lam = clip(warm, m, mu)
         gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, warm_iterations, tol, len(u), OMEGA)
-        return lam, change(body, wjt, lam, len(u)), none
+        return lam, change(body, wjt, lam, len(u)), no_elimination()
     eps = regularisation(k)
     behind = 1e-9 + 1e-9 * np.abs(rhs).max() if n else 1e-9
     if n > nc:
@@ -277,7 +276,7 @@ def impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterati
     if not settled(k, rhs, lam, m, mu, behind):
         lam = clip(lam, m, mu)
         gauss_seidel(body, jac, wjt, k, rhs, lam, m, mu, iterations, tol, len(u), OMEGA)
-    return lam, change(body, wjt, lam, len(u)), none
+    return lam, change(body, wjt, lam, len(u)), no_elimination()
 
 
 @njit(cache=True)
