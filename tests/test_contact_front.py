@@ -1,8 +1,9 @@
 """engine.physics.contact_front (a jointed world's rotations, broadphase, floor and round
-pairs, near limits, island link and exact pick in one compiled call) against those
-stages run apart (engine.physics.contacts with _front off): the same contacts, limit
-rows, islands and pick at every sub-step of a ragdoll's fall, the same run bit for bit,
-and a world with a box goes back to the stages apart."""
+pairs, near limits, island link and exact pick in one compiled call, with the direct
+solve after them: engine.physics.jointed_contacts) against those stages run apart
+(engine.physics.contacts with _front off): the same contacts, limit rows, islands and
+pick at every sub-step of a ragdoll's fall, the same run bit for bit, and a world with a
+box goes back to the stages apart."""
 
 from __future__ import annotations
 
@@ -49,13 +50,19 @@ def _ragdoll_frames(frames: int, front: bool, check: bool = False) -> list:
 
     def checked(c, b, h, limits=None, held=None, reproject=None, joints=None, gravity=None):
         want = _apart(c, b, limits, held, joints, contacts.REACH * h)
-        got = real(c, b, limits, held, joints, contacts.REACH * h)
-        if got is not None:
-            _same(got, want)
+        got = []
+        inner = pytest.MonkeyPatch()
+        inner.setattr(contacts, "_front", lambda *a: got.append(real(*a)) or got[-1])
+        try:
+            out = solve(c, b, h, limits, held, reproject, joints, gravity)
+        finally:
+            inner.undo()
+        if got and got[0] is not None:
+            _same(got[0][:5], want)
             for f in ("label", "split", "links"):
                 assert np.array_equal(getattr(c.islands, f), getattr(want[5], f))
-            seen.append(len(got[1]))
-        return solve(c, b, h, limits, held, reproject, joints, gravity)
+            seen.append((len(got[0][1]), got[0][5] is not None))
+        return out
 
     mp = pytest.MonkeyPatch()
     if not front:
@@ -77,7 +84,8 @@ def test_the_front_gives_the_stages_answers_at_every_sub_step_of_a_fall():
     """Hit at frame 32, falling and landing by 110: each sub-step's fused answer is the
     stages' own, contacts with the floor among them."""
     seen = _ragdoll_frames(110, True, check=True)
-    assert len(seen) > 100 and max(seen) > 3
+    assert len(seen) > 100 and max(n for n, _ in seen) > 3
+    assert sum(direct for n, direct in seen if n) > 50   # the direct solve ran in the same call
 
 
 def test_a_ragdoll_runs_the_same_with_the_stages_apart():

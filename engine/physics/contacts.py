@@ -23,7 +23,7 @@ from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import MARGIN, Colliders, Contacts
 from engine.physics.cone_twist import ConeTwistLimits, limit_arrays, near_rows
 from engine.physics.constraints import arrays, from_rows
-from engine.physics.contact_front import front, union
+from engine.physics.contact_front import union
 from engine.physics.contact_tuning import PUSH_SPEED, TUNE
 from engine.physics.limits import MARGIN as LIMIT_MARGIN
 from engine.physics.limits import HingeLimits
@@ -56,21 +56,24 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, reproject=N
     cancel it, in every island (engine.physics.contact_tuning.drift)."""
     count = np.count_nonzero   # a tenth of ndarray.any's cost on small masks
     jointed = held is not None and count(held) > 0
-    front = _front(c, b, limits, held, joints, REACH * h) if jointed else None
-    if front is not None:   # a jointed world's first stages in one compiled call
-        rot, con, lim, label, picked = front
+    front = _front(c, b, h, limits, held, joints, gravity) if jointed else None
+    if front is not None:   # a jointed world's stages to the direct solve in one compiled call
+        rot, con, lim, label, picked, solved = front
     else:
         rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))   # compiled: 1 us, not 5
         con = collide.find(c, b, rot)
         lim = _limit_rows(limits, b, REACH * h)
         label = islands.link(c.islands, con.a, con.b, b.inv_mass > 0)   # kept step to step (engine.physics.islands)
-        picked = None
+        picked = solved = None
     c.cache["contacts"] = con   # for inspection (World.contacts)
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)
         return _NO_LIMITS[0]
     exact, touched, coupled = None, [], joints
-    if jointed or len(lim[0]):   # the islands to solve directly, picked compiled
+    if solved is not None:   # the direct solve ran in the front's call
+        exact = picked[0]
+        touched.append(_kept(c, "coupled", solved, reproject))
+    elif jointed or len(lim[0]):   # the islands to solve directly, picked compiled
         exact, ids, where, on = picked or _pick(label, held, lim, con, joints)
         if len(ids) and _direct_rows(exact, lim, on, joints) > DIRECT_ROWS:   # too big: the limits alone
             exact, ids, where, on = _pick(label, None, lim, con, None)
@@ -100,12 +103,14 @@ _NO_HELD = np.zeros(0, dtype=bool)   # no jointed body; as _iterative's `skip`, 
 _NO_ON = _NO_HELD                     # no joint reaching a direct island (for _NO_CONS)
 
 
-def _front(c: Colliders, b: Bodies, limits, held, joints, reach: float):
-    """rotations, collide.find, _limit_rows, islands.link and _pick in one compiled call
-    (engine.physics.contact_front) for a jointed world (the caller's test) whose limits are a World's
-    (a ragdoll's sub-step): (rot, contacts, limit rows, labels, picked), or None where
-    the separate stages run (no jointed body, no collisions, no limits, the broadphase's
-    order not made yet, or a box among the shapes: its pairs are found apart)."""
+def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity):
+    """rotations, collide.find, _limit_rows, islands.link, _pick and, where it fits, the
+    direct solve (_direct's coupled_kernel.picked) in one compiled call (engine.physics.
+    jointed_contacts) for a jointed world (the caller's test) whose limits are a World's
+    (a ragdoll's sub-step): (rot, contacts, limit rows, labels, picked, the direct
+    solve's results or None where it is left to the caller), or None where the separate
+    stages run (no jointed body, no collisions, no limits, the broadphase's order not
+    made yet, or a box among the shapes: its pairs are found apart)."""
     if not c.collisions or c.cache.get("boxes"):
         return None
     n = len(b)
@@ -113,22 +118,32 @@ def _front(c: Colliders, b: Bodies, limits, held, joints, reach: float):
     lims = _world_limits(limits)
     if n < 2 or orders is None or orders.shape[1] != n or lims is None or lims[0] is lims[1] is None:
         return None   # without limits (a hanging chain) the stages apart skip the narrow phase where nothing is near
+    from engine.physics import coupled_kernel as cc
+    from engine.physics.jointed_contacts import front_and_direct
+
+    if "announced" not in c.cache:
+        c.cache["announced"] = True
+        _announce(front_and_direct, joints)
     f = np.ascontiguousarray
     isl = c.islands
-    cons = arrays(joints) if joints is not None and len(joints.kind) else None
-    (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, *picked) = front(
-        f(b.q, dtype=float), f(b.x, dtype=float), f(b.w, dtype=float), f(b.inv_mass, dtype=float),
+    cons = _NO_CONS if joints is None or not len(joints.kind) else arrays(joints)
+    old = c.cache.get("coupled") or _NO_SYSTEM
+    (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids, where, on,
+     solved, *direct) = front_and_direct(   # x, q, v, w written in place by the direct solve
+        b.q, b.x, b.w, f(b.inv_mass, dtype=float),
         f(c.kind, dtype=np.int64), f(c.half, dtype=float), f(c.radius, dtype=float), f(c.height, dtype=float),
         f(c.group, dtype=np.int64), orders, c.broad.skip_keys, _GROW, c.floor, MARGIN,
-        *limit_arrays(*lims), LIMIT_MARGIN, float(reach),
-        isl.label, isl.split, isl.links, held, _NO_JOINTS if cons is None else cons[1],
-        _NO_JOINTS if cons is None else cons[2])
+        *limit_arrays(*lims), LIMIT_MARGIN, float(REACH * h), isl.label, isl.split, isl.links, held, cons,
+        DIRECT_ROWS, c.mu, float(c.friction), f(c.restitution, dtype=float), b.v, f(b.inertia, dtype=float), h,
+        _drift_cap(gravity, h), TUNE, old["key"], old["point"], old["lam"], WARM_REACH, RESTING, SPIN_RESTING,
+        cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
     if not done:   # a box among the pairs: from now on the stages run apart
         c.cache["boxes"] = True
         return None
     if linked:   # the islands changed (new arrays, as islands.link makes them)
         isl.label, isl.split, isl.links = label, split, links
-    return rot, Contacts(ca, cb, point, normal, depth), (la, lb, axis, gap), isl.label, tuple(picked)
+    return (rot, Contacts(ca, cb, point, normal, depth), (la, lb, axis, gap), isl.label, (exact, ids, where, on),
+            direct if solved else None)
 
 
 def _world_limits(limits):
@@ -241,7 +256,15 @@ def _direct(c: Colliders, name: str, b: Bodies, con: Contacts, exact: np.ndarray
         b.q, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
         _drift_cap(gravity, h), TUNE, old["key"], old["point"],
         old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
-    c.cache[name] = {"key": key, "point": point, "lam": lam}   # the next step's warm start
+    return _kept(c, name, (lam, key, point, again, touched), reproject)
+
+
+def _kept(c: Colliders, name: str, solved, reproject) -> np.ndarray:
+    """After a direct solve (coupled_kernel.picked's lambda, key, points, whether it moved
+    a jointed body, the bodies it touched): its impulses kept under `name` for the next
+    step's warm start, the joints put back where it moved one; returns the bodies touched."""
+    lam, key, point, again, touched = solved
+    c.cache[name] = {"key": key, "point": point, "lam": lam}
     if again and reproject is not None:
         reproject()
     return touched

@@ -165,9 +165,7 @@ def picked(exact, ids, where, on, ca, cb, point, normal, depth, la, lb, laxis, g
     fast_l, bias_l = row_speeds(d[nc:], h, tune, np.inf)   # a limit's push-out is not bounded
     fast, bias = np.concatenate((fast_c, fast_l)), np.concatenate((bias_c, bias_l))
     mu_c = pair_rules(pa, pb, mu_body, friction, rest)[0]
-    n_rows = 0
-    for k in range(len(cons[0])):
-        n_rows += 3 if cons[0][k] == 0 else (2 if cons[0][k] == 2 else 1)
+    n_rows = row_count(cons)
     lam, moved, touched, key = island(ids, where, pa, pb, p, normal[sel], la, lb, laxis, d, fast, bias, mu_c, rest,
                                       cons, on, n_rows, x, q, v, w, inv_mass, inertia, h, cap, push_most, old_key,
                                       old_point, old_lam, reach, resting, spin, iterations, warm_iterations, tol)
@@ -234,6 +232,16 @@ def scatter(ids, xs, qs, u, x, q, v, w):
             w[g, e] = u[i, 3 + e]
         for e in range(4):
             q[g, e] = qs[i, e]
+
+
+@njit(cache=True)
+def row_count(cons) -> int:
+    """The joints' stacked rows in all: three a ball joint, two an align, one a distance
+    (constraints.Joints.rows' table, for the kernels' tuple, which does not carry it)."""
+    n_rows = 0
+    for k in range(len(cons[0])):
+        n_rows += 3 if cons[0][k] == 0 else (2 if cons[0][k] == 2 else 1)
+    return n_rows
 
 
 @njit(cache=True)

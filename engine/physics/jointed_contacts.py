@@ -1,0 +1,59 @@
+"""A jointed world's contact sub-step from the front to the direct solve in one compiled
+call (numba, cached; imported by engine.physics.contacts for a ragdoll's sub-step): the
+front's stages (contact_front.front: rotations, broadphase, narrow phase, near limits,
+islands, the pick), then, where the picked islands fit the direct solve's size bound,
+coupled_kernel.picked on them. The same kernels in the same order as the two calls they
+replace, so the answers are theirs bit for bit; what it saves is the front's contacts
+boxed for Python and unboxed again for the solve, and the Python between the two.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from engine.physics.contact_front import front
+from engine.physics.coupled_kernel import first_rows, picked, row_count
+
+
+@njit(cache=True)
+def front_and_direct(q, x, w, inv_mass, kind, half, radius, height, group, orders, skip_keys, grow, floor, margin,
+                     h_a, h_b, h_axis_b, h_rest, h_lo, h_hi, c_a, c_b, c_axis_a, c_axis_b, c_ref_a, c_ref_b, c_swing,
+                     c_lo, c_hi, lim_margin, reach, label, split, links, held, cons, direct_rows, mu_body, friction,
+                     rest, v, inertia, h, cap, tune, old_key, old_point, old_lam, warm_reach, resting, spin,
+                     iterations, warm_iterations, tol):
+    """contact_front.front on the bodies (q, x, w, inv_mass) and shapes, with the joints
+    `cons` (constraints.arrays) to follow; then, where its contacts are all round (done),
+    it picked an island and the rows of the direct solve (three a contact, one a limit,
+    the joints' that reach it) number at most `direct_rows`, coupled_kernel.picked on
+    them with x, q, v, w written in place (its remaining arguments as it takes them).
+    Returns the front's 19 results, whether the direct solve ran, and picked's five
+    (empty where it did not run)."""
+    (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids, where,
+     on) = front(q, x, w, inv_mass, kind, half, radius, height, group, orders, skip_keys, grow, floor, margin, h_a,
+                 h_b, h_axis_b, h_rest, h_lo, h_hi, c_a, c_b, c_axis_a, c_axis_b, c_ref_a, c_ref_b, c_swing, c_lo,
+                 c_hi, lim_margin, reach, label, split, links, held, cons[1], cons[2])
+    lam, key, p, again, touched = np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), False, ids[:0]
+    solved = done and len(ids) > 0 and _rows(exact, la, on, cons) <= direct_rows
+    if solved:
+        lam, key, p, again, touched = picked(exact, ids, where, on, ca, cb, point, normal, depth, la, lb, axis, gap,
+                                             mu_body, friction, rest, cons, held, x, q, v, w, inv_mass, inertia, h,
+                                             cap, tune, old_key, old_point, old_lam, warm_reach, resting, spin,
+                                             iterations, warm_iterations, tol)
+    return (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids,
+            where, on, solved, lam, key, p, again, touched)
+
+
+@njit(cache=True)
+def _rows(exact, la, on, cons) -> int:
+    """The direct solve's size (contacts.DIRECT_ROWS' count): three rows a picked contact,
+    one a near limit, and the rows of the joints `on`."""
+    rows = len(la)
+    for c in range(len(exact)):
+        if exact[c]:
+            rows += 3
+    first, end = cons[7], first_rows(cons, row_count(cons))
+    for k in range(len(on)):
+        if on[k]:
+            rows += end[k] - first[k]
+    return rows
