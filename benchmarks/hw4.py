@@ -5,7 +5,7 @@ from __future__ import annotations
 import statistics
 
 from benchmarks.registry import bench
-from benchmarks.timing import ROOT, median_time, scene_update
+from benchmarks.timing import ROOT, alternating, median_time, scene_update
 
 
 @bench
@@ -13,7 +13,8 @@ def hw4_chain():
     """hw4: one step (dt = 1/240 s) of the hanging chain at 10, 50 and 200 links after 1 s
     of swinging, beside PyBullet's on the same chain (optional: pip install pybullet), and
     games/hw4.yaml's update per frame. Ours is timed twice: the app's whole frame, and the
-World's step alone (what PyBullet's stepSimulation does)."""
+    World's step alone (what PyBullet's stepSimulation does); the three take turns, ten
+    steps at a time, so a drift in the machine's speed reaches them alike."""
     from benchmarks import pybullet_chain
     from engine.run.app import App
 
@@ -22,20 +23,21 @@ World's step alone (what PyBullet's stepSimulation does)."""
         app = App.load(str(ROOT / "games/chain.yaml"), [f"chain.links={links}", "physics.substeps=1"], dt=1 / 240)
         for _ in range(240):
             app.step()
-        ours[links] = median_time(app.step, repeat=7, number=10) * 1e3
-        rows.append((f"chain step, {links} links (dt 1/240 s)", ours[links], "ms",
-                     "<= 2x PyBullet (issue 23)"))
         ps = app.resources.physics   # the World's step alone, as PyBullet's stepSimulation is timed
-        world = median_time(lambda ps=ps: ps.step(1 / 240), repeat=7, number=10) * 1e3
-        rows.append(("  of which the World's step alone", world, "ms", ""))
-        if pybullet_chain.available():
-            pb = pybullet_chain.Chain(links)
+        fns = {"frame": app.step, "world": lambda ps=ps: ps.step(1 / 240)}
+        pb = pybullet_chain.Chain(links) if pybullet_chain.available() else None
+        if pb is not None:
             for _ in range(240):
                 pb.step()
-            theirs = median_time(pb.step, repeat=7, number=10) * 1e3
+            fns["pybullet"] = pb.step
+        t = {k: v * 1e3 for k, v in alternating(fns).items()}   # ours and PyBullet's in turn, ten steps each
+        ours[links] = t["frame"]
+        rows.append((f"chain step, {links} links (dt 1/240 s)", ours[links], "ms", "<= 2x PyBullet (issue 23)"))
+        rows.append(("  of which the World's step alone", t["world"], "ms", ""))
+        if pb is not None:
             pb.close()
-            rows.append(("  PyBullet, same chain / ratio ours:theirs (frame; World step)", theirs, "ms",
-                         f"{ours[links] / theirs:.1f}x; {world / theirs:.1f}x"))
+            rows.append(("  PyBullet, same chain / ratio ours:theirs (frame; World step)", t["pybullet"], "ms",
+                         f"{ours[links] / t['pybullet']:.1f}x; {t['world'] / t['pybullet']:.1f}x"))
     if not pybullet_chain.available():
         rows.append(("  PyBullet: not installed (pip install pybullet)", float("nan"), "", ""))
     rows.append(("  chain cost 50 -> 200 links", ours[200] / ours[50], "x", "<= 6x"))

@@ -26,6 +26,20 @@ def median_time(fn: Callable[[], object], repeat: int = 7, number: int = 1) -> f
     return statistics.median(times)
 
 
+def alternating(fns: dict[str, Callable[[], object]], repeat: int = 15, number: int = 10) -> dict[str, float]:
+    """Median seconds per call of each of `fns` over `repeat` blocks of `number` calls, the
+    functions taking turns block by block (so a drift in a shared machine's speed while it
+    runs reaches them all alike, and their ratios hold)."""
+    times: dict[str, list[float]] = {k: [] for k in fns}
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            for _ in range(number):
+                fn()
+            times[k].append((time.perf_counter() - t0) / number)
+    return {k: statistics.median(v) for k, v in times.items()}
+
+
 def python_json(code: str, env: dict | None = None) -> dict:
     """Run Python source in a fresh process from the repository root; the JSON object on
     its last line of output (a fresh process: start-up, caches and GL contexts its own)."""

@@ -56,7 +56,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, reproject=N
     cancel it, in every island (engine.physics.contact_tuning.drift)."""
     count = np.count_nonzero   # a tenth of ndarray.any's cost on small masks
     jointed = held is not None and count(held) > 0
-    front = _front(c, b, h, limits, held, joints, gravity) if jointed else None
+    front = _front(c, b, h, limits, held, joints, gravity, reproject) if jointed else None
     if front is not None:   # a jointed world's stages to the direct solve in one compiled call
         rot, con, lim, label, picked, solved = front
     else:
@@ -103,11 +103,12 @@ _NO_HELD = np.zeros(0, dtype=bool)   # no jointed body; as _iterative's `skip`, 
 _NO_ON = _NO_HELD                     # no joint reaching a direct island (for _NO_CONS)
 
 
-def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity):
+def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, reproject=None):
     """rotations, collide.find, _limit_rows, islands.link, _pick and, where it fits, the
     direct solve (_direct's coupled_kernel.picked) in one compiled call (engine.physics.
     jointed_contacts) for a jointed world (the caller's test) whose limits are a World's
-    (a ragdoll's sub-step): (rot, contacts, limit rows, labels, picked, the direct
+    (a ragdoll's sub-step), the joints put back in the same call where `reproject` is an
+    integrators.Reprojection: (rot, contacts, limit rows, labels, picked, the direct
     solve's results or None where it is left to the caller), or None where the separate
     stages run (no jointed body, no collisions, no limits, the broadphase's order not
     made yet, or a box among the shapes: its pairs are found apart)."""
@@ -128,22 +129,26 @@ def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity):
     isl = c.islands
     cons = _NO_CONS if joints is None or not len(joints.kind) else arrays(joints)
     old = c.cache.get("coupled") or _NO_SYSTEM
+    kernel_args = getattr(reproject, "kernel_args", None)   # integrators.Reprojection: put back in the call
+    project = None if kernel_args is None or joints is None else kernel_args()
     (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids, where, on,
-     solved, *direct) = front_and_direct(   # x, q, v, w written in place by the direct solve
+     solved, *direct, projected, outcome) = front_and_direct(   # x, q, v, w written in place by the direct solve
         b.q, b.x, b.w, f(b.inv_mass, dtype=float),
         f(c.kind, dtype=np.int64), f(c.half, dtype=float), f(c.radius, dtype=float), f(c.height, dtype=float),
         f(c.group, dtype=np.int64), orders, c.broad.skip_keys, _GROW, c.floor, MARGIN,
         *limit_arrays(*lims), LIMIT_MARGIN, float(REACH * h), isl.label, isl.split, isl.links, held, cons,
         DIRECT_ROWS, c.mu, float(c.friction), f(c.restitution, dtype=float), b.v, f(b.inertia, dtype=float), h,
         _drift_cap(gravity, h), TUNE, old["key"], old["point"], old["lam"], WARM_REACH, RESTING, SPIN_RESTING,
-        cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
+        cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE, project is not None, *(project or _NO_PROJECTION))
+    if projected:
+        reproject.warn(outcome)
     if not done:   # a box among the pairs: from now on the stages run apart
         c.cache["boxes"] = True
         return None
     if linked:   # the islands changed (new arrays, as islands.link makes them)
         isl.label, isl.split, isl.links = label, split, links
     return (rot, Contacts(ca, cb, point, normal, depth), (la, lb, axis, gap), isl.label, (exact, ids, where, on),
-            direct if solved else None)
+            (*direct, projected) if solved else None)
 
 
 def _world_limits(limits):
@@ -256,16 +261,17 @@ def _direct(c: Colliders, name: str, b: Bodies, con: Contacts, exact: np.ndarray
         b.q, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
         _drift_cap(gravity, h), TUNE, old["key"], old["point"],
         old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
-    return _kept(c, name, (lam, key, point, again, touched), reproject)
+    return _kept(c, name, (lam, key, point, again, touched, False), reproject)
 
 
 def _kept(c: Colliders, name: str, solved, reproject) -> np.ndarray:
     """After a direct solve (coupled_kernel.picked's lambda, key, points, whether it moved
-    a jointed body, the bodies it touched): its impulses kept under `name` for the next
-    step's warm start, the joints put back where it moved one; returns the bodies touched."""
-    lam, key, point, again, touched = solved
+    a jointed body, the bodies it touched, and whether its call put the joints back): its
+    impulses kept under `name` for the next step's warm start, the joints put back where
+    it moved one and its call did not; returns the bodies touched."""
+    lam, key, point, again, touched, projected = solved
     c.cache[name] = {"key": key, "point": point, "lam": lam}
-    if again and reproject is not None:
+    if again and not projected and reproject is not None:
         reproject()
     return touched
 
@@ -288,6 +294,9 @@ def _drift_cap(gravity, h: float) -> float:
     return 0.0 if gravity is None else math.sqrt(float(np.dot(gravity, gravity))) * h
 
 
+_NO_PROJECTION = (tuple(np.zeros(0, dtype=np.int64) for _ in range(13)),   # no joints to put back, in the
+                  (np.zeros((0, 3)), np.zeros((0, 4)), np.zeros((0, 2, 6)), np.zeros((0, 2, 6)),   # kernel's form
+                   np.zeros((0, 0)), np.zeros(2, dtype=np.int64)), np.zeros(0), np.zeros(0, dtype=np.int64), 0.0, 0)
 _NO_SYSTEM = {"key": np.zeros(0, dtype=np.int64), "point": np.zeros((0, 3)), "lam": np.zeros(0)}
 _NO_CONS = arrays(from_rows([], np.zeros((0, 3)), np.zeros((0, 4))))   # no joints, in the kernels' form
 

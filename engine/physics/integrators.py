@@ -205,6 +205,35 @@ def project_positions(b: Bodies, j: Joints, p: Params) -> None:
         JointSolver.of(j, len(b)).project_positions(b, p.tolerance, p.max_iterations)
 
 
+class Reprojection:
+    """`project_positions(b, j, p)` as a callable (the contacts' `reproject`), which can
+    also hand a compiled caller what the projection takes (`kernel_args`), so a sub-step
+    whose contacts are solved in one compiled call puts its joints back in that call."""
+
+    def __init__(self, b: Bodies, j: Joints, p: Params) -> None:
+        self.b, self.j, self.p = b, j, p
+
+    def __call__(self) -> None:
+        project_positions(self.b, self.j, self.p)
+
+    def kernel_args(self) -> tuple | None:
+        """(pattern, kept system, masses, jointed bodies, tolerance, iterations) of the joints'
+        solver (engine.physics.rattle_kernel.project_positions' own), or None without joints."""
+        if not len(self.j.kind):
+            return None
+        from engine.physics.joint_solver import JointSolver
+
+        js = JointSolver.of(self.j, len(self.b))
+        return (js.pat, js.kept, np.ascontiguousarray(self.b.mass, dtype=float), js.jointed, float(self.p.tolerance),
+                int(self.p.max_iterations))
+
+    def warn(self, outcome: int) -> None:
+        """The singular-system warning where the compiled caller's projection regularised."""
+        from engine.physics.joint_solver import JointSolver
+
+        JointSolver.of(self.j, len(self.b)).warn(int(outcome))
+
+
 def project_velocities(b: Bodies, j: Joints) -> None:
     """Velocities onto the joints' tangent space (J u = 0), the least change in the
     mass-weighted norm (RATTLE's second projection)."""

@@ -14,6 +14,7 @@ from numba import njit
 
 from engine.physics.contact_front import front
 from engine.physics.coupled_kernel import first_rows, picked, row_count
+from engine.physics.rattle_kernel import project_positions
 
 
 @njit(cache=True)
@@ -21,14 +22,17 @@ def front_and_direct(q, x, w, inv_mass, kind, half, radius, height, group, order
                      h_a, h_b, h_axis_b, h_rest, h_lo, h_hi, c_a, c_b, c_axis_a, c_axis_b, c_ref_a, c_ref_b, c_swing,
                      c_lo, c_hi, lim_margin, reach, label, split, links, held, cons, direct_rows, mu_body, friction,
                      rest, v, inertia, h, cap, tune, old_key, old_point, old_lam, warm_reach, resting, spin,
-                     iterations, warm_iterations, tol):
+                     iterations, warm_iterations, tol, project, pat, kept, mass, jointed, project_tol, project_its):
     """contact_front.front on the bodies (q, x, w, inv_mass) and shapes, with the joints
     `cons` (constraints.arrays) to follow; then, where its contacts are all round (done),
     it picked an island and the rows of the direct solve (three a contact, one a limit,
     the joints' that reach it) number at most `direct_rows`, coupled_kernel.picked on
-    them with x, q, v, w written in place (its remaining arguments as it takes them).
-    Returns the front's 19 results, whether the direct solve ran, and picked's five
-    (empty where it did not run)."""
+    them with x, q, v, w written in place (its remaining arguments as it takes them);
+    where that moved a jointed body and `project`, the joints put back in place
+    (rattle_kernel.project_positions on the joints' solver's pat, kept, with the bodies'
+    mass and the jointed bodies). Returns the front's 19 results, whether the direct
+    solve ran, picked's five (empty where it did not run), and whether the joints were
+    put back with the projection's factorisation outcome."""
     (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids, where,
      on) = front(q, x, w, inv_mass, kind, half, radius, height, group, orders, skip_keys, grow, floor, margin, h_a,
                  h_b, h_axis_b, h_rest, h_lo, h_hi, c_a, c_b, c_axis_a, c_axis_b, c_ref_a, c_ref_b, c_swing, c_lo,
@@ -40,8 +44,13 @@ def front_and_direct(q, x, w, inv_mass, kind, half, radius, height, group, order
                                              mu_body, friction, rest, cons, held, x, q, v, w, inv_mass, inertia, h,
                                              cap, tune, old_key, old_point, old_lam, warm_reach, resting, spin,
                                              iterations, warm_iterations, tol)
+    projected, outcome = False, 0
+    if again and project:
+        body = (x, q, v, w, inv_mass, mass, inertia, jointed)
+        outcome = project_positions(cons, pat, kept, body, project_tol, project_its)[1]
+        projected = True
     return (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids,
-            where, on, solved, lam, key, p, again, touched)
+            where, on, solved, lam, key, p, again, touched, projected, outcome)
 
 
 @njit(cache=True)

@@ -134,11 +134,11 @@ def contacts_and_joints(w, h: float, live: awake.Awake | None = None) -> None:
     with their joints in one system (see engine.physics.contacts.solve); `live`: the
     joints and limits with a body awake (awake.view; None: all of them)."""
     from engine.physics.contacts import solve as contacts
-    from engine.physics.integrators import project_positions
+    from engine.physics.integrators import Reprojection
 
     b = w.bodies
     if live is None:
         live = awake.Awake(w.joints, w.limits, w.cone_limits, w.jointed)
     j = live.joints
-    contacts(w.colliders, b, h, [live.limits, live.cones], live.jointed, lambda: project_positions(b, j, w.params),
-             j, gravity=w.params.gravity)
+    contacts(w.colliders, b, h, [live.limits, live.cones], live.jointed, Reprojection(b, j, w.params), j,
+             gravity=w.params.gravity)
