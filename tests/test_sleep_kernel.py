@@ -16,12 +16,15 @@ def test_the_compiled_count_is_the_numpy_rule(seed):
     rng = np.random.default_rng(seed)
     n = 40
     l2, a2 = LINEAR * LINEAR, ANGULAR * ANGULAR
-    vv = rng.choice([0.0, 0.5 * l2, l2, 2.0 * l2], n)   # exactly at the threshold too: not slow
-    ww = rng.choice([0.0, 0.5 * a2, a2, 2.0 * a2], n)
+    v, w = np.zeros((n, 3)), np.zeros((n, 3))   # exactly at the threshold too: not slow
+    v[np.arange(n), rng.integers(0, 3, n)] = rng.choice([0.0, 0.5, 1.0, 1.5], n) * LINEAR
+    w[np.arange(n), rng.integers(0, 3, n)] = rng.choice([0.0, 0.5, 1.0, 1.5], n) * ANGULAR
+    v[::7] += rng.normal(size=v[::7].shape) * LINEAR   # and speeds on every axis
+    vv, ww = np.einsum("ij,ij->i", v, v), np.einsum("ij,ij->i", w, w)
     can_sleep, asleep = rng.random(n) < 0.8, rng.random(n) < 0.2
     still = rng.choice([0, 5, FRAMES - 2, FRAMES - 1, FRAMES], n).astype(np.int64)
     before = still.copy()
-    slow, out, ready = count_still(vv, ww, l2, a2, can_sleep, asleep, still, FRAMES)
+    slow, out, ready = count_still(v, w, l2, a2, can_sleep, asleep, still, FRAMES)
     want_slow = (vv < l2) & (ww < a2) & can_sleep & ~asleep
     want = np.where(want_slow, still + 1, 0)
     assert np.array_equal(slow, want_slow) and np.array_equal(out, want) and out.dtype == want.dtype
@@ -30,6 +33,6 @@ def test_the_compiled_count_is_the_numpy_rule(seed):
 
 
 def test_arrays_of_different_lengths_are_refused():
-    z = np.zeros(3)
+    z = np.zeros((3, 3))
     with pytest.raises(ValueError, match="differ in length"):
-        count_still(z, np.zeros(2), 1.0, 1.0, np.ones(3, bool), np.zeros(3, bool), np.zeros(3, np.int64), FRAMES)
+        count_still(z, np.zeros((2, 3)), 1.0, 1.0, np.ones(3, bool), np.zeros(3, bool), np.zeros(3, np.int64), FRAMES)

@@ -131,8 +131,8 @@ def after_frame(s: Sleep, b: Bodies, islands: Islands | None = None, linked=None
     sleep (all fixed or motored) there is nothing to count."""
     if not np.count_nonzero(s.can_sleep):
         return
-    slow, s.still, ready = count_still(np.einsum("ij,ij->i", b.v, b.v), np.einsum("ij,ij->i", b.w, b.w),
-                                       LINEAR * LINEAR, ANGULAR * ANGULAR, s.can_sleep, s.asleep, s.still, FRAMES)
+    slow, s.still, ready = count_still(b.v, b.w, LINEAR * LINEAR, ANGULAR * ANGULAR, s.can_sleep, s.asleep,
+                                       s.still, FRAMES)
     if not ready:   # no body still long enough: none can tire (an island waits for its least still body)
         return
     n = len(s.still)
