@@ -41,7 +41,11 @@ def _same(got, want) -> None:
         assert x.dtype == y.dtype and np.array_equal(x, y)
 
 
-def _ragdoll_frames(frames: int, front: bool, check: bool = False) -> list:
+def _ragdoll_frames(frames: int, front: bool, check: bool = False, one_call: bool = False) -> list:
+    """The ragdoll's states over `frames` frames: with the front's compiled call (`front`)
+    or the stages apart, and the whole sub-step in one call (`one_call`: step._one_call)
+    or not; `check`: each sub-step's front held against the stages apart."""
+    from engine.physics import step
     from engine.run.app import App
 
     app = App.load(str(ROOT / "games/ragdoll.yaml"))
@@ -65,6 +69,8 @@ def _ragdoll_frames(frames: int, front: bool, check: bool = False) -> list:
         return out
 
     mp = pytest.MonkeyPatch()
+    if not one_call:
+        mp.setattr(step, "_one_call", lambda *a: False)
     if not front:
         mp.setattr(contacts, "_front", lambda *a: None)
     if check:   # the step imports contacts.solve as it runs
@@ -94,9 +100,28 @@ def test_a_ragdoll_runs_the_same_with_the_stages_apart():
         assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
 
 
+def test_a_ragdoll_runs_the_same_with_its_sub_step_in_one_call(monkeypatch):
+    """engine.physics.jointed_contacts.sub_step (RATTLE, the fast test and the contacts'
+    front to the direct solve in one call) against the calls apart, bit for bit over the
+    hit, the fall and the landing; it ran on most sub-steps."""
+    from engine.physics import jointed_contacts, step
+
+    calls = []
+    real = step._one_call
+    monkeypatch.setattr(step, "_one_call", lambda *a: calls.append(real(*a)) or calls[-1])
+    one = _ragdoll_frames(110, True, one_call=True)
+    monkeypatch.undo()
+    apart = _ragdoll_frames(110, True)
+    for a, b in zip(one, apart, strict=True):
+        assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    assert sum(calls) > 300 and jointed_contacts.SOLVED == 2
+
+
 def test_a_box_among_the_pairs_sends_the_stages_apart():
     """A pair of spheres on a limited ball joint falling onto a box: the front sees the
     box's pair, says so once (Colliders.cache), and the run is the stages' own."""
+    from engine.physics import step
+
     def run(front: bool):
         w = World(substeps=2)
         w.add_body("box", size=(1.0, 0.2, 1.0), fixed=True, position=(0.0, 0.1, 0.0))
@@ -105,6 +130,7 @@ def test_a_box_among_the_pairs_sends_the_stages_apart():
         mp = pytest.MonkeyPatch()
         if not front:
             mp.setattr(contacts, "_front", lambda *a: None)
+            mp.setattr(step, "_one_call", lambda *a: False)
         try:
             for _ in range(40):
                 w.step(1 / 60)

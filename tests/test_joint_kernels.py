@@ -249,8 +249,8 @@ def test_kept_step_inputs_follow_every_change_of_loads_and_springs(monkeypatch):
     fresh, _ = run(True)
     assert np.array_equal(kept, fresh)
     s = JointSolver.of(w.joints, len(w.bodies))
-    from engine.physics.integrators import _split_of
+    from engine.physics.integrators import split_of
 
-    split = _split_of(w.bodies, w.joints)
+    split = split_of(w.bodies, w.joints)
     first = s.inputs(w.params, split)
     assert all(a is b for a, b in zip(first, s.inputs(w.params, split), strict=True))

@@ -41,7 +41,7 @@ def outer_radius(c: Colliders, k: np.ndarray | None = None) -> np.ndarray:
 
 
 @njit(cache=True)
-def _fast(kind, half, radius, height, inv_mass, x, x0, q, q0, w, h, turning, no_ids, no_radii):
+def maybe_fast(kind, half, radius, height, inv_mass, x, x0, q, q0, w, h, turning, no_ids, no_radii):
     """The bodies that may be fast this step, by one cheap bound per body: a shaped moving
     body whose travel |dx| plus (where it is `turning`, not a sphere) the larger of its
     short turn from q0 and |w| h, times its farthest point from its centre, exceeds its
@@ -81,6 +81,15 @@ def _fast(kind, half, radius, height, inv_mass, x, x0, q, q0, w, h, turning, no_
     return out[:count], inners[:count], outers[:count]
 
 
+def fast_args(c: Colliders, inv_mass: np.ndarray, x: np.ndarray, x0: np.ndarray, q: np.ndarray, q0: np.ndarray | None,
+              w: np.ndarray, h: float, jointed: np.ndarray | None) -> tuple:
+    """maybe_fast's arguments for bodies moved from (x0, q0) to (x, q) with angular
+    velocity w this step of h; a jointed body's turn is not swept (`sweep`)."""
+    turning = np.full(len(x), q0 is not None) if jointed is None or q0 is None else ~jointed
+    return (c.kind, c.half, c.radius, c.height, inv_mass, x, x0, q, q if q0 is None else q0, w, float(h), turning,
+            _NO_IDS, _NO_RADII)
+
+
 def turn(q0: np.ndarray, q1: np.ndarray, spin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Each body's turn over the step, q1 = exp(axis * angle) q0 (world frame): the unit
     axis (N, 3) and the angle (N,), wound the way `spin` (its angular velocity times the
@@ -101,9 +110,9 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     its motion bound |dx| + |turn| r_max exceeds its inner radius (a sphere's turning is
     not motion). Jointed bodies are swept along their travel only: turning one body of a
     ragdoll back alone would wrench its joints and limits open."""
-    turning = np.full(len(b.x), q0 is not None) if jointed is None or q0 is None else ~jointed
-    fast, inner_of, outer_of = _fast(c.kind, c.half, c.radius, c.height, b.inv_mass, b.x, x0, b.q,
-                                     b.q if q0 is None else q0, b.w, float(h), turning, _NO_IDS, _NO_RADII)
+    args = fast_args(c, b.inv_mass, b.x, x0, b.q, q0, b.w, h, jointed)
+    turning = args[11]
+    fast, inner_of, outer_of = maybe_fast(*args)
     if len(fast):
         near = _near(c, b, x0, fast, outer_of)
         fast, inner_of, outer_of = fast[near], inner_of[near], outer_of[near]

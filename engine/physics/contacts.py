@@ -54,9 +54,17 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, reproject=N
     system; `reproject()` puts the joints' positions back where the push-out moved a
     jointed body. `gravity` (3,): the step's drift under it is taken back where contacts
     cancel it, in every island (engine.physics.contact_tuning.drift)."""
-    count = np.count_nonzero   # a tenth of ndarray.any's cost on small masks
-    jointed = held is not None and count(held) > 0
+    jointed = held is not None and np.count_nonzero(held) > 0   # a tenth of ndarray.any's cost on small masks
     front = _front(c, b, h, limits, held, joints, gravity, reproject) if jointed else None
+    return finish(c, b, h, limits, held, reproject, joints, gravity, front)
+
+
+def finish(c: Colliders, b: Bodies, h: float, limits, held, reproject, joints, gravity, front) -> np.ndarray:
+    """`solve` after its front: with `front` (front_results': a jointed world's stages to
+    the direct solve made in one compiled call) the islands it left, else every stage from
+    the rotations on; returns the bodies the contacts touched."""
+    count = np.count_nonzero
+    jointed = held is not None and count(held) > 0
     if front is not None:   # a jointed world's stages to the direct solve in one compiled call
         rot, con, lim, label, picked, solved = front
     else:
@@ -106,12 +114,22 @@ _NO_ON = _NO_HELD                     # no joint reaching a direct island (for _
 def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, reproject=None):
     """rotations, collide.find, _limit_rows, islands.link, _pick and, where it fits, the
     direct solve (_direct's coupled_kernel.picked) in one compiled call (engine.physics.
-    jointed_contacts) for a jointed world (the caller's test) whose limits are a World's
-    (a ragdoll's sub-step), the joints put back in the same call where `reproject` is an
-    integrators.Reprojection: (rot, contacts, limit rows, labels, picked, the direct
-    solve's results or None where it is left to the caller), or None where the separate
-    stages run (no jointed body, no collisions, no limits, the broadphase's order not
-    made yet, or a box among the shapes: its pairs are found apart)."""
+    jointed_contacts.front_and_direct) for a jointed world (the caller's test) whose limits
+    are a World's (a ragdoll's sub-step): front_results' tuple, or None where the separate
+    stages run (front_args')."""
+    from engine.physics.jointed_contacts import front_and_direct
+
+    args = front_args(c, b, h, limits, held, joints, gravity, reproject, b.x, b.q, b.v, b.w, front_and_direct)
+    return None if args is None else front_results(c, front_and_direct(*args), reproject)
+
+
+def front_args(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, reproject, x, q, v, w,
+               kernel) -> tuple | None:
+    """jointed_contacts.front_and_direct's arguments for the bodies' state x, q, v, w (the
+    arrays it writes in place), the joints put back in the call where `reproject` is an
+    integrators.Reprojection; None where the separate stages run (no collisions, no
+    limits, the broadphase's order not made yet, or a box among the shapes: its pairs
+    are found apart). `kernel`: the compiled call they are for (its cold-cache notice)."""
     if not c.collisions or c.cache.get("boxes"):
         return None
     n = len(b)
@@ -120,31 +138,38 @@ def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, rep
     if n < 2 or orders is None or orders.shape[1] != n or lims is None or lims[0] is lims[1] is None:
         return None   # without limits (a hanging chain) the stages apart skip the narrow phase where nothing is near
     from engine.physics import coupled_kernel as cc
-    from engine.physics.jointed_contacts import front_and_direct
 
     if "announced" not in c.cache:
         c.cache["announced"] = True
-        _announce(front_and_direct, joints)
+        _announce(kernel, joints)
     f = np.ascontiguousarray
     isl = c.islands
     cons = _NO_CONS if joints is None or not len(joints.kind) else arrays(joints)
     old = c.cache.get("coupled") or _NO_SYSTEM
     kernel_args = getattr(reproject, "kernel_args", None)   # integrators.Reprojection: put back in the call
     project = None if kernel_args is None or joints is None else kernel_args()
+    return (q, x, w, f(b.inv_mass, dtype=float), f(c.kind, dtype=np.int64), f(c.half, dtype=float),
+            f(c.radius, dtype=float), f(c.height, dtype=float), f(c.group, dtype=np.int64), orders, c.broad.skip_keys,
+            _GROW, c.floor, MARGIN, *limit_arrays(*lims), LIMIT_MARGIN, float(REACH * h), isl.label, isl.split,
+            isl.links, held, cons, DIRECT_ROWS, c.mu, float(c.friction), f(c.restitution, dtype=float), v,
+            f(b.inertia, dtype=float), h, _drift_cap(gravity, h), TUNE, old["key"], old["point"], old["lam"],
+            WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE, project is not None,
+            *(project or _NO_PROJECTION))
+
+
+def front_results(c: Colliders, out: tuple, reproject) -> tuple | None:
+    """front_and_direct's results `out` taken in: the islands where they changed, the
+    projection's warning; (rot, contacts, limit rows, labels, picked, the direct solve's
+    results or None where it is left to `finish`), or None where a box among the pairs
+    sends the stages apart from now on."""
     (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids, where, on,
-     solved, *direct, projected, outcome) = front_and_direct(   # x, q, v, w written in place by the direct solve
-        b.q, b.x, b.w, f(b.inv_mass, dtype=float),
-        f(c.kind, dtype=np.int64), f(c.half, dtype=float), f(c.radius, dtype=float), f(c.height, dtype=float),
-        f(c.group, dtype=np.int64), orders, c.broad.skip_keys, _GROW, c.floor, MARGIN,
-        *limit_arrays(*lims), LIMIT_MARGIN, float(REACH * h), isl.label, isl.split, isl.links, held, cons,
-        DIRECT_ROWS, c.mu, float(c.friction), f(c.restitution, dtype=float), b.v, f(b.inertia, dtype=float), h,
-        _drift_cap(gravity, h), TUNE, old["key"], old["point"], old["lam"], WARM_REACH, RESTING, SPIN_RESTING,
-        cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE, project is not None, *(project or _NO_PROJECTION))
+     solved, *direct, projected, outcome) = out
     if projected:
         reproject.warn(outcome)
     if not done:   # a box among the pairs: from now on the stages run apart
         c.cache["boxes"] = True
         return None
+    isl = c.islands
     if linked:   # the islands changed (new arrays, as islands.link makes them)
         isl.label, isl.split, isl.links = label, split, links
     return (rot, Contacts(ca, cb, point, normal, depth), (la, lb, axis, gap), isl.label, (exact, ids, where, on),

@@ -131,7 +131,7 @@ def _rattle(b: Bodies, j: Joints, p: Params, h: float, depth: int) -> tuple[int,
     if len(j.kind) or j.cache.get("compiled", False):
         from engine.physics.joint_solver import JointSolver
 
-        out, iters = JointSolver.of(j, len(b)).step(b, p, _split_of(b, j), h, depth < MAX_SPLITS)
+        out, iters = JointSolver.of(j, len(b)).step(b, p, split_of(b, j), h, depth < MAX_SPLITS)
         if out is None:
             i1, d1 = _rattle(b, j, p, 0.5 * h, depth + 1)
             i2, d2 = _rattle(b, j, p, 0.5 * h, depth + 1)
@@ -139,7 +139,7 @@ def _rattle(b: Bodies, j: Joints, p: Params, h: float, depth: int) -> tuple[int,
         b.x, b.q, b.v, b.w = out
         return iters, depth
     moving = (b.inv_mass > 0)[:, None]
-    split = None if p.rotation == "first_order" else _split_of(b, j)
+    split = None if p.rotation == "first_order" else split_of(b, j)
     x, q, v, w, lm = _kick_drift(b, p, h, moving, split)
     b.x, b.q = x, q
     v, w = _kick(b, p, h, v, w, lm, moving)
@@ -147,7 +147,7 @@ def _rattle(b: Bodies, j: Joints, p: Params, h: float, depth: int) -> tuple[int,
     return 0, depth
 
 
-def _split_of(b: Bodies, j: Joints) -> free_rotation.Split:
+def split_of(b: Bodies, j: Joints) -> free_rotation.Split:
     """The free-rotation splitting of the bodies' moments, kept with the joints (made
     again where a moment changed: their bytes compared, a tenth of np.array_equal's cost)."""
     split = j.cache.get("split")

@@ -92,14 +92,19 @@ class JointSolver:
         SHAKE iterations."""
         from engine.physics import rattle_kernel as rk
 
+        args = self.step_args(b, p, split, h, may_split)
+        iters, _, done, outcome = rk.step(*args)
+        self.warn(outcome)
+        return (args[-4:] if done else None), int(iters)
+
+    def step_args(self, b: Bodies, p, split, h: float, may_split: bool) -> tuple:
+        """rattle_kernel.step's arguments for a sub-step of h from the bodies' state, the
+        last four the new arrays (x, q, v, w) it writes the step's end into."""
         n = len(b)
         load, springs, splitting = self.inputs(p, split)
-        out = (np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3)))
-        iters, _, done, outcome = rk.step(self.cons, self.pat, self.kept, self.body(b), load, springs, splitting,
-                                          p.rotation == "first_order", h, float(p.tolerance), int(p.max_iterations),
-                                          ACCEPT, may_split, *out)
-        self.warn(outcome)
-        return (out if done else None), int(iters)
+        return (self.cons, self.pat, self.kept, self.body(b), load, springs, splitting, p.rotation == "first_order", h,
+                float(p.tolerance), int(p.max_iterations), ACCEPT, may_split, np.empty((n, 3)), np.empty((n, 4)),
+                np.empty((n, 3)), np.empty((n, 3)))
 
     def project_velocities(self, b: Bodies) -> None:
         """b.v, b.w onto the joints' tangent space (in place on fresh arrays)."""

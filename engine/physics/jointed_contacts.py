@@ -1,10 +1,13 @@
-"""A jointed world's contact sub-step from the front to the direct solve in one compiled
-call (numba, cached; imported by engine.physics.contacts for a ragdoll's sub-step): the
-front's stages (contact_front.front: rotations, broadphase, narrow phase, near limits,
-islands, the pick), then, where the picked islands fit the direct solve's size bound,
-coupled_kernel.picked on them. The same kernels in the same order as the two calls they
-replace, so the answers are theirs bit for bit; what it saves is the front's contacts
-boxed for Python and unboxed again for the solve, and the Python between the two.
+"""A jointed world's sub-step in one compiled call (numba, cached; imported by
+engine.physics.step and engine.physics.contacts for a ragdoll's sub-step): RATTLE's step
+(rattle_kernel.step), the sweep's test for fast bodies (ccd.maybe_fast), then the contacts from
+the front to the direct solve (`front_and_direct`): the front's stages (contact_front.
+front: rotations, broadphase, narrow phase, near limits, islands, the pick), then, where
+the picked islands fit the direct solve's size bound, coupled_kernel.picked on them and
+the joints put back (rattle_kernel.project_positions). The same kernels in the same order
+as the calls they replace, so the answers are theirs bit for bit; what it saves is the
+state and the contacts boxed for Python and unboxed again between them, and the Python
+between the calls.
 """
 
 from __future__ import annotations
@@ -12,9 +15,39 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from engine.physics.ccd import maybe_fast
 from engine.physics.contact_front import front
 from engine.physics.coupled_kernel import first_rows, picked, row_count
 from engine.physics.rattle_kernel import project_positions
+from engine.physics.rattle_kernel import step as rattle_step
+
+SPLIT, FAST, SOLVED = 0, 1, 2   # sub_step's outcomes: SHAKE failed (nothing changed, the step is to be split),
+                                # a body is fast (the sweep and the contacts are the caller's), all of it done
+
+
+@njit(cache=True)
+def sub_step(rattle, fast, contacts):
+    """RATTLE's sub-step (rattle_kernel.step's arguments `rattle`, may_split true, its
+    last four the new x, q, v, w), then where it finished the test for fast bodies
+    (ccd.maybe_fast's arguments `fast` on those arrays) and, where none is fast, the contacts
+    (front_and_direct's arguments `contacts`, on the same arrays, written in place).
+    Returns the outcome (SPLIT, FAST, SOLVED), SHAKE's iterations, the worst factorisation
+    outcome and front_and_direct's results (where SOLVED; else empty ones)."""
+    iters, _, done, outcome = rattle_step(*rattle)
+    if not done:
+        return SPLIT, iters, outcome, _nothing(contacts[31], contacts[32], contacts[33])
+    if len(maybe_fast(*fast)[0]):
+        return FAST, iters, outcome, _nothing(contacts[31], contacts[32], contacts[33])
+    return SOLVED, iters, outcome, front_and_direct(*contacts)
+
+
+@njit(cache=True)
+def _nothing(label, split, links):
+    """front_and_direct's results where it did not run: nothing found, the islands as they were."""
+    e_i, e_f, e_b = np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.bool_)
+    e_3 = np.zeros((0, 3))
+    return (np.zeros((0, 3, 3)), False, e_i, e_i, e_3, e_3, e_f, e_i, e_i, e_3, e_f, False, label, split, links, e_b,
+            e_i, e_i, e_b, False, e_f, e_i, e_3, False, e_i, False, np.int64(0))
 
 
 @njit(cache=True)

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.physics import awake, ccd, finite, islands, sleep  # by module, so a test may stand in for a stage
+# by module, so a test may stand in for a stage
+from engine.physics import awake, ccd, finite, integrators, islands, sleep
 
 STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("wake", "sleeping islands a moving body can reach this frame wake whole, joints and all "
@@ -45,8 +46,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax_islands; the direct islands' push "
               "island_kernel.push_eliminated, the joints' rows held; contact_tuning). The iterative islands' "
               "stages run as two compiled calls (iterative_kernel), the direct islands' as one "
-              "(coupled_kernel.picked; in a ragdoll's sub-step the same call as its stages from pairs on: "
-              "jointed_contacts)", True),
+              "(coupled_kernel.picked). A ragdoll's sub-step runs from the integrator to here in one compiled call "
+              "(jointed_contacts.sub_step), its iterative islands after it", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands (contacts, "
               "joined by joints, springs and motors: sleep.links) still for a second sleep whole, a marked "
               "one split first, an island with a motor never (sleep.after_frame); with sleep off, every "
@@ -86,6 +87,7 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
     """The stages from forces to relax, `substeps` times, on the joints and limits `live`."""
     b = w.bodies
     shapes = w.colliders is not None and len(b) > 0
+    one_call = w.integrator is integrators.rattle and len(live.joints.kind) > 0   # a jointed world's sub-step
     if len(w.motors):
         from engine.physics.motor_step import drive
     with np.errstate(all="ignore"):  # a body gone non-finite is reported by index
@@ -94,12 +96,53 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
                 forces()
             if len(w.motors):
                 drive(w, h, live.joints)
+            if shapes and one_call and _one_call(w, h, live):
+                continue
             if shapes:
                 x0, q0 = b.x.copy(), b.q.copy()
             w.integrator(b, live.joints, w.params, h)
             if shapes:
                 ccd.sweep(w.colliders, b, x0, q0, h, w.jointed)
                 contacts_and_joints(w, h, live)
+
+
+def _one_call(w, h: float, live: awake.Awake) -> bool:
+    """A RATTLE world's sub-step with joints from the integrator to the direct solve in one
+    compiled call (engine.physics.jointed_contacts.sub_step: the same kernels in the same
+    order), where its contacts' front runs compiled (contacts.front_args: a ragdoll's);
+    the rest of the sub-step (iterative islands, a fast body's sweep) as the stages do it.
+    False, with nothing changed, where the stages are to run instead (no front; a split
+    step remembered, or SHAKE failing now: integrators.rattle splits it)."""
+    from engine.physics import contacts, jointed_contacts
+    from engine.physics.joint_solver import JointSolver
+
+    b, c, j, p = w.bodies, w.colliders, live.joints, w.params
+    if j.cache.get("level", 0):
+        return False
+    reproject = integrators.Reprojection(b, j, p)
+    js = JointSolver.of(j, len(b))
+    rattle = js.step_args(b, p, integrators.split_of(b, j), h, True)
+    x, q, v, wv = rattle[-4:]
+    limits = [live.limits, live.cones]
+    front = contacts.front_args(c, b, h, limits, live.jointed, j, p.gravity, reproject, x, q, v, wv,
+                                jointed_contacts.sub_step)
+    if front is None:
+        return False
+    done, _, outcome, out = jointed_contacts.sub_step(rattle, ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h,
+                                                                            w.jointed), front)
+    js.warn(outcome)
+    if done == jointed_contacts.SPLIT:
+        return False
+    j.cache["tries"] = j.cache.get("tries", 0) + 1   # as integrators.rattle counts its steps
+    x0, q0 = b.x, b.q
+    b.x, b.q, b.v, b.w = x, q, v, wv
+    if done == jointed_contacts.FAST:
+        ccd.sweep(c, b, x0, q0, h, w.jointed)
+        contacts_and_joints(w, h, live)
+    else:
+        found = contacts.front_results(c, out, reproject)
+        contacts.finish(c, b, h, limits, live.jointed, reproject, j, p.gravity, found)
+    return True
 
 
 def _idle(w) -> None:
