@@ -265,20 +265,19 @@ def factor(pat, jb, wjb, chol):
     input)."""
     ri, si, rj, sj, where, first, last = pat[0], pat[1], pat[2], pat[3], pat[4], pat[11], pat[12]
     _assemble(ri, si, rj, sj, where, jb, wjb, chol, -1)
-    kept = np.empty_like(chol)
-    copy(chol, kept)
+    diagonal = chol[0].copy()   # the pivots' test; the rare regularised case assembles again
     good = _cholesky(chol, first, last)
     if good:
         for j in range(chol.shape[1]):
-            if not chol[0, j] * chol[0, j] > 1e-10 * max(kept[0, j], 1e-300):
+            if not chol[0, j] * chol[0, j] > 1e-10 * max(diagonal[j], 1e-300):
                 good = False
                 break
     if good:
         return OK
-    copy(kept, chol)
+    _assemble(ri, si, rj, sj, where, jb, wjb, chol, -1)
     big = 1e-30
     for j in range(chol.shape[1]):
-        big = max(big, abs(kept[0, j]))
+        big = max(big, abs(diagonal[j]))
     for j in range(chol.shape[1]):
         chol[0, j] += 1e-9 * big + 1e-300
     return REGULARISED if _cholesky(chol, first, last) else FAILED
