@@ -144,28 +144,49 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
 
 
 _NO_IDS, _NO_RADII = np.zeros(0, dtype=np.int64), np.zeros(0)   # shared: empty arrays cannot change in place
-NEAR_PAIRS = 4_000_000   # fast bodies times targets up to which the bounds test is one array
-
-
 def _near(c: Colliders, b: Bodies, x0: np.ndarray, fast: np.ndarray, outer: np.ndarray) -> np.ndarray:
-    """Which fast bodies (their outer radii `outer`) may meet something this step: a
-    bullet always; any other where the box around its swept bounding sphere (grown by
-    MARGIN) reaches the floor or a fixed or sleeping body's bounding sphere. The sweep of
-    any other finds nothing, so a fast chain in the air costs no per-body sweep."""
-    r = outer + MARGIN
-    lo = np.minimum(x0[fast], b.x[fast]) - r[:, None]
-    hi = np.maximum(x0[fast], b.x[fast]) + r[:, None]
-    keep = c.bullet[fast].copy()
-    if c.floor:
-        keep |= lo[:, 1] <= 0.0
-    tg = np.flatnonzero((c.kind >= 0) & (b.inv_mass == 0)) if c.collisions else np.zeros(0, dtype=int)
-    if not len(tg) or keep.all():
-        return keep
-    if len(fast) * len(tg) > NEAR_PAIRS:
-        return np.ones(len(fast), dtype=bool)
-    rt = outer_radius(c, tg)[:, None]
-    tlo, thi = b.x[tg] - rt, b.x[tg] + rt
-    return keep | np.all((lo[:, None] <= thi[None]) & (hi[:, None] >= tlo[None]), axis=2).any(axis=1)
+    """Which fast bodies (their outer radii `outer`) may meet something this step
+    (near_mask, compiled); the sweep of any other finds nothing, so a fast chain in the
+    air costs no per-body sweep."""
+    return near_mask(c.kind, c.half, c.radius, c.height, b.inv_mass, c.bullet, c.floor, c.collisions, x0, b.x, fast,
+                     outer, MARGIN)
+
+
+@njit(cache=True)
+def near_mask(kind, half, radius, height, inv_mass, bullet, floor, collisions, x0, x, fast, outer, margin):
+    """Per fast body (`fast`, their outer radii `outer`, moved from x0 to x): a bullet
+    always; any other where the box around its swept bounding sphere (grown by `margin`)
+    reaches the floor (where `floor`) or, where bodies collide, a fixed or sleeping
+    body's bounding sphere (outer_radius)."""
+    out = np.zeros(len(fast), dtype=np.bool_)
+    for t in range(len(fast)):
+        i = fast[t]
+        r = outer[t] + margin
+        lo, hi = np.empty(3), np.empty(3)
+        for e in range(3):
+            lo[e] = min(x0[i, e], x[i, e]) - r
+            hi[e] = max(x0[i, e], x[i, e]) + r
+        if bullet[i] or (floor and lo[1] <= 0.0):
+            out[t] = True
+            continue
+        if not collisions:
+            continue
+        for k in range(len(kind)):
+            if kind[k] < 0 or inv_mass[k] != 0.0:
+                continue
+            if kind[k] == BOX:
+                rt = np.sqrt(half[k, 0] ** 2 + half[k, 1] ** 2 + half[k, 2] ** 2)
+            elif kind[k] == CAPSULE:
+                rt = 0.5 * height[k] + radius[k]
+            elif kind[k] == SPHERE:
+                rt = radius[k]
+            else:
+                rt = 0.0
+            if (lo[0] <= x[k, 0] + rt and hi[0] >= x[k, 0] - rt and lo[1] <= x[k, 1] + rt and hi[1] >= x[k, 1] - rt
+                    and lo[2] <= x[k, 2] + rt and hi[2] >= x[k, 2] - rt):
+                out[t] = True
+                break
+    return out
 
 
 def _cap_spin(b: Bodies, i: int, h: float) -> None:

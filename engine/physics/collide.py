@@ -100,6 +100,11 @@ class Contacts:
 _NONE = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
 
 
+def no_contacts() -> Contacts:
+    """No contacts (the empty arrays every empty answer shares: they cannot change in place)."""
+    return Contacts(*_NONE)
+
+
 def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
     """Every contact this step: the floor first (body order), then box-box pairs, then
     the other pairs (each in pair order): deterministic. A sleeping body counts as fixed,
@@ -111,7 +116,7 @@ def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
         rot = quat.to_matrix(b.q)
     pairs = c.candidates(b, rot)
     if not len(pairs) and not c.floor:   # nothing near anything (a hanging chain): no call at all
-        return Contacts(*_NONE)
+        return no_contacts()
     f = np.ascontiguousarray
     done, *found = with_round_pairs(c.floor, pairs, f(c.kind, dtype=np.int64), f(c.half, dtype=float),
                                     f(c.radius, dtype=float), f(c.height, dtype=float), f(b.inv_mass, dtype=float),
@@ -128,7 +133,7 @@ def find(c: Colliders, b: Bodies, rot: np.ndarray | None = None) -> Contacts:
             parts.append(_round(c, b, rot, rest))
     parts = [p for p in parts if len(p[0])]
     if not parts:   # empty arrays cannot change in place, so every empty answer shares them
-        return Contacts(*_NONE)
+        return no_contacts()
     if len(parts) == 1:   # one kind of contact (the floor, or the pairs): its arrays as found
         return Contacts(*parts[0])
     return Contacts(*(np.concatenate([p[k] for p in parts]) for k in range(5)))

@@ -176,6 +176,20 @@ def front_results(c: Colliders, out: tuple, reproject) -> tuple | None:
             (*direct, projected) if solved else None)
 
 
+def no_limits(limits) -> bool:
+    """Whether `limits` (as `solve` takes them) hold no limit that could make a row."""
+    return _world_limits(limits) == (None, None)
+
+
+def nothing_near(c: Colliders, b: Bodies) -> None:
+    """What `finish` leaves where no pair is near, no floor and no limit: no contacts (for
+    inspection), the islands' links of last step dropped, no warm start."""
+    con = collide.no_contacts()
+    islands.link(c.islands, con.a, con.b, b.inv_mass > 0)
+    c.cache["contacts"] = con
+    c.cache.pop("warm", None)
+
+
 def _world_limits(limits):
     """(hinges, cones), either None, where `limits` are as _limit_rows gives to near_rows
     (at most one set of each kind, the hinges first; empty sets left out); else None."""

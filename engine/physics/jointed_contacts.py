@@ -18,11 +18,11 @@ from numba import njit
 from engine.physics.ccd import maybe_fast
 from engine.physics.contact_front import front
 from engine.physics.coupled_kernel import first_rows, picked, row_count
+from engine.physics.jointed_step import FAST, SPLIT
 from engine.physics.rattle_kernel import project_positions
 from engine.physics.rattle_kernel import step as rattle_step
 
-SPLIT, FAST, SOLVED = 0, 1, 2   # sub_step's outcomes: SHAKE failed (nothing changed, the step is to be split),
-                                # a body is fast (the sweep and the contacts are the caller's), all of it done
+SOLVED = 2   # sub_step's outcome where all of it was done (else jointed_step's SPLIT or FAST)
 
 
 @njit(cache=True)
@@ -31,7 +31,7 @@ def sub_step(rattle, fast, contacts):
     last four the new x, q, v, w), then where it finished the test for fast bodies
     (ccd.maybe_fast's arguments `fast` on those arrays) and, where none is fast, the contacts
     (front_and_direct's arguments `contacts`, on the same arrays, written in place).
-    Returns the outcome (SPLIT, FAST, SOLVED), SHAKE's iterations, the worst factorisation
+    Returns the outcome (jointed_step.SPLIT or FAST, SOLVED), SHAKE's iterations, the worst factorisation
     outcome and front_and_direct's results (where SOLVED; else empty ones)."""
     iters, _, done, outcome = rattle_step(*rattle)
     if not done:

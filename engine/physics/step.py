@@ -11,6 +11,10 @@ import numpy as np
 
 # by module, so a test may stand in for a stage
 from engine.physics import awake, ccd, finite, integrators, islands, sleep
+from engine.physics.shapes import MARGIN
+
+_GROW = np.array([float(MARGIN)])   # the broadphase's bounds grown as collide.find grows them
+_NO_ORDERS = np.zeros((3, 0), dtype=np.int64)
 
 STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("wake", "sleeping islands a moving body can reach this frame wake whole, joints and all "
@@ -47,7 +51,9 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
               "island_kernel.push_eliminated, the joints' rows held; contact_tuning). The iterative islands' "
               "stages run as two compiled calls (iterative_kernel), the direct islands' as one "
               "(coupled_kernel.picked). A ragdoll's sub-step runs from the integrator to here in one compiled call "
-              "(jointed_contacts.sub_step), its iterative islands after it", True),
+              "(jointed_contacts.sub_step), its iterative islands after it; a jointed world without limits or a "
+              "floor (a hanging chain) from the integrator to the pairs (jointed_step.sub_step), the rest only "
+              "where something is near", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands (contacts, "
               "joined by joints, springs and motors: sleep.links) still for a second sleep whole, a marked "
               "one split first, an island with a motor never (sleep.after_frame); with sleep off, every "
@@ -107,13 +113,16 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
 
 
 def _one_call(w, h: float, live: awake.Awake) -> bool:
-    """A RATTLE world's sub-step with joints from the integrator to the direct solve in one
-    compiled call (engine.physics.jointed_contacts.sub_step: the same kernels in the same
-    order), where its contacts' front runs compiled (contacts.front_args: a ragdoll's);
-    the rest of the sub-step (iterative islands, a fast body's sweep) as the stages do it.
-    False, with nothing changed, where the stages are to run instead (no front; a split
-    step remembered, or SHAKE failing now: integrators.rattle splits it)."""
-    from engine.physics import contacts, jointed_contacts
+    """A RATTLE world's sub-step with joints from the integrator on in one compiled call
+    (the same kernels in the same order as the stages): where its contacts' front runs
+    compiled (contacts.front_args: a ragdoll's) to the direct solve (engine.physics.
+    jointed_contacts.sub_step); without limits or a floor (a hanging chain) to the
+    broadphase (engine.physics.jointed_step.sub_step: nothing near, nothing more to do).
+    The rest of the sub-step (iterative islands, a fast body's sweep, contacts where
+    bodies are near) as the stages do it. False, with nothing changed, where the stages
+    are to run instead (neither fits; a split step remembered, or SHAKE failing now:
+    integrators.rattle splits it)."""
+    from engine.physics import contacts, jointed_contacts, jointed_step
     from engine.physics.joint_solver import JointSolver
 
     b, c, j, p = w.bodies, w.colliders, live.joints, w.params
@@ -124,25 +133,46 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     rattle = js.step_args(b, p, integrators.split_of(b, j), h, True)
     x, q, v, wv = rattle[-4:]
     limits = [live.limits, live.cones]
+    fast = ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h, w.jointed)
     front = contacts.front_args(c, b, h, limits, live.jointed, j, p.gravity, reproject, x, q, v, wv,
                                 jointed_contacts.sub_step)
-    if front is None:
-        return False
-    done, _, outcome, out = jointed_contacts.sub_step(rattle, ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h,
-                                                                            w.jointed), front)
+    if front is not None:
+        done, _, outcome, out = jointed_contacts.sub_step(rattle, fast, front)
+    else:
+        (done, outcome), out = _apart(c, b, limits, rattle, fast), None
     js.warn(outcome)
-    if done == jointed_contacts.SPLIT:
+    if done is None or done == jointed_step.SPLIT:
         return False
     j.cache["tries"] = j.cache.get("tries", 0) + 1   # as integrators.rattle counts its steps
     x0, q0 = b.x, b.q
     b.x, b.q, b.v, b.w = x, q, v, wv
-    if done == jointed_contacts.FAST:
+    if done == jointed_step.FAST:
         ccd.sweep(c, b, x0, q0, h, w.jointed)
         contacts_and_joints(w, h, live)
-    else:
+    elif out is not None:   # the front's call: the direct solve done, the iterative islands left
         found = contacts.front_results(c, out, reproject)
         contacts.finish(c, b, h, limits, live.jointed, reproject, j, p.gravity, found)
+    elif done == jointed_step.NOTHING:
+        contacts.nothing_near(c, b)
+    else:   # PAIRS: bodies may touch
+        contacts_and_joints(w, h, live)
     return True
+
+
+def _apart(c, b, limits, rattle, fast) -> tuple:
+    """engine.physics.jointed_step.sub_step for a world with neither limits nor a floor
+    whose broadphase order is kept: (its outcome, the factorisation outcome), or (None,
+    0) where it does not fit."""
+    from engine.physics import contacts, jointed_step
+
+    orders = c.broad.orders
+    if c.floor or not contacts.no_limits(limits):
+        return None, 0
+    if c.collisions and (len(b) < 2 or orders is None or orders.shape[1] != len(b)):
+        return None, 0
+    done, _, outcome = jointed_step.sub_step(rattle, fast, c.bullet, c.floor, c.collisions, MARGIN, _GROW,
+                                             _NO_ORDERS if orders is None else orders, c.group, c.broad.skip_keys)
+    return done, outcome
 
 
 def _idle(w) -> None:
