@@ -15,10 +15,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from engine.physics.ccd import maybe_fast
 from engine.physics.contact_front import front
 from engine.physics.coupled_kernel import first_rows, picked, row_count
-from engine.physics.jointed_step import FAST, SPLIT
+from engine.physics.jointed_step import FAST, SPLIT, fast_near
 from engine.physics.rattle_kernel import project_positions
 from engine.physics.rattle_kernel import step as rattle_step
 
@@ -26,17 +25,18 @@ SOLVED = 2   # sub_step's outcome where all of it was done (else jointed_step's 
 
 
 @njit(cache=True)
-def sub_step(rattle, fast, contacts):
+def sub_step(rattle, fast, near, contacts):
     """RATTLE's sub-step (rattle_kernel.step's arguments `rattle`, may_split true, its
-    last four the new x, q, v, w), then where it finished the test for fast bodies
-    (ccd.maybe_fast's arguments `fast` on those arrays) and, where none is fast, the contacts
+    last four the new x, q, v, w), then where it finished the test for fast bodies that
+    may meet something (jointed_step.fast_near's arguments `fast` on those arrays, and
+    `near`: the bullets, floor, collisions and margin) and, where none, the contacts
     (front_and_direct's arguments `contacts`, on the same arrays, written in place).
     Returns the outcome (jointed_step.SPLIT or FAST, SOLVED), SHAKE's iterations, the worst factorisation
     outcome and front_and_direct's results (where SOLVED; else empty ones)."""
     iters, _, done, outcome = rattle_step(*rattle)
     if not done:
         return SPLIT, iters, outcome, _nothing(contacts[31], contacts[32], contacts[33])
-    if len(maybe_fast(*fast)[0]):
+    if fast_near(fast, *near):
         return FAST, iters, outcome, _nothing(contacts[31], contacts[32], contacts[33])
     return SOLVED, iters, outcome, front_and_direct(*contacts)
 

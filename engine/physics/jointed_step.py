@@ -35,13 +35,9 @@ def sub_step(rattle, fast, bullet, floor, collisions, margin, grow, orders, grou
     iters, _, done, outcome = rattle_step(*rattle)
     if not done:
         return SPLIT, iters, outcome
-    kind, half, radius, height, inv_mass, x, x0 = fast[0], fast[1], fast[2], fast[3], fast[4], fast[5], fast[6]
-    ids, _, outer = maybe_fast(*fast)
-    if len(ids):
-        near = near_mask(kind, half, radius, height, inv_mass, bullet, floor, collisions, x0, x, ids, outer, margin)
-        for t in range(len(near)):
-            if near[t]:
-                return FAST, iters, outcome
+    if fast_near(fast, bullet, floor, collisions, margin):
+        return FAST, iters, outcome
+    kind, half, radius, height, inv_mass, x = fast[0], fast[1], fast[2], fast[3], fast[4], fast[5]
     if floor:
         return PAIRS, iters, outcome
     if not collisions:
@@ -55,3 +51,18 @@ def sub_step(rattle, fast, bullet, floor, collisions, margin, grow, orders, grou
     if len(kept_pairs(orders, lo, hi, kind, inv_mass, group, skip_keys)):
         return PAIRS, iters, outcome
     return NOTHING, iters, outcome
+
+
+@njit(cache=True)
+def fast_near(fast, bullet, floor, collisions, margin) -> bool:
+    """Whether a body is fast (ccd.maybe_fast's arguments `fast`) and may meet something
+    (ccd.near_mask): the sweep has work to do."""
+    ids, _, outer = maybe_fast(*fast)
+    if not len(ids):
+        return False
+    near = near_mask(fast[0], fast[1], fast[2], fast[3], fast[4], bullet, floor, collisions, fast[6], fast[5], ids,
+                     outer, margin)
+    for t in range(len(near)):
+        if near[t]:
+            return True
+    return False

@@ -137,7 +137,8 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     front = contacts.front_args(c, b, h, limits, live.jointed, j, p.gravity, reproject, x, q, v, wv,
                                 jointed_contacts.sub_step)
     if front is not None:
-        done, _, outcome, out = jointed_contacts.sub_step(rattle, fast, front)
+        done, _, outcome, out = jointed_contacts.sub_step(rattle, fast, (c.bullet, c.floor, c.collisions, MARGIN),
+                                                          front)
     else:
         (done, outcome), out = _apart(c, b, limits, rattle, fast), None
     js.warn(outcome)
