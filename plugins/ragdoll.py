@@ -20,6 +20,7 @@ radians).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from operator import attrgetter
 from typing import Any
 
 import numpy as np
@@ -27,7 +28,7 @@ import numpy as np
 from engine.animation import character as ch_mod
 from engine.animation.character import Character
 from engine.assets import character_models
-from engine.builtins.physics import PhysicsState
+from engine.builtins.physics import PhysicsState, RigidBody
 from engine.components import Transform
 from engine.keys import check_key
 from engine.math import quat
@@ -137,26 +138,27 @@ def _live(app) -> list[State]:
     """The ragdolls whose bodies are all still simulated, their body indices read again
     (another body's removal renumbers them); a ragdoll one of whose bodies was removed
     stops being driven: its other bodies and joints go on, its pose stays as it was."""
-    from engine.builtins.physics import RigidBody
-
     live = []
     get = app.world.store(RigidBody).get
     for st in ragdolls(app):
-        rbs = list(map(get, st.bodies))
-        if None in rbs:
+        try:
+            index = list(map(_body_index, map(get, st.bodies)))
+        except AttributeError:   # a body without its rigid_body (None)
             continue
-        index = [rb.index for rb in rbs]
         if not index or min(index) >= 0:
-            st.index = np.array(index, dtype=int)
+            if st.index is None or st.index.tolist() != index:   # kept while the same: its rows stay made
+                st.index = np.array(index, dtype=int)
             live.append(st)
     return live
+
+
+_body_index = attrgetter("index")
 
 
 @hookimpl(tryfirst=True)
 def scene_loaded(app):
     """Fit each ragdoll and create its capsules (before physics gathers the bodies)."""
     from engine.animation.local_to_world import world_matrices
-    from engine.builtins.physics import RigidBody
     from engine.physics.bodies import shape_inertia
     from engine.physics.ragdoll_fit import fit
 
@@ -247,7 +249,6 @@ def _after_load(app):
     ps = app.resources.get(PhysicsState)
     if ps is None or not ragdolls(app):
         return
-    from engine.builtins.physics import RigidBody
     from engine.physics.collide import CAPSULE
 
     c = ps.colliders
@@ -295,10 +296,10 @@ def _neighbours(st: State) -> frozenset:
 def stroll(app, dt):
     """`walk: true`: a kinematic or powered ragdoll character moves forward at its stride
     speed."""
-    from engine.animation.locomotion import stride_speed
-
     for st in ragdolls(app):
         if st.spec.walk and st.state in ("kinematic", "powered"):
+            from engine.animation.locomotion import stride_speed
+
             ch = app.world.get(st.entity, Character)
             tr = app.world.get(st.entity, Transform)
             tr.position = tr.position + quat.rotate(tr.rotation, np.array([0.0, 0.0, 1.0])) * (

@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -65,6 +66,7 @@ class State:
     motors: list[int] = field(default_factory=list)   # its joint motors' ids, while powered
     pelvis_force: float = 0.0     # N: the pelvis spring's force last frame
     model: tuple | None = None    # (the transform's values, its model matrix): made once while they stay (_model)
+    rows: tuple | None = None     # (index, its rows of the bodies' arrays, the joints' child and parent bodies) (_rows)
 
 
 def _model(app, st: State) -> np.ndarray:
@@ -77,6 +79,19 @@ def _model(app, st: State) -> np.ndarray:
     if st.model is None or st.model[0] != key:
         st.model = (key, tr.matrix())
     return st.model[1]
+
+
+def _rows(st: State) -> tuple:
+    """(the bodies' rows: a slice where `index` runs on by one, as a ragdoll's bodies
+    made together do, else the index; each joint's child and parent body), made again
+    only when `index` is another array (plugins.ragdoll._live keeps it while the same)."""
+    r = st.rows
+    if r is None or r[0] is not st.index:
+        k = st.index
+        lo = int(k[0]) if len(k) else 0
+        span = slice(lo, lo + len(k)) if np.array_equal(k, np.arange(lo, lo + len(k))) else k
+        r = st.rows = (k, span, k[st.fit.child], k[st.fit.parent_of])
+    return r
 
 
 def animated(app, st: State, dt: float | None, bodies: bool = True) -> None:
@@ -227,12 +242,20 @@ def _power(ps, st: State, dt: float) -> None:
 def _limp(app, ps, st: State, dt: float) -> None:
     """Damping; once at rest (or limp LIMP_MAX), the get-up starts."""
     if st.spec.damping > 0:
-        damp(ps.bodies, st.index[st.fit.child], st.index[st.fit.parent_of], 1.0 - np.exp(-st.spec.damping * dt))
+        _, _, child, parent = _rows(st)
+        damp(ps.bodies, child, parent, _share(st.spec.damping, dt))
     if not st.spec.get_up:
         return
     st.rest = st.rest + dt if at_rest(ps.bodies, st.index) else 0.0
     if st.rest >= REST_TIME or st.clock >= LIMP_MAX:
         _start_getting_up(app, ps, st)
+
+
+@lru_cache(maxsize=8)
+def _share(damping: float, dt: float) -> float:
+    """The share of a joint's relative spin the damping takes in a frame (made once: the
+    same damping and dt every frame)."""
+    return 1.0 - np.exp(-damping * dt)
 
 
 def _start_getting_up(app, ps, st: State) -> None:
@@ -326,7 +349,8 @@ def pose_from_bodies(app, ps, st: State) -> None:
     b = ps.bodies
     model = _model(app, st)
     keep = st.anim_local if st.state == "powered" else st.frozen
-    lt, lr = local_pose_from_bodies(st.fit, pool.skeleton, b.x[st.index], b.q[st.index], model, keep[0], keep[1],
+    rows = _rows(st)[1]
+    lt, lr = local_pose_from_bodies(st.fit, pool.skeleton, b.x[rows], b.q[rows], model, keep[0], keep[1],
                                     pool.S[:, i])
     pool.T[:, i], pool.R[:, i] = lt, lr
     pool.finish()

@@ -38,6 +38,21 @@ def assert_one_line_error(proc: subprocess.CompletedProcess, *needles: str, code
     return lines[0]
 
 
+def limp_guy(after: int = 10):
+    """games/ragdoll.yaml stepped until the ball makes him limp, then `after` frames more:
+    (app, its physics, his ragdoll state)."""
+    from engine.run.app import App
+
+    app = App.load(str(ROOT / "games" / "ragdoll.yaml"))
+    st = app.resources.ragdolls[0]
+    while st.limp_at is None:
+        app.step()
+        assert app.frame < 150, "the ball never hit him"
+    for _ in range(after):
+        app.step()
+    return app, app.resources.physics, st
+
+
 def skin_once(palette, positions, joints, weights, method: str = "linear", label: str = "mesh"):
     """(V, 3) positions from the CPU skinning job for one palette: the mesh prepared and its
     output made here, as a caller that skins once would (engine/animation/skinning.py)."""

@@ -7,7 +7,7 @@ gone with its joint."""
 from __future__ import annotations
 
 import numpy as np
-from helpers import ROOT
+from helpers import limp_guy
 
 from engine.physics import constraints as cons
 
@@ -19,21 +19,8 @@ def _metric(app) -> float:
     return got["ragdoll_limit_error"]
 
 
-def _limp_guy():
-    from engine.run.app import App
-
-    app = App.load(str(ROOT / "games" / "ragdoll.yaml"))
-    st = app.resources.ragdolls[0]
-    while st.limp_at is None:
-        app.step()
-        assert app.frame < 150, "the ball never hit him"
-    for _ in range(10):
-        app.step()
-    return app, app.resources.physics, st
-
-
 def test_removing_the_ball_renumbers_the_ragdoll_and_it_holds():
-    app, ps, st = _limp_guy()
+    app, ps, st = limp_guy()
     names = [ps.bodies.names[k] for k in st.index]
     assert ps.bodies.names.index("ball") < min(st.index)   # so the removal moves every ragdoll body
     ps.remove(app, app.world.names["ball"])
@@ -50,7 +37,7 @@ def test_removing_the_ball_renumbers_the_ragdoll_and_it_holds():
 
 
 def test_the_ragdolls_joints_are_one_id():
-    app, ps, st = _limp_guy()
+    app, ps, st = limp_guy()
     assert st.joint in ps.owners.specs and len(ps.joints.kind) > 0 and len(ps.cone_limits) > 0
     ps.remove_joint(app, st.joint)
     assert len(ps.joints.kind) == 0 and len(ps.cone_limits) == 0 and len(ps.limits) == 0
