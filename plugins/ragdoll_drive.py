@@ -7,6 +7,7 @@ place the targets reach the physics each frame.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -149,6 +150,7 @@ def hold_root(b, index: np.ndarray, g: Gains, x: np.ndarray, v: np.ndarray, q: n
 def tracking_error(joints_now: np.ndarray, joints_anim: np.ndarray) -> float:
     """The largest distance (m) between a joint of the bodies' pose and the same joint of
     the animation's pose, both (N, 3) in the world (np.linalg.norm's own sum and root,
-    without its checks: the same number)."""
+    without its checks: the same number; the root of the largest square, one root, not N:
+    a correctly rounded root keeps the order, so it is the largest root)."""
     d = joints_now - joints_anim
-    return float(np.sqrt(np.add.reduce(d * d, axis=1)).max())
+    return math.sqrt(np.add.reduce(d * d, axis=1).max())

@@ -52,9 +52,9 @@ class State:
                                   # not kept while limp (`animated`: nothing reads them then)
     before: np.ndarray | None = None   # the animated orientations a frame before this one's
     anim: tuple | None = None     # this frame's animated bodies (x, q, v, w)
-    anim_joints: np.ndarray | None = None   # (N, 3) this frame's animated joints, world
     anim_local: tuple | None = None         # (T, R) this frame's animated local pose
-    tracking: float = 0.0         # m: the tracking error after the last step
+    anim_world: tuple | None = None         # (model matrix, (N, 4, 4) model-space pose) of this frame's animation
+    tracking_of: Any = 0.0        # the tracking error, or while limp what it is made from until read (tracking)
     limp_at: int | None = None    # the frame it last went limp
     pending: list = field(default_factory=list)   # (body, impulse) pushes for the next step; None: the key
     frozen: tuple | None = None   # the local (T, R) of the joints without a body, while limp
@@ -67,6 +67,30 @@ class State:
     pelvis_force: float = 0.0     # N: the pelvis spring's force last frame
     model: tuple | None = None    # (the transform's values, its model matrix): made once while they stay (_model)
     rows: tuple | None = None     # (index, its rows of the bodies' arrays, the joints' child and parent bodies) (_rows)
+
+    @property
+    def anim_joints(self) -> np.ndarray | None:
+        """(N, 3) this frame's animated joints, world: made when read (the tracking error
+        reads them; limp, only when it is read)."""
+        return None if self.anim_world is None else _joints(*self.anim_world)
+
+    @property
+    def tracking(self) -> float:
+        """m: the tracking error after the last step; a limp ragdoll's is made when first
+        read (nothing but a dump of the state reads it then)."""
+        t = self.tracking_of
+        if isinstance(t, tuple):
+            t = self.tracking_of = tracking_error(_joints(t[0], t[1]), _joints(*t[2]))
+        return t
+
+    @tracking.setter
+    def tracking(self, value: float) -> None:
+        self.tracking_of = value
+
+
+def _joints(model: np.ndarray, world: np.ndarray) -> np.ndarray:
+    """(N, 3) a model-space pose's joints in the world (a view of a new array)."""
+    return (model @ world)[:, :3, 3]
 
 
 def _model(app, st: State) -> np.ndarray:
@@ -101,7 +125,7 @@ def animated(app, st: State, dt: float | None, bodies: bool = True) -> None:
     they are left as they were: the get-up starts them afresh."""
     ch = app.world.get(st.entity, Character)
     model = _model(app, st)
-    st.anim_joints = (model @ ch.world)[:, :3, 3].copy()
+    st.anim_world = (model, ch.world.copy())   # the pool's pose changes before the step ends
     if not bodies:
         return
     x, q = bodies_from_world(st.fit, ch.world, model)
@@ -354,4 +378,7 @@ def pose_from_bodies(app, ps, st: State) -> None:
                                     pool.S[:, i])
     pool.T[:, i], pool.R[:, i] = lt, lr
     pool.finish()
-    st.tracking = tracking_error((model @ ch.world)[:, :3, 3], st.anim_joints)
+    if st.state == "powered":   # the next frame reads it
+        st.tracking = tracking_error(_joints(model, ch.world), st.anim_joints)
+    else:
+        st.tracking_of = (model, ch.world.copy(), st.anim_world)
