@@ -28,6 +28,7 @@ DEFAULT_STAGE = "update"
 # hooks that are not steps but belong to a stage by what they are
 STAGE_HOOKS = {"input": ("input_event",), "edit_pose": ("edit_pose",),
                "output": ("dump_entity", "dump_metrics", "draw", "debug_draw")}
+_APP_DT = ("app", "dt")   # the arguments most steps take, in this order
 
 
 def step(stage: str, **opts: Any) -> Callable:
@@ -66,11 +67,15 @@ class Schedule:
         self._calls = [(impl.function, tuple(impl.argnames)) for _, group in self.stages for impl in group]
 
     def run(self, app, dt: float) -> None:
-        """One fixed step: every stage's implementations, in order."""
+        """One fixed step: every stage's implementations, in order (most take (app, dt),
+        passed as they are; the others their arguments by name)."""
         kwargs = {"app": app, "dt": dt}
         with self.plugins.blaming("fixed_update", app):
             for fn, names in self._calls:
-                fn(*[kwargs[n] for n in names])
+                if names == _APP_DT:
+                    fn(app, dt)
+                else:
+                    fn(*[kwargs[n] for n in names])
 
     def describe(self) -> list[str]:
         """One line per stage, what runs in it in order: steps as plugin.function, and

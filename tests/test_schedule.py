@@ -98,3 +98,36 @@ def test_plugins_command_prints_the_scene_schedule():
     assert [ln.strip().split(":")[0] for ln in out[start + 1:start + 8]] == \
         [f"{k}. {s}" for k, s in enumerate(STAGES, 1)]
     assert "[edit_pose: hw3]" in out[start + 4]
+
+
+def test_steps_get_their_arguments_by_name_in_any_order(tmp_path):
+    """Most steps take (app, dt) and get them as they are; one taking (dt, app), or only
+    one of them, gets each by its name."""
+    (tmp_path / "args.py").write_text('''
+from engine.schedule import step
+
+LOG = []
+
+@step("update")
+def both(app, dt):
+    LOG.append(("both", app.frame, dt))
+
+@step("update")
+def swapped(dt, app):
+    LOG.append(("swapped", app.frame, dt))
+
+@step("post")
+def clock(dt):
+    LOG.append(("clock", dt))
+
+@step("post")
+def frame_only(app):
+    LOG.append(("frame", app.frame))
+''')
+    scene = tmp_path / "s.yaml"
+    scene.write_text("name: s\nplugins: [args.py]\nsettings: {dt: 0.02}\nentities: []\n")
+    app = App.load(str(scene))
+    app.step()
+    log = app.plugins.pm.get_plugin("args.py").LOG
+    assert sorted(log, key=str) == sorted([("both", 0, 0.02), ("swapped", 0, 0.02), ("clock", 0.02), ("frame", 0)],
+                                          key=str)

@@ -40,10 +40,13 @@ def has_morphs(asset) -> bool:
 
 
 def morph_state(pool) -> MorphState | None:
-    """The pool's MorphState (made on first use), or None when its model has no targets."""
-    if MorphState not in pool.resources and _NoMorphs not in pool.resources:
+    """The pool's MorphState (made on first use), or None when its model has no targets
+    (looked up once a step where it has some, twice where none)."""
+    st = pool.resources.get(MorphState)
+    if st is None and _NoMorphs not in pool.resources:
         pool.resources.insert(_build(pool) if has_morphs(pool.asset) else _NoMorphs())
-    return pool.resources.get(MorphState)
+        st = pool.resources.get(MorphState)
+    return st
 
 
 class _NoMorphs:

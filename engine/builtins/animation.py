@@ -91,9 +91,12 @@ def animate(app, dt):
 
 @step("edit_pose", trylast=True)
 def edit_and_finish(app, dt):
-    """The `edit_pose` hooks (IK) on each pool, foot locking, then world and palettes."""
+    """The `edit_pose` hooks (IK) on each pool, foot locking, then world and palettes
+    (the hooks called only where a plugin has one)."""
+    hooked = bool(app.plugins.pm.hook.edit_pose.get_hookimpls())
     for pool in pools(app):
-        app.plugins.call("edit_pose", app=app, pool=pool)
+        if hooked:
+            app.plugins.call("edit_pose", app=app, pool=pool)
         for i, entity, lock in pool.foot_locks:
             foot_lock.apply(lock, pool.skeleton, pool.pose_of(i), app.world.get(entity, Transform).matrix(), dt)
         pool.finish()

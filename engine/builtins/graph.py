@@ -142,6 +142,8 @@ def run_graphs(app, dt):
 def circle_walks(app, dt):
     """Each circle walker on by speed * dt along its circle, turned about its planted foot
     (engine/animation/circle_walk.py): after the pose of this step is built."""
+    if not app.world.store(CircleWalk):
+        return
     from engine.animation import circle_walk as cw
 
     for entity, walk in app.world.query(CircleWalk):
