@@ -127,8 +127,10 @@ def _apply(app, pool, members: list[GraphRuntime]) -> None:
 @step("animate", tryfirst=True)
 def run_graphs(app, dt):
     """Parameters from their curves, every graph's transitions and clocks, the blends set
-    on the pools."""
+    on the pools (nothing without graphs)."""
     runtimes = graphs(app)
+    if not runtimes:
+        return
     for rt in runtimes.values():
         for p, keys in rt.spec.curves.items():
             rt.params[p] = float(np.interp(app.time + dt, keys[:, 0], keys[:, 1]))
