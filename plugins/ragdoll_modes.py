@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -51,9 +52,9 @@ class State:
                                   # not kept while limp (`animated`: nothing reads them then)
     before: np.ndarray | None = None   # the animated orientations a frame before this one's
     anim: tuple | None = None     # this frame's animated bodies (x, q, v, w)
-    anim_joints: np.ndarray | None = None   # (N, 3) this frame's animated joints, world
     anim_local: tuple | None = None         # (T, R) this frame's animated local pose
-    tracking: float = 0.0         # m: the tracking error after the last step
+    anim_world: tuple | None = None         # (model matrix, (N, 4, 4) model-space pose) of this frame's animation
+    tracking_of: Any = 0.0        # the tracking error, or while limp what it is made from until read (tracking)
     limp_at: int | None = None    # the frame it last went limp
     pending: list = field(default_factory=list)   # (body, impulse) pushes for the next step; None: the key
     frozen: tuple | None = None   # the local (T, R) of the joints without a body, while limp
@@ -65,6 +66,31 @@ class State:
     motors: list[int] = field(default_factory=list)   # its joint motors' ids, while powered
     pelvis_force: float = 0.0     # N: the pelvis spring's force last frame
     model: tuple | None = None    # (the transform's values, its model matrix): made once while they stay (_model)
+    rows: tuple | None = None     # (index, its rows of the bodies' arrays, the joints' child and parent bodies) (_rows)
+
+    @property
+    def anim_joints(self) -> np.ndarray | None:
+        """(N, 3) this frame's animated joints, world: made when read (the tracking error
+        reads them; limp, only when it is read)."""
+        return None if self.anim_world is None else _joints(*self.anim_world)
+
+    @property
+    def tracking(self) -> float:
+        """m: the tracking error after the last step; a limp ragdoll's is made when first
+        read (nothing but a dump of the state reads it then)."""
+        t = self.tracking_of
+        if isinstance(t, tuple):
+            t = self.tracking_of = tracking_error(_joints(t[0], t[1]), _joints(*t[2]))
+        return t
+
+    @tracking.setter
+    def tracking(self, value: float) -> None:
+        self.tracking_of = value
+
+
+def _joints(model: np.ndarray, world: np.ndarray) -> np.ndarray:
+    """(N, 3) a model-space pose's joints in the world (a view of a new array)."""
+    return (model @ world)[:, :3, 3]
 
 
 def _model(app, st: State) -> np.ndarray:
@@ -79,6 +105,19 @@ def _model(app, st: State) -> np.ndarray:
     return st.model[1]
 
 
+def _rows(st: State) -> tuple:
+    """(the bodies' rows: a slice where `index` runs on by one, as a ragdoll's bodies
+    made together do, else the index; each joint's child and parent body), made again
+    only when `index` is another array (plugins.ragdoll._live keeps it while the same)."""
+    r = st.rows
+    if r is None or r[0] is not st.index:
+        k = st.index
+        lo = int(k[0]) if len(k) else 0
+        span = slice(lo, lo + len(k)) if np.array_equal(k, np.arange(lo, lo + len(k))) else k
+        r = st.rows = (k, span, k[st.fit.child], k[st.fit.parent_of])
+    return r
+
+
 def animated(app, st: State, dt: float | None, bodies: bool = True) -> None:
     """This frame's animated joints and, with `bodies`, bodies (and their finite-difference
     velocities since the last frame) and local pose, from the character's pose now. Limp,
@@ -86,7 +125,7 @@ def animated(app, st: State, dt: float | None, bodies: bool = True) -> None:
     they are left as they were: the get-up starts them afresh."""
     ch = app.world.get(st.entity, Character)
     model = _model(app, st)
-    st.anim_joints = (model @ ch.world)[:, :3, 3].copy()
+    st.anim_world = (model, ch.world.copy())   # the pool's pose changes before the step ends
     if not bodies:
         return
     x, q = bodies_from_world(st.fit, ch.world, model)
@@ -227,12 +266,20 @@ def _power(ps, st: State, dt: float) -> None:
 def _limp(app, ps, st: State, dt: float) -> None:
     """Damping; once at rest (or limp LIMP_MAX), the get-up starts."""
     if st.spec.damping > 0:
-        damp(ps.bodies, st.index[st.fit.child], st.index[st.fit.parent_of], 1.0 - np.exp(-st.spec.damping * dt))
+        _, _, child, parent = _rows(st)
+        damp(ps.bodies, child, parent, _share(st.spec.damping, dt))
     if not st.spec.get_up:
         return
     st.rest = st.rest + dt if at_rest(ps.bodies, st.index) else 0.0
     if st.rest >= REST_TIME or st.clock >= LIMP_MAX:
         _start_getting_up(app, ps, st)
+
+
+@lru_cache(maxsize=8)
+def _share(damping: float, dt: float) -> float:
+    """The share of a joint's relative spin the damping takes in a frame (made once: the
+    same damping and dt every frame)."""
+    return 1.0 - np.exp(-damping * dt)
 
 
 def _start_getting_up(app, ps, st: State) -> None:
@@ -326,8 +373,12 @@ def pose_from_bodies(app, ps, st: State) -> None:
     b = ps.bodies
     model = _model(app, st)
     keep = st.anim_local if st.state == "powered" else st.frozen
-    lt, lr = local_pose_from_bodies(st.fit, pool.skeleton, b.x[st.index], b.q[st.index], model, keep[0], keep[1],
+    rows = _rows(st)[1]
+    lt, lr = local_pose_from_bodies(st.fit, pool.skeleton, b.x[rows], b.q[rows], model, keep[0], keep[1],
                                     pool.S[:, i])
     pool.T[:, i], pool.R[:, i] = lt, lr
     pool.finish()
-    st.tracking = tracking_error((model @ ch.world)[:, :3, 3], st.anim_joints)
+    if st.state == "powered":   # the next frame reads it
+        st.tracking = tracking_error(_joints(model, ch.world), st.anim_joints)
+    else:
+        st.tracking_of = (model, ch.world.copy(), st.anim_world)
