@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import engine.physics.contacts as contacts
-from engine.physics import collide, islands, joint_kernels
+from engine.physics import collide, islands, joint_kernels, near_limits
 from engine.physics.world import World
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,7 +26,7 @@ def _apart(c, b, limits, held, joints, reach):
     c.islands = copy.deepcopy(c.islands)
     rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))
     con = collide.find(c, b, rot)
-    lim = contacts._limit_rows(limits, b, reach)
+    lim = near_limits.rows(limits, b, reach)
     label = islands.link(c.islands, con.a, con.b, b.inv_mass > 0)
     return rot, con, lim, label, contacts._pick(label, held, lim, con, joints), c.islands
 
@@ -102,19 +102,26 @@ def test_a_ragdoll_runs_the_same_with_the_stages_apart():
 
 def test_a_ragdoll_runs_the_same_with_its_sub_step_in_one_call(monkeypatch):
     """engine.physics.jointed_contacts.sub_step (RATTLE, the fast test and the contacts'
-    front to the direct solve in one call) against the calls apart, bit for bit over the
-    hit, the fall and the landing; it ran on most sub-steps."""
-    from engine.physics import jointed_contacts, step
+    front to the direct solve in one call) against the stages fully apart (no one call,
+    no front), bit for bit over the hit, the fall and the landing; the one call solved
+    most sub-steps itself."""
+    from engine.physics import jointed_contacts, jointed_step
 
-    calls = []
-    real = step._one_call
-    monkeypatch.setattr(step, "_one_call", lambda *a: calls.append(real(*a)) or calls[-1])
+    seen = []
+    real = jointed_contacts.sub_step
+
+    def counted(*a):
+        out = real(*a)
+        seen.append(out[0])
+        return out
+
+    monkeypatch.setattr(jointed_contacts, "sub_step", counted)
     one = _ragdoll_frames(110, True, one_call=True)
     monkeypatch.undo()
-    apart = _ragdoll_frames(110, True)
+    apart = _ragdoll_frames(110, False)
     for a, b in zip(one, apart, strict=True):
         assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
-    assert sum(calls) > 300 and jointed_contacts.SOLVED == 2
+    assert seen.count(jointed_step.SOLVED) > 300
 
 
 def test_a_box_among_the_pairs_sends_the_stages_apart():

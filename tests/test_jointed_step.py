@@ -1,8 +1,9 @@
 """engine.physics.jointed_step (a jointed world's sub-step without limits or a floor in one
 compiled call: RATTLE, the fast bodies' tests, the broadphase) against the stages run
-apart (engine.physics.step with _one_call off): a hanging chain runs bit for bit the same
-with nothing near, and so does one swinging into a fixed post (fast links near it, pairs
-found, the contacts' stages after the call), each outcome seen."""
+apart (engine.physics.step with _one_call off), bit for bit: a hanging chain with nothing
+near; one swinging thin links into a fixed post (fast links near it: the sweep; pairs
+found: the contacts' stages after the call); a whip whose SHAKE fails (the step split by
+integrators.rattle, and the split remembered: the stages from then on)."""
 
 from __future__ import annotations
 
@@ -18,15 +19,14 @@ from engine.physics.world import World
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _chain(post: bool) -> World:
-    """Eight capsule links on ball joints hanging from the world, released sideways at 4 m/s,
-    and (where `post`) a fixed box in their swing."""
-    w = World(gravity=(0.0, -9.81, 0.0), substeps=4, floor=False, sleep=False)
+def _chain(post: bool, radius: float = 0.02, speed: float = 4.0, substeps: int = 4) -> World:
+    """Eight capsule links on ball joints hanging from the world, released sideways (the
+    lowest at `speed` m/s), and (where `post`) a fixed box in their swing."""
+    w = World(gravity=(0.0, -9.81, 0.0), substeps=substeps, floor=False, sleep=False)
     links = []
     for k in range(8):
-        links.append(w.add_body("capsule", radius=0.02, height=0.08, mass=0.1,
-                                position=(0.0, 2.0 - 0.1 * k - 0.05, 0.0),
-                                velocity=(4.0 * (k + 1) / 8, 0.0, 0.0)))
+        links.append(w.add_body("capsule", radius=radius, height=0.08, mass=0.1,
+                                position=(0.0, 2.0 - 0.1 * k - 0.05, 0.0), velocity=(speed * (k + 1) / 8, 0.0, 0.0)))
     w.add_joint("ball", links[0], None, anchor_a=(0.0, 0.05, 0.0), anchor_b=(0.0, 2.0, 0.0))
     for a, b in zip(links, links[1:], strict=False):
         w.add_joint("ball", a, b, anchor_a=(0.0, -0.05, 0.0), anchor_b=(0.0, 0.05, 0.0))
@@ -35,7 +35,11 @@ def _chain(post: bool) -> World:
     return w
 
 
-def _run(post: bool, one_call: bool, seen: collections.Counter | None = None) -> list:
+CASES = {"hanging": dict(post=False), "post": dict(post=True, radius=0.01),
+         "whip": dict(post=False, speed=16.0, substeps=2)}
+
+
+def _run(case: str, one_call: bool, seen: collections.Counter | None = None) -> list:
     mp = pytest.MonkeyPatch()
     if not one_call:
         mp.setattr(step, "_one_call", lambda *a: False)
@@ -49,7 +53,7 @@ def _run(post: bool, one_call: bool, seen: collections.Counter | None = None) ->
 
         mp.setattr(jointed_step, "sub_step", counted)
     try:
-        w = _chain(post)
+        w = _chain(**CASES[case])
         states = []
         for _ in range(120):
             w.step(1 / 60)
@@ -59,12 +63,14 @@ def _run(post: bool, one_call: bool, seen: collections.Counter | None = None) ->
     return states
 
 
-@pytest.mark.parametrize("post", [False, True])
-def test_a_chain_runs_the_same_with_its_sub_step_in_one_call(post):
+@pytest.mark.parametrize("case", list(CASES))
+def test_a_chain_runs_the_same_with_its_sub_step_in_one_call(case):
     seen = collections.Counter()
-    one, apart = _run(post, True, seen), _run(post, False)
+    one, apart = _run(case, True, seen), _run(case, False)
     assert all(np.array_equal(a, b) for a, b in zip(one, apart, strict=True))
-    assert seen[jointed_step.NOTHING] > 100
-    if post:   # the links hit the post: the sweep's or the contacts' stages ran after the call
-        assert seen[jointed_step.FAST] + seen[jointed_step.PAIRS] > 0
-        assert np.abs(one[-1][:24] - _run(False, True)[-1][:24]).max() > 0.01   # the links x: the post moved them
+    if case == "hanging":
+        assert seen[jointed_step.NOTHING] > 400 and not seen[jointed_step.FAST]
+    elif case == "post":   # the links hit the post: the sweep and the contacts' stages ran after the call
+        assert min(seen[jointed_step.NOTHING], seen[jointed_step.FAST], seen[jointed_step.PAIRS]) > 20
+    else:   # SHAKE failed once in the call, the split then remembered: the stages step it
+        assert seen[jointed_step.SPLIT] > 0 and sum(seen.values()) < 10

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from engine.physics.sleep import ANGULAR, FRAMES, LINEAR
+from engine.physics.sleep import ANGULAR, FRAMES, LINEAR, speed2
 from engine.physics.sleep_kernel import count_still
 
 
@@ -20,7 +20,7 @@ def test_the_compiled_count_is_the_numpy_rule(seed):
     v[np.arange(n), rng.integers(0, 3, n)] = rng.choice([0.0, 0.5, 1.0, 1.5], n) * LINEAR
     w[np.arange(n), rng.integers(0, 3, n)] = rng.choice([0.0, 0.5, 1.0, 1.5], n) * ANGULAR
     v[::7] += rng.normal(size=v[::7].shape) * LINEAR   # and speeds on every axis
-    vv, ww = np.einsum("ij,ij->i", v, v), np.einsum("ij,ij->i", w, w)
+    vv, ww = speed2(v), speed2(w)
     can_sleep, asleep = rng.random(n) < 0.8, rng.random(n) < 0.2
     still = rng.choice([0, 5, FRAMES - 2, FRAMES - 1, FRAMES], n).astype(np.int64)
     before = still.copy()

@@ -144,12 +144,20 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
 
 
 _NO_IDS, _NO_RADII = np.zeros(0, dtype=np.int64), np.zeros(0)   # shared: empty arrays cannot change in place
+
+
 def _near(c: Colliders, b: Bodies, x0: np.ndarray, fast: np.ndarray, outer: np.ndarray) -> np.ndarray:
     """Which fast bodies (their outer radii `outer`) may meet something this step
     (near_mask, compiled); the sweep of any other finds nothing, so a fast chain in the
     air costs no per-body sweep."""
-    return near_mask(c.kind, c.half, c.radius, c.height, b.inv_mass, c.bullet, c.floor, c.collisions, x0, b.x, fast,
-                     outer, MARGIN)
+    bullet, floor, collisions, margin = near_args(c)
+    return near_mask(c.kind, c.half, c.radius, c.height, b.inv_mass, bullet, floor, collisions, x0, b.x, fast, outer,
+                     margin)
+
+
+def near_args(c: Colliders) -> tuple:
+    """near_mask's flags and margin for these shapes: (bullets, floor, collisions, margin)."""
+    return c.bullet, c.floor, c.collisions, MARGIN
 
 
 @njit(cache=True)
@@ -157,31 +165,36 @@ def near_mask(kind, half, radius, height, inv_mass, bullet, floor, collisions, x
     """Per fast body (`fast`, their outer radii `outer`, moved from x0 to x): a bullet
     always; any other where the box around its swept bounding sphere (grown by `margin`)
     reaches the floor (where `floor`) or, where bodies collide, a fixed or sleeping
-    body's bounding sphere (outer_radius)."""
+    body's bounding sphere (outer_radius), those listed once."""
+    targets = np.empty(len(kind), dtype=np.int64)
+    reach = np.empty(len(kind))
+    count = 0
+    for k in range(len(kind)):
+        if not collisions or kind[k] < 0 or inv_mass[k] != 0.0:
+            continue
+        if kind[k] == BOX:
+            reach[count] = np.sqrt(half[k, 0] ** 2 + half[k, 1] ** 2 + half[k, 2] ** 2)
+        elif kind[k] == CAPSULE:
+            reach[count] = 0.5 * height[k] + radius[k]
+        elif kind[k] == SPHERE:
+            reach[count] = radius[k]
+        else:
+            reach[count] = 0.0
+        targets[count] = k
+        count += 1
     out = np.zeros(len(fast), dtype=np.bool_)
+    lo, hi = np.empty(3), np.empty(3)
     for t in range(len(fast)):
         i = fast[t]
         r = outer[t] + margin
-        lo, hi = np.empty(3), np.empty(3)
         for e in range(3):
             lo[e] = min(x0[i, e], x[i, e]) - r
             hi[e] = max(x0[i, e], x[i, e]) + r
         if bullet[i] or (floor and lo[1] <= 0.0):
             out[t] = True
             continue
-        if not collisions:
-            continue
-        for k in range(len(kind)):
-            if kind[k] < 0 or inv_mass[k] != 0.0:
-                continue
-            if kind[k] == BOX:
-                rt = np.sqrt(half[k, 0] ** 2 + half[k, 1] ** 2 + half[k, 2] ** 2)
-            elif kind[k] == CAPSULE:
-                rt = 0.5 * height[k] + radius[k]
-            elif kind[k] == SPHERE:
-                rt = radius[k]
-            else:
-                rt = 0.0
+        for m in range(count):
+            k, rt = targets[m], reach[m]
             if (lo[0] <= x[k, 0] + rt and hi[0] >= x[k, 0] - rt and lo[1] <= x[k, 1] + rt and hi[1] >= x[k, 1] - rt
                     and lo[2] <= x[k, 2] + rt and hi[2] >= x[k, 2] - rt):
                 out[t] = True

@@ -21,12 +21,14 @@ import numpy as np
 from engine.physics import collide, islands, iterative_kernel, joint_kernels
 from engine.physics.bodies import Bodies, pad_zero
 from engine.physics.collide import MARGIN, Colliders, Contacts
-from engine.physics.cone_twist import ConeTwistLimits, limit_arrays, near_rows
+from engine.physics.cone_twist import limit_arrays
 from engine.physics.constraints import arrays, from_rows
 from engine.physics.contact_front import union
 from engine.physics.contact_tuning import PUSH_SPEED, TUNE
+from engine.physics.joint_solver import NO_PROJECTION
 from engine.physics.limits import MARGIN as LIMIT_MARGIN
-from engine.physics.limits import HingeLimits
+from engine.physics.near_limits import NO_LIMITS, no_limits, world_limits
+from engine.physics.near_limits import rows as limit_rows
 
 TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
 ITERATIONS = 800     # passes at most per island (velocities; the split impulses the same) ...
@@ -70,13 +72,13 @@ def finish(c: Colliders, b: Bodies, h: float, limits, held, reproject, joints, g
     else:
         rot = joint_kernels.rotations(np.ascontiguousarray(b.q, dtype=np.float64))   # compiled: 1 us, not 5
         con = collide.find(c, b, rot)
-        lim = _limit_rows(limits, b, REACH * h)
+        lim = limit_rows(limits, b, REACH * h)
         label = islands.link(c.islands, con.a, con.b, b.inv_mass > 0)   # kept step to step (engine.physics.islands)
         picked = solved = None
     c.cache["contacts"] = con   # for inspection (World.contacts)
     if not len(con) and not len(lim[0]):
         c.cache.pop("warm", None)
-        return _NO_LIMITS[0]
+        return NO_LIMITS[0]
     exact, touched, coupled = None, [], joints
     if solved is not None:   # the direct solve ran in the front's call
         exact = picked[0]
@@ -96,14 +98,16 @@ def finish(c: Colliders, b: Bodies, h: float, limits, held, reproject, joints, g
     else:
         c.cache.pop("warm", None)
     if not touched:
-        return _NO_LIMITS[0]
+        return NO_LIMITS[0]
     return touched[0] if len(touched) == 1 else union(*touched)
 
 
 def _direct_rows(exact: np.ndarray, lim, on: np.ndarray, joints) -> int:
-    """The direct solve's size: three rows a picked contact, one a near limit, the joints' `on`."""
-    rows = 3 * int(np.count_nonzero(exact)) + len(lim[0])
-    return rows + (int(joints.rows[on].sum()) if joints is not None and len(on) else 0)
+    """The direct solve's size (jointed_contacts.direct_rows: three rows a picked contact,
+    one a near limit, the rows of the joints `on`)."""
+    from engine.physics.jointed_contacts import direct_rows
+
+    return int(direct_rows(exact, lim[0], on, _NO_CONS if joints is None else arrays(joints)))
 
 
 _NO_JOINTS = np.zeros(0, dtype=np.int64)
@@ -112,7 +116,7 @@ _NO_ON = _NO_HELD                     # no joint reaching a direct island (for _
 
 
 def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, reproject=None):
-    """rotations, collide.find, _limit_rows, islands.link, _pick and, where it fits, the
+    """rotations, collide.find, near_limits.rows, islands.link, _pick and, where it fits, the
     direct solve (_direct's coupled_kernel.picked) in one compiled call (engine.physics.
     jointed_contacts.front_and_direct) for a jointed world (the caller's test) whose limits
     are a World's (a ragdoll's sub-step): front_results' tuple, or None where the separate
@@ -132,10 +136,8 @@ def front_args(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity,
     are found apart). `kernel`: the compiled call they are for (its cold-cache notice)."""
     if not c.collisions or c.cache.get("boxes"):
         return None
-    n = len(b)
-    orders = c.broad.orders
-    lims = _world_limits(limits)
-    if n < 2 or orders is None or orders.shape[1] != n or lims is None or lims[0] is lims[1] is None:
+    lims = world_limits(limits)
+    if not _order_kept(c, len(b)) or lims is None or lims[0] is lims[1] is None:
         return None   # without limits (a hanging chain) the stages apart skip the narrow phase where nothing is near
     from engine.physics import coupled_kernel as cc
 
@@ -149,12 +151,12 @@ def front_args(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity,
     kernel_args = getattr(reproject, "kernel_args", None)   # integrators.Reprojection: put back in the call
     project = None if kernel_args is None or joints is None else kernel_args()
     return (q, x, w, f(b.inv_mass, dtype=float), f(c.kind, dtype=np.int64), f(c.half, dtype=float),
-            f(c.radius, dtype=float), f(c.height, dtype=float), f(c.group, dtype=np.int64), orders, c.broad.skip_keys,
-            _GROW, c.floor, MARGIN, *limit_arrays(*lims), LIMIT_MARGIN, float(REACH * h), isl.label, isl.split,
-            isl.links, held, cons, DIRECT_ROWS, c.mu, float(c.friction), f(c.restitution, dtype=float), v,
-            f(b.inertia, dtype=float), h, _drift_cap(gravity, h), TUNE, old["key"], old["point"], old["lam"],
-            WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE, project is not None,
-            *(project or _NO_PROJECTION))
+            f(c.radius, dtype=float), f(c.height, dtype=float), f(c.group, dtype=np.int64), c.broad.orders,
+            c.broad.skip_keys, GROW, c.floor, MARGIN, *limit_arrays(*lims), LIMIT_MARGIN, float(REACH * h),
+            isl.label, isl.split, isl.links, held, cons, DIRECT_ROWS, c.mu, float(c.friction),
+            f(c.restitution, dtype=float), v, f(b.inertia, dtype=float), h, _drift_cap(gravity, h), TUNE,
+            old["key"], old["point"], old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS,
+            cc.WARM_ITERATIONS, cc.TOLERANCE, project is not None, *(project or NO_PROJECTION))
 
 
 def front_results(c: Colliders, out: tuple, reproject) -> tuple | None:
@@ -176,9 +178,24 @@ def front_results(c: Colliders, out: tuple, reproject) -> tuple | None:
             (*direct, projected) if solved else None)
 
 
-def no_limits(limits) -> bool:
-    """Whether `limits` (as `solve` takes them) hold no limit that could make a row."""
-    return _world_limits(limits) == (None, None)
+def apart_args(c: Colliders, b: Bodies, limits) -> tuple | None:
+    """engine.physics.jointed_step.sub_step's broadphase arguments (the bounds' growth,
+    the kept order, the collision groups, the skipped pairs) for a world with neither a
+    floor nor a limit that could make a row, whose order is kept where bodies collide;
+    None where the stages run (`solve`)."""
+    if c.floor or not no_limits(limits) or (c.collisions and not _order_kept(c, len(b))):
+        return None
+    return GROW, c.broad.orders if c.collisions else _NO_ORDERS, c.group, c.broad.skip_keys
+
+
+def _order_kept(c: Colliders, n: int) -> bool:
+    """Whether the broadphase's order is made for these n bodies (at least two: a pair)
+    and can be brought up to date by the compiled sweep alone (broadphase.SweepAndPrune)."""
+    orders = c.broad.orders
+    return n >= 2 and orders is not None and orders.shape[1] == n
+
+
+_NO_ORDERS = np.zeros((3, 0), dtype=np.int64)
 
 
 def nothing_near(c: Colliders, b: Bodies) -> None:
@@ -190,28 +207,7 @@ def nothing_near(c: Colliders, b: Bodies) -> None:
     c.cache.pop("warm", None)
 
 
-def _world_limits(limits):
-    """(hinges, cones), either None, where `limits` are as _limit_rows gives to near_rows
-    (at most one set of each kind, the hinges first; empty sets left out); else None."""
-    if type(limits) is list and len(limits) == 2:   # a World's step: [hinge limits, cone-twist limits]
-        hinges, cones = limits
-        if (hinges is None or type(hinges) is HingeLimits) and (cones is None or type(cones) is ConeTwistLimits):
-            return (hinges if hinges is not None and len(hinges) else None,
-                    cones if cones is not None and len(cones) else None)
-    sets = _sets(limits)
-    kinds = [type(s) for s in sets]
-    if kinds not in _WORLD_LIMITS:
-        return None
-    return (sets[0] if kinds[:1] == [HingeLimits] else None, sets[-1] if kinds[-1:] == [ConeTwistLimits] else None)
-
-
-def _sets(limits) -> list:
-    """The non-empty limit sets of `limits` (one set, a list or tuple of them, or None)."""
-    return [s for s in (limits if isinstance(limits, list | tuple) else [limits]) if s is not None and len(s)]
-
-
-_WORLD_LIMITS = ([], [HingeLimits], [ConeTwistLimits], [HingeLimits, ConeTwistLimits])
-_GROW = np.array([MARGIN])   # the broadphase's margin as its compiled bounds take it (broadphase._grow)
+GROW = np.array([MARGIN])   # the broadphase's margin as its compiled bounds take it (broadphase._grow)
 
 
 def _pick(label: np.ndarray, held, lim, con: Contacts, joints) -> tuple:
@@ -258,23 +254,7 @@ def _redo_directly(c: Colliders, b: Bodies, con: Contacts, mask: np.ndarray, bef
     where = np.full(len(b) + 1, -1, dtype=np.int64)
     where[ids] = np.arange(len(ids))
     b.v[ids], b.w[ids] = before_v[ids], before_w[ids]
-    _direct(c, "tower", b, con, mask, _NO_LIMITS, ids, where, _NO_ON, h, None, None, None, None)
-
-
-def _limit_rows(limits, b: Bodies, reach: float = 0.0):
-    """The near limits' rows: `limits` is one set (engine.physics.limits.HingeLimits,
-    engine.physics.cone_twist.ConeTwistLimits: anything with `rows(q)`), a list of them, or None;
-    a World's (_world_limits) also gets the rows its bodies close on within `reach` seconds
-    (cone_twist.near_rows, one call for both kinds)."""
-    lims = _world_limits(limits)
-    if lims is not None:
-        return _NO_LIMITS if lims[0] is lims[1] is None else near_rows(*lims, b.q, b.w, reach)
-    parts = [s.rows(b.q) for s in _sets(limits)]
-    return tuple(np.concatenate([p[k] for p in parts]) for k in range(4))
-
-
-_NO_LIMITS = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0))  # shared:
-# empty arrays cannot change in place
+    _direct(c, "tower", b, con, mask, NO_LIMITS, ids, where, _NO_ON, h, None, None, None, None)
 
 
 def _direct(c: Colliders, name: str, b: Bodies, con: Contacts, exact: np.ndarray, lim, ids: np.ndarray,
@@ -333,9 +313,6 @@ def _drift_cap(gravity, h: float) -> float:
     return 0.0 if gravity is None else math.sqrt(float(np.dot(gravity, gravity))) * h
 
 
-_NO_PROJECTION = (tuple(np.zeros(0, dtype=np.int64) for _ in range(13)),   # no joints to put back, in the
-                  (np.zeros((0, 3)), np.zeros((0, 4)), np.zeros((0, 2, 6)), np.zeros((0, 2, 6)),   # kernel's form
-                   np.zeros((0, 0)), np.zeros(2, dtype=np.int64)), np.zeros(0), np.zeros(0, dtype=np.int64), 0.0, 0)
 _NO_SYSTEM = {"key": np.zeros(0, dtype=np.int64), "point": np.zeros((0, 3)), "lam": np.zeros(0)}
 _NO_CONS = arrays(from_rows([], np.zeros((0, 3)), np.zeros((0, 4))))   # no joints, in the kernels' form
 

@@ -108,8 +108,8 @@ def rattle(b: Bodies, j: Joints, p: Params, h: float) -> int:
     needed is remembered and a coarser one retried every RETRY steps, so a chain that
     needs half steps does not pay for failing first each time. All of it depends only on
     the state: runs stay bit-identical."""
-    level = j.cache.get("level", 0)
-    j.cache["tries"] = tries = j.cache.get("tries", 0) + 1
+    level = split_level(j)
+    tries = count_step(j)
     if level and tries % RETRY == 0:
         level -= 1
     n = 2 ** level
@@ -119,6 +119,18 @@ def rattle(b: Bodies, j: Joints, p: Params, h: float) -> int:
         iters, deepest = iters + i, max(deepest, d)
     j.cache["level"] = deepest
     return iters
+
+
+def split_level(j: Joints) -> int:
+    """The split `rattle` remembers for these joints (0: steps run whole; k: as 2^k parts)."""
+    return j.cache.get("level", 0)
+
+
+def count_step(j: Joints) -> int:
+    """One more step of these joints counted (rattle's, or a whole one its caller made
+    itself: engine.physics.step._one_call); returns the count (the retries' clock)."""
+    j.cache["tries"] = tries = j.cache.get("tries", 0) + 1
+    return tries
 
 
 def _rattle(b: Bodies, j: Joints, p: Params, h: float, depth: int) -> tuple[int, int]:
@@ -223,9 +235,7 @@ class Reprojection:
             return None
         from engine.physics.joint_solver import JointSolver
 
-        js = JointSolver.of(self.j, len(self.b))
-        return (js.pat, js.kept, np.ascontiguousarray(self.b.mass, dtype=float), js.jointed, float(self.p.tolerance),
-                int(self.p.max_iterations))
+        return JointSolver.of(self.j, len(self.b)).projection_args(self.b, self.p)
 
     def warn(self, outcome: int) -> None:
         """The singular-system warning where the compiled caller's projection regularised."""

@@ -106,6 +106,12 @@ class JointSolver:
                 float(p.tolerance), int(p.max_iterations), ACCEPT, may_split, np.empty((n, 3)), np.empty((n, 4)),
                 np.empty((n, 3)), np.empty((n, 3)))
 
+    def projection_args(self, b: Bodies, p) -> tuple:
+        """rattle_kernel.project_positions' arguments after the joints and bodies (as a
+        compiled caller passes them on): the pattern, the kept system, the bodies' masses,
+        the jointed bodies, the tolerance and the most iterations."""
+        return self.pat, self.kept, _f(b.mass), self.jointed, float(p.tolerance), int(p.max_iterations)
+
     def project_velocities(self, b: Bodies) -> None:
         """b.v, b.w onto the joints' tangent space (in place on fresh arrays)."""
         from engine.physics import rattle_kernel as rk
@@ -170,6 +176,11 @@ class JointSolver:
         out = np.zeros((self.pattern.n_bodies, 6))
         jk.spread(self.pat[10], _f(wjb), _f(lam), 1.0, out)
         return out
+
+
+NO_PROJECTION = (tuple(np.zeros(0, dtype=_I) for _ in range(13)),   # projection_args' form with no joints
+                 (np.zeros((0, 3)), np.zeros((0, 4)), np.zeros((0, 2, 6)), np.zeros((0, 2, 6)), np.zeros((0, 0)),
+                  np.zeros(2, dtype=_I)), np.zeros(0), np.zeros(0, dtype=_I), 0.0, 0)
 
 
 def kernels_cached() -> bool:

@@ -1,7 +1,7 @@
 """A jointed world's sub-step in one compiled call (numba, cached; imported by
 engine.physics.step and engine.physics.contacts for a ragdoll's sub-step): RATTLE's step
-(rattle_kernel.step), the sweep's test for fast bodies (ccd.maybe_fast), then the contacts from
-the front to the direct solve (`front_and_direct`): the front's stages (contact_front.
+and the sweep's tests for fast bodies (jointed_step.rattle_and_fast), then the contacts
+from the front to the direct solve (`front_and_direct`): the front's stages (contact_front.
 front: rotations, broadphase, narrow phase, near limits, islands, the pick), then, where
 the picked islands fit the direct solve's size bound, coupled_kernel.picked on them and
 the joints put back (rattle_kernel.project_positions). The same kernels in the same order
@@ -17,49 +17,43 @@ from numba import njit
 
 from engine.physics.contact_front import front
 from engine.physics.coupled_kernel import first_rows, picked, row_count
-from engine.physics.jointed_step import FAST, SPLIT, fast_near
+from engine.physics.jointed_step import NOTHING, SOLVED, rattle_and_fast
 from engine.physics.rattle_kernel import project_positions
-from engine.physics.rattle_kernel import step as rattle_step
-
-SOLVED = 2   # sub_step's outcome where all of it was done (else jointed_step's SPLIT or FAST)
 
 
 @njit(cache=True)
 def sub_step(rattle, fast, near, contacts):
-    """RATTLE's sub-step (rattle_kernel.step's arguments `rattle`, may_split true, its
-    last four the new x, q, v, w), then where it finished the test for fast bodies that
-    may meet something (jointed_step.fast_near's arguments `fast` on those arrays, and
-    `near`: the bullets, floor, collisions and margin) and, where none, the contacts
-    (front_and_direct's arguments `contacts`, on the same arrays, written in place).
-    Returns the outcome (jointed_step.SPLIT or FAST, SOLVED), SHAKE's iterations, the worst factorisation
-    outcome and front_and_direct's results (where SOLVED; else empty ones)."""
-    iters, _, done, outcome = rattle_step(*rattle)
-    if not done:
-        return SPLIT, iters, outcome, _nothing(contacts[31], contacts[32], contacts[33])
-    if fast_near(fast, *near):
-        return FAST, iters, outcome, _nothing(contacts[31], contacts[32], contacts[33])
+    """jointed_step.rattle_and_fast (RATTLE's sub-step and the sweep's tests: its
+    arguments `rattle`, `fast`, `near`), then where it finished with no fast body near
+    anything the contacts (front_and_direct's arguments `contacts`, on the same arrays,
+    written in place). Returns the outcome (jointed_step's SPLIT, FAST or SOLVED), SHAKE's
+    iterations, the worst factorisation outcome and front_and_direct's results (where
+    SOLVED; else empty ones)."""
+    done, iters, outcome = rattle_and_fast(rattle, fast, near)
+    if done != NOTHING:
+        return done, iters, outcome, _nothing()
     return SOLVED, iters, outcome, front_and_direct(*contacts)
 
 
 @njit(cache=True)
-def _nothing(label, split, links):
-    """front_and_direct's results where it did not run: nothing found, the islands as they were."""
+def _nothing():
+    """front_and_direct's results where it did not run: nothing found, no islands."""
     e_i, e_f, e_b = np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.bool_)
     e_3 = np.zeros((0, 3))
-    return (np.zeros((0, 3, 3)), False, e_i, e_i, e_3, e_3, e_f, e_i, e_i, e_3, e_f, False, label, split, links, e_b,
-            e_i, e_i, e_b, False, e_f, e_i, e_3, False, e_i, False, np.int64(0))
+    return (np.zeros((0, 3, 3)), False, e_i, e_i, e_3, e_3, e_f, e_i, e_i, e_3, e_f, False, e_i, e_b,
+            np.zeros((0, 2), dtype=np.int64), e_b, e_i, e_i, e_b, False, e_f, e_i, e_3, False, e_i, False, np.int64(0))
 
 
 @njit(cache=True)
 def front_and_direct(q, x, w, inv_mass, kind, half, radius, height, group, orders, skip_keys, grow, floor, margin,
                      h_a, h_b, h_axis_b, h_rest, h_lo, h_hi, c_a, c_b, c_axis_a, c_axis_b, c_ref_a, c_ref_b, c_swing,
-                     c_lo, c_hi, lim_margin, reach, label, split, links, held, cons, direct_rows, mu_body, friction,
+                     c_lo, c_hi, lim_margin, reach, label, split, links, held, cons, most_rows, mu_body, friction,
                      rest, v, inertia, h, cap, tune, old_key, old_point, old_lam, warm_reach, resting, spin,
                      iterations, warm_iterations, tol, project, pat, kept, mass, jointed, project_tol, project_its):
     """contact_front.front on the bodies (q, x, w, inv_mass) and shapes, with the joints
     `cons` (constraints.arrays) to follow; then, where its contacts are all round (done),
     it picked an island and the rows of the direct solve (three a contact, one a limit,
-    the joints' that reach it) number at most `direct_rows`, coupled_kernel.picked on
+    the joints' that reach it: direct_rows) number at most `most_rows`, coupled_kernel.picked on
     them with x, q, v, w written in place (its remaining arguments as it takes them);
     where that moved a jointed body and `project`, the joints put back in place
     (rattle_kernel.project_positions on the joints' solver's pat, kept, with the bodies'
@@ -71,7 +65,7 @@ def front_and_direct(q, x, w, inv_mass, kind, half, radius, height, group, order
                  h_b, h_axis_b, h_rest, h_lo, h_hi, c_a, c_b, c_axis_a, c_axis_b, c_ref_a, c_ref_b, c_swing, c_lo,
                  c_hi, lim_margin, reach, label, split, links, held, cons[1], cons[2])
     lam, key, p, again, touched = np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), False, ids[:0]
-    solved = done and len(ids) > 0 and _rows(exact, la, on, cons) <= direct_rows
+    solved = done and len(ids) > 0 and direct_rows(exact, la, on, cons) <= most_rows
     if solved:
         lam, key, p, again, touched = picked(exact, ids, where, on, ca, cb, point, normal, depth, la, lb, axis, gap,
                                              mu_body, friction, rest, cons, held, x, q, v, w, inv_mass, inertia, h,
@@ -87,7 +81,7 @@ def front_and_direct(q, x, w, inv_mass, kind, half, radius, height, group, order
 
 
 @njit(cache=True)
-def _rows(exact, la, on, cons) -> int:
+def direct_rows(exact, la, on, cons) -> int:
     """The direct solve's size (contacts.DIRECT_ROWS' count): three rows a picked contact,
     one a near limit, and the rows of the joints `on`."""
     rows = len(la)

@@ -1,10 +1,12 @@
-"""A jointed world's sub-step without the compiled contact front (a hanging chain: no
-limits, no floor) in one compiled call (numba, cached; imported by engine.physics.step):
-RATTLE's step (rattle_kernel.step), the sweep's tests for fast bodies (ccd.maybe_fast,
-ccd.near_mask) and the broadphase's pairs (broadphase.bounds_into, kept_pairs). Where
-nothing is near anything, that is the whole sub-step; else the caller runs the sweep or
-the contacts' stages from there, as they run after the integrator. The same kernels in
-the same order as the stages, so the answers are theirs bit for bit.
+"""A jointed world's sub-step in one compiled call (numba, cached; imported by
+engine.physics.step), where it has no compiled contact front (a hanging chain: no limits,
+no floor): RATTLE's step (rattle_kernel.step), the sweep's tests for fast bodies (ccd.
+maybe_fast, ccd.near_mask) and the broadphase's pairs (broadphase.bounds_into,
+kept_pairs). Where nothing is near anything, that is the whole sub-step; else the caller
+runs the sweep or the contacts' stages from there, as they run after the integrator. The
+same kernels in the same order as the stages, so the answers are theirs bit for bit.
+The outcomes of both sub-step kernels (this one and engine.physics.jointed_contacts') are
+named here.
 """
 
 from __future__ import annotations
@@ -17,32 +19,28 @@ from engine.physics.ccd import maybe_fast, near_mask
 from engine.physics.joint_kernels import rotations_into
 from engine.physics.rattle_kernel import step as rattle_step
 
-SPLIT, FAST, PAIRS, NOTHING = 0, 1, 2, 3   # sub_step's outcomes: SHAKE failed (nothing changed, the step is to
-# be split); a fast body may meet something (the sweep and the contacts are the caller's); bodies may touch
-# (the contacts' stages are the caller's); nothing near anything (the sub-step is done)
+SPLIT = 0     # SHAKE failed: nothing the step keeps changed; integrators.rattle splits it
+FAST = 1      # a fast body may meet something: the sweep and the contacts' stages are the caller's
+PAIRS = 2     # bodies may touch: the contacts' stages are the caller's
+NOTHING = 3   # nothing near anything: the sub-step is done
+SOLVED = 4    # jointed_contacts: the contacts solved to the direct solve; the iterative islands are the caller's
+
+Q_OUT = 14    # rattle_kernel.step's arguments: the new q it writes (x, q, v, w the last four)
+X, X0 = 5, 6  # ccd.maybe_fast's arguments (ccd.fast_args): the new positions, the step's start
 
 
 @njit(cache=True)
-def sub_step(rattle, fast, bullet, floor, collisions, margin, grow, orders, group, skip_keys):
-    """RATTLE's sub-step (rattle_kernel.step's arguments `rattle`, may_split true, its
-    last four the new x, q, v, w), then where it finished the fast bodies' tests (ccd.
-    maybe_fast's arguments `fast` on those arrays; near_mask with the bodies' `bullet`
-    marks, the `floor` and `collisions` flags and the contact `margin`) and, where no
-    fast body is near anything, the broadphase on the new poses (bounds grown by `grow`,
-    the kept `orders` brought up to date, the bodies' collision `group` and the skipped
-    pairs' keys). Returns the outcome (SPLIT, FAST, PAIRS, NOTHING), SHAKE's iterations
-    and the worst factorisation outcome."""
-    iters, _, done, outcome = rattle_step(*rattle)
-    if not done:
-        return SPLIT, iters, outcome
-    if fast_near(fast, bullet, floor, collisions, margin):
-        return FAST, iters, outcome
-    kind, half, radius, height, inv_mass, x = fast[0], fast[1], fast[2], fast[3], fast[4], fast[5]
-    if floor:
-        return PAIRS, iters, outcome
-    if not collisions:
-        return NOTHING, iters, outcome
-    q = rattle[14]
+def sub_step(rattle, fast, near, grow, orders, group, skip_keys):
+    """`rattle_and_fast`, then where it finished with no fast body near anything, the
+    broadphase on the new poses (bounds grown by `grow`, the kept `orders` brought up to
+    date, the bodies' collision `group` and the skipped pairs' keys; the world has no
+    floor). Returns the outcome (SPLIT, FAST, PAIRS, NOTHING), SHAKE's iterations and
+    the worst factorisation outcome."""
+    done, iters, outcome = rattle_and_fast(rattle, fast, near)
+    if done != NOTHING or not near[2]:   # SPLIT, FAST, or no collisions: no pairs
+        return done, iters, outcome
+    kind, half, radius, height, inv_mass, x = fast[0], fast[1], fast[2], fast[3], fast[4], fast[X]
+    q = rattle[Q_OUT]
     n = len(q)
     rot = np.empty((n, 3, 3))
     rotations_into(q, rot)
@@ -54,15 +52,22 @@ def sub_step(rattle, fast, bullet, floor, collisions, margin, grow, orders, grou
 
 
 @njit(cache=True)
-def fast_near(fast, bullet, floor, collisions, margin) -> bool:
-    """Whether a body is fast (ccd.maybe_fast's arguments `fast`) and may meet something
-    (ccd.near_mask): the sweep has work to do."""
+def rattle_and_fast(rattle, fast, near):
+    """RATTLE's sub-step (rattle_kernel.step's arguments `rattle`, may_split true, its
+    last four the new x, q, v, w), then where it finished the sweep's tests (ccd.
+    maybe_fast's arguments `fast` on those arrays; ccd.near_mask with `near`: the bodies'
+    bullet marks, the floor and collisions flags, the contact margin). Returns SPLIT,
+    FAST or NOTHING (no fast body near anything), SHAKE's iterations and the worst
+    factorisation outcome."""
+    iters, _, done, outcome = rattle_step(*rattle)
+    if not done:
+        return SPLIT, iters, outcome
     ids, _, outer = maybe_fast(*fast)
-    if not len(ids):
-        return False
-    near = near_mask(fast[0], fast[1], fast[2], fast[3], fast[4], bullet, floor, collisions, fast[6], fast[5], ids,
-                     outer, margin)
-    for t in range(len(near)):
-        if near[t]:
-            return True
-    return False
+    if len(ids):
+        bullet, floor, collisions, margin = near
+        mask = near_mask(fast[0], fast[1], fast[2], fast[3], fast[4], bullet, floor, collisions, fast[X0], fast[X],
+                         ids, outer, margin)
+        for t in range(len(mask)):
+            if mask[t]:
+                return FAST, iters, outcome
+    return NOTHING, iters, outcome

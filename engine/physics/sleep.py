@@ -111,16 +111,23 @@ def before_frame(s: Sleep, b: Bodies, c: Colliders, dt: float) -> None:
         return
     from engine.math import quat
 
-    moving = ~s.asleep & (b.inv_mass > 0) & ((np.einsum("ij,ij->i", b.v, b.v) > LINEAR * LINEAR)
-                                             | (np.einsum("ij,ij->i", b.w, b.w) > ANGULAR * ANGULAR))
+    vv = speed2(b.v)
+    moving = ~s.asleep & (b.inv_mass > 0) & ((vv > LINEAR * LINEAR) | (speed2(b.w) > ANGULAR * ANGULAR))
     if not moving.any():
         return
-    grow = 0.5 * MARGIN + 2.0 * dt * np.sqrt(np.einsum("ij,ij->i", b.v, b.v))
+    grow = 0.5 * MARGIN + 2.0 * dt * np.sqrt(vv)
     pairs = c.candidates(b, quat.to_matrix(b.q), grow)
     i, j = pairs[:, 0], pairs[:, 1]
     hit = (s.asleep[i] & moving[j]) | (s.asleep[j] & moving[i])
     if hit.any():
         wake(s, b, np.concatenate([i[hit], j[hit]]))
+
+
+def speed2(v: np.ndarray) -> np.ndarray:
+    """Each row's squared length (N,) of (N, 3), summed x, y, z in turn as sleep_kernel's
+    compiled count sums it (einsum's vector sums can round the last bit otherwise), so
+    both stages judge a speed against the thresholds alike."""
+    return v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2]
 
 
 def after_frame(s: Sleep, b: Bodies, islands: Islands | None = None, linked=None) -> None:

@@ -11,10 +11,6 @@ import numpy as np
 
 # by module, so a test may stand in for a stage
 from engine.physics import awake, ccd, finite, integrators, islands, sleep
-from engine.physics.shapes import MARGIN
-
-_GROW = np.array([float(MARGIN)])   # the broadphase's bounds grown as collide.find grows them
-_NO_ORDERS = np.zeros((3, 0), dtype=np.int64)
 
 STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("wake", "sleeping islands a moving body can reach this frame wake whole, joints and all "
@@ -126,31 +122,33 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     from engine.physics.joint_solver import JointSolver
 
     b, c, j, p = w.bodies, w.colliders, live.joints, w.params
-    if j.cache.get("level", 0):
+    if integrators.split_level(j):
         return False
     reproject = integrators.Reprojection(b, j, p)
     js = JointSolver.of(j, len(b))
     rattle = js.step_args(b, p, integrators.split_of(b, j), h, True)
     x, q, v, wv = rattle[-4:]
     limits = [live.limits, live.cones]
-    fast = ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h, w.jointed)
+    fast, near = ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h, w.jointed), ccd.near_args(c)
     front = contacts.front_args(c, b, h, limits, live.jointed, j, p.gravity, reproject, x, q, v, wv,
                                 jointed_contacts.sub_step)
+    out = None
     if front is not None:
-        done, _, outcome, out = jointed_contacts.sub_step(rattle, fast, (c.bullet, c.floor, c.collisions, MARGIN),
-                                                          front)
+        done, _, outcome, out = jointed_contacts.sub_step(rattle, fast, near, front)
+    elif (broad := contacts.apart_args(c, b, limits)) is not None:
+        done, _, outcome = jointed_step.sub_step(rattle, fast, near, *broad)
     else:
-        (done, outcome), out = _apart(c, b, limits, rattle, fast), None
-    js.warn(outcome)
-    if done is None or done == jointed_step.SPLIT:
         return False
-    j.cache["tries"] = j.cache.get("tries", 0) + 1   # as integrators.rattle counts its steps
+    js.warn(outcome)
+    if done == jointed_step.SPLIT:
+        return False
+    integrators.count_step(j)
     x0, q0 = b.x, b.q
     b.x, b.q, b.v, b.w = x, q, v, wv
     if done == jointed_step.FAST:
         ccd.sweep(c, b, x0, q0, h, w.jointed)
         contacts_and_joints(w, h, live)
-    elif out is not None:   # the front's call: the direct solve done, the iterative islands left
+    elif done == jointed_step.SOLVED:   # the direct solve done, the iterative islands left
         found = contacts.front_results(c, out, reproject)
         contacts.finish(c, b, h, limits, live.jointed, reproject, j, p.gravity, found)
     elif done == jointed_step.NOTHING:
@@ -158,22 +156,6 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     else:   # PAIRS: bodies may touch
         contacts_and_joints(w, h, live)
     return True
-
-
-def _apart(c, b, limits, rattle, fast) -> tuple:
-    """engine.physics.jointed_step.sub_step for a world with neither limits nor a floor
-    whose broadphase order is kept: (its outcome, the factorisation outcome), or (None,
-    0) where it does not fit."""
-    from engine.physics import contacts, jointed_step
-
-    orders = c.broad.orders
-    if c.floor or not contacts.no_limits(limits):
-        return None, 0
-    if c.collisions and (len(b) < 2 or orders is None or orders.shape[1] != len(b)):
-        return None, 0
-    done, _, outcome = jointed_step.sub_step(rattle, fast, c.bullet, c.floor, c.collisions, MARGIN, _GROW,
-                                             _NO_ORDERS if orders is None else orders, c.group, c.broad.skip_keys)
-    return done, outcome
 
 
 def _idle(w) -> None:
