@@ -171,12 +171,13 @@ def _reference_pgs(k, rhs, lam, m, mu, passes, tol, omega):
 
 @pytest.mark.parametrize("seed", range(4))
 def test_coupled_impulses_are_the_dense_reference(seed):
-    """ik.impulses against numpy: the direct answer where it holds, else Gauss-Seidel
-    over-relaxed by ik.SCHUR_OMEGA on the contacts' Schur complement (the joints' rows
-    eliminated: S = K_cc - K_cj K_jj^-1 K_jc) from the direct answer clipped (200
-    passes), written out densely; the joints' impulses then K_jj^-1 (r_j - K_jc
-    lambda_c), so the joints' rows hold exactly. From a warm start given: 50 passes over
-    every row in velocity form (over-relaxed by ik.OMEGA)."""
+    """ik.impulses against numpy: the direct answer where it holds, else the fixed point
+    of Gauss-Seidel over-relaxed by ik.SCHUR_OMEGA on the contacts' Schur complement (the
+    joints' rows eliminated: S = K_cc - K_cj K_jj^-1 K_jc) from the direct answer clipped,
+    written out densely and run to 1e-13 (the kernel's passes finished by Newton's
+    method, engine.physics.island_newton, get there); the joints' impulses then
+    K_jj^-1 (r_j - K_jc lambda_c), so the joints' rows hold exactly. From a warm start
+    given: 50 passes over every row in velocity form (over-relaxed by ik.OMEGA)."""
     s, jac, wjt, rng = island(seed)
     nc = 3 * s.m
     extra = len(s.body) - nc
@@ -196,7 +197,7 @@ def test_coupled_impulses_are_the_dense_reference(seed):
             want = _reference_pgs(s.k, rhs, ik.clip(warm, s.m, mu), s.m, mu, 50, 1e-10, ik.OMEGA)
             np.testing.assert_allclose(lam, want, rtol=1e-7, atol=1e-7)
             continue
-        want_c = _reference_pgs(schur, rc, ik.clip(direct, s.m, mu)[:nc], s.m, mu, 200, 1e-10, ik.SCHUR_OMEGA)
+        want_c = _reference_pgs(schur, rc, ik.clip(direct, s.m, mu)[:nc], s.m, mu, 20000, 1e-13, ik.SCHUR_OMEGA)
         want = np.r_[want_c, np.linalg.solve(kjj, rhs[nc:] - s.k[nc:, :nc] @ want_c)]
         np.testing.assert_allclose(lam, want, rtol=1e-7, atol=1e-7)
         np.testing.assert_allclose(du.reshape(-1), wjt @ lam, atol=1e-9)

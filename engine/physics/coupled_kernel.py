@@ -9,9 +9,10 @@ free, contacts that would pull dropped (an active set). Where that answer leaves
 friction disc (|lambda_t| <= mu lambda_n, the one friction model) or a dropped contact
 approaching, projected Gauss-Seidel takes over on the contacts' and limits' Schur
 complement (the joints' rows eliminated exactly, so the passes do not have to converge
-them), from last step's impulses where the system is the same one (the same contacts,
-limits and joint rows: a ragdoll lying still), else from the direct answer clipped
-(engine.physics.island_kernel.impulses). Then the positions drift with the impulses
+them) from the direct answer clipped, Newton's method finishing its passes (engine.
+physics.island_newton); where the system is last step's one (the same contacts, limits
+and joint rows: a ragdoll lying still) the passes carry on from last step's impulses in
+velocity form instead (engine.physics.island_kernel.impulses). Then the positions drift with the impulses
 (engine.physics.tuning_kernel, contact_tuning.drift's one rule) and the split-impulse
 push-out (island_kernel.push_eliminated, from the same elimination) holds the joints'
 rows at 0, so it does not pull the joints apart, and moves the bodies at a bounded speed.
@@ -30,8 +31,8 @@ from engine.physics.rattle_kernel import rotate_all
 from engine.physics.restitution_kernel import collision_passes
 from engine.physics.tuning_kernel import bounded_into, drift_into
 
-ITERATIONS = 120   # Gauss-Seidel passes at most (over-relaxed: island_kernel.SCHUR_OMEGA), where the direct
-                   # answer slides or leaves a row behind ...
+ITERATIONS = 120   # Gauss-Seidel passes at most (over-relaxed: island_kernel.SCHUR_OMEGA; Newton's method after
+                   # island_kernel.NEWTON_AFTER of them), where the direct answer slides or leaves a row behind ...
 WARM_ITERATIONS = 50  # ... and where last step's impulses of the same system start them
 TOLERANCE = 1e-10  # impulse change (N s) under which the passes stop
 

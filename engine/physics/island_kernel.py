@@ -16,6 +16,7 @@ from numba import njit
 
 from engine.physics.island_active import active_set, direct
 from engine.physics.island_direct import eliminate, joints_back, regularisation
+from engine.physics.island_newton import newton
 from engine.physics.joint_kernels import spread, times, weighted
 from engine.physics.row_sweep import contact_bounds, dense_sweep, inverse_diagonal, project, sweep
 
@@ -25,6 +26,12 @@ OMEGA = 1.3   # the coupled system's passes over-relaxed: on a falling ragdoll's
 SCHUR_OMEGA = 1.3  # the passes on the contacts' Schur complement (joints eliminated): on a falling ragdoll's
                    # systems 120 leave the median impulse 3e-6 of the largest from the answer (3e-2 after
                    # 120 velocity-form passes over every row)
+NEWTON_AFTER = 20    # passes on the Schur complement before Newton's method (island_newton) finishes them
+                     # (by then the rows that push and the contacts that slide are mostly found), and as
+                     # many again before its second try where the first does not get there ...
+NEWTON_STEPS = 8     # ... each try's steps and factors at most (a falling ragdoll's 222 systems that leave the
+NEWTON_FACTORS = 2   # direct answer, measured: 15 converge in the passes alone, 193 in the first try, 11 in the
+                     # second, 3 in neither, their passes running on to the cap)
 
 
 @njit(cache=True)
@@ -191,7 +198,10 @@ def schur_gauss_seidel(schur, rc, lam, m, mu, iterations, tol, omega=1.0):
     eliminated exactly: engine.physics.island_direct.eliminate), improving the m
     contacts' and limits' `lam` (3 m,) in place with the dense form of the one row update
     (row_sweep.dense_sweep) over the rows anything moves (`live`; the others' impulses
-    0). Returns the passes run (stops when no impulse changes by more than tol)."""
+    0); after NEWTON_AFTER passes (and again after twice as many) Newton's method takes
+    their answer the rest of the way (engine.physics.island_newton: the passes' own fixed
+    point, to max |F| < tol), the passes going on from its best point where it does not. Returns the passes
+    run (stops when no impulse changes by more than tol)."""
     rows = live(schur, m)
     n = len(rows)
     lo, hi, bound, mus = contact_bounds(3 * m, m, mu)
@@ -217,6 +227,11 @@ def schur_gauss_seidel(schur, rc, lam, m, mu, iterations, tol, omega=1.0):
         r[p] = acc
     passes = iterations
     for it in range(iterations):
+        if it % NEWTON_AFTER == 0 and 0 < it <= 2 * NEWTON_AFTER and newton(
+                s, r, x, inv_d, c_lo, c_hi, c_bound, c_mu, tol, NEWTON_STEPS, NEWTON_FACTORS):
+            x = project(x, c_lo, c_hi, c_bound, c_mu)
+            passes = it
+            break
         if dense_sweep(s, r, x, inv_d, c_lo, c_hi, c_bound, c_mu, omega) < tol:
             passes = it + 1
             break
