@@ -3,17 +3,18 @@ engine.physics.island_kernel's cached kernels: after editing, delete
 `engine/physics/__pycache__/*.nb[ic]`).
 
 On a falling ragdoll's Schur complement (the joints eliminated, the limits coupled through
-them) projected Gauss-Seidel needs some 200 passes to its answer and 120 leave up to a tenth
-of an impulse off; Newton's method on the same answer, the passes' fixed point, gets there
-in a few steps once some passes have found which rows push and which contacts slide. The
-fixed point is x = P(x + D^-1 (rhs - S x)) (D: S's diagonal; P: each normal >= 0, each
-contact's two tangents scaled into the disc of mu times its normal: row_sweep's one rule),
-the natural map F(x) = x - P(...) is zero there, and `newton` drives it to zero with the
-one friction model unchanged: a sliding contact's friction on the disc's edge, along D^-1
+them) projected Gauss-Seidel needs some 200 passes to its answer (120 left the impulses a
+median 5e-7 of the largest off, up to 0.4 in a few systems where the passes cycle);
+Newton's method on the same answer, the passes' fixed point, gets there in a few steps
+once some passes have found which rows push and which contacts slide. The fixed point is
+x = P(x + D^-1 (rhs - S x)) (D: S's diagonal; P: each normal >= 0, each contact's two
+tangents scaled into the disc of mu times its normal: row_sweep's one rule), the natural
+map F(x) = x - P(...) is zero there, and `newton` drives it to zero with the one
+friction model unchanged: a sliding contact's friction on the disc's edge, along D^-1
 times its tangent residual. Its Jacobian (`jacobian`) is factored (`lu_factor`) and kept
-while the rows' states stay and each step cuts the error tenfold (a chord step costs a
-pass; a factor some thirty), in plain loops like the rest (no BLAS: the same bits on any
-machine)."""
+while the rows' states stay and each step cuts sum F^2 tenfold (SLOW; measured, a chord
+step costs some eight passes, a factor some thirty), in plain loops like the rest (no
+BLAS: the same bits on any machine)."""
 
 from __future__ import annotations
 
