@@ -123,18 +123,19 @@ def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, rep
     stages run (front_args')."""
     from engine.physics.jointed_contacts import front_and_direct
 
-    args = front_args(c, b, h, limits, held, joints, gravity, reproject, b.x, b.q, b.v, b.w, front_and_direct)
+    fixed = front_fixed(c, b, h, limits, held, joints, gravity, reproject, front_and_direct)
+    args = front_args(c, b.x, b.q, b.v, b.w, fixed)
     return None if args is None else front_results(c, front_and_direct(*args), reproject)
 
 
-def front_args(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, reproject, x, q, v, w,
-               kernel) -> tuple | None:
-    """jointed_contacts.front_and_direct's arguments for the bodies' state x, q, v, w (the
-    arrays it writes in place), the joints put back in the call where `reproject` is an
-    integrators.Reprojection; None where the separate stages run (no collisions, no
-    limits, the broadphase's order not made yet, or a box among the shapes: its pairs
-    are found apart). `kernel`: the compiled call they are for (its cold-cache notice)."""
-    if not c.collisions or c.cache.get("boxes"):
+def front_fixed(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, reproject, kernel) -> tuple | None:
+    """The parts of jointed_contacts.front_and_direct's arguments that stay put over a
+    frame's sub-steps (the shapes, materials, limits, joints and settings, in four runs of
+    its arguments; `front_args` adds the state and what the last sub-step left), the
+    joints put back in the call where `reproject` is an integrators.Reprojection; None
+    where the separate stages run (no collisions, no limits, the broadphase's order not
+    made yet). `kernel`: the compiled call they are for (its cold-cache notice)."""
+    if not c.collisions:
         return None
     lims = world_limits(limits)
     if not _order_kept(c, len(b)) or lims is None or lims[0] is lims[1] is None:
@@ -145,18 +146,31 @@ def front_args(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity,
         c.cache["announced"] = True
         _announce(kernel, joints)
     f = np.ascontiguousarray
-    isl = c.islands
     cons = _NO_CONS if joints is None or not len(joints.kind) else arrays(joints)
-    old = c.cache.get("coupled") or _NO_SYSTEM
-    kernel_args = getattr(reproject, "kernel_args", None)   # integrators.Reprojection: put back in the call
+    kernel_args = getattr(reproject, "kernel_args", None)
     project = None if kernel_args is None or joints is None else kernel_args()
-    return (q, x, w, f(b.inv_mass, dtype=float), f(c.kind, dtype=np.int64), f(c.half, dtype=float),
-            f(c.radius, dtype=float), f(c.height, dtype=float), f(c.group, dtype=np.int64), c.broad.orders,
-            c.broad.skip_keys, GROW, c.floor, MARGIN, *limit_arrays(*lims), LIMIT_MARGIN, float(REACH * h),
-            isl.label, isl.split, isl.links, held, cons, DIRECT_ROWS, c.mu, float(c.friction),
-            f(c.restitution, dtype=float), v, f(b.inertia, dtype=float), h, _drift_cap(gravity, h), TUNE,
-            old["key"], old["point"], old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS,
-            cc.WARM_ITERATIONS, cc.TOLERANCE, project is not None, *(project or NO_PROJECTION))
+    shapes = (f(b.inv_mass, dtype=float), f(c.kind, dtype=np.int64), f(c.half, dtype=float), f(c.radius, dtype=float),
+              f(c.height, dtype=float), f(c.group, dtype=np.int64), c.broad.orders, c.broad.skip_keys, GROW, c.floor,
+              MARGIN, *limit_arrays(*lims), LIMIT_MARGIN, float(REACH * h))
+    rules = (held, cons, DIRECT_ROWS, c.mu, float(c.friction), f(c.restitution, dtype=float))
+    step = (f(b.inertia, dtype=float), h, _drift_cap(gravity, h), TUNE)
+    solve = (WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE, project is not None,
+             *(project or NO_PROJECTION))
+    return shapes, rules, step, solve
+
+
+def front_args(c: Colliders, x, q, v, w, fixed) -> tuple | None:
+    """front_and_direct's arguments: the bodies' state x, q, v, w (the arrays it writes in
+    place), the kept islands and last sub-step's direct system between the runs of
+    `fixed` (front_fixed's); None where the separate stages run (`fixed` None, or a box
+    among the shapes: its pairs are found apart)."""
+    if fixed is None or c.cache.get("boxes"):
+        return None
+    shapes, rules, step, solve = fixed
+    isl = c.islands
+    old = c.cache.get("coupled") or _NO_SYSTEM
+    return ((q, x, w) + shapes + (isl.label, isl.split, isl.links) + rules + (v,) + step
+            + (old["key"], old["point"], old["lam"]) + solve)
 
 
 def front_results(c: Colliders, out: tuple, reproject) -> tuple | None:

@@ -90,6 +90,7 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
     b = w.bodies
     shapes = w.colliders is not None and len(b) > 0
     one_call = w.integrator is integrators.rattle and len(live.joints.kind) > 0   # a jointed world's sub-step
+    frame: dict = {}   # the one call's arguments that stay put over this frame's sub-steps
     if len(w.motors):
         from engine.physics.motor_step import drive
     with np.errstate(all="ignore"):  # a body gone non-finite is reported by index
@@ -98,7 +99,7 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
                 forces()
             if len(w.motors):
                 drive(w, h, live.joints)
-            if shapes and one_call and _one_call(w, h, live):
+            if shapes and one_call and _one_call(w, h, live, frame):
                 continue
             if shapes:
                 x0, q0 = b.x.copy(), b.q.copy()
@@ -108,7 +109,7 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
                 contacts_and_joints(w, h, live)
 
 
-def _one_call(w, h: float, live: awake.Awake) -> bool:
+def _one_call(w, h: float, live: awake.Awake, frame: dict) -> bool:
     """A RATTLE world's sub-step with joints from the integrator on in one compiled call
     (the same kernels in the same order as the stages): where its contacts' front runs
     compiled (contacts.front_args: a ragdoll's) to the direct solve (engine.physics.
@@ -117,7 +118,8 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     The rest of the sub-step (iterative islands, a fast body's sweep, contacts where
     bodies are near) as the stages do it. False, with nothing changed, where the stages
     are to run instead (neither fits; a split step remembered, or SHAKE failing now:
-    integrators.rattle splits it)."""
+    integrators.rattle splits it). `frame`: the call's arguments that stay put over the
+    frame's sub-steps (contacts.front_fixed's), made at its first."""
     from engine.physics import contacts, jointed_contacts, jointed_step
     from engine.physics.joint_solver import JointSolver
 
@@ -130,8 +132,10 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     x, q, v, wv = rattle[-4:]
     limits = [live.limits, live.cones]
     fast, near = ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h, w.jointed), ccd.near_args(c)
-    front = contacts.front_args(c, b, h, limits, live.jointed, j, p.gravity, reproject, x, q, v, wv,
-                                jointed_contacts.sub_step)
+    if "front" not in frame:   # what stays put over the frame's sub-steps, made at its first
+        frame["front"] = contacts.front_fixed(c, b, h, limits, live.jointed, j, p.gravity, reproject,
+                                              jointed_contacts.sub_step)
+    front = contacts.front_args(c, x, q, v, wv, frame["front"])
     out = None
     if front is not None:
         done, _, outcome, out = jointed_contacts.sub_step(rattle, fast, near, front)
