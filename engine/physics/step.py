@@ -116,9 +116,10 @@ def _one_call(w, h: float, live: awake.Awake, frame: dict) -> bool:
     jointed_contacts.sub_step); without limits or a floor (a hanging chain) to the
     broadphase (engine.physics.jointed_step.sub_step: nothing near, nothing more to do).
     The rest of the sub-step (iterative islands, a fast body's sweep, contacts where
-    bodies are near) as the stages do it. False, with nothing changed, where the stages
-    are to run instead (neither fits; a split step remembered, or SHAKE failing now:
-    integrators.rattle splits it). `frame`: the call's arguments that stay put over the
+    bodies are near) as the stages do it. False where the stages are to run instead
+    (neither fits; a split step remembered, or SHAKE failing now: integrators.rattle
+    splits it), with no state changed that they read (the joints' kept factorisation,
+    a cache keyed by the configuration, may have been made again). `frame`: the call's arguments that stay put over the
     frame's sub-steps (contacts.front_fixed's), made at its first."""
     from engine.physics import contacts, jointed_contacts, jointed_step
     from engine.physics.joint_solver import JointSolver
