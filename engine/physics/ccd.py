@@ -59,12 +59,11 @@ def maybe_fast(kind, half, radius, height, inv_mass, x, x0, q, q0, w, h, turning
             continue
         if k == BOX:
             inner = min(half[i, 0], half[i, 1], half[i, 2])
-            outer = np.sqrt(half[i, 0] ** 2 + half[i, 1] ** 2 + half[i, 2] ** 2)
         elif k == SPHERE or k == CAPSULE:
             inner = radius[i]
-            outer = 0.5 * height[i] + radius[i] if k == CAPSULE else radius[i]
         else:
             continue
+        outer = outer_of(kind, half, radius, height, i)
         if inner <= 0.0:
             continue
         d0, d1, d2 = x[i, 0] - x0[i, 0], x[i, 1] - x0[i, 1], x[i, 2] - x0[i, 2]
@@ -81,13 +80,33 @@ def maybe_fast(kind, half, radius, height, inv_mass, x, x0, q, q0, w, h, turning
     return out[:count], inners[:count], outers[:count]
 
 
+@njit(cache=True)
+def outer_of(kind, half, radius, height, i) -> float:
+    """Body i's farthest point from its centre (outer_radius's rule, compiled): a box's half
+    diagonal, a capsule's half height plus radius, a sphere's radius, 0 for no shape."""
+    k = kind[i]
+    if k == BOX:
+        return np.sqrt(half[i, 0] ** 2 + half[i, 1] ** 2 + half[i, 2] ** 2)
+    if k == CAPSULE:
+        return 0.5 * height[i] + radius[i]
+    if k == SPHERE:
+        return radius[i]
+    return 0.0
+
+
 def fast_args(c: Colliders, inv_mass: np.ndarray, x: np.ndarray, x0: np.ndarray, q: np.ndarray, q0: np.ndarray | None,
               w: np.ndarray, h: float, jointed: np.ndarray | None) -> tuple:
     """maybe_fast's arguments for bodies moved from (x0, q0) to (x, q) with angular
     velocity w this step of h; a jointed body's turn is not swept (`sweep`)."""
-    turning = np.full(len(x), q0 is not None) if jointed is None or q0 is None else ~jointed
+    turning = _turning(len(x), q0, jointed)
     return (c.kind, c.half, c.radius, c.height, inv_mass, x, x0, q, q if q0 is None else q0, w, float(h), turning,
             _NO_IDS, _NO_RADII)
+
+
+def _turning(n: int, q0: np.ndarray | None, jointed: np.ndarray | None) -> np.ndarray:
+    """Which of n bodies the sweep turns back too: all where a start orientation is given,
+    none where not, and never a jointed body."""
+    return np.full(n, q0 is not None) if jointed is None or q0 is None else ~jointed
 
 
 def turn(q0: np.ndarray, q1: np.ndarray, spin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -110,12 +129,11 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     its motion bound |dx| + |turn| r_max exceeds its inner radius (a sphere's turning is
     not motion). Jointed bodies are swept along their travel only: turning one body of a
     ragdoll back alone would wrench its joints and limits open."""
-    args = fast_args(c, b.inv_mass, b.x, x0, b.q, q0, b.w, h, jointed)
-    turning = args[11]
-    fast, inner_of, outer_of = maybe_fast(*args)
+    turning = _turning(len(b.x), q0, jointed)
+    fast, inner_of, outers = maybe_fast(*fast_args(c, b.inv_mass, b.x, x0, b.q, q0, b.w, h, jointed))
     if len(fast):
-        near = _near(c, b, x0, fast, outer_of)
-        fast, inner_of, outer_of = fast[near], inner_of[near], outer_of[near]
+        near = _near(c, b, x0, fast, outers)
+        fast, inner_of, outers = fast[near], inner_of[near], outers[near]
     if not len(fast):   # the usual step: nothing fast, nothing more to make
         return fast
     d = b.x - x0
@@ -126,7 +144,7 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     if q0 is not None:   # the wound turn only for the few that may be fast
         axis[fast], angle[fast] = turn(q0[fast], b.q[fast], b.w[fast] * h)
     spin = np.zeros(len(d))
-    spin[fast] = np.where(c.kind[fast] == SPHERE, 0.0, np.abs(angle[fast]) * outer_of)
+    spin[fast] = np.where(c.kind[fast] == SPHERE, 0.0, np.abs(angle[fast]) * outers)
     hit = []
     for i in fast.tolist():
         swept_turn = q0 is not None and c.kind[i] != SPHERE and turning[i]
@@ -172,14 +190,7 @@ def near_mask(kind, half, radius, height, inv_mass, bullet, floor, collisions, x
     for k in range(len(kind)):
         if not collisions or kind[k] < 0 or inv_mass[k] != 0.0:
             continue
-        if kind[k] == BOX:
-            reach[count] = np.sqrt(half[k, 0] ** 2 + half[k, 1] ** 2 + half[k, 2] ** 2)
-        elif kind[k] == CAPSULE:
-            reach[count] = 0.5 * height[k] + radius[k]
-        elif kind[k] == SPHERE:
-            reach[count] = radius[k]
-        else:
-            reach[count] = 0.0
+        reach[count] = outer_of(kind, half, radius, height, k)
         targets[count] = k
         count += 1
     out = np.zeros(len(fast), dtype=np.bool_)
