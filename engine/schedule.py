@@ -64,7 +64,8 @@ class Schedule:
                                   f"stage '{stage_of(impl.function)}' (stages: {', '.join(STAGES)})")
         self.stages: list[tuple[str, list]] = [
             (s, [i for i in impls if stage_of(i.function) == s]) for s in STAGES]
-        self._calls = [(impl.function, tuple(impl.argnames)) for _, group in self.stages for impl in group]
+        self._calls = [(impl.function, None if tuple(impl.argnames) == _APP_DT else tuple(impl.argnames))
+                       for _, group in self.stages for impl in group]   # None: the step takes (app, dt)
 
     def run(self, app, dt: float) -> None:
         """One fixed step: every stage's implementations, in order (most take (app, dt),
@@ -72,7 +73,7 @@ class Schedule:
         kwargs = {"app": app, "dt": dt}
         with self.plugins.blaming("fixed_update", app):
             for fn, names in self._calls:
-                if names == _APP_DT:
+                if names is None:
                     fn(app, dt)
                 else:
                     fn(*[kwargs[n] for n in names])
