@@ -160,13 +160,13 @@ def _ragdoll_to_sleep():
 
 def test_the_ragdoll_lying_still_sleeps_whole_and_does_not_move(ragdoll):
     """Hit at about 0.5 s (frame 32), he settles and falls asleep whole after frame 150
-    and by frame 340 (his contacts' passes finished by Newton's method, engine.physics.
+    and by frame 250 (his contacts' passes finished by Newton's method, engine.physics.
     island_newton: still by about frame 150, asleep at 188; with 120 passes alone their
     unconverged friction kept him creeping at 0.1 rad/s to about 4 s); asleep, his 16 joints and their
     limits are out of the step, and not a bit of his pose changes over 30 frames."""
     app, slept, _ = ragdoll
     ps, st = app.resources.physics, app.resources.ragdolls[0]
-    assert 150 < slept <= 340
+    assert 150 < slept <= 250   # 278 with the passes alone: the bound catches losing Newton's finish
     live = view(ps)
     assert len(live.joints.kind) == 0 and not live.jointed[st.index].any()
     assert (live.limits is None or not len(live.limits)) and (live.cones is None or not len(live.cones))
