@@ -8,15 +8,12 @@ integrators.rattle, and the split remembered: the stages from then on)."""
 from __future__ import annotations
 
 import collections
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from engine.physics import jointed_step, step
 from engine.physics.world import World
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _chain(post: bool, radius: float = 0.02, speed: float = 4.0, substeps: int = 4) -> World:
