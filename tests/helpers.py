@@ -136,3 +136,18 @@ def island_rows(ia, ib, lin, ang_a, ang_b, resp_a, resp_b, inv_m, inv_i, n_b: in
     rows = ik.sides(ia.astype(np.int64), ib.astype(np.int64), lin, ang_a, ang_b, resp_a, resp_b, inv_m,
                     np.ascontiguousarray(jb), side, np.ascontiguousarray(inv_i))
     return Island(*rows, ik.delassus(*rows), len(ia), n_b + 1)
+
+
+def spy(monkeypatch, owner, name: str, keep=lambda out: out) -> list:
+    """owner.name replaced (through `monkeypatch`) by a wrapper that calls the real one and
+    appends keep(its result) to the list returned: what a stage was asked or answered."""
+    real = getattr(owner, name)
+    seen: list = []
+
+    def wrapped(*args, **kwargs):
+        out = real(*args, **kwargs)
+        seen.append(keep(out))
+        return out
+
+    monkeypatch.setattr(owner, name, wrapped)
+    return seen

@@ -8,16 +8,14 @@ box goes back to the stages apart."""
 from __future__ import annotations
 
 import copy
-from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import ROOT, spy
 
 import engine.physics.contacts as contacts
 from engine.physics import collide, islands, joint_kernels, near_limits
 from engine.physics.world import World
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _apart(c, b, limits, held, joints, reach):
@@ -107,15 +105,7 @@ def test_a_ragdoll_runs_the_same_with_its_sub_step_in_one_call(monkeypatch):
     most sub-steps itself."""
     from engine.physics import jointed_contacts, jointed_step
 
-    seen = []
-    real = jointed_contacts.sub_step
-
-    def counted(*a):
-        out = real(*a)
-        seen.append(out[0])
-        return out
-
-    monkeypatch.setattr(jointed_contacts, "sub_step", counted)
+    seen = spy(monkeypatch, jointed_contacts, "sub_step", lambda out: out[0])
     one = _ragdoll_frames(110, True, one_call=True)
     monkeypatch.undo()
     apart = _ragdoll_frames(110, False)

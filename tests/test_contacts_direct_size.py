@@ -7,28 +7,18 @@ direct."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
+from helpers import ROOT, spy
 
 import engine.physics.contacts as contacts
 from engine.physics.constraints import joint_gaps
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize(("links", "direct"), [(60, False), (10, True)])
 def test_a_long_chain_on_the_floor_is_swept_iteratively_and_lies_on_it(links, direct, monkeypatch):
     from engine.run.app import App
 
-    sizes = []
-    real = contacts._direct_rows
-
-    def measured(*a):
-        sizes.append(real(*a))
-        return sizes[-1]
-
-    monkeypatch.setattr(contacts, "_direct_rows", measured)
+    sizes = spy(monkeypatch, contacts, "_direct_rows")
     app = App.load(str(ROOT / "games/chain.yaml"), [f"chain.links={links}", "physics.floor=true",
                                                     "chain.release_angle=60", "chain.anchor=[0.0, 0.8, 0.0]"])
     for _ in range(240):

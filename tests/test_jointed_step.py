@@ -11,6 +11,7 @@ import collections
 
 import numpy as np
 import pytest
+from helpers import spy
 
 from engine.physics import jointed_step, step
 from engine.physics.world import World
@@ -40,15 +41,7 @@ def _run(case: str, one_call: bool, seen: collections.Counter | None = None) -> 
     mp = pytest.MonkeyPatch()
     if not one_call:
         mp.setattr(step, "_one_call", lambda *a: False)
-    if seen is not None:
-        real = jointed_step.sub_step
-
-        def counted(*a):
-            out = real(*a)
-            seen.update([out[0]])
-            return out
-
-        mp.setattr(jointed_step, "sub_step", counted)
+    outcomes = spy(mp, jointed_step, "sub_step", lambda out: out[0]) if seen is not None else []
     try:
         w = _chain(**CASES[case])
         states = []
@@ -57,6 +50,8 @@ def _run(case: str, one_call: bool, seen: collections.Counter | None = None) -> 
             states.append(np.concatenate([w.bodies.x.ravel(), w.bodies.q.ravel(), w.bodies.v.ravel()]))
     finally:
         mp.undo()
+    if seen is not None:
+        seen.update(outcomes)
     return states
 
 
