@@ -151,3 +151,21 @@ def spy(monkeypatch, owner, name: str, keep=lambda out: out) -> list:
 
     monkeypatch.setattr(owner, name, wrapped)
     return seen
+
+
+def a_call_a_sub_step(monkeypatch) -> None:
+    """engine.physics.step's ragdoll call (step._many_calls) made a sub-step at a time, as
+    where a force comes between sub-steps, through `monkeypatch`."""
+    from engine.physics import step
+
+    real = step._many_calls
+    monkeypatch.setattr(step, "_many_calls", lambda w, h, live, frame, count: real(w, h, live, frame, 1))
+
+
+def no_sub_step_calls(monkeypatch) -> None:
+    """engine.physics.step with neither compiled sub-step call (step._many_calls, _one_call),
+    through `monkeypatch`: every sub-step runs the stages."""
+    from engine.physics import step
+
+    monkeypatch.setattr(step, "_many_calls", lambda *a: None)
+    monkeypatch.setattr(step, "_one_call", lambda *a: False)

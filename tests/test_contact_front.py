@@ -11,7 +11,7 @@ import copy
 
 import numpy as np
 import pytest
-from helpers import ROOT, spy
+from helpers import ROOT, a_call_a_sub_step, no_sub_step_calls, spy
 
 import engine.physics.contacts as contacts
 from engine.physics import collide, islands, joint_kernels, near_limits
@@ -39,11 +39,12 @@ def _same(got, want) -> None:
         assert x.dtype == y.dtype and np.array_equal(x, y)
 
 
-def _ragdoll_frames(frames: int, front: bool, check: bool = False, one_call: bool = False) -> list:
+def _ragdoll_frames(frames: int, front: bool, check: bool = False, one_call: bool = False,
+                    many: bool = False) -> list:
     """The ragdoll's states over `frames` frames: with the front's compiled call (`front`)
-    or the stages apart, and the whole sub-step in one call (`one_call`: step._one_call)
-    or not; `check`: each sub-step's front held against the stages apart."""
-    from engine.physics import step
+    or the stages apart, and the sub-steps in compiled calls (`one_call`: step.
+    _many_calls, a frame's in one where `many`, else a call each) or not; `check`: each
+    sub-step's front held against the stages apart."""
     from engine.run.app import App
 
     app = App.load(str(ROOT / "games/ragdoll.yaml"))
@@ -68,7 +69,9 @@ def _ragdoll_frames(frames: int, front: bool, check: bool = False, one_call: boo
 
     mp = pytest.MonkeyPatch()
     if not one_call:
-        mp.setattr(step, "_one_call", lambda *a: False)
+        no_sub_step_calls(mp)
+    elif not many:
+        a_call_a_sub_step(mp)
     if not front:
         mp.setattr(contacts, "_front", lambda *a: None)
     if check:   # the step imports contacts.solve as it runs
@@ -99,13 +102,13 @@ def test_a_ragdoll_runs_the_same_with_the_stages_apart():
 
 
 def test_a_ragdoll_runs_the_same_with_its_sub_step_in_one_call(monkeypatch):
-    """engine.physics.jointed_contacts.sub_step (RATTLE, the fast test and the contacts'
-    front to the direct solve in one call) against the stages fully apart (no one call,
-    no front), bit for bit over the hit, the fall and the landing; the one call solved
-    most sub-steps itself."""
-    from engine.physics import jointed_contacts, jointed_step
+    """A sub-step a call (engine.physics.jointed_frame.sub_steps of one: RATTLE, the fast
+    test, the contacts' front to the direct solve and the iterative islands) against the
+    stages fully apart (no call, no front), bit for bit over the hit, the fall and the
+    landing; the call finished most sub-steps itself."""
+    from engine.physics import jointed_frame, jointed_step
 
-    seen = spy(monkeypatch, jointed_contacts, "sub_step", lambda out: out[0])
+    seen = spy(monkeypatch, jointed_frame, "sub_steps", lambda out: out[1])
     one = _ragdoll_frames(110, True, one_call=True)
     monkeypatch.undo()
     apart = _ragdoll_frames(110, False)
@@ -114,10 +117,26 @@ def test_a_ragdoll_runs_the_same_with_its_sub_step_in_one_call(monkeypatch):
     assert seen.count(jointed_step.SOLVED) > 300
 
 
+def test_a_ragdoll_runs_the_same_with_a_frames_sub_steps_in_one_call(monkeypatch):
+    """engine.physics.jointed_frame.sub_steps (a frame's sub-steps in one call, the ball's
+    iterative island and the kept islands, direct system and warm start carried between
+    them) against one call a sub-step, bit for bit over the hit, the fall and the landing;
+    it finished most frames whole, and handed a sub-step back only where it could not."""
+    from engine.physics import jointed_frame
+
+    done = spy(monkeypatch, jointed_frame, "sub_steps", lambda out: (out[0], out[1]))
+    many = _ragdoll_frames(110, True, one_call=True, many=True)
+    monkeypatch.undo()
+    one = _ragdoll_frames(110, True, one_call=True)
+    for a, b in zip(many, one, strict=True):
+        assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    whole = sum(1 for n, _ in done if n == 4)
+    assert whole > 70, done   # he is limp from the hit at frame 32
+
+
 def test_a_box_among_the_pairs_sends_the_stages_apart():
     """A pair of spheres on a limited ball joint falling onto a box: the front sees the
     box's pair, says so once (Colliders.cache), and the run is the stages' own."""
-    from engine.physics import step
 
     def run(front: bool):
         w = World(substeps=2)
@@ -127,7 +146,7 @@ def test_a_box_among_the_pairs_sends_the_stages_apart():
         mp = pytest.MonkeyPatch()
         if not front:
             mp.setattr(contacts, "_front", lambda *a: None)
-            mp.setattr(step, "_one_call", lambda *a: False)
+            no_sub_step_calls(mp)
         try:
             for _ in range(40):
                 w.step(1 / 60)

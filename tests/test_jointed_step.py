@@ -11,9 +11,9 @@ import collections
 
 import numpy as np
 import pytest
-from helpers import spy
+from helpers import no_sub_step_calls, spy
 
-from engine.physics import jointed_step, step
+from engine.physics import jointed_step
 from engine.physics.world import World
 
 
@@ -40,7 +40,7 @@ CASES = {"hanging": dict(post=False), "post": dict(post=True, radius=0.01),
 def _run(case: str, one_call: bool, seen: collections.Counter | None = None) -> list:
     mp = pytest.MonkeyPatch()
     if not one_call:
-        mp.setattr(step, "_one_call", lambda *a: False)
+        no_sub_step_calls(mp)
     outcomes = spy(mp, jointed_step, "sub_step", lambda out: out[0]) if seen is not None else []
     try:
         w = _chain(**CASES[case])

@@ -343,13 +343,12 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     n = len(b)
     f = np.ascontiguousarray
     old = c.cache.get("warm") or _NO_WARM
-    cap = _drift_cap(gravity, h)
+    materials, masses, settings = iterative_fixed(c, b, h, gravity)
+    cap = settings[5]
     if not c.cache.get("unsettled"):   # the whole sub-step in one call where every island converges
         settled, *warm, q, touched = ik.step(
             skip, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float), f(con.depth, dtype=float),
-            label, c.mu, float(c.friction), f(c.restitution, dtype=float), TUNE, b.x, rot, b.v, b.w,
-            f(b.q, dtype=float), f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), *old, WARM_REACH, h,
-            TOLERANCE, BUDGET, ITERATIONS, cap, PUSH_SPEED)
+            label, *materials, b.x, rot, b.v, b.w, f(b.q, dtype=float), *masses, *old, *settings)
         if settled:
             b.q = q
             c.cache["warm"] = tuple(warm)
@@ -384,3 +383,42 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
 
 
 _NO_WARM = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)))   # no last step to start from
+
+
+def iterative_fixed(c: Colliders, b: Bodies, h: float, gravity) -> tuple:
+    """iterative_kernel.step's arguments that stay put over a frame's sub-steps, in its
+    three runs: the materials (after the labels), the masses (after the state) and the
+    settings (after the warm start: reach, h, tolerance, budget, passes, drift cap, push)."""
+    f = np.ascontiguousarray
+    return ((c.mu, float(c.friction), f(c.restitution, dtype=float), TUNE),
+            (f(b.inv_mass, dtype=float), f(b.inertia, dtype=float)),
+            (WARM_REACH, h, TOLERANCE, BUDGET, ITERATIONS, _drift_cap(gravity, h), PUSH_SPEED))
+
+
+def carried(c: Colliders) -> tuple | None:
+    """What a sub-step hands the next, as jointed_frame.sub_steps carries it: the kept
+    islands' label, split and links, the last direct system's key, points and impulses,
+    the iterative islands' warm start (keys, anchors, impulses), and whether those islands
+    are solved apart (unsettled); None where a box among the pairs sends the stages apart."""
+    if c.cache.get("boxes"):
+        return None
+    isl, old = c.islands, c.cache.get("coupled") or _NO_SYSTEM
+    return ((isl.label, isl.split, isl.links, old["key"], old["point"], old["lam"], *(c.cache.get("warm") or _NO_WARM)),
+            bool(c.cache.get("unsettled")))
+
+
+def carry(c: Colliders, kept: tuple, replaced: bool, warm: int, con: tuple) -> None:
+    """`carried`'s state back from sub-steps a compiled caller made (`replaced`: the direct
+    system is new; `warm`: jointed_frame's SET or GONE for the warm start), with the last
+    sub-step's contacts (a, b, point, normal, depth) for inspection, as `finish` leaves them."""
+    from engine.physics.jointed_frame import GONE, SET
+
+    isl = c.islands
+    isl.label, isl.split, isl.links = kept[:3]
+    if replaced:
+        c.cache["coupled"] = {"key": kept[3], "point": kept[4], "lam": kept[5]}
+    if warm == SET:
+        c.cache["warm"] = tuple(kept[6:])
+    elif warm == GONE:
+        c.cache.pop("warm", None)
+    c.cache["contacts"] = Contacts(*con)

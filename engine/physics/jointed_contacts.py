@@ -31,12 +31,12 @@ def sub_step(rattle, fast, near, contacts):
     SOLVED; else empty ones)."""
     done, iters, outcome = rattle_and_fast(rattle, fast, near)
     if done != NOTHING:
-        return done, iters, outcome, _nothing()
+        return done, iters, outcome, nothing()
     return SOLVED, iters, outcome, front_and_direct(*contacts)
 
 
 @njit(cache=True)
-def _nothing():
+def nothing():
     """front_and_direct's results where it did not run: nothing found, no islands."""
     e_i, e_f, e_b = np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.bool_)
     e_3 = np.zeros((0, 3))

@@ -46,10 +46,10 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax_islands; the direct islands' push "
               "island_kernel.push_eliminated, the joints' rows held; contact_tuning). The iterative islands' "
               "stages run as two compiled calls (iterative_kernel), the direct islands' as one "
-              "(coupled_kernel.picked). A ragdoll's sub-step runs from the integrator to here in one compiled call "
-              "(jointed_contacts.sub_step), its iterative islands after it; a jointed world without limits or a "
-              "floor (a hanging chain) from the integrator to the pairs (jointed_step.sub_step), the rest only "
-              "where something is near", True),
+              "(coupled_kernel.picked). A ragdoll's sub-steps run from the integrator to here, iterative islands "
+              "included, all of a frame's in one compiled call (jointed_frame.sub_steps; a call each where a force "
+              "or motor comes between them); a jointed world without limits or a floor (a hanging chain) from the "
+              "integrator to the pairs (jointed_step.sub_step), the rest only where something is near", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands (contacts, "
               "joined by joints, springs and motors: sleep.links) still for a second sleep whole, a marked "
               "one split first, an island with a motor never (sleep.after_frame); with sleep off, every "
@@ -86,81 +86,137 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
 
 
 def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
-    """The stages from forces to relax, `substeps` times, on the joints and limits `live`."""
+    """The stages from forces to relax, `substeps` times, on the joints and limits `live`:
+    a ragdoll's as many at a time as its compiled call takes (all where no force or motor
+    comes between them, `_many_calls`), a hanging chain's a call each (`_one_call`)."""
     b = w.bodies
     shapes = w.colliders is not None and len(b) > 0
-    one_call = w.integrator is integrators.rattle and len(live.joints.kind) > 0   # a jointed world's sub-step
+    one_call = shapes and w.integrator is integrators.rattle and len(live.joints.kind) > 0   # a jointed world's
     frame: dict = {}   # the one call's arguments that stay put over this frame's sub-steps
+    between = forces is not None or len(w.motors) > 0   # a force or a motor's rows before each sub-step
     if len(w.motors):
         from engine.physics.motor_step import drive
     with np.errstate(all="ignore"):  # a body gone non-finite is reported by index
-        for _ in range(substeps):
+        s = 0
+        while s < substeps:
             if forces is not None:
                 forces()
             if len(w.motors):
                 drive(w, h, live.joints)
-            if shapes and one_call and _one_call(w, h, live, frame):
-                continue
+            if one_call:
+                done = _many_calls(w, h, live, frame, 1 if between else substeps - s)
+                if done is None and _one_call(w, h, live, frame):
+                    done = 1
+                if done:
+                    s += done
+                    continue
             if shapes:
                 x0, q0 = b.x.copy(), b.q.copy()
             w.integrator(b, live.joints, w.params, h)
             if shapes:
                 ccd.sweep(w.colliders, b, x0, q0, h, w.jointed)
                 contacts_and_joints(w, h, live)
+            s += 1
 
 
 def _one_call(w, h: float, live: awake.Awake, frame: dict) -> bool:
-    """A RATTLE world's sub-step with joints from the integrator on in one compiled call
-    (the same kernels in the same order as the stages): where its contacts' front runs
-    compiled (contacts.front_args: a ragdoll's) to the direct solve (engine.physics.
-    jointed_contacts.sub_step); without limits or a floor (a hanging chain) to the
-    broadphase (engine.physics.jointed_step.sub_step: nothing near, nothing more to do).
-    The rest of the sub-step (iterative islands, a fast body's sweep, contacts where
-    bodies are near) as the stages do it. False where the stages are to run instead
-    (neither fits; a split step remembered, or SHAKE failing now: integrators.rattle
-    splits it), with no state changed that they read (the joints' kept factorisation,
-    a cache keyed by the configuration, may have been made again). `frame`: the call's arguments that stay put over the
-    frame's sub-steps (contacts.front_fixed's), made at its first."""
-    from engine.physics import contacts, jointed_contacts, jointed_step
-    from engine.physics.joint_solver import JointSolver
+    """A jointed world's sub-step without limits or a floor (a hanging chain) from the
+    integrator to the broadphase in one compiled call (engine.physics.jointed_step.
+    sub_step: nothing near, nothing more to do; the same kernels in the same order as the
+    stages), the rest (a fast body's sweep, contacts where bodies are near) as the stages
+    do it (`_after`). False where the stages are to run instead (it does not fit; a split
+    step remembered, or SHAKE failing now: integrators.rattle splits it), with no state
+    changed that they read (the joints' kept factorisation, a cache keyed by the
+    configuration, may have been made again). `frame`: as `_many_calls`'."""
+    from engine.physics import contacts, jointed_step
 
-    b, c, j, p = w.bodies, w.colliders, live.joints, w.params
-    if integrators.split_level(j):
-        return False
-    reproject = integrators.Reprojection(b, j, p)
-    js = JointSolver.of(j, len(b))
-    rattle = js.step_args(b, p, integrators.split_of(b, j), h, True)
-    x, q, v, wv = rattle[-4:]
+    b, c, j = w.bodies, w.colliders, live.joints
     limits = [live.limits, live.cones]
-    fast, near = ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h, w.jointed), ccd.near_args(c)
-    if "front" not in frame:   # what stays put over the frame's sub-steps, made at its first
-        frame["front"] = contacts.front_fixed(c, b, h, limits, live.jointed, j, p.gravity, reproject,
-                                              jointed_contacts.sub_step)
-    front = contacts.front_args(c, x, q, v, wv, frame["front"])
-    out = None
-    if front is not None:
-        done, _, outcome, out = jointed_contacts.sub_step(rattle, fast, near, front)
-    elif (broad := contacts.apart_args(c, b, limits)) is not None:
-        done, _, outcome = jointed_step.sub_step(rattle, fast, near, *broad)
-    else:
+    if integrators.split_level(j) or (broad := contacts.apart_args(c, b, limits)) is None:
         return False
+    reproject, js, rattle, fast, near = _call_args(w, h, live)
+    done, _, outcome = jointed_step.sub_step(rattle, fast, near, *broad)
     js.warn(outcome)
     if done == jointed_step.SPLIT:
         return False
+    _after(w, h, live, reproject, done, None, rattle[-4:])
+    return True
+
+
+def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int | None:
+    """Up to `count` sub-steps of a ragdoll (a jointed world whose contacts' front runs
+    compiled: contacts.front_fixed) in one compiled call (engine.physics.jointed_frame.
+    sub_steps: RATTLE, the fast tests, the contacts to the direct solve and what contacts.
+    finish does after them, the same kernels in the same order as the stages), the one it
+    hands back finished by the stages from where it stopped (`_after`); returns the
+    sub-steps done (0: SHAKE failed at the first, the stages split it), or None where it
+    does not fit (no compiled front, a split remembered or just found, a box among the
+    pairs). `frame`: the call's arguments that stay put over the frame's sub-steps, made
+    at its first."""
+    from engine.physics import contacts, jointed_frame, jointed_step
+
+    b, c, j = w.bodies, w.colliders, live.joints
+    carried = None if integrators.split_level(j) or "split" in frame else contacts.carried(c)
+    if carried is None:
+        return None
+    reproject, js, rattle, fast, near = _call_args(w, h, live)
+    if "front" not in frame:
+        frame["front"] = contacts.front_fixed(c, b, h, [live.limits, live.cones], live.jointed, j, w.params.gravity,
+                                              reproject, jointed_frame.sub_steps)
+    if frame["front"] is None:
+        return None
+    done, last, outcome, out, start, new, kept, replaced, warm, con = jointed_frame.sub_steps(
+        count, rattle, fast, near, frame["front"], carried[0], contacts.iterative_fixed(c, b, h, w.params.gravity),
+        carried[1])
+    js.warn(outcome)
+    if done:
+        j.cache["tries"] = j.cache.get("tries", 0) + done   # integrators.count_step's, once a sub-step
+        contacts.carry(c, kept, replaced, warm, con)
+    if done == count:
+        b.x, b.q, b.v, b.w = new
+        return count
+    b.x, b.q, b.v, b.w = start
+    if last == jointed_step.SPLIT:   # the stages split that sub-step (and remember it) without a second try here
+        frame["split"] = True
+        return done
+    _after(w, h, live, reproject, last, out, new)
+    return done + 1
+
+
+def _call_args(w, h: float, live: awake.Awake) -> tuple:
+    """A one-call sub-step's Reprojection, the joints' solver and its kernels' RATTLE,
+    fast-body and near-test arguments from the bodies' state."""
+    from engine.physics.joint_solver import JointSolver
+
+    b, j, p = w.bodies, live.joints, w.params
+    reproject = integrators.Reprojection(b, j, p)
+    js = JointSolver.of(j, len(b))
+    rattle = js.step_args(b, p, integrators.split_of(b, j), h, True)
+    x, q, _, wv = rattle[-4:]
+    c = w.colliders
+    return reproject, js, rattle, ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h, w.jointed), ccd.near_args(c)
+
+
+def _after(w, h: float, live: awake.Awake, reproject, done: int, out, new: tuple) -> None:
+    """A one-call sub-step past RATTLE (outcome `done`: jointed_step's FAST, SOLVED,
+    NOTHING or PAIRS; `out`: jointed_contacts' results where SOLVED) with the new state
+    `new`: counted, the state taken, and what the call left done as the stages do it."""
+    from engine.physics import contacts, jointed_step
+
+    b, c, j = w.bodies, w.colliders, live.joints
     integrators.count_step(j)
     x0, q0 = b.x, b.q
-    b.x, b.q, b.v, b.w = x, q, v, wv
+    b.x, b.q, b.v, b.w = new
     if done == jointed_step.FAST:
         ccd.sweep(c, b, x0, q0, h, w.jointed)
         contacts_and_joints(w, h, live)
     elif done == jointed_step.SOLVED:   # the direct solve done, the iterative islands left
         found = contacts.front_results(c, out, reproject)
-        contacts.finish(c, b, h, limits, live.jointed, reproject, j, p.gravity, found)
+        contacts.finish(c, b, h, [live.limits, live.cones], live.jointed, reproject, j, w.params.gravity, found)
     elif done == jointed_step.NOTHING:
         contacts.nothing_near(c, b)
     else:   # PAIRS: bodies may touch
         contacts_and_joints(w, h, live)
-    return True
 
 
 def _idle(w) -> None:

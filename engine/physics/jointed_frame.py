@@ -1,0 +1,103 @@
+"""A ragdoll's sub-steps of one frame in one compiled call (numba, cached; imported by
+engine.physics.frame_call): each sub-step is jointed_contacts.sub_step (RATTLE, the fast
+tests, the contacts' front and direct solve) followed by what contacts.finish does with
+its results where the call alone can do it (the kept islands, last step's direct system
+and the iterative islands' warm start carried, those islands solved by iterative_kernel.
+step). The same kernels in the same order as one call a sub-step with Python between,
+so the answers are theirs bit for bit; what it saves is that Python (about a quarter of
+a falling ragdoll's frame) and the state boxed and unboxed between the calls.
+
+It stops at the first sub-step it cannot finish alone and hands that one back as
+jointed_contacts.sub_step returned it: SHAKE must split (nothing changed), a fast body
+may meet something, a box among the pairs, a direct system too big for the call, joints
+to put back outside it, or an iterative island that did not converge (nothing of it
+changed) or is being solved apart. The caller finishes that sub-step from there with the
+stages; a sub-step at a time (a mouse spring's force before each) is a call of one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from engine.physics.iterative_kernel import step as iterative_step
+from engine.physics.jointed_contacts import nothing, sub_step
+from engine.physics.jointed_step import SOLVED
+
+KEPT = 0    # the sub-step's contacts did not change the iterative islands' warm start
+SET = 1     # it is the iterative islands' answer of the last sub-step
+GONE = 2    # it is dropped (no contact outside the direct islands, or none at all)
+_NO_WARM_START = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)))   # contacts._NO_WARM's
+
+
+@njit(cache=True)
+def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled):
+    """Up to `count` sub-steps from the first one's arguments: `rattle` (JointSolver.
+    step_args: the state in its body tuple, the new arrays last), `fast` (ccd.fast_args
+    on those), `near` (ccd.near_args), `front` (contacts.front_fixed's four runs), `kept`
+    (the islands' label, split, links; last step's direct system key, point, lambda; the
+    iterative warm start's keys, anchors, impulses) and `iterative` (contacts.
+    iterative_fixed's materials, masses and settings; `unsettled`: they are solved apart
+    now, in three calls). Each later sub-step starts from the last one's new arrays.
+
+    Returns (sub-steps finished, the outcome of the one handed back (SOLVED where none
+    was), the worst factorisation outcome, its sub_step results, the state (x, q, v, w)
+    it started from and the new state it reached, `kept` as the finished sub-steps left
+    it, whether the direct system was replaced, the warm start's fate (KEPT, SET, GONE)
+    and the last finished sub-step's contacts (a, b, point, normal, depth))."""
+    cons, pat, kept_sys, body = rattle[0], rattle[1], rattle[2], rattle[3]
+    inv_mass, mass, inertia, jointed = body[4], body[5], body[6], body[7]
+    x0, q0, v0, w0 = body[0], body[1], body[2], body[3]
+    x, q, v, w = rattle[13], rattle[14], rattle[15], rattle[16]
+    shapes, rules, step, solve = front
+    label, split, links, key, point, lam, w_keys, w_local, w_impulse = kept
+    materials, masses, settings = iterative
+    worst, replaced, warm = 0, False, KEPT
+    con = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)),
+           np.zeros(0))
+    for s in range(count):
+        if s:
+            x0, q0, v0, w0 = x, q, v, w
+            n = len(x0)
+            x, q, v, w = np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3))
+        r = (cons, pat, kept_sys, (x0, q0, v0, w0, inv_mass, mass, inertia, jointed), rattle[4], rattle[5],
+             rattle[6], rattle[7], rattle[8], rattle[9], rattle[10], rattle[11], rattle[12], x, q, v, w)
+        f = (fast[0], fast[1], fast[2], fast[3], fast[4], x, x0, q, q0, w, fast[10], fast[11], fast[12], fast[13])
+        c = (q, x, w) + shapes + (label, split, links) + rules + (v,) + step + (key, point, lam) + solve
+        done, _, outcome, out = sub_step(r, f, near, c)
+        worst = max(worst, outcome)
+        if done != SOLVED:
+            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
+        (rot, whole, ca, cb, p, normal, depth, la, _, _, _, linked, new_label, new_split, new_links, exact, ids, _,
+         _, solved, new_lam, new_key, new_point, again, _, projected, p_outcome) = out
+        if not whole or (not solved and len(ids)) or (again and not projected):
+            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
+        if linked:
+            here = (new_label, new_split, new_links)
+        else:
+            here = (label, split, links)
+        fate, warm_now, q_now = GONE, _NO_WARM_START, q   # contacts.finish drops it where nothing is left
+        picked = 0
+        for k in range(len(exact)):
+            if exact[k]:
+                picked += 1
+        if picked < len(ca):   # contacts outside the direct islands: their iterative solve
+            if unsettled:   # in three calls with a tower's redo between them: the caller's
+                return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
+            args = ((exact, ca, cb, p, normal, depth, here[0]) + materials + (x, rot, v, w, q) + masses
+                    + (w_keys, w_local, w_impulse) + settings)
+            settled, wk, wl, wi, q_now, _ = iterative_step(*args)
+            if not settled:   # nothing of it changed: the caller's stages solve it apart
+                return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
+            fate, warm_now = SET, (wk, wl, wi)
+        if projected:
+            worst = max(worst, p_outcome)
+        label, split, links = here
+        if solved:
+            key, point, lam, replaced = new_key, new_point, new_lam, True
+        w_keys, w_local, w_impulse = warm_now
+        warm = fate
+        q = q_now
+        con = (ca, cb, p, normal, depth)
+        kept = (label, split, links, key, point, lam, w_keys, w_local, w_impulse)
+    return count, SOLVED, worst, nothing(), (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con

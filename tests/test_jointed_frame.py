@@ -1,0 +1,92 @@
+"""engine.physics.jointed_frame (a ragdoll's sub-steps of a frame in one compiled call,
+what contacts.finish does between them carried inside it) against one call a sub-step
+and against the stages fully apart, bit for bit, in a scene that makes it hand sub-steps
+back: limbs on limited joints falling onto the floor, a ball fired at them (a fast body:
+the sweep), a whip whose SHAKE fails (the step split), a column of balls beside them (an
+iterative island of its own)."""
+
+from __future__ import annotations
+
+import collections
+
+import numpy as np
+import pytest
+from helpers import a_call_a_sub_step, no_sub_step_calls, spy
+
+from engine.physics import contacts, jointed_frame, jointed_step
+from engine.physics.world import World
+
+
+def _scene(whip: bool) -> tuple[World, list]:
+    """Two capsule limbs on a ball joint with a swing limit dropped onto the floor, a
+    10 cm ball fired at them at 60 m/s (a bullet: swept against moving bodies too) and a
+    column of four balls beside them; or (`whip`) the limbs and an eight-link whip on a
+    post flung hard enough that SHAKE cannot hold it whole (the step split, and the split
+    remembered: the stages from then on)."""
+    w = World(substeps=4, sleep=False)
+    a = w.add_body("capsule", radius=0.05, height=0.3, mass=2.0, position=(0.0, 0.6, 0.0),
+                   angular_velocity=(0.0, 0.0, 3.0))
+    b = w.add_body("capsule", radius=0.05, height=0.3, mass=2.0, position=(0.0, 0.2, 0.0))
+    w.add_joint("ball", a, b, anchor_a=(0.0, -0.2, 0.0), anchor_b=(0.0, 0.2, 0.0), swing=35.0)
+    if not whip:
+        w.add_body("sphere", radius=0.05, mass=0.5, position=(-3.0, 0.3, 0.0), velocity=(60.0, 0.0, 0.0),
+                   bullet=True)
+        for k in range(4):
+            w.add_body("sphere", radius=0.1, mass=1.0, position=(1.0, 0.1 + 0.2 * k, 0.0))
+        return w, []
+    links = [w.add_body("capsule", radius=0.02, height=0.08, mass=0.1, position=(-1.5, 2.0 - 0.1 * k - 0.05, 0.0),
+                        ) for k in range(8)]
+    w.add_joint("ball", links[0], None, anchor_a=(0.0, 0.05, 0.0), anchor_b=(-1.5, 2.0, 0.0))
+    for p, q in zip(links, links[1:], strict=False):
+        w.add_joint("ball", p, q, anchor_a=(0.0, -0.05, 0.0), anchor_b=(0.0, 0.05, 0.0))
+    return w, links
+
+
+def _run(mode: str, whip: bool, seen: list | None = None) -> list:
+    """The scene's states over 90 frames with a frame's sub-steps in one call ("many"),
+    one call a sub-step ("one") or the stages apart ("apart"); `seen` gets the frame
+    call's (sub-steps finished, outcome handed back)."""
+    mp = pytest.MonkeyPatch()
+    if mode == "one":
+        a_call_a_sub_step(mp)
+    if mode == "apart":
+        no_sub_step_calls(mp)
+        mp.setattr(contacts, "_front", lambda *a: None)
+    calls = spy(mp, jointed_frame, "sub_steps", lambda out: (out[0], out[1]))
+    try:
+        w, whip_links = _scene(whip)
+        states = []
+        for f in range(90):
+            if f == 10:   # flung once the frames run in one call
+                for k, link in enumerate(whip_links):
+                    w.set_velocity(link, velocity=(40.0 * (k + 1) / 8, 0.0, 0.0))
+            w.step(1 / 60)
+            b = w.bodies
+            states.append(np.concatenate([b.x.ravel(), b.q.ravel(), b.v.ravel(), b.w.ravel()]))
+    finally:
+        mp.undo()
+    if seen is not None:
+        seen.extend(calls)
+    return states
+
+
+def _same_three_ways(whip: bool) -> collections.Counter:
+    """The scene run the three ways, bit for bit the same; the frame call's hand-backs
+    counted by outcome, and "whole" its frames finished in it."""
+    calls: list = []
+    many = _run("many", whip, calls)
+    one, apart = _run("one", whip), _run("apart", whip)
+    for f, (x, y, z) in enumerate(zip(many, one, apart, strict=True)):
+        assert np.array_equal(x, y), f"frame {f}: a frame's call differs from a call a sub-step"
+        assert np.array_equal(y, z), f"frame {f}: a call a sub-step differs from the stages apart"
+    return collections.Counter("whole" if done == 4 else last for done, last in calls)   # (calls of four)
+
+
+def test_a_frame_in_one_call_hands_back_a_fast_body_and_is_the_same():
+    seen = _same_three_ways(False)
+    assert seen["whole"] > 40 and seen[jointed_step.FAST] >= 1, seen
+
+
+def test_a_frame_in_one_call_hands_back_a_failed_shake_and_is_the_same():
+    seen = _same_three_ways(True)
+    assert seen[jointed_step.SPLIT] == 1, seen   # then the split is remembered: a call a sub-step no more
