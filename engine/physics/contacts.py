@@ -29,17 +29,16 @@ from engine.physics.joint_solver import NO_PROJECTION
 from engine.physics.limits import MARGIN as LIMIT_MARGIN
 from engine.physics.near_limits import NO_LIMITS, no_limits, world_limits
 from engine.physics.near_limits import rows as limit_rows
+from engine.physics.towers import unsettled
 
 TOLERANCE = 1e-9     # relative: an island's passes stop when no impulse changes by more than this share
 ITERATIONS = 800     # passes at most per island (velocities; the split impulses the same) ...
 BUDGET = 24000       # ... and at most this many contact updates per island: a big pile's islands
                      # stop early (warm starting carries the rest on), small ones converge fully
-EXACT_CONTACTS = 200  # a resting island the iterations could not settle is solved directly up to this size
-RESTING = 0.05       # m/s: ... when none of its bodies moves faster (a step's gravity is 0.04) ...
-REDO = 2             # ... at most this many islands a step ...
-TOWER = 5            # ... and only towers: at least this many bodies per body resting on the ground
+RESTING = 0.05       # m/s: an island none of whose bodies moves faster rests (a step's gravity is 0.04):
+                     # a tower the iterations left unsettled is solved directly (engine.physics.towers) ...
 WARM_REACH = 0.02    # metres: last step's contact within this of a new one (in body a's frame) warm starts it
-SPIN_RESTING = 0.5   # rad/s: a coupled island (a ragdoll) slower than this and RESTING warm starts its
+SPIN_RESTING = 0.5   # rad/s: ... and a coupled island (a ragdoll) slower than this and RESTING warm starts its
                      # Gauss-Seidel from last step's impulses
 REACH = 4            # sub-steps: a limit the bodies close on within this many steps gets its row
 DIRECT_ROWS = 250    # rows at most in the direct solve (three a contact, one a limit, the joints'): past it
@@ -235,30 +234,6 @@ def _pick(label: np.ndarray, held, lim, con: Contacts, joints) -> tuple:
                 _NO_JOINTS if cons is None else cons[1], _NO_JOINTS if cons is None else cons[2])
 
 
-def _redo(con: Contacts, order: np.ndarray, starts: np.ndarray, done: np.ndarray,
-          speed: np.ndarray) -> list[np.ndarray]:
-    """Islands the iterations did not settle that are at rest (every body slower than
-    RESTING), have at most EXACT_CONTACTS contacts and stand on few bodies (towers: TOWER
-    bodies or more per body on the floor or on something fixed), to solve exactly instead
-    (a tall stack: Gauss-Seidel carries its load up too slowly; a pile converges well
-    enough and its direct solve would cost more): their contacts' masks, at most REDO."""
-    out = []
-    for k in np.flatnonzero(~done).tolist():
-        if len(out) == REDO:
-            break
-        lo, hi = starts[k], starts[k + 1]
-        mine = order[lo:hi]
-        if hi - lo > EXACT_CONTACTS or speed[mine].max() >= RESTING:
-            continue
-        bodies = np.unique(np.concatenate([con.a[mine], con.b[mine]]))
-        grounded = np.unique(con.a[mine][~np.isin(con.b[mine], bodies[bodies >= 0]) | (con.b[mine] < 0)])
-        if len(bodies[bodies >= 0]) >= TOWER * len(grounded):
-            mask = np.zeros(len(con), dtype=bool)
-            mask[mine] = True
-            out.append(mask)
-    return out
-
-
 def _redo_directly(c: Colliders, b: Bodies, con: Contacts, mask: np.ndarray, before_v: np.ndarray,
                    before_w: np.ndarray, h: float) -> None:
     """One tower's island (`mask` of `con`) solved directly from its velocities before the
@@ -337,7 +312,7 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     call where every island converges, else three) on the contacts of islands without
     joints (`con`'s, less those in `skip`: the direct islands'), their rows in the direct
     islands' sides form and swept by the same row update; towers the sweeps left
-    unsettled solved directly in between (_redo). A step that did not converge keeps the
+    unsettled solved directly in between (engine.physics.towers). A step that did not converge keeps the
     next ones on the three calls (Colliders.cache "unsettled") until one does."""
     ik = iterative_kernel
     n = len(b)
@@ -366,7 +341,7 @@ def _iterative(c: Colliders, b: Bodies, rot: np.ndarray, con: Contacts, label: n
     if not done.all():
         con = Contacts(ia, np.where(ib == n, -1, ib), point, normal, depth)   # the contacts solved here
         body_speed = np.linalg.norm(pad_zero(start_v), axis=1)
-        redo = _redo(con, order, starts, done, np.maximum(body_speed[ia], body_speed[ib]))
+        redo = unsettled(con, order, starts, done, np.maximum(body_speed[ia], body_speed[ib]), RESTING)
         before_w = b.w.copy()
         b.v[:], b.w[:] = u[:n, :3], u[:n, 3:]
         for mask in redo:
