@@ -153,18 +153,19 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     does not fit (no compiled front, a split remembered or just found, a box among the
     pairs). `frame`: the call's arguments that stay put over the frame's sub-steps, made
     at its first."""
+    if ("split" in frame or frame.get("front", ()) is None or not (_count(live.limits) or _count(live.cones))
+            or integrators.split_level(live.joints)):
+        return None   # (no limits: contacts.front_fixed's None, found before it; a hanging chain asks every sub-step)
     from engine.physics import contacts, jointed_frame, jointed_step
 
     b, c, j = w.bodies, w.colliders, live.joints
-    carried = None if integrators.split_level(j) or "split" in frame else contacts.carried(c)
+    if "front" not in frame:
+        frame["front"] = contacts.front_fixed(c, b, h, [live.limits, live.cones], live.jointed, j, w.params.gravity,
+                                              integrators.Reprojection(b, j, w.params), jointed_frame.sub_steps)
+    carried = None if frame["front"] is None else contacts.carried(c)
     if carried is None:
         return None
     reproject, js, rattle, fast, near = _call_args(w, h, live)
-    if "front" not in frame:
-        frame["front"] = contacts.front_fixed(c, b, h, [live.limits, live.cones], live.jointed, j, w.params.gravity,
-                                              reproject, jointed_frame.sub_steps)
-    if frame["front"] is None:
-        return None
     done, last, outcome, out, start, new, kept, replaced, warm, con = jointed_frame.sub_steps(
         count, rattle, fast, near, frame["front"], carried[0], contacts.iterative_fixed(c, b, h, w.params.gravity),
         carried[1])
@@ -181,6 +182,11 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
         return done
     _after(w, h, live, reproject, last, out, new)
     return done + 1
+
+
+def _count(limits) -> int:
+    """How many limits a set (or None) holds."""
+    return 0 if limits is None else len(limits)
 
 
 def _call_args(w, h: float, live: awake.Awake) -> tuple:
