@@ -17,18 +17,32 @@ from engine.physics import contacts, jointed_frame, jointed_step
 from engine.physics.world import World
 
 
-def _scene(whip: bool) -> tuple[World, list]:
-    """Two capsule limbs on a ball joint with a swing limit dropped onto the floor, a
-    10 cm ball fired at them at 60 m/s (a bullet: swept against moving bodies too) and a
-    column of four balls beside them; or (`whip`) the limbs and an eight-link whip on a
-    post flung hard enough that SHAKE cannot hold it whole (the step split, and the split
-    remembered: the stages from then on)."""
+def _scene(kind: str) -> tuple[World, list]:
+    """Two capsule limbs on a ball joint with a swing limit dropped onto the floor, and:
+    "fast", a 10 cm ball fired at them at 60 m/s (a bullet: swept against moving bodies
+    too) and a column of four balls beside them; "whip", an eight-link whip on a post
+    flung hard enough that SHAKE cannot hold it whole (the step split, and the split
+    remembered: the stages from then on); "tower", a column of eight balls each half
+    the one above's mass (the iterations leave it unsettled: solved apart, in three
+    calls); "long", a 40-link limited chain lying on the floor (past the direct solve's
+    size bound)."""
     w = World(substeps=4, sleep=False)
     a = w.add_body("capsule", radius=0.05, height=0.3, mass=2.0, position=(0.0, 0.6, 0.0),
                    angular_velocity=(0.0, 0.0, 3.0))
     b = w.add_body("capsule", radius=0.05, height=0.3, mass=2.0, position=(0.0, 0.2, 0.0))
     w.add_joint("ball", a, b, anchor_a=(0.0, -0.2, 0.0), anchor_b=(0.0, 0.2, 0.0), swing=35.0)
-    if not whip:
+    if kind == "tower":
+        for k in range(8):
+            w.add_body("sphere", radius=0.1, mass=2.0 ** k, position=(0.6, 0.1 + 0.2 * k, 0.0))
+        return w, []
+    if kind == "long":
+        turned = (0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4))
+        chain = [w.add_body("capsule", radius=0.03, height=0.1, mass=0.3, position=(0.5 + 0.16 * k, 0.04, 0.0),
+                            rotation=turned) for k in range(40)]
+        for p, q in zip(chain, chain[1:], strict=False):
+            w.add_joint("ball", p, q, anchor_a=(0.0, -0.08, 0.0), anchor_b=(0.0, 0.08, 0.0), swing=30.0)
+        return w, []
+    if kind == "fast":
         w.add_body("sphere", radius=0.05, mass=0.5, position=(-3.0, 0.3, 0.0), velocity=(60.0, 0.0, 0.0),
                    bullet=True)
         for k in range(4):
@@ -42,7 +56,7 @@ def _scene(whip: bool) -> tuple[World, list]:
     return w, links
 
 
-def _run(mode: str, whip: bool, seen: list | None = None) -> list:
+def _run(mode: str, kind: str, seen: list | None = None) -> list:
     """The scene's states over 90 frames with a frame's sub-steps in one call ("many"),
     one call a sub-step ("one") or the stages apart ("apart"); `seen` gets the frame
     call's (sub-steps finished, outcome handed back)."""
@@ -54,7 +68,7 @@ def _run(mode: str, whip: bool, seen: list | None = None) -> list:
         mp.setattr(contacts, "_front", lambda *a: None)
     calls = spy(mp, jointed_frame, "sub_steps", lambda out: (out[0], out[1]))
     try:
-        w, whip_links = _scene(whip)
+        w, whip_links = _scene(kind)
         states = []
         for f in range(90):
             if f == 10:   # flung once the frames run in one call
@@ -70,12 +84,12 @@ def _run(mode: str, whip: bool, seen: list | None = None) -> list:
     return states
 
 
-def _same_three_ways(whip: bool) -> collections.Counter:
+def _same_three_ways(kind: str) -> collections.Counter:
     """The scene run the three ways, bit for bit the same; the frame call's hand-backs
     counted by outcome, and "whole" its frames finished in it."""
     calls: list = []
-    many = _run("many", whip, calls)
-    one, apart = _run("one", whip), _run("apart", whip)
+    many = _run("many", kind, calls)
+    one, apart = _run("one", kind), _run("apart", kind)
     for f, (x, y, z) in enumerate(zip(many, one, apart, strict=True)):
         assert np.array_equal(x, y), f"frame {f}: a frame's call differs from a call a sub-step"
         assert np.array_equal(y, z), f"frame {f}: a call a sub-step differs from the stages apart"
@@ -83,10 +97,19 @@ def _same_three_ways(whip: bool) -> collections.Counter:
 
 
 def test_a_frame_in_one_call_hands_back_a_fast_body_and_is_the_same():
-    seen = _same_three_ways(False)
+    seen = _same_three_ways("fast")
     assert seen["whole"] > 40 and seen[jointed_step.FAST] >= 1, seen
 
 
 def test_a_frame_in_one_call_hands_back_a_failed_shake_and_is_the_same():
-    seen = _same_three_ways(True)
+    seen = _same_three_ways("whip")
     assert seen[jointed_step.SPLIT] == 1, seen   # then the split is remembered: a call a sub-step no more
+
+
+@pytest.mark.parametrize("kind", ["tower", "long"])
+def test_a_frame_in_one_call_hands_back_what_the_stages_solve_apart_and_is_the_same(kind):
+    """An unsettled tower's iterative island (solved in three calls, its redo between
+    them) and a chain past the direct solve's size bound: sub-steps handed back after the
+    front (SOLVED), the runs bit for bit the same three ways."""
+    seen = _same_three_ways(kind)
+    assert seen[jointed_step.SOLVED] >= 3, seen

@@ -126,10 +126,10 @@ def split_level(j: Joints) -> int:
     return j.cache.get("level", 0)
 
 
-def count_step(j: Joints) -> int:
-    """One more step of these joints counted (rattle's, or a whole one its caller made
-    itself: engine.physics.step._one_call); returns the count (the retries' clock)."""
-    j.cache["tries"] = tries = j.cache.get("tries", 0) + 1
+def count_step(j: Joints, steps: int = 1) -> int:
+    """`steps` more steps of these joints counted (rattle's, or whole ones its caller made
+    itself: engine.physics.step's compiled calls); returns the count (the retries' clock)."""
+    j.cache["tries"] = tries = j.cache.get("tries", 0) + steps
     return tries
 
 

@@ -1,5 +1,5 @@
 """A ragdoll's sub-steps of one frame in one compiled call (numba, cached; imported by
-engine.physics.frame_call): each sub-step is jointed_contacts.sub_step (RATTLE, the fast
+engine.physics.step): each sub-step is jointed_contacts.sub_step (RATTLE, the fast
 tests, the contacts' front and direct solve) followed by what contacts.finish does with
 its results where the call alone can do it (the kept islands, last step's direct system
 and the iterative islands' warm start carried, those islands solved by iterative_kernel.
@@ -27,7 +27,8 @@ from engine.physics.jointed_step import SOLVED
 KEPT = 0    # the sub-step's contacts did not change the iterative islands' warm start
 SET = 1     # it is the iterative islands' answer of the last sub-step
 GONE = 2    # it is dropped (no contact outside the direct islands, or none at all)
-_NO_WARM_START = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)))   # contacts._NO_WARM's
+X_OUT = 13  # rattle_kernel.step's arguments: the new x, q, v, w it writes, the last four from here
+H = 10      # ccd.maybe_fast's arguments after the state (ccd.fast_args): h, the turning mask, the ids, the radii
 
 
 @njit(cache=True)
@@ -45,13 +46,11 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled):
     it started from and the new state it reached, `kept` as the finished sub-steps left
     it, whether the direct system was replaced, the warm start's fate (KEPT, SET, GONE)
     and the last finished sub-step's contacts (a, b, point, normal, depth))."""
-    cons, pat, kept_sys, body = rattle[0], rattle[1], rattle[2], rattle[3]
-    inv_mass, mass, inertia, jointed = body[4], body[5], body[6], body[7]
+    body = rattle[3]
     x0, q0, v0, w0 = body[0], body[1], body[2], body[3]
-    x, q, v, w = rattle[13], rattle[14], rattle[15], rattle[16]
+    x, q, v, w = rattle[X_OUT:]
     shapes, rules, step, solve = front
-    label, split, links, key, point, lam, w_keys, w_local, w_impulse = kept
-    materials, masses, settings = iterative
+    label, split, links, key, point, lam = kept[0], kept[1], kept[2], kept[3], kept[4], kept[5]
     worst, replaced, warm = 0, False, KEPT
     con = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)),
            np.zeros(0))
@@ -60,15 +59,15 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled):
             x0, q0, v0, w0 = x, q, v, w
             n = len(x0)
             x, q, v, w = np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3))
-        r = (cons, pat, kept_sys, (x0, q0, v0, w0, inv_mass, mass, inertia, jointed), rattle[4], rattle[5],
-             rattle[6], rattle[7], rattle[8], rattle[9], rattle[10], rattle[11], rattle[12], x, q, v, w)
-        f = (fast[0], fast[1], fast[2], fast[3], fast[4], x, x0, q, q0, w, fast[10], fast[11], fast[12], fast[13])
+        r = rattle[:3] + ((x0, q0, v0, w0) + body[4:],) + rattle[4:X_OUT] + (x, q, v, w)
+        f = fast[:5] + (x, x0, q, q0, w) + fast[H:]
         c = (q, x, w) + shapes + (label, split, links) + rules + (v,) + step + (key, point, lam) + solve
         done, _, outcome, out = sub_step(r, f, near, c)
         worst = max(worst, outcome)
         if done != SOLVED:
             return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
-        (rot, whole, ca, cb, p, normal, depth, la, _, _, _, linked, new_label, new_split, new_links, exact, ids, _,
+        # front_and_direct's results, as contacts.front_results takes them in
+        (rot, whole, ca, cb, p, normal, depth, _, _, _, _, linked, new_label, new_split, new_links, exact, ids, _,
          _, solved, new_lam, new_key, new_point, again, _, projected, p_outcome) = out
         if not whole or (not solved and len(ids)) or (again and not projected):
             return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
@@ -76,28 +75,38 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled):
             here = (new_label, new_split, new_links)
         else:
             here = (label, split, links)
-        fate, warm_now, q_now = GONE, _NO_WARM_START, q   # contacts.finish drops it where nothing is left
-        picked = 0
-        for k in range(len(exact)):
-            if exact[k]:
-                picked += 1
-        if picked < len(ca):   # contacts outside the direct islands: their iterative solve
-            if unsettled:   # in three calls with a tower's redo between them: the caller's
-                return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
-            args = ((exact, ca, cb, p, normal, depth, here[0]) + materials + (x, rot, v, w, q) + masses
-                    + (w_keys, w_local, w_impulse) + settings)
-            settled, wk, wl, wi, q_now, _ = iterative_step(*args)
-            if not settled:   # nothing of it changed: the caller's stages solve it apart
-                return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
-            fate, warm_now = SET, (wk, wl, wi)
+        ok, fate, warm_now, q_now = _iterative(exact, ca, cb, p, normal, depth, here[0], x, rot, v, w, q, iterative,
+                                               kept[6:], unsettled)
+        if not ok:
+            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
         if projected:
             worst = max(worst, p_outcome)
         label, split, links = here
         if solved:
             key, point, lam, replaced = new_key, new_point, new_lam, True
-        w_keys, w_local, w_impulse = warm_now
-        warm = fate
-        q = q_now
+        warm, q = fate, q_now
         con = (ca, cb, p, normal, depth)
-        kept = (label, split, links, key, point, lam, w_keys, w_local, w_impulse)
+        kept = (label, split, links, key, point, lam) + warm_now
     return count, SOLVED, worst, nothing(), (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
+
+
+@njit(cache=True)
+def _iterative(exact, ca, cb, p, normal, depth, label, x, rot, v, w, q, iterative, warm, unsettled):
+    """contacts.finish's iterative islands for one sub-step: the contacts `exact` leaves
+    (a ball beside the ragdoll) solved by iterative_kernel.step from the warm start `warm`
+    with `iterative`'s fixed arguments (x, v, w moved in place). Returns whether that was
+    done here (not where they are solved apart, `unsettled`, or did not converge: then
+    nothing changed), the warm start's fate (SET, or GONE where no contact was left), the
+    warm start and the new q."""
+    picked = 0
+    for k in range(len(exact)):
+        if exact[k]:
+            picked += 1
+    if picked == len(ca):   # contacts.finish drops the warm start where nothing is left
+        return True, GONE, (np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3))), q
+    if unsettled:   # in three calls with a tower's redo between them: the caller's
+        return False, GONE, warm, q
+    materials, masses, settings = iterative
+    settled, wk, wl, wi, q_new, _ = iterative_step(*((exact, ca, cb, p, normal, depth, label) + materials
+                                                     + (x, rot, v, w, q) + masses + warm + settings))
+    return settled, SET, (wk, wl, wi), q_new

@@ -11,6 +11,7 @@ import numpy as np
 
 # by module, so a test may stand in for a stage
 from engine.physics import awake, ccd, finite, integrators, islands, sleep
+from engine.physics.near_limits import no_limits
 
 STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("wake", "sleeping islands a moving body can reach this frame wake whole, joints and all "
@@ -105,7 +106,7 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
                 drive(w, h, live.joints)
             if one_call:
                 done = _many_calls(w, h, live, frame, 1 if between else substeps - s)
-                if done is None and _one_call(w, h, live, frame):
+                if done is None and _one_call(w, h, live):
                     done = 1
                 if done:
                     s += done
@@ -119,7 +120,7 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
             s += 1
 
 
-def _one_call(w, h: float, live: awake.Awake, frame: dict) -> bool:
+def _one_call(w, h: float, live: awake.Awake) -> bool:
     """A jointed world's sub-step without limits or a floor (a hanging chain) from the
     integrator to the broadphase in one compiled call (engine.physics.jointed_step.
     sub_step: nothing near, nothing more to do; the same kernels in the same order as the
@@ -127,7 +128,7 @@ def _one_call(w, h: float, live: awake.Awake, frame: dict) -> bool:
     do it (`_after`). False where the stages are to run instead (it does not fit; a split
     step remembered, or SHAKE failing now: integrators.rattle splits it), with no state
     changed that they read (the joints' kept factorisation, a cache keyed by the
-    configuration, may have been made again). `frame`: as `_many_calls`'."""
+    configuration, may have been made again)."""
     from engine.physics import contacts, jointed_step
 
     b, c, j = w.bodies, w.colliders, live.joints
@@ -153,7 +154,7 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     does not fit (no compiled front, a split remembered or just found, a box among the
     pairs). `frame`: the call's arguments that stay put over the frame's sub-steps, made
     at its first."""
-    if ("split" in frame or frame.get("front", ()) is None or not (_count(live.limits) or _count(live.cones))
+    if ("split" in frame or frame.get("front", ()) is None or no_limits([live.limits, live.cones])
             or integrators.split_level(live.joints)):
         return None   # (no limits: contacts.front_fixed's None, found before it; a hanging chain asks every sub-step)
     from engine.physics import contacts, jointed_frame, jointed_step
@@ -171,7 +172,7 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
         carried[1])
     js.warn(outcome)
     if done:
-        j.cache["tries"] = j.cache.get("tries", 0) + done   # integrators.count_step's, once a sub-step
+        integrators.count_step(j, done)
         contacts.carry(c, kept, replaced, warm, con)
     if done == count:
         b.x, b.q, b.v, b.w = new
@@ -182,11 +183,6 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
         return done
     _after(w, h, live, reproject, last, out, new)
     return done + 1
-
-
-def _count(limits) -> int:
-    """How many limits a set (or None) holds."""
-    return 0 if limits is None else len(limits)
 
 
 def _call_args(w, h: float, live: awake.Awake) -> tuple:
