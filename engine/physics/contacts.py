@@ -293,7 +293,7 @@ def _announce(kernel, joints) -> None:
         return
     from engine.core.system import log
 
-    log.warning("physics: compiling the direct contact solve's kernels (numba; once per checkout, up to four minutes)")
+    log.warning("physics: compiling the direct contact solve's kernels (numba; once per checkout, up to six minutes)")
 
 
 def _drift_cap(gravity, h: float) -> float:

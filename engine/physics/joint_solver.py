@@ -40,7 +40,7 @@ class JointSolver:
             from engine.core.system import log
 
             j.cache["announced"] = True   # the contacts' direct solve says nothing more (contacts._announce)
-            log.warning("physics: compiling the joint solver's kernels (numba; once per checkout, 20 s to four "
+            log.warning("physics: compiling the joint solver's kernels (numba; once per checkout, 20 s to six "
                         "minutes with the contact kernels a jointed scene needs)")
 
     @classmethod

@@ -1,5 +1,5 @@
 """Whether numba's on-disk cache holds a compiled kernel: where it does not, the first
-step that calls it compiles it (20 s to four minutes for the joints' and the direct
+step that calls it compiles it (20 s to six minutes for the joints' and the direct
 contact solve's kernels), long enough that a user should be told why the scene has not
 started."""
 
