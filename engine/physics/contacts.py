@@ -163,13 +163,11 @@ def front_args(c: Colliders, x, q, v, w, fixed) -> tuple | None:
     place), the kept islands and last sub-step's direct system between the runs of
     `fixed` (front_fixed's); None where the separate stages run (`fixed` None, or a box
     among the shapes: its pairs are found apart)."""
-    if fixed is None or c.cache.get("boxes"):
+    kept = None if fixed is None else carried(c)
+    if kept is None:
         return None
     shapes, rules, step, solve = fixed
-    isl = c.islands
-    old = c.cache.get("coupled") or _NO_SYSTEM
-    return ((q, x, w) + shapes + (isl.label, isl.split, isl.links) + rules + (v,) + step
-            + (old["key"], old["point"], old["lam"]) + solve)
+    return (q, x, w) + shapes + kept[0][:3] + rules + (v,) + step + kept[0][3:6] + solve
 
 
 def front_results(c: Colliders, out: tuple, reproject) -> tuple | None:
@@ -278,10 +276,16 @@ def _kept(c: Colliders, name: str, solved, reproject) -> np.ndarray:
     impulses kept under `name` for the next step's warm start, the joints put back where
     it moved one and its call did not; returns the bodies touched."""
     lam, key, point, again, touched, projected = solved
-    c.cache[name] = {"key": key, "point": point, "lam": lam}
+    _keep_system(c, name, key, point, lam)
     if again and not projected and reproject is not None:
         reproject()
     return touched
+
+
+def _keep_system(c: Colliders, name: str, key: np.ndarray, point: np.ndarray, lam: np.ndarray) -> None:
+    """A direct solve's system (its key, the contacts' points, the impulses) kept under
+    `name` for the next step's warm start (`_NO_SYSTEM`'s form)."""
+    c.cache[name] = {"key": key, "point": point, "lam": lam}
 
 
 def _announce(kernel, joints) -> None:
@@ -391,7 +395,7 @@ def carry(c: Colliders, kept: tuple, replaced: bool, warm: int, con: tuple) -> N
     isl = c.islands
     isl.label, isl.split, isl.links = kept[:3]
     if replaced:
-        c.cache["coupled"] = {"key": kept[3], "point": kept[4], "lam": kept[5]}
+        _keep_system(c, "coupled", *kept[3:6])
     if warm == SET:
         c.cache["warm"] = tuple(kept[6:])
     elif warm == GONE:

@@ -135,12 +135,12 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     limits = [live.limits, live.cones]
     if integrators.split_level(j) or (broad := contacts.apart_args(c, b, limits)) is None:
         return False
-    reproject, js, rattle, fast, near = _call_args(w, h, live)
+    js, rattle, fast, near = _call_args(w, h, live)
     done, _, outcome = jointed_step.sub_step(rattle, fast, near, *broad)
     js.warn(outcome)
     if done == jointed_step.SPLIT:
         return False
-    _after(w, h, live, reproject, done, None, rattle[-4:])
+    _after(w, h, live, integrators.Reprojection(b, j, w.params), done, None, rattle[-4:])
     return True
 
 
@@ -160,13 +160,14 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     from engine.physics import contacts, jointed_frame, jointed_step
 
     b, c, j = w.bodies, w.colliders, live.joints
+    reproject = integrators.Reprojection(b, j, w.params)
     if "front" not in frame:
         frame["front"] = contacts.front_fixed(c, b, h, [live.limits, live.cones], live.jointed, j, w.params.gravity,
-                                              integrators.Reprojection(b, j, w.params), jointed_frame.sub_steps)
+                                              reproject, jointed_frame.sub_steps)
     carried = None if frame["front"] is None else contacts.carried(c)
     if carried is None:
         return None
-    reproject, js, rattle, fast, near = _call_args(w, h, live)
+    js, rattle, fast, near = _call_args(w, h, live)
     done, last, outcome, out, start, new, kept, replaced, warm, con = jointed_frame.sub_steps(
         count, rattle, fast, near, frame["front"], carried[0], contacts.iterative_fixed(c, b, h, w.params.gravity),
         carried[1])
@@ -186,17 +187,16 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
 
 
 def _call_args(w, h: float, live: awake.Awake) -> tuple:
-    """A one-call sub-step's Reprojection, the joints' solver and its kernels' RATTLE,
-    fast-body and near-test arguments from the bodies' state."""
+    """A one-call sub-step's joints' solver and its kernels' RATTLE, fast-body and
+    near-test arguments from the bodies' state."""
     from engine.physics.joint_solver import JointSolver
 
     b, j, p = w.bodies, live.joints, w.params
-    reproject = integrators.Reprojection(b, j, p)
     js = JointSolver.of(j, len(b))
     rattle = js.step_args(b, p, integrators.split_of(b, j), h, True)
     x, q, _, wv = rattle[-4:]
     c = w.colliders
-    return reproject, js, rattle, ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h, w.jointed), ccd.near_args(c)
+    return js, rattle, ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h, w.jointed), ccd.near_args(c)
 
 
 def _after(w, h: float, live: awake.Awake, reproject, done: int, out, new: tuple) -> None:
