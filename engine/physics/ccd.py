@@ -95,15 +95,14 @@ def outer_of(kind, half, radius, height, i) -> float:
 
 
 def fast_args(c: Colliders, inv_mass: np.ndarray, x: np.ndarray, x0: np.ndarray, q: np.ndarray, q0: np.ndarray | None,
-              w: np.ndarray, h: float, jointed: np.ndarray | None) -> tuple:
+              w: np.ndarray, h: float, turning: np.ndarray) -> tuple:
     """maybe_fast's arguments for bodies moved from (x0, q0) to (x, q) with angular
-    velocity w this step of h; a jointed body's turn is not swept (`sweep`)."""
-    turning = _turning(len(x), q0, jointed)
+    velocity w this step of h, the bodies whose turn is swept `turning` (turning_mask)."""
     return (c.kind, c.half, c.radius, c.height, inv_mass, x, x0, q, q if q0 is None else q0, w, float(h), turning,
             _NO_IDS, _NO_RADII)
 
 
-def _turning(n: int, q0: np.ndarray | None, jointed: np.ndarray | None) -> np.ndarray:
+def turning_mask(n: int, q0: np.ndarray | None, jointed: np.ndarray | None) -> np.ndarray:
     """Which of n bodies the sweep turns back too: all where a start orientation is given,
     none where not, and never a jointed body."""
     return np.full(n, q0 is not None) if jointed is None or q0 is None else ~jointed
@@ -129,8 +128,8 @@ def sweep(c: Colliders, b: Bodies, x0: np.ndarray, q0: np.ndarray | None = None,
     its motion bound |dx| + |turn| r_max exceeds its inner radius (a sphere's turning is
     not motion). Jointed bodies are swept along their travel only: turning one body of a
     ragdoll back alone would wrench its joints and limits open."""
-    turning = _turning(len(b.x), q0, jointed)
-    fast, inner_of, outers = maybe_fast(*fast_args(c, b.inv_mass, b.x, x0, b.q, q0, b.w, h, jointed))
+    turning = turning_mask(len(b.x), q0, jointed)
+    fast, inner_of, outers = maybe_fast(*fast_args(c, b.inv_mass, b.x, x0, b.q, q0, b.w, h, turning))
     if len(fast):
         near = _near(c, b, x0, fast, outers)
         fast, inner_of, outers = fast[near], inner_of[near], outers[near]

@@ -196,7 +196,8 @@ def _call_args(w, h: float, live: awake.Awake) -> tuple:
     rattle = js.step_args(b, p, integrators.split_of(b, j), h, True)
     x, q, _, wv = rattle[-4:]
     c = w.colliders
-    return js, rattle, ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h, w.jointed), ccd.near_args(c)
+    fast = ccd.fast_args(c, b.inv_mass, x, b.x, q, b.q, wv, h, ccd.turning_mask(len(b), b.q, w.jointed))
+    return js, rattle, fast, ccd.near_args(c)
 
 
 def _after(w, h: float, live: awake.Awake, reproject, done: int, out, new: tuple) -> None:
