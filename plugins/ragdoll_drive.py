@@ -114,8 +114,7 @@ def motors(ps, ids: list[int], g: Gains, q_anim: np.ndarray, q_before: np.ndarra
     now, before = relative_targets(g, q_anim), relative_targets(g, q_before)
     rate = rotvec(quat.mul(now, quat.conj(before)))
     lead = 2.0 * ZETA / g.omega / dt
-    for j, q in zip(ids, rotate_by(now, rate * lead).tolist(), strict=True):
-        ps.set_motor(j, target=q)
+    ps.set_motors(ids, target=rotate_by(now, rate * lead))
 
 
 def hold_root(b, index: np.ndarray, g: Gains, x: np.ndarray, v: np.ndarray, q: np.ndarray, w: np.ndarray,

@@ -193,3 +193,76 @@ def test_motor_on_a_distance_joint_is_refused():
         w.add_joint("distance", box, None, anchor_b=(0, 2, 0), motor={"velocity": 1.0})
     with pytest.raises(ValueError, match="a ball joint's velocity is"):
         w.add_joint("ball", box, None, anchor_b=(0, 1, 0), motor={"velocity": 1.0})
+
+
+def _servo_chain(velocity: bool = False):
+    """Four links: a ball servo on the world, a hinge servo by rotation, two hinges by
+    angle, the last a velocity motor with `velocity` (set_motors cannot make it a position
+    one: no stiffness, as set_motor)."""
+    w = World(gravity=(0, -G, 0), substeps=2, floor=False, sleep=False)
+    top, ids, prev = np.array([0.0, 2.0, 0.0]), [], None
+    for i, motor in enumerate([{"target": [0, 0, 0, 1], "stiffness": 30.0, "damping": 1.0},
+                               {"target": [0, 0, 0, 1], "stiffness": 20.0, "damping": 1.0, "max_torque": 4.0},
+                               {"angle": 0.0, "stiffness": 20.0, "damping": 1.0},
+                               {"angle": 0.0, "stiffness": 10.0, "max_torque": 2.0} if not velocity else
+                               {"velocity": 1.0, "max_torque": 2.0}]):
+        body = w.add_body("box", size=(0.05, 0.3, 0.05), mass=0.5, position=top - [0.0, 0.15 + 0.3 * i, 0.0])
+        kind, axis = ("ball", {}) if i == 0 else ("hinge", {"axis_a": (0, 0, 1), "axis_b": (0, 0, 1)})
+        if prev is None:
+            ids.append(w.add_joint(kind, body, None, anchor_a=(0, 0.15, 0), anchor_b=top, motor=motor, **axis))
+        else:
+            ids.append(w.add_joint(kind, body, prev, anchor_a=(0, 0.15, 0), anchor_b=(0, -0.15, 0), motor=motor,
+                                   **axis))
+        prev = body
+    w.bodies.v[:, 0] = [0.3, 0.6, 0.9, 1.2]
+    return w, ids
+
+
+def test_set_motors_is_set_motor_on_each():
+    """World.set_motors (one call a frame for a whole ragdoll) steps bit for bit as set_motor
+    on each joint: rotations on a ball and a hinge, angles on hinges, over frames of
+    changing targets."""
+    from engine.math import quat
+
+    one, ids = _servo_chain()
+    many, _ = _servo_chain()
+    for frame in range(90):
+        turn = [quat.from_axis_angle(np.array([0.3, 0.0, 1.0]) / np.hypot(0.3, 1.0), 0.02 * frame),
+                quat.from_axis_angle(np.array([0.0, 0.0, 1.0]), -0.01 * frame)]
+        if frame % 2:
+            for j, q in zip(ids[:2], turn, strict=True):
+                one.set_motor(j, target=q)
+            many.set_motors(ids[:2], target=np.array(turn))
+        else:
+            for j, a in zip(ids[2:], (0.3, -0.2 - 0.001 * frame), strict=True):
+                one.set_motor(j, angle=a)
+            many.set_motors(ids[2:], angle=[0.3, -0.2 - 0.001 * frame])
+        one.step(1 / 60)
+        many.step(1 / 60)
+        for a, b in ((one.bodies.x, many.bodies.x), (one.bodies.q, many.bodies.q), (one.bodies.w, many.bodies.w)):
+            np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    ({"target": [[0, 0, 0, 1]]}, r"target must be 2 finite rotations \(x, y, z, w\), shape \(2, 4\)"),
+    ({"target": [[0, 0, 0, 1], [0, 0, 0, 3]]}, "target 1 must be a unit quaternion"),
+    ({"angle": [0.1, np.nan]}, "angle must be 2 finite numbers"),
+    ({}, "give target .* or angle"),
+    ({"target": [[0, 0, 0, 1]] * 2, "angle": [0, 0]}, "give target .* or angle"),
+])
+def test_bad_set_motors_is_one_line(kwargs, message):
+    w, ids = _servo_chain()
+    before = [s for s in w.motors.specs]
+    with pytest.raises(ValueError, match=message) as err:
+        w.set_motors(ids[:2], **kwargs)
+    assert "\n" not in str(err.value) and str(err.value).startswith("set_motors: ")
+    assert w.motors.specs == before   # nothing half-set
+    with pytest.raises(ValueError, match="set_motors: joint 99 has no motor"):
+        w.set_motors([ids[0], 99], target=[[0, 0, 0, 1]] * 2)
+    with pytest.raises(ValueError, match="set_motors: motor: an angle target belongs to a hinge"):
+        w.set_motors(ids[:1], angle=[0.2])
+    w, ids = _servo_chain(velocity=True)
+    before = [s for s in w.motors.specs]
+    with pytest.raises(ValueError, match="set_motors: motor: a position target needs stiffness"):
+        w.set_motors(ids[2:], angle=[0.1, 0.2])   # the velocity motor has none: as set_motor, refused
+    assert w.motors.specs == before

@@ -2,7 +2,9 @@
 their rows built from the pose now, each row's response W J^T from the rows' sides
 (engine.physics.rows; a motor row is angular only), and the rows' Delassus matrix and
 speed over the coming drift from the responses once the joints' projection has folded
-into them (engine.physics.motor_step runs them, engine.physics.motors has the model)."""
+into them, solved by the one solver's compiled form (engine.physics.solver_kernels);
+`prepare` and `impulses` are the stage's two calls on either side of the joints'
+projection (engine.physics.motor_step runs them, engine.physics.motors has the model)."""
 
 from __future__ import annotations
 
@@ -14,6 +16,7 @@ from engine.math.small_kernels import qmul as _qmul
 from engine.math.small_kernels import rotate as _rotate
 from engine.physics import joint_kernels as jk
 from engine.physics.cone_twist_kernel import hinge as _hinge
+from engine.physics.solver_kernels import direct_then_pgs
 
 
 @njit(cache=True)
@@ -143,3 +146,46 @@ def torques(owner, lam, jac, h, m):
         for e in range(3):
             out[owner[r], e] += lam[r] * jac[r, 0, 3 + e] / h
     return out
+
+
+@njit(cache=True)
+def prepare(a, b, hinge, axis_b, rest, qp, angle, goal_q, spin, k, c, pos, limit, h, q, inertia, inv_mass):
+    """The motors' rows (`rows`) as sides (engine.physics.rows: each row on bodies a and b
+    of its motor, angular, side b with a minus) and their responses (`responses`, before
+    the joints' projection). Returns owner, body, jac, target, soft, hi and the
+    responses (N + 1, 6, R)."""
+    owner, axes, target, soft, hi = rows(a, b, hinge, axis_b, rest, qp, angle, goal_q, spin, k, c, pos, limit, h)
+    count = len(owner)
+    body = np.empty((count, 2), dtype=np.int64)
+    jac, wjt = np.zeros((count, 2, 6)), np.zeros((count, 2, 6))
+    for r in range(count):
+        body[r, 0], body[r, 1] = a[owner[r]], b[owner[r]]
+        for e in range(3):
+            jac[r, 0, 3 + e] = axes[r, e]
+            jac[r, 1, 3 + e] = -axes[r, e]
+    return owner, body, jac, target, soft, hi, responses(body, jac, wjt, q, inertia, inv_mass)
+
+
+@njit(cache=True)
+def impulses(body, jac, cols, u, force, h, target, soft, hi, owner, m, regularise, iterations, tol, inv_mass):
+    """The rows' impulses (the one solver: (D + diag soft) lambda = target - speed, each
+    within +-hi; D and the speed over the coming drift from `delassus`) for the
+    responses `cols` (the joints' projection folded in) and velocities u (N, 6): the
+    bodies' new (N, 6) velocities (a fixed body's unchanged) and the m motors' torques."""
+    matrix, speed = delassus(body, jac, cols, u, force, h)
+    count = len(target)
+    rhs = np.empty(count)
+    for r in range(count):
+        matrix[r, r] += soft[r]
+        rhs[r] = target[r] - speed[r]
+    lam = direct_then_pgs(matrix, rhs, -hi, hi, np.full(count, -1, dtype=np.int64), np.zeros(count), regularise,
+                          iterations, tol)
+    out = u.copy()
+    for i in range(len(u)):
+        if inv_mass[i] > 0.0:
+            for e in range(6):
+                du = 0.0
+                for r in range(count):
+                    du += cols[i, e, r] * lam[r]
+                out[i, e] += du
+    return out, torques(owner, lam, jac, h, m)

@@ -60,16 +60,19 @@ def rows_of(m: Motors, q: np.ndarray, h: float) -> tuple[rw.Rows, np.ndarray]:
 def drive(w, h: float, joints=None) -> None:
     """Solve the motors' rows of World `w` for sub-step h and apply their impulses, through
     the projection of `joints` (None: the World's; the step passes those with a body
-    awake, engine.physics.awake)."""
-    from engine.physics.motor_kernel import delassus, responses, torques
-    from engine.physics.solver import solve_rows
+    awake, engine.physics.awake): two compiled calls (motor_kernel.prepare, impulses)
+    around the joints' projection."""
+    from engine.physics import solver
+    from engine.physics.motor_kernel import impulses, prepare
 
     m, b = w.motors, w.bodies
     n = len(b)
-    rows, owner = rows_of(m, b.q, h)
+    t = table(m)
     f = np.ascontiguousarray
-    cols = responses(rows.body, rows.jac, rows.wjt, f(b.q, dtype=float), f(b.inertia, dtype=float),
-                     f(b.inv_mass, dtype=float))
+    owner, body, jac, target, soft, hi, cols = prepare(
+        f(m.a, dtype=np.int64), f(m.b, dtype=np.int64), f(m.hinge, dtype=bool), f(m.axis_b, dtype=float),
+        f(m.rest, dtype=float), pad_q(b.q), t.angle, t.goal_q, t.spin, t.k, t.c, t.pos, t.limit, float(h),
+        f(b.q, dtype=float), f(b.inertia, dtype=float), f(b.inv_mass, dtype=float))
     joints = w.joints if joints is None else joints
     if len(joints.kind):
         from engine.physics.integrators import project_columns
@@ -81,10 +84,7 @@ def drive(w, h: float, joints=None) -> None:
         force[:n, :3] += w.params.extra_force
         force[:n, 3:] += w.params.extra_torque
     # the rows' speed over the coming drift: now, plus the half kick of the loads
-    matrix, speed = delassus(rows.body, rows.jac, cols, np.concatenate([b.v, b.w], axis=1), force, h)
-    lam = solve_rows(rows, matrix, speed)
-    du = cols @ lam
-    moving = (b.inv_mass > 0)[:, None]
-    b.v = b.v + du[:n, :3] * moving
-    b.w = b.w + du[:n, 3:] * moving
-    m.torque = torques(owner, lam, rows.jac, h, len(m))
+    u, m.torque = impulses(body, jac, cols, np.concatenate([b.v, b.w], axis=1), force, float(h), target, soft, hi,
+                           owner, len(m), solver.REGULARISE, solver.ITERATIONS, solver.TOLERANCE,
+                           f(b.inv_mass, dtype=float))
+    b.v, b.w = u[:, :3].copy(), u[:, 3:].copy()

@@ -21,6 +21,7 @@ exactly: k theta_err = the load's torque.
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -156,6 +157,61 @@ def fits(spec: MotorSpec, hinge: bool) -> None:
         raise ValueError("motor: an angle target belongs to a hinge (give target: [x, y, z, w])")
     if not hinge and spec.velocity is not None and np.isscalar(spec.velocity):
         raise ValueError("motor: a ball joint's velocity is [wx, wy, wz] (a scalar belongs to a hinge)")
+
+
+def set_targets(m: Motors, joints, target, angle) -> np.ndarray:
+    """New position targets for the motors of `joints` (World.set_motors): `target` (J, 4)
+    rotations or `angle` (J,) hinge angles, each motor's gains kept and a velocity motor
+    made a position one (set_motor's rule). Where every motor already held a target of
+    that form (a rotation, or a hinge's angle) the specs and the built table take the new
+    values in place, with no rebuild; returns the bodies to wake."""
+    entries: dict[int, list[int]] = {}
+    for i, o in enumerate(m.owner.tolist()):
+        entries.setdefault(o, []).append(i)
+    ids = [operator.index(j) for j in np.asarray(joints, dtype=object).reshape(-1)]
+    if missing := [j for j in ids if j not in entries]:
+        raise ValueError(f"joint {missing[0]!r} has no motor")
+    row = np.array([k for k, j in enumerate(ids) for _ in entries[j]], dtype=np.int64)
+    at = np.array([i for j in ids for i in entries[j]], dtype=np.int64)
+    values = _targets(target, len(ids)) if target is not None else _finite(angle, len(ids), "angle")
+    specs = [m.specs[i] for i in at.tolist()]
+    rotation = target is not None
+    if all(s.velocity is None and (s.target is not None) == rotation and (rotation or h)
+           for s, h in zip(specs, m.hinge[at].tolist(), strict=True)):
+        for i, s, k in zip(at.tolist(), specs, row.tolist(), strict=True):
+            m.specs[i] = new = object.__new__(MotorSpec)   # already checked: the same form, a new value
+            new.__dict__.update(s.__dict__)
+            if rotation:
+                new.target = values[k].copy()
+            else:
+                new.angle = float(values[k])
+        if m.table is not None and rotation:   # a hinge's goal angle is its target rotation's (`table`)
+            m.table.goal_q[at] = values[row]
+            hinge = m.hinge[at]
+            m.table.angle[at[hinge]] = hinge_angle(m.axis_b[at[hinge]], m.rest[at[hinge]], values[row[hinge]])
+        elif m.table is not None:
+            m.table.angle[at] = values[row]
+    else:
+        made = []
+        for i, s, k in zip(at.tolist(), specs, row.tolist(), strict=True):
+            given = {"target": values[k].tolist()} if rotation else {"angle": float(values[k])}
+            made.append(spec := s.changed(**given))
+            fits(spec, bool(m.hinge[i]))
+        for i, spec in zip(at.tolist(), made, strict=True):   # all checked before any is set
+            m.specs[i] = spec
+        m.table = None
+    return np.concatenate([m.a[at], m.b[at]])
+
+
+def _targets(target, n: int) -> np.ndarray:
+    """(n, 4) unit rotations xyzw, normalised (ValueError, one line, naming the first bad one)."""
+    q = np.asarray(target, dtype=float)
+    if q.shape != (n, 4) or not np.all(np.isfinite(q)):
+        raise ValueError(f"target must be {n} finite rotations (x, y, z, w), shape ({n}, 4) (got shape {q.shape})")
+    norm = np.linalg.norm(q, axis=1)
+    if len(bad := np.flatnonzero(np.abs(norm - 1.0) > 1e-3)):
+        raise ValueError(f"target {bad[0]} must be a unit quaternion (x, y, z, w) (got {q[bad[0]].tolist()})")
+    return q / norm[:, None]
 
 
 def keep(m: Motors, mask: np.ndarray, remap: np.ndarray | None = None) -> None:

@@ -32,23 +32,15 @@ def clip(lam: np.ndarray, lo: np.ndarray, hi: np.ndarray, bound: np.ndarray, mu:
 
 
 def bounded(k: np.ndarray, rhs: np.ndarray, lo: np.ndarray, hi: np.ndarray, bound: np.ndarray, mu: np.ndarray,
-            lam: np.ndarray | None = None, iterations: int = ITERATIONS, tol: float = TOLERANCE,
-            iterate: bool = False) -> np.ndarray:
-    """lambda with K lambda = rhs under the bounds: the direct answer (or `lam`, the
-    caller's direct answer) where it is inside them, else Gauss-Seidel from it clipped
-    (`iterate`: always, where the caller knows the direct answer is not complementary)."""
-    if lam is None:
-        eps = REGULARISE * max(float(np.trace(k)) / max(len(k), 1), 1e-30)
-        lam = np.linalg.solve(k + eps * np.eye(len(k)), rhs)
-    inside = clip(lam, lo, hi, bound, mu)
-    if not iterate and float(np.max(np.abs(inside - lam), initial=0.0)) <= 1e-12:
-        return lam
-    from engine.physics.solver_kernels import box_pgs
+            iterations: int = ITERATIONS, tol: float = TOLERANCE) -> np.ndarray:
+    """lambda with K lambda = rhs under the bounds: the direct answer where it is inside
+    them, else Gauss-Seidel from it clipped (compiled: engine.physics.solver_kernels.
+    direct_then_pgs, which the motors' compiled stage calls too)."""
+    from engine.physics.solver_kernels import direct_then_pgs
 
-    lam = np.ascontiguousarray(inside)
-    box_pgs(np.ascontiguousarray(k), np.ascontiguousarray(rhs), lam, lo, hi, bound.astype(np.int64), mu,
-            iterations, tol)
-    return lam
+    f = np.ascontiguousarray
+    return direct_then_pgs(f(k, dtype=float), f(rhs, dtype=float), f(lo, dtype=float), f(hi, dtype=float),
+                           f(bound, dtype=np.int64), f(mu, dtype=float), REGULARISE, iterations, tol)
 
 
 def solve_rows(rows: Rows, delassus: np.ndarray, velocity: np.ndarray) -> np.ndarray:

@@ -1,12 +1,42 @@
-"""The solver's compiled loop (numba, cached; imported only where it runs): projected
-Gauss-Seidel on a dense bounded system (engine.physics.solver), keeping each row in
-its bounds by the sparse sweeps' own projection (engine.physics.row_sweep)."""
+"""The solver's compiled loops (numba, cached; imported only where they run): a dense
+bounded system solved directly, then by projected Gauss-Seidel where the direct answer
+leaves a bound (engine.physics.solver), each row kept in its bounds by the sparse
+sweeps' own projection (engine.physics.row_sweep)."""
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
-from engine.physics.row_sweep import bounded, disc
+from engine.physics.island_direct import solve_spd
+from engine.physics.row_sweep import bounded, disc, project
+
+
+@njit(cache=True)
+def direct_then_pgs(k, rhs, lo, hi, bound, mu, regularise, iterations, tol):
+    """lambda with K lambda = rhs under the rows' bounds: the direct answer of (K + eps I)
+    lambda = rhs (eps `regularise` of the mean diagonal: rows the joints block entirely
+    stay solvable; Cholesky, engine.physics.island_direct.solve_spd) where it is inside
+    them, else `box_pgs` from it clipped."""
+    n = len(rhs)
+    if n == 0:
+        return np.zeros(0)
+    trace = 0.0
+    for i in range(n):
+        trace += k[i, i]
+    a = k.copy()
+    eps = regularise * max(trace / n, 1e-30)
+    for i in range(n):
+        a[i, i] += eps
+    lam = solve_spd(a, rhs)
+    inside = project(lam, lo, hi, bound, mu)
+    worst = 0.0
+    for i in range(n):
+        worst = max(worst, abs(inside[i] - lam[i]))
+    if worst <= 1e-12:
+        return lam
+    box_pgs(k, rhs, inside, lo, hi, bound, mu, iterations, tol)
+    return inside
 
 
 @njit(cache=True)

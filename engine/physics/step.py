@@ -19,7 +19,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
              "frame's solves (awake.view); with every body asleep or fixed the frame ends here", False),
     ("forces", "the caller's forces for the sub-step: the mouse spring", True),
     ("motors", "joint motors' rows (implicit PD, torque-clamped) solved through the joints' projection "
-               "(motor_step.drive, solver.solve_rows)", True),
+               "(motor_step.drive: two compiled calls, motor_kernel.prepare and impulses, the one solver's "
+               "solver_kernels.direct_then_pgs)", True),
     ("integrate", "the integrator: gravity, springs, joints held exactly (integrators.rattle)", True),
     ("sweep", "bodies moved or turned past their inner radius back to their time of impact: spheres "
               "by their centre, boxes and capsules by conservative advancement (ccd.sweep)", True),

@@ -183,6 +183,20 @@ class World:
         m.table = None
         self._wake(np.concatenate([m.a[at], m.b[at]]))
 
+    def set_motors(self, joints, *, target=None, angle=None) -> None:
+        """New position targets for many motors at once (a ragdoll's, every frame; PyBullet's
+        setJointMotorControlArray): `target` (J, 4) xyzw rotations or `angle` (J,) hinge
+        angles, row k for joints[k]; the same as set_motor on each, checked as a whole."""
+        from engine.physics.motors import set_targets
+
+        if (target is None) == (angle is None):
+            raise ValueError("set_motors: give target (J, 4 rotations) or angle (J angles), one of them")
+        try:
+            woken = set_targets(self.motors, joints, target, angle)
+        except (ValueError, TypeError) as exc:
+            raise ValueError(f"set_motors: {exc}") from None
+        self._wake(woken)
+
     def motor_torque(self, joint: int) -> np.ndarray:
         """The torque (N m, world frame, on body a) joint `joint`'s motor applied over the
         last step's last sub-step."""
