@@ -25,12 +25,16 @@ def _scene(kind: str) -> tuple[World, list]:
     remembered: the stages from then on); "tower", a column of eight balls each half
     the one above's mass (the iterations leave it unsettled: solved apart, in three
     calls); "long", a 40-link limited chain lying on the floor (past the direct solve's
-    size bound)."""
+    size bound); "powered", "fast" with a torque-limited servo on the limbs' joint, and
+    "powered whip", the whip with one on every joint but the post's too (the motors' stage
+    inside the frame's call, motor_kernel.stage, against the stages' motor_step.drive)."""
     w = World(substeps=4, sleep=False)
     a = w.add_body("capsule", radius=0.05, height=0.3, mass=2.0, position=(0.0, 0.6, 0.0),
                    angular_velocity=(0.0, 0.0, 3.0))
     b = w.add_body("capsule", radius=0.05, height=0.3, mass=2.0, position=(0.0, 0.2, 0.0))
-    w.add_joint("ball", a, b, anchor_a=(0.0, -0.2, 0.0), anchor_b=(0.0, 0.2, 0.0), swing=35.0)
+    servo = {"motor": {"target": [0, 0, 0, 1], "stiffness": 40.0, "damping": 2.0, "max_torque": 1.5}}
+    motor = servo if kind.startswith("powered") else {}
+    w.add_joint("ball", a, b, anchor_a=(0.0, -0.2, 0.0), anchor_b=(0.0, 0.2, 0.0), swing=35.0, **motor)
     if kind == "tower":
         for k in range(8):
             w.add_body("sphere", radius=0.1, mass=2.0 ** k, position=(0.6, 0.1 + 0.2 * k, 0.0))
@@ -42,7 +46,7 @@ def _scene(kind: str) -> tuple[World, list]:
         for p, q in zip(chain, chain[1:], strict=False):
             w.add_joint("ball", p, q, anchor_a=(0.0, -0.08, 0.0), anchor_b=(0.0, 0.08, 0.0), swing=30.0)
         return w, []
-    if kind == "fast":
+    if kind in ("fast", "powered"):
         w.add_body("sphere", radius=0.05, mass=0.5, position=(-3.0, 0.3, 0.0), velocity=(60.0, 0.0, 0.0),
                    bullet=True)
         for k in range(4):
@@ -52,7 +56,7 @@ def _scene(kind: str) -> tuple[World, list]:
                         ) for k in range(8)]
     w.add_joint("ball", links[0], None, anchor_a=(0.0, 0.05, 0.0), anchor_b=(-1.5, 2.0, 0.0))
     for p, q in zip(links, links[1:], strict=False):
-        w.add_joint("ball", p, q, anchor_a=(0.0, -0.05, 0.0), anchor_b=(0.0, 0.05, 0.0))
+        w.add_joint("ball", p, q, anchor_a=(0.0, -0.05, 0.0), anchor_b=(0.0, 0.05, 0.0), **motor)
     return w, links
 
 
@@ -76,7 +80,8 @@ def _run(mode: str, kind: str, seen: list | None = None) -> list:
                     w.set_velocity(link, velocity=(40.0 * (k + 1) / 8, 0.0, 0.0))
             w.step(1 / 60)
             b = w.bodies
-            states.append(np.concatenate([b.x.ravel(), b.q.ravel(), b.v.ravel(), b.w.ravel()]))
+            states.append(np.concatenate([b.x.ravel(), b.q.ravel(), b.v.ravel(), b.w.ravel(),
+                                          w.motors.torque.ravel()]))
     finally:
         mp.undo()
     if seen is not None:
@@ -113,3 +118,16 @@ def test_a_frame_in_one_call_hands_back_what_the_stages_solve_apart_and_is_the_s
     front (SOLVED), the runs bit for bit the same three ways."""
     seen = _same_three_ways(kind)
     assert seen[jointed_step.SOLVED] >= 3, seen
+
+
+@pytest.mark.parametrize("kind", ["powered", "powered whip"])
+def test_a_powered_frame_in_one_call_is_the_same(kind):
+    """Motors inside the frame's call (their stage before each sub-step's RATTLE) give the
+    stages' answers bit for bit, torques too: the fast ball's sub-step handed back with
+    its motors' impulses in it, the whip's split sub-step handed back without them (the
+    stages drive them again)."""
+    seen = _same_three_ways(kind)
+    if kind == "powered":
+        assert seen["whole"] > 40 and seen[jointed_step.FAST] >= 1, seen
+    else:
+        assert seen["whole"] >= 5 and seen[jointed_step.SPLIT] >= 1, seen

@@ -1,6 +1,7 @@
 """A ragdoll's sub-steps of one frame in one compiled call (numba, cached; imported by
-engine.physics.step): each sub-step is jointed_contacts.sub_step (RATTLE, the fast
-tests, the contacts' front and direct solve) followed by what contacts.finish does with
+engine.physics.step): each sub-step is the motors' stage where there are motors
+(motor_kernel.stage), jointed_contacts.sub_step (RATTLE, the fast tests, the contacts'
+front and direct solve) followed by what contacts.finish does with
 its results where the call alone can do it (the kept islands, last step's direct system
 and the iterative islands' warm start carried, those islands solved by iterative_kernel.
 step). The same kernels in the same order as one call a sub-step with Python between,
@@ -12,7 +13,9 @@ jointed_contacts.sub_step returned it: SHAKE must split (nothing changed), a fas
 may meet something, a box among the pairs, a direct system too big for the call, joints
 to put back outside it, or an iterative island that did not converge (nothing of it
 changed) or is being solved apart. The caller finishes that sub-step from there with the
-stages; a sub-step at a time (a mouse spring's force before each) is a call of one.
+stages (the motors' impulses in the state it reached; where SHAKE must split, the state
+it started from has none, and the stages drive the motors again); a sub-step at a time
+(a mouse spring's force before each) is a call of one.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from numba import njit
 from engine.physics.iterative_kernel import step as iterative_step
 from engine.physics.jointed_contacts import nothing, sub_step
 from engine.physics.jointed_step import SOLVED
+from engine.physics.motor_kernel import stage
 
 KEPT = 0    # the sub-step's contacts did not change the iterative islands' warm start
 SET = 1     # it is the iterative islands' answer of the last sub-step
@@ -32,20 +36,23 @@ H = 10      # ccd.maybe_fast's arguments after the state (ccd.fast_args): h, the
 
 
 @njit(cache=True)
-def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled):
+def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled, motors, loads):
     """Up to `count` sub-steps from the first one's arguments: `rattle` (JointSolver.
     step_args: the state in its body tuple, the new arrays last), `fast` (ccd.fast_args
     on those), `near` (ccd.near_args), `front` (contacts.front_fixed's four runs), `kept`
     (the islands' label, split, links; last step's direct system key, point, lambda; the
     iterative warm start's keys, anchors, impulses) and `iterative` (contacts.
     iterative_fixed's materials, masses and settings; `unsettled`: they are solved apart
-    now, in three calls). Each later sub-step starts from the last one's new arrays.
+    now, in three calls), `motors` (motor_step.kernel_args; none: arrays of none) with the
+    `loads` (N + 1, 6) their rows balance. Each later sub-step starts from the last one's
+    new arrays.
 
     Returns (sub-steps finished, the outcome of the one handed back (SOLVED where none
     was), the worst factorisation outcome, its sub_step results, the state (x, q, v, w)
-    it started from and the new state it reached, `kept` as the finished sub-steps left
-    it, whether the direct system was replaced, the warm start's fate (KEPT, SET, GONE)
-    and the last finished sub-step's contacts (a, b, point, normal, depth))."""
+    it started from (before its motors) and the new state it reached, `kept` as the
+    finished sub-steps left it, whether the direct system was replaced, the warm start's
+    fate (KEPT, SET, GONE), the last finished sub-step's contacts (a, b, point, normal,
+    depth) and the motors' torques of the last sub-step they were solved in)."""
     body = rattle[3]
     x0, q0, v0, w0 = body[0], body[1], body[2], body[3]
     x, q, v, w = rattle[X_OUT:]
@@ -54,23 +61,28 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled):
     worst, replaced, warm = 0, False, KEPT
     con = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)),
            np.zeros(0))
+    torque = np.zeros((len(motors[0]), 3))
     for s in range(count):
         if s:
             x0, q0, v0, w0 = x, q, v, w
             n = len(x0)
             x, q, v, w = np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3))
-        r = rattle[:3] + ((x0, q0, v0, w0) + body[4:],) + rattle[4:X_OUT] + (x, q, v, w)
+        vm, wm = v0, w0
+        if len(motors[0]):   # the motors' stage, before the integrator's
+            vm, wm, torque = stage(motors, rattle[0], rattle[1], rattle[2], (x0, q0, v0, w0) + body[4:], loads,
+                                   rattle[8])
+        r = rattle[:3] + ((x0, q0, vm, wm) + body[4:],) + rattle[4:X_OUT] + (x, q, v, w)
         f = fast[:5] + (x, x0, q, q0, w) + fast[H:]
         c = (q, x, w) + shapes + (label, split, links) + rules + (v,) + step + (key, point, lam) + solve
         done, _, outcome, out = sub_step(r, f, near, c)
         worst = max(worst, outcome)
         if done != SOLVED:
-            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
+            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque
         # front_and_direct's results, as contacts.front_results takes them in
         (rot, whole, ca, cb, p, normal, depth, _, _, _, _, linked, new_label, new_split, new_links, exact, ids, _,
          _, solved, new_lam, new_key, new_point, again, _, projected, p_outcome) = out
         if not whole or (not solved and len(ids)) or (again and not projected):
-            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
+            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque
         if linked:
             here = (new_label, new_split, new_links)
         else:
@@ -78,7 +90,7 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled):
         ok, fate, warm_now, q_now = _iterative(exact, ca, cb, p, normal, depth, here[0], x, rot, v, w, q, iterative,
                                                kept[6:], unsettled)
         if not ok:
-            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
+            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque
         if projected:
             worst = max(worst, p_outcome)
         label, split, links = here
@@ -87,7 +99,7 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled):
         warm, q = fate, q_now
         con = (ca, cb, p, normal, depth)
         kept = (label, split, links, key, point, lam) + warm_now
-    return count, SOLVED, worst, nothing(), (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con
+    return count, SOLVED, worst, nothing(), (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque
 
 
 @njit(cache=True)

@@ -4,7 +4,8 @@ their rows built from the pose now, each row's response W J^T from the rows' sid
 speed over the coming drift from the responses once the joints' projection has folded
 into them, solved by the one solver's compiled form (engine.physics.solver_kernels);
 `prepare` and `impulses` are the stage's two calls on either side of the joints'
-projection (engine.physics.motor_step runs them, engine.physics.motors has the model)."""
+projection (engine.physics.motor_step runs them, engine.physics.motors has the model),
+`stage` the three in one for a compiled sub-step (engine.physics.jointed_frame)."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from engine.math.small_kernels import qmul as _qmul
 from engine.math.small_kernels import rotate as _rotate
 from engine.physics import joint_kernels as jk
 from engine.physics.cone_twist_kernel import hinge as _hinge
+from engine.physics.rattle_kernel import ensure
 from engine.physics.solver_kernels import direct_then_pgs
 
 
@@ -189,3 +191,30 @@ def impulses(body, jac, cols, u, force, h, target, soft, hi, owner, m, regularis
                     du += cols[i, e, r] * lam[r]
                 out[i, e] += du
     return out, torques(owner, lam, jac, h, m)
+
+
+@njit(cache=True)
+def stage(motors, cons, pat, kept, body, force, h):
+    """The motors' stage as engine.physics.motor_step.drive runs it, in one compiled call
+    (a ragdoll's sub-steps, engine.physics.jointed_frame): `prepare`, the joints'
+    projection at the bodies' configuration (rattle_kernel.ensure, joint_kernels.
+    project_columns on the joints' solver's cons, pat, kept), `impulses`. `motors`:
+    motor_step.kernel_args; `body`: the joints' kernels' body tuple; `force` (N + 1, 6) the
+    loads. Returns the new v, w (N, 3) and the motors' torques."""
+    a, b, hinge, axis_b, rest, angle, goal_q, spin, k, c, pos, limit, regularise, iterations, tol = motors
+    x, q, v, w, inv_mass, mass, inertia, jointed = body
+    n = len(q)
+    qp = np.empty((n + 1, 4))
+    qp[:n] = q
+    qp[n, 0], qp[n, 1], qp[n, 2], qp[n, 3] = 0.0, 0.0, 0.0, 1.0
+    owner, rb, jac, target, soft, hi, cols = prepare(a, b, hinge, axis_b, rest, qp, angle, goal_q, spin, k, c, pos,
+                                                     limit, h, q, inertia, inv_mass)
+    ensure(cons, pat, kept, body)
+    jk.project_columns(pat, kept[2], kept[3], kept[4], cols)
+    u = np.empty((n, 6))
+    for i in range(n):
+        for e in range(3):
+            u[i, e], u[i, 3 + e] = v[i, e], w[i, e]
+    out, torque = impulses(rb, jac, cols, u, force, h, target, soft, hi, owner, len(a), regularise, iterations, tol,
+                           inv_mass)
+    return out[:, :3].copy(), out[:, 3:].copy(), torque

@@ -57,34 +57,52 @@ def rows_of(m: Motors, q: np.ndarray, h: float) -> tuple[rw.Rows, np.ndarray]:
     return r, owner
 
 
-def drive(w, h: float, joints=None) -> None:
-    """Solve the motors' rows of World `w` for sub-step h and apply their impulses, through
-    the projection of `joints` (None: the World's; the step passes those with a body
-    awake, engine.physics.awake): two compiled calls (motor_kernel.prepare, impulses)
-    around the joints' projection."""
+def kernel_args(m: Motors) -> tuple:
+    """The motors as motor_kernel.stage takes them (with the one solver's settings); no
+    motors: arrays of none, of the same types."""
     from engine.physics import solver
-    from engine.physics.motor_kernel import impulses, prepare
 
-    m, b = w.motors, w.bodies
-    n = len(b)
     t = table(m)
     f = np.ascontiguousarray
-    owner, body, jac, target, soft, hi, cols = prepare(
-        f(m.a, dtype=np.int64), f(m.b, dtype=np.int64), f(m.hinge, dtype=bool), f(m.axis_b, dtype=float),
-        f(m.rest, dtype=float), pad_q(b.q), t.angle, t.goal_q, t.spin, t.k, t.c, t.pos, t.limit, float(h),
-        f(b.q, dtype=float), f(b.inertia, dtype=float), f(b.inv_mass, dtype=float))
-    joints = w.joints if joints is None else joints
-    if len(joints.kind):
-        from engine.physics.integrators import project_columns
+    return (f(m.a, dtype=np.int64), f(m.b, dtype=np.int64), f(m.hinge, dtype=bool), f(m.axis_b, dtype=float),
+            f(m.rest, dtype=float), f(t.angle, dtype=float), f(t.goal_q, dtype=float), f(t.spin, dtype=float),
+            f(t.k, dtype=float), f(t.c, dtype=float), f(t.pos, dtype=bool), f(t.limit, dtype=float),
+            solver.REGULARISE, solver.ITERATIONS, solver.TOLERANCE)
 
-        cols = project_columns(b, joints, cols)
+
+def loads(w) -> np.ndarray:
+    """The loads (N + 1, 6) over the coming drift that the motors' rows balance: gravity
+    and the caller's forces for this sub-step (the mouse spring)."""
+    b = w.bodies
+    n = len(b)
     force = np.zeros((n + 1, 6))
     force[:n, :3] = b.mass[:, None] * w.params.gravity
     if w.params.extra_force is not None:
         force[:n, :3] += w.params.extra_force
         force[:n, 3:] += w.params.extra_torque
+    return force
+
+
+def drive(w, h: float, joints=None) -> None:
+    """Solve the motors' rows of World `w` for sub-step h and apply their impulses, through
+    the projection of `joints` (None: the World's; the step passes those with a body
+    awake, engine.physics.awake): two compiled calls (motor_kernel.prepare, impulses)
+    around the joints' projection (a ragdoll's sub-steps run the same three in their
+    compiled call: motor_kernel.stage)."""
+    from engine.physics.motor_kernel import impulses, prepare
+
+    m, b = w.motors, w.bodies
+    args = kernel_args(m)
+    f = np.ascontiguousarray
+    owner, body, jac, target, soft, hi, cols = prepare(*args[:5], pad_q(b.q), *args[5:12], float(h),
+                                                       f(b.q, dtype=float), f(b.inertia, dtype=float),
+                                                       f(b.inv_mass, dtype=float))
+    joints = w.joints if joints is None else joints
+    if len(joints.kind):
+        from engine.physics.integrators import project_columns
+
+        cols = project_columns(b, joints, cols)
     # the rows' speed over the coming drift: now, plus the half kick of the loads
-    u, m.torque = impulses(body, jac, cols, np.concatenate([b.v, b.w], axis=1), force, float(h), target, soft, hi,
-                           owner, len(m), solver.REGULARISE, solver.ITERATIONS, solver.TOLERANCE,
-                           f(b.inv_mass, dtype=float))
+    u, m.torque = impulses(body, jac, cols, np.concatenate([b.v, b.w], axis=1), loads(w), float(h), target, soft, hi,
+                           owner, len(m), *args[12:], f(b.inv_mass, dtype=float))
     b.v, b.w = u[:, :3].copy(), u[:, 3:].copy()

@@ -49,8 +49,9 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
               "island_kernel.push_eliminated, the joints' rows held; contact_tuning). The iterative islands' "
               "stages run as two compiled calls (iterative_kernel), the direct islands' as one "
               "(coupled_kernel.picked). A ragdoll's sub-steps run from the integrator to here, iterative islands "
-              "included, all of a frame's in one compiled call (jointed_frame.sub_steps; a call each where a force "
-              "or motor comes between them); a jointed world without limits or a floor (a hanging chain) from the "
+              "included, all of a frame's in one compiled call, the motors' stage in it (jointed_frame.sub_steps, "
+              "motor_kernel.stage; a call each where a force comes between them); a jointed world without limits or "
+              "a floor (a hanging chain) from the "
               "integrator to the pairs (jointed_step.sub_step), the rest only where something is near", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands (contacts, "
               "joined by joints, springs and motors: sleep.links) still for a second sleep whole, a marked "
@@ -89,29 +90,34 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
 
 def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
     """The stages from forces to relax, `substeps` times, on the joints and limits `live`:
-    a ragdoll's as many at a time as its compiled call takes (all where no force or motor
-    comes between them, `_many_calls`), a hanging chain's a call each (`_one_call`)."""
+    a ragdoll's as many at a time as its compiled call takes (its motors' stage inside it;
+    all where no force comes between them, `_many_calls`), a hanging chain's a call each
+    (`_one_call`)."""
     b = w.bodies
     shapes = w.colliders is not None and len(b) > 0
     one_call = shapes and w.integrator is integrators.rattle and len(live.joints.kind) > 0   # a jointed world's
     frame: dict = {}   # the one call's arguments that stay put over this frame's sub-steps
-    between = forces is not None or len(w.motors) > 0   # a force or a motor's rows before each sub-step
-    if len(w.motors):
+    motors = len(w.motors) > 0
+    if motors:
         from engine.physics.motor_step import drive
     with np.errstate(all="ignore"):  # a body gone non-finite is reported by index
         s = 0
         while s < substeps:
             if forces is not None:
                 forces()
-            if len(w.motors):
-                drive(w, h, live.joints)
+            driven = False   # the motors' stage done for this sub-step (a compiled call runs its own)
             if one_call:
-                done = _many_calls(w, h, live, frame, 1 if between else substeps - s)
+                done = _many_calls(w, h, live, frame, 1 if forces is not None else substeps - s)
+                if done is None and motors:
+                    drive(w, h, live.joints)
+                    driven = True
                 if done is None and _one_call(w, h, live):
                     done = 1
                 if done:
                     s += done
                     continue
+            if motors and not driven:
+                drive(w, h, live.joints)
             if shapes:
                 x0, q0 = b.x.copy(), b.q.copy()
             w.integrator(b, live.joints, w.params, h)
@@ -153,12 +159,13 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     hands back finished by the stages from where it stopped (`_after`); returns the
     sub-steps done (0: SHAKE failed at the first, the stages split it), or None where it
     does not fit (no compiled front, a split remembered or just found, a box among the
-    pairs). `frame`: the call's arguments that stay put over the frame's sub-steps, made
-    at its first."""
+    pairs). The motors' stage runs inside the call, before each sub-step's integrator.
+    `frame`: the call's arguments that stay put over the frame's sub-steps, made at its
+    first."""
     if ("split" in frame or frame.get("front", ()) is None or no_limits([live.limits, live.cones])
             or integrators.split_level(live.joints)):
         return None   # (no limits: contacts.front_fixed's None, found before it; a hanging chain asks every sub-step)
-    from engine.physics import contacts, jointed_frame, jointed_step
+    from engine.physics import contacts, jointed_frame, jointed_step, motor_step
 
     b, c, j = w.bodies, w.colliders, live.joints
     reproject = integrators.Reprojection(b, j, w.params)
@@ -169,10 +176,14 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     if carried is None:
         return None
     js, rattle, fast, near = _call_args(w, h, live)
-    done, last, outcome, out, start, new, kept, replaced, warm, con = jointed_frame.sub_steps(
+    if "motors" not in frame:
+        frame["motors"] = motor_step.kernel_args(w.motors)
+    done, last, outcome, out, start, new, kept, replaced, warm, con, torque = jointed_frame.sub_steps(
         count, rattle, fast, near, frame["front"], carried[0], contacts.iterative_fixed(c, b, h, w.params.gravity),
-        carried[1])
+        carried[1], frame["motors"], motor_step.loads(w) if len(w.motors) else _NO_LOADS)
     js.warn(outcome)
+    if len(w.motors):   # (where the stages redo a split sub-step, their motors' stage sets it again)
+        w.motors.torque = torque
     if done:
         integrators.count_step(j, done)
         contacts.carry(c, kept, replaced, warm, con)
@@ -185,6 +196,9 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
         return done
     _after(w, h, live, reproject, last, out, new)
     return done + 1
+
+
+_NO_LOADS = np.zeros((0, 6))   # a compiled frame call's loads where there is no motor to balance them
 
 
 def _call_args(w, h: float, live: awake.Awake) -> tuple:
