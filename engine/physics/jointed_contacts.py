@@ -1,13 +1,12 @@
-"""A jointed world's sub-step in one compiled call (numba, cached; imported by
-engine.physics.step and engine.physics.contacts for a ragdoll's sub-step): RATTLE's step
-and the sweep's tests for fast bodies (jointed_step.rattle_and_fast), then the contacts
-from the front to the direct solve (`front_and_direct`): the front's stages (contact_front.
-front: rotations, broadphase, narrow phase, near limits, islands, the pick), then, where
-the picked islands fit the direct solve's size bound, coupled_kernel.picked on them and
-the joints put back (rattle_kernel.project_positions). The same kernels in the same order
-as the calls they replace, so the answers are theirs bit for bit; what it saves is the
-state and the contacts boxed for Python and unboxed again between them, and the Python
-between the calls.
+"""A jointed world's contacts from the front to the direct solve in one compiled call
+(numba, cached; engine.physics.jointed_frame calls it after each sub-step's RATTLE,
+engine.physics.contacts where the stages run): the front's stages (contact_front.front:
+rotations, broadphase, narrow phase, near limits, islands, the pick), then, where the
+picked islands fit the direct solve's size bound, coupled_kernel.picked on them and the
+joints put back (rattle_kernel.project_positions). The same kernels in the same order as
+the calls they replace, so the answers are theirs bit for bit; what it saves is the
+contacts boxed for Python and unboxed again between them, and the Python between the
+calls.
 """
 
 from __future__ import annotations
@@ -17,22 +16,7 @@ from numba import njit
 
 from engine.physics.contact_front import front
 from engine.physics.coupled_kernel import first_rows, picked, row_count
-from engine.physics.jointed_step import NOTHING, SOLVED, rattle_and_fast
 from engine.physics.rattle_kernel import project_positions
-
-
-@njit(cache=True)
-def sub_step(rattle, fast, near, contacts):
-    """jointed_step.rattle_and_fast (RATTLE's sub-step and the sweep's tests: its
-    arguments `rattle`, `fast`, `near`), then where it finished with no fast body near
-    anything the contacts (front_and_direct's arguments `contacts`, on the same arrays,
-    written in place). Returns the outcome (jointed_step's SPLIT, FAST or SOLVED), SHAKE's
-    iterations, the worst factorisation outcome and front_and_direct's results (where
-    SOLVED; else empty ones)."""
-    done, iters, outcome = rattle_and_fast(rattle, fast, near)
-    if done != NOTHING:
-        return done, iters, outcome, nothing()
-    return SOLVED, iters, outcome, front_and_direct(*contacts)
 
 
 @njit(cache=True)

@@ -1,15 +1,15 @@
 """A ragdoll's sub-steps of one frame in one compiled call (numba, cached; imported by
 engine.physics.step): each sub-step is the motors' stage where there are motors
-(motor_kernel.stage), jointed_contacts.sub_step (RATTLE, the fast tests, the contacts'
-front and direct solve) followed by what contacts.finish does with
+(motor_kernel.stage), RATTLE and the fast tests (jointed_step.rattle_and_fast), the
+contacts' front and direct solve (jointed_contacts.front_and_direct) followed by what contacts.finish does with
 its results where the call alone can do it (the kept islands, last step's direct system
 and the iterative islands' warm start carried, those islands solved by iterative_kernel.
 step). The same kernels in the same order as one call a sub-step with Python between,
 so the answers are theirs bit for bit; what it saves is that Python (about a quarter of
 a falling ragdoll's frame) and the state boxed and unboxed between the calls.
 
-It stops at the first sub-step it cannot finish alone and hands that one back as
-jointed_contacts.sub_step returned it: SHAKE must split (nothing changed), a fast body
+It stops at the first sub-step it cannot finish alone and hands that one back with
+rattle_and_fast's outcome (SOLVED where the front ran): SHAKE must split (nothing changed), a fast body
 may meet something, a box among the pairs, a direct system too big for the call, joints
 to put back outside it, or an iterative island that did not converge (nothing of it
 changed) or is being solved apart. The caller finishes that sub-step from there with the
@@ -24,8 +24,8 @@ import numpy as np
 from numba import njit
 
 from engine.physics.iterative_kernel import step as iterative_step
-from engine.physics.jointed_contacts import nothing, sub_step
-from engine.physics.jointed_step import SOLVED
+from engine.physics.jointed_contacts import front_and_direct, nothing
+from engine.physics.jointed_step import NOTHING, SOLVED, rattle_and_fast
 from engine.physics.motor_kernel import stage
 
 KEPT = 0    # the sub-step's contacts did not change the iterative islands' warm start
@@ -48,11 +48,12 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled, moto
     new arrays.
 
     Returns (sub-steps finished, the outcome of the one handed back (SOLVED where none
-    was), the worst factorisation outcome, its sub_step results, the state (x, q, v, w)
-    it started from (before its motors) and the new state it reached, `kept` as the
-    finished sub-steps left it, whether the direct system was replaced, the warm start's
-    fate (KEPT, SET, GONE), the last finished sub-step's contacts (a, b, point, normal,
-    depth) and the motors' torques of the last sub-step they were solved in)."""
+    was), the worst factorisation outcome, its front_and_direct results (empty where the
+    front did not run), the state (x, q, v, w) it started from (before its motors) and
+    the new state it reached, `kept` as the finished sub-steps left it, whether the
+    direct system was replaced, the warm start's fate (KEPT, SET, GONE), the last
+    finished sub-step's contacts (a, b, point, normal, depth) and the motors' torques of
+    the last sub-step they were solved in)."""
     body = rattle[3]
     x0, q0, v0, w0 = body[0], body[1], body[2], body[3]
     x, q, v, w = rattle[X_OUT:]
@@ -74,10 +75,12 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled, moto
         r = rattle[:3] + ((x0, q0, vm, wm) + body[4:],) + rattle[4:X_OUT] + (x, q, v, w)
         f = fast[:5] + (x, x0, q, q0, w) + fast[H:]
         c = (q, x, w) + shapes + (label, split, links) + rules + (v,) + step + (key, point, lam) + solve
-        done, _, outcome, out = sub_step(r, f, near, c)
+        done, _, outcome = rattle_and_fast(r, f, near)
         worst = max(worst, outcome)
-        if done != SOLVED:
-            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque
+        if done != NOTHING:   # SHAKE split, a fast body near something, or pairs the front cannot take
+            return s, done, worst, nothing(), (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque
+        done = SOLVED
+        out = front_and_direct(*c)
         # front_and_direct's results, as contacts.front_results takes them in
         (rot, whole, ca, cb, p, normal, depth, _, _, _, _, linked, new_label, new_split, new_links, exact, ids, _,
          _, solved, new_lam, new_key, new_point, again, _, projected, p_outcome) = out
