@@ -1,11 +1,11 @@
 """A jointed world's sub-step in one compiled call (numba, cached; imported by
 engine.physics.step), where it has no compiled contact front (a hanging chain: no limits,
-no floor): RATTLE's step (rattle_kernel.step), the sweep's tests for fast bodies (ccd.
-maybe_fast, ccd.near_mask) and the broadphase's pairs (broadphase.bounds_into,
-kept_pairs). Where nothing is near anything, that is the whole sub-step; else the caller
+no floor): the motors' stage (motor_kernel.stage), RATTLE's step (rattle_kernel.step),
+the sweep's tests for fast bodies (ccd.maybe_fast, ccd.near_mask) and the broadphase's
+pairs (broadphase.bounds_into, kept_pairs). Where nothing is near anything, that is the whole sub-step; else the caller
 runs the sweep or the contacts' stages from there, as they run after the integrator. The
 same kernels in the same order as the stages, so the answers are theirs bit for bit.
-The outcomes of both sub-step kernels (this one and engine.physics.jointed_contacts') are
+The outcomes of both sub-step kernels (this one and engine.physics.jointed_frame's) are
 named here.
 """
 
@@ -17,6 +17,7 @@ from numba import njit
 from engine.physics.broadphase import bounds_into, kept_pairs
 from engine.physics.ccd import maybe_fast, near_mask
 from engine.physics.joint_kernels import rotations_into
+from engine.physics.motor_kernel import stage
 from engine.physics.rattle_kernel import step as rattle_step
 
 SPLIT = 0     # SHAKE failed: nothing the step keeps changed; integrators.rattle splits it
@@ -30,15 +31,22 @@ X, X0 = 5, 6  # ccd.maybe_fast's arguments (ccd.fast_args): the new positions, t
 
 
 @njit(cache=True)
-def sub_step(rattle, fast, near, grow, orders, group, skip_keys):
-    """`rattle_and_fast`, then where it finished with no fast body near anything, the
-    broadphase on the new poses (bounds grown by `grow`, the kept `orders` brought up to
-    date, the bodies' collision `group` and the skipped pairs' keys; the world has no
-    floor). Returns the outcome (SPLIT, FAST, PAIRS, NOTHING), SHAKE's iterations and
-    the worst factorisation outcome."""
+def sub_step(rattle, fast, near, grow, orders, group, skip_keys, motors, loads):
+    """The motors' stage where there are motors (motor_kernel.stage: `motors`, motor_step.
+    kernel_args, balancing `loads`), `rattle_and_fast`, then where it finished with no
+    fast body near anything, the broadphase on the new poses (bounds grown by `grow`, the
+    kept `orders` brought up to date, the bodies' collision `group` and the skipped
+    pairs' keys; the world has no floor). Returns the outcome (SPLIT, FAST, PAIRS,
+    NOTHING), SHAKE's iterations, the worst factorisation outcome and the motors' torques
+    (where SPLIT, nothing changed: the stages drive the motors again)."""
+    torque = np.zeros((len(motors[0]), 3))
+    if len(motors[0]):
+        body = rattle[3]
+        vm, wm, torque = stage(motors, rattle[0], rattle[1], rattle[2], body, loads, rattle[8])
+        rattle = rattle[:3] + ((body[0], body[1], vm, wm) + body[4:],) + rattle[4:]
     done, iters, outcome = rattle_and_fast(rattle, fast, near)
     if done != NOTHING or not near[2]:   # SPLIT, FAST, or no collisions: no pairs
-        return done, iters, outcome
+        return done, iters, outcome, torque
     kind, half, radius, height, inv_mass, x = fast[0], fast[1], fast[2], fast[3], fast[4], fast[X]
     q = rattle[Q_OUT]
     n = len(q)
@@ -47,8 +55,8 @@ def sub_step(rattle, fast, near, grow, orders, group, skip_keys):
     lo, hi = np.empty((n, 3)), np.empty((n, 3))
     bounds_into(kind, half, radius, height, x, rot, grow, lo, hi)
     if len(kept_pairs(orders, lo, hi, kind, inv_mass, group, skip_keys)):
-        return PAIRS, iters, outcome
-    return NOTHING, iters, outcome
+        return PAIRS, iters, outcome, torque
+    return NOTHING, iters, outcome, torque
 
 
 @njit(cache=True)

@@ -52,7 +52,7 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
               "included, all of a frame's in one compiled call, the motors' stage in it (jointed_frame.sub_steps, "
               "motor_kernel.stage; a call each where a force comes between them); a jointed world without limits or "
               "a floor (a hanging chain) from the "
-              "integrator to the pairs (jointed_step.sub_step), the rest only where something is near", True),
+              "motors to the pairs (jointed_step.sub_step), the rest only where something is near", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands (contacts, "
               "joined by joints, springs and motors: sleep.links) still for a second sleep whole, a marked "
               "one split first, an island with a motor never (sleep.after_frame); with sleep off, every "
@@ -105,18 +105,14 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
         while s < substeps:
             if forces is not None:
                 forces()
-            driven = False   # the motors' stage done for this sub-step (a compiled call runs its own)
             if one_call:
                 done = _many_calls(w, h, live, frame, 1 if forces is not None else substeps - s)
-                if done is None and motors:
-                    drive(w, h, live.joints)
-                    driven = True
                 if done is None and _one_call(w, h, live):
                     done = 1
                 if done:
                     s += done
                     continue
-            if motors and not driven:
+            if motors:   # (a compiled call runs its own, before its integrator)
                 drive(w, h, live.joints)
             if shapes:
                 x0, q0 = b.x.copy(), b.q.copy()
@@ -129,10 +125,10 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
 
 def _one_call(w, h: float, live: awake.Awake) -> bool:
     """A jointed world's sub-step without limits or a floor (a hanging chain) from the
-    integrator to the broadphase in one compiled call (engine.physics.jointed_step.
-    sub_step: nothing near, nothing more to do; the same kernels in the same order as the
-    stages), the rest (a fast body's sweep, contacts where bodies are near) as the stages
-    do it (`_after`). False where the stages are to run instead (it does not fit; a split
+    motors to the broadphase in one compiled call (engine.physics.jointed_step.sub_step:
+    nothing near, nothing more to do; the same kernels in the same order as the stages),
+    the rest (a fast body's sweep, contacts where bodies are near) as the stages do it
+    (`_after`). False where the stages are to run instead (it does not fit; a split
     step remembered, or SHAKE failing now: integrators.rattle splits it), with no state
     changed that they read (the joints' kept factorisation, a cache keyed by the
     configuration, may have been made again)."""
@@ -142,11 +138,17 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     limits = [live.limits, live.cones]
     if integrators.split_level(j) or (broad := contacts.apart_args(c, b, limits)) is None:
         return False
+    from engine.physics import motor_step
+
     js, rattle, fast, near = _call_args(w, h, live)
-    done, _, outcome = jointed_step.sub_step(rattle, fast, near, *broad)
+    motors = len(w.motors) > 0
+    done, _, outcome, torque = jointed_step.sub_step(rattle, fast, near, *broad, motor_step.kernel_args(w.motors),
+                                                     motor_step.loads(w) if motors else _NO_LOADS)
     js.warn(outcome)
     if done == jointed_step.SPLIT:
         return False
+    if motors:
+        w.motors.torque = torque
     _after(w, h, live, integrators.Reprojection(b, j, w.params), done, None, rattle[-4:])
     return True
 
