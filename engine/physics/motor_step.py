@@ -59,15 +59,20 @@ def rows_of(m: Motors, q: np.ndarray, h: float) -> tuple[rw.Rows, np.ndarray]:
 
 def kernel_args(m: Motors) -> tuple:
     """The motors as motor_kernel.stage takes them (with the one solver's settings); no
-    motors: arrays of none, of the same types."""
+    motors: arrays of none, of the same types. Kept on `m` with the table they were made
+    from (a change makes a new table; set_motors' targets, written into it in place,
+    reach them)."""
+    t = table(m)
+    if m.kernel is not None and m.kernel[0] is t:
+        return m.kernel[1]
     from engine.physics import solver
 
-    t = table(m)
     f = np.ascontiguousarray
-    return (f(m.a, dtype=np.int64), f(m.b, dtype=np.int64), f(m.hinge, dtype=bool), f(m.axis_b, dtype=float),
+    m.kernel = t, (f(m.a, dtype=np.int64), f(m.b, dtype=np.int64), f(m.hinge, dtype=bool), f(m.axis_b, dtype=float),
             f(m.rest, dtype=float), f(t.angle, dtype=float), f(t.goal_q, dtype=float), f(t.spin, dtype=float),
             f(t.k, dtype=float), f(t.c, dtype=float), f(t.pos, dtype=bool), f(t.limit, dtype=float),
             solver.REGULARISE, solver.ITERATIONS, solver.TOLERANCE)
+    return m.kernel[1]
 
 
 def loads(w) -> np.ndarray:

@@ -127,6 +127,7 @@ class Motors:
     specs: list = field(default_factory=list)                                     # (M,) MotorSpec
     torque: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))          # (M, 3) last step's, on a
     table: MotorTable | None = field(default=None, repr=False)   # the specs as arrays; None: rebuild (a change)
+    kernel: tuple | None = field(default=None, repr=False)   # (table, the compiled stage's arguments made from it)
 
     def __len__(self) -> int:
         return len(self.owner)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 # by module, so a test may stand in for a stage
-from engine.physics import awake, ccd, finite, integrators, islands, sleep
+from engine.physics import awake, ccd, finite, integrators, islands, motor_step, sleep
 from engine.physics.near_limits import no_limits
 
 STAGES = (  # (name, what runs, whether it runs once per sub-step)
@@ -98,8 +98,6 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
     one_call = shapes and w.integrator is integrators.rattle and len(live.joints.kind) > 0   # a jointed world's
     frame: dict = {}   # the one call's arguments that stay put over this frame's sub-steps
     motors = len(w.motors) > 0
-    if motors:
-        from engine.physics.motor_step import drive
     with np.errstate(all="ignore"):  # a body gone non-finite is reported by index
         s = 0
         while s < substeps:
@@ -113,7 +111,7 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
                     s += done
                     continue
             if motors:   # (a compiled call runs its own, before its integrator)
-                drive(w, h, live.joints)
+                motor_step.drive(w, h, live.joints)
             if shapes:
                 x0, q0 = b.x.copy(), b.q.copy()
             w.integrator(b, live.joints, w.params, h)
@@ -138,8 +136,6 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     limits = [live.limits, live.cones]
     if integrators.split_level(j) or (broad := contacts.apart_args(c, b, limits)) is None:
         return False
-    from engine.physics import motor_step
-
     js, rattle, fast, near = _call_args(w, h, live)
     motors = len(w.motors) > 0
     done, _, outcome, torque = jointed_step.sub_step(rattle, fast, near, *broad, motor_step.kernel_args(w.motors),
@@ -167,7 +163,7 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     if ("split" in frame or frame.get("front", ()) is None or no_limits([live.limits, live.cones])
             or integrators.split_level(live.joints)):
         return None   # (no limits: contacts.front_fixed's None, found before it; a hanging chain asks every sub-step)
-    from engine.physics import contacts, jointed_frame, jointed_step, motor_step
+    from engine.physics import contacts, jointed_frame, jointed_step
 
     b, c, j = w.bodies, w.colliders, live.joints
     reproject = integrators.Reprojection(b, j, w.params)
