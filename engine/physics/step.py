@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 # by module, so a test may stand in for a stage
-from engine.physics import awake, ccd, finite, integrators, islands, motor_step, sleep
+from engine.physics import awake, ccd, contacts, finite, integrators, islands, motor_step, sleep
+from engine.physics.joint_solver import JointSolver
 from engine.physics.near_limits import no_limits
 
 STAGES = (  # (name, what runs, whether it runs once per sub-step)
@@ -130,7 +131,7 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     step remembered, or SHAKE failing now: integrators.rattle splits it), with no state
     changed that they read (the joints' kept factorisation, a cache keyed by the
     configuration, may have been made again)."""
-    from engine.physics import contacts, jointed_step
+    from engine.physics import jointed_step
 
     b, c, j = w.bodies, w.colliders, live.joints
     limits = [live.limits, live.cones]
@@ -163,7 +164,7 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     if ("split" in frame or frame.get("front", ()) is None or no_limits([live.limits, live.cones])
             or integrators.split_level(live.joints)):
         return None   # (no limits: contacts.front_fixed's None, found before it; a hanging chain asks every sub-step)
-    from engine.physics import contacts, jointed_frame, jointed_step
+    from engine.physics import jointed_frame, jointed_step
 
     b, c, j = w.bodies, w.colliders, live.joints
     reproject = integrators.Reprojection(b, j, w.params)
@@ -202,8 +203,6 @@ _NO_LOADS = np.zeros((0, 6))   # a compiled frame call's loads where there is no
 def _call_args(w, h: float, live: awake.Awake) -> tuple:
     """A one-call sub-step's joints' solver and its kernels' RATTLE, fast-body and
     near-test arguments from the bodies' state."""
-    from engine.physics.joint_solver import JointSolver
-
     b, j, p = w.bodies, live.joints, w.params
     js = JointSolver.of(j, len(b))
     rattle = js.step_args(b, p, integrators.split_of(b, j), h, True)
@@ -217,7 +216,7 @@ def _after(w, h: float, live: awake.Awake, reproject, done: int, out, new: tuple
     """A one-call sub-step past RATTLE (outcome `done`: jointed_step's FAST, SOLVED,
     NOTHING or PAIRS; `out`: jointed_contacts' results where SOLVED) with the new state
     `new`: counted, the state taken, and what the call left done as the stages do it."""
-    from engine.physics import contacts, jointed_step
+    from engine.physics import jointed_step
 
     b, c, j = w.bodies, w.colliders, live.joints
     integrators.count_step(j)
@@ -266,12 +265,9 @@ def contacts_and_joints(w, h: float, live: awake.Awake | None = None) -> None:
     """Contacts and limits after the joints, the islands that touch jointed bodies solved
     with their joints in one system (see engine.physics.contacts.solve); `live`: the
     joints and limits with a body awake (awake.view; None: all of them)."""
-    from engine.physics.contacts import solve as contacts
-    from engine.physics.integrators import Reprojection
-
     b = w.bodies
     if live is None:
         live = awake.Awake(w.joints, w.limits, w.cone_limits, w.jointed)
     j = live.joints
-    contacts(w.colliders, b, h, [live.limits, live.cones], live.jointed, Reprojection(b, j, w.params), j,
-             gravity=w.params.gravity)
+    contacts.solve(w.colliders, b, h, [live.limits, live.cones], live.jointed, integrators.Reprojection(b, j, w.params),
+                   j, gravity=w.params.gravity)
