@@ -131,3 +131,33 @@ def test_a_powered_frame_in_one_call_is_the_same(kind):
         assert seen["whole"] > 40 and seen[jointed_step.FAST] >= 1, seen
     else:
         assert seen["whole"] >= 5 and seen[jointed_step.SPLIT] >= 1, seen
+
+
+def test_a_powered_frame_with_a_force_between_sub_steps_is_the_same():
+    """A force and torque set before each sub-step (as the mouse spring does: a call a
+    sub-step) reach the motors' loads inside the call as the stages' motor_step.drive
+    takes them: bit for bit, torques too."""
+    from engine.physics import step
+
+    def run(apart: bool) -> list:
+        mp = pytest.MonkeyPatch()
+        if apart:
+            no_sub_step_calls(mp)
+            mp.setattr(contacts, "_front", lambda *a: None)
+        try:
+            w, _ = _scene("powered")
+            states = []
+            for f in range(60):
+                def forces(w=w, f=f):
+                    push, turn = np.zeros_like(w.bodies.x), np.zeros_like(w.bodies.x)
+                    push[0], turn[0] = (3.0 * np.sin(f), 5.0, 0.0), (0.0, 0.0, 0.4)
+                    w.params.extra_force, w.params.extra_torque = push, turn
+                step.frame(w, 1 / 60, 4, forces)
+                b = w.bodies
+                states.append(np.concatenate([b.x.ravel(), b.q.ravel(), b.v.ravel(), w.motors.torque.ravel()]))
+        finally:
+            mp.undo()
+        return states
+
+    for f, (x, y) in enumerate(zip(run(False), run(True), strict=True)):
+        assert np.array_equal(x, y), f"frame {f}"

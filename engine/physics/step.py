@@ -49,8 +49,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax_islands; the direct islands' push "
               "island_kernel.push_eliminated, the joints' rows held; contact_tuning). The iterative islands' "
               "stages run as two compiled calls (iterative_kernel), the direct islands' as one "
-              "(coupled_kernel.picked). A ragdoll's sub-steps run from the integrator to here, iterative islands "
-              "included, all of a frame's in one compiled call, the motors' stage in it (jointed_frame.sub_steps, "
+              "(coupled_kernel.picked). A ragdoll's sub-steps run from the motors to here, iterative islands "
+              "included, all of a frame's in one compiled call (jointed_frame.sub_steps, its motors' stage "
               "motor_kernel.stage; a call each where a force comes between them); a jointed world without limits or "
               "a floor (a hanging chain) from the "
               "motors to the pairs (jointed_step.sub_step), the rest only where something is near", True),
