@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.physics.rows import Rows
-
 ITERATIONS = 200   # Gauss-Seidel passes at most, where the direct answer leaves a bound
 TOLERANCE = 1e-10  # impulse change (N s) under which the passes stop
 REGULARISE = 1e-12  # of the mean diagonal: rows the joints block entirely stay solvable
@@ -41,11 +39,3 @@ def bounded(k: np.ndarray, rhs: np.ndarray, lo: np.ndarray, hi: np.ndarray, boun
     f = np.ascontiguousarray
     return direct_then_pgs(f(k, dtype=float), f(rhs, dtype=float), f(lo, dtype=float), f(hi, dtype=float),
                            f(bound, dtype=np.int64), f(mu, dtype=float), REGULARISE, iterations, tol)
-
-
-def solve_rows(rows: Rows, delassus: np.ndarray, velocity: np.ndarray) -> np.ndarray:
-    """The rows' impulses: (D + diag soft) lambda = target - velocity under the rows'
-    bounds, D = J W J^T the rows' Delassus matrix (the joints' projection folded in where
-    the caller built it so) and `velocity` the rows' present velocities J u."""
-    k = delassus + np.diag(rows.soft)
-    return bounded(k, rows.target - velocity, rows.lo, rows.hi, rows.bound, rows.mu)
