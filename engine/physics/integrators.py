@@ -252,15 +252,6 @@ def project_velocities(b: Bodies, j: Joints) -> None:
     JointSolver.of(j, len(b)).project_velocities(b)
 
 
-def project_columns(b: Bodies, j: Joints, cols: np.ndarray) -> np.ndarray:
-    """Velocity changes (N + 1, 6, C) (engine.physics.motor_kernel.responses) onto the joints'
-    tangent space, (I - W J^T (J W J^T)^-1 J) cols: what each impulse does to the bodies
-    once their joints have taken their share (row N is the world's, left zero)."""
-    from engine.physics.joint_solver import JointSolver
-
-    return JointSolver.of(j, len(b)).project_columns(b, cols)
-
-
 def constraint_accelerations(b: Bodies, j: Joints, p: Params, damping_force: bool = True):
     """Witkin: accelerations (N, 3) and angular accelerations (N, 3) with the constraint
     forces from J W J^T lambda = -Jdot qdot - J W Q - ks C - kd Cdot."""

@@ -2,9 +2,10 @@
 engine.physics.step), where it has no compiled contact front (a hanging chain: no limits,
 no floor): the motors' stage (motor_kernel.stage), RATTLE's step (rattle_kernel.step),
 the sweep's tests for fast bodies (ccd.maybe_fast, ccd.near_mask) and the broadphase's
-pairs (broadphase.bounds_into, kept_pairs). Where nothing is near anything, that is the whole sub-step; else the caller
-runs the sweep or the contacts' stages from there, as they run after the integrator. The
-same kernels in the same order as the stages, so the answers are theirs bit for bit.
+pairs (broadphase.bounds_into, kept_pairs). Where nothing is near anything, that is the
+whole sub-step; else the caller runs the sweep or the contacts' stages from there, as
+they run after the integrator. The same kernels in the same order as the stages, so the
+answers are theirs bit for bit.
 The outcomes of both sub-step kernels (this one and engine.physics.jointed_frame's) are
 named here.
 """

@@ -3,9 +3,9 @@ their rows built from the pose now, each row's response W J^T from the rows' sid
 (engine.physics.rows; a motor row is angular only), and the rows' Delassus matrix and
 speed over the coming drift from the responses once the joints' projection has folded
 into them, solved by the one solver's compiled form (engine.physics.solver_kernels);
-`prepare` and `impulses` are the stage's two calls on either side of the joints'
-projection (engine.physics.motor_step runs them, engine.physics.motors has the model),
-`stage` the three in one for a compiled sub-step (engine.physics.jointed_frame)."""
+`stage` runs the rows' build (`prepare`), the joints' projection and their solve
+(`impulses`) in one call (engine.physics.motor_step runs it, engine.physics.motors has the
+model)."""
 
 from __future__ import annotations
 
@@ -151,11 +151,16 @@ def torques(owner, lam, jac, h, m):
 
 
 @njit(cache=True)
-def prepare(a, b, hinge, axis_b, rest, qp, angle, goal_q, spin, k, c, pos, limit, h, q, inertia, inv_mass):
-    """The motors' rows (`rows`) as sides (engine.physics.rows: each row on bodies a and b
-    of its motor, angular, side b with a minus) and their responses (`responses`, before
-    the joints' projection). Returns owner, body, jac, target, soft, hi and the
-    responses (N + 1, 6, R)."""
+def prepare(a, b, hinge, axis_b, rest, angle, goal_q, spin, k, c, pos, limit, h, q, inertia, inv_mass):
+    """The motors' rows (`rows`, at orientations q (N, 4), the world's identity appended
+    here) as sides (engine.physics.rows: each row on bodies a and b of its motor,
+    angular, side b with a minus) and their responses (`responses`, before the joints'
+    projection). Returns owner, body, jac, target, soft, hi and the responses
+    (N + 1, 6, R)."""
+    n = len(q)
+    qp = np.empty((n + 1, 4))
+    qp[:n] = q
+    qp[n, 0], qp[n, 1], qp[n, 2], qp[n, 3] = 0.0, 0.0, 0.0, 1.0
     owner, axes, target, soft, hi = rows(a, b, hinge, axis_b, rest, qp, angle, goal_q, spin, k, c, pos, limit, h)
     count = len(owner)
     body = np.empty((count, 2), dtype=np.int64)
@@ -195,20 +200,17 @@ def impulses(body, jac, cols, u, force, h, target, soft, hi, owner, m, regularis
 
 @njit(cache=True)
 def stage(motors, cons, pat, kept, body, force, h):
-    """The motors' stage as engine.physics.motor_step.drive runs it, in one compiled call
-    (a ragdoll's sub-steps, engine.physics.jointed_frame): `prepare`, the joints'
-    projection at the bodies' configuration (rattle_kernel.ensure, joint_kernels.
+    """The motors' stage in one compiled call (engine.physics.motor_step.drive's, and a
+    ragdoll's or a hanging chain's sub-steps', engine.physics.jointed_frame, jointed_step):
+    `prepare`, the joints' projection at the bodies' configuration (rattle_kernel.ensure, joint_kernels.
     project_columns on the joints' solver's cons, pat, kept), `impulses`. `motors`:
     motor_step.kernel_args; `body`: the joints' kernels' body tuple; `force` (N + 1, 6) the
     loads. Returns the new v, w (N, 3) and the motors' torques."""
     a, b, hinge, axis_b, rest, angle, goal_q, spin, k, c, pos, limit, regularise, iterations, tol = motors
     x, q, v, w, inv_mass, mass, inertia, jointed = body
     n = len(q)
-    qp = np.empty((n + 1, 4))
-    qp[:n] = q
-    qp[n, 0], qp[n, 1], qp[n, 2], qp[n, 3] = 0.0, 0.0, 0.0, 1.0
-    owner, rb, jac, target, soft, hi, cols = prepare(a, b, hinge, axis_b, rest, qp, angle, goal_q, spin, k, c, pos,
-                                                     limit, h, q, inertia, inv_mass)
+    owner, rb, jac, target, soft, hi, cols = prepare(a, b, hinge, axis_b, rest, angle, goal_q, spin, k, c, pos, limit,
+                                                     h, q, inertia, inv_mass)
     ensure(cons, pat, kept, body)
     jk.project_columns(pat, kept[2], kept[3], kept[4], cols)
     u = np.empty((n, 6))

@@ -68,16 +68,20 @@ def kernel_args(m: Motors) -> tuple:
     from engine.physics import solver
 
     f = np.ascontiguousarray
-    m.kernel = t, (f(m.a, dtype=np.int64), f(m.b, dtype=np.int64), f(m.hinge, dtype=bool), f(m.axis_b, dtype=float),
-            f(m.rest, dtype=float), f(t.angle, dtype=float), f(t.goal_q, dtype=float), f(t.spin, dtype=float),
-            f(t.k, dtype=float), f(t.c, dtype=float), f(t.pos, dtype=bool), f(t.limit, dtype=float),
-            solver.REGULARISE, solver.ITERATIONS, solver.TOLERANCE)
+    m.kernel = t, (f(m.a, dtype=np.int64), f(m.b, dtype=np.int64), f(m.hinge, dtype=bool),
+                   f(m.axis_b, dtype=float), f(m.rest, dtype=float), f(t.angle, dtype=float),
+                   f(t.goal_q, dtype=float), f(t.spin, dtype=float), f(t.k, dtype=float), f(t.c, dtype=float),
+                   f(t.pos, dtype=bool), f(t.limit, dtype=float), solver.REGULARISE, solver.ITERATIONS,
+                   solver.TOLERANCE)
     return m.kernel[1]
 
 
 def loads(w) -> np.ndarray:
     """The loads (N + 1, 6) over the coming drift that the motors' rows balance: gravity
-    and the caller's forces for this sub-step (the mouse spring)."""
+    and the caller's forces for this sub-step (the mouse spring); none (0, 6) where there
+    is no motor."""
+    if not len(w.motors):
+        return _NO_LOADS
     b = w.bodies
     n = len(b)
     force = np.zeros((n + 1, 6))
@@ -88,26 +92,29 @@ def loads(w) -> np.ndarray:
     return force
 
 
+_NO_LOADS = np.zeros((0, 6))
+
+
 def drive(w, h: float, joints=None) -> None:
     """Solve the motors' rows of World `w` for sub-step h and apply their impulses, through
     the projection of `joints` (None: the World's; the step passes those with a body
-    awake, engine.physics.awake): two compiled calls (motor_kernel.prepare, impulses)
-    around the joints' projection (a ragdoll's sub-steps run the same three in their
-    compiled call: motor_kernel.stage)."""
-    from engine.physics.motor_kernel import impulses, prepare
+    awake, engine.physics.awake): motor_kernel.stage on the joints' solver, one compiled
+    call (a world without joints: `prepare` and `impulses`, no projection)."""
+    from engine.physics import motor_kernel as mk
 
     m, b = w.motors, w.bodies
     args = kernel_args(m)
-    f = np.ascontiguousarray
-    owner, body, jac, target, soft, hi, cols = prepare(*args[:5], pad_q(b.q), *args[5:12], float(h),
-                                                       f(b.q, dtype=float), f(b.inertia, dtype=float),
-                                                       f(b.inv_mass, dtype=float))
     joints = w.joints if joints is None else joints
     if len(joints.kind):
-        from engine.physics.integrators import project_columns
+        from engine.physics.joint_solver import JointSolver
 
-        cols = project_columns(b, joints, cols)
-    # the rows' speed over the coming drift: now, plus the half kick of the loads
-    u, m.torque = impulses(body, jac, cols, np.concatenate([b.v, b.w], axis=1), loads(w), float(h), target, soft, hi,
-                           owner, len(m), *args[12:], f(b.inv_mass, dtype=float))
+        js = JointSolver.of(joints, len(b))
+        b.v, b.w, m.torque = mk.stage(args, js.cons, js.pat, js.kept, js.body(b), loads(w), float(h))
+        js.warn()
+        return
+    f = np.ascontiguousarray
+    owner, body, jac, target, soft, hi, cols = mk.prepare(*args[:12], float(h), f(b.q, dtype=float),
+                                                          f(b.inertia, dtype=float), f(b.inv_mass, dtype=float))
+    u, m.torque = mk.impulses(body, jac, cols, np.concatenate([b.v, b.w], axis=1), loads(w), float(h), target, soft,
+                              hi, owner, len(m), *args[12:], f(b.inv_mass, dtype=float))
     b.v, b.w = u[:, :3].copy(), u[:, 3:].copy()

@@ -20,7 +20,7 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
              "frame's solves (awake.view); with every body asleep or fixed the frame ends here", False),
     ("forces", "the caller's forces for the sub-step: the mouse spring", True),
     ("motors", "joint motors' rows (implicit PD, torque-clamped) solved through the joints' projection "
-               "(motor_step.drive: two compiled calls, motor_kernel.prepare and impulses, the one solver's "
+               "(motor_step.drive: one compiled call, motor_kernel.stage, the one solver's "
                "solver_kernels.direct_then_pgs)", True),
     ("integrate", "the integrator: gravity, springs, joints held exactly (integrators.rattle)", True),
     ("sweep", "bodies moved or turned past their inner radius back to their time of impact: spheres "
@@ -52,8 +52,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
               "(coupled_kernel.picked). A ragdoll's sub-steps run from the motors to here, iterative islands "
               "included, all of a frame's in one compiled call (jointed_frame.sub_steps, its motors' stage "
               "motor_kernel.stage; a call each where a force comes between them); a jointed world without limits or "
-              "a floor (a hanging chain) from the "
-              "motors to the pairs (jointed_step.sub_step), the rest only where something is near", True),
+              "a floor (a hanging chain) from the motors to the pairs (jointed_step.sub_step), the rest only where "
+              "something is near", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands (contacts, "
               "joined by joints, springs and motors: sleep.links) still for a second sleep whole, a marked "
               "one split first, an island with a motor never (sleep.after_frame); with sleep off, every "
@@ -140,7 +140,7 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     js, rattle, fast, near = _call_args(w, h, live)
     motors = len(w.motors) > 0
     done, _, outcome, torque = jointed_step.sub_step(rattle, fast, near, *broad, motor_step.kernel_args(w.motors),
-                                                     motor_step.loads(w) if motors else _NO_LOADS)
+                                                     motor_step.loads(w))
     js.warn(outcome)
     if done == jointed_step.SPLIT:
         return False
@@ -179,7 +179,7 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
         frame["motors"] = motor_step.kernel_args(w.motors)
     done, last, outcome, out, start, new, kept, replaced, warm, con, torque = jointed_frame.sub_steps(
         count, rattle, fast, near, frame["front"], carried[0], contacts.iterative_fixed(c, b, h, w.params.gravity),
-        carried[1], frame["motors"], motor_step.loads(w) if len(w.motors) else _NO_LOADS)
+        carried[1], frame["motors"], motor_step.loads(w))
     js.warn(outcome)
     if len(w.motors):   # (where the stages redo a split sub-step, their motors' stage sets it again)
         w.motors.torque = torque
@@ -195,9 +195,6 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
         return done
     _after(w, h, live, reproject, last, out, new)
     return done + 1
-
-
-_NO_LOADS = np.zeros((0, 6))   # a compiled frame call's loads where there is no motor to balance them
 
 
 def _call_args(w, h: float, live: awake.Awake) -> tuple:
