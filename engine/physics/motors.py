@@ -193,15 +193,22 @@ def set_targets(m: Motors, joints, target, angle) -> np.ndarray:
         elif m.table is not None:
             m.table.angle[at] = values[row]
     else:
-        made = []
-        for i, s, k in zip(at.tolist(), specs, row.tolist(), strict=True):
-            given = {"target": values[k].tolist()} if rotation else {"angle": float(values[k])}
-            made.append(spec := s.changed(**given))
-            fits(spec, bool(m.hinge[i]))
-        for i, spec in zip(at.tolist(), made, strict=True):   # all checked before any is set
-            m.specs[i] = spec
-        m.table = None
+        change(m, at.tolist(), [{"target": values[k].tolist()} if rotation else {"angle": float(values[k])}
+                                for k in row.tolist()])
     return np.concatenate([m.a[at], m.b[at]])
+
+
+def change(m: Motors, at: list[int], given: list[dict]) -> None:
+    """Motors `at` changed by `given` (one mapping of set_motor's keys each, None: stays):
+    every new spec made and checked (MotorSpec.changed, fits) before any is set, so a bad
+    one leaves them all as they were; the table is made again."""
+    made = []
+    for i, new in zip(at, given, strict=True):
+        made.append(spec := m.specs[i].changed(**new))
+        fits(spec, bool(m.hinge[i]))
+    for i, spec in zip(at, made, strict=True):
+        m.specs[i] = spec
+    m.table = None
 
 
 def _targets(target, n: int) -> np.ndarray:

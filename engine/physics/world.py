@@ -170,17 +170,14 @@ class World:
         at = np.flatnonzero(m.owner == joint)
         if not len(at):
             raise ValueError(f"set_motor: joint {joint!r} has no motor")
-        from engine.physics.motors import fits
+        from engine.physics.motors import change
 
-        for i in at.tolist():
-            try:
-                spec = m.specs[i].changed(target=_listed(target), angle=angle, velocity=_listed(velocity),
-                                          stiffness=stiffness, damping=damping, max_torque=max_torque)
-                fits(spec, bool(m.hinge[i]))
-            except (ValueError, TypeError) as exc:
-                raise ValueError(f"set_motor: {exc}") from None
-            m.specs[i] = spec
-        m.table = None
+        given = {"target": _listed(target), "angle": angle, "velocity": _listed(velocity), "stiffness": stiffness,
+                 "damping": damping, "max_torque": max_torque}
+        try:
+            change(m, at.tolist(), [given] * len(at))
+        except (ValueError, TypeError) as exc:
+            raise ValueError(f"set_motor: {exc}") from None
         self._wake(np.concatenate([m.a[at], m.b[at]]))
 
     def set_motors(self, joints, *, target=None, angle=None) -> None:
