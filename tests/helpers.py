@@ -169,3 +169,21 @@ def no_sub_step_calls(monkeypatch) -> None:
 
     monkeypatch.setattr(step, "_many_calls", lambda *a: None)
     monkeypatch.setattr(step, "_one_call", lambda *a: False)
+
+
+def the_stages_apart(monkeypatch) -> None:
+    """engine.physics.step with every stage on its own (`no_sub_step_calls`) and the
+    contacts' compiled front off too (contacts._front), through `monkeypatch`."""
+    from engine.physics import contacts
+
+    no_sub_step_calls(monkeypatch)
+    monkeypatch.setattr(contacts, "_front", lambda *a: None)
+
+
+def world_state(w):
+    """A World's state as one vector: the bodies' x, q, v, w and the motors' last torques
+    (for bit-for-bit comparisons of two runs)."""
+    import numpy as np
+
+    b = w.bodies
+    return np.concatenate([b.x.ravel(), b.q.ravel(), b.v.ravel(), b.w.ravel(), w.motors.torque.ravel()])

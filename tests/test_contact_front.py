@@ -11,7 +11,7 @@ import copy
 
 import numpy as np
 import pytest
-from helpers import ROOT, a_call_a_sub_step, no_sub_step_calls, spy
+from helpers import ROOT, a_call_a_sub_step, no_sub_step_calls, spy, the_stages_apart
 
 import engine.physics.contacts as contacts
 from engine.physics import collide, islands, joint_kernels, near_limits
@@ -145,8 +145,7 @@ def test_a_box_among_the_pairs_sends_the_stages_apart():
         w.add_joint("ball", s[0], s[1], anchor_a=(0.125, 0.0, 0.0), anchor_b=(-0.125, 0.0, 0.0), swing=0.5)
         mp = pytest.MonkeyPatch()
         if not front:
-            mp.setattr(contacts, "_front", lambda *a: None)
-            no_sub_step_calls(mp)
+            the_stages_apart(mp)
         try:
             for _ in range(40):
                 w.step(1 / 60)

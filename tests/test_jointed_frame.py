@@ -11,9 +11,9 @@ import collections
 
 import numpy as np
 import pytest
-from helpers import a_call_a_sub_step, no_sub_step_calls, spy
+from helpers import a_call_a_sub_step, spy, the_stages_apart, world_state
 
-from engine.physics import contacts, jointed_frame, jointed_step
+from engine.physics import jointed_frame, jointed_step
 from engine.physics.world import World
 
 
@@ -68,8 +68,7 @@ def _run(mode: str, kind: str, seen: list | None = None) -> list:
     if mode == "one":
         a_call_a_sub_step(mp)
     if mode == "apart":
-        no_sub_step_calls(mp)
-        mp.setattr(contacts, "_front", lambda *a: None)
+        the_stages_apart(mp)
     calls = spy(mp, jointed_frame, "sub_steps", lambda out: (out[0], out[1]))
     try:
         w, whip_links = _scene(kind)
@@ -79,9 +78,7 @@ def _run(mode: str, kind: str, seen: list | None = None) -> list:
                 for k, link in enumerate(whip_links):
                     w.set_velocity(link, velocity=(40.0 * (k + 1) / 8, 0.0, 0.0))
             w.step(1 / 60)
-            b = w.bodies
-            states.append(np.concatenate([b.x.ravel(), b.q.ravel(), b.v.ravel(), b.w.ravel(),
-                                          w.motors.torque.ravel()]))
+            states.append(world_state(w))
     finally:
         mp.undo()
     if seen is not None:
@@ -142,8 +139,7 @@ def test_a_powered_frame_with_a_force_between_sub_steps_is_the_same():
     def run(apart: bool) -> list:
         mp = pytest.MonkeyPatch()
         if apart:
-            no_sub_step_calls(mp)
-            mp.setattr(contacts, "_front", lambda *a: None)
+            the_stages_apart(mp)
         try:
             w, _ = _scene("powered")
             states = []
@@ -153,8 +149,7 @@ def test_a_powered_frame_with_a_force_between_sub_steps_is_the_same():
                     push[0], turn[0] = (3.0 * np.sin(f), 5.0, 0.0), (0.0, 0.0, 0.4)
                     w.params.extra_force, w.params.extra_torque = push, turn
                 step.frame(w, 1 / 60, 4, forces)
-                b = w.bodies
-                states.append(np.concatenate([b.x.ravel(), b.q.ravel(), b.v.ravel(), w.motors.torque.ravel()]))
+                states.append(world_state(w))
         finally:
             mp.undo()
         return states

@@ -14,7 +14,7 @@ import collections
 
 import numpy as np
 import pytest
-from helpers import no_sub_step_calls, spy
+from helpers import no_sub_step_calls, spy, world_state
 
 from engine.physics import jointed_step
 from engine.physics.world import World
@@ -53,8 +53,7 @@ def _run(case: str, one_call: bool, seen: collections.Counter | None = None) -> 
         states = []
         for _ in range(120):
             w.step(1 / 60)
-            states.append(np.concatenate([w.bodies.x.ravel(), w.bodies.q.ravel(), w.bodies.v.ravel(),
-                                          w.motors.torque.ravel()]))
+            states.append(world_state(w))
     finally:
         mp.undo()
     if seen is not None:
