@@ -14,7 +14,7 @@ from benchmarks.registry import BENCHES, Row
 from benchmarks.timing import first_step, median_time, python_json  # noqa: F401 (the names other scripts import)
 
 MODULES = ("overhead", "render", "pose", "paths", "ik", "hw4", "batch", "mocap", "crowd", "contacts",
-           "ragdoll", "blend", "physics", "stumble")
+           "ragdoll", "blend", "physics", "stumble", "joint_tree")
 USAGE = ("python -m benchmarks.run [--json] [NAME ...]: run the named benchmarks (all by default) and\n"
          "print a table of medians beside their targets; --json prints one JSON line a row,\n"
          '{"label", "value", "unit", "target"} (value null where not measured). Names: ')

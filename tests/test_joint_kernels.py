@@ -1,7 +1,8 @@
 """The joints' compiled kernels against independent answers: each joint kind's Jacobian
 blocks against central differences of its violation (a ball, a distance rod and a hinge,
-on bodies and on the world), the banded Cholesky and LU solves against numpy's dense
-solve of the same J W J^T, and RATTLE's compiled sub-step bit-identical run to run."""
+on bodies and on the world), the sparse Cholesky (no fill on a tree, linear work) and
+LU solves against numpy's dense solve of the same J W J^T, and RATTLE's compiled
+sub-step bit-identical run to run."""
 
 from __future__ import annotations
 
@@ -68,8 +69,8 @@ def dense_system(b, j):
     return jac, w
 
 
-def test_banded_solves_match_a_dense_solve():
-    """The kept Cholesky factor and Newton's banded LU (J at a moved pose against the kept
+def test_sparse_solves_match_a_dense_solve():
+    """The kept Cholesky factor and Newton's LU on its entries (J at a moved pose against the kept
     W J^T) solve what numpy's dense solve does."""
     from engine.physics import joint_kernels as jk
     from engine.physics.joint_solver import JointSolver
@@ -83,19 +84,28 @@ def test_banded_solves_match_a_dense_solve():
     assert np.abs(solve(rhs) - exact).max() < 1e-9 * np.abs(exact).max()
     moved = Bodies(b.names, b.x + 0.01, rotate_by(b.q, np.full((len(b), 3), 0.02)), b.v, b.w, b.inv_mass, b.inertia)
     jac2, _ = dense_system(moved, j)
-    lu = np.empty((len(jb), 3 * s.pattern.band + 1))
-    piv = np.empty(len(jb), dtype=np.int64)
-    assert jk.lu_factor(s.pat, cons.blocks(j, moved.x, moved.q), wjb, lu, piv)
+    lu = np.empty(2 * s.pattern.factor.nnz)
+    assert jk.lu_factor(s.pat, cons.blocks(j, moved.x, moved.q), wjb, lu)
     out = np.empty(len(jb))
-    jk.lu_solve(s.pat, lu, piv, rhs, out)
+    jk.lu_solve(s.pat, lu, rhs, out)
     exact = np.linalg.solve(jac2 @ w @ jac.T, rhs)
     assert np.abs(out - exact).max() < 1e-9 * np.abs(exact).max()
 
 
-def test_a_tree_factors_within_its_envelope_as_a_dense_solve_does():
+def _factor_matrix(s) -> np.ndarray:
+    """The kept factor L as a dense matrix in factor order."""
+    f = s.pattern.factor
+    low = np.zeros((s.pattern.rows, s.pattern.rows))
+    for col in range(s.pattern.rows):
+        for p in range(f.colptr[col], f.colptr[col + 1]):
+            low[f.rowidx[p], col] = s.kept[4][p]
+    return low
+
+
+def test_a_tree_factors_without_fill_as_a_dense_solve_does():
     """A tree of joints (three limbs of two links on a hinged trunk, a ragdoll's shape):
-    its factor's envelope is narrower than its band, nothing outside the envelope is
-    nonzero, and L L^T is J W J^T, so the kept solve is numpy's dense one."""
+    its factor holds J W J^T's own nonzeros and no more (leaf first, nothing filled), L L^T
+    is J W J^T, and the kept solve is numpy's dense one."""
     from engine.physics.joint_solver import JointSolver
 
     rng = np.random.default_rng(3)
@@ -109,22 +119,63 @@ def test_a_tree_factors_within_its_envelope_as_a_dense_solve_does():
     b = Bodies([str(i) for i in range(n)], x, q, np.zeros((n, 3)), np.zeros((n, 3)), rng.uniform(0.5, 2.0, size=n),
                rng.uniform(0.01, 0.1, size=(n, 3)))
     s = JointSolver(j, n)
-    p = s.pattern
     jb, wjb, solve = s.system(b)
-    chol = s.kept[4]
-    assert int((np.arange(p.rows) - p.first + 1).sum()) < (p.band + 1) * p.rows - p.band * (p.band + 1) // 2
-    low = np.zeros((p.rows, p.rows))
-    for i in range(p.rows):
-        for k in range(max(0, i - p.band), i + 1):
-            low[i, k] = chol[i - k, k]
-            assert k >= p.first[i] or low[i, k] == 0.0
     jac, w = dense_system(b, j)
-    order = np.argsort(p.where)   # band position -> row
+    order = np.argsort(s.pattern.factor.where)   # factor position -> row
     a = (jac @ w @ jac.T)[np.ix_(order, order)]
+    low = _factor_matrix(s)
+    assert s.pattern.factor.nnz == np.count_nonzero(np.tril(np.abs(a) > 0))
     assert np.abs(low @ low.T - a).max() < 1e-12 * np.abs(a).max()
     rhs = rng.normal(size=len(jb))
     exact = np.linalg.solve(jac @ w @ jac.T, rhs)
     assert np.abs(solve(rhs) - exact).max() < 1e-9 * np.abs(exact).max()
+
+
+def _tree_rows(n: int, parent) -> np.ndarray:
+    """Row bodies of ball joints (three rows each) from body k to parent(k), k = 1..n-1."""
+    return np.array([(k, parent(k)) for k in range(1, n) for _ in range(3)])
+
+
+def test_a_tree_of_joints_factors_in_linear_work():
+    """Binary trees of 15 to 1023 bodies (where a band or envelope grows with the widest
+    level): the factor fills nothing and its factorisation's multiply-adds per row stay
+    the same as the tree grows (O(n), Baraff's linear-time multipliers); a loop of joints
+    (a ring) fills, and its factor is still exact: L L^T = A for a random SPD matrix on
+    that pattern."""
+    from engine.physics import joint_pattern as band
+    from engine.physics import sparse_factor as sc
+
+    per_row = []
+    for n in (15, 63, 255, 1023):
+        body = _tree_rows(n, lambda k: (k - 1) // 2)
+        p = band.pattern(body, n)
+        f = p.factor
+        i, jj = f.where[p.ri], f.where[p.rj]
+        assert f.nnz == len(set(zip(np.maximum(i, jj).tolist(), np.minimum(i, jj).tolist(), strict=True)))
+        work = sum(int(f.colptr[k + 1] - pk) for k, pk in zip(f.rowcol, f.rowpos, strict=True))
+        per_row.append(work / len(body))
+    assert per_row[-1] < 1.05 * per_row[-2] and max(per_row) < 20.0, per_row   # 4x the bodies, the same per row
+    ring = np.array([(k, (k + 1) % 12) for k in range(12) for _ in range(3)])
+    p = band.pattern(ring, 12)
+    f = p.factor
+    assert f.nnz > len(ring) * 3   # a loop must fill
+    rng = np.random.default_rng(9)
+    jb, wjb = rng.normal(size=(len(ring), 2, 6)), np.zeros((len(ring), 2, 6))
+    wjb[:] = jb   # W = I: A = J J^T, positive definite on a ring of 12 bodies with 36 rows
+    val = np.zeros(f.nnz)
+    sc.assemble(p.ri, p.si, p.rj, p.sj, p.slot, jb, wjb, val)
+    jac = np.zeros((len(ring), 6 * 12))
+    for r in range(len(ring)):
+        for side in (0, 1):
+            jac[r, 6 * ring[r, side]:6 * ring[r, side] + 6] += jb[r, side]
+    order = np.argsort(f.where)
+    a = (jac @ jac.T)[np.ix_(order, order)]
+    assert sc.factor(f.colptr, f.rowidx, f.rowptr, f.rowcol, f.rowpos, val)
+    low = np.zeros_like(a)
+    for col in range(len(ring)):
+        for q in range(f.colptr[col], f.colptr[col + 1]):
+            low[f.rowidx[q], col] = val[q]
+    assert np.abs(low @ low.T - a).max() < 1e-12 * np.abs(a).max()
 
 
 def test_projected_columns_match_the_dense_projection():
@@ -254,3 +305,31 @@ def test_kept_step_inputs_follow_every_change_of_loads_and_springs(monkeypatch):
     split = split_of(w.bodies, w.joints)
     first = s.inputs(w.params, split)
     assert all(a is b for a, b in zip(first, s.inputs(w.params, split), strict=True))
+
+
+def test_a_swinging_tree_of_joints_holds_and_keeps_its_energy():
+    """benchmarks/joint_tree.py's tree of 63 capsules on ball joints (no contacts, no
+    damping), 1 s at 1/240 s: every joint holds to 1e-9 m and the energy, which RATTLE
+    keeps, drifts under 1e-3 of its swing (kinetic at the end)."""
+    import sys
+    from pathlib import Path
+
+    root = str(Path(__file__).resolve().parents[1])
+    if root not in sys.path:   # benchmarks/ (the tree's layout) lives beside the package
+        sys.path.insert(0, root)
+    from benchmarks.joint_tree import LENGTH, layout, ours
+    from engine.math.quat import rotate
+
+    n = 63
+    w = ours(n)
+    parent = layout(n)[0]
+    e0 = sum(w.energies())
+    for _ in range(240):
+        w.step(1 / 240)
+    kinetic, potential = w.energies()
+    x, q = np.array([w.position(k) for k in range(n)]), np.array([w.rotation(k) for k in range(n)])
+    top = x + rotate(q, np.tile([0.0, LENGTH / 2, 0.0], (n, 1)))
+    bottom = x + rotate(q, np.tile([0.0, -LENGTH / 2, 0.0], (n, 1)))
+    gaps = np.linalg.norm(top[1:] - bottom[parent[1:]], axis=1)
+    assert gaps.max() < 1e-9 and np.linalg.norm(top[0] - [0.0, 3.0, 0.0]) < 1e-9
+    assert kinetic > 0.1 and abs(kinetic + potential - e0) < 1e-3 * kinetic

@@ -8,7 +8,7 @@ a fixed world point. Kinds:
   C = (a . p1, a . p2), 2 rows; a `hinge` is a ball joint plus an align.
 Generalised velocities are [v, w] per body (6 N columns); the anchor's velocity is
 v + w x (R r), so its Jacobian block is [I, -[R r]x]; `blocks` gives the Jacobian in the
-form engine.physics.band_system solves with.
+form engine.physics.joint_pattern solves with.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ class Joints:
     rb: np.ndarray        # (K, 3)  align: the first perpendicular on body b
     length: np.ndarray    # (K,)
     rb2: np.ndarray | None = None  # (K, 3)  align: the second perpendicular on body b
-    cache: dict = field(default_factory=dict, repr=False)  # built once: the solver's band pattern
+    cache: dict = field(default_factory=dict, repr=False)  # built once: the solver's pattern
 
     def __post_init__(self) -> None:
         if self.rb2 is None:
@@ -76,7 +76,7 @@ def from_rows(rows: list[tuple], x: np.ndarray, q: np.ndarray) -> Joints:
 
 
 def concat(old: Joints, new: Joints) -> Joints:
-    """Two sets of joints as one (a new Joints: its band pattern is built afresh)."""
+    """Two sets of joints as one (a new Joints: its pattern is built afresh)."""
     return Joints(*(np.concatenate([getattr(old, f), getattr(new, f)]) for f in FIELDS))
 
 
@@ -137,7 +137,7 @@ def row_bodies(j: Joints) -> np.ndarray:
 
 def blocks(j: Joints, x: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The Jacobian dC/d[v, w] at (x, q) as (R, 2, 6) blocks, one 6-vector per row side
-    (see engine.physics.band_system): row e of a joint gives e . v + (lever x e) . w on
+    (see engine.physics.joint_pattern): row e of a joint gives e . v + (lever x e) . w on
     side a, minus the same on side b; an align row is (w_a - w_b) . (a x p)."""
     from engine.physics import joint_kernels as jk
 

@@ -28,8 +28,8 @@ of splitting, because its sub-flows here act on the stored quaternion and L dire
 common case (spheres, capsules, square boxes) exact; docs/physics_rotation.md.
 `Params.rotation = "first_order"` keeps the old update (q <- exp(h w / 2) q, gyroscopic
 torque -w x (I w) as a force) for comparison; the other integrators use it too. Every
-linear system of the joints (J W J^T) is solved on the band pattern fixed at load
-(engine.physics.band_system). With joints, RATTLE's sub-step is one compiled call
+linear system of the joints (J W J^T) is solved on the pattern fixed at load
+(engine.physics.joint_pattern: sparse, O(n) on a tree of joints). With joints, RATTLE's sub-step is one compiled call
 (engine.physics.joint_solver, rattle_kernel): at a chain's or a ragdoll's size numpy's
 cost per call was the whole bill.
 """

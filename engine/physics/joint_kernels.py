@@ -1,19 +1,23 @@
 """The joints' compiled loops (numba, cached; imported only where a world has joints):
 rotation matrices, the joints' violations and Jacobian blocks, W J^T, and J W J^T built
-and solved on the band pattern fixed at load (engine.physics.band_system: Cholesky within
-the band's envelope, and banded LU with partial pivoting for Newton's unsymmetric matrix).
+and solved on the pattern fixed at load (engine.physics.joint_pattern: sparse Cholesky
+in least-fill order, O(n) on a tree of joints, and LU on the same entries for Newton's
+unsymmetric matrix).
 
 At a ragdoll's or a chain's size numpy's cost per call is the whole bill, so these are
 plain loops over joints, rows and bodies. Joint arrays are `cons`: (kind, a, b, ra, rb,
 rb2, length, first), `first[k]` joint k's first stacked row (engine.physics.constraints
-documents the kinds). Band storage is LAPACK's lower form, ab[i - j, j] = A[i, j], in
-band order (row r at position where[r]).
+documents the kinds). Factors are kept as their entries (engine.physics.elimination's
+shape, row r at factor position pat[4][r]); `pat` is the pattern in the kernels' form
+(engine.physics.joint_solver: the pairs, their entries, the rows' bodies, the shape).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from engine.physics import sparse_factor as sf
 
 BALL, DISTANCE = 0, 1   # engine.physics.constraints' kind codes (2: align)
 OK, REGULARISED, FAILED = 0, 1, 2   # a factorisation's outcome
@@ -217,105 +221,40 @@ def spread(body, wjb, lam, scale, out):
 
 
 @njit(cache=True)
-def _cholesky(ab, first, last):
-    """In place Cholesky of the lower band ab within its envelope (band_system.envelope:
-    row i from column first[i], column j down to row last[j]; what lies outside is an
-    exact zero the band loop would only have multiplied); False where a pivot is not
-    positive."""
-    n = ab.shape[1]
-    for j in range(n):
-        s = ab[0, j]
-        for k in range(first[j], j):
-            s -= ab[j - k, k] * ab[j - k, k]
-        if not s > 0.0:
-            return False
-        d = np.sqrt(s)
-        ab[0, j] = d
-        for i in range(j + 1, last[j] + 1):
-            if first[i] > j:
-                continue
-            t = ab[i - j, j]
-            for k in range(max(first[i], first[j]), j):
-                t -= ab[i - k, k] * ab[j - k, k]
-            ab[i - j, j] = t / d
-    return True
-
-
-@njit(cache=True)
-def _assemble(ri, si, rj, sj, where, jl, wjr, out, band):
-    """J_l W J_r^T's products, pair by pair (ri side si with rj side sj), into out: the
-    lower band ab[i - j, j] with band < 0, else row i's columns from i - band."""
-    zero(out)
-    for p in range(len(ri)):
-        t = 0.0
-        for e in range(6):
-            t += jl[ri[p], si[p], e] * wjr[rj[p], sj[p], e]
-        i, j = where[ri[p]], where[rj[p]]
-        if band < 0:
-            out[i - j, j] += t
-        else:
-            out[i, j - i + band] += t
-
-
-@njit(cache=True)
 def factor(pat, jb, wjb, chol):
-    """J W J^T into chol (band + 1, R) and factorised there; returns OK, or REGULARISED
-    where a pivot fell under 1e-10 of its diagonal (a singular or over-constrained
-    system: 1e-9 of the largest diagonal added), FAILED where even that fails (non-finite
-    input)."""
-    ri, si, rj, sj, where, first, last = pat[0], pat[1], pat[2], pat[3], pat[4], pat[11], pat[12]
-    _assemble(ri, si, rj, sj, where, jb, wjb, chol, -1)
-    diagonal = chol[0].copy()   # the pivots' test; the rare regularised case assembles again
-    good = _cholesky(chol, first, last)
+    """J W J^T into chol (the factor's entries, engine.physics.elimination) and factorised
+    there; returns OK, or REGULARISED where a pivot fell under 1e-10 of its diagonal (a
+    singular or over-constrained system: 1e-9 of the largest diagonal added), FAILED where
+    even that fails (non-finite input)."""
+    ri, si, rj, sj, slot = pat[0], pat[1], pat[2], pat[3], pat[5]
+    colptr, rowidx, rowptr, rowcol, rowpos = pat[11], pat[12], pat[13], pat[14], pat[15]
+    n = len(colptr) - 1
+    sf.assemble(ri, si, rj, sj, slot, jb, wjb, chol)
+    diagonal = np.empty(n)   # the pivots' test; the rare regularised case assembles again
+    for j in range(n):
+        diagonal[j] = chol[colptr[j]]
+    good = sf.factor(colptr, rowidx, rowptr, rowcol, rowpos, chol)
     if good:
-        for j in range(chol.shape[1]):
-            if not chol[0, j] * chol[0, j] > 1e-10 * max(diagonal[j], 1e-300):
+        for j in range(n):
+            d = chol[colptr[j]]
+            if not d * d > 1e-10 * max(diagonal[j], 1e-300):
                 good = False
                 break
     if good:
         return OK
-    _assemble(ri, si, rj, sj, where, jb, wjb, chol, -1)
+    sf.assemble(ri, si, rj, sj, slot, jb, wjb, chol)
     big = 1e-30
-    for j in range(chol.shape[1]):
+    for j in range(n):
         big = max(big, abs(diagonal[j]))
-    for j in range(chol.shape[1]):
-        chol[0, j] += 1e-9 * big + 1e-300
-    return REGULARISED if _cholesky(chol, first, last) else FAILED
-
-
-@njit(cache=True)
-def _to_band(where, rhs):
-    """rhs (row order) in band order, a new array."""
-    y = np.empty(len(rhs))
-    for r in range(len(rhs)):
-        y[where[r]] = rhs[r]
-    return y
-
-
-@njit(cache=True)
-def _from_band(where, y, out):
-    """out (row order) = y (band order)."""
-    for r in range(len(y)):
-        out[r] = y[where[r]]
+    for j in range(n):
+        chol[colptr[j]] += 1e-9 * big + 1e-300
+    return REGULARISED if sf.factor(colptr, rowidx, rowptr, rowcol, rowpos, chol) else FAILED
 
 
 @njit(cache=True)
 def solve(pat, chol, rhs, out):
     """(J W J^T)^-1 rhs into out, both in row order, from `factor`'s chol."""
-    where, first, last = pat[4], pat[11], pat[12]
-    n = len(rhs)
-    y = _to_band(where, rhs)
-    for i in range(n):
-        s = y[i]
-        for k in range(first[i], i):
-            s -= chol[i - k, k] * y[k]
-        y[i] = s / chol[0, i]
-    for i in range(n - 1, -1, -1):
-        s = y[i]
-        for k in range(i + 1, last[i] + 1):
-            s -= chol[k - i, i] * y[k]
-        y[i] = s / chol[0, i]
-    _from_band(where, y, out)
+    sf.solve(pat[4], pat[11], pat[12], chol, rhs, out)
 
 
 @njit(cache=True)
@@ -342,74 +281,26 @@ def project_columns(pat, jb, wjb, chol, cols):
     """cols (N + 1, 6, C), velocity changes per impulse column, onto the joints' tangent
     space in place: each column minus W J^T (J W J^T)^-1 J of it (`factor`'s chol; row N,
     the world's, left as it is). All columns at once, each loop's innermost over them."""
-    body, where, first, last = pat[10], pat[4], pat[11], pat[12]
-    rows, count = jb.shape[0], cols.shape[2]
-    y = np.zeros((rows, count))   # J cols, then the solve, in band order
+    body, where = pat[10], pat[4]
+    y = np.zeros((jb.shape[0], cols.shape[2]))   # J cols, then the solve, in factor order
     _columns(body, where, jb, cols, y, True)
-    for i in range(rows):
-        for k in range(first[i], i):
-            f = chol[i - k, k]
-            for c in range(count):
-                y[i, c] -= f * y[k, c]
-        for c in range(count):
-            y[i, c] /= chol[0, i]
-    for i in range(rows - 1, -1, -1):
-        for k in range(i + 1, last[i] + 1):
-            f = chol[k - i, i]
-            for c in range(count):
-                y[i, c] -= f * y[k, c]
-        for c in range(count):
-            y[i, c] /= chol[0, i]
+    sf.solve_columns(pat[11], pat[12], chol, y)
     _columns(body, where, wjb, cols, y, False)
 
 
 @njit(cache=True)
-def lu_factor(pat, jl, wjr, lu, piv):
+def lu_factor(pat, jl, wjr, lu):
     """J_l W J_r^T (two Jacobians on one pattern: Newton's matrix once the rows have moved)
-    into lu (R, 3 band + 1), row i holding columns i - band on, and factorised there with
-    partial pivoting (piv: the row swapped in at each step); False where it is singular."""
-    fi, fsi, fj, fsj, where, band = pat[6], pat[7], pat[8], pat[9], pat[4], pat[5][0]
-    n = lu.shape[0]
-    _assemble(fi, fsi, fj, fsj, where, jl, wjr, lu, band)
-    for k in range(n):
-        p, big = k, abs(lu[k, band])
-        for i in range(k + 1, min(n, k + band + 1)):
-            if abs(lu[i, k - i + band]) > big:
-                p, big = i, abs(lu[i, k - i + band])
-        piv[k] = p
-        last = min(n, k + 2 * band + 1)
-        if p != k:
-            for c in range(k, last):
-                t = lu[k, c - k + band]
-                lu[k, c - k + band] = lu[p, c - p + band]
-                lu[p, c - p + band] = t
-        d = lu[k, band]
-        if d == 0.0 or not np.isfinite(d):
-            return False
-        for i in range(k + 1, min(n, k + band + 1)):
-            f = lu[i, k - i + band] / d
-            lu[i, k - i + band] = f
-            if f != 0.0:
-                for c in range(k + 1, last):
-                    lu[i, c - i + band] -= f * lu[k, c - k + band]
-    return True
+    into lu (2 nnz: L's entries, then U's) and factorised there without pivoting
+    (engine.physics.sparse_factor.lu_factor); False where a pivot is too small."""
+    nnz = len(pat[12])
+    lval, uval = lu[:nnz], lu[nnz:]
+    sf.assemble_lu(pat[6], pat[7], pat[8], pat[9], pat[16], pat[4], jl, wjr, lval, uval)
+    return sf.lu_factor(pat[11], pat[12], pat[13], pat[14], pat[15], lval, uval)
 
 
 @njit(cache=True)
-def lu_solve(pat, lu, piv, rhs, out):
+def lu_solve(pat, lu, rhs, out):
     """Newton's matrix's solve from `lu_factor`, rhs and out in row order."""
-    where, band = pat[4], pat[5][0]
-    n = len(rhs)
-    y = _to_band(where, rhs)
-    for k in range(n):
-        p = piv[k]
-        if p != k:
-            y[k], y[p] = y[p], y[k]
-        for i in range(k + 1, min(n, k + band + 1)):
-            y[i] -= lu[i, k - i + band] * y[k]
-    for k in range(n - 1, -1, -1):
-        s = y[k]
-        for c in range(k + 1, min(n, k + 2 * band + 1)):
-            s -= lu[k, c - k + band] * y[c]
-        y[k] = s / lu[k, band]
-    _from_band(where, y, out)
+    nnz = len(pat[12])
+    sf.lu_solve(pat[4], pat[11], pat[12], lu[:nnz], lu[nnz:], rhs, out)

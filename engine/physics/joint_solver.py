@@ -1,5 +1,5 @@
-"""The joints' compiled solver for one set of joints over N bodies: their arrays and band
-pattern in the form the kernels take (engine.physics.joint_kernels, rattle_kernel), and
+"""The joints' compiled solver for one set of joints over N bodies: their arrays and
+pattern (the factor's shape included) in the form the kernels take (engine.physics.joint_kernels, rattle_kernel), and
 the last J W J^T factorised, kept from one call to the next (a sub-step's velocity
 projection, the contacts' projections in between, the next sub-step's SHAKE all start
 from it while the jointed bodies have not moved). Built once per Joints and body count
@@ -13,7 +13,7 @@ from dataclasses import fields
 
 import numpy as np
 
-from engine.physics import band_system as band
+from engine.physics import joint_pattern
 from engine.physics.bodies import Bodies
 from engine.physics.constraints import Joints, arrays, row_bodies
 
@@ -25,16 +25,13 @@ class JointSolver:
     """One set of joints' kernel arguments and kept system."""
 
     def __init__(self, j: Joints, n_bodies: int) -> None:
-        self.pattern = p = band.pattern(row_bodies(j), n_bodies)
+        self.pattern = p = joint_pattern.pattern(row_bodies(j), n_bodies)
         self.cons = arrays(j)
-        fi, fsi, fj, fsj = p.full
-        self.pat = (p.ri.astype(_I), p.si.astype(_I), p.rj.astype(_I), p.sj.astype(_I), p.where.astype(_I),
-                    np.array([p.band], dtype=_I), fi.astype(_I), fsi.astype(_I), fj.astype(_I), fsj.astype(_I),
-                    p.body.astype(_I), p.first.astype(_I), p.last.astype(_I))
+        self.pat = _kernel_pattern(p)
         self.jointed = p.jointed.astype(_I)
         r = p.rows
         self.kept = (np.zeros((n_bodies, 3)), np.zeros((n_bodies, 4)), np.zeros((r, 2, 6)), np.zeros((r, 2, 6)),
-                     np.zeros((p.band + 1, r)), np.zeros(2, dtype=_I))
+                     np.zeros(p.factor.nnz), np.zeros(2, dtype=_I))
         self._inputs: tuple | None = None   # inputs()'s: (damping, the sources' objects, the kernels' tuples)
         if not kernels_cached():
             from engine.core.system import log
@@ -63,7 +60,7 @@ class JointSolver:
         if flags[1]:
             outcome, flags[1] = max(outcome, int(flags[1])), 0
         if outcome:
-            band.singular()
+            joint_pattern.singular()
 
     def inputs(self, p, split) -> tuple:
         """The step's inputs that stay put from call to call (the loads, springs and the
@@ -178,8 +175,8 @@ class JointSolver:
         return out
 
 
-NO_PROJECTION = (tuple(np.zeros(0, dtype=_I) for _ in range(13)),   # projection_args' form with no joints
-                 (np.zeros((0, 3)), np.zeros((0, 4)), np.zeros((0, 2, 6)), np.zeros((0, 2, 6)), np.zeros((0, 0)),
+NO_PROJECTION = (tuple(np.zeros(0, dtype=_I) for _ in range(17)),   # projection_args' form with no joints
+                 (np.zeros((0, 3)), np.zeros((0, 4)), np.zeros((0, 2, 6)), np.zeros((0, 2, 6)), np.zeros(0),
                   np.zeros(2, dtype=_I)), np.zeros(0), np.zeros(0, dtype=_I), 0.0, 0)
 
 
@@ -189,6 +186,17 @@ def kernels_cached() -> bool:
     from engine.physics.kernel_cache import cached
 
     return cached(rk.step)
+
+
+def _kernel_pattern(p: joint_pattern.Pattern) -> tuple:
+    """The pattern in the kernels' form, 17 int64 arrays: 0-3 the pairs once (ri, si, rj,
+    sj), 4 each row's factor position, 5 the pairs' entries, 6-9 every ordered pair, 10 the
+    rows' bodies, 11-15 the factor's shape (colptr, rowidx, rowptr, rowcol, rowpos), 16 the
+    ordered pairs' entries."""
+    f = p.factor
+    arrays = (p.ri, p.si, p.rj, p.sj, f.where, p.slot, *p.full, p.body, f.colptr, f.rowidx, f.rowptr, f.rowcol,
+              f.rowpos, p.full_slot)
+    return tuple(np.ascontiguousarray(a, dtype=_I) for a in arrays)
 
 
 def _springs(s) -> tuple:

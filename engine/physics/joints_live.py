@@ -10,9 +10,9 @@ same keys as a `joints:` entry. Its length defaults to the distance now, and a h
 limits count from the pose now. Where the joint does not hold now, the bodies move to
 the nearest pose where every joint holds. The velocities are always projected onto the
 joints, so a joint that engages while its bodies move takes out the velocity along it
-(an inelastic catch). The joints' arrays grow or shrink in place, and their band
-pattern is rebuilt from the joints now present (engine.physics.band_system: a linear
-sort of the rows). The islands follow on the next step. Bodies, contacts, the
+(an inelastic catch). The joints' arrays grow or shrink in place, and their
+pattern is rebuilt from the joints now present (engine.physics.joint_pattern: the rows'
+least-fill elimination order, near-linear in their number). The islands follow on the next step. Bodies, contacts, the
 broadphase and the warm start are kept.
 """
 
@@ -155,8 +155,8 @@ def motor_of(ps, k: int, s, ia: int, ib: int) -> None:
 
 def _hold(ps, k: int) -> None:
     """Bodies onto the joints where joint k does not hold now; velocities onto them always."""
-    from engine.physics.band_system import quiet
     from engine.physics.integrators import Params, project_positions, project_velocities
+    from engine.physics.joint_pattern import quiet
 
     b, j = ps.bodies, ps.joints
     off = float(np.abs(cons.violation(j, b.x, b.q)).max())

@@ -71,8 +71,8 @@ def load_joints(w, specs: list) -> float:
 
 def _hold(w, joints: cons.Joints, off: float) -> None:
     """The bodies onto `joints` (the nearest pose where all hold), or ValueError."""
-    from engine.physics.band_system import quiet
     from engine.physics.integrators import Params, project_positions
+    from engine.physics.joint_pattern import quiet
 
     with quiet():
         project_positions(w.bodies, joints, Params(np.zeros(3), max_iterations=100))

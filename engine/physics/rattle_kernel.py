@@ -3,7 +3,7 @@ joints): the half kick, the drift (the free-rotation splitting of engine.physics
 free_rotation), SHAKE's Newton iterations, the second half kick and the velocity
 projection, in one call per sub-step (engine.physics.integrators documents the method).
 
-Arguments are grouped in tuples: `cons` (engine.physics.joint_kernels), `pat` (the band
+Arguments are grouped in tuples: `cons` (engine.physics.joint_kernels), `pat` (the
 pattern's arrays, engine.physics.joint_solver), `kept` (the last system built: its
 configuration x, q, blocks J and W J^T, Cholesky factor, and flags [valid, outcome]),
 `body` (x, q, v, w, inverse mass, mass, principal moments, jointed body indices),
@@ -205,7 +205,7 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
     c, c2, dmu = np.empty(rows), np.empty(rows), np.empty(rows)
     x2, q2, v2, w2 = x.copy(), q.copy(), v.copy(), w.copy()
     d = np.empty((len(x), 6))
-    jl, lu, piv = np.empty((0, 2, 6)), np.empty((0, 0)), np.empty(0, dtype=np.int64)   # made once Newton needs them
+    jl, lu = np.empty((0, 2, 6)), np.empty(0)   # made once Newton needs them
     r = jk.rotations(q)
     r2 = np.empty_like(r)
     jk.violation(cons, x, r, c)
@@ -216,7 +216,7 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
         for i in range(rows):
             c[i] = -c[i]
         if newton:
-            jk.lu_solve(pat, lu, piv, c, dmu)
+            jk.lu_solve(pat, lu, c, dmu)
         else:
             jk.solve(pat, chol, c, dmu)
         step = 1.0
@@ -236,10 +236,9 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
                 done = True
             else:
                 if not len(lu):
-                    jl, lu = np.empty((rows, 2, 6)), np.empty((rows, 3 * pat[5][0] + 1))
-                    piv = np.empty(rows, dtype=np.int64)
+                    jl, lu = np.empty((rows, 2, 6)), np.empty(2 * len(pat[12]))
                 jk.blocks(cons, x2, r2, jl)
-                if not jk.lu_factor(pat, jl, wjb, lu, piv):
+                if not jk.lu_factor(pat, jl, wjb, lu):
                     done, worst2 = True, np.inf
                 newton = True
         _rows(x2, x, body[7])
