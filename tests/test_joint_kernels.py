@@ -333,3 +333,43 @@ def test_a_swinging_tree_of_joints_holds_and_keeps_its_energy():
     gaps = np.linalg.norm(top[1:] - bottom[parent[1:]], axis=1)
     assert gaps.max() < 1e-9 and np.linalg.norm(top[0] - [0.0, 3.0, 0.0]) < 1e-9
     assert kinetic > 0.1 and abs(kinetic + potential - e0) < 1e-3 * kinetic
+
+
+def _whip(redundant: bool):
+    """Six capsules on ball joints from the world spun at 40 rad/s (a whip), 4 s of 1/60 s
+    frames at one sub-step; `redundant`: a hinge laid over the fourth ball joint (its
+    three ball rows twice, so J W J^T and Newton's matrix are singular)."""
+    from engine.physics import World
+
+    w = World(floor=False, sleep=False, substeps=1)
+    ids = []
+    for k in range(6):
+        ids.append(w.add_body("capsule", radius=0.02, height=0.06, mass=0.1, position=(0.1 * k + 0.05, 2.0, 0.0),
+                              rotation=(0.0, 0.0, -0.7071067811865476, 0.7071067811865476), group="whip",
+                              angular_velocity=(0.0, 0.0, 40.0)))
+    for k in range(6):
+        b, anchor_b = (None, (0.0, 2.0, 0.0)) if k == 0 else (ids[k - 1], (0.0, -0.05, 0.0))
+        w.add_joint("ball", ids[k], b, anchor_a=(0.0, 0.05, 0.0), anchor_b=anchor_b)
+        if redundant and k == 3:
+            w.add_joint("hinge", ids[k], b, anchor_a=(0.0, 0.05, 0.0), anchor_b=anchor_b, axis_a=(0, 0, 1),
+                        axis_b=(0, 0, 1))
+    w.step(1 / 60)
+    e0 = sum(w.energies())
+    for _ in range(239):
+        w.step(1 / 60)
+    return w, e0
+
+
+def test_redundant_rows_do_not_split_the_step_deeper():
+    """Where Newton's matrix cannot be factored (redundant rows), SHAKE goes on with the
+    kept, regularised one instead of failing the sub-step: the redundant whip splits its
+    step no deeper than the same whip without the hinge (it went four levels deeper when
+    a singular factorisation failed SHAKE), holds its joints to 1e-9 m and keeps its
+    energy within 2%."""
+    from engine.physics import integrators
+
+    plain, _ = _whip(False)
+    w, e0 = _whip(True)
+    assert integrators.split_level(w.joints) <= integrators.split_level(plain.joints)
+    assert np.abs(cons.violation(w.joints, w.bodies.x, w.bodies.q)).max() < 1e-9
+    assert abs(sum(w.energies()) - e0) < 0.02 * e0

@@ -197,8 +197,9 @@ def _apply(body, x, q, v, w, d, h, x2, q2, v2, w2):
 def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
     """SHAKE on (x, q, v, w) in place: corrections along the kept (old) Jacobian, Newton's
     matrix first taken as J_old W J_old^T, the true J(now) W J_old^T once that converges
-    slowly; a correction that makes things worse is halved, one that gains less than
-    half after the true matrix was tried ends it. Returns the iterations, the largest
+    slowly (where that is singular, redundant rows, the kept regularised one goes on while
+    it gains a tenth a step); a correction that makes things worse is halved, one that
+    gains less than half after the true matrix was tried ends it. Returns the iterations, the largest
     violation left and the rotation matrices at q as it leaves it."""
     wjb, chol = kept[3], kept[4]
     rows = wjb.shape[0]
@@ -210,7 +211,7 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
     r2 = np.empty_like(r)
     jk.violation(cons, x, r, c)
     worst = _worst(c)
-    iters, newton = 0, False
+    iters, newton, singular = 0, False, False
     while worst >= tol and iters < iterations and np.isfinite(worst):
         iters += 1
         for i in range(rows):
@@ -232,15 +233,14 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
             step *= 0.5
         done = False
         if worst2 > 0.05 * worst:
-            if newton and worst2 > 0.5 * worst:   # stalled with the true matrix
+            if (newton and worst2 > 0.5 * worst) or (singular and worst2 > 0.9 * worst):   # stalled
                 done = True
-            else:
+            elif not singular:
                 if not len(lu):
                     jl, lu = np.empty((rows, 2, 6)), np.empty(2 * len(pat[12]))
                 jk.blocks(cons, x2, r2, jl)
-                if not jk.lu_factor(pat, jl, wjb, lu):
-                    done, worst2 = True, np.inf
-                newton = True
+                newton = jk.lu_factor(pat, jl, wjb, lu)
+                singular = not newton   # redundant rows: the kept matrix, regularised, goes on
         _rows(x2, x, body[7])
         _rows(q2, q, body[7])
         _rows(v2, v, body[7])
