@@ -142,28 +142,28 @@ def test_a_tree_of_joints_factors_in_linear_work():
     the same as the tree grows (O(n), Baraff's linear-time multipliers); a loop of joints
     (a ring) fills, and its factor is still exact: L L^T = A for a random SPD matrix on
     that pattern."""
-    from engine.physics import joint_pattern as band
+    from engine.physics import joint_pattern
     from engine.physics import sparse_factor as sc
 
     per_row = []
     for n in (15, 63, 255, 1023):
         body = _tree_rows(n, lambda k: (k - 1) // 2)
-        p = band.pattern(body, n)
+        p = joint_pattern.pattern(body, n)
         f = p.factor
-        i, jj = f.where[p.ri], f.where[p.rj]
+        i, jj = f.where[p.pairs[0]], f.where[p.pairs[2]]
         assert f.nnz == len(set(zip(np.maximum(i, jj).tolist(), np.minimum(i, jj).tolist(), strict=True)))
         work = sum(int(f.colptr[k + 1] - pk) for k, pk in zip(f.rowcol, f.rowpos, strict=True))
         per_row.append(work / len(body))
     assert per_row[-1] < 1.05 * per_row[-2] and max(per_row) < 20.0, per_row   # 4x the bodies, the same per row
     ring = np.array([(k, (k + 1) % 12) for k in range(12) for _ in range(3)])
-    p = band.pattern(ring, 12)
+    p = joint_pattern.pattern(ring, 12)
     f = p.factor
     assert f.nnz > len(ring) * 3   # a loop must fill
     rng = np.random.default_rng(9)
     jb, wjb = rng.normal(size=(len(ring), 2, 6)), np.zeros((len(ring), 2, 6))
     wjb[:] = jb   # W = I: A = J J^T, positive definite on a ring of 12 bodies with 36 rows
     val = np.zeros(f.nnz)
-    sc.assemble(p.ri, p.si, p.rj, p.sj, p.slot, jb, wjb, val)
+    sc.assemble(*p.pairs, p.slot, f.where, jb, wjb, val)
     jac = np.zeros((len(ring), 6 * 12))
     for r in range(len(ring)):
         for side in (0, 1):

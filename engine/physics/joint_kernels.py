@@ -8,8 +8,8 @@ At a ragdoll's or a chain's size numpy's cost per call is the whole bill, so the
 plain loops over joints, rows and bodies. Joint arrays are `cons`: (kind, a, b, ra, rb,
 rb2, length, first), `first[k]` joint k's first stacked row (engine.physics.constraints
 documents the kinds). Factors are kept as their entries (engine.physics.elimination's
-shape, row r at factor position pat[4][r]); `pat` is the pattern in the kernels' form
-(engine.physics.joint_solver: the pairs, their entries, the rows' bodies, the shape).
+shape, row r at factor position pat[WHERE][r]); `pat` is the pattern in the kernels'
+form, its arrays named below (engine.physics.joint_solver._kernel_pattern).
 """
 
 from __future__ import annotations
@@ -21,6 +21,10 @@ from engine.physics import sparse_factor as sf
 
 BALL, DISTANCE = 0, 1   # engine.physics.constraints' kind codes (2: align)
 OK, REGULARISED, FAILED = 0, 1, 2   # a factorisation's outcome
+# `pat`'s arrays (joint_solver._kernel_pattern): each row's factor position, every ordered
+# pair of row sides on one body (row, side, row, side) and its factor entry, the rows'
+# bodies (R, 2), the factor's shape (engine.physics.elimination.Shape's arrays)
+WHERE, FI, FSI, FJ, FSJ, SLOT, BODY, COLPTR, ROWIDX, ROWPTR, ROWCOL, ROWPOS = range(12)
 
 
 @njit(cache=True)
@@ -226,10 +230,10 @@ def factor(pat, jb, wjb, chol):
     there; returns OK, or REGULARISED where a pivot fell under 1e-10 of its diagonal (a
     singular or over-constrained system: 1e-9 of the largest diagonal added), FAILED where
     even that fails (non-finite input)."""
-    ri, si, rj, sj, slot = pat[0], pat[1], pat[2], pat[3], pat[5]
-    colptr, rowidx, rowptr, rowcol, rowpos = pat[11], pat[12], pat[13], pat[14], pat[15]
+    fi, fsi, fj, fsj, slot, where = pat[FI], pat[FSI], pat[FJ], pat[FSJ], pat[SLOT], pat[WHERE]
+    colptr, rowidx, rowptr, rowcol, rowpos = pat[COLPTR], pat[ROWIDX], pat[ROWPTR], pat[ROWCOL], pat[ROWPOS]
     n = len(colptr) - 1
-    sf.assemble(ri, si, rj, sj, slot, jb, wjb, chol)
+    sf.assemble(fi, fsi, fj, fsj, slot, where, jb, wjb, chol)
     diagonal = np.empty(n)   # the pivots' test; the rare regularised case assembles again
     for j in range(n):
         diagonal[j] = chol[colptr[j]]
@@ -242,7 +246,7 @@ def factor(pat, jb, wjb, chol):
                 break
     if good:
         return OK
-    sf.assemble(ri, si, rj, sj, slot, jb, wjb, chol)
+    sf.assemble(fi, fsi, fj, fsj, slot, where, jb, wjb, chol)
     big = 1e-30
     for j in range(n):
         big = max(big, abs(diagonal[j]))
@@ -254,7 +258,7 @@ def factor(pat, jb, wjb, chol):
 @njit(cache=True)
 def solve(pat, chol, rhs, out):
     """(J W J^T)^-1 rhs into out, both in row order, from `factor`'s chol."""
-    sf.solve(pat[4], pat[11], pat[12], chol, rhs, out)
+    sf.solve(pat[WHERE], pat[COLPTR], pat[ROWIDX], chol, rhs, out)
 
 
 @njit(cache=True)
@@ -281,10 +285,10 @@ def project_columns(pat, jb, wjb, chol, cols):
     """cols (N + 1, 6, C), velocity changes per impulse column, onto the joints' tangent
     space in place: each column minus W J^T (J W J^T)^-1 J of it (`factor`'s chol; row N,
     the world's, left as it is). All columns at once, each loop's innermost over them."""
-    body, where = pat[10], pat[4]
+    body, where = pat[BODY], pat[WHERE]
     y = np.zeros((jb.shape[0], cols.shape[2]))   # J cols, then the solve, in factor order
     _columns(body, where, jb, cols, y, True)
-    sf.solve_columns(pat[11], pat[12], chol, y)
+    sf.solve_columns(pat[COLPTR], pat[ROWIDX], chol, y)
     _columns(body, where, wjb, cols, y, False)
 
 
@@ -293,14 +297,14 @@ def lu_factor(pat, jl, wjr, lu):
     """J_l W J_r^T (two Jacobians on one pattern: Newton's matrix once the rows have moved)
     into lu (2 nnz: L's entries, then U's) and factorised there without pivoting
     (engine.physics.sparse_factor.lu_factor); False where a pivot is too small."""
-    nnz = len(pat[12])
+    nnz = len(pat[ROWIDX])
     lval, uval = lu[:nnz], lu[nnz:]
-    sf.assemble_lu(pat[6], pat[7], pat[8], pat[9], pat[16], pat[4], jl, wjr, lval, uval)
-    return sf.lu_factor(pat[11], pat[12], pat[13], pat[14], pat[15], lval, uval)
+    sf.assemble_lu(pat[FI], pat[FSI], pat[FJ], pat[FSJ], pat[SLOT], pat[WHERE], jl, wjr, lval, uval)
+    return sf.lu_factor(pat[COLPTR], pat[ROWIDX], pat[ROWPTR], pat[ROWCOL], pat[ROWPOS], lval, uval)
 
 
 @njit(cache=True)
 def lu_solve(pat, lu, rhs, out):
     """Newton's matrix's solve from `lu_factor`, rhs and out in row order."""
-    nnz = len(pat[12])
-    sf.lu_solve(pat[4], pat[11], pat[12], lu[:nnz], lu[nnz:], rhs, out)
+    nnz = len(pat[ROWIDX])
+    sf.lu_solve(pat[WHERE], pat[COLPTR], pat[ROWIDX], lu[:nnz], lu[nnz:], rhs, out)

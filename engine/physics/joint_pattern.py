@@ -45,14 +45,9 @@ class Pattern:
 
     body: np.ndarray       # (R, 2) body per row side, -1 the world
     n_bodies: int
-    ri: np.ndarray         # per coupled pair, once (J W J^T is symmetric): a row and its side ...
-    si: np.ndarray
-    rj: np.ndarray         # ... and the other row (or the same) and its side
-    sj: np.ndarray
-    full: tuple            # every ordered pair (row i, side, row j, side), for unsymmetric products
+    pairs: tuple           # every ordered pair of row sides on one body: (row i, side, row j, side)
     factor: Shape          # the factor's order and entries
-    slot: np.ndarray       # per pair of (ri, si, rj, sj), its factor entry
-    full_slot: np.ndarray  # per pair of `full`, its factor entry (lower or upper by the rows' order)
+    slot: np.ndarray       # per pair, its factor entry (L's below the diagonal, U's above it, by the rows' order)
 
     @property
     def rows(self) -> int:
@@ -81,9 +76,6 @@ def pattern(body: np.ndarray, n_bodies: int) -> Pattern:
                 sides[body[r, s]].append((r, s))
     pairs = [(r1, s1, r2, s2) for entries in sides for (r1, s1) in entries for (r2, s2) in entries]
     pr = np.array(pairs, dtype=int).reshape(-1, 4)
-    full = (pr[:, 0], pr[:, 1], pr[:, 2], pr[:, 3])
     shape = elimination.shape(body)
-    once = shape.where[pr[:, 0]] >= shape.where[pr[:, 2]]
-    low = pr[once]
-    return Pattern(body, n_bodies, low[:, 0], low[:, 1], low[:, 2], low[:, 3], full, shape,
-                   elimination.entries(shape, low[:, 0], low[:, 2]), elimination.entries(shape, pr[:, 0], pr[:, 2]))
+    return Pattern(body, n_bodies, (pr[:, 0], pr[:, 1], pr[:, 2], pr[:, 3]), shape,
+                   elimination.entries(shape, pr[:, 0], pr[:, 2]))

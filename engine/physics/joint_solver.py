@@ -163,7 +163,7 @@ class JointSolver:
         from engine.physics import joint_kernels as jk
 
         out = np.empty(len(jb))
-        jk.times(self.pat[10], _f(jb), _f(u), out)
+        jk.times(self.pat[jk.BODY], _f(jb), _f(u), out)
         return out
 
     def spread(self, wjb: np.ndarray, lam: np.ndarray) -> np.ndarray:
@@ -171,11 +171,11 @@ class JointSolver:
         from engine.physics import joint_kernels as jk
 
         out = np.zeros((self.pattern.n_bodies, 6))
-        jk.spread(self.pat[10], _f(wjb), _f(lam), 1.0, out)
+        jk.spread(self.pat[jk.BODY], _f(wjb), _f(lam), 1.0, out)
         return out
 
 
-NO_PROJECTION = (tuple(np.zeros(0, dtype=_I) for _ in range(17)),   # projection_args' form with no joints
+NO_PROJECTION = (tuple(np.zeros(0, dtype=_I) for _ in range(12)),   # projection_args' form with no joints
                  (np.zeros((0, 3)), np.zeros((0, 4)), np.zeros((0, 2, 6)), np.zeros((0, 2, 6)), np.zeros(0),
                   np.zeros(2, dtype=_I)), np.zeros(0), np.zeros(0, dtype=_I), 0.0, 0)
 
@@ -189,13 +189,10 @@ def kernels_cached() -> bool:
 
 
 def _kernel_pattern(p: joint_pattern.Pattern) -> tuple:
-    """The pattern in the kernels' form, 17 int64 arrays: 0-3 the pairs once (ri, si, rj,
-    sj), 4 each row's factor position, 5 the pairs' entries, 6-9 every ordered pair, 10 the
-    rows' bodies, 11-15 the factor's shape (colptr, rowidx, rowptr, rowcol, rowpos), 16 the
-    ordered pairs' entries."""
+    """The pattern in the kernels' form: 12 int64 arrays in the order joint_kernels names
+    (WHERE, the pairs FI to FSJ, their SLOT, BODY, the factor's shape COLPTR to ROWPOS)."""
     f = p.factor
-    arrays = (p.ri, p.si, p.rj, p.sj, f.where, p.slot, *p.full, p.body, f.colptr, f.rowidx, f.rowptr, f.rowcol,
-              f.rowpos, p.full_slot)
+    arrays = (f.where, *p.pairs, p.slot, p.body, f.colptr, f.rowidx, f.rowptr, f.rowcol, f.rowpos)
     return tuple(np.ascontiguousarray(a, dtype=_I) for a in arrays)
 
 

@@ -93,7 +93,7 @@ def _rebuild(cons, pat, kept, x, q, r, inv, inv_mass):
     moments (jk.inverse_moments), both the caller's."""
     sx, sq, jb, wjb, chol, flags = kept
     jk.blocks(cons, x, r, jb)
-    jk.weighted(pat[10], jb, inv_mass, jk.world_inverse(r, inv, inv_mass), wjb)
+    jk.weighted(pat[jk.BODY], jb, inv_mass, jk.world_inverse(r, inv, inv_mass), wjb)
     flags[1] = max(flags[1], jk.factor(pat, jb, wjb, chol))
     jk.copy(x, sx)
     jk.copy(q, sq)
@@ -121,11 +121,11 @@ def _project(pat, kept, v, w):
             u[k, e], u[k, 3 + e] = v[k, e], w[k, e]
     rows = jb.shape[0]
     ju, lam = np.empty(rows), np.empty(rows)
-    jk.times(pat[10], jb, u, ju)
+    jk.times(pat[jk.BODY], jb, u, ju)
     for i in range(rows):
         ju[i] = -ju[i]
     jk.solve(pat, chol, ju, lam)
-    jk.spread(pat[10], wjb, lam, 1.0, u)
+    jk.spread(pat[jk.BODY], wjb, lam, 1.0, u)
     for k in range(n):
         for e in range(3):
             v[k, e], w[k, e] = u[k, e], u[k, 3 + e]
@@ -150,7 +150,7 @@ def project_positions(cons, pat, kept, body, tol, iterations):
     sub-step's SHAKE and a velocity projection start from it without factoring again.
     Returns the largest violation left and the worst factorisation outcome."""
     x, q, inv_mass, inertia, jointed = body[0], body[1], body[4], body[6], body[7]
-    rows = len(pat[4])
+    rows = len(pat[jk.WHERE])
     c, lam = np.empty(rows), np.empty(rows)
     d = np.empty((len(x), 6))
     inv = jk.inverse_moments(inv_mass, inertia)
@@ -170,7 +170,7 @@ def project_positions(cons, pat, kept, body, tol, iterations):
             c[i] = -c[i]
         jk.solve(pat, kept[4], c, lam)
         jk.zero(d)
-        jk.spread(pat[10], kept[3], lam, 1.0, d)
+        jk.spread(pat[jk.BODY], kept[3], lam, 1.0, d)
         for k in jointed:
             for e in range(3):
                 x[k, e] += d[k, e]
@@ -223,7 +223,7 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
         step = 1.0
         while True:
             jk.zero(d)
-            jk.spread(pat[10], wjb, dmu, step, d)
+            jk.spread(pat[jk.BODY], wjb, dmu, step, d)
             _apply(body, x, q, v, w, d, h, x2, q2, v2, w2)
             jk.rotations_into(q2, r2)
             jk.violation(cons, x2, r2, c2)
@@ -237,7 +237,7 @@ def shake(cons, pat, kept, body, x, q, v, w, h, tol, iterations):
                 done = True
             elif not singular:
                 if not len(lu):
-                    jl, lu = np.empty((rows, 2, 6)), np.empty(2 * len(pat[12]))
+                    jl, lu = np.empty((rows, 2, 6)), np.empty(2 * len(pat[jk.ROWIDX]))
                 jk.blocks(cons, x2, r2, jl)
                 newton = jk.lu_factor(pat, jl, wjb, lu)
                 singular = not newton   # redundant rows: the kept matrix, regularised, goes on

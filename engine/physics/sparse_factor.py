@@ -12,14 +12,16 @@ from numba import njit
 
 
 @njit(cache=True)
-def assemble(ri, si, rj, sj, slot, jl, wjr, val):
-    """val = J_l W J_r^T on the factor's entries, pair by pair (row ri side si with rj side sj)."""
+def assemble(fi, fsi, fj, fsj, slot, where, jl, wjr, val):
+    """val = J_l W J_r^T's lower entries (a symmetric matrix's: J W J^T), pair by pair (row
+    fi side fsi with fj side fsj), those on or below the diagonal only."""
     val[:] = 0.0
-    for p in range(len(ri)):
-        t = 0.0
-        for e in range(6):
-            t += jl[ri[p], si[p], e] * wjr[rj[p], sj[p], e]
-        val[slot[p]] += t
+    for p in range(len(fi)):
+        if where[fi[p]] >= where[fj[p]]:
+            t = 0.0
+            for e in range(6):
+                t += jl[fi[p], fsi[p], e] * wjr[fj[p], fsj[p], e]
+            val[slot[p]] += t
 
 
 @njit(cache=True)
