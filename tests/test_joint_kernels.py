@@ -163,14 +163,14 @@ def test_a_tree_of_joints_factors_in_linear_work():
     jb, wjb = rng.normal(size=(len(ring), 2, 6)), np.zeros((len(ring), 2, 6))
     wjb[:] = jb   # W = I: A = J J^T, positive definite on a ring of 12 bodies with 36 rows
     val = np.zeros(f.nnz)
-    sc.assemble(*p.pairs, p.slot, f.where, jb, wjb, val)
+    sc.assemble(*p.pairs, p.slot, f.where, jb, wjb, val, val, True)
     jac = np.zeros((len(ring), 6 * 12))
     for r in range(len(ring)):
         for side in (0, 1):
             jac[r, 6 * ring[r, side]:6 * ring[r, side] + 6] += jb[r, side]
     order = np.argsort(f.where)
     a = (jac @ jac.T)[np.ix_(order, order)]
-    assert sc.factor(f.colptr, f.rowidx, f.rowptr, f.rowcol, f.rowpos, val)
+    assert sc.factor(f.colptr, f.rowidx, f.rowptr, f.rowcol, f.rowpos, val, val, True)
     low = np.zeros_like(a)
     for col in range(len(ring)):
         for q in range(f.colptr[col], f.colptr[col + 1]):

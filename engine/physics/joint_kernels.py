@@ -230,29 +230,19 @@ def factor(pat, jb, wjb, chol):
     there; returns OK, or REGULARISED where a pivot fell under 1e-10 of its diagonal (a
     singular or over-constrained system: 1e-9 of the largest diagonal added), FAILED where
     even that fails (non-finite input)."""
-    fi, fsi, fj, fsj, slot, where = pat[FI], pat[FSI], pat[FJ], pat[FSJ], pat[SLOT], pat[WHERE]
-    colptr, rowidx, rowptr, rowcol, rowpos = pat[COLPTR], pat[ROWIDX], pat[ROWPTR], pat[ROWCOL], pat[ROWPOS]
-    n = len(colptr) - 1
-    sf.assemble(fi, fsi, fj, fsj, slot, where, jb, wjb, chol)
-    diagonal = np.empty(n)   # the pivots' test; the rare regularised case assembles again
-    for j in range(n):
-        diagonal[j] = chol[colptr[j]]
-    good = sf.factor(colptr, rowidx, rowptr, rowcol, rowpos, chol)
-    if good:
-        for j in range(n):
-            d = chol[colptr[j]]
-            if not d * d > 1e-10 * max(diagonal[j], 1e-300):
-                good = False
-                break
-    if good:
+    args = pat[FI], pat[FSI], pat[FJ], pat[FSJ], pat[SLOT], pat[WHERE], jb, wjb, chol, chol, True
+    shape = pat[COLPTR], pat[ROWIDX], pat[ROWPTR], pat[ROWCOL], pat[ROWPOS], chol, chol, True
+    sf.assemble(*args)
+    if sf.factor(*shape):
         return OK
-    sf.assemble(fi, fsi, fj, fsj, slot, where, jb, wjb, chol)
+    sf.assemble(*args)   # the rare regularised case assembles again
+    colptr = pat[COLPTR]
     big = 1e-30
-    for j in range(n):
-        big = max(big, abs(diagonal[j]))
-    for j in range(n):
+    for j in range(len(colptr) - 1):
+        big = max(big, abs(chol[colptr[j]]))
+    for j in range(len(colptr) - 1):
         chol[colptr[j]] += 1e-9 * big + 1e-300
-    return REGULARISED if sf.factor(colptr, rowidx, rowptr, rowcol, rowpos, chol) else FAILED
+    return REGULARISED if sf.factor(*shape) else FAILED
 
 
 @njit(cache=True)
@@ -296,15 +286,15 @@ def project_columns(pat, jb, wjb, chol, cols):
 def lu_factor(pat, jl, wjr, lu):
     """J_l W J_r^T (two Jacobians on one pattern: Newton's matrix once the rows have moved)
     into lu (2 nnz: L's entries, then U's) and factorised there without pivoting
-    (engine.physics.sparse_factor.lu_factor); False where a pivot is too small."""
+    (engine.physics.sparse_factor.factor); False where a pivot is too small."""
     nnz = len(pat[ROWIDX])
     lval, uval = lu[:nnz], lu[nnz:]
-    sf.assemble_lu(pat[FI], pat[FSI], pat[FJ], pat[FSJ], pat[SLOT], pat[WHERE], jl, wjr, lval, uval)
-    return sf.lu_factor(pat[COLPTR], pat[ROWIDX], pat[ROWPTR], pat[ROWCOL], pat[ROWPOS], lval, uval)
+    sf.assemble(pat[FI], pat[FSI], pat[FJ], pat[FSJ], pat[SLOT], pat[WHERE], jl, wjr, lval, uval, False)
+    return sf.factor(pat[COLPTR], pat[ROWIDX], pat[ROWPTR], pat[ROWCOL], pat[ROWPOS], lval, uval, False)
 
 
 @njit(cache=True)
 def lu_solve(pat, lu, rhs, out):
-    """Newton's matrix's solve from `lu_factor`, rhs and out in row order."""
+    """Newton's matrix's solve from `lu_factor`'s lu, rhs and out in row order."""
     nnz = len(pat[ROWIDX])
     sf.lu_solve(pat[WHERE], pat[COLPTR], pat[ROWIDX], lu[:nnz], lu[nnz:], rhs, out)

@@ -1,9 +1,9 @@
 """Compiled factorisations on the joints' fixed factor shape (engine.physics.elimination):
-J_l W J_r^T summed into the shape's entries, Cholesky (left-looking) and its solves for one
-right-hand side or many columns at once, and LU without pivoting on the same entries for
-an unsymmetric matrix of that pattern (SHAKE's Newton matrix, J W J^T's near neighbour:
-its pivots are tested against the diagonal as Cholesky's are). Every loop runs over the
-shape's entries only, so a tree of joints costs O(n) in each."""
+J_l W J_r^T summed into the shape's entries and factored there by one left-looking
+elimination, Cholesky for J W J^T and LU without pivoting for an unsymmetric matrix of
+that pattern (SHAKE's Newton matrix, J W J^T's near neighbour), each pivot tested against
+its diagonal; then the solves, for one right-hand side or many columns at once. Every
+loop runs over the shape's entries only, so a tree of joints costs O(n) in each."""
 
 from __future__ import annotations
 
@@ -12,39 +12,59 @@ from numba import njit
 
 
 @njit(cache=True)
-def assemble(fi, fsi, fj, fsj, slot, where, jl, wjr, val):
-    """val = J_l W J_r^T's lower entries (a symmetric matrix's: J W J^T), pair by pair (row
-    fi side fsi with fj side fsj), those on or below the diagonal only."""
-    val[:] = 0.0
+def assemble(fi, fsi, fj, fsj, slot, where, jl, wjr, lval, uval, symmetric):
+    """M = J_l W J_r^T on the factor's entries, pair by pair (row fi side fsi with fj side
+    fsj): M[i, j] on or below the diagonal into lval, above it into uval at its
+    transpose's entry; where `symmetric` (J W J^T) the pairs above are skipped, uval unused."""
+    lval[:] = 0.0
+    if not symmetric:
+        uval[:] = 0.0
     for p in range(len(fi)):
-        if where[fi[p]] >= where[fj[p]]:
-            t = 0.0
-            for e in range(6):
-                t += jl[fi[p], fsi[p], e] * wjr[fj[p], fsj[p], e]
-            val[slot[p]] += t
+        below = where[fi[p]] >= where[fj[p]]
+        if symmetric and not below:
+            continue
+        t = 0.0
+        for e in range(6):
+            t += jl[fi[p], fsi[p], e] * wjr[fj[p], fsj[p], e]
+        if below:
+            lval[slot[p]] += t
+        else:
+            uval[slot[p]] += t
 
 
 @njit(cache=True)
-def factor(colptr, rowidx, rowptr, rowcol, rowpos, val):
-    """val (the assembled matrix's lower entries) into L in place, column by column from
-    the columns each row already has; False where a pivot is not positive."""
+def factor(colptr, rowidx, rowptr, rowcol, rowpos, lval, uval, symmetric):
+    """The assembled matrix into its factors in place, left-looking (each column from the
+    columns its row already has): where `symmetric`, Cholesky's L in lval (uval unused);
+    else LU, L's unit diagonal implied and its entries below in lval, U's diagonal on
+    lval's and the rest in uval. False where a pivot falls under 1e-10 of its diagonal
+    (for Cholesky, is not that positive) or is not finite."""
     n = len(colptr) - 1
-    work = np.empty(n)
+    wl, wu = np.empty(n), np.empty(0 if symmetric else n)
     for j in range(n):
         for p in range(colptr[j], colptr[j + 1]):
-            work[rowidx[p]] = val[p]
+            wl[rowidx[p]] = lval[p]
+            if not symmetric:
+                wu[rowidx[p]] = uval[p]
+        diagonal = abs(wl[j])
         for t in range(rowptr[j], rowptr[j + 1]):
             k, pk = rowcol[t], rowpos[t]
-            f = val[pk]
+            ljk = lval[pk]
+            ukj = ljk if symmetric else uval[pk]   # Cholesky: U is L^T
             for q in range(pk, colptr[k + 1]):
-                work[rowidx[q]] -= f * val[q]
-        d = work[j]
-        if not d > 0.0:
+                wl[rowidx[q]] -= lval[q] * ukj
+                if not symmetric:
+                    wu[rowidx[q]] -= ljk * uval[q]
+        d = wl[j]
+        if not ((d if symmetric else abs(d)) > 1e-10 * diagonal and abs(d) < np.inf):
             return False
-        d = np.sqrt(d)
-        val[colptr[j]] = d
+        if symmetric:
+            d = np.sqrt(d)
+        lval[colptr[j]] = d
         for p in range(colptr[j] + 1, colptr[j + 1]):
-            val[p] = work[rowidx[p]] / d
+            lval[p] = wl[rowidx[p]] / d
+            if not symmetric:
+                uval[p] = wu[rowidx[p]]
     return True
 
 
@@ -87,7 +107,7 @@ def _substitute(where, colptr, rowidx, low, up, unit, rhs, out):
 
 @njit(cache=True)
 def solve(where, colptr, rowidx, val, rhs, out):
-    """out = (L L^T)^-1 rhs, both in row order, from `factor`'s L."""
+    """out = (L L^T)^-1 rhs, both in row order, from `factor`'s Cholesky L."""
     _substitute(where, colptr, rowidx, val, val, False, rhs, out)
 
 
@@ -115,51 +135,6 @@ def solve_columns(colptr, rowidx, val, y):
 
 
 @njit(cache=True)
-def assemble_lu(fi, fsi, fj, fsj, slot, where, jl, wjr, lval, uval):
-    """M = J_l W J_r^T on the factor's entries, every ordered pair of row sides: M[i, j] on
-    or below the diagonal into lval, above it into uval at its transpose's entry."""
-    lval[:] = 0.0
-    uval[:] = 0.0
-    for p in range(len(fi)):
-        t = 0.0
-        for e in range(6):
-            t += jl[fi[p], fsi[p], e] * wjr[fj[p], fsj[p], e]
-        if where[fi[p]] >= where[fj[p]]:
-            lval[slot[p]] += t
-        else:
-            uval[slot[p]] += t
-
-
-@njit(cache=True)
-def lu_factor(colptr, rowidx, rowptr, rowcol, rowpos, lval, uval):
-    """M's lower entries (lval) and upper ones (uval, by transpose) into L (unit diagonal,
-    lval below it) and U (its diagonal on lval's, the rest in uval) in place, left-looking
-    as `factor`; False where a pivot falls under 1e-10 of its diagonal or is not finite."""
-    n = len(colptr) - 1
-    wl, wu = np.empty(n), np.empty(n)
-    for j in range(n):
-        for p in range(colptr[j], colptr[j + 1]):
-            wl[rowidx[p]] = lval[p]
-            wu[rowidx[p]] = uval[p]
-        diagonal = abs(wl[j])
-        for t in range(rowptr[j], rowptr[j + 1]):
-            k, pk = rowcol[t], rowpos[t]
-            ljk, ukj = lval[pk], uval[pk]
-            for q in range(pk, colptr[k + 1]):
-                i = rowidx[q]
-                wl[i] -= lval[q] * ukj
-                wu[i] -= ljk * uval[q]
-        d = wl[j]
-        if not (abs(d) > 1e-10 * diagonal and abs(d) < np.inf):
-            return False
-        lval[colptr[j]] = d
-        for p in range(colptr[j] + 1, colptr[j + 1]):
-            lval[p] = wl[rowidx[p]] / d
-            uval[p] = wu[rowidx[p]]
-    return True
-
-
-@njit(cache=True)
 def lu_solve(where, colptr, rowidx, lval, uval, rhs, out):
-    """out = M^-1 rhs from `lu_factor`'s L and U, both in row order."""
+    """out = M^-1 rhs from `factor`'s L and U (not symmetric), both in row order."""
     _substitute(where, colptr, rowidx, lval, uval, True, rhs, out)
