@@ -222,8 +222,9 @@ def test_compiled_step_holds_the_joints_and_repeats_bit_for_bit(rotation):
 
 def test_a_cold_cache_is_announced_before_the_long_compile(tmp_path):
     """With numba's cache empty (NUMBA_CACHE_DIR a fresh folder) the joint solver says, as
-    it is built and before anything compiles, that its kernels are compiling; with the
-    cache holding them (this run's, once a jointed step has run) it says nothing."""
+    it is built and before anything compiles, that its kernels are compiling, once a run
+    however many sets of joints get a solver (a World's add_joint makes one for each);
+    with the cache holding them (this run's, once a jointed step has run) it says nothing."""
     from helpers import python
 
     code = (f"import os, logging\nos.environ['NUMBA_CACHE_DIR'] = {str(tmp_path)!r}\n"
@@ -232,11 +233,12 @@ def test_a_cold_cache_is_announced_before_the_long_compile(tmp_path):
             "from engine.physics.joint_solver import JointSolver, kernels_cached\n"
             "x, q = np.array([[0.0, 1.0, 0.0]]), np.array([[0.0, 0.0, 0.0, 1.0]])\n"
             "j = cons.from_rows(cons.joint_rows('distance', 0, -1, (0, 0, 0), (0, 2, 0), (0, 0, 1), (0, 0, 1), 1.0),"
-            " x, q)\nprint(kernels_cached())\nJointSolver(j, 1)\n")
+            " x, q)\nprint(kernels_cached())\nJointSolver(j, 1)\nJointSolver(cons.concat(j, j), 1)\n")
     out = python(code)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"
     assert "compiling the joint solver's kernels" in out.stderr
+    assert out.stderr.count("compiling the joint solver's kernels") == 1   # once a run, not once a set of joints
     from engine.physics import World
     from engine.physics.joint_solver import kernels_cached
 

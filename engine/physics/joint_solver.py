@@ -18,6 +18,7 @@ from engine.physics.bodies import Bodies
 from engine.physics.constraints import Joints, arrays, row_bodies
 
 _I = np.int64
+_SAID = {"compiling": False}   # the cold-cache line said this run (as joint_pattern's singular warning)
 ACCEPT = 1e-9   # metres: a SHAKE that ends above its tolerance but under this (or the tolerance) is accepted
 
 
@@ -33,9 +34,10 @@ class JointSolver:
         self.kept = (np.zeros((n_bodies, 3)), np.zeros((n_bodies, 4)), np.zeros((r, 2, 6)), np.zeros((r, 2, 6)),
                      np.zeros(p.factor.nnz), np.zeros(2, dtype=_I))
         self._inputs: tuple | None = None   # inputs()'s: (damping, the sources' objects, the kernels' tuples)
-        if not kernels_cached():
+        if not _SAID["compiling"] and not kernels_cached():
             from engine.core.system import log
 
+            _SAID["compiling"] = True   # once a run: a World's add_joint builds a solver for each new set of joints
             j.cache["announced"] = True   # the contacts' direct solve says nothing more (contacts._announce)
             log.warning("physics: compiling the joint solver's kernels (numba; once per checkout, 20 s to six "
                         "minutes with the contact kernels a jointed scene needs)")
