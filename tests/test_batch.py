@@ -51,7 +51,7 @@ def test_sweep_expands_in_order_last_key_fastest(tmp_path):
 def test_jobs_run_exactly_as_engine_run(tmp_path):
     jobs = write(tmp_path / "jobs.yaml", SWEEP)
     out, dumps = tmp_path / "r.jsonl", tmp_path / "dumps"
-    proc = engine("batch", str(jobs), "--workers", "2", "--out", str(out), "--dumps", str(dumps))
+    proc = engine("batch", str(jobs), "--workers", "2", "--out", str(out), "--dumps", str(dumps), timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert "5 passed, 0 failed" in proc.stdout
     lines = results(out)
