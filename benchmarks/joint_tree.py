@@ -6,6 +6,8 @@ factor's size and work per row, which stay flat as the tree grows (no fill: O(n)
 from __future__ import annotations
 
 import math
+import statistics
+import time
 
 import numpy as np
 
@@ -135,4 +137,34 @@ def joint_tree():
     if not pybullet_chain.available():
         rows.append(("  PyBullet: not installed (pip install pybullet)", float("nan"), "", ""))
     rows.append(("  tree cost 63 -> 255 bodies (4x)", t_ours[255] / t_ours[63], "x", "<= 4.5x (O(n))"))
+    rows += set_up(255)
+    return rows
+
+
+def set_up(n: int) -> list[tuple]:
+    """Building the n-body tree body by body and joint by joint, up to its first step
+    (where the joints' one velocity projection runs), median of three, beside PyBullet's
+    build of the same tree."""
+    from benchmarks import pybullet_chain
+
+    def built() -> float:
+        t = time.perf_counter()
+        ours(n).step(1 / 240)
+        return time.perf_counter() - t
+
+    secs = statistics.median(built() for _ in range(3))
+    rows = [(f"joint tree set-up, {n} bodies added one by one, first step included", secs, "s",
+             "<= 2x PyBullet's (2.5 s when each add_joint projected at once)")]
+    if pybullet_chain.available():
+        def theirs() -> float:
+            t = time.perf_counter()
+            pb = PyBulletTree(n)
+            pb.step()
+            took = time.perf_counter() - t
+            pb.close()
+            return took
+
+        pb_secs = statistics.median(theirs() for _ in range(3))
+        rows.append(("  PyBullet, same tree built and stepped once / ratio ours:theirs", pb_secs, "s",
+                     f"{secs / pb_secs:.1f}x"))
     return rows

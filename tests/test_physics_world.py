@@ -222,3 +222,45 @@ def test_round_shapes_touch_where_geometry_says():
     assert np.allclose(p, [0, 0.575, 0], atol=1e-12)
     _, n, d = got[(6, 5)]
     assert d == pytest.approx(0.02, abs=1e-12) and np.allclose(n, [0, 1, 0], atol=1e-12)
+
+
+def test_joints_added_one_by_one_project_the_velocities_once(monkeypatch):
+    """add_joint defers its velocity projection (the inelastic catch) to the next read or
+    step, so a chain of N joints added one by one builds the joints' solver once, not N
+    times over ever more joints; what a read sees equals projecting at each add (nested
+    projections: the last one's answer), to roundoff."""
+    from engine.physics import integrators, joint_solver
+
+    def chain() -> tuple[World, list[int]]:
+        w = World(floor=False, sleep=False)
+        ids = [w.add_body("box", size=(0.1, 0.1, 0.1), position=(0.2 * k, 1.0, 0.0),
+                          velocity=(0.3 * k, -0.5, 0.1 * (-1) ** k), angular_velocity=(0.0, 0.2 * k, 0.0))
+               for k in range(8)]
+        return w, ids
+
+    built = []
+    real = joint_solver.JointSolver.__init__
+
+    def counted(self, *args, **kwargs):
+        built.append(1)
+        real(self, *args, **kwargs)
+
+    monkeypatch.setattr(joint_solver.JointSolver, "__init__", counted)
+    w, ids = chain()
+    w.add_joint("ball", ids[0], None, anchor_a=(0.0, 0.0, 0.0), anchor_b=(0.0, 1.0, 0.0))
+    for k in range(1, 8):
+        w.add_joint("ball", ids[k], ids[k - 1], anchor_a=(-0.1, 0.0, 0.0), anchor_b=(0.1, 0.0, 0.0))
+    assert not built   # nothing projected yet
+    deferred = np.array([np.concatenate([w.velocity(k), w.angular_velocity(k)]) for k in ids])
+    assert len(built) == 1
+    ref, rids = chain()
+    for k in range(8):
+        b = None if k == 0 else rids[k - 1]
+        anchors = ({"anchor_a": (0.0, 0.0, 0.0), "anchor_b": (0.0, 1.0, 0.0)} if k == 0
+                   else {"anchor_a": (-0.1, 0.0, 0.0), "anchor_b": (0.1, 0.0, 0.0)})
+        ref.add_joint("ball", rids[k], b, **anchors)
+        integrators.project_velocities(ref.bodies, ref.joints)   # at each add, as before
+        ref.unprojected = False
+    each = np.concatenate([ref.bodies.v, ref.bodies.w], axis=1)
+    assert np.abs(deferred - each).max() < 1e-12 * max(1.0, np.abs(each).max())
+    assert np.abs(deferred).max() > 0.1   # the chain still moves: the projection took out only what the joints forbid

@@ -9,11 +9,12 @@ scene; each added joint takes the next number. Ids are never reused. A spec take
 same keys as a `joints:` entry. Its length defaults to the distance now, and a hinge's
 limits count from the pose now. Where the joint does not hold now, the bodies move to
 the nearest pose where every joint holds. The velocities are always projected onto the
-joints, so a joint that engages while its bodies move takes out the velocity along it
-(an inelastic catch). The joints' arrays grow or shrink in place, and their
-pattern is rebuilt from the joints now present (engine.physics.joint_pattern: the rows'
-least-fill elimination order, near-linear in their number). The islands follow on the next step. Bodies, contacts, the
-broadphase and the warm start are kept.
+joints (once for all the joints added before the next step or read of them: `settle`),
+so a joint that engages while its bodies move takes out the velocity along it (an
+inelastic catch). The joints' arrays grow or shrink in place, and their pattern is
+rebuilt from the joints now present (engine.physics.joint_pattern: the rows' least-fill
+elimination order, near-linear in their number). The islands follow on the next step.
+Bodies, contacts, the broadphase and the warm start are kept.
 """
 
 from __future__ import annotations
@@ -104,7 +105,8 @@ def add_joint(ps, spec) -> int:
     if ia == ib:
         raise ValueError(f"add_joint: a joint needs two different bodies (got '{s.a}' twice)")
     own = ps.owners
-    dup = next((k for k, t in own.specs.items() if _same(s, t)), None)
+    ends = {s.a, s.b}
+    dup = next((k for k, t in own.specs.items() if t.type == s.type and {t.a, t.b} == ends and _same(s, t)), None)
     if dup is not None:
         raise ValueError(f"add_joint: a {s.type} joint between '{s.a}' and '{s.b}' at these anchors "
                          f"exists already (joint {dup})")
@@ -154,8 +156,10 @@ def motor_of(ps, k: int, s, ia: int, ib: int) -> None:
 
 
 def _hold(ps, k: int) -> None:
-    """Bodies onto the joints where joint k does not hold now; velocities onto them always."""
-    from engine.physics.integrators import Params, project_positions, project_velocities
+    """Bodies onto the joints where joint k does not hold now; velocities onto them at the
+    next step or read of the World's velocities (`settle`: a tree of N joints added one by
+    one is projected once, not N times, each over all the joints)."""
+    from engine.physics.integrators import Params, project_positions
     from engine.physics.joint_pattern import quiet
 
     b, j = ps.bodies, ps.joints
@@ -170,7 +174,21 @@ def _hold(ps, k: int) -> None:
             remove_joint(ps, k)
             raise ValueError(f"add_joint: the joints cannot all hold at once with this one (off by {off:.3g} m, "
                              f"{left:.3g} after projecting); check its anchors and length")
-    project_velocities(b, j)
+    ps.unprojected = True
+
+
+def settle(ps) -> None:
+    """The velocities onto the joints where one was added since the last call (add_joint's
+    inelastic catch, for all those added since at once); World.step and the World's calls
+    that read or change velocities, poses, shapes or bodies run it first, so what they see
+    is what a projection at each add_joint would have left."""
+    if not ps.unprojected:
+        return
+    ps.unprojected = False
+    if len(ps.joints.kind):
+        from engine.physics.integrators import project_velocities
+
+        project_velocities(ps.bodies, ps.joints)
 
 
 def remove_joint(ps, k: int) -> None:

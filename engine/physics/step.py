@@ -12,6 +12,7 @@ import numpy as np
 # by module, so a test may stand in for a stage
 from engine.physics import awake, ccd, contacts, finite, integrators, islands, motor_step, sleep
 from engine.physics.joint_solver import JointSolver
+from engine.physics.joints_live import settle
 from engine.physics.near_limits import no_limits
 
 STAGES = (  # (name, what runs, whether it runs once per sub-step)
@@ -76,6 +77,7 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
     shapes, the island splits only where an island is marked (np.count_nonzero: a tenth
     of ndarray.any's cost at a chain's size); this module is imported only by a World
     stepping or describing its stages, so its compiled stages are imported with it."""
+    settle(w)   # joints added since the last frame: the velocities onto them (add_joint's catch)
     b = w.bodies
     if w.sleep is not None:
         sleep.before_frame(w.sleep, b, w.colliders, dt)

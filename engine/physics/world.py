@@ -23,7 +23,7 @@ import numpy as np
 from engine.physics import constraints as cons
 from engine.physics.bodies import Bodies, mass_error, shape_inertia
 from engine.physics.bodies_live import KINDS, BodySpec, append, delete, reshape
-from engine.physics.joints_live import Owners, limits_of
+from engine.physics.joints_live import Owners, limits_of, settle
 
 _UP = np.array([0.0, 0.0, 0.0, 1.0])
 
@@ -72,6 +72,7 @@ class World:
 
         self.motors = Motors()        # joint motors (engine.physics.motors)
         self.next_key = 0
+        self.unprojected = False      # a joint added since the velocities were projected (joints_live.settle)
 
     # bodies ---------------------------------------------------------------------------
 
@@ -100,6 +101,7 @@ class World:
 
     def remove(self, key) -> None:
         """Take body `key` out, with the joints, springs and limits on it."""
+        settle(self)
         k = self.index(key, "remove")
         delete(self, k)
         del self.keys[k]
@@ -107,6 +109,7 @@ class World:
     def set_shape(self, key, shape: str | None, *, size=None, radius: float | None = None,
                   height: float | None = None) -> None:
         """Give body `key` a new collider (None: none); its inertia follows, its mass stays."""
+        settle(self)
         k = self.index(key, "set_shape")
         mass = float(self.bodies.mass[k]) or 1.0
         s = body_spec("", shape, size, radius, height, mass, False, np.zeros(3), _UP, np.zeros(3), np.zeros(3),
@@ -205,6 +208,7 @@ class World:
 
     def remove_joint(self, joint: int) -> None:
         """Take out joint `joint` (its id): its rows, its spring, its limits."""
+        settle(self)
         from engine.physics.joints_live import remove_joint
 
         remove_joint(self, joint)
@@ -228,13 +232,16 @@ class World:
         return self.bodies.q[self.index(key)].copy()
 
     def velocity(self, key) -> np.ndarray:
+        settle(self)
         return self.bodies.v[self.index(key)].copy()
 
     def angular_velocity(self, key) -> np.ndarray:
+        settle(self)
         return self.bodies.w[self.index(key)].copy()
 
     def set_velocity(self, key, velocity=None, angular_velocity=None) -> None:
         """Set body `key`'s velocity and/or angular velocity (world frame); its island wakes."""
+        settle(self)
         k = self.index(key, "set_velocity")
         self._wake(k)
         if velocity is not None:
@@ -246,6 +253,7 @@ class World:
         """Move body `key` to `position` and/or `rotation` (xyzw), as PyBullet's
         resetBasePositionAndOrientation: a jump, its joints are not carried along; its
         island wakes."""
+        settle(self)
         k = self.index(key, "set_pose")
         q = None if rotation is None else _vec(rotation, 4, "set_pose: rotation (x, y, z, w)")
         if q is not None and abs(np.linalg.norm(q) - 1.0) > 1e-6:
@@ -287,6 +295,7 @@ class World:
 
     def energies(self) -> tuple[float, float]:
         """Kinetic and potential energy (J): gravity's and the springs'."""
+        settle(self)
         b = self.bodies
         lw = np.einsum("nij,nj->ni", b.inertia_world(), b.w)
         kinetic = 0.5 * float(np.sum(b.mass * np.sum(b.v * b.v, axis=1)) + np.sum(b.w * lw))
