@@ -150,7 +150,7 @@ def test_removing_the_joint_or_body_takes_the_motor():
     w, rod, j = hinged_rod({"angle": 1.0, "stiffness": 50.0})
     w.remove(rod)
     assert len(w.motors) == 0
-    with pytest.raises(ValueError, match="has no motor"):
+    with pytest.raises(ValueError, match=r"motor_torque: no joint 0 \(joints now: none\)"):   # it went with its body
         w.motor_torque(j)
 
 
@@ -257,7 +257,7 @@ def test_bad_set_motors_is_one_line(kwargs, message):
         w.set_motors(ids[:2], **kwargs)
     assert "\n" not in str(err.value) and str(err.value).startswith("set_motors: ")
     assert w.motors.specs == before   # nothing half-set
-    with pytest.raises(ValueError, match="set_motors: joint 99 has no motor"):
+    with pytest.raises(ValueError, match=r"set_motors: no joint 99 \(joints now: 0, 1, "):
         w.set_motors([ids[0], 99], target=[[0, 0, 0, 1]] * 2)
     with pytest.raises(ValueError, match="set_motors: motor: an angle target belongs to a hinge"):
         w.set_motors(ids[:1], angle=[0.2])

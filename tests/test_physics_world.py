@@ -99,6 +99,15 @@ def test_each_body_has_its_own_friction():
     (lambda w: w.add_joint("ball", 7), "add_joint: no body 7"),
     (lambda w: w.add_joint("weld", 0), "add_joint: joint.type:"),
     (lambda w: w.remove_joint(3), "remove_joint: no joint 3"),
+    (lambda w: w.step(-1 / 60), "step: dt must be a positive, finite number of seconds"),
+    (lambda w: w.step(float("nan")), "step: dt must be a positive, finite number of seconds"),
+    (lambda w: w.step(0), "step: dt must be a positive, finite number of seconds"),
+    (lambda w: w.position(9), "position: no body 9"),
+    (lambda w: w.velocity(9), "velocity: no body 9"),
+    (lambda w: w.joint_error(4), re.escape("joint_error: no joint 4 (joints now: none)")),
+    (lambda w: w.set_motor(2, angle=1.0), re.escape("set_motor: no joint 2 (joints now: none)")),
+    (lambda w: w.set_motors([2], angle=[1.0]), re.escape("set_motors: no joint 2 (joints now: none)")),
+    (lambda w: (w.add_joint("ball", 0, None), w.motor_torque(0)), "motor_torque: joint 0 has no motor"),
 ])
 def test_bad_input_is_one_line(call, message):
     w = World()
@@ -264,3 +273,44 @@ def test_joints_added_one_by_one_project_the_velocities_once(monkeypatch):
     each = np.concatenate([ref.bodies.v, ref.bodies.w], axis=1)
     assert np.abs(deferred - each).max() < 1e-12 * max(1.0, np.abs(each).max())
     assert np.abs(deferred).max() > 0.1   # the chain still moves: the projection took out only what the joints forbid
+
+
+def test_a_long_step_is_split_and_gains_no_energy():
+    """step(dt) with dt / substeps over MAX_SUBSTEP takes more sub-steps (the fewest
+    multiple of `substeps` no longer than it): a ball dropped from 1 m and stepped at
+    0.5 s never rises above where it started and rests on the floor within the contacts'
+    resting offset at that sub-step (g h^2 / 2), as at 1/30 s. Unsplit, it climbed to
+    1.33 m and stayed there."""
+    from engine.physics.world import MAX_SUBSTEP, substeps_for
+
+    assert substeps_for(1 / 60, 1) == 1 and substeps_for(1 / 30, 1) == 1 and substeps_for(1 / 60, 4) == 4
+    assert substeps_for(0.5, 1) == 15 and substeps_for(0.5, 4) == 16 and substeps_for(0.1, 2) == 4
+    for dt in (1 / 30, 0.5, 2.0):
+        w = World(substeps=1, sleep=False)
+        ball = w.add_body("sphere", radius=0.1, mass=1.0, position=(0.0, 1.0, 0.0))
+        heights = []
+        for _ in range(max(3, int(3.0 / dt))):
+            w.step(dt)
+            heights.append(w.position(ball)[1])
+        h = dt / substeps_for(dt, 1)
+        assert h <= MAX_SUBSTEP + 1e-12
+        assert max(heights) <= 1.0
+        assert abs(heights[-1] - 0.1) <= 9.81 * h * h / 2 + 1e-4
+        assert abs(w.velocity(ball)[1]) < 1e-6
+
+
+def test_joint_error_is_the_gap_between_anchors():
+    """joint_error: 0 where the joints hold (RATTLE keeps them to 1e-10 m), the moved
+    anchor's distance after a set_pose pulls one body off, per joint or over all."""
+    w = World(floor=False, sleep=False)
+    a = w.add_body("box", size=(0.1, 0.1, 0.1), position=(0.0, 1.0, 0.0))
+    b = w.add_body("box", size=(0.1, 0.1, 0.1), position=(0.0, 0.8, 0.0))
+    top = w.add_joint("ball", a, None, anchor_a=(0.0, 0.1, 0.0), anchor_b=(0.0, 1.1, 0.0))
+    low = w.add_joint("ball", b, a, anchor_a=(0.0, 0.1, 0.0), anchor_b=(0.0, -0.1, 0.0))
+    w.set_velocity(b, velocity=(1.0, 0.0, 0.0))
+    for _ in range(120):
+        w.step(1 / 240)
+    assert w.joint_error() < 1e-9
+    w.set_pose(b, position=w.position(b) + np.array([0.03, 0.0, 0.04]))
+    assert w.joint_error(low) == pytest.approx(0.05, abs=1e-9)
+    assert w.joint_error(top) < 1e-9 and w.joint_error() == pytest.approx(0.05, abs=1e-9)

@@ -212,16 +212,18 @@ def _load_joints(app, ps: PhysicsState, specs: list) -> None:
 @step("simulate")
 def simulate(app, dt):
     """One frame of the World (engine.physics.step: `substeps` steps with contacts, joints
-    and the mouse spring)."""
+    and the mouse spring; more where those would pass engine.physics.world.MAX_SUBSTEP)."""
     ps: PhysicsState | None = app.resources.get(PhysicsState)
     if ps is None:
         return
     from engine.physics.step import frame
+    from engine.physics.world import substeps_for
 
-    bad = frame(ps, dt, ps.settings.substeps, _mouse_spring(app, ps))
+    count = substeps_for(dt, ps.settings.substeps)   # (sub-steps over 1/30 s split: World.step's rule)
+    bad = frame(ps, dt, count, _mouse_spring(app, ps))
     if bad is not None:
         raise StateError(f"physics: body '{ps.bodies.names[bad]}' went non-finite at frame {app.frame + 1} "
-                         f"(integrator {ps.settings.integrator}, dt {dt / ps.settings.substeps:g} s); the run "
+                         f"(integrator {ps.settings.integrator}, dt {dt / count:g} s); the run "
                          "stops here", app.scene.path)
 
 

@@ -26,6 +26,7 @@ from engine.physics.bodies_live import KINDS, BodySpec, append, delete, reshape
 from engine.physics.joints_live import Owners, limits_of, settle
 
 _UP = np.array([0.0, 0.0, 0.0, 1.0])
+MAX_SUBSTEP = 1.0 / 30.0   # s: World.step takes more sub-steps than `substeps` where its would be longer
 
 
 def _vec(value, n: int, what: str) -> np.ndarray:
@@ -170,9 +171,7 @@ class World:
         """Change joint `joint`'s motor from the next step: a new position target (target
         or angle) or velocity target, and/or its gains and torque limit (the rest stay)."""
         m = self.motors
-        at = np.flatnonzero(m.owner == joint)
-        if not len(at):
-            raise ValueError(f"set_motor: joint {joint!r} has no motor")
+        at = np.flatnonzero(self._motored(joint, "set_motor"))
         from engine.physics.motors import change
 
         given = {"target": _listed(target), "angle": angle, "velocity": _listed(velocity), "stiffness": stiffness,
@@ -194,6 +193,9 @@ class World:
         try:
             woken = set_targets(self.motors, joints, target, angle)
         except (ValueError, TypeError) as exc:
+            if "has no motor" in str(exc):   # (checked only here: this call runs every frame of a ragdoll)
+                for k in np.asarray(joints, dtype=object).reshape(-1).tolist():
+                    self._motored(k, "set_motors")
             raise ValueError(f"set_motors: {exc}") from None
         self._wake(woken)
 
@@ -201,10 +203,17 @@ class World:
         """The torque (N m, world frame, on body a) joint `joint`'s motor applied over the
         last step's last sub-step."""
         m = self.motors
-        at = m.owner == joint
-        if not at.any():
-            raise ValueError(f"motor_torque: joint {joint!r} has no motor")
+        at = self._motored(joint, "motor_torque")
         return m.torque[at].sum(axis=0)
+
+    def _motored(self, joint, what: str) -> np.ndarray:
+        """The motors' mask of joint `joint` (ValueError, one line: no such joint, or no motor on it)."""
+        at = self.motors.owner == joint
+        if not at.any():
+            if joint not in self.owners.specs:
+                raise ValueError(f"{what}: no joint {joint!r} (joints now: {_present(self)})")
+            raise ValueError(f"{what}: joint {joint!r} has no motor")
+        return at
 
     def remove_joint(self, joint: int) -> None:
         """Take out joint `joint` (its id): its rows, its spring, its limits."""
@@ -216,28 +225,44 @@ class World:
     # the step and the state -------------------------------------------------------------
 
     def step(self, dt: float, forces=None) -> None:
-        """Advance by dt (in `substeps` equal steps; `forces()` before each); ValueError
-        where a body went non-finite."""
+        """Advance by dt seconds (> 0) in `substeps` equal steps, or more where those would
+        be longer than MAX_SUBSTEP (contacts at longer steps rest visibly above the floor and
+        can gain energy); `forces()` before each. ValueError for a bad dt, or where a body
+        went non-finite."""
         from engine.physics.step import frame
 
-        bad = frame(self, dt, self.substeps, forces)
+        if not (isinstance(dt, (int, float, np.floating, np.integer)) and 0.0 < dt < np.inf):
+            raise ValueError(f"step: dt must be a positive, finite number of seconds (got {dt!r})")
+        bad = frame(self, float(dt), substeps_for(float(dt), self.substeps), forces)
         if bad is not None:
             raise ValueError(f"step: body '{self.bodies.names[bad]}' went non-finite")
 
     def position(self, key) -> np.ndarray:
-        return self.bodies.x[self.index(key)].copy()
+        return self.bodies.x[self.index(key, "position")].copy()
 
     def rotation(self, key) -> np.ndarray:
         """Unit quaternion [x, y, z, w]."""
-        return self.bodies.q[self.index(key)].copy()
+        return self.bodies.q[self.index(key, "rotation")].copy()
 
     def velocity(self, key) -> np.ndarray:
         settle(self)
-        return self.bodies.v[self.index(key)].copy()
+        return self.bodies.v[self.index(key, "velocity")].copy()
 
     def angular_velocity(self, key) -> np.ndarray:
         settle(self)
-        return self.bodies.w[self.index(key)].copy()
+        return self.bodies.w[self.index(key, "angular_velocity")].copy()
+
+    def joint_error(self, joint: int | None = None) -> float:
+        """How far the joints are from holding now, in metres: the largest gap between
+        their anchors (a distance joint's from its length) over joint `joint` (its id) or
+        every joint (None; 0.0 with none): the scene dump's constraint_error."""
+        j = self.joints
+        gaps = cons.joint_gaps(j, self.bodies.x, self.bodies.q)
+        if joint is not None:
+            if joint not in self.owners.specs:
+                raise ValueError(f"joint_error: no joint {joint!r} (joints now: {_present(self)})")
+            gaps = gaps[self.owners.joints == joint]
+        return float(gaps.max()) if len(gaps) else 0.0
 
     def set_velocity(self, key, velocity=None, angular_velocity=None) -> None:
         """Set body `key`'s velocity and/or angular velocity (world frame); its island wakes."""
@@ -316,6 +341,17 @@ class World:
         return {"a": [self.keys[i] for i in con.a.tolist()],
                 "b": [None if j < 0 else self.keys[j] for j in con.b.tolist()],
                 "point": con.point.copy(), "normal": con.normal.copy(), "depth": con.depth.copy()}
+
+
+def substeps_for(dt: float, substeps: int) -> int:
+    """The sub-steps a step of dt takes: `substeps`, or the fewest multiple of it whose
+    sub-steps are no longer than MAX_SUBSTEP."""
+    return substeps * max(1, int(np.ceil(dt / (substeps * MAX_SUBSTEP) - 1e-9)))
+
+
+def _present(w: World) -> str:
+    """The joint ids present, for an error's line."""
+    return ", ".join(str(k) for k in sorted(w.owners.specs)) or "none"
 
 
 class MotorOnly:
