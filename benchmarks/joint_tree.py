@@ -154,7 +154,7 @@ def set_up(n: int) -> list[tuple]:
 
     secs = statistics.median(built() for _ in range(3))
     rows = [(f"joint tree set-up, {n} bodies added one by one, first step included", secs, "s",
-             "<= 2x PyBullet's (2.5 s when each add_joint projected at once)")]
+             "(comparison; 2.5 s when each add_joint projected at once)")]
     if pybullet_chain.available():
         def theirs() -> float:
             t = time.perf_counter()
