@@ -30,10 +30,21 @@ MAX_SUBSTEP = 1.0 / 30.0   # s: World.step takes more sub-steps than `substeps` 
 
 
 def _vec(value, n: int, what: str) -> np.ndarray:
-    out = np.asarray(value, dtype=float).reshape(-1)
+    """`value` as n finite floats (ValueError, one line, naming `what`, for anything else)."""
+    try:
+        out = np.asarray(value, dtype=float).reshape(-1)
+    except (ValueError, TypeError):
+        out = np.zeros(0)
     if out.shape != (n,) or not np.all(np.isfinite(out)):
         raise ValueError(f"{what} must be {n} finite numbers (got {value!r})")
     return out
+
+
+def _number(value, what: str) -> float:
+    """`value` as a float (ValueError, one line, naming `what`, where it is not a number)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{what} must be a number (got {value!r})")
+    return float(value)
 
 
 class World:
@@ -49,13 +60,15 @@ class World:
 
         if integrator not in INTEGRATORS:
             raise ValueError(f"integrator must be one of {', '.join(INTEGRATORS)} (got {integrator!r})")
-        if not substeps >= 1 or friction < 0:
-            raise ValueError("substeps must be at least 1 and friction 0 or more")
+        if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
+            raise ValueError(f"World: substeps must be a whole number, 1 or more (got {substeps!r})")
+        if not _number(friction, "World: friction") >= 0:
+            raise ValueError(f"World: friction must be 0 or more (got {friction!r})")
         empty = np.zeros((0, 3))
         self.bodies = Bodies([], empty, np.zeros((0, 4)), empty.copy(), empty.copy(), np.zeros(0), empty.copy())
         self.keys: list = []          # each body's id (an entity's, in a scene)
         self.joints = cons.from_rows([], self.bodies.x, self.bodies.q)
-        self.params = Params(_vec(gravity, 3, "gravity"), damping, tolerance=tolerance)
+        self.params = Params(_vec(gravity, 3, "World: gravity"), damping, tolerance=tolerance)
         self.integrator = INTEGRATORS[integrator]
         self.substeps = int(substeps)
         self.colliders = Colliders(np.zeros(0, dtype=int), empty.copy(), np.zeros(0), np.zeros(0), friction=friction,
@@ -114,7 +127,7 @@ class World:
         k = self.index(key, "set_shape")
         mass = float(self.bodies.mass[k]) or 1.0
         s = body_spec("", shape, size, radius, height, mass, False, np.zeros(3), _UP, np.zeros(3), np.zeros(3),
-                      None, 0.0, None, None, False)
+                      None, 0.0, None, None, False, call="set_shape")
         reshape(self, k, s.shape, s.half, s.radius, s.height, s.inertia if shape is not None else None)
 
     def index(self, key, what: str = "body") -> int:
@@ -380,40 +393,45 @@ def _motor_spec(motor: dict):
 
 
 def body_spec(name: str, shape, size, radius, height, mass, fixed, position, rotation, velocity,
-              angular_velocity, friction, restitution, inertia, group, bullet) -> BodySpec:
-    """A checked BodySpec (ValueError, one line, for a bad value); inertia from the shape
-    unless given."""
+              angular_velocity, friction, restitution, inertia, group, bullet, call: str = "add_body") -> BodySpec:
+    """A checked BodySpec (ValueError, one line naming `call`, for a bad value); inertia
+    from the shape unless given."""
     if shape is not None and shape not in KINDS:
-        raise ValueError(f"add_body: shape must be one of box, sphere, capsule or None (got {shape!r})")
+        raise ValueError(f"{call}: shape must be one of box, sphere, capsule or None (got {shape!r})")
+    mass = mass if fixed else _number(mass, f"{call}: mass")
+    radius = None if radius is None else _number(radius, f"{call}: radius")
+    height = None if height is None else _number(height, f"{call}: height")
+    friction = None if friction is None else _number(friction, f"{call}: friction")
+    restitution = _number(restitution, f"{call}: restitution")
     why = None if fixed else mass_error(mass, "fixed=True")
     if why:
-        raise ValueError(f"add_body: {why}")
+        raise ValueError(f"{call}: {why}")
     if friction is not None and not friction >= 0:
-        raise ValueError(f"add_body: friction must be 0 or more (got {friction})")
+        raise ValueError(f"{call}: friction must be 0 or more (got {friction})")
     if not 0.0 <= restitution <= 1.0:
-        raise ValueError(f"add_body: restitution must lie in [0, 1] (got {restitution})")
+        raise ValueError(f"{call}: restitution must lie in [0, 1] (got {restitution})")
     half, r, hh = np.zeros(3), 0.0, 0.0
     if shape == "box":
-        half = 0.5 * _vec(size if size is not None else (1.0, 1.0, 1.0), 3, "add_body: size")
+        half = 0.5 * _vec(size if size is not None else (1.0, 1.0, 1.0), 3, f"{call}: size")
         if np.any(half <= 0):
-            raise ValueError(f"add_body: a box's size must be above 0 (got {size!r})")
+            raise ValueError(f"{call}: a box's size must be above 0 (got {size!r})")
     elif shape in ("sphere", "capsule"):
         r = 0.5 if radius is None else float(radius)
         hh = (1.0 if height is None else float(height)) if shape == "capsule" else 0.0
         if not (r > 0 and hh >= 0):
-            raise ValueError(f"add_body: radius must be above 0 and height 0 or more (got {radius}, {height})")
-    q = _vec(rotation, 4, "add_body: rotation (x, y, z, w)")
+            raise ValueError(f"{call}: radius must be above 0 and height 0 or more (got {radius}, {height})")
+    q = _vec(rotation, 4, f"{call}: rotation (x, y, z, w)")
     if abs(np.linalg.norm(q) - 1.0) > 1e-6:
-        raise ValueError(f"add_body: rotation must be a unit quaternion (x, y, z, w) (got {rotation!r})")
+        raise ValueError(f"{call}: rotation must be a unit quaternion (x, y, z, w) (got {rotation!r})")
     m = 1.0 if fixed else float(mass)
     if inertia is not None:
-        moments = _vec(inertia, 3, "add_body: inertia")
+        moments = _vec(inertia, 3, f"{call}: inertia")
         if np.any(moments <= 0):
-            raise ValueError("add_body: inertia must be three moments above 0")
+            raise ValueError(f"{call}: inertia must be three moments above 0")
     elif shape is not None:
         moments = shape_inertia(shape, m, 2 * half, r, hh)
     else:
         moments = np.full(3, 0.4 * m * 0.1 ** 2)
-    return BodySpec(name, shape, half, r, hh, m, bool(fixed), _vec(position, 3, "add_body: position"), q,
-                    _vec(velocity, 3, "add_body: velocity"), _vec(angular_velocity, 3, "add_body: angular_velocity"),
+    return BodySpec(name, shape, half, r, hh, m, bool(fixed), _vec(position, 3, f"{call}: position"), q,
+                    _vec(velocity, 3, f"{call}: velocity"), _vec(angular_velocity, 3, f"{call}: angular_velocity"),
                     moments, float(restitution), friction, group, bool(bullet))
