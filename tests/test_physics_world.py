@@ -321,3 +321,44 @@ def test_joint_error_is_the_gap_between_anchors():
     w.set_pose(b, position=w.position(b) + np.array([0.03, 0.0, 0.04]))
     assert w.joint_error(low) == pytest.approx(0.05, abs=1e-9)
     assert w.joint_error(top) < 1e-9 and w.joint_error() == pytest.approx(0.05, abs=1e-9)
+
+
+def test_a_step_that_fails_leaves_the_world_where_it_began():
+    """A step whose forces() makes a body non-finite (a NaN force), or raises, keeps
+    nothing: the bodies are bit for bit where the step began, the line names the body,
+    and the World goes on from there once the cause is gone, as a twin that never took
+    the failed step does (to 1e-6 m: only the dropped warm starts differ)."""
+    def made() -> tuple[World, int, int]:
+        w = World(substeps=4, sleep=False)
+        box = w.add_body("box", size=(0.2, 0.2, 0.2), mass=1.0, position=(0.0, 0.3, 0.0))
+        bob = w.add_body("sphere", radius=0.05, mass=0.5, position=(0.5, 1.0, 0.0))
+        w.add_joint("ball", bob, None, anchor_b=(0.0, 1.0, 0.0))
+        return w, box, bob
+
+    w, box, bob = made()
+    twin = made()[0]
+    for _ in range(30):
+        w.step(1 / 60)
+        twin.step(1 / 60)
+    state = [a.copy() for a in (w.bodies.x, w.bodies.q, w.bodies.v, w.bodies.w)]
+
+    def nan_force():
+        w.params.extra_force = np.full((len(w.bodies), 3), np.nan)
+        w.params.extra_torque = np.zeros((len(w.bodies), 3))
+
+    with pytest.raises(ValueError, match="step: body 'body0' went non-finite; the World is back where this step"):
+        w.step(1 / 60, forces=nan_force)
+
+    def broken():
+        raise RuntimeError("a plugin's bug")
+
+    with pytest.raises(RuntimeError, match="a plugin's bug"):
+        w.step(1 / 60, forces=broken)
+    for a, b in zip(state, (w.bodies.x, w.bodies.q, w.bodies.v, w.bodies.w), strict=True):
+        np.testing.assert_array_equal(a, b)
+    for _ in range(60):
+        w.step(1 / 60)
+        twin.step(1 / 60)
+    assert np.all(np.isfinite(w.bodies.x))
+    assert np.abs(w.bodies.x - twin.bodies.x).max() < 1e-6
+    assert w.joint_error() < 1e-9

@@ -241,14 +241,31 @@ class World:
         """Advance by dt seconds (> 0) in `substeps` equal steps, or more where those would
         be longer than MAX_SUBSTEP (contacts at longer steps rest visibly above the floor and
         can gain energy); `forces()` before each. ValueError for a bad dt, or where a body
-        went non-finite."""
+        went non-finite: then, as where forces() raises, the bodies are back where the step
+        began (nothing of it kept), so the World can go on once the cause is mended."""
         from engine.physics.step import frame
 
         if not (isinstance(dt, (int, float, np.floating, np.integer)) and 0.0 < dt < np.inf):
             raise ValueError(f"step: dt must be a positive, finite number of seconds (got {dt!r})")
-        bad = frame(self, float(dt), substeps_for(float(dt), self.substeps), forces)
+        b = self.bodies
+        before = b.x.copy(), b.q.copy(), b.v.copy(), b.w.copy(), self.motors.torque.copy()
+        try:
+            bad = frame(self, float(dt), substeps_for(float(dt), self.substeps), forces)
+        except BaseException:   # forces() raised, or the user interrupted: the step did not happen
+            self._undo(before)
+            raise
         if bad is not None:
-            raise ValueError(f"step: body '{self.bodies.names[bad]}' went non-finite")
+            self._undo(before)
+            raise ValueError(f"step: body '{b.names[bad]}' went non-finite; the World is back where this step "
+                             "began")
+
+    def _undo(self, before: tuple) -> None:
+        """The bodies' state (and the motors' torques) as they were before a step that
+        failed, and the solver's warm starts from it dropped (they may hold its NaNs)."""
+        b = self.bodies
+        b.x, b.q, b.v, b.w, self.motors.torque = before
+        for name in ("warm", "coupled", "tower", "contacts", "unsettled"):
+            self.colliders.cache.pop(name, None)
 
     def position(self, key) -> np.ndarray:
         return self.bodies.x[self.index(key, "position")].copy()
