@@ -21,30 +21,13 @@ from __future__ import annotations
 import numpy as np
 
 from engine.physics import constraints as cons
-from engine.physics.bodies import Bodies, mass_error, shape_inertia
-from engine.physics.bodies_live import KINDS, BodySpec, append, delete, reshape
+from engine.physics.bodies import Bodies
+from engine.physics.bodies_live import BodySpec, append, delete, reshape
 from engine.physics.joints_live import Owners, limits_of, settle
+from engine.physics.world_input import body_spec, listed, motor_spec, number, vector
 
 _UP = np.array([0.0, 0.0, 0.0, 1.0])
-MAX_SUBSTEP = 1.0 / 30.0   # s: World.step takes more sub-steps than `substeps` where its would be longer
-
-
-def _vec(value, n: int, what: str) -> np.ndarray:
-    """`value` as n finite floats (ValueError, one line, naming `what`, for anything else)."""
-    try:
-        out = np.asarray(value, dtype=float).reshape(-1)
-    except (ValueError, TypeError):
-        out = np.zeros(0)
-    if out.shape != (n,) or not np.all(np.isfinite(out)):
-        raise ValueError(f"{what} must be {n} finite numbers (got {value!r})")
-    return out
-
-
-def _number(value, what: str) -> float:
-    """`value` as a float (ValueError, one line, naming `what`, where it is not a number)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{what} must be a number (got {value!r})")
-    return float(value)
+MAX_SUBSTEP = 1.0 / 30.0   # s: World.step takes more sub-steps than `substeps` where its own would be longer
 
 
 class World:
@@ -62,13 +45,13 @@ class World:
             raise ValueError(f"integrator must be one of {', '.join(INTEGRATORS)} (got {integrator!r})")
         if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
             raise ValueError(f"World: substeps must be a whole number, 1 or more (got {substeps!r})")
-        if not _number(friction, "World: friction") >= 0:
+        if not number(friction, "World: friction") >= 0:
             raise ValueError(f"World: friction must be 0 or more (got {friction!r})")
         empty = np.zeros((0, 3))
         self.bodies = Bodies([], empty, np.zeros((0, 4)), empty.copy(), empty.copy(), np.zeros(0), empty.copy())
         self.keys: list = []          # each body's id (an entity's, in a scene)
         self.joints = cons.from_rows([], self.bodies.x, self.bodies.q)
-        self.params = Params(_vec(gravity, 3, "World: gravity"), damping, tolerance=tolerance)
+        self.params = Params(vector(gravity, 3, "World: gravity"), damping, tolerance=tolerance)
         self.integrator = INTEGRATORS[integrator]
         self.substeps = int(substeps)
         self.colliders = Colliders(np.zeros(0, dtype=int), empty.copy(), np.zeros(0), np.zeros(0), friction=friction,
@@ -151,7 +134,7 @@ class World:
         names = self.bodies.names
         spec = {"type": type, "a": names[self.index(a, "add_joint")],
                 "b": "world" if b is None else names[self.index(b, "add_joint")]}
-        spec.update({k: _listed(v) for k, v in options.items()})
+        spec.update({k: listed(v) for k, v in options.items()})
         return add_joint(self, spec)
 
     def add_motor(self, a, b=None, *, axis_b=None, **motor) -> int:
@@ -163,9 +146,9 @@ class World:
 
         ia = self.index(a, "add_motor")
         ib = -1 if b is None else self.index(b, "add_motor")
-        spec = _motor_spec(motor)
+        spec = motor_spec(motor)
         if axis_b is not None:
-            axis_b = _vec(axis_b, 3, "add_motor: axis_b")
+            axis_b = vector(axis_b, 3, "add_motor: axis_b")
             if np.linalg.norm(axis_b) < 1e-9:
                 raise ValueError("add_motor: axis_b of zero length")
         own = self.owners
@@ -187,7 +170,7 @@ class World:
         at = np.flatnonzero(self._motored(joint, "set_motor"))
         from engine.physics.motors import change
 
-        given = {"target": _listed(target), "angle": angle, "velocity": _listed(velocity), "stiffness": stiffness,
+        given = {"target": listed(target), "angle": angle, "velocity": listed(velocity), "stiffness": stiffness,
                  "damping": damping, "max_torque": max_torque}
         try:
             change(m, at.tolist(), [given] * len(at))
@@ -263,6 +246,8 @@ class World:
         """The bodies' state (and the motors' torques) as they were before a step that
         failed, and the solver's warm starts from it dropped (they may hold its NaNs)."""
         b = self.bodies
+        if before[0].shape != b.x.shape or before[4].shape != self.motors.torque.shape:
+            return   # forces() added or removed bodies or motors before it failed: nothing to go back to
         b.x, b.q, b.v, b.w, self.motors.torque = before
         for name in ("warm", "coupled", "tower", "contacts", "unsettled"):
             self.colliders.cache.pop(name, None)
@@ -300,9 +285,9 @@ class World:
         k = self.index(key, "set_velocity")
         self._wake(k)
         if velocity is not None:
-            self.bodies.v[k] = _vec(velocity, 3, "set_velocity: velocity")
+            self.bodies.v[k] = vector(velocity, 3, "set_velocity: velocity")
         if angular_velocity is not None:
-            self.bodies.w[k] = _vec(angular_velocity, 3, "set_velocity: angular_velocity")
+            self.bodies.w[k] = vector(angular_velocity, 3, "set_velocity: angular_velocity")
 
     def set_pose(self, key, position=None, rotation=None) -> None:
         """Move body `key` to `position` and/or `rotation` (xyzw), as PyBullet's
@@ -310,12 +295,12 @@ class World:
         island wakes."""
         settle(self)
         k = self.index(key, "set_pose")
-        q = None if rotation is None else _vec(rotation, 4, "set_pose: rotation (x, y, z, w)")
+        q = None if rotation is None else vector(rotation, 4, "set_pose: rotation (x, y, z, w)")
         if q is not None and abs(np.linalg.norm(q) - 1.0) > 1e-6:
             raise ValueError(f"set_pose: rotation must be a unit quaternion (x, y, z, w) (got {rotation!r})")
         self._wake(k)
         if position is not None:
-            self.bodies.x[k] = _vec(position, 3, "set_pose: position")
+            self.bodies.x[k] = vector(position, 3, "set_pose: position")
         if q is not None:
             self.bodies.q[k] = q
 
@@ -388,67 +373,3 @@ class MotorOnly:
     """What a motor added alone (World.add_motor) stands for among the joints' specs."""
 
     type = "motor"
-
-
-def _listed(v):
-    """Arrays and tuples as lists (what a scene's YAML gives), inside mappings too."""
-    if isinstance(v, dict):
-        return {k: _listed(x) for k, x in v.items()}
-    return list(np.asarray(v, dtype=float).reshape(-1)) if isinstance(v, np.ndarray | tuple | list) else v
-
-
-def _motor_spec(motor: dict):
-    """A checked MotorSpec from `motor:` keys (ValueError, one line)."""
-    from engine.core.schema import Lines, build
-    from engine.errors import EngineError
-    from engine.physics.motors import MotorSpec
-
-    try:
-        return build(MotorSpec, _listed(motor), ("motor",), Lines("add_motor"))
-    except EngineError as exc:
-        raise ValueError(f"add_motor: {exc.message}") from None
-
-
-def body_spec(name: str, shape, size, radius, height, mass, fixed, position, rotation, velocity,
-              angular_velocity, friction, restitution, inertia, group, bullet, call: str = "add_body") -> BodySpec:
-    """A checked BodySpec (ValueError, one line naming `call`, for a bad value); inertia
-    from the shape unless given."""
-    if shape is not None and shape not in KINDS:
-        raise ValueError(f"{call}: shape must be one of box, sphere, capsule or None (got {shape!r})")
-    mass = mass if fixed else _number(mass, f"{call}: mass")
-    radius = None if radius is None else _number(radius, f"{call}: radius")
-    height = None if height is None else _number(height, f"{call}: height")
-    friction = None if friction is None else _number(friction, f"{call}: friction")
-    restitution = _number(restitution, f"{call}: restitution")
-    why = None if fixed else mass_error(mass, "fixed=True")
-    if why:
-        raise ValueError(f"{call}: {why}")
-    if friction is not None and not friction >= 0:
-        raise ValueError(f"{call}: friction must be 0 or more (got {friction})")
-    if not 0.0 <= restitution <= 1.0:
-        raise ValueError(f"{call}: restitution must lie in [0, 1] (got {restitution})")
-    half, r, hh = np.zeros(3), 0.0, 0.0
-    if shape == "box":
-        half = 0.5 * _vec(size if size is not None else (1.0, 1.0, 1.0), 3, f"{call}: size")
-        if np.any(half <= 0):
-            raise ValueError(f"{call}: a box's size must be above 0 (got {size!r})")
-    elif shape in ("sphere", "capsule"):
-        r = 0.5 if radius is None else float(radius)
-        hh = (1.0 if height is None else float(height)) if shape == "capsule" else 0.0
-        if not (r > 0 and hh >= 0):
-            raise ValueError(f"{call}: radius must be above 0 and height 0 or more (got {radius}, {height})")
-    q = _vec(rotation, 4, f"{call}: rotation (x, y, z, w)")
-    if abs(np.linalg.norm(q) - 1.0) > 1e-6:
-        raise ValueError(f"{call}: rotation must be a unit quaternion (x, y, z, w) (got {rotation!r})")
-    m = 1.0 if fixed else float(mass)
-    if inertia is not None:
-        moments = _vec(inertia, 3, f"{call}: inertia")
-        if np.any(moments <= 0):
-            raise ValueError(f"{call}: inertia must be three moments above 0")
-    elif shape is not None:
-        moments = shape_inertia(shape, m, 2 * half, r, hh)
-    else:
-        moments = np.full(3, 0.4 * m * 0.1 ** 2)
-    return BodySpec(name, shape, half, r, hh, m, bool(fixed), _vec(position, 3, f"{call}: position"), q,
-                    _vec(velocity, 3, f"{call}: velocity"), _vec(angular_velocity, 3, f"{call}: angular_velocity"),
-                    moments, float(restitution), friction, group, bool(bullet))
