@@ -362,3 +362,20 @@ def test_a_step_that_fails_leaves_the_world_where_it_began():
     assert np.all(np.isfinite(w.bodies.x))
     assert np.abs(w.bodies.x - twin.bodies.x).max() < 1e-6
     assert w.joint_error() < 1e-9
+
+
+def test_a_resting_body_sleeps_after_a_second_whatever_the_frame_time():
+    """Sleep counts still frames, as many as make STILL_FOR (1 s) at the frame time: a box
+    resting on the floor sleeps 1 s in at 1/60, 1/240 and 1/30 s frames (it slept after
+    60 frames, 0.25 s at 1/240 s and 2 s at 1/30 s)."""
+    from engine.physics.sleep import STILL_FOR, frames_for
+
+    assert frames_for(1 / 60) == 60 and frames_for(1 / 240) == 240 and frames_for(0.5) == 2 and frames_for(5.0) == 1
+    for dt in (1 / 60, 1 / 240, 1 / 30):
+        w = World(substeps=1)
+        box = w.add_body("box", size=(0.2, 0.2, 0.2), position=(0.0, 0.1, 0.0))
+        frames = 0
+        while w.awake(box) and frames < 1000:
+            w.step(dt)
+            frames += 1
+        assert abs(frames * dt - STILL_FOR) <= dt + 1e-9

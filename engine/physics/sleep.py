@@ -1,7 +1,8 @@
 """Resting islands go to sleep: an island (bodies joined by contacts, kept from step to
 step: engine.physics.islands, and by joints, springs and motors: `links`) whose every
-body (with a shape) has moved slower than LINEAR m/s and ANGULAR rad/s for FRAMES frames
-stops being simulated, each body held as a fixed one (its inverse mass set to 0, its
+body (with a shape) has moved slower than LINEAR m/s and ANGULAR rad/s for STILL_FOR
+seconds (FRAMES frames at 60 Hz; the frames a second makes at other frame times) stops
+being simulated, each body held as a fixed one (its inverse mass set to 0, its
 velocities to 0), so a settled pile, a ragdoll lying on the floor or a chain hanging
 still costs next to nothing: the joints whose bodies are all held are left out of the
 step (engine.physics.awake). A fixed body joins no island (a joint to it is a joint to
@@ -29,7 +30,8 @@ from engine.physics.sleep_kernel import count_still
 
 LINEAR = 0.02    # m/s
 ANGULAR = 0.05   # rad/s
-FRAMES = 60      # one second at 60 Hz
+STILL_FOR = 1.0  # seconds below the thresholds before an island sleeps ...
+FRAMES = 60      # ... frames of it at 60 Hz (frames_for: at another frame time)
 MARGIN = 0.02    # metres beyond the bounding spheres
 
 
@@ -130,30 +132,36 @@ def speed2(v: np.ndarray) -> np.ndarray:
     return v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2]
 
 
-def after_frame(s: Sleep, b: Bodies, islands: Islands | None = None, linked=None) -> None:
+def frames_for(dt: float) -> int:
+    """The still frames that make STILL_FOR seconds at frame time dt (FRAMES at 1/60 s)."""
+    return max(1, int(round(STILL_FOR / dt)))
+
+
+def after_frame(s: Sleep, b: Bodies, islands: Islands | None = None, linked=None, frames: int = FRAMES) -> None:
     """Count still frames; put the islands (`islands`: kept step to step; None: each body
     its own; `linked` (a, b): the joints' links joining them, see `links`) whose bodies
-    have all been still for long enough to sleep. A marked island (a link of it went
-    away) with a body ready is split first, and its pieces judged. Where no body can
-    sleep (all fixed or motored) there is nothing to count."""
+    have all been still for `frames` frames (`frames_for` the frame time) to sleep. A
+    marked island (a link of it went away) with a body ready is split first, and its
+    pieces judged. Where no body can sleep (all fixed or motored) there is nothing to
+    count."""
     if not np.count_nonzero(s.can_sleep):
         return
     slow, s.still, ready = count_still(b.v, b.w, LINEAR * LINEAR, ANGULAR * ANGULAR, s.can_sleep, s.asleep,
-                                       s.still, FRAMES)
+                                       s.still, frames)
     if not ready:   # no body still long enough: none can tire (an island waits for its least still body)
         return
     n = len(s.still)
     if islands is None or len(islands) != n:
         label = np.arange(n)
     else:
-        split_marked(islands, slow & (s.still >= FRAMES))
+        split_marked(islands, slow & (s.still >= frames))
         label = islands.label
     if linked is not None:
         label = labels(s.inv_mass > 0, label, *linked)
-    ready = np.where(s.asleep, FRAMES, np.where(slow, s.still, -1))   # sleepers do not hold an island back
+    ready = np.where(s.asleep, frames, np.where(slow, s.still, -1))   # sleepers do not hold an island back
     least = np.full(n, np.iinfo(np.int64).max)
     np.minimum.at(least, label, ready)
-    tired = slow & (least[label] >= FRAMES)
+    tired = slow & (least[label] >= frames)
     if tired.any():
         s.asleep |= tired
         s.group[tired] = label[tired]

@@ -56,9 +56,9 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
               "a floor (a hanging chain) from the motors to the pairs (jointed_step.sub_step), the rest only where "
               "something is near", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands (contacts, "
-              "joined by joints, springs and motors: sleep.links) still for a second sleep whole, a marked "
-              "one split first, an island with a motor never (sleep.after_frame); with sleep off, every "
-              "marked island split (islands.split_all)", False),
+              "joined by joints, springs and motors: sleep.links) still for a second (sleep.frames_for) sleep "
+              "whole, a marked one split first, an island with a motor never (sleep.after_frame); with sleep "
+              "off, every marked island split (islands.split_all)", False),
     ("check", "the first body gone non-finite stops the run", False),
 )
 
@@ -86,7 +86,7 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
             return None
     _substeps(w, dt / substeps, substeps, forces, awake.view(w))
     w.params.extra_force = w.params.extra_torque = None
-    _split_islands(w)
+    _split_islands(w, dt)
     bad = finite.first_non_finite(b.x, b.v, b.w, b.q) if len(b) else -1
     return None if bad < 0 else int(bad)
 
@@ -246,7 +246,7 @@ def _idle(w) -> None:
         c.cache.pop("warm", None)
 
 
-def _split_islands(w) -> None:
+def _split_islands(w, dt: float) -> None:
     """The sleep stage: with sleep off every marked island split (nothing else would split
     one); else the marked islands with a jointed body (an island with one is solved
     exactly: kept to what touches the joints now), then sleep."""
@@ -257,7 +257,7 @@ def _split_islands(w) -> None:
         return
     if isl is not None and np.count_nonzero(isl.split) and np.count_nonzero(w.jointed):
         islands.split_marked(isl, w.jointed)
-    sleep.after_frame(w.sleep, w.bodies, isl, sleep.links(w))
+    sleep.after_frame(w.sleep, w.bodies, isl, sleep.links(w), sleep.frames_for(dt))
 
 
 def contacts_and_joints(w, h: float, live: awake.Awake | None = None) -> None:
