@@ -53,7 +53,9 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled, moto
     the new state it reached, `kept` as the finished sub-steps left it, whether the
     direct system was replaced, the warm start's fate (KEPT, SET, GONE), the last
     finished sub-step's contacts (a, b, point, normal, depth) and the motors' torques of
-    the last sub-step they were solved in)."""
+    the last sub-step they were solved in). Its loop stays one function, past the usual
+    60 lines: with a sub-step's RATTLE arguments made in a kernel of their own, the
+    ragdoll's cold compile took 250 s to the hit against 216 s."""
     body = rattle[3]
     x0, q0, v0, w0 = body[0], body[1], body[2], body[3]
     x, q, v, w = rattle[X_OUT:]
@@ -68,7 +70,12 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled, moto
             x0, q0, v0, w0 = x, q, v, w
             n = len(x0)
             x, q, v, w = np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3))
-        r, f, torque = _arguments(rattle, fast, (x0, q0, v0, w0), (x, q, v, w), motors, loads, torque)
+        vm, wm = v0, w0
+        if len(motors[0]):   # the motors' stage, before the integrator's
+            vm, wm, torque = stage(motors, rattle[0], rattle[1], rattle[2], (x0, q0, v0, w0) + body[4:], loads,
+                                   rattle[8])
+        r = rattle[:3] + ((x0, q0, vm, wm) + body[4:],) + rattle[4:X_OUT] + (x, q, v, w)
+        f = fast[:5] + (x, x0, q, q0, w) + fast[H:]
         c = (q, x, w) + shapes + (label, split, links) + rules + (v,) + step + (key, point, lam) + solve
         done, _, outcome = rattle_and_fast(r, f, near)
         worst = max(worst, outcome)
@@ -98,23 +105,6 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled, moto
         con = (ca, cb, p, normal, depth)
         kept = (label, split, links, key, point, lam) + warm_now
     return count, SOLVED, worst, nothing(), (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque
-
-
-@njit(cache=True)
-def _arguments(rattle, fast, start, new, motors, loads, torque):
-    """One sub-step's RATTLE and fast-test arguments (`rattle_and_fast`'s) from the state
-    it starts from, (x0, q0, v0, w0), and the arrays `new` it writes, the motors' stage
-    run first where there are motors (RATTLE starts from the velocities with their
-    impulses in). Returns them and the motors' torques (`torque` where there is none)."""
-    body = rattle[3]
-    x0, q0, v0, w0 = start
-    x, q, v, w = new
-    vm, wm = v0, w0
-    if len(motors[0]):   # the motors' stage, before the integrator's
-        vm, wm, torque = stage(motors, rattle[0], rattle[1], rattle[2], (x0, q0, v0, w0) + body[4:], loads, rattle[8])
-    r = rattle[:3] + ((x0, q0, vm, wm) + body[4:],) + rattle[4:X_OUT] + (x, q, v, w)
-    f = fast[:5] + (x, x0, q, q0, w) + fast[H:]
-    return r, f, torque
 
 
 @njit(cache=True)
