@@ -6,13 +6,11 @@ factor's size and work per row, which stay flat as the tree grows (no fill: O(n)
 from __future__ import annotations
 
 import math
-import statistics
-import time
 
 import numpy as np
 
 from benchmarks.registry import bench
-from benchmarks.timing import alternating
+from benchmarks.timing import alternating, median_time
 
 LENGTH, RADIUS, MASS = 0.1, 0.012, 0.1
 ANCHOR = np.array([0.0, 3.0, 0.0])
@@ -144,27 +142,19 @@ def joint_tree():
 def set_up(n: int) -> list[tuple]:
     """Building the n-body tree body by body and joint by joint, up to its first step
     (where the joints' one velocity projection runs), median of three, beside PyBullet's
-    build of the same tree."""
+    build of the same tree (its disconnect included)."""
     from benchmarks import pybullet_chain
 
-    def built() -> float:
-        t = time.perf_counter()
-        ours(n).step(1 / 240)
-        return time.perf_counter() - t
-
-    secs = statistics.median(built() for _ in range(3))
+    secs = median_time(lambda: ours(n).step(1 / 240), repeat=3)
     rows = [(f"joint tree set-up, {n} bodies added one by one, first step included", secs, "s",
              "(comparison; 2.5 s when each add_joint projected at once)")]
     if pybullet_chain.available():
-        def theirs() -> float:
-            t = time.perf_counter()
+        def theirs() -> None:
             pb = PyBulletTree(n)
             pb.step()
-            took = time.perf_counter() - t
             pb.close()
-            return took
 
-        pb_secs = statistics.median(theirs() for _ in range(3))
+        pb_secs = median_time(theirs, repeat=3)
         rows.append(("  PyBullet, same tree built and stepped once / ratio ours:theirs", pb_secs, "s",
                      f"{secs / pb_secs:.1f}x"))
     return rows

@@ -218,6 +218,14 @@ def nothing_near(c: Colliders, b: Bodies) -> None:
     c.cache.pop("warm", None)
 
 
+def forget(c: Colliders) -> None:
+    """Drop all the contact solve carries from one step to the next (the iterative and
+    direct warm starts, the last contacts, the iterative islands' three-call mode): a step
+    that is undone leaves none of it (World.step)."""
+    for name in ("warm", "coupled", "tower", "contacts", "unsettled"):
+        c.cache.pop(name, None)
+
+
 GROW = np.array([MARGIN])   # the broadphase's margin as its compiled bounds take it (broadphase._grow)
 
 

@@ -228,7 +228,7 @@ class World:
         began (nothing of it kept), so the World can go on once the cause is mended."""
         from engine.physics.step import frame
 
-        if not (isinstance(dt, (int, float, np.floating, np.integer)) and 0.0 < dt < np.inf):
+        if not 0.0 < number(dt, "step: dt") < np.inf:
             raise ValueError(f"step: dt must be a positive, finite number of seconds (got {dt!r})")
         b = self.bodies
         before = b.x.copy(), b.q.copy(), b.v.copy(), b.w.copy(), self.motors.torque.copy()
@@ -249,8 +249,9 @@ class World:
         if before[0].shape != b.x.shape or before[4].shape != self.motors.torque.shape:
             return   # forces() added or removed bodies or motors before it failed: nothing to go back to
         b.x, b.q, b.v, b.w, self.motors.torque = before
-        for name in ("warm", "coupled", "tower", "contacts", "unsettled"):
-            self.colliders.cache.pop(name, None)
+        from engine.physics.contacts import forget
+
+        forget(self.colliders)
 
     def position(self, key) -> np.ndarray:
         return self.bodies.x[self.index(key, "position")].copy()
