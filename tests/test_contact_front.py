@@ -51,13 +51,13 @@ def _ragdoll_frames(frames: int, front: bool, check: bool = False, one_call: boo
     seen = []
     real, solve = contacts._front, contacts.solve
 
-    def checked(c, b, h, limits=None, held=None, reproject=None, joints=None, gravity=None):
+    def checked(c, b, h, limits=None, held=None, reproject=None, joints=None, gravity=None, motors=None):
         want = _apart(c, b, limits, held, joints, contacts.REACH * h)
         got = []
         inner = pytest.MonkeyPatch()
         inner.setattr(contacts, "_front", lambda *a: got.append(real(*a)) or got[-1])
         try:
-            out = solve(c, b, h, limits, held, reproject, joints, gravity)
+            out = solve(c, b, h, limits, held, reproject, joints, gravity, motors)
         finally:
             inner.undo()
         if got and got[0] is not None:

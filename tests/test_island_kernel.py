@@ -288,6 +288,7 @@ def test_a_ragdolls_island_in_one_call_is_its_stages_composed():
     from engine.physics import coupled_kernel as cc
     from engine.physics.contact_tuning import PUSH_SPEED, bounded, push_speed
     from engine.physics.integrators import rotate_by
+    from engine.physics.motor_step import no_rows
     from engine.physics.restitution import thresholds
 
     rng = np.random.default_rng(7)
@@ -337,11 +338,11 @@ def test_a_ragdolls_island_in_one_call_is_its_stages_composed():
     want_q = rotate_by(b.q[ids], h * pu[:, 3:])
 
     x, q, v, w = b.x.copy(), b.q.copy(), b.v.copy(), b.w.copy()
-    lam, moved, touched, key = cc.island(
+    lam, moved, touched, key, took, _ = cc.island(
         ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, mu_c, np.zeros(6), cons.arrays(j), on,
         int(j.rows.sum()), x, q, v, w, b.inv_mass.copy(), b.inertia.copy(), h, cap, PUSH_SPEED,
         np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), 0.02, 0.05, 0.5, cc.ITERATIONS,
-        cc.WARM_ITERATIONS, cc.TOLERANCE)
+        cc.WARM_ITERATIONS, cc.TOLERANCE, no_rows(6))
     np.testing.assert_allclose(v[ids], after[:5, :3], atol=1e-12)
     np.testing.assert_allclose(w[ids], after[:5, 3:], atol=1e-12)
     np.testing.assert_allclose(x[ids], want_x, atol=1e-12)
@@ -350,3 +351,4 @@ def test_a_ragdolls_island_in_one_call_is_its_stages_composed():
         assert np.array_equal(x[k], b.x[k]) and np.array_equal(v[k], b.v[k]) and np.array_equal(q[k], b.q[k])
     assert touched.tolist() == [True, True, True, True, True] and moved.all()
     assert key.tolist() == [0, 1, 4, 5, -1, 0, 2, -1, 4, -1, 0, 1, 2, 6, 7, 8, 9, 10]   # bodies, then joint rows
+    assert len(took) == 0   # no motors

@@ -2,8 +2,8 @@
 replaced, kept here as the oracle: on a random world of hinge and ball motors (position
 and velocity, rigid and soft, on the world and between bodies, turned at random) the
 same rows in the same order (owners equal; axes, targets, compliances and bounds to
-1e-12), the same responses W J^T, the same Delassus matrix and drift speed, and the
-motors' torques bit for bit."""
+1e-12), the same responses W J^T, the same Delassus matrix (and any block of it), the targets less
+the loads' half kick over the drift, and the motors' torques bit for bit."""
 
 from __future__ import annotations
 
@@ -85,7 +85,7 @@ def motor_world(seed: int):
 
 
 def test_compiled_motor_stage_matches_the_numpy_form():
-    from engine.physics.motor_kernel import delassus, responses, torques
+    from engine.physics.motor_kernel import delassus, fold, responses, torques
 
     h = 1 / 240
     for seed in range(4):
@@ -108,15 +108,14 @@ def test_compiled_motor_stage_matches_the_numpy_form():
             assert not r.wjt[~on, s].any()
         force = np.random.default_rng(seed).normal(size=(len(b) + 1, 6))
         force[-1] = 0.0
-        u = np.random.default_rng(seed + 2).normal(size=(len(b), 6))
-        u[:, 3:] = b.w
-        matrix, speed = delassus(r.body, r.jac, cols, u, force, h)
+        matrix = delassus(r.body, r.jac, cols, np.arange(len(owner)))
         ga, gb = cols[a], cols[o]
         exact = np.einsum("rk,rkc->rc", ang_a, ga[:, 3:]) + np.einsum("rk,rkc->rc", ang_b, gb[:, 3:])
-        wp = np.vstack([b.w, np.zeros(3)])
-        now = np.einsum("rk,rk->r", ang_a, wp[a]) + np.einsum("rk,rk->r", ang_b, wp[o])
         assert np.abs(matrix - exact).max() < 1e-12 * np.abs(exact).max()
-        assert np.abs(speed - (now + 0.5 * h * np.einsum("nkr,nk->r", cols, force))).max() < 1e-12
+        some = np.array([len(owner) - 1, 0, 2])   # a few rows, in any order: their block of the same matrix
+        np.testing.assert_array_equal(delassus(r.body, r.jac, cols, some), matrix[np.ix_(some, some)])
+        folded = fold(r.target, cols, force, h)   # the target less the loads' half kick over the drift
+        assert np.abs(folded - (r.target - 0.5 * h * np.einsum("nkr,nk->r", cols, force))).max() < 1e-12
         lam = np.random.default_rng(seed + 1).normal(size=len(owner))
         torque = np.zeros((len(m), 3))
         np.add.at(torque, owner, lam[:, None] * ang_a / h)

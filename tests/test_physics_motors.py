@@ -266,3 +266,56 @@ def test_bad_set_motors_is_one_line(kwargs, message):
     with pytest.raises(ValueError, match="set_motors: motor: a position target needs stiffness"):
         w.set_motors(ids[2:], angle=[0.1, 0.2])   # the velocity motor has none: as set_motor, refused
     assert w.motors.specs == before
+
+
+def _pressed_rod(monkeypatch=None, taken=None):
+    """A 0.5 m, 1 kg rod lying on the floor, hinged to the world at one end, its servo
+    driving it 0.3 rad down into the floor (k 20 N m/rad): 2 s of frames; `taken`
+    collects, per sub-step, whether the direct island took every motor row (the stages
+    apart, through `monkeypatch`)."""
+    from engine.physics import motor_step
+
+    if monkeypatch is not None:
+        from helpers import the_stages_apart
+
+        the_stages_apart(monkeypatch)
+        rest = motor_step.rest
+
+        def watched(w, rows):
+            taken.append(bool(rows.took.all()))
+            rest(w, rows)
+
+        monkeypatch.setattr(motor_step, "rest", watched)
+    w = World(substeps=4, sleep=False)
+    rod = w.add_body("box", size=(0.5, 0.04, 0.1), mass=1.0, position=(0.25, 0.02, 0.0))
+    j = w.add_joint("hinge", rod, None, anchor_a=(-0.25, 0.0, 0.0), anchor_b=(0.0, 0.02, 0.0),
+                    motor={"angle": -0.3, "stiffness": 20.0, "damping": 1.0})
+    for _ in range(120):
+        w.step(1 / 60)
+    return w, rod, j
+
+
+def test_a_servo_pressing_a_limb_on_the_floor_is_solved_with_its_contacts(monkeypatch):
+    """A powered joint whose body rests on the floor is one island with motors and
+    contacts: its motor rows are solved in the island's one direct system with the
+    contacts and the hinge (every sub-step after the first contact), not in a stage of
+    their own. At rest the floor holds the rod level and the servo's torque is the PD
+    law's k (goal - angle) = 20 x 0.3 = 6 N m, the contacts taking the rest, less what its
+    rows take off for the load's half kick through the hinge alone (h k + c) h / 2 alpha,
+    alpha = m g (L / 2) / I_pivot (0.066 N m: the floor, not the servo, holds that share):
+    with the stages apart and in the frame's one call, the same state bit for bit."""
+    from helpers import world_state
+
+    taken: list[bool] = []
+    w, rod, j = _pressed_rod(monkeypatch, taken)
+    assert len(taken) == 480 and all(taken[8:]), taken[:12]
+    tilt = 2.0 * np.arcsin(w.rotation(rod)[2])
+    assert abs(tilt) < 2e-3 and abs(w.position(rod)[1] - 0.02) < 1e-3, (tilt, w.position(rod))
+    torque = w.motor_torque(j)
+    h, size = 1 / 240, np.array([0.5, 0.04])
+    alpha = 9.81 * size[0] / 2 / ((size @ size) / 12 + (size[0] / 2) ** 2)
+    law = -20.0 * (0.3 + tilt) + (h * 20.0 + 1.0) * h / 2 * alpha
+    assert abs(torque[2] - law) < 0.005 * 6.0 and np.abs(torque[:2]).max() < 1e-9, (torque, law)
+    monkeypatch.undo()
+    one_call = _pressed_rod()[0]
+    np.testing.assert_array_equal(world_state(one_call), world_state(w))

@@ -59,8 +59,10 @@ def test_tracks_the_walk_within_3_cm_until_the_shove(run):
 
 
 def test_the_shove_staggers_him_and_he_recovers(run):
-    """After the shove: never limp, hips above 0.75 m, the tracking error above 5 cm and
-    back under 3 cm within 2.5 s (and staying there until the blow)."""
+    """After the shove: never limp, hips above 0.75 m, the tracking error above 4 cm and
+    back under 3 cm within 2.5 s (and staying there until the blow). (The peak was 6.5 cm
+    while the motors were solved in a stage of their own; in one system with the feet's
+    contacts the stance holds tighter: 4.5 cm.)"""
     after = _window(run, SHOVE, BLOW - 0.5 / 60)
     peak = run["tracking"][after].max()
     back = _window(run, SHOVE + 2.5, BLOW - 0.5 / 60)
@@ -68,7 +70,7 @@ def test_the_shove_staggers_him_and_he_recovers(run):
           f"from 2.5 s on at most {run['tracking'][back].max() * 100:.2f} cm")
     assert set(run["state"][after]) == {"powered"}
     assert run["hips"][after].min() > 0.75
-    assert peak > 0.05 and run["tracking"][back].max() < 0.03
+    assert peak > 0.04 and run["tracking"][back].max() < 0.03
 
 
 def test_the_blow_floors_him(run):

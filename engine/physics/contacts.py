@@ -27,6 +27,7 @@ from engine.physics.contact_front import union
 from engine.physics.contact_tuning import PUSH_SPEED, TUNE
 from engine.physics.joint_solver import NO_PROJECTION
 from engine.physics.limits import MARGIN as LIMIT_MARGIN
+from engine.physics.motor_step import no_rows
 from engine.physics.near_limits import NO_LIMITS, no_limits, world_limits
 from engine.physics.near_limits import rows as limit_rows
 from engine.physics.towers import unsettled
@@ -47,20 +48,23 @@ DIRECT_ROWS = 250    # rows at most in the direct solve (three a contact, one a 
 
 
 def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, reproject=None, joints=None,
-          gravity=None) -> np.ndarray:
+          gravity=None, motors=None) -> np.ndarray:
     """Find this step's contacts (and the hinge and cone-twist limits that are near), solve
     them island by island, keep the impulses for the next step's warm start; returns the
     bodies the contacts touched. `held` (N,) bool: bodies in `joints` (engine.physics.
     constraints.Joints), whose rows join the direct islands' contacts and limits in one
     system; `reproject()` puts the joints' positions back where the push-out moved a
     jointed body. `gravity` (3,): the step's drift under it is taken back where contacts
-    cancel it, in every island (engine.physics.contact_tuning.drift)."""
+    cancel it, in every island (engine.physics.contact_tuning.drift). `motors`: the
+    sub-step's motors' rows (motor_step.MotorRows, None: none); a direct island takes
+    those on its bodies into its system and marks them taken."""
     jointed = held is not None and np.count_nonzero(held) > 0   # a tenth of ndarray.any's cost on small masks
-    front = _front(c, b, h, limits, held, joints, gravity, reproject) if jointed else None
-    return finish(c, b, h, limits, held, reproject, joints, gravity, front)
+    front = _front(c, b, h, limits, held, joints, gravity, reproject, motors) if jointed else None
+    return finish(c, b, h, limits, held, reproject, joints, gravity, front, motors)
 
 
-def finish(c: Colliders, b: Bodies, h: float, limits, held, reproject, joints, gravity, front) -> np.ndarray:
+def finish(c: Colliders, b: Bodies, h: float, limits, held, reproject, joints, gravity, front,
+           motors=None) -> np.ndarray:
     """`solve` after its front: with `front` (front_results': a jointed world's stages to
     the direct solve made in one compiled call) the islands it left, else every stage from
     the rotations on; returns the bodies the contacts touched."""
@@ -89,7 +93,7 @@ def finish(c: Colliders, b: Bodies, h: float, limits, held, reproject, joints, g
             coupled = None
         if len(ids):
             touched.append(_direct(c, "coupled", b, con, exact, lim, ids, where, on, h, held, reproject, coupled,
-                                   gravity))
+                                   gravity, motors if coupled is not None else None))
     if exact is None or count(exact) < len(con):
         touched.append(_iterative(c, b, rot, con, label, h, gravity, _NO_HELD if exact is None else exact))
         if jointed and coupled is None and reproject is not None:   # a system too big: its push-out moved
@@ -114,7 +118,7 @@ _NO_HELD = np.zeros(0, dtype=bool)   # no jointed body; as _iterative's `skip`, 
 _NO_ON = _NO_HELD                     # no joint reaching a direct island (for _NO_CONS)
 
 
-def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, reproject=None):
+def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, reproject=None, motors=None):
     """rotations, collide.find, near_limits.rows, islands.link, _pick and, where it fits, the
     direct solve (_direct's coupled_kernel.picked) in one compiled call (engine.physics.
     jointed_contacts.front_and_direct) for a jointed world (the caller's test) whose limits
@@ -123,8 +127,8 @@ def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, rep
     from engine.physics.jointed_contacts import front_and_direct
 
     fixed = front_fixed(c, b, h, limits, held, joints, gravity, reproject, front_and_direct)
-    args = front_args(c, b.x, b.q, b.v, b.w, fixed)
-    return None if args is None else front_results(c, front_and_direct(*args), reproject)
+    args = front_args(c, b.x, b.q, b.v, b.w, fixed, _rows_of(motors, len(b)))
+    return None if args is None else front_results(c, front_and_direct(*args), reproject, motors)
 
 
 def front_fixed(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, reproject, kernel) -> tuple | None:
@@ -158,25 +162,29 @@ def front_fixed(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity
     return shapes, rules, step, solve
 
 
-def front_args(c: Colliders, x, q, v, w, fixed) -> tuple | None:
+def front_args(c: Colliders, x, q, v, w, fixed, motor_rows) -> tuple | None:
     """front_and_direct's arguments: the bodies' state x, q, v, w (the arrays it writes in
     place), the kept islands and last sub-step's direct system between the runs of
-    `fixed` (front_fixed's); None where the separate stages run (`fixed` None, or a box
-    among the shapes: its pairs are found apart)."""
+    `fixed` (front_fixed's), the motors' rows (motor_kernel.prepared's) last; None where
+    the separate stages run (`fixed` None, or a box among the shapes: its pairs are found
+    apart)."""
     kept = None if fixed is None else carried(c)
     if kept is None:
         return None
     shapes, rules, step, solve = fixed
-    return (q, x, w) + shapes + kept[0][:3] + rules + (v,) + step + kept[0][3:6] + solve
+    return (q, x, w) + shapes + kept[0][:3] + rules + (v,) + step + kept[0][3:6] + solve + (motor_rows,)
 
 
-def front_results(c: Colliders, out: tuple, reproject) -> tuple | None:
+def front_results(c: Colliders, out: tuple, reproject, motors=None) -> tuple | None:
     """front_and_direct's results `out` taken in: the islands where they changed, the
-    projection's warning; (rot, contacts, limit rows, labels, picked, the direct solve's
+    projection's warning, the motors' rows the direct solve took (on `motors`,
+    motor_step.MotorRows); (rot, contacts, limit rows, labels, picked, the direct solve's
     results or None where it is left to `finish`), or None where a box among the pairs
     sends the stages apart from now on."""
     (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids, where, on,
-     solved, *direct, projected, outcome) = out
+     solved, *direct, projected, outcome, took, m_lam) = out
+    if solved and motors is not None:
+        motors.took, motors.lam = took, m_lam
     if projected:
         reproject.warn(outcome)
     if not done:   # a box among the pairs: from now on the stages run apart
@@ -253,13 +261,14 @@ def _redo_directly(c: Colliders, b: Bodies, con: Contacts, mask: np.ndarray, bef
 
 
 def _direct(c: Colliders, name: str, b: Bodies, con: Contacts, exact: np.ndarray, lim, ids: np.ndarray,
-            where: np.ndarray, on: np.ndarray, h: float, held, reproject, joints, gravity) -> np.ndarray:
+            where: np.ndarray, on: np.ndarray, h: float, held, reproject, joints, gravity, motors=None) -> np.ndarray:
     """The direct islands on their bodies `ids` (where: their index among them), with the
     contacts `exact` picks of `con`, the near limits and the joints `on` that reach them:
     contacts, limits and joints in one system, solved with the drift and the push-out in
     one compiled call (engine.physics.coupled_kernel.picked, the rows' inputs made inside
     it); the joints put back where the push-out moved a jointed body. `name`: the cache
-    entry its impulses are kept in for the next step's warm start."""
+    entry its impulses are kept in for the next step's warm start; `motors`
+    (motor_step.MotorRows): the motors' rows it may take, marked taken there."""
     from engine.physics import coupled_kernel as cc  # lazily: only a scene with such islands compiles it
 
     if "announced" not in c.cache:
@@ -268,14 +277,23 @@ def _direct(c: Colliders, name: str, b: Bodies, con: Contacts, exact: np.ndarray
     old = c.cache.get(name) or _NO_SYSTEM
     f = np.ascontiguousarray
     cons = _NO_CONS if joints is None else arrays(joints)
-    lam, key, point, again, touched = cc.picked(
+    lam, key, point, again, touched, took, m_lam = cc.picked(
         exact, ids, where, on, con.a, con.b, f(con.point, dtype=float), f(con.normal, dtype=float),
         f(con.depth, dtype=float), lim[0], lim[1], f(lim[2], dtype=float), f(lim[3], dtype=float), c.mu,
         float(c.friction), f(c.restitution, dtype=float), cons, _NO_HELD if held is None else held, b.x,
         b.q, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
         _drift_cap(gravity, h), TUNE, old["key"], old["point"],
-        old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE)
+        old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE,
+        _rows_of(motors, len(b)))
+    if motors is not None:
+        motors.took, motors.lam = took, m_lam
     return _kept(c, name, (lam, key, point, again, touched, False), reproject)
+
+
+def _rows_of(motors, n: int) -> tuple:
+    """The motors' rows as the compiled solve takes them (motor_step.MotorRows' args; none
+    for n bodies where there are no motors)."""
+    return no_rows(n) if motors is None else motors.args
 
 
 def _kept(c: Colliders, name: str, solved, reproject) -> np.ndarray:

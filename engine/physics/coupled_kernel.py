@@ -16,6 +16,9 @@ velocity form instead (engine.physics.island_kernel.impulses). Then the position
 (engine.physics.tuning_kernel, contact_tuning.drift's one rule) and the split-impulse
 push-out (island_kernel.push_eliminated, from the same elimination) holds the joints'
 rows at 0, so it does not pull the joints apart, and moves the bodies at a bounded speed.
+The joint motors on the island's bodies are rows of the same system (engine.physics.
+island_motors): soft rows eliminated with the joints', their torque bounds kept by an
+outer active set, so a powered ragdoll on the floor is one solve a sub-step.
 """
 from __future__ import annotations
 
@@ -24,7 +27,8 @@ from numba import njit
 
 from engine.physics.contact_rules import pairs as pair_rules
 from engine.physics.contact_rules import speeds as row_speeds
-from engine.physics.island_kernel import impulses, push_eliminated, speeds
+from engine.physics.island_kernel import push_eliminated, speeds
+from engine.physics.island_motors import bounded, covered, into_system, next_to, side_of
 from engine.physics.island_rows import build
 from engine.physics.joint_kernels import blocks, inverse_inertia, rotations
 from engine.physics.rattle_kernel import rotate_all
@@ -38,15 +42,19 @@ TOLERANCE = 1e-10  # impulse change (N s) under which the passes stop
 
 @njit(cache=True)
 def step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol,
-         x, q, v0, inv_mass, bias, h, cap, push_most):
+         x, q, v0, inv_mass, bias, h, cap, push_most, hi, m_resp, m_at):
     """From velocities u (N + 1, 6, the world last), the bodies' x (N, 3) and q (N, 4):
     the impulses lambda, the new u, x, q and which bodies the drift or the push-out
     moved (N,). The drift follows the velocity change from v0 (N, 3: before the
     restitution's passes, as the iterative islands' does); `bias` (m,): the push-out's
     speed per contact and limit row; `cap`: the drift's cap |g| h (0: no drift);
-    `push_most`: the push-out's speed bound."""
+    `push_most`: the push-out's speed bound. The rows at m_at are the motors'
+    (island_motors.bounded keeps each row within +-hi); the drift leaves out their share of the
+    velocity change (m_resp (N, 3, R): each one's linear response through the joints,
+    rows m_at), which acts over the coming drift, not the last."""
     n_b = len(x)
-    lam, du, elim = impulses(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol)
+    lam, du, elim, body, wjt, k = bounded(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
+                                          tol, hi)
     out = u + du
     moved = np.zeros(n_b, dtype=np.bool_)
     x = x.copy()
@@ -55,6 +63,8 @@ def step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
         for i in range(n_b):
             for e in range(3):
                 dv[i, e] = out[i, e] - v0[i, e]
+                for t in range(len(m_at)):
+                    dv[i, e] -= m_resp[i, e, t] * lam[m_at[t]]
         drift_into(x, inv_mass, dv, cap, h, moved)
     most = 0.0
     for i in range(m):
@@ -78,7 +88,7 @@ def step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
 @njit(cache=True)
 def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, mu_c, rest, cons, on, n_rows,
            x, q, v, w, inv_mass, inertia, h, cap, push_most, old_key, old_point, old_lam, reach, resting, spin,
-           iterations, warm_iterations, tol):
+           iterations, warm_iterations, tol, motors):
     """A ragdoll's island on the scene's bodies in one call: bodies `ids` (where: each
     scene body's index among them, -1 for none and for the world, padded last), the nc
     contacts (ca, cb scene bodies, point, normal) and the near limits (la, lb, laxis)
@@ -91,8 +101,11 @@ def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, 
     started from last step's impulses old_lam where this step's system is the same one
     (`same_system`) and every island body is slower than `resting` (m/s) and `spin`
     (rad/s): a ragdoll lying down (a falling one's answer changes too much from step to
-    step to start from the last). Returns lambda, per island body whether the drift or
-    push-out moved it and whether a contact or limit touched it, and this system's key."""
+    step to start from the last). `motors`: the motors' rows (motor_kernel.prepared); those
+    of the island's bodies join its system beside their joints' rows (no warm start then).
+    Returns lambda, per island body whether the drift or push-out moved it and whether a
+    contact or limit touched it, this system's key, and per motor row whether it was
+    taken and its impulse."""
     n_b, nc, m = len(ids), len(ca), len(ca) + len(la)
     key = system_key(ca, cb, la, lb, on, first_rows(cons, n_rows))
     still = True
@@ -101,9 +114,13 @@ def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, 
         if (v[g, 0] ** 2 + v[g, 1] ** 2 + v[g, 2] ** 2 >= resting ** 2
                 or w[g, 0] ** 2 + w[g, 1] ** 2 + w[g, 2] ** 2 >= spin ** 2):
             still = False
+    m_body, m_jac, m_target, m_soft, m_hi, m_cols = motors[1], motors[2], motors[3], motors[4], motors[5], motors[6]
+    took = covered(m_body, where, inv_mass)
+    if np.any(took):   # (the warm start's sweep in velocity form would not see their compliance)
+        still = False
     warm = old_lam if still and same_system(old_key, old_point, key, point, reach) else np.zeros(0)
     r_all = rotations(q)
-    jb, side = joint_rows(cons, on, n_rows, x, r_all, where, n_b)
+    jb, side, m_row = joint_rows(cons, on, n_rows, x, r_all, where, n_b, m_body, m_jac, took)
     xs, inv_m, u = gather(ids, x, v, w, inv_mass)
     inv_i = np.zeros((n_b + 1, 3, 3))
     inv_i[:n_b] = inverse_inertia(r_all[ids], inv_m[:n_b], inertia[ids])
@@ -130,22 +147,28 @@ def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, 
     for c in range(m):
         if depth[c] < 0.0:
             target[3 * c] = depth[c] / h
+    hi, m_resp = into_system(k, target, took, m_row, 3 * m, m_soft, m_target, m_hi, m_cols, ids)
+    m_at = np.flatnonzero(took)
     qs = q[ids]
     lam, out, xs_new, qs_new, moved = step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
-                                           tol, xs[:n_b].copy(), qs, v0, inv_m[:n_b].copy(), bias, h, cap, push_most)
+                                           tol, xs[:n_b].copy(), qs, v0, inv_m[:n_b].copy(), bias, h, cap, push_most,
+                                           hi, m_resp, m_row[m_at])
     touched = np.zeros(n_b, dtype=np.bool_)
     for c in range(m):
         touched[ia[c]] = True
         if ib[c] < n_b:
             touched[ib[c]] = True
     scatter(ids, xs_new, qs_new, out, x, q, v, w)
-    return lam, moved, touched, key
+    m_lam = np.zeros(len(took))
+    for r in m_at:
+        m_lam[r] = lam[m_row[r]]
+    return lam, moved, touched, key, took, m_lam
 
 
 @njit(cache=True)
 def picked(exact, ids, where, on, ca, cb, point, normal, depth, la, lb, laxis, gap, mu_body, friction, rest, cons,
            held, x, q, v, w, inv_mass, inertia, h, cap, tune, old_key, old_point, old_lam, reach, resting, spin,
-           iterations, warm_iterations, tol):
+           iterations, warm_iterations, tol, motors):
     """`island` from the step's whole contact list: the contacts `exact` picks (engine.
     physics.exact_pick) and the near limits (la, lb, laxis and their gaps), with each
     row's depth, restitution threshold and push-out speed and each contact's friction
@@ -153,7 +176,8 @@ def picked(exact, ids, where, on, ca, cb, point, normal, depth, la, lb, laxis, g
     (engine.physics.contact_rules; `tune`: BOUNCE_SPEED, SLOP, BETA, PUSH_SPEED). Returns
     lambda, this system's key, the picked contacts' points (the next step's warm start),
     whether the push-out or drift moved a jointed body of an island whose contacts touch
-    one (`held` (N,): then the joints are put back), and the bodies touched."""
+    one (`held` (N,): then the joints are put back), the bodies touched, and which of the
+    `motors`' rows (motor_kernel.prepared) the island took with their impulses."""
     sel = np.flatnonzero(exact)
     nc, m = len(sel), len(sel) + len(la)
     pa, pb = ca[sel], cb[sel]
@@ -167,22 +191,25 @@ def picked(exact, ids, where, on, ca, cb, point, normal, depth, la, lb, laxis, g
     fast, bias = np.concatenate((fast_c, fast_l)), np.concatenate((bias_c, bias_l))
     mu_c = pair_rules(pa, pb, mu_body, friction, rest)[0]
     n_rows = row_count(cons)
-    lam, moved, touched, key = island(ids, where, pa, pb, p, normal[sel], la, lb, laxis, d, fast, bias, mu_c, rest,
-                                      cons, on, n_rows, x, q, v, w, inv_mass, inertia, h, cap, push_most, old_key,
-                                      old_point, old_lam, reach, resting, spin, iterations, warm_iterations, tol)
+    lam, moved, touched, key, took, m_lam = island(ids, where, pa, pb, p, normal[sel], la, lb, laxis, d, fast, bias,
+                                                   mu_c, rest, cons, on, n_rows, x, q, v, w, inv_mass, inertia, h,
+                                                   cap, push_most, old_key, old_point, old_lam, reach, resting, spin,
+                                                   iterations, warm_iterations, tol, motors)
     hit = held_move = False
     for i in range(len(ids)):
         if len(held) and held[ids[i]]:
             hit = hit or touched[i]
             held_move = held_move or moved[i]
-    return lam, key, p, hit and held_move, ids[touched]
+    return lam, key, p, hit and held_move, ids[touched], took, m_lam
 
 
 @njit(cache=True)
-def joint_rows(cons, on, n_rows, x, r, where, n_b):
+def joint_rows(cons, on, n_rows, x, r, where, n_b, m_body, m_jac, took):
     """The rows of the joints `on` (a mask over cons' joints, n_rows rows in all) at the
-    scene's x and rotations r: their blocks (R, 2, 6) and each side's island body
-    (`where`; the world, or a body outside, the padded n_b)."""
+    scene's x and rotations r, each joint's followed by the motor rows `took` (m_body,
+    m_jac: motor_kernel.prepared's) on its two bodies, the motors' rows on no such joint
+    last: their blocks (R, 2, 6), each side's island body (`where`; the world, or a body
+    outside, the padded n_b) and each motor row's place among them (-1: not taken)."""
     jb_all = np.empty((n_rows, 2, 6))
     blocks(cons, x, r, jb_all)
     ja, jbody, end = cons[1], cons[2], first_rows(cons, n_rows)
@@ -190,8 +217,11 @@ def joint_rows(cons, on, n_rows, x, r, where, n_b):
     for k in range(len(on)):
         if on[k]:
             picked += end[k] - cons[7][k]
+    for i in range(len(took)):
+        picked += 1 if took[i] else 0
     jb = np.empty((picked, 2, 6))
     side = np.empty((picked, 2), dtype=np.int64)
+    at = np.full(len(took), -1, dtype=np.int64)
     t = 0
     for k in range(len(on)):
         if not on[k]:
@@ -201,7 +231,22 @@ def joint_rows(cons, on, n_rows, x, r, where, n_b):
             side[t, 0] = where[ja[k]] if where[ja[k]] >= 0 else n_b
             side[t, 1] = where[jbody[k]] if jbody[k] >= 0 and where[jbody[k]] >= 0 else n_b
             t += 1
-    return jb, side
+        for i in range(len(took)):
+            if took[i] and at[i] < 0 and next_to(i, m_body, ja[k], jbody[k]):
+                t = _motor_row(i, t, m_body, m_jac, where, n_b, jb, side, at)
+    for i in range(len(took)):
+        if took[i] and at[i] < 0:
+            t = _motor_row(i, t, m_body, m_jac, where, n_b, jb, side, at)
+    return jb, side, at
+
+
+@njit(cache=True)
+def _motor_row(i, t, m_body, m_jac, where, n_b, jb, side, at):
+    """Motor row i placed as row t of `joint_rows`' blocks; returns the next place."""
+    jb[t] = m_jac[i]
+    side[t, 0], side[t, 1] = side_of(m_body[i, 0], where, n_b), side_of(m_body[i, 1], where, n_b)
+    at[i] = t
+    return t + 1
 
 
 @njit(cache=True)

@@ -25,7 +25,8 @@ def nothing():
     e_i, e_f, e_b = np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.bool_)
     e_3 = np.zeros((0, 3))
     return (np.zeros((0, 3, 3)), False, e_i, e_i, e_3, e_3, e_f, e_i, e_i, e_3, e_f, False, e_i, e_b,
-            np.zeros((0, 2), dtype=np.int64), e_b, e_i, e_i, e_b, False, e_f, e_i, e_3, False, e_i, False, np.int64(0))
+            np.zeros((0, 2), dtype=np.int64), e_b, e_i, e_i, e_b, False, e_f, e_i, e_3, False, e_i, False, np.int64(0),
+            e_b, e_f)
 
 
 @njit(cache=True)
@@ -33,7 +34,8 @@ def front_and_direct(q, x, w, inv_mass, kind, half, radius, height, group, order
                      h_a, h_b, h_axis_b, h_rest, h_lo, h_hi, c_a, c_b, c_axis_a, c_axis_b, c_ref_a, c_ref_b, c_swing,
                      c_lo, c_hi, lim_margin, reach, label, split, links, held, cons, most_rows, mu_body, friction,
                      rest, v, inertia, h, cap, tune, old_key, old_point, old_lam, warm_reach, resting, spin,
-                     iterations, warm_iterations, tol, project, pat, kept, mass, jointed, project_tol, project_its):
+                     iterations, warm_iterations, tol, project, pat, kept, mass, jointed, project_tol, project_its,
+                     motors):
     """contact_front.front on the bodies (q, x, w, inv_mass) and shapes, with the joints
     `cons` (constraints.arrays) to follow; then, where its contacts are all round (done),
     it picked an island and the rows of the direct solve (three a contact, one a limit,
@@ -42,26 +44,28 @@ def front_and_direct(q, x, w, inv_mass, kind, half, radius, height, group, order
     where that moved a jointed body and `project`, the joints put back in place
     (rattle_kernel.project_positions on the joints' solver's pat, kept, with the bodies'
     mass and the jointed bodies). Returns the front's 19 results, whether the direct
-    solve ran, picked's five (empty where it did not run), and whether the joints were
-    put back with the projection's factorisation outcome."""
+    solve ran, picked's first five (empty where it did not run), whether the joints were
+    put back with the projection's factorisation outcome, and which of the `motors`' rows
+    (motor_kernel.prepared) the direct solve took with their impulses."""
     (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids, where,
      on) = front(q, x, w, inv_mass, kind, half, radius, height, group, orders, skip_keys, grow, floor, margin, h_a,
                  h_b, h_axis_b, h_rest, h_lo, h_hi, c_a, c_b, c_axis_a, c_axis_b, c_ref_a, c_ref_b, c_swing, c_lo,
                  c_hi, lim_margin, reach, label, split, links, held, cons[1], cons[2])
     lam, key, p, again, touched = np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), False, ids[:0]
+    took, m_lam = np.zeros(len(motors[0]), dtype=np.bool_), np.zeros(len(motors[0]))
     solved = done and len(ids) > 0 and direct_rows(exact, la, on, cons) <= most_rows
     if solved:
-        lam, key, p, again, touched = picked(exact, ids, where, on, ca, cb, point, normal, depth, la, lb, axis, gap,
-                                             mu_body, friction, rest, cons, held, x, q, v, w, inv_mass, inertia, h,
-                                             cap, tune, old_key, old_point, old_lam, warm_reach, resting, spin,
-                                             iterations, warm_iterations, tol)
+        lam, key, p, again, touched, took, m_lam = picked(
+            exact, ids, where, on, ca, cb, point, normal, depth, la, lb, axis, gap, mu_body, friction, rest, cons, held,
+            x, q, v, w, inv_mass, inertia, h, cap, tune, old_key, old_point, old_lam, warm_reach, resting, spin,
+            iterations, warm_iterations, tol, motors)
     projected, outcome = False, 0
     if again and project:
         body = (x, q, v, w, inv_mass, mass, inertia, jointed)
         outcome = project_positions(cons, pat, kept, body, project_tol, project_its)[1]
         projected = True
     return (rot, done, ca, cb, point, normal, depth, la, lb, axis, gap, linked, label, split, links, exact, ids,
-            where, on, solved, lam, key, p, again, touched, projected, outcome)
+            where, on, solved, lam, key, p, again, touched, projected, outcome, took, m_lam)
 
 
 @njit(cache=True)

@@ -1,21 +1,23 @@
 """A ragdoll's sub-steps of one frame in one compiled call (numba, cached; imported by
-engine.physics.step): each sub-step is the motors' stage where there are motors
-(motor_kernel.stage), RATTLE and the fast tests (jointed_step.rattle_and_fast), the
-contacts' front and direct solve (jointed_contacts.front_and_direct) followed by what contacts.finish does with
-its results where the call alone can do it (the kept islands, last step's direct system
-and the iterative islands' warm start carried, those islands solved by iterative_kernel.
-step). The same kernels in the same order as one call a sub-step with Python between,
-so the answers are theirs bit for bit; what it saves is that Python (about a quarter of
-a falling ragdoll's frame) and the state boxed and unboxed between the calls.
+engine.physics.step): each sub-step is RATTLE and the fast tests (jointed_step.
+rattle_and_fast), the motors' rows where there are motors (motor_kernel.prepared), the
+contacts' front and direct solve (jointed_contacts.front_and_direct, the motors of its
+island in its system) followed by what contacts.finish does with its results where the
+call alone can do it (the kept islands, last step's direct system and the iterative
+islands' warm start carried, those islands solved by iterative_kernel.step), then the
+motors no direct island took (motor_kernel.rest). The same kernels in the same order as
+one call a sub-step with Python between, so the answers are theirs bit for bit; what it
+saves is that Python (about a quarter of a falling ragdoll's frame) and the state boxed
+and unboxed between the calls.
 
 It stops at the first sub-step it cannot finish alone and hands that one back with
 rattle_and_fast's outcome (SOLVED where the front ran): SHAKE must split (nothing changed), a fast body
 may meet something, a box among the pairs, a direct system too big for the call, joints
 to put back outside it, or an iterative island that did not converge (nothing of it
 changed) or is being solved apart. The caller finishes that sub-step from there with the
-stages (the motors' impulses in the state it reached; where SHAKE must split, the state
-it started from has none, and the stages drive the motors again); a sub-step at a time
-(a mouse spring's force before each) is a call of one.
+stages (where the front ran, with the motors' rows it made and those its direct solve
+took; else the stages make them); a sub-step at a time (a mouse spring's force before
+each) is a call of one.
 """
 
 from __future__ import annotations
@@ -25,13 +27,12 @@ from numba import njit
 
 from engine.physics.iterative_kernel import step as iterative_step
 from engine.physics.jointed_contacts import front_and_direct, nothing
-from engine.physics.jointed_step import NOTHING, SOLVED, rattle_and_fast
-from engine.physics.motor_kernel import stage
+from engine.physics.jointed_step import NOTHING, SOLVED, X_OUT, rattle_and_fast
+from engine.physics.motor_kernel import none, prepared, rest
 
 KEPT = 0    # the sub-step's contacts did not change the iterative islands' warm start
 SET = 1     # it is the iterative islands' answer of the last sub-step
 GONE = 2    # it is dropped (no contact outside the direct islands, or none at all)
-X_OUT = 13  # rattle_kernel.step's arguments: the new x, q, v, w it writes, the last four from here
 H = 10      # ccd.maybe_fast's arguments after the state (ccd.fast_args): h, the turning mask, the ids, the radii
 
 
@@ -49,11 +50,12 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled, moto
 
     Returns (sub-steps finished, the outcome of the one handed back (SOLVED where none
     was), the worst factorisation outcome, its front_and_direct results (empty where the
-    front did not run), the state (x, q, v, w) it started from (before its motors) and
-    the new state it reached, `kept` as the finished sub-steps left it, whether the
-    direct system was replaced, the warm start's fate (KEPT, SET, GONE), the last
-    finished sub-step's contacts (a, b, point, normal, depth) and the motors' torques of
-    the last sub-step they were solved in). Its loop stays one function, past the usual
+    front did not run), the state (x, q, v, w) it started from and the new state it
+    reached, `kept` as the finished sub-steps left it, whether the direct system was
+    replaced, the warm start's fate (KEPT, SET, GONE), the last finished sub-step's
+    contacts (a, b, point, normal, depth), the motors' torques of the last sub-step they
+    were solved in, and the motors' rows of the one handed back (none where the front
+    did not run)). Its loop stays one function, past the usual
     60 lines: with a sub-step's RATTLE arguments made in a kernel of their own, the
     ragdoll's cold compile took 250 s to the hit against 216 s."""
     body = rattle[3]
@@ -65,29 +67,29 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled, moto
     con = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)),
            np.zeros(0))
     torque = np.zeros((len(motors[0]), 3))
+    rows = none(len(x0))
     for s in range(count):
         if s:
             x0, q0, v0, w0 = x, q, v, w
             n = len(x0)
             x, q, v, w = np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3))
-        vm, wm = v0, w0
-        if len(motors[0]):   # the motors' stage, before the integrator's
-            vm, wm, torque = stage(motors, rattle[0], rattle[1], rattle[2], (x0, q0, v0, w0) + body[4:], loads,
-                                   rattle[8])
-        r = rattle[:3] + ((x0, q0, vm, wm) + body[4:],) + rattle[4:X_OUT] + (x, q, v, w)
+        r = rattle[:3] + ((x0, q0, v0, w0) + body[4:],) + rattle[4:X_OUT] + (x, q, v, w)
         f = fast[:5] + (x, x0, q, q0, w) + fast[H:]
-        c = (q, x, w) + shapes + (label, split, links) + rules + (v,) + step + (key, point, lam) + solve
         done, _, outcome = rattle_and_fast(r, f, near)
         worst = max(worst, outcome)
         if done != NOTHING:   # SHAKE split, a fast body near something, or pairs the front cannot take
-            return s, done, worst, nothing(), (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque
+            return (s, done, worst, nothing(), (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque,
+                    none(len(x0)))
         done = SOLVED
+        if len(motors[0]):   # the motors' rows after the integrator, for the direct islands and `rest`
+            rows = prepared(motors, rattle[0], rattle[1], rattle[2], (x, q, v, w) + body[4:], loads, rattle[8])
+        c = (q, x, w) + shapes + (label, split, links) + rules + (v,) + step + (key, point, lam) + solve + (rows,)
         out = front_and_direct(*c)
         # front_and_direct's results, as contacts.front_results takes them in
         (rot, whole, ca, cb, p, normal, depth, _, _, _, _, linked, new_label, new_split, new_links, exact, ids, _,
-         _, solved, new_lam, new_key, new_point, again, _, projected, p_outcome) = out
+         _, solved, new_lam, new_key, new_point, again, _, projected, p_outcome, took, m_lam) = out
         if not whole or (not solved and len(ids)) or (again and not projected):
-            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque
+            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque, rows
         if linked:
             here = (new_label, new_split, new_links)
         else:
@@ -95,7 +97,7 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled, moto
         ok, fate, warm_now, q_now = _iterative(exact, ca, cb, p, normal, depth, here[0], x, rot, v, w, q, iterative,
                                                kept[6:], unsettled)
         if not ok:
-            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque
+            return s, done, worst, out, (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque, rows
         if projected:
             worst = max(worst, p_outcome)
         label, split, links = here
@@ -104,7 +106,25 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled, moto
         warm, q = fate, q_now
         con = (ca, cb, p, normal, depth)
         kept = (label, split, links, key, point, lam) + warm_now
-    return count, SOLVED, worst, nothing(), (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque
+        if len(motors[0]):   # the motors no direct island took
+            torque = motors_left(rows, took, m_lam, v, w, body[4], motors)
+    return count, SOLVED, worst, nothing(), (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque, rows
+
+
+@njit(cache=True)
+def motors_left(rows, took, m_lam, v, w, inv_mass, motors):
+    """motor_kernel.rest on the motors' `rows` the direct islands did not take (`took`,
+    their impulses m_lam), v and w (N, 3) moved in place; returns the motors' torques."""
+    n = len(v)
+    u = np.empty((n, 6))
+    for i in range(n):
+        for e in range(3):
+            u[i, e], u[i, 3 + e] = v[i, e], w[i, e]
+    out, torque = rest(rows, took, m_lam, u, inv_mass, len(motors[0]), motors[12], motors[13], motors[14])
+    for i in range(n):
+        for e in range(3):
+            v[i, e], w[i, e] = out[i, e], out[i, 3 + e]
+    return torque
 
 
 @njit(cache=True)

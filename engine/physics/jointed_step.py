@@ -1,10 +1,10 @@
 """A jointed world's sub-step in one compiled call (numba, cached; imported by
 engine.physics.step), where it has no compiled contact front (a hanging chain: no limits,
-no floor): the motors' stage (motor_kernel.stage), RATTLE's step (rattle_kernel.step),
-the sweep's tests for fast bodies (ccd.maybe_fast, ccd.near_mask) and the broadphase's
-pairs (broadphase.bounds_into, kept_pairs). Where nothing is near anything, that is the
-whole sub-step; else the caller runs the sweep or the contacts' stages from there, as
-they run after the integrator. The same kernels in the same order as the stages, so the
+no floor): RATTLE's step (rattle_kernel.step), the sweep's tests for fast bodies
+(ccd.maybe_fast, ccd.near_mask), the broadphase's pairs (broadphase.bounds_into,
+kept_pairs) and, where nothing is near anything, the motors' stage (motor_kernel.stage):
+that is the whole sub-step; else the caller runs the sweep or the contacts' stages and
+the motors from there, as they run after the integrator. The same kernels in the same order as the stages, so the
 answers are theirs bit for bit.
 The outcomes of both sub-step kernels (this one and engine.physics.jointed_frame's) are
 named here.
@@ -27,37 +27,41 @@ PAIRS = 2     # bodies may touch: the contacts' stages are the caller's
 NOTHING = 3   # nothing near anything: the sub-step is done
 SOLVED = 4    # jointed_contacts: the contacts solved to the direct solve; the iterative islands are the caller's
 
-Q_OUT = 14    # rattle_kernel.step's arguments: the new q it writes (x, q, v, w the last four)
+Q_OUT = 14    # rattle_kernel.step's arguments: the new q it writes (x, q, v, w the last four) ...
+X_OUT = 13    # ... and the first of those four
 X, X0 = 5, 6  # ccd.maybe_fast's arguments (ccd.fast_args): the new positions, the step's start
 
 
 @njit(cache=True)
 def sub_step(rattle, fast, near, grow, orders, group, skip_keys, motors, loads):
-    """The motors' stage where there are motors (motor_kernel.stage: `motors`, motor_step.
-    kernel_args, balancing `loads`), `rattle_and_fast`, then where it finished with no
-    fast body near anything, the broadphase on the new poses (bounds grown by `grow`, the
-    kept `orders` brought up to date, the bodies' collision `group` and the skipped
-    pairs' keys; the world has no floor). Returns the outcome (SPLIT, FAST, PAIRS,
-    NOTHING), SHAKE's iterations, the worst factorisation outcome and the motors' torques
-    (where SPLIT, nothing changed: the stages drive the motors again)."""
+    """`rattle_and_fast`, then where it finished with no fast body near anything, the
+    broadphase on the new poses (bounds grown by `grow`, the kept `orders` brought up to
+    date, the bodies' collision `group` and the skipped pairs' keys; the world has no
+    floor); where nothing is near, the motors' stage on the new state (motor_kernel.stage:
+    `motors`, motor_step.kernel_args, balancing `loads`: no direct island takes any).
+    Returns the outcome (SPLIT, FAST, PAIRS, NOTHING), SHAKE's iterations, the worst
+    factorisation outcome and the motors' torques (but where NOTHING, the motors are the
+    caller's, after the contacts)."""
     torque = np.zeros((len(motors[0]), 3))
-    if len(motors[0]):
-        body = rattle[3]
-        vm, wm, torque = stage(motors, rattle[0], rattle[1], rattle[2], body, loads, rattle[8])
-        rattle = rattle[:3] + ((body[0], body[1], vm, wm) + body[4:],) + rattle[4:]
     done, iters, outcome = rattle_and_fast(rattle, fast, near)
-    if done != NOTHING or not near[2]:   # SPLIT, FAST, or no collisions: no pairs
-        return done, iters, outcome, torque
-    kind, half, radius, height, inv_mass, x = fast[0], fast[1], fast[2], fast[3], fast[4], fast[X]
-    q = rattle[Q_OUT]
-    n = len(q)
-    rot = np.empty((n, 3, 3))
-    rotations_into(q, rot)
-    lo, hi = np.empty((n, 3)), np.empty((n, 3))
-    bounds_into(kind, half, radius, height, x, rot, grow, lo, hi)
-    if len(kept_pairs(orders, lo, hi, kind, inv_mass, group, skip_keys)):
-        return PAIRS, iters, outcome, torque
-    return NOTHING, iters, outcome, torque
+    if done == NOTHING and near[2]:   # bodies collide: are any near?
+        kind, half, radius, height, inv_mass, x = fast[0], fast[1], fast[2], fast[3], fast[4], fast[X]
+        q = rattle[Q_OUT]
+        n = len(q)
+        rot = np.empty((n, 3, 3))
+        rotations_into(q, rot)
+        lo, hi = np.empty((n, 3)), np.empty((n, 3))
+        bounds_into(kind, half, radius, height, x, rot, grow, lo, hi)
+        if len(kept_pairs(orders, lo, hi, kind, inv_mass, group, skip_keys)):
+            done = PAIRS
+    if done == NOTHING and len(motors[0]):
+        body = rattle[3]
+        new = rattle[X_OUT:] + body[4:]
+        v, w = new[2], new[3]
+        v_new, w_new, torque = stage(motors, rattle[0], rattle[1], rattle[2], new, loads, rattle[8])
+        v[:] = v_new
+        w[:] = w_new
+    return done, iters, outcome, torque
 
 
 @njit(cache=True)

@@ -1,10 +1,11 @@
-"""The motors' stage compiled (numba, cached; imported only where a world has motors):
-their rows built from the pose now, each row's response W J^T from the rows' sides
-(engine.physics.rows; a motor row is angular only), and the rows' Delassus matrix and
-speed over the coming drift from the responses once the joints' projection has folded
-into them, solved by the one solver's compiled form (engine.physics.solver_kernels);
-`stage` runs the rows' build (`prepare`), the joints' projection and their solve
-(`impulses`) in one call (engine.physics.motor_step runs it, engine.physics.motors has the
+"""The motors' rows compiled (numba, cached; imported only where a world has motors):
+built from the pose after the integrator, each row's response W J^T from the rows' sides
+(engine.physics.rows; a motor row is angular only) through the joints' projection, and
+the loads' half kick over the coming drift folded into their targets (`prepared`). A
+direct island with contacts takes its motors' rows into its one system (engine.physics.
+coupled_kernel); the rows no island took are solved by the one solver's compiled form
+(engine.physics.solver_kernels) in `rest`, and `stage` is the two in one call where no
+island can take any (engine.physics.motor_step runs them, engine.physics.motors has the
 model)."""
 
 from __future__ import annotations
@@ -118,25 +119,33 @@ def responses(body, jac, wjt, q, inertia, inv_mass):
 
 
 @njit(cache=True)
-def delassus(body, jac, cols, u, force, h):
-    """The rows' matrix J cols (R, C) and their speed over the coming drift: J u now
-    (u (N, 6) the bodies' velocities) plus the half kick h / 2 of the loads `force`
-    (N + 1, 6) through the responses cols."""
-    n, count = cols.shape[0] - 1, cols.shape[2]
-    out = np.empty((len(body), count))
+def delassus(body, jac, cols, rows):
+    """The matrix J cols (len(rows), len(rows)) of the rows `rows`: J of each against the
+    responses cols (N + 1, 6, R) of the others."""
+    count = len(rows)
+    out = np.empty((count, count))
     column = np.empty(len(body))
-    for col in range(count):   # J cols, column by column (each a velocity change of the bodies)
-        jk.times(body, jac, cols[:, :, col], column)
-        out[:, col] = column
-    speed = np.empty(len(body))
-    jk.times(body, jac, u, speed)
-    for r in range(len(body)):
+    for t in range(count):   # J cols, column by column (each a velocity change of the bodies)
+        jk.times(body, jac, cols[:, :, rows[t]], column)
+        for p in range(count):
+            out[p, t] = column[rows[p]]
+    return out
+
+
+@njit(cache=True)
+def fold(target, cols, force, h):
+    """The rows' targets less the half kick h / 2 of the loads `force` (N + 1, 6) through
+    the responses cols over the coming drift: each row then balances the load at the
+    drift's middle (J u + J P W F h / 2 = target)."""
+    n = cols.shape[0] - 1
+    out = target.copy()
+    for r in range(len(target)):
         kick = 0.0
         for k in range(n):
             for e in range(6):
                 kick += cols[k, e, r] * force[k, e]
-        speed[r] += 0.5 * h * kick
-    return out, speed
+        out[r] -= 0.5 * h * kick
+    return out
 
 
 @njit(cache=True)
@@ -174,49 +183,88 @@ def prepare(a, b, hinge, axis_b, rest, angle, goal_q, spin, k, c, pos, limit, h,
 
 
 @njit(cache=True)
-def impulses(body, jac, cols, u, force, h, target, soft, hi, owner, m, regularise, iterations, tol, inv_mass):
-    """The rows' impulses (the one solver: (D + diag soft) lambda = target - speed, each
-    within +-hi; D and the speed over the coming drift from `delassus`) for the
-    responses `cols` (the joints' projection folded in) and velocities u (N, 6): the
-    bodies' new (N, 6) velocities (a fixed body's unchanged) and the m motors' torques."""
-    matrix, speed = delassus(body, jac, cols, u, force, h)
-    count = len(target)
-    rhs = np.empty(count)
-    for r in range(count):
-        matrix[r, r] += soft[r]
-        rhs[r] = target[r] - speed[r]
-    lam = direct_then_pgs(matrix, rhs, -hi, hi, np.full(count, -1, dtype=np.int64), np.zeros(count), regularise,
-                          iterations, tol)
+def rest(rows, done, lam_done, u, inv_mass, m, regularise, iterations, tol):
+    """The motors' rows that no direct island took (`done` (R,) False; `lam_done` the
+    impulses of those it did) solved by the one solver: (D + diag soft) lambda = target -
+    J u, each within +-hi, D through the joints' projection (`prepared`'s responses), from
+    velocities u (N, 6). Returns the bodies' new (N, 6) velocities (a fixed body's
+    unchanged) and the m motors' torques from every row's impulse."""
+    owner, body, jac, target, soft, hi, cols, h = rows
+    left = np.flatnonzero(~done)
+    lam = lam_done.copy()
     out = u.copy()
-    for i in range(len(u)):
-        if inv_mass[i] > 0.0:
-            for e in range(6):
-                du = 0.0
-                for r in range(count):
-                    du += cols[i, e, r] * lam[r]
-                out[i, e] += du
+    if len(left):
+        matrix = delassus(body, jac, cols, left)
+        speed = np.empty(len(body))
+        jk.times(body, jac, u, speed)
+        count = len(left)
+        rhs = np.empty(count)
+        for p in range(count):
+            r = left[p]
+            matrix[p, p] += soft[r]
+            rhs[p] = target[r] - speed[r]
+        part = direct_then_pgs(matrix, rhs, -hi[left], hi[left], np.full(count, -1, dtype=np.int64), np.zeros(count),
+                               regularise, iterations, tol)
+        for i in range(len(u)):
+            if inv_mass[i] > 0.0:
+                for e in range(6):
+                    du = 0.0
+                    for p in range(count):
+                        du += cols[i, e, left[p]] * part[p]
+                    out[i, e] += du
+        for p in range(count):
+            lam[left[p]] = part[p]
     return out, torques(owner, lam, jac, h, m)
 
 
 @njit(cache=True)
-def stage(motors, cons, pat, kept, body, force, h):
-    """The motors' stage in one compiled call (engine.physics.motor_step.drive's, and a
-    ragdoll's or a hanging chain's sub-steps', engine.physics.jointed_frame, jointed_step):
-    `prepare`, the joints' projection at the bodies' configuration (rattle_kernel.ensure, joint_kernels.
-    project_columns on the joints' solver's cons, pat, kept), `impulses`. `motors`:
-    motor_step.kernel_args; `body`: the joints' kernels' body tuple; `force` (N + 1, 6) the
-    loads. Returns the new v, w (N, 3) and the motors' torques."""
-    a, b, hinge, axis_b, rest, angle, goal_q, spin, k, c, pos, limit, regularise, iterations, tol = motors
-    x, q, v, w, inv_mass, mass, inertia, jointed = body
-    n = len(q)
-    owner, rb, jac, target, soft, hi, cols = prepare(a, b, hinge, axis_b, rest, angle, goal_q, spin, k, c, pos, limit,
-                                                     h, q, inertia, inv_mass)
+def prepared(motors, cons, pat, kept, body, force, h):
+    """The motors' rows after the integrator, in the form the direct islands and `rest`
+    take (owner, body, jac, target, soft, hi, the responses (N + 1, 6, R) through the
+    joints' projection, h): `prepare` at the bodies' configuration, the joints'
+    projection (rattle_kernel.ensure, joint_kernels.project_columns on the joints'
+    solver's cons, pat, kept) and the loads' half kick folded into the targets (`fold`).
+    `motors`: motor_step.kernel_args; `body`: the joints' kernels' body tuple."""
+    a, b, hinge, axis_b, rest_q, angle, goal_q, spin, k, c, pos, limit = motors[:12]
+    q, inv_mass, inertia = body[1], body[4], body[6]
+    owner, rb, jac, target, soft, hi, cols = prepare(a, b, hinge, axis_b, rest_q, angle, goal_q, spin, k, c, pos,
+                                                     limit, h, q, inertia, inv_mass)
     ensure(cons, pat, kept, body)
     jk.project_columns(pat, kept[2], kept[3], kept[4], cols)
+    return owner, rb, jac, fold(target, cols, force, h), soft, hi, cols, h
+
+
+@njit(cache=True)
+def prepared_free(motors, q, inertia, inv_mass, force, h):
+    """`prepared` in a world without joints: no projection."""
+    a, b, hinge, axis_b, rest_q, angle, goal_q, spin, k, c, pos, limit = motors[:12]
+    owner, rb, jac, target, soft, hi, cols = prepare(a, b, hinge, axis_b, rest_q, angle, goal_q, spin, k, c, pos,
+                                                     limit, h, q, inertia, inv_mass)
+    return owner, rb, jac, fold(target, cols, force, h), soft, hi, cols, h
+
+
+@njit(cache=True)
+def none(n):
+    """`prepared`'s rows where there are no motors (n bodies), of the same types."""
+    e_i, e_f = np.zeros(0, dtype=np.int64), np.zeros(0)
+    return (e_i, np.zeros((0, 2), dtype=np.int64), np.zeros((0, 2, 6)), e_f, e_f.copy(), e_f.copy(),
+            np.zeros((n + 1, 6, 0)), 0.0)
+
+
+@njit(cache=True)
+def stage(motors, cons, pat, kept, body, force, h):
+    """The motors' stage alone in one compiled call, where no direct island took any of
+    them (a hanging chain's sub-step, engine.physics.jointed_step; a world without
+    shapes): `prepared`, then `rest` on every row. Returns the new v, w (N, 3) and the
+    motors' torques."""
+    q, v, w, inv_mass = body[1], body[2], body[3], body[4]
+    rows = prepared(motors, cons, pat, kept, body, force, h)
+    n = len(q)
     u = np.empty((n, 6))
     for i in range(n):
         for e in range(3):
             u[i, e], u[i, 3 + e] = v[i, e], w[i, e]
-    out, torque = impulses(rb, jac, cols, u, force, h, target, soft, hi, owner, len(a), regularise, iterations, tol,
-                           inv_mass)
+    count = len(rows[0])
+    out, torque = rest(rows, np.zeros(count, dtype=np.bool_), np.zeros(count), u, inv_mass, len(motors[0]),
+                       motors[12], motors[13], motors[14])
     return out[:, :3].copy(), out[:, 3:].copy(), torque

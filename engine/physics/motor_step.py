@@ -1,10 +1,14 @@
-"""The motors' stage of a sub-step: their rows (engine.physics.rows, kind MOTOR) built
-from the pose now, solved together through the joints' projection by the one solver
-(engine.physics.solver), the impulses applied before the integrator moves the bodies.
+"""The motors of a sub-step: their rows (engine.physics.rows, kind MOTOR) built from the
+pose after the integrator (`prepare`), taken into the system of the direct island they
+are in (engine.physics.coupled_kernel: one solve with its contacts, limits and joints),
+the rest solved together through the joints' projection by the one solver
+(engine.physics.solver; `rest`); their impulses act over the next sub-step's drift.
 The model is in engine.physics.motors; the loops over rows are compiled
 (engine.physics.motor_kernel)."""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -95,26 +99,64 @@ def loads(w) -> np.ndarray:
 _NO_LOADS = np.zeros((0, 6))
 
 
-def drive(w, h: float, joints=None) -> None:
-    """Solve the motors' rows of World `w` for sub-step h and apply their impulses, through
-    the projection of `joints` (None: the World's; the step passes those with a body
-    awake, engine.physics.awake): motor_kernel.stage on the joints' solver, one compiled
-    call (a world without joints: `prepare` and `impulses`, no projection)."""
+@dataclass
+class MotorRows:
+    """A sub-step's motors' rows (motor_kernel.prepared's tuple, `args`) and which of them
+    a direct island took into its system (`took` (R,), their impulses `lam`), for `rest`."""
+
+    args: tuple
+    took: np.ndarray
+    lam: np.ndarray
+
+
+def no_rows(n: int) -> tuple:
+    """motor_kernel.prepared's rows where there are no motors (n bodies), of its types."""
+    e_f = np.zeros(0)
+    return (np.zeros(0, dtype=np.int64), np.zeros((0, 2), dtype=np.int64), np.zeros((0, 2, 6)), e_f, e_f.copy(),
+            e_f.copy(), np.zeros((n + 1, 6, 0)), 0.0)
+
+
+def prepare(w, h: float, joints=None) -> MotorRows | None:
+    """The motors' rows of World `w` for sub-step h at the pose after the integrator,
+    through the projection of `joints` (None: the World's; the step passes those with a
+    body awake, engine.physics.awake), the loads' half kick folded in: one compiled call
+    (motor_kernel.prepared; a world without joints: prepared_free). None: no motors."""
+    if not len(w.motors):
+        return None
     from engine.physics import motor_kernel as mk
 
-    m, b = w.motors, w.bodies
-    args = kernel_args(m)
+    b = w.bodies
+    args = kernel_args(w.motors)
     joints = w.joints if joints is None else joints
     if len(joints.kind):
         from engine.physics.joint_solver import JointSolver
 
         js = JointSolver.of(joints, len(b))
-        b.v, b.w, m.torque = mk.stage(args, js.cons, js.pat, js.kept, js.body(b), loads(w), float(h))
+        rows = mk.prepared(args, js.cons, js.pat, js.kept, js.body(b), loads(w), float(h))
         js.warn()
+    else:
+        f = np.ascontiguousarray
+        rows = mk.prepared_free(args, f(b.q, dtype=float), f(b.inertia, dtype=float), f(b.inv_mass, dtype=float),
+                                loads(w), float(h))
+    count = len(rows[0])
+    return MotorRows(rows, np.zeros(count, dtype=bool), np.zeros(count))
+
+
+def rest(w, rows: MotorRows | None) -> None:
+    """The motors' rows no direct island took solved by the one solver and their impulses
+    applied (motor_kernel.rest); every motor's torque set from its rows' impulses."""
+    if rows is None:
         return
-    f = np.ascontiguousarray
-    owner, body, jac, target, soft, hi, cols = mk.prepare(*args[:12], float(h), f(b.q, dtype=float),
-                                                          f(b.inertia, dtype=float), f(b.inv_mass, dtype=float))
-    u, m.torque = mk.impulses(body, jac, cols, np.concatenate([b.v, b.w], axis=1), loads(w), float(h), target, soft,
-                              hi, owner, len(m), *args[12:], f(b.inv_mass, dtype=float))
+    from engine.physics import motor_kernel as mk
+
+    m, b = w.motors, w.bodies
+    args = kernel_args(m)
+    u, m.torque = mk.rest(rows.args, rows.took, rows.lam, np.concatenate([b.v, b.w], axis=1),
+                          np.ascontiguousarray(b.inv_mass, dtype=float), len(m), *args[12:])
     b.v, b.w = u[:, :3].copy(), u[:, 3:].copy()
+
+
+def drive(w, h: float, joints=None) -> None:
+    """The motors' stage where no contact solve comes between (a world without shapes):
+    `prepare` then `rest` on every row."""
+    rest(w, prepare(w, h, joints))

@@ -1,9 +1,11 @@
 """One frame of a World in named stages (STAGES; `engine plugins SCENE` prints them
-under the frame schedule): wake, then per sub-step the forces, the motors, the integrator,
-the sweep of fast bodies, and the contacts' stages (engine.physics.contacts: pairs, narrow phase,
-islands, prepare, restitution, warm start, solve, store impulses, drift, relax), then
-sleep and the finite check. Only the joints and limits with a body awake are solved
-(engine.physics.awake); a frame in which every body sleeps or is fixed steps nothing."""
+under the frame schedule): wake, then per sub-step the forces, the integrator, the sweep
+of fast bodies, and the contacts' stages (engine.physics.contacts: pairs, narrow phase,
+islands, prepare, restitution, warm start, solve, store impulses, drift, relax), the
+joint motors' rows among them (prepared with the contacts', solved in the direct island
+they are in, or alone where none holds them), then sleep and the finite check. Only the
+joints and limits with a body awake are solved (engine.physics.awake); a frame in which
+every body sleeps or is fixed steps nothing."""
 
 from __future__ import annotations
 
@@ -20,9 +22,6 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
              "(sleep.before_frame); the joints and limits whose bodies all sleep are left out of the "
              "frame's solves (awake.view); with every body asleep or fixed the frame ends here", False),
     ("forces", "the caller's forces for the sub-step: the mouse spring", True),
-    ("motors", "joint motors' rows (implicit PD, torque-clamped) solved through the joints' projection "
-               "(motor_step.drive: one compiled call, motor_kernel.stage, the one solver's "
-               "solver_kernels.direct_then_pgs)", True),
     ("integrate", "the integrator: gravity, springs, joints held exactly (integrators.rattle)", True),
     ("sweep", "bodies moved or turned past their inner radius back to their time of impact: spheres "
               "by their centre, boxes and capsules by conservative advancement (ccd.sweep)", True),
@@ -33,7 +32,9 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
                 "body or a near limit is solved directly, every other one iteratively", True),
     ("prepare", "each contact's rows: normal, two tangents, effective masses, as sides (pgs.prepare, for "
                 "every island; the direct islands add the near limits' and a ragdoll's joints' rows, "
-                "island_rows)", True),
+                "island_rows); the joint motors' rows (implicit PD, each impulse within +-max_torque h) from the "
+                "pose after the integrator, their responses through the joints' projection and the loads' half "
+                "kick over the next drift in their targets (motor_step.prepare, motor_kernel.prepared)", True),
     ("restitution", "the one rule, before the solve: Guendelman-Bridson-Fedkiw collision passes on the "
                     "normal rows of bouncy pairs that approach faster than 0.2 m/s, until none does "
                     "(restitution_kernel.collision_passes)", True),
@@ -41,20 +42,22 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
                    "a still ragdoll's coupled rows from last step's (coupled_kernel)", True),
     ("solve", "per island, one friction model (a disc, |lambda_t| <= mu lambda_n): Gauss-Seidel on the "
               "sparse rows (pgs.solve_islands, row_sweep), or, for islands with a jointed body or a near limit "
-              "and unsettled towers, one direct solve of their contacts, limits and joints in one system "
-              "(coupled_kernel: the joints' rows eliminated, an active set) with the one Gauss-Seidel where "
-              "it slides, compiled over the rows' sides (island_kernel)", True),
+              "and unsettled towers, one direct solve of their contacts, limits, joints and motors in one system "
+              "(coupled_kernel: the joints' and motors' rows eliminated, an active set, the motors' torque "
+              "bounds an outer one, island_motors) with the one Gauss-Seidel where it slides, compiled over the "
+              "rows' sides (island_kernel); the motors of islands without contacts solved alone through the "
+              "joints' projection by the one solver (motor_step.rest, solver_kernels.direct_then_pgs)", True),
     ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
     ("drift", "positions follow the contacts' impulses over the step, in every island "
-              "(contact_tuning.drift)", True),
+              "(contact_tuning.drift; a motor's share acts over the next drift, not this one)", True),
     ("relax", "split impulses undo overlaps at a bounded speed (pgs.relax_islands; the direct islands' push "
               "island_kernel.push_eliminated, the joints' rows held; contact_tuning). The iterative islands' "
               "stages run as two compiled calls (iterative_kernel), the direct islands' as one "
-              "(coupled_kernel.picked). A ragdoll's sub-steps run from the motors to here, iterative islands "
-              "included, all of a frame's in one compiled call (jointed_frame.sub_steps, its motors' stage "
-              "motor_kernel.stage; a call each where a force comes between them); a jointed world without limits or "
-              "a floor (a hanging chain) from the motors to the pairs (jointed_step.sub_step), the rest only where "
-              "something is near", True),
+              "(coupled_kernel.picked). A ragdoll's sub-steps run from the integrator to here, iterative islands "
+              "and motors included, all of a frame's in one compiled call (jointed_frame.sub_steps; a call each "
+              "where a force comes between them); a jointed world without limits or a floor (a hanging chain) "
+              "from the integrator to the pairs, and its motors where nothing is near (jointed_step.sub_step), "
+              "the rest only where something is near", True),
     ("sleep", "marked islands with a jointed body split (islands.split_marked); islands (contacts, "
               "joined by joints, springs and motors: sleep.links) still for a second (sleep.frames_for) sleep "
               "whole, a marked one split first, an island with a motor never (sleep.after_frame); with sleep "
@@ -93,7 +96,7 @@ def frame(w, dt: float, substeps: int = 1, forces=None) -> int | None:
 
 def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
     """The stages from forces to relax, `substeps` times, on the joints and limits `live`:
-    a ragdoll's as many at a time as its compiled call takes (its motors' stage inside it;
+    a ragdoll's as many at a time as its compiled call takes (its motors inside it;
     all where no force comes between them, `_many_calls`), a hanging chain's a call each
     (`_one_call`)."""
     b = w.bodies
@@ -113,20 +116,20 @@ def _substeps(w, h: float, substeps: int, forces, live: awake.Awake) -> None:
                 if done:
                     s += done
                     continue
-            if motors:   # (a compiled call runs its own, before its integrator)
-                motor_step.drive(w, h, live.joints)
             if shapes:
                 x0, q0 = b.x.copy(), b.q.copy()
             w.integrator(b, live.joints, w.params, h)
             if shapes:
                 ccd.sweep(w.colliders, b, x0, q0, h, w.jointed)
                 contacts_and_joints(w, h, live)
+            elif motors:
+                motor_step.drive(w, h, live.joints)
             s += 1
 
 
 def _one_call(w, h: float, live: awake.Awake) -> bool:
     """A jointed world's sub-step without limits or a floor (a hanging chain) from the
-    motors to the broadphase in one compiled call (engine.physics.jointed_step.sub_step:
+    integrator to the broadphase in one compiled call (engine.physics.jointed_step.sub_step:
     nothing near, nothing more to do; the same kernels in the same order as the stages),
     the rest (a fast body's sweep, contacts where bodies are near) as the stages do it
     (`_after`). False where the stages are to run instead (it does not fit; a split
@@ -146,7 +149,7 @@ def _one_call(w, h: float, live: awake.Awake) -> bool:
     js.warn(outcome)
     if done == jointed_step.SPLIT:
         return False
-    if motors:
+    if motors and done == jointed_step.NOTHING:   # (else the motors come after the contacts, in _after)
         w.motors.torque = torque
     _after(w, h, live, integrators.Reprojection(b, j, w.params), done, None, rattle[-4:])
     return True
@@ -160,7 +163,7 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     hands back finished by the stages from where it stopped (`_after`); returns the
     sub-steps done (0: SHAKE failed at the first, the stages split it), or None where it
     does not fit (no compiled front, a split remembered or just found, a box among the
-    pairs). The motors' stage runs inside the call, before each sub-step's integrator.
+    pairs). The motors run inside the call, in each sub-step's direct solve or after it.
     `frame`: the call's arguments that stay put over the frame's sub-steps, made at its
     first."""
     if ("split" in frame or frame.get("front", ()) is None or no_limits([live.limits, live.cones])
@@ -179,11 +182,11 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     js, rattle, fast, near = _call_args(w, h, live)
     if "motors" not in frame:
         frame["motors"] = motor_step.kernel_args(w.motors)
-    done, last, outcome, out, start, new, kept, replaced, warm, con, torque = jointed_frame.sub_steps(
+    done, last, outcome, out, start, new, kept, replaced, warm, con, torque, rows = jointed_frame.sub_steps(
         count, rattle, fast, near, frame["front"], carried[0], contacts.iterative_fixed(c, b, h, w.params.gravity),
         carried[1], frame["motors"], motor_step.loads(w))
     js.warn(outcome)
-    if len(w.motors):   # (where the stages redo a split sub-step, their motors' stage sets it again)
+    if len(w.motors):   # (where the stages finish a sub-step handed back, their motors set it again)
         w.motors.torque = torque
     if done:
         integrators.count_step(j, done)
@@ -195,7 +198,7 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     if last == jointed_step.SPLIT:   # the stages split that sub-step (and remember it) without a second try here
         frame["split"] = True
         return done
-    _after(w, h, live, reproject, last, out, new)
+    _after(w, h, live, reproject, last, out, new, rows)
     return done + 1
 
 
@@ -211,10 +214,12 @@ def _call_args(w, h: float, live: awake.Awake) -> tuple:
     return js, rattle, fast, ccd.near_args(c)
 
 
-def _after(w, h: float, live: awake.Awake, reproject, done: int, out, new: tuple) -> None:
+def _after(w, h: float, live: awake.Awake, reproject, done: int, out, new: tuple, rows=None) -> None:
     """A one-call sub-step past RATTLE (outcome `done`: jointed_step's FAST, SOLVED,
-    NOTHING or PAIRS; `out`: jointed_contacts' results where SOLVED) with the new state
-    `new`: counted, the state taken, and what the call left done as the stages do it."""
+    NOTHING or PAIRS; `out`: jointed_contacts' results where SOLVED, with the motors'
+    `rows` (motor_kernel.prepared's) it was solved with) with the new state `new`:
+    counted, the state taken, and what the call left done as the stages do it (the
+    motors after the contacts; where NOTHING, the call drove them)."""
     from engine.physics import jointed_step
 
     b, c, j = w.bodies, w.colliders, live.joints
@@ -225,8 +230,12 @@ def _after(w, h: float, live: awake.Awake, reproject, done: int, out, new: tuple
         ccd.sweep(c, b, x0, q0, h, w.jointed)
         contacts_and_joints(w, h, live)
     elif done == jointed_step.SOLVED:   # the direct solve done, the iterative islands left
-        found = contacts.front_results(c, out, reproject)
-        contacts.finish(c, b, h, [live.limits, live.cones], live.jointed, reproject, j, w.params.gravity, found)
+        motors = None if not len(w.motors) else motor_step.MotorRows(rows, np.zeros(len(rows[0]), dtype=bool),
+                                                                     np.zeros(len(rows[0])))
+        found = contacts.front_results(c, out, reproject, motors)
+        contacts.finish(c, b, h, [live.limits, live.cones], live.jointed, reproject, j, w.params.gravity, found,
+                        motors)
+        motor_step.rest(w, motors)
     elif done == jointed_step.NOTHING:
         contacts.nothing_near(c, b)
     else:   # PAIRS: bodies may touch
@@ -268,5 +277,7 @@ def contacts_and_joints(w, h: float, live: awake.Awake | None = None) -> None:
     if live is None:
         live = awake.Awake(w.joints, w.limits, w.cone_limits, w.jointed)
     j = live.joints
+    motors = motor_step.prepare(w, h, j)
     contacts.solve(w.colliders, b, h, [live.limits, live.cones], live.jointed, integrators.Reprojection(b, j, w.params),
-                   j, gravity=w.params.gravity)
+                   j, gravity=w.params.gravity, motors=motors)
+    motor_step.rest(w, motors)
