@@ -319,3 +319,33 @@ def test_a_servo_pressing_a_limb_on_the_floor_is_solved_with_its_contacts(monkey
     monkeypatch.undo()
     one_call = _pressed_rod()[0]
     np.testing.assert_array_equal(world_state(one_call), world_state(w))
+
+
+def test_a_motor_alone_spins_a_box_on_the_floor_at_its_rate_against_friction(monkeypatch):
+    """A rigid velocity motor on a box lying on the floor, no joint (World.add_motor, b the
+    world): its row is solved in one system with the box's four contacts, whose friction
+    slides at its disc, so the box turns at the motor's 2 rad/s exactly (a motor solved
+    before the contacts would lose friction's share every sub-step), does not wander,
+    and the motor's torque is what the sliding friction takes: mu m g times the mean
+    distance of the box's base to its centre, here for four corner contacts of a 0.4 m
+    square, mu m g 0.2 sqrt 2."""
+    from engine.physics import motor_step
+
+    taken: list[bool] = []
+    rest = motor_step.rest
+
+    def watched(w, rows):
+        taken.append(bool(rows.took.all()))
+        rest(w, rows)
+
+    monkeypatch.setattr(motor_step, "rest", watched)
+    w = World(substeps=4, sleep=False)
+    box = w.add_body("box", size=(0.4, 0.2, 0.4), mass=2.0, position=(0.0, 0.1, 0.0), friction=0.5)
+    k = w.add_motor(box, None, axis_b=(0, 1, 0), velocity=2.0)
+    for _ in range(60):
+        w.step(1 / 60)
+    assert all(taken[8:]), taken[:12]
+    assert abs(w.angular_velocity(box)[1] - 2.0) < 1e-6, w.angular_velocity(box)
+    assert np.abs(w.position(box)[[0, 2]]).max() < 1e-6 and np.abs(w.velocity(box)).max() < 1e-6
+    friction = 0.5 * 2.0 * 9.81 * 0.2 * np.sqrt(2.0)
+    assert abs(w.motor_torque(k)[1] - friction) < 0.01 * friction, (w.motor_torque(k), friction)

@@ -109,6 +109,15 @@ class MotorRows:
     lam: np.ndarray
 
 
+def driven(w) -> np.ndarray:
+    """(N,) bool: the bodies a motor of World `w` moves (either side, fixed bodies not)."""
+    b, m = w.bodies, w.motors
+    out = np.zeros(len(b), dtype=bool)
+    out[m.a] = True
+    out[m.b[m.b >= 0]] = True
+    return out & (b.inv_mass > 0)
+
+
 def no_rows(n: int) -> tuple:
     """motor_kernel.prepared's rows where there are no motors (n bodies), of its types."""
     e_f = np.zeros(0)

@@ -174,7 +174,7 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     b, c, j = w.bodies, w.colliders, live.joints
     reproject = integrators.Reprojection(b, j, w.params)
     if "front" not in frame:
-        frame["front"] = contacts.front_fixed(c, b, h, [live.limits, live.cones], live.jointed, j, w.params.gravity,
+        frame["front"] = contacts.front_fixed(c, b, h, [live.limits, live.cones], held(w, live), j, w.params.gravity,
                                               reproject, jointed_frame.sub_steps)
     carried = None if frame["front"] is None else contacts.carried(c)
     if carried is None:
@@ -233,7 +233,7 @@ def _after(w, h: float, live: awake.Awake, reproject, done: int, out, new: tuple
         motors = None if not len(w.motors) else motor_step.MotorRows(rows, np.zeros(len(rows[0]), dtype=bool),
                                                                      np.zeros(len(rows[0])))
         found = contacts.front_results(c, out, reproject, motors)
-        contacts.finish(c, b, h, [live.limits, live.cones], live.jointed, reproject, j, w.params.gravity, found,
+        contacts.finish(c, b, h, [live.limits, live.cones], held(w, live), reproject, j, w.params.gravity, found,
                         motors)
         motor_step.rest(w, motors)
     elif done == jointed_step.NOTHING:
@@ -269,6 +269,15 @@ def _split_islands(w, dt: float) -> None:
     sleep.after_frame(w.sleep, w.bodies, isl, sleep.links(w), sleep.frames_for(dt))
 
 
+def held(w, live: awake.Awake) -> np.ndarray:
+    """The bodies whose islands are solved directly, with their joints and motors in one
+    system: those in the joints `live` reaches, and those a motor drives (a motor on two
+    bodies that share no joint, World.add_motor, is still solved with their contacts)."""
+    if not len(w.motors):
+        return live.jointed
+    return live.jointed | motor_step.driven(w)
+
+
 def contacts_and_joints(w, h: float, live: awake.Awake | None = None) -> None:
     """Contacts and limits after the joints, the islands that touch jointed bodies solved
     with their joints in one system (see engine.physics.contacts.solve); `live`: the
@@ -278,6 +287,6 @@ def contacts_and_joints(w, h: float, live: awake.Awake | None = None) -> None:
         live = awake.Awake(w.joints, w.limits, w.cone_limits, w.jointed)
     j = live.joints
     motors = motor_step.prepare(w, h, j)
-    contacts.solve(w.colliders, b, h, [live.limits, live.cones], live.jointed, integrators.Reprojection(b, j, w.params),
-                   j, gravity=w.params.gravity, motors=motors)
+    contacts.solve(w.colliders, b, h, [live.limits, live.cones], held(w, live),
+                   integrators.Reprojection(b, j, w.params), j, gravity=w.params.gravity, motors=motors)
     motor_step.rest(w, motors)
