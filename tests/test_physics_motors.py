@@ -268,24 +268,30 @@ def test_bad_set_motors_is_one_line(kwargs, message):
     assert w.motors.specs == before
 
 
+def _watch_taken(monkeypatch, taken: list) -> None:
+    """Record in `taken`, at each sub-step's motors, whether a direct island took every
+    motor row into its system (motor_step.rest sees what is left)."""
+    from engine.physics import motor_step
+
+    rest = motor_step.rest
+
+    def watched(w, rows):
+        taken.append(bool(rows.took.all()))
+        rest(w, rows)
+
+    monkeypatch.setattr(motor_step, "rest", watched)
+
+
 def _pressed_rod(monkeypatch=None, taken=None):
     """A 0.5 m, 1 kg rod lying on the floor, hinged to the world at one end, its servo
     driving it 0.3 rad down into the floor (k 20 N m/rad): 2 s of frames; `taken`
     collects, per sub-step, whether the direct island took every motor row (the stages
     apart, through `monkeypatch`)."""
-    from engine.physics import motor_step
-
     if monkeypatch is not None:
         from helpers import the_stages_apart
 
         the_stages_apart(monkeypatch)
-        rest = motor_step.rest
-
-        def watched(w, rows):
-            taken.append(bool(rows.took.all()))
-            rest(w, rows)
-
-        monkeypatch.setattr(motor_step, "rest", watched)
+        _watch_taken(monkeypatch, taken)
     w = World(substeps=4, sleep=False)
     rod = w.add_body("box", size=(0.5, 0.04, 0.1), mass=1.0, position=(0.25, 0.02, 0.0))
     j = w.add_joint("hinge", rod, None, anchor_a=(-0.25, 0.0, 0.0), anchor_b=(0.0, 0.02, 0.0),
@@ -329,16 +335,8 @@ def test_a_motor_alone_spins_a_box_on_the_floor_at_its_rate_against_friction(mon
     and the motor's torque is what the sliding friction takes: mu m g times the mean
     distance of the box's base to its centre, here for four corner contacts of a 0.4 m
     square, mu m g 0.2 sqrt 2."""
-    from engine.physics import motor_step
-
     taken: list[bool] = []
-    rest = motor_step.rest
-
-    def watched(w, rows):
-        taken.append(bool(rows.took.all()))
-        rest(w, rows)
-
-    monkeypatch.setattr(motor_step, "rest", watched)
+    _watch_taken(monkeypatch, taken)
     w = World(substeps=4, sleep=False)
     box = w.add_body("box", size=(0.4, 0.2, 0.4), mass=2.0, position=(0.0, 0.1, 0.0), friction=0.5)
     k = w.add_motor(box, None, axis_b=(0, 1, 0), velocity=2.0)
