@@ -26,8 +26,9 @@ def _scene(kind: str) -> tuple[World, list]:
     the one above's mass (the iterations leave it unsettled: solved apart, in three
     calls); "long", a 40-link limited chain lying on the floor (past the direct solve's
     size bound); "powered", "fast" with a torque-limited servo on the limbs' joint, and
-    "powered whip", the whip with one on every joint but the post's too (the motors' stage
-    inside the frame's call, motor_kernel.stage, against the stages' motor_step.drive)."""
+    "powered whip", the whip with one on every joint but the post's too (the motors inside
+    the frame's call, motor_kernel.prepared, the direct solve and rest, against the
+    stages' motor_step.prepare, contacts.solve and motor_step.rest)."""
     w = World(substeps=4, sleep=False)
     a = w.add_body("capsule", radius=0.05, height=0.3, mass=2.0, position=(0.0, 0.6, 0.0),
                    angular_velocity=(0.0, 0.0, 3.0))
@@ -119,10 +120,10 @@ def test_a_frame_in_one_call_hands_back_what_the_stages_solve_apart_and_is_the_s
 
 @pytest.mark.parametrize("kind", ["powered", "powered whip"])
 def test_a_powered_frame_in_one_call_is_the_same(kind):
-    """Motors inside the frame's call (their stage before each sub-step's RATTLE) give the
-    stages' answers bit for bit, torques too: the fast ball's sub-step handed back with
-    its motors' impulses in it, the whip's split sub-step handed back without them (the
-    stages drive them again)."""
+    """Motors inside the frame's call (their rows made after each sub-step's RATTLE, solved
+    in the direct island or after it) give the stages' answers bit for bit, torques too:
+    the fast ball's sub-step and the whip's split one handed back before the motors' rows
+    were made (the stages make and solve them)."""
     seen = _same_three_ways(kind)
     if kind == "powered":
         assert seen["whole"] > 40 and seen[jointed_step.FAST] >= 1, seen
@@ -132,7 +133,7 @@ def test_a_powered_frame_in_one_call_is_the_same(kind):
 
 def test_a_powered_frame_with_a_force_between_sub_steps_is_the_same():
     """A force and torque set before each sub-step (as the mouse spring does: a call a
-    sub-step) reach the motors' loads inside the call as the stages' motor_step.drive
+    sub-step) reach the motors' loads inside the call as the stages' motor_step.prepare
     takes them: bit for bit, torques too."""
     from engine.physics import step
 

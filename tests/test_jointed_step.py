@@ -4,9 +4,10 @@ apart (engine.physics.step with _one_call off), bit for bit: a hanging chain wit
 near; one swinging thin links into a fixed post (fast links near it: the sweep; pairs
 found: the contacts' stages after the call); a whip whose SHAKE fails (the step split by
 integrators.rattle, and the split remembered: the stages from then on); the hanging
-chain, the post and the whip with a torque-limited servo on every joint (the motors'
-stage inside the call, motor_kernel.stage, against the stages' motor_step.drive; the
-whip's split sub-step redone by the stages with its motors driven again)."""
+chain, the post and the whip with a torque-limited servo on every joint (the motors
+inside the call where nothing is near, motor_kernel.stage, against the stages'
+motor_step.prepare and rest; after the contacts' stages where pairs were found; the
+whip's split sub-step redone by the stages, its motors with it)."""
 
 from __future__ import annotations
 

@@ -282,7 +282,7 @@ def _watch_taken(monkeypatch, taken: list) -> None:
     monkeypatch.setattr(motor_step, "rest", watched)
 
 
-def _pressed_rod(monkeypatch=None, taken=None):
+def _pressed_rod(monkeypatch=None, taken=None, **limit):
     """A 0.5 m, 1 kg rod lying on the floor, hinged to the world at one end, its servo
     driving it 0.3 rad down into the floor (k 20 N m/rad): 2 s of frames; `taken`
     collects, per sub-step, whether the direct island took every motor row (the stages
@@ -295,7 +295,7 @@ def _pressed_rod(monkeypatch=None, taken=None):
     w = World(substeps=4, sleep=False)
     rod = w.add_body("box", size=(0.5, 0.04, 0.1), mass=1.0, position=(0.25, 0.02, 0.0))
     j = w.add_joint("hinge", rod, None, anchor_a=(-0.25, 0.0, 0.0), anchor_b=(0.0, 0.02, 0.0),
-                    motor={"angle": -0.3, "stiffness": 20.0, "damping": 1.0})
+                    motor={"angle": -0.3, "stiffness": 20.0, "damping": 1.0, **limit})
     for _ in range(120):
         w.step(1 / 60)
     return w, rod, j
@@ -347,3 +347,20 @@ def test_a_motor_alone_spins_a_box_on_the_floor_at_its_rate_against_friction(mon
     assert np.abs(w.position(box)[[0, 2]]).max() < 1e-6 and np.abs(w.velocity(box)).max() < 1e-6
     friction = 0.5 * 2.0 * 9.81 * 0.2 * np.sqrt(2.0)
     assert abs(w.motor_torque(k)[1] - friction) < 0.01 * friction, (w.motor_torque(k), friction)
+
+
+def test_a_servo_pressing_on_the_floor_at_its_torque_limit_gives_that_torque(monkeypatch):
+    """The pressed rod's servo limited to 2 N m (its PD law asks 6): in the island's one
+    system its row is held at the bound (the outer active set, island_motors.bounded), so
+    it presses with exactly 2 N m, the floor still holds the rod level, and the frame's
+    one call and the stages apart agree bit for bit."""
+    from helpers import world_state
+
+    taken: list[bool] = []
+    w, rod, j = _pressed_rod(monkeypatch, taken, max_torque=2.0)
+    assert all(taken[8:])
+    torque = w.motor_torque(j)
+    assert abs(torque[2] + 2.0) < 1e-9 and np.abs(torque[:2]).max() < 1e-9, torque
+    assert abs(2.0 * np.arcsin(w.rotation(rod)[2])) < 2e-3
+    monkeypatch.undo()
+    np.testing.assert_array_equal(world_state(_pressed_rod(max_torque=2.0)[0]), world_state(w))

@@ -52,9 +52,10 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, reproject=N
     """Find this step's contacts (and the hinge and cone-twist limits that are near), solve
     them island by island, keep the impulses for the next step's warm start; returns the
     bodies the contacts touched. `held` (N,) bool: bodies in `joints` (engine.physics.
-    constraints.Joints), whose rows join the direct islands' contacts and limits in one
-    system; `reproject()` puts the joints' positions back where the push-out moved a
-    jointed body. `gravity` (3,): the step's drift under it is taken back where contacts
+    constraints.Joints) or driven by a motor (engine.physics.step.held), whose islands
+    are solved directly, the joints' rows with their contacts and limits in one system;
+    `reproject()` puts the joints' positions back where the push-out moved a jointed
+    body. `gravity` (3,): the step's drift under it is taken back where contacts
     cancel it, in every island (engine.physics.contact_tuning.drift). `motors`: the
     sub-step's motors' rows (motor_step.MotorRows, None: none); a direct island takes
     those on its bodies into its system and marks them taken."""

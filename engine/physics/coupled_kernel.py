@@ -15,7 +15,8 @@ and joint rows: a ragdoll lying still) the passes carry on from last step's impu
 velocity form instead (engine.physics.island_kernel.impulses). Then the positions drift with the impulses
 (engine.physics.tuning_kernel, contact_tuning.drift's one rule) and the split-impulse
 push-out (island_kernel.push_eliminated, from the same elimination) holds the joints'
-rows at 0, so it does not pull the joints apart, and moves the bodies at a bounded speed.
+rows (and the motors' not held at their bounds) at 0, so it does not pull the joints
+apart, and moves the bodies at a bounded speed.
 The joint motors on the island's bodies are rows of the same system (engine.physics.
 island_motors): soft rows eliminated with the joints', their torque bounds kept by an
 outer active set, so a powered ragdoll on the floor is one solve a sub-step.
@@ -42,19 +43,20 @@ TOLERANCE = 1e-10  # impulse change (N s) under which the passes stop
 
 @njit(cache=True)
 def step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations, tol,
-         x, q, v0, inv_mass, bias, h, cap, push_most, hi, m_resp, m_at):
+         x, q, v0, inv_mass, bias, h, cap, push_most, hi, soft, m_resp, m_at):
     """From velocities u (N + 1, 6, the world last), the bodies' x (N, 3) and q (N, 4):
     the impulses lambda, the new u, x, q and which bodies the drift or the push-out
     moved (N,). The drift follows the velocity change from v0 (N, 3: before the
     restitution's passes, as the iterative islands' does); `bias` (m,): the push-out's
     speed per contact and limit row; `cap`: the drift's cap |g| h (0: no drift);
     `push_most`: the push-out's speed bound. The rows at m_at are the motors'
-    (island_motors.bounded keeps each row within +-hi); the drift leaves out their share of the
-    velocity change (m_resp (N, 3, R): each one's linear response through the joints,
-    rows m_at), which acts over the coming drift, not the last."""
+    (island_motors.bounded keeps each row within +-hi, `soft` their compliance); the
+    drift leaves out their share of the velocity change, which acts over the coming
+    drift, not the last (as their response through the joints alone, m_resp (N, 3, R):
+    the contacts' reply to a motor's push stays in the drift)."""
     n_b = len(x)
     lam, du, elim, body, wjt, k = bounded(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
-                                          tol, hi)
+                                          tol, hi, soft)
     out = u + du
     moved = np.zeros(n_b, dtype=np.bool_)
     x = x.copy()
@@ -147,12 +149,12 @@ def island(ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, 
     for c in range(m):
         if depth[c] < 0.0:
             target[3 * c] = depth[c] / h
-    hi, m_resp = into_system(k, target, took, m_row, 3 * m, m_soft, m_target, m_hi, m_cols, ids)
+    hi, soft, m_resp = into_system(k, target, took, m_row, 3 * m, m_soft, m_target, m_hi, m_cols, ids)
     m_at = np.flatnonzero(took)
     qs = q[ids]
     lam, out, xs_new, qs_new, moved = step(body, jac, wjt, k, target, u, m, mu, warm, iterations, warm_iterations,
                                            tol, xs[:n_b].copy(), qs, v0, inv_m[:n_b].copy(), bias, h, cap, push_most,
-                                           hi, m_resp, m_row[m_at])
+                                           hi, soft, m_resp, m_row[m_at])
     touched = np.zeros(n_b, dtype=np.bool_)
     for c in range(m):
         touched[ia[c]] = True

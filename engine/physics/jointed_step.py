@@ -40,8 +40,8 @@ def sub_step(rattle, fast, near, grow, orders, group, skip_keys, motors, loads):
     floor); where nothing is near, the motors' stage on the new state (motor_kernel.stage:
     `motors`, motor_step.kernel_args, balancing `loads`: no direct island takes any).
     Returns the outcome (SPLIT, FAST, PAIRS, NOTHING), SHAKE's iterations, the worst
-    factorisation outcome and the motors' torques (but where NOTHING, the motors are the
-    caller's, after the contacts)."""
+    factorisation outcome and the motors' torques (where NOTHING; otherwise the motors are
+    the caller's, after its contacts' stages)."""
     torque = np.zeros((len(motors[0]), 3))
     done, iters, outcome = rattle_and_fast(rattle, fast, near)
     if done == NOTHING and near[2]:   # bodies collide: are any near?

@@ -253,9 +253,9 @@ def none(n):
 
 @njit(cache=True)
 def stage(motors, cons, pat, kept, body, force, h):
-    """The motors' stage alone in one compiled call, where no direct island took any of
-    them (a hanging chain's sub-step, engine.physics.jointed_step; a world without
-    shapes): `prepared`, then `rest` on every row. Returns the new v, w (N, 3) and the
+    """The motors alone in one compiled call, where no direct island can take any of
+    them (a hanging chain's sub-step with nothing near, engine.physics.jointed_step):
+    `prepared`, then `rest` on every row. Returns the new v, w (N, 3) and the
     motors' torques."""
     q, v, w, inv_mass = body[1], body[2], body[3], body[4]
     rows = prepared(motors, cons, pat, kept, body, force, h)

@@ -11,7 +11,8 @@ rows along the world axes, on the rotation vector of q_rel conj(target).
 The model is implicit PD, a soft constraint: each row's impulse over a sub-step h is
     lambda = -h (k (C + h C') + c C'),  C' the row's velocity after the impulse,
 so (D + 1 / (h (h k + c))) lambda = -C' - k C / (h k + c), D the rows' Delassus matrix
-through the joints' projection (the motor moves bodies only as their joints allow).
+through the joints' projection (the motor moves bodies only as their joints allow), or,
+in an island solved directly with its contacts, through its whole system.
 It is stable at any stiffness (k -> inf: a rigid servo). A velocity motor is rigid
 (or soft with `damping` as its gain: torque c (w_target - w)). Each row's impulse is
 clamped to +-max_torque h. The rows' velocity is taken at the middle of the coming

@@ -45,8 +45,9 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
               "and unsettled towers, one direct solve of their contacts, limits, joints and motors in one system "
               "(coupled_kernel: the joints' and motors' rows eliminated, an active set, the motors' torque "
               "bounds an outer one, island_motors) with the one Gauss-Seidel where it slides, compiled over the "
-              "rows' sides (island_kernel); the motors of islands without contacts solved alone through the "
-              "joints' projection by the one solver (motor_step.rest, solver_kernels.direct_then_pgs)", True),
+              "rows' sides (island_kernel); the motors no direct island takes (an island without contacts, a "
+              "system past its size bound) solved alone through the joints' projection by the one solver "
+              "(motor_step.rest, solver_kernels.direct_then_pgs)", True),
     ("store impulses", "kept for the next step's warm start (Colliders.cache)", True),
     ("drift", "positions follow the contacts' impulses over the step, in every island "
               "(contact_tuning.drift; a motor's share acts over the next drift, not this one)", True),
