@@ -29,7 +29,8 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("narrow", "contact points, normals, depths (collide, box_box)", True),
     ("islands", "islands kept step to step: new contacts merge theirs at once, a lost one marks its island "
                 "for a split, done lazily when part of it may sleep (islands.link); an island with a jointed "
-                "body or a near limit is solved directly, every other one iteratively", True),
+                "body, a near limit or a body a motor drives (step.held) is solved directly, every other one "
+                "iteratively", True),
     ("prepare", "each contact's rows: normal, two tangents, effective masses, as sides (pgs.prepare, for "
                 "every island; the direct islands add the near limits' and a ragdoll's joints' rows, "
                 "island_rows); the joint motors' rows (implicit PD, each impulse within +-max_torque h) from the "
@@ -41,7 +42,7 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("warm start", "last step's impulses on the matching contacts (pgs.match; iterative islands), and "
                    "a still ragdoll's coupled rows from last step's (coupled_kernel)", True),
     ("solve", "per island, one friction model (a disc, |lambda_t| <= mu lambda_n): Gauss-Seidel on the "
-              "sparse rows (pgs.solve_islands, row_sweep), or, for islands with a jointed body or a near limit "
+              "sparse rows (pgs.solve_islands, row_sweep), or, for the islands solved directly "
               "and unsettled towers, one direct solve of their contacts, limits, joints and motors in one system "
               "(coupled_kernel: the joints' and motors' rows eliminated, an active set, the motors' torque "
               "bounds an outer one, island_motors) with the one Gauss-Seidel where it slides, compiled over the "
