@@ -288,7 +288,7 @@ def test_a_ragdolls_island_in_one_call_is_its_stages_composed():
     from engine.physics import coupled_kernel as cc
     from engine.physics.contact_tuning import PUSH_SPEED, bounded, push_speed
     from engine.physics.integrators import rotate_by
-    from engine.physics.motor_step import no_rows
+    from engine.physics.motor_step import NO_ROWS
     from engine.physics.restitution import thresholds
 
     rng = np.random.default_rng(7)
@@ -342,7 +342,7 @@ def test_a_ragdolls_island_in_one_call_is_its_stages_composed():
         ids, where, ca, cb, point, normal, la, lb, laxis, depth, fast, bias, mu_c, np.zeros(6), cons.arrays(j), on,
         int(j.rows.sum()), x, q, v, w, b.inv_mass.copy(), b.inertia.copy(), h, cap, PUSH_SPEED,
         np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), 0.02, 0.05, 0.5, cc.ITERATIONS,
-        cc.WARM_ITERATIONS, cc.TOLERANCE, no_rows(6))
+        cc.WARM_ITERATIONS, cc.TOLERANCE, NO_ROWS)
     np.testing.assert_allclose(v[ids], after[:5, :3], atol=1e-12)
     np.testing.assert_allclose(w[ids], after[:5, 3:], atol=1e-12)
     np.testing.assert_allclose(x[ids], want_x, atol=1e-12)

@@ -21,11 +21,25 @@ class Awake:
     joints: cons.Joints            # the joints with a side that moves
     limits: object | None          # engine.physics.limits.HingeLimits, the same
     cones: object | None           # engine.physics.cone_twist.ConeTwistLimits, the same
-    jointed: np.ndarray            # (N,) bool: bodies in those joints
+    jointed: np.ndarray            # (N,) bool: bodies in those joints, and those a motor drives: the
+                                   # bodies whose islands are solved directly (engine.physics.contacts)
 
 
 def view(w) -> Awake:
-    """World `w`'s joints and limits this frame: all of them unless a jointed body sleeps."""
+    """World `w`'s joints and limits this frame: all of them unless a jointed body sleeps;
+    with motors, the bodies they drive among the jointed ones (a motor on two bodies that
+    share no joint, World.add_motor, is still solved with their contacts), made once a
+    frame."""
+    out = _jointed_view(w)
+    if not len(w.motors):
+        return out
+    from engine.physics.motor_step import driven
+
+    return Awake(out.joints, out.limits, out.cones, out.jointed | driven(w))
+
+
+def _jointed_view(w) -> Awake:
+    """`view` before the motors: kept on the joints while the same bodies sleep."""
     s = w.sleep
     if s is None or not np.count_nonzero(s.asleep & w.jointed):
         return Awake(w.joints, w.limits, w.cone_limits, w.jointed)

@@ -27,7 +27,7 @@ from engine.physics.contact_front import union
 from engine.physics.contact_tuning import PUSH_SPEED, TUNE
 from engine.physics.joint_solver import NO_PROJECTION
 from engine.physics.limits import MARGIN as LIMIT_MARGIN
-from engine.physics.motor_step import no_rows
+from engine.physics.motor_step import NO_ROWS
 from engine.physics.near_limits import NO_LIMITS, no_limits, world_limits
 from engine.physics.near_limits import rows as limit_rows
 from engine.physics.towers import unsettled
@@ -52,7 +52,7 @@ def solve(c: Colliders, b: Bodies, h: float, limits=None, held=None, reproject=N
     """Find this step's contacts (and the hinge and cone-twist limits that are near), solve
     them island by island, keep the impulses for the next step's warm start; returns the
     bodies the contacts touched. `held` (N,) bool: bodies in `joints` (engine.physics.
-    constraints.Joints) or driven by a motor (engine.physics.step.held), whose islands
+    constraints.Joints) or driven by a motor (engine.physics.awake.view), whose islands
     are solved directly, the joints' rows with their contacts and limits in one system;
     `reproject()` puts the joints' positions back where the push-out moved a jointed
     body. `gravity` (3,): the step's drift under it is taken back where contacts
@@ -128,7 +128,7 @@ def _front(c: Colliders, b: Bodies, h: float, limits, held, joints, gravity, rep
     from engine.physics.jointed_contacts import front_and_direct
 
     fixed = front_fixed(c, b, h, limits, held, joints, gravity, reproject, front_and_direct)
-    args = front_args(c, b.x, b.q, b.v, b.w, fixed, _rows_of(motors, len(b)))
+    args = front_args(c, b.x, b.q, b.v, b.w, fixed, NO_ROWS if motors is None else motors.args)
     return None if args is None else front_results(c, front_and_direct(*args), reproject, motors)
 
 
@@ -285,16 +285,10 @@ def _direct(c: Colliders, name: str, b: Bodies, con: Contacts, exact: np.ndarray
         b.q, b.v, b.w, f(b.inv_mass, dtype=float), f(b.inertia, dtype=float), h,
         _drift_cap(gravity, h), TUNE, old["key"], old["point"],
         old["lam"], WARM_REACH, RESTING, SPIN_RESTING, cc.ITERATIONS, cc.WARM_ITERATIONS, cc.TOLERANCE,
-        _rows_of(motors, len(b)))
+        NO_ROWS if motors is None else motors.args)
     if motors is not None:
         motors.took, motors.lam = took, m_lam
     return _kept(c, name, (lam, key, point, again, touched, False), reproject)
-
-
-def _rows_of(motors, n: int) -> tuple:
-    """The motors' rows as the compiled solve takes them (motor_step.MotorRows' args; none
-    for n bodies where there are no motors)."""
-    return no_rows(n) if motors is None else motors.args
 
 
 def _kept(c: Colliders, name: str, solved, reproject) -> np.ndarray:

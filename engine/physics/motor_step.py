@@ -108,6 +108,12 @@ class MotorRows:
     took: np.ndarray
     lam: np.ndarray
 
+    @classmethod
+    def of(cls, args: tuple) -> MotorRows:
+        """Rows none of which an island has taken yet."""
+        count = len(args[0])
+        return cls(args, np.zeros(count, dtype=bool), np.zeros(count))
+
 
 def driven(w) -> np.ndarray:
     """(N,) bool: the bodies a motor of World `w` moves (either side, fixed bodies not)."""
@@ -118,11 +124,9 @@ def driven(w) -> np.ndarray:
     return out & (b.inv_mass > 0)
 
 
-def no_rows(n: int) -> tuple:
-    """motor_kernel.prepared's rows where there are no motors (n bodies), of its types."""
-    e_f = np.zeros(0)
-    return (np.zeros(0, dtype=np.int64), np.zeros((0, 2), dtype=np.int64), np.zeros((0, 2, 6)), e_f, e_f.copy(),
-            e_f.copy(), np.zeros((n + 1, 6, 0)), 0.0)
+NO_ROWS = (np.zeros(0, dtype=np.int64), np.zeros((0, 2), dtype=np.int64), np.zeros((0, 2, 6)), np.zeros(0),
+           np.zeros(0), np.zeros(0), np.zeros((0, 6, 0)), 0.0)
+"""motor_kernel.prepared's rows where there are no motors, of its types (read, never written)."""
 
 
 def prepare(w, h: float, joints=None) -> MotorRows | None:
@@ -147,8 +151,7 @@ def prepare(w, h: float, joints=None) -> MotorRows | None:
         f = np.ascontiguousarray
         rows = mk.prepared_free(args, f(b.q, dtype=float), f(b.inertia, dtype=float), f(b.inv_mass, dtype=float),
                                 loads(w), float(h))
-    count = len(rows[0])
-    return MotorRows(rows, np.zeros(count, dtype=bool), np.zeros(count))
+    return MotorRows.of(rows)
 
 
 def rest(w, rows: MotorRows | None) -> None:

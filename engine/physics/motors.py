@@ -29,13 +29,15 @@ import numpy as np
 
 from engine.math import quat
 from engine.physics.bodies import pad_q
+from engine.physics.world_input import vector
 
 
-def _finite(value, n: int, what: str) -> np.ndarray:
-    out = np.asarray(value, dtype=float).reshape(-1)
-    if out.shape != (n,) or not np.all(np.isfinite(out)):
-        raise ValueError(f"motor: {what} must be {n} finite numbers (got {value!r})")
-    return out
+class NoMotor(ValueError):
+    """A joint given to set_targets has no motor (`joint`: the first such)."""
+
+    def __init__(self, joint) -> None:
+        super().__init__(f"joint {joint!r} has no motor")
+        self.joint = joint
 
 
 @dataclass
@@ -75,12 +77,12 @@ class MotorSpec:
             raise ValueError(f"motor: a velocity motor's damping (its gain, N m s/rad) must be above 0 "
                              f"(got {self.damping}); leave it out for a rigid one")
         if self.target is not None:
-            q = _finite(self.target, 4, "target (x, y, z, w)")
+            q = vector(self.target, 4, "motor: target (x, y, z, w)")
             if abs(np.linalg.norm(q) - 1.0) > 1e-3:
                 raise ValueError(f"motor: target must be a unit quaternion (x, y, z, w) (got {list(q)})")
             self.target = q / np.linalg.norm(q)
         if self.velocity is not None and not np.isscalar(self.velocity):
-            self.velocity = _finite(self.velocity, 3, "velocity")
+            self.velocity = vector(self.velocity, 3, "motor: velocity")
 
     def changed(self, **new) -> MotorSpec:
         """This spec with some values replaced (set_motor): a new position target clears the
@@ -172,10 +174,10 @@ def set_targets(m: Motors, joints, target, angle) -> np.ndarray:
         entries.setdefault(o, []).append(i)
     ids = [operator.index(j) for j in np.asarray(joints, dtype=object).reshape(-1)]
     if missing := [j for j in ids if j not in entries]:
-        raise ValueError(f"joint {missing[0]!r} has no motor")
+        raise NoMotor(missing[0])
     row = np.array([k for k, j in enumerate(ids) for _ in entries[j]], dtype=np.int64)
     at = np.array([i for j in ids for i in entries[j]], dtype=np.int64)
-    values = _targets(target, len(ids)) if target is not None else _finite(angle, len(ids), "angle")
+    values = _targets(target, len(ids)) if target is not None else vector(angle, len(ids), "motor: angle")
     specs = [m.specs[i] for i in at.tolist()]
     rotation = target is not None
     if all(s.velocity is None and (s.target is not None) == rotation and (rotation or h)

@@ -29,7 +29,7 @@ STAGES = (  # (name, what runs, whether it runs once per sub-step)
     ("narrow", "contact points, normals, depths (collide, box_box)", True),
     ("islands", "islands kept step to step: new contacts merge theirs at once, a lost one marks its island "
                 "for a split, done lazily when part of it may sleep (islands.link); an island with a jointed "
-                "body, a near limit or a body a motor drives (step.held) is solved directly, every other one "
+                "body, a near limit or a body a motor drives (awake.view) is solved directly, every other one "
                 "iteratively", True),
     ("prepare", "each contact's rows: normal, two tangents, effective masses, as sides (pgs.prepare, for "
                 "every island; the direct islands add the near limits' and a ragdoll's joints' rows, "
@@ -176,7 +176,7 @@ def _many_calls(w, h: float, live: awake.Awake, frame: dict, count: int) -> int 
     b, c, j = w.bodies, w.colliders, live.joints
     reproject = integrators.Reprojection(b, j, w.params)
     if "front" not in frame:
-        frame["front"] = contacts.front_fixed(c, b, h, [live.limits, live.cones], held(w, live), j, w.params.gravity,
+        frame["front"] = contacts.front_fixed(c, b, h, [live.limits, live.cones], live.jointed, j, w.params.gravity,
                                               reproject, jointed_frame.sub_steps)
     carried = None if frame["front"] is None else contacts.carried(c)
     if carried is None:
@@ -232,10 +232,9 @@ def _after(w, h: float, live: awake.Awake, reproject, done: int, out, new: tuple
         ccd.sweep(c, b, x0, q0, h, w.jointed)
         contacts_and_joints(w, h, live)
     elif done == jointed_step.SOLVED:   # the direct solve done, the iterative islands left
-        motors = None if not len(w.motors) else motor_step.MotorRows(rows, np.zeros(len(rows[0]), dtype=bool),
-                                                                     np.zeros(len(rows[0])))
+        motors = motor_step.MotorRows.of(rows) if len(w.motors) else None
         found = contacts.front_results(c, out, reproject, motors)
-        contacts.finish(c, b, h, [live.limits, live.cones], held(w, live), reproject, j, w.params.gravity, found,
+        contacts.finish(c, b, h, [live.limits, live.cones], live.jointed, reproject, j, w.params.gravity, found,
                         motors)
         motor_step.rest(w, motors)
     elif done == jointed_step.NOTHING:
@@ -271,24 +270,13 @@ def _split_islands(w, dt: float) -> None:
     sleep.after_frame(w.sleep, w.bodies, isl, sleep.links(w), sleep.frames_for(dt))
 
 
-def held(w, live: awake.Awake) -> np.ndarray:
-    """The bodies whose islands are solved directly, with their joints and motors in one
-    system: those in the joints `live` reaches, and those a motor drives (a motor on two
-    bodies that share no joint, World.add_motor, is still solved with their contacts)."""
-    if not len(w.motors):
-        return live.jointed
-    return live.jointed | motor_step.driven(w)
-
-
-def contacts_and_joints(w, h: float, live: awake.Awake | None = None) -> None:
+def contacts_and_joints(w, h: float, live: awake.Awake) -> None:
     """Contacts and limits after the joints, the islands that touch jointed bodies solved
-    with their joints in one system (see engine.physics.contacts.solve); `live`: the
-    joints and limits with a body awake (awake.view; None: all of them)."""
-    b = w.bodies
-    if live is None:
-        live = awake.Awake(w.joints, w.limits, w.cone_limits, w.jointed)
-    j = live.joints
+    with their joints and motors in one system (see engine.physics.contacts.solve), the
+    motors none took after them; `live`: the frame's joints and limits with a body awake
+    and the bodies whose islands are solved directly (awake.view)."""
+    b, j = w.bodies, live.joints
     motors = motor_step.prepare(w, h, j)
-    contacts.solve(w.colliders, b, h, [live.limits, live.cones], held(w, live),
+    contacts.solve(w.colliders, b, h, [live.limits, live.cones], live.jointed,
                    integrators.Reprojection(b, j, w.params), j, gravity=w.params.gravity, motors=motors)
     motor_step.rest(w, motors)

@@ -182,17 +182,19 @@ class World:
         """New position targets for many motors at once (a ragdoll's, every frame; PyBullet's
         setJointMotorControlArray): `target` (J, 4) xyzw rotations or `angle` (J,) hinge
         angles, row k for joints[k]; the same as set_motor on each, checked as a whole."""
-        from engine.physics.motors import set_targets
+        from engine.physics.motors import NoMotor, set_targets
 
         if (target is None) == (angle is None):
             raise ValueError("set_motors: give target (J, 4 rotations) or angle (J angles), one of them")
+        missing = None
         try:
             woken = set_targets(self.motors, joints, target, angle)
+        except NoMotor as exc:   # gone, or never motored: _motored's line says which
+            missing = exc.joint
         except (ValueError, TypeError) as exc:
-            if "has no motor" in str(exc):   # (checked only here: this call runs every frame of a ragdoll)
-                for k in np.asarray(joints, dtype=object).reshape(-1).tolist():
-                    self._motored(k, "set_motors")
             raise ValueError(f"set_motors: {exc}") from None
+        if missing is not None:
+            self._motored(missing, "set_motors")
         self._wake(woken)
 
     def motor_torque(self, joint: int) -> np.ndarray:
