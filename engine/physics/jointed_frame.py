@@ -5,7 +5,7 @@ contacts' front and direct solve (jointed_contacts.front_and_direct, the motors 
 island in its system) followed by what contacts.finish does with its results where the
 call alone can do it (the kept islands, last step's direct system and the iterative
 islands' warm start carried, those islands solved by iterative_kernel.step), then the
-motors no direct island took (motor_kernel.rest). The same kernels in the same order as
+motors no direct island took (motor_kernel.rest_into). The same kernels in the same order as
 one call a sub-step with Python between, so the answers are theirs bit for bit; what it
 saves is that Python (about a quarter of a falling ragdoll's frame) and the state boxed
 and unboxed between the calls.
@@ -28,7 +28,7 @@ from numba import njit
 from engine.physics.iterative_kernel import step as iterative_step
 from engine.physics.jointed_contacts import front_and_direct, nothing
 from engine.physics.jointed_step import NOTHING, SOLVED, X_OUT, rattle_and_fast
-from engine.physics.motor_kernel import none, prepared, rest
+from engine.physics.motor_kernel import none, prepared, rest_into
 
 KEPT = 0    # the sub-step's contacts did not change the iterative islands' warm start
 SET = 1     # it is the iterative islands' answer of the last sub-step
@@ -107,24 +107,8 @@ def sub_steps(count, rattle, fast, near, front, kept, iterative, unsettled, moto
         con = (ca, cb, p, normal, depth)
         kept = (label, split, links, key, point, lam) + warm_now
         if len(motors[0]):   # the motors no direct island took
-            torque = motors_left(rows, took, m_lam, v, w, body[4], motors)
+            torque = rest_into(rows, took, m_lam, v, w, body[4], motors)
     return count, SOLVED, worst, nothing(), (x0, q0, v0, w0), (x, q, v, w), kept, replaced, warm, con, torque, rows
-
-
-@njit(cache=True)
-def motors_left(rows, took, m_lam, v, w, inv_mass, motors):
-    """motor_kernel.rest on the motors' `rows` the direct islands did not take (`took`,
-    their impulses m_lam), v and w (N, 3) moved in place; returns the motors' torques."""
-    n = len(v)
-    u = np.empty((n, 6))
-    for i in range(n):
-        for e in range(3):
-            u[i, e], u[i, 3 + e] = v[i, e], w[i, e]
-    out, torque = rest(rows, took, m_lam, u, inv_mass, len(motors[0]), motors[12], motors[13], motors[14])
-    for i in range(n):
-        for e in range(3):
-            v[i, e], w[i, e] = out[i, e], out[i, 3 + e]
-    return torque
 
 
 @njit(cache=True)

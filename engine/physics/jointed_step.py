@@ -55,12 +55,7 @@ def sub_step(rattle, fast, near, grow, orders, group, skip_keys, motors, loads):
         if len(kept_pairs(orders, lo, hi, kind, inv_mass, group, skip_keys)):
             done = PAIRS
     if done == NOTHING and len(motors[0]):
-        body = rattle[3]
-        new = rattle[X_OUT:] + body[4:]
-        v, w = new[2], new[3]
-        v_new, w_new, torque = stage(motors, rattle[0], rattle[1], rattle[2], new, loads, rattle[8])
-        v[:] = v_new
-        w[:] = w_new
+        torque = stage(motors, rattle[0], rattle[1], rattle[2], rattle[X_OUT:] + rattle[3][4:], loads, rattle[8])
     return done, iters, outcome, torque
 
 

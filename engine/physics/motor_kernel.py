@@ -252,19 +252,27 @@ def none(n):
 
 
 @njit(cache=True)
-def stage(motors, cons, pat, kept, body, force, h):
-    """The motors alone in one compiled call, where no direct island can take any of
-    them (a hanging chain's sub-step with nothing near, engine.physics.jointed_step):
-    `prepared`, then `rest` on every row. Returns the new v, w (N, 3) and the
-    motors' torques."""
-    q, v, w, inv_mass = body[1], body[2], body[3], body[4]
-    rows = prepared(motors, cons, pat, kept, body, force, h)
-    n = len(q)
+def rest_into(rows, took, m_lam, v, w, inv_mass, motors):
+    """`rest` on the bodies' v and w (N, 3), moved in place, with `motors`' solver settings
+    (motor_step.kernel_args); returns the motors' torques."""
+    n = len(v)
     u = np.empty((n, 6))
     for i in range(n):
         for e in range(3):
             u[i, e], u[i, 3 + e] = v[i, e], w[i, e]
+    out, torque = rest(rows, took, m_lam, u, inv_mass, len(motors[0]), motors[12], motors[13], motors[14])
+    for i in range(n):
+        for e in range(3):
+            v[i, e], w[i, e] = out[i, e], out[i, 3 + e]
+    return torque
+
+
+@njit(cache=True)
+def stage(motors, cons, pat, kept, body, force, h):
+    """The motors alone in one compiled call, where no direct island can take any of
+    them (a hanging chain's sub-step with nothing near, engine.physics.jointed_step):
+    `prepared`, then `rest_into` on every row, the body tuple's v and w moved in place.
+    Returns the motors' torques."""
+    rows = prepared(motors, cons, pat, kept, body, force, h)
     count = len(rows[0])
-    out, torque = rest(rows, np.zeros(count, dtype=np.bool_), np.zeros(count), u, inv_mass, len(motors[0]),
-                       motors[12], motors[13], motors[14])
-    return out[:, :3].copy(), out[:, 3:].copy(), torque
+    return rest_into(rows, np.zeros(count, dtype=np.bool_), np.zeros(count), body[2], body[3], body[4], motors)
