@@ -29,7 +29,7 @@ import numpy as np
 
 from engine.math import quat
 from engine.physics.bodies import pad_q
-from engine.physics.world_input import vector
+from engine.physics.values import vector
 
 
 class NoMotor(ValueError):

@@ -24,7 +24,8 @@ from engine.physics import constraints as cons
 from engine.physics.bodies import Bodies
 from engine.physics.bodies_live import BodySpec, append, delete, reshape
 from engine.physics.joints_live import Owners, limits_of, settle
-from engine.physics.world_input import body_spec, listed, motor_spec, number, vector
+from engine.physics.values import number, vector
+from engine.physics.world_input import body_spec, listed, motor_spec
 
 _UP = np.array([0.0, 0.0, 0.0, 1.0])
 MAX_SUBSTEP = 1.0 / 30.0   # s: World.step takes more sub-steps than `substeps` where its own would be longer

@@ -1,6 +1,7 @@
-"""The World's input checked: each call's numbers, vectors, body and motor specs made
-from what a user passes (engine.physics.world), a bad value one ValueError line that
-names the call (`add_body: mass must be a number (got 'heavy')`), never a traceback."""
+"""The World's input checked: each call's body and motor specs made from what a user
+passes (engine.physics.world; its numbers and vectors by engine.physics.values), a bad
+value one ValueError line that names the call (`add_body: mass must be a number (got
+'heavy')`), never a traceback."""
 
 from __future__ import annotations
 
@@ -8,24 +9,7 @@ import numpy as np
 
 from engine.physics.bodies import mass_error, shape_inertia
 from engine.physics.bodies_live import KINDS, BodySpec
-
-
-def vector(value, n: int, what: str) -> np.ndarray:
-    """`value` as n finite floats (ValueError, one line, naming `what`, for anything else)."""
-    try:
-        out = np.asarray(value, dtype=float).reshape(-1)
-    except (ValueError, TypeError):
-        out = np.zeros(0)
-    if out.shape != (n,) or not np.all(np.isfinite(out)):
-        raise ValueError(f"{what} must be {n} finite numbers (got {value!r})")
-    return out
-
-
-def number(value, what: str) -> float:
-    """`value` as a float (ValueError, one line, naming `what`, where it is not a number)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{what} must be a number (got {value!r})")
-    return float(value)
+from engine.physics.values import number, vector
 
 
 def listed(v):
